@@ -1,0 +1,10 @@
+//! `modalkit alias`.
+
+use super::common::{Ctx, Outcome};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    anyhow::bail!("'modalkit alias' is not implemented yet")
+}

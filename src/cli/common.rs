@@ -1,0 +1,291 @@
+//! What the subcommands share: loading inputs, the JSON envelope, atomic output files and
+//! errors with hints.
+
+#![allow(dead_code)] // Until every command uses the shared helpers; remove then.
+
+use std::fmt;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use serde::Serialize;
+use serde_json::{Map, Value, json};
+use sha2::{Digest, Sha256};
+
+use modalkit::Warning;
+use modalkit::io::{Format, ReadOptions};
+
+/// Version of the JSON documents' layout; bump when a field changes meaning.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Process-wide settings from global flags.
+#[derive(Debug, Clone, Copy)]
+pub struct Ctx {
+    pub quiet: bool,
+}
+
+impl Ctx {
+    /// Progress goes to stderr only when it is a terminal and --quiet was not given.
+    pub fn progress_enabled(&self) -> bool {
+        use std::io::IsTerminal;
+        !self.quiet && std::io::stderr().is_terminal()
+    }
+}
+
+/// How a command ended when it did not fail.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Exit code 0.
+    Done,
+    /// Exit code 1: a quality check failed and --strict was given.
+    QualityFailed,
+}
+
+/// A `hint:` line attached to an error.
+#[derive(Debug)]
+pub struct Hint(pub String);
+
+impl fmt::Display for Hint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Attach a hint to an error: `read(path).hint("pass --fs for files without a time column")`.
+pub trait HintExt<T> {
+    fn hint(self, hint: impl Into<String>) -> anyhow::Result<T>;
+}
+
+impl<T, E> HintExt<T> for Result<T, E>
+where
+    E: Into<anyhow::Error>,
+{
+    fn hint(self, hint: impl Into<String>) -> anyhow::Result<T> {
+        self.map_err(|e| e.into().context(Hint(hint.into())))
+    }
+}
+
+/// Prints `error: <what>`, the causes, and any hints, on stderr.
+pub fn print_error(err: &anyhow::Error) {
+    let hint = err.downcast_ref::<Hint>().map(|h| h.0.clone());
+    let mut messages: Vec<String> = Vec::new();
+    for cause in err.chain() {
+        let m = cause.to_string();
+        if Some(&m) != hint.as_ref() && !messages.contains(&m) {
+            messages.push(m);
+        }
+    }
+    let mut lines = messages.into_iter();
+    eprintln!("error: {}", lines.next().unwrap_or_default());
+    for m in lines {
+        eprintln!("  caused by: {m}");
+    }
+    if let Some(h) = hint {
+        eprintln!("hint: {h}");
+    }
+}
+
+/// The reader flags every file-reading command takes.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReadArgs {
+    /// Input format instead of choosing by extension.
+    #[arg(long, value_parser = ["csv", "wav"])]
+    pub format: Option<String>,
+    /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
+    /// when they disagree).
+    #[arg(long, value_name = "HZ")]
+    pub fs: Option<f64>,
+    /// Per-channel scale factors, comma-separated (WAV: engineering units per full scale).
+    #[arg(long, value_name = "S1,S2,...", value_delimiter = ',')]
+    pub scale: Option<Vec<f64>>,
+    /// Channel names, comma-separated (WAV; default ch1, ch2, ...).
+    #[arg(long, value_name = "N1,N2,...", value_delimiter = ',')]
+    pub names: Option<Vec<String>>,
+    /// Channel units, comma-separated (WAV).
+    #[arg(long, value_name = "U1,U2,...", value_delimiter = ',')]
+    pub units: Option<Vec<String>>,
+}
+
+impl ReadArgs {
+    /// The library's read options, after checking what can be checked without the file.
+    pub fn options(&self) -> anyhow::Result<ReadOptions> {
+        if let Some(fs) = self.fs {
+            if !(fs.is_finite() && fs > 0.0) {
+                return Err(anyhow::anyhow!(
+                    "--fs must be a positive number of Hz, got {fs}"
+                ))
+                .hint("give the sample rate of the acquisition, e.g. --fs 51200");
+            }
+        }
+        Ok(ReadOptions {
+            format: match self.format.as_deref() {
+                Some("csv") => Some(Format::Csv),
+                Some("wav") => Some(Format::Wav),
+                _ => None,
+            },
+            fs: self.fs,
+            scale: self.scale.clone(),
+            names: self.names.clone(),
+            units: self.units.clone(),
+        })
+    }
+}
+
+/// One input file as it appears in JSON: its path and the sha256 of its bytes.
+#[derive(Debug, Clone, Serialize)]
+pub struct InputFile {
+    pub path: String,
+    pub sha256: String,
+}
+
+/// Path and sha256 of an input file (read in blocks, so memory stays small).
+pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
+    let mut file =
+        std::fs::File::open(path).with_context(|| format!("cannot open '{}'", path.display()))?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = file
+            .read(&mut buf)
+            .with_context(|| format!("cannot read '{}'", path.display()))?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    let digest = hasher.finalize();
+    let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
+    Ok(InputFile {
+        path: path.display().to_string(),
+        sha256,
+    })
+}
+
+/// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the
+/// command's own fields from `body` (an object).
+pub fn json_document(
+    command: &str,
+    input: Value,
+    settings: Value,
+    warnings: &[Warning],
+    body: Value,
+) -> Value {
+    let mut doc = Map::new();
+    doc.insert("schema_version".into(), json!(SCHEMA_VERSION));
+    doc.insert("command".into(), json!(command));
+    doc.insert("modalkit_version".into(), json!(modalkit::VERSION));
+    doc.insert("input".into(), input);
+    doc.insert("settings".into(), settings);
+    doc.insert(
+        "warnings".into(),
+        serde_json::to_value(warnings).unwrap_or(Value::Array(vec![])),
+    );
+    if let Value::Object(fields) = body {
+        for (k, v) in fields {
+            doc.insert(k, v);
+        }
+    }
+    Value::Object(doc)
+}
+
+/// Prints one JSON document on stdout (and nothing else there).
+pub fn print_json(doc: &Value) -> anyhow::Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    serde_json::to_writer_pretty(&mut out, doc).context("cannot write JSON to stdout")?;
+    writeln!(out).context("cannot write JSON to stdout")?;
+    Ok(())
+}
+
+/// Prints warnings on stderr for the human-readable mode.
+pub fn print_warnings(warnings: &[Warning]) {
+    for w in warnings {
+        eprintln!("warning: {}: {}", w.code, w.message);
+    }
+}
+
+/// Writes an output file whole or not at all: into a temporary file beside it, then renamed.
+/// An existing file is refused unless `force`, and an input file is never overwritten.
+pub fn write_atomic(
+    path: &Path,
+    force: bool,
+    inputs: &[PathBuf],
+    bytes: &[u8],
+) -> anyhow::Result<()> {
+    if inputs.iter().any(|i| same_file(i, path)) {
+        return Err(anyhow::anyhow!(
+            "refusing to write '{}': it is one of the input files",
+            path.display()
+        ))
+        .hint("choose another output name");
+    }
+    if path.exists() && !force {
+        return Err(anyhow::anyhow!("'{}' already exists", path.display()))
+            .hint("choose another name, or pass --force to replace it");
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        bail!(
+            "cannot write '{}': folder '{}' does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write '{}'", path.display()));
+    }
+    Ok(())
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn envelope_has_required_fields() {
+        let doc = json_document(
+            "info",
+            json!({"path": "x.csv", "sha256": "00"}),
+            json!({"fs": null}),
+            &[Warning::new("w", "m")],
+            json!({"samples": 3}),
+        );
+        assert_eq!(doc["schema_version"], 1);
+        assert_eq!(doc["command"], "info");
+        assert_eq!(doc["warnings"][0]["code"], "w");
+        assert_eq!(doc["samples"], 3);
+    }
+
+    #[test]
+    fn atomic_write_refuses_existing_and_inputs() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.csv");
+        write_atomic(&p, false, &[], b"a").unwrap();
+        assert!(write_atomic(&p, false, &[], b"b").is_err());
+        write_atomic(&p, true, &[], b"c").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"c");
+        assert!(write_atomic(&p, true, std::slice::from_ref(&p), b"d").is_err());
+    }
+}

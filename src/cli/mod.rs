@@ -1,0 +1,110 @@
+//! Subcommands. Each file parses its flags, calls the library and prints; `common` holds what
+//! they share (input loading, JSON envelope, atomic output, errors with hints).
+
+use clap::{Parser, Subcommand};
+
+pub mod common;
+
+mod alias;
+mod autocorr;
+mod check;
+mod damping;
+mod frf;
+mod info;
+mod model;
+mod modes;
+mod psd;
+mod report;
+mod spectrogram;
+mod synth;
+
+use common::Outcome;
+
+/// Experimental vibration and modal analysis of lab recordings (CSV, WAV).
+///
+/// Exit codes: 0 done; 1 done but a quality check failed and --strict was given;
+/// 2 usage, input or internal error.
+#[derive(Debug, Parser)]
+#[command(name = "modalkit", version, about, long_about = None, max_term_width = 100)]
+struct Cli {
+    /// Silence progress output on stderr.
+    #[arg(long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Channels, sample rate, length and per-channel statistics (with clipping) of a recording.
+    Info(info::Args),
+    /// Welch power spectral density of one or more channels.
+    Psd(psd::Args),
+    /// Autocorrelation (FFT-based, no circular wrap) of one or more channels.
+    Autocorr(autocorr::Args),
+    /// Short-time power spectra (spectrogram).
+    Spectrogram(spectrogram::Args),
+    /// Sampling, aliasing and signal-quality checks of a recording.
+    Check(check::Args),
+    /// Apparent frequency of a tone after sampling (aliasing), with an explanation.
+    Alias(alias::Args),
+    /// FRF (H1/H2) with coherence from hammer or shaker tests.
+    Frf(frf::Args),
+    /// Damping from a free-decay record (log decrement, envelope).
+    Damping(damping::Args),
+    /// Modal parameters (frequencies, damping, shapes) by peak picking on FRFs.
+    Modes(modes::Args),
+    /// Analytic SDOF/MDOF natural frequencies, damping and mode shapes.
+    #[command(subcommand)]
+    Model(model::Command),
+    /// Write a synthesized recording (tone, chirp, noise, decay, hammer, random) to CSV or WAV.
+    #[command(subcommand)]
+    Synth(synth::Command),
+    /// The whole pipeline on a test's recordings, written as HTML, JSON and Markdown.
+    Report(report::Args),
+}
+
+/// Runs the program and returns its exit code. Never panics outward: a panic is reported as
+/// an internal error with exit code 2.
+pub fn main() -> i32 {
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("error: internal error (this is a bug in modalkit): {info}");
+        eprintln!("hint: please report it with the command line and input that caused it");
+    }));
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = std::panic::catch_unwind(|| dispatch(&cli));
+    match result {
+        Ok(Ok(Outcome::Done)) => 0,
+        Ok(Ok(Outcome::QualityFailed)) => 1,
+        Ok(Err(err)) => {
+            common::print_error(&err);
+            2
+        }
+        Err(_) => 2,
+    }
+}
+
+fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
+    let ctx = common::Ctx { quiet: cli.quiet };
+    match &cli.command {
+        Command::Info(a) => info::run(a, &ctx),
+        Command::Psd(a) => psd::run(a, &ctx),
+        Command::Autocorr(a) => autocorr::run(a, &ctx),
+        Command::Spectrogram(a) => spectrogram::run(a, &ctx),
+        Command::Check(a) => check::run(a, &ctx),
+        Command::Alias(a) => alias::run(a, &ctx),
+        Command::Frf(a) => frf::run(a, &ctx),
+        Command::Damping(a) => damping::run(a, &ctx),
+        Command::Modes(a) => modes::run(a, &ctx),
+        Command::Model(c) => model::run(c, &ctx),
+        Command::Synth(c) => synth::run(c, &ctx),
+        Command::Report(a) => report::run(a, &ctx),
+    }
+}

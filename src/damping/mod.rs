@@ -1,0 +1,1 @@
+//! Damping identification from free-decay records and spectral peaks.

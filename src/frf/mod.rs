@@ -1,0 +1,1 @@
+//! Frequency response functions from hammer (impact) and shaker (random) tests.

@@ -1,0 +1,42 @@
+//! # modalkit
+//!
+//! Experimental vibration and modal analysis for lab recordings: read force and response
+//! channels (CSV, WAV), check sampling and aliasing, compute PSDs, correlations and
+//! spectrograms, estimate FRFs from hammer or shaker tests, identify damping from decay records
+//! and pick modal parameters.
+//!
+//! The module tree follows the data flow:
+//!
+//! ```text
+//! io (CSV, WAV readers -> Recording)          recording: Recording, Channel
+//!   -> prep (detrend, filter, windows)         sampling: Nyquist/alias checks, quality checks
+//!   -> spectral (Welch PSD/CSD, correlation, spectrogram) -> frf (impact/shaker, H1/H2)
+//!   -> damping (log decrement, envelope, half-power)      -> modal (peak picking, shapes, MAC)
+//!   -> report (JSON model, HTML/Markdown) and plot (SVG)
+//! model: analytic SDOF/MDOF systems and signal synthesis (tests, examples, teaching)
+//! ```
+//!
+//! The numerical conventions (scaling, sidedness, window factors, FRF phase sign) are those of
+//! scipy.signal and are stated in `docs/conventions.md` and on each result type.
+//!
+//! The library never prints, exits or reads the environment: it takes slices and config structs
+//! and returns owned result structs that carry their settings and units.
+
+pub mod damping;
+pub mod frf;
+pub mod io;
+pub mod modal;
+pub mod model;
+pub mod plot;
+pub mod prep;
+pub mod recording;
+pub mod report;
+pub mod sampling;
+pub mod spectral;
+pub mod warning;
+
+pub use recording::{Channel, Recording, RecordingError, Source};
+pub use warning::Warning;
+
+/// The modalkit version, as written into every JSON document and report.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,1 @@
+//! Modal parameters by peak picking: natural frequencies, damping, mode shapes and MAC.

@@ -1,0 +1,1 @@
+//! Analytic SDOF/MDOF models and synthesis of recordings with known answers.

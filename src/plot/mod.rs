@@ -1,0 +1,288 @@
+//! SVG plots (plotters, SVG backend), returned as strings so the caller decides where they go.
+//!
+//! [`render`] draws one or more [`Panel`]s stacked vertically (e.g. FRF magnitude, phase and
+//! coherence), each with labelled axes (units in the label), optional log scales and a legend.
+//! Specialized plots (heatmaps, bar charts) live in their own files beside this one.
+
+use plotters::prelude::*;
+use thiserror::Error;
+
+/// A plot could not be drawn.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    #[error("nothing to plot: {0}")]
+    Empty(String),
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeriesKind {
+    Line,
+    Points,
+}
+
+/// One named set of (x, y) points.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub kind: SeriesKind,
+}
+
+impl Series {
+    pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            kind: SeriesKind::Line,
+        }
+    }
+    pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            kind: SeriesKind::Points,
+        }
+    }
+}
+
+/// An axis: its label (with unit) and scale.
+#[derive(Debug, Clone, Default)]
+pub struct Axis {
+    pub label: String,
+    pub log: bool,
+    /// Fixed range; `None` fits the data.
+    pub range: Option<(f64, f64)>,
+}
+
+impl Axis {
+    pub fn linear(label: impl Into<String>) -> Self {
+        Axis {
+            label: label.into(),
+            log: false,
+            range: None,
+        }
+    }
+    pub fn log(label: impl Into<String>) -> Self {
+        Axis {
+            label: label.into(),
+            log: true,
+            range: None,
+        }
+    }
+    pub fn with_range(mut self, lo: f64, hi: f64) -> Self {
+        self.range = Some((lo, hi));
+        self
+    }
+}
+
+/// One chart: title, axes, series and labelled vertical markers (e.g. picked modes).
+#[derive(Debug, Clone)]
+pub struct Panel {
+    pub title: String,
+    pub x: Axis,
+    pub y: Axis,
+    pub series: Vec<Series>,
+    pub markers: Vec<(f64, String)>,
+}
+
+impl Panel {
+    pub fn new(title: impl Into<String>, x: Axis, y: Axis) -> Self {
+        Panel {
+            title: title.into(),
+            x,
+            y,
+            series: Vec::new(),
+            markers: Vec::new(),
+        }
+    }
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+}
+
+/// Colours for successive series (colour-blind friendly, Okabe-Ito).
+pub const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+fn data_range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for v in values {
+        if v.is_finite() && (!log || v > 0.0) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return None;
+    }
+    if hi <= lo {
+        let pad = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        return Some(if log {
+            (lo / 2.0, hi * 2.0)
+        } else {
+            (lo - pad, hi + pad)
+        });
+    }
+    if log {
+        Some((lo, hi))
+    } else {
+        let pad = 0.05 * (hi - lo);
+        Some((lo - pad, hi + pad))
+    }
+}
+
+fn axis_range(axis: &Axis, values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    axis.range.or_else(|| data_range(values, axis.log))
+}
+
+/// Renders panels stacked vertically into an SVG document of `width` x `height` pixels.
+///
+/// ```
+/// use modalkit::plot::{render, Axis, Panel, Series};
+/// let f: Vec<f64> = (1..100).map(f64::from).collect();
+/// let p: Vec<f64> = f.iter().map(|f| 1.0 / f).collect();
+/// let panel = Panel::new("PSD", Axis::linear("frequency [Hz]"), Axis::log("PSD [g^2/Hz]"))
+///     .with(Series::line("acc1", f, p));
+/// let svg = render(&[panel], 800, 400).unwrap();
+/// assert!(svg.starts_with("<svg") && svg.contains("frequency [Hz]"));
+/// ```
+pub fn render(panels: &[Panel], width: u32, height: u32) -> Result<String, PlotError> {
+    if panels.is_empty() {
+        return Err(PlotError::Empty("no panels".into()));
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let areas = root.split_evenly((panels.len(), 1));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            draw_panel(panel, area)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw(format!("{e:?}"))
+}
+
+type Area<'a, 'b> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+fn draw_panel(panel: &Panel, area: &Area<'_, '_>) -> Result<(), PlotError> {
+    let (x0, x1) = axis_range(
+        &panel.x,
+        panel.series.iter().flat_map(|s| s.x.iter().copied()),
+    )
+    .ok_or_else(|| PlotError::Empty(format!("no finite x values in '{}'", panel.title)))?;
+    let (y0, y1) = axis_range(
+        &panel.y,
+        panel.series.iter().flat_map(|s| s.y.iter().copied()),
+    )
+    .ok_or_else(|| PlotError::Empty(format!("no finite y values in '{}'", panel.title)))?;
+    // Four combinations of linear/log axes give four chart types in plotters.
+    match (panel.x.log, panel.y.log) {
+        (false, false) => draw_in(panel, area, x0..x1, y0..y1),
+        (false, true) => draw_in(panel, area, x0..x1, (y0..y1).log_scale()),
+        (true, false) => draw_in(panel, area, (x0..x1).log_scale(), y0..y1),
+        (true, true) => draw_in(panel, area, (x0..x1).log_scale(), (y0..y1).log_scale()),
+    }
+}
+
+fn draw_in<X, Y>(panel: &Panel, area: &Area<'_, '_>, xr: X, yr: Y) -> Result<(), PlotError>
+where
+    X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    X::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x.label.as_str())
+        .y_desc(panel.y.label.as_str())
+        .label_style(("sans-serif", 12))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+    let y_is_log = panel.y.log;
+    let x_is_log = panel.x.log;
+    let usable = move |x: f64, y: f64| {
+        x.is_finite() && y.is_finite() && (!x_is_log || x > 0.0) && (!y_is_log || y > 0.0)
+    };
+    for (i, s) in panel.series.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let pts: Vec<(f64, f64)> =
+            s.x.iter()
+                .zip(&s.y)
+                .map(|(&x, &y)| (x, y))
+                .filter(|&(x, y)| usable(x, y))
+                .collect();
+        let drawn = match s.kind {
+            SeriesKind::Line => chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(1)))
+                .map_err(draw_err)?,
+            SeriesKind::Points => chart
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                .map_err(draw_err)?,
+        };
+        if !s.label.is_empty() {
+            drawn
+                .label(s.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+        }
+    }
+    if !panel.markers.is_empty() {
+        let (ylo, yhi) = (chart.y_range().start, chart.y_range().end);
+        for (xm, text) in &panel.markers {
+            if !usable(*xm, ylo.max(f64::MIN_POSITIVE)) {
+                continue;
+            }
+            let c = RGBColor(120, 120, 120);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(*xm, ylo), (*xm, yhi)],
+                    c.stroke_width(1),
+                )))
+                .map_err(draw_err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    text.clone(),
+                    (*xm, yhi),
+                    ("sans-serif", 11).into_font().color(&c),
+                )))
+                .map_err(draw_err)?;
+        }
+    }
+    if panel.series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,1 @@
+//! Preparation of samples before spectral analysis: detrending, windows and filters.

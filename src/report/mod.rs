@@ -1,0 +1,1 @@
+//! The whole-pipeline report: a JSON model rendered as HTML and Markdown.
