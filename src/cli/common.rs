@@ -109,13 +109,13 @@ pub struct ReadArgs {
 impl ReadArgs {
     /// The library's read options, after checking what can be checked without the file.
     pub fn options(&self) -> anyhow::Result<ReadOptions> {
-        if let Some(fs) = self.fs {
-            if !(fs.is_finite() && fs > 0.0) {
-                return Err(anyhow::anyhow!(
-                    "--fs must be a positive number of Hz, got {fs}"
-                ))
-                .hint("give the sample rate of the acquisition, e.g. --fs 51200");
-            }
+        if let Some(fs) = self.fs
+            && !(fs.is_finite() && fs > 0.0)
+        {
+            return Err(anyhow::anyhow!(
+                "--fs must be a positive number of Hz, got {fs}"
+            ))
+            .hint("give the sample rate of the acquisition, e.g. --fs 51200");
         }
         Ok(ReadOptions {
             format: match self.format.as_deref() {
