@@ -1,0 +1,168 @@
+//! Detrending: none, constant (mean) or linear (least-squares line), as scipy.signal.detrend.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+/// What is removed from a segment (or a whole record) before it is windowed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Detrend {
+    /// Leave the samples as they are.
+    None,
+    /// Subtract the mean (scipy's default for Welch).
+    #[default]
+    Constant,
+    /// Subtract the least-squares straight line a + b*n.
+    Linear,
+}
+
+impl Detrend {
+    /// The name used in settings and on the command line: `none`, `constant`, `linear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detrend::None => "none",
+            Detrend::Constant => "constant",
+            Detrend::Linear => "linear",
+        }
+    }
+}
+
+impl fmt::Display for Detrend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Detrend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "none" | "false" => Ok(Detrend::None),
+            "constant" | "mean" => Ok(Detrend::Constant),
+            "linear" => Ok(Detrend::Linear),
+            other => Err(format!(
+                "unknown detrend '{other}'; use constant, linear or none"
+            )),
+        }
+    }
+}
+
+/// Mean and least-squares slope (per sample) of `x` about its centre index (N-1)/2.
+///
+/// Fitting about the centre keeps the normal equations well conditioned for long segments.
+pub(crate) fn line_fit(x: &[f64]) -> (f64, f64) {
+    let n = x.len();
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (mean, 0.0);
+    }
+    let centre = (n as f64 - 1.0) / 2.0;
+    let sxy: f64 = x
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (i as f64 - centre) * (v - mean))
+        .sum();
+    // sum over n of (n - centre)^2 = N (N^2 - 1) / 12
+    let nf = n as f64;
+    let sxx = nf * (nf * nf - 1.0) / 12.0;
+    (mean, sxy / sxx)
+}
+
+/// Removes the trend from `x` in place.
+///
+/// ```
+/// use modalkit::prep::{Detrend, detrend_in_place};
+/// let mut x = vec![1.0, 3.0, 5.0, 7.0];
+/// detrend_in_place(&mut x, Detrend::Linear);
+/// assert!(x.iter().all(|v| v.abs() < 1e-12));
+/// ```
+pub fn detrend_in_place(x: &mut [f64], kind: Detrend) {
+    match kind {
+        Detrend::None => {}
+        Detrend::Constant => {
+            if x.is_empty() {
+                return;
+            }
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            x.iter_mut().for_each(|v| *v -= mean);
+        }
+        Detrend::Linear => {
+            let (mean, slope) = line_fit(x);
+            let centre = (x.len() as f64 - 1.0) / 2.0;
+            for (i, v) in x.iter_mut().enumerate() {
+                *v -= mean + slope * (i as f64 - centre);
+            }
+        }
+    }
+}
+
+/// Returns a detrended copy of `x`.
+///
+/// ```
+/// use modalkit::prep::{Detrend, detrend};
+/// assert_eq!(detrend(&[1.0, 2.0, 3.0], Detrend::Constant), vec![-1.0, 0.0, 1.0]);
+/// assert_eq!(detrend(&[1.0, 2.0], Detrend::None), vec![1.0, 2.0]);
+/// ```
+pub fn detrend(x: &[f64], kind: Detrend) -> Vec<f64> {
+    let mut out = x.to_vec();
+    detrend_in_place(&mut out, kind);
+    out
+}
+
+/// Detrends `x` and multiplies by `w` into `out[..x.len()]` in one pass (the Welch hot loop).
+pub(crate) fn detrend_window_into(x: &[f64], kind: Detrend, w: &[f64], out: &mut [f64]) {
+    match kind {
+        Detrend::None => {
+            for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
+                *o = v * wi;
+            }
+        }
+        Detrend::Constant => {
+            let mean = if x.is_empty() {
+                0.0
+            } else {
+                x.iter().sum::<f64>() / x.len() as f64
+            };
+            for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
+                *o = (v - mean) * wi;
+            }
+        }
+        Detrend::Linear => {
+            let (mean, slope) = line_fit(x);
+            let centre = (x.len() as f64 - 1.0) / 2.0;
+            for (i, ((o, &v), &wi)) in out.iter_mut().zip(x).zip(w).enumerate() {
+                *o = (v - (mean + slope * (i as f64 - centre))) * wi;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_removes_line_and_keeps_residual_orthogonal() {
+        let x: Vec<f64> = (0..101)
+            .map(|i| 2.0 + 0.5 * i as f64 + (i as f64 * 0.7).sin())
+            .collect();
+        let r = detrend(&x, Detrend::Linear);
+        let mean: f64 = r.iter().sum::<f64>() / r.len() as f64;
+        let tilt: f64 = r.iter().enumerate().map(|(i, v)| i as f64 * v).sum();
+        assert!(mean.abs() < 1e-12);
+        assert!(tilt.abs() < 1e-9);
+    }
+
+    #[test]
+    fn short_inputs_do_not_panic() {
+        assert!(detrend(&[], Detrend::Linear).is_empty());
+        assert_eq!(detrend(&[4.0], Detrend::Linear), vec![0.0]);
+        assert_eq!("MEAN".parse::<Detrend>().unwrap(), Detrend::Constant);
+        assert!("quadratic".parse::<Detrend>().is_err());
+    }
+}

@@ -1,0 +1,684 @@
+//! Welch's method: the streaming analyzer and the whole-slice welch / csd / coherence.
+
+use std::sync::Arc;
+
+use num_complex::Complex64;
+use realfft::{RealFftPlanner, RealToComplex};
+use serde::Serialize;
+
+use super::{Average, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
+use crate::Warning;
+use crate::prep::detrend::detrend_window_into;
+use crate::prep::{Detrend, Window, WindowKind};
+
+/// Parameters of a Welch estimate, named as in scipy.signal.welch.
+///
+/// ```
+/// use modalkit::spectral::WelchConfig;
+/// let cfg = WelchConfig::new(1024);
+/// assert_eq!(cfg.resolved_noverlap(), 512);
+/// assert_eq!(cfg.resolved_nfft(), 1024);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct WelchConfig {
+    /// Segment length L in samples.
+    pub nperseg: usize,
+    /// Overlap O in samples; `None` is nperseg / 2 (scipy's default).
+    pub noverlap: Option<usize>,
+    /// FFT length M >= nperseg (zero padding); `None` is nperseg.
+    pub nfft: Option<usize>,
+    pub window: WindowKind,
+    /// Symmetric instead of periodic window (scipy `sym=True`); periodic is the default.
+    pub symmetric: bool,
+    /// Per-segment detrend (default: mean removed).
+    pub detrend: Detrend,
+    pub scaling: Scaling,
+    /// One-sided spectrum of a real signal (bins 0..=M/2, doubled except DC and Nyquist);
+    /// `false` gives all M bins in numpy.fft order (negative frequencies last).
+    pub onesided: bool,
+    pub average: Average,
+}
+
+impl WelchConfig {
+    /// Hann (periodic), 50% overlap, nfft = nperseg, mean removed, density, one-sided, mean.
+    pub fn new(nperseg: usize) -> Self {
+        WelchConfig {
+            nperseg,
+            noverlap: None,
+            nfft: None,
+            window: WindowKind::Hann,
+            symmetric: false,
+            detrend: Detrend::Constant,
+            scaling: Scaling::Density,
+            onesided: true,
+            average: Average::Mean,
+        }
+    }
+
+    pub fn resolved_noverlap(&self) -> usize {
+        self.noverlap.unwrap_or(self.nperseg / 2)
+    }
+
+    pub fn resolved_nfft(&self) -> usize {
+        self.nfft.unwrap_or(self.nperseg)
+    }
+
+    fn validate(&self) -> Result<(), SpectralError> {
+        if self.nperseg == 0 {
+            return Err(SpectralError::ZeroNperseg);
+        }
+        let noverlap = self.resolved_noverlap();
+        if noverlap >= self.nperseg {
+            return Err(SpectralError::NoverlapTooLarge {
+                noverlap,
+                nperseg: self.nperseg,
+            });
+        }
+        let nfft = self.resolved_nfft();
+        if nfft < self.nperseg {
+            return Err(SpectralError::NfftTooSmall {
+                nfft,
+                nperseg: self.nperseg,
+            });
+        }
+        Ok(())
+    }
+
+    /// The same config with nperseg capped at `n` samples (as scipy does, with a warning) and
+    /// an explicit noverlap / nfft left as given.
+    fn capped(&self, n: usize) -> (WelchConfig, Option<Warning>) {
+        if n >= self.nperseg || n == 0 {
+            return (self.clone(), None);
+        }
+        let mut c = self.clone();
+        c.nperseg = n;
+        let w = Warning::new(
+            "nperseg-reduced",
+            format!(
+                "nperseg = {} is greater than the record length {n}; using nperseg = {n} (one segment)",
+                self.nperseg
+            ),
+        );
+        (c, Some(w))
+    }
+}
+
+/// Every parameter a spectrum was computed with (the `settings` of JSON output).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpectralSettings {
+    pub window: String,
+    pub symmetric: bool,
+    pub nperseg: usize,
+    pub noverlap: usize,
+    pub nfft: usize,
+    pub detrend: Detrend,
+    pub scaling: Scaling,
+    pub onesided: bool,
+    pub average: Average,
+    /// Number of segments averaged (K).
+    pub averages: usize,
+    pub sample_rate_hz: f64,
+    /// Line spacing fs / nfft.
+    pub df_hz: f64,
+    /// Equivalent noise bandwidth fs sum(w^2) / (sum w)^2.
+    pub enbw_hz: f64,
+    /// ENBW in bins of fs / nperseg: nperseg sum(w^2) / (sum w)^2.
+    pub enbw_bins: f64,
+    /// Coherent gain sum(w) / nperseg.
+    pub coherent_gain: f64,
+}
+
+/// A power spectral density (or power spectrum) of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Psd {
+    pub frequency_hz: Vec<f64>,
+    pub values: Vec<f64>,
+    /// e.g. `g^2/Hz` (density) or `g^2` (spectrum).
+    pub unit: String,
+    pub settings: SpectralSettings,
+    pub warnings: Vec<Warning>,
+}
+
+/// A cross spectral density P_xy = <conj(X) Y> of two channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Csd {
+    pub frequency_hz: Vec<f64>,
+    pub values: Vec<Complex64>,
+    pub unit: String,
+    pub settings: SpectralSettings,
+    pub warnings: Vec<Warning>,
+}
+
+/// Magnitude-squared coherence |P_xy|^2 / (P_xx P_yy), between 0 and 1. With one average it
+/// is identically 1 and carries no information (see `warnings`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Coherence {
+    pub frequency_hz: Vec<f64>,
+    pub values: Vec<f64>,
+    /// Always `1` (dimensionless).
+    pub unit: String,
+    pub settings: SpectralSettings,
+    pub warnings: Vec<Warning>,
+}
+
+/// All auto spectra of a set of channels and the cross spectra of chosen pairs, from one pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrossSpectra {
+    pub frequency_hz: Vec<f64>,
+    /// One auto spectrum per channel.
+    pub auto: Vec<Vec<f64>>,
+    /// The (i, j) pairs of `cross`, P_ij = <conj(X_i) X_j>.
+    pub pairs: Vec<(usize, usize)>,
+    pub cross: Vec<Vec<Complex64>>,
+    /// Channel units (empty where unknown).
+    pub units: Vec<String>,
+    pub settings: SpectralSettings,
+    pub warnings: Vec<Warning>,
+}
+
+impl CrossSpectra {
+    /// The auto spectrum of channel `i`.
+    pub fn psd(&self, i: usize) -> Option<Psd> {
+        let values = self.auto.get(i)?.clone();
+        Some(Psd {
+            frequency_hz: self.frequency_hz.clone(),
+            values,
+            unit: auto_unit(self.unit(i), self.settings.scaling),
+            settings: self.settings.clone(),
+            warnings: self.warnings.clone(),
+        })
+    }
+
+    /// The cross spectrum P_ij (conj of channel i times channel j); (j, i) of a computed pair
+    /// is its conjugate, (i, i) is the auto spectrum.
+    pub fn csd(&self, i: usize, j: usize) -> Option<Csd> {
+        let values = self.cross_values(i, j)?;
+        Some(Csd {
+            frequency_hz: self.frequency_hz.clone(),
+            values,
+            unit: cross_unit(self.unit(i), self.unit(j), self.settings.scaling),
+            settings: self.settings.clone(),
+            warnings: self.warnings.clone(),
+        })
+    }
+
+    /// Coherence between channels i and j.
+    pub fn coherence(&self, i: usize, j: usize) -> Option<Coherence> {
+        let pxy = self.cross_values(i, j)?;
+        let (pxx, pyy) = (self.auto.get(i)?, self.auto.get(j)?);
+        let values = pxy
+            .iter()
+            .zip(pxx)
+            .zip(pyy)
+            .map(|((p, a), b)| p.norm_sqr() / a / b)
+            .collect();
+        let mut warnings = self.warnings.clone();
+        if self.settings.averages == 1 {
+            warnings.push(Warning::new(
+                "coherence-one-average",
+                "coherence from a single segment is identically 1 and carries no information; use more averages",
+            ));
+        }
+        Some(Coherence {
+            frequency_hz: self.frequency_hz.clone(),
+            values,
+            unit: "1".into(),
+            settings: self.settings.clone(),
+            warnings,
+        })
+    }
+
+    fn unit(&self, i: usize) -> &str {
+        self.units.get(i).map_or("", |s| s.as_str())
+    }
+
+    fn cross_values(&self, i: usize, j: usize) -> Option<Vec<Complex64>> {
+        if i == j {
+            return Some(
+                self.auto
+                    .get(i)?
+                    .iter()
+                    .map(|&v| Complex64::new(v, 0.0))
+                    .collect(),
+            );
+        }
+        if let Some(p) = self.pairs.iter().position(|&q| q == (i, j)) {
+            return self.cross.get(p).cloned();
+        }
+        let p = self.pairs.iter().position(|&q| q == (j, i))?;
+        Some(self.cross.get(p)?.iter().map(|v| v.conj()).collect())
+    }
+}
+
+/// Streaming Welch estimator for one or more channels: owns the FFT plan, window and scratch
+/// buffers; [`push`](Self::push) blocks of any size, then [`finish`](Self::finish). Memory is
+/// proportional to nperseg times the number of channels (mean averaging), and the result is
+/// bit-identical for any way the record is cut into blocks.
+///
+/// ```
+/// use modalkit::spectral::{WelchAnalyzer, WelchConfig, welch};
+/// let x: Vec<f64> = (0..4000).map(|n| (0.3 * n as f64).sin()).collect();
+/// let cfg = WelchConfig::new(256);
+/// let mut a = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap();
+/// for block in x.chunks(333) {
+///     a.push(block).unwrap();
+/// }
+/// let streamed = a.finish().unwrap().psd(0).unwrap();
+/// assert_eq!(streamed.values, welch(&x, 1000.0, &cfg).unwrap().values);
+/// ```
+pub struct WelchAnalyzer {
+    fs: f64,
+    cfg: WelchConfig,
+    noverlap: usize,
+    nfft: usize,
+    nbins: usize,
+    window: Window,
+    fft: Arc<dyn RealToComplex<f64>>,
+    fft_in: Vec<f64>,
+    scratch: Vec<Complex64>,
+    spectra: Vec<Vec<Complex64>>,
+    pending: Vec<Vec<f64>>,
+    pairs: Vec<(usize, usize)>,
+    auto_sum: Vec<Vec<f64>>,
+    cross_sum: Vec<Vec<Complex64>>,
+    /// Segment spectra kept for median averaging (segment-major rows of nbins).
+    auto_segments: Vec<Vec<f64>>,
+    cross_segments: Vec<Vec<Complex64>>,
+    segments: usize,
+    samples: u64,
+    units: Vec<String>,
+    warnings: Vec<Warning>,
+}
+
+impl WelchAnalyzer {
+    /// An analyzer of `nchannels` channels at sample rate `fs` computing auto spectra only;
+    /// add cross spectra with [`with_pairs`](Self::with_pairs) or
+    /// [`with_all_pairs`](Self::with_all_pairs).
+    pub fn new(fs: f64, nchannels: usize, cfg: &WelchConfig) -> Result<Self, SpectralError> {
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(SpectralError::BadSampleRate(fs));
+        }
+        cfg.validate()?;
+        let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
+        let nfft = cfg.resolved_nfft();
+        let nbins = nfft / 2 + 1;
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        let scratch = fft.make_scratch_vec();
+        Ok(WelchAnalyzer {
+            fs,
+            noverlap: cfg.resolved_noverlap(),
+            nfft,
+            nbins,
+            window,
+            fft_in: vec![0.0; nfft],
+            scratch,
+            spectra: vec![vec![Complex64::new(0.0, 0.0); nbins]; nchannels],
+            pending: (0..nchannels)
+                .map(|_| Vec::with_capacity(cfg.nperseg))
+                .collect(),
+            pairs: Vec::new(),
+            auto_sum: vec![vec![0.0; nbins]; nchannels],
+            cross_sum: Vec::new(),
+            auto_segments: vec![Vec::new(); nchannels],
+            cross_segments: Vec::new(),
+            segments: 0,
+            samples: 0,
+            units: vec![String::new(); nchannels],
+            warnings: Vec::new(),
+            fft,
+            cfg: cfg.clone(),
+        })
+    }
+
+    /// Also compute the cross spectra P_ij = <conj(X_i) X_j> of these pairs.
+    pub fn with_pairs(mut self, pairs: &[(usize, usize)]) -> Result<Self, SpectralError> {
+        let n = self.pending.len();
+        for &(i, j) in pairs {
+            if i >= n || j >= n {
+                return Err(SpectralError::BadPair(i, j, n));
+            }
+        }
+        self.pairs = pairs.to_vec();
+        self.cross_sum = vec![vec![Complex64::new(0.0, 0.0); self.nbins]; pairs.len()];
+        self.cross_segments = vec![Vec::new(); pairs.len()];
+        Ok(self)
+    }
+
+    /// Also compute every cross spectrum P_ij with i < j (the full CSD matrix).
+    pub fn with_all_pairs(self) -> Result<Self, SpectralError> {
+        let n = self.pending.len();
+        let pairs: Vec<_> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .collect();
+        self.with_pairs(&pairs)
+    }
+
+    /// Channel units, used for the result units (`g` gives `g^2/Hz`).
+    pub fn with_units(mut self, units: &[String]) -> Self {
+        for (u, given) in self.units.iter_mut().zip(units) {
+            u.clone_from(given);
+        }
+        self
+    }
+
+    /// The window in use (with its correction factors).
+    pub fn window(&self) -> &Window {
+        &self.window
+    }
+
+    /// Segments completed so far.
+    pub fn segments(&self) -> usize {
+        self.segments
+    }
+
+    /// Pushes a block of a single-channel analyzer.
+    pub fn push(&mut self, block: &[f64]) -> Result<(), SpectralError> {
+        self.push_channels(&[block])
+    }
+
+    /// Pushes one block per channel (all equally long).
+    pub fn push_channels<S: AsRef<[f64]>>(&mut self, blocks: &[S]) -> Result<(), SpectralError> {
+        if blocks.len() != self.pending.len() {
+            return Err(SpectralError::ChannelCount {
+                expected: self.pending.len(),
+                got: blocks.len(),
+            });
+        }
+        let n = blocks.first().map_or(0, |b| b.as_ref().len());
+        for (c, b) in blocks.iter().enumerate() {
+            let b = b.as_ref();
+            if b.len() != n {
+                return Err(SpectralError::LengthMismatch(n, b.len()));
+            }
+            if let Some(i) = b.iter().position(|v| !v.is_finite()) {
+                return Err(SpectralError::NotFinite {
+                    channel: c,
+                    index: self.samples + i as u64,
+                    value: b[i],
+                });
+            }
+        }
+        let nperseg = self.cfg.nperseg;
+        let step = nperseg - self.noverlap;
+        let mut pos = 0;
+        while pos < n {
+            let have = self.pending.first().map_or(0, |p| p.len());
+            let take = (nperseg - have).min(n - pos);
+            for (p, b) in self.pending.iter_mut().zip(blocks) {
+                p.extend_from_slice(&b.as_ref()[pos..pos + take]);
+            }
+            pos += take;
+            if have + take == nperseg {
+                self.process_segment()?;
+                for p in &mut self.pending {
+                    p.drain(..step);
+                }
+            }
+        }
+        self.samples += n as u64;
+        Ok(())
+    }
+
+    fn process_segment(&mut self) -> Result<(), SpectralError> {
+        let nperseg = self.cfg.nperseg;
+        for (seg, spec) in self.pending.iter().zip(self.spectra.iter_mut()) {
+            let (head, tail) = self.fft_in.split_at_mut(nperseg);
+            detrend_window_into(seg, self.cfg.detrend, self.window.values(), head);
+            // realfft uses its input as scratch: the zero padding must be restored each time.
+            tail.fill(0.0);
+            self.fft
+                .process_with_scratch(&mut self.fft_in, spec, &mut self.scratch)
+                .map_err(|e| SpectralError::Fft(e.to_string()))?;
+        }
+        let median = self.cfg.average == Average::Median;
+        for (c, spec) in self.spectra.iter().enumerate() {
+            if median {
+                self.auto_segments[c].extend(spec.iter().map(|x| x.norm_sqr()));
+            } else {
+                for (s, x) in self.auto_sum[c].iter_mut().zip(spec) {
+                    *s += x.norm_sqr();
+                }
+            }
+        }
+        for (p, &(i, j)) in self.pairs.iter().enumerate() {
+            let (xi, xj) = (&self.spectra[i], &self.spectra[j]);
+            if median {
+                self.cross_segments[p].extend(xi.iter().zip(xj).map(|(a, b)| a.conj() * b));
+            } else {
+                for ((s, a), b) in self.cross_sum[p].iter_mut().zip(xi).zip(xj) {
+                    *s += a.conj() * b;
+                }
+            }
+        }
+        self.segments += 1;
+        Ok(())
+    }
+
+    fn settings(&self) -> SpectralSettings {
+        SpectralSettings {
+            window: self.cfg.window.name(),
+            symmetric: self.cfg.symmetric,
+            nperseg: self.cfg.nperseg,
+            noverlap: self.noverlap,
+            nfft: self.nfft,
+            detrend: self.cfg.detrend,
+            scaling: self.cfg.scaling,
+            onesided: self.cfg.onesided,
+            average: self.cfg.average,
+            averages: self.segments,
+            sample_rate_hz: self.fs,
+            df_hz: self.fs / self.nfft as f64,
+            enbw_hz: self.window.enbw_hz(self.fs),
+            enbw_bins: self.window.enbw_bins(),
+            coherent_gain: self.window.coherent_gain(),
+        }
+    }
+
+    /// Per-bin factor: the scaling divisor D and the one-sided doubling c_m.
+    fn bin_factors(&self) -> Vec<f64> {
+        let scale = match self.cfg.scaling {
+            Scaling::Density => 1.0 / (self.fs * self.window.sum_sq()),
+            Scaling::Spectrum => 1.0 / (self.window.sum() * self.window.sum()),
+        };
+        (0..self.nbins)
+            .map(|m| {
+                let unpaired = m == 0 || (self.nfft.is_multiple_of(2) && m == self.nfft / 2);
+                if self.cfg.onesided && !unpaired {
+                    2.0 * scale
+                } else {
+                    scale
+                }
+            })
+            .collect()
+    }
+
+    /// Averages the segments into the spectra. Errors when not even one segment was complete.
+    pub fn finish(self) -> Result<CrossSpectra, SpectralError> {
+        if self.segments == 0 {
+            return Err(if self.samples == 0 {
+                SpectralError::EmptyInput
+            } else {
+                SpectralError::TooShort {
+                    samples: self.samples,
+                    nperseg: self.cfg.nperseg,
+                }
+            });
+        }
+        let factors = self.bin_factors();
+        let k = self.segments;
+        let (auto, cross): (Vec<Vec<f64>>, Vec<Vec<Complex64>>) = match self.cfg.average {
+            Average::Mean => {
+                let kf = k as f64;
+                let auto = self
+                    .auto_sum
+                    .iter()
+                    .map(|s| s.iter().zip(&factors).map(|(v, f)| v / kf * f).collect())
+                    .collect();
+                let cross = self
+                    .cross_sum
+                    .iter()
+                    .map(|s| s.iter().zip(&factors).map(|(v, f)| v / kf * f).collect())
+                    .collect();
+                (auto, cross)
+            }
+            Average::Median => {
+                let bias = median_bias(k);
+                let nb = self.nbins;
+                let mut column = Vec::with_capacity(k);
+                let mut med = |rows: &[f64], m: usize| {
+                    column.clear();
+                    column.extend((0..k).map(|s| rows[s * nb + m]));
+                    median_of(&mut column)
+                };
+                let auto: Vec<Vec<f64>> = self
+                    .auto_segments
+                    .iter()
+                    .map(|rows| (0..nb).map(|m| med(rows, m) * factors[m] / bias).collect())
+                    .collect();
+                let mut cross = Vec::with_capacity(self.pairs.len());
+                for rows in &self.cross_segments {
+                    let re: Vec<f64> = rows.iter().map(|c| c.re).collect();
+                    let im: Vec<f64> = rows.iter().map(|c| c.im).collect();
+                    cross.push(
+                        (0..nb)
+                            .map(|m| Complex64::new(med(&re, m), med(&im, m)) * (factors[m] / bias))
+                            .collect(),
+                    );
+                }
+                (auto, cross)
+            }
+        };
+        let settings = self.settings();
+        let (frequency_hz, auto, cross) = if self.cfg.onesided {
+            let f = (0..self.nbins)
+                .map(|m| m as f64 * self.fs / self.nfft as f64)
+                .collect();
+            (f, auto, cross)
+        } else {
+            let n = self.nfft;
+            let f = (0..n)
+                .map(|m| {
+                    let signed = if m <= (n - 1) / 2 {
+                        m as f64
+                    } else {
+                        m as f64 - n as f64
+                    };
+                    signed * self.fs / n as f64
+                })
+                .collect();
+            let auto = auto
+                .iter()
+                .map(|h| (0..n).map(|m| h[m.min(n - m)]).collect())
+                .collect();
+            let cross = cross
+                .iter()
+                .map(|h| {
+                    (0..n)
+                        .map(|m| {
+                            if m < self.nbins {
+                                h[m]
+                            } else {
+                                h[n - m].conj()
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            (f, auto, cross)
+        };
+        Ok(CrossSpectra {
+            frequency_hz,
+            auto,
+            pairs: self.pairs,
+            cross,
+            units: self.units,
+            settings,
+            warnings: self.warnings,
+        })
+    }
+}
+
+/// numpy.median of a non-empty slice (mean of the two middle values for even length).
+fn median_of(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if !n.is_multiple_of(2) {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+fn whole_record(
+    channels: &[&[f64]],
+    fs: f64,
+    cfg: &WelchConfig,
+    pairs: &[(usize, usize)],
+) -> Result<CrossSpectra, SpectralError> {
+    let n = channels.first().map_or(0, |c| c.len());
+    if n == 0 {
+        return Err(SpectralError::EmptyInput);
+    }
+    if let Some(c) = channels.iter().find(|c| c.len() != n) {
+        return Err(SpectralError::LengthMismatch(n, c.len()));
+    }
+    let (cfg, warning) = cfg.capped(n);
+    let mut a = WelchAnalyzer::new(fs, channels.len(), &cfg)?.with_pairs(pairs)?;
+    a.warnings.extend(warning);
+    a.push_channels(channels)?;
+    a.finish()
+}
+
+/// Welch PSD of `x` sampled at `fs` (scipy.signal.welch). When nperseg exceeds the record it is
+/// reduced to the record length with a warning, as scipy does.
+///
+/// ```
+/// use modalkit::spectral::{WelchConfig, welch};
+/// // Unit-variance white noise has a one-sided density of 2 / fs (here 2/100 per Hz).
+/// let x: Vec<f64> = (0..20000).map(|n| if (n * 7919) % 2 == 0 { 1.0 } else { -1.0 }).collect();
+/// let p = welch(&x, 100.0, &WelchConfig::new(100)).unwrap();
+/// assert_eq!(p.frequency_hz.len(), 51);
+/// assert_eq!(p.unit, "1/Hz");
+/// assert_eq!(p.settings.averages, 399);
+/// ```
+pub fn welch(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Psd, SpectralError> {
+    let cs = whole_record(&[x], fs, cfg, &[])?;
+    cs.psd(0).ok_or(SpectralError::EmptyInput)
+}
+
+/// Cross spectral density P_xy = <conj(X) Y> (scipy.signal.csd: the FIRST argument is
+/// conjugated). `x` and `y` must be equally long.
+///
+/// ```
+/// use modalkit::spectral::{WelchConfig, csd, welch};
+/// let x: Vec<f64> = (0..2048).map(|n| (0.2 * n as f64).sin()).collect();
+/// let p = csd(&x, &x, 1.0, &WelchConfig::new(256)).unwrap();
+/// let a = welch(&x, 1.0, &WelchConfig::new(256)).unwrap();
+/// assert!(p.values.iter().zip(&a.values).all(|(c, r)| (c.re - r).abs() <= 1e-12 * r.abs().max(1e-30) && c.im == 0.0));
+/// ```
+pub fn csd(x: &[f64], y: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Csd, SpectralError> {
+    let cs = whole_record(&[x, y], fs, cfg, &[(0, 1)])?;
+    cs.csd(0, 1).ok_or(SpectralError::EmptyInput)
+}
+
+/// Magnitude-squared coherence |P_xy|^2 / (P_xx P_yy) (scipy.signal.coherence).
+///
+/// ```
+/// use modalkit::spectral::{WelchConfig, coherence};
+/// let x: Vec<f64> = (0..4096).map(|n| ((n * n) % 17) as f64).collect();
+/// let y: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
+/// let c = coherence(&x, &y, 1.0, &WelchConfig::new(256)).unwrap();
+/// assert!(c.values[1..].iter().all(|g| (g - 1.0).abs() < 1e-9));
+/// ```
+pub fn coherence(
+    x: &[f64],
+    y: &[f64],
+    fs: f64,
+    cfg: &WelchConfig,
+) -> Result<Coherence, SpectralError> {
+    let cs = whole_record(&[x, y], fs, cfg, &[(0, 1)])?;
+    cs.coherence(0, 1).ok_or(SpectralError::EmptyInput)
+}
