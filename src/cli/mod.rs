@@ -61,7 +61,7 @@ enum Command {
     #[command(subcommand)]
     Synth(synth::Command),
     /// The whole pipeline on a test's recordings, written as HTML, JSON and Markdown.
-    Report(report::Args),
+    Report(Box<report::Args>),
 }
 
 /// Runs the program and returns its exit code. Never panics outward: a panic is reported as

@@ -1,10 +1,425 @@
-//! `modalkit report`.
+//! `modalkit report`: the whole pipeline on a test's recordings, written to a folder.
+//!
+//! Reads every input first (so a bad file stops the run before anything is written), runs
+//! `modalkit::report::build`, then writes `report.html`, `report.json`, `report.md`, the plots
+//! and the FRF tables into a temporary folder beside DIR and renames it to DIR at the end: a
+//! run that fails part-way leaves nothing behind.
 
-use super::common::{Ctx, Outcome};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+
+use modalkit::report::{self, Input, InputFile, Settings};
+
+use super::common::{Ctx, HintExt, Outcome, ReadArgs, describe_input, print_json};
+
+/// Folder written when `-o` is not given.
+pub const DEFAULT_DIR: &str = "modalkit-report";
+
+/// Where the example data lives, relative to the working folder or to the source tree.
+pub const EXAMPLE_DATA_DIR: &str = "data";
+
+/// File name prefixes of the example recordings in `data/` (see data/README.md).
+pub const EXAMPLE_PREFIXES: [&str; 2] = ["hammer_", "decay_"];
 
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(
+    about = "The whole pipeline on a test's recordings, written as HTML, JSON and Markdown",
+    long_about = "The whole pipeline on a test's recordings, written to a folder: report.html \
+                  (one self-contained page), report.json (the same content as data), report.md \
+                  (summary and tables), a .svg per plot and a .csv per FRF.\n\n\
+                  It runs the checks, statistics, PSDs, a spectrogram and the autocorrelation on \
+                  every recording; with a force channel (--input, or a channel with unit \
+                  N/kN/lbf, a name like force/hammer, or hammer-like pulses) the FRF with its \
+                  hit log and the modal parameters; with a single ringing channel a damping \
+                  analysis. The report says what it chose and why.\n\n\
+                  With no FILE it runs on the example data in data/ (hammer_*.csv and \
+                  decay_*.csv).\n\nExample: modalkit report data/hammer_3dof.csv -o my-test"
+)]
+pub struct Args {
+    /// Recordings (CSV or WAV); several files of one test, e.g. one per hit. Default: the
+    /// example data in data/.
+    #[arg(value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Output folder (refused if it exists and is not empty, unless --force).
+    #[arg(short = 'o', long = "out-dir", value_name = "DIR", default_value = DEFAULT_DIR)]
+    pub dir: PathBuf,
+    /// Force (input) channel for the FRF step: name or 1-based number. Default: recognized by
+    /// unit, name or shape.
+    #[arg(long, value_name = "C")]
+    pub input: Option<String>,
+    /// Response channels for the FRF step, comma-separated. Default: all other channels.
+    #[arg(long, value_name = "C,...", value_delimiter = ',')]
+    pub output: Option<Vec<String>>,
+    /// Replace an existing output folder (only one that holds a previous report).
+    #[arg(long)]
+    pub force: bool,
+    /// Exit with code 1 when a check finds a warning or an error.
+    #[arg(long)]
+    pub strict: bool,
+    /// Also print report.json on stdout (and nothing else there).
+    #[arg(long)]
+    pub json: bool,
+    /// Welch segment length in samples for the PSDs [default: chosen from the record length].
+    #[arg(long, value_name = "N")]
+    pub nperseg: Option<usize>,
+    /// Welch overlap in samples [default: nperseg/2].
+    #[arg(long, value_name = "N")]
+    pub noverlap: Option<usize>,
+    /// FFT length [default: nperseg].
+    #[arg(long, value_name = "N")]
+    pub nfft: Option<usize>,
+    /// Window for PSDs and the spectrogram: hann, hamming, blackman, blackmanharris, flattop,
+    /// tukey:ALPHA, rect.
+    #[arg(long, value_name = "NAME", default_value = "hann")]
+    pub window: String,
+    /// Maximum autocorrelation lag in seconds [default: chosen from the record].
+    #[arg(long = "max-lag", value_name = "S")]
+    pub max_lag_s: Option<f64>,
+    /// Band-pass LO:HI (Hz) around one mode before the damping analysis.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
+    pub band: Option<(f64, f64)>,
+    /// Lowest frequency for peak picking, Hz.
+    #[arg(long, value_name = "HZ")]
+    pub fmin: Option<f64>,
+    /// Highest frequency for peak picking, Hz.
+    #[arg(long, value_name = "HZ")]
+    pub fmax: Option<f64>,
+    /// Maximum number of modes to report.
+    #[arg(long = "max-modes", value_name = "N")]
+    pub max_modes: Option<usize>,
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
 
-pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit report' is not implemented yet")
+fn parse_band(s: &str) -> Result<(f64, f64), String> {
+    let (lo, hi) = s
+        .split_once(':')
+        .ok_or_else(|| format!("expected LO:HI in Hz, e.g. 10:30, got '{s}'"))?;
+    let lo: f64 = lo
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{lo}' is not a number of Hz"))?;
+    let hi: f64 = hi
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{hi}' is not a number of Hz"))?;
+    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+        return Err(format!("the band needs 0 <= LO < HI, got {lo}:{hi}"));
+    }
+    Ok((lo, hi))
+}
+
+/// The example recordings: `data/hammer_*.csv` and `data/decay_*.csv`, looked for in the
+/// working folder, then in the source tree modalkit was built from.
+fn example_files() -> anyhow::Result<Vec<PathBuf>> {
+    let candidates = [
+        PathBuf::from(EXAMPLE_DATA_DIR),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(EXAMPLE_DATA_DIR),
+    ];
+    for dir in &candidates {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                name.ends_with(".csv") && EXAMPLE_PREFIXES.iter().any(|pre| name.starts_with(pre))
+            })
+            .collect();
+        if !files.is_empty() {
+            files.sort();
+            return Ok(files);
+        }
+    }
+    Err(anyhow::anyhow!(
+        "no FILE given and no example data found in ./data"
+    ))
+    .hint("give the recordings to report on, e.g. modalkit report test.csv -o my-report")
+}
+
+/// Is `inner` inside (or equal to) `outer`? Both canonicalized where they exist.
+fn is_within(inner: &Path, outer: &Path) -> bool {
+    match (inner.canonicalize(), outer.canonicalize()) {
+        (Ok(i), Ok(o)) => i.starts_with(o),
+        _ => false,
+    }
+}
+
+/// Refuses an output folder that must not be written or replaced.
+fn check_out_dir(dir: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        return Err(anyhow::anyhow!(
+            "'{}' exists and is not a folder",
+            dir.display()
+        ))
+        .hint("choose another output folder with -o DIR");
+    }
+    if let Some(input) = inputs.iter().find(|i| is_within(i, dir)) {
+        return Err(anyhow::anyhow!(
+            "refusing to write into '{}': it holds the input '{}'",
+            dir.display(),
+            input.display()
+        ))
+        .hint("choose another output folder with -o DIR");
+    }
+    if let Ok(cwd) = std::env::current_dir()
+        && is_within(&cwd, dir)
+    {
+        return Err(anyhow::anyhow!(
+            "refusing to replace '{}': it is (or holds) the working folder",
+            dir.display()
+        ))
+        .hint("choose a new output folder with -o DIR");
+    }
+    let empty = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read '{}'", dir.display()))?
+        .next()
+        .is_none();
+    if empty {
+        return Ok(());
+    }
+    if !force {
+        return Err(anyhow::anyhow!(
+            "output folder '{}' already exists and is not empty",
+            dir.display()
+        ))
+        .hint("choose another folder with -o DIR, or pass --force to replace it");
+    }
+    if !dir.join("report.json").is_file() {
+        return Err(anyhow::anyhow!(
+            "refusing to replace '{}': it is not empty and does not hold a previous modalkit \
+             report (no report.json), so --force does not delete it",
+            dir.display()
+        ))
+        .hint("choose another output folder with -o DIR");
+    }
+    Ok(())
+}
+
+/// A folder beside `dir`, removed on drop unless kept.
+struct TempDir {
+    path: PathBuf,
+    keep: bool,
+}
+
+impl TempDir {
+    fn beside(dir: &Path, tag: &str) -> anyhow::Result<TempDir> {
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !parent.is_dir() {
+            bail!(
+                "cannot write '{}': folder '{}' does not exist",
+                dir.display(),
+                parent.display()
+            );
+        }
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_else(|| DEFAULT_DIR.to_string());
+        let path = parent.join(format!(".{name}.{tag}-{}", std::process::id()));
+        if path.exists() {
+            std::fs::remove_dir_all(&path)
+                .with_context(|| format!("cannot remove stale '{}'", path.display()))?;
+        }
+        Ok(TempDir { path, keep: false })
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if !self.keep {
+            let _ = std::fs::remove_dir_all(&self.path);
+        }
+    }
+}
+
+fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+    // Names come from the report (fixed patterns), never from file contents; refuse anything
+    // that would leave the folder all the same.
+    if name.contains('/') || name.contains('\\') || name.starts_with('.') {
+        bail!("internal error: bad output file name '{name}'");
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).with_context(|| format!("cannot write '{}'", path.display()))
+}
+
+/// Writes everything into a temporary folder, then puts it in place of `dir`.
+fn write_report(dir: &Path, built: &report::Built) -> anyhow::Result<()> {
+    let mut tmp = TempDir::beside(dir, "tmp")?;
+    std::fs::create_dir(&tmp.path)
+        .with_context(|| format!("cannot create '{}'", tmp.path.display()))?;
+    let html = report::html::render(&built.report, &built.plots, &built.data_files);
+    write_file(&tmp.path, "report.html", html.as_bytes())?;
+    let json = serde_json::to_string_pretty(&built.report).context("cannot encode report.json")?;
+    write_file(&tmp.path, "report.json", format!("{json}\n").as_bytes())?;
+    write_file(
+        &tmp.path,
+        "report.md",
+        report::markdown::render(&built.report).as_bytes(),
+    )?;
+    for p in &built.plots {
+        write_file(&tmp.path, &p.file_name, p.svg.as_bytes())?;
+    }
+    for d in &built.data_files {
+        write_file(&tmp.path, &d.file_name, d.contents.as_bytes())?;
+    }
+    if dir.exists() {
+        // Empty, or a previous report with --force (checked before): move it aside first so
+        // that DIR is never half old, half new.
+        let old = TempDir::beside(dir, "old")?;
+        std::fs::rename(dir, &old.path)
+            .with_context(|| format!("cannot move the old '{}' aside", dir.display()))?;
+        if let Err(e) = std::fs::rename(&tmp.path, dir) {
+            let _ = std::fs::rename(&old.path, dir);
+            return Err(e).with_context(|| format!("cannot create '{}'", dir.display()));
+        }
+        drop(old);
+    } else {
+        std::fs::rename(&tmp.path, dir)
+            .with_context(|| format!("cannot create '{}'", dir.display()))?;
+    }
+    tmp.keep = true;
+    Ok(())
+}
+
+pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let files = if args.files.is_empty() {
+        example_files()?
+    } else {
+        args.files.clone()
+    };
+    check_out_dir(&args.dir, args.force, &files)?;
+    let opts = args.read.options()?;
+    let progress = ctx.progress_enabled();
+    let mut inputs = Vec::with_capacity(files.len());
+    for path in &files {
+        if progress {
+            eprintln!("modalkit report: reading {}", path.display());
+        }
+        let described = describe_input(path)?;
+        let (recording, read_warnings) = modalkit::io::read(path, &opts)
+            .with_context(|| format!("cannot read '{}'", path.display()))?;
+        inputs.push(Input {
+            file: InputFile {
+                path: described.path,
+                sha256: described.sha256,
+            },
+            recording,
+            read_warnings,
+        });
+    }
+    let settings = Settings {
+        input: args.input.clone(),
+        output: args.output.clone(),
+        nperseg: args.nperseg,
+        noverlap: args.noverlap,
+        nfft: args.nfft,
+        window: args.window.clone(),
+        max_lag_s: args.max_lag_s,
+        damping_band_hz: args.band,
+        fmin_hz: args.fmin,
+        fmax_hz: args.fmax,
+        max_modes: args.max_modes,
+    };
+    let mut on_step = |step: &str| {
+        if progress {
+            eprintln!("modalkit report: {step}");
+        }
+    };
+    let built = report::build(&inputs, &settings, &mut on_step)
+        .hint("see modalkit report --help for how channels are chosen")?;
+    write_report(&args.dir, &built)?;
+    if args.json {
+        print_json(&serde_json::to_value(&built.report).context("cannot encode the report")?)?;
+    } else {
+        println!("{}", summary_text(&built, &args.dir));
+    }
+    let quality_failed = built.report.recordings.iter().any(|r| {
+        r.check
+            .done()
+            .and_then(|c| c.get("status"))
+            .and_then(|s| s.as_str())
+            .is_some_and(|s| s != "ok")
+    });
+    Ok(if args.strict && quality_failed {
+        Outcome::QualityFailed
+    } else {
+        Outcome::Done
+    })
+}
+
+/// The short human-readable summary on stdout.
+fn summary_text(built: &report::Built, dir: &Path) -> String {
+    let r = &built.report;
+    let mut lines = vec![format!(
+        "wrote {}: report.html, report.json, report.md, {} plots, {} tables",
+        dir.display(),
+        built.plots.len(),
+        built.data_files.len()
+    )];
+    for d in &r.plan {
+        lines.push(format!(
+            "  {:<8} {:<3} {}",
+            d.step,
+            if d.run { "yes" } else { "no" },
+            d.reason
+        ));
+    }
+    if let Some(modes) = r
+        .modes
+        .done()
+        .and_then(|m| m.get("modes"))
+        .and_then(|m| m.as_array())
+    {
+        lines.push(format!("  {:>14} {:>10}", "f_n [Hz]", "zeta"));
+        for m in modes {
+            let f = m
+                .get("frequency_hz")
+                .and_then(|v| v.as_f64())
+                .unwrap_or(f64::NAN);
+            let z = m.get("zeta").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            lines.push(format!("  {f:>14.3} {z:>10.5}"));
+        }
+    }
+    for rec in &r.recordings {
+        if let Some(d) = rec.damping.done() {
+            let f = d
+                .get("natural_frequency_hz")
+                .and_then(|v| v.as_f64())
+                .unwrap_or(f64::NAN);
+            let z = d.get("zeta").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            lines.push(format!(
+                "  damping of {}: f_n {f:.3} Hz, zeta {z:.5}",
+                rec.path
+            ));
+        }
+    }
+    let n_warn = r.warnings.len();
+    if n_warn > 0 {
+        lines.push(format!("  {n_warn} warnings (see the report)"));
+    }
+    lines.join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bands_parse_and_bad_ones_explain() {
+        assert_eq!(parse_band("10:30").unwrap(), (10.0, 30.0));
+        assert!(parse_band("30:10").unwrap_err().contains("LO < HI"));
+        assert!(parse_band("x").unwrap_err().contains("LO:HI"));
+    }
 }

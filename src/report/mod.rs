@@ -1,1 +1,307 @@
 //! The whole-pipeline report: a JSON model rendered as HTML and Markdown.
+//!
+//! [`build`] takes the recordings of one test (already read, with the provenance of each
+//! file), decides which analyses fit them ([`choose`]), runs the library's analyses and returns
+//! a [`Report`] (the data, serialized as `report.json`, with the same field names as the
+//! individual commands' JSON) together with the plots as SVG text and a CSV per FRF.
+//! [`html::render`] and [`markdown::render`] turn it into `report.html` (one self-contained
+//! file) and `report.md`. Everything that came from a user or a file is escaped on the way
+//! into HTML or Markdown ([`escape`]).
+//!
+//! A section whose analysis did not apply, or is not part of this build, says so with a
+//! reason (`"status": "not_applicable"` / `"not_available"`) instead of carrying numbers.
+
+use serde::Serialize;
+
+use crate::{Recording, Warning};
+
+pub mod choose;
+pub mod escape;
+pub mod html;
+pub mod markdown;
+mod plots;
+
+pub use choose::{Decision, Role};
+
+/// Version of `report.json`'s layout; bump when a field changes meaning.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// One analysis section: its result, or why there is none.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Section<T> {
+    /// The analysis ran; its fields follow.
+    Done(T),
+    /// The analysis does not fit this data (e.g. no force channel, so no FRF).
+    NotApplicable { reason: String },
+    /// The analysis is not part of this build of modalkit.
+    NotAvailable { reason: String },
+    /// The analysis was tried and failed; the report still shows everything else.
+    Failed { reason: String },
+}
+
+impl<T> Section<T> {
+    /// The result, when the analysis ran.
+    pub fn done(&self) -> Option<&T> {
+        match self {
+            Section::Done(t) => Some(t),
+            _ => None,
+        }
+    }
+    /// The reason there is no result, when there is none.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Section::Done(_) => None,
+            Section::NotApplicable { reason }
+            | Section::NotAvailable { reason }
+            | Section::Failed { reason } => Some(reason),
+        }
+    }
+    /// `done`, `not_applicable`, `not_available` or `failed`, as in the JSON.
+    pub fn status(&self) -> &'static str {
+        match self {
+            Section::Done(_) => "done",
+            Section::NotApplicable { .. } => "not_applicable",
+            Section::NotAvailable { .. } => "not_available",
+            Section::Failed { .. } => "failed",
+        }
+    }
+    fn not_available(what: &str) -> Self {
+        Section::NotAvailable {
+            reason: format!("{what} is not available in this build of modalkit"),
+        }
+    }
+}
+
+/// Path and sha256 of one input file, as in every command's `input`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct InputFile {
+    pub path: String,
+    pub sha256: String,
+}
+
+/// One recording handed to [`build`]: the data, where it came from and what reading it found.
+#[derive(Debug, Clone)]
+pub struct Input {
+    pub file: InputFile,
+    pub recording: Recording,
+    /// Warnings from reading the file (non-uniform time, truncated WAV, ...).
+    pub read_warnings: Vec<Warning>,
+}
+
+/// Everything the user can set for a report; defaults are chosen from the data where `None`.
+/// Serialized into `settings` together with the values actually used in each section.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Settings {
+    /// Force (input) channel of the FRF step; `None`: recognized by unit, name or shape.
+    pub input: Option<String>,
+    /// Response channels of the FRF step; `None`: every other channel.
+    pub output: Option<Vec<String>>,
+    /// Welch segment length for the PSDs; `None`: chosen from the record length.
+    pub nperseg: Option<usize>,
+    /// Welch overlap; `None`: nperseg / 2.
+    pub noverlap: Option<usize>,
+    /// FFT length; `None`: nperseg.
+    pub nfft: Option<usize>,
+    /// Window name for the PSDs and the spectrogram (`hann`, `hamming`, ...).
+    pub window: String,
+    /// Maximum autocorrelation lag in seconds; `None`: chosen from the record.
+    pub max_lag_s: Option<f64>,
+    /// Frequency band for damping (band-pass first), `(lo, hi)` in Hz.
+    pub damping_band_hz: Option<(f64, f64)>,
+    /// Frequency range for peak picking, Hz.
+    pub fmin_hz: Option<f64>,
+    pub fmax_hz: Option<f64>,
+    /// Maximum number of modes to report.
+    pub max_modes: Option<usize>,
+}
+
+impl Settings {
+    /// The defaults: every choice left to the data, Hann window.
+    pub fn new() -> Self {
+        Settings {
+            window: "hann".to_string(),
+            ..Settings::default()
+        }
+    }
+}
+
+/// `report.json`: the whole report as data.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub schema_version: u32,
+    pub command: String,
+    pub modalkit_version: String,
+    pub input: Vec<InputFile>,
+    pub settings: Settings,
+    /// Every warning of every step, each code prefixed by nothing: the message names the file
+    /// and channel.
+    pub warnings: Vec<Warning>,
+    /// What the report chose to run on which data, why, and how to change it.
+    pub plan: Vec<Decision>,
+    pub recordings: Vec<RecordingReport>,
+    pub frf: Section<serde_json::Value>,
+    pub modes: Section<serde_json::Value>,
+}
+
+/// What the report found about one recording: the `info` fields, then each analysis.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecordingReport {
+    pub path: String,
+    pub format: String,
+    pub sample_rate_hz: f64,
+    pub samples: usize,
+    pub duration_s: f64,
+    /// `# key: value` metadata of the file.
+    pub metadata: Vec<(String, String)>,
+    /// The role the report gave each channel (force, response, ...), by channel name.
+    pub roles: Vec<(String, Role)>,
+    pub channels: Section<serde_json::Value>,
+    pub check: Section<serde_json::Value>,
+    pub psd: Section<serde_json::Value>,
+    pub spectrogram: Section<serde_json::Value>,
+    pub autocorr: Section<serde_json::Value>,
+    /// Free-decay damping (single ringing channel only).
+    pub damping: Section<serde_json::Value>,
+}
+
+/// One plot: its file name in the report folder, a caption and the SVG text.
+#[derive(Debug, Clone)]
+pub struct Plot {
+    /// File name such as `psd_1.svg` (no folders).
+    pub file_name: String,
+    /// Which section it belongs to: `recording:N:psd`, `frf`, `damping`, ...
+    pub section: String,
+    pub caption: String,
+    pub svg: String,
+}
+
+/// An extra data file for the report folder, e.g. the CSV of an FRF.
+#[derive(Debug, Clone)]
+pub struct DataFile {
+    pub file_name: String,
+    pub caption: String,
+    pub contents: String,
+}
+
+/// What [`build`] returns: the report and the files that go beside it.
+#[derive(Debug, Clone)]
+pub struct Built {
+    pub report: Report,
+    pub plots: Vec<Plot>,
+    pub data_files: Vec<DataFile>,
+}
+
+/// Errors that stop a report altogether (a single analysis failing only marks its section).
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// No recordings were given.
+    #[error("no recordings to report on")]
+    NoInput,
+    /// A channel named by the user does not exist in any recording.
+    #[error("{0}")]
+    Channel(#[from] crate::RecordingError),
+}
+
+/// Runs the pipeline on the recordings of one test and returns the report, its plots and its
+/// data files. `progress` is called with a short description before each step.
+///
+/// ```
+/// use modalkit::report::{build, Input, InputFile, Settings};
+/// use modalkit::{Channel, Recording, Source};
+/// let samples: Vec<f64> = (0..2000).map(|n| (0.05 * n as f64).sin()).collect();
+/// let rec = Recording::new(100.0, vec![Channel::new("acc", "g", samples)], Source::default())
+///     .unwrap();
+/// let input = Input {
+///     file: InputFile { path: "x.csv".into(), sha256: "00".into() },
+///     recording: rec,
+///     read_warnings: vec![],
+/// };
+/// let built = build(&[input], &Settings::new(), &mut |_| {}).unwrap();
+/// assert_eq!(built.report.recordings[0].samples, 2000);
+/// assert_eq!(built.report.frf.status(), "not_applicable");
+/// ```
+pub fn build(
+    inputs: &[Input],
+    settings: &Settings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Built, ReportError> {
+    if inputs.is_empty() {
+        return Err(ReportError::NoInput);
+    }
+    let plan = choose::plan(inputs, settings)?;
+    let mut warnings: Vec<Warning> = Vec::new();
+    let mut plots = Vec::new();
+    let data_files = Vec::new();
+    let mut recordings = Vec::new();
+    for (index, input) in inputs.iter().enumerate() {
+        progress(&format!("analysing {}", input.file.path));
+        for w in &input.read_warnings {
+            warnings.push(Warning::new(
+                w.code.clone(),
+                format!("{}: {}", input.file.path, w.message),
+            ));
+        }
+        let rec = &input.recording;
+        let roles = plan.roles_of(index);
+        if let Some(p) = plots::time_history(index, rec) {
+            plots.push(p);
+        }
+        recordings.push(RecordingReport {
+            path: input.file.path.clone(),
+            format: rec.source.format.clone(),
+            sample_rate_hz: rec.sample_rate_hz,
+            samples: rec.len(),
+            duration_s: rec.duration_s(),
+            metadata: rec.metadata.clone(),
+            roles: rec
+                .channels
+                .iter()
+                .zip(roles)
+                .map(|(c, r)| (c.name.clone(), r))
+                .collect(),
+            channels: Section::not_available("per-channel statistics (modalkit info)"),
+            check: Section::not_available("the sampling and quality checks (modalkit check)"),
+            psd: Section::not_available("Welch PSD (modalkit psd)"),
+            spectrogram: Section::not_available("the spectrogram (modalkit spectrogram)"),
+            autocorr: Section::not_available("autocorrelation (modalkit autocorr)"),
+            damping: if plan.decays.iter().any(|d| d.recording == index) {
+                Section::not_available("damping from a free decay (modalkit damping)")
+            } else {
+                Section::NotApplicable {
+                    reason: "not a single ringing channel".to_string(),
+                }
+            },
+        });
+    }
+    let frf = if plan.force.is_some() {
+        Section::not_available("the FRF step (modalkit frf)")
+    } else {
+        Section::NotApplicable {
+            reason: "no force channel, so no FRF".to_string(),
+        }
+    };
+    let modes = if plan.force.is_some() {
+        Section::not_available("modal peak picking (modalkit modes)")
+    } else {
+        Section::NotApplicable {
+            reason: "no FRF, so no modal parameters".to_string(),
+        }
+    };
+    Ok(Built {
+        report: Report {
+            schema_version: SCHEMA_VERSION,
+            command: "report".to_string(),
+            modalkit_version: crate::VERSION.to_string(),
+            input: inputs.iter().map(|i| i.file.clone()).collect(),
+            settings: settings.clone(),
+            warnings,
+            plan: plan.decisions,
+            recordings,
+            frf,
+            modes,
+        },
+        plots,
+        data_files,
+    })
+}

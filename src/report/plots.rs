@@ -1,0 +1,124 @@
+//! The report's plots, drawn with [`crate::plot`] (plotters escapes the text it writes into the
+//! SVG, so channel names in legends and titles cannot inject markup; a test checks it).
+
+use super::Plot;
+use crate::Recording;
+use crate::plot::{Axis, Panel, Series, render};
+
+/// Plot size in pixels: fits a laptop screen and an A4 page at the report's column width.
+pub const PLOT_WIDTH: u32 = 860;
+/// Height of one panel.
+pub const PANEL_HEIGHT: u32 = 260;
+
+/// Points drawn per time-history trace: a min/max pair per bucket keeps every peak visible
+/// while the SVG stays small however long the record is.
+pub const TIME_HISTORY_BUCKETS: usize = 1000;
+
+/// Min/max decimation of `samples` into at most `buckets` pairs of (time, value) points.
+pub fn min_max_decimate(samples: &[f64], fs: f64, buckets: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = samples.len();
+    if n == 0 || buckets == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    if n <= 2 * buckets {
+        let t = (0..n).map(|i| i as f64 / fs).collect();
+        return (t, samples.to_vec());
+    }
+    let mut t = Vec::with_capacity(2 * buckets);
+    let mut y = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let lo = b * n / buckets;
+        let hi = ((b + 1) * n / buckets).max(lo + 1).min(n);
+        let chunk = &samples[lo..hi];
+        let (mut imin, mut imax) = (0, 0);
+        for (i, v) in chunk.iter().enumerate() {
+            if *v < chunk[imin] {
+                imin = i;
+            }
+            if *v > chunk[imax] {
+                imax = i;
+            }
+        }
+        // Keep the pair in time order so the line does not zig-zag backwards.
+        let (a, c) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
+        for i in [a, c] {
+            t.push((lo + i) as f64 / fs);
+            y.push(chunk[i]);
+        }
+    }
+    (t, y)
+}
+
+/// One panel per channel with its time history.
+pub fn time_history(index: usize, rec: &Recording) -> Option<Plot> {
+    if rec.is_empty() {
+        return None;
+    }
+    let panels: Vec<Panel> = rec
+        .channels
+        .iter()
+        .map(|ch| {
+            let (t, y) = min_max_decimate(&ch.samples, rec.sample_rate_hz, TIME_HISTORY_BUCKETS);
+            let unit = if ch.unit.is_empty() {
+                "as recorded"
+            } else {
+                &ch.unit
+            };
+            Panel::new(
+                ch.label(),
+                Axis::linear("time [s]"),
+                Axis::linear(format!("{} [{unit}]", ch.name)),
+            )
+            .with(Series::line("", t, y))
+        })
+        .collect();
+    let height = PANEL_HEIGHT * panels.len().clamp(1, 4) as u32;
+    let svg = render(&panels, PLOT_WIDTH, height).ok()?;
+    Some(Plot {
+        file_name: format!("time_{}.svg", index + 1),
+        section: format!("recording:{index}:time"),
+        caption: "Time history of each channel (min/max per pixel column)".to_string(),
+        svg,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_the_extremes() {
+        let mut x = vec![0.0; 100_000];
+        x[12_345] = 7.0;
+        x[99_999] = -3.0;
+        let (t, y) = min_max_decimate(&x, 1000.0, 100);
+        assert_eq!(y.len(), 200);
+        assert!(y.contains(&7.0) && y.contains(&-3.0));
+        assert!(t.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    #[test]
+    fn plot_text_from_files_is_escaped_by_plotters() {
+        let rec = Recording::new(
+            10.0,
+            vec![crate::Channel::new(
+                "<script>alert(1)</script>",
+                "\"><b>",
+                (0..50).map(f64::from).collect(),
+            )],
+            crate::Source::default(),
+        )
+        .unwrap();
+        let svg = time_history(0, &rec).unwrap().svg;
+        assert!(
+            !svg.contains("<script"),
+            "plotters wrote the name unescaped"
+        );
+        assert!(!svg.contains("<b>"));
+        assert!(svg.contains("&lt;script&gt;"));
+    }
+}

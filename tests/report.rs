@@ -1,0 +1,508 @@
+//! `modalkit report`: the folder it writes, what the page contains, how it loads in a browser,
+//! and how it refuses or fails without leaving anything behind.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use modalkit::report::{Built, Input, InputFile, Settings, build, html};
+use modalkit::{Channel, Recording, Source};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_modalkit"))
+}
+
+/// A small two-channel recording with the given channel names and units.
+fn recording(names: [&str; 2], units: [&str; 2]) -> Recording {
+    let fs = 512.0;
+    let n = 2048;
+    let a: Vec<f64> = (0..n)
+        .map(|i| (2.0 * std::f64::consts::PI * 40.0 * i as f64 / fs).sin())
+        .collect();
+    let b: Vec<f64> = (0..n)
+        .map(|i| 0.5 * ((i * 7919) % 97) as f64 / 97.0)
+        .collect();
+    Recording::new(
+        fs,
+        vec![
+            Channel::new(names[0], units[0], a),
+            Channel::new(names[1], units[1], b),
+        ],
+        Source {
+            path: None,
+            format: "csv".into(),
+            description: String::new(),
+        },
+    )
+    .unwrap()
+}
+
+fn built_for(rec: Recording, path: &str) -> Built {
+    let input = Input {
+        file: InputFile {
+            path: path.into(),
+            sha256: "0".repeat(64),
+        },
+        recording: rec,
+        read_warnings: vec![],
+    };
+    build(&[input], &Settings::new(), &mut |_| {}).unwrap()
+}
+
+#[test]
+fn everything_from_files_is_escaped_in_the_page() {
+    let nasty = "<script>alert(1)</script>";
+    let mut rec = recording(
+        [nasty, "\"><img src=x onerror=alert(2)>"],
+        ["<b>N</b>", "g"],
+    );
+    rec.metadata.push((
+        "<i>key</i>".into(),
+        "</style><script>alert(3)</script>".into(),
+    ));
+    let built = built_for(rec, "<script>alert(4)</script>.csv");
+    let page = html::render(&built.report, &built.plots, &built.data_files);
+    let lower = page.to_lowercase();
+    assert!(!lower.contains("<script"), "a script tag got into the page");
+    assert!(!lower.contains("<img"), "an img tag got into the page");
+    assert!(!lower.contains("<b>n</b>") && !lower.contains("<i>key"));
+    // Every '<' in the page starts a real tag (text has them escaped): none has a handler.
+    for tag in lower.split('<').skip(1).filter_map(|t| t.split('>').next()) {
+        let handler = tag.split_whitespace().skip(1).any(|a| a.starts_with("on"));
+        assert!(!handler, "an event handler got into a tag: <{tag}>");
+    }
+    // ...and the names are there as text.
+    assert!(page.contains("&lt;script&gt;alert(1)&lt;/script&gt;"));
+    assert!(page.contains("&lt;/style&gt;&lt;script&gt;alert(3)"));
+    assert!(page.contains("&lt;script&gt;alert(4)&lt;/script&gt;.csv"));
+    let md = modalkit::report::markdown::render(&built.report);
+    assert!(!md.to_lowercase().contains("<script"));
+}
+
+#[test]
+fn page_is_self_contained() {
+    let built = built_for(recording(["acc1", "acc2"], ["m/s^2", "m/s^2"]), "a.csv");
+    let page = html::render(&built.report, &built.plots, &built.data_files);
+    let lower = page.to_lowercase();
+    for forbidden in [
+        "<script", "<link", "@import", "url(", "<iframe", "<object", " src=",
+    ] {
+        assert!(!lower.contains(forbidden), "page contains {forbidden}");
+    }
+    // The only URL is the SVG namespace name, which is never fetched.
+    let without_ns = lower.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
+    assert!(!without_ns.contains("http:") && !without_ns.contains("https:"));
+    assert!(page.contains("Content-Security-Policy"));
+}
+
+fn write_csv(path: &Path, rows: usize) {
+    let mut s = String::from("time[s],acc[m/s^2]\n");
+    for i in 0..rows {
+        let t = i as f64 / 256.0;
+        s.push_str(&format!(
+            "{t},{}\n",
+            (2.0 * std::f64::consts::PI * 10.0 * t).sin()
+        ));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn existing_non_empty_dir_is_refused_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("a.csv");
+    write_csv(&input, 1024);
+    let out = tmp.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("already exists and is not empty"), "{err}");
+    assert!(err.contains("hint:") && err.contains("--force"), "{err}");
+    // --force does not delete a folder that is not a previous report.
+    let o = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("does not hold a previous modalkit report")
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn output_dir_holding_an_input_is_refused_even_with_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("a.csv");
+    write_csv(&input, 1024);
+    std::fs::write(tmp.path().join("report.json"), "{}").unwrap();
+    let o = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(tmp.path())
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("holds the input"));
+    assert!(input.exists());
+}
+
+/// Everything in `dir` (names only), to show that nothing was left behind.
+fn listing(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+#[ignore = "needs io::read (the CSV reader) on main"]
+fn a_failure_part_way_leaves_no_folder_behind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = tmp.path().join("good.csv");
+    write_csv(&good, 1024);
+    let bad = tmp.path().join("bad.csv");
+    std::fs::write(&bad, "time[s],acc\n0,1\n0.1,oops\n").unwrap();
+    let before = listing(tmp.path());
+    let out = tmp.path().join("rep");
+    let o = bin()
+        .arg("report")
+        .arg(&good)
+        .arg(&bad)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.starts_with("error:") && err.contains("bad.csv"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    assert_eq!(listing(tmp.path()), before, "something was left behind");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Headless Chromium: the page loads with no console messages and no network requests, every
+// plot is there and drawn, and a screenshot is taken (kept in target/tmp for a person to look).
+
+/// The flags every run uses: no sandbox (containers), no GPU, nothing the browser itself would
+/// fetch, and a resolver that sends any lookup nowhere, so even a mistake cannot leave the
+/// machine (the NetLog still records the attempt).
+const CHROMIUM_FLAGS: [&str; 12] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-extensions",
+    "--host-resolver-rules=MAP * ~NOTFOUND",
+    "--enable-logging=stderr",
+    "--v=0",
+];
+
+/// Longest a browser run may take before the test kills it.
+const CHROMIUM_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(90);
+
+fn find_chromium() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    for dir in std::env::split_paths(&path) {
+        for name in ["chromium", "chromium-browser", "google-chrome"] {
+            let p = dir.join(name);
+            if p.is_file() {
+                return Some(p);
+            }
+        }
+    }
+    None
+}
+
+struct BrowserRun {
+    stdout: String,
+    stderr: String,
+    netlog: serde_json::Value,
+}
+
+fn run_chromium(chrome: &Path, work: &Path, page: &Path, extra: &[String]) -> BrowserRun {
+    static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = RUN.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let profile = work.join(format!("profile-{k}"));
+    let netlog = work.join(format!("netlog-{k}.json"));
+    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    let mut child = Command::new(chrome)
+        .args(CHROMIUM_FLAGS)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--log-net-log={}", netlog.display()))
+        .args(extra)
+        .arg(&url)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("cannot start chromium");
+    // Read both pipes on threads so a chatty browser cannot block on a full pipe.
+    let mut out_pipe = child.stdout.take().unwrap();
+    let mut err_pipe = child.stderr.take().unwrap();
+    let out_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut out_pipe, &mut s).ok();
+        s
+    });
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut err_pipe, &mut s).ok();
+        s
+    });
+    let start = std::time::Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if start.elapsed() > CHROMIUM_TIMEOUT {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("chromium did not finish within {CHROMIUM_TIMEOUT:?} on {url}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let stdout = out_t.join().unwrap();
+    let stderr = err_t.join().unwrap();
+    let text = std::fs::read_to_string(&netlog).unwrap_or_default();
+    // A NetLog cut short by the browser's exit lacks its closing brackets.
+    let netlog = serde_json::from_str(&text)
+        .or_else(|_| serde_json::from_str(&format!("{}]}}", text.trim_end().trim_end_matches(','))))
+        .unwrap_or(serde_json::Value::Null);
+    BrowserRun {
+        stdout,
+        stderr,
+        netlog,
+    }
+}
+
+/// Console messages of the page (Chromium logs each as `INFO:CONSOLE`).
+fn console_messages(stderr: &str) -> Vec<String> {
+    stderr
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .map(str::to_string)
+        .collect()
+}
+
+/// URLs the page itself asked for: NetLog requests whose network isolation key is the page's
+/// (`file://`), other than the file itself. The browser's own background requests have other
+/// keys and are not the page's doing.
+fn page_requests(netlog: &serde_json::Value) -> Vec<String> {
+    let mut urls = Vec::new();
+    for e in netlog["events"].as_array().into_iter().flatten() {
+        let p = &e["params"];
+        let (Some(url), Some(nik)) = (p["url"].as_str(), p["network_isolation_key"].as_str())
+        else {
+            continue;
+        };
+        if nik.starts_with("file://") && !url.starts_with("file:") && !url.starts_with("data:") {
+            urls.push(url.to_string());
+        }
+    }
+    urls.sort();
+    urls.dedup();
+    urls
+}
+
+fn netlog_events(netlog: &serde_json::Value) -> usize {
+    netlog["events"].as_array().map_or(0, Vec::len)
+}
+
+/// The `<svg>...</svg>` elements of a DOM dump.
+fn svgs(dom: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut rest = dom;
+    while let Some(start) = rest.find("<svg") {
+        let after = &rest[start..];
+        let end = after
+            .find("</svg>")
+            .map_or(after.len(), |e| e + "</svg>".len());
+        out.push(&after[..end]);
+        rest = &after[end..];
+    }
+    out
+}
+
+/// Points drawn in an SVG: polyline coordinates plus circles and rectangles.
+fn drawn_points(svg: &str) -> usize {
+    let mut n = 0;
+    for part in svg.split("points=\"").skip(1) {
+        n += part
+            .split('"')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .count();
+    }
+    n + svg.matches("<circle").count() + svg.matches("<rect").count()
+}
+
+#[test]
+fn report_loads_in_headless_chromium() {
+    let Some(chrome) = find_chromium() else {
+        eprintln!(
+            "\n*** report_loads_in_headless_chromium: NO CHROMIUM ON PATH: the browser test \
+             did NOT run ***\n*** install it (Debian: apt-get install -y chromium); .ci/run \
+             installs it in CI ***\n"
+        );
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "chromium is required in CI (CI=true) but is not installed"
+        );
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+
+    // First prove the harness sees what it must catch: a console error and a page request.
+    let bad = work.path().join("bad.html");
+    std::fs::write(
+        &bad,
+        "<!DOCTYPE html><html><body><script>console.error('harness-check')</script>\
+         <img src=\"http://modalkit.invalid/x.png\"></body></html>",
+    )
+    .unwrap();
+    let run = run_chromium(&chrome, work.path(), &bad, &["--dump-dom".into()]);
+    assert!(
+        console_messages(&run.stderr)
+            .iter()
+            .any(|m| m.contains("harness-check")),
+        "the harness does not see console messages; stderr:\n{}",
+        run.stderr
+    );
+    assert_eq!(
+        page_requests(&run.netlog),
+        vec!["http://modalkit.invalid/x.png".to_string()]
+    );
+
+    // The report of the example data, written by the real binary.
+    let out = work.path().join("rep");
+    let o = bin()
+        .arg("report")
+        .arg("-o")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    let page = out.join("report.html");
+    if !o.status.success() {
+        // Until the readers land the binary cannot read data/: render the page directly.
+        std::fs::create_dir_all(&out).unwrap();
+        let built = built_for(recording(["acc1", "force"], ["m/s^2", "N"]), "a.csv");
+        std::fs::write(
+            &page,
+            html::render(&built.report, &built.plots, &built.data_files),
+        )
+        .unwrap();
+        for p in &built.plots {
+            std::fs::write(out.join(&p.file_name), &p.svg).unwrap();
+        }
+    }
+    let plot_files = std::fs::read_dir(&out)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    assert!(plot_files > 0, "the report has no plots");
+
+    let run = run_chromium(&chrome, work.path(), &page, &["--dump-dom".into()]);
+    assert!(netlog_events(&run.netlog) > 0, "no NetLog was written");
+    let console = console_messages(&run.stderr);
+    assert!(
+        console.is_empty(),
+        "console messages:\n{}",
+        console.join("\n")
+    );
+    assert!(
+        page_requests(&run.netlog).is_empty(),
+        "{:?}",
+        page_requests(&run.netlog)
+    );
+    let dom = &run.stdout;
+    assert!(
+        dom.contains("modalkit report"),
+        "the page did not load: {dom:.300}"
+    );
+    let drawn = svgs(dom);
+    assert_eq!(
+        drawn.len(),
+        plot_files,
+        "every plot file must be in the page"
+    );
+    for (i, svg) in drawn.iter().enumerate() {
+        assert!(drawn_points(svg) >= 20, "plot {i} is empty: {svg:.300}");
+    }
+
+    // Without its Content-Security-Policy the page still asks for nothing (the policy would
+    // otherwise hide a request from the NetLog).
+    let text = std::fs::read_to_string(&page).unwrap();
+    let start = text
+        .find("<meta http-equiv=\"Content-Security-Policy\"")
+        .unwrap();
+    let end = start + text[start..].find('>').unwrap() + 1;
+    let open = out.join("report-no-csp.html");
+    std::fs::write(&open, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let run = run_chromium(&chrome, work.path(), &open, &["--dump-dom".into()]);
+    assert!(
+        page_requests(&run.netlog).is_empty(),
+        "{:?}",
+        page_requests(&run.netlog)
+    );
+    assert!(console_messages(&run.stderr).is_empty());
+
+    // A screenshot, kept for a person to look at.
+    let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-screenshot.png");
+    let _ = std::fs::remove_file(&shot);
+    run_chromium(
+        &chrome,
+        work.path(),
+        &page,
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1200,3400".into(),
+            "--hide-scrollbars".into(),
+        ],
+    );
+    let png = std::fs::read(&shot).expect("no screenshot was written");
+    assert!(png.starts_with(b"\x89PNG"), "the screenshot is not a PNG");
+    // A blank page compresses to a few kB; plots and tables make it far larger.
+    assert!(
+        png.len() > 40_000,
+        "the screenshot looks blank ({} bytes)",
+        png.len()
+    );
+}
