@@ -12,8 +12,8 @@ use serde::Serialize;
 use serde_json::{Map, Value, json};
 use sha2::{Digest, Sha256};
 
-use modalkit::Warning;
-use modalkit::io::{Format, ReadOptions};
+use modalkit::io::{self, Format, ReadOptions};
+use modalkit::{Recording, Warning};
 
 /// Version of the JSON documents' layout; bump when a field changes meaning.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -128,6 +128,27 @@ impl ReadArgs {
             names: self.names.clone(),
             units: self.units.clone(),
         })
+    }
+}
+
+/// Reads a whole input file with the reader flags: errors carry the file name, line and column
+/// and a hint; warnings are returned for the JSON document (and for [`print_warnings`]).
+pub fn load(path: &Path, read: &ReadArgs) -> anyhow::Result<(Recording, Vec<Warning>)> {
+    let src = open_input(path, read)?;
+    io::drain(src).map_err(with_io_hint)
+}
+
+/// Opens an input file for streaming (block by block, memory independent of its length).
+pub fn open_input(path: &Path, read: &ReadArgs) -> anyhow::Result<Box<dyn io::FrameSource>> {
+    let opts = read.options()?;
+    io::open(path, &opts).map_err(with_io_hint)
+}
+
+/// Turns a reader error into an anyhow error with its hint attached.
+pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
+    match err.hint() {
+        Some(h) => anyhow::Error::new(err).context(Hint(h)),
+        None => anyhow::Error::new(err),
     }
 }
 

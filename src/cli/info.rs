@@ -1,10 +1,182 @@
-//! `modalkit info`.
+//! `modalkit info`: what is in a recording, computed in one streaming pass.
 
-use super::common::{Ctx, Outcome};
+use std::path::PathBuf;
+
+use serde_json::{Map, Value, json};
+
+use modalkit::io::{self, CLIP_MIN_RUN, Summary};
+
+use super::common::{
+    Ctx, Outcome, ReadArgs, describe_input, json_document, open_input, print_json, print_warnings,
+    with_io_hint,
+};
 
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Recording to describe (CSV or WAV).
+    pub file: PathBuf,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Print one JSON document on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit info' is not implemented yet")
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let mut src = open_input(&args.file, &args.read)?;
+    let summary = io::summarize(src.as_mut()).map_err(with_io_hint)?;
+    if args.json {
+        let input = describe_input(&args.file)?;
+        let settings = json!({
+            "format": summary.format.name(),
+            "fs": args.read.fs,
+            "scale": args.read.scale,
+            "names": args.read.names,
+            "units": args.read.units,
+            "clip_min_run": CLIP_MIN_RUN,
+        });
+        let doc = json_document(
+            "info",
+            serde_json::to_value(&input)?,
+            settings,
+            &summary.warnings,
+            body(&summary),
+        );
+        print_json(&doc)?;
+    } else {
+        print_table(&args.file, &summary);
+        print_warnings(&summary.warnings);
+    }
+    Ok(Outcome::Done)
+}
+
+/// JSON for a number that may be absent.
+fn num(x: Option<f64>) -> Value {
+    x.filter(|v| v.is_finite())
+        .map_or(Value::Null, |v| json!(v))
+}
+
+fn body(s: &Summary) -> Value {
+    let channels: Vec<Value> = s
+        .channels
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.name,
+                "unit": c.unit,
+                "min": num(Some(c.min)),
+                "max": num(Some(c.max)),
+                "mean": c.mean,
+                "rms": c.rms,
+                "std": c.std,
+                "peak": num(Some(c.peak)),
+                "crest_factor": num(c.crest_factor),
+                "clipped_samples": c.clipped_samples,
+                "clipping": {
+                    "at_full_scale": c.clipping.at_full_scale,
+                    "stuck_runs": c.clipping.stuck_runs,
+                    "stuck_samples": c.clipping.stuck_samples,
+                    "longest_run": c.clipping.longest_run,
+                },
+            })
+        })
+        .collect();
+    let metadata: Map<String, Value> = s
+        .metadata
+        .iter()
+        .map(|(k, v)| (k.clone(), json!(v)))
+        .collect();
+    json!({
+        "format": s.format.name(),
+        "description": s.source.description,
+        "sample_rate_hz": s.sample_rate_hz,
+        "samples": s.samples,
+        "duration_s": s.duration_s,
+        "channels": channels,
+        "metadata": metadata,
+    })
+}
+
+/// A number with about 6 significant digits, without trailing zeros.
+fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let exp = x.abs().log10().floor() as i32;
+    if (-4..6).contains(&exp) {
+        let decimals = (5 - exp).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.5e}")
+    }
+}
+
+fn print_table(path: &std::path::Path, s: &Summary) {
+    println!("file         {}", path.display());
+    println!(
+        "format       {} ({})",
+        s.format.name(),
+        s.source.description
+    );
+    println!("sample rate  {} Hz", short(s.sample_rate_hz));
+    println!("samples      {} per channel", s.samples);
+    println!("duration     {} s", short(s.duration_s));
+    for (k, v) in &s.metadata {
+        println!("metadata     {k}: {v}");
+    }
+    let header = [
+        "channel", "unit", "min", "max", "mean", "rms", "peak", "crest", "clipped",
+    ];
+    let rows: Vec<[String; 9]> = s
+        .channels
+        .iter()
+        .map(|c| {
+            [
+                c.name.clone(),
+                if c.unit.is_empty() {
+                    "-".into()
+                } else {
+                    c.unit.clone()
+                },
+                short(c.min),
+                short(c.max),
+                short(c.mean),
+                short(c.rms),
+                short(c.peak),
+                c.crest_factor.map_or("-".into(), short),
+                c.clipped_samples.to_string(),
+            ]
+        })
+        .collect();
+    let mut widths = header.map(str::len);
+    for r in &rows {
+        for (w, cell) in widths.iter_mut().zip(r) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let parts: Vec<String> = cells
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(i, (c, w))| {
+                if i < 2 {
+                    format!("{c:<w$}")
+                } else {
+                    format!("{c:>w$}")
+                }
+            })
+            .collect();
+        println!("{}", parts.join("  ").trim_end());
+    };
+    println!();
+    line(&header.map(String::from));
+    for r in &rows {
+        line(r);
+    }
 }

@@ -1,15 +1,60 @@
 //! Readers (and writers) for recordings: CSV and WAV, whole-file and streaming.
 //!
-//! The contract other modules rely on (owned by the io work; keep these signatures):
 //! - [`open`] returns a [`FrameSource`] that yields blocks of frames in memory independent of
-//!   the file length; [`read`] builds a whole [`Recording`] on top of it.
+//!   the file length; [`read`] builds a whole [`Recording`] on top of it (one implementation).
 //! - [`ReadOptions`] carries the user's `--format`, `--fs`, `--scale`, `--names`, `--units`.
+//! - [`write_csv`] and [`write_wav`] write a [`Recording`] back out.
+//! - [`summarize`] computes per-channel statistics and clipping in one streaming pass.
+//!
+//! Conventions (see `docs/io.md`):
+//! - CSV: first non-comment line is the header, cells `name[unit]`, `name [unit]` or
+//!   `name (unit)`; `#` lines are comments, `# key: value` before the header are metadata; a
+//!   first column `time`/`t` (seconds, or `[ms]`/`[us]`) gives the sample rate; delimiter `,` `;`
+//!   or tab is detected; decimal comma is accepted with `;` or tab.
+//! - WAV: PCM 8/16/24/32-bit integer (scaled so digital full scale is 1.0) and 32-bit float,
+//!   any channel count, WAVE_FORMAT_EXTENSIBLE included. Channels are `ch1`, `ch2`, ... unless
+//!   `--names` says otherwise.
+//!
+//! ```
+//! use modalkit::{Channel, Recording, Source};
+//! use modalkit::io::{self, ReadOptions};
+//! let rec = Recording::new(
+//!     100.0,
+//!     vec![Channel::new("force", "N", vec![0.0, 1.5, -2.0])],
+//!     Source::default(),
+//! )
+//! .unwrap();
+//! let mut bytes = Vec::new();
+//! io::write_csv(&rec, &mut bytes).unwrap();
+//! let (back, warnings) = io::read_bytes(bytes, "x.csv", &ReadOptions::default()).unwrap();
+//! assert!(warnings.is_empty());
+//! assert_eq!(back.sample_rate_hz, 100.0);
+//! assert_eq!(back.channels[0].label(), "force [N]");
+//! assert_eq!(back.channels[0].samples, vec![0.0, 1.5, -2.0]);
+//! ```
 
+use std::fs::File;
+use std::io::{BufReader, Read};
 use std::path::Path;
 
 use thiserror::Error;
 
-use crate::{Recording, Source, Warning};
+use crate::{Channel, Recording, RecordingError, Source, Warning};
+
+mod csv;
+mod summary;
+mod wav;
+mod write;
+
+pub use summary::{CLIP_MIN_RUN, ChannelSummary, Clipping, Summary, summarize};
+pub use write::{WavEncoding, WavWriteReport, write_csv, write_wav, write_wav_to};
+
+/// Bytes read from the file at a time (and the block the WAV reader decodes).
+const IO_BUFFER_BYTES: usize = 1 << 16;
+
+/// Frames per block when [`read`] drains a stream: big enough to amortize calls, small enough
+/// to stay in cache.
+pub const DEFAULT_BLOCK_FRAMES: usize = 8192;
 
 /// File formats modalkit reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,18 +63,30 @@ pub enum Format {
     Wav,
 }
 
+impl Format {
+    /// `csv` or `wav`, as in `Source::format` and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Wav => "wav",
+        }
+    }
+}
+
 /// What the user said about how to read a file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {
     /// Force a format instead of choosing by extension.
     pub format: Option<Format>,
-    /// Sample rate in Hz for files without one (or to override the file's).
+    /// Sample rate in Hz for files without one (or to override the file's, with a warning when
+    /// they disagree).
     pub fs: Option<f64>,
-    /// Per-channel scale factors (engineering units per full scale for WAV).
+    /// Per-channel scale factors (engineering units per full scale for WAV; a plain multiplier
+    /// for CSV).
     pub scale: Option<Vec<f64>>,
-    /// Channel names (WAV).
+    /// Channel names (default `ch1`, `ch2`, ... for WAV; replace the header's for CSV).
     pub names: Option<Vec<String>>,
-    /// Channel units (WAV).
+    /// Channel units (replace the file's).
     pub units: Option<Vec<String>>,
 }
 
@@ -38,6 +95,9 @@ pub struct ReadOptions {
 pub struct ChannelInfo {
     pub name: String,
     pub unit: String,
+    /// The smallest and largest values the encoding can hold, in the channel's units after
+    /// scaling (integer WAV only): samples there are at digital full scale.
+    pub full_scale: Option<(f64, f64)>,
 }
 
 /// What is known about a stream before its samples are read.
@@ -52,11 +112,109 @@ pub struct StreamInfo {
     pub metadata: Vec<(String, String)>,
 }
 
-/// Errors from reading or writing recordings.
+/// Errors from reading or writing recordings. Every reading error names the file, and where
+/// there is one, the line and column.
 #[derive(Debug, Error)]
 pub enum IoError {
-    #[error("not implemented yet: {0}")]
-    NotImplemented(&'static str),
+    /// The operating system refused to open or read the file.
+    #[error("cannot read '{path}': {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file has no bytes at all.
+    #[error("cannot read '{path}': the file is empty")]
+    Empty { path: String },
+    /// The file as a whole is not what its format needs (not text, not RIFF, no data rows...).
+    #[error("cannot read '{path}': {problem}")]
+    Invalid {
+        path: String,
+        problem: String,
+        /// What the user can do about it.
+        hint: Option<String>,
+    },
+    /// A problem with one line of a text file.
+    #[error("cannot read '{path}': line {line}: {problem}")]
+    Line {
+        path: String,
+        line: u64,
+        problem: String,
+    },
+    /// A problem with one cell of a CSV file (1-based line and column, with its header name).
+    #[error("cannot read '{path}': line {line}, column {column} ('{name}'): {problem}")]
+    Cell {
+        path: String,
+        line: u64,
+        column: usize,
+        name: String,
+        problem: String,
+    },
+    /// A WAV encoding modalkit does not read.
+    #[error(
+        "cannot read '{path}': unsupported WAV encoding: {found}; modalkit reads PCM 8/16/24/32-bit integer and 32-bit IEEE float WAV"
+    )]
+    UnsupportedWav { path: String, found: String },
+    /// A WAV whose data stops before the first complete frame.
+    #[error(
+        "cannot read '{path}': the WAV data is truncated: the header promises {promised} frames but not one complete frame is in the file"
+    )]
+    Truncated { path: String, promised: u64 },
+    /// Nothing gives the sample rate.
+    #[error(
+        "cannot read '{path}': no sample rate: the file has no time column and no `# sample_rate:` line"
+    )]
+    NoSampleRate { path: String },
+    /// A per-channel option has the wrong number of values.
+    #[error("{option} has {given} values but '{path}' has {count} channels ({names})")]
+    OptionCount {
+        path: String,
+        option: &'static str,
+        given: usize,
+        count: usize,
+        names: String,
+    },
+    /// An option value that cannot be right whatever the file holds.
+    #[error("{0}")]
+    BadOption(String),
+    /// Writing failed.
+    #[error("cannot write {what}: {problem}")]
+    Write { what: String, problem: String },
+    /// The frames do not form a valid recording.
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+}
+
+impl IoError {
+    /// A suggestion for the user, where one helps.
+    pub fn hint(&self) -> Option<String> {
+        match self {
+            IoError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                Some("check the path; the file does not exist".into())
+            }
+            IoError::Invalid { hint, .. } => hint.clone(),
+            IoError::Cell { .. } => Some(
+                "every cell below the header must be a finite number; remove or fix that row".into(),
+            ),
+            IoError::Line { .. } => {
+                Some("every row must have as many cells as the header; fix or remove that line".into())
+            }
+            IoError::UnsupportedWav { .. } => Some(
+                "convert the file, e.g. `sox in.wav -e floating-point -b 32 out.wav`, or export it as CSV"
+                    .into(),
+            ),
+            IoError::NoSampleRate { .. } => Some(
+                "pass the acquisition's sample rate with --fs HZ, or add a time column".into(),
+            ),
+            IoError::OptionCount { option, .. } => {
+                Some(format!("give {option} one value per channel, comma-separated"))
+            }
+            IoError::Empty { .. } => {
+                Some("the acquisition may not have saved; check the export".into())
+            }
+            _ => None,
+        }
+    }
 }
 
 /// A source of frames, read block by block.
@@ -70,12 +228,237 @@ pub trait FrameSource {
     fn warnings(&self) -> Vec<Warning>;
 }
 
-/// Opens a file for streaming.
-pub fn open(_path: &Path, _opts: &ReadOptions) -> Result<Box<dyn FrameSource>, IoError> {
-    Err(IoError::NotImplemented("io::open"))
+/// Opens a file for streaming. The format comes from `opts.format`, else the extension
+/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`), else the first bytes.
+///
+/// ```
+/// use modalkit::io::{self, ReadOptions};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("x.csv");
+/// std::fs::write(&path, "t,a[g]\n0,1\n0.5,2\n1,3\n").unwrap();
+/// let mut src = io::open(&path, &ReadOptions::default()).unwrap();
+/// assert_eq!(src.info().sample_rate_hz, 2.0);
+/// let mut block = vec![Vec::new()];
+/// assert_eq!(src.read_block(&mut block, 2).unwrap(), 2);
+/// assert_eq!(block[0], vec![1.0, 2.0]);
+/// ```
+pub fn open(path: &Path, opts: &ReadOptions) -> Result<Box<dyn FrameSource>, IoError> {
+    let name = path.display().to_string();
+    let file = File::open(path).map_err(|source| IoError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let reader = BufReader::with_capacity(IO_BUFFER_BYTES, file);
+    open_reader(reader, &name, Some(path), opts)
 }
 
-/// Reads a whole file into a [`Recording`], with the warnings found while reading.
-pub fn read(_path: &Path, _opts: &ReadOptions) -> Result<(Recording, Vec<Warning>), IoError> {
-    Err(IoError::NotImplemented("io::read"))
+/// Opens bytes held in memory as if they were a file called `name` (the name chooses the
+/// format as in [`open`] and appears in messages).
+pub fn open_bytes(
+    bytes: Vec<u8>,
+    name: &str,
+    opts: &ReadOptions,
+) -> Result<Box<dyn FrameSource>, IoError> {
+    open_reader(std::io::Cursor::new(bytes), name, None, opts)
+}
+
+fn open_reader<R: std::io::BufRead + 'static>(
+    mut reader: R,
+    name: &str,
+    path: Option<&Path>,
+    opts: &ReadOptions,
+) -> Result<Box<dyn FrameSource>, IoError> {
+    if let Some(fs) = opts.fs
+        && !(fs.is_finite() && fs > 0.0)
+    {
+        return Err(IoError::BadOption(format!(
+            "--fs must be a positive number of Hz, got {fs}"
+        )));
+    }
+    let head = reader
+        .fill_buf()
+        .map_err(|source| IoError::Io {
+            path: name.to_string(),
+            source,
+        })?
+        .to_vec();
+    if head.is_empty() {
+        return Err(IoError::Empty {
+            path: name.to_string(),
+        });
+    }
+    let format = opts.format.unwrap_or_else(|| guess_format(name, &head));
+    let ctx = OpenCtx {
+        name: name.to_string(),
+        path: path.map(Path::to_path_buf),
+    };
+    match format {
+        Format::Csv => Ok(Box::new(csv::CsvSource::open(reader, ctx, opts)?)),
+        Format::Wav => Ok(Box::new(wav::WavSource::open(reader, ctx, opts)?)),
+    }
+}
+
+/// The name and path of what is being read, passed to the format readers.
+pub(crate) struct OpenCtx {
+    pub name: String,
+    pub path: Option<std::path::PathBuf>,
+}
+
+impl OpenCtx {
+    pub(crate) fn source(&self, format: Format, description: String) -> Source {
+        Source {
+            path: self.path.clone(),
+            format: format.name().to_string(),
+            description,
+        }
+    }
+
+    pub(crate) fn io_err(&self, source: std::io::Error) -> IoError {
+        IoError::Io {
+            path: self.name.clone(),
+            source,
+        }
+    }
+
+    pub(crate) fn invalid(&self, problem: impl Into<String>, hint: Option<&str>) -> IoError {
+        IoError::Invalid {
+            path: self.name.clone(),
+            problem: problem.into(),
+            hint: hint.map(str::to_string),
+        }
+    }
+}
+
+fn guess_format(name: &str, head: &[u8]) -> Format {
+    let lower = name.to_ascii_lowercase();
+    if lower.ends_with(".wav") || lower.ends_with(".wave") {
+        Format::Wav
+    } else if lower.ends_with(".csv") || lower.ends_with(".txt") || lower.ends_with(".tsv") {
+        Format::Csv
+    } else if head.starts_with(b"RIFF") {
+        Format::Wav
+    } else {
+        Format::Csv
+    }
+}
+
+/// Reads a whole file into a [`Recording`], with the warnings found while reading. Built on
+/// [`open`]: the same reader, drained block by block.
+///
+/// ```
+/// use modalkit::io::{self, ReadOptions};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("x.csv");
+/// std::fs::write(&path, "# sample_rate: 100\nforce [N];acc (g)\n1,5;2\n3;4\n").unwrap();
+/// let (rec, _warnings) = io::read(&path, &ReadOptions::default()).unwrap();
+/// assert_eq!(rec.sample_rate_hz, 100.0);
+/// assert_eq!(rec.channels[1].unit, "g");
+/// assert_eq!(rec.channels[0].samples, vec![1.5, 3.0]);
+/// ```
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<(Recording, Vec<Warning>), IoError> {
+    drain(open(path, opts)?)
+}
+
+/// [`read`] for bytes held in memory (see [`open_bytes`]).
+pub fn read_bytes(
+    bytes: Vec<u8>,
+    name: &str,
+    opts: &ReadOptions,
+) -> Result<(Recording, Vec<Warning>), IoError> {
+    drain(open_bytes(bytes, name, opts)?)
+}
+
+/// Reads every remaining frame of a stream into a [`Recording`].
+pub fn drain(mut src: Box<dyn FrameSource>) -> Result<(Recording, Vec<Warning>), IoError> {
+    let info = src.info().clone();
+    let n = info.channels.len();
+    let capacity = info
+        .frames_hint
+        .and_then(|f| usize::try_from(f).ok())
+        .unwrap_or(0);
+    let mut samples: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(capacity)).collect();
+    let mut block = vec![Vec::with_capacity(DEFAULT_BLOCK_FRAMES); n];
+    while src.read_block(&mut block, DEFAULT_BLOCK_FRAMES)? > 0 {
+        for (all, part) in samples.iter_mut().zip(&block) {
+            all.extend_from_slice(part);
+        }
+    }
+    let channels = info
+        .channels
+        .iter()
+        .zip(samples)
+        .map(|(c, s)| Channel::new(c.name.clone(), c.unit.clone(), s))
+        .collect();
+    let mut rec = Recording::new(info.sample_rate_hz, channels, info.source)?;
+    rec.metadata = info.metadata;
+    Ok((rec, src.warnings()))
+}
+
+/// Applies `--names`, `--units` and checks `--scale` against the channel count; returns the
+/// per-channel scale factors (1.0 where none was given).
+pub(crate) fn apply_channel_options(
+    ctx: &OpenCtx,
+    channels: &mut [ChannelInfo],
+    opts: &ReadOptions,
+) -> Result<Vec<f64>, IoError> {
+    let count = channels.len();
+    let names = || {
+        channels
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let check = |option: &'static str, given: usize| {
+        if given == count {
+            Ok(())
+        } else {
+            Err(IoError::OptionCount {
+                path: ctx.name.clone(),
+                option,
+                given,
+                count,
+                names: names(),
+            })
+        }
+    };
+    if let Some(v) = &opts.scale {
+        check("--scale", v.len())?;
+        if let Some(bad) = v.iter().find(|s| !s.is_finite() || **s == 0.0) {
+            return Err(IoError::BadOption(format!(
+                "--scale values must be finite and non-zero, got {bad}"
+            )));
+        }
+    }
+    if let Some(v) = &opts.names {
+        check("--names", v.len())?;
+    }
+    if let Some(v) = &opts.units {
+        check("--units", v.len())?;
+    }
+    if let Some(v) = &opts.names {
+        for (c, n) in channels.iter_mut().zip(v) {
+            c.name = n.trim().to_string();
+        }
+    }
+    if let Some(v) = &opts.units {
+        for (c, u) in channels.iter_mut().zip(v) {
+            c.unit = u.trim().to_string();
+        }
+    }
+    Ok(opts.scale.clone().unwrap_or_else(|| vec![1.0; count]))
+}
+
+/// Reads into `buf` until it is full or the reader ends; returns the bytes read.
+pub(crate) fn read_full(reader: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match reader.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }

@@ -1,0 +1,757 @@
+//! CSV reader: header with units, comments and metadata, an optional time column, delimiter
+//! and decimal-comma detection; streamed row by row with errors naming line and column.
+
+use std::io::BufRead;
+
+use super::{
+    ChannelInfo, Format, FrameSource, IoError, OpenCtx, ReadOptions, StreamInfo,
+    apply_channel_options,
+};
+use crate::Warning;
+use crate::recording::split_name_unit;
+
+/// Rows read at open to find the sample rate from the time column (bounded, so memory does not
+/// depend on the file length).
+const PRESCAN_ROWS: usize = 16_384;
+
+/// Bytes at the start of the file checked for binary content.
+const SNIFF_BYTES: usize = 8192;
+
+/// Time steps may differ from the expected step by this fraction (plus the resolution the time
+/// stamps are printed with) before the sampling is reported as non-uniform.
+pub const JITTER_TOLERANCE: f64 = 0.01;
+
+/// A step longer than this many expected steps is a gap (one missing sample makes it 2).
+pub const GAP_FACTOR: f64 = 1.5;
+
+/// Relative difference below which two sample rates are the same (an `--fs` that agrees with
+/// the time column gets no warning; a `# sample_rate:` that agrees is used as the exact value).
+const RATE_AGREEMENT: f64 = 1e-6;
+
+/// A rate from the time column this close (relative) to whole hertz is whole hertz: the
+/// difference is floating-point noise of `n / fs` printed in full precision.
+const WHOLE_HZ_SNAP: f64 = 1e-9;
+
+/// A time column that strays from `t0 + n / fs` by more than this many steps (with no gaps)
+/// is reported: the clock and the assumed rate disagree.
+pub const DRIFT_LIMIT_STEPS: f64 = 0.5;
+
+/// Longest numeric cell copied for decimal-comma conversion.
+const MAX_NUMBER_CHARS: usize = 64;
+
+pub(crate) struct CsvSource<R> {
+    reader: R,
+    ctx: OpenCtx,
+    info: StreamInfo,
+    delim: u8,
+    decimal_comma: bool,
+    /// Header cells of every file column (time included), for messages.
+    headers: Vec<String>,
+    has_time: bool,
+    time_to_s: f64,
+    line: Vec<u8>,
+    line_no: u64,
+    /// One parsed row (every file column).
+    row: Vec<f64>,
+    scale: Vec<f64>,
+    /// Rows read at open, not yet handed out: (data values of each row, flattened).
+    pending: Vec<f64>,
+    pending_pos: usize,
+    time: TimeCheck,
+    /// Most decimal places seen in a time cell.
+    time_decimals: u32,
+    fixed_warnings: Vec<Warning>,
+    done: bool,
+}
+
+/// Running check of the time column against the expected step.
+#[derive(Debug, Default)]
+struct TimeCheck {
+    /// Expected step in seconds (from the time column, not from --fs).
+    dt: f64,
+    prev: Option<(f64, u64)>,
+    steps: u64,
+    max_dev: f64,
+    sum_dev2: f64,
+    gaps: u64,
+    first_gap: Option<(u64, f64)>,
+    longest_gap_s: f64,
+    /// First time stamp and rows since it, for the drift from `t0 + n dt`.
+    t0: Option<f64>,
+    rows: u64,
+    /// Largest |t - (t0 + n dt)| and its line.
+    max_drift: (f64, u64),
+}
+
+impl TimeCheck {
+    /// Checks one time stamp (seconds) on `line`; decreasing or repeated time is an error.
+    fn push(&mut self, t: f64, line: u64, ctx: &OpenCtx) -> Result<(), IoError> {
+        if let Some((prev, prev_line)) = self.prev {
+            let step = t - prev;
+            if step <= 0.0 {
+                let problem = if step == 0.0 {
+                    format!("time {t} s repeats the time on line {prev_line}")
+                } else {
+                    format!("time goes backwards: {t} s after {prev} s on line {prev_line}")
+                };
+                return Err(IoError::Line {
+                    path: ctx.name.clone(),
+                    line,
+                    problem: format!("{problem}; time must increase from row to row"),
+                });
+            }
+            if self.dt > 0.0 {
+                if step > GAP_FACTOR * self.dt {
+                    self.gaps += 1;
+                    if self.first_gap.is_none() {
+                        self.first_gap = Some((line, step));
+                    }
+                    self.longest_gap_s = self.longest_gap_s.max(step);
+                } else {
+                    let dev = (step - self.dt).abs();
+                    self.steps += 1;
+                    self.max_dev = self.max_dev.max(dev);
+                    self.sum_dev2 += dev * dev;
+                }
+            }
+        }
+        if self.dt > 0.0 {
+            let t0 = *self.t0.get_or_insert(t);
+            let drift = (t - t0 - self.rows as f64 * self.dt).abs();
+            if drift > self.max_drift.0 {
+                self.max_drift = (drift, line);
+            }
+            self.rows += 1;
+        }
+        self.prev = Some((t, line));
+        Ok(())
+    }
+
+    /// Warnings about the time column; `resolution_s` is the printed resolution of the time
+    /// stamps (a step can be off by that much from rounding alone).
+    fn warnings(&self, resolution_s: f64) -> Vec<Warning> {
+        let mut out = Vec::new();
+        if self.dt <= 0.0 {
+            return out;
+        }
+        if let Some((line, step)) = self.first_gap {
+            out.push(Warning::new(
+                "time-gap",
+                format!(
+                    "{} gap(s) in the time column (first at line {line}: a step of {step} s, {:.1} times the median step {} s; longest {} s); samples are treated as equally spaced",
+                    self.gaps,
+                    step / self.dt,
+                    self.dt,
+                    self.longest_gap_s
+                ),
+            ));
+        }
+        let (drift, drift_line) = self.max_drift;
+        if self.gaps == 0 && drift > DRIFT_LIMIT_STEPS * self.dt + resolution_s {
+            out.push(Warning::new(
+                "time-drift",
+                format!(
+                    "the time column drifts from t0 + n/fs by up to {drift} s ({:.2} samples, at line {drift_line}); the clock and the sample rate {} Hz disagree",
+                    drift / self.dt,
+                    1.0 / self.dt
+                ),
+            ));
+        }
+        let tolerance = JITTER_TOLERANCE * self.dt + resolution_s;
+        if self.max_dev > tolerance && self.steps > 0 {
+            let rms = (self.sum_dev2 / self.steps as f64).sqrt();
+            out.push(Warning::new(
+                "non-uniform-sampling",
+                format!(
+                    "time step jitter up to {:.3}% (rms {:.3}%) of the median step {} s, beyond the {}% tolerance; samples are treated as equally spaced",
+                    100.0 * self.max_dev / self.dt,
+                    100.0 * rms / self.dt,
+                    self.dt,
+                    100.0 * JITTER_TOLERANCE
+                ),
+            ));
+        }
+        out
+    }
+}
+
+/// What went wrong with one cell.
+enum CellProblem {
+    Empty,
+    NotNumber,
+    NotFinite,
+}
+
+fn parse_number(cell: &[u8], decimal_comma: bool) -> Result<f64, CellProblem> {
+    let cell = strip_quotes(cell.trim_ascii());
+    if cell.is_empty() {
+        return Err(CellProblem::Empty);
+    }
+    let mut buf = [0u8; MAX_NUMBER_CHARS];
+    let text = if decimal_comma && cell.contains(&b',') {
+        if cell.len() > MAX_NUMBER_CHARS {
+            return Err(CellProblem::NotNumber);
+        }
+        let part = &mut buf[..cell.len()];
+        part.copy_from_slice(cell);
+        for b in part.iter_mut() {
+            if *b == b',' {
+                *b = b'.';
+            }
+        }
+        &buf[..cell.len()]
+    } else {
+        cell
+    };
+    let value: f64 = std::str::from_utf8(text)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .ok_or(CellProblem::NotNumber)?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CellProblem::NotFinite)
+    }
+}
+
+fn strip_quotes(cell: &[u8]) -> &[u8] {
+    if cell.len() >= 2 && cell[0] == b'"' && cell[cell.len() - 1] == b'"' {
+        &cell[1..cell.len() - 1]
+    } else {
+        cell
+    }
+}
+
+/// Decodes a text line: UTF-8, or Latin-1 (common in lab exports, e.g. `°C`) where it is not.
+fn decode(line: &[u8]) -> String {
+    match std::str::from_utf8(line) {
+        Ok(s) => s.to_string(),
+        Err(_) => line.iter().map(|&b| b as char).collect(),
+    }
+}
+
+/// Splits a header line on `delim`, keeping delimiters inside double quotes.
+fn split_header(line: &str, delim: char) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    for ch in line.chars() {
+        if ch == '"' {
+            quoted = !quoted;
+        } else if ch == delim && !quoted {
+            cells.push(std::mem::take(&mut cur).trim().to_string());
+        } else {
+            cur.push(ch);
+        }
+    }
+    cells.push(cur.trim().to_string());
+    cells
+}
+
+fn detect_delimiter(header: &str) -> u8 {
+    if header.contains('\t') {
+        b'\t'
+    } else if header.contains(';') {
+        b';'
+    } else {
+        b','
+    }
+}
+
+/// Seconds per unit of the time column, or `None` for a unit that is not a time.
+fn time_unit_to_s(unit: Option<&str>) -> Option<f64> {
+    match unit.map(str::trim) {
+        None | Some("") | Some("s") | Some("sec") | Some("seconds") => Some(1.0),
+        Some("ms") => Some(1e-3),
+        Some("us") | Some("µs") | Some("μs") => Some(1e-6),
+        Some("ns") => Some(1e-9),
+        Some(_) => None,
+    }
+}
+
+fn is_time_name(name: &str) -> bool {
+    name.eq_ignore_ascii_case("time") || name.eq_ignore_ascii_case("t")
+}
+
+/// The sample rate from the sorted time steps of a regular stretch of the record.
+///
+/// Steps within the jitter tolerance (plus the printed resolution) of the median are averaged;
+/// the mean is much less affected by rounding of the printed stamps than any single step. The
+/// spread of those steps bounds what the stamps can say about the rate: when a whole-hertz rate
+/// lies inside it, that is the acquisition's rate (time columns accumulated in float32 drift by
+/// parts in 1e4, yet the rate they were made from is whole hertz).
+fn estimate_rate(sorted_steps: &[f64], resolution_s: f64) -> f64 {
+    let median = sorted_steps[sorted_steps.len() / 2];
+    let band = JITTER_TOLERANCE * median + resolution_s;
+    let in_band: Vec<f64> = sorted_steps
+        .iter()
+        .copied()
+        .filter(|s| (s - median).abs() <= band)
+        .collect();
+    let (lo, hi) = match (in_band.first(), in_band.last()) {
+        (Some(&lo), Some(&hi)) => (lo, hi),
+        _ => (median, median),
+    };
+    let mean = in_band.iter().sum::<f64>() / in_band.len().max(1) as f64;
+    let central = 1.0 / mean;
+    let whole = central.round();
+    let inside = whole >= 1.0 / hi && whole <= 1.0 / lo;
+    if whole > 0.0 && (inside || ((central - whole) / central).abs() < WHOLE_HZ_SNAP) {
+        whole
+    } else {
+        central
+    }
+}
+
+/// Decimal places of a number as printed (`0.00125` -> 5); 0 for exponent notation.
+fn printed_decimals(cell: &[u8]) -> u32 {
+    let cell = cell.trim_ascii();
+    if cell.iter().any(|&b| b == b'e' || b == b'E') {
+        return 0;
+    }
+    match cell.iter().position(|&b| b == b'.' || b == b',') {
+        Some(p) => (cell.len() - p - 1) as u32,
+        None => 0,
+    }
+}
+
+impl<R: BufRead> CsvSource<R> {
+    pub(crate) fn open(mut reader: R, ctx: OpenCtx, opts: &ReadOptions) -> Result<Self, IoError> {
+        let head = reader.fill_buf().map_err(|e| ctx.io_err(e))?;
+        let sniff = &head[..head.len().min(SNIFF_BYTES)];
+        if sniff.starts_with(b"RIFF") {
+            return Err(ctx.invalid(
+                "this is a WAV (RIFF) file, not a CSV text file",
+                Some("pass --format wav, or give the file a .wav extension"),
+            ));
+        }
+        if let Some(pos) = sniff.iter().position(|&b| b == 0) {
+            return Err(ctx.invalid(
+                format!("not a text CSV file: binary data (a zero byte at offset {pos})"),
+                Some("modalkit reads CSV text and WAV files; export the recording as CSV or WAV"),
+            ));
+        }
+
+        let mut line = Vec::new();
+        let mut line_no = 0u64;
+        let mut metadata = Vec::new();
+        let mut meta_rate: Option<(f64, u64)> = None;
+        // Find the header: the first line that is neither blank nor a comment.
+        let header = loop {
+            line.clear();
+            let n = reader
+                .read_until(b'\n', &mut line)
+                .map_err(|e| ctx.io_err(e))?;
+            if n == 0 {
+                return Err(ctx.invalid(
+                    "no header line: the file holds only comments or blank lines",
+                    Some("the first non-comment line must name the columns, e.g. `time[s],force[N],acc[g]`"),
+                ));
+            }
+            line_no += 1;
+            let mut text = decode(&line);
+            if line_no == 1 && text.starts_with('\u{feff}') {
+                text.remove(0);
+            }
+            let text = text.trim();
+            if text.is_empty() {
+                continue;
+            }
+            if let Some(comment) = text.strip_prefix('#') {
+                if let Some((key, value)) = comment.split_once(':') {
+                    let (key, value) = (key.trim().to_string(), value.trim().to_string());
+                    if matches!(key.as_str(), "sample_rate" | "sample_rate_hz" | "fs") {
+                        match value.trim_end_matches("Hz").trim().parse::<f64>() {
+                            Ok(r) if r.is_finite() && r > 0.0 => meta_rate = Some((r, line_no)),
+                            _ => {
+                                return Err(IoError::Line {
+                                    path: ctx.name.clone(),
+                                    line: line_no,
+                                    problem: format!(
+                                        "'{key}: {value}' is not a positive sample rate in Hz"
+                                    ),
+                                });
+                            }
+                        }
+                    }
+                    if !key.is_empty() {
+                        metadata.push((key, value));
+                    }
+                }
+                continue;
+            }
+            break text.to_string();
+        };
+
+        let delim = detect_delimiter(&header);
+        let single_column = !header.contains([',', ';', '\t']);
+        // With one column there is no delimiter to confuse with a decimal comma.
+        let (delim, decimal_comma) = if single_column {
+            (b'\t', true)
+        } else {
+            (delim, delim != b',')
+        };
+        let mut headers = split_header(&header, delim as char);
+        // A trailing delimiter (spreadsheet export) leaves an empty last cell.
+        if headers.len() > 1 && headers.last().is_some_and(|h| h.is_empty()) {
+            headers.pop();
+        }
+        for (i, h) in headers.iter_mut().enumerate() {
+            if h.is_empty() {
+                *h = format!("col{}", i + 1);
+            }
+        }
+        if headers
+            .iter()
+            .all(|h| parse_number(h.as_bytes(), decimal_comma).is_ok())
+        {
+            return Err(IoError::Line {
+                path: ctx.name.clone(),
+                line: line_no,
+                problem: "the first line holds numbers, not column names".into(),
+            }
+            .with_hint_header());
+        }
+
+        let (first_name, first_unit) = split_name_unit(&headers[0]);
+        let has_time = is_time_name(&first_name);
+        let time_to_s = if has_time {
+            time_unit_to_s(first_unit.as_deref()).ok_or_else(|| IoError::Cell {
+                path: ctx.name.clone(),
+                line: line_no,
+                column: 1,
+                name: headers[0].clone(),
+                problem: format!(
+                    "time unit '{}' is not understood (use s, ms, us or ns)",
+                    first_unit.clone().unwrap_or_default()
+                ),
+            })?
+        } else {
+            1.0
+        };
+        let data_headers = if has_time {
+            &headers[1..]
+        } else {
+            &headers[..]
+        };
+        if data_headers.is_empty() {
+            return Err(ctx.invalid(
+                "the file has a time column but no data columns",
+                Some("add at least one channel column after the time column"),
+            ));
+        }
+        let mut channels: Vec<ChannelInfo> = data_headers
+            .iter()
+            .map(|h| {
+                let (name, unit) = split_name_unit(h);
+                ChannelInfo {
+                    name,
+                    unit: unit.unwrap_or_default(),
+                    full_scale: None,
+                }
+            })
+            .collect();
+        // `# unit.<channel>: <unit>` fills in units the header does not give.
+        for (key, value) in &metadata {
+            if let Some(ch) = key.strip_prefix("unit.")
+                && let Some(c) = channels
+                    .iter_mut()
+                    .find(|c| c.unit.is_empty() && c.name.eq_ignore_ascii_case(ch))
+            {
+                c.unit = value.clone();
+            }
+        }
+        let scale = apply_channel_options(&ctx, &mut channels, opts)?;
+        let ncols = headers.len();
+        let nch = channels.len();
+
+        let info = StreamInfo {
+            format: Format::Csv,
+            sample_rate_hz: 0.0,
+            channels,
+            frames_hint: None,
+            source: ctx.source(
+                Format::Csv,
+                format!(
+                    "CSV, {nch} channel(s), delimiter '{}'{}{}",
+                    match delim {
+                        b'\t' => "tab".to_string(),
+                        d => (d as char).to_string(),
+                    },
+                    if decimal_comma { ", decimal comma" } else { "" },
+                    if has_time { ", time column" } else { "" }
+                ),
+            ),
+            metadata,
+        };
+        let mut src = CsvSource {
+            reader,
+            ctx,
+            info,
+            delim,
+            decimal_comma,
+            headers,
+            has_time,
+            time_to_s,
+            line,
+            line_no,
+            row: vec![0.0; ncols],
+            scale,
+            pending: Vec::new(),
+            pending_pos: 0,
+            time: TimeCheck::default(),
+            time_decimals: 0,
+            fixed_warnings: Vec::new(),
+            done: false,
+        };
+
+        // Prescan: the first rows give the sample rate (and prove there is data).
+        let mut times = Vec::new();
+        let mut lines = Vec::new();
+        let mut rows = 0usize;
+        while rows < PRESCAN_ROWS && src.next_row()? {
+            rows += 1;
+            if src.has_time {
+                times.push(src.row[0] * src.time_to_s);
+                lines.push(src.line_no);
+            }
+            let start = usize::from(src.has_time);
+            for (v, s) in src.row[start..].iter().zip(&src.scale) {
+                src.pending.push(v * s);
+            }
+        }
+        if rows == 0 {
+            return Err(src.ctx.invalid(
+                format!(
+                    "no data rows: the file has a header ({}) but no numbers below it",
+                    src.headers.join(", ")
+                ),
+                Some("the recording may not have been exported; check the file"),
+            ));
+        }
+        src.info.frames_hint = if src.done { Some(rows as u64) } else { None };
+
+        let file_rate = if src.has_time {
+            src.rate_from_time(&times, &lines, meta_rate)?
+        } else {
+            meta_rate.map(|(r, _)| r)
+        };
+        src.info.sample_rate_hz =
+            match (opts.fs, file_rate) {
+                (Some(fs), Some(file)) => {
+                    if ((fs - file) / file).abs() > RATE_AGREEMENT {
+                        src.fixed_warnings.push(Warning::new(
+                        "fs-override",
+                        format!(
+                            "--fs {fs} Hz overrides the file's sample rate {file} Hz (from its {})",
+                            if src.has_time { "time column" } else { "`# sample_rate:` line" }
+                        ),
+                    ));
+                    }
+                    fs
+                }
+                (Some(fs), None) => fs,
+                (None, Some(file)) => file,
+                (None, None) => {
+                    return Err(IoError::NoSampleRate {
+                        path: src.ctx.name.clone(),
+                    });
+                }
+            };
+        Ok(src)
+    }
+
+    /// Sample rate from the prescanned time stamps; also runs the time checks over them.
+    fn rate_from_time(
+        &mut self,
+        times: &[f64],
+        lines: &[u64],
+        meta_rate: Option<(f64, u64)>,
+    ) -> Result<Option<f64>, IoError> {
+        // Monotonicity first, so a bad time column is an error, not a strange rate.
+        let mut check = TimeCheck::default();
+        for (&t, &line) in times.iter().zip(lines) {
+            check.push(t, line, &self.ctx)?;
+        }
+        if times.len() < 2 {
+            // One row: no step to measure; the metadata (or --fs) must say.
+            return Ok(meta_rate.map(|(r, _)| r));
+        }
+        let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+        steps.sort_by(f64::total_cmp);
+        let mut rate = estimate_rate(&steps, self.time_resolution_s());
+        if let Some((meta, meta_line)) = meta_rate {
+            if ((meta - rate) / rate).abs() <= JITTER_TOLERANCE {
+                rate = meta;
+            } else {
+                self.fixed_warnings.push(Warning::new(
+                    "sample-rate-mismatch",
+                    format!(
+                        "line {meta_line} says the sample rate is {meta} Hz but the time column gives {rate} Hz; using the time column"
+                    ),
+                ));
+            }
+        }
+        self.time.dt = 1.0 / rate;
+        for (&t, &line) in times.iter().zip(lines) {
+            self.time.push(t, line, &self.ctx)?;
+        }
+        Ok(Some(rate))
+    }
+
+    /// Resolution of the printed time stamps in seconds (0 when unknown).
+    fn time_resolution_s(&self) -> f64 {
+        if self.time_decimals == 0 {
+            0.0
+        } else {
+            10f64.powi(-(self.time_decimals as i32)) * self.time_to_s
+        }
+    }
+
+    /// Reads the next data row into `self.row`; false at the end of the file.
+    fn next_row(&mut self) -> Result<bool, IoError> {
+        if self.done {
+            return Ok(false);
+        }
+        loop {
+            self.line.clear();
+            let n = self
+                .reader
+                .read_until(b'\n', &mut self.line)
+                .map_err(|e| self.ctx.io_err(e))?;
+            if n == 0 {
+                self.done = true;
+                return Ok(false);
+            }
+            self.line_no += 1;
+            let mut line: &[u8] = &self.line;
+            while let Some((&last, rest)) = line.split_last() {
+                if last == b'\n' || last == b'\r' {
+                    line = rest;
+                } else {
+                    break;
+                }
+            }
+            let trimmed = line.trim_ascii();
+            if trimmed.is_empty() || trimmed[0] == b'#' {
+                continue;
+            }
+            if let Some(pos) = line.iter().position(|&b| b == 0) {
+                return Err(IoError::Line {
+                    path: self.ctx.name.clone(),
+                    line: self.line_no,
+                    problem: format!(
+                        "binary data (a zero byte at character {}); this is not a text CSV file",
+                        pos + 1
+                    ),
+                });
+            }
+            let ncols = self.headers.len();
+            let mut cells = line.split(|&b| b == self.delim).count();
+            // Tolerate one trailing delimiter (spreadsheet exports).
+            if cells == ncols + 1 && line.trim_ascii_end().ends_with(&[self.delim]) {
+                cells = ncols;
+            }
+            if cells != ncols {
+                return Err(IoError::Line {
+                    path: self.ctx.name.clone(),
+                    line: self.line_no,
+                    problem: format!(
+                        "the row has {cells} cells but the header has {ncols} ({})",
+                        self.headers.join(", ")
+                    ),
+                });
+            }
+            for (col, cell) in line.split(|&b| b == self.delim).take(ncols).enumerate() {
+                match parse_number(cell, self.decimal_comma) {
+                    Ok(v) => self.row[col] = v,
+                    Err(problem) => {
+                        let text = decode(strip_quotes(cell.trim_ascii()));
+                        let problem = match problem {
+                            CellProblem::Empty => "the cell is empty".to_string(),
+                            CellProblem::NotNumber => format!("'{text}' is not a number"),
+                            CellProblem::NotFinite => format!(
+                                "'{text}' is not a finite number (NaN and infinity are not allowed)"
+                            ),
+                        };
+                        return Err(IoError::Cell {
+                            path: self.ctx.name.clone(),
+                            line: self.line_no,
+                            column: col + 1,
+                            name: self.headers[col].clone(),
+                            problem,
+                        });
+                    }
+                }
+                if col == 0 && self.has_time {
+                    self.time_decimals = self.time_decimals.max(printed_decimals(cell));
+                }
+            }
+            return Ok(true);
+        }
+    }
+}
+
+impl IoError {
+    fn with_hint_header(self) -> IoError {
+        match self {
+            IoError::Line {
+                path,
+                line,
+                problem,
+            } => IoError::Invalid {
+                path,
+                problem: format!("line {line}: {problem}"),
+                hint: Some(
+                    "add a header line naming the columns, e.g. `time[s],force[N],acc[g]`".into(),
+                ),
+            },
+            other => other,
+        }
+    }
+}
+
+impl<R: BufRead> FrameSource for CsvSource<R> {
+    fn info(&self) -> &StreamInfo {
+        &self.info
+    }
+
+    fn read_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
+        for o in out.iter_mut() {
+            o.clear();
+        }
+        let nch = self.info.channels.len();
+        let mut frames = 0;
+        // First the rows read at open.
+        while frames < max_frames && self.pending_pos < self.pending.len() {
+            let row = &self.pending[self.pending_pos..self.pending_pos + nch];
+            for (o, v) in out.iter_mut().zip(row) {
+                o.push(*v);
+            }
+            self.pending_pos += nch;
+            frames += 1;
+        }
+        if self.pending_pos >= self.pending.len() && !self.pending.is_empty() {
+            self.pending = Vec::new();
+            self.pending_pos = 0;
+        }
+        let start = usize::from(self.has_time);
+        while frames < max_frames && self.next_row()? {
+            if self.has_time {
+                let t = self.row[0] * self.time_to_s;
+                self.time.push(t, self.line_no, &self.ctx)?;
+            }
+            for ((o, v), s) in out.iter_mut().zip(&self.row[start..]).zip(&self.scale) {
+                o.push(v * s);
+            }
+            frames += 1;
+        }
+        Ok(frames)
+    }
+
+    fn warnings(&self) -> Vec<Warning> {
+        let mut w = self.fixed_warnings.clone();
+        w.extend(self.time.warnings(self.time_resolution_s()));
+        w
+    }
+}
