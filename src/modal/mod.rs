@@ -1,1 +1,500 @@
 //! Modal parameters by peak picking: natural frequencies, damping, mode shapes and MAC.
+//!
+//! The input is a set of FRFs on one frequency grid, one per response point (roving
+//! accelerometer) or per hammer point (roving hammer), all for the same single input. The
+//! steps, each in its own file:
+//!
+//! - [`peaks`]: a peak indicator over all outputs (the first singular value, which for one
+//!   input is the 2-norm over outputs, or the sum of normalized magnitudes), so a mode is found
+//!   once even where one point sits on its node; candidates by prominence against the local
+//!   noise, minimum separation, coherence at the peak, frequency range and a maximum count;
+//!   mains lines (50/60 Hz and harmonics) are flagged and not reported as modes unless asked.
+//! - [`params`]: per mode the natural frequency (a local single-mode fit, or the receptance
+//!   phase crossing, or the interpolated peak, whichever worked, named in `method`), damping by
+//!   half-power with its line-count warning, quality (coherence, prominence over noise) and
+//!   warnings for closely spaced modes, never merging two modes silently.
+//! - [`shapes`]: quadrature picking (imaginary part of receptance at f_n), normalization
+//!   (max |component| = 1, largest positive), MAC, the auto-MAC matrix and the comparison with a
+//!   baseline (frequency shift, MAC, >10% frequency change flagged).
+//!
+//! Conventions (see `docs/modal.md`): the receptance peak of a mode sits at
+//! f_n sqrt(1 - 2 zeta^2) and its phase passes -90 degrees at f_n (textbook section 3.4); the
+//! mobility peak sits exactly at f_n and its half-power points give zeta = (f2 - f1) / (2 f_n)
+//! exactly, so half-power is evaluated on mobility.
+//!
+//! ```
+//! use modalkit::modal::{pick_modes, FrfForm, OutputFrf, PickConfig};
+//! use num_complex::Complex64;
+//! // An SDOF receptance, f_n = 10 Hz, zeta = 2%, on a 0.01 Hz grid.
+//! let (fn_hz, zeta) = (10.0, 0.02);
+//! let f: Vec<f64> = (0..2000).map(|k| k as f64 * 0.01).collect();
+//! let h: Vec<Complex64> = f
+//!     .iter()
+//!     .map(|&f| {
+//!         let (w, wn) = (2.0 * std::f64::consts::PI * f, 2.0 * std::f64::consts::PI * fn_hz);
+//!         Complex64::new(1.0, 0.0) / Complex64::new(wn * wn - w * w, 2.0 * zeta * wn * w)
+//!     })
+//!     .collect();
+//! let out = OutputFrf::new("x1", FrfForm::Receptance, h);
+//! let res = pick_modes(&f, &[out], &PickConfig::default()).unwrap();
+//! assert_eq!(res.modes.len(), 1);
+//! assert!((res.modes[0].frequency_hz - 10.0).abs() < 1e-3);
+//! assert!((res.modes[0].zeta.unwrap() - 0.02).abs() < 0.002);
+//! ```
+
+pub mod params;
+pub mod peaks;
+pub mod shapes;
+
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::Warning;
+
+pub use params::HalfPowerBand;
+pub use peaks::{Indicator, MainsLine};
+pub use shapes::{
+    BaselineMode, ModeComparison, ShapeComponent, auto_mac, compare_with_baseline, mac,
+    mac_complex, normalize_shape,
+};
+
+/// Peak picking could not run on this input.
+#[derive(Debug, Error, PartialEq)]
+pub enum ModalError {
+    /// No FRF was given.
+    #[error("no FRF given: modal parameters need at least one output")]
+    NoOutputs,
+    /// The frequency grid is too short, not increasing or not finite.
+    #[error("frequency grid unusable: {0}")]
+    BadGrid(String),
+    /// An FRF (or its coherence) does not have one value per frequency line, or holds NaN/inf.
+    #[error("output '{output}': {reason}")]
+    BadOutput { output: String, reason: String },
+    /// A setting is out of its range.
+    #[error("setting {name}: {reason}")]
+    BadSetting { name: &'static str, reason: String },
+}
+
+/// Which quantity an FRF relates to the force (the output's unit decides it: m over N is
+/// receptance, m/s over N mobility, m/s^2 over N accelerance).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrfForm {
+    /// Displacement over force, X/F.
+    Receptance,
+    /// Velocity over force, j w X/F.
+    Mobility,
+    /// Acceleration over force, -w^2 X/F.
+    Accelerance,
+}
+
+impl FrfForm {
+    /// The name used in JSON and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            FrfForm::Receptance => "receptance",
+            FrfForm::Mobility => "mobility",
+            FrfForm::Accelerance => "accelerance",
+        }
+    }
+
+    /// Converts a value of this form at `frequency_hz` to receptance. At 0 Hz mobility and
+    /// accelerance carry no displacement information and give NaN.
+    ///
+    /// ```
+    /// use modalkit::modal::FrfForm;
+    /// use num_complex::Complex64;
+    /// let w = 2.0 * std::f64::consts::PI * 5.0;
+    /// let x = Complex64::new(0.0, -1.0);
+    /// let a = x * -(w * w);
+    /// assert!((FrfForm::Accelerance.to_receptance(a, 5.0) - x).norm() < 1e-12);
+    /// ```
+    pub fn to_receptance(self, value: Complex64, frequency_hz: f64) -> Complex64 {
+        let w = 2.0 * std::f64::consts::PI * frequency_hz;
+        match self {
+            FrfForm::Receptance => value,
+            _ if w == 0.0 => Complex64::new(f64::NAN, f64::NAN),
+            FrfForm::Mobility => value / Complex64::new(0.0, w),
+            FrfForm::Accelerance => value / -(w * w),
+        }
+    }
+
+    /// Converts a value of this form at `frequency_hz` to mobility (velocity over force).
+    pub fn to_mobility(self, value: Complex64, frequency_hz: f64) -> Complex64 {
+        let w = 2.0 * std::f64::consts::PI * frequency_hz;
+        match self {
+            FrfForm::Mobility => value,
+            FrfForm::Receptance => value * Complex64::new(0.0, w),
+            _ if w == 0.0 => Complex64::new(f64::NAN, f64::NAN),
+            FrfForm::Accelerance => value / Complex64::new(0.0, w),
+        }
+    }
+
+    /// The form measured by a response in `unit` (per force): displacement units give
+    /// receptance, velocity mobility, acceleration (m/s^2, g) accelerance. `None` when the unit
+    /// does not say.
+    ///
+    /// ```
+    /// use modalkit::modal::FrfForm;
+    /// assert_eq!(FrfForm::from_response_unit("m/s^2"), Some(FrfForm::Accelerance));
+    /// assert_eq!(FrfForm::from_response_unit("g"), Some(FrfForm::Accelerance));
+    /// assert_eq!(FrfForm::from_response_unit("mm"), Some(FrfForm::Receptance));
+    /// assert_eq!(FrfForm::from_response_unit("V"), None);
+    /// ```
+    pub fn from_response_unit(unit: &str) -> Option<FrfForm> {
+        let u = unit.trim().to_ascii_lowercase().replace(' ', "");
+        // A ratio unit such as "m/s^2/N" is judged by its numerator.
+        let u = u.strip_suffix("/n").unwrap_or(&u);
+        match u {
+            "m/s^2" | "m/s2" | "m/s²" | "g" | "mm/s^2" | "mm/s2" | "in/s^2" | "in/s2" => {
+                Some(FrfForm::Accelerance)
+            }
+            "m/s" | "mm/s" | "in/s" | "um/s" => Some(FrfForm::Mobility),
+            "m" | "mm" | "um" | "µm" | "in" | "mil" => Some(FrfForm::Receptance),
+            _ => None,
+        }
+    }
+}
+
+/// One measured FRF: response point `name` over the common input, on the common grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFrf {
+    /// Response (or hammer) point name, used in mode shapes.
+    pub name: String,
+    pub form: FrfForm,
+    /// Complex FRF, one value per frequency line.
+    pub values: Vec<Complex64>,
+    /// Coherence per line, when it carries information (more than one average).
+    pub coherence: Option<Vec<f64>>,
+}
+
+impl OutputFrf {
+    /// An FRF without coherence.
+    pub fn new(name: impl Into<String>, form: FrfForm, values: Vec<Complex64>) -> Self {
+        OutputFrf {
+            name: name.into(),
+            form,
+            values,
+            coherence: None,
+        }
+    }
+
+    /// The same FRF with its coherence.
+    pub fn with_coherence(mut self, coherence: Vec<f64>) -> Self {
+        self.coherence = Some(coherence);
+        self
+    }
+}
+
+/// Minimum prominence of a peak in dB of the indicator, whatever the noise (6 dB: the peak
+/// stands at twice the level of the deeper of its two flanking troughs' higher one).
+pub const DEFAULT_MIN_PROMINENCE_DB: f64 = 6.0;
+/// A peak must also stand this many times the local line-to-line scatter (dB rms) above its
+/// base, so noise spikes in badly excited bands are not taken for modes.
+pub const DEFAULT_NOISE_FACTOR: f64 = 8.0;
+/// Coherence required at a peak (when coherence carries information). A well-excited mode in a
+/// hammer test shows gamma^2 well above 0.9; 0.6 still keeps modes measured with some noise.
+pub const DEFAULT_MIN_COHERENCE: f64 = 0.6;
+/// Default minimum separation between two peaks, in frequency lines: closer maxima are the same
+/// peak's ripple. Peaks dropped by it are reported, never silently.
+pub const DEFAULT_MIN_SEPARATION_LINES: f64 = 3.0;
+/// Two modes closer than this many half-power bandwidths (of the wider one) get a
+/// closely-spaced warning: their peaks overlap and peak picking biases both.
+pub const CLOSE_MODES_BANDWIDTHS: f64 = 3.0;
+/// Frequency change against a baseline flagged as significant (textbook case study 7.1: the
+/// Morandi stays on the pier that later collapsed differed by more than 10%).
+pub const FREQUENCY_SHIFT_FLAG_PERCENT: f64 = 10.0;
+
+/// Peak-picking settings. `Default` gives the documented defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PickConfig {
+    /// Lowest frequency searched (default: the first line above 0 Hz).
+    pub fmin_hz: Option<f64>,
+    /// Highest frequency searched (default: the last line).
+    pub fmax_hz: Option<f64>,
+    /// At most this many modes (the most prominent), `None` for no limit.
+    pub max_modes: Option<usize>,
+    /// Minimum prominence in dB.
+    pub min_prominence_db: f64,
+    /// Required prominence in multiples of the local noise (dB rms line-to-line scatter).
+    pub noise_factor: f64,
+    /// Minimum separation between peaks in Hz (default: [`DEFAULT_MIN_SEPARATION_LINES`] lines).
+    pub min_separation_hz: Option<f64>,
+    /// Coherence required at the peak.
+    pub min_coherence: f64,
+    /// How the outputs are combined for detection.
+    pub indicator: Indicator,
+    /// Mains base frequencies whose harmonics are flagged (default 50 and 60 Hz).
+    pub mains_hz: Vec<f64>,
+    /// Harmonics of each mains frequency checked (1 = the fundamental only).
+    pub mains_max_harmonic: u32,
+    /// Report peaks on mains lines as modes (with a warning) instead of leaving them out.
+    pub include_mains: bool,
+    /// Time constant of an exponential window applied to the responses, in s: the damping it
+    /// added, 1 / (tau w_n), is subtracted (conventions: impact testing).
+    pub exponential_tau_s: Option<f64>,
+}
+
+impl Default for PickConfig {
+    fn default() -> Self {
+        PickConfig {
+            fmin_hz: None,
+            fmax_hz: None,
+            max_modes: None,
+            min_prominence_db: DEFAULT_MIN_PROMINENCE_DB,
+            noise_factor: DEFAULT_NOISE_FACTOR,
+            min_separation_hz: None,
+            min_coherence: DEFAULT_MIN_COHERENCE,
+            indicator: Indicator::FirstSingularValue,
+            mains_hz: peaks::DEFAULT_MAINS_HZ.to_vec(),
+            mains_max_harmonic: peaks::DEFAULT_MAINS_MAX_HARMONIC,
+            include_mains: false,
+            exponential_tau_s: None,
+        }
+    }
+}
+
+/// How a mode's natural frequency was refined from the interpolated peak.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrequencyMethod {
+    /// A local single-mode rational fit (one pole pair plus a constant residual) to the complex
+    /// receptance of every output over the peak's band: f_n from the pole.
+    SdofFit,
+    /// Where the real part of receptance crosses zero (phase -90 degrees, textbook 3.4),
+    /// interpolated between lines on the reference output.
+    PhaseCrossing,
+    /// The peak of the indicator interpolated between lines (parabola in dB through three lines)
+    /// and corrected from the form's peak to f_n with the half-power zeta.
+    PeakInterpolation,
+}
+
+impl FrequencyMethod {
+    pub fn name(self) -> &'static str {
+        match self {
+            FrequencyMethod::SdofFit => "sdof-fit",
+            FrequencyMethod::PhaseCrossing => "phase-crossing",
+            FrequencyMethod::PeakInterpolation => "peak-interpolation",
+        }
+    }
+}
+
+/// One identified mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mode {
+    /// Natural frequency f_n, Hz.
+    pub frequency_hz: f64,
+    /// The indicator's maximum, interpolated between lines, Hz.
+    pub peak_frequency_hz: f64,
+    /// Viscous damping ratio by half-power (corrected for an exponential window when given).
+    pub zeta: Option<f64>,
+    /// Damping ratio from the local single-mode fit, as a cross-check.
+    pub zeta_fit: Option<f64>,
+    /// How `frequency_hz` was found.
+    pub method: FrequencyMethod,
+    /// How `zeta` was found.
+    pub damping_method: String,
+    /// The half-power band behind `zeta`.
+    pub half_power: Option<HalfPowerBand>,
+    /// |H| of the reference output at the peak, in that output's form and units.
+    pub magnitude: f64,
+    /// The output used for the phase crossing, half-power and coherence (largest relative
+    /// response at this mode).
+    pub reference_output: String,
+    /// Coherence of the reference output at the peak line, when known.
+    pub coherence: Option<f64>,
+    /// Prominence of the indicator peak, dB.
+    pub prominence_db: f64,
+    /// Local line-to-line scatter of the indicator, dB rms (the noise the prominence is judged
+    /// against).
+    pub noise_db: f64,
+    /// Prominence over noise, dB/dB (peak-to-noise ratio).
+    pub peak_to_noise: f64,
+    /// Normalized mode shape (max |value| = 1, largest positive), one entry per output.
+    pub shape: Vec<ShapeComponent>,
+    /// Findings about this mode (close modes, few lines, disagreement of estimates).
+    pub warnings: Vec<Warning>,
+}
+
+/// A peak that was seen but not reported as a mode, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RejectedPeak {
+    pub frequency_hz: f64,
+    pub prominence_db: f64,
+    pub reason: String,
+}
+
+/// Everything peak picking found, with the settings used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModalResult {
+    /// Modes sorted by frequency.
+    pub modes: Vec<Mode>,
+    /// Auto-MAC between the modes' shapes (`mac[i][j]`), 1 on the diagonal.
+    pub mac: Vec<Vec<f64>>,
+    /// Peaks on mains lines (not in `modes` unless `include_mains`).
+    pub mains: Vec<MainsLine>,
+    /// Other peaks left out (noise, low coherence, too close, beyond `max_modes`).
+    pub rejected: Vec<RejectedPeak>,
+    /// Output names, in shape order.
+    pub outputs: Vec<String>,
+    /// Frequency line spacing, Hz.
+    pub df_hz: f64,
+    /// Findings about the whole result.
+    pub warnings: Vec<Warning>,
+    pub settings: PickConfig,
+}
+
+/// Finds the modes in a set of FRFs sharing one frequency grid (Hz, increasing, uniform).
+///
+/// See the module documentation for the steps and an example.
+pub fn pick_modes(
+    frequency_hz: &[f64],
+    outputs: &[OutputFrf],
+    config: &PickConfig,
+) -> Result<ModalResult, ModalError> {
+    validate(frequency_hz, outputs, config)?;
+    let df_hz =
+        (frequency_hz[frequency_hz.len() - 1] - frequency_hz[0]) / (frequency_hz.len() - 1) as f64;
+    let indicator = peaks::indicator(frequency_hz, outputs, config.indicator);
+    let detection = peaks::detect(frequency_hz, &indicator, outputs, config, df_hz);
+    let mut warnings = detection.warnings;
+    let mut modes = Vec::with_capacity(detection.accepted.len());
+    for (i, cand) in detection.accepted.iter().enumerate() {
+        // The fit band may not reach into a neighbouring peak: stop halfway to it.
+        let lo_limit = i
+            .checked_sub(1)
+            .and_then(|j| detection.accepted.get(j))
+            .map_or(0, |p| (p.index + cand.index).div_ceil(2));
+        let hi_limit = detection
+            .accepted
+            .get(i + 1)
+            .map_or(frequency_hz.len() - 1, |p| (p.index + cand.index) / 2);
+        let neighbours = params::Neighbours { lo_limit, hi_limit };
+        modes.push(params::estimate(
+            frequency_hz,
+            outputs,
+            cand,
+            neighbours,
+            config,
+        ));
+    }
+    params::check_close_modes(&mut modes);
+    let mac = auto_mac(&modes);
+    if modes.is_empty() {
+        warnings.push(Warning::new(
+            "no-modes",
+            "no peak passed the prominence, noise and coherence tests in the searched range",
+        ));
+    }
+    Ok(ModalResult {
+        modes,
+        mac,
+        mains: detection.mains,
+        rejected: detection.rejected,
+        outputs: outputs.iter().map(|o| o.name.clone()).collect(),
+        df_hz,
+        warnings,
+        settings: config.clone(),
+    })
+}
+
+/// Smallest number of frequency lines peak picking can work on.
+const MIN_LINES: usize = 5;
+
+fn validate(
+    frequency_hz: &[f64],
+    outputs: &[OutputFrf],
+    config: &PickConfig,
+) -> Result<(), ModalError> {
+    if outputs.is_empty() {
+        return Err(ModalError::NoOutputs);
+    }
+    let n = frequency_hz.len();
+    if n < MIN_LINES {
+        return Err(ModalError::BadGrid(format!(
+            "{n} lines, at least {MIN_LINES} needed"
+        )));
+    }
+    if frequency_hz.iter().any(|f| !f.is_finite() || *f < 0.0) {
+        return Err(ModalError::BadGrid(
+            "frequencies must be finite and not negative".into(),
+        ));
+    }
+    if frequency_hz.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(ModalError::BadGrid(
+            "frequencies must increase line by line".into(),
+        ));
+    }
+    for o in outputs {
+        if o.values.len() != n {
+            return Err(ModalError::BadOutput {
+                output: o.name.clone(),
+                reason: format!("{} FRF values for {n} frequency lines", o.values.len()),
+            });
+        }
+        if let Some(k) = o
+            .values
+            .iter()
+            .position(|v| !v.re.is_finite() || !v.im.is_finite())
+        {
+            return Err(ModalError::BadOutput {
+                output: o.name.clone(),
+                reason: format!("FRF value at line {k} is not finite"),
+            });
+        }
+        if let Some(c) = &o.coherence {
+            if c.len() != n {
+                return Err(ModalError::BadOutput {
+                    output: o.name.clone(),
+                    reason: format!("{} coherence values for {n} frequency lines", c.len()),
+                });
+            }
+            if c.iter().any(|g| !g.is_finite()) {
+                return Err(ModalError::BadOutput {
+                    output: o.name.clone(),
+                    reason: "coherence holds a value that is not finite".into(),
+                });
+            }
+        }
+    }
+    let positive = |name: &'static str, v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(ModalError::BadSetting {
+                name,
+                reason: format!("must be a finite number >= 0, got {v}"),
+            })
+        }
+    };
+    positive("min_prominence_db", config.min_prominence_db)?;
+    positive("noise_factor", config.noise_factor)?;
+    positive("min_coherence", config.min_coherence)?;
+    if let Some(v) = config.min_separation_hz {
+        positive("min_separation_hz", v)?;
+    }
+    if let (Some(lo), Some(hi)) = (config.fmin_hz, config.fmax_hz)
+        && lo >= hi
+    {
+        return Err(ModalError::BadSetting {
+            name: "fmin_hz/fmax_hz",
+            reason: format!("fmin {lo} Hz is not below fmax {hi} Hz"),
+        });
+    }
+    if let Some(tau) = config.exponential_tau_s
+        && !(tau.is_finite() && tau > 0.0)
+    {
+        return Err(ModalError::BadSetting {
+            name: "exponential_tau_s",
+            reason: format!("must be a positive number of seconds, got {tau}"),
+        });
+    }
+    if config.mains_hz.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(ModalError::BadSetting {
+            name: "mains_hz",
+            reason: "mains frequencies must be positive".into(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,645 @@
+//! Per-mode parameters: natural frequency, damping, quality and warnings.
+
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use serde::Serialize;
+
+use super::peaks::{self, Candidate};
+use super::shapes::{self, ShapeComponent};
+use super::{CLOSE_MODES_BANDWIDTHS, FrequencyMethod, Mode, OutputFrf, PickConfig};
+use crate::Warning;
+
+/// Half-power estimates are biased when fewer than about 3 lines fall inside f2 - f1
+/// (conventions, damping section).
+pub const MIN_HALF_POWER_LINES: f64 = 3.0;
+/// The local fit spans this many half-power bandwidths on each side of the peak: enough lines
+/// to pin the pole, little enough that neighbouring modes stay out.
+const FIT_HALF_WIDTH_BANDWIDTHS: f64 = 1.5;
+/// ... and at least this many lines on each side.
+const FIT_MIN_HALF_WIDTH_LINES: usize = 4;
+/// Sanathanan-Koerner iterations of the linearized rational fit (the first is Levy's).
+const FIT_ITERATIONS: usize = 4;
+/// A fitted pole with a larger damping ratio is not a believable lightly damped mode.
+const FIT_MAX_ZETA: f64 = 0.3;
+/// Relative singular value below which the least-squares solve treats directions as null.
+const FIT_RCOND: f64 = 1e-12;
+/// The single-mode fit leaving more than this relative residual (and well above the noise)
+/// suggests the peak is not one mode.
+const FIT_RESIDUAL_WARN: f64 = 0.1;
+/// ... "well above the noise": this many times the noise's relative amplitude.
+const FIT_RESIDUAL_NOISE_FACTOR: f64 = 3.0;
+/// A two-mode fit explaining the band this many times better than the one-mode fit (residual
+/// ratio), with both poles inside the band, means two modes share the peak.
+const TWO_MODE_IMPROVEMENT: f64 = 5.0;
+/// MAC between the response vectors at the two half-power points below this means the shape
+/// changes across the peak: more than one mode is there.
+const SHAPE_CONSISTENCY_MAC: f64 = 0.9;
+/// Half-power and fit damping differing by more than this fraction get a warning.
+const ZETA_DISAGREEMENT: f64 = 0.3;
+/// dB to natural-log amplitude: 20 / ln(10).
+const DB_PER_NEPER: f64 = 8.685_889_638_065_035;
+
+/// The half-power band behind a damping estimate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HalfPowerBand {
+    /// Lower and upper frequencies where the mobility magnitude is peak / sqrt(2), Hz.
+    pub f1_hz: f64,
+    pub f2_hz: f64,
+    /// Interpolated mobility peak, Hz.
+    pub peak_hz: f64,
+    /// Number of frequency lines inside f2 - f1.
+    pub lines_in_band: f64,
+    /// (f2 - f1) / (2 f_peak), before any exponential-window correction.
+    pub zeta: f64,
+}
+
+/// Lines the estimate for one mode may use (halfway to the neighbouring peaks).
+#[derive(Debug, Clone, Copy)]
+pub struct Neighbours {
+    pub lo_limit: usize,
+    pub hi_limit: usize,
+}
+
+/// Half-power bandwidth on a magnitude curve around the local maximum at `k`, within
+/// `lo..=hi`: the crossings of peak / sqrt(2) interpolated linearly between lines, the peak
+/// level interpolated by a parabola in dB.
+pub fn half_power_band(
+    frequency_hz: &[f64],
+    magnitude: &[f64],
+    k: usize,
+    lo: usize,
+    hi: usize,
+) -> Option<HalfPowerBand> {
+    let hi = hi.min(magnitude.len().checked_sub(1)?);
+    let level: Vec<f64> = magnitude
+        .iter()
+        .map(|&m| 20.0 * m.max(1e-300).log10())
+        .collect();
+    let peak_hz = peaks::interpolate_peak(frequency_hz, &level, k);
+    let peak =
+        parabola_vertex_value(&level, k).map_or(*magnitude.get(k)?, |db| 10f64.powf(db / 20.0));
+    let target = peak / std::f64::consts::SQRT_2;
+    let cross = |a: usize, b: usize| {
+        let (fa, fb) = (frequency_hz[a], frequency_hz[b]);
+        let (ma, mb) = (magnitude[a], magnitude[b]);
+        fa + (target - ma) / (mb - ma) * (fb - fa)
+    };
+    let mut j = k;
+    let f1 = loop {
+        if j <= lo {
+            return None;
+        }
+        j -= 1;
+        if magnitude[j] <= target {
+            break cross(j, j + 1);
+        }
+    };
+    let mut j = k;
+    let f2 = loop {
+        if j >= hi {
+            return None;
+        }
+        j += 1;
+        if magnitude[j] <= target {
+            break cross(j - 1, j);
+        }
+    };
+    let df = frequency_hz.get(k + 1)? - frequency_hz[k];
+    Some(HalfPowerBand {
+        f1_hz: f1,
+        f2_hz: f2,
+        peak_hz,
+        lines_in_band: (f2 - f1) / df,
+        zeta: (f2 - f1) / (2.0 * peak_hz),
+    })
+}
+
+fn parabola_vertex_value(level: &[f64], k: usize) -> Option<f64> {
+    let (l, c, r) = (
+        *level.get(k.checked_sub(1)?)?,
+        *level.get(k)?,
+        *level.get(k + 1)?,
+    );
+    let denom = l - 2.0 * c + r;
+    if denom >= 0.0 {
+        return Some(c);
+    }
+    let delta = (0.5 * (l - r) / denom).clamp(-0.5, 0.5);
+    Some(c - 0.25 * (l - r) * delta)
+}
+
+/// A linearized rational-fraction fit to several FRFs sharing one denominator.
+#[derive(Debug, Clone)]
+pub(crate) struct RationalFit {
+    /// Poles with positive imaginary part, in rad/s.
+    pub poles: Vec<Complex64>,
+    /// Relative rms misfit over all outputs and lines.
+    pub residual: f64,
+}
+
+/// Fits H_i(s) = N_i(s) / D(s) with D monic of degree 2 * `pairs` and N_i of the same degree
+/// (so a constant residual from modes outside the band is allowed), iterating
+/// Sanathanan-Koerner weights 1 / |D_prev|. `s` is j w in rad/s.
+pub(crate) fn rational_fit(
+    omega: &[f64],
+    frfs: &[Vec<Complex64>],
+    pairs: usize,
+) -> Option<RationalFit> {
+    let nl = omega.len();
+    let order = 2 * pairs;
+    let no = frfs.len();
+    if nl == 0 || no == 0 || pairs == 0 {
+        return None;
+    }
+    // Normalize frequency and magnitude so the least-squares problem is well conditioned.
+    let w0 = omega.iter().sum::<f64>() / nl as f64;
+    let scale = frfs
+        .iter()
+        .flat_map(|h| h.iter().map(|v| v.norm()))
+        .fold(0.0, f64::max);
+    if !(w0 > 0.0 && scale > 0.0) {
+        return None;
+    }
+    let s: Vec<Complex64> = omega.iter().map(|w| Complex64::new(0.0, w / w0)).collect();
+    let h: Vec<Vec<Complex64>> = frfs
+        .iter()
+        .map(|v| v.iter().map(|x| x / scale).collect())
+        .collect();
+    let ncols = order + no * (order + 1);
+    let nrows = 2 * nl * no;
+    if nrows < ncols {
+        return None;
+    }
+    let mut weights = vec![1.0; nl];
+    let mut den = vec![0.0; order];
+    let mut nums = vec![vec![0.0; order + 1]; no];
+    for _ in 0..FIT_ITERATIONS {
+        let mut a = DMatrix::<f64>::zeros(nrows, ncols);
+        let mut b = DVector::<f64>::zeros(nrows);
+        for (i, hi) in h.iter().enumerate() {
+            for (k, (&sk, &hk)) in s.iter().zip(hi).enumerate() {
+                let w = weights[k];
+                let row = 2 * (i * nl + k);
+                let mut sp = Complex64::new(1.0, 0.0);
+                for j in 0..=order {
+                    if j < order {
+                        let c = hk * sp * w;
+                        a[(row, j)] = c.re;
+                        a[(row + 1, j)] = c.im;
+                    }
+                    let c = -sp * w;
+                    let col = order + i * (order + 1) + j;
+                    a[(row, col)] = c.re;
+                    a[(row + 1, col)] = c.im;
+                    if j < order {
+                        sp *= sk;
+                    }
+                }
+                let rhs = -hk * sp * w;
+                b[row] = rhs.re;
+                b[row + 1] = rhs.im;
+            }
+        }
+        let svd = a.svd(true, true);
+        let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
+        let x = svd.solve(&b, smax * FIT_RCOND).ok()?;
+        if x.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        den.copy_from_slice(&x.as_slice()[..order]);
+        for (i, n) in nums.iter_mut().enumerate() {
+            let start = order + i * (order + 1);
+            n.copy_from_slice(&x.as_slice()[start..start + order + 1]);
+        }
+        for (wk, &sk) in weights.iter_mut().zip(&s) {
+            let d = poly_monic(&den, sk).norm();
+            *wk = if d > 0.0 { 1.0 / d } else { 1.0 };
+        }
+    }
+    let mut err = 0.0;
+    let mut tot = 0.0;
+    for (hi, n) in h.iter().zip(&nums) {
+        for (&sk, &hk) in s.iter().zip(hi) {
+            let model = poly(n, sk) / poly_monic(&den, sk);
+            err += (hk - model).norm_sqr();
+            tot += hk.norm_sqr();
+        }
+    }
+    let residual = if tot > 0.0 { (err / tot).sqrt() } else { 0.0 };
+    let mut poles = monic_roots(&den)?;
+    poles.retain(|p| p.im > 0.0);
+    let poles = poles.into_iter().map(|p| p * w0).collect();
+    Some(RationalFit { poles, residual })
+}
+
+fn poly(coef: &[f64], s: Complex64) -> Complex64 {
+    coef.iter()
+        .rev()
+        .fold(Complex64::new(0.0, 0.0), |acc, &c| acc * s + c)
+}
+
+fn poly_monic(coef: &[f64], s: Complex64) -> Complex64 {
+    coef.iter()
+        .rev()
+        .fold(Complex64::new(1.0, 0.0), |acc, &c| acc * s + c)
+}
+
+/// Roots of s^n + c[n-1] s^(n-1) + ... + c[0] (companion-matrix eigenvalues).
+fn monic_roots(c: &[f64]) -> Option<Vec<Complex64>> {
+    let n = c.len();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    for i in 1..n {
+        m[(i, i - 1)] = 1.0;
+    }
+    for (i, &ci) in c.iter().enumerate() {
+        m[(i, n - 1)] = -ci;
+    }
+    let ev = m.complex_eigenvalues();
+    let roots: Vec<Complex64> = ev.iter().copied().collect();
+    roots
+        .iter()
+        .all(|r| r.re.is_finite() && r.im.is_finite())
+        .then_some(roots)
+}
+
+/// Natural frequency (Hz) and damping ratio of a pole in rad/s.
+fn pole_params(p: Complex64) -> (f64, f64) {
+    let wn = p.norm();
+    (wn / (2.0 * PI), -p.re / wn)
+}
+
+/// Complex value of an FRF at frequency `f`, interpolated linearly between lines.
+pub(crate) fn value_at(frequency_hz: &[f64], values: &[Complex64], f: f64) -> Complex64 {
+    let n = frequency_hz.len().min(values.len());
+    if n == 0 {
+        return Complex64::new(f64::NAN, f64::NAN);
+    }
+    let k = frequency_hz[..n].partition_point(|&x| x <= f);
+    if k == 0 {
+        return values[0];
+    }
+    if k >= n {
+        return values[n - 1];
+    }
+    let (fa, fb) = (frequency_hz[k - 1], frequency_hz[k]);
+    let t = (f - fa) / (fb - fa);
+    values[k - 1] * (1.0 - t) + values[k] * t
+}
+
+/// Estimates one mode's parameters around a detected peak.
+pub fn estimate(
+    frequency_hz: &[f64],
+    outputs: &[OutputFrf],
+    cand: &Candidate,
+    limits: Neighbours,
+    config: &PickConfig,
+) -> Mode {
+    let mut warnings = Vec::new();
+    let n = frequency_hz.len();
+    let df = frequency_hz.get(1).map_or(1.0, |f1| f1 - frequency_hz[0]);
+    let reference = outputs.get(cand.reference).unwrap_or(&outputs[0]);
+    let mobility: Vec<f64> = reference
+        .values
+        .iter()
+        .zip(frequency_hz)
+        .map(|(&v, &f)| reference.form.to_mobility(v, f).norm())
+        .collect();
+    // The mobility maximum may sit a line away from the indicator's (accelerance and
+    // receptance peaks are shifted from f_n by zeta^2 terms).
+    let search = 2;
+    let k_mob = (cand.index.saturating_sub(search).max(limits.lo_limit + 1)
+        ..=(cand.index + search).min(limits.hi_limit.saturating_sub(1)))
+        .filter(|&k| k > 0 && k + 1 < n)
+        .max_by(|&a, &b| mobility[a].total_cmp(&mobility[b]))
+        .unwrap_or(cand.index);
+    let half_power = half_power_band(
+        frequency_hz,
+        &mobility,
+        k_mob,
+        limits.lo_limit,
+        limits.hi_limit,
+    );
+    if half_power.is_none() {
+        warnings.push(Warning::new(
+            "half-power-not-found",
+            format!(
+                "near {:.4} Hz the mobility does not fall to peak/sqrt(2) on both sides before \
+                 the neighbouring peak or the band edge: no half-power damping",
+                cand.frequency_hz
+            ),
+        ));
+    }
+    // Band for the local fit.
+    let bw = half_power
+        .as_ref()
+        .map_or(0.0, |hp| hp.f2_hz - hp.f1_hz)
+        .max(0.0);
+    let half_lines =
+        ((FIT_HALF_WIDTH_BANDWIDTHS * bw / df).ceil() as usize).max(FIT_MIN_HALF_WIDTH_LINES);
+    let fit_lo = cand
+        .index
+        .saturating_sub(half_lines)
+        .max(limits.lo_limit)
+        .max(1);
+    let fit_hi = (cand.index + half_lines).min(limits.hi_limit).min(n - 1);
+    let band_f: &[f64] = &frequency_hz[fit_lo..=fit_hi];
+    let omega: Vec<f64> = band_f.iter().map(|f| 2.0 * PI * f).collect();
+    let receptances: Vec<Vec<Complex64>> = outputs
+        .iter()
+        .map(|o| {
+            o.values[fit_lo..=fit_hi]
+                .iter()
+                .zip(band_f)
+                .map(|(&v, &f)| o.form.to_receptance(v, f))
+                .collect()
+        })
+        .collect();
+    let fit = rational_fit(&omega, &receptances, 1);
+    let band = (band_f[0], band_f[band_f.len() - 1]);
+    let fit_pole = fit.as_ref().and_then(|f| {
+        let p = *f.poles.first()?;
+        let (fn_hz, z) = pole_params(p);
+        (fn_hz > band.0 && fn_hz < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
+            .then_some((fn_hz, z, f.residual))
+    });
+    let hp_zeta = half_power.as_ref().map(|h| h.zeta);
+    let (frequency_hz_n, method) = if let Some((fn_hz, _, _)) = fit_pole {
+        (fn_hz, FrequencyMethod::SdofFit)
+    } else if let Some(f) = phase_crossing(
+        band_f,
+        &receptances[cand.reference.min(receptances.len() - 1)],
+    ) {
+        (f, FrequencyMethod::PhaseCrossing)
+    } else {
+        let z = hp_zeta.unwrap_or(0.0);
+        let r = (1.0 - 2.0 * z * z).max(f64::MIN_POSITIVE).sqrt();
+        let f = match reference.form {
+            super::FrfForm::Receptance => cand.frequency_hz / r,
+            super::FrfForm::Mobility => cand.frequency_hz,
+            super::FrfForm::Accelerance => cand.frequency_hz * r,
+        };
+        (f, FrequencyMethod::PeakInterpolation)
+    };
+    // Damping, corrected for an exponential window.
+    let wn = 2.0 * PI * frequency_hz_n;
+    let window_zeta = config.exponential_tau_s.map(|tau| 1.0 / (tau * wn));
+    let correct = |z: f64| z - window_zeta.unwrap_or(0.0);
+    let mut zeta = hp_zeta.map(correct);
+    let mut zeta_fit = fit_pole.map(|(_, z, _)| correct(z));
+    if let Some(wz) = window_zeta {
+        for (label, z) in [("half-power", &mut zeta), ("fit", &mut zeta_fit)] {
+            if let Some(v) = *z
+                && v <= 0.0
+            {
+                warnings.push(Warning::new(
+                    "window-damping-exceeds-measured",
+                    format!(
+                        "at {frequency_hz_n:.4} Hz the exponential window adds zeta {wz:.5}, \
+                         more than the {label} estimate: no {label} damping reported (use a \
+                         longer time constant)"
+                    ),
+                ));
+                *z = None;
+            }
+        }
+    }
+    if let Some(hp) = &half_power
+        && hp.lines_in_band < MIN_HALF_POWER_LINES
+    {
+        warnings.push(Warning::new(
+            "half-power-few-lines",
+            format!(
+                "only {:.1} lines fall inside the half-power band at {:.4} Hz (at least {} \
+                 wanted): the half-power zeta is biased; use a longer record (finer df) or \
+                 zeta_fit",
+                hp.lines_in_band, frequency_hz_n, MIN_HALF_POWER_LINES
+            ),
+        ));
+    }
+    if let (Some(a), Some(b)) = (zeta, zeta_fit)
+        && (a - b).abs() > ZETA_DISAGREEMENT * a.max(b)
+    {
+        warnings.push(Warning::new(
+            "damping-estimates-disagree",
+            format!(
+                "at {frequency_hz_n:.4} Hz half-power zeta {a:.5} and fit zeta {b:.5} differ by \
+                 more than {:.0}%: a neighbouring mode, leakage or noise distorts the peak",
+                ZETA_DISAGREEMENT * 100.0
+            ),
+        ));
+    }
+    // Is this one mode? Fit misfit, a two-mode fit, and the shape across the band.
+    let noise_rel = cand.noise_db / DB_PER_NEPER;
+    if let Some(f1) = &fit {
+        let poor = f1.residual > FIT_RESIDUAL_WARN.max(FIT_RESIDUAL_NOISE_FACTOR * noise_rel);
+        let two = rational_fit(&omega, &receptances, 2).and_then(|f2| {
+            let inside: Vec<(f64, f64)> = f2
+                .poles
+                .iter()
+                .map(|&p| pole_params(p))
+                .filter(|&(f, z)| f > band.0 && f < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
+                .collect();
+            (inside.len() == 2
+                && f2.residual * TWO_MODE_IMPROVEMENT < f1.residual
+                && f1.residual > FIT_RESIDUAL_NOISE_FACTOR * noise_rel)
+                .then_some(inside)
+        });
+        if let Some(two) = two {
+            warnings.push(Warning::new(
+                "possible-merged-modes",
+                format!(
+                    "the peak at {:.4} Hz is explained much better by two modes, near {:.4} Hz \
+                     (zeta {:.4}) and {:.4} Hz (zeta {:.4}), than by one: closely spaced modes \
+                     that peak picking cannot separate; use a finer df or a multi-mode fit",
+                    cand.frequency_hz, two[0].0, two[0].1, two[1].0, two[1].1
+                ),
+            ));
+        } else if poor {
+            warnings.push(Warning::new(
+                "sdof-fit-poor",
+                format!(
+                    "a single mode fits the peak at {:.4} Hz with {:.0}% misfit: the peak may \
+                     hold more than one mode, or be distorted by noise or leakage",
+                    cand.frequency_hz,
+                    f1.residual * 100.0
+                ),
+            ));
+        }
+    }
+    if let Some(hp) = &half_power
+        && outputs.len() >= 2
+    {
+        let at = |f: f64| -> Vec<Complex64> {
+            outputs
+                .iter()
+                .map(|o| {
+                    o.form
+                        .to_receptance(value_at(frequency_hz, &o.values, f), f)
+                })
+                .collect()
+        };
+        if let Some(m) = shapes::mac_complex(&at(hp.f1_hz), &at(hp.f2_hz))
+            && m < SHAPE_CONSISTENCY_MAC
+        {
+            warnings.push(Warning::new(
+                "shape-changes-across-peak",
+                format!(
+                    "the response pattern at the two half-power points of the peak at {:.4} Hz \
+                     differs (MAC {m:.3}): more than one mode is likely there",
+                    cand.frequency_hz
+                ),
+            ));
+        }
+    }
+    // Quadrature picking at f_n.
+    let raw: Vec<f64> = outputs
+        .iter()
+        .map(|o| {
+            o.form
+                .to_receptance(
+                    value_at(frequency_hz, &o.values, frequency_hz_n),
+                    frequency_hz_n,
+                )
+                .im
+        })
+        .collect();
+    let shape: Vec<ShapeComponent> = outputs
+        .iter()
+        .zip(shapes::normalize_shape(&raw))
+        .map(|(o, value)| ShapeComponent {
+            output: o.name.clone(),
+            value,
+        })
+        .collect();
+    let coherence = reference
+        .coherence
+        .as_ref()
+        .and_then(|g| g.get(cand.index).copied());
+    let mut damping_method = String::from("half-power on mobility");
+    if let Some(tau) = config.exponential_tau_s {
+        damping_method.push_str(&format!(
+            ", corrected for an exponential window (tau {tau} s): zeta - 1/(tau w_n)"
+        ));
+    }
+    Mode {
+        frequency_hz: frequency_hz_n,
+        peak_frequency_hz: cand.frequency_hz,
+        zeta,
+        zeta_fit,
+        method,
+        damping_method,
+        half_power,
+        magnitude: reference
+            .values
+            .get(cand.index)
+            .map_or(f64::NAN, |v| v.norm()),
+        reference_output: reference.name.clone(),
+        coherence,
+        prominence_db: cand.prominence_db,
+        noise_db: cand.noise_db,
+        peak_to_noise: if cand.noise_db > 0.0 {
+            cand.prominence_db / cand.noise_db
+        } else {
+            f64::INFINITY
+        },
+        shape,
+        warnings,
+    }
+}
+
+/// Where the real part of receptance changes sign (phase -90 degrees), between lines, closest
+/// to the middle of the band.
+fn phase_crossing(frequency_hz: &[f64], receptance: &[Complex64]) -> Option<f64> {
+    let mid = frequency_hz.len() / 2;
+    let mut best: Option<(usize, f64)> = None;
+    for k in 1..frequency_hz.len().min(receptance.len()) {
+        let (a, b) = (receptance[k - 1].re, receptance[k].re);
+        // A mode's real part goes from positive (below f_n) to negative (above f_n).
+        if a > 0.0 && b <= 0.0 {
+            let f = frequency_hz[k - 1] + a / (a - b) * (frequency_hz[k] - frequency_hz[k - 1]);
+            let d = k.abs_diff(mid);
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, f));
+            }
+        }
+    }
+    best.map(|(_, f)| f)
+}
+
+/// Adds closely-spaced warnings to modes within [`CLOSE_MODES_BANDWIDTHS`] half-power
+/// bandwidths of each other.
+pub fn check_close_modes(modes: &mut [Mode]) {
+    for i in 1..modes.len() {
+        let (a, b) = (&modes[i - 1], &modes[i]);
+        let bw = |m: &Mode| {
+            m.half_power
+                .as_ref()
+                .map(|h| h.f2_hz - h.f1_hz)
+                .or(m.zeta.map(|z| 2.0 * z * m.frequency_hz))
+                .unwrap_or(0.0)
+        };
+        let width = bw(a).max(bw(b));
+        let sep = b.frequency_hz - a.frequency_hz;
+        if width > 0.0 && sep < CLOSE_MODES_BANDWIDTHS * width {
+            let msg = format!(
+                "modes at {:.4} Hz and {:.4} Hz are {:.2} half-power bandwidths apart (less than \
+                 {CLOSE_MODES_BANDWIDTHS}): their peaks overlap, so peak-picked frequencies, \
+                 damping and shapes of both are biased",
+                a.frequency_hz,
+                b.frequency_hz,
+                sep / width
+            );
+            modes[i - 1]
+                .warnings
+                .push(Warning::new("closely-spaced-modes", msg.clone()));
+            modes[i]
+                .warnings
+                .push(Warning::new("closely-spaced-modes", msg));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sdof_receptance(f: f64, fn_hz: f64, zeta: f64) -> Complex64 {
+        let (w, wn) = (2.0 * PI * f, 2.0 * PI * fn_hz);
+        Complex64::new(1.0, 0.0) / Complex64::new(wn * wn - w * w, 2.0 * zeta * wn * w)
+    }
+
+    #[test]
+    fn rational_fit_recovers_sdof_pole_exactly() {
+        let f: Vec<f64> = (0..21).map(|k| 95.0 + 0.5 * k as f64).collect();
+        let w: Vec<f64> = f.iter().map(|f| 2.0 * PI * f).collect();
+        let h: Vec<Complex64> = f
+            .iter()
+            .map(|&f| sdof_receptance(f, 100.3, 0.01) + 1e-7)
+            .collect();
+        let fit = rational_fit(&w, &[h], 1).unwrap();
+        let (fn_hz, z) = pole_params(fit.poles[0]);
+        assert!((fn_hz - 100.3).abs() < 1e-6, "{fn_hz}");
+        assert!((z - 0.01).abs() < 1e-6, "{z}");
+        assert!(fit.residual < 1e-8);
+    }
+
+    #[test]
+    fn half_power_on_mobility_is_exact_for_sdof() {
+        // Mobility half-power points give (f2 - f1) / (2 f_n) = zeta exactly; on a fine grid
+        // only the interpolation error remains.
+        let f: Vec<f64> = (0..4000).map(|k| k as f64 * 0.005).collect();
+        let mob: Vec<f64> = f
+            .iter()
+            .map(|&f| (sdof_receptance(f, 10.0, 0.02) * Complex64::new(0.0, 2.0 * PI * f)).norm())
+            .collect();
+        let k = 2000;
+        let hp = half_power_band(&f, &mob, k, 0, 3999).unwrap();
+        assert!((hp.zeta - 0.02).abs() < 1e-5, "{}", hp.zeta);
+        assert!((hp.f1_hz * hp.f2_hz).sqrt() - 10.0 < 1e-4);
+    }
+}
