@@ -52,7 +52,7 @@ use thiserror::Error;
 
 use crate::Warning;
 
-pub use params::HalfPowerBand;
+pub use crate::damping::HalfPower;
 pub use peaks::{Indicator, MainsLine};
 pub use shapes::{
     BaselineMode, ModeComparison, ShapeComponent, auto_mac, compare_with_baseline, mac,
@@ -296,7 +296,7 @@ pub struct Mode {
     /// How `zeta` was found.
     pub damping_method: String,
     /// The half-power band behind `zeta`.
-    pub half_power: Option<HalfPowerBand>,
+    pub half_power: Option<HalfPower>,
     /// |H| of the reference output at the peak, in that output's form and units.
     pub magnitude: f64,
     /// The output used for the phase crossing, half-power and coherence (largest relative

@@ -4,16 +4,13 @@ use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
-use serde::Serialize;
 
-use super::peaks::{self, Candidate};
+use super::peaks::Candidate;
 use super::shapes::{self, ShapeComponent};
 use super::{CLOSE_MODES_BANDWIDTHS, FrequencyMethod, Mode, OutputFrf, PickConfig};
 use crate::Warning;
+use crate::damping::{self, SpectrumKind};
 
-/// Half-power estimates are biased when fewer than about 3 lines fall inside f2 - f1
-/// (conventions, damping section).
-pub const MIN_HALF_POWER_LINES: f64 = 3.0;
 /// The local fit spans this many half-power bandwidths on each side of the peak: enough lines
 /// to pin the pole, little enough that neighbouring modes stay out.
 const FIT_HALF_WIDTH_BANDWIDTHS: f64 = 1.5;
@@ -41,93 +38,11 @@ const ZETA_DISAGREEMENT: f64 = 0.3;
 /// dB to natural-log amplitude: 20 / ln(10).
 const DB_PER_NEPER: f64 = 8.685_889_638_065_035;
 
-/// The half-power band behind a damping estimate.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct HalfPowerBand {
-    /// Lower and upper frequencies where the mobility magnitude is peak / sqrt(2), Hz.
-    pub f1_hz: f64,
-    pub f2_hz: f64,
-    /// Interpolated mobility peak, Hz.
-    pub peak_hz: f64,
-    /// Number of frequency lines inside f2 - f1.
-    pub lines_in_band: f64,
-    /// (f2 - f1) / (2 f_peak), before any exponential-window correction.
-    pub zeta: f64,
-}
-
 /// Lines the estimate for one mode may use (halfway to the neighbouring peaks).
 #[derive(Debug, Clone, Copy)]
 pub struct Neighbours {
     pub lo_limit: usize,
     pub hi_limit: usize,
-}
-
-/// Half-power bandwidth on a magnitude curve around the local maximum at `k`, within
-/// `lo..=hi`: the crossings of peak / sqrt(2) interpolated linearly between lines, the peak
-/// level interpolated by a parabola in dB.
-pub fn half_power_band(
-    frequency_hz: &[f64],
-    magnitude: &[f64],
-    k: usize,
-    lo: usize,
-    hi: usize,
-) -> Option<HalfPowerBand> {
-    let hi = hi.min(magnitude.len().checked_sub(1)?);
-    let level: Vec<f64> = magnitude
-        .iter()
-        .map(|&m| 20.0 * m.max(1e-300).log10())
-        .collect();
-    let peak_hz = peaks::interpolate_peak(frequency_hz, &level, k);
-    let peak =
-        parabola_vertex_value(&level, k).map_or(*magnitude.get(k)?, |db| 10f64.powf(db / 20.0));
-    let target = peak / std::f64::consts::SQRT_2;
-    let cross = |a: usize, b: usize| {
-        let (fa, fb) = (frequency_hz[a], frequency_hz[b]);
-        let (ma, mb) = (magnitude[a], magnitude[b]);
-        fa + (target - ma) / (mb - ma) * (fb - fa)
-    };
-    let mut j = k;
-    let f1 = loop {
-        if j <= lo {
-            return None;
-        }
-        j -= 1;
-        if magnitude[j] <= target {
-            break cross(j, j + 1);
-        }
-    };
-    let mut j = k;
-    let f2 = loop {
-        if j >= hi {
-            return None;
-        }
-        j += 1;
-        if magnitude[j] <= target {
-            break cross(j - 1, j);
-        }
-    };
-    let df = frequency_hz.get(k + 1)? - frequency_hz[k];
-    Some(HalfPowerBand {
-        f1_hz: f1,
-        f2_hz: f2,
-        peak_hz,
-        lines_in_band: (f2 - f1) / df,
-        zeta: (f2 - f1) / (2.0 * peak_hz),
-    })
-}
-
-fn parabola_vertex_value(level: &[f64], k: usize) -> Option<f64> {
-    let (l, c, r) = (
-        *level.get(k.checked_sub(1)?)?,
-        *level.get(k)?,
-        *level.get(k + 1)?,
-    );
-    let denom = l - 2.0 * c + r;
-    if denom >= 0.0 {
-        return Some(c);
-    }
-    let delta = (0.5 * (l - r) / denom).clamp(-0.5, 0.5);
-    Some(c - 0.25 * (l - r) * delta)
 }
 
 /// A linearized rational-fraction fit to several FRFs sharing one denominator.
@@ -317,13 +232,20 @@ pub fn estimate(
         .filter(|&k| k > 0 && k + 1 < n)
         .max_by(|&a, &b| mobility[a].total_cmp(&mobility[b]))
         .unwrap_or(cand.index);
-    let half_power = half_power_band(
-        frequency_hz,
-        &mobility,
-        k_mob,
-        limits.lo_limit,
-        limits.hi_limit,
+    // Half-power on the reference's mobility, confined to halfway to the neighbouring peaks.
+    // (0 Hz holds no mobility when the FRF is accelerance.)
+    let first_positive = frequency_hz.iter().position(|&f| f > 0.0).unwrap_or(0);
+    let (lo, hi) = (
+        limits.lo_limit.max(first_positive),
+        limits.hi_limit.min(n - 1),
     );
+    let half_power = damping::half_power_at(
+        &frequency_hz[lo..=hi],
+        &mobility[lo..=hi],
+        k_mob.saturating_sub(lo),
+        SpectrumKind::Magnitude,
+    )
+    .ok();
     if half_power.is_none() {
         warnings.push(Warning::new(
             "half-power-not-found",
@@ -337,7 +259,7 @@ pub fn estimate(
     // Band for the local fit.
     let bw = half_power
         .as_ref()
-        .map_or(0.0, |hp| hp.f2_hz - hp.f1_hz)
+        .map_or(0.0, |hp| hp.bandwidth_hz)
         .max(0.0);
     let half_lines =
         ((FIT_HALF_WIDTH_BANDWIDTHS * bw / df).ceil() as usize).max(FIT_MIN_HALF_WIDTH_LINES);
@@ -368,6 +290,9 @@ pub fn estimate(
             .then_some((fn_hz, z, f.residual))
     });
     let hp_zeta = half_power.as_ref().map(|h| h.zeta);
+    if let Some(hp) = &half_power {
+        warnings.extend(hp.warnings.iter().cloned());
+    }
     let (frequency_hz_n, method) = if let Some((fn_hz, _, _)) = fit_pole {
         (fn_hz, FrequencyMethod::SdofFit)
     } else if let Some(f) = phase_crossing(
@@ -386,41 +311,23 @@ pub fn estimate(
         (f, FrequencyMethod::PeakInterpolation)
     };
     // Damping, corrected for an exponential window.
-    let wn = 2.0 * PI * frequency_hz_n;
-    let window_zeta = config.exponential_tau_s.map(|tau| 1.0 / (tau * wn));
-    let correct = |z: f64| z - window_zeta.unwrap_or(0.0);
-    let mut zeta = hp_zeta.map(correct);
-    let mut zeta_fit = fit_pole.map(|(_, z, _)| correct(z));
-    if let Some(wz) = window_zeta {
-        for (label, z) in [("half-power", &mut zeta), ("fit", &mut zeta_fit)] {
-            if let Some(v) = *z
-                && v <= 0.0
-            {
+    let mut correct = |label: &str, z: f64| -> Option<f64> {
+        let Some(tau) = config.exponential_tau_s else {
+            return Some(z);
+        };
+        match damping::remove_exponential_window(z, frequency_hz_n, tau) {
+            Ok(c) => Some(c.zeta),
+            Err(e) => {
                 warnings.push(Warning::new(
                     "window-damping-exceeds-measured",
-                    format!(
-                        "at {frequency_hz_n:.4} Hz the exponential window adds zeta {wz:.5}, \
-                         more than the {label} estimate: no {label} damping reported (use a \
-                         longer time constant)"
-                    ),
+                    format!("{label} damping at {frequency_hz_n:.4} Hz not reported: {e}"),
                 ));
-                *z = None;
+                None
             }
         }
-    }
-    if let Some(hp) = &half_power
-        && hp.lines_in_band < MIN_HALF_POWER_LINES
-    {
-        warnings.push(Warning::new(
-            "half-power-few-lines",
-            format!(
-                "only {:.1} lines fall inside the half-power band at {:.4} Hz (at least {} \
-                 wanted): the half-power zeta is biased; use a longer record (finer df) or \
-                 zeta_fit",
-                hp.lines_in_band, frequency_hz_n, MIN_HALF_POWER_LINES
-            ),
-        ));
-    }
+    };
+    let zeta = hp_zeta.and_then(|z| correct("half-power", z));
+    let zeta_fit = fit_pole.and_then(|(_, z, _)| correct("fit", z));
     if let (Some(a), Some(b)) = (zeta, zeta_fit)
         && (a - b).abs() > ZETA_DISAGREEMENT * a.max(b)
     {
@@ -579,7 +486,7 @@ pub fn check_close_modes(modes: &mut [Mode]) {
         let bw = |m: &Mode| {
             m.half_power
                 .as_ref()
-                .map(|h| h.f2_hz - h.f1_hz)
+                .map(|h| h.bandwidth_hz)
                 .or(m.zeta.map(|z| 2.0 * z * m.frequency_hz))
                 .unwrap_or(0.0)
         };
@@ -626,20 +533,5 @@ mod tests {
         assert!((fn_hz - 100.3).abs() < 1e-6, "{fn_hz}");
         assert!((z - 0.01).abs() < 1e-6, "{z}");
         assert!(fit.residual < 1e-8);
-    }
-
-    #[test]
-    fn half_power_on_mobility_is_exact_for_sdof() {
-        // Mobility half-power points give (f2 - f1) / (2 f_n) = zeta exactly; on a fine grid
-        // only the interpolation error remains.
-        let f: Vec<f64> = (0..4000).map(|k| k as f64 * 0.005).collect();
-        let mob: Vec<f64> = f
-            .iter()
-            .map(|&f| (sdof_receptance(f, 10.0, 0.02) * Complex64::new(0.0, 2.0 * PI * f)).norm())
-            .collect();
-        let k = 2000;
-        let hp = half_power_band(&f, &mob, k, 0, 3999).unwrap();
-        assert!((hp.zeta - 0.02).abs() < 1e-5, "{}", hp.zeta);
-        assert!((hp.f1_hz * hp.f2_hz).sqrt() - 10.0 < 1e-4);
     }
 }
