@@ -2,7 +2,10 @@
 //! analytic properties (proptest), the textbook's SDOF white-noise relation and the real record.
 
 use modalkit::prep::{Decay, Detrend, Window, WindowKind};
-use modalkit::spectral::{Average, Scaling, WelchConfig, coherence, csd, welch};
+use modalkit::spectral::{
+    Average, CorrelationConfig, Normalization, Scaling, WelchConfig, autocorrelation, coherence,
+    cross_correlation, csd, spectrogram, welch,
+};
 use num_complex::Complex64;
 use serde_json::Value;
 
@@ -206,4 +209,334 @@ fn real_record_psd_matches_scipy_on_every_channel_with_peak_near_181_6_hz() {
             );
         }
     }
+}
+
+#[test]
+fn golden_correlation_matches_numpy_in_each_normalization() {
+    let g = golden("spectral.json");
+    let (fs, x, y) = (g["fs"].as_f64().unwrap(), floats(&g["x"]), floats(&g["y"]));
+    let cases = g["correlation"].as_array().unwrap();
+    assert_eq!(cases.len(), 12);
+    for c in cases {
+        let n = c["n"].as_u64().unwrap() as usize;
+        let norm: Normalization = c["normalization"].as_str().unwrap().parse().unwrap();
+        let demean = c["demean"].as_bool().unwrap();
+        let what = format!("n={n} {norm} demean={demean}");
+        let cfg = CorrelationConfig {
+            normalization: norm,
+            max_lag: None,
+            keep_mean: !demean,
+        };
+        let lags: Vec<i64> = c["lags"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_i64().unwrap())
+            .collect();
+        let auto_full = floats(&c["auto"]);
+        let r = autocorrelation(&x[..n], fs, &cfg).unwrap();
+        // The autocorrelation is returned for lags 0..=N-1; numpy's full output is symmetric.
+        assert_eq!(r.lag, lags[n - 1..].to_vec());
+        assert_close(&format!("auto {what}"), &r.values, &auto_full[n - 1..]);
+        assert_close(&format!("auto {what} lag_s"), &r.lag_s[1..2], &[1.0 / fs]);
+        let xc = cross_correlation(&x[..n], &y[..n], fs, &cfg).unwrap();
+        assert_eq!(xc.lag, lags);
+        assert_close(&format!("cross {what}"), &xc.values, &floats(&c["cross"]));
+        // A max lag keeps the centre of the same result.
+        let short = autocorrelation(
+            &x[..n],
+            fs,
+            &CorrelationConfig {
+                max_lag: Some(10),
+                ..cfg
+            },
+        )
+        .unwrap();
+        assert_eq!(short.values, r.values[..11].to_vec());
+    }
+}
+
+#[test]
+fn golden_spectrogram_matches_scipy() {
+    let g = golden("spectral.json");
+    let (fs, x) = (g["fs"].as_f64().unwrap(), floats(&g["x"]));
+    for c in g["spectrogram"].as_array().unwrap() {
+        let nperseg = c["nperseg"].as_u64().unwrap() as usize;
+        let cfg = WelchConfig {
+            nperseg,
+            // scipy.signal.spectrogram's default overlap is nperseg // 8.
+            noverlap: Some(c["noverlap"].as_u64().map_or(nperseg / 8, |v| v as usize)),
+            nfft: c["nfft"].as_u64().map(|v| v as usize),
+            window: window_kind(c["window"].as_str().unwrap()),
+            detrend: c["detrend"].as_str().unwrap().parse().unwrap(),
+            scaling: c["scaling"].as_str().unwrap().parse().unwrap(),
+            ..WelchConfig::new(nperseg)
+        };
+        let what = format!("spectrogram {} nperseg={nperseg}", cfg.window);
+        let s = spectrogram(&x, fs, &cfg).unwrap();
+        assert_close(&what, &s.time_s, &floats(&c["time_s"]));
+        assert_close(&what, &s.frequency_hz, &floats(&c["frequency_hz"]));
+        let rows = c["power"].as_array().unwrap();
+        assert_eq!(s.power.len(), rows.len(), "{what}");
+        for (k, (got, want)) in s.power.iter().zip(rows).enumerate() {
+            assert_close(&format!("{what} row {k}"), got, &floats(want));
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Properties
+// ---------------------------------------------------------------------------------------------
+
+mod properties {
+    use super::*;
+    use modalkit::spectral::WelchAnalyzer;
+    use proptest::prelude::*;
+
+    const WINDOWS: [WindowKind; 7] = [
+        WindowKind::Rect,
+        WindowKind::Hann,
+        WindowKind::Hamming,
+        WindowKind::Blackman,
+        WindowKind::BlackmanHarris,
+        WindowKind::FlatTop,
+        WindowKind::Tukey { alpha: 0.3 },
+    ];
+
+    fn signal(len: usize) -> impl Strategy<Value = Vec<f64>> {
+        prop::collection::vec(-10.0f64..10.0, len)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Parseval. Exact condition: rectangular window, noverlap = 0 and N a multiple of
+        /// nperseg (every sample in exactly one segment), any nfft >= nperseg, density scaling,
+        /// one-sided. Then sum_m P[m] df = (1/N) sum_n x_d[n]^2, with x_d the signal detrended
+        /// segment by segment (for `none`, the signal itself; for `constant`, the mean of the
+        /// segment variances).
+        #[test]
+        fn parseval_rect_full_coverage(
+            nperseg in 2usize..40, k in 1usize..6, pad in 0usize..9,
+            detrend_i in 0usize..3, seed_signal in signal(240),
+        ) {
+            let n = nperseg * k;
+            let x = &seed_signal[..n.min(seed_signal.len())];
+            prop_assume!(x.len() == n);
+            let detrend = [Detrend::None, Detrend::Constant, Detrend::Linear][detrend_i];
+            let cfg = WelchConfig {
+                noverlap: Some(0),
+                nfft: Some(nperseg + pad),
+                window: WindowKind::Rect,
+                detrend,
+                ..WelchConfig::new(nperseg)
+            };
+            let fs = 37.5;
+            let p = welch(x, fs, &cfg).unwrap();
+            let power: f64 = p.values.iter().sum::<f64>() * p.settings.df_hz;
+            let mean_square: f64 = x
+                .chunks(nperseg)
+                .map(|seg| modalkit::prep::detrend(seg, detrend).iter().map(|v| v * v).sum::<f64>())
+                .sum::<f64>() / n as f64;
+            prop_assert!((power - mean_square).abs() <= 1e-10 * mean_square.max(1e-300),
+                "sum P df = {power}, mean square = {mean_square}");
+        }
+
+        /// A sine of amplitude A centred on a line reads A^2/2 in `spectrum` scaling, for every
+        /// periodic cosine-sum window (rect to flat top: their DFT vanishes beyond the main lobe,
+        /// so the negative-frequency image leaks nothing into the line). Tukey is not a cosine
+        /// sum; its far sidelobes leak about 1e-3 here, so it is left out.
+        #[test]
+        fn sine_reads_half_amplitude_squared(
+            amp in 0.01f64..100.0, phase in 0.0f64..6.3, line in 6usize..26,
+            w in 0usize..6, segments in 1usize..4,
+        ) {
+            let nperseg = 64;
+            let x: Vec<f64> = (0..nperseg * segments)
+                .map(|n| amp * (2.0 * std::f64::consts::PI * line as f64 * n as f64 / nperseg as f64 + phase).sin())
+                .collect();
+            let cfg = WelchConfig {
+                window: WINDOWS[w],
+                scaling: Scaling::Spectrum,
+                ..WelchConfig::new(nperseg)
+            };
+            let p = welch(&x, 1000.0, &cfg).unwrap();
+            let want = amp * amp / 2.0;
+            prop_assert!((p.values[line] - want).abs() <= 1e-9 * want,
+                "{}: line {line} reads {} for A^2/2 = {want}", WINDOWS[w], p.values[line]);
+        }
+
+        /// The cross spectrum is linear in its second argument and conjugate-linear in its
+        /// first (every detrend is a linear map).
+        #[test]
+        fn csd_is_linear(
+            x in signal(300), y in signal(300), z in signal(300),
+            a in -3.0f64..3.0, b in -3.0f64..3.0, detrend_i in 0usize..3, w in 0usize..7,
+        ) {
+            let cfg = WelchConfig {
+                window: WINDOWS[w],
+                detrend: [Detrend::None, Detrend::Constant, Detrend::Linear][detrend_i],
+                ..WelchConfig::new(50)
+            };
+            let comb: Vec<f64> = y.iter().zip(&z).map(|(p, q)| a * p + b * q).collect();
+            let lhs = csd(&x, &comb, 1.0, &cfg).unwrap().values;
+            let pxy = csd(&x, &y, 1.0, &cfg).unwrap().values;
+            let pxz = csd(&x, &z, 1.0, &cfg).unwrap().values;
+            let lhs2 = csd(&comb, &x, 1.0, &cfg).unwrap().values;
+            let pyx = csd(&y, &x, 1.0, &cfg).unwrap().values;
+            let pzx = csd(&z, &x, 1.0, &cfg).unwrap().values;
+            let scale = pxy.iter().chain(&pxz).fold(0.0f64, |m, v| m.max(v.norm())) * (a.abs() + b.abs());
+            for m in 0..lhs.len() {
+                let rhs = pxy[m] * a + pxz[m] * b;
+                prop_assert!((lhs[m] - rhs).norm() <= 1e-11 * scale.max(1e-300));
+                let rhs2 = pyx[m] * a + pzx[m] * b;
+                prop_assert!((lhs2[m] - rhs2).norm() <= 1e-11 * scale.max(1e-300));
+            }
+        }
+
+        /// Streaming: any cut of the record into blocks gives bit-identical auto and cross
+        /// spectra to one whole-record push, for mean and median averaging.
+        #[test]
+        fn streaming_any_blocks_is_bit_identical(
+            x in signal(700), y in signal(700), cuts in prop::collection::vec(0usize..700, 0..12),
+            nperseg in 8usize..120, overlap_frac in 0.0f64..0.95, median in any::<bool>(),
+            pad in 0usize..7,
+        ) {
+            let cfg = WelchConfig {
+                noverlap: Some(((nperseg as f64 * overlap_frac) as usize).min(nperseg - 1)),
+                nfft: Some(nperseg + pad),
+                average: if median { Average::Median } else { Average::Mean },
+                detrend: Detrend::Linear,
+                ..WelchConfig::new(nperseg)
+            };
+            let whole = {
+                let mut a = WelchAnalyzer::new(512.0, 2, &cfg).unwrap().with_all_pairs().unwrap();
+                a.push_channels(&[&x[..], &y[..]]).unwrap();
+                a.finish().unwrap()
+            };
+            let mut cuts = cuts;
+            cuts.push(0);
+            cuts.push(x.len());
+            cuts.sort_unstable();
+            let mut a = WelchAnalyzer::new(512.0, 2, &cfg).unwrap().with_all_pairs().unwrap();
+            for pair in cuts.windows(2) {
+                a.push_channels(&[&x[pair[0]..pair[1]], &y[pair[0]..pair[1]]]).unwrap();
+            }
+            let streamed = a.finish().unwrap();
+            prop_assert_eq!(&streamed, &whole);
+            // And the whole-slice functions agree with the analyzer.
+            prop_assert_eq!(&welch(&x, 512.0, &cfg).unwrap().values, &whole.auto[0]);
+            prop_assert_eq!(&csd(&x, &y, 512.0, &cfg).unwrap().values, &whole.cross[0]);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Textbook: white noise through an SDOF (eq 4.103, Example 4.6)
+// ---------------------------------------------------------------------------------------------
+
+/// Gaussian white noise of unit variance from a fixed seed (Box-Muller on PCG64).
+fn white_noise(n: usize, seed: u64) -> Vec<f64> {
+    use rand_core::{Rng, SeedableRng};
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut uniform = || ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    (0..n)
+        .map(|_| {
+            let (u1, u2) = (uniform(), uniform());
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        })
+        .collect()
+}
+
+/// Response x of m x'' + c x' + k x = f to a force held constant over each sample step (exact
+/// zero-order-hold discretization of the state equation; underdamped).
+fn sdof_response(m: f64, c: f64, k: f64, fs: f64, force: &[f64]) -> Vec<f64> {
+    let dt = 1.0 / fs;
+    let wn = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let sigma = zeta * wn;
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let (s, co, e) = ((wd * dt).sin(), (wd * dt).cos(), (-sigma * dt).exp());
+    // Ad = exp(A dt) for A = [[0, 1], [-k/m, -c/m]].
+    let a00 = e * (co + sigma / wd * s);
+    let a01 = e * s / wd;
+    let a10 = -e * wn * wn / wd * s;
+    let a11 = e * (co - sigma / wd * s);
+    // Bd = A^-1 (Ad - I) B with B = [0, 1/m] and A^-1 = [[-c/k, -m/k], [1, 0]].
+    let b0 = -c / k * (a01 / m) - (a11 - 1.0) / k;
+    let b1 = a01 / m;
+    let (mut x, mut v) = (0.0, 0.0);
+    force
+        .iter()
+        .map(|&f| {
+            let out = x;
+            let xn = a00 * x + a01 * v + b0 * f;
+            v = a10 * x + a11 * v + b1 * f;
+            x = xn;
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn textbook_eq_4_103_and_example_4_6_white_noise_through_sdof() {
+    // Example 4.6 (oracle values): m = 1, k = 4, c = 0.5, so w_n = 2 rad/s, zeta = 0.125.
+    let (m, k, c) = (1.0, 4.0, 0.5);
+    let fs = 20.0; // 63 samples per natural period: the hold distorts |H| by < 0.1 %
+    let sigma_f = 3.0;
+    let n = 1 << 18;
+    let force: Vec<f64> = white_noise(n, 46).iter().map(|v| sigma_f * v).collect();
+    let x = sdof_response(m, c, k, fs, &force);
+
+    // Sampled white noise of variance sigma^2 spreads over 0..fs/2: one-sided per Hz
+    // G_ff = 2 sigma^2 / fs. The textbook's two-sided per rad/s S0 follows from G = 4 pi S:
+    // S0 = G_ff / (4 pi) = sigma^2 / (2 pi fs).
+    let g_ff_true = 2.0 * sigma_f * sigma_f / fs;
+    let s0 = g_ff_true / (4.0 * std::f64::consts::PI);
+    // Example 4.6: E[x^2] = pi S0 / (k c).
+    let ex2 = std::f64::consts::PI * s0 / (k * c);
+    let var_x = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
+    assert!(
+        (var_x / ex2 - 1.0).abs() < 0.06,
+        "E[x^2] {var_x} vs pi S0/(kc) {ex2}"
+    );
+
+    let cfg = WelchConfig::new(2048);
+    let gff = welch(&force, fs, &cfg).unwrap();
+    let gxx = welch(&x, fs, &cfg).unwrap();
+    // The force PSD is flat at 2 sigma^2 / fs (mean over all lines but DC).
+    let mean_gff = gff.values[1..].iter().sum::<f64>() / (gff.values.len() - 1) as f64;
+    assert!(
+        (mean_gff / g_ff_true - 1.0).abs() < 0.02,
+        "G_ff {mean_gff} vs {g_ff_true}"
+    );
+    // The PSD integrates to the mean square (Hann, many averages: to within a few %).
+    let integral = gxx.values.iter().sum::<f64>() * gxx.settings.df_hz;
+    assert!(
+        (integral / ex2 - 1.0).abs() < 0.06,
+        "int G_xx df {integral} vs {ex2}"
+    );
+
+    // Eq 4.103: S_xx = |H|^2 S_ff (the same relation holds for one-sided per-Hz G), checked
+    // line by line across the resonance (f_n = 0.318 Hz) where the response dominates.
+    let h2 = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f;
+        1.0 / ((k - m * w * w).powi(2) + (c * w).powi(2))
+    };
+    let mut ratios = Vec::new();
+    for (i, &f) in gxx.frequency_hz.iter().enumerate() {
+        if (0.1..0.6).contains(&f) {
+            ratios.push(gxx.values[i] / (h2(f) * gff.values[i]));
+        }
+    }
+    assert!(ratios.len() > 40);
+    let mean_ratio = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    assert!(
+        (mean_ratio - 1.0).abs() < 0.03,
+        "mean G_xx / (|H|^2 G_ff) = {mean_ratio}"
+    );
+    assert!(
+        ratios.iter().all(|r| (r - 1.0).abs() < 0.15),
+        "line ratios {ratios:?}"
+    );
 }

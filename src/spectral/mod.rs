@@ -21,11 +21,16 @@ use thiserror::Error;
 
 use crate::prep::WindowError;
 
+mod correlation;
 mod welch;
 
+pub use correlation::{
+    Correlation, CorrelationConfig, CorrelationSettings, Normalization, autocorrelation,
+    cross_correlation,
+};
 pub use welch::{
-    Coherence, CrossSpectra, Csd, Psd, SpectralSettings, WelchAnalyzer, WelchConfig, coherence,
-    csd, welch,
+    Coherence, CrossSpectra, Csd, Psd, SpectralSettings, Spectrogram, WelchAnalyzer, WelchConfig,
+    coherence, csd, spectrogram, spectrogram_config, welch,
 };
 
 /// Normalization of a spectrum.

@@ -284,6 +284,8 @@ pub struct WelchAnalyzer {
     /// Segment spectra kept for median averaging (segment-major rows of nbins).
     auto_segments: Vec<Vec<f64>>,
     cross_segments: Vec<Vec<Complex64>>,
+    /// Keep every segment's auto spectrum (spectrogram) even with mean averaging.
+    keep_segments: bool,
     segments: usize,
     samples: u64,
     units: Vec<String>,
@@ -321,6 +323,7 @@ impl WelchAnalyzer {
             cross_sum: Vec::new(),
             auto_segments: vec![Vec::new(); nchannels],
             cross_segments: Vec::new(),
+            keep_segments: false,
             segments: 0,
             samples: 0,
             units: vec![String::new(); nchannels],
@@ -432,9 +435,10 @@ impl WelchAnalyzer {
         }
         let median = self.cfg.average == Average::Median;
         for (c, spec) in self.spectra.iter().enumerate() {
-            if median {
+            if median || self.keep_segments {
                 self.auto_segments[c].extend(spec.iter().map(|x| x.norm_sqr()));
-            } else {
+            }
+            if !median {
                 for (s, x) in self.auto_sum[c].iter_mut().zip(spec) {
                     *s += x.norm_sqr();
                 }
@@ -490,6 +494,67 @@ impl WelchAnalyzer {
                 }
             })
             .collect()
+    }
+
+    /// Bin frequencies: rfftfreq (one-sided) or fftfreq order (two-sided).
+    fn frequencies(&self) -> Vec<f64> {
+        let n = self.nfft;
+        if self.cfg.onesided {
+            (0..self.nbins)
+                .map(|m| m as f64 * self.fs / n as f64)
+                .collect()
+        } else {
+            (0..n)
+                .map(|m| {
+                    let signed = if m <= (n - 1) / 2 {
+                        m as f64
+                    } else {
+                        m as f64 - n as f64
+                    };
+                    signed * self.fs / n as f64
+                })
+                .collect()
+        }
+    }
+
+    /// Every segment's scaled spectrum of channel 0 (rows in time order) with the segment
+    /// centre times (nperseg / 2 + k step) / fs: the spectrogram.
+    fn finish_segments(self) -> Result<Spectrogram, SpectralError> {
+        if self.segments == 0 {
+            return Err(SpectralError::TooShort {
+                samples: self.samples,
+                nperseg: self.cfg.nperseg,
+            });
+        }
+        let factors = self.bin_factors();
+        let nb = self.nbins;
+        let rows = self.auto_segments.first().map_or(&[][..], |r| r.as_slice());
+        let power = rows
+            .chunks_exact(nb)
+            .map(|row| {
+                let half: Vec<f64> = row.iter().zip(&factors).map(|(v, f)| v * f).collect();
+                if self.cfg.onesided {
+                    half
+                } else {
+                    mirror_real(&half, self.nfft)
+                }
+            })
+            .collect();
+        let step = (self.cfg.nperseg - self.noverlap) as f64;
+        let time_s = (0..self.segments)
+            .map(|k| (self.cfg.nperseg as f64 / 2.0 + k as f64 * step) / self.fs)
+            .collect();
+        Ok(Spectrogram {
+            time_s,
+            frequency_hz: self.frequencies(),
+            power,
+            unit: auto_unit(
+                self.units.first().map_or("", |u| u.as_str()),
+                self.cfg.scaling,
+            ),
+            settings: self.settings(),
+            warnings: self.warnings,
+        })
     }
 
     /// Averages the segments into the spectra. Errors when not even one segment was complete.
@@ -598,6 +663,11 @@ impl WelchAnalyzer {
     }
 }
 
+/// The full two-sided spectrum (numpy.fft order) of a real signal from its one-sided half.
+fn mirror_real(half: &[f64], n: usize) -> Vec<f64> {
+    (0..n).map(|m| half[m.min(n - m)]).collect()
+}
+
 /// numpy.median of a non-empty slice (mean of the two middle values for even length).
 fn median_of(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -609,6 +679,76 @@ fn median_of(v: &mut [f64]) -> f64 {
         v[n / 2]
     } else {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// Short-time power spectra: one scaled (density or spectrum, one-sided doubled) periodogram
+/// per segment, as scipy.signal.spectrogram with mode `psd`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spectrogram {
+    /// Segment centre times (nperseg / 2 + k (nperseg - noverlap)) / fs.
+    pub time_s: Vec<f64>,
+    pub frequency_hz: Vec<f64>,
+    /// One row per time, one column per frequency.
+    pub power: Vec<Vec<f64>>,
+    pub unit: String,
+    /// `averages` is the number of segments (columns in time); `average` is not used.
+    pub settings: SpectralSettings,
+    pub warnings: Vec<Warning>,
+}
+
+/// scipy.signal.spectrogram's defaults for a segment length: Tukey(0.25) and noverlap
+/// nperseg / 8 (less overlap than Welch, so the time slices are more independent).
+///
+/// ```
+/// let cfg = modalkit::spectral::spectrogram_config(256);
+/// assert_eq!(cfg.resolved_noverlap(), 32);
+/// ```
+pub fn spectrogram_config(nperseg: usize) -> WelchConfig {
+    WelchConfig {
+        window: WindowKind::Tukey { alpha: 0.25 },
+        noverlap: Some(nperseg / 8),
+        ..WelchConfig::new(nperseg)
+    }
+}
+
+/// Spectrogram of `x` (scipy.signal.spectrogram, mode `psd`; nperseg is reduced to the record
+/// length with a warning when longer, as scipy does). Memory grows with the number of segments.
+///
+/// ```
+/// use modalkit::spectral::{WelchConfig, spectrogram};
+/// let x: Vec<f64> = (0..1000).map(|n| (0.5 * n as f64).sin()).collect();
+/// let s = spectrogram(&x, 100.0, &WelchConfig::new(200)).unwrap();
+/// assert_eq!(s.time_s, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+/// assert_eq!(s.power.len(), 9);
+/// assert_eq!(s.power[0].len(), 101);
+/// ```
+pub fn spectrogram(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Spectrogram, SpectralError> {
+    if x.is_empty() {
+        return Err(SpectralError::EmptyInput);
+    }
+    let (cfg, warning) = cfg.capped(x.len());
+    let mut a = WelchAnalyzer::new(fs, 1, &cfg)?;
+    a.keep_segments = true;
+    a.warnings.extend(warning);
+    a.push(x)?;
+    a.finish_segments()
+}
+
+/// A streaming spectrogram: push blocks, then finish.
+impl WelchAnalyzer {
+    /// An analyzer that keeps each segment's spectrum for [`finish_spectrogram`](Self::finish_spectrogram)
+    /// (single channel).
+    pub fn spectrogram(fs: f64, cfg: &WelchConfig) -> Result<Self, SpectralError> {
+        let mut a = WelchAnalyzer::new(fs, 1, cfg)?;
+        a.keep_segments = true;
+        Ok(a)
+    }
+
+    /// The spectrogram of everything pushed into an analyzer made by
+    /// [`WelchAnalyzer::spectrogram`].
+    pub fn finish_spectrogram(self) -> Result<Spectrogram, SpectralError> {
+        self.finish_segments()
     }
 }
 
