@@ -5,6 +5,7 @@
 //!   and exponential windows of impact testing, each with its coherent gain and ENBW.
 
 pub mod detrend;
+pub mod filter;
 pub mod window;
 
 pub use detrend::{Detrend, detrend, detrend_in_place};

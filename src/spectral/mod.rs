@@ -21,6 +21,7 @@ use thiserror::Error;
 
 use crate::prep::WindowError;
 
+pub mod hilbert;
 mod correlation;
 mod welch;
 
