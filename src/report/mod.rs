@@ -15,6 +15,7 @@ use serde::Serialize;
 
 use crate::{Recording, Warning};
 
+pub mod analyses;
 pub mod choose;
 pub mod escape;
 pub mod html;
@@ -262,7 +263,13 @@ pub fn build(
                 .collect(),
             channels: Section::not_available("per-channel statistics (modalkit info)"),
             check: Section::not_available("the sampling and quality checks (modalkit check)"),
-            psd: Section::not_available("Welch PSD (modalkit psd)"),
+            psd: match analyses::psd(index, rec, settings) {
+                Ok((value, plot)) => {
+                    plots.extend(plot);
+                    Section::Done(value)
+                }
+                Err(reason) => Section::Failed { reason },
+            },
             spectrogram: Section::not_available("the spectrogram (modalkit spectrogram)"),
             autocorr: Section::not_available("autocorrelation (modalkit autocorr)"),
             damping: if plan.decays.iter().any(|d| d.recording == index) {

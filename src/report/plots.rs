@@ -86,6 +86,61 @@ pub fn time_history(index: usize, rec: &Recording) -> Option<Plot> {
     })
 }
 
+/// Welch PSDs, one panel per unit (a force in N^2/Hz and accelerations in (m/s^2)^2/Hz do not
+/// share an axis), log power over linear frequency.
+pub fn psd(
+    index: usize,
+    frequency_hz: &[f64],
+    series: &[(String, String, Vec<f64>)],
+    settings: &crate::spectral::SpectralSettings,
+) -> Option<Plot> {
+    let mut units: Vec<&str> = Vec::new();
+    for (_, u, _) in series {
+        if !units.contains(&u.as_str()) {
+            units.push(u);
+        }
+    }
+    let panels: Vec<Panel> = units
+        .iter()
+        .map(|unit| {
+            let mut panel = Panel::new(
+                format!("PSD [{unit}]"),
+                Axis::linear("frequency [Hz]"),
+                Axis::log(format!("PSD [{unit}]")),
+            );
+            for (label, u, values) in series {
+                if u == unit {
+                    // DC carries the detrend's residue only; leave it out of a log plot.
+                    panel = panel.with(Series::line(
+                        label.clone(),
+                        frequency_hz.iter().skip(1).copied().collect(),
+                        values.iter().skip(1).copied().collect(),
+                    ));
+                }
+            }
+            panel
+        })
+        .collect();
+    if panels.is_empty() {
+        return None;
+    }
+    let svg = render(
+        &panels,
+        PLOT_WIDTH,
+        PANEL_HEIGHT * panels.len().clamp(1, 3) as u32,
+    )
+    .ok()?;
+    Some(Plot {
+        file_name: format!("psd_{}.svg", index + 1),
+        section: format!("recording:{index}:psd"),
+        caption: format!(
+            "Welch PSD: {} window, nperseg {}, {} averages, df {:.4} Hz",
+            settings.window, settings.nperseg, settings.averages, settings.df_hz
+        ),
+        svg,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

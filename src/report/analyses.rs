@@ -1,0 +1,119 @@
+//! The per-recording analyses of a report, each calling the library's own function and
+//! turning its result into the JSON fields of the matching command plus a plot.
+//!
+//! Spectra are computed with the streaming analyzers, fed block by block, so the same code runs
+//! on a recording in memory and on a stream read from a file.
+
+use serde_json::{Value, json};
+
+use super::plots;
+use super::{Plot, Settings};
+use crate::Recording;
+use crate::prep::WindowKind;
+use crate::spectral::{CrossSpectra, WelchAnalyzer, WelchConfig};
+
+/// Frames per block when feeding a recording in memory to the streaming analyzers (the size a
+/// file reader hands out; it changes nothing in the results, streaming is exact).
+pub const BLOCK_FRAMES: usize = 1 << 14;
+
+/// The report's PSD aims at this many segments (with 50% overlap about twice as many averages)
+/// over the record, so the estimate is smooth enough to read peaks from.
+pub const PSD_TARGET_SEGMENTS: usize = 8;
+/// Shortest and longest default nperseg: below 64 lines the spectrum says little, above 8192 a
+/// report's plot cannot show the resolution anyway.
+pub const PSD_MIN_NPERSEG: usize = 64;
+pub const PSD_MAX_NPERSEG: usize = 8192;
+
+/// The default Welch segment length: the largest power of two that still gives
+/// [`PSD_TARGET_SEGMENTS`] segments, clamped to [`PSD_MIN_NPERSEG`]..=[`PSD_MAX_NPERSEG`] (and
+/// never longer than the record).
+///
+/// ```
+/// use modalkit::report::analyses::default_nperseg;
+/// assert_eq!(default_nperseg(4096), 512);
+/// assert_eq!(default_nperseg(222_400), 8192);
+/// assert_eq!(default_nperseg(100), 100);
+/// ```
+pub fn default_nperseg(samples: usize) -> usize {
+    let target = (samples / PSD_TARGET_SEGMENTS).max(1);
+    let pow2 = 1usize << (usize::BITS - 1 - target.leading_zeros());
+    pow2.clamp(PSD_MIN_NPERSEG, PSD_MAX_NPERSEG)
+        .min(samples.max(1))
+}
+
+/// The Welch configuration the report uses for a record of `samples` samples.
+pub fn welch_config(settings: &Settings, samples: usize) -> Result<WelchConfig, String> {
+    let window: WindowKind = settings
+        .window
+        .parse()
+        .map_err(|e| format!("--window: {e}"))?;
+    let mut cfg = WelchConfig::new(settings.nperseg.unwrap_or_else(|| default_nperseg(samples)));
+    cfg.window = window;
+    cfg.noverlap = settings.noverlap;
+    cfg.nfft = settings.nfft;
+    Ok(cfg)
+}
+
+/// Feeds a recording in memory to `push` in blocks of [`BLOCK_FRAMES`] frames.
+pub fn feed_blocks<E>(
+    rec: &Recording,
+    mut push: impl FnMut(&[&[f64]]) -> Result<(), E>,
+) -> Result<(), E> {
+    let n = rec.len();
+    let mut start = 0;
+    while start < n {
+        let end = (start + BLOCK_FRAMES).min(n);
+        let blocks: Vec<&[f64]> = rec
+            .channels
+            .iter()
+            .map(|c| &c.samples[start..end])
+            .collect();
+        push(&blocks)?;
+        start = end;
+    }
+    Ok(())
+}
+
+/// The Welch PSD of every channel of a recording: the `modalkit psd` fields and a plot.
+pub fn psd(
+    index: usize,
+    rec: &Recording,
+    settings: &Settings,
+) -> Result<(Value, Option<Plot>), String> {
+    let cfg = welch_config(settings, rec.len())?;
+    let units: Vec<String> = rec.channels.iter().map(|c| c.unit.clone()).collect();
+    let mut analyzer = WelchAnalyzer::new(rec.sample_rate_hz, rec.channels.len(), &cfg)
+        .map_err(|e| e.to_string())?
+        .with_units(&units);
+    feed_blocks(rec, |b| analyzer.push_channels(b)).map_err(|e| e.to_string())?;
+    let spectra = analyzer.finish().map_err(|e| e.to_string())?;
+    Ok(psd_fields(index, rec, &spectra))
+}
+
+fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (Value, Option<Plot>) {
+    let mut channels = Vec::new();
+    let mut series = Vec::new();
+    for (i, ch) in rec.channels.iter().enumerate() {
+        let Some(p) = spectra.psd(i) else { continue };
+        channels.push(json!({ "name": ch.name, "unit": p.unit, "psd": p.values }));
+        series.push((ch.label(), p.unit.clone(), p.values));
+    }
+    let first_unit = channels
+        .first()
+        .and_then(|c| c["unit"].as_str())
+        .unwrap_or("");
+    let unit = if channels.iter().all(|c| c["unit"] == first_unit) {
+        first_unit.to_string()
+    } else {
+        "per channel".to_string()
+    };
+    let value = json!({
+        "frequency_hz": spectra.frequency_hz,
+        "channels": channels,
+        "unit": unit,
+        "settings": spectra.settings,
+        "warnings": spectra.warnings,
+    });
+    let plot = plots::psd(index, &spectra.frequency_hz, &series, &spectra.settings);
+    (value, plot)
+}
