@@ -44,6 +44,7 @@ fn built_for(rec: Recording, path: &str) -> Built {
         },
         recording: rec,
         read_warnings: vec![],
+        summary: None,
     };
     build(&[input], &Settings::new(), &mut |_| {}).unwrap()
 }
@@ -174,7 +175,6 @@ fn listing(dir: &Path) -> Vec<PathBuf> {
 }
 
 #[test]
-#[ignore = "needs io::read (the CSV reader) on main"]
 fn a_failure_part_way_leaves_no_folder_behind() {
     let tmp = tempfile::tempdir().unwrap();
     let good = tmp.path().join("good.csv");

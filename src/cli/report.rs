@@ -9,9 +9,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
+use modalkit::io;
+use modalkit::prep::WindowKind;
 use modalkit::report::{self, Input, InputFile, Settings};
 
-use super::common::{Ctx, HintExt, Outcome, ReadArgs, describe_input, print_json};
+use super::common::{
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, open_input, print_json, with_io_hint,
+};
 
 /// Folder written when `-o` is not given.
 pub const DEFAULT_DIR: &str = "modalkit-report";
@@ -300,7 +304,10 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         args.files.clone()
     };
     check_out_dir(&args.dir, args.force, &files)?;
-    let opts = args.read.options()?;
+    args.read.options()?;
+    args.window
+        .parse::<WindowKind>()
+        .hint("use hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect")?;
     let progress = ctx.progress_enabled();
     let mut inputs = Vec::with_capacity(files.len());
     for path in &files {
@@ -308,8 +315,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             eprintln!("modalkit report: reading {}", path.display());
         }
         let described = describe_input(path)?;
-        let (recording, read_warnings) = modalkit::io::read(path, &opts)
-            .with_context(|| format!("cannot read '{}'", path.display()))?;
+        // One streaming pass for the statistics (clipping at digital full scale needs the
+        // file's encoding), one to read the samples.
+        let summary =
+            io::summarize(open_input(path, &args.read)?.as_mut()).map_err(with_io_hint)?;
+        let (recording, read_warnings) =
+            io::drain(open_input(path, &args.read)?).map_err(with_io_hint)?;
         inputs.push(Input {
             file: InputFile {
                 path: described.path,
@@ -317,6 +328,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             },
             recording,
             read_warnings,
+            summary: Some(summary),
         });
     }
     let settings = Settings {

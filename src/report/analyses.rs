@@ -8,9 +8,10 @@ use serde_json::{Value, json};
 
 use super::plots;
 use super::{Plot, Settings};
-use crate::Recording;
+use crate::io::{self, ChannelInfo, Format, FrameSource, IoError, StreamInfo, Summary};
 use crate::prep::WindowKind;
 use crate::spectral::{CrossSpectra, WelchAnalyzer, WelchConfig};
+use crate::{Recording, Warning};
 
 /// Frames per block when feeding a recording in memory to the streaming analyzers (the size a
 /// file reader hands out; it changes nothing in the results, streaming is exact).
@@ -116,4 +117,109 @@ fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (Value, 
     });
     let plot = plots::psd(index, &spectra.frequency_hz, &series, &spectra.settings);
     (value, plot)
+}
+
+/// A recording in memory as a [`FrameSource`], so the readers' one-pass summary (statistics
+/// and clipping) runs on data that did not come from a file.
+struct MemorySource<'a> {
+    rec: &'a Recording,
+    info: StreamInfo,
+    pos: usize,
+}
+
+impl<'a> MemorySource<'a> {
+    fn new(rec: &'a Recording) -> Self {
+        let format = if rec.source.format.eq_ignore_ascii_case("wav") {
+            Format::Wav
+        } else {
+            Format::Csv
+        };
+        MemorySource {
+            rec,
+            info: StreamInfo {
+                format,
+                sample_rate_hz: rec.sample_rate_hz,
+                channels: rec
+                    .channels
+                    .iter()
+                    .map(|c| ChannelInfo {
+                        name: c.name.clone(),
+                        unit: c.unit.clone(),
+                        full_scale: None,
+                    })
+                    .collect(),
+                frames_hint: Some(rec.len() as u64),
+                source: rec.source.clone(),
+                metadata: rec.metadata.clone(),
+            },
+            pos: 0,
+        }
+    }
+}
+
+impl FrameSource for MemorySource<'_> {
+    fn info(&self) -> &StreamInfo {
+        &self.info
+    }
+    fn read_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
+        let end = (self.pos + max_frames).min(self.rec.len());
+        for (o, c) in out.iter_mut().zip(&self.rec.channels) {
+            o.clear();
+            o.extend_from_slice(&c.samples[self.pos..end]);
+        }
+        let n = end - self.pos;
+        self.pos = end;
+        Ok(n)
+    }
+    fn warnings(&self) -> Vec<Warning> {
+        Vec::new()
+    }
+}
+
+/// The readers' summary of a recording in memory (clipping at digital full scale is only
+/// known when the summary comes from the file itself).
+pub fn summarize_recording(rec: &Recording) -> Result<Summary, String> {
+    io::summarize(&mut MemorySource::new(rec)).map_err(|e| e.to_string())
+}
+
+fn finite_or_null(x: Option<f64>) -> Value {
+    x.filter(|v| v.is_finite())
+        .map_or(Value::Null, |v| json!(v))
+}
+
+/// The `modalkit info` fields of a summary: `channels: [{name, unit, min, max, mean, rms, ...}]`.
+pub fn info_fields(s: &Summary) -> Value {
+    let channels: Vec<Value> = s
+        .channels
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.name,
+                "unit": c.unit,
+                "min": finite_or_null(Some(c.min)),
+                "max": finite_or_null(Some(c.max)),
+                "mean": c.mean,
+                "rms": c.rms,
+                "std": c.std,
+                "peak": finite_or_null(Some(c.peak)),
+                "crest_factor": finite_or_null(c.crest_factor),
+                "clipped_samples": c.clipped_samples,
+                "clipping": {
+                    "at_full_scale": c.clipping.at_full_scale,
+                    "stuck_runs": c.clipping.stuck_runs,
+                    "stuck_samples": c.clipping.stuck_samples,
+                    "longest_run": c.clipping.longest_run,
+                },
+            })
+        })
+        .collect();
+    json!({
+        "format": s.format.name(),
+        "description": s.source.description,
+        "sample_rate_hz": s.sample_rate_hz,
+        "samples": s.samples,
+        "duration_s": s.duration_s,
+        "channels": channels,
+        "settings": { "clip_min_run": io::CLIP_MIN_RUN },
+    })
 }

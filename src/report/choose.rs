@@ -428,6 +428,7 @@ mod tests {
             },
             recording: Recording::new(100.0, chans, Source::default()).unwrap(),
             read_warnings: vec![],
+            summary: None,
         };
         let noise: Vec<f64> = (0..5000)
             .map(|i| ((i * 7919) % 101) as f64 - 50.0)

@@ -88,6 +88,9 @@ pub struct Input {
     pub recording: Recording,
     /// Warnings from reading the file (non-uniform time, truncated WAV, ...).
     pub read_warnings: Vec<Warning>,
+    /// The readers' one-pass summary of the file (statistics, clipping at digital full
+    /// scale); `None`: computed from the samples in memory.
+    pub summary: Option<crate::io::Summary>,
 }
 
 /// Everything the user can set for a report; defaults are chosen from the data where `None`.
@@ -217,6 +220,7 @@ pub enum ReportError {
 ///     file: InputFile { path: "x.csv".into(), sha256: "00".into() },
 ///     recording: rec,
 ///     read_warnings: vec![],
+///     summary: None,
 /// };
 /// let built = build(&[input], &Settings::new(), &mut |_| {}).unwrap();
 /// assert_eq!(built.report.recordings[0].samples, 2000);
@@ -261,7 +265,14 @@ pub fn build(
                 .zip(roles)
                 .map(|(c, r)| (c.name.clone(), r))
                 .collect(),
-            channels: Section::not_available("per-channel statistics (modalkit info)"),
+            channels: match input
+                .summary
+                .clone()
+                .map_or_else(|| analyses::summarize_recording(rec), Ok)
+            {
+                Ok(summary) => Section::Done(analyses::info_fields(&summary)),
+                Err(reason) => Section::Failed { reason },
+            },
             check: Section::not_available("the sampling and quality checks (modalkit check)"),
             psd: match analyses::psd(index, rec, settings) {
                 Ok((value, plot)) => {
