@@ -33,7 +33,8 @@ pub const PSD_MAX_NPERSEG: usize = 8192;
 /// use modalkit::report::analyses::default_nperseg;
 /// assert_eq!(default_nperseg(4096), 512);
 /// assert_eq!(default_nperseg(222_400), 8192);
-/// assert_eq!(default_nperseg(100), 100);
+/// assert_eq!(default_nperseg(100), 64);
+/// assert_eq!(default_nperseg(40), 40);
 /// ```
 pub fn default_nperseg(samples: usize) -> usize {
     let target = (samples / PSD_TARGET_SEGMENTS).max(1);
