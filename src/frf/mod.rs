@@ -446,12 +446,6 @@ fn tail_decay(x: &[f64], noise: f64) -> (bool, f64) {
     (tail <= level, ratio)
 }
 
-struct Checked {
-    record: HitRecord,
-    /// Kept for the outlier check and a possible removal.
-    cand_index: usize,
-}
-
 /// The impact path shared by continuous records and one-hit-per-file tests.
 fn impact(
     candidates: Vec<Candidate<'_>>,
@@ -810,10 +804,8 @@ fn impact(
             "exponential-window-damping",
             format!(
                 "the exponential window (tau = {:.6} s, end value {}) adds damping to every \
-                 mode: zeta_true = zeta_measured - 1 / (tau * 2 pi f_n), i.e. {:.3e} at 10 Hz",
-                e.tau_s,
-                e.end_value,
-                e.added_zeta(10.0)
+                 mode: zeta_true = zeta_measured - 1 / (tau * 2 pi f_n)",
+                e.tau_s, e.end_value
             ),
         ));
     }

@@ -84,21 +84,21 @@ impl ExponentialWindow {
         1.0 / self.tau_s
     }
 
-    /// Damping ratio the window adds to a mode at `natural_frequency_hz`: 1 / (tau w_n).
+    /// The true damping of a mode at `natural_frequency_hz` whose damping ratio was measured
+    /// on this windowed data (see [`crate::damping::remove_exponential_window`]).
     ///
     /// ```
     /// let w = modalkit::frf::ExponentialWindow { end_value: 0.01, tau_s: 0.5 };
-    /// let f_n = 10.0;
-    /// let added = w.added_zeta(f_n);
-    /// assert!((added - 1.0 / (0.5 * 2.0 * std::f64::consts::PI * 10.0)).abs() < 1e-15);
+    /// let added = 1.0 / (0.5 * 2.0 * std::f64::consts::PI * 10.0);
+    /// let c = w.correct(0.02 + added, 10.0).unwrap();
+    /// assert!((c.zeta - 0.02).abs() < 1e-12);
     /// ```
-    pub fn added_zeta(&self, natural_frequency_hz: f64) -> f64 {
-        1.0 / (self.tau_s * 2.0 * std::f64::consts::PI * natural_frequency_hz)
-    }
-
-    /// The true damping ratio of a mode whose damping was measured on windowed data.
-    pub fn corrected_zeta(&self, zeta_measured: f64, natural_frequency_hz: f64) -> f64 {
-        zeta_measured - self.added_zeta(natural_frequency_hz)
+    pub fn correct(
+        &self,
+        zeta_measured: f64,
+        natural_frequency_hz: f64,
+    ) -> Result<crate::damping::ExponentialWindowCorrection, crate::damping::DampingError> {
+        crate::damping::remove_exponential_window(zeta_measured, natural_frequency_hz, self.tau_s)
     }
 }
 
