@@ -238,8 +238,7 @@ pub fn estimate_hits(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
         [] => Err(FrfError::NoInput),
         [one] if cfg.resolved_excitation() == Excitation::Random => estimate_random(one, cfg),
         _ if cfg.resolved_excitation() == Excitation::Random => Err(FrfError::BadSetting(
-            "random excitation is averaged over Welch segments of one record; give one file"
-                .into(),
+            "random excitation is averaged over Welch segments of one record; give one file".into(),
         )),
         _ => estimate_per_file(recs, cfg),
     }
@@ -547,11 +546,7 @@ fn impact(
         }
         .min(frame_len);
         force_window_widths.push(fw_end as f64 / fs);
-        let pulse_only: Vec<f64> = frame
-            .iter()
-            .take(fw_end)
-            .map(|v| v - base)
-            .collect();
+        let pulse_only: Vec<f64> = frame.iter().take(fw_end).map(|v| v - base).collect();
         let power = acc.power_spectrum(&pulse_only);
         let mut rec = HitRecord {
             source: c.source.clone(),
@@ -634,8 +629,8 @@ fn impact(
     let mut not_decayed = 0usize;
     let mut worst_tail = 0.0f64;
     let prepare = |c: &Candidate<'_>,
-                       force_buf: &mut Vec<f64>,
-                       resp_bufs: &mut Vec<Vec<f64>>|
+                   force_buf: &mut Vec<f64>,
+                   resp_bufs: &mut Vec<Vec<f64>>|
      -> Result<(bool, f64), FrfError> {
         let Some(pulse) = c.pulse else {
             return Ok((true, 0.0));
@@ -720,7 +715,8 @@ fn impact(
         probes.push((i, p));
     }
     // Outliers: remove them from the sums again.
-    let outliers = quality::outlier_hits(&probes.iter().map(|(_, p)| p.clone()).collect::<Vec<_>>());
+    let outliers =
+        quality::outlier_hits(&probes.iter().map(|(_, p)| p.clone()).collect::<Vec<_>>());
     for (k, dev) in outliers {
         let Some((i, _)) = probes.get(k) else {
             continue;

@@ -180,8 +180,16 @@ pub fn outlier_hits(probes: &[Vec<Complex64>]) -> Vec<(usize, f64)> {
     // Median FRF, component by component (robust to the outlier itself).
     let reference: Vec<Complex64> = (0..lines)
         .map(|b| {
-            let mut re: Vec<f64> = probes.iter().filter_map(|p| p.get(b)).map(|c| c.re).collect();
-            let mut im: Vec<f64> = probes.iter().filter_map(|p| p.get(b)).map(|c| c.im).collect();
+            let mut re: Vec<f64> = probes
+                .iter()
+                .filter_map(|p| p.get(b))
+                .map(|c| c.re)
+                .collect();
+            let mut im: Vec<f64> = probes
+                .iter()
+                .filter_map(|p| p.get(b))
+                .map(|c| c.im)
+                .collect();
             Complex64::new(median_in_place(&mut re), median_in_place(&mut im))
         })
         .collect();

@@ -286,7 +286,10 @@ impl FrfResult {
         meta("noverlap", s.noverlap.to_string());
         meta("nfft", s.nfft.to_string());
         meta("pretrigger", s.pretrigger.to_string());
-        meta("trigger_level_sigmas", format!("{:e}", s.trigger_level_sigmas));
+        meta(
+            "trigger_level_sigmas",
+            format!("{:e}", s.trigger_level_sigmas),
+        );
         meta("detrend", s.detrend.clone());
         if let Some(w) = s.force_window_s {
             meta("force_window_s", format!("{w:e}"));
@@ -431,8 +434,7 @@ impl FrfResult {
         let mut cols = cols.into_iter();
         for name in names {
             let mut take = || cols.next().unwrap_or_default();
-            let (h1r, h1i, h2r, h2i, coh, err) =
-                (take(), take(), take(), take(), take(), take());
+            let (h1r, h1i, h2r, h2i, coh, err) = (take(), take(), take(), take(), take(), take());
             let zip = |r: Vec<f64>, i: Vec<f64>| {
                 r.into_iter()
                     .zip(i)

@@ -34,6 +34,10 @@ pub const DECAY_FRACTION: f64 = 0.01;
 /// ... or to this multiple of the response's noise floor (its quietest block RMS in the record).
 pub const DECAY_NOISE_MULTIPLE: f64 = 3.0;
 
+/// The automatic frame is this multiple of the measured -40 dB decay time (an exponential decay
+/// is then down to -60 dB at the frame end), limited by the spacing of the hits.
+pub const AUTO_FRAME_DECAY_MULTIPLE: f64 = 1.5;
+
 /// Block length in samples for the response envelope (RMS per block) used to measure decay.
 pub const DECAY_BLOCK: usize = 32;
 
@@ -265,13 +269,13 @@ pub fn response_noise_rms(x: &[f64]) -> f64 {
 pub fn decay_sample(x: &[f64], from: usize, to: usize, noise_rms: f64) -> Option<usize> {
     let to = to.min(x.len());
     let seg = x.get(from..to)?;
-    let offset = seg.first().copied().unwrap_or(0.0);
+    let offset = noise_floor(seg).baseline;
     let env = block_rms(seg, offset);
-    let (peak_block, peak) = env
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, 0.0f64), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+    let (peak_block, peak) =
+        env.iter().copied().enumerate().fold(
+            (0, 0.0f64),
+            |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
+        );
     let level = (DECAY_FRACTION * peak).max(DECAY_NOISE_MULTIPLE * noise_rms);
     env.iter()
         .enumerate()
@@ -387,16 +391,19 @@ pub fn layout_hits(
                 .unwrap_or(usize::MAX);
             // The pre-trigger is a fraction of the frame: len = body / (1 - fraction). Frames
             // of successive hits must not overlap: len <= spacing.
-            let mut len = ((needed as f64 / (1.0 - PRETRIGGER_FRACTION)).ceil() as usize)
-                .min(spacing)
-                .max(1);
+            let mut len =
+                ((AUTO_FRAME_DECAY_MULTIPLE * needed as f64 / (1.0 - PRETRIGGER_FRACTION)).ceil()
+                    as usize)
+                    .min(spacing)
+                    .max(1);
             if let [(only, _, _)] = groups.as_slice() {
-                // A single hit: the frame ends at the end of the record at the latest.
+                // A single hit: the frame runs to the end of the record (finest resolution,
+                // as an analyser's single-shot frame).
                 let pre = framing
                     .pretrigger
-                    .unwrap_or_else(|| default_pretrigger(len))
+                    .unwrap_or_else(|| default_pretrigger(record_len))
                     .min(only.start);
-                len = len.min(record_len.saturating_sub(only.start) + pre).max(1);
+                len = (record_len.saturating_sub(only.start) + pre).max(1);
             }
             len
         }
@@ -499,7 +506,11 @@ mod tests {
         assert_eq!(layout.hits[0].extra_pulses.len(), 1);
         assert!(layout.hits[1].extra_pulses.is_empty());
         // The frame covers the decay after the second hit but not past the spacing.
-        assert!(layout.frame_len > 200 && layout.frame_len < 1950, "{}", layout.frame_len);
+        assert!(
+            layout.frame_len > 200 && layout.frame_len < 1950,
+            "{}",
+            layout.frame_len
+        );
         assert!(layout.hits[1].decayed_after.is_some());
     }
 }
