@@ -420,3 +420,402 @@ fn cli_info_json_on_the_real_record() {
         "{stdout}"
     );
 }
+
+// ---------------------------------------------------------------- CSV variants
+
+fn csv(name: &str) -> (Recording, Vec<modalkit::Warning>) {
+    io::read(&data("csv").join(name), &opts()).unwrap()
+}
+
+#[test]
+fn csv_header_unit_styles() {
+    let (rec, w) = csv("units-4ch-1000hz.csv");
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 1000.0);
+    let labels: Vec<String> = rec.channels.iter().map(|c| c.label()).collect();
+    assert_eq!(labels, ["force [N]", "acc1 [g]", "acc2 [m/s^2]", "raw"]);
+    assert_eq!(rec.channels[3].samples, vec![4.0, 4.5, -4.0, 1e-3]);
+    // Channel numbers count data columns only: the time column is not channel 1.
+    assert_eq!(rec.channel("1").unwrap().name, "force");
+}
+
+#[test]
+fn csv_without_time_column_needs_fs() {
+    let path = data("csv/no-time-2ch.csv");
+    let err = io::read(&path, &opts()).unwrap_err();
+    assert!(matches!(err, IoError::NoSampleRate { .. }), "{err}");
+    assert!(err.to_string().contains("no time column"));
+    assert!(err.hint().unwrap().contains("--fs"));
+    let o = ReadOptions {
+        fs: Some(250.0),
+        ..opts()
+    };
+    let (rec, w) = io::read(&path, &o).unwrap();
+    assert!(w.is_empty());
+    assert_eq!(rec.sample_rate_hz, 250.0);
+    assert_eq!(rec.channels[1].samples, vec![2.0, 4.0, 6.0]);
+}
+
+#[test]
+fn csv_semicolons_with_decimal_comma() {
+    let (rec, w) = csv("semicolon-decimal-comma-2000hz.csv");
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 2000.0);
+    assert_eq!(rec.channels[0].samples, vec![1.5, 2.5, -3.75, 4.0]);
+    assert_eq!(rec.channels[1].samples, vec![-0.25, 0.125, 1.0, 2.5e-3]);
+}
+
+#[test]
+fn csv_tab_decimal_comma_and_millisecond_time() {
+    let (rec, w) = csv("tab-decimal-comma-ms-2000hz.csv");
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 2000.0);
+    assert_eq!(rec.channels[0].label(), "left [Pa]");
+    assert_eq!(rec.channels[0].samples, vec![1.0, 3.0, 5.0]);
+}
+
+#[test]
+fn csv_comments_and_metadata() {
+    let (rec, w) = csv("comments-metadata-1000hz.csv");
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 1000.0);
+    assert_eq!(rec.len(), 3);
+    let meta: Vec<(&str, &str)> = rec
+        .metadata
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    assert_eq!(
+        meta,
+        [
+            ("exported by", "lab DAQ 3.1"),
+            ("sample_rate", "1000"),
+            ("unit.acc", "g"),
+            ("operator", "J. Doe")
+        ]
+    );
+    // `# unit.acc: g` gives the unit the header leaves out.
+    assert_eq!(rec.channels[1].label(), "acc [g]");
+    assert_eq!(rec.channels[1].samples, vec![10.0, 20.0, 30.0]);
+}
+
+#[test]
+fn csv_crlf_line_endings() {
+    let (rec, w) = csv("crlf-100hz.csv");
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 100.0);
+    assert_eq!(rec.channels[1].unit, "V");
+    assert_eq!(rec.channels[1].samples, vec![0.2, 0.4, 0.6]);
+}
+
+#[test]
+fn csv_bom_quotes_trailing_delimiter_and_latin1() {
+    let (rec, _) = csv("bom-quoted-trailing-delimiter-4hz.csv");
+    assert_eq!(rec.sample_rate_hz, 4.0);
+    assert_eq!(rec.channels.len(), 1);
+    assert_eq!(rec.channels[0].label(), "x [mm]");
+    let (rec, _) = csv("latin1-unit-1hz.csv");
+    assert_eq!(rec.channels[0].unit, "°C");
+    assert_eq!(rec.channels[0].samples, vec![20.5, 21.0, 21.5]);
+}
+
+// ---------------------------------------------------------------- non-uniform time, --fs
+
+#[test]
+fn csv_gap_is_reported_with_its_line() {
+    let (rec, w) = csv("gap-1000hz.csv");
+    assert_eq!(rec.sample_rate_hz, 1000.0);
+    let gap = w.iter().find(|w| w.code == "time-gap").unwrap();
+    assert!(gap.message.contains("1 gap(s)"), "{}", gap.message);
+    assert!(gap.message.contains("line 5"), "{}", gap.message);
+    assert!(gap.message.contains("2.0 times"), "{}", gap.message);
+}
+
+#[test]
+fn csv_jitter_warning_quotes_the_measured_jitter() {
+    // Steps of 1.0, 1.1, 0.8, 1.1, 1.2, 0.8 ms: up to 20% off the 1 ms step.
+    let (rec, w) = csv("jitter-1000hz.csv");
+    assert_eq!(rec.sample_rate_hz, 1000.0);
+    let j = w.iter().find(|w| w.code == "non-uniform-sampling").unwrap();
+    assert!(j.message.contains("up to 20.000%"), "{}", j.message);
+    // rms of (0, .1, .2, .1, .2, .2) ms relative to 1 ms
+    let rms = ((0.01 + 0.04 + 0.01 + 0.04 + 0.04) / 6.0f64).sqrt() * 100.0;
+    assert!(
+        j.message.contains(&format!("rms {rms:.3}%")),
+        "{}",
+        j.message
+    );
+}
+
+#[test]
+fn uniform_csv_from_float32_time_stamps_has_no_warning() {
+    // The real record's time column was accumulated in float32 (it ends at 3.19934201 s,
+    // not 3.19921875): still 1280 Hz, no jitter, drift under half a sample.
+    let (rec, w) = io::read(&data("real/vtb_analyzer_impact/case1_time.csv"), &opts()).unwrap();
+    assert_eq!(rec.sample_rate_hz, 1280.0);
+    assert!(w.is_empty(), "{w:?}");
+}
+
+#[test]
+fn csv_drifting_clock_is_reported() {
+    // A clock that slows down half-way: every step is within the jitter tolerance, but the
+    // stamps stray by two samples from t0 + n/fs at the best single rate.
+    let mut text = String::from("time,a\n");
+    let mut t = 0.0f64;
+    for k in 0..2000 {
+        text.push_str(&format!("{t:.9},{k}\n"));
+        t += if k < 1000 { 1e-3 } else { 1.004e-3 };
+    }
+    let (rec, w) = io::read_bytes(text.into_bytes(), "d.csv", &opts()).unwrap();
+    assert_eq!(rec.sample_rate_hz, 998.0);
+    assert!(!w.iter().any(|w| w.code == "non-uniform-sampling"), "{w:?}");
+    let d = w.iter().find(|w| w.code == "time-drift").unwrap();
+    assert!(d.message.contains("998 Hz"), "{}", d.message);
+    assert!(d.message.contains("line 1002"), "{}", d.message);
+}
+
+#[test]
+fn fs_overrides_the_file_with_a_warning_only_when_they_disagree() {
+    let path = data("csv/crlf-100hz.csv");
+    let o = ReadOptions {
+        fs: Some(100.0),
+        ..opts()
+    };
+    let (rec, w) = io::read(&path, &o).unwrap();
+    assert_eq!(rec.sample_rate_hz, 100.0);
+    assert!(w.is_empty());
+    let o = ReadOptions {
+        fs: Some(200.0),
+        ..opts()
+    };
+    let (rec, w) = io::read(&path, &o).unwrap();
+    assert_eq!(rec.sample_rate_hz, 200.0);
+    assert_eq!(w[0].code, "fs-override");
+    assert!(w[0].message.contains("200 Hz overrides") && w[0].message.contains("100 Hz"));
+    let (rec, w) = io::read(&data("wav/pcm8-1ch-8000hz.wav"), &o).unwrap();
+    assert_eq!(rec.sample_rate_hz, 200.0);
+    assert!(w[0].message.contains("8000 Hz"));
+}
+
+// ---------------------------------------------------------------- bad input
+
+/// Runs `modalkit <args>` in a temporary folder holding `files`; asserts exit code 2, an
+/// `error:` line, no panic, nothing on stdout, and every expected piece in stderr.
+fn assert_bad_input(files: &[(&str, &[u8])], args: &[&str], expected: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in files {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let (code, stdout, stderr) = modalkit(args, dir.path());
+    assert_eq!(code, 2, "{args:?}: {stderr}");
+    assert!(stdout.is_empty(), "{args:?}: stdout {stdout}");
+    assert!(stderr.starts_with("error: "), "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    for piece in expected {
+        assert!(
+            stderr.contains(piece),
+            "{args:?}: expected {piece:?} in:\n{stderr}"
+        );
+    }
+}
+
+#[test]
+fn bad_input_table() {
+    let ok = b"time,force[N],acc[g]\n0,1,2\n0.5,3,4\n1,5,6\n".as_slice();
+    let random = std::fs::read(data("wav/random-bytes.wav")).unwrap();
+    let binary = std::fs::read(data("csv/binary-really.csv")).unwrap();
+    let wav = std::fs::read(data("wav/pcm16-2ch-44100hz.wav")).unwrap();
+    type Files<'a> = Vec<(&'a str, &'a [u8])>;
+    let cases: Vec<(Files, Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![],
+            vec!["info", "missing.csv"],
+            vec!["cannot read 'missing.csv'", "hint: check the path"],
+        ),
+        (
+            vec![("empty.csv", b"")],
+            vec!["info", "empty.csv"],
+            vec!["cannot read 'empty.csv': the file is empty"],
+        ),
+        (
+            vec![("head.csv", b"time[s],force[N]\n")],
+            vec!["info", "head.csv"],
+            vec!["no data rows", "time[s], force[N]"],
+        ),
+        (
+            vec![("ragged.csv", b"time,force[N],acc[g]\n0,1,2\n0.5,3\n1,5,6\n")],
+            vec!["info", "ragged.csv"],
+            vec![
+                "'ragged.csv': line 3: the row has 2 cells but the header has 3",
+                "hint:",
+            ],
+        ),
+        (
+            vec![("text.csv", b"time,force[N],acc[g]\n0,1,2\n0.5,abc,4\n")],
+            vec!["info", "text.csv"],
+            vec!["'text.csv': line 3, column 2 ('force[N]'): 'abc' is not a number"],
+        ),
+        (
+            vec![("blank.csv", b"time,force[N],acc[g]\n0,1,\n")],
+            vec!["info", "blank.csv"],
+            vec!["line 2, column 3 ('acc[g]'): the cell is empty"],
+        ),
+        (
+            vec![("nan.csv", b"time,force[N],acc[g]\n0,1,2\n0.5,NaN,4\n")],
+            vec!["info", "nan.csv"],
+            vec!["line 3, column 2 ('force[N]'): 'NaN' is not a finite number"],
+        ),
+        (
+            vec![("inf.csv", b"time,force[N],acc[g]\n0,1,2\n0.5,3,-inf\n")],
+            vec!["info", "inf.csv"],
+            vec!["line 3, column 3 ('acc[g]'): '-inf' is not a finite number"],
+        ),
+        (
+            vec![("back.csv", b"time,a\n0,1\n0.5,2\n0.25,3\n")],
+            vec!["info", "back.csv"],
+            vec!["line 4: time goes backwards: 0.25 s after 0.5 s on line 3"],
+        ),
+        (
+            vec![("repeat.csv", b"time,a\n0,1\n0.5,2\n0.5,3\n")],
+            vec!["info", "repeat.csv"],
+            vec!["line 4: time 0.5 s repeats the time on line 3"],
+        ),
+        (
+            vec![("noise.wav", random.as_slice())],
+            vec!["info", "noise.wav"],
+            vec!["cannot read 'noise.wav': not a WAV file", "hint:"],
+        ),
+        (
+            vec![("really.csv", binary.as_slice())],
+            vec!["info", "really.csv"],
+            vec!["cannot read 'really.csv': not a text CSV file", "hint:"],
+        ),
+        (
+            vec![("x.csv", ok)],
+            vec!["info", "x.csv", "--channel", "acc9"],
+            vec!["unknown channel 'acc9'; the channels are: force, acc"],
+        ),
+        (
+            vec![("x.csv", ok)],
+            vec!["info", "x.csv", "--channel", "3"],
+            vec!["channel number 3 is out of range; there are 2 channels"],
+        ),
+        (
+            vec![("x.csv", ok)],
+            vec!["info", "x.csv", "--fs", "0"],
+            vec!["--fs must be a positive number of Hz, got 0"],
+        ),
+        (
+            vec![("x.csv", ok)],
+            vec!["info", "x.csv", "--fs", "-100"],
+            vec!["--fs must be a positive number of Hz, got -100"],
+        ),
+        (
+            vec![("x.wav", wav.as_slice())],
+            vec!["info", "x.wav", "--scale", "1,2,3"],
+            vec![
+                "--scale has 3 values but 'x.wav' has 2 channels (ch1, ch2)",
+                "hint: give --scale one value per channel",
+            ],
+        ),
+        (
+            vec![("notime.csv", b"force,acc\n1,2\n")],
+            vec!["info", "notime.csv"],
+            vec![
+                "no sample rate",
+                "hint: pass the acquisition's sample rate with --fs",
+            ],
+        ),
+        (
+            vec![("x.wav", ok)],
+            vec!["info", "x.wav"],
+            vec!["not a WAV file: it starts with text", "--format csv"],
+        ),
+    ];
+    for (files, args, expected) in &cases {
+        assert_bad_input(files, args, expected);
+    }
+    // The committed files for the same cases, through the library.
+    let err = io::read(&data("wav/float64-1ch-1000hz.wav"), &opts()).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("unsupported WAV encoding: IEEE float 64-bit")
+    );
+}
+
+#[test]
+fn cli_reports_truncated_wav_on_stderr_and_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = data("wav/pcm16-2ch-truncated-60of100.wav");
+    let (code, stdout, stderr) = modalkit(&["info", path.to_str().unwrap()], dir.path());
+    assert_eq!(code, 0);
+    assert!(stdout.contains("60 per channel"), "{stdout}");
+    assert!(stderr.contains("warning: truncated-wav"), "{stderr}");
+    let (_, stdout, _) = modalkit(&["info", path.to_str().unwrap(), "--json"], dir.path());
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(doc["samples"], 60);
+    assert_eq!(doc["warnings"][0]["code"], "truncated-wav");
+    // A full-scale code is clipping for integer WAV.
+    assert_eq!(doc["channels"][0]["clipping"]["at_full_scale"], 2);
+}
+
+// ---------------------------------------------------------------- never a panic
+
+mod fuzz {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn seeds() -> Vec<Vec<u8>> {
+        let mut v: Vec<Vec<u8>> = [
+            "wav/pcm24-3ch-51200hz.wav",
+            "wav/pcm8-1ch-8000hz.wav",
+            "wav/float32-2ch-1280hz.wav",
+        ]
+        .iter()
+        .map(|f| std::fs::read(data(f)).unwrap())
+        .collect();
+        for f in [
+            "csv/comments-metadata-1000hz.csv",
+            "csv/semicolon-decimal-comma-2000hz.csv",
+        ] {
+            v.push(std::fs::read(data(f)).unwrap());
+        }
+        v
+    }
+
+    fn try_all(bytes: Vec<u8>) {
+        for name in ["x.wav", "x.csv", "x.bin"] {
+            if let Ok(src) = io::open_bytes(bytes.clone(), name, &opts()) {
+                let _ = io::drain(src);
+            }
+            if let Ok(mut src) = io::open_bytes(bytes.clone(), name, &opts()) {
+                let _ = io::summarize(src.as_mut());
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        #[test]
+        fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
+            try_all(bytes);
+        }
+
+        #[test]
+        fn mutated_files_never_panic(
+            which in 0usize..5,
+            edits in proptest::collection::vec((any::<u16>(), any::<u8>()), 1..8),
+            cut in any::<u16>(),
+        ) {
+            let mut bytes = seeds().swap_remove(which);
+            for (pos, b) in edits {
+                let i = usize::from(pos) % bytes.len();
+                bytes[i] = b;
+            }
+            let keep = usize::from(cut) % (bytes.len() + 1);
+            try_all(bytes[..keep.max(bytes.len() / 2)].to_vec());
+            try_all(bytes);
+        }
+    }
+}

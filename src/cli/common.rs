@@ -93,7 +93,7 @@ pub struct ReadArgs {
     pub format: Option<String>,
     /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
     /// when they disagree).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub fs: Option<f64>,
     /// Per-channel scale factors, comma-separated (WAV: engineering units per full scale).
     #[arg(long, value_name = "S1,S2,...", value_delimiter = ',')]

@@ -4,17 +4,23 @@ use std::path::PathBuf;
 
 use serde_json::{Map, Value, json};
 
+use modalkit::recording::select_channels;
+
 use modalkit::io::{self, CLIP_MIN_RUN, Summary};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, describe_input, json_document, open_input, print_json, print_warnings,
-    with_io_hint,
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, open_input, print_json,
+    print_warnings, with_io_hint,
 };
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Recording to describe (CSV or WAV).
     pub file: PathBuf,
+    /// Channels to show: names (case-insensitive) or 1-based numbers, comma-separated, or
+    /// `all`.
+    #[arg(long, value_name = "C[,C...]", default_value = "all")]
+    pub channel: String,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the table.
@@ -24,7 +30,20 @@ pub struct Args {
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut src = open_input(&args.file, &args.read)?;
-    let summary = io::summarize(src.as_mut()).map_err(with_io_hint)?;
+    let names: Vec<&str> = src
+        .info()
+        .channels
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    let chosen = select_channels(names.iter().copied(), &args.channel)
+        .map_err(|e| anyhow::anyhow!("{e} (in '{}')", args.file.display()))
+        .hint("name channels as the file does (a unit suffix is ignored) or by number, from 1")?;
+    let mut summary = io::summarize(src.as_mut()).map_err(with_io_hint)?;
+    summary.channels = chosen
+        .iter()
+        .filter_map(|&i| summary.channels.get(i).cloned())
+        .collect();
     if args.json {
         let input = describe_input(&args.file)?;
         let settings = json!({
@@ -33,6 +52,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             "scale": args.read.scale,
             "names": args.read.names,
             "units": args.read.units,
+            "channel": args.channel,
             "clip_min_run": CLIP_MIN_RUN,
         });
         let doc = json_document(

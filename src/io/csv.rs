@@ -60,6 +60,8 @@ pub(crate) struct CsvSource<R> {
     time: TimeCheck,
     /// Most decimal places seen in a time cell.
     time_decimals: u32,
+    /// Whether --fs was given (then the file need not give a rate).
+    fs_given: bool,
     fixed_warnings: Vec<Warning>,
     done: bool,
 }
@@ -69,6 +71,8 @@ pub(crate) struct CsvSource<R> {
 struct TimeCheck {
     /// Expected step in seconds (from the time column, not from --fs).
     dt: f64,
+    /// The rate that step comes from, for messages.
+    rate_hz: f64,
     prev: Option<(f64, u64)>,
     steps: u64,
     max_dev: f64,
@@ -138,11 +142,12 @@ impl TimeCheck {
             out.push(Warning::new(
                 "time-gap",
                 format!(
-                    "{} gap(s) in the time column (first at line {line}: a step of {step} s, {:.1} times the median step {} s; longest {} s); samples are treated as equally spaced",
+                    "{} gap(s) in the time column (first at line {line}: a step of {} s, {:.1} times the expected step {} s; longest {} s); samples are treated as equally spaced",
                     self.gaps,
+                    seconds(step),
                     step / self.dt,
-                    self.dt,
-                    self.longest_gap_s
+                    seconds(self.dt),
+                    seconds(self.longest_gap_s)
                 ),
             ));
         }
@@ -151,9 +156,10 @@ impl TimeCheck {
             out.push(Warning::new(
                 "time-drift",
                 format!(
-                    "the time column drifts from t0 + n/fs by up to {drift} s ({:.2} samples, at line {drift_line}); the clock and the sample rate {} Hz disagree",
+                    "the time column drifts from t0 + n/fs by up to {} s ({:.2} samples, at line {drift_line}); the clock and the sample rate {} Hz disagree",
+                    seconds(drift),
                     drift / self.dt,
-                    1.0 / self.dt
+                    self.rate_hz
                 ),
             ));
         }
@@ -163,16 +169,21 @@ impl TimeCheck {
             out.push(Warning::new(
                 "non-uniform-sampling",
                 format!(
-                    "time step jitter up to {:.3}% (rms {:.3}%) of the median step {} s, beyond the {}% tolerance; samples are treated as equally spaced",
+                    "time step jitter up to {:.3}% (rms {:.3}%) of the expected step {} s, beyond the {}% tolerance; samples are treated as equally spaced",
                     100.0 * self.max_dev / self.dt,
                     100.0 * rms / self.dt,
-                    self.dt,
+                    seconds(self.dt),
                     100.0 * JITTER_TOLERANCE
                 ),
             ));
         }
         out
     }
+}
+
+/// Seconds for messages, to the nanosecond (steps and gaps differ in float noise below that).
+fn seconds(x: f64) -> f64 {
+    (x * 1e9).round() / 1e9
 }
 
 /// What went wrong with one cell.
@@ -275,14 +286,15 @@ fn is_time_name(name: &str) -> bool {
 
 /// The sample rate from the sorted time steps of a regular stretch of the record.
 ///
-/// Steps within the jitter tolerance (plus the printed resolution) of the median are averaged;
-/// the mean is much less affected by rounding of the printed stamps than any single step. The
-/// spread of those steps bounds what the stamps can say about the rate: when a whole-hertz rate
+/// The mean step is much less affected by jitter and by rounding of the printed stamps than
+/// any single step. The spread of the steps near the median (within the jitter tolerance plus
+/// the printed resolution) bounds what the stamps can say about the rate: when a whole-hertz rate
 /// lies inside it, that is the acquisition's rate (time columns accumulated in float32 drift by
 /// parts in 1e4, yet the rate they were made from is whole hertz).
-fn estimate_rate(sorted_steps: &[f64], resolution_s: f64) -> f64 {
+fn estimate_rate(sorted_steps: &[f64], span_s: f64, resolution_s: f64) -> f64 {
     let median = sorted_steps[sorted_steps.len() / 2];
-    let band = JITTER_TOLERANCE * median + resolution_s;
+    // Never so wide that a gap counts as a regular step.
+    let band = (JITTER_TOLERANCE * median + resolution_s).min((GAP_FACTOR - 1.0) * median);
     let in_band: Vec<f64> = sorted_steps
         .iter()
         .copied()
@@ -292,7 +304,16 @@ fn estimate_rate(sorted_steps: &[f64], resolution_s: f64) -> f64 {
         (Some(&lo), Some(&hi)) => (lo, hi),
         _ => (median, median),
     };
-    let mean = in_band.iter().sum::<f64>() / in_band.len().max(1) as f64;
+    let no_gaps = sorted_steps
+        .last()
+        .is_some_and(|&longest| longest <= GAP_FACTOR * median);
+    // Without gaps the whole span gives the unbiased mean step (jitter and rounding average
+    // out); with gaps, the steps near the median do.
+    let mean = if no_gaps {
+        span_s / sorted_steps.len() as f64
+    } else {
+        in_band.iter().sum::<f64>() / in_band.len().max(1) as f64
+    };
     let central = 1.0 / mean;
     let whole = central.round();
     let inside = whole >= 1.0 / hi && whole <= 1.0 / lo;
@@ -501,6 +522,7 @@ impl<R: BufRead> CsvSource<R> {
             pending_pos: 0,
             time: TimeCheck::default(),
             time_decimals: 0,
+            fs_given: opts.fs.is_some(),
             fixed_warnings: Vec::new(),
             done: false,
         };
@@ -575,11 +597,24 @@ impl<R: BufRead> CsvSource<R> {
         }
         if times.len() < 2 {
             // One row: no step to measure; the metadata (or --fs) must say.
-            return Ok(meta_rate.map(|(r, _)| r));
+            return match (meta_rate, self.fs_given) {
+                (None, false) => Err(self.ctx.invalid(
+                    "only one data row: a time column needs two rows to give the sample rate",
+                    Some("pass the sample rate with --fs HZ"),
+                )),
+                _ => Ok(meta_rate.map(|(r, _)| r)),
+            };
         }
         let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
         steps.sort_by(f64::total_cmp);
-        let mut rate = estimate_rate(&steps, self.time_resolution_s());
+        let span = times[times.len() - 1] - times[0];
+        let mut rate = estimate_rate(&steps, span, self.time_resolution_s());
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(self.ctx.invalid(
+                format!("the time column gives an impossible sample rate ({rate} Hz)"),
+                Some("check the time column's unit, or pass --fs HZ"),
+            ));
+        }
         if let Some((meta, meta_line)) = meta_rate {
             if ((meta - rate) / rate).abs() <= JITTER_TOLERANCE {
                 rate = meta;
@@ -593,6 +628,7 @@ impl<R: BufRead> CsvSource<R> {
             }
         }
         self.time.dt = 1.0 / rate;
+        self.time.rate_hz = rate;
         for (&t, &line) in times.iter().zip(lines) {
             self.time.push(t, line, &self.ctx)?;
         }

@@ -52,6 +52,9 @@ pub use write::{WavEncoding, WavWriteReport, write_csv, write_wav, write_wav_to}
 /// Bytes read from the file at a time (and the block the WAV reader decodes).
 const IO_BUFFER_BYTES: usize = 1 << 16;
 
+/// Samples (all channels) [`drain`] reserves from a header's length before reading.
+const PREALLOC_SAMPLES: usize = 1 << 26;
+
 /// Frames per block when [`read`] drains a stream: big enough to amortize calls, small enough
 /// to stay in cache.
 pub const DEFAULT_BLOCK_FRAMES: usize = 8192;
@@ -222,7 +225,8 @@ pub trait FrameSource {
     /// Sample rate, channels and provenance.
     fn info(&self) -> &StreamInfo;
     /// Reads up to `max_frames` frames, one `Vec` per channel (cleared first); returns the
-    /// number of frames read, 0 at the end of the data.
+    /// number of frames read, 0 at the end of the data (and only there: a call may return fewer
+    /// than `max_frames` before the end).
     fn read_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError>;
     /// Warnings found so far (non-uniform time, truncated data, ...); complete after the end.
     fn warnings(&self) -> Vec<Warning>;
@@ -372,10 +376,13 @@ pub fn read_bytes(
 pub fn drain(mut src: Box<dyn FrameSource>) -> Result<(Recording, Vec<Warning>), IoError> {
     let info = src.info().clone();
     let n = info.channels.len();
+    // The header's promise may be a lie (truncated or damaged files): reserve no more than
+    // PREALLOC_SAMPLES up front and let the vectors grow past it if the data is really there.
     let capacity = info
         .frames_hint
         .and_then(|f| usize::try_from(f).ok())
-        .unwrap_or(0);
+        .unwrap_or(0)
+        .min(PREALLOC_SAMPLES / n.max(1));
     let mut samples: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(capacity)).collect();
     let mut block = vec![Vec::with_capacity(DEFAULT_BLOCK_FRAMES); n];
     while src.read_block(&mut block, DEFAULT_BLOCK_FRAMES)? > 0 {

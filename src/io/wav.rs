@@ -19,6 +19,10 @@ const WAVE_FORMAT_EXTENSIBLE: u16 = 0xFFFE;
 /// what a writer that crashed before finalizing leaves): read to the end of the file.
 const DATA_LEN_UNKNOWN: u32 = u32::MAX;
 
+/// Most bytes of the data chunk decoded per call, whatever the caller asks (bounds the raw
+/// buffer, also for headers that claim absurd frame sizes).
+const MAX_BLOCK_BYTES: usize = 1 << 20;
+
 /// A format chunk larger than this is not a WAV format chunk (WAVEFORMATEXTENSIBLE is 40).
 const MAX_FMT_BYTES: u32 = 1024;
 
@@ -220,6 +224,16 @@ impl<R: BufRead> WavSource<R> {
         validate_with_hound(&ctx, &fmt_bytes, &fmt)?;
         let block_align = usize::from(fmt.block_align);
         let nch = usize::from(fmt.channels);
+        if nch == 0 || block_align != nch * usize::from(fmt.bits / 8) {
+            return Err(ctx.invalid(
+                format!(
+                    "inconsistent WAV format chunk: {} bytes per frame for {}",
+                    fmt.block_align,
+                    fmt.describe()
+                ),
+                None,
+            ));
+        }
         let promised = match data_len {
             DATA_LEN_UNKNOWN | 0 => None,
             n => Some(u64::from(n) / block_align as u64),
@@ -295,6 +309,12 @@ impl<R: BufRead> WavSource<R> {
                     ));
                 }
                 fs
+            }
+            None if fmt.sample_rate == 0 => {
+                return Err(ctx.invalid(
+                    "the WAV header gives a sample rate of 0 Hz",
+                    Some("pass the acquisition's sample rate with --fs HZ"),
+                ));
             }
             None => f64::from(fmt.sample_rate),
         };
@@ -409,7 +429,8 @@ impl<R: BufRead> FrameSource for WavSource<R> {
         let remaining = self
             .promised
             .map_or(u64::MAX, |p| p.saturating_sub(self.frames_read));
-        let want = (max_frames as u64).min(remaining) as usize;
+        let cap = (MAX_BLOCK_BYTES / self.block_align).max(1);
+        let want = (max_frames.min(cap) as u64).min(remaining) as usize;
         if want == 0 {
             return Ok(0);
         }
