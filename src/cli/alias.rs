@@ -1,10 +1,198 @@
-//! `modalkit alias`.
+//! `modalkit alias`: where a tone appears after sampling, and why.
 
-use super::common::{Ctx, Outcome};
+use std::path::PathBuf;
 
+use anyhow::Context;
+use serde_json::{Value, json};
+
+use modalkit::plot::alias::alias_svg;
+use modalkit::sampling::alias::{Alias, alias, num as short};
+use modalkit::sampling::quantization::{Quantization, quantization};
+
+use super::common::{Ctx, HintExt, Outcome, json_document, print_json, print_text, write_atomic};
+
+/// Width of the SVG plot in pixels.
+const PLOT_WIDTH: u32 = 900;
+
+/// Apparent frequency of tones after sampling (aliasing), with a plain explanation; optionally
+/// the quantization of an N-bit converter.
+///
+/// A tone at f sampled at fs appears at f_a = |f - fs round(f / fs)|, between 0 and the Nyquist
+/// frequency fs/2. A tone at or above fs/2 is aliased (exactly fs/2 included: sampling at
+/// exactly twice a frequency can give all-zero samples).
+///
+/// JSON: the top-level `frequency_hz`, `alias_hz`, `aliased`, ... describe the first (or only)
+/// --freq; `tones` lists every --freq in the order given.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_long_help = "Examples:\n  modalkit alias --freq 3 --fs 5\n  \
+    modalkit alias --freq 100,120,150 --fs 200 --plot folding.svg\n  \
+    modalkit alias --freq 1000 --fs 51200 --bits 24 --full-scale 10")]
+pub struct Args {
+    /// Tone frequency in Hz; repeat the flag or give a comma-separated list for several.
+    #[arg(
+        long,
+        value_name = "HZ",
+        required = true,
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    pub freq: Vec<f64>,
+    /// Sample rate in samples per second (S/s = Hz).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub fs: f64,
+    /// Also show the quantization of an N-bit converter: step (1 LSB), rms noise and ideal SNR
+    /// of a full-scale sine (6.02 N + 1.76 dB, standard ADC theory).
+    #[arg(long, value_name = "N")]
+    pub bits: Option<u32>,
+    /// Converter input range is -VALUE..+VALUE (e.g. 5 for a +-5 V input); the step is in the
+    /// same unit. Used with --bits.
+    #[arg(
+        long,
+        value_name = "VALUE",
+        default_value_t = 1.0,
+        requires = "bits",
+        allow_negative_numbers = true
+    )]
+    pub full_scale: f64,
+    /// Write an SVG: each tone (up to 4), its samples and the alias through them, and the
+    /// folding diagram.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Replace an existing --plot file.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON document on stdout instead of the text.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit alias' is not implemented yet")
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let tones = args
+        .freq
+        .iter()
+        .map(|&f| alias(f, args.fs))
+        .collect::<Result<Vec<Alias>, _>>()
+        .hint("give --fs as a positive sample rate and each --freq as 0 Hz or more")?;
+    let quant = match args.bits {
+        Some(bits) => Some(
+            quantization(bits, args.full_scale)
+                .hint("--bits is the converter's word length (e.g. 16 or 24), --full-scale the peak of its input range")?,
+        ),
+        None => None,
+    };
+    if let Some(path) = &args.plot {
+        let svg = alias_svg(&tones, PLOT_WIDTH).context("cannot draw the alias plot")?;
+        write_atomic(path, args.force, &[], svg.as_bytes())?;
+    }
+    if args.json {
+        print_json(&document(args, &tones, quant.as_ref()))?;
+    } else {
+        let mut out = text(&tones, quant.as_ref());
+        if let Some(path) = &args.plot {
+            out.push_str(&format!("\nplot written to {}\n", path.display()));
+        }
+        print_text(&out)?;
+    }
+    Ok(Outcome::Done)
+}
+
+fn tone_json(a: &Alias) -> Value {
+    json!({
+        "frequency_hz": a.frequency_hz,
+        "alias_hz": a.alias_hz,
+        "aliased": a.aliased,
+        "at_nyquist": a.at_nyquist,
+        "zone": a.zone,
+        "inverted": a.inverted,
+        "nearest_multiple": a.nearest_multiple,
+        "samples_per_cycle": if a.samples_per_cycle.is_finite() { json!(a.samples_per_cycle) } else { Value::Null },
+        "min_sample_rate_hz": a.min_sample_rate_hz,
+        "time_domain_sample_rate_hz": a.time_domain_sample_rate_hz,
+        "explanation": a.explanation(),
+    })
+}
+
+fn document(args: &Args, tones: &[Alias], quant: Option<&Quantization>) -> Value {
+    let settings = json!({
+        "freq_hz": args.freq,
+        "fs_hz": args.fs,
+        "bits": args.bits,
+        "full_scale": args.bits.map(|_| args.full_scale),
+        "plot": args.plot.as_ref().map(|p| p.display().to_string()),
+    });
+    let mut body = tone_json(&tones[0]);
+    if let Value::Object(map) = &mut body {
+        map.insert("sample_rate_hz".into(), json!(args.fs));
+        map.insert("nyquist_hz".into(), json!(args.fs / 2.0));
+        map.insert(
+            "tones".into(),
+            Value::Array(tones.iter().map(tone_json).collect()),
+        );
+        map.insert(
+            "quantization".into(),
+            quant.map_or(Value::Null, |q| json!(q)),
+        );
+    }
+    json_document("alias", json!([]), settings, &[], body)
+}
+
+fn text(tones: &[Alias], quant: Option<&Quantization>) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let fs = tones[0].sample_rate_hz;
+    let _ = writeln!(
+        out,
+        "sample rate {} S/s, Nyquist frequency fs/2 = {} Hz\n",
+        short(fs),
+        short(fs / 2.0)
+    );
+    let _ = writeln!(
+        out,
+        "{:>14}  {:>15}  {:>8}  {:>12}  {:>13}",
+        "frequency [Hz]", "appears at [Hz]", "aliased", "Nyquist zone", "samples/cycle"
+    );
+    for a in tones {
+        let zone = if a.inverted {
+            format!("{} (mirror)", a.zone)
+        } else {
+            a.zone.to_string()
+        };
+        let aliased = match (a.aliased, a.at_nyquist) {
+            (_, true) => "at fs/2",
+            (true, false) => "yes",
+            (false, false) => "no",
+        };
+        let _ = writeln!(
+            out,
+            "{:>14}  {:>15}  {:>8}  {:>12}  {:>13}",
+            short(a.frequency_hz),
+            short(a.alias_hz),
+            aliased,
+            zone,
+            if a.samples_per_cycle.is_finite() {
+                short(a.samples_per_cycle)
+            } else {
+                "-".into()
+            }
+        );
+    }
+    for a in tones {
+        let _ = writeln!(out, "\n{}", a.explanation());
+    }
+    if let Some(q) = quant {
+        let _ = writeln!(
+            out,
+            "\n{}-bit converter, input range +-{} ({} codes):\n  step (1 LSB)        {}\n  \
+             max rounding error  {}\n  rms noise           {} (step / sqrt(12))\n  \
+             ideal SNR           {} dB for a full-scale sine (6.02 N + 1.76 dB)",
+            q.bits,
+            short(q.full_scale),
+            short(q.levels),
+            short(q.step),
+            short(q.max_error),
+            short(q.noise_rms),
+            format_args!("{:.2}", q.snr_db)
+        );
+    }
+    out
 }

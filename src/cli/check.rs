@@ -1,10 +1,193 @@
-//! `modalkit check`.
+//! `modalkit check`: sampling, aliasing and signal-quality checks of a recording.
 
-use super::common::{Ctx, Outcome};
+use std::fmt::Write;
+use std::path::PathBuf;
 
+use serde_json::json;
+
+use modalkit::sampling::alias::num;
+use modalkit::sampling::{CheckConfig, CheckReport, Severity, Status, check_recording, thresholds};
+
+use super::common::{
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json, print_text,
+};
+
+/// The thresholds, for `--help`.
+fn thresholds_help() -> String {
+    use thresholds::*;
+    format!(
+        "Checks and their thresholds (named constants in modalkit::sampling::thresholds):\n  \
+         fs-too-low             --max-freq >= fs/2: error; > {fsw} fs: warning (anti-alias filter roll-off)\n  \
+         few-samples-per-cycle  fs / --max-freq < {spc}: warning with --time-domain, else info\n  \
+         non-uniform-sampling   the reader found jitter or gaps in the time column\n  \
+         dead-channel           span below {dead:e} of the level (or {dsr:e} of --sensor-range): error\n  \
+         clipping               runs of {run}+ samples stuck at the maximum or minimum, or\n                         \
+         samples at {src}% of --sensor-range\n  \
+         dc-offset              |median| > {dc} x standard deviation\n  \
+         trend                  drift over the record > {tr} x standard deviation of the rest\n  \
+         energy-near-nyquist    > {tbs}% of the power above {tbf} fs/2; or the level above {ebf} fs/2 is\n                         \
+         no lower than at {rb0}-{rb1} fs/2 and within {nfd} dB of the peak; or a narrow\n                         \
+         line above {tbf} fs/2 with >= {nls}% of the power\n  \
+         mains-hum              narrow lines (>= {lp} x the local median, <= {lw} bins wide) at\n                         \
+         50/60 Hz and harmonics up to {mh}\n\n\
+         Status: error if any finding is an error, warning if any is a warning, else ok. With\n\
+         --strict a warning or error exits with code 1.\n\n\
+         Examples:\n  modalkit check rec.csv\n  modalkit check rec.wav --max-freq 500 --strict\n  \
+         modalkit check decay.csv --channel acc1 --max-freq 40 --time-domain --json",
+        fsw = FS_WARN_FRACTION,
+        spc = SAMPLES_PER_CYCLE_MIN,
+        dead = DEAD_RELATIVE_SPAN,
+        dsr = DEAD_SPAN_OF_RANGE,
+        run = CLIP_MIN_RUN,
+        src = 100.0 * SENSOR_RANGE_CLIP_FRACTION,
+        dc = DC_OFFSET_RATIO,
+        tr = TREND_RATIO,
+        tbs = 100.0 * TOP_BAND_SHARE_MAX,
+        tbf = TOP_BAND_FRACTION,
+        ebf = EDGE_BAND_FRACTION,
+        rb0 = REFERENCE_BAND.0,
+        rb1 = REFERENCE_BAND.1,
+        nfd = NOT_FALLING_WITHIN_DB,
+        nls = 100.0 * NYQUIST_LINE_MIN_SHARE,
+        lp = LINE_PROMINENCE,
+        lw = LINE_MAX_WIDTH_BINS,
+        mh = MAINS_MAX_HARMONIC,
+    )
+}
+
+/// Sampling, aliasing and signal-quality checks: for each channel, findings with a code,
+/// severity, message and what to do about it.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_long_help = thresholds_help())]
+pub struct Args {
+    /// Recording to check (CSV or WAV).
+    pub file: PathBuf,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Highest frequency of interest (the analysis band) in Hz: checks fs against it.
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub max_freq: Option<f64>,
+    /// Sensor or input range, +-VALUE in the channels' unit: samples near it count as clipped.
+    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+    pub sensor_range: Option<f64>,
+    /// Channels to check: names or 1-based numbers, comma-separated, or `all`.
+    #[arg(long, value_name = "C[,C...]", default_value = "all")]
+    pub channel: String,
+    /// The record is for time-domain work (log decrement, peak picking): fewer than 10 samples
+    /// per cycle at --max-freq is a warning instead of info.
+    #[arg(long)]
+    pub time_domain: bool,
+    /// Exit with code 1 when the status is warning or error.
+    #[arg(long)]
+    pub strict: bool,
+    /// Print one JSON document on stdout instead of the text.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit check' is not implemented yet")
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    if let Some(f) = args.max_freq
+        && !(f.is_finite() && f > 0.0)
+    {
+        return Err(anyhow::anyhow!(
+            "--max-freq must be a positive number of Hz, got {f}"
+        ))
+        .hint("give the highest frequency you want to analyse, e.g. --max-freq 500");
+    }
+    if let Some(r) = args.sensor_range
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(anyhow::anyhow!(
+            "--sensor-range must be a positive number, got {r}"
+        ))
+        .hint("give the range in the channels' unit, e.g. --sensor-range 50 for a +-50 g sensor");
+    }
+    let (rec, reader_warnings) = load(&args.file, &args.read)?;
+    let channels = rec
+        .select(&args.channel)
+        .hint("choose channels by name or 1-based number, e.g. --channel acc1,acc2")?;
+    let cfg = CheckConfig {
+        max_freq_hz: args.max_freq,
+        sensor_range: args.sensor_range,
+        time_domain: args.time_domain,
+        channels: Some(channels),
+    };
+    let report = check_recording(&rec, &cfg, &reader_warnings)?;
+    if args.json {
+        let input = describe_input(&args.file)?;
+        let settings = json!({
+            "format": rec.source.format,
+            "fs": args.read.fs,
+            "channel": args.channel,
+            "max_freq_hz": args.max_freq,
+            "sensor_range": args.sensor_range,
+            "time_domain": args.time_domain,
+            "strict": args.strict,
+            "spectrum": report.settings.spectrum,
+            "thresholds": report.settings.thresholds,
+        });
+        let body = json!({
+            "sample_rate_hz": report.sample_rate_hz,
+            "nyquist_hz": report.nyquist_hz,
+            "status": report.status,
+            "channels": report.channels,
+            "findings": report.findings,
+        });
+        // The reader's warnings plus every warning/error finding (the reader's own once).
+        let warnings = modalkit::sampling::combined_warnings(&reader_warnings, &report);
+        let doc = json_document(
+            "check",
+            serde_json::to_value(&input)?,
+            settings,
+            &warnings,
+            body,
+        );
+        print_json(&doc)?;
+    } else {
+        print_text(&text(args, &report))?;
+        // Reader warnings not already shown as findings.
+        let shown: Vec<_> = reader_warnings
+            .iter()
+            .filter(|w| !thresholds::NON_UNIFORM_READER_CODES.contains(&w.code.as_str()))
+            .cloned()
+            .collect();
+        super::common::print_warnings(&shown);
+    }
+    if args.strict && report.status != Status::Ok {
+        return Ok(Outcome::QualityFailed);
+    }
+    Ok(Outcome::Done)
+}
+
+fn text(args: &Args, report: &CheckReport) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: {} channel{} at {} S/s, Nyquist frequency {} Hz",
+        args.file.display(),
+        report.channels.len(),
+        if report.channels.len() == 1 { "" } else { "s" },
+        num(report.sample_rate_hz),
+        num(report.nyquist_hz)
+    );
+    let _ = writeln!(out, "status: {}", report.status.name());
+    if report.findings.is_empty() {
+        let _ = writeln!(
+            out,
+            "no findings: sampling, clipping, offsets, drift and mains hum look fine"
+        );
+        return out;
+    }
+    for f in &report.findings {
+        let severity = match f.severity {
+            Severity::Info => "info",
+            Severity::Warning => "warning",
+            Severity::Error => "error",
+        };
+        let channel = f.channel.as_deref().unwrap_or("(all)");
+        let _ = writeln!(out, "\n{severity:<8} {:<22} {channel}", f.code);
+        let _ = writeln!(out, "  {}", f.message);
+        let _ = writeln!(out, "  what to do: {}", f.hint);
+    }
+    out
 }

@@ -218,6 +218,18 @@ pub fn print_json(doc: &Value) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Prints human-readable text on stdout. A reader that closed the pipe early (`| head`) is not
+/// an error, and unlike `println!` this never panics.
+pub fn print_text(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(e).context("cannot write to stdout")
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Prints warnings on stderr for the human-readable mode.
 pub fn print_warnings(warnings: &[Warning]) {
     for w in warnings {

@@ -4,6 +4,8 @@
 //! coherence), each with labelled axes (units in the label), optional log scales and a legend.
 //! Specialized plots (heatmaps, bar charts) live in their own files beside this one.
 
+pub mod alias;
+
 use plotters::prelude::*;
 use thiserror::Error;
 

@@ -1,2 +1,64 @@
 //! Sampling and aliasing: apparent frequencies, quantization, and the quality checks every
 //! command runs on its input.
+//!
+//! - [`alias`](alias::alias): where a tone at `f` appears after sampling at `fs`
+//!   (`f_a = |f - fs round(f / fs)|`), with a plain-words explanation.
+//! - [`quantization`](quantization::quantization): step and ideal SNR of an N-bit converter.
+//! - [`check_recording`]: the checks (`fs-too-low`, `energy-near-nyquist`,
+//!   `few-samples-per-cycle`, `clipping`, `dc-offset`, `trend`, `non-uniform-sampling`,
+//!   `dead-channel`, `mains-hum`) as a [`CheckReport`] whose [`CheckReport::warnings`] go into
+//!   every command's JSON `warnings`.
+//!
+//! ```
+//! use modalkit::sampling::{check_recording, CheckConfig, Status};
+//! use modalkit::{Channel, Recording, Source};
+//! // A 5 Hz tone sampled at 1 kS/s for 4 s: nothing to report.
+//! let fs = 1000.0;
+//! let x: Vec<f64> = (0..4000).map(|n| (2.0 * std::f64::consts::PI * 5.0 * n as f64 / fs).sin()).collect();
+//! let rec = Recording::new(fs, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
+//! let report = check_recording(&rec, &CheckConfig::default(), &[]).unwrap();
+//! assert_eq!(report.nyquist_hz, 500.0);
+//! assert_eq!(report.status, Status::Ok, "{:?}", report.findings);
+//! assert!(report.warnings().is_empty());
+//! ```
+
+pub mod alias;
+pub mod checks;
+mod lines;
+pub mod quantization;
+
+pub use checks::{
+    CheckConfig, CheckReport, Finding, Severity, Status, check_recording, codes, combined_warnings,
+    thresholds,
+};
+
+use thiserror::Error;
+
+/// Errors from the sampling functions: settings that cannot describe a real acquisition.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SamplingError {
+    /// The sample rate must be a positive finite number.
+    #[error("sample rate must be a positive finite number of S/s, got {0}")]
+    BadSampleRate(f64),
+    /// A tone frequency must be finite and not negative.
+    #[error("frequency must be a finite number of Hz, 0 or more, got {0}")]
+    BadFrequency(f64),
+    /// Converter word length out of range.
+    #[error("bits must be between 1 and {max}, got {0}", max = quantization::MAX_BITS)]
+    BadBits(u32),
+    /// Converter full scale must be positive.
+    #[error("full scale must be a positive finite number, got {0}")]
+    BadFullScale(f64),
+    /// `max_freq_hz` must be positive.
+    #[error("the highest frequency of interest must be a positive finite number of Hz, got {0}")]
+    BadMaxFreq(f64),
+    /// `sensor_range` must be positive.
+    #[error("the sensor range must be a positive finite number, got {0}")]
+    BadSensorRange(f64),
+    /// A channel index out of range in [`CheckConfig::channels`].
+    #[error("channel index {index} is out of range; the recording has {count} channels")]
+    BadChannel { index: usize, count: usize },
+    /// The check spectrum could not be computed (a bug: its settings are chosen to be valid).
+    #[error("check spectrum failed: {0}")]
+    Spectral(String),
+}

@@ -1,0 +1,1109 @@
+//! Quality checks of a recording: sampling and aliasing, clipping, offsets, drift, dead
+//! channels, mains hum. Every command runs them on its input ([`check_recording`]) and carries
+//! [`CheckReport::warnings`] into its JSON `warnings`; `modalkit check` prints them in full.
+//!
+//! Each [`Finding`] has a stable `code` (see [`codes`]), a [`Severity`], the channel it is about
+//! (or none for the whole recording), a message with the numbers, a `hint` saying what the user
+//! can do, and the measured `values`. The thresholds are the named constants of [`thresholds`].
+//!
+//! The checks are tuned not to cry wolf: a well-sampled, low-pass random response, a decaying
+//! impact response or a hammer pulse must pass with status `ok`.
+
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use super::SamplingError;
+use super::alias::{SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, num, percent, sig};
+use super::lines::{self, Line};
+use crate::spectral::{WelchConfig, welch};
+use crate::{Recording, Warning};
+
+/// The finding codes (stable: JSON consumers match on them).
+pub mod codes {
+    /// The analysis band (`max_freq_hz`) reaches fs/2 (error) or the anti-alias roll-off (warning).
+    pub const FS_TOO_LOW: &str = "fs-too-low";
+    /// Much power near fs/2, a spectrum not falling toward fs/2, or strong lines near fs/2.
+    pub const ENERGY_NEAR_NYQUIST: &str = "energy-near-nyquist";
+    /// Fewer than 10 samples per cycle at the highest frequency of interest.
+    pub const FEW_SAMPLES_PER_CYCLE: &str = "few-samples-per-cycle";
+    /// Flat tops at the extremes, or samples at the sensor range.
+    pub const CLIPPING: &str = "clipping";
+    /// A constant offset large against the signal's variation.
+    pub const DC_OFFSET: &str = "dc-offset";
+    /// A linear drift large against the signal's variation.
+    pub const TREND: &str = "trend";
+    /// The reader found jitter or gaps in the time column.
+    pub const NON_UNIFORM_SAMPLING: &str = "non-uniform-sampling";
+    /// A flat (or nearly constant) channel.
+    pub const DEAD_CHANNEL: &str = "dead-channel";
+    /// Narrow lines at 50 or 60 Hz or their harmonics.
+    pub const MAINS_HUM: &str = "mains-hum";
+    /// Every code, in the order the checks run.
+    pub const ALL: [&str; 9] = [
+        FS_TOO_LOW,
+        FEW_SAMPLES_PER_CYCLE,
+        NON_UNIFORM_SAMPLING,
+        DEAD_CHANNEL,
+        CLIPPING,
+        DC_OFFSET,
+        TREND,
+        ENERGY_NEAR_NYQUIST,
+        MAINS_HUM,
+    ];
+}
+
+/// The thresholds of the checks, with where each comes from.
+pub mod thresholds {
+    /// Analysis band above this fraction of fs warns: analysers put the anti-alias filter's
+    /// corner near fs / 2.56 = 0.39 fs, and the filter attenuates (and shifts phase) above it.
+    pub const FS_WARN_FRACTION: f64 = 0.4;
+    /// Fewer samples per cycle than this at the highest frequency of interest warns for
+    /// time-domain work (textbook section 7.3.2 rule of thumb).
+    pub const SAMPLES_PER_CYCLE_MIN: f64 = super::SAMPLES_PER_CYCLE_TIME_DOMAIN;
+    /// A channel whose span (max - min) is below this fraction of its level is flat.
+    pub const DEAD_RELATIVE_SPAN: f64 = 1e-6;
+    /// With a sensor range, a span below this fraction of it (-80 dB) is dead.
+    pub const DEAD_SPAN_OF_RANGE: f64 = 1e-4;
+    /// A run of at least this many consecutive samples exactly at the record's maximum or
+    /// minimum is a flat top (clipped). The same rule as `modalkit info` (see
+    /// [`crate::io::CLIP_MIN_RUN`] for why three).
+    pub const CLIP_MIN_RUN: usize = crate::io::CLIP_MIN_RUN as usize;
+    /// With `--sensor-range`, samples at or beyond this fraction of it count as clipped
+    /// (sensors and amplifiers saturate softly just before their range).
+    pub const SENSOR_RANGE_CLIP_FRACTION: f64 = 0.98;
+    /// Offset (the median, robust to pulses) over the standard deviation that warns.
+    pub const DC_OFFSET_RATIO: f64 = 0.5;
+    /// Drift over the record (linear fit through block medians) over the standard deviation of
+    /// what remains that warns.
+    pub const TREND_RATIO: f64 = 0.5;
+    /// Blocks whose medians the trend line is fitted to (robust to pulses and decays).
+    pub const TREND_BLOCKS: usize = 8;
+    /// Shortest record for the offset and trend checks.
+    pub const TREND_MIN_SAMPLES: usize = 64;
+    /// Shortest record for the spectral checks (a few segments of at least 64 samples).
+    pub const SPECTRAL_MIN_SAMPLES: usize = 256;
+    /// Target line spacing of the check spectrum: fine enough to separate 50 and 60 Hz
+    /// harmonics; the segment is also kept to at most half the record so that at least three
+    /// 50%-overlapped segments are averaged (a single periodogram has too much scatter to
+    /// judge lines on).
+    pub const SPECTRAL_TARGET_DF_HZ: f64 = 0.25;
+    /// Fewest samples per check segment.
+    pub const SPECTRAL_MIN_NPERSEG: usize = 64;
+    /// The top of the band, from this fraction of fs/2 up to fs/2.
+    pub const TOP_BAND_FRACTION: f64 = 0.8;
+    /// Share of the power in the top band that warns (white noise holds 0.2 there; a record
+    /// through an anti-alias filter almost none).
+    pub const TOP_BAND_SHARE_MAX: f64 = 0.1;
+    /// "Not falling": the median level over the last part of the band (from this fraction of
+    /// fs/2) ...
+    pub const EDGE_BAND_FRACTION: f64 = 0.9;
+    /// ... is at least the median level over this reference part of the band ...
+    pub const REFERENCE_BAND: (f64, f64) = (0.5, 0.75);
+    /// ... and within this many dB of the spectrum's highest level (a flat noise floor far
+    /// below the signal is not a sign of aliasing).
+    pub const NOT_FALLING_WITHIN_DB: f64 = 30.0;
+    /// A narrow line in the top band with at least this share of the power warns.
+    pub const NYQUIST_LINE_MIN_SHARE: f64 = 0.01;
+    /// A line stands this many times above the median of its neighbourhood (10 dB). With at
+    /// least three averages a noise bin gets there with probability below 1e-6.
+    pub const LINE_PROMINENCE: f64 = 10.0;
+    /// A line is at most this many contiguous bins at or above half its peak (a Hann main
+    /// lobe gives 1 or 2; a damped resonance is wider).
+    pub const LINE_MAX_WIDTH_BINS: usize = 3;
+    /// Bins either side of a peak left out of its background.
+    pub const LINE_GUARD_BINS: usize = 3;
+    /// Bins either side (beyond the guard) whose median is the background.
+    pub const LINE_BACKGROUND_BINS: usize = 16;
+    /// Bins either side of a peak summed for its power (the Hann main lobe is +-2 bins).
+    pub const LINE_POWER_HALF_WIDTH_BINS: usize = 2;
+    /// Mains frequencies.
+    pub const MAINS_HZ: [f64; 2] = [50.0, 60.0];
+    /// Harmonics of mains searched (rectifiers and transformers make odd and even ones).
+    pub const MAINS_MAX_HARMONIC: usize = 10;
+    /// Mains frequency deviation allowed (grids hold +-0.2 Hz; 0.5% covers that and generators),
+    /// plus one line spacing, times the harmonic number.
+    pub const MAINS_DEVIATION_FRACTION: f64 = 0.005;
+    /// The mains check needs lines this close (to tell 50 from 60 Hz harmonics).
+    pub const MAINS_MAX_DF_HZ: f64 = 2.5;
+    /// Reader warning codes that mean the time base is not uniform.
+    pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
+
+    /// All thresholds as a JSON object (for `settings`).
+    pub fn as_json() -> serde_json::Value {
+        serde_json::json!({
+            "fs_warn_fraction": FS_WARN_FRACTION,
+            "samples_per_cycle_min": SAMPLES_PER_CYCLE_MIN,
+            "dead_relative_span": DEAD_RELATIVE_SPAN,
+            "dead_span_of_range": DEAD_SPAN_OF_RANGE,
+            "clip_min_run": CLIP_MIN_RUN,
+            "sensor_range_clip_fraction": SENSOR_RANGE_CLIP_FRACTION,
+            "dc_offset_ratio": DC_OFFSET_RATIO,
+            "trend_ratio": TREND_RATIO,
+            "top_band_fraction": TOP_BAND_FRACTION,
+            "top_band_share_max": TOP_BAND_SHARE_MAX,
+            "edge_band_fraction": EDGE_BAND_FRACTION,
+            "not_falling_within_db": NOT_FALLING_WITHIN_DB,
+            "nyquist_line_min_share": NYQUIST_LINE_MIN_SHARE,
+            "line_prominence": LINE_PROMINENCE,
+            "line_max_width_bins": LINE_MAX_WIDTH_BINS,
+            "mains_hz": MAINS_HZ,
+            "mains_max_harmonic": MAINS_MAX_HARMONIC,
+            "mains_deviation_fraction": MAINS_DEVIATION_FRACTION,
+        })
+    }
+}
+
+use thresholds::*;
+
+/// How serious a finding is. `info` does not change the status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Info,
+    Warning,
+    Error,
+}
+
+/// Overall result: the most serious finding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Ok,
+    Warning,
+    Error,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Warning => "warning",
+            Status::Error => "error",
+        }
+    }
+}
+
+/// One thing the checks found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Finding {
+    /// One of [`codes`].
+    pub code: String,
+    pub severity: Severity,
+    /// The channel's name, or `None` for the whole recording.
+    pub channel: Option<String>,
+    /// What was found, with the numbers.
+    pub message: String,
+    /// What the user can do about it.
+    pub hint: String,
+    /// The measured values (an object; keys carry units, e.g. `share`, `lines_hz`).
+    pub values: Value,
+    /// Passed on from the reader's warnings (so callers that already report those can skip it).
+    #[serde(skip)]
+    pub from_reader: bool,
+}
+
+impl Finding {
+    fn new(
+        code: &str,
+        severity: Severity,
+        channel: Option<&str>,
+        message: String,
+        hint: impl Into<String>,
+        values: Value,
+    ) -> Self {
+        Finding {
+            code: code.to_string(),
+            severity,
+            channel: channel.map(str::to_string),
+            message,
+            hint: hint.into(),
+            values,
+            from_reader: false,
+        }
+    }
+
+    /// The finding as a [`Warning`]: `channel: message (hint: ...)`.
+    pub fn to_warning(&self) -> Warning {
+        let who = self
+            .channel
+            .as_ref()
+            .map_or(String::new(), |c| format!("channel '{c}': "));
+        Warning::new(
+            self.code.clone(),
+            format!("{who}{} (hint: {})", self.message, self.hint),
+        )
+    }
+}
+
+/// What to check and against what.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CheckConfig {
+    /// Highest frequency of interest (the analysis band), Hz: enables `fs-too-low` and
+    /// `few-samples-per-cycle`.
+    pub max_freq_hz: Option<f64>,
+    /// Sensor (or input) range, +-value in the channels' unit: enables clipping at the range
+    /// and the dead-channel test against it.
+    pub sensor_range: Option<f64>,
+    /// The record is for time-domain work (log decrement, peak picking): fewer than 10 samples
+    /// per cycle is a warning (otherwise only `info`).
+    pub time_domain: bool,
+    /// Channel indices to check (0-based); `None` checks all.
+    pub channels: Option<Vec<usize>>,
+}
+
+/// The spectrum the spectral checks used (one per channel, same settings for all).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckSpectrum {
+    pub window: String,
+    pub nperseg: usize,
+    pub averages: usize,
+    pub df_hz: f64,
+}
+
+/// Settings actually used, thresholds included.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckSettings {
+    pub max_freq_hz: Option<f64>,
+    pub sensor_range: Option<f64>,
+    pub time_domain: bool,
+    /// `None` when the record is too short for spectral checks.
+    pub spectrum: Option<CheckSpectrum>,
+    pub thresholds: Value,
+}
+
+/// The result of [`check_recording`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckReport {
+    pub sample_rate_hz: f64,
+    pub nyquist_hz: f64,
+    /// `ok`, `warning` or `error`: the most serious finding (`info` does not count).
+    pub status: Status,
+    pub findings: Vec<Finding>,
+    /// Names of the channels checked.
+    pub channels: Vec<String>,
+    pub settings: CheckSettings,
+}
+
+impl CheckReport {
+    /// Findings of severity warning or error as [`Warning`]s, for a command's JSON `warnings`.
+    pub fn warnings(&self) -> Vec<Warning> {
+        self.findings
+            .iter()
+            .filter(|f| f.severity >= Severity::Warning)
+            .map(Finding::to_warning)
+            .collect()
+    }
+
+    /// Findings with one code.
+    pub fn with_code<'a>(&'a self, code: &'a str) -> impl Iterator<Item = &'a Finding> + 'a {
+        self.findings.iter().filter(move |f| f.code == code)
+    }
+}
+
+/// The reader's warnings followed by the check's, without repeating what came from the reader:
+/// what a command puts in its JSON `warnings`.
+///
+/// ```
+/// use modalkit::sampling::{check_recording, combined_warnings, CheckConfig};
+/// use modalkit::{Channel, Recording, Source, Warning};
+/// let rec = Recording::new(100.0, vec![Channel::new("a", "", vec![1.0; 500])], Source::default()).unwrap();
+/// let reader = vec![Warning::new("non-uniform-sampling", "time step jitter 3%")];
+/// let report = check_recording(&rec, &CheckConfig::default(), &reader).unwrap();
+/// let all = combined_warnings(&reader, &report);
+/// assert_eq!(all.iter().filter(|w| w.code == "non-uniform-sampling").count(), 1);
+/// assert!(all.iter().any(|w| w.code == "dead-channel"));
+/// ```
+pub fn combined_warnings(reader_warnings: &[Warning], report: &CheckReport) -> Vec<Warning> {
+    let mut out = reader_warnings.to_vec();
+    out.extend(
+        report
+            .findings
+            .iter()
+            .filter(|f| f.severity >= Severity::Warning && !f.from_reader)
+            .map(Finding::to_warning),
+    );
+    out
+}
+
+/// Runs every check on `rec` (the channels in `cfg.channels`, or all). `reader_warnings` are
+/// the warnings `io::read` returned; the non-uniform-sampling ones become findings.
+///
+/// ```
+/// use modalkit::sampling::{check_recording, CheckConfig, Status};
+/// use modalkit::{Channel, Recording, Source};
+/// // 120 Hz at 200 S/s, analysed up to 150 Hz: fs is too low.
+/// let x: Vec<f64> = (0..2000).map(|n| (2.0 * std::f64::consts::PI * 120.0 * n as f64 / 200.0).sin()).collect();
+/// let rec = Recording::new(200.0, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
+/// let cfg = CheckConfig { max_freq_hz: Some(150.0), ..CheckConfig::default() };
+/// let report = check_recording(&rec, &cfg, &[]).unwrap();
+/// assert_eq!(report.status, Status::Error);
+/// assert!(report.with_code("fs-too-low").next().is_some());
+/// ```
+pub fn check_recording(
+    rec: &Recording,
+    cfg: &CheckConfig,
+    reader_warnings: &[Warning],
+) -> Result<CheckReport, SamplingError> {
+    let fs = rec.sample_rate_hz;
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(SamplingError::BadSampleRate(fs));
+    }
+    if let Some(f) = cfg.max_freq_hz
+        && !(f.is_finite() && f > 0.0)
+    {
+        return Err(SamplingError::BadMaxFreq(f));
+    }
+    if let Some(r) = cfg.sensor_range
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(SamplingError::BadSensorRange(r));
+    }
+    let indices: Vec<usize> = match &cfg.channels {
+        Some(list) => {
+            for &index in list {
+                if index >= rec.channels.len() {
+                    return Err(SamplingError::BadChannel {
+                        index,
+                        count: rec.channels.len(),
+                    });
+                }
+            }
+            list.clone()
+        }
+        None => (0..rec.channels.len()).collect(),
+    };
+    let nyquist = fs / 2.0;
+    let mut findings = Vec::new();
+    if let Some(f_max) = cfg.max_freq_hz {
+        findings.extend(check_band(f_max, fs, cfg.time_domain));
+    }
+    findings.extend(check_reader(reader_warnings));
+    let spectrum_nperseg = check_nperseg(rec.len(), fs);
+    let mut spectrum_used = None;
+    for &i in &indices {
+        let ch = &rec.channels[i];
+        let name = ch.name.as_str();
+        let stats = Stats::of(&ch.samples);
+        if let Some(dead) = check_dead(name, &stats, cfg.sensor_range) {
+            findings.push(dead);
+            continue;
+        }
+        findings.extend(check_clipping(name, &ch.samples, &stats, cfg.sensor_range));
+        findings.extend(check_offset_and_trend(name, &ch.samples, &stats, fs));
+        if let Some(nperseg) = spectrum_nperseg {
+            let psd = welch(&ch.samples, fs, &WelchConfig::new(nperseg))
+                .map_err(|e| SamplingError::Spectral(e.to_string()))?;
+            let df = psd.settings.df_hz;
+            spectrum_used = Some(CheckSpectrum {
+                window: psd.settings.window.clone(),
+                nperseg,
+                averages: psd.settings.averages,
+                df_hz: df,
+            });
+            findings.extend(check_near_nyquist(name, &psd.values, df, fs));
+            findings.extend(check_mains(name, &psd.values, df, nyquist));
+        }
+    }
+    let status = match findings.iter().map(|f| f.severity).max() {
+        Some(Severity::Error) => Status::Error,
+        Some(Severity::Warning) => Status::Warning,
+        _ => Status::Ok,
+    };
+    Ok(CheckReport {
+        sample_rate_hz: fs,
+        nyquist_hz: nyquist,
+        status,
+        findings,
+        channels: indices
+            .iter()
+            .map(|&i| rec.channels[i].name.clone())
+            .collect(),
+        settings: CheckSettings {
+            max_freq_hz: cfg.max_freq_hz,
+            sensor_range: cfg.sensor_range,
+            time_domain: cfg.time_domain,
+            spectrum: spectrum_used,
+            thresholds: thresholds::as_json(),
+        },
+    })
+}
+
+/// Segment length of the check spectrum: a power of two with line spacing near
+/// [`SPECTRAL_TARGET_DF_HZ`], at most half the record (three or more averages).
+fn check_nperseg(n: usize, fs: f64) -> Option<usize> {
+    if n < SPECTRAL_MIN_SAMPLES {
+        return None;
+    }
+    let longest = prev_power_of_two(n / 2);
+    let wanted = (fs / SPECTRAL_TARGET_DF_HZ).ceil();
+    let wanted = if wanted >= (1u64 << 40) as f64 {
+        usize::MAX
+    } else {
+        (wanted as usize).next_power_of_two()
+    };
+    Some(longest.min(wanted).max(SPECTRAL_MIN_NPERSEG))
+}
+
+fn prev_power_of_two(n: usize) -> usize {
+    if n == 0 {
+        0
+    } else {
+        1 << (usize::BITS - 1 - n.leading_zeros())
+    }
+}
+
+fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let nyquist = fs / 2.0;
+    let values = json!({
+        "max_freq_hz": f_max,
+        "nyquist_hz": nyquist,
+        "max_freq_over_fs": f_max / fs,
+        "samples_per_cycle": fs / f_max,
+    });
+    let needed = format!(
+        "record at more than {} S/s (2 x {} Hz), better {} S/s or more (2.56 x, the usual \
+         analyser ratio, leaves room for the anti-alias filter)",
+        num(2.0 * f_max),
+        num(f_max),
+        num(2.56 * f_max)
+    );
+    if f_max >= nyquist {
+        let where_ = alias(f_max, fs)
+            .map(|a| {
+                format!(
+                    "; a tone at {} Hz would appear at {} Hz",
+                    num(f_max),
+                    num(a.alias_hz)
+                )
+            })
+            .unwrap_or_default();
+        out.push(Finding::new(
+            codes::FS_TOO_LOW,
+            Severity::Error,
+            None,
+            format!(
+                "the analysis band up to {} Hz reaches the Nyquist frequency fs/2 = {} Hz \
+                 (fs = {} S/s): content at or above fs/2 cannot be recorded, it folds back to \
+                 lower frequencies{where_}",
+                num(f_max),
+                num(nyquist),
+                num(fs)
+            ),
+            format!(
+                "{needed}, or analyse only below {} Hz",
+                num(FS_WARN_FRACTION * fs)
+            ),
+            values.clone(),
+        ));
+    } else if f_max > FS_WARN_FRACTION * fs {
+        out.push(Finding::new(
+            codes::FS_TOO_LOW,
+            Severity::Warning,
+            None,
+            format!(
+                "the analysis band up to {} Hz is above {} fs = {} Hz: an analogue anti-alias \
+                 filter ahead of the converter is already rolling off there (attenuation and \
+                 phase shift), and anything it lets through above fs/2 = {} Hz folds back into \
+                 the band",
+                num(f_max),
+                num(FS_WARN_FRACTION),
+                num(FS_WARN_FRACTION * fs),
+                num(nyquist)
+            ),
+            format!(
+                "{needed}, or analyse only below {} Hz",
+                num(FS_WARN_FRACTION * fs)
+            ),
+            values.clone(),
+        ));
+    }
+    let spc = fs / f_max;
+    if spc < SAMPLES_PER_CYCLE_MIN {
+        let severity = if time_domain {
+            Severity::Warning
+        } else {
+            Severity::Info
+        };
+        out.push(Finding::new(
+            codes::FEW_SAMPLES_PER_CYCLE,
+            severity,
+            None,
+            format!(
+                "{} samples per cycle at {} Hz, fewer than the {} wanted for time-domain work \
+                 such as log decrement or peak picking (textbook section 7.3.2): peaks fall \
+                 between samples and come out low{}",
+                num(spc),
+                num(f_max),
+                num(SAMPLES_PER_CYCLE_MIN),
+                if time_domain {
+                    ""
+                } else {
+                    "; spectra (PSD, FRF) are not affected"
+                }
+            ),
+            format!(
+                "for time-domain work record at {} S/s or more",
+                num(SAMPLES_PER_CYCLE_MIN * f_max)
+            ),
+            values,
+        ));
+    }
+    out
+}
+
+fn check_reader(reader_warnings: &[Warning]) -> Vec<Finding> {
+    reader_warnings
+        .iter()
+        .filter(|w| NON_UNIFORM_READER_CODES.contains(&w.code.as_str()))
+        .map(|w| {
+            let mut f = Finding::new(
+                codes::NON_UNIFORM_SAMPLING,
+                Severity::Warning,
+                None,
+                format!("{} (reader: {})", w.message, w.code),
+                "spectra and FRFs assume equally spaced samples: fix the acquisition's clock or \
+                 export, or resample onto a uniform time base before analysing",
+                json!({ "reader_code": w.code }),
+            );
+            f.from_reader = true;
+            f
+        })
+        .collect()
+}
+
+/// One pass of per-channel statistics.
+#[derive(Debug, Clone)]
+struct Stats {
+    n: usize,
+    min: f64,
+    max: f64,
+    mean: f64,
+    std: f64,
+}
+
+impl Stats {
+    fn of(x: &[f64]) -> Stats {
+        let n = x.len();
+        let mut min = f64::INFINITY;
+        let mut max = f64::NEG_INFINITY;
+        let mut sum = 0.0;
+        for &v in x {
+            min = min.min(v);
+            max = max.max(v);
+            sum += v;
+        }
+        let mean = if n > 0 { sum / n as f64 } else { 0.0 };
+        // Two-pass variance: accurate when the offset is large against the variation.
+        let var = if n > 0 {
+            x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64
+        } else {
+            0.0
+        };
+        Stats {
+            n,
+            min,
+            max,
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+fn check_dead(name: &str, s: &Stats, sensor_range: Option<f64>) -> Option<Finding> {
+    let hint = "check the sensor's cable, power (IEPE supply), the channel's enable and gain, \
+                and that the right channel is selected";
+    if s.n == 0 {
+        return Some(Finding::new(
+            codes::DEAD_CHANNEL,
+            Severity::Error,
+            Some(name),
+            "the channel has no samples".into(),
+            hint,
+            json!({ "samples": 0 }),
+        ));
+    }
+    let span = s.max - s.min;
+    let level = s.max.abs().max(s.min.abs());
+    let flat = span <= DEAD_RELATIVE_SPAN * level || span == 0.0;
+    let below_range = sensor_range.is_some_and(|r| span < DEAD_SPAN_OF_RANGE * r);
+    if !(flat || below_range) {
+        return None;
+    }
+    let message = if span == 0.0 {
+        format!(
+            "the channel is constant at {}: it carries no signal",
+            num(s.min)
+        )
+    } else if flat {
+        format!(
+            "the channel is nearly constant at {} (it varies by {}, less than {} of its level): \
+             it carries no signal",
+            num(s.mean),
+            num(span),
+            num(DEAD_RELATIVE_SPAN)
+        )
+    } else {
+        format!(
+            "the channel varies by only {} ({} of the sensor range {}): it carries no usable \
+             signal",
+            num(span),
+            num(span / sensor_range.unwrap_or(1.0)),
+            num(sensor_range.unwrap_or(1.0))
+        )
+    };
+    Some(Finding::new(
+        codes::DEAD_CHANNEL,
+        Severity::Error,
+        Some(name),
+        message,
+        hint,
+        json!({ "min": s.min, "max": s.max, "span": span, "mean": s.mean }),
+    ))
+}
+
+/// Samples exactly at `level` in runs of at least [`CLIP_MIN_RUN`]: how many, and the longest
+/// run at `level` (of any length).
+fn stuck_at(x: &[f64], level: f64) -> (usize, usize) {
+    let mut stuck = 0;
+    let mut run = 0;
+    let mut longest = 0;
+    for &v in x.iter().chain(std::iter::once(&f64::NAN)) {
+        if v == level {
+            run += 1;
+            longest = longest.max(run);
+        } else {
+            if run >= CLIP_MIN_RUN {
+                stuck += run;
+            }
+            run = 0;
+        }
+    }
+    (stuck, longest)
+}
+
+fn check_clipping(name: &str, x: &[f64], s: &Stats, sensor_range: Option<f64>) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let hint = "re-record with a larger input range or lower gain (or a softer hammer tip); \
+                clipped parts of a record, hits above all, should be rejected: clipping adds \
+                harmonics and flattens peaks";
+    let mut sides = Vec::new();
+    for (label, level) in [("maximum", s.max), ("minimum", s.min)] {
+        let (count, run) = stuck_at(x, level);
+        if count > 0 {
+            sides.push((label, level, count, run));
+        }
+    }
+    if !sides.is_empty() {
+        let total: usize = sides.iter().map(|s| s.2).sum();
+        let parts: Vec<String> = sides
+            .iter()
+            .map(|(label, level, count, run)| {
+                format!(
+                    "{count} samples are stuck at the {label} {} in runs of {CLIP_MIN_RUN} or more (longest {run})",
+                    num(*level)
+                )
+            })
+            .collect();
+        out.push(Finding::new(
+            codes::CLIPPING,
+            Severity::Warning,
+            Some(name),
+            format!(
+                "{} ({} of the record): the signal looks clipped (flat tops) by the sensor, \
+                 amplifier or converter",
+                parts.join("; "),
+                percent(total as f64 / s.n as f64)
+            ),
+            hint,
+            json!({
+                "clipped_samples": total,
+                "fraction": total as f64 / s.n as f64,
+                "levels": sides.iter().map(|s| s.1).collect::<Vec<_>>(),
+                "longest_run": sides.iter().map(|s| s.3).max(),
+            }),
+        ));
+        return out;
+    }
+    if let Some(range) = sensor_range {
+        let limit = SENSOR_RANGE_CLIP_FRACTION * range;
+        let over = x.iter().filter(|v| v.abs() >= limit).count();
+        if over > 0 {
+            out.push(Finding::new(
+                codes::CLIPPING,
+                Severity::Warning,
+                Some(name),
+                format!(
+                    "{over} samples ({} of the record) reach {}% of the sensor range +-{} \
+                     (largest |x| = {}): the sensor or its amplifier saturates there",
+                    percent(over as f64 / s.n as f64),
+                    num(100.0 * SENSOR_RANGE_CLIP_FRACTION),
+                    num(range),
+                    num(s.max.abs().max(s.min.abs()))
+                ),
+                hint,
+                json!({
+                    "clipped_samples": over,
+                    "fraction": over as f64 / s.n as f64,
+                    "sensor_range": range,
+                }),
+            ));
+        }
+    }
+    out
+}
+
+fn median_in_place(v: &mut [f64]) -> f64 {
+    let n = v.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let mid = n / 2;
+    let (lo, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    let m = *m;
+    if n % 2 == 1 {
+        m
+    } else {
+        let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + m)
+    }
+}
+
+fn check_offset_and_trend(name: &str, x: &[f64], s: &Stats, fs: f64) -> Vec<Finding> {
+    let mut out = Vec::new();
+    if s.n < TREND_MIN_SAMPLES || s.std == 0.0 {
+        return out;
+    }
+    let mut buf = x.to_vec();
+    let median = median_in_place(&mut buf);
+    // Trend: a straight line through the medians of equal blocks (pulses and decays move a
+    // block's mean but hardly its median).
+    let block = s.n / TREND_BLOCKS;
+    let mut t = Vec::with_capacity(TREND_BLOCKS);
+    let mut m = Vec::with_capacity(TREND_BLOCKS);
+    for b in 0..TREND_BLOCKS {
+        let start = b * block;
+        let end = if b + 1 == TREND_BLOCKS {
+            s.n
+        } else {
+            start + block
+        };
+        buf.clear();
+        buf.extend_from_slice(&x[start..end]);
+        t.push(0.5 * (start + end - 1) as f64);
+        m.push(median_in_place(&mut buf));
+    }
+    let tm = t.iter().sum::<f64>() / t.len() as f64;
+    let mm = m.iter().sum::<f64>() / m.len() as f64;
+    let sxx: f64 = t.iter().map(|ti| (ti - tm) * (ti - tm)).sum();
+    let sxy: f64 = t.iter().zip(&m).map(|(ti, mi)| (ti - tm) * (mi - mm)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let intercept = mm - slope * tm;
+    let drift = slope * (s.n - 1) as f64;
+    let resid_var = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let r = v - (intercept + slope * i as f64);
+            r * r
+        })
+        .sum::<f64>()
+        / s.n as f64;
+    let resid_std = resid_var.sqrt();
+    let trend_ratio = if resid_std > 0.0 {
+        drift.abs() / resid_std
+    } else {
+        f64::INFINITY
+    };
+    let trended = trend_ratio > TREND_RATIO;
+    if trended {
+        out.push(Finding::new(
+            codes::TREND,
+            Severity::Warning,
+            Some(name),
+            format!(
+                "the level drifts by {} over the record ({} per s, {} times the standard \
+                 deviation {} of what remains): a linear trend (thermal drift, a sensor settling \
+                 after power-on, or a component far below the record's lowest resolvable \
+                 frequency)",
+                sig(drift, 3),
+                sig(slope * fs, 3),
+                sig(trend_ratio, 3),
+                sig(resid_std, 3)
+            ),
+            "remove it with linear detrending (--detrend linear) before time-domain work; let \
+             IEPE sensors settle before recording; use a longer record if the drift is a slow \
+             oscillation",
+            json!({
+                "drift": drift,
+                "slope_per_s": slope * fs,
+                "ratio": trend_ratio,
+                "residual_std": resid_std,
+            }),
+        ));
+    }
+    let offset_ratio = median.abs() / s.std;
+    // A strong trend also moves the median; report the offset only when it stands on its own.
+    if offset_ratio > DC_OFFSET_RATIO && !trended {
+        out.push(Finding::new(
+            codes::DC_OFFSET,
+            Severity::Warning,
+            Some(name),
+            format!(
+                "the channel sits at an offset of {} (median; mean {}), {} times its standard \
+                 deviation {}: a sensor or amplifier offset, or a DC-coupled input",
+                sig(median, 4),
+                sig(s.mean, 4),
+                sig(offset_ratio, 3),
+                sig(s.std, 3)
+            ),
+            "spectra remove it per segment (--detrend constant, the default), but remove it \
+             before integrating or time-domain work; AC-couple the input or zero the amplifier",
+            json!({
+                "offset": median,
+                "mean": s.mean,
+                "std": s.std,
+                "ratio": offset_ratio,
+            }),
+        ));
+    }
+    out
+}
+
+fn list_hz(v: &[f64]) -> String {
+    v.iter()
+        .map(|f| format!("{} Hz", num(*f)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn check_near_nyquist(name: &str, p: &[f64], df: f64, fs: f64) -> Vec<Finding> {
+    let nyquist = fs / 2.0;
+    let total: f64 = p.iter().sum::<f64>() * df;
+    if total.is_nan() || total <= 0.0 || p.len() < 8 {
+        return Vec::new();
+    }
+    let bin = |frac: f64| ((frac * nyquist / df).ceil() as usize).min(p.len() - 1);
+    let top = bin(TOP_BAND_FRACTION);
+    let share = p[top..].iter().sum::<f64>() * df / total;
+    let median_of = |lo: usize, hi: usize| {
+        let mut v = p[lo..=hi.max(lo)].to_vec();
+        median_in_place(&mut v)
+    };
+    let edge = median_of(bin(EDGE_BAND_FRACTION), p.len() - 1);
+    let reference = median_of(bin(REFERENCE_BAND.0), bin(REFERENCE_BAND.1));
+    let peak = p.iter().skip(1).copied().fold(0.0, f64::max);
+    let edge_db = 10.0 * (edge / peak).log10();
+    let not_falling = edge >= reference && edge_db >= -NOT_FALLING_WITHIN_DB;
+    let mut found: Vec<Line> = lines::local_maxima(p, top, p.len() - 1)
+        .into_iter()
+        .filter_map(|k| lines::measure(p, df, k))
+        .filter(|l| l.is_line() && l.power / total >= NYQUIST_LINE_MIN_SHARE)
+        .collect();
+    found.sort_by(|a, b| b.power.total_cmp(&a.power));
+    found.truncate(5);
+    let big_share = share > TOP_BAND_SHARE_MAX;
+    if !(big_share || not_falling || !found.is_empty()) {
+        return Vec::new();
+    }
+    let mut why = Vec::new();
+    if big_share {
+        why.push(format!(
+            "{} of the power lies in the top of the band, {}-{} Hz",
+            percent(share),
+            num(TOP_BAND_FRACTION * nyquist),
+            num(nyquist)
+        ));
+    }
+    if not_falling {
+        why.push(format!(
+            "the spectrum is not falling toward fs/2 (the level above {} Hz is {} dB from the \
+             peak and no lower than at {}-{} Hz)",
+            num(EDGE_BAND_FRACTION * nyquist),
+            num(edge_db.round()),
+            num(REFERENCE_BAND.0 * nyquist),
+            num(REFERENCE_BAND.1 * nyquist)
+        ));
+    }
+    if !found.is_empty() {
+        let parts: Vec<String> = found
+            .iter()
+            .map(|l| {
+                let f = l.frequency_hz;
+                format!(
+                    "{} Hz ({} of the power; it may be a tone at {} Hz folded down)",
+                    num(f),
+                    percent(l.power / total),
+                    list_hz(&[fs - f, fs + f, 2.0 * fs - f])
+                        .replace(", ", " or ")
+                        .replace(" Hz or", " or")
+                )
+            })
+            .collect();
+        why.push(format!("narrow lines near fs/2: {}", parts.join("; ")));
+    }
+    let lines_hz: Vec<f64> = found.iter().map(|l| l.frequency_hz).collect();
+    let line_share: Vec<f64> = found.iter().map(|l| l.power / total).collect();
+    vec![Finding::new(
+        codes::ENERGY_NEAR_NYQUIST,
+        Severity::Warning,
+        Some(name),
+        format!(
+            "possible aliasing: {}. Content above fs/2 = {} Hz before sampling would show up \
+             exactly like this",
+            why.join("; "),
+            num(nyquist)
+        ),
+        "only an analogue anti-alias (low-pass) filter ahead of the converter prevents \
+         aliasing; no processing after sampling can undo it. Re-record with the filter on, or \
+         at a higher sample rate, and compare",
+        json!({
+            "top_band_hz": [TOP_BAND_FRACTION * nyquist, nyquist],
+            "top_band_share": share,
+            "edge_level_db": edge_db,
+            "not_falling": not_falling,
+            "lines_hz": lines_hz,
+            "line_share": line_share,
+        }),
+    )]
+}
+
+fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
+    let mut out = Vec::new();
+    if df > MAINS_MAX_DF_HZ || p.len() < 8 {
+        return out;
+    }
+    let total: f64 = p.iter().sum::<f64>() * df;
+    for base in MAINS_HZ {
+        let mut harmonics = Vec::new();
+        let mut freqs = Vec::new();
+        let mut power = 0.0;
+        for h in 1..=MAINS_MAX_HARMONIC {
+            let f = base * h as f64;
+            let tol = MAINS_DEVIATION_FRACTION * f + df;
+            if f + tol >= nyquist {
+                break;
+            }
+            let lo = ((f - tol) / df).floor().max(1.0) as usize;
+            let hi = ((f + tol) / df).ceil() as usize;
+            let Some(k) = lines::strongest(p, lo, hi) else {
+                continue;
+            };
+            let Some(line) = lines::measure(p, df, k) else {
+                continue;
+            };
+            if line.is_line() {
+                harmonics.push(h);
+                freqs.push(line.frequency_hz);
+                power += line.power;
+            }
+        }
+        if harmonics.is_empty() {
+            continue;
+        }
+        let which: Vec<String> = harmonics
+            .iter()
+            .zip(&freqs)
+            .map(|(h, f)| {
+                if *h == 1 {
+                    format!("{} Hz (the fundamental)", num(*f))
+                } else {
+                    format!("{} Hz ({h} x {})", num(*f), num(base))
+                }
+            })
+            .collect();
+        let share = if total > 0.0 { power / total } else { 0.0 };
+        out.push(Finding::new(
+            codes::MAINS_HUM,
+            Severity::Warning,
+            Some(name),
+            format!(
+                "narrow line{} at {}: likely {} Hz mains hum ({} of the power), not a \
+                 structural mode",
+                if freqs.len() == 1 { "" } else { "s" },
+                which.join(", "),
+                num(base),
+                percent(share)
+            ),
+            "do not pick these lines as modes; look for ground loops (one ground point, \
+             shielded cables, battery-powered or isolated amplifiers) and keep sensor cables \
+             away from power cables. A mode that truly sits on a mains harmonic can be told \
+             apart by moving the excitation or changing the structure's mass",
+            json!({
+                "mains_hz": base,
+                "harmonics": harmonics,
+                "lines_hz": freqs,
+                "share": share,
+            }),
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Channel, Source};
+
+    fn rec(fs: f64, x: Vec<f64>) -> Recording {
+        Recording::new(fs, vec![Channel::new("x", "V", x)], Source::default()).unwrap()
+    }
+
+    #[test]
+    fn nperseg_keeps_three_averages_and_fine_lines() {
+        assert_eq!(check_nperseg(4096, 1280.0), Some(2048));
+        assert_eq!(check_nperseg(1_000_000, 1000.0), Some(4096));
+        assert_eq!(check_nperseg(100, 1000.0), None);
+        assert_eq!(check_nperseg(300, 1e6), Some(128));
+    }
+
+    #[test]
+    fn band_findings_and_severities() {
+        let f = check_band(150.0, 200.0, false);
+        assert_eq!(f[0].code, codes::FS_TOO_LOW);
+        assert_eq!(f[0].severity, Severity::Error);
+        assert_eq!(f[1].code, codes::FEW_SAMPLES_PER_CYCLE);
+        assert_eq!(f[1].severity, Severity::Info);
+        let f = check_band(90.0, 200.0, true);
+        assert_eq!(f[0].severity, Severity::Warning);
+        assert_eq!(f[1].severity, Severity::Warning);
+        assert!(check_band(20.0, 200.0, true).is_empty());
+        // Exactly fs/2 is too low (erratum 30).
+        assert_eq!(check_band(100.0, 200.0, false)[0].severity, Severity::Error);
+    }
+
+    #[test]
+    fn median_of_even_and_odd() {
+        assert_eq!(median_in_place(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median_in_place(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+    }
+
+    #[test]
+    fn bad_config_is_an_error() {
+        let r = rec(100.0, vec![0.0; 10]);
+        let cfg = CheckConfig {
+            max_freq_hz: Some(-1.0),
+            ..CheckConfig::default()
+        };
+        assert!(check_recording(&r, &cfg, &[]).is_err());
+        let cfg = CheckConfig {
+            channels: Some(vec![3]),
+            ..CheckConfig::default()
+        };
+        assert!(check_recording(&r, &cfg, &[]).is_err());
+    }
+
+    #[test]
+    fn warnings_carry_channel_and_hint() {
+        let r = rec(100.0, vec![2.0; 300]);
+        let report = check_recording(&r, &CheckConfig::default(), &[]).unwrap();
+        assert_eq!(report.status, Status::Error);
+        let w = report.warnings();
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].message
+                .starts_with("channel 'x': the channel is constant at 2")
+        );
+        assert!(w[0].message.contains("hint:"));
+    }
+}
