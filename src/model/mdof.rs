@@ -351,8 +351,16 @@ impl Mdof {
         Ok(modes)
     }
 
-    fn undamped_modes(&self) -> Result<Modes, ModelError> {
-        let n = self.dofs();
+    /// The mass-normalized stiffness K~ = L^-1 K L^-T with M = L L^T (eq 5.101; for a diagonal
+    /// M this is M^-1/2 K M^-1/2). Symmetric; its eigenvalues are the w_i^2.
+    ///
+    /// ```
+    /// use modalkit::model::Mdof;
+    /// // Textbook example 5.4: K~ = [[3, -1], [-1, 3]].
+    /// let kt = Mdof::parse("9,0;0,1", "27,-3;-3,3", None).unwrap().mass_normalized_stiffness().unwrap();
+    /// assert!((kt[(0, 0)] - 3.0).abs() < 1e-12 && (kt[(0, 1)] + 1.0).abs() < 1e-12);
+    /// ```
+    pub fn mass_normalized_stiffness(&self) -> Result<DMatrix<f64>, ModelError> {
         let l = self
             .mass
             .clone()
@@ -366,7 +374,18 @@ impl Mdof {
         let kt = l
             .solve_lower_triangular(&y.transpose())
             .ok_or(ModelError::MassNotPositiveDefinite)?;
-        let kt = (&kt + kt.transpose()) * 0.5;
+        Ok((&kt + kt.transpose()) * 0.5)
+    }
+
+    fn undamped_modes(&self) -> Result<Modes, ModelError> {
+        let n = self.dofs();
+        let l = self
+            .mass
+            .clone()
+            .cholesky()
+            .ok_or(ModelError::MassNotPositiveDefinite)?
+            .unpack();
+        let kt = self.mass_normalized_stiffness()?;
         let eig = kt.symmetric_eigen();
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));

@@ -4,12 +4,13 @@
 //! Every generator is deterministic for a given seed. Exactness:
 //! - Free decays are the closed-form responses at the sample instants (modal superposition, or
 //!   the state transition e^(A dt) for non-proportional damping): exact.
-//! - Hammer tests run at `oversample` x fs with an exact first-order-hold discretization
-//!   (the force is piecewise linear between the fine samples; per-mode 2x2 transition matrices
-//!   for proportional damping, the full state space otherwise) and keep every `oversample`-th
-//!   sample. The response equals the convolution of the half-sine force with the impulse
-//!   response up to the piecewise-linear approximation of the pulse on the fine grid
-//!   (relative error ~ (pi dt_fine / T_pulse)^2 / 12, about 1e-4 with the defaults).
+//! - Hammer tests use an exact first-order-hold discretization (the force is piecewise linear
+//!   between grid points; per-mode 2x2 transition matrices for proportional damping, the full
+//!   state space otherwise), on a grid `oversample` x finer than fs while a pulse is on and one
+//!   step per sample between pulses (zero force: exact). The response equals the convolution
+//!   of the half-sine force with the impulse response up to the piecewise-linear approximation
+//!   of the pulse on the fine grid (relative error ~ (pi dt_fine / T_pulse)^2 / 12, a few 1e-6
+//!   with the defaults).
 //! - Random tests are computed in the frequency domain: the force is one period of a periodic,
 //!   band-limited Gaussian noise and each response line is H(j w_k) F_k, so the response is the
 //!   exact periodic steady state and its PSD is |H|^2 times the force PSD with no
@@ -27,7 +28,10 @@ pub mod signals;
 mod structural;
 
 pub use signals::{SignalSpec, Sweep, Tone, band_noise, chirp, tones, white_noise};
-pub use structural::{DoubleHit, HammerTest, RandomTest, hammer, mdof_decay, random, sdof_decay};
+pub use structural::{
+    DEFAULT_OVERSAMPLE, DoubleHit, HammerTest, RandomTest, forced_response, hammer, mdof_decay,
+    random, sdof_decay,
+};
 
 /// What a response channel measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -243,7 +243,8 @@ pub(crate) fn band_lines(
     let half = n / 2;
     // Lines strictly between DC and Nyquist (both must be real for a real signal).
     let k_lo = ((f_lo / df).ceil() as usize).max(1);
-    let k_hi = ((f_hi / df).floor() as usize).min(if n.is_multiple_of(2) { half - 1 } else { half });
+    let k_hi =
+        ((f_hi / df).floor() as usize).min(if n.is_multiple_of(2) { half - 1 } else { half });
     if f_hi <= f_lo || k_hi < k_lo {
         return Err(ModelError::BadSettings(format!(
             "band {f_lo}..{f_hi} Hz holds no frequency line (resolution {df} Hz, Nyquist {} Hz)",

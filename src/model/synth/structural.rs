@@ -22,18 +22,21 @@ use crate::model::{ModelError, positive};
 /// before the next hit, so hits do not overlap measurably.
 const AUTO_SPACING_DECAY_RATIO: f64 = 1000.0;
 
-/// Default internal oversampling of hammer synthesis: the half-sine is piecewise linear on a
-/// grid 16x finer than fs, so the convolution error is ~ (pi / (16 samples per pulse))^2 / 12.
-pub const DEFAULT_OVERSAMPLE: usize = 16;
+/// Default internal oversampling of hammer synthesis during the pulses: the half-sine is
+/// piecewise linear on a grid 256x finer than fs, so the force impulse (and the response) is low
+/// by about (pi / (256 x samples per pulse))^2 / 12, 3e-6 for a pulse of two samples. Between
+/// pulses the force is zero and one exact step per sample suffices, so this costs little.
+pub const DEFAULT_OVERSAMPLE: usize = 256;
 
 /// Largest accepted oversampling factor (cost grows linearly with it).
-const MAX_OVERSAMPLE: usize = 1024;
+const MAX_OVERSAMPLE: usize = 4096;
 
 /// Time-domain engine: modal oscillators (undamped or proportional damping) or the full state
 /// space (general viscous damping), both discretized exactly for a piecewise-linear force.
 enum Engine {
     Modal {
         osc: Vec<ModalFoh>,
+        osc_coarse: Vec<ModalFoh>,
         omega2: Vec<f64>,
         c: Vec<f64>,
         /// P[input, r]
@@ -44,6 +47,7 @@ enum Engine {
     },
     Full {
         foh: Foh,
+        foh_coarse: Foh,
         /// Rows n+out of A and entries n+out of B: the acceleration of each output.
         acc_rows: Vec<(Vec<f64>, f64)>,
         outputs: Vec<usize>,
@@ -60,15 +64,18 @@ fn is_modal(modes: &Modes) -> bool {
 }
 
 impl Engine {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         system: &Mdof,
         modes: &Modes,
         input: usize,
         outputs: &[usize],
         dt: f64,
+        oversample: usize,
         x0: &[f64],
         v0: &[f64],
     ) -> Result<Engine, ModelError> {
+        let coarse = dt * oversample as f64;
         let n = system.dofs();
         if is_modal(modes) {
             let p = &modes.mass_normalized;
@@ -78,6 +85,9 @@ impl Engine {
             Ok(Engine::Modal {
                 osc: (0..n)
                     .map(|r| ModalFoh::new(omega2[r].sqrt(), c[r], dt))
+                    .collect(),
+                osc_coarse: (0..n)
+                    .map(|r| ModalFoh::new(omega2[r].sqrt(), c[r], coarse))
                     .collect(),
                 b: (0..n).map(|r| p[(input, r)]).collect(),
                 p_out: outputs
@@ -94,6 +104,7 @@ impl Engine {
             let mut b = DVector::zeros(2 * n);
             b.rows_mut(n, n).copy_from(&bvec);
             let foh = Foh::new(&a, &b, dt);
+            let foh_coarse = Foh::new(&a, &b, coarse);
             let mut state = DVector::zeros(2 * n);
             for i in 0..n {
                 state[i] = x0[i];
@@ -106,6 +117,7 @@ impl Engine {
                     .collect(),
                 outputs: outputs.to_vec(),
                 foh,
+                foh_coarse,
                 n,
                 state,
             })
@@ -162,24 +174,40 @@ impl Engine {
         }
     }
 
-    /// Advances one step with the force going linearly from u0 to u1.
-    fn step(&mut self, u0: f64, u1: f64) {
+    /// Advances one fine step (or one coarse step, `coarse`) with the force going linearly
+    /// from u0 to u1.
+    fn step(&mut self, u0: f64, u1: f64, coarse: bool) {
         match self {
-            Engine::Modal { osc, b, state, .. } => {
+            Engine::Modal {
+                osc,
+                osc_coarse,
+                b,
+                state,
+                ..
+            } => {
+                let osc = if coarse { osc_coarse } else { osc };
                 for r in 0..state.len() {
                     state[r] = osc[r].step(state[r], b[r] * u0, b[r] * u1);
                 }
             }
-            Engine::Full { foh, state, .. } => {
-                let next = &foh.phi * &*state + &foh.gamma1 * u0 + &foh.gamma2 * (u1 - u0);
+            Engine::Full {
+                foh,
+                foh_coarse,
+                state,
+                ..
+            } => {
+                let d = if coarse { foh_coarse } else { foh };
+                let next = &d.phi * &*state + &d.gamma1 * u0 + &d.gamma2 * (u1 - u0);
                 *state = next;
             }
         }
     }
 }
 
-/// Runs the engine over `n_out` output samples at `fs`, `oversample` fine steps each, with the
-/// force given at fine step j by `force(j)`; returns one vector per output.
+/// Runs the engine over `n_out` output samples at `fs`, with the force given at fine step j
+/// (of `oversample` per output interval) by `force(j)`. Output intervals where `fine(i)` is
+/// false are taken in one step with the force linear between the interval's ends (exact when
+/// the force is zero or linear there, e.g. between hammer hits). Returns one vector per output.
 #[allow(clippy::too_many_arguments)]
 fn run(
     system: &Mdof,
@@ -193,9 +221,10 @@ fn run(
     x0: &[f64],
     v0: &[f64],
     force: impl Fn(usize) -> f64,
+    fine: impl Fn(usize) -> bool,
 ) -> Result<Vec<Vec<f64>>, ModelError> {
     let dt = 1.0 / (fs * oversample as f64);
-    let mut engine = Engine::new(system, modes, input, outputs, dt, x0, v0)?;
+    let mut engine = Engine::new(system, modes, input, outputs, dt, oversample, x0, v0)?;
     let mut out = vec![Vec::with_capacity(n_out); outputs.len()];
     let mut now = vec![0.0; outputs.len()];
     let mut u_prev = force(0);
@@ -207,9 +236,15 @@ fn run(
         if i + 1 == n_out {
             break;
         }
-        for j in 0..oversample {
-            let u_next = force(i * oversample + j + 1);
-            engine.step(u_prev, u_next);
+        if oversample > 1 && fine(i) {
+            for j in 0..oversample {
+                let u_next = force(i * oversample + j + 1);
+                engine.step(u_prev, u_next, false);
+                u_prev = u_next;
+            }
+        } else {
+            let u_next = force((i + 1) * oversample);
+            engine.step(u_prev, u_next, true);
             u_prev = u_next;
         }
     }
@@ -305,7 +340,20 @@ pub fn mdof_decay(
     check_dofs(system, dofs)?;
     acquisition.check("response")?;
     let modes = system.modes()?;
-    let mut data = run(system, &modes, 0, dofs, kind, fs, n, 1, x0, v0, |_| 0.0)?;
+    let mut data = run(
+        system,
+        &modes,
+        0,
+        dofs,
+        kind,
+        fs,
+        n,
+        1,
+        x0,
+        v0,
+        |_| 0.0,
+        |_| false,
+    )?;
     let mut rng = Rng::new(seed ^ NOISE_STREAM);
     for ch in &mut data {
         acquisition.apply(ch, &mut rng);
@@ -337,6 +385,57 @@ fn method_text(modes: &Modes, oversample: usize) -> String {
     };
     format!(
         "{engine}, force piecewise linear (first-order hold) on a grid {oversample}x finer than fs"
+    )
+}
+
+/// Response at `outputs` (0-based DOFs) to a sampled force on `input`, from rest: the force is
+/// taken as piecewise linear between its samples (first-order hold), for which the result is
+/// exact (Duhamel's integral of the interpolated force, evaluated by exact transition
+/// matrices). One vector per output, as long as `force`.
+///
+/// ```
+/// use modalkit::model::{Mdof, synth::{ResponseKind, forced_response}};
+/// // A unit step (after the first sample) on k = 4 N/m settles at 0.25 m.
+/// let sys = Mdof::parse("1", "4", Some("2")).unwrap();
+/// let mut f = vec![1.0; 2000];
+/// f[0] = 0.0;
+/// let x = forced_response(&sys, 0, &f, 100.0, &[0], ResponseKind::Displacement).unwrap();
+/// assert!((x[0][1999] - 0.25).abs() < 1e-6);
+/// ```
+pub fn forced_response(
+    system: &Mdof,
+    input: usize,
+    force: &[f64],
+    fs: f64,
+    outputs: &[usize],
+    kind: ResponseKind,
+) -> Result<Vec<Vec<f64>>, ModelError> {
+    positive("sample rate", fs)?;
+    system.check_dof(input)?;
+    check_dofs(system, outputs)?;
+    if force.is_empty() {
+        return Err(ModelError::BadSettings("empty force record".into()));
+    }
+    if let Some(i) = force.iter().position(|v| !v.is_finite()) {
+        return Err(ModelError::BadSettings(format!(
+            "force sample {i} is not a finite number"
+        )));
+    }
+    let modes = system.modes()?;
+    let zeros = vec![0.0; system.dofs()];
+    run(
+        system,
+        &modes,
+        input,
+        outputs,
+        kind,
+        fs,
+        force.len(),
+        1,
+        &zeros,
+        &zeros,
+        |j| force.get(j).copied().unwrap_or(0.0),
+        |_| false,
     )
 }
 
@@ -525,6 +624,10 @@ pub fn hammer(system: &Mdof, test: &HammerTest) -> Result<Synthesized, ModelErro
         &zeros,
         &zeros,
         |j| force_at(j as f64 / fine_fs),
+        |i| {
+            let (t0, t1) = (i as f64 / fs, (i + 1) as f64 / fs);
+            pulses.iter().any(|p| p.start < t1 && p.start + tp > t0)
+        },
     )?;
     let mut force: Vec<f64> = (0..n).map(|i| force_at(i as f64 / fs)).collect();
     if let Some(range) = test.force.range {
