@@ -540,3 +540,267 @@ fn textbook_eq_4_103_and_example_4_6_white_noise_through_sdof() {
         "line ratios {ratios:?}"
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Commands (the real binary in a temporary directory)
+// ---------------------------------------------------------------------------------------------
+
+mod commands {
+    use super::*;
+    use std::path::Path;
+    use std::process::{Command, Output};
+
+    fn run(args: &[&str], dir: &Path) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_modalkit"))
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .unwrap()
+    }
+
+    fn json_of(out: &Output) -> Value {
+        assert!(
+            out.status.success(),
+            "stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).expect("stdout is exactly one JSON document")
+    }
+
+    fn real_wav() -> String {
+        format!(
+            "{}/tests/data/real/pyuff_operational_4ch/operational_4ch.wav",
+            env!("CARGO_MANIFEST_DIR")
+        )
+    }
+
+    /// A CSV with a time column: 2 channels in g and N, 2000 samples at 500 Hz.
+    fn write_csv(dir: &Path) -> std::path::PathBuf {
+        let mut text = String::from("# sample_rate: 500\ntime[s],acc[g],force[N]\n");
+        for n in 0..2000 {
+            let t = n as f64 / 500.0;
+            let a = (2.0 * std::f64::consts::PI * 40.0 * t).sin() + 0.1 * ((n * 7) % 13) as f64;
+            let f = 3.0 * (2.0 * std::f64::consts::PI * 90.0 * t).cos();
+            text.push_str(&format!("{t},{a},{f}\n"));
+        }
+        let p = dir.join("two.csv");
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn psd_json_matches_scipy_on_the_real_record_and_states_its_settings() {
+        let dir = tempfile::tempdir().unwrap();
+        let wav = real_wav();
+        let doc = json_of(&run(
+            &[
+                "psd",
+                &wav,
+                "--channel",
+                "2",
+                "--nperseg",
+                "4096",
+                "--units",
+                "m/s^2,m/s^2,m/s^2,m/s^2",
+                "--json",
+            ],
+            dir.path(),
+        ));
+        assert_eq!(doc["schema_version"], 1);
+        assert_eq!(doc["command"], "psd");
+        assert_eq!(doc["input"]["sha256"].as_str().unwrap().len(), 64);
+        let st = &doc["settings"];
+        for key in [
+            "window", "nperseg", "noverlap", "nfft", "detrend", "scaling", "averages", "df_hz",
+            "enbw_hz",
+        ] {
+            assert!(!st[key].is_null(), "settings.{key} missing");
+        }
+        assert_eq!(st["window"], "hann");
+        assert_eq!(st["nperseg"], 4096);
+        assert_eq!(st["noverlap"], 2048);
+        assert_eq!(st["averages"], (222_400 - 2048) / 2048);
+        assert_eq!(doc["unit"], "(m/s^2)^2/Hz");
+        assert!(doc["warnings"].is_array());
+        let g = golden("operational_4ch_psd.json");
+        let case = &g["cases"][0];
+        assert_eq!(case["nperseg"], 4096);
+        assert_close(
+            "cli psd ch2",
+            &floats(&doc["psd"]),
+            &floats(&case["psd"][1]),
+        );
+        assert_close(
+            "cli frequency",
+            &floats(&doc["frequency_hz"]),
+            &floats(&case["frequency_hz"]),
+        );
+    }
+
+    #[test]
+    fn psd_all_channels_csv_and_plot_outputs() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = write_csv(dir.path());
+        let csv = csv.to_str().unwrap();
+        let doc = json_of(&run(
+            &[
+                "psd",
+                csv,
+                "--json",
+                "--out",
+                "p.csv",
+                "--plot",
+                "p.svg",
+                "--cross",
+                "--scaling",
+                "spectrum",
+                "--window",
+                "flattop",
+                "--nperseg",
+                "500",
+            ],
+            dir.path(),
+        ));
+        let chans = doc["channels"].as_array().unwrap();
+        assert_eq!(chans.len(), 2);
+        assert_eq!(chans[0]["unit"], "g^2");
+        assert_eq!(chans[1]["unit"], "N^2");
+        assert!(doc["psd"].is_null(), "several channels: psd per channel");
+        // Flat top, spectrum scaling: the 90 Hz cosine of amplitude 3 reads 3^2/2 = 4.5 N^2.
+        let f = floats(&doc["frequency_hz"]);
+        let p = floats(&chans[1]["psd"]);
+        let i90 = f.iter().position(|&v| (v - 90.0).abs() < 1e-9).unwrap();
+        assert!((p[i90] - 4.5).abs() < 1e-9 * 4.5, "{}", p[i90]);
+        assert_eq!(doc["cross"][0]["x"], "acc");
+        assert_eq!(doc["cross"][0]["unit"], "g*N");
+        let table = std::fs::read_to_string(dir.path().join("p.csv")).unwrap();
+        assert!(table.starts_with("# modalkit psd: window=flattop nperseg=500"));
+        assert!(table.lines().nth(1).unwrap() == "frequency_hz,acc[g^2],force[N^2]");
+        assert_eq!(table.lines().count(), 2 + f.len());
+        let svg = std::fs::read_to_string(dir.path().join("p.svg")).unwrap();
+        assert!(svg.contains("frequency [Hz]") && svg.contains("power spectrum [g^2]"));
+        // Outputs are not overwritten without --force.
+        let again = run(&["psd", csv, "--out", "p.csv"], dir.path());
+        assert_eq!(again.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
+    }
+
+    #[test]
+    fn psd_errors_name_the_problem_with_a_hint() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = write_csv(dir.path());
+        let csv = csv.to_str().unwrap();
+        let out = run(&["psd", csv, "--channel", "accel"], dir.path());
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains("acc, force"),
+            "{err}"
+        );
+        let out = run(
+            &["psd", csv, "--nperseg", "256", "--noverlap", "256"],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--noverlap 256 must be smaller") && err.contains("hint:"),
+            "{err}"
+        );
+        let out = run(&["psd", csv, "--window", "kaiser"], dir.path());
+        assert_eq!(out.status.code(), Some(2));
+        assert!(out.stdout.is_empty());
+        // A segment longer than the record is shortened, as scipy does, and said so.
+        let doc = json_of(&run(
+            &["psd", csv, "--nperseg", "5000", "--json"],
+            dir.path(),
+        ));
+        assert_eq!(doc["settings"]["nperseg"], 2000);
+        let codes: Vec<&str> = doc["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["code"].as_str().unwrap())
+            .collect();
+        assert!(
+            codes.contains(&"nperseg-reduced") && codes.contains(&"few-averages"),
+            "{codes:?}"
+        );
+    }
+
+    #[test]
+    fn autocorr_json_fields_and_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = write_csv(dir.path());
+        let csv = csv.to_str().unwrap();
+        let doc = json_of(&run(
+            &[
+                "autocorr",
+                csv,
+                "--channel",
+                "force",
+                "--normalization",
+                "coeff",
+                "--max-lag",
+                "0.1",
+                "--json",
+                "--plot",
+                "a.svg",
+                "--out",
+                "a.csv",
+            ],
+            dir.path(),
+        ));
+        assert_eq!(doc["command"], "autocorr");
+        assert_eq!(doc["settings"]["normalization"], "coeff");
+        assert_eq!(doc["settings"]["max_lag_s"], 0.1);
+        let lag = floats(&doc["lag_s"]);
+        let r = floats(&doc["autocorrelation"]);
+        assert_eq!(lag.len(), 51);
+        assert_eq!(r.len(), 51);
+        assert!((r[0] - 1.0).abs() < 1e-12);
+        // A 90 Hz cosine: R[k] = cos(2 pi 90 k / fs) (N - k)/N for coeff normalization of a
+        // zero-mean whole-cycle record; at one period (k = 50/9 is not whole) check lag 25.
+        let k = 25usize;
+        let want = (2.0 * std::f64::consts::PI * 90.0 * k as f64 / 500.0).cos() * (2000 - k) as f64
+            / 2000.0;
+        assert!((r[k] - want).abs() < 1e-3, "{} vs {want}", r[k]);
+        assert!(dir.path().join("a.svg").exists() && dir.path().join("a.csv").exists());
+    }
+
+    #[test]
+    fn spectrogram_json_centre_times_and_heat_map() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = write_csv(dir.path());
+        let csv = csv.to_str().unwrap();
+        let doc = json_of(&run(
+            &[
+                "spectrogram",
+                csv,
+                "--channel",
+                "acc",
+                "--nperseg",
+                "200",
+                "--noverlap",
+                "50",
+                "--json",
+                "--plot",
+                "s.svg",
+            ],
+            dir.path(),
+        ));
+        assert_eq!(doc["command"], "spectrogram");
+        let t = floats(&doc["time_s"]);
+        // centres (100 + 150 k) / 500 s
+        assert_eq!(t.len(), (2000 - 50) / 150);
+        assert!((t[0] - 0.2).abs() < 1e-12 && (t[1] - 0.5).abs() < 1e-12);
+        let power = doc["power"].as_array().unwrap();
+        assert_eq!(power.len(), t.len());
+        assert_eq!(floats(&doc["frequency_hz"]).len(), 101);
+        assert_eq!(doc["unit"], "g^2/Hz");
+        let svg = std::fs::read_to_string(dir.path().join("s.svg")).unwrap();
+        assert!(svg.contains("time [s]") && svg.contains("dB re 1 g^2/Hz"));
+        let several = run(&["spectrogram", csv, "--channel", "1,2"], dir.path());
+        assert_eq!(several.status.code(), Some(2));
+    }
+}

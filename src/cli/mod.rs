@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod common;
+pub mod spectral_args;
 
 mod alias;
 mod autocorr;

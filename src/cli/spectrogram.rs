@@ -1,10 +1,190 @@
-//! `modalkit spectrogram`.
+//! `modalkit spectrogram`: short-time power spectra of one channel (scipy.signal.spectrogram,
+//! mode psd), read in one streaming pass.
 
-use super::common::{Ctx, Outcome};
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
+use serde_json::json;
+
+use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
+use modalkit::spectral::{Spectrogram, WelchAnalyzer};
+
+use super::common::{
+    Ctx, Outcome, ReadArgs, describe_input, json_document, print_json, print_warnings, write_atomic,
+};
+use super::psd::settings_json;
+use super::spectral_args::{SpectralArgs, stream_through};
+
+/// Time slices aimed at by the default nperseg (with 50% overlap).
+pub const TARGET_SLICES: u64 = 100;
+/// Default nperseg limits for a spectrogram (powers of two).
+pub const MIN_SPECTROGRAM_NPERSEG: u64 = 64;
+pub const MAX_SPECTROGRAM_NPERSEG: u64 = 8192;
+
+/// Short-time spectra: one Welch periodogram per segment, no averaging; times are segment
+/// centres (nperseg/2 + k (nperseg - noverlap)) / fs. The same flags as `psd` (defaults: Hann,
+/// 50% overlap; pass --window tukey:0.25 --noverlap N/8 for scipy's own defaults).
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Recording (CSV or WAV).
+    pub file: PathBuf,
+    /// The channel: a name or 1-based number.
+    #[arg(long, value_name = "C", default_value = "1")]
+    pub channel: String,
+    /// nperseg default for the spectrogram: the longest power of two giving at least 100 time
+    /// slices (64 to 8192 samples).
+    #[command(flatten)]
+    pub spectral: SpectralArgs,
+    /// Dynamic range of the plot's colour scale in dB below the largest cell.
+    #[arg(long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
+    pub range_db: f64,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Print one JSON document on stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the power as CSV: one row per time, one column per frequency.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Write a heat map (SVG: time, frequency, power in dB with a scale bar).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
 
-pub fn run(_args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit spectrogram' is not implemented yet")
+/// The default spectrogram segment: the largest power of two with at least [`TARGET_SLICES`]
+/// half-overlapping segments, within 64..=8192 samples and never longer than the record.
+pub fn default_spectrogram_nperseg(samples: u64) -> usize {
+    let fit = 2 * samples / (TARGET_SLICES + 1);
+    let mut l = MIN_SPECTROGRAM_NPERSEG;
+    while l * 2 <= fit && l * 2 <= MAX_SPECTROGRAM_NPERSEG {
+        l *= 2;
+    }
+    l.min(samples.max(1)) as usize
+}
+
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    if args.channel.contains(',') || args.channel.trim().eq_ignore_ascii_case("all") {
+        return Err(anyhow::anyhow!(
+            "spectrogram takes one channel, got --channel {}",
+            args.channel
+        ))
+        .map_err(|e| e.context(super::common::Hint("run it once per channel".into())));
+    }
+    let mut s = stream_through(
+        &args.file,
+        &args.read,
+        &args.channel,
+        &args.spectral,
+        default_spectrogram_nperseg,
+        |fs, _, cfg| WelchAnalyzer::spectrogram(fs, cfg),
+    )?;
+    let sg = s.analyzer.finish_spectrogram()?;
+    s.warnings.extend(sg.warnings.iter().cloned());
+    let name = s.names.first().cloned().unwrap_or_default();
+    let inputs = [args.file.clone()];
+    if let Some(out) = &args.out {
+        write_atomic(out, args.force, &inputs, csv_table(&sg, &name).as_bytes())?;
+    }
+    if let Some(plot) = &args.plot {
+        let st = &sg.settings;
+        let map = Heatmap {
+            title: format!(
+                "{name}: spectrogram ({} window, nperseg {}, df {:.4} Hz)",
+                st.window, st.nperseg, st.df_hz
+            ),
+            time_s: &sg.time_s,
+            frequency_hz: &sg.frequency_hz,
+            power: &sg.power,
+            unit: sg.unit.clone(),
+            range_db: args.range_db,
+        };
+        write_atomic(
+            plot,
+            args.force,
+            &inputs,
+            render_heatmap(&map, 1000, 500)?.as_bytes(),
+        )?;
+    }
+    if args.json {
+        let input = describe_input(&args.file)?;
+        let mut settings = settings_json(&sg.settings);
+        settings["channel"] = json!(args.channel);
+        // One periodogram per time: nothing is averaged.
+        if let Some(obj) = settings.as_object_mut() {
+            obj.remove("average");
+            obj.remove("averages");
+            obj.insert("segments".into(), json!(sg.time_s.len()));
+        }
+        let body = json!({
+            "channel": name,
+            "unit": sg.unit,
+            "time_s": sg.time_s,
+            "frequency_hz": sg.frequency_hz,
+            "power": sg.power,
+            "sample_rate_hz": s.sample_rate_hz,
+            "samples": s.samples,
+        });
+        let doc = json_document(
+            "spectrogram",
+            serde_json::to_value(&input)?,
+            settings,
+            &s.warnings,
+            body,
+        );
+        print_json(&doc)?;
+    } else {
+        let st = &sg.settings;
+        println!("file       {}", args.file.display());
+        println!("channel    {name} ({})", sg.unit);
+        println!(
+            "record     {} samples at {} Hz",
+            s.samples, s.sample_rate_hz
+        );
+        println!(
+            "settings   window {}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}",
+            st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling
+        );
+        println!(
+            "grid       {} times ({} to {} s, step {} s) x {} frequencies (df {} Hz)",
+            sg.time_s.len(),
+            sg.time_s.first().copied().unwrap_or(0.0),
+            sg.time_s.last().copied().unwrap_or(0.0),
+            (st.nperseg - st.noverlap) as f64 / st.sample_rate_hz,
+            sg.frequency_hz.len(),
+            st.df_hz
+        );
+        print_warnings(&s.warnings);
+    }
+    Ok(Outcome::Done)
+}
+
+fn csv_table(sg: &Spectrogram, name: &str) -> String {
+    let st = &sg.settings;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# modalkit spectrogram of {name}: power in {} per cell; columns after time_s are frequencies in Hz",
+        sg.unit
+    );
+    let _ = writeln!(
+        out,
+        "# window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} df_hz={} enbw_hz={}",
+        st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling, st.df_hz, st.enbw_hz
+    );
+    out.push_str("time_s");
+    for f in &sg.frequency_hz {
+        let _ = write!(out, ",{f}");
+    }
+    out.push('\n');
+    for (t, row) in sg.time_s.iter().zip(&sg.power) {
+        let _ = write!(out, "{t}");
+        for p in row {
+            let _ = write!(out, ",{p}");
+        }
+        out.push('\n');
+    }
+    out
 }

@@ -1,0 +1,292 @@
+//! The Welch flags shared by `psd`, `spectrogram` and the Welch step of `frf`
+//! (`#[command(flatten)] spectral: SpectralArgs`).
+
+use anyhow::Context;
+
+use modalkit::prep::{Detrend, WindowKind};
+use modalkit::spectral::{Average, Scaling, WelchConfig};
+
+use super::common::HintExt;
+
+/// Default segments aimed at when nperseg is not given: with 50% overlap, 16 averages keep the
+/// random error of a PSD line near 1/sqrt(16) = 25% (Bendat and Piersol, normalized random
+/// error of an auto spectrum 1/sqrt(n_d)), while the segment stays as long as possible for a
+/// fine line spacing.
+pub const TARGET_AVERAGES: u64 = 16;
+/// Largest default nperseg (2^16): beyond this, finer lines rarely help vibration work and
+/// the record is better spent on averages.
+pub const MAX_DEFAULT_NPERSEG: u64 = 1 << 16;
+/// Smallest default nperseg (scipy's own default), unless the record is shorter.
+pub const MIN_DEFAULT_NPERSEG: u64 = 256;
+/// Fewer averages than this earn a warning: the PSD's random error exceeds about 35%.
+pub const FEW_AVERAGES: usize = 8;
+
+fn parse_window(s: &str) -> Result<WindowKind, String> {
+    s.parse::<WindowKind>().map_err(|e| e.to_string())
+}
+
+/// Welch parameters, named and defaulted as scipy.signal.welch except nperseg.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SpectralArgs {
+    /// Segment length in samples. Default: the longest power of two that still gives at least
+    /// 16 averages with 50% overlap (between 256 and 65536 samples; the whole record if it is
+    /// shorter than 256). Line spacing df = fs / nfft.
+    #[arg(long, value_name = "N")]
+    pub nperseg: Option<usize>,
+    /// Overlap between segments in samples [default: nperseg/2].
+    #[arg(long, value_name = "N")]
+    pub noverlap: Option<usize>,
+    /// FFT length (>= nperseg; longer zero-pads each segment) [default: nperseg].
+    #[arg(long, value_name = "N")]
+    pub nfft: Option<usize>,
+    /// Window: hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect.
+    /// Periodic (DFT-even, as scipy) unless --symmetric.
+    #[arg(long, value_name = "NAME", default_value = "hann", value_parser = parse_window)]
+    pub window: WindowKind,
+    /// Use the symmetric form of the window instead of the periodic one.
+    #[arg(long)]
+    pub symmetric: bool,
+    /// Per-segment detrend.
+    #[arg(long, value_name = "KIND", default_value = "constant", value_parser = ["constant", "linear", "none"])]
+    pub detrend: String,
+    /// density: unit^2/Hz (PSD); spectrum: unit^2 (a sine of amplitude A reads A^2/2).
+    #[arg(long, value_name = "KIND", default_value = "density", value_parser = ["density", "spectrum"])]
+    pub scaling: String,
+    /// Segment average: mean (Welch) or median (robust to transients; scipy's bias correction).
+    #[arg(long, value_name = "KIND", default_value = "mean", value_parser = ["mean", "median"])]
+    pub average: String,
+}
+
+impl SpectralArgs {
+    /// The Welch configuration with `default` as nperseg when --nperseg was not given (e.g.
+    /// `default_nperseg(record_len)`; `None` falls back to 256).
+    pub fn config_with(&self, default: Option<usize>) -> anyhow::Result<WelchConfig> {
+        let nperseg = self
+            .nperseg
+            .or(default)
+            .unwrap_or(MIN_DEFAULT_NPERSEG as usize);
+        if nperseg == 0 {
+            return Err(anyhow::anyhow!("--nperseg must be at least 1"))
+                .hint("segments of 1024-16384 samples suit most vibration records");
+        }
+        let noverlap = self.noverlap.unwrap_or(nperseg / 2);
+        if noverlap >= nperseg {
+            return Err(anyhow::anyhow!(
+                "--noverlap {noverlap} must be smaller than nperseg {nperseg}"
+            ))
+            .hint("50% overlap (nperseg/2) is the usual choice for Hann");
+        }
+        if let Some(nfft) = self.nfft
+            && nfft < nperseg
+        {
+            return Err(anyhow::anyhow!(
+                "--nfft {nfft} must be at least nperseg {nperseg}"
+            ))
+            .hint("leave --nfft out to use nperseg, or give a larger value to zero-pad");
+        }
+        Ok(WelchConfig {
+            nperseg,
+            noverlap: Some(noverlap),
+            nfft: self.nfft,
+            window: self.window,
+            symmetric: self.symmetric,
+            detrend: self
+                .detrend
+                .parse::<Detrend>()
+                .map_err(anyhow::Error::msg)
+                .context("--detrend")?,
+            scaling: self
+                .scaling
+                .parse::<Scaling>()
+                .map_err(anyhow::Error::msg)
+                .context("--scaling")?,
+            onesided: true,
+            average: self
+                .average
+                .parse::<Average>()
+                .map_err(anyhow::Error::msg)
+                .context("--average")?,
+        })
+    }
+}
+
+/// The default segment length for a record of `samples` frames: the largest power of two L
+/// with at least [`TARGET_AVERAGES`] half-overlapping segments (K = 2N/L - 1), clamped to
+/// [`MIN_DEFAULT_NPERSEG`]..=[`MAX_DEFAULT_NPERSEG`], and never longer than the record.
+pub fn default_nperseg(samples: u64) -> usize {
+    let fit = 2 * samples / (TARGET_AVERAGES + 1);
+    let mut l = MIN_DEFAULT_NPERSEG;
+    while l * 2 <= fit && l * 2 <= MAX_DEFAULT_NPERSEG {
+        l *= 2;
+    }
+    l.min(samples.max(1)) as usize
+}
+
+/// Frames read per block when streaming a file through the analyzer (64 Ki frames: large
+/// enough to amortize the reader's per-call cost, small next to any memory budget).
+pub const STREAM_BLOCK_FRAMES: usize = 1 << 16;
+
+/// A file streamed through a Welch analyzer: the analyzer (ready to finish), the selected
+/// channels' names, and the reader's (and segmenting) warnings.
+pub struct Streamed {
+    pub analyzer: modalkit::spectral::WelchAnalyzer,
+    pub names: Vec<String>,
+    pub sample_rate_hz: f64,
+    pub samples: u64,
+    pub warnings: Vec<modalkit::Warning>,
+}
+
+/// Reads `path` once, block by block, through a Welch analyzer over the channels `channels`
+/// selects (`all` or a list). `default_nperseg` gives nperseg from the record length when
+/// --nperseg is absent; `make` finishes building the analyzer (pairs, spectrogram mode).
+/// Memory is proportional to nperseg, not to the file, except for a CSV without --nperseg
+/// (its length is needed for the default, so it is read into memory first).
+pub fn stream_through(
+    path: &std::path::Path,
+    read: &super::common::ReadArgs,
+    channels: &str,
+    spectral: &SpectralArgs,
+    default_nperseg: fn(u64) -> usize,
+    make: impl FnOnce(
+        f64,
+        usize,
+        &WelchConfig,
+    )
+        -> Result<modalkit::spectral::WelchAnalyzer, modalkit::spectral::SpectralError>,
+) -> anyhow::Result<Streamed> {
+    use super::common::{open_input, with_io_hint};
+
+    let mut src = open_input(path, read)?;
+    let info = src.info().clone();
+    let names: Vec<&str> = info.channels.iter().map(|c| c.name.as_str()).collect();
+    let selected = modalkit::recording::select_channels(names.iter().copied(), channels)
+        .with_context(|| format!("--channel {channels} in '{}'", path.display()))?;
+    let fs = info.sample_rate_hz;
+    let all = info.channels.len();
+    let mut block: Vec<Vec<f64>> = vec![Vec::new(); all];
+
+    // The default nperseg needs the record length: WAV headers give it; otherwise read first.
+    let mut held: Option<Vec<Vec<f64>>> = None;
+    let frames = match info.frames_hint {
+        Some(n) => Some(n),
+        None if spectral.nperseg.is_none() => {
+            let mut data = vec![Vec::new(); all];
+            loop {
+                let got = src
+                    .read_block(&mut block, STREAM_BLOCK_FRAMES)
+                    .map_err(with_io_hint)?;
+                if got == 0 {
+                    break;
+                }
+                for (d, b) in data.iter_mut().zip(&block) {
+                    d.extend_from_slice(b);
+                }
+            }
+            let n = data.first().map_or(0, |d| d.len() as u64);
+            held = Some(data);
+            Some(n)
+        }
+        None => None,
+    };
+    let mut cfg = spectral.config_with(frames.map(default_nperseg))?;
+    let mut warnings = Vec::new();
+    if let Some(n) = frames
+        && n > 0
+        && (n as usize) < cfg.nperseg
+    {
+        // As scipy: a segment longer than the record is shortened to the record.
+        warnings.push(modalkit::Warning::new(
+            "nperseg-reduced",
+            format!(
+                "nperseg = {} is longer than the record ({n} samples); using nperseg = {n}",
+                cfg.nperseg
+            ),
+        ));
+        cfg.nperseg = n as usize;
+        cfg.noverlap = Some(
+            spectral
+                .noverlap
+                .unwrap_or(cfg.nperseg / 2)
+                .min(cfg.nperseg - 1),
+        );
+        if cfg.nfft.is_some_and(|m| m < cfg.nperseg) {
+            cfg.nfft = None;
+        }
+    }
+    let units: Vec<String> = selected
+        .iter()
+        .map(|&i| info.channels[i].unit.clone())
+        .collect();
+    let mut analyzer = make(fs, selected.len(), &cfg)?.with_units(&units);
+    let mut samples = 0u64;
+    if let Some(data) = held {
+        let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
+        analyzer.push_channels(&picked)?;
+        samples = data.first().map_or(0, |d| d.len() as u64);
+    } else {
+        loop {
+            let got = src
+                .read_block(&mut block, STREAM_BLOCK_FRAMES)
+                .map_err(with_io_hint)?;
+            if got == 0 {
+                break;
+            }
+            let picked: Vec<&[f64]> = selected.iter().map(|&i| block[i].as_slice()).collect();
+            analyzer.push_channels(&picked)?;
+            samples += got as u64;
+        }
+    }
+    warnings.extend(src.warnings());
+    if analyzer.segments() == 0 {
+        return Err(anyhow::anyhow!(
+            "the record has {samples} samples, fewer than one segment of nperseg = {}",
+            cfg.nperseg
+        ))
+        .hint("give a smaller --nperseg (or leave it out to choose one from the length)");
+    }
+    Ok(Streamed {
+        analyzer,
+        names: selected
+            .iter()
+            .map(|&i| info.channels[i].name.clone())
+            .collect(),
+        sample_rate_hz: fs,
+        samples,
+        warnings,
+    })
+}
+
+/// A warning when the average count leaves a large random error (1/sqrt(n) per line).
+pub fn few_averages_warning(averages: usize) -> Option<modalkit::Warning> {
+    (averages < FEW_AVERAGES).then(|| {
+        modalkit::Warning::new(
+            "few-averages",
+            format!(
+                "only {averages} averages: each PSD line has a random error of about {:.0}% (1/sqrt(n)); a longer record or a shorter --nperseg gives more",
+                100.0 / (averages as f64).sqrt()
+            ),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_nperseg_gives_enough_averages() {
+        // The real 4-channel record: 222400 samples -> 16384 (26 averages, df 0.195 Hz at 3200 Hz).
+        assert_eq!(default_nperseg(222_400), 16384);
+        assert_eq!(default_nperseg(4096), 256);
+        assert_eq!(default_nperseg(100), 100);
+        assert_eq!(default_nperseg(1 << 30), 1 << 16);
+        for n in [300u64, 5000, 70_000, 1_000_000] {
+            let l = default_nperseg(n) as u64;
+            let k = (n - l / 2) / (l - l / 2);
+            assert!(
+                k >= TARGET_AVERAGES || l == MIN_DEFAULT_NPERSEG,
+                "n {n}: L {l}, K {k}"
+            );
+        }
+    }
+}
