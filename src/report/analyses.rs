@@ -10,7 +10,9 @@ use super::plots;
 use super::{Plot, Settings};
 use crate::io::{self, ChannelInfo, Format, FrameSource, IoError, StreamInfo, Summary};
 use crate::prep::WindowKind;
-use crate::spectral::{CrossSpectra, WelchAnalyzer, WelchConfig};
+use crate::spectral::{
+    CorrelationConfig, CrossSpectra, Normalization, WelchAnalyzer, WelchConfig, autocorrelation,
+};
 use crate::{Recording, Warning};
 
 /// Frames per block when feeding a recording in memory to the streaming analyzers (the size a
@@ -43,17 +45,31 @@ pub fn default_nperseg(samples: usize) -> usize {
         .min(samples.max(1))
 }
 
-/// The Welch configuration the report uses for a record of `samples` samples.
-pub fn welch_config(settings: &Settings, samples: usize) -> Result<WelchConfig, String> {
+/// The Welch configuration the report uses for a record of `samples` samples (a given
+/// nperseg longer than the record is shortened to it, as scipy does, with a warning).
+pub fn welch_config(
+    settings: &Settings,
+    samples: usize,
+) -> Result<(WelchConfig, Option<Warning>), String> {
     let window: WindowKind = settings
         .window
         .parse()
         .map_err(|e| format!("--window: {e}"))?;
-    let mut cfg = WelchConfig::new(settings.nperseg.unwrap_or_else(|| default_nperseg(samples)));
+    let wanted = settings.nperseg.unwrap_or_else(|| default_nperseg(samples));
+    let nperseg = wanted.min(samples.max(1));
+    let warning = (nperseg < wanted).then(|| {
+        Warning::new(
+            "nperseg-reduced",
+            format!(
+                "nperseg = {wanted} is longer than the record ({samples} samples); using {nperseg}"
+            ),
+        )
+    });
+    let mut cfg = WelchConfig::new(nperseg);
     cfg.window = window;
-    cfg.noverlap = settings.noverlap;
-    cfg.nfft = settings.nfft;
-    Ok(cfg)
+    cfg.noverlap = settings.noverlap.filter(|&o| o < nperseg);
+    cfg.nfft = settings.nfft.filter(|&m| m >= nperseg);
+    Ok((cfg, warning))
 }
 
 /// Feeds a recording in memory to `push` in blocks of [`BLOCK_FRAMES`] frames.
@@ -82,13 +98,14 @@ pub fn psd(
     rec: &Recording,
     settings: &Settings,
 ) -> Result<(Value, Option<Plot>), String> {
-    let cfg = welch_config(settings, rec.len())?;
+    let (cfg, warning) = welch_config(settings, rec.len())?;
     let units: Vec<String> = rec.channels.iter().map(|c| c.unit.clone()).collect();
     let mut analyzer = WelchAnalyzer::new(rec.sample_rate_hz, rec.channels.len(), &cfg)
         .map_err(|e| e.to_string())?
         .with_units(&units);
     feed_blocks(rec, |b| analyzer.push_channels(b)).map_err(|e| e.to_string())?;
-    let spectra = analyzer.finish().map_err(|e| e.to_string())?;
+    let mut spectra = analyzer.finish().map_err(|e| e.to_string())?;
+    spectra.warnings.extend(warning);
     Ok(psd_fields(index, rec, &spectra))
 }
 
@@ -118,6 +135,183 @@ fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (Value, 
     });
     let plot = plots::psd(index, &spectra.frequency_hz, &series, &spectra.settings);
     (value, plot)
+}
+
+/// Most time rows of a report's spectrogram: more cannot be seen in a plot, and the rows
+/// (which the spectrogram keeps) would otherwise grow with the record.
+pub const SPECTROGRAM_MAX_ROWS: usize = 400;
+/// Segment length of the spectrogram: the largest power of two giving this many segments
+/// over the record, clamped to [`PSD_MIN_NPERSEG`]..=`SPECTROGRAM_MAX_NPERSEG`, trades time
+/// resolution for frequency resolution evenly on records from seconds to minutes.
+pub const SPECTROGRAM_TARGET_SEGMENTS: usize = 64;
+pub const SPECTROGRAM_MAX_NPERSEG: usize = 1024;
+
+/// The spectrogram's segment length for a record of `samples` samples.
+pub fn spectrogram_nperseg(samples: usize) -> usize {
+    let target = (samples / SPECTROGRAM_TARGET_SEGMENTS).max(1);
+    let pow2 = 1usize << (usize::BITS - 1 - target.leading_zeros());
+    pow2.clamp(PSD_MIN_NPERSEG, SPECTROGRAM_MAX_NPERSEG)
+        .min(samples.max(1))
+}
+
+/// The channel a recording's spectrogram shows: the first response (or decay) channel, else
+/// the first channel.
+pub fn spectrogram_channel(roles: &[super::Role]) -> usize {
+    roles
+        .iter()
+        .position(|r| matches!(r, super::Role::Response | super::Role::Decay))
+        .unwrap_or(0)
+}
+
+/// The spectrogram of one channel (`modalkit spectrogram` fields: `time_s`, `frequency_hz`,
+/// `power` with one row per time). When the record has more segments than
+/// [`SPECTROGRAM_MAX_ROWS`], each row is the Welch average of the segments in its stretch of
+/// time (said in `settings.rows_averaged`), so memory stays bounded.
+pub fn spectrogram(
+    rec: &Recording,
+    channel: usize,
+    settings: &Settings,
+) -> Result<(Value, crate::spectral::Spectrogram), String> {
+    let ch = rec
+        .channels
+        .get(channel)
+        .ok_or_else(|| "no channel to show".to_string())?;
+    let window: WindowKind = settings
+        .window
+        .parse()
+        .map_err(|e| format!("--window: {e}"))?;
+    let n = ch.samples.len();
+    let nperseg = spectrogram_nperseg(n);
+    let mut cfg = WelchConfig::new(nperseg);
+    cfg.window = window;
+    let step = nperseg - cfg.resolved_noverlap();
+    let segments = if n >= nperseg {
+        (n - cfg.resolved_noverlap()) / step
+    } else {
+        0
+    };
+    let units = [ch.unit.clone()];
+    let (spec, rows_averaged) = if segments <= SPECTROGRAM_MAX_ROWS {
+        let mut a = WelchAnalyzer::spectrogram(rec.sample_rate_hz, &cfg)
+            .map_err(|e| e.to_string())?
+            .with_units(&units);
+        for block in ch.samples.chunks(BLOCK_FRAMES) {
+            a.push(block).map_err(|e| e.to_string())?;
+        }
+        (a.finish_spectrogram().map_err(|e| e.to_string())?, 1)
+    } else {
+        // Equal stretches of whole segments, each averaged by Welch's method.
+        let per_row = segments.div_ceil(SPECTROGRAM_MAX_ROWS);
+        let stretch = per_row * step + cfg.resolved_noverlap();
+        let mut time_s = Vec::new();
+        let mut power = Vec::new();
+        let mut last = None;
+        let mut start = 0;
+        while start + nperseg <= n {
+            let end = (start + stretch).min(n);
+            let mut a = WelchAnalyzer::new(rec.sample_rate_hz, 1, &cfg)
+                .map_err(|e| e.to_string())?
+                .with_units(&units);
+            a.push(&ch.samples[start..end]).map_err(|e| e.to_string())?;
+            let cs = a.finish().map_err(|e| e.to_string())?;
+            time_s.push((start + end) as f64 / 2.0 / rec.sample_rate_hz);
+            power.push(cs.auto.into_iter().next().unwrap_or_default());
+            start += per_row * step;
+            last = Some((
+                cs.frequency_hz,
+                cs.settings,
+                cs.warnings,
+                crate::spectral::auto_unit(&ch.unit, cfg.scaling),
+            ));
+        }
+        let (frequency_hz, mut s, warnings, unit) =
+            last.ok_or_else(|| "record shorter than one segment".to_string())?;
+        s.averages = power.len();
+        (
+            crate::spectral::Spectrogram {
+                time_s,
+                frequency_hz,
+                power,
+                unit,
+                settings: s,
+                warnings,
+            },
+            per_row,
+        )
+    };
+    let value = json!({
+        "channel": ch.name,
+        "time_s": spec.time_s,
+        "frequency_hz": spec.frequency_hz,
+        "power": spec.power,
+        "unit": spec.unit,
+        "settings": {
+            "window": spec.settings.window,
+            "nperseg": spec.settings.nperseg,
+            "noverlap": spec.settings.noverlap,
+            "nfft": spec.settings.nfft,
+            "detrend": spec.settings.detrend,
+            "scaling": spec.settings.scaling,
+            "df_hz": spec.settings.df_hz,
+            "enbw_hz": spec.settings.enbw_hz,
+            "rows": spec.time_s.len(),
+            "rows_averaged": rows_averaged,
+        },
+        "warnings": spec.warnings,
+    });
+    Ok((value, spec))
+}
+
+/// Default longest autocorrelation lag: a quarter of the record (beyond that fewer than 3/4 of
+/// the samples overlap and the biased estimate fades), at most this many seconds.
+pub const AUTOCORR_MAX_LAG_S: f64 = 2.0;
+pub const AUTOCORR_RECORD_FRACTION: f64 = 0.25;
+
+/// The autocorrelation of every channel, normalized to R[0] = 1 (`coeff`) so channels of
+/// different units share a plot (`modalkit autocorr` fields per channel).
+pub fn autocorr(
+    index: usize,
+    rec: &Recording,
+    settings: &Settings,
+) -> Result<(Value, Option<Plot>), String> {
+    let fs = rec.sample_rate_hz;
+    let max_lag_s = settings
+        .max_lag_s
+        .unwrap_or_else(|| (AUTOCORR_RECORD_FRACTION * rec.duration_s()).min(AUTOCORR_MAX_LAG_S));
+    let max_lag = (max_lag_s * fs).round().max(1.0) as usize;
+    let cfg = CorrelationConfig {
+        normalization: Normalization::Coeff,
+        max_lag: Some(max_lag),
+        keep_mean: false,
+    };
+    let mut channels = Vec::new();
+    let mut series = Vec::new();
+    let mut lag_s = Vec::new();
+    let mut used = None;
+    for ch in &rec.channels {
+        let r = autocorrelation(&ch.samples, fs, &cfg).map_err(|e| e.to_string())?;
+        channels.push(json!({ "name": ch.name, "autocorrelation": r.values }));
+        series.push((ch.label(), r.values.clone()));
+        lag_s = r.lag_s;
+        used = Some(r.settings);
+    }
+    let used = used.ok_or_else(|| "no channels".to_string())?;
+    let plot = plots::autocorr(index, &lag_s, &series);
+    Ok((
+        json!({
+            "lag_s": lag_s,
+            "channels": channels,
+            "unit": "1",
+            "settings": {
+                "normalization": used.normalization.name(),
+                "max_lag_s": used.max_lag_s,
+                "max_lag": used.max_lag,
+                "mean_removed": used.mean_removed,
+                "nfft": used.nfft,
+            },
+        }),
+        plot,
+    ))
 }
 
 /// A recording in memory as a [`FrameSource`], so the readers' one-pass summary (statistics

@@ -262,7 +262,7 @@ pub fn build(
             roles: rec
                 .channels
                 .iter()
-                .zip(roles)
+                .zip(roles.iter().copied())
                 .map(|(c, r)| (c.name.clone(), r))
                 .collect(),
             channels: match input
@@ -281,8 +281,28 @@ pub fn build(
                 }
                 Err(reason) => Section::Failed { reason },
             },
-            spectrogram: Section::not_available("the spectrogram (modalkit spectrogram)"),
-            autocorr: Section::not_available("autocorrelation (modalkit autocorr)"),
+            spectrogram: match analyses::spectrogram(
+                rec,
+                analyses::spectrogram_channel(&roles),
+                settings,
+            ) {
+                Ok((value, spec)) => {
+                    plots.extend(plots::spectrogram(
+                        index,
+                        &spec,
+                        &rec.channels[analyses::spectrogram_channel(&roles)].label(),
+                    ));
+                    Section::Done(value)
+                }
+                Err(reason) => Section::Failed { reason },
+            },
+            autocorr: match analyses::autocorr(index, rec, settings) {
+                Ok((value, plot)) => {
+                    plots.extend(plot);
+                    Section::Done(value)
+                }
+                Err(reason) => Section::Failed { reason },
+            },
             damping: if plan.decays.iter().any(|d| d.recording == index) {
                 Section::not_available("damping from a free decay (modalkit damping)")
             } else {

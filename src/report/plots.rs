@@ -141,6 +141,35 @@ pub fn psd(
     })
 }
 
+/// The spectrogram as a heat map (drawn once the spectral work's heat map is on main; until
+/// then the section has its numbers and no plot).
+pub fn spectrogram(
+    _index: usize,
+    _spec: &crate::spectral::Spectrogram,
+    _label: &str,
+) -> Option<Plot> {
+    None
+}
+
+/// Autocorrelations (coeff-normalized) over lag.
+pub fn autocorr(index: usize, lag_s: &[f64], series: &[(String, Vec<f64>)]) -> Option<Plot> {
+    let mut panel = Panel::new(
+        "Autocorrelation (R[0] = 1)",
+        Axis::linear("lag [s]"),
+        Axis::linear("R / R[0]").with_range(-1.05, 1.05),
+    );
+    for (label, values) in series {
+        panel = panel.with(Series::line(label.clone(), lag_s.to_vec(), values.clone()));
+    }
+    let svg = render(&[panel], PLOT_WIDTH, PANEL_HEIGHT + 40).ok()?;
+    Some(Plot {
+        file_name: format!("autocorr_{}.svg", index + 1),
+        section: format!("recording:{index}:autocorr"),
+        caption: "Autocorrelation of each channel, mean removed, normalized to 1 at lag 0".into(),
+        svg,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,8 +21,8 @@ use thiserror::Error;
 
 use crate::prep::WindowError;
 
-pub mod hilbert;
 mod correlation;
+pub mod hilbert;
 mod welch;
 
 pub use correlation::{
