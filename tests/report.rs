@@ -506,3 +506,101 @@ fn report_loads_in_headless_chromium() {
         png.len()
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// The README's first command: `modalkit report` with no FILE, on the example data in data/.
+
+fn json_file(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data")
+}
+
+#[test]
+fn example_report_finds_the_true_modes_and_damping() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("modalkit-report");
+    // Run from an unrelated folder: the example data is found beside the sources.
+    let o = bin()
+        .arg("report")
+        .arg("-o")
+        .arg(&out)
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["report.html", "report.json", "report.md", "frf.svg"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let report = json_file(&out.join("report.json"));
+    let truth = json_file(&data_dir().join("example_truth.json"));
+    assert_eq!(report["schema_version"], 1);
+    assert_eq!(report["command"], "report");
+    assert_eq!(report["input"].as_array().unwrap().len(), 2);
+
+    // Modes of the 3-DOF chain: frequencies within 0.5 %, damping within 15 % (half-power on
+    // 0.5 Hz lines, four averaged hits with noise).
+    let true_modes = truth["hammer_3dof.csv"]["truth"]["modes"]
+        .as_array()
+        .unwrap();
+    let modes = report["modes"]["modes"]
+        .as_array()
+        .expect("no modes in report.json");
+    assert_eq!(report["modes"]["status"], "done");
+    assert_eq!(modes.len(), true_modes.len(), "{modes:?}");
+    for (m, t) in modes.iter().zip(true_modes) {
+        let (f, f_true) = (
+            m["frequency_hz"].as_f64().unwrap(),
+            t["natural_frequency_hz"].as_f64().unwrap(),
+        );
+        let (z, z_true) = (m["zeta"].as_f64().unwrap(), t["zeta"].as_f64().unwrap());
+        assert!((f - f_true).abs() < 0.005 * f_true, "f {f} vs {f_true}");
+        assert!((z - z_true).abs() < 0.15 * z_true, "zeta {z} vs {z_true}");
+    }
+    // The hit log: five hits, the double hit (the third) rejected with its reason.
+    let hits = report["frf"]["hits"].as_array().unwrap();
+    assert_eq!(hits.len(), 5);
+    let rejected: Vec<_> = hits.iter().filter(|h| h["accepted"] == false).collect();
+    assert_eq!(rejected.len(), 1);
+    assert_eq!(rejected[0]["reason"], "double-hit");
+    let t_double = truth["hammer_3dof.csv"]["truth"]["hits"][2]["start_s"]
+        .as_f64()
+        .unwrap();
+    assert!((rejected[0]["start_s"].as_f64().unwrap() - t_double).abs() < 0.1);
+    assert_eq!(report["frf"]["averages"], 4);
+
+    // Damping of the free decay.
+    let decay = report["recordings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["path"].as_str().unwrap().ends_with("decay_sdof.csv"))
+        .unwrap();
+    let d = &decay["damping"];
+    let sys = &truth["decay_sdof.csv"]["system"];
+    if d["status"] == "not_available" {
+        eprintln!("*** damping is not in this build yet: its check is skipped ***");
+    } else {
+        assert_eq!(d["status"], "done", "{d}");
+        let f = d["natural_frequency_hz"].as_f64().unwrap();
+        let z = d["zeta"].as_f64().unwrap();
+        assert!(
+            (f - sys["natural_frequency_hz"].as_f64().unwrap()).abs() < 0.005 * 12.5,
+            "{f}"
+        );
+        assert!(
+            (z - sys["zeta"].as_f64().unwrap()).abs() < 0.05 * 0.012,
+            "{z}"
+        );
+    }
+
+    // data/README.md states the same true values.
+    let readme = std::fs::read_to_string(data_dir().join("README.md")).unwrap();
+    for t in true_modes {
+        let f = format!("{:.4}", t["natural_frequency_hz"].as_f64().unwrap());
+        assert!(readme.contains(&f), "data/README.md lacks {f}");
+    }
+    assert!(readme.contains("f_n = 12.5 Hz, zeta = 0.012"));
+}

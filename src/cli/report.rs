@@ -136,7 +136,19 @@ fn example_files() -> anyhow::Result<Vec<PathBuf>> {
             })
             .collect();
         if !files.is_empty() {
-            files.sort();
+            // Hammer test first, then the decay (the order of EXAMPLE_PREFIXES).
+            files.sort_by_key(|p| {
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                (
+                    EXAMPLE_PREFIXES
+                        .iter()
+                        .position(|pre| name.starts_with(pre)),
+                    name,
+                )
+            });
             return Ok(files);
         }
     }

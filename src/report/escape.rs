@@ -31,9 +31,11 @@ pub fn html(text: &str) -> String {
     out
 }
 
-/// Escapes text for one cell of a Markdown table (or a line of Markdown prose): HTML-escaped
-/// (Markdown renderers pass raw HTML through), with the characters that Markdown gives a meaning
-/// (`|`, `` ` ``, `*`, `_`, `[`, `]`, `\`) backslash-escaped and line breaks turned into spaces.
+/// Escapes text for one cell of a Markdown table (or a line of Markdown prose): `& < >` as
+/// entities (Markdown renderers pass raw HTML through), the characters that Markdown gives a
+/// meaning (`|`, `` ` ``, `*`, `_`, `[`, `]`, `\`) backslash-escaped, line breaks turned into
+/// spaces and other control characters into U+FFFD. Quotes stay as they are: outside of a tag
+/// they mean nothing, and the text stays readable as plain text.
 ///
 /// ```
 /// use modalkit::report::escape::markdown_cell;
@@ -42,13 +44,17 @@ pub fn html(text: &str) -> String {
 /// ```
 pub fn markdown_cell(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + 8);
-    for c in html(text).chars() {
+    for c in text.chars() {
         match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
             '|' | '`' | '*' | '_' | '[' | ']' | '\\' => {
                 out.push('\\');
                 out.push(c);
             }
-            '\n' | '\t' => out.push(' '),
+            '\n' | '\t' | '\r' => out.push(' '),
+            c if c.is_control() => out.push('\u{FFFD}'),
             c => out.push(c),
         }
     }

@@ -19,6 +19,7 @@ pub mod analyses;
 pub mod choose;
 pub mod escape;
 pub mod html;
+pub mod impact;
 pub mod markdown;
 mod plots;
 
@@ -312,19 +313,37 @@ pub fn build(
             },
         });
     }
-    let frf = if plan.force.is_some() {
-        Section::not_available("the FRF step (modalkit frf)")
-    } else {
-        Section::NotApplicable {
-            reason: "no force channel, so no FRF".to_string(),
+    let mut data_files = data_files;
+    let (frf, modes) = match &plan.force {
+        Some(force) => {
+            progress("FRF (hits, H1, coherence)");
+            let step = impact::frf_step(inputs, force);
+            warnings.extend(step.warnings);
+            data_files.extend(step.data_files);
+            match step.result {
+                Some(r) => {
+                    progress("modal peak picking");
+                    let (modes, picked, w) = impact::modes_step(&r, settings);
+                    warnings.extend(w);
+                    plots.extend(impact::frf_plot(&r, picked.as_ref()));
+                    (step.section, modes)
+                }
+                None => (
+                    step.section,
+                    Section::NotApplicable {
+                        reason: "the FRF step failed, so no modal parameters".to_string(),
+                    },
+                ),
+            }
         }
-    };
-    let modes = if plan.force.is_some() {
-        Section::not_available("modal peak picking (modalkit modes)")
-    } else {
-        Section::NotApplicable {
-            reason: "no FRF, so no modal parameters".to_string(),
-        }
+        None => (
+            Section::NotApplicable {
+                reason: "no force channel, so no FRF".to_string(),
+            },
+            Section::NotApplicable {
+                reason: "no FRF, so no modal parameters".to_string(),
+            },
+        ),
     };
     Ok(Built {
         report: Report {
