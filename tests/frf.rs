@@ -201,6 +201,341 @@ fn frf_csv_round_trip_through_a_file() {
     assert_eq!(back.frequency_hz, r.frequency_hz);
     assert_eq!(back.outputs.len(), 2);
     assert_eq!(back.averages, 2);
-    assert_eq!(back.outputs[1].coherence, r.outputs[1].coherence);
-    assert_eq!(back.outputs[0].form, frf::FrfForm::Receptance);
+    let same = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+    };
+    assert!(same(&back.outputs[1].coherence, &r.outputs[1].coherence));
+    assert_eq!(back.outputs[0].form, Some(frf::FrfForm::Receptance));
+}
+
+fn golden() -> serde_json::Value {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/frf_random.json");
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn random_h1_h2_coherence_equal_scipy_csd_over_welch() {
+    let g = golden();
+    let fs = g["sample_rate_hz"].as_f64().unwrap();
+    let rec = Recording::new(
+        fs,
+        vec![
+            Channel::new("force", "N", floats(&g["force"])),
+            Channel::new("x1", "m", floats(&g["x1"])),
+            Channel::new("x2", "m", floats(&g["x2"])),
+        ],
+        Source::default(),
+    )
+    .unwrap();
+    let s = &g["settings"];
+    let mut welch = modalkit::spectral::WelchConfig::new(s["nperseg"].as_u64().unwrap() as usize);
+    welch.noverlap = Some(s["noverlap"].as_u64().unwrap() as usize);
+    let mut cfg = FrfConfig::new("force", "x1,x2");
+    cfg.welch = Some(welch);
+    let r = frf::estimate(&rec, &cfg).unwrap();
+    assert_eq!(r.settings.excitation, frf::Excitation::Random);
+    assert_eq!(r.averages, (4096 - 128) / 128);
+    assert_eq!(r.frequency_hz, floats(&g["frequency_hz"]));
+    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-9 * scale;
+    for (o, go) in r.outputs.iter().zip(g["outputs"].as_array().unwrap()) {
+        assert_eq!(o.name, go["name"].as_str().unwrap());
+        let (h1r, h1i) = (floats(&go["h1_re"]), floats(&go["h1_im"]));
+        let (h2r, h2i) = (floats(&go["h2_re"]), floats(&go["h2_im"]));
+        let coh = floats(&go["coherence"]);
+        for i in 0..r.frequency_hz.len() {
+            let s1 = h1r[i].hypot(h1i[i]);
+            assert!(
+                close(o.h1[i].re, h1r[i], s1) && close(o.h1[i].im, h1i[i], s1),
+                "H1 line {i}"
+            );
+            let s2 = h2r[i].hypot(h2i[i]);
+            assert!(
+                close(o.h2[i].re, h2r[i], s2) && close(o.h2[i].im, h2i[i], s2),
+                "H2 line {i}"
+            );
+            assert!((o.coherence[i] - coh[i]).abs() < 1e-9, "coherence line {i}");
+        }
+    }
+    // The pure delay: phase -2 pi f d / fs (not +), at lines the noise leaves alone.
+    let d = g["delay_samples"].as_f64().unwrap();
+    let x1 = &r.outputs[0];
+    for (i, f) in r.frequency_hz.iter().enumerate().skip(1).take(60) {
+        let want = -2.0 * std::f64::consts::PI * f * d / fs;
+        let err = (x1.h1[i] * Complex64::from_polar(1.0, -want)).arg();
+        assert!(
+            err.abs() < 0.05,
+            "{f} Hz: phase {} vs {want}",
+            x1.h1[i].arg()
+        );
+        assert!(x1.coherence[i] > 0.9);
+    }
+}
+
+use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::synth::{self, Acquisition, DoubleHit, HammerTest, ResponseKind};
+use modalkit::model::{FrfForm, Mdof};
+
+/// The 3-DOF chain of the hammer and random tests: modes near 18, 50 and 73 Hz.
+fn three_dof() -> Mdof {
+    spring_mass_chain(&[1.0, 1.0, 1.0], &[4e4, 4e4, 4e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02, 0.02, 0.02])
+        .unwrap()
+}
+
+fn hammer_test(force_range: Option<f64>, double_hit: usize) -> synth::Synthesized {
+    let sys = three_dof();
+    let test = HammerTest {
+        fs: 2048.0,
+        excitation_dof: 0,
+        response_dofs: vec![0, 1, 2],
+        response_kind: ResponseKind::Acceleration,
+        hits: 5,
+        peak_force_n: 100.0,
+        amplitude_variation: 0.2,
+        // A 5 ms half-sine: -10 dB near 200 Hz and -50 dB near fs, so the sampled force is
+        // (almost) free of aliasing even without an anti-alias filter in the synthesis.
+        pulse_duration_s: 0.005,
+        double_hit: Some(DoubleHit {
+            hit: double_hit,
+            delay_s: 0.05,
+            ratio: 0.4,
+        }),
+        force: Acquisition {
+            noise_rms: 0.02,
+            range: force_range,
+            quantization_bits: None,
+        },
+        response: Acquisition {
+            noise_rms: 0.01,
+            range: None,
+            quantization_bits: None,
+        },
+        // 5 s between hits: the 14 Hz mode (zeta 0.02) has decayed by 80 dB.
+        spacing_s: Some(5.0),
+        seed: 7,
+        ..HammerTest::default()
+    };
+    synth::hammer(&sys, &test).unwrap()
+}
+
+#[test]
+fn hammer_3dof_rejects_double_and_overloaded_hits_and_matches_the_analytic_frf() {
+    // Clip exactly one hit: a range between the largest and second largest peak.
+    let clean = hammer_test(None, 1);
+    let fs = clean.recording.sample_rate_hz;
+    let force = &clean.recording.channels[0].samples;
+    let mut peaks: Vec<f64> = clean
+        .truth
+        .hits
+        .iter()
+        .map(|h| {
+            let i0 = (h.start_s * fs) as usize;
+            force[i0..i0 + 8].iter().copied().fold(0.0, f64::max)
+        })
+        .collect();
+    let largest = (0..5)
+        .max_by(|&a, &b| peaks[a].total_cmp(&peaks[b]))
+        .unwrap();
+    // The peaks do not depend on which hit bounces: pick one that is not the clipped one.
+    let double = if largest == 1 { 2 } else { 1 };
+    peaks.sort_by(f64::total_cmp);
+    let range = 0.5 * (peaks[3] + peaks[4]);
+    let s = hammer_test(Some(range), double);
+    let clipped: Vec<usize> = (0..5).filter(|&i| s.truth.hits[i].force_clipped).collect();
+    assert_eq!(clipped.len(), 1);
+    assert_eq!(clipped[0], largest);
+
+    // The noise added after clipping hides the flat top of a 10-sample pulse: the overload is
+    // found from the hammer's declared range, as the sensor's data sheet gives it.
+    let mut cfg = FrfConfig::new("force", "acc1,acc2,acc3");
+    cfg.force_range = Some(range);
+    let r = frf::estimate(&s.recording, &cfg).unwrap();
+    assert_eq!(r.hits.len(), 5, "{:#?}", r.hits);
+    for (i, h) in r.hits.iter().enumerate() {
+        let truth = &s.truth.hits[i];
+        assert!(
+            (h.start_s - truth.start_s).abs() < 0.05,
+            "hit {i} at {}",
+            h.start_s
+        );
+        let want = if i == double {
+            "double-hit"
+        } else if i == clipped[0] {
+            "overload"
+        } else {
+            "ok"
+        };
+        assert_eq!(h.reason, want, "hit {i}: {}", h.detail);
+        assert_eq!(h.accepted, want == "ok");
+    }
+    assert_eq!(r.averages, 3);
+    assert!(r.warnings.iter().any(|w| w.code == "hits-rejected"));
+    // The averaged H1 matches the analytic accelerance within the stated random error, across
+    // the band the hits excite (between 10 Hz and the -10 dB bandwidth; below 10 Hz the tiny
+    // accelerance is swamped by the small aliased part of the force).
+    let band = r
+        .hits
+        .iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.bandwidth_hz)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        band > 150.0,
+        "a 5 ms half-sine excites past 150 Hz, got {band}"
+    );
+    let sys = three_dof();
+    let (mut lines, mut within_2, mut within_4) = (0, 0, 0);
+    for (j, o) in r.outputs.iter().enumerate() {
+        assert_eq!(o.form, Some(FrfForm::Accelerance));
+        let err = o.random_error.as_ref().unwrap();
+        for (i, f) in r.frequency_hz.iter().enumerate() {
+            if *f < 10.0 || *f > band.min(150.0) {
+                continue;
+            }
+            let w = 2.0 * std::f64::consts::PI * f;
+            let h = sys.frf(w, j, 0, FrfForm::Accelerance).unwrap();
+            let rel = (o.h1[i].norm() / h.norm() - 1.0).abs();
+            lines += 1;
+            within_2 += usize::from(rel <= 2.0 * err[i]);
+            within_4 += usize::from(rel <= 4.0 * err[i] + 1e-3);
+        }
+    }
+    let (p2, p4) = (
+        within_2 as f64 / lines as f64,
+        within_4 as f64 / lines as f64,
+    );
+    // For Gaussian errors 95 % fall within 2 e. Bendat and Piersol's e assumes many averages
+    // and uses the true coherence; with 3 hits the estimated coherence is biased high, so e is
+    // somewhat optimistic where the response is near the noise (acc3 above 100 Hz).
+    assert!(
+        p2 > 0.8 && p4 > 0.97,
+        "{lines} lines: {p2} within 2 e, {p4} within 4 e"
+    );
+}
+
+/// A shaker test on the 3-DOF chain: white force in 0..fs/2, responses at DOFs 1 and 3.
+fn shaker_test(
+    force_noise: f64,
+    response_noise: f64,
+    duration_s: f64,
+    nperseg: usize,
+) -> (synth::Synthesized, FrfResult) {
+    let test = synth::RandomTest {
+        fs: 512.0,
+        duration_s,
+        excitation_dof: 0,
+        response_dofs: vec![0, 2],
+        response_kind: ResponseKind::Acceleration,
+        force_rms_n: 10.0,
+        band_hz: [0.0, 256.0],
+        force: Acquisition {
+            noise_rms: force_noise,
+            ..Acquisition::default()
+        },
+        response: Acquisition {
+            noise_rms: response_noise,
+            ..Acquisition::default()
+        },
+        seed: 11,
+    };
+    let s = synth::random(&three_dof(), &test).unwrap();
+    let mut cfg = FrfConfig::new("force", "acc1,acc3");
+    cfg.welch = Some(modalkit::spectral::WelchConfig::new(nperseg));
+    let r = frf::estimate(&s.recording, &cfg).unwrap();
+    (s, r)
+}
+
+/// Median over lines in [lo, hi] Hz of |H_est| / |H_true| for output `j` (DOF `dof`).
+fn median_ratio(r: &FrfResult, j: usize, dof: usize, h2: bool, lo: f64, hi: f64) -> f64 {
+    let sys = three_dof();
+    let o = &r.outputs[j];
+    let mut v: Vec<f64> = r
+        .frequency_hz
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| **f >= lo && **f <= hi)
+        .map(|(i, f)| {
+            let h = sys
+                .frf(2.0 * std::f64::consts::PI * f, dof, 0, FrfForm::Accelerance)
+                .unwrap();
+            (if h2 { o.h2[i] } else { o.h1[i] }).norm() / h.norm()
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[test]
+fn shaker_h1_matches_the_analytic_frf_with_coherence_near_one() {
+    // 8 s segments (df = 0.125 Hz) resolve the 14 Hz mode's half-power band of 0.57 Hz.
+    let (_, r) = shaker_test(0.0, 1e-3, 128.0, 4096);
+    assert_eq!(r.settings.excitation, frf::Excitation::Random);
+    assert_eq!(r.averages, 31);
+    let sys = three_dof();
+    let (mut lines, mut within, mut coherent) = (0, 0, 0);
+    for (j, dof) in [(0usize, 0usize), (1, 2)] {
+        let o = &r.outputs[j];
+        let err = o.random_error.as_ref().unwrap();
+        for (i, f) in r.frequency_hz.iter().enumerate() {
+            if *f < 5.0 || *f > 120.0 {
+                continue;
+            }
+            let h = sys
+                .frf(2.0 * std::f64::consts::PI * f, dof, 0, FrfForm::Accelerance)
+                .unwrap();
+            let e = (o.h1[i] - h).norm() / h.norm();
+            lines += 1;
+            within += usize::from(e <= 3.0 * err[i] + 0.005);
+            coherent += usize::from(o.coherence[i] > 0.98);
+            // Hann-windowed segments smear sharp peaks and notches (bias ~ (B_e / B_r)^2 / 3
+            // at a resonance, B_e = 0.19 Hz, B_r = 2 zeta f_n >= 0.57 Hz: 3.6 %) and lower the
+            // coherence there: bounded everywhere by 8 % and 0.9.
+            assert!(e < 0.08, "output {j} at {f} Hz: {e}");
+            assert!(
+                o.coherence[i] > 0.9,
+                "output {j} at {f} Hz: coherence {}",
+                o.coherence[i]
+            );
+        }
+    }
+    let (p_within, p_coherent) = (within as f64 / lines as f64, coherent as f64 / lines as f64);
+    assert!(
+        p_within > 0.95,
+        "{p_within} of {lines} lines within 3 e + 0.5 %"
+    );
+    assert!(
+        p_coherent > 0.9,
+        "{p_coherent} of {lines} lines with coherence > 0.98"
+    );
+}
+
+#[test]
+fn output_noise_biases_h2_and_input_noise_biases_h1() {
+    // The driving-point accelerance (acc1) tends to 1/m = 1 above the modes, so between 100 and
+    // 250 Hz the response is as large as the force: 10 m/s^2 rms over the band.
+    // Output noise of 5 m/s^2 rms: H1 = G_fx / G_ff is untouched (the noise is uncorrelated
+    // with f), H2 = G_xx / conj(G_fx) grows by 1 + G_nn / G_vv, about 1.25 there.
+    let (_, out_noise) = shaker_test(0.0, 5.0, 64.0, 1024);
+    let h1 = median_ratio(&out_noise, 0, 0, false, 100.0, 250.0);
+    let h2 = median_ratio(&out_noise, 0, 0, true, 100.0, 250.0);
+    assert!((h1 - 1.0).abs() < 0.02, "H1 with output noise: {h1}");
+    assert!(h2 > 1.15, "H2 with output noise: {h2}");
+    // Input noise of 5 N rms on a 10 N white force: G_ff grows by 25 %, so |H1| = |H| / 1.25
+    // everywhere, while H2 = G_xx / conj(G_fx) does not see it.
+    let (_, in_noise) = shaker_test(5.0, 0.0, 64.0, 1024);
+    let h1 = median_ratio(&in_noise, 0, 0, false, 100.0, 250.0);
+    let h2 = median_ratio(&in_noise, 0, 0, true, 100.0, 250.0);
+    assert!((h1 - 1.0 / 1.25).abs() < 0.02, "H1 with input noise: {h1}");
+    assert!((h2 - 1.0).abs() < 0.02, "H2 with input noise: {h2}");
 }

@@ -34,7 +34,7 @@
 //! let cfg = FrfConfig::new("force", "acc");
 //! let r = estimate(&rec, &cfg).unwrap();
 //! assert_eq!(r.averages, 2);
-//! assert_eq!(r.outputs[0].form, modalkit::frf::FrfForm::Accelerance);
+//! assert_eq!(r.outputs[0].form, Some(modalkit::frf::FrfForm::Accelerance));
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 

@@ -13,7 +13,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::FrfError;
-use super::form::{FrfForm, frf_unit};
+use super::form::{FrfForm, form_name, frf_unit, parse_form};
 use crate::Warning;
 
 /// Which estimator a result's primary FRF is.
@@ -157,7 +157,8 @@ pub struct OutputFrf {
     /// The output channel's unit.
     pub unit: String,
     /// Receptance, mobility or accelerance, from the output unit.
-    pub form: FrfForm,
+    /// `None` when the output unit is not a motion unit (e.g. `V`).
+    pub form: Option<FrfForm>,
     /// The FRF's unit, e.g. `(m/s^2)/N`.
     pub frf_unit: String,
     /// H1 = G_fx / G_ff.
@@ -230,7 +231,7 @@ impl FrfResult {
                     "output": o.name,
                     "unit": o.frf_unit,
                     "output_unit": o.unit,
-                    "form": o.form.name(),
+                    "form": form_name(o.form),
                     "h1": complex_json(&o.h1),
                     "h2": complex_json(&o.h2),
                     "coherence": o.coherence,
@@ -300,7 +301,7 @@ impl FrfResult {
         }
         for o in &self.outputs {
             meta(&format!("unit.{}", o.name), o.unit.clone());
-            meta(&format!("form.{}", o.name), o.form.name().to_string());
+            meta(&format!("form.{}", o.name), form_name(o.form).to_string());
         }
         let mut header = vec!["frequency_hz".to_string()];
         for o in &self.outputs {
@@ -442,9 +443,7 @@ impl FrfResult {
                     .collect::<Vec<_>>()
             };
             let unit = get(&format!("unit.{name}")).unwrap_or("").to_string();
-            let form = get(&format!("form.{name}"))
-                .and_then(FrfForm::parse)
-                .unwrap_or(FrfForm::Unknown);
+            let form = get(&format!("form.{name}")).and_then(parse_form);
             let random_error = if err.iter().all(|e| e.is_nan()) {
                 None
             } else {
@@ -515,7 +514,7 @@ impl FrfResult {
             outputs: vec![OutputFrf {
                 name: "acc1".into(),
                 unit: "m/s^2".into(),
-                form: FrfForm::Accelerance,
+                form: Some(FrfForm::Accelerance),
                 frf_unit: frf_unit("m/s^2", "N"),
                 h1: vec![Complex64::new(0.1, -0.2), Complex64::new(1.0 / 3.0, 1e-300)],
                 h2: vec![Complex64::new(0.1, -0.2), Complex64::new(0.5, 0.0)],

@@ -34,9 +34,11 @@ pub const DECAY_FRACTION: f64 = 0.01;
 /// ... or to this multiple of the response's noise floor (its quietest block RMS in the record).
 pub const DECAY_NOISE_MULTIPLE: f64 = 3.0;
 
-/// The automatic frame is this multiple of the measured -40 dB decay time (an exponential decay
-/// is then down to -60 dB at the frame end), limited by the spacing of the hits.
-pub const AUTO_FRAME_DECAY_MULTIPLE: f64 = 1.5;
+/// The automatic frame is this multiple of the measured decay time (to -40 dB or into the
+/// noise), limited by the spacing of the hits. A lightly damped mode hidden under faster ones
+/// keeps ringing below the noise, and truncating it biases |H| at its resonance by about its
+/// remaining amplitude; three decay times leave a single exponential decay at -120 dB.
+pub const AUTO_FRAME_DECAY_MULTIPLE: f64 = 3.0;
 
 /// Block length in samples for the response envelope (RMS per block) used to measure decay.
 pub const DECAY_BLOCK: usize = 32;
