@@ -71,7 +71,9 @@ pub fn print_error(err: &anyhow::Error) {
     let mut messages: Vec<String> = Vec::new();
     for cause in err.chain() {
         let m = cause.to_string();
-        if Some(&m) != hint.as_ref() && !messages.contains(&m) {
+        // Library errors often repeat their source in their own message: print each cause once.
+        let repeated = messages.iter().any(|earlier| earlier.contains(m.as_str()));
+        if Some(&m) != hint.as_ref() && !repeated {
             messages.push(m);
         }
     }
