@@ -132,6 +132,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             "status": report.status,
             "channels": report.channels,
             "findings": report.findings,
+            "measures": report.measures,
         });
         // The reader's warnings plus every warning/error finding (the reader's own once).
         let warnings = modalkit::sampling::combined_warnings(&reader_warnings, &report);

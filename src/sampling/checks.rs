@@ -68,6 +68,16 @@ pub mod thresholds {
     /// minimum is a flat top (clipped). The same rule as `modalkit info` (see
     /// [`crate::io::CLIP_MIN_RUN`] for why three).
     pub const CLIP_MIN_RUN: usize = crate::io::CLIP_MIN_RUN as usize;
+    /// Samples exactly at an extreme that make a pile-up (see [`CLIP_INSIDE_BAND`]) count as
+    /// clipping even without runs: at 2.56 samples per cycle a clipped peak is often one sample.
+    pub const CLIP_MIN_SAMPLES: usize = 5;
+    /// ... when they outnumber the samples in this fraction of the span just inside the
+    /// extreme (a clean signal thins out toward its extreme, a clipped one piles up there).
+    pub const CLIP_INSIDE_BAND: f64 = 0.01;
+    /// A flat run counts as clipping only at an extreme at least this fraction of the span away
+    /// from the median: a signal that rests at its minimum (a hammer force, exactly 0 between
+    /// hits) is not clipped there.
+    pub const CLIP_MIN_EXCURSION: f64 = 0.25;
     /// With `--sensor-range`, samples at or beyond this fraction of it count as clipped
     /// (sensors and amplifiers saturate softly just before their range).
     pub const SENSOR_RANGE_CLIP_FRACTION: f64 = 0.98;
@@ -123,8 +133,12 @@ pub mod thresholds {
     /// Mains frequency deviation allowed (grids hold +-0.2 Hz; 0.5% covers that and generators),
     /// plus one line spacing, times the harmonic number.
     pub const MAINS_DEVIATION_FRACTION: f64 = 0.005;
-    /// The mains check needs lines this close (to tell 50 from 60 Hz harmonics).
-    pub const MAINS_MAX_DF_HZ: f64 = 2.5;
+    /// The mains check needs lines this close: coarser, a damped mode near a mains harmonic
+    /// looks as narrow as a line.
+    pub const MAINS_MAX_DF_HZ: f64 = 1.0;
+    /// The interpolated line frequency may be this many bins (plus the mains deviation) from
+    /// the harmonic.
+    pub const MAINS_TOLERANCE_BINS: f64 = 0.5;
     /// Reader warning codes that mean the time base is not uniform.
     pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
 
@@ -136,6 +150,9 @@ pub mod thresholds {
             "dead_relative_span": DEAD_RELATIVE_SPAN,
             "dead_span_of_range": DEAD_SPAN_OF_RANGE,
             "clip_min_run": CLIP_MIN_RUN,
+            "clip_min_excursion": CLIP_MIN_EXCURSION,
+            "clip_min_samples": CLIP_MIN_SAMPLES,
+            "clip_inside_band": CLIP_INSIDE_BAND,
             "sensor_range_clip_fraction": SENSOR_RANGE_CLIP_FRACTION,
             "dc_offset_ratio": DC_OFFSET_RATIO,
             "trend_ratio": TREND_RATIO,
@@ -149,6 +166,8 @@ pub mod thresholds {
             "mains_hz": MAINS_HZ,
             "mains_max_harmonic": MAINS_MAX_HARMONIC,
             "mains_deviation_fraction": MAINS_DEVIATION_FRACTION,
+            "mains_max_df_hz": MAINS_MAX_DF_HZ,
+            "mains_tolerance_bins": MAINS_TOLERANCE_BINS,
         })
     }
 }
@@ -260,6 +279,21 @@ pub struct CheckSpectrum {
     pub df_hz: f64,
 }
 
+/// What the checks measured on one channel, whether or not it led to a finding (so a user can
+/// see how far each channel is from a threshold). `None` where the check did not run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ChannelMeasures {
+    pub channel: String,
+    /// |median| / standard deviation (compare [`thresholds::DC_OFFSET_RATIO`]).
+    pub offset_ratio: Option<f64>,
+    /// Drift over the record / standard deviation of the rest ([`thresholds::TREND_RATIO`]).
+    pub trend_ratio: Option<f64>,
+    /// Share of the power above `TOP_BAND_FRACTION` fs/2 ([`thresholds::TOP_BAND_SHARE_MAX`]).
+    pub top_band_share: Option<f64>,
+    /// Median level above `EDGE_BAND_FRACTION` fs/2 relative to the spectrum's peak, dB.
+    pub edge_level_db: Option<f64>,
+}
+
 /// Settings actually used, thresholds included.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckSettings {
@@ -281,6 +315,8 @@ pub struct CheckReport {
     pub findings: Vec<Finding>,
     /// Names of the channels checked.
     pub channels: Vec<String>,
+    /// Per channel, what was measured (also when nothing was found).
+    pub measures: Vec<ChannelMeasures>,
     pub settings: CheckSettings,
 }
 
@@ -380,16 +416,34 @@ pub fn check_recording(
     findings.extend(check_reader(reader_warnings));
     let spectrum_nperseg = check_nperseg(rec.len(), fs);
     let mut spectrum_used = None;
+    let mut measures = Vec::with_capacity(indices.len());
     for &i in &indices {
         let ch = &rec.channels[i];
         let name = ch.name.as_str();
         let stats = Stats::of(&ch.samples);
+        let mut m = ChannelMeasures {
+            channel: ch.name.clone(),
+            ..ChannelMeasures::default()
+        };
         if let Some(dead) = check_dead(name, &stats, cfg.sensor_range) {
             findings.push(dead);
+            measures.push(m);
             continue;
         }
-        findings.extend(check_clipping(name, &ch.samples, &stats, cfg.sensor_range));
-        findings.extend(check_offset_and_trend(name, &ch.samples, &stats, fs));
+        findings.extend(check_clipping(
+            name,
+            &ch.samples,
+            &stats,
+            stats.median,
+            cfg.sensor_range,
+        ));
+        findings.extend(check_offset_and_trend(
+            name,
+            &ch.samples,
+            &stats,
+            fs,
+            &mut m,
+        ));
         if let Some(nperseg) = spectrum_nperseg {
             let psd = welch(&ch.samples, fs, &WelchConfig::new(nperseg))
                 .map_err(|e| SamplingError::Spectral(e.to_string()))?;
@@ -400,9 +454,10 @@ pub fn check_recording(
                 averages: psd.settings.averages,
                 df_hz: df,
             });
-            findings.extend(check_near_nyquist(name, &psd.values, df, fs));
+            findings.extend(check_near_nyquist(name, &psd.values, df, fs, &mut m));
             findings.extend(check_mains(name, &psd.values, df, nyquist));
         }
+        measures.push(m);
     }
     let status = match findings.iter().map(|f| f.severity).max() {
         Some(Severity::Error) => Status::Error,
@@ -418,6 +473,7 @@ pub fn check_recording(
             .iter()
             .map(|&i| rec.channels[i].name.clone())
             .collect(),
+        measures,
         settings: CheckSettings {
             max_freq_hz: cfg.max_freq_hz,
             sensor_range: cfg.sensor_range,
@@ -580,6 +636,7 @@ struct Stats {
     max: f64,
     mean: f64,
     std: f64,
+    median: f64,
 }
 
 impl Stats {
@@ -600,12 +657,14 @@ impl Stats {
         } else {
             0.0
         };
+        let mut buf = x.to_vec();
         Stats {
             n,
             min,
             max,
             mean,
             std: var.sqrt(),
+            median: median_in_place(&mut buf),
         }
     }
 }
@@ -682,16 +741,56 @@ fn stuck_at(x: &[f64], level: f64) -> (usize, usize) {
     (stuck, longest)
 }
 
-fn check_clipping(name: &str, x: &[f64], s: &Stats, sensor_range: Option<f64>) -> Vec<Finding> {
+/// Samples exactly at `level` when they pile up there: at least [`CLIP_MIN_SAMPLES`] of them
+/// and more than in the band just inside it (`CLIP_INSIDE_BAND` of the span, and at least two
+/// gaps to the next value, i.e. two converter steps). A clean signal thins out toward its
+/// extreme; a clipped one collects there, even when each excursion is only a sample long.
+fn pile_up(x: &[f64], level: f64, median: f64, span: f64) -> Option<usize> {
+    let inward = if level >= median { -1.0 } else { 1.0 };
+    let at = x.iter().filter(|&&v| v == level).count();
+    if at < CLIP_MIN_SAMPLES {
+        return None;
+    }
+    // Distance to the nearest other value on the inside.
+    let gap = x
+        .iter()
+        .map(|&v| (v - level) * inward)
+        .filter(|&d| d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let width = (CLIP_INSIDE_BAND * span).max(2.0 * gap);
+    let inside = x
+        .iter()
+        .filter(|&&v| {
+            let d = (v - level) * inward;
+            d > 0.0 && d <= width
+        })
+        .count();
+    (at > inside).then_some(at)
+}
+
+fn check_clipping(
+    name: &str,
+    x: &[f64],
+    s: &Stats,
+    median: f64,
+    sensor_range: Option<f64>,
+) -> Vec<Finding> {
     let mut out = Vec::new();
     let hint = "re-record with a larger input range or lower gain (or a softer hammer tip); \
                 clipped parts of a record, hits above all, should be rejected: clipping adds \
                 harmonics and flattens peaks";
     let mut sides = Vec::new();
+    let span = s.max - s.min;
     for (label, level) in [("maximum", s.max), ("minimum", s.min)] {
-        let (count, run) = stuck_at(x, level);
-        if count > 0 {
-            sides.push((label, level, count, run));
+        // A signal resting at its extreme (a hammer force between hits is exactly 0) is not
+        // clipped there: a clipped extreme lies away from where the signal mostly is.
+        if (level - median).abs() < CLIP_MIN_EXCURSION * span {
+            continue;
+        }
+        let (stuck, run) = stuck_at(x, level);
+        let pile = pile_up(x, level, median, span);
+        if stuck > 0 || pile.is_some() {
+            sides.push((label, level, stuck.max(pile.unwrap_or(0)), run));
         }
     }
     if !sides.is_empty() {
@@ -700,7 +799,7 @@ fn check_clipping(name: &str, x: &[f64], s: &Stats, sensor_range: Option<f64>) -
             .iter()
             .map(|(label, level, count, run)| {
                 format!(
-                    "{count} samples are stuck at the {label} {} in runs of {CLIP_MIN_RUN} or more (longest {run})",
+                    "{count} samples sit exactly at the {label} {} (longest run {run})",
                     num(*level)
                 )
             })
@@ -769,13 +868,19 @@ fn median_in_place(v: &mut [f64]) -> f64 {
     }
 }
 
-fn check_offset_and_trend(name: &str, x: &[f64], s: &Stats, fs: f64) -> Vec<Finding> {
+fn check_offset_and_trend(
+    name: &str,
+    x: &[f64],
+    s: &Stats,
+    fs: f64,
+    measures: &mut ChannelMeasures,
+) -> Vec<Finding> {
     let mut out = Vec::new();
     if s.n < TREND_MIN_SAMPLES || s.std == 0.0 {
         return out;
     }
-    let mut buf = x.to_vec();
-    let median = median_in_place(&mut buf);
+    let median = s.median;
+    let mut buf = Vec::with_capacity(s.n / TREND_BLOCKS + TREND_BLOCKS);
     // Trend: a straight line through the medians of equal blocks (pulses and decays move a
     // block's mean but hardly its median).
     let block = s.n / TREND_BLOCKS;
@@ -816,6 +921,7 @@ fn check_offset_and_trend(name: &str, x: &[f64], s: &Stats, fs: f64) -> Vec<Find
         f64::INFINITY
     };
     let trended = trend_ratio > TREND_RATIO;
+    measures.trend_ratio = Some(trend_ratio);
     if trended {
         out.push(Finding::new(
             codes::TREND,
@@ -843,6 +949,7 @@ fn check_offset_and_trend(name: &str, x: &[f64], s: &Stats, fs: f64) -> Vec<Find
         ));
     }
     let offset_ratio = median.abs() / s.std;
+    measures.offset_ratio = Some(offset_ratio);
     // A strong trend also moves the median; report the offset only when it stands on its own.
     if offset_ratio > DC_OFFSET_RATIO && !trended {
         out.push(Finding::new(
@@ -877,7 +984,13 @@ fn list_hz(v: &[f64]) -> String {
         .join(", ")
 }
 
-fn check_near_nyquist(name: &str, p: &[f64], df: f64, fs: f64) -> Vec<Finding> {
+fn check_near_nyquist(
+    name: &str,
+    p: &[f64],
+    df: f64,
+    fs: f64,
+    measures: &mut ChannelMeasures,
+) -> Vec<Finding> {
     let nyquist = fs / 2.0;
     let total: f64 = p.iter().sum::<f64>() * df;
     if total.is_nan() || total <= 0.0 || p.len() < 8 {
@@ -895,6 +1008,8 @@ fn check_near_nyquist(name: &str, p: &[f64], df: f64, fs: f64) -> Vec<Finding> {
     let peak = p.iter().skip(1).copied().fold(0.0, f64::max);
     let edge_db = 10.0 * (edge / peak).log10();
     let not_falling = edge >= reference && edge_db >= -NOT_FALLING_WITHIN_DB;
+    measures.top_band_share = Some(share);
+    measures.edge_level_db = Some(edge_db);
     let mut found: Vec<Line> = lines::local_maxima(p, top, p.len() - 1)
         .into_iter()
         .filter_map(|k| lines::measure(p, df, k))
@@ -992,7 +1107,9 @@ fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
             let Some(line) = lines::measure(p, df, k) else {
                 continue;
             };
-            if line.is_line() {
+            let near = (line.frequency_hz - f).abs()
+                <= MAINS_DEVIATION_FRACTION * f + MAINS_TOLERANCE_BINS * df;
+            if line.is_line() && near {
                 harmonics.push(h);
                 freqs.push(line.frequency_hz);
                 power += line.power;
@@ -1006,9 +1123,9 @@ fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
             .zip(&freqs)
             .map(|(h, f)| {
                 if *h == 1 {
-                    format!("{} Hz (the fundamental)", num(*f))
+                    format!("{} Hz (the fundamental)", sig(*f, 4))
                 } else {
-                    format!("{} Hz ({h} x {})", num(*f), num(base))
+                    format!("{} Hz ({h} x {})", sig(*f, 4), num(base))
                 }
             })
             .collect();

@@ -10,6 +10,7 @@ use super::checks::thresholds::{
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Line {
     pub index: usize,
+    /// Interpolated between bins.
     pub frequency_hz: f64,
     /// Peak over the median of the neighbouring bins (outside the guard bins).
     pub prominence: f64,
@@ -72,6 +73,16 @@ pub(crate) fn measure(p: &[f64], df: f64, k: usize) -> Option<Line> {
     let lo = k.saturating_sub(LINE_POWER_HALF_WIDTH_BINS).max(1);
     let hi = (k + LINE_POWER_HALF_WIDTH_BINS).min(p.len() - 1);
     let power = p[lo..=hi].iter().map(|x| (x - bg).max(0.0)).sum::<f64>() * df;
+    // Peak position between bins: a parabola through the log of the three bins around it
+    // (exact for a Gaussian lobe; within a few hundredths of a bin for a Hann main lobe).
+    let mut offset = 0.0;
+    if k >= 1 && k + 1 < p.len() && p[k - 1] > 0.0 && peak > 0.0 && p[k + 1] > 0.0 {
+        let (a, b, c) = (p[k - 1].ln(), peak.ln(), p[k + 1].ln());
+        let curvature = a - 2.0 * b + c;
+        if curvature < 0.0 {
+            offset = (0.5 * (a - c) / curvature).clamp(-0.5, 0.5);
+        }
+    }
     let prominence = if bg > 0.0 {
         peak / bg
     } else if peak > 0.0 {
@@ -81,7 +92,7 @@ pub(crate) fn measure(p: &[f64], df: f64, k: usize) -> Option<Line> {
     };
     Some(Line {
         index: k,
-        frequency_hz: k as f64 * df,
+        frequency_hz: (k as f64 + offset) * df,
         prominence,
         width_bins: width,
         power,
