@@ -819,3 +819,123 @@ mod fuzz {
         }
     }
 }
+
+// ---------------------------------------------------------------- info statistics, clipping
+
+fn summary_of_csv(values: &[f64]) -> io::Summary {
+    let mut text = String::from("# sample_rate: 1000\na\n");
+    for v in values {
+        text.push_str(&format!("{v}\n"));
+    }
+    let mut src = io::open_bytes(text.into_bytes(), "s.csv", &opts()).unwrap();
+    io::summarize(src.as_mut()).unwrap()
+}
+
+#[test]
+fn summary_statistics_match_their_definitions() {
+    let x: Vec<f64> = (0..20_000).map(|k| 3.0 + (k as f64 * 0.01).sin()).collect();
+    let s = summary_of_csv(&x);
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+    let std = (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt();
+    let c = &s.channels[0];
+    assert!((c.mean - mean).abs() < 1e-12);
+    assert!((c.rms - rms).abs() < 1e-12);
+    assert!((c.std - std).abs() < 1e-12);
+    assert_eq!(c.max, x.iter().copied().fold(f64::MIN, f64::max));
+    assert_eq!(c.peak, c.max);
+    assert!((c.crest_factor.unwrap() - c.max / rms).abs() < 1e-12);
+    assert_eq!(s.samples, 20_000);
+    assert_eq!(s.duration_s, 20.0);
+}
+
+#[test]
+fn stuck_runs_are_counted_across_blocks_and_reset_by_a_new_extreme() {
+    // A run of 6 samples at the maximum straddling the 8192-frame block boundary.
+    let mut x: Vec<f64> = (0..20_000).map(|k| ((k % 7) as f64) - 3.0).collect();
+    for v in &mut x[8189..8195] {
+        *v = 5.0;
+    }
+    // Two samples at the minimum: shorter than a stuck run.
+    x[100] = -9.0;
+    x[101] = -9.0;
+    let s = summary_of_csv(&x);
+    assert_eq!(s.channels[0].clipped_samples, 6);
+    assert_eq!(s.channels[0].clipping.stuck_runs, 1);
+    assert_eq!(s.channels[0].clipping.longest_run, 6);
+    // A single later sample above it: the earlier run was not at the record's extreme.
+    x[15_000] = 5.5;
+    let s = summary_of_csv(&x);
+    assert_eq!(s.channels[0].clipped_samples, 0);
+}
+
+#[test]
+fn clipped_sine_is_found_in_float_and_integer_wav() {
+    let fs = 51_200.0;
+    let sine: Vec<f64> = (0..20_000)
+        .map(|k| 1.3 * (2.0 * std::f64::consts::PI * 50.0 * k as f64 / fs).sin())
+        .collect();
+    // Float WAV, clipped by the "amplifier" at ±0.8: runs stuck at the record's extremes.
+    let clamped: Vec<f64> = sine.iter().map(|v| v.clamp(-0.8, 0.8)).collect();
+    let expected = clamped.iter().filter(|v| v.abs() == 0.8).count() as u64;
+    assert!(expected > 1000);
+    let rec = Recording::new(fs, vec![Channel::new("a", "", clamped)], Source::default()).unwrap();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    io::write_wav_to(&rec, &mut buf, WavEncoding::Float32).unwrap();
+    let mut src = io::open_bytes(buf.into_inner(), "f.wav", &opts()).unwrap();
+    let s = io::summarize(src.as_mut()).unwrap();
+    assert_eq!(s.channels[0].clipped_samples, expected);
+    assert_eq!(s.channels[0].clipping.at_full_scale, 0);
+    // 16-bit WAV of the unclamped sine: the writer clips at full scale, info counts the codes.
+    let rec = Recording::new(
+        fs,
+        vec![Channel::new("a", "", sine.clone())],
+        Source::default(),
+    )
+    .unwrap();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    io::write_wav_to(&rec, &mut buf, WavEncoding::Pcm16).unwrap();
+    let at_codes = sine
+        .iter()
+        .map(|v| (v * 32768.0).round().clamp(-32768.0, 32767.0))
+        .filter(|&c| c == -32768.0 || c == 32767.0)
+        .count() as u64;
+    let mut src = io::open_bytes(buf.into_inner(), "i.wav", &opts()).unwrap();
+    let s = io::summarize(src.as_mut()).unwrap();
+    assert_eq!(s.channels[0].clipping.at_full_scale, at_codes);
+    assert_eq!(s.channels[0].clipped_samples, at_codes);
+}
+
+#[test]
+fn float_wav_with_nan_is_refused_naming_the_frame() {
+    let rec = Recording::new(
+        100.0,
+        vec![
+            Channel::new("a", "", vec![0.0, 0.5]),
+            Channel::new("b", "", vec![0.0, 0.5]),
+        ],
+        Source::default(),
+    )
+    .unwrap();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    io::write_wav_to(&rec, &mut buf, WavEncoding::Float32).unwrap();
+    let mut bytes = buf.into_inner();
+    let n = bytes.len();
+    bytes[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
+    let err = io::read_bytes(bytes, "n.wav", &opts()).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("frame 1 of channel 2 ('ch2') is NaN"),
+        "{err}"
+    );
+}
+
+#[test]
+fn wav_with_unfinalized_length_reads_to_the_end() {
+    let mut bytes = std::fs::read(data("wav/pcm16-2ch-44100hz.wav")).unwrap();
+    bytes[40..44].copy_from_slice(&0u32.to_le_bytes());
+    let (rec, w) = io::read_bytes(bytes, "u.wav", &opts()).unwrap();
+    assert_eq!(rec.len(), SAMPLE_FRAMES);
+    assert_eq!(w[0].code, "wav-length-unknown");
+}

@@ -143,9 +143,22 @@ impl Accumulator {
         self.mean += delta * nb / n;
         self.m2 += m2_b + delta * delta * self.n as f64 * nb / n;
         self.n += x.len() as u64;
-        for &v in x {
-            self.high.push(v);
-            self.low.push(-v);
+        // Most blocks hold no sample at or beyond the extremes so far: skip the run tracking
+        // there (a block below the maximum only ends any run at it).
+        let (bmin, bmax) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        if bmax < self.high.value {
+            self.high.run = 0;
+        } else {
+            x.iter().for_each(|&v| self.high.push(v));
+        }
+        if -bmin < self.low.value {
+            self.low.run = 0;
+        } else {
+            x.iter().for_each(|&v| self.low.push(-v));
         }
         if let Some((lo, hi)) = self.full_scale {
             self.at_full_scale += x.iter().filter(|&&v| v <= lo || v >= hi).count() as u64;

@@ -457,6 +457,23 @@ impl<R: BufRead> FrameSource for WavSource<R> {
             &self.factor,
             out,
         );
+        if self.encoding == Encoding::F32 {
+            // NaN or infinity in a float WAV is damaged data, refused as in CSV cells.
+            for (c, o) in out.iter().enumerate() {
+                if let Some(k) = o.iter().position(|v| !v.is_finite()) {
+                    return Err(self.ctx.invalid(
+                        format!(
+                            "frame {} of channel {} ('{}') is {}, not a finite number",
+                            self.frames_read + k as u64,
+                            c + 1,
+                            self.info.channels.get(c).map_or("", |ch| ch.name.as_str()),
+                            o[k]
+                        ),
+                        Some("the recording is damaged there; export it again or cut it out"),
+                    ));
+                }
+            }
+        }
         self.frames_read += frames as u64;
         Ok(frames)
     }
