@@ -7,7 +7,7 @@ use serde_json::{Value, json};
 use super::choose::ForceChoice;
 use super::{DataFile, Input, Plot, Section, Settings, plots};
 use crate::Warning;
-use crate::frf::{self, FrfConfig, FrfForm as MeasuredForm, FrfResult};
+use crate::frf::{self, FrfConfig, FrfResult};
 use crate::modal::{self, FrfForm, ModalResult, OutputFrf, PickConfig};
 
 /// What the FRF step produced.
@@ -112,12 +112,17 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
 
 /// The FRF form peak picking assumes for a measured output, and a warning when the unit did
 /// not say.
-fn pick_form(form: MeasuredForm, output: &str, unit: &str) -> (FrfForm, Option<Warning>) {
+fn pick_form(
+    form: Option<crate::model::FrfForm>,
+    output: &str,
+    unit: &str,
+) -> (FrfForm, Option<Warning>) {
+    use crate::model::FrfForm as Measured;
     match form {
-        MeasuredForm::Receptance => (FrfForm::Receptance, None),
-        MeasuredForm::Mobility => (FrfForm::Mobility, None),
-        MeasuredForm::Accelerance => (FrfForm::Accelerance, None),
-        MeasuredForm::Unknown => (
+        Some(Measured::Receptance) => (FrfForm::Receptance, None),
+        Some(Measured::Mobility) => (FrfForm::Mobility, None),
+        Some(Measured::Accelerance) => (FrfForm::Accelerance, None),
+        None => (
             FrfForm::Accelerance,
             Some(Warning::new(
                 "frf-form-assumed",

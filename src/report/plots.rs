@@ -164,7 +164,9 @@ pub fn frf(r: &crate::frf::FrfResult, modes: Option<&crate::modal::ModalResult>)
     let mut mag = Panel::new(
         format!(
             "H1 magnitude ({})",
-            r.outputs.first().map_or("", |o| o.form.name())
+            r.outputs
+                .first()
+                .map_or("", |o| crate::frf::form::form_name(o.form))
         ),
         Axis::linear("frequency [Hz]"),
         Axis::log(format!("|H1| [{unit}]")),
