@@ -633,3 +633,323 @@ fn signals_tones_chirp_noise() {
         .sum::<f64>();
     assert!(out < 1e-3 * inband, "out-of-band {out} vs {inband}");
 }
+
+// ---- the `model` and `synth` commands ----
+
+fn modalkit(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn json_of(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn cli_model_sdof_json_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = json_of(&modalkit(
+        &[
+            "model",
+            "sdof",
+            "--mass",
+            "49.2e-3",
+            "--stiffness",
+            "857.8",
+            "--damping",
+            "7.8",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["command"], "model sdof");
+    let s = Sdof::new(49.2e-3, 857.8, 7.8).unwrap();
+    assert_eq!(v["natural_frequency_rad_s"].as_f64().unwrap(), s.omega_n());
+    assert_eq!(
+        v["natural_frequency_hz"].as_f64().unwrap(),
+        s.natural_frequency_hz()
+    );
+    assert_eq!(v["zeta"].as_f64().unwrap(), s.zeta());
+    assert_eq!(
+        v["critical_damping"].as_f64().unwrap(),
+        s.critical_damping()
+    );
+    assert_eq!(v["damping_coefficient"].as_f64().unwrap(), 7.8);
+    assert_eq!(v["damped_frequency_rad_s"].as_f64().unwrap(), s.omega_d());
+    assert_eq!(v["damping_case"], "underdamped");
+    // --zeta instead of --damping: c = 2 zeta sqrt(k m).
+    let v = json_of(&modalkit(
+        &[
+            "model",
+            "sdof",
+            "--mass",
+            "3",
+            "--stiffness",
+            "43",
+            "--zeta",
+            "0.0879100",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert!((v["damping_coefficient"].as_f64().unwrap() - 1.99693).abs() < 1e-4);
+    // Overdamped: no log decrement (JSON null, not a bogus number).
+    let v = json_of(&modalkit(
+        &[
+            "model",
+            "sdof",
+            "--mass",
+            "1",
+            "--stiffness",
+            "1",
+            "--zeta",
+            "2",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert_eq!(v["damping_case"], "overdamped");
+    assert!(v["log_decrement"].is_null());
+    assert_eq!(v["damped_frequency_rad_s"], 0.0);
+}
+
+#[test]
+fn cli_model_mdof_modes_max_normalized() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = json_of(&modalkit(
+        &[
+            "model",
+            "mdof",
+            "--mass",
+            "1,0,0;0,3,0;0,0,1",
+            "--stiffness",
+            "3,-3,0;-3,6,-3;0,-3,3",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 3);
+    assert_eq!(modes[0]["natural_frequency_rad_s"], 0.0);
+    assert!(modes[0]["zeta"].is_null());
+    assert_eq!(modes[0]["rigid_body"], true);
+    assert!((modes[1]["natural_frequency_rad_s"].as_f64().unwrap() - 3f64.sqrt()).abs() < 1e-12);
+    let w3 = modes[2]["natural_frequency_rad_s"].as_f64().unwrap();
+    assert!((modes[2]["natural_frequency_hz"].as_f64().unwrap() - w3 / (2.0 * PI)).abs() < 1e-15);
+    for m in modes {
+        let shape: Vec<f64> = m["shape"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let max = shape.iter().fold(f64::MIN, |a, &b| a.max(b));
+        assert!((max - 1.0).abs() < 1e-12, "largest component +1: {shape:?}");
+        assert!(shape.iter().all(|x| x.abs() <= 1.0 + 1e-12));
+    }
+    assert_eq!(modes[1]["shape"][1], 0.0);
+    // Damped (Ex 5.10): zeta from the complex poles.
+    let v = json_of(&modalkit(
+        &[
+            "model",
+            "mdof",
+            "--mass",
+            "2,0;0,1",
+            "--stiffness",
+            "30,-10;-10,10",
+            "--damping",
+            "1.5,-1;-1,1",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert!((v["modes"][0]["zeta"].as_f64().unwrap() - 0.05535).abs() < 1e-4);
+    assert_eq!(v["zeta_method"], "complex_poles");
+}
+
+#[test]
+fn cli_model_mdof_malformed_matrices_exit_2_with_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for (mass, stiffness, damping, expect) in [
+        ("1,0;0", "1,0;0,1", None, "not square"),
+        ("1,0;0,1", "1,2;3,1", None, "not symmetric"),
+        ("1,0;0,-1", "1,0;0,1", None, "not positive definite"),
+        (
+            "1,0;0,1",
+            "1,0,0;0,1,0;0,0,1",
+            None,
+            "3x3 but the mass matrix is 2x2",
+        ),
+        ("1,x;0,1", "1,0;0,1", None, "'x' is not a number"),
+        (
+            "1,0;0,1",
+            "1,0;0,1",
+            Some("1,0;0"),
+            "damping matrix is not square",
+        ),
+        ("1,0;0,1", "-1,0;0,1", None, "not positive semi-definite"),
+        ("", "1", None, "empty"),
+    ] {
+        let mut args = vec!["model", "mdof", "--mass", mass, "--stiffness", stiffness];
+        if let Some(d) = damping {
+            args.extend(["--damping", d]);
+        }
+        let out = modalkit(&args, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{mass} / {stiffness}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("error: "), "{err}");
+        assert!(err.contains(expect), "expected '{expect}' in: {err}");
+        assert!(err.contains("hint:"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn cli_synth_writes_csv_and_wav_with_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = json_of(&modalkit(
+        &[
+            "synth",
+            "hammer",
+            "--masses",
+            "1,1,1",
+            "--springs",
+            "1e4,1e4,1e4",
+            "--zeta",
+            "0.02",
+            "--hit",
+            "1",
+            "--response",
+            "1,3",
+            "--hits",
+            "2",
+            "--spacing",
+            "1",
+            "--fs",
+            "1024",
+            "--seed",
+            "3",
+            "-o",
+            "h.csv",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert_eq!(v["command"], "synth hammer");
+    assert_eq!(v["output"]["format"], "csv");
+    assert_eq!(v["truth"]["modes"].as_array().unwrap().len(), 3);
+    assert_eq!(v["truth"]["hits"].as_array().unwrap().len(), 2);
+    assert_eq!(v["truth"]["response_dofs"], serde_json::json!([1, 3]));
+    let text = std::fs::read_to_string(dir.path().join("h.csv")).unwrap();
+    assert!(
+        text.contains("time[s],force[N],acc1[m/s^2],acc3[m/s^2]"),
+        "{}",
+        &text[..200]
+    );
+    // The written file reads back as the recording the library makes.
+    let (rec, _) = modalkit::io::read(&dir.path().join("h.csv"), &Default::default()).unwrap();
+    let sys = spring_mass_chain(&[1.0, 1.0, 1.0], &[1e4, 1e4, 1e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02])
+        .unwrap();
+    let lib = hammer(
+        &sys,
+        &HammerTest {
+            fs: 1024.0,
+            response_dofs: vec![0, 2],
+            hits: 2,
+            spacing_s: Some(1.0),
+            seed: 3,
+            ..HammerTest::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(rec.len(), lib.recording.len());
+    assert_eq!(rec.channels[2].samples, lib.recording.channels[2].samples);
+
+    // WAV: scaled to full scale with the factors reported.
+    let v = json_of(&modalkit(
+        &[
+            "synth",
+            "decay",
+            "--freq",
+            "12",
+            "--zeta",
+            "0.01",
+            "--x0",
+            "0.002",
+            "--fs",
+            "1000",
+            "--duration",
+            "2",
+            "-o",
+            "d.wav",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    assert_eq!(v["output"]["format"], "wav");
+    let scale = v["output"]["wav_scale"][0].as_f64().unwrap();
+    assert!((scale - 0.002).abs() < 1e-12);
+    assert!((v["truth"]["modes"][0]["zeta"].as_f64().unwrap() - 0.01).abs() < 1e-12);
+    assert!(dir.path().join("d.wav").exists());
+
+    // Whole or nothing: an existing file is refused, a bad extension too, nothing else written.
+    let out = modalkit(
+        &[
+            "synth",
+            "tone",
+            "--freq",
+            "3",
+            "--fs",
+            "5",
+            "--duration",
+            "2",
+            "-o",
+            "d.wav",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
+    let out = modalkit(&["synth", "tone", "--freq", "3", "-o", "t.txt"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("t.txt").exists());
+    let out = modalkit(
+        &[
+            "synth", "hammer", "--freq", "10", "--hit", "2", "-o", "x.csv",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("DOFs 1..=1"));
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn cli_synth_help_has_an_example_for_every_kind() {
+    let dir = tempfile::tempdir().unwrap();
+    for kind in ["tone", "chirp", "noise", "decay", "hammer", "random"] {
+        let out = modalkit(&["synth", kind, "--help"], dir.path());
+        assert!(out.status.success());
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            help.contains(&format!("modalkit synth {kind} ")),
+            "{kind}: {help}"
+        );
+    }
+}

@@ -1,10 +1,252 @@
-//! `modalkit model`.
+//! `modalkit model`: analytic SDOF/MDOF natural frequencies, damping and mode shapes.
 
-use super::common::{Ctx, Outcome};
+use anyhow::bail;
+use serde_json::{Value, json};
+
+use modalkit::model::sdof::log_decrement_from_zeta;
+use modalkit::model::{Mdof, Normalization, Sdof};
+
+use super::common::{Ctx, HintExt, Outcome, json_document, print_json, print_text};
 
 #[derive(Debug, clap::Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Single degree of freedom m x'' + c x' + k x = F: natural and damped frequency, period,
+    /// critical damping, damping ratio and case, log decrement, FRF peak.
+    #[command(after_long_help = "Examples:\n  \
+        modalkit model sdof --mass 49.2e-3 --stiffness 857.8 --damping 7.8\n  \
+        modalkit model sdof --mass 3 --stiffness 43 --zeta 0.0879 --json")]
+    Sdof(SdofArgs),
+    /// Lumped MDOF system M x'' + C x' + K x = F: natural frequencies, modal damping and mode
+    /// shapes (generalized eigenproblem K u = w^2 M u by Cholesky; shapes scaled so the largest
+    /// component is +1).
+    #[command(
+        after_long_help = "Matrices are rows separated by ';', entries by ','.\n\n\
+        Examples:\n  \
+        modalkit model mdof --mass \"9,0;0,1\" --stiffness \"27,-3;-3,3\"\n  \
+        modalkit model mdof --mass \"2,0;0,1\" --stiffness \"30,-10;-10,10\" --damping \"1.5,-1;-1,1\" --json\n  \
+        modalkit model mdof --mass \"1,0;0,1\" --stiffness \"2,-1;-1,2\" --zeta 0.02"
+    )]
+    Mdof(MdofArgs),
+}
 
-pub fn run(_command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    anyhow::bail!("'modalkit model' is not implemented yet")
+#[derive(Debug, clap::Args)]
+pub struct SdofArgs {
+    /// Mass m in kg.
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub mass: f64,
+    /// Stiffness k in N/m.
+    #[arg(long, value_name = "N_PER_M", allow_negative_numbers = true)]
+    pub stiffness: f64,
+    /// Viscous damping coefficient c in kg/s (N s/m). Default 0.
+    #[arg(
+        long,
+        value_name = "C",
+        conflicts_with = "zeta",
+        allow_negative_numbers = true
+    )]
+    pub damping: Option<f64>,
+    /// Damping ratio zeta = c / (2 sqrt(k m)) instead of --damping.
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    pub zeta: Option<f64>,
+    /// Print one JSON document on stdout instead of the text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MdofArgs {
+    /// Mass matrix M in kg: rows separated by ';', entries by ',' (e.g. "2,0;0,1").
+    #[arg(long, value_name = "M11,M12;M21,M22", allow_hyphen_values = true)]
+    pub mass: String,
+    /// Stiffness matrix K in N/m, same layout.
+    #[arg(long, value_name = "K11,K12;K21,K22", allow_hyphen_values = true)]
+    pub stiffness: String,
+    /// Damping matrix C in kg/s, same layout (general viscous damping allowed).
+    #[arg(
+        long,
+        value_name = "C11,C12;C21,C22",
+        allow_hyphen_values = true,
+        conflicts_with = "zeta"
+    )]
+    pub damping: Option<String>,
+    /// Modal damping ratios instead of --damping, one per mode in order of frequency (the last
+    /// repeats), e.g. 0.02 or 0.01,0.02,0.03.
+    #[arg(
+        long,
+        value_name = "Z1,Z2,...",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    pub zeta: Option<Vec<f64>>,
+    /// Print one JSON document on stdout instead of the text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    match command {
+        Command::Sdof(a) => sdof(a),
+        Command::Mdof(a) => mdof(a),
+    }
+}
+
+/// JSON number, or null when not finite (JSON has no infinity).
+fn num(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn sdof(args: &SdofArgs) -> anyhow::Result<Outcome> {
+    let s = match args.zeta {
+        Some(z) => Sdof::with_zeta(args.mass, args.stiffness, z),
+        None => Sdof::new(args.mass, args.stiffness, args.damping.unwrap_or(0.0)),
+    }
+    .hint("give --mass in kg and --stiffness in N/m as positive numbers, damping as 0 or more")?;
+    let zeta = s.zeta();
+    let body = json!({
+        "natural_frequency_rad_s": s.omega_n(),
+        "natural_frequency_hz": s.natural_frequency_hz(),
+        "period_s": s.period_s(),
+        "zeta": zeta,
+        "critical_damping": s.critical_damping(),
+        "damping_coefficient": s.damping_kg_per_s,
+        "damped_frequency_rad_s": s.omega_d(),
+        "damped_frequency_hz": s.damped_frequency_hz(),
+        "damping_case": s.damping_case().as_str(),
+        "log_decrement": num(log_decrement_from_zeta(zeta)),
+        "receptance_peak_frequency_hz": s.peak_frequency_rad_s() / (2.0 * std::f64::consts::PI),
+        "static_compliance_m_per_n": 1.0 / s.stiffness_n_per_m,
+        "poles": s.poles().iter().map(|p| json!({"re": p.re, "im": p.im})).collect::<Vec<_>>(),
+        "units": {"mass": "kg", "stiffness": "N/m", "damping": "kg/s", "frequency": "rad/s and Hz"},
+    });
+    if args.json {
+        let settings = json!({
+            "mass_kg": args.mass,
+            "stiffness_n_per_m": args.stiffness,
+            "damping_kg_per_s": args.damping,
+            "zeta": args.zeta,
+        });
+        print_json(&json_document("model sdof", json!([]), settings, &[], body))?;
+        return Ok(Outcome::Done);
+    }
+    let rows: Vec<(&str, String, &str)> = vec![
+        ("natural frequency", format!("{:.6}", s.omega_n()), "rad/s"),
+        (
+            "natural frequency",
+            format!("{:.6}", s.natural_frequency_hz()),
+            "Hz",
+        ),
+        ("period", format!("{:.6}", s.period_s()), "s"),
+        (
+            "critical damping",
+            format!("{:.6}", s.critical_damping()),
+            "kg/s",
+        ),
+        (
+            "damping coefficient",
+            format!("{:.6}", s.damping_kg_per_s),
+            "kg/s",
+        ),
+        ("damping ratio zeta", format!("{zeta:.6}"), ""),
+        (
+            "damping case",
+            s.damping_case().as_str().replace('_', " "),
+            "",
+        ),
+        ("damped frequency", format!("{:.6}", s.omega_d()), "rad/s"),
+        (
+            "damped frequency",
+            format!("{:.6}", s.damped_frequency_hz()),
+            "Hz",
+        ),
+        (
+            "log decrement",
+            if zeta < 1.0 {
+                format!("{:.6}", log_decrement_from_zeta(zeta))
+            } else {
+                "-".into()
+            },
+            "",
+        ),
+    ];
+    let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let mut out = String::new();
+    for (name, value, unit) in rows {
+        out.push_str(&format!("{name:<width$}  {value:>14} {unit}\n"));
+    }
+    print_text(&out)?;
+    Ok(Outcome::Done)
+}
+
+fn mdof(args: &MdofArgs) -> anyhow::Result<Outcome> {
+    const MATRIX_HINT: &str = "write each matrix as rows separated by ';' and entries by ',', \
+        e.g. --mass \"2,0;0,1\"; all matrices must be square and the same size, M and K \
+        symmetric, M positive definite";
+    let mut sys =
+        Mdof::parse(&args.mass, &args.stiffness, args.damping.as_deref()).hint(MATRIX_HINT)?;
+    if let Some(z) = &args.zeta {
+        sys = sys
+            .with_modal_damping(z)
+            .hint("--zeta takes damping ratios >= 0, e.g. 0.02 or 0.01,0.02")?;
+    }
+    let modes = sys
+        .modes()
+        .hint("the stiffness matrix must be positive semi-definite (a stable structure)")?;
+    if modes.is_empty() {
+        bail!("the model has no degrees of freedom");
+    }
+    let list: Vec<Value> = (0..modes.len())
+        .map(|i| {
+            json!({
+                "mode": i + 1,
+                "natural_frequency_rad_s": modes.natural_frequency_rad_s[i],
+                "natural_frequency_hz": modes.natural_frequency_hz[i],
+                "eigenvalue": modes.eigenvalues[i],
+                "zeta": modes.zeta[i],
+                "rigid_body": modes.rigid_body[i],
+                "shape": modes.shape(i, Normalization::MaxAbs),
+                "shape_mass_normalized": modes.shape(i, Normalization::Mass),
+            })
+        })
+        .collect();
+    if args.json {
+        let settings = json!({
+            "mass": args.mass,
+            "stiffness": args.stiffness,
+            "damping": args.damping,
+            "zeta": args.zeta,
+            "dofs": sys.dofs(),
+        });
+        let body = json!({
+            "modes": list,
+            "shape_normalization": "max_abs (largest component +1); shape_mass_normalized has u^T M u = 1",
+            "zeta_method": modes.zeta_method,
+        });
+        print_json(&json_document("model mdof", json!([]), settings, &[], body))?;
+        return Ok(Outcome::Done);
+    }
+    let mut out = format!(
+        "{:>4}  {:>14}  {:>12}  {:>9}  shape (largest component +1)\n",
+        "mode", "w_n [rad/s]", "f_n [Hz]", "zeta"
+    );
+    for i in 0..modes.len() {
+        let shape = modes
+            .shape(i, Normalization::MaxAbs)
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let zeta = match modes.zeta[i] {
+            Some(z) => format!("{z:.5}"),
+            None => "rigid".into(),
+        };
+        out.push_str(&format!(
+            "{:>4}  {:>14.6}  {:>12.6}  {:>9}  [{shape}]\n",
+            i + 1,
+            modes.natural_frequency_rad_s[i],
+            modes.natural_frequency_hz[i],
+            zeta
+        ));
+    }
+    print_text(&out)?;
+    Ok(Outcome::Done)
 }

@@ -157,8 +157,15 @@ pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {
         Normalization::UnitNorm => sign / u.iter().map(|x| x * x).sum::<f64>().sqrt(),
         Normalization::Mass => sign,
     };
-    u.iter().map(|x| x * scale).collect()
+    // Components at rounding level are nodes: exactly 0 (no "-0.0000" in reports).
+    let node = max_abs * NODE_TOLERANCE;
+    u.iter()
+        .map(|x| if x.abs() <= node { 0.0 } else { x * scale })
+        .collect()
 }
+
+/// A shape component below this times the largest one is rounding noise at a node.
+const NODE_TOLERANCE: f64 = 1e-12;
 
 /// A lumped M, C, K system.
 #[derive(Debug, Clone, PartialEq)]

@@ -172,7 +172,13 @@ pub fn chirp(
     finish(
         spec,
         x,
-        format!("chirp {f0_hz} -> {f1_hz} Hz ({sweep:?})"),
+        format!(
+            "chirp {f0_hz} -> {f1_hz} Hz ({})",
+            match sweep {
+                Sweep::Linear => "linear",
+                Sweep::Logarithmic => "logarithmic",
+            }
+        ),
         truth,
     )
 }
