@@ -95,3 +95,65 @@ fn analytic_three_modes_with_noise() {
         assert!(mac > 0.99, "MAC {mac}");
     }
 }
+
+/// Codes that say a peak may hold more than one mode.
+const MERGE_WARNINGS: [&str; 3] = [
+    "possible-merged-modes",
+    "shape-changes-across-peak",
+    "sdof-fit-poor",
+];
+
+#[test]
+fn close_modes_one_percent_apart_are_resolved_or_warned() {
+    let f = grid(0.05, 4000);
+    let mut rng = Pcg64::seed_from_u64(11);
+    for zeta in [0.001, 0.002, 0.005, 0.01, 0.02] {
+        for n_out in [1usize, 2, 3] {
+            let modes = vec![
+                (100.0, zeta, vec![0.6, 0.8, 0.5]),
+                (101.0, zeta, vec![0.7, -0.4, 0.6]),
+            ];
+            let outputs: Vec<OutputFrf> = (0..n_out)
+                .map(|o| {
+                    let mut h = to_accelerance(&f, modal_receptance(&f, &modes, 0, o));
+                    add_noise(&mut h, 0.002, &mut rng);
+                    OutputFrf::new(format!("x{}", o + 1), FrfForm::Accelerance, h)
+                })
+                .collect();
+            let res = modal::pick_modes(&f, &outputs, &PickConfig::default()).unwrap();
+            let near: Vec<_> = res
+                .modes
+                .iter()
+                .filter(|m| (m.frequency_hz - 100.5).abs() < 5.0)
+                .collect();
+            let codes: Vec<&str> = near
+                .iter()
+                .flat_map(|m| m.warnings.iter().map(|w| w.code.as_str()))
+                .chain(res.warnings.iter().map(|w| w.code.as_str()))
+                .collect();
+            eprintln!(
+                "zeta {zeta} outputs {n_out}: {:?} {codes:?}",
+                near.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+            );
+            match near.len() {
+                2 => {
+                    // Resolved. Within 3 half-power bandwidths the pair must also be flagged.
+                    let bandwidths = 1.0 / (2.0 * zeta * 100.5);
+                    if bandwidths < 2.8 {
+                        assert!(near.iter().all(|m| m
+                            .warnings
+                            .iter()
+                            .any(|w| w.code == "closely-spaced-modes")));
+                    }
+                    assert!((near[0].frequency_hz - 100.0).abs() < 0.1);
+                    assert!((near[1].frequency_hz - 101.0).abs() < 0.1);
+                }
+                1 => assert!(
+                    codes.iter().any(|c| MERGE_WARNINGS.contains(c)),
+                    "zeta {zeta}, {n_out} outputs: one mode without a merge warning: {codes:?}"
+                ),
+                k => panic!("zeta {zeta}, {n_out} outputs: {k} modes near 100.5 Hz"),
+            }
+        }
+    }
+}

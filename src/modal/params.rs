@@ -403,6 +403,16 @@ pub fn estimate(
             ));
         }
     }
+    if let Some((base, h)) = cand.on_mains {
+        warnings.push(Warning::new(
+            "mode-at-mains-frequency",
+            format!(
+                "the mode at {frequency_hz_n:.4} Hz sits on harmonic {h} of {base} Hz mains; \
+                 its peak is wider than a mains line so it is reported as a mode, but check the \
+                 response spectrum for hum"
+            ),
+        ));
+    }
     // Quadrature picking at f_n.
     let raw: Vec<f64> = outputs
         .iter()

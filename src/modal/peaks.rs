@@ -19,6 +19,9 @@ pub const MAINS_RELATIVE_TOLERANCE: f64 = 0.002;
 /// level around it (8 dB: well above the scatter of a Hann-windowed periodogram of a decaying
 /// response, whose chance peaks rarely exceed 7 dB over the local median).
 pub const MAINS_MIN_EXCESS_DB: f64 = 8.0;
+/// A peak on a mains harmonic whose half-power width is below this many lines looks like a
+/// line (a sinusoid through the analysis window: 0.9 lines rectangular, 1.4 Hann), not a mode.
+pub const MAINS_LINE_MAX_WIDTH_LINES: f64 = 2.5;
 /// Half-width of the neighbourhood whose median is the local level for mains lines, Hz.
 const MAINS_NEIGHBOURHOOD_HZ: f64 = 5.0;
 /// At least this many lines on each side form that neighbourhood.
@@ -118,6 +121,9 @@ pub struct Candidate {
     pub noise_db: f64,
     /// Index of the reference output (largest relative response here).
     pub reference: usize,
+    /// The mains harmonic (base Hz, harmonic number) this peak sits on, when it was kept as a
+    /// mode (wider than a mains line, or mains lines asked for).
+    pub on_mains: Option<(f64, u32)>,
 }
 
 /// What detection found.
@@ -239,6 +245,26 @@ pub(crate) fn interpolate_peak(frequency_hz: &[f64], level: &[f64], k: usize) ->
     f + delta * df
 }
 
+/// Half-power width of the indicator peak at `k`, in lines, within `NOISE_WINDOW_LINES`.
+fn peak_width_lines(
+    frequency_hz: &[f64],
+    indicator: &[f64],
+    k: usize,
+    lo: usize,
+    hi: usize,
+) -> Option<f64> {
+    let a = k.saturating_sub(NOISE_WINDOW_LINES).max(lo);
+    let b = (k + NOISE_WINDOW_LINES).min(hi);
+    let hp = crate::damping::half_power_at(
+        frequency_hz.get(a..=b)?,
+        indicator.get(a..=b)?,
+        k - a,
+        crate::damping::SpectrumKind::Magnitude,
+    )
+    .ok()?;
+    Some(hp.bandwidth_hz / hp.df_hz)
+}
+
 /// The mains harmonic within tolerance of `f`, if any.
 pub fn mains_match(f: f64, df_hz: f64, mains_hz: &[f64], max_harmonic: u32) -> Option<(f64, u32)> {
     let mut best: Option<(f64, u32, f64)> = None;
@@ -284,6 +310,7 @@ pub fn detect(
             prominence_db,
             noise_db,
             reference: reference_output(outputs, k, lo, hi),
+            on_mains: None,
         });
     }
     // Most prominent first: they claim their neighbourhood before smaller ripples do.
@@ -292,7 +319,7 @@ pub fn detect(
         .min_separation_hz
         .unwrap_or(super::DEFAULT_MIN_SEPARATION_LINES * df_hz);
     let mut kept: Vec<Candidate> = Vec::new();
-    for c in cands {
+    for mut c in cands {
         let reject = |reason: String, det: &mut Detection| {
             det.rejected.push(RejectedPeak {
                 frequency_hz: c.frequency_hz,
@@ -306,17 +333,25 @@ pub fn detect(
             &config.mains_hz,
             config.mains_max_harmonic,
         ) {
-            det.mains.push(MainsLine {
-                frequency_hz: c.frequency_hz,
-                base_hz: base,
-                harmonic: h,
-                level_db: c.prominence_db,
-                source: "frf".into(),
-                reported_as_mode: config.include_mains,
-            });
-            if !config.include_mains {
-                continue;
+            // Hum is a steady sinusoid: in the FRF it is as narrow as the frequency
+            // resolution. A peak on a mains harmonic but clearly wider is a mode that happens
+            // to sit there.
+            let width_lines = peak_width_lines(frequency_hz, indicator, c.index, lo, hi);
+            let line_like = width_lines.is_none_or(|w| w < MAINS_LINE_MAX_WIDTH_LINES);
+            if line_like {
+                det.mains.push(MainsLine {
+                    frequency_hz: c.frequency_hz,
+                    base_hz: base,
+                    harmonic: h,
+                    level_db: c.prominence_db,
+                    source: "frf".into(),
+                    reported_as_mode: config.include_mains,
+                });
+                if !config.include_mains {
+                    continue;
+                }
             }
+            c.on_mains = Some((base, h));
         }
         let coherence = outputs
             .get(c.reference)
