@@ -345,6 +345,40 @@ pub struct ModalResult {
     pub settings: PickConfig,
 }
 
+impl ModalResult {
+    /// Adds mains lines found in the responses' own spectra (see
+    /// [`peaks::mains_lines_in_spectrum`]): lines already flagged from the FRF are not repeated,
+    /// and a mode on such a line gets a `mode-near-mains-line` warning.
+    pub fn add_spectrum_mains(&mut self, lines: Vec<MainsLine>) {
+        for line in lines {
+            let tol = peaks::MAINS_RELATIVE_TOLERANCE * line.frequency_hz + self.df_hz;
+            for m in &mut self.modes {
+                if (m.frequency_hz - line.frequency_hz).abs() <= tol
+                    && !m.warnings.iter().any(|w| w.code.contains("mains"))
+                {
+                    m.warnings.push(Warning::new(
+                        "mode-near-mains-line",
+                        format!(
+                            "the mode at {:.4} Hz coincides with a mains line ({} x {} Hz) in \
+                             the response spectrum ({}): hum may distort its estimates",
+                            m.frequency_hz, line.harmonic, line.base_hz, line.source
+                        ),
+                    ));
+                }
+            }
+            let known = self
+                .mains
+                .iter()
+                .any(|l| (l.frequency_hz - line.frequency_hz).abs() <= tol);
+            if !known {
+                self.mains.push(line);
+            }
+        }
+        self.mains
+            .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    }
+}
+
 /// Finds the modes in a set of FRFs sharing one frequency grid (Hz, increasing, uniform).
 ///
 /// See the module documentation for the steps and an example.

@@ -6,6 +6,7 @@
 
 pub mod alias;
 pub mod heatmap;
+pub mod modes;
 
 use plotters::prelude::*;
 use thiserror::Error;
