@@ -2,7 +2,10 @@
 
 use std::f64::consts::PI;
 
+use modalkit::frf;
 use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig};
+use modalkit::model::chain::{shear_building, spring_mass_chain};
+use modalkit::model::synth::{Acquisition, HammerTest, hammer};
 use num_complex::Complex64;
 use rand_core::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -265,4 +268,340 @@ fn textbook_example_5_4_shapes_by_quadrature() {
     // The two shapes are distinct: auto-MAC (1/9 - 1)^2 / (10/9)^2 = 0.64 off the diagonal.
     assert!((res.mac[0][1] - 0.64).abs() < 0.01, "{:?}", res.mac);
     assert!((res.mac[0][0] - 1.0).abs() < 1e-12);
+}
+
+/// A synthesized hammer test (model::synth) through the FRF step and peak picking, checked
+/// against the analytic modes: every mode found, no extra ones, f_n within 0.1%, zeta within
+/// 10% where at least 3 lines fall in the half-power band, MAC > 0.99.
+fn hammer_case(system: &modalkit::model::Mdof, test: &HammerTest, frame_s: f64) {
+    let synth = hammer(system, test).unwrap();
+    let outputs: Vec<String> = synth.recording.channels[1..]
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let mut cfg = frf::FrfConfig::new("force", outputs.join(","));
+    cfg.frame_s = Some(frame_s);
+    let res = frf::estimate(&synth.recording, &cfg).unwrap();
+    assert_eq!(res.averages, test.hits);
+    let frfs: Vec<OutputFrf> = res
+        .outputs
+        .iter()
+        .map(|o| {
+            OutputFrf::new(o.name.clone(), o.form, o.h1.clone()).with_coherence(o.coherence.clone())
+        })
+        .collect();
+    let picked = modal::pick_modes(&res.frequency_hz, &frfs, &PickConfig::default()).unwrap();
+    let truth = &synth.truth.modes;
+    eprintln!("rejected {:?} mains {:?}", picked.rejected, picked.mains);
+    for m in &picked.modes {
+        eprintln!(
+            "{:.4} Hz zeta {:?} fit {:?} lines {:?} coh {:?} {:?}",
+            m.frequency_hz,
+            m.zeta,
+            m.zeta_fit,
+            m.half_power.as_ref().map(|h| h.lines_in_band),
+            m.coherence,
+            m.warnings.iter().map(|w| &w.code).collect::<Vec<_>>()
+        );
+    }
+    assert_eq!(
+        picked.modes.len(),
+        truth.len(),
+        "found {:?}, true {:?}",
+        picked
+            .modes
+            .iter()
+            .map(|m| m.frequency_hz)
+            .collect::<Vec<_>>(),
+        truth
+            .iter()
+            .map(|m| m.natural_frequency_hz)
+            .collect::<Vec<_>>()
+    );
+    let mut zeta_checked = 0;
+    for (m, t) in picked.modes.iter().zip(truth) {
+        let rel = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
+        assert!(
+            rel < 1e-3,
+            "f {} vs {}",
+            m.frequency_hz,
+            t.natural_frequency_hz
+        );
+        let shape: Vec<f64> = m.shape.iter().map(|c| c.value).collect();
+        let true_shape: Vec<f64> = test.response_dofs.iter().map(|&d| t.shape[d]).collect();
+        let mac = modal::mac(&shape, &true_shape).unwrap();
+        assert!(mac > 0.99, "MAC {mac} at {} Hz", t.natural_frequency_hz);
+        if let Some(hp) = &m.half_power
+            && hp.lines_in_band >= modalkit::damping::half_power::MIN_LINES_IN_BAND
+        {
+            let (z, zt) = (m.zeta.unwrap(), t.zeta.unwrap());
+            assert!(
+                (z - zt).abs() / zt < 0.1,
+                "zeta {z} vs {zt} at {} Hz",
+                m.frequency_hz
+            );
+            zeta_checked += 1;
+        }
+    }
+    assert!(
+        zeta_checked > 0,
+        "no mode had enough lines for the damping check"
+    );
+}
+
+/// Sensor noise of `rms` in the channel's unit.
+fn noise(rms: f64) -> Acquisition {
+    Acquisition {
+        noise_rms: rms,
+        ..Acquisition::default()
+    }
+}
+
+/// m = 1 kg, k = 2e5 N/m, fixed-free: f_n = 31.7, 88.8, 128.3 Hz; zeta = 2% each.
+fn three_dof_chain() -> modalkit::model::Mdof {
+    spring_mass_chain(&[1.0, 1.0, 1.0], &[2e5, 2e5, 2e5], None)
+        .unwrap()
+        .with_modal_damping(&[0.02, 0.02, 0.02])
+        .unwrap()
+}
+
+#[test]
+fn hammer_three_dof_chain_with_noise() {
+    let system = three_dof_chain();
+    let test = HammerTest {
+        fs: 1024.0,
+        excitation_dof: 0,
+        response_dofs: vec![0, 1, 2],
+        hits: 5,
+        spacing_s: Some(4.0),
+        response: noise(0.05),
+        force: noise(0.05),
+        seed: 3,
+        ..HammerTest::default()
+    };
+    hammer_case(&system, &test, 4.0);
+}
+
+#[test]
+fn hammer_five_storey_shear_building_with_noise() {
+    // Equal storeys, sqrt(k/m) = 2 pi 25 rad/s: f_r = 50 sin((2r-1) pi / 22) Hz = 7.11, 20.77,
+    // 32.75, 42.07, 47.98 Hz; zeta = 2% each. The hammer hits floor 2, where every mode's
+    // peak stands at least 6.9 dB above its troughs in the indicator (at the top floor, mode 5
+    // has only 0.28 of its largest amplitude and its peak barely shows beside mode 4's).
+    let m = 1000.0;
+    let k = m * (2.0 * PI * 25.0f64).powi(2);
+    let system = shear_building(&[m; 5], &[k; 5], None)
+        .unwrap()
+        .with_modal_damping(&[0.02; 5])
+        .unwrap();
+    let test = HammerTest {
+        fs: 256.0,
+        excitation_dof: 1,
+        response_dofs: vec![0, 1, 2, 3, 4],
+        hits: 4,
+        peak_force_n: 2000.0,
+        pulse_duration_s: 0.01,
+        spacing_s: Some(12.0),
+        response: noise(0.002),
+        force: noise(0.5),
+        seed: 5,
+        ..HammerTest::default()
+    };
+    hammer_case(&system, &test, 12.0);
+}
+
+fn modalkit(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn vtb_case1() -> String {
+    format!(
+        "{}/tests/data/real/vtb_analyzer_impact/case1_time.csv",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// The published single-mode circle fit of the case1 analyser FRF (vibration_toolbox docs,
+/// bins 500-1000): 212.0925 Hz.
+const VTB_CASE1_CIRCLE_FIT_HZ: f64 = 212.0925;
+
+#[test]
+fn real_vtb_case1_mode_near_212_hz_and_120_hz_mains() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = vtb_case1();
+    let out = modalkit(
+        &[
+            "modes", &file, "--input", "chan1", "--output", "chan2", "--json",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["schema_version"], 1);
+    assert_eq!(doc["command"], "modes");
+    let modes = doc["modes"].as_array().unwrap();
+    let freqs: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    // Within a sixth of a line (df = 0.3125 Hz) of the published circle fit.
+    let near = freqs
+        .iter()
+        .find(|f| (*f - VTB_CASE1_CIRCLE_FIT_HZ).abs() < 0.05)
+        .unwrap_or_else(|| panic!("no mode near 212.09 Hz in {freqs:?}"));
+    eprintln!("case1 mode {near} Hz (published {VTB_CASE1_CIRCLE_FIT_HZ})");
+    for m in modes {
+        for key in [
+            "frequency_hz",
+            "zeta",
+            "method",
+            "magnitude",
+            "coherence",
+            "shape",
+        ] {
+            assert!(m.get(key).is_some(), "mode lacks {key}");
+        }
+    }
+    assert!(freqs.iter().all(|f| (f - 120.0).abs() > 1.0), "{freqs:?}");
+    let mains = doc["mains"].as_array().unwrap();
+    assert!(
+        mains.iter().any(
+            |l| (l["frequency_hz"].as_f64().unwrap() - 120.0).abs() < 0.5
+                && l["base_hz"] == 60.0
+                && l["harmonic"] == 2
+                && l["reported_as_mode"] == false
+        ),
+        "{mains:?}"
+    );
+    assert!(
+        doc["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"] == "mains-line")
+    );
+    assert!(doc["mac"].is_array());
+}
+
+#[test]
+fn cli_on_frf_csv_matches_library_and_compares_with_baseline() {
+    let dir = tempfile::tempdir().unwrap();
+    let system = three_dof_chain();
+    let test = HammerTest {
+        fs: 1024.0,
+        response_dofs: vec![0, 1, 2],
+        hits: 3,
+        spacing_s: Some(4.0),
+        seed: 9,
+        ..HammerTest::default()
+    };
+    let synth = hammer(&system, &test).unwrap();
+    let mut cfg = frf::FrfConfig::new("force", "all");
+    cfg.frame_s = Some(4.0);
+    let res = frf::estimate(&synth.recording, &cfg).unwrap();
+    let csv = dir.path().join("chain.frf.csv");
+    std::fs::write(&csv, res.to_csv()).unwrap();
+    let out = modalkit(
+        &["modes", "chain.frf.csv", "--json", "--plot", "modes.svg"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["settings"]["source"], "frf-csv");
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 3);
+    for (m, t) in modes.iter().zip(&synth.truth.modes) {
+        let f = m["frequency_hz"].as_f64().unwrap();
+        assert!((f - t.natural_frequency_hz).abs() / t.natural_frequency_hz < 1e-3);
+        assert_eq!(m["shape"].as_array().unwrap().len(), 3);
+    }
+    let mac = doc["mac"].as_array().unwrap();
+    assert!((mac[0][0].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert!(mac[0][1].as_f64().unwrap() < 0.2, "{mac:?}");
+    let svg = std::fs::read_to_string(dir.path().join("modes.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("mode 3"));
+    // The result as a baseline for itself: no shift, MAC 1, nothing flagged.
+    std::fs::write(dir.path().join("base.json"), &out.stdout).unwrap();
+    let out = modalkit(
+        &["modes", "chain.frf.csv", "--json", "--compare", "base.json"],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for c in doc["comparison"].as_array().unwrap() {
+        assert_eq!(c["flagged"], false);
+        assert!(c["frequency_shift_hz"].as_f64().unwrap().abs() < 1e-12);
+        assert!((c["mac"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    }
+    // The plot is not overwritten without --force.
+    let out = modalkit(
+        &["modes", "chain.frf.csv", "--plot", "modes.svg"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn cli_errors_say_what_and_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = vtb_case1();
+    // Recordings need the channels.
+    let out = modalkit(&["modes", &file], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("error: ") && err.contains("hint: "),
+        "{err}"
+    );
+    // An unknown channel lists the channels there are.
+    let out = modalkit(
+        &["modes", &file, "--input", "chan1", "--output", "acc9"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("chan2"), "{err}");
+    assert!(!err.contains("panicked"));
+    // Inverted range.
+    let out = modalkit(
+        &[
+            "modes", &file, "--input", "chan1", "--output", "chan2", "--fmin", "300", "--fmax",
+            "100",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    // A baseline that is not a modes result.
+    std::fs::write(dir.path().join("bad.json"), "{\"x\": 1}").unwrap();
+    let out = modalkit(
+        &[
+            "modes",
+            &file,
+            "--input",
+            "chan1",
+            "--output",
+            "chan2",
+            "--compare",
+            "bad.json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("modes"));
 }

@@ -76,85 +76,27 @@ pub enum ModalError {
     BadSetting { name: &'static str, reason: String },
 }
 
-/// Which quantity an FRF relates to the force (the output's unit decides it: m over N is
-/// receptance, m/s over N mobility, m/s^2 over N accelerance).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FrfForm {
-    /// Displacement over force, X/F.
-    Receptance,
-    /// Velocity over force, j w X/F.
-    Mobility,
-    /// Acceleration over force, -w^2 X/F.
-    Accelerance,
-}
+/// Which quantity an FRF relates to the force (from the output's unit; see [`crate::frf::form`]).
+/// An `Unknown` form (e.g. volts) is used as measured, taken as receptance.
+pub use crate::frf::FrfForm;
 
-impl FrfForm {
-    /// The name used in JSON and messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            FrfForm::Receptance => "receptance",
-            FrfForm::Mobility => "mobility",
-            FrfForm::Accelerance => "accelerance",
+/// `values` (in form `from`, on `frequency_hz`) converted to form `to`; an `Unknown` form is
+/// taken as receptance, so the values pass through unchanged.
+pub(crate) fn in_form(
+    values: &[Complex64],
+    frequency_hz: &[f64],
+    from: FrfForm,
+    to: FrfForm,
+) -> Vec<Complex64> {
+    let known = |f: FrfForm| {
+        if f == FrfForm::Unknown {
+            FrfForm::Receptance
+        } else {
+            f
         }
-    }
-
-    /// Converts a value of this form at `frequency_hz` to receptance. At 0 Hz mobility and
-    /// accelerance carry no displacement information and give NaN.
-    ///
-    /// ```
-    /// use modalkit::modal::FrfForm;
-    /// use num_complex::Complex64;
-    /// let w = 2.0 * std::f64::consts::PI * 5.0;
-    /// let x = Complex64::new(0.0, -1.0);
-    /// let a = x * -(w * w);
-    /// assert!((FrfForm::Accelerance.to_receptance(a, 5.0) - x).norm() < 1e-12);
-    /// ```
-    pub fn to_receptance(self, value: Complex64, frequency_hz: f64) -> Complex64 {
-        let w = 2.0 * std::f64::consts::PI * frequency_hz;
-        match self {
-            FrfForm::Receptance => value,
-            _ if w == 0.0 => Complex64::new(f64::NAN, f64::NAN),
-            FrfForm::Mobility => value / Complex64::new(0.0, w),
-            FrfForm::Accelerance => value / -(w * w),
-        }
-    }
-
-    /// Converts a value of this form at `frequency_hz` to mobility (velocity over force).
-    pub fn to_mobility(self, value: Complex64, frequency_hz: f64) -> Complex64 {
-        let w = 2.0 * std::f64::consts::PI * frequency_hz;
-        match self {
-            FrfForm::Mobility => value,
-            FrfForm::Receptance => value * Complex64::new(0.0, w),
-            _ if w == 0.0 => Complex64::new(f64::NAN, f64::NAN),
-            FrfForm::Accelerance => value / Complex64::new(0.0, w),
-        }
-    }
-
-    /// The form measured by a response in `unit` (per force): displacement units give
-    /// receptance, velocity mobility, acceleration (m/s^2, g) accelerance. `None` when the unit
-    /// does not say.
-    ///
-    /// ```
-    /// use modalkit::modal::FrfForm;
-    /// assert_eq!(FrfForm::from_response_unit("m/s^2"), Some(FrfForm::Accelerance));
-    /// assert_eq!(FrfForm::from_response_unit("g"), Some(FrfForm::Accelerance));
-    /// assert_eq!(FrfForm::from_response_unit("mm"), Some(FrfForm::Receptance));
-    /// assert_eq!(FrfForm::from_response_unit("V"), None);
-    /// ```
-    pub fn from_response_unit(unit: &str) -> Option<FrfForm> {
-        let u = unit.trim().to_ascii_lowercase().replace(' ', "");
-        // A ratio unit such as "m/s^2/N" is judged by its numerator.
-        let u = u.strip_suffix("/n").unwrap_or(&u);
-        match u {
-            "m/s^2" | "m/s2" | "m/s²" | "g" | "mm/s^2" | "mm/s2" | "in/s^2" | "in/s2" => {
-                Some(FrfForm::Accelerance)
-            }
-            "m/s" | "mm/s" | "in/s" | "um/s" => Some(FrfForm::Mobility),
-            "m" | "mm" | "um" | "µm" | "in" | "mil" => Some(FrfForm::Receptance),
-            _ => None,
-        }
-    }
+    };
+    crate::frf::convert(values, frequency_hz, known(from), known(to))
+        .unwrap_or_else(|| values.to_vec())
 }
 
 /// One measured FRF: response point `name` over the common input, on the common grid.

@@ -7,9 +7,11 @@ use num_complex::Complex64;
 
 use super::peaks::Candidate;
 use super::shapes::{self, ShapeComponent};
-use super::{CLOSE_MODES_BANDWIDTHS, FrequencyMethod, Mode, OutputFrf, PickConfig};
+use super::{
+    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, OutputFrf, PickConfig, in_form,
+};
 use crate::Warning;
-use crate::damping::{self, SpectrumKind};
+use crate::damping::{self, HalfPower, SpectrumKind};
 
 /// The local fit spans this many half-power bandwidths on each side of the peak: enough lines
 /// to pin the pole, little enough that neighbouring modes stay out.
@@ -35,6 +37,11 @@ const TWO_MODE_IMPROVEMENT: f64 = 5.0;
 const SHAPE_CONSISTENCY_MAC: f64 = 0.9;
 /// Half-power and fit damping differing by more than this fraction get a warning.
 const ZETA_DISAGREEMENT: f64 = 0.3;
+/// Only outputs whose normalized shape component reaches this size are candidates for the
+/// half-power reference (a point near a node shows the mode too weakly).
+const DAMPING_REFERENCE_MIN_SHAPE: f64 = 0.3;
+/// Lines searched on each side of the indicator peak for the quadrature peak.
+const QUADRATURE_PEAK_SEARCH_LINES: usize = 2;
 /// dB to natural-log amplitude: 20 / ln(10).
 const DB_PER_NEPER: f64 = 8.685_889_638_065_035;
 
@@ -206,6 +213,58 @@ pub(crate) fn value_at(frequency_hz: &[f64], values: &[Complex64], f: f64) -> Co
     values[k - 1] * (1.0 - t) + values[k] * t
 }
 
+/// Half-power on the quadrature (dissipative) part of `output` around line `k`, confined to
+/// halfway to the neighbouring peaks: q = Re(mobility) = -w Im(receptance), signed so it is
+/// positive at the peak. For one mode q = c |Y|^2, so q falls to half its peak exactly where
+/// |Y| falls to peak / sqrt(2): the same half-power points, zeta = (f2 - f1) / (2 f_n) exact,
+/// while neighbouring modes add to q only through their own small damping (their real-part
+/// tails, which bias |H|, do not enter).
+fn half_power_on(
+    frequency_hz: &[f64],
+    output: &OutputFrf,
+    k: usize,
+    limits: Neighbours,
+) -> Option<HalfPower> {
+    let n = frequency_hz.len();
+    let re_mobility: Vec<f64> =
+        in_form(&output.values, frequency_hz, output.form, FrfForm::Mobility)
+            .iter()
+            .map(|v| if v.re.is_finite() { v.re } else { 0.0 })
+            .collect();
+    let window = (k
+        .saturating_sub(QUADRATURE_PEAK_SEARCH_LINES)
+        .max(limits.lo_limit + 1)
+        ..=(k + QUADRATURE_PEAK_SEARCH_LINES).min(limits.hi_limit.saturating_sub(1)))
+        .filter(|&j| j > 0 && j + 1 < n);
+    let k_q = window
+        .max_by(|&a, &b| re_mobility[a].abs().total_cmp(&re_mobility[b].abs()))
+        .unwrap_or(k);
+    let sign = re_mobility.get(k_q).map_or(1.0, |v| v.signum());
+    let quadrature: Vec<f64> = re_mobility.iter().map(|v| (v * sign).max(0.0)).collect();
+    // 0 Hz holds no mobility when the FRF is accelerance.
+    let first_positive = frequency_hz.iter().position(|&f| f > 0.0).unwrap_or(0);
+    let (lo, hi) = (
+        limits.lo_limit.max(first_positive),
+        limits.hi_limit.min(n - 1),
+    );
+    damping::half_power_at(
+        frequency_hz.get(lo..=hi)?,
+        quadrature.get(lo..=hi)?,
+        k_q.saturating_sub(lo),
+        SpectrumKind::Power,
+    )
+    .ok()
+}
+
+/// Receptance of `o` at `f`, interpolated between lines.
+fn receptance_at(frequency_hz: &[f64], o: &OutputFrf, f: f64) -> Complex64 {
+    let v = value_at(frequency_hz, &o.values, f);
+    in_form(&[v], &[f], o.form, FrfForm::Receptance)
+        .first()
+        .copied()
+        .unwrap_or(v)
+}
+
 /// Estimates one mode's parameters around a detected peak.
 pub fn estimate(
     frequency_hz: &[f64],
@@ -217,47 +276,10 @@ pub fn estimate(
     let mut warnings = Vec::new();
     let n = frequency_hz.len();
     let df = frequency_hz.get(1).map_or(1.0, |f1| f1 - frequency_hz[0]);
-    let reference = outputs.get(cand.reference).unwrap_or(&outputs[0]);
-    let mobility: Vec<f64> = reference
-        .values
-        .iter()
-        .zip(frequency_hz)
-        .map(|(&v, &f)| reference.form.to_mobility(v, f).norm())
-        .collect();
-    // The mobility maximum may sit a line away from the indicator's (accelerance and
-    // receptance peaks are shifted from f_n by zeta^2 terms).
-    let search = 2;
-    let k_mob = (cand.index.saturating_sub(search).max(limits.lo_limit + 1)
-        ..=(cand.index + search).min(limits.hi_limit.saturating_sub(1)))
-        .filter(|&k| k > 0 && k + 1 < n)
-        .max_by(|&a, &b| mobility[a].total_cmp(&mobility[b]))
-        .unwrap_or(cand.index);
-    // Half-power on the reference's mobility, confined to halfway to the neighbouring peaks.
-    // (0 Hz holds no mobility when the FRF is accelerance.)
-    let first_positive = frequency_hz.iter().position(|&f| f > 0.0).unwrap_or(0);
-    let (lo, hi) = (
-        limits.lo_limit.max(first_positive),
-        limits.hi_limit.min(n - 1),
-    );
-    let half_power = damping::half_power_at(
-        &frequency_hz[lo..=hi],
-        &mobility[lo..=hi],
-        k_mob.saturating_sub(lo),
-        SpectrumKind::Magnitude,
-    )
-    .ok();
-    if half_power.is_none() {
-        warnings.push(Warning::new(
-            "half-power-not-found",
-            format!(
-                "near {:.4} Hz the mobility does not fall to peak/sqrt(2) on both sides before \
-                 the neighbouring peak or the band edge: no half-power damping",
-                cand.frequency_hz
-            ),
-        ));
-    }
+    let detection_ref = outputs.get(cand.reference).unwrap_or(&outputs[0]);
+    let half_power_0 = half_power_on(frequency_hz, detection_ref, cand.index, limits);
     // Band for the local fit.
-    let bw = half_power
+    let bw = half_power_0
         .as_ref()
         .map_or(0.0, |hp| hp.bandwidth_hz)
         .max(0.0);
@@ -274,11 +296,12 @@ pub fn estimate(
     let receptances: Vec<Vec<Complex64>> = outputs
         .iter()
         .map(|o| {
-            o.values[fit_lo..=fit_hi]
-                .iter()
-                .zip(band_f)
-                .map(|(&v, &f)| o.form.to_receptance(v, f))
-                .collect()
+            in_form(
+                &o.values[fit_lo..=fit_hi],
+                band_f,
+                o.form,
+                FrfForm::Receptance,
+            )
         })
         .collect();
     let fit = rational_fit(&omega, &receptances, 1);
@@ -289,10 +312,6 @@ pub fn estimate(
         (fn_hz > band.0 && fn_hz < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
             .then_some((fn_hz, z, f.residual))
     });
-    let hp_zeta = half_power.as_ref().map(|h| h.zeta);
-    if let Some(hp) = &half_power {
-        warnings.extend(hp.warnings.iter().cloned());
-    }
     let (frequency_hz_n, method) = if let Some((fn_hz, _, _)) = fit_pole {
         (fn_hz, FrequencyMethod::SdofFit)
     } else if let Some(f) = phase_crossing(
@@ -301,15 +320,62 @@ pub fn estimate(
     ) {
         (f, FrequencyMethod::PhaseCrossing)
     } else {
-        let z = hp_zeta.unwrap_or(0.0);
+        let z = half_power_0.as_ref().map_or(0.0, |h| h.zeta);
         let r = (1.0 - 2.0 * z * z).max(f64::MIN_POSITIVE).sqrt();
-        let f = match reference.form {
-            super::FrfForm::Receptance => cand.frequency_hz / r,
-            super::FrfForm::Mobility => cand.frequency_hz,
-            super::FrfForm::Accelerance => cand.frequency_hz * r,
+        let f = match detection_ref.form {
+            FrfForm::Receptance | FrfForm::Unknown => cand.frequency_hz / r,
+            FrfForm::Mobility => cand.frequency_hz,
+            FrfForm::Accelerance => cand.frequency_hz * r,
         };
         (f, FrequencyMethod::PeakInterpolation)
     };
+    // Quadrature picking at f_n: the imaginary part of receptance across the outputs.
+    let at_fn: Vec<Complex64> = outputs
+        .iter()
+        .map(|o| receptance_at(frequency_hz, o, frequency_hz_n))
+        .collect();
+    let raw: Vec<f64> = at_fn.iter().map(|v| v.im).collect();
+    let normalized = shapes::normalize_shape(&raw);
+    // Half-power is taken where this mode dominates the response most (its quadrature share
+    // |Im H| / |H| at f_n is largest among points that move at least a little in this mode):
+    // there the neighbours' tails distort the peak least.
+    let damping_ref_index = normalized
+        .iter()
+        .zip(&at_fn)
+        .enumerate()
+        .filter(|(_, (s, _))| s.abs() >= DAMPING_REFERENCE_MIN_SHAPE)
+        .map(|(i, (_, v))| {
+            (
+                i,
+                if v.norm() > 0.0 {
+                    v.im.abs() / v.norm()
+                } else {
+                    0.0
+                },
+            )
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(cand.reference, |(i, _)| i);
+    let reference = outputs.get(damping_ref_index).unwrap_or(detection_ref);
+    let half_power = if damping_ref_index == cand.reference {
+        half_power_0
+    } else {
+        half_power_on(frequency_hz, reference, cand.index, limits)
+    };
+    if half_power.is_none() {
+        warnings.push(Warning::new(
+            "half-power-not-found",
+            format!(
+                "near {:.4} Hz the mobility of '{}' does not fall to peak/sqrt(2) on both \
+                 sides before the neighbouring peak or the band edge: no half-power damping",
+                cand.frequency_hz, reference.name
+            ),
+        ));
+    }
+    let hp_zeta = half_power.as_ref().map(|h| h.zeta);
+    if let Some(hp) = &half_power {
+        warnings.extend(hp.warnings.iter().cloned());
+    }
     // Damping, corrected for an exponential window.
     let mut correct = |label: &str, z: f64| -> Option<f64> {
         let Some(tau) = config.exponential_tau_s else {
@@ -381,22 +447,21 @@ pub fn estimate(
     if let Some(hp) = &half_power
         && outputs.len() >= 2
     {
-        let at = |f: f64| -> Vec<Complex64> {
+        // The quadrature parts: one mode gives the same pattern at both points, while the
+        // neighbours' real-part tails, which differ across points, stay out.
+        let at = |f: f64| -> Vec<f64> {
             outputs
                 .iter()
-                .map(|o| {
-                    o.form
-                        .to_receptance(value_at(frequency_hz, &o.values, f), f)
-                })
+                .map(|o| receptance_at(frequency_hz, o, f).im)
                 .collect()
         };
-        if let Some(m) = shapes::mac_complex(&at(hp.f1_hz), &at(hp.f2_hz))
+        if let Some(m) = shapes::mac(&at(hp.f1_hz), &at(hp.f2_hz))
             && m < SHAPE_CONSISTENCY_MAC
         {
             warnings.push(Warning::new(
                 "shape-changes-across-peak",
                 format!(
-                    "the response pattern at the two half-power points of the peak at {:.4} Hz \
+                    "the quadrature pattern at the two half-power points of the peak at {:.4} Hz \
                      differs (MAC {m:.3}): more than one mode is likely there",
                     cand.frequency_hz
                 ),
@@ -413,21 +478,9 @@ pub fn estimate(
             ),
         ));
     }
-    // Quadrature picking at f_n.
-    let raw: Vec<f64> = outputs
-        .iter()
-        .map(|o| {
-            o.form
-                .to_receptance(
-                    value_at(frequency_hz, &o.values, frequency_hz_n),
-                    frequency_hz_n,
-                )
-                .im
-        })
-        .collect();
     let shape: Vec<ShapeComponent> = outputs
         .iter()
-        .zip(shapes::normalize_shape(&raw))
+        .zip(normalized)
         .map(|(o, value)| ShapeComponent {
             output: o.name.clone(),
             value,

@@ -22,6 +22,9 @@ pub const MAINS_MIN_EXCESS_DB: f64 = 8.0;
 /// A peak on a mains harmonic whose half-power width is below this many lines looks like a
 /// line (a sinusoid through the analysis window: 0.9 lines rectangular, 1.4 Hann), not a mode.
 pub const MAINS_LINE_MAX_WIDTH_LINES: f64 = 2.5;
+/// Highest harmonic accepted on its own in a response spectrum (hum shows its fundamental or
+/// the second harmonic, rectifier ripple, first; a lone 10th harmonic is a chance peak).
+const MAINS_LONE_HARMONIC_MAX: u32 = 2;
 /// Half-width of the neighbourhood whose median is the local level for mains lines, Hz.
 const MAINS_NEIGHBOURHOOD_HZ: f64 = 5.0;
 /// At least this many lines on each side form that neighbourhood.
@@ -482,6 +485,12 @@ pub fn mains_lines_in_spectrum(
             }
         }
     }
+    // A lone high harmonic without its family is more likely a chance peak than hum: keep a
+    // line when it is the fundamental or second harmonic, or when its family shows others.
+    let family =
+        |base: f64, lines: &[MainsLine]| lines.iter().filter(|l| l.base_hz == base).count();
+    let snapshot = lines.clone();
+    lines.retain(|l| l.harmonic <= MAINS_LONE_HARMONIC_MAX || family(l.base_hz, &snapshot) >= 2);
     lines.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     lines
 }
