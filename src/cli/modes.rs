@@ -150,17 +150,19 @@ fn modal_outputs(res: &FrfResult, est: Estimator, warnings: &mut Vec<Warning>) -
     res.outputs
         .iter()
         .map(|o| {
-            if o.form == FrfForm::Unknown {
+            let form = o.form.unwrap_or(FrfForm::Accelerance);
+            if o.form.is_none() {
                 warnings.push(Warning::new(
                     "frf-form-unknown",
                     format!(
-                        "output '{}' has unit '{}', not a motion unit: its FRF is used as \
-                         measured (taken as receptance for the half-power and quadrature steps)",
+                        "output '{}' has unit '{}', not a motion unit: peak picking assumes an \
+                         accelerometer (accelerance); frequencies hardly depend on it, shape \
+                         signs and damping slightly do. Give the unit (CSV header or --units)",
                         o.name, o.unit
                     ),
                 ));
             }
-            let frf = OutputFrf::new(o.name.clone(), o.form, o.h(est).to_vec());
+            let frf = OutputFrf::new(o.name.clone(), form, o.h(est).to_vec());
             if informative {
                 frf.with_coherence(o.coherence.clone())
             } else {
@@ -284,7 +286,7 @@ fn frf_settings_json(res: &FrfResult) -> Value {
         "averages": res.averages,
         "df_hz": res.df_hz(),
         "exponential_tau_s": res.settings.exponential.map(|e| e.tau_s),
-        "forms": res.outputs.iter().map(|o| json!({"output": o.name, "form": o.form.name(), "unit": o.frf_unit})).collect::<Vec<_>>(),
+        "forms": res.outputs.iter().map(|o| json!({"output": o.name, "form": o.form.map(modal::form_name), "unit": o.frf_unit})).collect::<Vec<_>>(),
     })
 }
 

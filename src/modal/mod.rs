@@ -76,27 +76,28 @@ pub enum ModalError {
     BadSetting { name: &'static str, reason: String },
 }
 
-/// Which quantity an FRF relates to the force (from the output's unit; see [`crate::frf::form`]).
-/// An `Unknown` form (e.g. volts) is used as measured, taken as receptance.
-pub use crate::frf::FrfForm;
+/// Which quantity an FRF relates to the force (the output's unit decides it; see
+/// [`crate::frf::form`]). For a response whose unit is not a motion unit (e.g. volts) the caller
+/// chooses; `modalkit modes` assumes an accelerometer (accelerance) and says so.
+pub use crate::model::FrfForm;
 
-/// `values` (in form `from`, on `frequency_hz`) converted to form `to`; an `Unknown` form is
-/// taken as receptance, so the values pass through unchanged.
+/// `values` (in form `from`, on `frequency_hz`) converted to form `to`.
 pub(crate) fn in_form(
     values: &[Complex64],
     frequency_hz: &[f64],
     from: FrfForm,
     to: FrfForm,
 ) -> Vec<Complex64> {
-    let known = |f: FrfForm| {
-        if f == FrfForm::Unknown {
-            FrfForm::Receptance
-        } else {
-            f
-        }
-    };
-    crate::frf::convert(values, frequency_hz, known(from), known(to))
-        .unwrap_or_else(|| values.to_vec())
+    crate::frf::convert(values, frequency_hz, from, to)
+}
+
+/// The form's name as in JSON (`receptance`, `mobility`, `accelerance`).
+pub fn form_name(form: FrfForm) -> &'static str {
+    match form {
+        FrfForm::Receptance => "receptance",
+        FrfForm::Mobility => "mobility",
+        FrfForm::Accelerance => "accelerance",
+    }
 }
 
 /// One measured FRF: response point `name` over the common input, on the common grid.

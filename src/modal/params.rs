@@ -323,7 +323,7 @@ pub fn estimate(
         let z = half_power_0.as_ref().map_or(0.0, |h| h.zeta);
         let r = (1.0 - 2.0 * z * z).max(f64::MIN_POSITIVE).sqrt();
         let f = match detection_ref.form {
-            FrfForm::Receptance | FrfForm::Unknown => cand.frequency_hz / r,
+            FrfForm::Receptance => cand.frequency_hz / r,
             FrfForm::Mobility => cand.frequency_hz,
             FrfForm::Accelerance => cand.frequency_hz * r,
         };
