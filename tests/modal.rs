@@ -287,7 +287,8 @@ fn hammer_case(system: &modalkit::model::Mdof, test: &HammerTest, frame_s: f64) 
         .outputs
         .iter()
         .map(|o| {
-            OutputFrf::new(o.name.clone(), o.form.unwrap(), o.h1.clone()).with_coherence(o.coherence.clone())
+            OutputFrf::new(o.name.clone(), o.form.unwrap(), o.h1.clone())
+                .with_coherence(o.coherence.clone())
         })
         .collect();
     let picked = modal::pick_modes(&res.frequency_hz, &frfs, &PickConfig::default()).unwrap();
