@@ -1,8 +1,6 @@
 //! What the subcommands share: loading inputs, the JSON envelope, atomic output files and
 //! errors with hints.
 
-#![allow(dead_code)] // Until every command uses the shared helpers; remove then.
-
 use std::fmt;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

@@ -14,6 +14,9 @@ use crate::recording::split_name_unit;
 /// depend on the file length).
 const PRESCAN_ROWS: usize = 16_384;
 
+/// ... and at most this many samples (all channels), so wide files stay small too.
+const PRESCAN_SAMPLES: usize = 1 << 20;
+
 /// Bytes at the start of the file checked for binary content.
 const SNIFF_BYTES: usize = 8192;
 
@@ -531,7 +534,8 @@ impl<R: BufRead> CsvSource<R> {
         let mut times = Vec::new();
         let mut lines = Vec::new();
         let mut rows = 0usize;
-        while rows < PRESCAN_ROWS && src.next_row()? {
+        let prescan_rows = PRESCAN_ROWS.min(PRESCAN_SAMPLES / nch.max(1)).max(2);
+        while rows < prescan_rows && src.next_row()? {
             rows += 1;
             if src.has_time {
                 times.push(src.row[0] * src.time_to_s);
