@@ -729,6 +729,38 @@ mod commands {
     }
 
     #[test]
+    fn psd_reports_a_non_finite_sample_instead_of_a_nan_spectrum() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("nan.wav");
+        let spec = hound::WavSpec {
+            channels: 1,
+            sample_rate: 1000,
+            bits_per_sample: 32,
+            sample_format: hound::SampleFormat::Float,
+        };
+        let mut w = hound::WavWriter::create(&path, spec).unwrap();
+        for n in 0..200_000 {
+            // past the first streaming block, so the error comes from the analysing thread
+            w.write_sample(if n == 150_000 {
+                f32::NAN
+            } else {
+                (n as f32 * 0.01).sin()
+            })
+            .unwrap();
+        }
+        w.finalize().unwrap();
+        let out = run(&["psd", path.to_str().unwrap(), "--json"], dir.path());
+        assert_eq!(out.status.code(), Some(2));
+        assert!(out.stdout.is_empty());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains("150000") && err.contains("ch1"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+
+    #[test]
     fn autocorr_json_fields_and_values() {
         let dir = tempfile::tempdir().unwrap();
         let csv = write_csv(dir.path());

@@ -45,6 +45,11 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    // The input's sha256 (for --json) is computed on another thread while the spectra are.
+    let hashing = args.json.then(|| {
+        let path = args.file.clone();
+        std::thread::spawn(move || describe_input(&path))
+    });
     let cross = args.cross;
     let mut s = stream_through(
         &args.file,
@@ -69,8 +74,10 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         let svg = plot_svg(cs, &s.names)?;
         write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
-    if args.json {
-        let input = describe_input(&args.file)?;
+    if let Some(hashing) = hashing {
+        let input = hashing
+            .join()
+            .map_err(|_| anyhow::anyhow!("internal error: the hashing thread panicked"))??;
         let mut settings = settings_json(&cs.settings);
         settings["channel"] = json!(args.channel);
         settings["cross"] = json!(args.cross);

@@ -218,24 +218,15 @@ pub fn stream_through(
         .map(|&i| info.channels[i].unit.clone())
         .collect();
     let mut analyzer = make(fs, selected.len(), &cfg)?.with_units(&units);
-    let mut samples = 0u64;
-    if let Some(data) = held {
+    let samples = if let Some(data) = held {
         let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
         analyzer.push_channels(&picked)?;
-        samples = data.first().map_or(0, |d| d.len() as u64);
+        data.first().map_or(0, |d| d.len() as u64)
     } else {
-        loop {
-            let got = src
-                .read_block(&mut block, STREAM_BLOCK_FRAMES)
-                .map_err(with_io_hint)?;
-            if got == 0 {
-                break;
-            }
-            let picked: Vec<&[f64]> = selected.iter().map(|&i| block[i].as_slice()).collect();
-            analyzer.push_channels(&picked)?;
-            samples += got as u64;
-        }
-    }
+        let (a, n) = pipeline(src.as_mut(), block, analyzer, &selected)?;
+        analyzer = a;
+        n
+    };
     warnings.extend(src.warnings());
     if analyzer.segments() == 0 {
         return Err(anyhow::anyhow!(
@@ -253,6 +244,79 @@ pub fn stream_through(
         sample_rate_hz: fs,
         samples,
         warnings,
+    })
+}
+
+/// Blocks in flight between the reading thread and the analysing thread: enough to keep both
+/// busy, few enough to keep memory at a few blocks.
+const PIPELINE_DEPTH: usize = 2;
+
+/// Reads blocks on this thread while another pushes them through the analyzer, so reading
+/// and FFTs overlap on two cores. Blocks are recycled; the pushes happen in file order, so
+/// the result is bit-identical to a single-threaded pass.
+fn pipeline(
+    src: &mut dyn modalkit::io::FrameSource,
+    first_block: Vec<Vec<f64>>,
+    mut analyzer: modalkit::spectral::WelchAnalyzer,
+    selected: &[usize],
+) -> anyhow::Result<(modalkit::spectral::WelchAnalyzer, u64)> {
+    use std::sync::mpsc;
+
+    use super::common::with_io_hint;
+
+    let all = first_block.len();
+    std::thread::scope(|scope| {
+        let (full_tx, full_rx) = mpsc::sync_channel::<Vec<Vec<f64>>>(PIPELINE_DEPTH);
+        let (empty_tx, empty_rx) = mpsc::channel::<Vec<Vec<f64>>>();
+        let worker = scope.spawn(move || {
+            for block in full_rx {
+                let picked: Vec<&[f64]> = selected.iter().map(|&i| block[i].as_slice()).collect();
+                analyzer.push_channels(&picked)?;
+                // The reader may have finished already; then the block is simply dropped.
+                let _ = empty_tx.send(block);
+            }
+            Ok::<_, modalkit::spectral::SpectralError>(analyzer)
+        });
+        let mut samples = 0u64;
+        let mut spare = Some(first_block);
+        let read_result = loop {
+            let mut block = spare
+                .take()
+                .or_else(|| empty_rx.try_recv().ok())
+                .unwrap_or_else(|| vec![Vec::new(); all]);
+            match src.read_block(&mut block, STREAM_BLOCK_FRAMES) {
+                Ok(0) => break Ok(()),
+                Ok(got) => {
+                    samples += got as u64;
+                    // A send fails only when the worker stopped on an error: report that.
+                    if full_tx.send(block).is_err() {
+                        break Ok(());
+                    }
+                }
+                Err(e) => break Err(e),
+            }
+        };
+        drop(full_tx);
+        let analyzer = worker
+            .join()
+            .map_err(|_| anyhow::anyhow!("internal error: the analysing thread panicked"))?
+            .map_err(|e| match e {
+                modalkit::spectral::SpectralError::NotFinite {
+                    channel,
+                    index,
+                    value,
+                } => anyhow::anyhow!(
+                    "sample {index} (t = {:.6} s) of channel '{}' is not finite ({value})",
+                    index as f64 / src.info().sample_rate_hz,
+                    selected
+                        .get(channel)
+                        .and_then(|&i| src.info().channels.get(i))
+                        .map_or("?", |c| c.name.as_str())
+                ),
+                other => anyhow::Error::new(other),
+            })?;
+        read_result.map_err(with_io_hint)?;
+        Ok((analyzer, samples))
     })
 }
 

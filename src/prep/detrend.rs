@@ -49,6 +49,49 @@ impl FromStr for Detrend {
     }
 }
 
+/// Independent partial sums in [`sum`]: breaks the floating-point add dependency chain so the
+/// loop vectorizes (8 f64 lanes = one AVX-512 register, two AVX2 registers).
+const SUM_LANES: usize = 8;
+
+/// Sum of `x` with [`SUM_LANES`] partial sums (faster than a sequential sum and at least as
+/// accurate); the order is fixed, so the result depends only on `x`.
+pub(crate) fn sum(x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; SUM_LANES];
+    let chunks = x.chunks_exact(SUM_LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+    }
+    let mut total =
+        ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for v in rest {
+        total += v;
+    }
+    total
+}
+
+/// sum over n of (n - centre) (x[n] - mean), with the same lane structure as [`sum`]
+/// (subtracting the mean first keeps a large offset from cancelling the slope's digits).
+fn moment(x: &[f64], centre: f64, mean: f64) -> f64 {
+    let mut acc = [0.0f64; SUM_LANES];
+    let chunks = x.chunks_exact(SUM_LANES);
+    let rest_start = x.len() - chunks.remainder().len();
+    for (k, c) in chunks.enumerate() {
+        let base = (k * SUM_LANES) as f64 - centre;
+        for (j, (a, v)) in acc.iter_mut().zip(c).enumerate() {
+            *a += (base + j as f64) * (v - mean);
+        }
+    }
+    let mut total =
+        ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (i, v) in x.iter().enumerate().skip(rest_start) {
+        total += (i as f64 - centre) * (v - mean);
+    }
+    total
+}
+
 /// Mean and least-squares slope (per sample) of `x` about its centre index (N-1)/2.
 ///
 /// Fitting about the centre keeps the normal equations well conditioned for long segments.
@@ -57,16 +100,12 @@ pub(crate) fn line_fit(x: &[f64]) -> (f64, f64) {
     if n == 0 {
         return (0.0, 0.0);
     }
-    let mean = x.iter().sum::<f64>() / n as f64;
+    let mean = sum(x) / n as f64;
     if n < 2 {
         return (mean, 0.0);
     }
     let centre = (n as f64 - 1.0) / 2.0;
-    let sxy: f64 = x
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| (i as f64 - centre) * (v - mean))
-        .sum();
+    let sxy = moment(x, centre, mean);
     // sum over n of (n - centre)^2 = N (N^2 - 1) / 12
     let nf = n as f64;
     let sxx = nf * (nf * nf - 1.0) / 12.0;
@@ -88,7 +127,7 @@ pub fn detrend_in_place(x: &mut [f64], kind: Detrend) {
             if x.is_empty() {
                 return;
             }
-            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            let mean = sum(x) / x.len() as f64;
             x.iter_mut().for_each(|v| *v -= mean);
         }
         Detrend::Linear => {
@@ -126,7 +165,7 @@ pub(crate) fn detrend_window_into(x: &[f64], kind: Detrend, w: &[f64], out: &mut
             let mean = if x.is_empty() {
                 0.0
             } else {
-                x.iter().sum::<f64>() / x.len() as f64
+                sum(x) / x.len() as f64
             };
             for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
                 *o = (v - mean) * wi;

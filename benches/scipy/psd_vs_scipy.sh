@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Times `modalkit psd` against scipy.signal.welch on the same float32 WAV, end to end (process
+# start to exit, reading included), and records peak memory (max RSS from /usr/bin/time -v).
+#
+#   benches/scipy/psd_vs_scipy.sh [REPEATS]      (default 5; run from the repository root)
+#
+# Needs a release build (cargo build --release) and the pinned venv (/work/venv or $PYTHON).
+# The WAVs are generated into $BENCH_DIR (default /tmp/modalkit-bench) and not committed:
+# 2^22 and 2^25 samples single channel (8x apart, for memory), and 2^23 samples x 4 channels
+# (the CSD matrix). nperseg 4096, Hann, 50% overlap throughout.
+set -euo pipefail
+REPEATS=${1:-5}
+PY=${PYTHON:-/work/venv/bin/python}
+BIN=${MODALKIT:-target/release/modalkit}
+DIR=${BENCH_DIR:-/tmp/modalkit-bench}
+HELPER="$(dirname "$0")/psd_vs_scipy.py"
+mkdir -p "$DIR"
+
+[ -x "$BIN" ] || { echo "build first: cargo build --release" >&2; exit 2; }
+for spec in "s22:4194304:1" "s25:33554432:1" "c4:8388608:4" "c1:8388608:1"; do
+  IFS=: read -r name n ch <<<"$spec"
+  [ -f "$DIR/$name.wav" ] || "$PY" "$HELPER" gen "$DIR/$name.wav" "$n" "$ch"
+done
+
+# One timed run: prints "wall_s cpu_s max_rss_kib" (cpu = user + system time).
+timed() {
+  local log; log=$(mktemp)
+  /usr/bin/time -v "$@" >/dev/null 2>"$log" || { cat "$log" >&2; exit 1; }
+  local wall cpu rss
+  wall=$(grep "Elapsed (wall clock)" "$log" | awk '{print $NF}' | awk -F: '{ if (NF==3) print $1*3600+$2*60+$3; else print $1*60+$2 }')
+  cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {print s}' "$log")
+  rss=$(grep "Maximum resident set size" "$log" | awk '{print $NF}')
+  rm -f "$log"
+  echo "$wall $cpu $rss"
+}
+
+# min and median of a list of numbers on stdin.
+minmed() { sort -g | awk '{a[NR]=$1} END {m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.3f %.3f", a[1], m}'; }
+
+# REPEATS runs: prints "wall_min wall_median cpu_min cpu_median max_rss_mib".
+series() {
+  local walls=() cpus=() rss=0
+  for _ in $(seq "$REPEATS"); do
+    read -r w c r < <(timed "$@")
+    walls+=("$w"); cpus+=("$c"); [ "$r" -gt "$rss" ] && rss=$r
+  done
+  echo "$(printf '%s\n' "${walls[@]}" | minmed) $(printf '%s\n' "${cpus[@]}" | minmed) $(awk -v r="$rss" 'BEGIN {printf "%.1f", r/1024}')"
+}
+
+echo "machine: $(nproc) cores; repeats: $REPEATS; $(date -u +%FT%TZ); load average $(cut -d' ' -f1-3 /proc/loadavg)"
+FMT='%-32s %8s %8s %8s %8s %8s\n'
+printf "$FMT" "job" "wall_min" "wall_med" "cpu_min" "cpu_med" "rss_MiB"
+declare -A RES
+for job in s22 s25; do
+  RES[mk_$job]=$(series "$BIN" psd "$DIR/$job.wav" --nperseg 4096 --noverlap 2048 --window hann --json)
+  printf "$FMT" "modalkit psd $job" ${RES[mk_$job]}
+done
+RES[sp_s25]=$(series "$PY" "$HELPER" welch "$DIR/s25.wav" 4096)
+printf "$FMT" "scipy welch s25" ${RES[sp_s25]}
+"$PY" "$HELPER" welch "$DIR/s25.wav" 4096 | sed 's/^/  scipy in-process: /'
+RES[mk_c1]=$(series "$BIN" psd "$DIR/c1.wav" --nperseg 4096 --json)
+printf "$FMT" "modalkit psd 1ch 2^23" ${RES[mk_c1]}
+RES[mk_c4]=$(series "$BIN" psd "$DIR/c4.wav" --nperseg 4096 --cross --json)
+printf "$FMT" "modalkit psd --cross 4ch 2^23" ${RES[mk_c4]}
+RES[sp_c4]=$(series "$PY" "$HELPER" csd "$DIR/c4.wav" 4096)
+printf "$FMT" "scipy csd matrix 4ch 2^23" ${RES[sp_c4]}
+
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.1f", a / b}'; }
+read -r mk_wmin mk_wmed mk_cmin mk_cmed _ <<<"${RES[mk_s25]}"
+read -r sp_wmin sp_wmed sp_cmin sp_cmed _ <<<"${RES[sp_s25]}"
+echo "speed-up on 2^25 samples (scipy / modalkit): wall min $(ratio "$sp_wmin" "$mk_wmin")x, wall median $(ratio "$sp_wmed" "$mk_wmed")x; cpu min $(ratio "$sp_cmin" "$mk_cmin")x, cpu median $(ratio "$sp_cmed" "$mk_cmed")x"
+read -r _ _ _ _ rss22 <<<"${RES[mk_s22]}"; read -r _ _ _ _ rss25 <<<"${RES[mk_s25]}"
+echo "modalkit peak memory: $rss22 MiB at 2^22 samples, $rss25 MiB at 2^25 samples"
+read -r c1_wmin c1_wmed c1_cmin c1_cmed _ <<<"${RES[mk_c1]}"; read -r c4_wmin c4_wmed c4_cmin c4_cmed _ <<<"${RES[mk_c4]}"
+echo "4-channel full CSD matrix (4 auto + 6 cross) / single-channel PSD, same length: wall median $(ratio "$c4_wmed" "$c1_wmed")x, cpu median $(ratio "$c4_cmed" "$c1_cmed")x; per pair (6): $(awk -v a="$c4_cmed" -v b="$c1_cmed" 'BEGIN{printf "%.2f", a/b/6}')x of one PSD (cpu)"
