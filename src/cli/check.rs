@@ -21,15 +21,16 @@ fn thresholds_help() -> String {
          few-samples-per-cycle  fs / --max-freq < {spc}: warning with --time-domain, else info\n  \
          non-uniform-sampling   the reader found jitter or gaps in the time column\n  \
          dead-channel           span below {dead:e} of the level (or {dsr:e} of --sensor-range): error\n  \
-         clipping               runs of {run}+ samples stuck at the maximum or minimum, or\n                         \
-         samples at {src}% of --sensor-range\n  \
+         clipping               at an extreme far from the median: runs of {run}+ samples stuck\n                         \
+         there, or {cms}+ samples exactly there outnumbering those just inside;\n                         \
+         or samples at {src}% of --sensor-range\n  \
          dc-offset              |median| > {dc} x standard deviation\n  \
          trend                  drift over the record > {tr} x standard deviation of the rest\n  \
          energy-near-nyquist    > {tbs}% of the power above {tbf} fs/2; or the level above {ebf} fs/2 is\n                         \
          no lower than at {rb0}-{rb1} fs/2 and within {nfd} dB of the peak; or a narrow\n                         \
          line above {tbf} fs/2 with >= {nls}% of the power\n  \
          mains-hum              narrow lines (>= {lp} x the local median, <= {lw} bins wide) at\n                         \
-         50/60 Hz and harmonics up to {mh}\n\n\
+         50/60 Hz and harmonics up to {mh} (needs a line spacing <= {mdf} Hz)\n\n\
          Status: error if any finding is an error, warning if any is a warning, else ok. With\n\
          --strict a warning or error exits with code 1.\n\n\
          Examples:\n  modalkit check rec.csv\n  modalkit check rec.wav --max-freq 500 --strict\n  \
@@ -39,6 +40,8 @@ fn thresholds_help() -> String {
         dead = DEAD_RELATIVE_SPAN,
         dsr = DEAD_SPAN_OF_RANGE,
         run = CLIP_MIN_RUN,
+        cms = CLIP_MIN_SAMPLES,
+        mdf = MAINS_MAX_DF_HZ,
         src = 100.0 * SENSOR_RANGE_CLIP_FRACTION,
         dc = DC_OFFSET_RATIO,
         tr = TREND_RATIO,

@@ -977,11 +977,22 @@ fn check_offset_and_trend(
     out
 }
 
-fn list_hz(v: &[f64]) -> String {
-    v.iter()
-        .map(|f| format!("{} Hz", num(*f)))
-        .collect::<Vec<_>>()
-        .join(", ")
+/// The lowest true frequencies that appear at `f_a` when sampled at `fs` (above fs/2, first
+/// zones), as prose: "120, 280 or 320".
+fn source_candidates(f_a: f64, fs: f64) -> String {
+    let mut v: Vec<f64> = vec![fs - f_a, fs + f_a, 2.0 * fs - f_a];
+    v.retain(|&f| f >= fs / 2.0);
+    v.sort_by(f64::total_cmp);
+    v.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * fs);
+    let mut words: Vec<String> = v.iter().map(|f| sig(*f, 4)).collect();
+    match words.len() {
+        0 => String::new(),
+        1 => words.remove(0),
+        _ => {
+            let last = words.pop().unwrap_or_default();
+            format!("{} or {last}", words.join(", "))
+        }
+    }
 }
 
 fn check_near_nyquist(
@@ -1026,8 +1037,8 @@ fn check_near_nyquist(
         why.push(format!(
             "{} of the power lies in the top of the band, {}-{} Hz",
             percent(share),
-            num(TOP_BAND_FRACTION * nyquist),
-            num(nyquist)
+            sig(TOP_BAND_FRACTION * nyquist, 4),
+            sig(nyquist, 4)
         ));
     }
     if not_falling {
@@ -1046,12 +1057,10 @@ fn check_near_nyquist(
             .map(|l| {
                 let f = l.frequency_hz;
                 format!(
-                    "{} Hz ({} of the power; it may be a tone at {} Hz folded down)",
-                    num(f),
+                    "{} Hz ({} of the power; if aliased, it came from {} Hz or higher folds)",
+                    sig(f, 4),
                     percent(l.power / total),
-                    list_hz(&[fs - f, fs + f, 2.0 * fs - f])
-                        .replace(", ", " or ")
-                        .replace(" Hz or", " or")
+                    source_candidates(f, fs)
                 )
             })
             .collect();
@@ -1187,6 +1196,12 @@ mod tests {
         assert!(check_band(20.0, 200.0, true).is_empty());
         // Exactly fs/2 is too low (erratum 30).
         assert_eq!(check_band(100.0, 200.0, false)[0].severity, Severity::Error);
+    }
+
+    #[test]
+    fn alias_sources_are_listed_once() {
+        assert_eq!(source_candidates(80.0, 200.0), "120, 280 or 320");
+        assert_eq!(source_candidates(100.0, 200.0), "100 or 300");
     }
 
     #[test]
