@@ -539,3 +539,152 @@ fn output_noise_biases_h2_and_input_noise_biases_h1() {
     assert!((h1 - 1.0 / 1.25).abs() < 0.02, "H1 with input noise: {h1}");
     assert!((h2 - 1.0).abs() < 0.02, "H2 with input noise: {h2}");
 }
+
+fn modalkit(args: &[&str], dir: &Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_frf_json_csv_and_plot_on_the_analyser_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let case1 = real("case1_time.csv");
+    let out = modalkit(
+        &[
+            "frf",
+            case1.to_str().unwrap(),
+            "--input",
+            "chan1",
+            "--output",
+            "chan2",
+            "--json",
+            "--out",
+            "h.csv",
+            "--plot",
+            "h.svg",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["command"], "frf");
+    assert_eq!(doc["schema_version"], 1);
+    assert_eq!(doc["averages"], 1);
+    let f = doc["frequency_hz"].as_array().unwrap();
+    let frf0 = &doc["frf"][0];
+    assert_eq!(frf0["output"], "chan2");
+    assert_eq!(frf0["h1"]["re"].as_array().unwrap().len(), f.len());
+    assert_eq!(frf0["coherence"].as_array().unwrap().len(), f.len());
+    let hit = &doc["hits"][0];
+    for k in [
+        "source",
+        "start_s",
+        "peak_force",
+        "pulse_width_s",
+        "bandwidth_hz",
+        "accepted",
+        "reason",
+    ] {
+        assert!(hit.get(k).is_some(), "hits[0].{k}");
+    }
+    // The response rings on to the end of the 3.2 s record: flagged, not hidden.
+    assert_eq!(hit["reason"], "response-not-decayed");
+    let codes: Vec<&str> = doc["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(codes.contains(&"coherence-one-average"), "{codes:?}");
+    assert!(codes.contains(&"response-not-decayed"), "{codes:?}");
+    assert_eq!(doc["settings"]["window"], "none");
+    // The CSV reads back (as `modalkit modes` does) with the same lines.
+    let back = FrfResult::read_csv(&dir.path().join("h.csv")).unwrap();
+    assert_eq!(back.frequency_hz.len(), f.len());
+    assert_eq!(back.outputs[0].name, "chan2");
+    let svg = std::fs::read_to_string(dir.path().join("h.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("coherence"));
+}
+
+#[test]
+fn cli_frf_says_no_impact_on_case2_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let case2 = real("case2_time.csv");
+    let out = modalkit(
+        &[
+            "frf",
+            case2.to_str().unwrap(),
+            "--input",
+            "chan1",
+            "--output",
+            "chan2",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty(), "nothing on stdout for an error");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("error: no impact found on force channel 'chan1'"),
+        "{err}"
+    );
+    assert!(err.contains("hint:"), "{err}");
+}
+
+#[test]
+fn cli_frf_exponential_window_is_recorded_for_damping_correction() {
+    let dir = tempfile::tempdir().unwrap();
+    let case1 = real("case1_time.csv");
+    let out = modalkit(
+        &[
+            "frf",
+            case1.to_str().unwrap(),
+            "--input",
+            "1",
+            "--output",
+            "2",
+            "--window",
+            "force-exponential",
+            "--exponential",
+            "0.05",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let tau = doc["exponential_window"]["tau_s"].as_f64().unwrap();
+    // w[L-1] = 0.05 over 4096 samples at 1280 Hz: tau = (4095 / 1280) / ln(20).
+    assert!((tau - 4095.0 / 1280.0 / 20f64.ln()).abs() < 1e-12, "{tau}");
+    assert_eq!(
+        doc["hits"][0]["reason"], "ok",
+        "the window makes the response decay"
+    );
+    // Bad combinations are usage errors.
+    let bad = modalkit(
+        &[
+            "frf",
+            case1.to_str().unwrap(),
+            "--input",
+            "1",
+            "--output",
+            "2",
+            "--exponential",
+            "0.05",
+        ],
+        dir.path(),
+    );
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -311,9 +311,10 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         return Err(no_impact(rec, input, &search, cfg));
     }
     let responses: Vec<&[f64]> = outputs.iter().map(|&o| samples(rec, o)).collect();
+    let first_hit = search.pulses.first().map_or(0, |p| p.start);
     let noise: Vec<f64> = responses
         .iter()
-        .map(|x| segment::response_noise_rms(x))
+        .map(|x| segment::response_noise_rms(x, first_hit))
         .collect();
     let framing = Framing {
         frame_len: cfg
@@ -372,9 +373,10 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
             .copied()
             .filter(|p| Some(*p) != main)
             .collect();
+        let first_hit = search.pulses.first().map_or(0, |p| p.start);
         let noise = outputs
             .iter()
-            .map(|&o| segment::response_noise_rms(samples(rec, o)))
+            .map(|&o| segment::response_noise_rms(samples(rec, o), first_hit))
             .collect();
         candidates.push(Candidate {
             rec,

@@ -244,15 +244,26 @@ fn block_rms(x: &[f64], offset: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The response's noise floor: its quietest block RMS over the whole record (about the
-/// median), for the decay test.
-pub fn response_noise_rms(x: &[f64]) -> f64 {
-    let offset = noise_floor(x).baseline;
-    block_rms(x, offset)
-        .into_iter()
-        .filter(|v| v.is_finite())
-        .fold(f64::INFINITY, f64::min)
-        .min(f64::MAX)
+/// The response's noise floor for the decay test: its RMS (about its mean) before the first
+/// hit, when at least [`DECAY_BLOCK`] samples precede it; 0 (unknown: the decay test then uses
+/// only the relative level [`DECAY_FRACTION`]) otherwise. Quiet stretches later in the record
+/// cannot serve, since there the response may still be ringing from an earlier hit.
+///
+/// ```
+/// use modalkit::frf::segment::response_noise_rms;
+/// let x = [1.0, -1.0, 1.0, -1.0, 50.0, -40.0];
+/// assert_eq!(response_noise_rms(&x, 4), 0.0); // fewer than DECAY_BLOCK samples before the hit
+/// let y: Vec<f64> = (0..100).map(|n| if n % 2 == 0 { 0.5 } else { -0.5 }).collect();
+/// assert!((response_noise_rms(&y, 64) - 0.5).abs() < 1e-12);
+/// ```
+pub fn response_noise_rms(x: &[f64], first_hit: usize) -> f64 {
+    match x.get(..first_hit) {
+        Some(pre) if pre.len() >= DECAY_BLOCK => {
+            let mean = pre.iter().sum::<f64>() / pre.len() as f64;
+            (pre.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / pre.len() as f64).sqrt()
+        }
+        _ => 0.0,
+    }
 }
 
 /// Where, measured from `from`, a response has decayed after a hit: the first sample of the
@@ -323,7 +334,7 @@ pub struct HitLayout {
 /// a pulse that comes before every response has decayed from the previous one is a double hit,
 /// and the frame is the longest decay, limited by the spacing of the hits.
 /// `responses` are the response channels' samples, `noise` their noise floors
-/// ([`response_noise_rms`]).
+/// ([`response_noise_rms`], 0 when unknown).
 pub fn layout_hits(
     pulses: &[Pulse],
     responses: &[&[f64]],
