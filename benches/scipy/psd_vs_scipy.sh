@@ -55,6 +55,9 @@ for job in s22 s25; do
   RES[mk_$job]=$(series "$BIN" psd "$DIR/$job.wav" --nperseg 4096 --noverlap 2048 --window hann --json)
   printf "$FMT" "modalkit psd $job" ${RES[mk_$job]}
 done
+# The same job without --json: no sha256 of the input (scipy's script does not hash either).
+RES[mk_s25_table]=$(series "$BIN" psd "$DIR/s25.wav" --nperseg 4096 --noverlap 2048 --window hann)
+printf "$FMT" "modalkit psd s25 (table, no sha)" ${RES[mk_s25_table]}
 RES[sp_s25]=$(series "$PY" "$HELPER" welch "$DIR/s25.wav" 4096)
 printf "$FMT" "scipy welch s25" ${RES[sp_s25]}
 "$PY" "$HELPER" welch "$DIR/s25.wav" 4096 | sed 's/^/  scipy in-process: /'
@@ -69,6 +72,8 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.1f", a / b}'; }
 read -r mk_wmin mk_wmed mk_cmin mk_cmed _ <<<"${RES[mk_s25]}"
 read -r sp_wmin sp_wmed sp_cmin sp_cmed _ <<<"${RES[sp_s25]}"
 echo "speed-up on 2^25 samples (scipy / modalkit): wall min $(ratio "$sp_wmin" "$mk_wmin")x, wall median $(ratio "$sp_wmed" "$mk_wmed")x; cpu min $(ratio "$sp_cmin" "$mk_cmin")x, cpu median $(ratio "$sp_cmed" "$mk_cmed")x"
+read -r mt_wmin mt_wmed mt_cmin mt_cmed _ <<<"${RES[mk_s25_table]}"
+echo "  without --json (no input sha256): wall median $(ratio "$sp_wmed" "$mt_wmed")x, cpu median $(ratio "$sp_cmed" "$mt_cmed")x"
 read -r _ _ _ _ rss22 <<<"${RES[mk_s22]}"; read -r _ _ _ _ rss25 <<<"${RES[mk_s25]}"
 echo "modalkit peak memory: $rss22 MiB at 2^22 samples, $rss25 MiB at 2^25 samples"
 read -r c1_wmin c1_wmed c1_cmin c1_cmed _ <<<"${RES[mk_c1]}"; read -r c4_wmin c4_wmed c4_cmin c4_cmed _ <<<"${RES[mk_c4]}"
