@@ -606,3 +606,70 @@ fn cli_errors_say_what_and_hint() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("modes"));
 }
+
+#[test]
+fn detection_limits_are_reported_not_silent() {
+    let modes = vec![
+        (12.0, 0.02, vec![0.3, 0.6, 0.8]),
+        (31.0, 0.015, vec![0.7, 0.3, -0.6]),
+        (47.0, 0.01, vec![0.6, -0.7, 0.3]),
+    ];
+    let f = grid(0.02, 3000);
+    let outputs: Vec<OutputFrf> = (0..3)
+        .map(|o| {
+            OutputFrf::new(
+                format!("x{o}"),
+                FrfForm::Receptance,
+                modal_receptance(&f, &modes, 0, o),
+            )
+        })
+        .collect();
+    // --max-modes 2: the two most prominent stay, the third is listed with its reason.
+    let cfg = PickConfig {
+        max_modes: Some(2),
+        ..PickConfig::default()
+    };
+    let res = modal::pick_modes(&f, &outputs, &cfg).unwrap();
+    assert_eq!(res.modes.len(), 2);
+    assert_eq!(res.rejected.len(), 1);
+    assert!(res.warnings.iter().any(|w| w.code == "max-modes-reached"));
+    // A minimum separation wider than the mode spacing drops the weaker peak, with a warning.
+    let cfg = PickConfig {
+        min_separation_hz: Some(25.0),
+        ..PickConfig::default()
+    };
+    let res = modal::pick_modes(&f, &outputs, &cfg).unwrap();
+    assert!(res.modes.len() < 3);
+    assert!(res.warnings.iter().any(|w| w.code == "peak-dropped-close"));
+    // Low coherence at a peak rejects it.
+    let low: Vec<OutputFrf> = outputs
+        .iter()
+        .map(|o| {
+            let g = f
+                .iter()
+                .map(|&x| if (x - 31.0).abs() < 1.0 { 0.3 } else { 0.99 })
+                .collect();
+            o.clone().with_coherence(g)
+        })
+        .collect();
+    let res = modal::pick_modes(&f, &low, &PickConfig::default()).unwrap();
+    assert_eq!(res.modes.len(), 2);
+    assert!(res.rejected.iter().any(|r| r.reason.contains("coherence")));
+    // The frequency range limits the search.
+    let cfg = PickConfig {
+        fmin_hz: Some(20.0),
+        fmax_hz: Some(40.0),
+        ..PickConfig::default()
+    };
+    let res = modal::pick_modes(&f, &outputs, &cfg).unwrap();
+    assert_eq!(res.modes.len(), 1);
+    assert!((res.modes[0].frequency_hz - 31.0).abs() < 0.01);
+    // Bad input is an error, not a panic.
+    let short = [OutputFrf::new(
+        "x",
+        FrfForm::Receptance,
+        vec![Complex64::new(1.0, 0.0); 2],
+    )];
+    assert!(modal::pick_modes(&f, &short, &PickConfig::default()).is_err());
+    assert!(modal::pick_modes(&f, &[], &PickConfig::default()).is_err());
+}

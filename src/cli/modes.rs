@@ -11,16 +11,12 @@ use modalkit::frf::{self, Estimator, FrfConfig, FrfResult, ImpactWindow};
 use modalkit::modal::{
     self, BaselineMode, FrfForm, Indicator, ModalResult, ModeComparison, OutputFrf, PickConfig,
 };
-use modalkit::spectral::{self, WelchConfig};
+use modalkit::sampling::{self, CheckConfig, Finding};
 
 use super::common::{
     Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json,
     print_warnings, write_atomic,
 };
-
-/// Longest Welch segment for the responses' own spectra (mains-line search): long enough to
-/// resolve hum from nearby modes, short enough to average on long records.
-const MAINS_SPECTRUM_MAX_NPERSEG: usize = 1 << 16;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -111,6 +107,8 @@ struct Loaded {
     warnings: Vec<Warning>,
     /// Mains lines found in the responses' own spectra (recordings only).
     spectrum_mains: Vec<modal::MainsLine>,
+    /// The band the accepted hits excited (the lowest of their -10 dB force bandwidths), Hz.
+    excited_band_hz: Option<f64>,
 }
 
 /// True when `path` is an FRF CSV written by `modalkit frf --out` (its first line says so).
@@ -234,6 +232,7 @@ fn load_frf_csvs(args: &Args) -> anyhow::Result<Loaded> {
                     frf_settings: frf_settings_json(&res),
                     warnings,
                     spectrum_mains: Vec::new(),
+                    excited_band_hz: None,
                 });
             }
             Some(l) => {
@@ -319,31 +318,21 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
     warnings.extend(res.warnings.iter().cloned());
     let est = res.settings.estimator;
     let outputs = modal_outputs(&res, est, &mut warnings);
-    // Hum is a steady sinusoid: look for it in each response's own spectrum too, where the
-    // FRF can hide it under the structure's response.
+    // Hum is a steady sinusoid: the sampling checks look for it in each response's own
+    // spectrum, where the FRF can hide it under the structure's response.
     let mut spectrum_mains = Vec::new();
     if let Some(rec) = recs.first() {
-        for o in &res.outputs {
-            let Ok(ch) = rec.channel(&o.name) else {
-                continue;
-            };
-            let n = ch.samples.len();
-            if n < 8 {
-                continue;
-            }
-            let nperseg =
-                (1usize << (usize::BITS - 1 - n.leading_zeros())).min(MAINS_SPECTRUM_MAX_NPERSEG);
-            if let Ok(psd) =
-                spectral::welch(&ch.samples, rec.sample_rate_hz, &WelchConfig::new(nperseg))
-            {
-                spectrum_mains.extend(modal::peaks::mains_lines_in_spectrum(
-                    &psd.frequency_hz,
-                    &psd.values,
-                    &o.name,
-                    &args.opts.mains_hz,
-                    modal::peaks::DEFAULT_MAINS_MAX_HARMONIC,
-                ));
-            }
+        let channels: Vec<usize> = res
+            .outputs
+            .iter()
+            .filter_map(|o| rec.channel_index(&o.name).ok())
+            .collect();
+        let check = CheckConfig {
+            channels: Some(channels),
+            ..CheckConfig::default()
+        };
+        if let Ok(report) = sampling::check_recording(rec, &check, &[]) {
+            spectrum_mains = mains_from_findings(&report.findings, &args.opts.mains_hz);
         }
     }
     Ok(Loaded {
@@ -356,7 +345,48 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
         frf_settings: frf_settings_json(&res),
         warnings,
         spectrum_mains,
+        excited_band_hz: res
+            .hits
+            .iter()
+            .filter(|h| h.accepted && h.bandwidth_hz.is_finite() && h.bandwidth_hz > 0.0)
+            .map(|h| h.bandwidth_hz)
+            .reduce(f64::min),
     })
+}
+
+/// Mains lines from the sampling checks' `mains-hum` findings, for the bases asked for.
+fn mains_from_findings(findings: &[Finding], mains_hz: &[f64]) -> Vec<modal::MainsLine> {
+    let mut lines = Vec::new();
+    for f in findings
+        .iter()
+        .filter(|f| f.code == sampling::codes::MAINS_HUM)
+    {
+        let Some(base) = f.values.get("mains_hz").and_then(Value::as_f64) else {
+            continue;
+        };
+        if !mains_hz.contains(&base) {
+            continue;
+        }
+        let harmonics = f.values.get("harmonics").and_then(Value::as_array);
+        let freqs = f.values.get("lines_hz").and_then(Value::as_array);
+        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
+            continue;
+        };
+        for (h, fr) in harmonics.iter().zip(freqs) {
+            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
+                continue;
+            };
+            lines.push(modal::MainsLine {
+                frequency_hz: fr,
+                base_hz: base,
+                harmonic: u32::try_from(h).unwrap_or(u32::MAX),
+                level_db: None,
+                source: format!("spectrum:{}", f.channel.clone().unwrap_or_default()),
+                reported_as_mode: false,
+            });
+        }
+    }
+    lines
 }
 
 fn check_settings(args: &Args) -> anyhow::Result<()> {
@@ -446,6 +476,18 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut result = modal::pick_modes(&loaded.frequency_hz, &loaded.outputs, &config)
         .context("peak picking failed")?;
     result.add_spectrum_mains(std::mem::take(&mut loaded.spectrum_mains));
+    if let Some(band) = loaded.excited_band_hz {
+        for m in result.modes.iter_mut().filter(|m| m.frequency_hz > band) {
+            m.warnings.push(Warning::new(
+                "mode-above-excited-band",
+                format!(
+                    "the mode at {:.4} Hz lies above the {band:.1} Hz the hits excited (force \
+                     spectrum -10 dB): little force went in there, so treat it with caution",
+                    m.frequency_hz
+                ),
+            ));
+        }
+    }
     let comparison = match &args.opts.compare {
         Some(path) => {
             let base = read_baseline(path)?;
@@ -636,11 +678,11 @@ fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, load
         println!("\nmains lines:");
         for l in &result.mains {
             println!(
-                "  {:>10.3} Hz  {} x {} Hz  {:>5.1} dB  {}{}",
+                "  {:>10.3} Hz  {} x {} Hz  {:>8}  {}{}",
                 l.frequency_hz,
                 l.harmonic,
                 l.base_hz,
-                l.level_db,
+                l.level_db.map_or("-".into(), |d| format!("{d:.1} dB")),
                 l.source,
                 if l.reported_as_mode {
                     "  (reported as a mode)"

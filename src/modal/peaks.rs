@@ -15,20 +15,9 @@ pub const DEFAULT_MAINS_MAX_HARMONIC: u32 = 10;
 /// +-0.1 Hz of 50 Hz in normal operation (continental European grid), i.e. 0.2%, and a
 /// harmonic drifts in proportion. One line spacing is added for the frequency resolution.
 pub const MAINS_RELATIVE_TOLERANCE: f64 = 0.002;
-/// A line in a response spectrum counts as mains hum when it stands this far above the median
-/// level around it (8 dB: well above the scatter of a Hann-windowed periodogram of a decaying
-/// response, whose chance peaks rarely exceed 7 dB over the local median).
-pub const MAINS_MIN_EXCESS_DB: f64 = 8.0;
 /// A peak on a mains harmonic whose half-power width is below this many lines looks like a
 /// line (a sinusoid through the analysis window: 0.9 lines rectangular, 1.4 Hann), not a mode.
 pub const MAINS_LINE_MAX_WIDTH_LINES: f64 = 2.5;
-/// Highest harmonic accepted on its own in a response spectrum (hum shows its fundamental or
-/// the second harmonic, rectifier ripple, first; a lone 10th harmonic is a chance peak).
-const MAINS_LONE_HARMONIC_MAX: u32 = 2;
-/// Half-width of the neighbourhood whose median is the local level for mains lines, Hz.
-const MAINS_NEIGHBOURHOOD_HZ: f64 = 5.0;
-/// At least this many lines on each side form that neighbourhood.
-const MAINS_NEIGHBOURHOOD_MIN_LINES: usize = 8;
 /// Half-width, in lines, of the window over which the indicator's local noise is measured.
 const NOISE_WINDOW_LINES: usize = 50;
 /// Scale from the median absolute value to the standard deviation of Gaussian scatter.
@@ -67,10 +56,10 @@ pub struct MainsLine {
     /// The mains frequency it belongs to (50 or 60 Hz) and which harmonic (1 = fundamental).
     pub base_hz: f64,
     pub harmonic: u32,
-    /// Height above its surroundings, dB (prominence for FRF peaks, excess over the local
-    /// median for spectrum lines).
-    pub level_db: f64,
-    /// Where it was seen: `frf` (a peak of the indicator) or `spectrum:<channel>`.
+    /// Prominence of the FRF peak, dB (`None` for lines found in a response spectrum).
+    pub level_db: Option<f64>,
+    /// Where it was seen: `frf` (a peak of the indicator) or `spectrum:<channel>` (the
+    /// sampling checks' mains-hum finding on that response channel).
     pub source: String,
     /// True when it was kept as a mode because mains lines were asked for.
     pub reported_as_mode: bool,
@@ -346,7 +335,7 @@ pub fn detect(
                     frequency_hz: c.frequency_hz,
                     base_hz: base,
                     harmonic: h,
-                    level_db: c.prominence_db,
+                    level_db: Some(c.prominence_db),
                     source: "frf".into(),
                     reported_as_mode: config.include_mains,
                 });
@@ -414,85 +403,6 @@ pub fn detect(
     det.mains
         .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     det
-}
-
-/// Finds mains lines in a response's power spectrum (any scaling): lines at a mains harmonic
-/// standing [`MAINS_MIN_EXCESS_DB`] above the local median. Hum is a steady sinusoid, so it
-/// shows in the response spectrum even where the FRF hides it under the structure's response.
-///
-/// ```
-/// use modalkit::modal::peaks::mains_lines_in_spectrum;
-/// let f: Vec<f64> = (0..1000).map(|k| k as f64 * 0.5).collect();
-/// let mut p = vec![1.0; 1000];
-/// p[240] = 100.0; // 120 Hz, 20 dB above its surroundings
-/// let lines = mains_lines_in_spectrum(&f, &p, "acc", &[50.0, 60.0], 10);
-/// assert_eq!(lines.len(), 1);
-/// assert_eq!((lines[0].base_hz, lines[0].harmonic), (60.0, 2));
-/// ```
-pub fn mains_lines_in_spectrum(
-    frequency_hz: &[f64],
-    power: &[f64],
-    channel: &str,
-    mains_hz: &[f64],
-    max_harmonic: u32,
-) -> Vec<MainsLine> {
-    let n = frequency_hz.len().min(power.len());
-    if n < 3 {
-        return Vec::new();
-    }
-    let df = (frequency_hz[n - 1] - frequency_hz[0]) / (n - 1) as f64;
-    if !df.is_finite() || df <= 0.0 {
-        return Vec::new();
-    }
-    let level: Vec<f64> = power[..n]
-        .iter()
-        .map(|&p| 10.0 * p.max(TINY).log10())
-        .collect();
-    let half = ((MAINS_NEIGHBOURHOOD_HZ / df).round() as usize).max(MAINS_NEIGHBOURHOOD_MIN_LINES);
-    let mut lines: Vec<MainsLine> = Vec::new();
-    for &base in mains_hz {
-        for h in 1..=max_harmonic {
-            let target = base * f64::from(h);
-            let tol = MAINS_RELATIVE_TOLERANCE * target + df;
-            let first = ((target - tol - frequency_hz[0]) / df).ceil().max(1.0) as usize;
-            let last = (((target + tol - frequency_hz[0]) / df).floor() as usize).min(n - 2);
-            if first > last {
-                continue;
-            }
-            let Some(k) = (first..=last).max_by(|&a, &b| level[a].total_cmp(&level[b])) else {
-                continue;
-            };
-            if !(level[k] > level[k - 1] && level[k] >= level[k + 1]) {
-                continue;
-            }
-            let a = k.saturating_sub(half);
-            let b = (k + half).min(n - 1);
-            let mut around: Vec<f64> = level[a..=b].to_vec();
-            let excess = level[k] - median(&mut around);
-            if excess >= MAINS_MIN_EXCESS_DB
-                && !lines
-                    .iter()
-                    .any(|l| (l.frequency_hz - frequency_hz[k]).abs() < tol)
-            {
-                lines.push(MainsLine {
-                    frequency_hz: interpolate_peak(frequency_hz, &level, k),
-                    base_hz: base,
-                    harmonic: h,
-                    level_db: excess,
-                    source: format!("spectrum:{channel}"),
-                    reported_as_mode: false,
-                });
-            }
-        }
-    }
-    // A lone high harmonic without its family is more likely a chance peak than hum: keep a
-    // line when it is the fundamental or second harmonic, or when its family shows others.
-    let family =
-        |base: f64, lines: &[MainsLine]| lines.iter().filter(|l| l.base_hz == base).count();
-    let snapshot = lines.clone();
-    lines.retain(|l| l.harmonic <= MAINS_LONE_HARMONIC_MAX || family(l.base_hz, &snapshot) >= 2);
-    lines.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-    lines
 }
 
 #[cfg(test)]
