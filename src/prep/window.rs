@@ -3,10 +3,10 @@
 //! The cosine-sum windows and Tukey follow scipy.signal.windows exactly, including the choice
 //! between *periodic* (DFT-even, scipy's `fftbins=True`, the default for spectral analysis) and
 //! *symmetric* (for filter design). A periodic window of length L is the symmetric window of
-//! length L + 1 without its last point: Hann is then w[n] = 0.5 - 0.5 cos(2 pi n / L).
+//! length L + 1 without its last point: Hann is then `w[n] = 0.5 - 0.5 cos(2 pi n / L)`.
 //!
 //! The impact-testing windows are defined on the sample index n = 0..L-1 and have no periodic
-//! variant: the exponential window w[n] = exp(-n / tau) (tau in samples; it adds damping, see
+//! variant: the exponential window `w[n] = exp(-n / tau)` (tau in samples; it adds damping, see
 //! [`Window::exponential_tau_samples`]) and the force window (1 over the pulse plus a margin,
 //! 0 elsewhere).
 
@@ -36,7 +36,7 @@ const FLATTOP: [f64; 5] = [
 /// How an exponential window's decay is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Decay {
-    /// Time constant tau in samples: w[n] = exp(-n / tau). With a sample rate fs, tau_s * fs.
+    /// Time constant tau in samples: `w[n] = exp(-n / tau)`. With a sample rate fs, tau_s * fs.
     TauSamples(f64),
     /// The value of the last point w[L-1], in (0, 1): tau = (L - 1) / (-ln final).
     FinalValue(f64),

@@ -23,7 +23,7 @@ pub enum Normalization {
     Biased,
     /// Divide by N - |k|: unbiased at each lag, but noisy at long lags.
     Unbiased,
-    /// Divide by sqrt(R_xx[0] R_yy[0]) (so an autocorrelation has R[0] = 1).
+    /// Divide by `sqrt(R_xx[0] R_yy[0])` (so an autocorrelation has `R[0] = 1`).
     Coeff,
 }
 
@@ -194,7 +194,7 @@ fn normalize(
         .collect()
 }
 
-/// Autocorrelation R_xx[k], k = 0..=max_lag, of `x` sampled at `fs`.
+/// Autocorrelation `R_xx[k]`, k = 0..=max_lag, of `x` sampled at `fs`.
 ///
 /// ```
 /// use modalkit::spectral::{CorrelationConfig, Normalization, autocorrelation};
@@ -237,7 +237,7 @@ pub fn autocorrelation(
     })
 }
 
-/// Cross-correlation R_xy[k] = sum_n x[n + k] y[n] (normalized), k = -max_lag..=max_lag.
+/// Cross-correlation `R_xy[k] = sum_n x[n + k] y[n]` (normalized), k = -max_lag..=max_lag.
 ///
 /// ```
 /// use modalkit::spectral::{CorrelationConfig, cross_correlation};
