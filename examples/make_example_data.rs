@@ -87,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         hits: 5,
         peak_force_n: 120.0,
         amplitude_variation: 0.2,
-        pulse_duration_s: 0.002,
+        pulse_duration_s: 0.006,
         spacing_s: Some(2.5),
         spacing_jitter: 0.2,
         pre_trigger_s: 0.2,

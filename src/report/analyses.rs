@@ -137,6 +137,39 @@ fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (Value, 
     (value, plot)
 }
 
+/// The sampling and quality checks (`modalkit check` fields: `nyquist_hz`, `status`,
+/// `findings`), and the warnings they add (reader warnings included once).
+pub fn check(
+    rec: &Recording,
+    reader_warnings: &[Warning],
+    time_domain: bool,
+) -> Result<(Value, Vec<Warning>), String> {
+    let cfg = crate::sampling::CheckConfig {
+        time_domain,
+        ..Default::default()
+    };
+    let report =
+        crate::sampling::check_recording(rec, &cfg, reader_warnings).map_err(|e| e.to_string())?;
+    let warnings = crate::sampling::combined_warnings(reader_warnings, &report);
+    Ok((
+        json!({
+            "sample_rate_hz": report.sample_rate_hz,
+            "nyquist_hz": report.nyquist_hz,
+            "status": report.status,
+            "channels": report.channels,
+            "findings": report.findings,
+            "settings": {
+                "max_freq_hz": report.settings.max_freq_hz,
+                "sensor_range": report.settings.sensor_range,
+                "time_domain": report.settings.time_domain,
+                "spectrum": report.settings.spectrum,
+                "thresholds": report.settings.thresholds,
+            },
+        }),
+        warnings,
+    ))
+}
+
 /// Most time rows of a report's spectrogram: more cannot be seen in a plot, and the rows
 /// (which the spectrogram keeps) would otherwise grow with the record.
 pub const SPECTROGRAM_MAX_ROWS: usize = 400;

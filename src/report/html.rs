@@ -87,6 +87,15 @@ fn cell(v: &Value) -> String {
             let parts: Vec<String> = a.iter().map(cell).collect();
             format!("[{}]", parts.join(", "))
         }
+        Value::Array(a) if !a.is_empty() && a.iter().all(|x| x.get("code").is_some()) => {
+            let codes: Vec<String> = a
+                .iter()
+                .filter_map(|x| x.get("code").and_then(Value::as_str))
+                .map(esc)
+                .collect();
+            codes.join(", ")
+        }
+        Value::Array(a) if a.is_empty() => "—".into(),
         Value::Array(a) => format!("<span class=\"muted\">{} values</span>", a.len()),
         Value::Object(m) => {
             let parts: Vec<String> = m
@@ -133,6 +142,54 @@ fn kv_table(out: &mut String, map: &Map<String, Value>, skip: &[&str]) {
     }
     out.push_str("</table>");
 }
+
+/// A table of an array of objects with exactly these columns: (JSON key, header).
+fn exact_table(out: &mut String, items: &[Value], cols: &[(&str, &str)]) {
+    let cols: Vec<&(&str, &str)> = cols
+        .iter()
+        .filter(|(k, _)| items.iter().any(|i| i.get(k).is_some()))
+        .collect();
+    out.push_str("<table><tr>");
+    for (_, h) in &cols {
+        let _ = write!(out, "<th>{}</th>", esc(h));
+    }
+    out.push_str("</tr>");
+    for item in items {
+        out.push_str("<tr>");
+        for (k, _) in &cols {
+            out.push_str(&td(item.get(k).unwrap_or(&Value::Null)));
+        }
+        out.push_str("</tr>");
+    }
+    out.push_str("</table>");
+}
+
+/// Columns of the modes tables.
+const MODE_COLUMNS: [(&str, &str); 9] = [
+    ("frequency_hz", "f_n [Hz]"),
+    ("zeta", "zeta (half-power)"),
+    ("zeta_fit", "zeta (SDOF fit)"),
+    ("method", "f_n from"),
+    ("coherence", "coherence at peak"),
+    ("peak_to_noise", "peak / noise"),
+    ("prominence_db", "prominence [dB]"),
+    ("reference_output", "reference output"),
+    ("warnings", "warnings"),
+];
+
+/// Columns of the per-channel statistics.
+const STAT_COLUMNS: [(&str, &str); 10] = [
+    ("name", "channel"),
+    ("unit", "unit"),
+    ("min", "min"),
+    ("max", "max"),
+    ("mean", "mean"),
+    ("rms", "rms"),
+    ("std", "std"),
+    ("peak", "peak"),
+    ("crest_factor", "crest factor"),
+    ("clipped_samples", "clipped samples"),
+];
 
 /// A table of an array of objects, columns in `preferred` order first, then any others seen.
 fn list_table(out: &mut String, items: &[Value], preferred: &[&str]) {
@@ -245,11 +302,7 @@ fn summary(out: &mut String, report: &Report) {
     out.push_str("<h3>Modes</h3>");
     match &report.modes {
         Section::Done(v) => match v.get("modes").and_then(Value::as_array) {
-            Some(modes) if !modes.is_empty() => list_table(
-                out,
-                modes,
-                &["frequency_hz", "zeta", "method", "coherence", "magnitude"],
-            ),
+            Some(modes) if !modes.is_empty() => exact_table(out, modes, &MODE_COLUMNS[..6]),
             _ => out.push_str("<p>No modes were found.</p>"),
         },
         other => {
@@ -339,11 +392,10 @@ fn summary(out: &mut String, report: &Report) {
             }
         }
     }
+    // The checks' warnings are in `warnings` too (for programs); show them once, with their
+    // severity, as the findings above.
     for w in &report.warnings {
-        if !items
-            .iter()
-            .any(|(_, c, m)| *c == w.code && m.ends_with(&w.message))
-        {
+        if !items.iter().any(|(_, c, _)| *c == w.code) {
             items.push(("warning".into(), w.code.clone(), w.message.clone()));
         }
     }
@@ -412,19 +464,7 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
             .and_then(Value::as_array)
             .cloned()
             .unwrap_or_default();
-        list_table(
-            out,
-            &items,
-            &[
-                "name",
-                "unit",
-                "min",
-                "max",
-                "mean",
-                "rms",
-                "clipped_samples",
-            ],
-        );
+        exact_table(out, &items, &STAT_COLUMNS);
     });
     section(out, "Sampling and quality checks", &r.check, |out, v| {
         if let Some(s) = v.get("status").and_then(Value::as_str) {
@@ -436,9 +476,17 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
             kv_table(out, m, &skip);
         }
         match v.get("findings").and_then(Value::as_array) {
-            Some(f) if !f.is_empty() => {
-                list_table(out, f, &["channel", "code", "severity", "message"])
-            }
+            Some(f) if !f.is_empty() => exact_table(
+                out,
+                f,
+                &[
+                    ("channel", "channel"),
+                    ("severity", "severity"),
+                    ("code", "code"),
+                    ("message", "finding"),
+                    ("hint", "what to do"),
+                ],
+            ),
             _ => out.push_str("<p>No findings.</p>"),
         }
         settings_block(out, v);
@@ -501,17 +549,18 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
             }
             if let Some(h) = v.get("hits").and_then(Value::as_array) {
                 out.push_str("<p>Hit log:</p>");
-                list_table(
+                exact_table(
                     out,
                     h,
                     &[
-                        "source",
-                        "start_s",
-                        "peak_force",
-                        "pulse_width_s",
-                        "bandwidth_hz",
-                        "accepted",
-                        "reason",
+                        ("source", "file"),
+                        ("start_s", "frame start [s]"),
+                        ("peak_force", "peak force"),
+                        ("pulse_width_s", "pulse width [s]"),
+                        ("bandwidth_hz", "bandwidth (-10 dB) [Hz]"),
+                        ("accepted", "accepted"),
+                        ("reason", "reason"),
+                        ("detail", "detail"),
                     ],
                 );
             }
@@ -544,18 +593,91 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
         |out, v| {
             figures(out, plots, "modes");
             if let Some(modes) = v.get("modes").and_then(Value::as_array) {
-                list_table(
+                exact_table(out, modes, &MODE_COLUMNS);
+                mode_shapes(out, modes);
+            }
+            if let Some(mac) = v
+                .get("mac")
+                .and_then(Value::as_array)
+                .filter(|m| m.len() > 1)
+            {
+                out.push_str("<p>Auto-MAC between the mode shapes (near 0 off the diagonal: distinct modes):</p><table><tr><th></th>");
+                for j in 0..mac.len() {
+                    let _ = write!(out, "<th>mode {}</th>", j + 1);
+                }
+                out.push_str("</tr>");
+                for (i, row) in mac.iter().enumerate() {
+                    let _ = write!(out, "<tr><th>mode {}</th>", i + 1);
+                    for x in row.as_array().into_iter().flatten() {
+                        out.push_str(&td(x));
+                    }
+                    out.push_str("</tr>");
+                }
+                out.push_str("</table>");
+            }
+            if let Some(mains) = v
+                .get("mains")
+                .and_then(Value::as_array)
+                .filter(|m| !m.is_empty())
+            {
+                out.push_str("<p>Peaks on mains lines (hum, not modes):</p>");
+                exact_table(
                     out,
-                    modes,
-                    &["frequency_hz", "zeta", "method", "coherence", "magnitude"],
+                    mains,
+                    &[
+                        ("frequency_hz", "frequency [Hz]"),
+                        ("base_hz", "mains [Hz]"),
+                        ("harmonic", "harmonic"),
+                        ("level_db", "level [dB]"),
+                        ("source", "seen in"),
+                        ("reported_as_mode", "reported as a mode"),
+                    ],
                 );
             }
+            if let Some(rej) = v
+                .get("rejected")
+                .and_then(Value::as_array)
+                .filter(|m| !m.is_empty())
+            {
+                out.push_str("<p>Other peaks left out:</p>");
+                list_table(out, rej, &["frequency_hz", "prominence_db", "reason"]);
+            }
             if let Some(m) = v.as_object() {
-                kv_table(out, m, &["modes", "settings", "mac"]);
+                kv_table(out, m, &["modes", "settings", "mac", "mains", "rejected"]);
             }
             settings_block(out, v);
         },
     );
+}
+
+/// Mode shapes: one row per output, one column per mode.
+fn mode_shapes(out: &mut String, modes: &[Value]) {
+    let shapes: Vec<&Vec<Value>> = modes
+        .iter()
+        .filter_map(|m| m.get("shape").and_then(Value::as_array))
+        .collect();
+    let Some(first) = shapes.first().filter(|s| s.len() > 1) else {
+        return;
+    };
+    out.push_str(
+        "<p>Mode shapes (quadrature response, largest component +1):</p><table><tr><th>output</th>",
+    );
+    for j in 0..shapes.len() {
+        let _ = write!(out, "<th>mode {}</th>", j + 1);
+    }
+    out.push_str("</tr>");
+    for (k, comp) in first.iter().enumerate() {
+        let name = comp.get("output").and_then(Value::as_str).unwrap_or("");
+        let _ = write!(out, "<tr><td>{}</td>", esc(name));
+        for s in &shapes {
+            out.push_str(&td(s
+                .get(k)
+                .and_then(|c| c.get("value"))
+                .unwrap_or(&Value::Null)));
+        }
+        out.push_str("</tr>");
+    }
+    out.push_str("</table>");
 }
 
 fn provenance(out: &mut String, report: &Report) {

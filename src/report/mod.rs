@@ -242,12 +242,6 @@ pub fn build(
     let mut recordings = Vec::new();
     for (index, input) in inputs.iter().enumerate() {
         progress(&format!("analysing {}", input.file.path));
-        for w in &input.read_warnings {
-            warnings.push(Warning::new(
-                w.code.clone(),
-                format!("{}: {}", input.file.path, w.message),
-            ));
-        }
         let rec = &input.recording;
         let roles = plan.roles_of(index);
         if let Some(p) = plots::time_history(index, rec) {
@@ -274,7 +268,23 @@ pub fn build(
                 Ok(summary) => Section::Done(analyses::info_fields(&summary)),
                 Err(reason) => Section::Failed { reason },
             },
-            check: Section::not_available("the sampling and quality checks (modalkit check)"),
+            check: match analyses::check(rec, &input.read_warnings, roles.contains(&Role::Decay)) {
+                Ok((value, w)) => {
+                    warnings.extend(w.into_iter().map(|w| {
+                        Warning::new(w.code, format!("{}: {}", input.file.path, w.message))
+                    }));
+                    Section::Done(value)
+                }
+                Err(reason) => {
+                    warnings.extend(input.read_warnings.iter().map(|w| {
+                        Warning::new(
+                            w.code.clone(),
+                            format!("{}: {}", input.file.path, w.message),
+                        )
+                    }));
+                    Section::Failed { reason }
+                }
+            },
             psd: match analyses::psd(index, rec, settings) {
                 Ok((value, plot)) => {
                     plots.extend(plot);

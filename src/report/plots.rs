@@ -141,14 +141,31 @@ pub fn psd(
     })
 }
 
-/// The spectrogram as a heat map (drawn once the spectral work's heat map is on main; until
-/// then the section has its numbers and no plot).
-pub fn spectrogram(
-    _index: usize,
-    _spec: &crate::spectral::Spectrogram,
-    _label: &str,
-) -> Option<Plot> {
-    None
+/// The spectrogram as a heat map (time across, frequency up, dB colour scale).
+pub fn spectrogram(index: usize, spec: &crate::spectral::Spectrogram, label: &str) -> Option<Plot> {
+    use crate::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
+    let map = Heatmap {
+        title: format!("Spectrogram of {label}"),
+        time_s: &spec.time_s,
+        frequency_hz: &spec.frequency_hz,
+        power: &spec.power,
+        unit: spec.unit.clone(),
+        range_db: DEFAULT_RANGE_DB,
+    };
+    let svg = render_heatmap(&map, PLOT_WIDTH, 2 * PANEL_HEIGHT).ok()?;
+    Some(Plot {
+        file_name: format!("spectrogram_{}.svg", index + 1),
+        section: format!("recording:{index}:spectrogram"),
+        caption: format!(
+            "Spectrogram: {} window, nperseg {}, noverlap {}, df {:.3} Hz; colour in dB, {} dB range",
+            spec.settings.window,
+            spec.settings.nperseg,
+            spec.settings.noverlap,
+            spec.settings.df_hz,
+            DEFAULT_RANGE_DB
+        ),
+        svg,
+    })
 }
 
 /// FRF magnitude (log) and phase of H1 for every output, coherence beneath, with the picked
