@@ -604,3 +604,68 @@ fn example_report_finds_the_true_modes_and_damping() {
     }
     assert!(readme.contains("f_n = 12.5 Hz, zeta = 0.012"));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Real records.
+
+fn real(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/real")
+        .join(path)
+}
+
+#[test]
+fn vtb_case1_report_shows_the_212_hz_mode_and_flags_120_hz_as_mains() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rep");
+    let o = bin()
+        .arg("report")
+        .arg(real("vtb_analyzer_impact/case1_time.csv"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = json_file(&out.join("report.json"));
+    // chan1 (in V) is recognized as the hammer by its pulses, and the plan says so.
+    let plan = report["plan"].as_array().unwrap();
+    assert!(
+        plan[0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("'chan1' is the force channel")
+    );
+    let modes = report["modes"]["modes"].as_array().unwrap();
+    let freqs: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    // The published value from a circle fit on the analyser's FRF is 212.09 Hz.
+    assert!(freqs.iter().any(|f| (f - 212.09).abs() < 0.5), "{freqs:?}");
+    assert!(
+        !freqs.iter().any(|f| (f - 120.0).abs() < 1.0),
+        "120 Hz reported as a mode: {freqs:?}"
+    );
+    let mains = report["modes"]["mains"].as_array().unwrap();
+    assert!(
+        mains.iter().any(
+            |l| (l["frequency_hz"].as_f64().unwrap() - 120.0).abs() < 0.5 && l["base_hz"] == 60.0
+        ),
+        "{mains:?}"
+    );
+    let findings = report["recordings"][0]["check"]["findings"]
+        .as_array()
+        .unwrap();
+    assert!(
+        findings
+            .iter()
+            .any(|f| f["code"] == "mains-hum" && f["message"].as_str().unwrap().contains("at 120"))
+    );
+    // ...and the page shows both.
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        page.contains("212.1")
+            && page.contains("mains-hum")
+            && page.contains("Peaks on mains lines")
+    );
+}

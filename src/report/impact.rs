@@ -139,6 +139,7 @@ fn pick_form(
 /// Peak picking on the FRF result: the `modalkit modes` fields.
 pub fn modes_step(
     r: &FrfResult,
+    first: Option<&crate::Recording>,
     settings: &Settings,
 ) -> (Section<Value>, Option<ModalResult>, Vec<Warning>) {
     let mut warnings = Vec::new();
@@ -181,7 +182,10 @@ pub fn modes_step(
         _ => (&r.frequency_hz[..], outputs),
     };
     match modal::pick_modes(freq, &outputs, &cfg) {
-        Ok(m) => {
+        Ok(mut m) => {
+            if let Some(rec) = first {
+                m.add_spectrum_mains(spectrum_mains(r, rec, &cfg.mains_hz));
+            }
             let mut value = serde_json::to_value(&m).unwrap_or(Value::Null);
             if let Some(obj) = value.as_object_mut() {
                 let modes: Vec<Value> = m
@@ -215,6 +219,45 @@ pub fn modes_step(
             warnings,
         ),
     }
+}
+
+/// Longest Welch segment for the responses' own spectra in the mains-line search (as
+/// `modalkit modes`): resolves hum from nearby modes, still averages on long records.
+pub const MAINS_SPECTRUM_MAX_NPERSEG: usize = 1 << 16;
+
+/// Mains lines in each response's own spectrum: hum is a steady sinusoid and shows there even
+/// where the FRF hides it under the structure's response (what `modalkit modes` does).
+fn spectrum_mains(
+    r: &FrfResult,
+    rec: &crate::Recording,
+    mains_hz: &[f64],
+) -> Vec<modal::MainsLine> {
+    let mut lines = Vec::new();
+    for o in &r.outputs {
+        let Ok(ch) = rec.channel(&o.name) else {
+            continue;
+        };
+        let n = ch.samples.len();
+        if n < 8 {
+            continue;
+        }
+        let nperseg =
+            (1usize << (usize::BITS - 1 - n.leading_zeros())).min(MAINS_SPECTRUM_MAX_NPERSEG);
+        if let Ok(psd) = crate::spectral::welch(
+            &ch.samples,
+            rec.sample_rate_hz,
+            &crate::spectral::WelchConfig::new(nperseg),
+        ) {
+            lines.extend(modal::peaks::mains_lines_in_spectrum(
+                &psd.frequency_hz,
+                &psd.values,
+                &o.name,
+                mains_hz,
+                modal::peaks::DEFAULT_MAINS_MAX_HARMONIC,
+            ));
+        }
+    }
+    lines
 }
 
 /// The FRF plot with the picked modes marked.

@@ -333,7 +333,15 @@ pub fn build(
             match step.result {
                 Some(r) => {
                     progress("modal peak picking");
-                    let (modes, picked, w) = impact::modes_step(&r, settings);
+                    let (modes, picked, w) = impact::modes_step(
+                        &r,
+                        force
+                            .recordings
+                            .first()
+                            .and_then(|&i| inputs.get(i))
+                            .map(|i| &i.recording),
+                        settings,
+                    );
                     warnings.extend(w);
                     plots.extend(impact::frf_plot(&r, picked.as_ref()));
                     (step.section, modes)
