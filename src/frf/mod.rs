@@ -435,6 +435,45 @@ fn force_baseline(force: &[f64], pulse_start: usize, pulse_end: usize, margin: u
     segment::median_in_place(&mut rest)
 }
 
+/// Where a hit sits in its frame: samples relative to the frame start.
+struct FrameGeometry {
+    /// One past the frame's last sample in the recording (cut at the recording's end).
+    end: usize,
+    pulse_start: usize,
+    /// The force window covers samples 0..force_window_end of the frame.
+    force_window_end: usize,
+    force_baseline: f64,
+}
+
+impl FrameGeometry {
+    fn new(
+        c: &Candidate<'_>,
+        pulse: &Pulse,
+        frame_len: usize,
+        fs: f64,
+        cfg: &FrfConfig,
+    ) -> Result<FrameGeometry, FrfError> {
+        let force = samples(c.rec, c.input);
+        let end = (c.start + frame_len).min(force.len());
+        let frame = &force[c.start.min(end)..end];
+        let pulse_start = pulse.start.saturating_sub(c.start);
+        let pulse_end = pulse.end.saturating_sub(c.start);
+        let margin = ((FORCE_WINDOW_MARGIN_WIDTHS * pulse.width_samples() as f64).ceil() as usize)
+            .max(FORCE_WINDOW_MIN_MARGIN);
+        let force_window_end = match cfg.force_window_s {
+            Some(s) => pulse_start + seconds_to_samples(s, fs, "--force-window")?.max(1),
+            None => pulse_end + margin,
+        }
+        .min(frame_len);
+        Ok(FrameGeometry {
+            end,
+            pulse_start,
+            force_window_end,
+            force_baseline: force_baseline(frame, pulse_start, pulse_end, margin),
+        })
+    }
+}
+
 /// Tail level of a windowed response relative to its loudest block: (decayed, ratio).
 fn tail_decay(x: &[f64], noise: f64) -> (bool, f64) {
     let block = segment::DECAY_BLOCK;
@@ -535,20 +574,14 @@ fn impact(
             }));
             continue;
         };
-        let end = (c.start + frame_len).min(force.len());
-        let frame = &force[c.start.min(end)..end];
-        let p_start = pulse.start.saturating_sub(c.start);
-        let p_end = pulse.end.saturating_sub(c.start);
-        let margin = ((FORCE_WINDOW_MARGIN_WIDTHS * pulse.width_samples() as f64).ceil() as usize)
-            .max(FORCE_WINDOW_MIN_MARGIN);
-        let base = force_baseline(frame, p_start, p_end, margin);
-        let fw_end = match cfg.force_window_s {
-            Some(s) => p_start + seconds_to_samples(s, fs, "--force-window")?.max(1),
-            None => p_end + margin,
-        }
-        .min(frame_len);
-        force_window_widths.push(fw_end as f64 / fs);
-        let pulse_only: Vec<f64> = frame.iter().take(fw_end).map(|v| v - base).collect();
+        let g = FrameGeometry::new(c, &pulse, frame_len, fs, cfg)?;
+        let frame = &force[c.start.min(g.end)..g.end];
+        force_window_widths.push(g.force_window_end as f64 / fs);
+        let pulse_only: Vec<f64> = frame
+            .iter()
+            .take(g.force_window_end)
+            .map(|v| v - g.force_baseline)
+            .collect();
         let power = acc.power_spectrum(&pulse_only);
         let mut rec = HitRecord {
             source: c.source.clone(),
@@ -565,7 +598,7 @@ fn impact(
             .iter()
             .map(|&o| {
                 let x = samples(c.rec, o);
-                &x[c.start.min(x.len())..end.min(x.len())]
+                &x[c.start.min(x.len())..g.end.min(x.len())]
             })
             .collect();
         if let Some(msg) = quality::double_hit(&pulse, &c.extra, fs) {
@@ -638,17 +671,13 @@ fn impact(
             return Ok((true, 0.0));
         };
         let force = samples(c.rec, c.input);
-        let end = (c.start + frame_len).min(force.len());
+        let g = FrameGeometry::new(c, &pulse, frame_len, fs, cfg)?;
+        let (end, p_start) = (g.end, g.pulse_start);
         let avail = end.saturating_sub(c.start);
         let frame = &force[c.start.min(end)..end];
-        let p_start = pulse.start.saturating_sub(c.start);
-        let p_end = pulse.end.saturating_sub(c.start);
-        let margin = ((FORCE_WINDOW_MARGIN_WIDTHS * pulse.width_samples() as f64).ceil() as usize)
-            .max(FORCE_WINDOW_MIN_MARGIN);
-        let base = force_baseline(frame, p_start, p_end, margin);
         force_buf.fill(0.0);
         for (b, v) in force_buf.iter_mut().zip(frame) {
-            *b = v - base;
+            *b = v - g.force_baseline;
         }
         let mut all_decayed = true;
         let mut tail_worst = 0.0f64;
@@ -679,13 +708,20 @@ fn impact(
             tail_worst = tail_worst.max(ratio);
         }
         if let Some((w, _)) = &exp_window {
-            let fw_end = match cfg.force_window_s {
-                Some(s) => p_start + seconds_to_samples(s, fs, "--force-window")?.max(1),
-                None => p_end + margin,
-            }
-            .min(frame_len);
-            for (n, (b, g)) in force_buf.iter_mut().zip(w.values()).enumerate() {
-                *b = if n < fw_end { *b * g } else { 0.0 };
+            let force_window = Window::new(
+                WindowKind::Force {
+                    start: 0,
+                    width: g.force_window_end.max(1),
+                },
+                frame_len,
+                false,
+            )?;
+            for ((b, e), fw) in force_buf
+                .iter_mut()
+                .zip(w.values())
+                .zip(force_window.values())
+            {
+                *b *= e * fw;
             }
         }
         if let Some(h) = &hann {

@@ -282,7 +282,9 @@ pub fn response_noise_rms(x: &[f64], first_hit: usize) -> f64 {
 pub fn decay_sample(x: &[f64], from: usize, to: usize, noise_rms: f64) -> Option<usize> {
     let to = to.min(x.len());
     let seg = x.get(from..to)?;
-    let offset = noise_floor(seg).baseline;
+    // The mean, not the median: a decaying oscillation is symmetric about its offset, and
+    // this runs once per hit and response.
+    let offset = seg.iter().sum::<f64>() / seg.len().max(1) as f64;
     let env = block_rms(seg, offset);
     let (peak_block, peak) =
         env.iter().copied().enumerate().fold(
@@ -306,8 +308,9 @@ pub struct HitFrame {
     pub pulse: Pulse,
     /// Further pulses inside the frame (a double hit), in record samples.
     pub extra_pulses: Vec<Pulse>,
-    /// Samples from the frame start until every response had decayed; `None` when some
-    /// response had not decayed before the next hit or the end of the record.
+    /// Samples from the frame start until every response had decayed (measured with automatic
+    /// framing only); `None` when not measured or when some response had not decayed before
+    /// the next hit or the end of the record.
     pub decayed_after: Option<usize>,
 }
 
@@ -365,9 +368,9 @@ pub fn layout_hits(
                     extra.push(*p);
                     i += 1;
                 }
-                let next = pulses.get(i).map_or(record_len, |p| p.start);
-                let last = extra.last().unwrap_or(&first);
-                decay_from(last.start, next.min(record_len))
+                // With a given frame the decay is judged per frame (after windowing) by the
+                // hit checks; no need to measure it here.
+                None
             }
             None => {
                 let mut last = first;
