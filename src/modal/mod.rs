@@ -358,6 +358,13 @@ pub fn pick_modes(
     }
     params::check_close_modes(&mut modes);
     let mac = auto_mac(&modes);
+    if outputs.len() == 1 && modes.len() > 1 {
+        warnings.push(Warning::new(
+            "mac-uninformative",
+            "with one output every shape is the single value 1, so the auto-MAC is identically 1 \
+             and cannot tell modes apart: measure several response points for shapes and MAC",
+        ));
+    }
     if modes.is_empty() {
         warnings.push(Warning::new(
             "no-modes",

@@ -18,6 +18,9 @@ use crate::damping::{self, HalfPower, SpectrumKind};
 const FIT_HALF_WIDTH_BANDWIDTHS: f64 = 1.5;
 /// ... and at least this many lines on each side.
 const FIT_MIN_HALF_WIDTH_LINES: usize = 4;
+/// At most this many lines enter the local fit (a wider band is sampled every few lines):
+/// plenty for one or two pole pairs, and it keeps the least-squares problem small.
+const FIT_MAX_LINES: usize = 96;
 /// Sanathanan-Koerner iterations of the linearized rational fit (the first is Levy's).
 const FIT_ITERATIONS: usize = 4;
 /// A fitted pole with a larger damping ratio is not a believable lightly damped mode.
@@ -304,7 +307,14 @@ pub fn estimate(
             )
         })
         .collect();
-    let fit = rational_fit(&omega, &receptances, 1);
+    // Wide bands (fine df) hold far more lines than two poles need: fit every stride-th.
+    let stride = band_f.len().div_ceil(FIT_MAX_LINES).max(1);
+    let omega: Vec<f64> = omega.iter().step_by(stride).copied().collect();
+    let receptances_fit: Vec<Vec<Complex64>> = receptances
+        .iter()
+        .map(|r| r.iter().step_by(stride).copied().collect())
+        .collect();
+    let fit = rational_fit(&omega, &receptances_fit, 1);
     let band = (band_f[0], band_f[band_f.len() - 1]);
     let fit_pole = fit.as_ref().and_then(|f| {
         let p = *f.poles.first()?;
@@ -410,7 +420,7 @@ pub fn estimate(
     let noise_rel = cand.noise_db / DB_PER_NEPER;
     if let Some(f1) = &fit {
         let poor = f1.residual > FIT_RESIDUAL_WARN.max(FIT_RESIDUAL_NOISE_FACTOR * noise_rel);
-        let two = rational_fit(&omega, &receptances, 2).and_then(|f2| {
+        let two = rational_fit(&omega, &receptances_fit, 2).and_then(|f2| {
             let inside: Vec<(f64, f64)> = f2
                 .poles
                 .iter()
