@@ -673,7 +673,10 @@ fn bad_input_table() {
         (
             vec![("back.csv", b"time,a\n0,1\n0.5,2\n0.25,3\n")],
             vec!["info", "back.csv"],
-            vec!["line 4: time goes backwards: 0.25 s after 0.5 s on line 3"],
+            vec![
+                "line 4: time goes backwards: 0.25 s after 0.5 s on line 3",
+                "hint: sort the rows by time",
+            ],
         ),
         (
             vec![("repeat.csv", b"time,a\n0,1\n0.5,2\n0.5,3\n")],
@@ -724,6 +727,14 @@ fn bad_input_table() {
             vec![
                 "no sample rate",
                 "hint: pass the acquisition's sample rate with --fs",
+            ],
+        ),
+        (
+            vec![("nohead.csv", b"1,2\n3,4\n")],
+            vec!["info", "nohead.csv"],
+            vec![
+                "line 1: the first line holds numbers",
+                "hint: add a header line",
             ],
         ),
         (

@@ -105,6 +105,10 @@ impl TimeCheck {
                     path: ctx.name.clone(),
                     line,
                     problem: format!("{problem}; time must increase from row to row"),
+                    hint: Some(
+                        "sort the rows by time or remove the repeated ones (a restarted acquisition may have appended a second record)"
+                            .into(),
+                    ),
                 });
             }
             if self.dt > 0.0 {
@@ -394,6 +398,7 @@ impl<R: BufRead> CsvSource<R> {
                                     problem: format!(
                                         "'{key}: {value}' is not a positive sample rate in Hz"
                                     ),
+                                    hint: Some("write it as `# sample_rate: 51200`".into()),
                                 });
                             }
                         }
@@ -433,6 +438,7 @@ impl<R: BufRead> CsvSource<R> {
                 path: ctx.name.clone(),
                 line: line_no,
                 problem: "the first line holds numbers, not column names".into(),
+                hint: None,
             }
             .with_hint_header());
         }
@@ -684,6 +690,10 @@ impl<R: BufRead> CsvSource<R> {
                         "binary data (a zero byte at character {}); this is not a text CSV file",
                         pos + 1
                     ),
+                    hint: Some(
+                        "modalkit reads CSV text and WAV files; export the recording as CSV or WAV"
+                            .into(),
+                    ),
                 });
             }
             let ncols = self.headers.len();
@@ -699,6 +709,10 @@ impl<R: BufRead> CsvSource<R> {
                     problem: format!(
                         "the row has {cells} cells but the header has {ncols} ({})",
                         self.headers.join(", ")
+                    ),
+                    hint: Some(
+                        "every row must have as many cells as the header; fix or remove that line"
+                            .into(),
                     ),
                 });
             }
@@ -739,6 +753,7 @@ impl IoError {
                 path,
                 line,
                 problem,
+                ..
             } => IoError::Invalid {
                 path,
                 problem: format!("line {line}: {problem}"),

@@ -143,6 +143,8 @@ pub enum IoError {
         path: String,
         line: u64,
         problem: String,
+        /// What the user can do about it.
+        hint: Option<String>,
     },
     /// A problem with one cell of a CSV file (1-based line and column, with its header name).
     #[error("cannot read '{path}': line {line}, column {column} ('{name}'): {problem}")]
@@ -195,13 +197,10 @@ impl IoError {
             IoError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
                 Some("check the path; the file does not exist".into())
             }
-            IoError::Invalid { hint, .. } => hint.clone(),
+            IoError::Invalid { hint, .. } | IoError::Line { hint, .. } => hint.clone(),
             IoError::Cell { .. } => Some(
                 "every cell below the header must be a finite number; remove or fix that row".into(),
             ),
-            IoError::Line { .. } => {
-                Some("every row must have as many cells as the header; fix or remove that line".into())
-            }
             IoError::UnsupportedWav { .. } => Some(
                 "convert the file, e.g. `sox in.wav -e floating-point -b 32 out.wav`, or export it as CSV"
                     .into(),
