@@ -221,40 +221,56 @@ pub fn modes_step(
     }
 }
 
-/// Longest Welch segment for the responses' own spectra in the mains-line search (as
-/// `modalkit modes`): resolves hum from nearby modes, still averages on long records.
-pub const MAINS_SPECTRUM_MAX_NPERSEG: usize = 1 << 16;
-
-/// Mains lines in each response's own spectrum: hum is a steady sinusoid and shows there even
-/// where the FRF hides it under the structure's response (what `modalkit modes` does).
+/// Mains lines the sampling checks find in each response's own spectrum (`mains-hum`): hum is
+/// a steady sinusoid and shows there even where the FRF hides it under the structure's
+/// response (what `modalkit modes` does).
 fn spectrum_mains(
     r: &FrfResult,
     rec: &crate::Recording,
     mains_hz: &[f64],
 ) -> Vec<modal::MainsLine> {
+    use crate::sampling::{CheckConfig, check_recording, codes};
+    let channels: Vec<usize> = r
+        .outputs
+        .iter()
+        .filter_map(|o| rec.channel_index(&o.name).ok())
+        .collect();
+    let cfg = CheckConfig {
+        channels: Some(channels),
+        ..CheckConfig::default()
+    };
+    let Ok(report) = check_recording(rec, &cfg, &[]) else {
+        return Vec::new();
+    };
     let mut lines = Vec::new();
-    for o in &r.outputs {
-        let Ok(ch) = rec.channel(&o.name) else {
+    for f in report
+        .findings
+        .iter()
+        .filter(|f| f.code == codes::MAINS_HUM)
+    {
+        let Some(base) = f.values.get("mains_hz").and_then(Value::as_f64) else {
             continue;
         };
-        let n = ch.samples.len();
-        if n < 8 {
+        if !mains_hz.contains(&base) {
             continue;
         }
-        let nperseg =
-            (1usize << (usize::BITS - 1 - n.leading_zeros())).min(MAINS_SPECTRUM_MAX_NPERSEG);
-        if let Ok(psd) = crate::spectral::welch(
-            &ch.samples,
-            rec.sample_rate_hz,
-            &crate::spectral::WelchConfig::new(nperseg),
-        ) {
-            lines.extend(modal::peaks::mains_lines_in_spectrum(
-                &psd.frequency_hz,
-                &psd.values,
-                &o.name,
-                mains_hz,
-                modal::peaks::DEFAULT_MAINS_MAX_HARMONIC,
-            ));
+        let harmonics = f.values.get("harmonics").and_then(Value::as_array);
+        let freqs = f.values.get("lines_hz").and_then(Value::as_array);
+        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
+            continue;
+        };
+        for (h, fr) in harmonics.iter().zip(freqs) {
+            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
+                continue;
+            };
+            lines.push(modal::MainsLine {
+                frequency_hz: fr,
+                base_hz: base,
+                harmonic: u32::try_from(h).unwrap_or(u32::MAX),
+                level_db: None,
+                source: format!("spectrum:{}", f.channel.clone().unwrap_or_default()),
+                reported_as_mode: false,
+            });
         }
     }
     lines
