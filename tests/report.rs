@@ -548,7 +548,7 @@ fn example_report_finds_the_true_modes_and_damping() {
     let modes = report["modes"]["modes"]
         .as_array()
         .expect("no modes in report.json");
-    assert_eq!(report["modes"]["status"], "done");
+    assert_eq!(report["modes"]["section_status"], "done");
     assert_eq!(modes.len(), true_modes.len(), "{modes:?}");
     for (m, t) in modes.iter().zip(true_modes) {
         let (f, f_true) = (
@@ -580,10 +580,10 @@ fn example_report_finds_the_true_modes_and_damping() {
         .unwrap();
     let d = &decay["damping"];
     let sys = &truth["decay_sdof.csv"]["system"];
-    if d["status"] == "not_available" {
+    if d["section_status"] == "not_available" {
         eprintln!("*** damping is not in this build yet: its check is skipped ***");
     } else {
-        assert_eq!(d["status"], "done", "{d}");
+        assert_eq!(d["section_status"], "done", "{d}");
         let f = d["natural_frequency_hz"].as_f64().unwrap();
         let z = d["zeta"].as_f64().unwrap();
         assert!(
@@ -668,4 +668,44 @@ fn vtb_case1_report_shows_the_212_hz_mode_and_flags_120_hz_as_mains() {
             && page.contains("mains-hum")
             && page.contains("Peaks on mains lines")
     );
+}
+
+#[test]
+fn operational_record_gets_spectra_and_checks_and_no_frf() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("rep");
+    let o = bin()
+        .arg("report")
+        .arg(real("pyuff_operational_4ch/operational_4ch.wav"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = json_file(&out.join("report.json"));
+    assert_eq!(report["frf"]["section_status"], "not_applicable");
+    assert_eq!(report["frf"]["reason"], "no force channel, so no FRF");
+    assert!(
+        report["plan"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("no force channel")
+    );
+    let rec = &report["recordings"][0];
+    for section in ["channels", "check", "psd", "spectrogram", "autocorr"] {
+        assert_eq!(
+            rec[section]["section_status"], "done",
+            "{section}: {}",
+            rec[section]
+        );
+    }
+    assert_eq!(rec["psd"]["channels"].as_array().unwrap().len(), 4);
+    // The spectrogram's rows stay bounded on long records (each row averages segments).
+    let rows = rec["spectrogram"]["time_s"].as_array().unwrap().len();
+    assert!(
+        rows <= modalkit::report::analyses::SPECTROGRAM_MAX_ROWS,
+        "{rows}"
+    );
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("no force channel, so no FRF"));
 }

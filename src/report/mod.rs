@@ -9,7 +9,8 @@
 //! into HTML or Markdown ([`escape`]).
 //!
 //! A section whose analysis did not apply, or is not part of this build, says so with a
-//! reason (`"status": "not_applicable"` / `"not_available"`) instead of carrying numbers.
+//! reason (`"section_status": "not_applicable"` / `"not_available"`; `"done"` when it ran;
+//! not `status`, which the checks use for their own result) instead of carrying numbers.
 
 use serde::Serialize;
 
@@ -30,7 +31,7 @@ pub const SCHEMA_VERSION: u32 = 1;
 
 /// One analysis section: its result, or why there is none.
 #[derive(Debug, Clone, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
+#[serde(tag = "section_status", rename_all = "snake_case")]
 pub enum Section<T> {
     /// The analysis ran; its fields follow.
     Done(T),
