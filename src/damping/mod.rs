@@ -13,8 +13,15 @@
 
 use thiserror::Error;
 
+pub mod amplitude;
+pub mod decay;
+pub mod envelope;
 pub mod half_power;
+pub mod logdec;
+pub mod peaks;
+pub mod stats;
 
+pub use decay::{BandSource, DecayAnalysis, DecayConfig, analyse_all_modes, analyse_decay};
 pub use half_power::{HalfPower, SpectrumKind, half_power, half_power_at};
 
 /// Errors from damping identification.
@@ -36,18 +43,43 @@ pub enum DampingError {
     /// The spectrum peak is at the edge of the data or band, so its half-power points are not
     /// both inside.
     #[error(
-        "the half-power point {side} of the peak at {peak_hz:.6} Hz is outside the data \
-         (the spectrum does not fall to half power before {edge_hz:.6} Hz)"
+        "the half-power point {side} of the peak at {peak_hz:.6} Hz is outside the data (the spectrum does not fall to half power before {edge_hz:.6} Hz)"
     )]
     HalfPowerOutside {
         side: &'static str,
         peak_hz: f64,
         edge_hz: f64,
     },
+    /// The record does not oscillate (no spectral peak away from DC, or it barely crosses its
+    /// rest level): overdamped, critically damped, or too heavily damped for log decrement.
+    #[error(
+        "the record does not oscillate: {reason}; it looks overdamped or critically damped (zeta >= 1), or too heavily damped for a logarithmic decrement"
+    )]
+    NotOscillating { reason: String },
+    /// Fewer usable peaks than a fit needs.
+    #[error(
+        "only {usable} usable peak(s) above the noise floor, at least {needed} are needed{detail}"
+    )]
+    TooFewPeaks {
+        usable: usize,
+        needed: usize,
+        detail: String,
+    },
+    /// The peaks do not decrease.
+    #[error(
+        "the peaks do not decay (fitted decay rate {decay_rate_per_s:.4e} 1/s): this is not a free decay (a steady or growing vibration has no positive damping to measure)"
+    )]
+    NotDecaying { decay_rate_per_s: f64 },
+    /// No mode in the requested band.
+    #[error("no mode found in the band {low_hz}..{high_hz} Hz{modes}")]
+    NoModeInBand {
+        low_hz: f64,
+        high_hz: f64,
+        modes: String,
+    },
     /// The damping an exponential window added is as large as the damping measured.
     #[error(
-        "the exponential window (tau = {tau_s} s) adds zeta = {zeta_added:.6} at {natural_frequency_hz:.6} Hz, \
-         not less than the measured zeta = {zeta_measured:.6}: the structure's own damping cannot be recovered"
+        "the exponential window (tau = {tau_s} s) adds zeta = {zeta_added:.6} at {natural_frequency_hz:.6} Hz, not less than the measured zeta = {zeta_measured:.6}: the structure's own damping cannot be recovered"
     )]
     WindowDominates {
         tau_s: f64,
@@ -147,7 +179,7 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), DampingErro
 }
 
 /// Damping after removing what an exponential window w(t) = exp(-t / tau) added.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ExponentialWindowCorrection {
     /// Damping ratio as measured on the windowed data.
     pub zeta_measured: f64,

@@ -1,0 +1,849 @@
+//! The whole decay analysis: find the mode, isolate it, remove offset and drift, pick the
+//! peaks, fit the log decrement (with its interval), the Hilbert envelope and the amplitude
+//! dependence, and the half-power width of the record's own spectrum for comparison.
+//!
+//! Steps, in order:
+//! 1. Spectrum of the record (one rectangular segment, linear trend removed, end tapered) and
+//!    the modes seen in it. The analysed mode is the strongest (or the one nearest
+//!    [`DecayConfig::mode_hz`]; with a band, the strongest inside the band).
+//! 2. With `band_hz`, or when other modes are seen, a zero-phase Butterworth band-pass
+//!    isolates the mode (automatic band: half-way, geometrically, to the neighbouring modes,
+//!    at most an octave either side). The filter's ringing time is left out at both ends.
+//! 3. Offset and linear drift: a least-squares fit of c0 + c1 t + e^(-alpha t)(a cos w_d t +
+//!    b sin w_d t) over the decay (alpha, w_d from a first pass) gives the baseline, which is
+//!    subtracted; its residual gives the noise level. Done twice.
+//! 4. Peaks one per half period from the largest one on, each from a local sinusoid fit;
+//!    those whose value is at least [`NOISE_FLOOR_FACTOR`] times their own noise standard
+//!    deviation are usable, up to the first that is not.
+//! 5. Weighted fit of ln|peak| (see [`super::logdec::fit_peaks`]), the n-cycle form, the
+//!    envelope fit, the amplitude table, half-power, and the exponential-window correction.
+
+use crate::Warning;
+use crate::prep::filter::{BandKind, butterworth, sosfiltfilt_padlen};
+use crate::prep::{Detrend, detrend};
+
+use super::amplitude::{AmplitudeDependence, amplitude_dependence};
+use super::envelope::{EnvelopeFit, fit_envelope};
+use super::half_power::{HalfPower, SpectrumKind, half_power};
+use super::logdec::{LogDecrementFit, MIN_PEAKS, NPeakDecrement, fit_peaks, n_peak_decrement};
+use super::peaks::{
+    Peak, SpectralMode, decay_spectrum, detect_peaks, mode_search_spectrum, modes_in_spectrum,
+};
+use super::{DampingError, ExponentialWindowCorrection, remove_exponential_window};
+
+/// A peak is usable while it is at least this many of its own noise standard deviations
+/// above zero (the bias of ln|peak| is then below 0.5 %, and is corrected to first order).
+pub const NOISE_FLOOR_FACTOR: f64 = 10.0;
+/// Time-domain work wants at least 10 samples per cycle (project conventions, "Sampling").
+pub const MIN_SAMPLES_PER_CYCLE: f64 = 10.0;
+/// Default Butterworth order of the band-pass (applied forward and backward).
+pub const DEFAULT_BAND_ORDER: usize = 4;
+/// The band-pass rings for the time its impulse response takes to fall to this fraction.
+const FILTER_RING_FRACTION: f64 = 1e-2;
+/// The automatic band reaches at most this ratio below and above the mode (an octave).
+const AUTO_BAND_MAX_RATIO: f64 = 2.0;
+/// Hysteresis of the rest-level crossing count, relative to the largest excursion.
+const CROSSING_HYSTERESIS: f64 = 0.05;
+/// A decay must cross its rest level at least this often (one full cycle).
+const MIN_CROSSINGS: usize = 2;
+/// An R^2 of the ln|peak| fit below this earns a warning (a clean exponential gives > 0.99).
+pub const LOW_R2: f64 = 0.98;
+/// A band narrower than this many half-power bandwidths (2 zeta f_n) distorts the decay.
+const MIN_BAND_OVER_MODE_WIDTH: f64 = 10.0;
+/// Passes of the baseline / peak / fit refinement.
+const REFINEMENT_PASSES: usize = 2;
+/// The shortest record analysed.
+const MIN_SAMPLES: usize = 16;
+
+/// What to analyse and how.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DecayConfig {
+    /// Band-pass (zero-phase) around one mode first, (low, high) Hz.
+    pub band_hz: Option<(f64, f64)>,
+    /// Analyse the mode nearest this frequency (Hz) instead of the strongest.
+    pub mode_hz: Option<f64>,
+    /// Fit window start, s from the first sample (default: the largest peak).
+    pub start_s: Option<f64>,
+    /// Fit window end, s (default: the last peak above the noise floor).
+    pub end_s: Option<f64>,
+    /// Fit at most this many cycles from the start.
+    pub cycles: Option<f64>,
+    /// Butterworth order of the band-pass.
+    pub band_order: usize,
+    /// The record was multiplied by exp(-t / tau) (impact-test exponential window): remove the
+    /// damping it added.
+    pub exponential_window_tau_s: Option<f64>,
+}
+
+impl Default for DecayConfig {
+    fn default() -> Self {
+        DecayConfig {
+            band_hz: None,
+            mode_hz: None,
+            start_s: None,
+            end_s: None,
+            cycles: None,
+            band_order: DEFAULT_BAND_ORDER,
+            exponential_window_tau_s: None,
+        }
+    }
+}
+
+/// Where the band-pass came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BandSource {
+    /// `band_hz` was given.
+    User,
+    /// Other modes were seen; the band was chosen around the analysed one.
+    Automatic,
+}
+
+/// The band-pass applied.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AppliedBand {
+    pub low_hz: f64,
+    pub high_hz: f64,
+    pub order: usize,
+    pub source: BandSource,
+    /// Time left out at each end for the filter's ringing, s.
+    pub ring_time_s: f64,
+}
+
+/// A peak as reported: time, signed value, and whether it is in the fit.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReportedPeak {
+    pub time_s: f64,
+    pub value: f64,
+}
+
+/// Everything a decay analysis found.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DecayAnalysis {
+    /// f_n = f_d / sqrt(1 - zeta^2), Hz.
+    pub natural_frequency_hz: f64,
+    /// f_d from the peak spacing, Hz.
+    pub damped_frequency_hz: f64,
+    /// delta = zeta w_n T_d from the least-squares fit.
+    pub log_decrement: f64,
+    /// zeta (exponential-window correction applied when one was declared).
+    pub zeta: f64,
+    pub zeta_ci95: [f64; 2],
+    pub fit_r2: f64,
+    /// How the main numbers were obtained.
+    pub method: String,
+    /// The fit in full (before any exponential-window correction).
+    pub fit: LogDecrementFit,
+    /// The textbook's n-cycle form over the same peaks.
+    pub n_peak: Option<NPeakDecrement>,
+    /// The peaks in the fit.
+    pub peaks_used: Vec<ReportedPeak>,
+    /// Every peak found (for plots): the fit uses a consecutive run of them.
+    pub peaks_found: Vec<ReportedPeak>,
+    /// Fit window, s.
+    pub window_s: [f64; 2],
+    /// Standard deviation of the noise in the analysed signal (fit residual).
+    pub noise_rms: f64,
+    /// The Hilbert-envelope estimate (exp-window corrected like `zeta`).
+    pub envelope: Option<EnvelopeFit>,
+    /// zeta over successive windows.
+    pub amplitude_dependence: Option<AmplitudeDependence>,
+    /// Half-power width of the analysed signal's own power spectrum (exp-window corrected).
+    pub half_power: Option<HalfPower>,
+    /// Modes seen in the record's spectrum.
+    pub modes_seen: Vec<SpectralMode>,
+    /// The spectral frequency of the analysed mode, Hz.
+    pub analysed_mode_hz: f64,
+    pub band: Option<AppliedBand>,
+    pub exponential_window: Option<ExponentialWindowCorrection>,
+    /// The signal analysed (band-passed, baseline removed), for plots.
+    #[serde(skip)]
+    pub signal: Vec<f64>,
+    pub sample_rate_hz: f64,
+    pub settings: DecayConfig,
+    pub warnings: Vec<Warning>,
+}
+
+fn check_input(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<(), DampingError> {
+    super::positive("sample rate", fs)?;
+    if x.len() < MIN_SAMPLES {
+        return Err(DampingError::BadInput(format!(
+            "a decay record needs at least {MIN_SAMPLES} samples, got {}",
+            x.len()
+        )));
+    }
+    if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+        return Err(DampingError::NonFinite {
+            what: "the record",
+            index,
+        });
+    }
+    if let Some((lo, hi)) = cfg.band_hz
+        && !(lo > 0.0 && hi > lo && hi < fs / 2.0)
+    {
+        return Err(DampingError::BadInput(format!(
+            "the band {lo}:{hi} Hz must satisfy 0 < LO < HI < the Nyquist frequency {} Hz",
+            fs / 2.0
+        )));
+    }
+    if cfg.band_order == 0 {
+        return Err(DampingError::BadInput("the band-pass order must be at least 1".into()));
+    }
+    for (name, v) in [("start", cfg.start_s), ("end", cfg.end_s), ("cycles", cfg.cycles)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            return Err(DampingError::BadInput(format!(
+                "--{name} must be a non-negative number, got {v}"
+            )));
+        }
+    }
+    if let (Some(s), Some(e)) = (cfg.start_s, cfg.end_s)
+        && e <= s
+    {
+        return Err(DampingError::BadInput(format!(
+            "the fit window end {e} s must be after its start {s} s"
+        )));
+    }
+    Ok(())
+}
+
+fn describe_modes(modes: &[SpectralMode]) -> String {
+    modes
+        .iter()
+        .map(|m| format!("{:.4} Hz ({:.1} dB)", m.frequency_hz, m.level_db))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Modes seen in a decay record's spectrum (see [`super::peaks::modes_in_spectrum`]).
+pub fn modes_of_record(x: &[f64], fs: f64) -> Result<Vec<SpectralMode>, DampingError> {
+    Ok(modes_in_spectrum(&mode_search_spectrum(x, fs)?))
+}
+
+/// Analyses every mode seen in the record, each in its own automatic band (unless
+/// `cfg.band_hz` is set, which then limits the modes to that band). Returns the modes and one
+/// result per mode.
+pub fn analyse_all_modes(
+    x: &[f64],
+    fs: f64,
+    cfg: &DecayConfig,
+) -> Result<(Vec<SpectralMode>, Vec<Result<DecayAnalysis, DampingError>>), DampingError> {
+    check_input(x, fs, cfg)?;
+    let modes = modes_of_record(x, fs)?;
+    if modes.is_empty() {
+        return Err(DampingError::NotOscillating {
+            reason: "its spectrum has no peak away from DC".into(),
+        });
+    }
+    let results = modes
+        .iter()
+        .filter(|m| {
+            cfg.band_hz
+                .is_none_or(|(lo, hi)| m.frequency_hz >= lo && m.frequency_hz <= hi)
+        })
+        .map(|m| {
+            let mut c = cfg.clone();
+            c.mode_hz = Some(m.frequency_hz);
+            c.band_hz = None;
+            analyse_decay(x, fs, &c)
+        })
+        .collect();
+    Ok((modes, results))
+}
+
+/// Crossings of zero with hysteresis +-h, from index `from`.
+fn crossings(x: &[f64], from: usize, h: f64) -> usize {
+    let mut state = 0i8;
+    let mut count = 0;
+    for &v in x.iter().skip(from) {
+        let s = if v > h {
+            1
+        } else if v < -h {
+            -1
+        } else {
+            0
+        };
+        if s != 0 {
+            if state != 0 && s != state {
+                count += 1;
+            }
+            state = s;
+        }
+    }
+    count
+}
+
+/// Least squares of y over i0..i1 (every `stride`-th sample) on [1, tau, e^(-alpha t)
+/// cos(w t), e^(-alpha t) sin(w t)] (t from i0, tau = t / duration); returns the baseline
+/// coefficients (c0, c1 per second) and the residual sum of squares per sample.
+#[allow(clippy::too_many_arguments)]
+fn baseline_fit(
+    y: &[f64],
+    fs: f64,
+    i0: usize,
+    i1: usize,
+    stride: usize,
+    alpha: f64,
+    omega: f64,
+    with_baseline: bool,
+) -> Option<(f64, f64, f64)> {
+    use nalgebra::{Matrix4, Vector4};
+    if i1 <= i0 + 8 || i1 > y.len() {
+        return None;
+    }
+    let dur = (i1 - i0) as f64 / fs;
+    let mut ata = Matrix4::<f64>::zeros();
+    let mut aty = Vector4::<f64>::zeros();
+    let mut yy = 0.0;
+    let mut count = 0usize;
+    let basis = |i: usize| -> Vector4<f64> {
+        let t = (i - i0) as f64 / fs;
+        let e = (-alpha * t).exp();
+        let (s, c) = (omega * t).sin_cos();
+        if with_baseline {
+            Vector4::new(1.0, t / dur, e * c, e * s)
+        } else {
+            Vector4::new(0.0, 0.0, e * c, e * s)
+        }
+    };
+    for i in (i0..i1).step_by(stride.max(1)) {
+        let b = basis(i);
+        ata += b * b.transpose();
+        aty += b * y[i];
+        yy += y[i] * y[i];
+        count += 1;
+    }
+    if !with_baseline {
+        ata[(0, 0)] = 1.0;
+        ata[(1, 1)] = 1.0;
+    }
+    let coef = ata.lu().solve(&aty)?;
+    // Residual sum of squares of a least-squares fit: y'y - coef' A'y.
+    let ss = (yy - coef.dot(&aty)).max(0.0);
+    Some((coef[0], coef[1] / dur, ss / count as f64))
+}
+
+/// The baseline (offset and drift) and the noise level from a least-squares fit of the
+/// decaying sinusoid plus a line over i0..i1, with the decay rate refined by a golden-section
+/// search around `alpha` and then omega (variable projection: the other four parameters are
+/// linear). Returns (c0, c1, noise RMS, alpha, omega). Fixing
+/// alpha at the peak fit's value instead lets the model error leak into the baseline, which
+/// then biases the next peaks in alternating directions.
+fn refine_baseline(
+    y: &[f64],
+    fs: f64,
+    i0: usize,
+    i1: usize,
+    alpha: f64,
+    omega: f64,
+    with_baseline: bool,
+) -> Option<(f64, f64, f64, f64, f64)> {
+    // Keep the least-squares cost bounded on long records (at least 8 samples per cycle).
+    const MAX_FIT_SAMPLES: usize = 200_000;
+    const SEARCH_FACTOR: f64 = 2.0;
+    const ITERATIONS: usize = 40;
+    if !(alpha > 0.0 && omega > 0.0) {
+        return None;
+    }
+    let per_cycle = fs * 2.0 * std::f64::consts::PI / omega;
+    let stride = ((i1 - i0) / MAX_FIT_SAMPLES).clamp(1, ((per_cycle / 8.0) as usize).max(1));
+    let cost = |a: f64, w: f64| {
+        baseline_fit(y, fs, i0, i1, stride, a, w, with_baseline).map_or(f64::INFINITY, |r| r.2)
+    };
+    // The phase stays within a quarter cycle over the effective decay length for omega within
+    // this range, where the cost is unimodal.
+    let t_eff = ((i1 - i0) as f64 / fs).min(3.0 / alpha);
+    let dw = 0.25 * std::f64::consts::PI / t_eff;
+    let mut a = alpha;
+    let mut w = omega;
+    for step in 0..3 {
+        if step == 1 {
+            w = golden(|v| cost(a, v), w - dw, w + dw, ITERATIONS);
+        } else {
+            let la = golden(
+                |v| cost(v.exp(), w),
+                (a / SEARCH_FACTOR).ln(),
+                (a * SEARCH_FACTOR).ln(),
+                ITERATIONS,
+            );
+            a = la.exp();
+        }
+    }
+    let (c0, c1, ms) = baseline_fit(y, fs, i0, i1, 1, a, w, with_baseline)?;
+    Some((c0, c1, ms.sqrt(), a, w))
+}
+
+/// Golden-section minimum of `f` on [lo, hi].
+fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: usize) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..iterations {
+        if f1 <= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Analyses one mode of a free-decay record sampled at `fs` Hz.
+///
+/// ```
+/// use modalkit::damping::{DecayConfig, analyse_decay};
+/// let fs = 1000.0;
+/// let (f_n, zeta) = (12.0_f64, 0.01_f64);
+/// let w_n = 2.0 * std::f64::consts::PI * f_n;
+/// let w_d = w_n * (1.0 - zeta * zeta).sqrt();
+/// // A decay with a DC offset and a slow drift.
+/// let x: Vec<f64> = (0..8000)
+///     .map(|i| {
+///         let t = i as f64 / fs;
+///         0.3 + 0.02 * t + (-zeta * w_n * t).exp() * (w_d * t + 0.5).sin()
+///     })
+///     .collect();
+/// let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+/// assert!((r.zeta - zeta).abs() / zeta < 0.01);
+/// assert!((r.natural_frequency_hz - f_n).abs() < 1e-3);
+/// assert!(r.zeta_ci95[0] <= r.zeta && r.zeta <= r.zeta_ci95[1]);
+/// ```
+pub fn analyse_decay(
+    x: &[f64],
+    fs: f64,
+    cfg: &DecayConfig,
+) -> Result<DecayAnalysis, DampingError> {
+    check_input(x, fs, cfg)?;
+    let n = x.len();
+    let duration = n as f64 / fs;
+    let mut warnings = Vec::new();
+
+    // 1. Modes.
+    let modes_seen = modes_of_record(x, fs)?;
+    let candidates: Vec<SpectralMode> = match cfg.band_hz {
+        Some((lo, hi)) => modes_seen
+            .iter()
+            .copied()
+            .filter(|m| m.frequency_hz >= lo && m.frequency_hz <= hi)
+            .collect(),
+        None => modes_seen.clone(),
+    };
+    let target = match cfg.mode_hz {
+        Some(f) => candidates
+            .iter()
+            .min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs())),
+        None => candidates
+            .iter()
+            .max_by(|a, b| a.level_db.total_cmp(&b.level_db)),
+    }
+    .copied();
+    let Some(target) = target else {
+        return Err(match cfg.band_hz {
+            Some((lo, hi)) => DampingError::NoModeInBand {
+                low_hz: lo,
+                high_hz: hi,
+                modes: if modes_seen.is_empty() {
+                    String::new()
+                } else {
+                    format!("; the spectrum shows modes at {}", describe_modes(&modes_seen))
+                },
+            },
+            None => DampingError::NotOscillating {
+                reason: format!(
+                    "its spectrum has no peak away from DC at least {} dB above its median level",
+                    super::peaks::MODE_MIN_ABOVE_FLOOR_DB
+                ),
+            },
+        });
+    };
+    let f0 = target.frequency_hz;
+
+    // 2. Band.
+    let band = match cfg.band_hz {
+        Some((lo, hi)) => Some((lo, hi, BandSource::User)),
+        None if modes_seen.len() > 1 => {
+            let below = modes_seen
+                .iter()
+                .filter(|m| m.frequency_hz < f0 * (1.0 - 1e-9))
+                .map(|m| m.frequency_hz)
+                .fold(None, |acc: Option<f64>, f| Some(acc.map_or(f, |a| a.max(f))));
+            let above = modes_seen
+                .iter()
+                .filter(|m| m.frequency_hz > f0 * (1.0 + 1e-9))
+                .map(|m| m.frequency_hz)
+                .fold(None, |acc: Option<f64>, f| Some(acc.map_or(f, |a| a.min(f))));
+            let lo = below.map_or(f0 / AUTO_BAND_MAX_RATIO, |b| {
+                (b * f0).sqrt().max(f0 / AUTO_BAND_MAX_RATIO)
+            });
+            let hi = above
+                .map_or(f0 * AUTO_BAND_MAX_RATIO, |a| {
+                    (a * f0).sqrt().min(f0 * AUTO_BAND_MAX_RATIO)
+                })
+                .min(0.95 * fs / 2.0);
+            let others: Vec<SpectralMode> = modes_seen
+                .iter()
+                .copied()
+                .filter(|m| m.frequency_hz != f0)
+                .collect();
+            warnings.push(Warning::new(
+                "several-modes",
+                format!(
+                    "the spectrum shows {} modes: {}; analysing the {} one at {f0:.4} Hz in an \
+                     automatic zero-phase band {lo:.4}..{hi:.4} Hz (others: {}); choose with \
+                     --band LO:HI or analyse each with --all-modes",
+                    modes_seen.len(),
+                    describe_modes(&modes_seen),
+                    if cfg.mode_hz.is_some() { "chosen" } else { "strongest" },
+                    describe_modes(&others)
+                ),
+            ));
+            (lo < hi).then_some((lo, hi, BandSource::Automatic))
+        }
+        None => None,
+    };
+    let (mut y, applied) = match band {
+        Some((lo, hi, source)) => {
+            let sos = butterworth(cfg.band_order, BandKind::Bandpass { low_hz: lo, high_hz: hi }, fs)
+                .map_err(|e| DampingError::BadInput(e.to_string()))?;
+            let padlen = sos.default_padlen().min(n - 1);
+            let y = sosfiltfilt_padlen(&sos, x, padlen)
+                .map_err(|e| DampingError::BadInput(e.to_string()))?;
+            let ring = sos.settling_time_s(FILTER_RING_FRACTION);
+            (
+                y,
+                Some(AppliedBand {
+                    low_hz: lo,
+                    high_hz: hi,
+                    order: cfg.band_order,
+                    source,
+                    ring_time_s: ring,
+                }),
+            )
+        }
+        None => (detrend(x, Detrend::Linear), None),
+    };
+    let ring = applied.as_ref().map_or(0.0, |b| b.ring_time_s);
+    if 2.0 * ring >= duration {
+        return Err(DampingError::TooFewPeaks {
+            usable: 0,
+            needed: MIN_PEAKS,
+            detail: format!(
+                ": the band-pass rings for {ring:.3} s at each end of a {duration:.3} s record"
+            ),
+        });
+    }
+    let samples_per_cycle = fs / f0;
+    if samples_per_cycle < MIN_SAMPLES_PER_CYCLE {
+        warnings.push(Warning::new(
+            "few-samples-per-cycle",
+            format!(
+                "{samples_per_cycle:.1} samples per cycle at {f0:.4} Hz (fs = {fs} Hz): time-domain \
+                 peak picking wants at least {MIN_SAMPLES_PER_CYCLE}; the peaks come from local \
+                 sinusoid fits, which tolerate this, but a higher sample rate is safer"
+            ),
+        ));
+    }
+
+    // Search range for the first peak.
+    let from_idx = |t: f64| ((t * fs).round().max(0.0) as usize).min(n - 1);
+    let start_limit = cfg.start_s.unwrap_or(0.0).max(ring);
+    let end_limit = cfg.end_s.unwrap_or(duration).min(duration - ring);
+    if end_limit <= start_limit {
+        return Err(DampingError::BadInput(format!(
+            "the fit window {start_limit:.4}..{end_limit:.4} s is empty"
+        )));
+    }
+    let i_from = from_idx(start_limit);
+    let i_to = from_idx(end_limit).max(i_from + 1);
+
+    // Oscillation check: the decay must cross its rest level.
+    let largest = y[i_from..i_to].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let i_max = (i_from..i_to)
+        .max_by(|&a, &b| y[a].abs().total_cmp(&y[b].abs()))
+        .unwrap_or(i_from);
+    let c = crossings(&y[..i_to], i_max, CROSSING_HYSTERESIS * largest);
+    if c < MIN_CROSSINGS {
+        return Err(DampingError::NotOscillating {
+            reason: format!(
+                "after its largest excursion it crosses its rest level {c} time(s) by more than \
+                 {:.0} % of that excursion",
+                100.0 * CROSSING_HYSTERESIS
+            ),
+        });
+    }
+    // With a band-pass, the first peaks after the largest still carry the filter's ringing.
+    let auto_start = if applied.is_some() && cfg.start_s.is_none() {
+        i_max as f64 / fs + ring
+    } else {
+        i_max as f64 / fs
+    };
+    let fit_start = if cfg.start_s.is_some() { start_limit } else { auto_start };
+
+    // 3-4. Refinement passes.
+    let mut f_d = f0;
+    let mut alpha: Option<f64> = None;
+    // Decay rate and frequency the local peak fits use: from the whole-record least squares
+    // once there is one (unbiased by the peak fits themselves).
+    let mut local_alpha = 0.0;
+    let mut local_f_d = f0;
+    let mut noise = 0.0;
+    let mut used: Vec<Peak> = Vec::new();
+    let mut found: Vec<Peak> = Vec::new();
+    let mut fit: Option<LogDecrementFit> = None;
+    let mut fit_end = end_limit;
+    for pass in 0..=REFINEMENT_PASSES {
+        if let Some(a) = alpha {
+            // Baseline and noise from a global fit over the window.
+            // Over the whole rest of the record: the quiet tail pins the baseline down.
+            let i0 = from_idx(fit_start);
+            let i1 = from_idx(end_limit).max(i0 + 1) + 1;
+            let omega = 2.0 * std::f64::consts::PI * f_d;
+            if let Some((c0, c1, rms, a_ls, w_ls)) =
+                refine_baseline(&y, fs, i0, i1.min(n), a, omega, applied.is_none())
+            {
+                local_alpha = a_ls;
+                local_f_d = w_ls / (2.0 * std::f64::consts::PI);
+                if applied.is_none() {
+                    for (i, v) in y.iter_mut().enumerate() {
+                        *v -= c0 + c1 * ((i as f64 - i0 as f64) / fs);
+                    }
+                }
+                noise = rms;
+            }
+        }
+        let i0 = from_idx(fit_start);
+        let first_to = if cfg.start_s.is_some() || applied.is_some() {
+            // From the given start (or after the ringing), the first half period.
+            (i0 + (fs / (2.0 * f_d)).ceil() as usize + 1).min(n)
+        } else {
+            i_to
+        };
+        found = detect_peaks(&y, fs, local_f_d, local_alpha, i0, first_to);
+        let cycles_end = cfg
+            .cycles
+            .zip(found.first())
+            .map(|(c, p)| p.time_s + c / f_d + 0.25 / f_d);
+        let limit = cycles_end.map_or(end_limit, |c| c.min(end_limit));
+        let threshold = |p: &Peak| {
+            if pass == 0 {
+                // First pass: no noise level yet; use the peaks down to 5 % of the first.
+                0.05 * found.first().map_or(0.0, |q| q.value.abs())
+            } else {
+                NOISE_FLOOR_FACTOR * noise * p.unit_sigma
+            }
+        };
+        // A consecutive run of half cycles from the first peak, down to the noise floor.
+        used = found
+            .iter()
+            .copied()
+            .enumerate()
+            .take_while(|(i, p)| {
+                p.time_s <= limit
+                    && p.value.abs() >= threshold(p)
+                    && found.first().is_some_and(|q| p.half_cycle == q.half_cycle + i)
+            })
+            .map(|(_, p)| p)
+            .collect();
+        if used.len() < MIN_PEAKS {
+            let below = found.iter().take_while(|p| p.time_s <= limit).count() - used.len().min(found.iter().take_while(|p| p.time_s <= limit).count());
+            return Err(DampingError::TooFewPeaks {
+                usable: used.len(),
+                needed: MIN_PEAKS,
+                detail: format!(
+                    " ({} peak(s) found in {fit_start:.4}..{limit:.4} s, {below} of them below \
+                     {NOISE_FLOOR_FACTOR} x their noise level{})",
+                    found.iter().take_while(|p| p.time_s <= limit).count(),
+                    if noise > 0.0 {
+                        format!(", noise RMS {noise:.3e}")
+                    } else {
+                        String::new()
+                    }
+                ),
+            });
+        }
+        let f = fit_peaks(&used, if pass == 0 { 0.0 } else { noise })?;
+        f_d = f.damped_frequency_hz;
+        alpha = Some(f.decay_rate_per_s);
+        fit_end = used.last().map_or(end_limit, |p| p.time_s);
+        fit = Some(f);
+    }
+    let Some(fit) = fit else {
+        return Err(DampingError::BadInput("no fit was made".into()));
+    };
+    let window_s = [
+        used.first().map_or(fit_start, |p| p.time_s),
+        used.last().map_or(fit_end, |p| p.time_s),
+    ];
+    if fit.fit_r2 < LOW_R2 {
+        warnings.push(Warning::new(
+            "poor-exponential-fit",
+            format!(
+                "ln|peak| is not a straight line (R^2 = {:.4}): the decay is not a single clean \
+                 exponential (close modes beating, damping that changes with amplitude, or \
+                 noise); look at the plot, narrow the window with --start/--end or isolate the \
+                 mode with --band",
+                fit.fit_r2
+            ),
+        ));
+    }
+    if let Some(b) = &applied {
+        let width = 2.0 * fit.zeta * fit.natural_frequency_hz;
+        if b.high_hz - b.low_hz < MIN_BAND_OVER_MODE_WIDTH * width {
+            warnings.push(Warning::new(
+                "band-too-narrow",
+                format!(
+                    "the band {:.4}..{:.4} Hz is less than {MIN_BAND_OVER_MODE_WIDTH} times the \
+                     mode's half-power width {width:.4} Hz: the filter's own decay mixes into the \
+                     record's; widen the band",
+                    b.low_hz, b.high_hz
+                ),
+            ));
+        }
+    }
+
+    // 5. Second estimates.
+    let n_peak = n_peak_decrement(&used);
+    let env_start = window_s[0].max(ring);
+    let env_end = window_s[1].min(duration - ring);
+    let mut envelope = match fit_envelope(&y, fs, env_start, env_end, f_d) {
+        Ok(e) => Some(e),
+        Err(e) => {
+            warnings.push(Warning::new(
+                "no-envelope-estimate",
+                format!("no Hilbert-envelope estimate: {e}"),
+            ));
+            None
+        }
+    };
+    let amplitude = amplitude_dependence(&used, noise);
+    if let Some(a) = &amplitude
+        && a.changes
+    {
+        warnings.push(Warning::new("amplitude-dependent-damping", a.statement.clone()));
+    }
+    let mut hp = half_power_of_signal(&y, fs, f_d, &mut warnings);
+
+    // Exponential window correction.
+    let mut zeta = fit.zeta;
+    let mut ci = fit.zeta_ci95;
+    let mut correction = None;
+    if let Some(tau) = cfg.exponential_window_tau_s {
+        let c = remove_exponential_window(fit.zeta, fit.natural_frequency_hz, tau)?;
+        zeta = c.zeta;
+        ci = [
+            (ci[0] - c.zeta_added).max(0.0),
+            (ci[1] - c.zeta_added).max(0.0),
+        ];
+        if let Some(e) = envelope.as_mut() {
+            e.zeta -= c.zeta_added;
+        }
+        if let Some(h) = hp.as_mut() {
+            h.zeta -= c.zeta_added;
+        }
+        warnings.push(Warning::new("exponential-window-corrected", c.statement()));
+        correction = Some(c);
+    }
+    let natural_frequency_hz = super::natural_from_damped(fit.damped_frequency_hz, zeta);
+    let log_decrement = super::log_decrement_from_zeta(zeta);
+    let method = format!(
+        "log decrement: weighted least-squares fit of ln|peak| against time over {} peaks \
+         (positive and negative, one per half cycle, each from a local sinusoid fit), 95 % \
+         interval from the t-distribution of the slope; f_d from the peak spacing{}{}",
+        used.len(),
+        match &applied {
+            Some(b) => format!(
+                "; zero-phase Butterworth band-pass {:.4}..{:.4} Hz (order {}, forward-backward)",
+                b.low_hz, b.high_hz, b.order
+            ),
+            None => "; offset and linear drift removed by a least-squares baseline".into(),
+        },
+        if correction.is_some() {
+            "; exponential-window damping removed"
+        } else {
+            ""
+        }
+    );
+    let report = |p: &Peak| ReportedPeak {
+        time_s: p.time_s,
+        value: p.value,
+    };
+    Ok(DecayAnalysis {
+        natural_frequency_hz,
+        damped_frequency_hz: fit.damped_frequency_hz,
+        log_decrement,
+        zeta,
+        zeta_ci95: ci,
+        fit_r2: fit.fit_r2,
+        method,
+        n_peak,
+        peaks_used: used.iter().map(report).collect(),
+        peaks_found: found.iter().map(report).collect(),
+        window_s,
+        noise_rms: noise,
+        envelope,
+        amplitude_dependence: amplitude,
+        half_power: hp,
+        modes_seen,
+        analysed_mode_hz: f0,
+        band: applied,
+        exponential_window: correction,
+        signal: y,
+        sample_rate_hz: fs,
+        settings: cfg.clone(),
+        warnings,
+        fit,
+    })
+}
+
+/// Half-power width of the analysed signal's power spectrum (one rectangular segment) around
+/// f_d. Line counts are judged against the true resolution, not the zero-padded lines.
+fn half_power_of_signal(
+    y: &[f64],
+    fs: f64,
+    f_d: f64,
+    warnings: &mut Vec<Warning>,
+) -> Option<HalfPower> {
+    // Search +-30 % around the mode for its peak.
+    const SEARCH: f64 = 0.3;
+    let spec = decay_spectrum(y, fs).ok()?;
+    match half_power(
+        &spec.frequency_hz,
+        &spec.values,
+        SpectrumKind::Power,
+        Some((f_d * (1.0 - SEARCH), f_d * (1.0 + SEARCH))),
+    ) {
+        Ok(mut h) => {
+            h.warnings.retain(|w| w.code != "half-power-few-lines");
+            let cells = h.bandwidth_hz / spec.resolution_hz;
+            h.lines_in_band = cells.floor() as usize;
+            h.df_hz = spec.resolution_hz;
+            if cells < super::half_power::MIN_LINES_IN_BAND as f64 {
+                h.warnings.push(Warning::new(
+                    "half-power-few-lines",
+                    format!(
+                        "the half-power band {:.5} Hz holds {cells:.1} resolution cells of \
+                         {:.5} Hz: the half-power zeta is biased; a longer record helps",
+                        h.bandwidth_hz, spec.resolution_hz
+                    ),
+                ));
+            }
+            Some(h)
+        }
+        Err(e) => {
+            warnings.push(Warning::new(
+                "no-half-power-estimate",
+                format!("no half-power estimate on the record's spectrum: {e}"),
+            ));
+            None
+        }
+    }
+}
