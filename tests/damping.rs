@@ -84,3 +84,404 @@ fn hilbert_matches_scipy_for_even_and_odd_lengths() {
         assert!(max_abs_diff(&im, &floats(&case["im"])) < 1e-12, "n = {n}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Decay analysis against synthesized decays (model::synth closed-form free responses).
+
+use modalkit::damping::decay::DecayAnalysis;
+use modalkit::damping::{
+    DampingError, DecayConfig, analyse_decay, damping_coefficient, zeta_from_log_decrement,
+};
+use modalkit::model::Sdof;
+use modalkit::model::synth::{Acquisition, ResponseKind, sdof_decay};
+
+/// A displacement free decay of an SDOF (f_n, zeta) from x0 with v0, white noise of RMS
+/// `noise`, sampled at fs for `duration_s`; seeded.
+#[allow(clippy::too_many_arguments)]
+fn decay(
+    f_n: f64,
+    zeta: f64,
+    x0: f64,
+    v0: f64,
+    fs: f64,
+    duration_s: f64,
+    noise: f64,
+    seed: u64,
+) -> Vec<f64> {
+    let s = Sdof::from_natural_frequency(f_n, zeta, 1.0).unwrap();
+    let acq = Acquisition {
+        noise_rms: noise,
+        ..Default::default()
+    };
+    sdof_decay(
+        &s,
+        x0,
+        v0,
+        ResponseKind::Displacement,
+        fs,
+        duration_s,
+        &acq,
+        seed,
+    )
+    .unwrap()
+    .recording
+    .channels
+    .remove(0)
+    .samples
+}
+
+/// Noise RMS for an SNR in dB relative to the initial RMS (A / sqrt 2) of amplitude `amp`.
+fn noise_for(amp: f64, snr_db: f64) -> f64 {
+    amp / 2f64.sqrt() / 10f64.powf(snr_db / 20.0)
+}
+
+fn add_offset_and_drift(x: &mut [f64], offset: f64, drift_total: f64) {
+    let n = x.len() as f64;
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += offset + drift_total * i as f64 / n;
+    }
+}
+
+#[test]
+fn textbook_example_2_9_log_decrement() {
+    // Oracle (errata-corrected): delta = 0.554502 (printed 0.554), zeta = 0.0879100
+    // (0.0879), c = 1.99693 kg/s (2.0) with m = 3 kg, k = 43 N/m. Peak times give T_d = 5/3 s.
+    let zeta_true = zeta_from_log_decrement((9.5f64 / 1.8).ln() / 3.0);
+    let f_d = 0.6;
+    let f_n = f_d / (1.0 - zeta_true * zeta_true).sqrt();
+    let alpha = zeta_true * 2.0 * std::f64::consts::PI * f_n;
+    // Trough -9.5 mm at t = 1 s: start 1.5 periods earlier at a crest (v0 = 0 gives a crest at 0
+    // up to the small damped shift).
+    let x0 = 9.5e-3 * (alpha * 1.0).exp();
+    let fs = 100.0;
+    let x = decay(f_n, zeta_true, x0, 0.0, fs, 20.0, 5e-6, 29);
+    let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    assert!(
+        (r.log_decrement - 0.554502).abs() < 0.0005,
+        "delta {}",
+        r.log_decrement
+    );
+    assert!((r.zeta - 0.0879100).abs() < 0.00005, "zeta {}", r.zeta);
+    let c = damping_coefficient(r.zeta, 3.0, 43.0).unwrap();
+    assert!((c - 1.99693).abs() < 0.05, "c {c}");
+    assert!((r.damped_frequency_hz - f_d).abs() < 1e-3);
+    // The n-cycle form over the same peaks, on noisy data, also rounds to the printed value.
+    let n = r.n_peak.as_ref().unwrap();
+    assert!(
+        (n.log_decrement - 0.554502).abs() < 0.005,
+        "{}",
+        n.log_decrement
+    );
+}
+
+#[test]
+fn textbook_example_2_10_torsional_damping() {
+    // Oracle: delta = 0.300993 (0.301), zeta = 0.0478497 (0.0479), w_n = 8.16497 rad/s
+    // (8.16), c_theta = 9.37658 N m s/rad (9.38) with J = 12 kg m^2, k_theta = 800 N m/rad.
+    let (j, k_theta) = (12.0f64, 800.0f64);
+    let zeta_true = zeta_from_log_decrement((0.06f64 / 0.018).ln() / 4.0);
+    let w_n = (k_theta / j).sqrt();
+    let f_n = w_n / (2.0 * std::f64::consts::PI);
+    let fs = 200.0;
+    let x = decay(f_n, zeta_true, 0.06, 0.0, fs, 12.0, 2e-5, 210);
+    let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    assert!(
+        (r.log_decrement - 0.300993).abs() < 0.0005,
+        "delta {}",
+        r.log_decrement
+    );
+    assert!((r.zeta - 0.0478497).abs() < 0.00005, "zeta {}", r.zeta);
+    let w = 2.0 * std::f64::consts::PI * r.natural_frequency_hz;
+    assert!((w - 8.16497).abs() < 0.005, "w_n {w}");
+    let c = damping_coefficient(r.zeta, j, k_theta).unwrap();
+    assert!((c - 9.37658).abs() < 0.005, "c_theta {c}");
+}
+
+/// Relative error of zeta, and whether the 95 % interval holds the truth.
+fn check(r: &DecayAnalysis, zeta: f64) -> (f64, bool) {
+    (
+        (r.zeta - zeta).abs() / zeta,
+        r.zeta_ci95[0] <= zeta && zeta <= r.zeta_ci95[1],
+    )
+}
+
+#[test]
+fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
+    let fs = 200.0;
+    let mut worst = 0.0f64;
+    for &f_n in &[1.0, 10.0, 0.2 * fs] {
+        for &zeta in &[0.0005, 0.005, 0.05, 0.2] {
+            for &snr in &[60.0, 40.0] {
+                // Long enough to decay by 60 dB, between 20 and 300 cycles.
+                let alpha = zeta * 2.0 * std::f64::consts::PI * f_n;
+                let duration = (1000f64.ln() / alpha).clamp(20.0 / f_n, 300.0 / f_n);
+                let mut x = decay(f_n, zeta, 1.0, 0.3, fs, duration, noise_for(1.0, snr), 5);
+                add_offset_and_drift(&mut x, 0.5, 0.2);
+                let r = analyse_decay(&x, fs, &DecayConfig::default())
+                    .unwrap_or_else(|e| panic!("f_n {f_n} zeta {zeta} snr {snr}: {e}"));
+                let (err, _) = check(&r, zeta);
+                // The corner f_n = 0.2 fs, zeta = 0.2 at 40 dB (5 samples per cycle, about 4
+                // usable peaks) reaches about 6 %; see docs/damping.md.
+                let tol = if f_n == 0.2 * fs && zeta == 0.2 && snr == 40.0 {
+                    0.10
+                } else {
+                    0.05
+                };
+                assert!(
+                    err < tol,
+                    "f_n {f_n} zeta {zeta} snr {snr}: zeta {} ({err})",
+                    r.zeta
+                );
+                assert!((r.natural_frequency_hz - f_n).abs() / f_n < 0.01);
+                worst = worst.max(err);
+            }
+        }
+    }
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn confidence_interval_covers_the_truth_about_95_percent_of_the_time() {
+    let (fs, f_n, zeta) = (200.0, 10.0, 0.02);
+    let reps = 200;
+    let mut covered = 0;
+    for seed in 0..reps {
+        let x = decay(
+            f_n,
+            zeta,
+            1.0,
+            0.0,
+            fs,
+            3.0,
+            noise_for(1.0, 40.0),
+            1000 + seed,
+        );
+        let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+        if check(&r, zeta).1 {
+            covered += 1;
+        }
+    }
+    let coverage = covered as f64 / reps as f64;
+    // Binomial(200, 0.95) has a standard deviation of 1.5 %.
+    assert!((0.90..=0.99).contains(&coverage), "coverage {coverage}");
+}
+
+#[test]
+fn two_mode_decay_band_isolates_each_mode() {
+    let fs = 500.0;
+    let a = decay(10.0, 0.01, 1.0, 0.0, fs, 10.0, noise_for(1.0, 50.0), 3);
+    let b = decay(37.0, 0.02, 0.6, 0.0, fs, 10.0, 0.0, 4);
+    let x: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p + q).collect();
+    let cfg = DecayConfig {
+        band_hz: Some((25.0, 60.0)),
+        ..DecayConfig::default()
+    };
+    let r = analyse_decay(&x, fs, &cfg).unwrap();
+    assert!(check(&r, 0.02).0 < 0.05, "zeta {}", r.zeta);
+    assert!((r.natural_frequency_hz - 37.0).abs() < 0.05);
+    // Without a band: both modes listed, the dominant one analysed in an automatic band.
+    let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    assert_eq!(r.modes_seen.len(), 2, "{:?}", r.modes_seen);
+    assert!(r.warnings.iter().any(|w| w.code == "several-modes"));
+    assert!((r.natural_frequency_hz - 10.0).abs() < 0.05);
+    assert!(check(&r, 0.01).0 < 0.05, "zeta {}", r.zeta);
+    let (modes, all) =
+        modalkit::damping::analyse_all_modes(&x, fs, &DecayConfig::default()).unwrap();
+    assert_eq!(modes.len(), 2);
+    let zetas: Vec<f64> = all.iter().map(|r| r.as_ref().unwrap().zeta).collect();
+    assert!(
+        (zetas[0] - 0.01).abs() / 0.01 < 0.05 && (zetas[1] - 0.02).abs() / 0.02 < 0.05,
+        "{zetas:?}"
+    );
+}
+
+#[test]
+fn overdamped_critical_and_too_few_peaks_are_errors_not_numbers() {
+    let fs = 200.0;
+    for zeta in [1.0, 1.5, 3.0] {
+        let x = decay(5.0, zeta, 1.0, 0.0, fs, 4.0, 1e-4, 8);
+        let e = analyse_decay(&x, fs, &DecayConfig::default()).unwrap_err();
+        assert!(
+            matches!(e, DampingError::NotOscillating { .. }),
+            "zeta {zeta}: {e}"
+        );
+        assert!(e.to_string().contains("overdamped or critically damped"));
+    }
+    // Heavily damped and noisy: only a couple of peaks clear the noise.
+    let x = decay(5.0, 0.3, 1.0, 0.0, fs, 4.0, noise_for(1.0, 15.0), 9);
+    let e = analyse_decay(&x, fs, &DecayConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            DampingError::TooFewPeaks { .. } | DampingError::NotOscillating { .. }
+        ),
+        "{e}"
+    );
+    // A fit window of one cycle.
+    let x = decay(5.0, 0.01, 1.0, 0.0, fs, 4.0, 1e-4, 10);
+    let cfg = DecayConfig {
+        start_s: Some(1.0),
+        end_s: Some(1.15),
+        ..DecayConfig::default()
+    };
+    let r = analyse_decay(&x, fs, &cfg);
+    assert!(
+        matches!(
+            r,
+            Err(DampingError::TooFewPeaks { .. } | DampingError::NotOscillating { .. })
+        ),
+        "{:?}",
+        r.map(|a| a.peaks_used)
+    );
+}
+
+#[test]
+fn exponential_window_damping_is_removed_and_stated() {
+    let (fs, f_n, zeta, tau) = (500.0, 20.0, 0.005, 1.0);
+    let mut x = decay(f_n, zeta, 1.0, 0.0, fs, 4.0, noise_for(1.0, 60.0), 12);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v *= (-(i as f64 / fs) / tau).exp();
+    }
+    let raw = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    let added = 1.0 / (tau * 2.0 * std::f64::consts::PI * f_n);
+    assert!((raw.zeta - (zeta + added)).abs() / (zeta + added) < 0.02);
+    let cfg = DecayConfig {
+        exponential_window_tau_s: Some(tau),
+        ..DecayConfig::default()
+    };
+    let r = analyse_decay(&x, fs, &cfg).unwrap();
+    assert!(check(&r, zeta).0 < 0.05, "zeta {}", r.zeta);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.code == "exponential-window-corrected")
+    );
+}
+
+#[test]
+fn amplitude_dependent_damping_is_reported() {
+    // Envelope decays at alpha1 for 3 s, then at 3 alpha1 (damping that grows at small
+    // amplitude), 40 Hz, high SNR.
+    let fs = 1000.0;
+    let (f, a1) = (40.0, 0.5);
+    let x: Vec<f64> = (0..8000)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let ln_env = if t < 3.0 {
+                -a1 * t
+            } else {
+                -a1 * 3.0 - 3.0 * a1 * (t - 3.0)
+            };
+            ln_env.exp() * (2.0 * std::f64::consts::PI * f * t).sin()
+        })
+        .collect();
+    let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    let a = r.amplitude_dependence.as_ref().unwrap();
+    assert!(a.changes, "{}", a.statement);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.code == "amplitude-dependent-damping")
+    );
+    // A viscous decay of the same kind is not flagged.
+    let y = decay(f, 0.004, 1.0, 0.0, fs, 8.0, noise_for(1.0, 50.0), 13);
+    let r = analyse_decay(&y, fs, &DecayConfig::default()).unwrap();
+    assert!(!r.amplitude_dependence.as_ref().unwrap().changes);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command.
+
+fn write_decay_csv(dir: &std::path::Path, name: &str, fs: f64, x: &[f64]) -> std::path::PathBuf {
+    let mut s = String::from("time [s],disp [m]\n");
+    for (i, v) in x.iter().enumerate() {
+        s.push_str(&format!("{},{}\n", i as f64 / fs, v));
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+fn modalkit(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_damping_json_fields_plot_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let fs = 100.0;
+    let zeta_true = zeta_from_log_decrement((9.5f64 / 1.8).ln() / 3.0);
+    let f_n = 0.6 / (1.0 - zeta_true * zeta_true).sqrt();
+    let x = decay(f_n, zeta_true, 0.016, 0.0, fs, 20.0, 2e-5, 31);
+    let csv = write_decay_csv(dir.path(), "ex29.csv", fs, &x);
+    let svg = dir.path().join("decay.svg");
+    let out = modalkit(&[
+        "damping",
+        csv.to_str().unwrap(),
+        "--channel",
+        "disp",
+        "--mass",
+        "3",
+        "--stiffness",
+        "43",
+        "--json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for field in [
+        "natural_frequency_hz",
+        "damped_frequency_hz",
+        "log_decrement",
+        "zeta",
+        "zeta_ci95",
+        "fit_r2",
+        "method",
+        "peaks_used",
+        "envelope",
+        "band",
+        "damping_coefficient",
+        "half_power",
+        "warnings",
+        "settings",
+        "input",
+    ] {
+        assert!(doc.get(field).is_some(), "missing {field}");
+    }
+    assert_eq!(doc["command"], "damping");
+    assert!((doc["zeta"].as_f64().unwrap() - 0.0879100).abs() < 0.0005);
+    assert!((doc["damping_coefficient"].as_f64().unwrap() - 1.99693).abs() < 0.05);
+    assert!(doc["peaks_used"][0]["time_s"].is_number());
+    assert!(doc["envelope"]["zeta"].is_number());
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("peaks used"));
+    // Human-readable summary.
+    let out = modalkit(&["damping", csv.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("zeta"));
+    // An overdamped record: exit 2, a message and a hint, no number.
+    let od = decay(5.0, 2.0, 1.0, 0.0, 200.0, 4.0, 1e-4, 32);
+    let csv = write_decay_csv(dir.path(), "over.csv", 200.0, &od);
+    let out = modalkit(&["damping", csv.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("error:") && err.contains("overdamped") && err.contains("hint:"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+    // Bad flags.
+    let out = modalkit(&["damping", csv.to_str().unwrap(), "--band", "12:8"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("hint:"));
+    let out = modalkit(&["damping", csv.to_str().unwrap(), "--mass", "3"]);
+    assert_eq!(out.status.code(), Some(2));
+}

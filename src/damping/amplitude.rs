@@ -51,7 +51,11 @@ pub fn amplitude_dependence(peaks: &[Peak], noise_sigma: f64) -> Option<Amplitud
     let mut windows = Vec::with_capacity(count);
     for k in 0..count {
         let lo = k * per;
-        let hi = if k + 1 == count { peaks.len() } else { lo + per };
+        let hi = if k + 1 == count {
+            peaks.len()
+        } else {
+            lo + per
+        };
         let chunk = &peaks[lo..hi];
         let Ok(fit): Result<LogDecrementFit, _> = fit_peaks(chunk, noise_sigma) else {
             continue;

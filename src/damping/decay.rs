@@ -187,9 +187,15 @@ fn check_input(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<(), DampingError
         )));
     }
     if cfg.band_order == 0 {
-        return Err(DampingError::BadInput("the band-pass order must be at least 1".into()));
+        return Err(DampingError::BadInput(
+            "the band-pass order must be at least 1".into(),
+        ));
     }
-    for (name, v) in [("start", cfg.start_s), ("end", cfg.end_s), ("cycles", cfg.cycles)] {
+    for (name, v) in [
+        ("start", cfg.start_s),
+        ("end", cfg.end_s),
+        ("cycles", cfg.cycles),
+    ] {
         if let Some(v) = v
             && !(v.is_finite() && v >= 0.0)
         {
@@ -221,14 +227,13 @@ pub fn modes_of_record(x: &[f64], fs: f64) -> Result<Vec<SpectralMode>, DampingE
     Ok(modes_in_spectrum(&mode_search_spectrum(x, fs)?))
 }
 
+/// The modes seen and one analysis (or the reason there is none) per mode.
+pub type AllModes = (Vec<SpectralMode>, Vec<Result<DecayAnalysis, DampingError>>);
+
 /// Analyses every mode seen in the record, each in its own automatic band (unless
 /// `cfg.band_hz` is set, which then limits the modes to that band). Returns the modes and one
 /// result per mode.
-pub fn analyse_all_modes(
-    x: &[f64],
-    fs: f64,
-    cfg: &DecayConfig,
-) -> Result<(Vec<SpectralMode>, Vec<Result<DecayAnalysis, DampingError>>), DampingError> {
+pub fn analyse_all_modes(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<AllModes, DampingError> {
     check_input(x, fs, cfg)?;
     let modes = modes_of_record(x, fs)?;
     if modes.is_empty() {
@@ -417,11 +422,7 @@ fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: usize) -
 /// assert!((r.natural_frequency_hz - f_n).abs() < 1e-3);
 /// assert!(r.zeta_ci95[0] <= r.zeta && r.zeta <= r.zeta_ci95[1]);
 /// ```
-pub fn analyse_decay(
-    x: &[f64],
-    fs: f64,
-    cfg: &DecayConfig,
-) -> Result<DecayAnalysis, DampingError> {
+pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnalysis, DampingError> {
     check_input(x, fs, cfg)?;
     let n = x.len();
     let duration = n as f64 / fs;
@@ -438,9 +439,11 @@ pub fn analyse_decay(
         None => modes_seen.clone(),
     };
     let target = match cfg.mode_hz {
-        Some(f) => candidates
-            .iter()
-            .min_by(|a, b| (a.frequency_hz - f).abs().total_cmp(&(b.frequency_hz - f).abs())),
+        Some(f) => candidates.iter().min_by(|a, b| {
+            (a.frequency_hz - f)
+                .abs()
+                .total_cmp(&(b.frequency_hz - f).abs())
+        }),
         None => candidates
             .iter()
             .max_by(|a, b| a.level_db.total_cmp(&b.level_db)),
@@ -454,7 +457,10 @@ pub fn analyse_decay(
                 modes: if modes_seen.is_empty() {
                     String::new()
                 } else {
-                    format!("; the spectrum shows modes at {}", describe_modes(&modes_seen))
+                    format!(
+                        "; the spectrum shows modes at {}",
+                        describe_modes(&modes_seen)
+                    )
                 },
             },
             None => DampingError::NotOscillating {
@@ -475,12 +481,16 @@ pub fn analyse_decay(
                 .iter()
                 .filter(|m| m.frequency_hz < f0 * (1.0 - 1e-9))
                 .map(|m| m.frequency_hz)
-                .fold(None, |acc: Option<f64>, f| Some(acc.map_or(f, |a| a.max(f))));
+                .fold(None, |acc: Option<f64>, f| {
+                    Some(acc.map_or(f, |a| a.max(f)))
+                });
             let above = modes_seen
                 .iter()
                 .filter(|m| m.frequency_hz > f0 * (1.0 + 1e-9))
                 .map(|m| m.frequency_hz)
-                .fold(None, |acc: Option<f64>, f| Some(acc.map_or(f, |a| a.min(f))));
+                .fold(None, |acc: Option<f64>, f| {
+                    Some(acc.map_or(f, |a| a.min(f)))
+                });
             let lo = below.map_or(f0 / AUTO_BAND_MAX_RATIO, |b| {
                 (b * f0).sqrt().max(f0 / AUTO_BAND_MAX_RATIO)
             });
@@ -502,7 +512,11 @@ pub fn analyse_decay(
                      --band LO:HI or analyse each with --all-modes",
                     modes_seen.len(),
                     describe_modes(&modes_seen),
-                    if cfg.mode_hz.is_some() { "chosen" } else { "strongest" },
+                    if cfg.mode_hz.is_some() {
+                        "chosen"
+                    } else {
+                        "strongest"
+                    },
                     describe_modes(&others)
                 ),
             ));
@@ -512,8 +526,15 @@ pub fn analyse_decay(
     };
     let (mut y, applied) = match band {
         Some((lo, hi, source)) => {
-            let sos = butterworth(cfg.band_order, BandKind::Bandpass { low_hz: lo, high_hz: hi }, fs)
-                .map_err(|e| DampingError::BadInput(e.to_string()))?;
+            let sos = butterworth(
+                cfg.band_order,
+                BandKind::Bandpass {
+                    low_hz: lo,
+                    high_hz: hi,
+                },
+                fs,
+            )
+            .map_err(|e| DampingError::BadInput(e.to_string()))?;
             let padlen = sos.default_padlen().min(n - 1);
             let y = sosfiltfilt_padlen(&sos, x, padlen)
                 .map_err(|e| DampingError::BadInput(e.to_string()))?;
@@ -586,7 +607,11 @@ pub fn analyse_decay(
     } else {
         i_max as f64 / fs
     };
-    let fit_start = if cfg.start_s.is_some() { start_limit } else { auto_start };
+    let fit_start = if cfg.start_s.is_some() {
+        start_limit
+    } else {
+        auto_start
+    };
 
     // 3-4. Refinement passes.
     let mut f_d = f0;
@@ -649,19 +674,21 @@ pub fn analyse_decay(
             .take_while(|(i, p)| {
                 p.time_s <= limit
                     && p.value.abs() >= threshold(p)
-                    && found.first().is_some_and(|q| p.half_cycle == q.half_cycle + i)
+                    && found
+                        .first()
+                        .is_some_and(|q| p.half_cycle == q.half_cycle + i)
             })
             .map(|(_, p)| p)
             .collect();
         if used.len() < MIN_PEAKS {
-            let below = found.iter().take_while(|p| p.time_s <= limit).count() - used.len().min(found.iter().take_while(|p| p.time_s <= limit).count());
+            let in_window = found.iter().take_while(|p| p.time_s <= limit).count();
+            let below = in_window.saturating_sub(used.len());
             return Err(DampingError::TooFewPeaks {
                 usable: used.len(),
                 needed: MIN_PEAKS,
                 detail: format!(
-                    " ({} peak(s) found in {fit_start:.4}..{limit:.4} s, {below} of them below \
-                     {NOISE_FLOOR_FACTOR} x their noise level{})",
-                    found.iter().take_while(|p| p.time_s <= limit).count(),
+                    " ({in_window} peak(s) found in {fit_start:.4}..{limit:.4} s, {below} of them \
+                     below {NOISE_FLOOR_FACTOR} x their noise level or after a missing one{})",
                     if noise > 0.0 {
                         format!(", noise RMS {noise:.3e}")
                     } else {
@@ -728,7 +755,10 @@ pub fn analyse_decay(
     if let Some(a) = &amplitude
         && a.changes
     {
-        warnings.push(Warning::new("amplitude-dependent-damping", a.statement.clone()));
+        warnings.push(Warning::new(
+            "amplitude-dependent-damping",
+            a.statement.clone(),
+        ));
     }
     let mut hp = half_power_of_signal(&y, fs, f_d, &mut warnings);
 

@@ -80,7 +80,7 @@ pub fn fit_envelope(
     let fit = fit_line(&tt, &y, &w)
         .ok_or_else(|| DampingError::BadInput("the envelope is zero in the fit window".into()))?;
     let alpha = -fit.slope;
-    if !(alpha > 0.0) {
+    if alpha.is_nan() || alpha <= 0.0 {
         return Err(DampingError::NotDecaying {
             decay_rate_per_s: alpha,
         });

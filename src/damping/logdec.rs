@@ -170,7 +170,8 @@ pub fn fit_peaks(peaks: &[Peak], noise_sigma: f64) -> Result<LogDecrementFit, Da
     // Relative weights: unit_sigma carries the per-peak design; noise_sigma cancels.
     let weight = |amp: f64, p: &Peak| (amp / p.unit_sigma.max(f64::MIN_POSITIVE)).powi(2);
     let w0: Vec<f64> = peaks.iter().map(|p| weight(p.value.abs(), p)).collect();
-    let first = fit_line(&t, &y, &w0).ok_or_else(|| DampingError::BadInput("peak times do not vary".into()))?;
+    let first = fit_line(&t, &y, &w0)
+        .ok_or_else(|| DampingError::BadInput("peak times do not vary".into()))?;
     let w1: Vec<f64> = peaks
         .iter()
         .zip(&t)
@@ -180,7 +181,7 @@ pub fn fit_peaks(peaks: &[Peak], noise_sigma: f64) -> Result<LogDecrementFit, Da
     let alpha = -fit.slope;
     let f_d = damped_frequency_from_peaks(peaks)
         .ok_or_else(|| DampingError::BadInput("peak times do not increase".into()))?;
-    if !(alpha > 0.0) {
+    if alpha.is_nan() || alpha <= 0.0 {
         return Err(DampingError::NotDecaying {
             decay_rate_per_s: alpha,
         });

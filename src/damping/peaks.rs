@@ -89,7 +89,11 @@ fn spectrum(x: &[f64], fs: f64, end_taper: bool) -> Result<DecaySpectrum, Dampin
     let (nperseg, window, name) = if n <= MAX_SPECTRUM_SEGMENT {
         (n, WindowKind::Rect, "rect, one segment")
     } else {
-        (MAX_SPECTRUM_SEGMENT, WindowKind::Hann, "hann, welch-averaged")
+        (
+            MAX_SPECTRUM_SEGMENT,
+            WindowKind::Hann,
+            "hann, welch-averaged",
+        )
     };
     let mut cfg = WelchConfig::new(nperseg);
     cfg.window = window;
@@ -233,19 +237,12 @@ pub struct Peak {
 
 /// Local fit of e^(-alpha u) (a cos(w u) + b sin(w u)) over samples centre-hw..=centre+hw
 /// (u from the centre); None when the window leaves the record.
-fn local_fit(
-    x: &[f64],
-    fs: f64,
-    omega: f64,
-    alpha: f64,
-    centre: usize,
-    hw: usize,
-) -> Option<Peak> {
+fn local_fit(x: &[f64], fs: f64, omega: f64, alpha: f64, centre: usize, hw: usize) -> Option<Peak> {
     if centre < hw || centre + hw >= x.len() {
         return None;
     }
     let (mut scc, mut scs, mut sss, mut sxc, mut sxs) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for j in centre - hw..=centre + hw {
+    for (j, &xj) in x.iter().enumerate().take(centre + hw + 1).skip(centre - hw) {
         let u = (j as f64 - centre as f64) / fs;
         let e = (-alpha * u).exp();
         let (s, c) = (omega * u).sin_cos();
@@ -253,8 +250,8 @@ fn local_fit(
         scc += c * c;
         scs += c * s;
         sss += s * s;
-        sxc += x[j] * c;
-        sxs += x[j] * s;
+        sxc += xj * c;
+        sxs += xj * s;
     }
     let det = scc * sss - scs * scs;
     if det.abs() < 1e-12 * (scc * sss).max(f64::MIN_POSITIVE) {
@@ -317,24 +314,21 @@ fn extremum(x: &[f64], lo: usize, hi: usize, sign: f64) -> Option<usize> {
 /// assert!(p.windows(2).all(|w| w[0].value * w[1].value < 0.0)); // alternating
 /// assert!(p.windows(2).all(|w| ((w[1].time_s - w[0].time_s) - 0.1).abs() < 1e-3));
 /// ```
-pub fn detect_peaks(
-    x: &[f64],
-    fs: f64,
-    f_d: f64,
-    alpha: f64,
-    from: usize,
-    to: usize,
-) -> Vec<Peak> {
+pub fn detect_peaks(x: &[f64], fs: f64, f_d: f64, alpha: f64, from: usize, to: usize) -> Vec<Peak> {
     let to = to.min(x.len());
-    if from >= to || !(f_d > 0.0) {
+    if from >= to || f_d.is_nan() || f_d <= 0.0 {
         return Vec::new();
     }
     let omega = 2.0 * std::f64::consts::PI * f_d;
     let half = fs / (2.0 * f_d); // samples per half period
     let hw = ((half / 2.0).floor() as usize).max(1);
     let search = ((half / 2.0).round() as usize).max(1);
-    let Some(first) = extremum(&x.iter().map(|v| v.abs()).collect::<Vec<_>>(), from, to, 1.0)
-    else {
+    let Some(first) = extremum(
+        &x.iter().map(|v| v.abs()).collect::<Vec<_>>(),
+        from,
+        to,
+        1.0,
+    ) else {
         return Vec::new();
     };
     let mut peaks = Vec::new();
