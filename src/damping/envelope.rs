@@ -39,8 +39,9 @@ pub struct EnvelopeFit {
 /// let x: Vec<f64> = (0..20000)
 ///     .map(|i| { let t = i as f64 / fs; (-zeta * w_n * t).exp() * (w_d * t).sin() })
 ///     .collect();
-/// let e = fit_envelope(&x, fs, 0.0, 20.0, w_d / (2.0 * std::f64::consts::PI)).unwrap();
-/// assert!((e.zeta - zeta).abs() / zeta < 0.01);
+/// // Fit while the decay is well above the transform's leakage floor (about 1e-4 here).
+/// let e = fit_envelope(&x, fs, 0.0, 8.0, w_d / (2.0 * std::f64::consts::PI)).unwrap();
+/// assert!((e.zeta - zeta).abs() / zeta < 0.001);
 /// ```
 pub fn fit_envelope(
     x: &[f64],
