@@ -101,12 +101,15 @@ def job_numpy(path):
 
 
 def best_of(fn, path, repeat):
-    times = []
+    """Best wall and best CPU (process) time of `repeat` runs: the machine is shared, so the
+    CPU time is the fairer figure to compare with `time modalkit ...` user time."""
+    walls, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn(path)
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return (min(walls), min(cpus)), out
 
 
 def main():
@@ -118,10 +121,12 @@ def main():
     scipy.io.wavfile.write(a.wav, FS, rec.T)
     print(f"numpy {np.__version__}, scipy {scipy.__version__}; wrote {a.wav}: "
           f"{rec.shape[0]} channels x {rec.shape[1]} samples at {FS} Hz")
-    t_sp, (n_sp, _, _) = best_of(job_scipy, a.wav, a.repeat)
-    t_np, (n_np, _, _) = best_of(job_numpy, a.wav, a.repeat)
-    print(f"scipy.signal csd/welch per hit: {t_sp:.3f} s ({n_sp} hits), best of {a.repeat}")
-    print(f"numpy rfft per hit:             {t_np:.3f} s ({n_np} hits), best of {a.repeat}")
+    (w_sp, c_sp), (n_sp, _, _) = best_of(job_scipy, a.wav, a.repeat)
+    (w_np, c_np), (n_np, _, _) = best_of(job_numpy, a.wav, a.repeat)
+    print(f"scipy.signal csd/welch per hit: {w_sp:.3f} s wall, {c_sp:.3f} s CPU ({n_sp} hits), "
+          f"best of {a.repeat}")
+    print(f"numpy rfft per hit:             {w_np:.3f} s wall, {c_np:.3f} s CPU ({n_np} hits), "
+          f"best of {a.repeat}")
     print("modalkit, same job end to end:")
     print(f"  modalkit frf {a.wav} --input 1 --output 2,3,4,5,6,7,8,9 --frame {FRAME / FS} "
           f"--pretrigger {PRE / FS} --out /tmp/frf_bench_out.csv --force")

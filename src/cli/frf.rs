@@ -407,10 +407,17 @@ fn summary(r: &FrfResult) -> String {
         "\n{:<16}  {:<12}  {:<14}  {:>14}  {:>12}  {:>10}",
         "output", "form", "unit", "peak [Hz]", "|H| at peak", "coherence"
     );
+    // Peaks only within the band every accepted hit excited (above it |H| is mostly noise).
+    let band = r
+        .hits
+        .iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.bandwidth_hz)
+        .fold(f64::INFINITY, f64::min);
     for o in &r.outputs {
         let h = o.h(s.estimator);
         let peak = (1..h.len())
-            .filter(|&i| h[i].norm().is_finite())
+            .filter(|&i| h[i].norm().is_finite() && r.frequency_hz[i] <= band)
             .max_by(|&a, &b| h[a].norm().total_cmp(&h[b].norm()));
         let (fp, hp, cp) = peak.map_or((f64::NAN, f64::NAN, f64::NAN), |i| {
             (
