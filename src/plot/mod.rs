@@ -182,6 +182,38 @@ pub fn render(panels: &[Panel], width: u32, height: u32) -> Result<String, PlotE
     Ok(svg)
 }
 
+/// A short tick label: plain decimals for ordinary magnitudes, `1.5e-5` style otherwise
+/// (log axes otherwise print float noise such as `9.99999999e-5`).
+///
+/// ```
+/// use modalkit::plot::tick_label;
+/// assert_eq!(tick_label(9.99999999e-5), "1e-4");
+/// assert_eq!(tick_label(250.0), "250");
+/// assert_eq!(tick_label(0.125), "0.125");
+/// assert_eq!(tick_label(0.0), "0");
+/// ```
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e5).contains(&a) {
+        // Four significant digits, trailing zeros dropped.
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.2e}");
+        let (mantissa, exp) = s.split_once('e').unwrap_or((s.as_str(), "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        format!("{mantissa}e{exp}")
+    }
+}
+
 fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
@@ -227,6 +259,8 @@ where
         .x_desc(panel.x.label.as_str())
         .y_desc(panel.y.label.as_str())
         .label_style(("sans-serif", 12))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(draw_err)?;
