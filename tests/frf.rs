@@ -688,3 +688,58 @@ fn cli_frf_exponential_window_is_recorded_for_damping_correction() {
     );
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// Textbook Example 4.2 (double hammer impact), with the errata: impulses of 0.2 N s at t = 0
+/// and 0.1 N s at t = 0.1 s on m = 1 kg, c = 0.5 kg/s, k = 4 N/m. The response is eq. 4.55
+/// (oracle: x(0.5 s) = 0.106979 m); the force is two 5 ms half-sines of those areas.
+#[test]
+fn textbook_example_4_2_double_hit_is_rejected() {
+    let (m, c, k) = (1.0f64, 0.5f64, 4.0f64);
+    let wn = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let g = |t: f64| {
+        if t < 0.0 {
+            0.0
+        } else {
+            (-zeta * wn * t).exp() * (wd * t).sin() / (m * wd)
+        }
+    };
+    let x = |t: f64| 0.2 * g(t) + 0.1 * g(t - 0.1);
+    assert!(
+        (x(0.5) - 0.106979).abs() < 1e-6,
+        "eq. 4.55 at 0.5 s: {}",
+        x(0.5)
+    );
+    let fs = 1000.0;
+    let (t0, n) = (0.5, 20_000);
+    let width = 5;
+    let mut force = vec![0.0; n];
+    for (at_s, area) in [(0.0, 0.2), (0.1, 0.1)] {
+        let at = ((t0 + at_s) * fs) as usize;
+        // A half-sine of duration T has area 2 A T / pi.
+        let amp = area * std::f64::consts::PI / (2.0 * width as f64 / fs);
+        for j in 0..width {
+            force[at + j] = amp * (std::f64::consts::PI * (j as f64 + 0.5) / width as f64).sin();
+        }
+    }
+    let disp: Vec<f64> = (0..n).map(|i| x(i as f64 / fs - t0)).collect();
+    let rec = Recording::new(
+        fs,
+        vec![
+            Channel::new("force", "N", force),
+            Channel::new("x", "m", disp),
+        ],
+        Source::default(),
+    )
+    .unwrap();
+    match frf::estimate(&rec, &FrfConfig::new("force", "x")) {
+        Err(FrfError::NoUsableHit { hits, .. }) => {
+            assert_eq!(hits.len(), 1, "the second impact belongs to the first hit");
+            assert_eq!(hits[0].reason, "double-hit");
+            assert!(hits[0].detail.contains("50 %"), "{}", hits[0].detail);
+            assert!(hits[0].detail.contains("0.1000 s"), "{}", hits[0].detail);
+        }
+        other => panic!("expected the double hit to be rejected, got {other:?}"),
+    }
+}
