@@ -289,9 +289,9 @@ pub struct ModalResult {
 }
 
 impl ModalResult {
-    /// Adds mains lines found in the responses' own spectra (see
-    /// [`peaks::mains_lines_in_spectrum`]): lines already flagged from the FRF are not repeated,
-    /// and a mode on such a line gets a `mode-near-mains-line` warning.
+    /// Adds mains lines found in the responses' own spectra (e.g. the `mains-hum` findings of
+    /// [`crate::sampling::check_recording`]): lines already flagged from the FRF are not
+    /// repeated, and a mode on such a line gets a `mode-near-mains-line` warning.
     pub fn add_spectrum_mains(&mut self, lines: Vec<MainsLine>) {
         for line in lines {
             let tol = peaks::MAINS_RELATIVE_TOLERANCE * line.frequency_hz + self.df_hz;
