@@ -30,7 +30,7 @@ fn thresholds_help() -> String {
          no lower than at {rb0}-{rb1} fs/2 and within {nfd} dB of the peak; or a narrow\n                         \
          line above {tbf} fs/2 with >= {nls}% of the power\n  \
          mains-hum              narrow lines (>= {lp} x the local median, <= {lw} bins wide) at\n                         \
-         50/60 Hz and harmonics up to {mh} (needs a line spacing <= {mdf} Hz)\n\n\
+         50/60 Hz and harmonics up to {mh} Hz (needs a line spacing <= {mdf} Hz)\n\n\
          Status: error if any finding is an error, warning if any is a warning, else ok. With\n\
          --strict a warning or error exits with code 1.\n\n\
          Examples:\n  modalkit check rec.csv\n  modalkit check rec.wav --max-freq 500 --strict\n  \
@@ -54,7 +54,7 @@ fn thresholds_help() -> String {
         nls = 100.0 * NYQUIST_LINE_MIN_SHARE,
         lp = LINE_PROMINENCE,
         lw = LINE_MAX_WIDTH_BINS,
-        mh = MAINS_MAX_HARMONIC,
+        mh = MAINS_MAX_HZ,
     )
 }
 

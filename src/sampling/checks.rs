@@ -128,10 +128,11 @@ pub mod thresholds {
     pub const LINE_POWER_HALF_WIDTH_BINS: usize = 2;
     /// Mains frequencies.
     pub const MAINS_HZ: [f64; 2] = [50.0, 60.0];
-    /// Harmonics of mains searched (rectifiers and transformers make odd and even ones).
-    pub const MAINS_MAX_HARMONIC: usize = 10;
+    /// Mains harmonics are searched up to this frequency (rectifiers and transformers make odd
+    /// and even ones; 600 Hz is the 12th of 50 Hz and the 10th of 60 Hz).
+    pub const MAINS_MAX_HZ: f64 = 600.0;
     /// Mains frequency deviation allowed (grids hold +-0.2 Hz; 0.5% covers that and generators),
-    /// plus one line spacing, times the harmonic number.
+    /// times the harmonic's frequency.
     pub const MAINS_DEVIATION_FRACTION: f64 = 0.005;
     /// The mains check needs lines this close: coarser, a damped mode near a mains harmonic
     /// looks as narrow as a line.
@@ -164,7 +165,7 @@ pub mod thresholds {
             "line_prominence": LINE_PROMINENCE,
             "line_max_width_bins": LINE_MAX_WIDTH_BINS,
             "mains_hz": MAINS_HZ,
-            "mains_max_harmonic": MAINS_MAX_HARMONIC,
+            "mains_max_hz": MAINS_MAX_HZ,
             "mains_deviation_fraction": MAINS_DEVIATION_FRACTION,
             "mains_max_df_hz": MAINS_MAX_DF_HZ,
             "mains_tolerance_bins": MAINS_TOLERANCE_BINS,
@@ -1092,63 +1093,96 @@ fn check_near_nyquist(
     )]
 }
 
-fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
+/// A mains line found: harmonic number, nominal and measured frequency, power.
+#[derive(Debug, Clone, Copy)]
+struct MainsLine {
+    harmonic: usize,
+    nominal_hz: f64,
+    frequency_hz: f64,
+    power: f64,
+}
+
+/// Lines at the harmonics of `base` up to [`MAINS_MAX_HZ`] (and below fs/2).
+fn mains_lines(p: &[f64], df: f64, nyquist: f64, base: f64) -> Vec<MainsLine> {
     let mut out = Vec::new();
+    for h in 1.. {
+        let f = base * h as f64;
+        let tol = MAINS_DEVIATION_FRACTION * f + df;
+        if f > MAINS_MAX_HZ + 0.5 * base || f + tol >= nyquist {
+            break;
+        }
+        let lo = ((f - tol) / df).floor().max(1.0) as usize;
+        let hi = ((f + tol) / df).ceil() as usize;
+        let Some(line) = lines::strongest(p, lo, hi).and_then(|k| lines::measure(p, df, k)) else {
+            continue;
+        };
+        let near = (line.frequency_hz - f).abs()
+            <= MAINS_DEVIATION_FRACTION * f + MAINS_TOLERANCE_BINS * df;
+        if line.is_line() && near {
+            out.push(MainsLine {
+                harmonic: h,
+                nominal_hz: f,
+                frequency_hz: line.frequency_hz,
+                power: line.power,
+            });
+        }
+    }
+    out
+}
+
+fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
     if df > MAINS_MAX_DF_HZ || p.len() < 8 {
-        return out;
+        return Vec::new();
     }
     let total: f64 = p.iter().sum::<f64>() * df;
-    for base in MAINS_HZ {
-        let mut harmonics = Vec::new();
-        let mut freqs = Vec::new();
-        let mut power = 0.0;
-        for h in 1..=MAINS_MAX_HARMONIC {
-            let f = base * h as f64;
-            let tol = MAINS_DEVIATION_FRACTION * f + df;
-            if f + tol >= nyquist {
-                break;
-            }
-            let lo = ((f - tol) / df).floor().max(1.0) as usize;
-            let hi = ((f + tol) / df).ceil() as usize;
-            let Some(k) = lines::strongest(p, lo, hi) else {
-                continue;
-            };
-            let Some(line) = lines::measure(p, df, k) else {
-                continue;
-            };
-            let near = (line.frequency_hz - f).abs()
-                <= MAINS_DEVIATION_FRACTION * f + MAINS_TOLERANCE_BINS * df;
-            if line.is_line() && near {
-                harmonics.push(h);
-                freqs.push(line.frequency_hz);
-                power += line.power;
-            }
+    let [b50, b60] = MAINS_HZ;
+    let found = [
+        mains_lines(p, df, nyquist, b50),
+        mains_lines(p, df, nyquist, b60),
+    ];
+    // 300 Hz, 600 Hz, ... are harmonics of both: give them to the base that has more lines of
+    // its own; with none of either, say it could be both.
+    let shared = |l: &MainsLine| (l.nominal_hz / (b50 * b60 / 10.0)).fract() == 0.0;
+    let own = |i: usize| found[i].iter().filter(|l| !shared(l)).count();
+    let (own50, own60) = (own(0), own(1));
+    let mut out = Vec::new();
+    let mut push = |bases: &[f64], lines: Vec<MainsLine>| {
+        if lines.is_empty() {
+            return;
         }
-        if harmonics.is_empty() {
-            continue;
-        }
-        let which: Vec<String> = harmonics
+        let power: f64 = lines.iter().map(|l| l.power).sum();
+        let share = if total > 0.0 { power / total } else { 0.0 };
+        let which: Vec<String> = lines
             .iter()
-            .zip(&freqs)
-            .map(|(h, f)| {
-                if *h == 1 {
-                    format!("{} Hz (the fundamental)", sig(*f, 4))
-                } else {
-                    format!("{} Hz ({h} x {})", sig(*f, 4), num(base))
-                }
+            .map(|l| {
+                let parts: Vec<String> = bases
+                    .iter()
+                    .map(|b| {
+                        let h = (l.nominal_hz / b).round() as usize;
+                        if h == 1 {
+                            "the fundamental".to_string()
+                        } else {
+                            format!("{h} x {}", num(*b))
+                        }
+                    })
+                    .collect();
+                format!("{} Hz ({})", sig(l.frequency_hz, 4), parts.join(" or "))
             })
             .collect();
-        let share = if total > 0.0 { power / total } else { 0.0 };
+        let of = bases
+            .iter()
+            .map(|b| num(*b))
+            .collect::<Vec<_>>()
+            .join(" or ");
         out.push(Finding::new(
             codes::MAINS_HUM,
             Severity::Warning,
             Some(name),
             format!(
-                "narrow line{} at {}: likely {} Hz mains hum ({} of the power), not a \
+                "narrow line{} at {}: likely {of} Hz mains hum ({} of the power), not a \
                  structural mode",
-                if freqs.len() == 1 { "" } else { "s" },
+                if lines.len() == 1 { "" } else { "s" },
                 which.join(", "),
-                num(base),
                 percent(share)
             ),
             "do not pick these lines as modes; look for ground loops (one ground point, \
@@ -1156,12 +1190,31 @@ fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
              away from power cables. A mode that truly sits on a mains harmonic can be told \
              apart by moving the excitation or changing the structure's mass",
             json!({
-                "mains_hz": base,
-                "harmonics": harmonics,
-                "lines_hz": freqs,
+                "mains_hz": if bases.len() == 1 { json!(bases[0]) } else { Value::Null },
+                "candidates_hz": bases,
+                "harmonics": lines.iter().map(|l| l.harmonic).collect::<Vec<_>>(),
+                "lines_hz": lines.iter().map(|l| l.frequency_hz).collect::<Vec<_>>(),
                 "share": share,
             }),
         ));
+    };
+    if own50 == 0 && own60 == 0 {
+        push(&[b50, b60], found[0].clone());
+        return out;
+    }
+    for (i, base) in [b50, b60].into_iter().enumerate() {
+        let (mine, theirs) = if i == 0 {
+            (own50, own60)
+        } else {
+            (own60, own50)
+        };
+        let keep_shared = mine >= theirs;
+        let lines: Vec<MainsLine> = found[i]
+            .iter()
+            .filter(|l| mine > 0 && (keep_shared || !shared(l)))
+            .copied()
+            .collect();
+        push(&[base], lines);
     }
     out
 }
@@ -1196,6 +1249,31 @@ mod tests {
         assert!(check_band(20.0, 200.0, true).is_empty());
         // Exactly fs/2 is too low (erratum 30).
         assert_eq!(check_band(100.0, 200.0, false)[0].severity, Severity::Error);
+    }
+
+    /// A flat PSD at 0.5 Hz spacing with Hann-shaped lines at `lines_hz`.
+    fn psd_with_lines(lines_hz: &[f64]) -> Vec<f64> {
+        let mut p = vec![1.0; 2001];
+        for f in lines_hz {
+            let k = (f / 0.5) as usize;
+            p[k - 1] += 250.0;
+            p[k] += 1000.0;
+            p[k + 1] += 250.0;
+        }
+        p
+    }
+
+    #[test]
+    fn shared_mains_harmonics_go_to_the_better_supported_base() {
+        let only_300 = check_mains("x", &psd_with_lines(&[300.0]), 0.5, 500.0);
+        assert_eq!(only_300.len(), 1);
+        assert_eq!(only_300[0].values["mains_hz"], Value::Null);
+        assert!(only_300[0].message.contains("300 Hz (6 x 50 or 5 x 60)"));
+        let sixty = check_mains("x", &psd_with_lines(&[120.0, 300.0]), 0.5, 500.0);
+        assert_eq!(sixty.len(), 1);
+        assert_eq!(sixty[0].values["mains_hz"], 60.0);
+        assert_eq!(sixty[0].values["harmonics"], json!([2, 5]));
+        assert!(check_mains("x", &psd_with_lines(&[]), 0.5, 500.0).is_empty());
     }
 
     #[test]
