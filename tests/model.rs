@@ -953,3 +953,50 @@ fn cli_synth_help_has_an_example_for_every_kind() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Any fixed-free chain: P^T M P = I, P^T K P = diag(w^2), ascending positive frequencies,
+    /// reciprocity H_ij = H_ji, and finite hammer responses.
+    #[test]
+    fn random_chains_give_orthonormal_modes_and_reciprocal_frfs(
+        masses in proptest::collection::vec(0.1f64..100.0, 1..6),
+        spring_scale in 1e2f64..1e6,
+        zeta in 0.0f64..0.2,
+    ) {
+        let n = masses.len();
+        let springs: Vec<f64> = (0..n).map(|i| spring_scale * (1.0 + i as f64)).collect();
+        let sys = spring_mass_chain(&masses, &springs, None).unwrap().with_modal_damping(&[zeta]).unwrap();
+        let modes = sys.modes().unwrap();
+        let p = &modes.mass_normalized;
+        let ptmp = p.transpose() * sys.mass() * p;
+        let ptkp = p.transpose() * sys.stiffness() * p;
+        let kscale = modes.eigenvalues.iter().fold(0.0f64, |m, v| m.max(*v));
+        for i in 0..n {
+            proptest::prop_assert!(modes.natural_frequency_rad_s[i] > 0.0);
+            if i > 0 {
+                proptest::prop_assert!(modes.eigenvalues[i] >= modes.eigenvalues[i - 1]);
+            }
+            for j in 0..n {
+                let id = if i == j { 1.0 } else { 0.0 };
+                proptest::prop_assert!((ptmp[(i, j)] - id).abs() < 1e-9);
+                let lam = if i == j { modes.eigenvalues[i] } else { 0.0 };
+                proptest::prop_assert!((ptkp[(i, j)] - lam).abs() < 1e-9 * kscale);
+            }
+        }
+        let w = 0.7 * modes.natural_frequency_rad_s[0];
+        let h = sys.frf_matrix(w).unwrap();
+        for i in 0..n {
+            for j in 0..n {
+                proptest::prop_assert!((h[(i, j)] - h[(j, i)]).norm() <= 1e-9 * h[(i, j)].norm().max(1e-30));
+            }
+        }
+        if zeta > 0.01 {
+            let rec = hammer(&sys, &HammerTest { hits: 1, fs: 512.0, response_dofs: (0..n).collect(), ..HammerTest::default() });
+            if let Ok(rec) = rec {
+                proptest::prop_assert!(rec.recording.channels.iter().all(|c| c.samples.iter().all(|v| v.is_finite())));
+            }
+        }
+    }
+}

@@ -562,7 +562,7 @@ impl Mdof {
         let n = self.dofs();
         let mut s0 = DVector::zeros(2 * n);
         s0.rows_mut(n, n).copy_from(&b);
-        Ok((statespace::transition(&a, t) * s0)[output])
+        Ok((statespace::transition(&a, t)? * s0)[output])
     }
 
     /// Free response x(t) from x(0), v(0), by modal superposition for proportional damping
@@ -587,7 +587,7 @@ impl Mdof {
             s0[i] = x0[i];
             s0[n + i] = v0[i];
         }
-        let s = statespace::transition(&a, t) * s0;
+        let s = statespace::transition(&a, t)? * s0;
         Ok(s.rows(0, n).iter().copied().collect())
     }
 
@@ -811,7 +811,7 @@ mod tests {
         let mut s0 = DVector::zeros(4);
         s0.rows_mut(2, 2).copy_from(&b);
         let t = 1.7;
-        let via_exp = (statespace::transition(&a, t) * s0)[0];
+        let via_exp = (statespace::transition(&a, t).unwrap() * s0)[0];
         let modal = sys.impulse_response(0, 1, t).unwrap();
         assert!((via_exp - modal).abs() < 1e-12, "{via_exp} {modal}");
     }

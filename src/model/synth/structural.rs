@@ -28,6 +28,9 @@ const AUTO_SPACING_DECAY_RATIO: f64 = 1000.0;
 /// pulses the force is zero and one exact step per sample suffices, so this costs little.
 pub const DEFAULT_OVERSAMPLE: usize = 256;
 
+/// Most hits in one synthesized record (far more than any test averages; bounds memory).
+const MAX_HITS: usize = 10_000;
+
 /// Largest accepted oversampling factor (cost grows linearly with it).
 const MAX_OVERSAMPLE: usize = 4096;
 
@@ -85,10 +88,10 @@ impl Engine {
             Ok(Engine::Modal {
                 osc: (0..n)
                     .map(|r| ModalFoh::new(omega2[r].sqrt(), c[r], dt))
-                    .collect(),
+                    .collect::<Result<_, _>>()?,
                 osc_coarse: (0..n)
                     .map(|r| ModalFoh::new(omega2[r].sqrt(), c[r], coarse))
-                    .collect(),
+                    .collect::<Result<_, _>>()?,
                 b: (0..n).map(|r| p[(input, r)]).collect(),
                 p_out: outputs
                     .iter()
@@ -103,8 +106,8 @@ impl Engine {
             let bvec = system.mass_solve_unit(input)?;
             let mut b = DVector::zeros(2 * n);
             b.rows_mut(n, n).copy_from(&bvec);
-            let foh = Foh::new(&a, &b, dt);
-            let foh_coarse = Foh::new(&a, &b, coarse);
+            let foh = Foh::new(&a, &b, dt)?;
+            let foh_coarse = Foh::new(&a, &b, coarse)?;
             let mut state = DVector::zeros(2 * n);
             for i in 0..n {
                 state[i] = x0[i];
@@ -541,8 +544,11 @@ pub fn hammer(system: &Mdof, test: &HammerTest) -> Result<Synthesized, ModelErro
             "amplitude variation must be below 1 (peaks would reach zero), got {variation}"
         )));
     }
-    if test.hits == 0 {
-        return Err(ModelError::BadSettings("at least one hit is needed".into()));
+    if test.hits == 0 || test.hits > MAX_HITS {
+        return Err(ModelError::BadSettings(format!(
+            "the number of hits must be 1..={MAX_HITS}, got {}",
+            test.hits
+        )));
     }
     if test.oversample == 0 || test.oversample > MAX_OVERSAMPLE {
         return Err(ModelError::BadSettings(format!(
