@@ -580,21 +580,17 @@ fn example_report_finds_the_true_modes_and_damping() {
         .unwrap();
     let d = &decay["damping"];
     let sys = &truth["decay_sdof.csv"]["system"];
-    if d["section_status"] == "not_available" {
-        eprintln!("*** damping is not in this build yet: its check is skipped ***");
-    } else {
-        assert_eq!(d["section_status"], "done", "{d}");
-        let f = d["natural_frequency_hz"].as_f64().unwrap();
-        let z = d["zeta"].as_f64().unwrap();
-        assert!(
-            (f - sys["natural_frequency_hz"].as_f64().unwrap()).abs() < 0.005 * 12.5,
-            "{f}"
-        );
-        assert!(
-            (z - sys["zeta"].as_f64().unwrap()).abs() < 0.05 * 0.012,
-            "{z}"
-        );
-    }
+    assert_eq!(d["section_status"], "done", "{d}");
+    let f = d["natural_frequency_hz"].as_f64().unwrap();
+    let z = d["zeta"].as_f64().unwrap();
+    assert!(
+        (f - sys["natural_frequency_hz"].as_f64().unwrap()).abs() < 0.005 * 12.5,
+        "{f}"
+    );
+    assert!(
+        (z - sys["zeta"].as_f64().unwrap()).abs() < 0.05 * 0.012,
+        "{z}"
+    );
 
     // data/README.md states the same true values.
     let readme = std::fs::read_to_string(data_dir().join("README.md")).unwrap();

@@ -170,6 +170,33 @@ pub fn check(
     ))
 }
 
+/// Free-decay damping of one channel (`damping::analyse_decay`): the `modalkit damping`
+/// fields (natural and damped frequency, log decrement, zeta with its 95% interval, the fit).
+pub fn damping(rec: &Recording, channel: usize, settings: &Settings) -> super::Section<Value> {
+    let Some(ch) = rec.channels.get(channel) else {
+        return super::Section::Failed {
+            reason: "no such channel".into(),
+        };
+    };
+    let cfg = crate::damping::DecayConfig {
+        band_hz: settings.damping_band_hz,
+        ..Default::default()
+    };
+    match crate::damping::analyse_decay(&ch.samples, rec.sample_rate_hz, &cfg) {
+        Ok(a) => {
+            let mut v = serde_json::to_value(&a).unwrap_or(Value::Null);
+            if let Some(m) = v.as_object_mut() {
+                m.insert("channel".into(), json!(ch.name));
+                m.insert("unit".into(), json!(ch.unit));
+            }
+            super::Section::Done(v)
+        }
+        Err(e) => super::Section::Failed {
+            reason: e.to_string(),
+        },
+    }
+}
+
 /// Most time rows of a report's spectrogram: more cannot be seen in a plot, and the rows
 /// (which the spectrogram keeps) would otherwise grow with the record.
 pub const SPECTROGRAM_MAX_ROWS: usize = 400;

@@ -69,11 +69,6 @@ impl<T> Section<T> {
             Section::Failed { .. } => "failed",
         }
     }
-    fn not_available(what: &str) -> Self {
-        Section::NotAvailable {
-            reason: format!("{what} is not available in this build of modalkit"),
-        }
-    }
 }
 
 /// Path and sha256 of one input file, as in every command's `input`.
@@ -315,8 +310,9 @@ pub fn build(
                 }
                 Err(reason) => Section::Failed { reason },
             },
-            damping: if plan.decays.iter().any(|d| d.recording == index) {
-                Section::not_available("damping from a free decay (modalkit damping)")
+            damping: if let Some(d) = plan.decays.iter().find(|d| d.recording == index) {
+                progress("damping from the free decay");
+                analyses::damping(rec, d.channel, settings)
             } else {
                 Section::NotApplicable {
                     reason: "not a single ringing channel".to_string(),
