@@ -11,7 +11,7 @@ use modalkit::frf::{self, Estimator, FrfConfig, FrfResult, ImpactWindow};
 use modalkit::modal::{
     self, BaselineMode, FrfForm, Indicator, ModalResult, ModeComparison, OutputFrf, PickConfig,
 };
-use modalkit::sampling::{self, CheckConfig, Finding};
+use modalkit::sampling::{self, CheckConfig};
 
 use super::common::{
     Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json,
@@ -332,7 +332,8 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
             ..CheckConfig::default()
         };
         if let Ok(report) = sampling::check_recording(rec, &check, &[]) {
-            spectrum_mains = mains_from_findings(&report.findings, &args.opts.mains_hz);
+            spectrum_mains =
+                modal::peaks::mains_lines_from_findings(&report.findings, &args.opts.mains_hz);
         }
     }
     Ok(Loaded {
@@ -352,41 +353,6 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
             .map(|h| h.bandwidth_hz)
             .reduce(f64::min),
     })
-}
-
-/// Mains lines from the sampling checks' `mains-hum` findings, for the bases asked for.
-fn mains_from_findings(findings: &[Finding], mains_hz: &[f64]) -> Vec<modal::MainsLine> {
-    let mut lines = Vec::new();
-    for f in findings
-        .iter()
-        .filter(|f| f.code == sampling::codes::MAINS_HUM)
-    {
-        let Some(base) = f.values.get("mains_hz").and_then(Value::as_f64) else {
-            continue;
-        };
-        if !mains_hz.contains(&base) {
-            continue;
-        }
-        let harmonics = f.values.get("harmonics").and_then(Value::as_array);
-        let freqs = f.values.get("lines_hz").and_then(Value::as_array);
-        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
-            continue;
-        };
-        for (h, fr) in harmonics.iter().zip(freqs) {
-            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
-                continue;
-            };
-            lines.push(modal::MainsLine {
-                frequency_hz: fr,
-                base_hz: base,
-                harmonic: u32::try_from(h).unwrap_or(u32::MAX),
-                level_db: None,
-                source: format!("spectrum:{}", f.channel.clone().unwrap_or_default()),
-                reported_as_mode: false,
-            });
-        }
-    }
-    lines
 }
 
 fn check_settings(args: &Args) -> anyhow::Result<()> {

@@ -405,6 +405,56 @@ pub fn detect(
     det
 }
 
+/// Mains lines from the sampling checks' `mains-hum` findings, for the bases asked for
+/// (`mains_hz`, e.g. `[50.0, 60.0]`), so spectrum hum is flagged the same way everywhere.
+///
+/// ```
+/// use modalkit::modal::peaks::mains_lines_from_findings;
+/// assert!(mains_lines_from_findings(&[], &[50.0, 60.0]).is_empty());
+/// ```
+pub fn mains_lines_from_findings(
+    findings: &[crate::sampling::Finding],
+    mains_hz: &[f64],
+) -> Vec<MainsLine> {
+    let mut lines = Vec::new();
+    for f in findings
+        .iter()
+        .filter(|f| f.code == crate::sampling::codes::MAINS_HUM)
+    {
+        let Some(base) = f.values.get("mains_hz").and_then(serde_json::Value::as_f64) else {
+            continue;
+        };
+        if !mains_hz.contains(&base) {
+            continue;
+        }
+        let harmonics = f
+            .values
+            .get("harmonics")
+            .and_then(serde_json::Value::as_array);
+        let freqs = f
+            .values
+            .get("lines_hz")
+            .and_then(serde_json::Value::as_array);
+        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
+            continue;
+        };
+        for (h, fr) in harmonics.iter().zip(freqs) {
+            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
+                continue;
+            };
+            lines.push(MainsLine {
+                frequency_hz: fr,
+                base_hz: base,
+                harmonic: u32::try_from(h).unwrap_or(u32::MAX),
+                level_db: None,
+                source: format!("spectrum:{}", f.channel.clone().unwrap_or_default()),
+                reported_as_mode: false,
+            });
+        }
+    }
+    lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

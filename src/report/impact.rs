@@ -229,7 +229,7 @@ fn spectrum_mains(
     rec: &crate::Recording,
     mains_hz: &[f64],
 ) -> Vec<modal::MainsLine> {
-    use crate::sampling::{CheckConfig, check_recording, codes};
+    use crate::sampling::{CheckConfig, check_recording};
     let channels: Vec<usize> = r
         .outputs
         .iter()
@@ -242,38 +242,7 @@ fn spectrum_mains(
     let Ok(report) = check_recording(rec, &cfg, &[]) else {
         return Vec::new();
     };
-    let mut lines = Vec::new();
-    for f in report
-        .findings
-        .iter()
-        .filter(|f| f.code == codes::MAINS_HUM)
-    {
-        let Some(base) = f.values.get("mains_hz").and_then(Value::as_f64) else {
-            continue;
-        };
-        if !mains_hz.contains(&base) {
-            continue;
-        }
-        let harmonics = f.values.get("harmonics").and_then(Value::as_array);
-        let freqs = f.values.get("lines_hz").and_then(Value::as_array);
-        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
-            continue;
-        };
-        for (h, fr) in harmonics.iter().zip(freqs) {
-            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
-                continue;
-            };
-            lines.push(modal::MainsLine {
-                frequency_hz: fr,
-                base_hz: base,
-                harmonic: u32::try_from(h).unwrap_or(u32::MAX),
-                level_db: None,
-                source: format!("spectrum:{}", f.channel.clone().unwrap_or_default()),
-                reported_as_mode: false,
-            });
-        }
-    }
-    lines
+    modal::peaks::mains_lines_from_findings(&report.findings, mains_hz)
 }
 
 /// The FRF plot with the picked modes marked.
