@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use serde_json::{Map, Value, json};
+use serde_json::json;
 
 use modalkit::recording::select_channels;
 
@@ -60,7 +60,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             serde_json::to_value(&input)?,
             settings,
             &summary.warnings,
-            body(&summary),
+            summary.to_json(),
         );
         print_json(&doc)?;
     } else {
@@ -68,53 +68,6 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&summary.warnings);
     }
     Ok(Outcome::Done)
-}
-
-/// JSON for a number that may be absent.
-fn num(x: Option<f64>) -> Value {
-    x.filter(|v| v.is_finite())
-        .map_or(Value::Null, |v| json!(v))
-}
-
-fn body(s: &Summary) -> Value {
-    let channels: Vec<Value> = s
-        .channels
-        .iter()
-        .map(|c| {
-            json!({
-                "name": c.name,
-                "unit": c.unit,
-                "min": num(Some(c.min)),
-                "max": num(Some(c.max)),
-                "mean": c.mean,
-                "rms": c.rms,
-                "std": c.std,
-                "peak": num(Some(c.peak)),
-                "crest_factor": num(c.crest_factor),
-                "clipped_samples": c.clipped_samples,
-                "clipping": {
-                    "at_full_scale": c.clipping.at_full_scale,
-                    "stuck_runs": c.clipping.stuck_runs,
-                    "stuck_samples": c.clipping.stuck_samples,
-                    "longest_run": c.clipping.longest_run,
-                },
-            })
-        })
-        .collect();
-    let metadata: Map<String, Value> = s
-        .metadata
-        .iter()
-        .map(|(k, v)| (k.clone(), json!(v)))
-        .collect();
-    json!({
-        "format": s.format.name(),
-        "description": s.source.description,
-        "sample_rate_hz": s.sample_rate_hz,
-        "samples": s.samples,
-        "duration_s": s.duration_s,
-        "channels": channels,
-        "metadata": metadata,
-    })
 }
 
 /// A number with about 6 significant digits, without trailing zeros.

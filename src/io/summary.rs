@@ -3,6 +3,7 @@
 
 use super::{DEFAULT_BLOCK_FRAMES, Format, FrameSource, IoError};
 use crate::{Source, Warning};
+use serde_json::{Map, Value, json};
 
 /// Samples stuck at the record's extreme value for at least this many consecutive samples are
 /// counted as clipped. Two equal extremes in a row happen in clean, heavily oversampled
@@ -56,6 +57,59 @@ pub struct Summary {
     pub source: Source,
     pub metadata: Vec<(String, String)>,
     pub warnings: Vec<Warning>,
+}
+
+impl Summary {
+    /// The `modalkit info` JSON fields: format, description, sample_rate_hz, samples,
+    /// duration_s, channels `[{name, unit, min, max, mean, rms, std, peak, crest_factor,
+    /// clipped_samples, clipping}]` and metadata.
+    pub fn to_json(&self) -> Value {
+        let s = self;
+        let channels: Vec<Value> = s
+            .channels
+            .iter()
+            .map(|c| {
+                json!({
+                    "name": c.name,
+                    "unit": c.unit,
+                    "min": json_number(Some(c.min)),
+                    "max": json_number(Some(c.max)),
+                    "mean": c.mean,
+                    "rms": c.rms,
+                    "std": c.std,
+                    "peak": json_number(Some(c.peak)),
+                    "crest_factor": json_number(c.crest_factor),
+                    "clipped_samples": c.clipped_samples,
+                    "clipping": {
+                        "at_full_scale": c.clipping.at_full_scale,
+                        "stuck_runs": c.clipping.stuck_runs,
+                        "stuck_samples": c.clipping.stuck_samples,
+                        "longest_run": c.clipping.longest_run,
+                    },
+                })
+            })
+            .collect();
+        let metadata: Map<String, Value> = s
+            .metadata
+            .iter()
+            .map(|(k, v)| (k.clone(), json!(v)))
+            .collect();
+        json!({
+            "format": s.format.name(),
+            "description": s.source.description,
+            "sample_rate_hz": s.sample_rate_hz,
+            "samples": s.samples,
+            "duration_s": s.duration_s,
+            "channels": channels,
+            "metadata": metadata,
+        })
+    }
+}
+
+/// JSON for a number that may be absent or not finite (JSON has no NaN).
+fn json_number(x: Option<f64>) -> Value {
+    x.filter(|v| v.is_finite())
+        .map_or(Value::Null, |v| json!(v))
 }
 
 /// Tracks runs at the largest value seen so far (the minimum is tracked on negated values).

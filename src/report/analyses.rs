@@ -437,44 +437,15 @@ pub fn summarize_recording(rec: &Recording) -> Result<Summary, String> {
     io::summarize(&mut MemorySource::new(rec)).map_err(|e| e.to_string())
 }
 
-fn finite_or_null(x: Option<f64>) -> Value {
-    x.filter(|v| v.is_finite())
-        .map_or(Value::Null, |v| json!(v))
-}
-
-/// The `modalkit info` fields of a summary: `channels: [{name, unit, min, max, mean, rms, ...}]`.
+/// The `modalkit info` fields of a summary (`channels: [{name, unit, min, max, mean, rms, ...}]`
+/// and the rest, see [`io::Summary::to_json`]), with the clipping rule's setting.
 pub fn info_fields(s: &Summary) -> Value {
-    let channels: Vec<Value> = s
-        .channels
-        .iter()
-        .map(|c| {
-            json!({
-                "name": c.name,
-                "unit": c.unit,
-                "min": finite_or_null(Some(c.min)),
-                "max": finite_or_null(Some(c.max)),
-                "mean": c.mean,
-                "rms": c.rms,
-                "std": c.std,
-                "peak": finite_or_null(Some(c.peak)),
-                "crest_factor": finite_or_null(c.crest_factor),
-                "clipped_samples": c.clipped_samples,
-                "clipping": {
-                    "at_full_scale": c.clipping.at_full_scale,
-                    "stuck_runs": c.clipping.stuck_runs,
-                    "stuck_samples": c.clipping.stuck_samples,
-                    "longest_run": c.clipping.longest_run,
-                },
-            })
-        })
-        .collect();
-    json!({
-        "format": s.format.name(),
-        "description": s.source.description,
-        "sample_rate_hz": s.sample_rate_hz,
-        "samples": s.samples,
-        "duration_s": s.duration_s,
-        "channels": channels,
-        "settings": { "clip_min_run": io::CLIP_MIN_RUN },
-    })
+    let mut fields = s.to_json();
+    if let Value::Object(map) = &mut fields {
+        map.insert(
+            "settings".into(),
+            json!({ "clip_min_run": io::CLIP_MIN_RUN }),
+        );
+    }
+    fields
 }
