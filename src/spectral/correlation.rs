@@ -220,21 +220,7 @@ pub fn autocorrelation(
     let all = normalize(r, n, max_lag, cfg.normalization, energy);
     let values = all[max_lag..].to_vec();
     let lag: Vec<i64> = (0..=max_lag as i64).collect();
-    Ok(Correlation {
-        lag_s: lag.iter().map(|&k| k as f64 / fs).collect(),
-        lag,
-        values,
-        unit: "1".into(),
-        settings: CorrelationSettings {
-            normalization: cfg.normalization,
-            max_lag,
-            max_lag_s: max_lag as f64 / fs,
-            mean_removed: !cfg.keep_mean,
-            sample_rate_hz: fs,
-            samples: n,
-            nfft,
-        },
-    })
+    Ok(finished(lag, values, fs, n, max_lag, nfft, cfg))
 }
 
 /// Cross-correlation `R_xy[k] = sum_n x[n + k] y[n]` (normalized), k = -max_lag..=max_lag.
@@ -267,7 +253,21 @@ pub fn cross_correlation(
         (xv.iter().map(|v| v * v).sum::<f64>() * yv.iter().map(|v| v * v).sum::<f64>()).sqrt();
     let values = normalize(r, n, max_lag, cfg.normalization, energy);
     let lag: Vec<i64> = (-(max_lag as i64)..=max_lag as i64).collect();
-    Ok(Correlation {
+    Ok(finished(lag, values, fs, n, max_lag, nfft, cfg))
+}
+
+/// A correlation result with its lags in seconds, unit `1` until [`Correlation::with_units`],
+/// and the settings actually used.
+fn finished(
+    lag: Vec<i64>,
+    values: Vec<f64>,
+    fs: f64,
+    n: usize,
+    max_lag: usize,
+    nfft: usize,
+    cfg: &CorrelationConfig,
+) -> Correlation {
+    Correlation {
         lag_s: lag.iter().map(|&k| k as f64 / fs).collect(),
         lag,
         values,
@@ -281,7 +281,7 @@ pub fn cross_correlation(
             samples: n,
             nfft,
         },
-    })
+    }
 }
 
 impl Correlation {
