@@ -531,7 +531,14 @@ fn example_report_finds_the_true_modes_and_damping() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["report.html", "report.json", "report.md", "frf.svg"] {
+    // damping_2.svg: the decay (second input) with its peaks and fitted envelope.
+    for f in [
+        "report.html",
+        "report.json",
+        "report.md",
+        "frf.svg",
+        "damping_2.svg",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let report = json_file(&out.join("report.json"));

@@ -12,7 +12,6 @@ use modalkit::damping::decay::DecayAnalysis;
 use modalkit::damping::{
     DampingError, DecayConfig, analyse_all_modes, analyse_decay, damping_coefficient,
 };
-use modalkit::plot::{Axis, Panel, Series, render};
 use modalkit::sampling::{CheckConfig, check_recording};
 
 use super::common::{
@@ -22,8 +21,6 @@ use super::common::{
 
 /// Metadata keys (CSV `# key: value`) that declare an exponential window on the record.
 const EXP_WINDOW_KEYS: [&str; 2] = ["exponential_window_tau_s", "exp_window_tau_s"];
-/// Most points of the record drawn in the plot (the SVG stays small).
-const PLOT_MAX_POINTS: usize = 4000;
 
 /// Damping of a free decay: logarithmic decrement (least-squares fit of ln|peak| over all
 /// usable peaks, with R^2 and a 95 % interval for zeta), the textbook's n-cycle form, the
@@ -505,45 +502,5 @@ fn summary(a: &DecayAnalysis, coefficient: Option<&Value>, label: &str) -> Strin
 }
 
 fn plot_svg(a: &DecayAnalysis, label: &str) -> anyhow::Result<String> {
-    let fs = a.sample_rate_hz;
-    let step = a.signal.len().div_ceil(PLOT_MAX_POINTS).max(1);
-    let (t, y): (Vec<f64>, Vec<f64>) = a
-        .signal
-        .iter()
-        .enumerate()
-        .step_by(step)
-        .map(|(i, v)| (i as f64 / fs, *v))
-        .unzip();
-    let pt: Vec<f64> = a.peaks_used.iter().map(|p| p.time_s).collect();
-    let pv: Vec<f64> = a.peaks_used.iter().map(|p| p.value).collect();
-    let (t0, t1) = (a.window_s[0], a.window_s[1]);
-    let env_t: Vec<f64> = (0..=200)
-        .map(|i| t0 + (t1 - t0) * i as f64 / 200.0)
-        .collect();
-    let env: Vec<f64> = env_t
-        .iter()
-        .map(|ti| a.fit.amplitude_at_zero * (-a.fit.decay_rate_per_s * ti).exp())
-        .collect();
-    let neg: Vec<f64> = env.iter().map(|v| -v).collect();
-    let record = Panel::new(
-        format!(
-            "{label}: zeta = {:.5} [{:.5}, {:.5}], f_n = {:.4} Hz",
-            a.zeta, a.zeta_ci95[0], a.zeta_ci95[1], a.natural_frequency_hz
-        ),
-        Axis::linear("time [s]"),
-        Axis::linear("analysed signal"),
-    )
-    .with(Series::line("record (analysed)", t, y))
-    .with(Series::points("peaks used", pt.clone(), pv.clone()))
-    .with(Series::line("fitted envelope", env_t.clone(), env.clone()))
-    .with(Series::line("-envelope", env_t.clone(), neg));
-    let abs: Vec<f64> = pv.iter().map(|v| v.abs()).collect();
-    let log_panel = Panel::new(
-        format!("ln|peak| fit, R^2 = {:.5}", a.fit.fit_r2),
-        Axis::linear("time [s]"),
-        Axis::log("|peak|"),
-    )
-    .with(Series::points("|peaks used|", pt, abs))
-    .with(Series::line("A0 exp(-zeta w_n t)", env_t, env));
-    Ok(render(&[record, log_panel], 900, 700)?)
+    Ok(modalkit::plot::damping::render_decay(a, label, 900, 700)?)
 }

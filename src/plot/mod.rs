@@ -5,6 +5,7 @@
 //! Specialized plots (heatmaps, bar charts) live in their own files beside this one.
 
 pub mod alias;
+pub mod damping;
 pub mod heatmap;
 pub mod modes;
 

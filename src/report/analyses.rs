@@ -171,12 +171,21 @@ pub fn check(
 }
 
 /// Free-decay damping of one channel (`damping::analyse_decay`): the `modalkit damping`
-/// fields (natural and damped frequency, log decrement, zeta with its 95% interval, the fit).
-pub fn damping(rec: &Recording, channel: usize, settings: &Settings) -> super::Section<Value> {
+/// fields (natural and damped frequency, log decrement, zeta with its 95% interval, the fit)
+/// and the plot of the record, the peaks used and the fitted envelope.
+pub fn damping(
+    index: usize,
+    rec: &Recording,
+    channel: usize,
+    settings: &Settings,
+) -> (super::Section<Value>, Option<Plot>) {
     let Some(ch) = rec.channels.get(channel) else {
-        return super::Section::Failed {
-            reason: "no such channel".into(),
-        };
+        return (
+            super::Section::Failed {
+                reason: "no such channel".into(),
+            },
+            None,
+        );
     };
     let cfg = crate::damping::DecayConfig {
         band_hz: settings.damping_band_hz,
@@ -189,11 +198,17 @@ pub fn damping(rec: &Recording, channel: usize, settings: &Settings) -> super::S
                 m.insert("channel".into(), json!(ch.name));
                 m.insert("unit".into(), json!(ch.unit));
             }
-            super::Section::Done(v)
+            (
+                super::Section::Done(v),
+                plots::damping(index, &a, &ch.label()),
+            )
         }
-        Err(e) => super::Section::Failed {
-            reason: e.to_string(),
-        },
+        Err(e) => (
+            super::Section::Failed {
+                reason: e.to_string(),
+            },
+            None,
+        ),
     }
 }
 

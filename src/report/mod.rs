@@ -312,7 +312,9 @@ pub fn build(
             },
             damping: if let Some(d) = plan.decays.iter().find(|d| d.recording == index) {
                 progress("damping from the free decay");
-                analyses::damping(rec, d.channel, settings)
+                let (section, plot) = analyses::damping(index, rec, d.channel, settings);
+                plots.extend(plot);
+                section
             } else {
                 Section::NotApplicable {
                     reason: "not a single ringing channel".to_string(),

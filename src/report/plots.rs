@@ -248,6 +248,25 @@ pub fn frf(r: &crate::frf::FrfResult, modes: Option<&crate::modal::ModalResult>)
     })
 }
 
+/// The free decay: the analysed record, the peaks used and the fitted envelope, and the
+/// ln|peak| fit (the drawing `modalkit damping --plot` makes).
+pub fn damping(index: usize, a: &crate::damping::DecayAnalysis, label: &str) -> Option<Plot> {
+    let svg =
+        crate::plot::damping::render_decay(a, label, PLOT_WIDTH, 2 * PANEL_HEIGHT + 80).ok()?;
+    Some(Plot {
+        file_name: format!("damping_{}.svg", index + 1),
+        section: format!("recording:{index}:damping"),
+        caption: format!(
+            "Free decay: {} peaks used in the log-decrement fit ({:.3} s to {:.3} s) and the \
+             fitted envelope A0 exp(-zeta w_n t); below, |peak| on a log axis",
+            a.peaks_used.len(),
+            a.window_s[0],
+            a.window_s[1]
+        ),
+        svg,
+    })
+}
+
 /// Autocorrelations (coeff-normalized) over lag.
 pub fn autocorr(index: usize, lag_s: &[f64], series: &[(String, Vec<f64>)]) -> Option<Plot> {
     let mut panel = Panel::new(
