@@ -389,7 +389,9 @@ fn validate_with_hound(ctx: &OpenCtx, fmt_bytes: &[u8], fmt: &Fmt) -> Result<(),
     }
 }
 
-/// Decodes whole frames of `raw` into per-channel vectors.
+/// Decodes whole frames of `raw` into per-channel vectors (appended). The encoding is chosen
+/// once per block, so each channel is one tight loop over its samples (no per-sample branch;
+/// the single-channel float case compiles to vector conversions).
 fn decode(
     raw: &[u8],
     encoding: Encoding,
@@ -397,20 +399,54 @@ fn decode(
     factor: &[f64],
     out: &mut [Vec<f64>],
 ) {
-    let nch = factor.len();
-    let width = block_align / nch.max(1);
-    for frame in raw.chunks_exact(block_align) {
-        for ((o, k), s) in out.iter_mut().zip(factor).zip(frame.chunks_exact(width)) {
-            let v = match encoding {
-                Encoding::U8 => f64::from(s[0]) - 128.0,
-                Encoding::I16 => f64::from(i16::from_le_bytes([s[0], s[1]])),
-                // Place the 3 bytes in the top of an i32 and shift back to sign-extend.
-                Encoding::I24 => f64::from(i32::from_le_bytes([0, s[0], s[1], s[2]]) >> 8),
-                Encoding::I32 => f64::from(i32::from_le_bytes([s[0], s[1], s[2], s[3]])),
-                Encoding::F32 => f64::from(f32::from_le_bytes([s[0], s[1], s[2], s[3]])),
-            };
-            o.push(v * k);
+    match encoding {
+        Encoding::U8 => decode_as::<1>(raw, block_align, factor, out, |s| f64::from(s[0]) - 128.0),
+        Encoding::I16 => decode_as::<2>(raw, block_align, factor, out, |s| {
+            f64::from(i16::from_le_bytes(s))
+        }),
+        // Place the 3 bytes in the top of an i32 and shift back to sign-extend.
+        Encoding::I24 => decode_as::<3>(raw, block_align, factor, out, |s| {
+            f64::from(i32::from_le_bytes([0, s[0], s[1], s[2]]) >> 8)
+        }),
+        Encoding::I32 => decode_as::<4>(raw, block_align, factor, out, |s| {
+            f64::from(i32::from_le_bytes(s))
+        }),
+        Encoding::F32 => decode_as::<4>(raw, block_align, factor, out, |s| {
+            f64::from(f32::from_le_bytes(s))
+        }),
+    }
+}
+
+/// One channel at a time: sample `W` bytes wide at byte `c * W` of every `block_align`-byte
+/// frame, converted by `code` and multiplied by the channel's factor.
+#[inline(always)]
+fn decode_as<const W: usize>(
+    raw: &[u8],
+    block_align: usize,
+    factor: &[f64],
+    out: &mut [Vec<f64>],
+    code: impl Fn([u8; W]) -> f64 + Copy,
+) {
+    if block_align == W {
+        // Single channel: the samples are contiguous.
+        if let (Some(o), Some(&k)) = (out.first_mut(), factor.first()) {
+            o.extend(
+                raw.chunks_exact(W)
+                    .map(|s| code(s.try_into().unwrap_or([0; W])) * k),
+            );
         }
+        return;
+    }
+    for (c, (o, &k)) in out.iter_mut().zip(factor).enumerate() {
+        let at = c * W;
+        // `open` checked block_align == channels * W, so every frame holds the sample.
+        o.extend(raw.chunks_exact(block_align).map(|f| {
+            let s = f
+                .get(at..at + W)
+                .and_then(|s| <[u8; W]>::try_from(s).ok())
+                .unwrap_or([0; W]);
+            code(s) * k
+        }));
     }
 }
 
@@ -460,6 +496,10 @@ impl<R: BufRead> FrameSource for WavSource<R> {
         if self.encoding == Encoding::F32 {
             // NaN or infinity in a float WAV is damaged data, refused as in CSV cells.
             for (c, o) in out.iter().enumerate() {
+                // A branch-free scan first (vectorizes); the position only on failure.
+                if o.iter().fold(true, |ok, v| ok & v.is_finite()) {
+                    continue;
+                }
                 if let Some(k) = o.iter().position(|v| !v.is_finite()) {
                     return Err(self.ctx.invalid(
                         format!(
