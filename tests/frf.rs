@@ -743,3 +743,53 @@ fn textbook_example_4_2_double_hit_is_rejected() {
         other => panic!("expected the double hit to be rejected, got {other:?}"),
     }
 }
+
+/// Every number of an FRF result as bits (NaN included), for exact comparisons.
+fn result_bits(r: &FrfResult) -> Vec<u64> {
+    let mut bits: Vec<u64> = r.frequency_hz.iter().map(|f| f.to_bits()).collect();
+    for o in &r.outputs {
+        for h in o.h1.iter().chain(&o.h2) {
+            bits.extend([h.re.to_bits(), h.im.to_bits()]);
+        }
+        bits.extend(o.coherence.iter().map(|g| g.to_bits()));
+        bits.extend(o.random_error.iter().flatten().map(|e| e.to_bits()));
+    }
+    bits
+}
+
+#[test]
+fn impact_result_is_bit_identical_on_any_number_of_threads() {
+    let s = hammer_test(None, 4);
+    let mut cfg = FrfConfig::new("force", "acc1,acc2,acc3");
+    // A response range only the loudest hit reaches: its overload is found while the responses
+    // are summed, which then start over without it.
+    let peak = s.recording.channels[1]
+        .samples
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    cfg.response_range = Some(peak);
+    let mut runs = Vec::new();
+    for threads in [1, 2, 3] {
+        cfg.threads = Some(threads);
+        runs.push(frf::estimate(&s.recording, &cfg).unwrap());
+    }
+    let reasons: Vec<&str> = runs[0].hits.iter().map(|h| h.reason.as_str()).collect();
+    assert_eq!(
+        reasons.iter().filter(|r| **r == "overload").count(),
+        1,
+        "{reasons:?}"
+    );
+    assert!(
+        runs[0]
+            .hits
+            .iter()
+            .any(|h| h.detail.contains("response 'acc1'"))
+    );
+    assert_eq!(reasons.iter().filter(|r| **r == "double-hit").count(), 1);
+    assert_eq!(runs[0].averages, 3);
+    for r in &runs[1..] {
+        assert_eq!(r.hits, runs[0].hits);
+        assert_eq!(r.averages, runs[0].averages);
+        assert_eq!(result_bits(r), result_bits(&runs[0]));
+    }
+}

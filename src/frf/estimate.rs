@@ -79,6 +79,11 @@ pub fn random_error(coherence: &[f64], n_d: usize) -> Option<Vec<f64>> {
     )
 }
 
+/// A forward real FFT plan for frames of `nfft` samples (at least 1).
+pub fn plan(nfft: usize) -> Arc<dyn RealToComplex<f64>> {
+    RealFftPlanner::<f64>::new().plan_fft_forward(nfft.max(1))
+}
+
 /// Accumulates G_ff, G_xx and G_fx over impact frames of one length.
 pub struct FrameAccumulator {
     nfft: usize,
@@ -96,8 +101,13 @@ pub struct FrameAccumulator {
 impl FrameAccumulator {
     /// An accumulator for frames of `nfft` samples and `outputs` response channels.
     pub fn new(nfft: usize, outputs: usize) -> FrameAccumulator {
-        let nfft = nfft.max(1);
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        FrameAccumulator::with_plan(plan(nfft), outputs)
+    }
+
+    /// An accumulator that shares an FFT plan made by [`plan`] (building a plan computes its
+    /// twiddle factors, so accumulators working on the same frames share one).
+    pub fn with_plan(fft: Arc<dyn RealToComplex<f64>>, outputs: usize) -> FrameAccumulator {
+        let nfft = fft.len();
         let nbins = nfft / 2 + 1;
         FrameAccumulator {
             nfft,
@@ -118,25 +128,34 @@ impl FrameAccumulator {
         self.nfft / 2 + 1
     }
 
-    /// FFT of `x` (zero-padded or cut to nfft) into `out`.
-    fn transform(&mut self, x: &[f64], to_force: bool) {
-        let n = x.len().min(self.nfft);
-        self.input[..n].copy_from_slice(&x[..n]);
-        self.input[n..].fill(0.0);
+    /// FFT of `x` (zero-padded or cut to nfft) into the force or the response spectrum. A
+    /// slice of exactly nfft samples is transformed in place (and overwritten), without a copy.
+    fn transform(&mut self, x: &mut [f64], to_force: bool) {
         let out = if to_force {
             &mut self.force_spec
         } else {
             &mut self.resp_spec
         };
+        let input = if x.len() == self.nfft {
+            x
+        } else {
+            let n = x.len().min(self.nfft);
+            self.input[..n].copy_from_slice(&x[..n]);
+            self.input[n..].fill(0.0);
+            &mut self.input
+        };
         // Lengths are fixed by construction, so the FFT cannot fail.
-        let _ = self
-            .fft
-            .process_with_scratch(&mut self.input, out, &mut self.scratch);
+        let _ = self.fft.process_with_scratch(input, out, &mut self.scratch);
     }
 
     /// |FFT|^2 of one signal (e.g. the force pulse alone, for its bandwidth).
     pub fn power_spectrum(&mut self, x: &[f64]) -> Vec<f64> {
-        self.transform(x, true);
+        let n = x.len().min(self.nfft);
+        self.input[..n].copy_from_slice(&x[..n]);
+        self.input[n..].fill(0.0);
+        let _ =
+            self.fft
+                .process_with_scratch(&mut self.input, &mut self.force_spec, &mut self.scratch);
         self.force_spec.iter().map(|c| c.norm_sqr()).collect()
     }
 
@@ -150,38 +169,62 @@ impl FrameAccumulator {
         weight: f64,
         probe_bins: &[usize],
     ) -> Vec<Complex64> {
+        let mut buf = force.to_vec();
+        self.add_force(&mut buf, weight);
+        let mut probes = Vec::with_capacity(probe_bins.len() * responses.len());
+        for (j, x) in responses.iter().enumerate() {
+            buf.clear();
+            buf.extend_from_slice(x);
+            self.add_response(j, &mut buf, weight, probe_bins, &mut probes);
+        }
+        probes
+    }
+
+    /// The force half of [`FrameAccumulator::add_frame`]: transforms `force` (overwriting it
+    /// when it holds nfft samples), adds `weight` |F|^2 to G_ff and counts the frame. Call
+    /// [`FrameAccumulator::add_response`] for each output next, before the next force.
+    pub fn add_force(&mut self, force: &mut [f64], weight: f64) {
         self.transform(force, true);
         for (g, f) in self.gff.iter_mut().zip(&self.force_spec) {
             *g += weight * f.norm_sqr();
-        }
-        let mut probes = Vec::with_capacity(probe_bins.len() * responses.len());
-        for (j, x) in responses.iter().enumerate() {
-            self.transform(x, false);
-            if let (Some(gxx), Some(gfx)) = (self.gxx.get_mut(j), self.gfx.get_mut(j)) {
-                for (((gx, gc), f), r) in gxx
-                    .iter_mut()
-                    .zip(gfx.iter_mut())
-                    .zip(&self.force_spec)
-                    .zip(&self.resp_spec)
-                {
-                    *gx += weight * r.norm_sqr();
-                    *gc += weight * (f.conj() * r);
-                }
-            }
-            for &b in probe_bins {
-                let (f, r) = (
-                    self.force_spec.get(b).copied().unwrap_or_default(),
-                    self.resp_spec.get(b).copied().unwrap_or_default(),
-                );
-                probes.push(r / f);
-            }
         }
         if weight > 0.0 {
             self.frames += 1;
         } else {
             self.frames = self.frames.saturating_sub(1);
         }
-        probes
+    }
+
+    /// Output `j` of the frame whose force [`FrameAccumulator::add_force`] took last:
+    /// transforms `x` (overwriting it when it holds nfft samples), adds `weight` |X|^2 to G_xx
+    /// and `weight` conj(F) X to G_fx, and appends X/F at `probe_bins` to `probes`.
+    pub fn add_response(
+        &mut self,
+        j: usize,
+        x: &mut [f64],
+        weight: f64,
+        probe_bins: &[usize],
+        probes: &mut Vec<Complex64>,
+    ) {
+        self.transform(x, false);
+        if let (Some(gxx), Some(gfx)) = (self.gxx.get_mut(j), self.gfx.get_mut(j)) {
+            for (((gx, gc), f), r) in gxx
+                .iter_mut()
+                .zip(gfx.iter_mut())
+                .zip(&self.force_spec)
+                .zip(&self.resp_spec)
+            {
+                *gx += weight * r.norm_sqr();
+                *gc += weight * (f.conj() * r);
+            }
+        }
+        for &b in probe_bins {
+            let (f, r) = (
+                self.force_spec.get(b).copied().unwrap_or_default(),
+                self.resp_spec.get(b).copied().unwrap_or_default(),
+            );
+            probes.push(r / f);
+        }
     }
 
     /// H1, H2 and coherence of every output from the sums so far.

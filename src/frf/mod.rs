@@ -40,6 +40,8 @@
 
 pub mod estimate;
 pub mod form;
+mod impact;
+pub mod parallel;
 pub mod quality;
 pub mod result;
 pub mod segment;
@@ -52,10 +54,9 @@ pub use result::{
     Estimator, Excitation, ExponentialWindow, FrfResult, FrfSettings, HitRecord, OutputFrf,
 };
 
-use crate::prep::{Decay, Window, WindowKind};
 use crate::spectral::{SpectralError, WelchAnalyzer, WelchConfig};
 use crate::{Recording, RecordingError, Warning};
-use estimate::{FrameAccumulator, from_spectra, random_error};
+use estimate::{from_spectra, random_error};
 use segment::{Framing, Pulse, TRIGGER_NOISE_MULTIPLE};
 
 /// Force-window margin after the pulse, in pulse widths: the window stays 1 this long after the
@@ -131,6 +132,9 @@ pub struct FrfConfig {
     pub modes_hz: Vec<f64>,
     /// Welch settings for random excitation.
     pub welch: Option<WelchConfig>,
+    /// Threads for the impact path; `None` uses the available parallelism (and at least two
+    /// outputs per thread). The result is the same for any number (see [`parallel`]).
+    pub threads: Option<usize>,
 }
 
 impl FrfConfig {
@@ -151,6 +155,7 @@ impl FrfConfig {
             response_range: None,
             modes_hz: Vec::new(),
             welch: None,
+            threads: None,
         }
     }
 
@@ -343,7 +348,7 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
             response_noise: noise.clone(),
         })
         .collect();
-    impact(candidates, layout.frame_len, layout.pretrigger, fs, cfg)
+    impact::impact(candidates, layout.frame_len, layout.pretrigger, fs, cfg)
 }
 
 fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, FrfError> {
@@ -400,7 +405,7 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
         Some(s) => seconds_to_samples(s, fs, "--frame")?,
         None => recs.iter().map(Recording::len).max().unwrap_or(0),
     };
-    impact(candidates, frame_len, 0, fs, cfg)
+    impact::impact(candidates, frame_len, 0, fs, cfg)
 }
 
 fn no_impact(
@@ -418,468 +423,6 @@ fn no_impact(
         excursion_sigmas: search.excursion_in_sigmas(),
         threshold_sigmas: cfg.trigger_level_sigmas,
     }
-}
-
-/// The force baseline of a frame: the median of the pre-trigger when there are enough samples,
-/// else of the frame outside the pulse and its margin.
-fn force_baseline(force: &[f64], pulse_start: usize, pulse_end: usize, margin: usize) -> f64 {
-    if pulse_start >= segment::MIN_BASELINE_SAMPLES {
-        return segment::median_in_place(&mut force[..pulse_start.min(force.len())].to_vec());
-    }
-    let skip_end = (pulse_end + margin).min(force.len());
-    let mut rest: Vec<f64> = force[..pulse_start.min(skip_end)]
-        .iter()
-        .chain(&force[skip_end..])
-        .copied()
-        .collect();
-    segment::median_in_place(&mut rest)
-}
-
-/// Where a hit sits in its frame: samples relative to the frame start.
-struct FrameGeometry {
-    /// One past the frame's last sample in the recording (cut at the recording's end).
-    end: usize,
-    pulse_start: usize,
-    /// The force window covers samples 0..force_window_end of the frame.
-    force_window_end: usize,
-    force_baseline: f64,
-}
-
-impl FrameGeometry {
-    fn new(
-        c: &Candidate<'_>,
-        pulse: &Pulse,
-        frame_len: usize,
-        fs: f64,
-        cfg: &FrfConfig,
-    ) -> Result<FrameGeometry, FrfError> {
-        let force = samples(c.rec, c.input);
-        let end = (c.start + frame_len).min(force.len());
-        let frame = &force[c.start.min(end)..end];
-        let pulse_start = pulse.start.saturating_sub(c.start);
-        let pulse_end = pulse.end.saturating_sub(c.start);
-        let margin = ((FORCE_WINDOW_MARGIN_WIDTHS * pulse.width_samples() as f64).ceil() as usize)
-            .max(FORCE_WINDOW_MIN_MARGIN);
-        let force_window_end = match cfg.force_window_s {
-            Some(s) => pulse_start + seconds_to_samples(s, fs, "--force-window")?.max(1),
-            None => pulse_end + margin,
-        }
-        .min(frame_len);
-        Ok(FrameGeometry {
-            end,
-            pulse_start,
-            force_window_end,
-            force_baseline: force_baseline(frame, pulse_start, pulse_end, margin),
-        })
-    }
-}
-
-/// Tail level of a windowed response relative to its loudest block: (decayed, ratio).
-fn tail_decay(x: &[f64], noise: f64) -> (bool, f64) {
-    let block = segment::DECAY_BLOCK;
-    let rms = |s: &[f64]| (s.iter().map(|v| v * v).sum::<f64>() / s.len().max(1) as f64).sqrt();
-    let peak = x.chunks(block).map(rms).fold(0.0f64, f64::max);
-    let tail_len = block.max(x.len() / 50).min(x.len());
-    let tail = rms(&x[x.len() - tail_len..]);
-    let level = (segment::DECAY_FRACTION * peak).max(segment::DECAY_NOISE_MULTIPLE * noise);
-    let ratio = if peak > 0.0 { tail / peak } else { 0.0 };
-    (tail <= level, ratio)
-}
-
-/// The impact path shared by continuous records and one-hit-per-file tests.
-fn impact(
-    candidates: Vec<Candidate<'_>>,
-    frame_len: usize,
-    pretrigger: usize,
-    fs: f64,
-    cfg: &FrfConfig,
-) -> Result<FrfResult, FrfError> {
-    let first = candidates.first().ok_or(FrfError::NoInput)?;
-    if frame_len < 2 {
-        return Err(FrfError::BadSetting(format!(
-            "the frame must hold at least 2 samples, got {frame_len}"
-        )));
-    }
-    let n_out = first.outputs.len();
-    let nfft = frame_len;
-    let mut acc = FrameAccumulator::new(nfft, n_out);
-    let nbins = acc.nbins();
-    let df = fs / nfft as f64;
-    let frequency_hz: Vec<f64> = (0..nbins).map(|m| m as f64 * df).collect();
-    let mut warnings = Vec::new();
-
-    let exp_window = match cfg.window {
-        ImpactWindow::ForceExponential => {
-            let end = cfg.exponential_end.unwrap_or(DEFAULT_EXPONENTIAL_END);
-            if !(end > 0.0 && end < 1.0) {
-                return Err(FrfError::BadSetting(format!(
-                    "the exponential window's end value must be between 0 and 1, got {end}"
-                )));
-            }
-            Some((
-                Window::new(
-                    WindowKind::Exponential {
-                        decay: Decay::FinalValue(end),
-                    },
-                    frame_len,
-                    false,
-                )?,
-                end,
-            ))
-        }
-        _ => None,
-    };
-    let exponential = exp_window.as_ref().and_then(|(w, end)| {
-        w.exponential_tau_samples().map(|tau| ExponentialWindow {
-            end_value: *end,
-            tau_s: tau / fs,
-        })
-    });
-    let hann = match cfg.window {
-        ImpactWindow::Hann => {
-            warnings.push(Warning::new(
-                "hann-on-impact",
-                "a Hann window on impact frames attenuates the force pulse near the frame start \
-                 and the early response, distorting the FRF; prefer --window none (responses that \
-                 decay in the frame) or --window force-exponential",
-            ));
-            Some(Window::periodic(WindowKind::Hann, frame_len)?)
-        }
-        _ => None,
-    };
-    let end_gain = exp_window
-        .as_ref()
-        .and_then(|(w, _)| w.values().last().copied())
-        .unwrap_or(1.0);
-
-    // Pass 1: checks that need no FFT of the responses.
-    let mut records: Vec<Option<HitRecord>> = Vec::with_capacity(candidates.len());
-    let mut force_window_widths = Vec::new();
-    for c in &candidates {
-        let force = samples(c.rec, c.input);
-        let start_s = c.start as f64 / fs;
-        let Some(pulse) = c.pulse else {
-            records.push(Some(HitRecord {
-                source: c.source.clone(),
-                start_s,
-                peak_force: c.largest_excursion,
-                pulse_width_s: 0.0,
-                bandwidth_hz: f64::NAN,
-                accepted: false,
-                reason: "no-impact".into(),
-                detail: format!(
-                    "no pulse above {} noise sigmas on the force channel",
-                    cfg.trigger_level_sigmas
-                ),
-            }));
-            continue;
-        };
-        let g = FrameGeometry::new(c, &pulse, frame_len, fs, cfg)?;
-        let frame = &force[c.start.min(g.end)..g.end];
-        force_window_widths.push(g.force_window_end as f64 / fs);
-        let pulse_only: Vec<f64> = frame
-            .iter()
-            .take(g.force_window_end)
-            .map(|v| v - g.force_baseline)
-            .collect();
-        let power = acc.power_spectrum(&pulse_only);
-        let mut rec = HitRecord {
-            source: c.source.clone(),
-            start_s,
-            peak_force: pulse.peak,
-            pulse_width_s: pulse.width_samples() as f64 / fs,
-            bandwidth_hz: quality::bandwidth_hz(&power, df),
-            accepted: true,
-            reason: "ok".into(),
-            detail: String::new(),
-        };
-        let responses: Vec<&[f64]> = c
-            .outputs
-            .iter()
-            .map(|&o| {
-                let x = samples(c.rec, o);
-                &x[c.start.min(x.len())..g.end.min(x.len())]
-            })
-            .collect();
-        if let Some(msg) = quality::double_hit(&pulse, &c.extra, fs) {
-            rec.accepted = false;
-            rec.reason = "double-hit".into();
-            rec.detail = msg;
-        } else if let Some(msg) = quality::clipping(frame, cfg.force_range) {
-            rec.accepted = false;
-            rec.reason = "overload".into();
-            rec.detail = format!("force channel: {msg}");
-        } else if let Some((j, msg)) = responses
-            .iter()
-            .enumerate()
-            .find_map(|(j, x)| quality::clipping(x, cfg.response_range).map(|m| (j, m)))
-        {
-            rec.accepted = false;
-            rec.reason = "overload".into();
-            let name = c
-                .outputs
-                .get(j)
-                .and_then(|o| c.rec.channels.get(*o))
-                .map_or("", |ch| ch.name.as_str());
-            rec.detail = format!("response '{name}': {msg}");
-        }
-        records.push(Some(rec));
-    }
-    // Weak hits among those still accepted.
-    let live: Vec<usize> = (0..records.len())
-        .filter(|i| records[*i].as_ref().is_some_and(|r| r.accepted))
-        .collect();
-    let peaks: Vec<f64> = live
-        .iter()
-        .filter_map(|i| records[*i].as_ref().map(|r| r.peak_force))
-        .collect();
-    let median_peak = segment::median_in_place(&mut peaks.clone());
-    for w in quality::weak_hits(&peaks) {
-        if let Some(Some(r)) = live.get(w).map(|i| records[*i].as_mut()) {
-            r.accepted = false;
-            r.reason = "weak-hit".into();
-            r.detail = format!(
-                "peak force {:.4} is below {:.0} % of the median hit ({:.4})",
-                r.peak_force,
-                100.0 * quality::WEAK_HIT_FRACTION,
-                median_peak
-            );
-        }
-    }
-    // Probe lines for the outlier check: spread over the band every accepted hit excited.
-    let band = records
-        .iter()
-        .flatten()
-        .filter(|r| r.accepted)
-        .map(|r| r.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
-    let top = ((band / df).floor() as usize).clamp(1, nbins.saturating_sub(1).max(1));
-    let step = (top / OUTLIER_PROBE_LINES).max(1);
-    let probe_bins: Vec<usize> = (1..=top).step_by(step).collect();
-
-    // Pass 2: window, transform and accumulate the accepted hits.
-    let mut force_buf = vec![0.0; frame_len];
-    let mut resp_bufs = vec![vec![0.0; frame_len]; n_out];
-    let mut probes: Vec<(usize, Vec<Complex64>)> = Vec::new();
-    let mut not_decayed = 0usize;
-    let mut worst_tail = 0.0f64;
-    let prepare = |c: &Candidate<'_>,
-                   force_buf: &mut Vec<f64>,
-                   resp_bufs: &mut Vec<Vec<f64>>|
-     -> Result<(bool, f64), FrfError> {
-        let Some(pulse) = c.pulse else {
-            return Ok((true, 0.0));
-        };
-        let force = samples(c.rec, c.input);
-        let g = FrameGeometry::new(c, &pulse, frame_len, fs, cfg)?;
-        let (end, p_start) = (g.end, g.pulse_start);
-        let avail = end.saturating_sub(c.start);
-        let frame = &force[c.start.min(end)..end];
-        force_buf.fill(0.0);
-        for (b, v) in force_buf.iter_mut().zip(frame) {
-            *b = v - g.force_baseline;
-        }
-        let mut all_decayed = true;
-        let mut tail_worst = 0.0f64;
-        for ((buf, &o), noise) in resp_bufs.iter_mut().zip(&c.outputs).zip(&c.response_noise) {
-            let x = samples(c.rec, o);
-            let xf = &x[c.start.min(x.len())..end.min(x.len())];
-            let offset = if p_start >= segment::MIN_BASELINE_SAMPLES {
-                xf.iter().take(p_start).sum::<f64>() / p_start as f64
-            } else {
-                0.0
-            };
-            buf.fill(0.0);
-            for (b, v) in buf.iter_mut().zip(xf) {
-                *b = v - offset;
-            }
-            if let Some((w, _)) = &exp_window {
-                for (b, g) in buf.iter_mut().zip(w.values()) {
-                    *b *= g;
-                }
-            }
-            if let Some(h) = &hann {
-                for (b, g) in buf.iter_mut().zip(h.values()) {
-                    *b *= g;
-                }
-            }
-            let (decayed, ratio) = tail_decay(&buf[..avail.min(buf.len())], noise * end_gain);
-            all_decayed &= decayed;
-            tail_worst = tail_worst.max(ratio);
-        }
-        if let Some((w, _)) = &exp_window {
-            let force_window = Window::new(
-                WindowKind::Force {
-                    start: 0,
-                    width: g.force_window_end.max(1),
-                },
-                frame_len,
-                false,
-            )?;
-            for ((b, e), fw) in force_buf
-                .iter_mut()
-                .zip(w.values())
-                .zip(force_window.values())
-            {
-                *b *= e * fw;
-            }
-        }
-        if let Some(h) = &hann {
-            for (b, g) in force_buf.iter_mut().zip(h.values()) {
-                *b *= g;
-            }
-        }
-        Ok((all_decayed, tail_worst))
-    };
-    for (i, c) in candidates.iter().enumerate() {
-        let Some(Some(rec)) = records.get_mut(i) else {
-            continue;
-        };
-        if !rec.accepted {
-            continue;
-        }
-        let (decayed, tail) = prepare(c, &mut force_buf, &mut resp_bufs)?;
-        if !decayed {
-            not_decayed += 1;
-            worst_tail = worst_tail.max(tail);
-            rec.reason = "response-not-decayed".into();
-            rec.detail = format!(
-                "the response is still at {:.1} dB of its peak at the end of the frame (leakage)",
-                20.0 * tail.max(f64::MIN_POSITIVE).log10()
-            );
-        }
-        let views: Vec<&[f64]> = resp_bufs.iter().map(Vec::as_slice).collect();
-        let p = acc.add_frame(&force_buf, &views, 1.0, &probe_bins);
-        probes.push((i, p));
-    }
-    // Outliers: remove them from the sums again.
-    let outliers =
-        quality::outlier_hits(&probes.iter().map(|(_, p)| p.clone()).collect::<Vec<_>>());
-    for (k, dev) in outliers {
-        let Some((i, _)) = probes.get(k) else {
-            continue;
-        };
-        let Some(c) = candidates.get(*i) else {
-            continue;
-        };
-        prepare(c, &mut force_buf, &mut resp_bufs)?;
-        let views: Vec<&[f64]> = resp_bufs.iter().map(Vec::as_slice).collect();
-        acc.add_frame(&force_buf, &views, -1.0, &[]);
-        if let Some(Some(r)) = records.get_mut(*i) {
-            r.accepted = false;
-            r.reason = "outlier".into();
-            r.detail = format!(
-                "its FRF differs from the other hits' by {:.0} % (median over the excited band)",
-                100.0 * dev
-            );
-        }
-    }
-    let hits: Vec<HitRecord> = records.into_iter().flatten().collect();
-    let accepted = hits.iter().filter(|h| h.accepted).count();
-    if accepted == 0 {
-        return Err(FrfError::NoUsableHit {
-            summary: rejection_summary(&hits),
-            hits,
-        });
-    }
-    // Warnings about the test as a whole.
-    let rejected = hits.len() - accepted;
-    if rejected > 0 {
-        warnings.push(Warning::new(
-            "hits-rejected",
-            format!(
-                "{rejected} of {} hits rejected ({}); the FRF averages the other {accepted}",
-                hits.len(),
-                rejection_summary(&hits)
-            ),
-        ));
-    }
-    if not_decayed > 0 {
-        warnings.push(Warning::new(
-            "response-not-decayed",
-            format!(
-                "in {not_decayed} of {accepted} accepted hits the response has not decayed by the \
-                 end of the frame (still {:.1} dB of its peak): leakage widens the peaks and \
-                 overstates damping; use a longer --frame or --window force-exponential",
-                20.0 * worst_tail.max(f64::MIN_POSITIVE).log10()
-            ),
-        ));
-    }
-    if accepted == 1 {
-        warnings.push(single_average_warning("hit"));
-    }
-    let min_band = hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
-    let nyquist = fs / 2.0;
-    if min_band < BANDWIDTH_WARNING_FRACTION * nyquist {
-        warnings.push(Warning::new(
-            "hit-bandwidth",
-            format!(
-                "the hits excite up to {min_band:.1} Hz (force spectrum -10 dB); above that the \
-                 FRF rests on little force and is less reliable: use a harder hammer tip for \
-                 modes higher up"
-            ),
-        ));
-    }
-    for f in cfg.modes_hz.iter().filter(|f| **f > min_band) {
-        warnings.push(Warning::new(
-            "mode-above-bandwidth",
-            format!(
-                "the mode of interest at {f} Hz lies above the hits' -10 dB bandwidth of \
-                 {min_band:.1} Hz: it is poorly excited; use a harder tip"
-            ),
-        ));
-    }
-    if let Some(e) = exponential {
-        warnings.push(Warning::new(
-            "exponential-window-damping",
-            format!(
-                "the exponential window (tau = {:.6} s, end value {}) adds damping to every \
-                 mode: zeta_true = zeta_measured - 1 / (tau * 2 pi f_n)",
-                e.tau_s, e.end_value
-            ),
-        ));
-    }
-    let outputs = outputs_from(
-        first.rec,
-        first.input,
-        &first.outputs,
-        &acc.gff,
-        &acc.gxx,
-        &acc.gfx,
-        acc.frames,
-    );
-    let force_window_s = match cfg.window {
-        ImpactWindow::ForceExponential => force_window_widths.iter().copied().reduce(f64::max),
-        _ => None,
-    };
-    let input_ch = first.rec.channels.get(first.input);
-    Ok(FrfResult {
-        frequency_hz,
-        sample_rate_hz: fs,
-        input_name: input_ch.map_or_else(String::new, |c| c.name.clone()),
-        input_unit: input_ch.map_or_else(String::new, |c| c.unit.clone()),
-        outputs,
-        averages: acc.frames,
-        hits,
-        settings: FrfSettings {
-            estimator: cfg.estimator,
-            excitation: Excitation::Impact,
-            window: cfg.window.name().to_string(),
-            frame_len,
-            noverlap: 0,
-            nfft,
-            pretrigger,
-            trigger_level_sigmas: cfg.trigger_level_sigmas,
-            force_window_s,
-            exponential,
-            detrend: "baseline".into(),
-        },
-        warnings,
-    })
 }
 
 fn single_average_warning(what: &str) -> Warning {

@@ -53,11 +53,123 @@ pub const BANDWIDTH_REFERENCE_LINES: usize = 3;
 /// assert!(clipping(&[0.0, 9.995, 2.0], Some(10.0)).is_some());
 /// ```
 pub fn clipping(x: &[f64], declared_range: Option<f64>) -> Option<String> {
+    clipping_with(x, Extremes::of(x), declared_range)
+}
+
+/// Largest and smallest sample of a signal (NaN samples ignored; -inf and +inf for an empty or
+/// all-NaN signal), found in one pass that the compiler can vectorize.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremes {
+    pub max: f64,
+    pub min: f64,
+}
+
+/// Independent running extremes per lane, so the loop has no dependency chain between
+/// neighbouring samples (the compiler turns it into vector max/min instructions).
+const EXTREME_LANES: usize = 8;
+
+impl Extremes {
+    /// The extremes of `x`.
+    pub fn of(x: &[f64]) -> Extremes {
+        let mut lanes = LaneExtremes::new();
+        let mut chunks = x.chunks_exact(EXTREME_LANES);
+        for c in &mut chunks {
+            lanes.push(c);
+        }
+        lanes.finish(chunks.remainder())
+    }
+
+    /// Copies `src - offset` into the start of `dst` (as many samples as both hold) and returns
+    /// the extremes of `src` (the raw samples, before the offset), in the same single pass.
+    pub fn copy_offset(src: &[f64], offset: f64, dst: &mut [f64]) -> Extremes {
+        let n = src.len().min(dst.len());
+        let (src_head, src_rest) = src.split_at(n);
+        let dst = &mut dst[..n];
+        let mut lanes = LaneExtremes::new();
+        let mut s_chunks = src_head.chunks_exact(EXTREME_LANES);
+        let mut d_chunks = dst.chunks_exact_mut(EXTREME_LANES);
+        for (s, d) in (&mut s_chunks).zip(&mut d_chunks) {
+            lanes.push(s);
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = s - offset;
+            }
+        }
+        for (d, s) in d_chunks
+            .into_remainder()
+            .iter_mut()
+            .zip(s_chunks.remainder())
+        {
+            *d = s - offset;
+        }
+        let mut e = lanes.finish(s_chunks.remainder());
+        // Samples that did not fit into `dst` still count for the extremes.
+        if !src_rest.is_empty() {
+            let r = Extremes::of(src_rest);
+            e.max = max_ignoring_nan(e.max, r.max);
+            e.min = min_ignoring_nan(e.min, r.min);
+        }
+        e
+    }
+}
+
+/// `a` when `b` is not larger (NaN never is): the comparison the vector max instruction makes.
+#[inline]
+fn max_ignoring_nan(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+#[inline]
+fn min_ignoring_nan(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+struct LaneExtremes {
+    max: [f64; EXTREME_LANES],
+    min: [f64; EXTREME_LANES],
+}
+
+impl LaneExtremes {
+    fn new() -> LaneExtremes {
+        LaneExtremes {
+            max: [f64::NEG_INFINITY; EXTREME_LANES],
+            min: [f64::INFINITY; EXTREME_LANES],
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, chunk: &[f64]) {
+        for ((hi, lo), s) in self.max.iter_mut().zip(self.min.iter_mut()).zip(chunk) {
+            *hi = max_ignoring_nan(*hi, *s);
+            *lo = min_ignoring_nan(*lo, *s);
+        }
+    }
+
+    fn finish(self, rest: &[f64]) -> Extremes {
+        let mut e = Extremes {
+            max: self
+                .max
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, max_ignoring_nan),
+            min: self
+                .min
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, min_ignoring_nan),
+        };
+        for s in rest {
+            e.max = max_ignoring_nan(e.max, *s);
+            e.min = min_ignoring_nan(e.min, *s);
+        }
+        e
+    }
+}
+
+/// [`clipping`] with the extremes of `x` already known (e.g. from [`Extremes::copy_offset`]).
+pub fn clipping_with(x: &[f64], extremes: Extremes, declared_range: Option<f64>) -> Option<String> {
     if let Some(range) = declared_range.filter(|r| *r > 0.0) {
-        let n = x
-            .iter()
-            .filter(|s| s.abs() >= RANGE_FRACTION * range)
-            .count();
+        let level = RANGE_FRACTION * range;
+        let n = x.iter().filter(|s| s.abs() >= level).count();
         if n > 0 {
             let peak = x.iter().fold(0.0f64, |a, s| a.max(s.abs()));
             return Some(format!(
@@ -65,18 +177,21 @@ pub fn clipping(x: &[f64], declared_range: Option<f64>) -> Option<String> {
             ));
         }
     }
-    for extreme in [
-        x.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        x.iter().copied().fold(f64::INFINITY, f64::min),
-    ] {
+    for extreme in [extremes.max, extremes.min] {
         if !extreme.is_finite() || extreme == 0.0 {
             continue;
         }
         let tol = CLIP_TOLERANCE * extreme.abs();
+        let at_extreme = |s: &f64| (s - extreme).abs() <= tol;
+        // A real peak is reached by one or two samples: count first (a pass without branches),
+        // and look for a run only when there are enough samples at the extreme to form one.
+        if x.iter().filter(|s| at_extreme(s)).count() < CLIP_MIN_RUN {
+            continue;
+        }
         let mut run = 0;
         let mut longest = 0;
         for s in x {
-            if (s - extreme).abs() <= tol {
+            if at_extreme(s) {
                 run += 1;
                 longest = longest.max(run);
             } else {
@@ -232,6 +347,31 @@ mod tests {
         let out = outlier_hits(&[good.clone(), near, bad, good]);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].0, 2);
+    }
+
+    #[test]
+    fn extremes_match_a_plain_fold_and_ignore_nan() {
+        let x: Vec<f64> = (0..1003)
+            .map(|i| ((i * 7919) % 211) as f64 - 100.0 + if i == 500 { 0.5 } else { 0.0 })
+            .collect();
+        let e = Extremes::of(&x);
+        assert_eq!(e.max, x.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        assert_eq!(e.min, x.iter().copied().fold(f64::INFINITY, f64::min));
+        let mut dst = vec![0.0; 1000];
+        let c = Extremes::copy_offset(&x, 2.0, &mut dst);
+        assert_eq!(c, e);
+        assert!(dst.iter().zip(&x).all(|(d, s)| *d == s - 2.0));
+        let e = Extremes::of(&[f64::NAN, 1.0, f64::NAN, -2.0]);
+        assert_eq!((e.max, e.min), (1.0, -2.0));
+        assert_eq!(Extremes::of(&[]).max, f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn flat_tops_need_a_run_not_just_a_count() {
+        // Three samples at the maximum, but never three in a row: not clipped.
+        assert!(clipping(&[3.0, 1.0, 3.0, 1.0, 3.0, 1.0, 3.0, 3.0], None).is_none());
+        let msg = clipping(&[0.0, -2.0, -2.0, -2.0, 1.0], None).unwrap();
+        assert!(msg.contains("3 consecutive"), "{msg}");
     }
 
     #[test]
