@@ -207,37 +207,49 @@ fn check(r: &DecayAnalysis, zeta: f64) -> (f64, bool) {
 
 #[test]
 fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
+    // f_n from 1 Hz to 0.2 fs (5 samples per cycle), zeta 0.0005 to 0.2, SNR 60 to 20 dB, a DC
+    // offset of half the amplitude and a drift of 0.2 over the record, three seeds per cell.
     let fs = 200.0;
-    let mut worst = 0.0f64;
+    let seeds = [5, 6, 7];
+    let mut worst = [0.0f64; 4];
+    let snrs = [60.0, 40.0, 30.0, 20.0];
     for &f_n in &[1.0, 10.0, 0.2 * fs] {
         for &zeta in &[0.0005, 0.005, 0.05, 0.2] {
-            for &snr in &[60.0, 40.0] {
+            for (level, &snr) in snrs.iter().enumerate() {
                 // Long enough to decay by 60 dB, between 20 and 300 cycles.
                 let alpha = zeta * 2.0 * std::f64::consts::PI * f_n;
                 let duration = (1000f64.ln() / alpha).clamp(20.0 / f_n, 300.0 / f_n);
-                let mut x = decay(f_n, zeta, 1.0, 0.3, fs, duration, noise_for(1.0, snr), 5);
-                add_offset_and_drift(&mut x, 0.5, 0.2);
-                let r = analyse_decay(&x, fs, &DecayConfig::default())
-                    .unwrap_or_else(|e| panic!("f_n {f_n} zeta {zeta} snr {snr}: {e}"));
-                let (err, _) = check(&r, zeta);
-                // The corner f_n = 0.2 fs, zeta = 0.2 at 40 dB (5 samples per cycle, about 4
-                // usable peaks) reaches about 6 %; see docs/damping.md.
-                let tol = if f_n == 0.2 * fs && zeta == 0.2 && snr == 40.0 {
-                    0.10
-                } else {
-                    0.05
-                };
-                assert!(
-                    err < tol,
-                    "f_n {f_n} zeta {zeta} snr {snr}: zeta {} ({err})",
-                    r.zeta
-                );
-                assert!((r.natural_frequency_hz - f_n).abs() / f_n < 0.01);
-                worst = worst.max(err);
+                for &seed in &seeds {
+                    let mut x = decay(f_n, zeta, 1.0, 0.3, fs, duration, noise_for(1.0, snr), seed);
+                    add_offset_and_drift(&mut x, 0.5, 0.2);
+                    let cell = format!("f_n {f_n} zeta {zeta} snr {snr} seed {seed}");
+                    let r = match analyse_decay(&x, fs, &DecayConfig::default()) {
+                        Ok(r) => r,
+                        // Below 40 dB a heavily damped mode may leave fewer than 3 peaks above
+                        // the noise: a clear refusal, not a number.
+                        Err(DampingError::TooFewPeaks { .. }) if snr < 40.0 => continue,
+                        Err(e) => panic!("{cell}: {e}"),
+                    };
+                    let (err, _) = check(&r, zeta);
+                    // The criterion at 40 dB and above; below it, a guard against gross errors.
+                    let tol = match snr {
+                        s if s >= 40.0 => 0.05,
+                        s if s >= 30.0 => 0.10,
+                        _ => 0.20,
+                    };
+                    assert!(err < tol, "{cell}: zeta {} ({err})", r.zeta);
+                    assert!(
+                        (r.natural_frequency_hz - f_n).abs() / f_n < 0.01,
+                        "{cell}: f_n {}",
+                        r.natural_frequency_hz
+                    );
+                    worst[level] = worst[level].max(err);
+                }
             }
         }
     }
-    assert!(worst > 0.0);
+    eprintln!("worst relative error of zeta at {snrs:?} dB: {worst:?}");
+    assert!(worst[0] > 0.0);
 }
 
 #[test]
@@ -262,7 +274,43 @@ fn confidence_interval_covers_the_truth_about_95_percent_of_the_time() {
         }
     }
     let coverage = covered as f64 / reps as f64;
+    eprintln!("95 % interval held the truth in {covered} of {reps} records");
     // Binomial(200, 0.95) has a standard deviation of 1.5 %.
+    assert!((0.90..=0.99).contains(&coverage), "coverage {coverage}");
+}
+
+#[test]
+fn confidence_interval_of_a_band_passed_mode_covers_the_truth_about_95_percent_of_the_time() {
+    // Band-passed noise is coloured: the interval must use the noise level at the mode (the
+    // band-pass's noise bandwidth), not the residual's average level.
+    let (fs, f_n, zeta) = (500.0, 10.0, 0.01);
+    let other = decay(37.0, 0.02, 0.6, 0.0, fs, 6.0, 0.0, 4);
+    let cfg = DecayConfig {
+        band_hz: Some((5.0, 20.0)),
+        ..DecayConfig::default()
+    };
+    let reps = 200;
+    let mut covered = 0;
+    for seed in 0..reps {
+        let a = decay(
+            f_n,
+            zeta,
+            1.0,
+            0.0,
+            fs,
+            6.0,
+            noise_for(1.0, 40.0),
+            7000 + seed,
+        );
+        let x: Vec<f64> = a.iter().zip(&other).map(|(p, q)| p + q).collect();
+        let r = analyse_decay(&x, fs, &cfg).unwrap();
+        assert!(r.time_fit.as_ref().unwrap().noise_variance_factor > 5.0);
+        if check(&r, zeta).1 {
+            covered += 1;
+        }
+    }
+    eprintln!("band-passed: 95 % interval held the truth in {covered} of {reps} records");
+    let coverage = covered as f64 / reps as f64;
     assert!((0.90..=0.99).contains(&coverage), "coverage {coverage}");
 }
 
@@ -407,6 +455,100 @@ fn modalkit(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .unwrap()
+}
+
+/// A free decay multiplied by the exponential window exp(-t / tau), as an impact test's
+/// frames are.
+fn exponentially_windowed(x: &mut [f64], fs: f64, tau: f64) {
+    for (i, v) in x.iter_mut().enumerate() {
+        *v *= (-(i as f64 / fs) / tau).exp();
+    }
+}
+
+#[test]
+fn cli_exponential_window_from_flag_and_from_metadata_is_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (fs, f_n, zeta, tau) = (1000.0, 15.0, 0.004, 0.8);
+    let mut x = decay(f_n, zeta, 1.0, 0.0, fs, 5.0, noise_for(1.0, 50.0), 41);
+    exponentially_windowed(&mut x, fs, tau);
+    let zeta_added = 1.0 / (tau * 2.0 * std::f64::consts::PI * f_n);
+    let plain = write_decay_csv(dir.path(), "windowed.csv", fs, &x);
+    // The same record with the window declared in the CSV metadata.
+    let text = std::fs::read_to_string(&plain).unwrap();
+    let tagged = dir.path().join("tagged.csv");
+    std::fs::write(
+        &tagged,
+        format!("# exponential_window_tau_s: {tau}\n{text}"),
+    )
+    .unwrap();
+    let tau_text = tau.to_string();
+    for (args, source) in [
+        (
+            vec![
+                "damping",
+                plain.to_str().unwrap(),
+                "--exponential-tau",
+                &tau_text,
+                "--json",
+            ],
+            "--exp-window-tau",
+        ),
+        (
+            vec!["damping", tagged.to_str().unwrap(), "--json"],
+            "metadata 'exponential_window_tau_s'",
+        ),
+    ] {
+        let out = modalkit(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let w = &doc["exponential_window"];
+        let measured = w["zeta_measured"].as_f64().unwrap();
+        let added = w["zeta_added"].as_f64().unwrap();
+        let corrected = doc["zeta"].as_f64().unwrap();
+        // The windowed record decays at zeta + 1/(tau w_n).
+        assert!(
+            (measured - (zeta + zeta_added)).abs() / (zeta + zeta_added) < 0.02,
+            "{measured}"
+        );
+        assert!((added - zeta_added).abs() / zeta_added < 0.01, "{added}");
+        assert!((w["zeta"].as_f64().unwrap() - corrected).abs() < 1e-15);
+        assert!((corrected - zeta).abs() / zeta < 0.05, "{corrected}");
+        let ci = &doc["zeta_ci95"];
+        assert!(ci[0].as_f64().unwrap() <= corrected && corrected <= ci[1].as_f64().unwrap());
+        assert_eq!(doc["settings"]["exp_window_tau_source"], source);
+        assert!(
+            doc["warnings"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|w| w["code"] == "exponential-window-corrected")
+        );
+    }
+    // Without the declaration the window's damping is measured as the structure's.
+    let out = modalkit(&["damping", plain.to_str().unwrap(), "--json"]);
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["exponential_window"].is_null());
+    assert!((doc["zeta"].as_f64().unwrap() - (zeta + zeta_added)).abs() / zeta < 0.05);
+    // A window much shorter than the decay leaves nothing to recover; a bad tau is refused.
+    let out = modalkit(&[
+        "damping",
+        plain.to_str().unwrap(),
+        "--exponential-tau",
+        "0.01",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("hint:"));
+    let out = modalkit(&[
+        "damping",
+        plain.to_str().unwrap(),
+        "--exponential-tau",
+        "-1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
 }
 
 #[test]

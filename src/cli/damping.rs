@@ -8,7 +8,7 @@ use anyhow::Context;
 use serde_json::{Value, json};
 
 use modalkit::Warning;
-use modalkit::damping::decay::DecayAnalysis;
+use modalkit::damping::decay::{DecayAnalysis, Estimate};
 use modalkit::damping::{
     DampingError, DecayConfig, analyse_all_modes, analyse_decay, damping_coefficient,
 };
@@ -20,7 +20,12 @@ use super::common::{
 };
 
 /// Metadata keys (CSV `# key: value`) that declare an exponential window on the record.
-const EXP_WINDOW_KEYS: [&str; 2] = ["exponential_window_tau_s", "exp_window_tau_s"];
+/// `exponential.tau_s` is the key `modalkit frf` writes for its exponential window.
+const EXP_WINDOW_KEYS: [&str; 3] = [
+    "exponential_window_tau_s",
+    "exp_window_tau_s",
+    "exponential.tau_s",
+];
 
 /// Damping of a free decay: logarithmic decrement (least-squares fit of ln|peak| over all
 /// usable peaks, with R^2 and a 95 % interval for zeta), the textbook's n-cycle form, the
@@ -61,8 +66,10 @@ pub struct Args {
     #[arg(long, value_name = "NM_PER_RAD")]
     pub torsional_stiffness: Option<f64>,
     /// The record was multiplied by exp(-t/tau) (impact-test exponential window): remove the
-    /// damping it added. Also read from the metadata key `exponential_window_tau_s`.
-    #[arg(long, value_name = "S")]
+    /// damping it added (zeta_w = 1/(tau w_n)); the JSON's `exponential_window` states the
+    /// measured, added and corrected zeta. Default: the record's metadata key
+    /// `exponential_window_tau_s` (CSV `# exponential_window_tau_s: 0.5`), if present.
+    #[arg(long, value_name = "S", visible_alias = "exponential-tau")]
     pub exp_window_tau: Option<f64>,
     /// Butterworth order of the band-pass (applied forward and backward).
     #[arg(long, value_name = "N", default_value_t = modalkit::damping::decay::DEFAULT_BAND_ORDER)]
@@ -190,22 +197,42 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         .hint("choose the decay channel by name or 1-based number, e.g. --channel acc1")?;
     let channel = &rec.channels[index];
     let fs = rec.sample_rate_hz;
-    let tau = match args.exp_window_tau {
-        Some(t) => Some(t),
-        None => rec
+    let (tau, tau_source) = match args.exp_window_tau {
+        Some(t) => (Some(t), Some("--exp-window-tau".to_string())),
+        None => match rec
             .metadata
             .iter()
             .find(|(k, _)| EXP_WINDOW_KEYS.contains(&k.trim().to_ascii_lowercase().as_str()))
-            .map(|(k, v)| {
-                v.trim().parse::<f64>().with_context(|| {
-                    format!(
-                        "metadata '{k}: {v}' in '{}' is not a number of seconds",
-                        args.file.display()
-                    )
-                })
-            })
-            .transpose()?,
+        {
+            Some((k, v)) => {
+                let t = v
+                    .trim()
+                    .trim_end_matches('s')
+                    .trim()
+                    .parse::<f64>()
+                    .with_context(|| {
+                        format!(
+                            "metadata '{k}: {v}' in '{}' is not a number of seconds",
+                            args.file.display()
+                        )
+                    })
+                    .hint("write it as `# exponential_window_tau_s: 0.5`")?;
+                (Some(t), Some(format!("metadata '{k}'")))
+            }
+            None => (None, None),
+        },
     };
+    if let Some(t) = tau
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(anyhow::anyhow!(
+            "the exponential window time constant tau must be a positive number of seconds, got {t}{}",
+            tau_source
+                .as_deref()
+                .map_or(String::new(), |s| format!(" (from {s})"))
+        ))
+        .hint("w(t) = exp(-t/tau): e.g. --exp-window-tau 0.5");
+    }
     let cfg = DecayConfig {
         band_hz: band,
         start_s: args.start,
@@ -341,6 +368,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             "cycles": args.cycles,
             "all_modes": args.all_modes,
             "exp_window_tau_s": tau,
+            "exp_window_tau_source": tau_source,
             "mass_kg": args.mass,
             "stiffness_n_per_m": args.stiffness,
             "inertia_kg_m2": args.inertia,
@@ -372,6 +400,8 @@ fn analysis_json(a: &DecayAnalysis, coefficient: Option<&Value>) -> Value {
         "zeta_ci95": a.zeta_ci95,
         "fit_r2": a.fit.fit_r2,
         "method": a.method,
+        "estimate": a.estimate,
+        "time_fit": a.time_fit,
         "peaks_used": a.peaks_used,
         "window_s": a.window_s,
         "decay_rate_per_s": a.fit.decay_rate_per_s,
@@ -417,7 +447,20 @@ fn summary(a: &DecayAnalysis, coefficient: Option<&Value>, label: &str) -> Strin
                 a.zeta, a.zeta_ci95[0], a.zeta_ci95[1]
             ),
         ),
-        ("fit R^2", format!("{:.6}", a.fit.fit_r2)),
+        (
+            "estimate",
+            match a.estimate {
+                Estimate::TimeDomainFit => "time-domain least-squares fit of the samples".into(),
+                Estimate::LogDecrementFit => "ln|peak| fit (log decrement)".to_string(),
+            },
+        ),
+        (
+            "ln|peak| fit",
+            format!(
+                "zeta {:.6}  (95 % CI {:.6} .. {:.6}), R^2 {:.6}",
+                a.fit.zeta, a.fit.zeta_ci95[0], a.fit.zeta_ci95[1], a.fit.fit_r2
+            ),
+        ),
         (
             "peaks used",
             format!(
@@ -429,6 +472,15 @@ fn summary(a: &DecayAnalysis, coefficient: Option<&Value>, label: &str) -> Strin
         ),
     ];
     let mut rows = rows;
+    if let Some(t) = &a.time_fit {
+        rows.push((
+            "time-domain fit",
+            format!(
+                "zeta {:.6}  (95 % CI {:.6} .. {:.6}), {} samples {:.4} .. {:.4} s, R^2 {:.6}",
+                t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], t.samples, t.start_s, t.end_s, t.fit_r2
+            ),
+        ));
+    }
     if let Some(n) = &a.n_peak {
         rows.push((
             "n-cycle form",
@@ -475,7 +527,10 @@ fn summary(a: &DecayAnalysis, coefficient: Option<&Value>, label: &str) -> Strin
     if let Some(x) = &a.exponential_window {
         rows.push((
             "exponential window",
-            format!("zeta {:.6} removed", x.zeta_added),
+            format!(
+                "tau {} s: zeta {:.6} measured - {:.6} added (1/(tau w_n)) = {:.6}",
+                x.tau_s, x.zeta_measured, x.zeta_added, x.zeta
+            ),
         ));
     }
     let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);

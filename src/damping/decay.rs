@@ -15,11 +15,15 @@
 //! 4. Peaks one per half period from the largest one on, each from a local sinusoid fit;
 //!    those whose value is at least [`NOISE_FLOOR_FACTOR`] times their own noise standard
 //!    deviation are usable, up to the first that is not.
-//! 5. Weighted fit of ln|peak| (see [`super::logdec::fit_peaks`]), the n-cycle form, the
-//!    envelope fit, the amplitude table, half-power, and the exponential-window correction.
+//! 5. Weighted fit of ln|peak| (see [`super::logdec::fit_peaks`]) and the n-cycle form.
+//! 6. The reported zeta: a least-squares fit of the decaying sinusoid (plus baseline) to the
+//!    samples, started from the ln|peak| fit ([`super::timefit`]); the ln|peak| fit is
+//!    reported instead when the two disagree or the fit fails.
+//! 7. The envelope fit, the amplitude table, half-power, and the exponential-window
+//!    correction.
 
 use crate::Warning;
-use crate::prep::filter::{BandKind, butterworth, sosfiltfilt_padlen};
+use crate::prep::filter::{BandKind, Sos, butterworth, sosfiltfilt_padlen};
 use crate::prep::{Detrend, detrend};
 
 use super::amplitude::{AmplitudeDependence, amplitude_dependence};
@@ -29,6 +33,7 @@ use super::logdec::{LogDecrementFit, MIN_PEAKS, NPeakDecrement, fit_peaks, n_pea
 use super::peaks::{
     Peak, SpectralMode, decay_spectrum, detect_peaks, mode_search_spectrum, modes_in_spectrum,
 };
+use super::timefit::{DecaySineFit, TimeFitConfig, fit_decaying_sinusoid};
 use super::{DampingError, ExponentialWindowCorrection, remove_exponential_window};
 
 /// A peak is usable while it is at least this many of its own noise standard deviations
@@ -54,6 +59,17 @@ const MIN_BAND_OVER_MODE_WIDTH: f64 = 10.0;
 const REFINEMENT_PASSES: usize = 2;
 /// The shortest record analysed.
 const MIN_SAMPLES: usize = 16;
+/// The time-domain fit and the ln|peak| fit estimate the same zeta from the same data; when
+/// they differ by more than this many combined 95 % half-widths (about 4 standard errors) the
+/// record is not the model both assume, and the more robust ln|peak| fit is reported.
+const ESTIMATES_AGREE_HALF_WIDTHS: f64 = 2.0;
+/// The time-domain fit uses at most this many samples after the last usable peak, beyond
+/// TIME_FIT_TAIL_DECAY_TIMES decay times (only noise there; bounded cost on long records).
+const TIME_FIT_MAX_TAIL_SAMPLES: usize = 1 << 20;
+/// Decay times 1/alpha after the last usable peak the time-domain fit always includes.
+const TIME_FIT_TAIL_DECAY_TIMES: f64 = 3.0;
+/// Points per band width (and at least this many over 0..fs/2) in the noise-bandwidth integral.
+const NOISE_BANDWIDTH_POINTS: usize = 4096;
 
 /// What to analyse and how.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -110,6 +126,87 @@ pub struct AppliedBand {
     pub ring_time_s: f64,
 }
 
+/// Which estimate `zeta`, `zeta_ci95` and the frequencies come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Estimate {
+    /// The least-squares fit of the decaying sinusoid to the samples ([`super::timefit`]).
+    TimeDomainFit,
+    /// The weighted ln|peak| fit ([`super::logdec::fit_peaks`]): the time-domain fit failed or
+    /// disagreed with it.
+    LogDecrementFit,
+}
+
+enum Primary {
+    TimeFit(DecaySineFit),
+    LogDecrement(Option<DecaySineFit>),
+}
+
+/// Window of the time-domain fit, s.
+struct TimeFitWindow {
+    start_s: f64,
+    end_s: f64,
+}
+
+/// (fs/2) |H_ff(f)|^2 / integral_0^(fs/2) |H_ff|^2 df of the forward-backward filter
+/// (H_ff = |H|^2), and that noise bandwidth in Hz: white noise through the band-pass has a
+/// residual variance that is this factor smaller than the equivalent white noise at f.
+fn band_noise(sos: &Sos, fs: f64, f: f64, low_hz: f64, high_hz: f64) -> (f64, f64) {
+    let nyquist = fs / 2.0;
+    let step = ((high_hz - low_hz) / NOISE_BANDWIDTH_POINTS as f64)
+        .min(nyquist / NOISE_BANDWIDTH_POINTS as f64)
+        .max(nyquist / (64 * NOISE_BANDWIDTH_POINTS) as f64);
+    let points = (nyquist / step).ceil() as usize;
+    let h4 = |v: f64| sos.magnitude_at(v).powi(4);
+    // Trapezoid rule.
+    let mut integral = 0.5 * (h4(0.0) + h4(nyquist));
+    for k in 1..points {
+        integral += h4(k as f64 * nyquist / points as f64);
+    }
+    integral *= nyquist / points as f64;
+    let at = h4(f);
+    if integral > 0.0 && at > 0.0 {
+        (nyquist * at / integral, integral / at)
+    } else {
+        (1.0, nyquist)
+    }
+}
+
+/// The refinement fit over the window, from the ln|peak| fit's decay rate and frequency.
+fn time_domain_fit(
+    y: &[f64],
+    fs: f64,
+    fit: &LogDecrementFit,
+    used: &[Peak],
+    window: TimeFitWindow,
+    band: Option<(&Sos, &AppliedBand)>,
+) -> Result<DecaySineFit, DampingError> {
+    let n = y.len();
+    let idx = |t: f64| ((t * fs).round().max(0.0) as usize).min(n);
+    let i0 = idx(window.start_s);
+    let last = used.last().map_or(window.start_s, |p| p.time_s);
+    let informative = idx(last + TIME_FIT_TAIL_DECAY_TIMES / fit.decay_rate_per_s);
+    let i1 = idx(window.end_s)
+        .min(
+            informative
+                .max(idx(last))
+                .saturating_add(TIME_FIT_MAX_TAIL_SAMPLES),
+        )
+        .min(n);
+    let omega = 2.0 * std::f64::consts::PI * fit.damped_frequency_hz;
+    let mut cfg = TimeFitConfig::default();
+    if let Some((sos, b)) = band {
+        let f = fit.damped_frequency_hz;
+        let (factor, bandwidth) = band_noise(sos, fs, f, b.low_hz, b.high_hz);
+        cfg.with_baseline = false;
+        cfg.noise_variance_factor = factor;
+        // Independent noise samples in the window: about 2 B T for a noise bandwidth B.
+        let t = i1.saturating_sub(i0) as f64 / fs;
+        cfg.dof = Some((2.0 * bandwidth * t - 4.0).max(1.0));
+    }
+    fit_decaying_sinusoid(y, fs, i0, i1, fit.decay_rate_per_s, omega, &cfg)
+}
+
 /// A peak as reported: time, signed value, and whether it is in the fit.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ReportedPeak {
@@ -122,8 +219,12 @@ pub struct ReportedPeak {
 pub struct DecayAnalysis {
     /// f_n = f_d / sqrt(1 - zeta^2), Hz.
     pub natural_frequency_hz: f64,
-    /// f_d from the peak spacing, Hz.
+    /// f_d, Hz (from the time-domain fit, or the peak spacing; see `estimate`).
     pub damped_frequency_hz: f64,
+    /// Which fit `zeta`, its interval and the frequencies come from.
+    pub estimate: Estimate,
+    /// The time-domain least-squares fit (before any exponential-window correction).
+    pub time_fit: Option<DecaySineFit>,
     /// delta = zeta w_n T_d from the least-squares fit.
     pub log_decrement: f64,
     /// zeta (exponential-window correction applied when one was declared).
@@ -132,7 +233,7 @@ pub struct DecayAnalysis {
     pub fit_r2: f64,
     /// How the main numbers were obtained.
     pub method: String,
-    /// The fit in full (before any exponential-window correction).
+    /// The ln|peak| fit in full (before any exponential-window correction).
     pub fit: LogDecrementFit,
     /// The textbook's n-cycle form over the same peaks.
     pub n_peak: Option<NPeakDecrement>,
@@ -524,7 +625,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         }
         None => None,
     };
-    let (mut y, applied) = match band {
+    let (mut y, applied, band_sos) = match band {
         Some((lo, hi, source)) => {
             let sos = butterworth(
                 cfg.band_order,
@@ -548,9 +649,10 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
                     source,
                     ring_time_s: ring,
                 }),
+                Some(sos),
             )
         }
-        None => (detrend(x, Detrend::Linear), None),
+        None => (detrend(x, Detrend::Linear), None, None),
     };
     let ring = applied.as_ref().map_or(0.0, |b| b.ring_time_s);
     if 2.0 * ring >= duration {
@@ -625,6 +727,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
     let mut found: Vec<Peak> = Vec::new();
     let mut fit: Option<LogDecrementFit> = None;
     let mut fit_end = end_limit;
+    let mut fit_limit = end_limit;
     for pass in 0..=REFINEMENT_PASSES {
         if let Some(a) = alpha {
             // Baseline and noise from a global fit over the window.
@@ -658,6 +761,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
             .zip(found.first())
             .map(|(c, p)| p.time_s + c / f_d + 0.25 / f_d);
         let limit = cycles_end.map_or(end_limit, |c| c.min(end_limit));
+        fit_limit = limit;
         let threshold = |p: &Peak| {
             if pass == 0 {
                 // First pass: no noise level yet; use the peaks down to 5 % of the first.
@@ -737,7 +841,53 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         }
     }
 
-    // 5. Second estimates.
+    // 5. The refinement: the decaying sinusoid (and baseline) fitted to the samples.
+    let time_fit = time_domain_fit(
+        &y,
+        fs,
+        &fit,
+        &used,
+        TimeFitWindow {
+            start_s: fit_start,
+            end_s: if cfg.end_s.is_some() || cfg.cycles.is_some() {
+                // The user's window: up to a quarter period after the last peak used.
+                used.last()
+                    .map_or(fit_limit, |p| p.time_s + 0.25 / f_d)
+                    .min(fit_limit)
+            } else {
+                end_limit
+            },
+        },
+        band_sos.as_ref().zip(applied.as_ref()),
+    );
+    let primary = match time_fit {
+        Ok(t) => {
+            let half = |c: [f64; 2]| 0.5 * (c[1] - c[0]);
+            let spread = half(t.zeta_ci95).hypot(half(fit.zeta_ci95));
+            if (t.zeta - fit.zeta).abs() > ESTIMATES_AGREE_HALF_WIDTHS * spread {
+                warnings.push(Warning::new(
+                    "estimates-disagree",
+                    format!(
+                        "the time-domain fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) and the ln|peak|                          fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) disagree by more than                          {ESTIMATES_AGREE_HALF_WIDTHS} combined half-widths: the record is not one                          clean exponentially decaying sinusoid (frequency that drifts, damping                          that changes with amplitude, another mode); the ln|peak| fit is                          reported, look at the plot",
+                        t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], fit.zeta, fit.zeta_ci95[0],
+                        fit.zeta_ci95[1]
+                    ),
+                ));
+                Primary::LogDecrement(Some(t))
+            } else {
+                Primary::TimeFit(t)
+            }
+        }
+        Err(e) => {
+            warnings.push(Warning::new(
+                "no-time-domain-fit",
+                format!("the time-domain least-squares refinement failed ({e}); the ln|peak| fit is reported"),
+            ));
+            Primary::LogDecrement(None)
+        }
+    };
+
+    // 6. Second estimates.
     let n_peak = n_peak_decrement(&used);
     let env_start = window_s[0].max(ring);
     let env_end = window_s[1].min(duration - ring);
@@ -763,11 +913,23 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
     let mut hp = half_power_of_signal(&y, fs, f_d, &mut warnings);
 
     // Exponential window correction.
-    let mut zeta = fit.zeta;
-    let mut ci = fit.zeta_ci95;
+    let (mut zeta, mut ci, f_d_primary, f_n_measured) = match &primary {
+        Primary::TimeFit(t) => (
+            t.zeta,
+            t.zeta_ci95,
+            t.damped_frequency_hz,
+            t.natural_frequency_hz,
+        ),
+        Primary::LogDecrement(_) => (
+            fit.zeta,
+            fit.zeta_ci95,
+            fit.damped_frequency_hz,
+            fit.natural_frequency_hz,
+        ),
+    };
     let mut correction = None;
     if let Some(tau) = cfg.exponential_window_tau_s {
-        let c = remove_exponential_window(fit.zeta, fit.natural_frequency_hz, tau)?;
+        let c = remove_exponential_window(zeta, f_n_measured, tau)?;
         zeta = c.zeta;
         ci = [
             (ci[0] - c.zeta_added).max(0.0),
@@ -782,13 +944,37 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         warnings.push(Warning::new("exponential-window-corrected", c.statement()));
         correction = Some(c);
     }
-    let natural_frequency_hz = super::natural_from_damped(fit.damped_frequency_hz, zeta);
+    let natural_frequency_hz = super::natural_from_damped(f_d_primary, zeta);
     let log_decrement = super::log_decrement_from_zeta(zeta);
-    let method = format!(
+    let log_dec_text = format!(
         "log decrement: weighted least-squares fit of ln|peak| against time over {} peaks \
-         (positive and negative, one per half cycle, each from a local sinusoid fit), 95 % \
-         interval from the t-distribution of the slope; f_d from the peak spacing{}{}",
-        used.len(),
+         (positive and negative, one per half cycle, each from a local sinusoid fit)",
+        used.len()
+    );
+    let estimate_text = match &primary {
+        Primary::TimeFit(t) => format!(
+            "time-domain least squares: A exp(-sigma t) cos(w_d t + phi){} fitted by \
+             Levenberg-Marquardt to the {} samples of {:.4}..{:.4} s, started from the {log_dec_text}; \
+             zeta = sigma / sqrt(sigma^2 + w_d^2), 95 % interval from the fit's covariance \
+             (t quantile, {:.0} degrees of freedom{})",
+            if t.parameters == 6 { " + a + b t" } else { "" },
+            t.samples,
+            t.start_s,
+            t.end_s,
+            t.dof,
+            if band_sos.is_some() {
+                ", noise level at the mode through the band-pass's noise bandwidth"
+            } else {
+                ""
+            }
+        ),
+        Primary::LogDecrement(_) => format!(
+            "{log_dec_text}, 95 % interval from the t-distribution of the slope; f_d from the \
+             peak spacing"
+        ),
+    };
+    let method = format!(
+        "{estimate_text}{}{}",
         match &applied {
             Some(b) => format!(
                 "; zero-phase Butterworth band-pass {:.4}..{:.4} Hz (order {}, forward-backward)",
@@ -806,9 +992,15 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         time_s: p.time_s,
         value: p.value,
     };
+    let (estimate, time_fit) = match primary {
+        Primary::TimeFit(t) => (Estimate::TimeDomainFit, Some(t)),
+        Primary::LogDecrement(t) => (Estimate::LogDecrementFit, t),
+    };
     Ok(DecayAnalysis {
         natural_frequency_hz,
-        damped_frequency_hz: fit.damped_frequency_hz,
+        damped_frequency_hz: f_d_primary,
+        estimate,
+        time_fit,
         log_decrement,
         zeta,
         zeta_ci95: ci,

@@ -20,6 +20,7 @@ pub mod half_power;
 pub mod logdec;
 pub mod peaks;
 pub mod stats;
+pub mod timefit;
 
 pub use decay::{BandSource, DecayAnalysis, DecayConfig, analyse_all_modes, analyse_decay};
 pub use half_power::{HalfPower, SpectrumKind, half_power, half_power_at};
