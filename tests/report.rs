@@ -45,6 +45,7 @@ fn built_for(rec: Recording, path: &str) -> Built {
         recording: rec,
         read_warnings: vec![],
         summary: None,
+        stream: None,
     };
     build(&[input], &Settings::new(), &mut |_| {}).unwrap()
 }
@@ -703,6 +704,20 @@ fn operational_record_gets_spectra_and_checks_and_no_frf() {
         );
     }
     assert_eq!(rec["psd"]["channels"].as_array().unwrap().len(), 4);
+    // Streamed in one pass (not read into memory): the statistics and spectra cover all
+    // 222 400 samples; the autocorrelation says it used the first 20 s.
+    assert_eq!(rec["streamed"], true);
+    assert_eq!(rec["samples"], 222_400);
+    assert_eq!(rec["channels"]["samples"], 222_400);
+    assert_eq!(rec["autocorr"]["excerpt"]["excerpt_s"], 20.0);
+    assert_eq!(rec["autocorr"]["excerpt"]["record_duration_s"], 69.5);
+    assert!(
+        report["plan"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|d| d["step"] == "streaming" && d["run"] == true)
+    );
     // The spectrogram's rows stay bounded on long records (each row averages segments).
     let rows = rec["spectrogram"]["time_s"].as_array().unwrap().len();
     assert!(
@@ -711,4 +726,119 @@ fn operational_record_gets_spectra_and_checks_and_no_frf() {
     );
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("no force channel, so no FRF"));
+}
+
+/// Names the WAV that a child run of this test binary reports on
+/// (`streamed_report_memory_child`).
+const MEMORY_CHILD_ENV: &str = "MODALKIT_REPORT_MEMORY_CHILD";
+
+/// Run by `operational_report_memory_does_not_grow_with_the_record_length` in a child process
+/// (ignored otherwise): the report pipeline as `modalkit report` runs it (load, build, HTML,
+/// Markdown, JSON), then the process's peak resident memory (VmHWM) on stdout.
+#[test]
+#[ignore = "a child process of the memory test"]
+fn streamed_report_memory_child() {
+    let path = PathBuf::from(std::env::var(MEMORY_CHILD_ENV).expect("run by the memory test"));
+    let settings = Settings::new();
+    let loaded =
+        modalkit::report::stream::load(&path, &modalkit::io::ReadOptions::default(), &settings)
+            .unwrap();
+    assert!(loaded.stream.is_some(), "the record was read whole");
+    let input = Input {
+        file: InputFile {
+            path: path.display().to_string(),
+            sha256: "0".repeat(64),
+        },
+        recording: loaded.recording,
+        read_warnings: loaded.read_warnings,
+        summary: None,
+        stream: loaded.stream,
+    };
+    let built = build(&[input], &settings, &mut |_| {}).unwrap();
+    let page = html::render(&built.report, &built.plots, &built.data_files);
+    let md = modalkit::report::markdown::render(&built.report);
+    serde_json::to_writer_pretty(std::io::sink(), &built.report).unwrap();
+    assert!(page.len() > 1000 && !md.is_empty());
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let hwm_kb: u64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("no VmHWM in /proc/self/status");
+    // On a line of its own (the harness prints the test's name before it).
+    println!(
+        "\nREPORT_MEMORY {} {hwm_kb}",
+        built.report.recordings[0].samples
+    );
+}
+
+/// Peak resident memory (kB) of a child run of the report on `wav`, and the samples it saw.
+fn report_peak_kb(wav: &Path) -> (u64, u64) {
+    let o = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "streamed_report_memory_child",
+            "--ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(MEMORY_CHILD_ENV, wav)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let numbers: Vec<u64> = out
+        .lines()
+        .find_map(|l| l.strip_prefix("REPORT_MEMORY "))
+        .unwrap_or_else(|| panic!("no result from the child: {out}"))
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    (numbers[1], numbers[0])
+}
+
+#[test]
+fn operational_report_memory_does_not_grow_with_the_record_length() {
+    // The real operational record (4 x 222 400 float32 samples, 69.5 s) and the same record
+    // eight times over (556 s), written with io::write_wav.
+    let (rec, _) = modalkit::io::read(
+        &real("pyuff_operational_4ch/operational_4ch.wav"),
+        &modalkit::io::ReadOptions::default(),
+    )
+    .unwrap();
+    const REPEATS: usize = 8;
+    let long = Recording::new(
+        rec.sample_rate_hz,
+        rec.channels
+            .iter()
+            .map(|c| Channel::new(c.name.clone(), c.unit.clone(), c.samples.repeat(REPEATS)))
+            .collect(),
+        Source::default(),
+    )
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let (short_wav, long_wav) = (tmp.path().join("x1.wav"), tmp.path().join("x8.wav"));
+    for (r, p) in [(&rec, &short_wav), (&long, &long_wav)] {
+        modalkit::io::write_wav(r, p, modalkit::io::WavEncoding::Float32).unwrap();
+    }
+    let extra_bytes = (long.len() - rec.len()) * long.channels.len() * std::mem::size_of::<f64>();
+    drop(long);
+    let (short_kb, short_n) = report_peak_kb(&short_wav);
+    let (long_kb, long_n) = report_peak_kb(&long_wav);
+    assert_eq!((short_n, long_n), (222_400, REPEATS as u64 * 222_400));
+    // Holding the long record would add its 50 MB of f64 samples; streamed, the peak grows
+    // only by the spectrogram's rows filling up towards their cap (217 rows at 1x, 386 at 8x).
+    let growth_kb = long_kb.saturating_sub(short_kb);
+    eprintln!(
+        "peak RSS: 1x {short_kb} kB, 8x {long_kb} kB (8x record as f64: {} kB)",
+        extra_bytes / 1024
+    );
+    assert!(
+        growth_kb * 1024 < extra_bytes as u64 / 8,
+        "peak RSS grew from {short_kb} kB to {long_kb} kB"
+    );
 }

@@ -270,6 +270,21 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
     std::fs::write(&path, bytes).with_context(|| format!("cannot write '{}'", path.display()))
 }
 
+/// Writes `value` as pretty JSON straight to the file (the text of a long record's report is
+/// megabytes; it is never held in memory whole).
+fn write_json(dir: &Path, name: &str, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let path = dir.join(name);
+    let file = std::fs::File::create(&path)
+        .with_context(|| format!("cannot write '{}'", path.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    serde_json::to_writer_pretty(&mut out, value)
+        .with_context(|| format!("cannot write '{}'", path.display()))?;
+    out.write_all(b"\n")
+        .and_then(|()| out.flush())
+        .with_context(|| format!("cannot write '{}'", path.display()))
+}
+
 /// Writes everything into a temporary folder, then puts it in place of `dir`.
 fn write_report(dir: &Path, built: &report::Built) -> anyhow::Result<()> {
     let mut tmp = TempDir::beside(dir, "tmp")?;
@@ -277,8 +292,7 @@ fn write_report(dir: &Path, built: &report::Built) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create '{}'", tmp.path.display()))?;
     let html = report::html::render(&built.report, &built.plots, &built.data_files);
     write_file(&tmp.path, "report.html", html.as_bytes())?;
-    let json = serde_json::to_string_pretty(&built.report).context("cannot encode report.json")?;
-    write_file(&tmp.path, "report.json", format!("{json}\n").as_bytes())?;
+    write_json(&tmp.path, "report.json", &built.report)?;
     write_file(
         &tmp.path,
         "report.md",
@@ -321,28 +335,6 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         .parse::<WindowKind>()
         .hint("use hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect")?;
     let progress = ctx.progress_enabled();
-    let mut inputs = Vec::with_capacity(files.len());
-    for path in &files {
-        if progress {
-            eprintln!("modalkit report: reading {}", path.display());
-        }
-        let described = describe_input(path)?;
-        // One streaming pass for the statistics (clipping at digital full scale needs the
-        // file's encoding), one to read the samples.
-        let summary =
-            io::summarize(open_input(path, &args.read)?.as_mut()).map_err(with_io_hint)?;
-        let (recording, read_warnings) =
-            io::drain(open_input(path, &args.read)?).map_err(with_io_hint)?;
-        inputs.push(Input {
-            file: InputFile {
-                path: described.path,
-                sha256: described.sha256,
-            },
-            recording,
-            read_warnings,
-            summary: Some(summary),
-        });
-    }
     let settings = Settings {
         input: args.input.clone(),
         output: args.output.clone(),
@@ -356,6 +348,35 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         fmax_hz: args.fmax,
         max_modes: args.max_modes,
     };
+    let opts = args.read.options()?;
+    let mut inputs = Vec::with_capacity(files.len());
+    for path in &files {
+        if progress {
+            eprintln!("modalkit report: reading {}", path.display());
+        }
+        let described = describe_input(path)?;
+        // A first excerpt decides whether the record is read whole (a hammer test, a free
+        // decay, or short) or streamed in bounded memory.
+        let loaded = report::stream::load(path, &opts, &settings).map_err(with_io_hint)?;
+        // A record in memory still gets the readers' own summary pass: clipping at digital
+        // full scale needs the file's encoding.
+        let summary = match loaded.stream {
+            None => {
+                Some(io::summarize(open_input(path, &args.read)?.as_mut()).map_err(with_io_hint)?)
+            }
+            Some(_) => None,
+        };
+        inputs.push(Input {
+            file: InputFile {
+                path: described.path,
+                sha256: described.sha256,
+            },
+            recording: loaded.recording,
+            read_warnings: loaded.read_warnings,
+            summary,
+            stream: loaded.stream,
+        });
+    }
     let mut on_step = |step: &str| {
         if progress {
             eprintln!("modalkit report: {step}");

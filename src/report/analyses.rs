@@ -98,14 +98,51 @@ pub fn psd(
     rec: &Recording,
     settings: &Settings,
 ) -> Result<(Value, Option<Plot>), String> {
-    let (cfg, warning) = welch_config(settings, rec.len())?;
+    let mut analyzer = psd_analyzer(rec, rec.len() as u64, settings)?;
+    feed_blocks(rec, |b| analyzer.push_channels(b)).map_err(|e| e.to_string())?;
+    psd_finish(index, rec, analyzer)
+}
+
+/// The PSD analyzer for a record of `frames` frames with `rec`'s channels (`rec` may be an
+/// excerpt: only its sample rate, names and units are used), and the warning of a shortened
+/// nperseg.
+pub fn psd_analyzer(
+    rec: &Recording,
+    frames: u64,
+    settings: &Settings,
+) -> Result<PsdAnalyzer, String> {
+    let (cfg, warning) = welch_config(settings, usize::try_from(frames).unwrap_or(usize::MAX))?;
     let units: Vec<String> = rec.channels.iter().map(|c| c.unit.clone()).collect();
-    let mut analyzer = WelchAnalyzer::new(rec.sample_rate_hz, rec.channels.len(), &cfg)
+    let analyzer = WelchAnalyzer::new(rec.sample_rate_hz, rec.channels.len(), &cfg)
         .map_err(|e| e.to_string())?
         .with_units(&units);
-    feed_blocks(rec, |b| analyzer.push_channels(b)).map_err(|e| e.to_string())?;
-    let mut spectra = analyzer.finish().map_err(|e| e.to_string())?;
-    spectra.warnings.extend(warning);
+    Ok(PsdAnalyzer { analyzer, warning })
+}
+
+/// A Welch analyzer of every channel being fed, and the warning its settings came with.
+pub struct PsdAnalyzer {
+    analyzer: WelchAnalyzer,
+    warning: Option<Warning>,
+}
+
+impl PsdAnalyzer {
+    /// Pushes one block per channel.
+    pub fn push_channels<S: AsRef<[f64]>>(
+        &mut self,
+        blocks: &[S],
+    ) -> Result<(), crate::spectral::SpectralError> {
+        self.analyzer.push_channels(blocks)
+    }
+}
+
+/// The `modalkit psd` fields and plot of a fed analyzer.
+pub fn psd_finish(
+    index: usize,
+    rec: &Recording,
+    a: PsdAnalyzer,
+) -> Result<(Value, Option<Plot>), String> {
+    let mut spectra = a.analyzer.finish().map_err(|e| e.to_string())?;
+    spectra.warnings.extend(a.warning);
     Ok(psd_fields(index, rec, &spectra))
 }
 
@@ -251,71 +288,27 @@ pub fn spectrogram(
         .channels
         .get(channel)
         .ok_or_else(|| "no channel to show".to_string())?;
-    let window: WindowKind = settings
-        .window
-        .parse()
-        .map_err(|e| format!("--window: {e}"))?;
-    let n = ch.samples.len();
-    let nperseg = spectrogram_nperseg(n);
-    let mut cfg = WelchConfig::new(nperseg);
-    cfg.window = window;
-    let step = nperseg - cfg.resolved_noverlap();
-    let segments = if n >= nperseg {
-        (n - cfg.resolved_noverlap()) / step
-    } else {
-        0
-    };
-    let units = [ch.unit.clone()];
-    let (spec, rows_averaged) = if segments <= SPECTROGRAM_MAX_ROWS {
-        let mut a = WelchAnalyzer::spectrogram(rec.sample_rate_hz, &cfg)
-            .map_err(|e| e.to_string())?
-            .with_units(&units);
-        for block in ch.samples.chunks(BLOCK_FRAMES) {
-            a.push(block).map_err(|e| e.to_string())?;
-        }
-        (a.finish_spectrogram().map_err(|e| e.to_string())?, 1)
-    } else {
-        // Equal stretches of whole segments, each averaged by Welch's method.
-        let per_row = segments.div_ceil(SPECTROGRAM_MAX_ROWS);
-        let stretch = per_row * step + cfg.resolved_noverlap();
-        let mut time_s = Vec::new();
-        let mut power = Vec::new();
-        let mut last = None;
-        let mut start = 0;
-        while start + nperseg <= n {
-            let end = (start + stretch).min(n);
-            let mut a = WelchAnalyzer::new(rec.sample_rate_hz, 1, &cfg)
-                .map_err(|e| e.to_string())?
-                .with_units(&units);
-            a.push(&ch.samples[start..end]).map_err(|e| e.to_string())?;
-            let cs = a.finish().map_err(|e| e.to_string())?;
-            time_s.push((start + end) as f64 / 2.0 / rec.sample_rate_hz);
-            power.push(cs.auto.into_iter().next().unwrap_or_default());
-            start += per_row * step;
-            last = Some((
-                cs.frequency_hz,
-                cs.settings,
-                cs.warnings,
-                crate::spectral::auto_unit(&ch.unit, cfg.scaling),
-            ));
-        }
-        let (frequency_hz, mut s, warnings, unit) =
-            last.ok_or_else(|| "record shorter than one segment".to_string())?;
-        s.averages = power.len();
-        (
-            crate::spectral::Spectrogram {
-                time_s,
-                frequency_hz,
-                power,
-                unit,
-                settings: s,
-                warnings,
-            },
-            per_row,
-        )
-    };
-    let value = json!({
-        "channel": ch.name,
+    let mut rows = SpectrogramRows::new(
+        rec.sample_rate_hz,
+        &ch.unit,
+        ch.samples.len() as u64,
+        settings,
+    )?;
+    for block in ch.samples.chunks(BLOCK_FRAMES) {
+        rows.push(block)?;
+    }
+    let (spec, rows_averaged) = rows.finish()?;
+    Ok((spectrogram_fields(&ch.name, &spec, rows_averaged), spec))
+}
+
+/// The `modalkit spectrogram` fields of a report's spectrogram.
+pub fn spectrogram_fields(
+    channel: &str,
+    spec: &crate::spectral::Spectrogram,
+    rows_averaged: usize,
+) -> Value {
+    json!({
+        "channel": channel,
         "time_s": spec.time_s,
         "frequency_hz": spec.frequency_hz,
         "power": spec.power,
@@ -333,8 +326,179 @@ pub fn spectrogram(
             "rows_averaged": rows_averaged,
         },
         "warnings": spec.warnings,
-    });
-    Ok((value, spec))
+    })
+}
+
+/// A report's spectrogram of one channel, fed block by block, holding at most
+/// [`SPECTROGRAM_MAX_ROWS`] rows whatever the record length: with more segments than that,
+/// each row is the Welch average of `rows_averaged` consecutive segments (a stretch of
+/// `rows_averaged (nperseg - noverlap) + noverlap` samples; consecutive stretches share
+/// `noverlap` samples, as consecutive segments do).
+pub struct SpectrogramRows {
+    fs: f64,
+    cfg: WelchConfig,
+    unit: String,
+    rows: RowsKind,
+}
+
+enum RowsKind {
+    /// Few enough segments: one row per segment.
+    Segments(WelchAnalyzer),
+    /// One row per stretch of `per_row` segments.
+    Stretches {
+        per_row: usize,
+        /// Samples a stretch spans, and how far the next one starts after it.
+        stretch: usize,
+        advance: usize,
+        current: WelchAnalyzer,
+        /// First sample of the current stretch, and samples pushed into it.
+        start: u64,
+        filled: usize,
+        /// The current stretch's last `noverlap` samples: the next stretch starts with them.
+        carry: Vec<f64>,
+        time_s: Vec<f64>,
+        power: Vec<Vec<f64>>,
+        last: Option<Box<crate::spectral::CrossSpectra>>,
+    },
+}
+
+impl SpectrogramRows {
+    /// Rows for a record of `frames` samples at `fs` of a channel in `unit`.
+    pub fn new(fs: f64, unit: &str, frames: u64, settings: &Settings) -> Result<Self, String> {
+        let window: WindowKind = settings
+            .window
+            .parse()
+            .map_err(|e| format!("--window: {e}"))?;
+        let n = usize::try_from(frames).unwrap_or(usize::MAX);
+        let nperseg = spectrogram_nperseg(n);
+        let mut cfg = WelchConfig::new(nperseg);
+        cfg.window = window;
+        let noverlap = cfg.resolved_noverlap();
+        let step = nperseg - noverlap;
+        let segments = if n >= nperseg {
+            (n - noverlap) / step
+        } else {
+            0
+        };
+        let units = [unit.to_string()];
+        let rows = if segments <= SPECTROGRAM_MAX_ROWS {
+            RowsKind::Segments(
+                WelchAnalyzer::spectrogram(fs, &cfg)
+                    .map_err(|e| e.to_string())?
+                    .with_units(&units),
+            )
+        } else {
+            let per_row = segments.div_ceil(SPECTROGRAM_MAX_ROWS);
+            RowsKind::Stretches {
+                per_row,
+                stretch: per_row * step + noverlap,
+                advance: per_row * step,
+                current: Self::stretch_analyzer(fs, &cfg, unit)?,
+                start: 0,
+                filled: 0,
+                carry: Vec::with_capacity(noverlap),
+                time_s: Vec::new(),
+                power: Vec::new(),
+                last: None,
+            }
+        };
+        Ok(SpectrogramRows {
+            fs,
+            cfg,
+            unit: unit.to_string(),
+            rows,
+        })
+    }
+
+    fn stretch_analyzer(fs: f64, cfg: &WelchConfig, unit: &str) -> Result<WelchAnalyzer, String> {
+        Ok(WelchAnalyzer::new(fs, 1, cfg)
+            .map_err(|e| e.to_string())?
+            .with_units(&[unit.to_string()]))
+    }
+
+    /// Pushes the next samples of the channel.
+    pub fn push(&mut self, block: &[f64]) -> Result<(), String> {
+        let (fs, cfg, unit) = (self.fs, &self.cfg, &self.unit);
+        match &mut self.rows {
+            RowsKind::Segments(a) => a.push(block).map_err(|e| e.to_string()),
+            RowsKind::Stretches {
+                stretch,
+                advance,
+                current,
+                start,
+                filled,
+                carry,
+                time_s,
+                power,
+                last,
+                ..
+            } => {
+                let mut pos = 0;
+                while pos < block.len() {
+                    let take = (*stretch - *filled).min(block.len() - pos);
+                    let piece = &block[pos..pos + take];
+                    current.push(piece).map_err(|e| e.to_string())?;
+                    if *filled + take > *advance {
+                        carry.extend_from_slice(&piece[advance.saturating_sub(*filled)..]);
+                    }
+                    *filled += take;
+                    pos += take;
+                    if *filled == *stretch {
+                        let next = Self::stretch_analyzer(fs, cfg, unit)?;
+                        let done = std::mem::replace(current, next);
+                        let cs = done.finish().map_err(|e| e.to_string())?;
+                        time_s.push((2 * *start + *stretch as u64) as f64 / 2.0 / fs);
+                        power.push(cs.auto.first().cloned().unwrap_or_default());
+                        *last = Some(Box::new(cs));
+                        *start += *advance as u64;
+                        current.push(carry).map_err(|e| e.to_string())?;
+                        *filled = carry.len();
+                        carry.clear();
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The spectrogram and how many segments each row averages.
+    pub fn finish(self) -> Result<(crate::spectral::Spectrogram, usize), String> {
+        match self.rows {
+            RowsKind::Segments(a) => Ok((a.finish_spectrogram().map_err(|e| e.to_string())?, 1)),
+            RowsKind::Stretches {
+                per_row,
+                current,
+                start,
+                filled,
+                mut time_s,
+                mut power,
+                mut last,
+                ..
+            } => {
+                // The last, shorter stretch holds whole segments too (or none).
+                if current.segments() > 0 {
+                    let cs = current.finish().map_err(|e| e.to_string())?;
+                    time_s.push((2 * start + filled as u64) as f64 / 2.0 / self.fs);
+                    power.push(cs.auto.first().cloned().unwrap_or_default());
+                    last = Some(Box::new(cs));
+                }
+                let cs = *last.ok_or_else(|| "record shorter than one segment".to_string())?;
+                let mut settings = cs.settings;
+                settings.averages = power.len();
+                Ok((
+                    crate::spectral::Spectrogram {
+                        time_s,
+                        frequency_hz: cs.frequency_hz,
+                        power,
+                        unit: crate::spectral::auto_unit(&self.unit, self.cfg.scaling),
+                        settings,
+                        warnings: cs.warnings,
+                    },
+                    per_row,
+                ))
+            }
+        }
+    }
 }
 
 /// Default longest autocorrelation lag: a quarter of the record (beyond that fewer than 3/4 of
@@ -463,4 +627,69 @@ pub fn info_fields(s: &Summary) -> Value {
         );
     }
     fields
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectral::welch;
+
+    #[test]
+    fn spectrogram_rows_streamed_in_odd_blocks_are_welch_averages_of_their_stretches() {
+        let fs = 1000.0;
+        let n = 300_000;
+        let x: Vec<f64> = (0..n)
+            .map(|i| (0.013 * i as f64).sin() + (((i * 7919) % 97) as f64 - 48.0) / 50.0)
+            .collect();
+        let settings = Settings::new();
+        let mut rows = SpectrogramRows::new(fs, "g", n as u64, &settings).unwrap();
+        for block in x.chunks(12_345) {
+            rows.push(block).unwrap();
+        }
+        let (spec, per_row) = rows.finish().unwrap();
+        let nperseg = spectrogram_nperseg(n);
+        let step = nperseg / 2;
+        assert!(per_row > 1 && spec.power.len() <= SPECTROGRAM_MAX_ROWS);
+        let stretch = per_row * step + nperseg / 2;
+        let cfg = WelchConfig::new(nperseg);
+        for (k, row) in spec.power.iter().enumerate() {
+            let start = k * per_row * step;
+            let end = (start + stretch).min(n);
+            let want = welch(&x[start..end], fs, &cfg).unwrap();
+            assert_eq!(row, &want.values, "row {k}");
+            assert_eq!(spec.time_s[k], (start + end) as f64 / 2.0 / fs);
+        }
+        // Every whole segment is in some row: the last stretch reaches the last segment.
+        let last_start = (spec.power.len() - 1) * per_row * step;
+        assert!(n - last_start < stretch + per_row * step);
+        assert!(n - last_start >= nperseg);
+    }
+
+    #[test]
+    fn min_max_decimation_fed_in_blocks_equals_the_whole() {
+        let x: Vec<f64> = (0..100_003)
+            .map(|i| ((i * 7919) % 1013) as f64 - 500.0)
+            .collect();
+        // Reference: per bucket [b n / B, (b + 1) n / B), the first minimum and first
+        // maximum in time order.
+        let (n, buckets) = (x.len(), 1000);
+        let mut whole = (Vec::new(), Vec::new());
+        for b in 0..buckets {
+            let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+            let chunk = &x[lo..hi];
+            let imin = (0..chunk.len()).fold(0, |m, i| if chunk[i] < chunk[m] { i } else { m });
+            let imax = (0..chunk.len()).fold(0, |m, i| if chunk[i] > chunk[m] { i } else { m });
+            for i in [imin.min(imax), imin.max(imax)] {
+                whole.0.push((lo + i) as f64 / 100.0);
+                whole.1.push(chunk[i]);
+            }
+        }
+        assert_eq!(plots::min_max_decimate(&x, 100.0, buckets), whole);
+        let mut d = plots::MinMaxDecimator::new(x.len() as u64, 100.0, 1000);
+        for b in x.chunks(777) {
+            d.push(b);
+        }
+        assert_eq!(d.finish(), whole);
+        assert_eq!(whole.0.len(), 2000);
+    }
 }

@@ -174,6 +174,41 @@ fn rings_down(samples: &[f64]) -> Option<f64> {
     }
 }
 
+/// Why a recording must be read whole rather than streamed, judged from its header (names,
+/// units) and `rec`, which may be only a first excerpt: a force channel (named by `--input`,
+/// or recognized by unit, name or pulse shape) makes a hammer test, whose FRF needs every
+/// hit; a single channel that rings down is a free decay, whose analysis needs the record.
+/// `None`: the record is analysed in one streaming pass ([`super::stream`]).
+pub fn needs_whole_record(rec: &Recording, settings: &Settings) -> Option<String> {
+    if let Some(sel) = &settings.input
+        && let Ok(c) = rec.channel_index(sel)
+    {
+        return Some(format!(
+            "'{}' is named by --input as the force channel",
+            rec.channels[c].name
+        ));
+    }
+    if let Some((_, c, why)) = (0..rec.channels.len())
+        .filter_map(|c| force_reason(rec, c).map(|(rank, why)| (rank, c, why)))
+        .min_by_key(|(rank, c, _)| (*rank, *c))
+    {
+        return Some(format!(
+            "'{}' is a force channel: {why}",
+            rec.channels[c].name
+        ));
+    }
+    if rec.channels.len() == 1
+        && rec
+            .channels
+            .first()
+            .and_then(|c| rings_down(&c.samples))
+            .is_some_and(|r| r >= DECAY_RMS_RATIO)
+    {
+        return Some("its single channel rings down (a free decay)".into());
+    }
+    None
+}
+
 /// Decides what runs on which recording.
 pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> {
     let mut decisions = Vec::new();
@@ -379,6 +414,24 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
             .into(),
         change: "--nperseg, --noverlap, --nfft and --window set the spectral analysis".into(),
     });
+    for input in inputs.iter().filter(|i| i.stream.is_some()) {
+        decisions.push(Decision {
+            step: "streaming".into(),
+            run: true,
+            reason: format!(
+                "{}: longer than {:.0} s and, by its header and first {:.1} s, without a force \
+                 channel (and not a single ringing channel), so it is not read into memory: \
+                 one streaming pass gives the statistics, checks, PSDs, spectrogram and time \
+                 plot of the whole record in bounded memory; the autocorrelation uses the \
+                 first {:.1} s",
+                input.file.path,
+                super::stream::EXCERPT_S,
+                input.recording.duration_s(),
+                input.recording.duration_s()
+            ),
+            change: "name a force channel with --input to read the record whole for an FRF".into(),
+        });
+    }
     Ok(Plan {
         decisions,
         force,
@@ -429,6 +482,7 @@ mod tests {
             recording: Recording::new(100.0, chans, Source::default()).unwrap(),
             read_warnings: vec![],
             summary: None,
+            stream: None,
         };
         let noise: Vec<f64> = (0..5000)
             .map(|i| ((i * 7919) % 101) as f64 - 50.0)

@@ -39,6 +39,7 @@ pre { background: #f6f8fa; padding: .7rem; overflow-x: auto; border-radius: 4px;
 .error { background: #ffebe9; color: #a40e26; }
 .na { background: #eaeef2; color: #57606a; }
 .muted { color: #57606a; }
+.note { background: #fff8c5; border-left: 3px solid #d4a72c; padding: 0.3rem 0.6rem; }
 figure { margin: .6rem 0 1.2rem; }
 figure .plot svg { max-width: 100%; height: auto; display: block; border: 1px solid #eaeef2; }
 figcaption { font-size: .85rem; color: #57606a; margin-top: .25rem; }
@@ -429,6 +430,17 @@ fn summary(out: &mut String, report: &Report) {
     out.push_str("</table>");
 }
 
+/// The note of a section computed on a first excerpt of a streamed record.
+fn excerpt_note(out: &mut String, v: &Value) {
+    if let Some(note) = v
+        .get("excerpt")
+        .and_then(|e| e.get("note"))
+        .and_then(Value::as_str)
+    {
+        let _ = write!(out, "<p class=\"note\">Excerpt: {}.</p>", esc(note));
+    }
+}
+
 fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) {
     let _ = write!(
         out,
@@ -457,6 +469,13 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
         out.push_str(&parts.join(", "));
         out.push_str("</p>");
     }
+    if r.streamed {
+        out.push_str(
+            "<p class=\"muted\">Streamed: this record was not read into memory. One pass over \
+             the file gave the statistics, PSDs, spectrogram and time plot of the whole \
+             record; a section computed on a first excerpt says so.</p>",
+        );
+    }
     figures(out, plots, &format!("recording:{i}:time"));
     section(out, "Per-channel statistics", &r.channels, |out, v| {
         let items = v
@@ -470,8 +489,8 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
         if let Some(s) = v.get("status").and_then(Value::as_str) {
             let _ = write!(out, "<p>Overall: {}</p>", status_badge(s));
         }
-        let mut skip = vec!["findings", "status", "settings"];
-        skip.push("channels");
+        excerpt_note(out, v);
+        let skip = ["findings", "status", "settings", "channels", "excerpt"];
         if let Some(m) = v.as_object() {
             kv_table(out, m, &skip);
         }
@@ -492,9 +511,12 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
         settings_block(out, v);
     });
     let analysis = |out: &mut String, key: &str, v: &Value, skip: &[&str]| {
+        excerpt_note(out, v);
         figures(out, plots, &format!("recording:{i}:{key}"));
         if let Some(m) = v.as_object() {
-            kv_table(out, m, skip);
+            let mut skip = skip.to_vec();
+            skip.push("excerpt");
+            kv_table(out, m, &skip);
         }
         settings_block(out, v);
     };

@@ -23,6 +23,7 @@ pub mod html;
 pub mod impact;
 pub mod markdown;
 mod plots;
+pub mod stream;
 
 pub use choose::{Decision, Role};
 
@@ -88,6 +89,9 @@ pub struct Input {
     /// The readers' one-pass summary of the file (statistics, clipping at digital full
     /// scale); `None`: computed from the samples in memory.
     pub summary: Option<crate::io::Summary>,
+    /// `Some`: `recording` is only the first excerpt of the file; statistics, checks, PSDs,
+    /// spectrogram and time plot come from one streaming pass over it ([`stream`]).
+    pub stream: Option<stream::StreamSpec>,
 }
 
 /// Everything the user can set for a report; defaults are chosen from the data where `None`.
@@ -157,6 +161,9 @@ pub struct RecordingReport {
     pub metadata: Vec<(String, String)>,
     /// The role the report gave each channel (force, response, ...), by channel name.
     pub roles: Vec<(String, Role)>,
+    /// Analysed in one streaming pass over the file, in bounded memory (a long record
+    /// without a force channel); the autocorrelation then uses a first excerpt.
+    pub streamed: bool,
     pub channels: Section<serde_json::Value>,
     pub check: Section<serde_json::Value>,
     pub psd: Section<serde_json::Value>,
@@ -218,6 +225,7 @@ pub enum ReportError {
 ///     recording: rec,
 ///     read_warnings: vec![],
 ///     summary: None,
+///     stream: None,
 /// };
 /// let built = build(&[input], &Settings::new(), &mut |_| {}).unwrap();
 /// assert_eq!(built.report.recordings[0].samples, 2000);
@@ -240,39 +248,30 @@ pub fn build(
         progress(&format!("analysing {}", input.file.path));
         let rec = &input.recording;
         let roles = plan.roles_of(index);
-        if let Some(p) = plots::time_history(index, rec) {
-            plots.push(p);
-        }
-        recordings.push(RecordingReport {
-            path: input.file.path.clone(),
-            format: rec.source.format.clone(),
-            sample_rate_hz: rec.sample_rate_hz,
-            samples: rec.len(),
-            duration_s: rec.duration_s(),
-            metadata: rec.metadata.clone(),
-            roles: rec
-                .channels
-                .iter()
-                .zip(roles.iter().copied())
-                .map(|(c, r)| (c.name.clone(), r))
-                .collect(),
-            channels: match input
-                .summary
-                .clone()
-                .map_or_else(|| analyses::summarize_recording(rec), Ok)
-            {
-                Ok(summary) => Section::Done(analyses::info_fields(&summary)),
-                Err(reason) => Section::Failed { reason },
-            },
-            check: match analyses::check(rec, &input.read_warnings, roles.contains(&Role::Decay)) {
-                Ok((value, w)) => {
+        let spectrogram_channel = analyses::spectrogram_channel(&roles);
+        let mut part = match &input.stream {
+            None => in_memory(index, input, spectrogram_channel, settings),
+            Some(spec) => {
+                progress("one streaming pass: statistics, checks, PSDs, spectrogram");
+                streamed(index, input, spec, spectrogram_channel, settings)
+            }
+        };
+        plots.append(&mut part.plots);
+        let check =
+            match analyses::check(rec, &part.read_warnings, roles.contains(&Role::Decay)) {
+                Ok((mut value, w)) => {
                     warnings.extend(w.into_iter().map(|w| {
                         Warning::new(w.code, format!("{}: {}", input.file.path, w.message))
                     }));
+                    if input.stream.is_some()
+                        && let Some(m) = value.as_object_mut()
+                    {
+                        m.insert("excerpt".into(), stream::excerpt_note(rec, part.duration_s));
+                    }
                     Section::Done(value)
                 }
                 Err(reason) => {
-                    warnings.extend(input.read_warnings.iter().map(|w| {
+                    warnings.extend(part.read_warnings.iter().map(|w| {
                         Warning::new(
                             w.code.clone(),
                             format!("{}: {}", input.file.path, w.message),
@@ -280,46 +279,59 @@ pub fn build(
                     }));
                     Section::Failed { reason }
                 }
-            },
-            psd: match analyses::psd(index, rec, settings) {
-                Ok((value, plot)) => {
-                    plots.extend(plot);
-                    Section::Done(value)
+            };
+        let autocorr = match analyses::autocorr(index, rec, settings) {
+            Ok((mut value, plot)) => {
+                if input.stream.is_some()
+                    && let Some(m) = value.as_object_mut()
+                {
+                    m.insert("excerpt".into(), stream::excerpt_note(rec, part.duration_s));
                 }
-                Err(reason) => Section::Failed { reason },
-            },
-            spectrogram: match analyses::spectrogram(
-                rec,
-                analyses::spectrogram_channel(&roles),
-                settings,
-            ) {
-                Ok((value, spec)) => {
-                    plots.extend(plots::spectrogram(
-                        index,
-                        &spec,
-                        &rec.channels[analyses::spectrogram_channel(&roles)].label(),
-                    ));
-                    Section::Done(value)
-                }
-                Err(reason) => Section::Failed { reason },
-            },
-            autocorr: match analyses::autocorr(index, rec, settings) {
-                Ok((value, plot)) => {
-                    plots.extend(plot);
-                    Section::Done(value)
-                }
-                Err(reason) => Section::Failed { reason },
-            },
-            damping: if let Some(d) = plan.decays.iter().find(|d| d.recording == index) {
-                progress("damping from the free decay");
-                let (section, plot) = analyses::damping(index, rec, d.channel, settings);
-                plots.extend(plot);
-                section
-            } else {
-                Section::NotApplicable {
-                    reason: "not a single ringing channel".to_string(),
-                }
-            },
+                plots.extend(plot.map(|mut p| {
+                    if input.stream.is_some() {
+                        p.caption = format!(
+                            "{} (first {:.1} s of the {:.1} s record)",
+                            p.caption,
+                            rec.duration_s(),
+                            part.duration_s
+                        );
+                    }
+                    p
+                }));
+                Section::Done(value)
+            }
+            Err(reason) => Section::Failed { reason },
+        };
+        let damping = if let Some(d) = plan.decays.iter().find(|d| d.recording == index) {
+            progress("damping from the free decay");
+            let (section, plot) = analyses::damping(index, rec, d.channel, settings);
+            plots.extend(plot);
+            section
+        } else {
+            Section::NotApplicable {
+                reason: "not a single ringing channel".to_string(),
+            }
+        };
+        recordings.push(RecordingReport {
+            path: input.file.path.clone(),
+            format: rec.source.format.clone(),
+            sample_rate_hz: rec.sample_rate_hz,
+            samples: part.samples,
+            duration_s: part.duration_s,
+            metadata: rec.metadata.clone(),
+            roles: rec
+                .channels
+                .iter()
+                .zip(roles.iter().copied())
+                .map(|(c, r)| (c.name.clone(), r))
+                .collect(),
+            streamed: input.stream.is_some(),
+            channels: part.channels,
+            check,
+            psd: part.psd,
+            spectrogram: part.spectrogram,
+            autocorr,
+            damping,
         });
     }
     let mut data_files = data_files;
@@ -378,4 +390,104 @@ pub fn build(
         plots,
         data_files,
     })
+}
+
+/// The sections of one recording that come from a pass over all of its samples.
+struct Part {
+    samples: usize,
+    duration_s: f64,
+    read_warnings: Vec<Warning>,
+    channels: Section<serde_json::Value>,
+    psd: Section<serde_json::Value>,
+    spectrogram: Section<serde_json::Value>,
+    plots: Vec<Plot>,
+}
+
+fn section_of(
+    r: Result<(serde_json::Value, Option<Plot>), String>,
+    plots: &mut Vec<Plot>,
+) -> Section<serde_json::Value> {
+    match r {
+        Ok((value, plot)) => {
+            plots.extend(plot);
+            Section::Done(value)
+        }
+        Err(reason) => Section::Failed { reason },
+    }
+}
+
+/// Statistics, PSDs, spectrogram and time plot of a recording in memory.
+fn in_memory(index: usize, input: &Input, spectrogram_channel: usize, settings: &Settings) -> Part {
+    let rec = &input.recording;
+    let mut plots: Vec<Plot> = plots::time_history(index, rec).into_iter().collect();
+    let channels = match input
+        .summary
+        .clone()
+        .map_or_else(|| analyses::summarize_recording(rec), Ok)
+    {
+        Ok(summary) => Section::Done(analyses::info_fields(&summary)),
+        Err(reason) => Section::Failed { reason },
+    };
+    let psd = section_of(analyses::psd(index, rec, settings), &mut plots);
+    let spectrogram = section_of(
+        analyses::spectrogram(rec, spectrogram_channel, settings).map(|(value, spec)| {
+            let label = rec
+                .channels
+                .get(spectrogram_channel)
+                .map(crate::Channel::label)
+                .unwrap_or_default();
+            (value, plots::spectrogram(index, &spec, &label))
+        }),
+        &mut plots,
+    );
+    Part {
+        samples: rec.len(),
+        duration_s: rec.duration_s(),
+        read_warnings: input.read_warnings.clone(),
+        channels,
+        psd,
+        spectrogram,
+        plots,
+    }
+}
+
+/// The same from one streaming pass over the file (`input.recording` is an excerpt).
+fn streamed(
+    index: usize,
+    input: &Input,
+    spec: &stream::StreamSpec,
+    spectrogram_channel: usize,
+    settings: &Settings,
+) -> Part {
+    let rec = &input.recording;
+    match stream::analyse(index, spec, rec, spectrogram_channel, settings) {
+        Ok(s) => {
+            let mut plots: Vec<Plot> = s.time_plot.into_iter().collect();
+            let psd = section_of(s.psd, &mut plots);
+            let spectrogram = section_of(s.spectrogram, &mut plots);
+            Part {
+                samples: usize::try_from(s.summary.samples).unwrap_or(usize::MAX),
+                duration_s: s.summary.duration_s,
+                read_warnings: s.summary.warnings.clone(),
+                channels: Section::Done(analyses::info_fields(&s.summary)),
+                psd,
+                spectrogram,
+                plots,
+            }
+        }
+        Err(reason) => {
+            let failed = || Section::Failed {
+                reason: format!("the streaming pass failed: {reason}"),
+            };
+            Part {
+                samples: rec.len(),
+                duration_s: rec.duration_s(),
+                read_warnings: input.read_warnings.clone(),
+                channels: failed(),
+                psd: failed(),
+                spectrogram: failed(),
+                plots: plots::time_history(index, rec).into_iter().collect(),
+            }
+        }
+    }
 }

@@ -16,41 +16,106 @@ pub const TIME_HISTORY_BUCKETS: usize = 1000;
 
 /// Min/max decimation of `samples` into at most `buckets` pairs of (time, value) points.
 pub fn min_max_decimate(samples: &[f64], fs: f64, buckets: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = samples.len();
-    if n == 0 || buckets == 0 {
-        return (Vec::new(), Vec::new());
-    }
-    if n <= 2 * buckets {
-        let t = (0..n).map(|i| i as f64 / fs).collect();
-        return (t, samples.to_vec());
-    }
-    let mut t = Vec::with_capacity(2 * buckets);
-    let mut y = Vec::with_capacity(2 * buckets);
-    for b in 0..buckets {
-        let lo = b * n / buckets;
-        let hi = ((b + 1) * n / buckets).max(lo + 1).min(n);
-        let chunk = &samples[lo..hi];
-        let (mut imin, mut imax) = (0, 0);
-        for (i, v) in chunk.iter().enumerate() {
-            if *v < chunk[imin] {
-                imin = i;
-            }
-            if *v > chunk[imax] {
-                imax = i;
-            }
-        }
-        // Keep the pair in time order so the line does not zig-zag backwards.
-        let (a, c) = if imin <= imax {
-            (imin, imax)
-        } else {
-            (imax, imin)
+    let mut d = MinMaxDecimator::new(samples.len() as u64, fs, buckets);
+    d.push(samples);
+    d.finish()
+}
+
+/// [`min_max_decimate`] fed block by block: the record's length is known up front, memory is
+/// the `2 buckets` points kept, whatever the length.
+#[derive(Debug, Clone)]
+pub struct MinMaxDecimator {
+    fs: f64,
+    total: u64,
+    buckets: u64,
+    /// Short records are drawn sample by sample.
+    keep_all: bool,
+    /// Index of the next sample, the current bucket and its end (exclusive).
+    next: u64,
+    bucket: u64,
+    end: u64,
+    /// First minimum and first maximum of the current bucket: (index, value).
+    low: Option<(u64, f64)>,
+    high: Option<(u64, f64)>,
+    t: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl MinMaxDecimator {
+    /// A decimator for `total` samples at `fs` into at most `buckets` min/max pairs.
+    pub fn new(total: u64, fs: f64, buckets: usize) -> Self {
+        let buckets = buckets as u64;
+        let mut d = MinMaxDecimator {
+            fs,
+            total,
+            buckets,
+            keep_all: total <= 2 * buckets,
+            next: 0,
+            bucket: 0,
+            end: 0,
+            low: None,
+            high: None,
+            t: Vec::new(),
+            y: Vec::new(),
         };
-        for i in [a, c] {
-            t.push((lo + i) as f64 / fs);
-            y.push(chunk[i]);
+        d.end = d.bucket_end(0);
+        d
+    }
+
+    fn bucket_end(&self, b: u64) -> u64 {
+        if b + 1 >= self.buckets {
+            // The last bucket takes whatever comes (a stream longer than it promised).
+            u64::MAX
+        } else {
+            ((b + 1) as u128 * self.total as u128 / self.buckets as u128) as u64
         }
     }
-    (t, y)
+
+    fn flush(&mut self) {
+        if let (Some(lo), Some(hi)) = (self.low.take(), self.high.take()) {
+            // Keep the pair in time order so the line does not zig-zag backwards.
+            let (a, c) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+            for (i, v) in [a, c] {
+                self.t.push(i as f64 / self.fs);
+                self.y.push(v);
+            }
+        }
+    }
+
+    /// Pushes the next samples.
+    pub fn push(&mut self, samples: &[f64]) {
+        if self.buckets == 0 {
+            return;
+        }
+        for &v in samples {
+            let i = self.next;
+            self.next += 1;
+            if self.keep_all {
+                if self.t.len() < 2 * self.buckets as usize {
+                    self.t.push(i as f64 / self.fs);
+                    self.y.push(v);
+                }
+                continue;
+            }
+            if i >= self.end {
+                self.flush();
+                self.bucket += 1;
+                self.end = self.bucket_end(self.bucket);
+            }
+            if self.low.is_none_or(|(_, m)| v < m) {
+                self.low = Some((i, v));
+            }
+            if self.high.is_none_or(|(_, m)| v > m) {
+                self.high = Some((i, v));
+            }
+        }
+    }
+
+    /// The (time, value) points.
+    pub fn finish(mut self) -> (Vec<f64>, Vec<f64>) {
+        self.flush();
+        (self.t, self.y)
+    }
 }
 
 /// One panel per channel with its time history.
@@ -58,11 +123,27 @@ pub fn time_history(index: usize, rec: &Recording) -> Option<Plot> {
     if rec.is_empty() {
         return None;
     }
+    let traces = rec
+        .channels
+        .iter()
+        .map(|ch| min_max_decimate(&ch.samples, rec.sample_rate_hz, TIME_HISTORY_BUCKETS))
+        .collect();
+    time_history_of(index, rec, traces)
+}
+
+/// The time-history plot of decimated `traces` (one per channel of `rec`, which gives the
+/// names and units and may be an excerpt of the record the traces cover).
+pub fn time_history_of(
+    index: usize,
+    rec: &Recording,
+    traces: Vec<(Vec<f64>, Vec<f64>)>,
+) -> Option<Plot> {
     let panels: Vec<Panel> = rec
         .channels
         .iter()
-        .map(|ch| {
-            let (t, y) = min_max_decimate(&ch.samples, rec.sample_rate_hz, TIME_HISTORY_BUCKETS);
+        .zip(traces)
+        .filter(|(_, (t, _))| !t.is_empty())
+        .map(|(ch, (t, y))| {
             let unit = if ch.unit.is_empty() {
                 "as recorded"
             } else {
@@ -76,6 +157,9 @@ pub fn time_history(index: usize, rec: &Recording) -> Option<Plot> {
             .with(Series::line("", t, y))
         })
         .collect();
+    if panels.is_empty() {
+        return None;
+    }
     let height = PANEL_HEIGHT * panels.len().clamp(1, 4) as u32;
     let svg = render(&panels, PLOT_WIDTH, height).ok()?;
     Some(Plot {
