@@ -394,13 +394,14 @@ mod properties {
             }
         }
 
-        /// Streaming: any cut of the record into blocks gives bit-identical auto and cross
-        /// spectra to one whole-record push, for mean and median averaging.
+        /// Streaming: any cut of the record into blocks, on any number of threads, gives
+        /// bit-identical auto and cross spectra to one whole-record push on one thread, for
+        /// mean and median averaging.
         #[test]
         fn streaming_any_blocks_is_bit_identical(
             x in signal(700), y in signal(700), cuts in prop::collection::vec(0usize..700, 0..12),
             nperseg in 8usize..120, overlap_frac in 0.0f64..0.95, median in any::<bool>(),
-            pad in 0usize..7,
+            pad in 0usize..7, threads in 1usize..4, batch in 1usize..9,
         ) {
             let cfg = WelchConfig {
                 noverlap: Some(((nperseg as f64 * overlap_frac) as usize).min(nperseg - 1)),
@@ -418,7 +419,13 @@ mod properties {
             cuts.push(0);
             cuts.push(x.len());
             cuts.sort_unstable();
-            let mut a = WelchAnalyzer::new(512.0, 2, &cfg).unwrap().with_all_pairs().unwrap();
+            // Streamed on 1-3 threads in batches of 1-8 segments: still the same bits.
+            let mut a = WelchAnalyzer::new(512.0, 2, &cfg)
+                .unwrap()
+                .with_all_pairs()
+                .unwrap()
+                .with_threads(threads)
+                .with_batch(batch);
             for pair in cuts.windows(2) {
                 a.push_channels(&[&x[pair[0]..pair[1]], &y[pair[0]..pair[1]]]).unwrap();
             }
@@ -635,6 +642,31 @@ mod commands {
             &floats(&doc["frequency_hz"]),
             &floats(&case["frequency_hz"]),
         );
+    }
+
+    /// The JSON envelope's sha256 is taken from the same read as the samples: it must still be
+    /// the digest of the whole file, including a chunk after the WAV's data.
+    #[test]
+    fn json_sha256_is_of_the_whole_file_with_bytes_after_the_data() {
+        use sha2::{Digest, Sha256};
+        let dir = tempfile::tempdir().unwrap();
+        let mut bytes = std::fs::read(real_wav()).unwrap();
+        bytes.extend_from_slice(b"LIST\x04\x00\x00\x00abcd");
+        let path = dir.path().join("tail.wav");
+        std::fs::write(&path, &bytes).unwrap();
+        let want: String = Sha256::digest(&bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        let path = path.to_str().unwrap();
+        for args in [
+            vec!["psd", path, "--json", "--nperseg", "1024"],
+            vec!["spectrogram", path, "--channel", "1", "--json"],
+        ] {
+            let doc = json_of(&run(&args, dir.path()));
+            assert_eq!(doc["input"]["sha256"], want.as_str(), "{}", args[0]);
+            assert_eq!(doc["input"]["path"], path);
+        }
     }
 
     #[test]

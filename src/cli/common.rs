@@ -159,27 +159,115 @@ pub struct InputFile {
     pub sha256: String,
 }
 
+/// Bytes hashed per read when hashing a file on its own.
+const HASH_BUFFER_BYTES: usize = 1 << 16;
+
 /// Path and sha256 of an input file (read in blocks, so memory stays small).
 pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
     let mut file =
         std::fs::File::open(path).with_context(|| format!("cannot open '{}'", path.display()))?;
     let mut hasher = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
+    hash_rest(&mut file, &mut hasher, path)?;
+    Ok(InputFile {
+        path: path.display().to_string(),
+        sha256: hex(&hasher.finalize()),
+    })
+}
+
+/// Feeds everything `reader` still holds to `hasher`.
+fn hash_rest(reader: &mut impl Read, hasher: &mut Sha256, path: &Path) -> anyhow::Result<()> {
+    let mut buf = vec![0u8; HASH_BUFFER_BYTES];
     loop {
-        let n = file
-            .read(&mut buf)
-            .with_context(|| format!("cannot read '{}'", path.display()))?;
+        let n = match reader.read(&mut buf) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e).with_context(|| format!("cannot read '{}'", path.display())),
+        };
         if n == 0 {
-            break;
+            return Ok(());
         }
         hasher.update(&buf[..n]);
     }
-    let digest = hasher.finalize();
-    let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
-    Ok(InputFile {
-        path: path.display().to_string(),
-        sha256,
-    })
+}
+
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The running sha256 of the bytes a reader has taken from a file so far.
+#[derive(Default)]
+struct Tap {
+    hasher: Sha256,
+    bytes: u64,
+}
+
+/// A file that hashes its bytes as they are read, so one pass over the file both feeds the
+/// reader and gives the sha256 for the JSON envelope (no second read).
+struct Hashing {
+    file: std::fs::File,
+    tap: std::sync::Arc<std::sync::Mutex<Tap>>,
+}
+
+impl Read for Hashing {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.file.read(buf)?;
+        // A poisoned lock only means a panic elsewhere; the digest state is still whole.
+        let mut tap = self.tap.lock().unwrap_or_else(|p| p.into_inner());
+        tap.hasher.update(&buf[..n]);
+        tap.bytes += n as u64;
+        Ok(n)
+    }
+}
+
+/// The sha256 of an input opened with [`open_input_hashed`], ready once reading is done.
+pub struct HashedInput {
+    path: PathBuf,
+    tap: std::sync::Arc<std::sync::Mutex<Tap>>,
+}
+
+impl HashedInput {
+    /// Path and sha256 of the whole file: the bytes the reader took, then any it left (data
+    /// after a WAV's samples, or all of it if reading stopped early).
+    pub fn finish(self) -> anyhow::Result<InputFile> {
+        use std::io::{Seek, SeekFrom};
+        let mut tap = std::mem::take(&mut *self.tap.lock().unwrap_or_else(|p| p.into_inner()));
+        let mut file = std::fs::File::open(&self.path)
+            .with_context(|| format!("cannot open '{}'", self.path.display()))?;
+        file.seek(SeekFrom::Start(tap.bytes))
+            .with_context(|| format!("cannot read '{}'", self.path.display()))?;
+        hash_rest(&mut file, &mut tap.hasher, &self.path)?;
+        Ok(InputFile {
+            path: self.path.display().to_string(),
+            sha256: hex(&tap.hasher.finalize()),
+        })
+    }
+}
+
+/// [`open_input`] that also hashes the file as it is read (see [`HashedInput::finish`]).
+pub fn open_input_hashed(
+    path: &Path,
+    read: &ReadArgs,
+) -> anyhow::Result<(Box<dyn io::FrameSource>, HashedInput)> {
+    let opts = read.options()?;
+    let file = std::fs::File::open(path).map_err(|source| {
+        with_io_hint(io::IoError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    })?;
+    let tap = std::sync::Arc::new(std::sync::Mutex::new(Tap::default()));
+    let hashing = Hashing {
+        file,
+        tap: std::sync::Arc::clone(&tap),
+    };
+    let src = io::open_read(hashing, path, &opts).map_err(with_io_hint)?;
+    Ok((
+        src,
+        HashedInput {
+            path: path.to_path_buf(),
+            tap,
+        },
+    ))
 }
 
 /// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the

@@ -10,7 +10,7 @@ use modalkit::plot::{Axis, Panel, Series, render};
 use modalkit::spectral::{CrossSpectra, SpectralSettings, WelchAnalyzer, auto_unit};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, describe_input, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg, few_averages_warning, stream_through};
 
@@ -45,15 +45,12 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    // The input's sha256 (for --json) is computed on another thread while the spectra are.
-    let hashing = args.json.then(|| {
-        let path = args.file.clone();
-        std::thread::spawn(move || describe_input(&path))
-    });
     let cross = args.cross;
+    // The input's sha256 (for --json) is taken from the same read as the samples.
     let mut s = stream_through(
         &args.file,
         &args.read,
+        args.json,
         &args.channel,
         &args.spectral,
         default_nperseg,
@@ -74,16 +71,13 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         let svg = plot_svg(cs, &s.names)?;
         write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
-    if let Some(hashing) = hashing {
-        let input = hashing
-            .join()
-            .map_err(|_| anyhow::anyhow!("internal error: the hashing thread panicked"))??;
+    if let Some(input) = &s.input {
         let mut settings = settings_json(&cs.settings);
         settings["channel"] = json!(args.channel);
         settings["cross"] = json!(args.cross);
         let doc = json_document(
             "psd",
-            serde_json::to_value(&input)?,
+            serde_json::to_value(input)?,
             settings,
             &s.warnings,
             body(cs, &s.names, s.samples),

@@ -134,16 +134,19 @@ pub struct Streamed {
     pub sample_rate_hz: f64,
     pub samples: u64,
     pub warnings: Vec<modalkit::Warning>,
+    /// Path and sha256 of the file (when asked for), hashed in the same read.
+    pub input: Option<super::common::InputFile>,
 }
 
 /// Reads `path` once, block by block, through a Welch analyzer over the channels `channels`
-/// selects (`all` or a list). `default_nperseg` gives nperseg from the record length when
+/// selects (`all` or a list), hashing the bytes on the way when `hash` (for `--json`). `default_nperseg` gives nperseg from the record length when
 /// --nperseg is absent; `make` finishes building the analyzer (pairs, spectrogram mode).
 /// Memory is proportional to nperseg, not to the file, except for a CSV without --nperseg
 /// (its length is needed for the default, so it is read into memory first).
 pub fn stream_through(
     path: &std::path::Path,
     read: &super::common::ReadArgs,
+    hash: bool,
     channels: &str,
     spectral: &SpectralArgs,
     default_nperseg: fn(u64) -> usize,
@@ -154,9 +157,14 @@ pub fn stream_through(
     )
         -> Result<modalkit::spectral::WelchAnalyzer, modalkit::spectral::SpectralError>,
 ) -> anyhow::Result<Streamed> {
-    use super::common::{open_input, with_io_hint};
+    use super::common::{open_input, open_input_hashed, with_io_hint};
 
-    let mut src = open_input(path, read)?;
+    let (mut src, hashed) = if hash {
+        let (src, h) = open_input_hashed(path, read)?;
+        (src, Some(h))
+    } else {
+        (open_input(path, read)?, None)
+    };
     let info = src.info().clone();
     let names: Vec<&str> = info.channels.iter().map(|c| c.name.as_str()).collect();
     let selected = modalkit::recording::select_channels(names.iter().copied(), channels)
@@ -217,7 +225,9 @@ pub fn stream_through(
         .iter()
         .map(|&i| info.channels[i].unit.clone())
         .collect();
-    let mut analyzer = make(fs, selected.len(), &cfg)?.with_units(&units);
+    let mut analyzer = make(fs, selected.len(), &cfg)?
+        .with_units(&units)
+        .with_threads(fft_threads());
     let samples = if let Some(data) = held {
         let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
         analyzer.push_channels(&picked)?;
@@ -244,7 +254,17 @@ pub fn stream_through(
         sample_rate_hz: fs,
         samples,
         warnings,
+        input: hashed.map(|h| h.finish()).transpose()?,
     })
+}
+
+/// Most threads that transform segments: more rarely pays on the machines this runs on, as
+/// reading (and the input's sha256 for --json) takes a core too.
+const MAX_FFT_THREADS: usize = 2;
+
+/// Threads for the segment FFTs: the cores there are, up to [`MAX_FFT_THREADS`].
+fn fft_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_FFT_THREADS))
 }
 
 /// Blocks in flight between the reading thread and the analysing thread: enough to keep both

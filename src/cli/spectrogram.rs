@@ -10,7 +10,7 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::{Spectrogram, WelchAnalyzer};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, describe_input, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
 };
 use super::psd::settings_json;
 use super::spectral_args::{SpectralArgs, stream_through};
@@ -76,6 +76,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let mut s = stream_through(
         &args.file,
         &args.read,
+        args.json,
         &args.channel,
         &args.spectral,
         default_spectrogram_nperseg,
@@ -108,8 +109,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             render_heatmap(&map, 1000, 500)?.as_bytes(),
         )?;
     }
-    if args.json {
-        let input = describe_input(&args.file)?;
+    if let Some(input) = &s.input {
         let mut settings = settings_json(&sg.settings);
         settings["channel"] = json!(args.channel);
         // One periodogram per time: nothing is averaged.
@@ -129,7 +129,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         });
         let doc = json_document(
             "spectrogram",
-            serde_json::to_value(&input)?,
+            serde_json::to_value(input)?,
             settings,
             &s.warnings,
             body,

@@ -251,7 +251,29 @@ pub fn open(path: &Path, opts: &ReadOptions) -> Result<Box<dyn FrameSource>, IoE
         path: name.clone(),
         source,
     })?;
-    let reader = BufReader::with_capacity(IO_BUFFER_BYTES, file);
+    open_read(file, path, opts)
+}
+
+/// [`open`] on a byte stream already opened from `path` (e.g. wrapped to hash or count the
+/// bytes as they are read): buffered here, the format chosen and messages named as in
+/// [`open`].
+///
+/// ```
+/// use modalkit::io::{self, ReadOptions};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("x.csv");
+/// std::fs::write(&path, "t,a\n0,1\n0.5,2\n").unwrap();
+/// let file = std::fs::File::open(&path).unwrap();
+/// let src = io::open_read(file, &path, &ReadOptions::default()).unwrap();
+/// assert_eq!(src.info().sample_rate_hz, 2.0);
+/// ```
+pub fn open_read<R: Read + 'static>(
+    inner: R,
+    path: &Path,
+    opts: &ReadOptions,
+) -> Result<Box<dyn FrameSource>, IoError> {
+    let name = path.display().to_string();
+    let reader = BufReader::with_capacity(IO_BUFFER_BYTES, inner);
     open_reader(reader, &name, Some(path), opts)
 }
 

@@ -273,23 +273,115 @@ pub struct WelchAnalyzer {
     nfft: usize,
     nbins: usize,
     window: Window,
+    /// The calling thread's FFT plan and buffers.
+    transform: Transform,
+    /// One spectrum per channel (channel-major, nbins each): the segment being accumulated.
+    spectra: Vec<Complex64>,
+    /// Extra threads' transforms and the spectra they computed (see [`with_threads`](Self::with_threads)).
+    helpers: Vec<Helper>,
+    /// Segments transformed per batch: 1 single-threaded, else enough to amortize the threads.
+    batch: usize,
+    pending: Vec<Vec<f64>>,
+    sums: Sums,
+    samples: u64,
+    units: Vec<String>,
+    warnings: Vec<Warning>,
+}
+
+/// Detrend, window, zero padding and FFT of one segment: the FFT plan and its buffers (one per
+/// thread; the plan itself is shared).
+struct Transform {
     fft: Arc<dyn RealToComplex<f64>>,
     fft_in: Vec<f64>,
     scratch: Vec<Complex64>,
-    spectra: Vec<Vec<Complex64>>,
-    pending: Vec<Vec<f64>>,
+}
+
+impl Transform {
+    fn new(fft: &Arc<dyn RealToComplex<f64>>) -> Self {
+        Transform {
+            fft: Arc::clone(fft),
+            fft_in: vec![0.0; fft.len()],
+            scratch: fft.make_scratch_vec(),
+        }
+    }
+
+    fn run(
+        &mut self,
+        seg: &[f64],
+        detrend: Detrend,
+        window: &[f64],
+        out: &mut [Complex64],
+    ) -> Result<(), SpectralError> {
+        let (head, tail) = self.fft_in.split_at_mut(seg.len().min(window.len()));
+        detrend_window_into(seg, detrend, window, head);
+        // realfft uses its input as scratch: the zero padding must be restored each time.
+        tail.fill(0.0);
+        self.fft
+            .process_with_scratch(&mut self.fft_in, out, &mut self.scratch)
+            .map_err(|e| SpectralError::Fft(e.to_string()))
+    }
+}
+
+/// An extra thread's share of a batch: its transform and the spectra of its segments
+/// (segment-major, then channel-major), added to the sums after the thread is joined.
+struct Helper {
+    transform: Transform,
+    spectra: Vec<Complex64>,
+}
+
+/// Bytes of segment spectra one helper thread holds per batch: small enough to stay in a
+/// core's L2 cache until they are added (measured: 4 MiB cost more CPU than 1 MiB), large
+/// enough that starting the threads is a small part of a batch. Bounds the memory the
+/// threads add (a batch), whatever the record length.
+const HELPER_SPECTRA_BYTES: usize = 1 << 20;
+
+/// The running sums (or kept segments) of the auto and cross spectra, in segment order.
+struct Sums {
+    nbins: usize,
     pairs: Vec<(usize, usize)>,
     auto_sum: Vec<Vec<f64>>,
     cross_sum: Vec<Vec<Complex64>>,
     /// Segment spectra kept for median averaging (segment-major rows of nbins).
     auto_segments: Vec<Vec<f64>>,
     cross_segments: Vec<Vec<Complex64>>,
+    median: bool,
     /// Keep every segment's auto spectrum (spectrogram) even with mean averaging.
     keep_segments: bool,
     segments: usize,
-    samples: u64,
-    units: Vec<String>,
-    warnings: Vec<Warning>,
+}
+
+impl Sums {
+    /// Adds one segment: `spectra` holds one spectrum per channel, channel-major.
+    fn add(&mut self, spectra: &[Complex64]) {
+        let nb = self.nbins;
+        let median = self.median;
+        for (c, spec) in spectra.chunks_exact(nb).enumerate() {
+            if (median || self.keep_segments)
+                && let Some(rows) = self.auto_segments.get_mut(c)
+            {
+                rows.extend(spec.iter().map(|x| x.norm_sqr()));
+            }
+            if !median && let Some(sum) = self.auto_sum.get_mut(c) {
+                for (s, x) in sum.iter_mut().zip(spec) {
+                    *s += x.norm_sqr();
+                }
+            }
+        }
+        let channel = |i: usize| spectra.get(i * nb..(i + 1) * nb).unwrap_or(&[]);
+        for (p, &(i, j)) in self.pairs.iter().enumerate() {
+            let (xi, xj) = (channel(i), channel(j));
+            if median {
+                if let Some(rows) = self.cross_segments.get_mut(p) {
+                    rows.extend(xi.iter().zip(xj).map(|(a, b)| a.conj() * b));
+                }
+            } else if let Some(sum) = self.cross_sum.get_mut(p) {
+                for ((s, a), b) in sum.iter_mut().zip(xi).zip(xj) {
+                    *s += a.conj() * b;
+                }
+            }
+        }
+        self.segments += 1;
+    }
 }
 
 impl WelchAnalyzer {
@@ -305,30 +397,33 @@ impl WelchAnalyzer {
         let nfft = cfg.resolved_nfft();
         let nbins = nfft / 2 + 1;
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
-        let scratch = fft.make_scratch_vec();
         Ok(WelchAnalyzer {
             fs,
             noverlap: cfg.resolved_noverlap(),
             nfft,
             nbins,
             window,
-            fft_in: vec![0.0; nfft],
-            scratch,
-            spectra: vec![vec![Complex64::new(0.0, 0.0); nbins]; nchannels],
+            transform: Transform::new(&fft),
+            spectra: vec![Complex64::new(0.0, 0.0); nbins * nchannels],
+            helpers: Vec::new(),
+            batch: 1,
             pending: (0..nchannels)
                 .map(|_| Vec::with_capacity(cfg.nperseg))
                 .collect(),
-            pairs: Vec::new(),
-            auto_sum: vec![vec![0.0; nbins]; nchannels],
-            cross_sum: Vec::new(),
-            auto_segments: vec![Vec::new(); nchannels],
-            cross_segments: Vec::new(),
-            keep_segments: false,
-            segments: 0,
+            sums: Sums {
+                nbins,
+                pairs: Vec::new(),
+                auto_sum: vec![vec![0.0; nbins]; nchannels],
+                cross_sum: Vec::new(),
+                auto_segments: vec![Vec::new(); nchannels],
+                cross_segments: Vec::new(),
+                median: cfg.average == Average::Median,
+                keep_segments: false,
+                segments: 0,
+            },
             samples: 0,
             units: vec![String::new(); nchannels],
             warnings: Vec::new(),
-            fft,
             cfg: cfg.clone(),
         })
     }
@@ -341,9 +436,9 @@ impl WelchAnalyzer {
                 return Err(SpectralError::BadPair(i, j, n));
             }
         }
-        self.pairs = pairs.to_vec();
-        self.cross_sum = vec![vec![Complex64::new(0.0, 0.0); self.nbins]; pairs.len()];
-        self.cross_segments = vec![Vec::new(); pairs.len()];
+        self.sums.pairs = pairs.to_vec();
+        self.sums.cross_sum = vec![vec![Complex64::new(0.0, 0.0); self.nbins]; pairs.len()];
+        self.sums.cross_segments = vec![Vec::new(); pairs.len()];
         Ok(self)
     }
 
@@ -364,14 +459,68 @@ impl WelchAnalyzer {
         self
     }
 
+    /// Transform segments on `threads` threads (the caller's and `threads - 1` more, started
+    /// per batch of segments). The sums are still formed one segment at a time in file order,
+    /// so the result is bit-identical to one thread; memory grows by a few MiB (a batch of
+    /// segments and their spectra), still independent of the record length.
+    ///
+    /// ```
+    /// use modalkit::spectral::{WelchAnalyzer, WelchConfig};
+    /// let x: Vec<f64> = (0..50_000).map(|n| (0.37 * n as f64).sin() + (n % 7) as f64).collect();
+    /// let cfg = WelchConfig::new(512);
+    /// let mut one = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap();
+    /// let mut two = WelchAnalyzer::new(1000.0, 1, &cfg)
+    ///     .unwrap()
+    ///     .with_threads(2)
+    ///     .with_batch(8);
+    /// one.push(&x).unwrap();
+    /// two.push(&x).unwrap();
+    /// assert_eq!(one.finish().unwrap(), two.finish().unwrap());
+    /// ```
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        let threads = threads.max(1);
+        let fft = Arc::clone(&self.transform.fft);
+        let per_segment = (self.spectra.len() * std::mem::size_of::<Complex64>()).max(1);
+        let share = (HELPER_SPECTRA_BYTES / per_segment).max(1);
+        self.helpers = (1..threads)
+            .map(|_| Helper {
+                transform: Transform::new(&fft),
+                spectra: Vec::new(),
+            })
+            .collect();
+        self.batch = if threads == 1 { 1 } else { share * threads };
+        self
+    }
+
+    /// Segments transformed together when threaded (default: as many as keep each extra
+    /// thread's spectra near 1 MiB). Smaller batches start threads more often; the result is
+    /// the same for any batch.
+    pub fn with_batch(mut self, segments: usize) -> Self {
+        if !self.helpers.is_empty() {
+            self.batch = segments.max(1);
+        }
+        self
+    }
+
     /// The window in use (with its correction factors).
     pub fn window(&self) -> &Window {
         &self.window
     }
 
-    /// Segments completed so far.
+    /// Segments completed so far (transformed, or complete and waiting for their batch).
     pub fn segments(&self) -> usize {
-        self.segments
+        self.sums.segments + self.pending_segments()
+    }
+
+    /// Complete segments in `pending`.
+    fn pending_segments(&self) -> usize {
+        let have = self.pending.first().map_or(0, |p| p.len());
+        let step = self.cfg.nperseg - self.noverlap;
+        if have < self.cfg.nperseg {
+            0
+        } else {
+            (have - self.cfg.nperseg) / step + 1
+        }
     }
 
     /// Pushes a block of a single-channel analyzer.
@@ -393,7 +542,10 @@ impl WelchAnalyzer {
             if b.len() != n {
                 return Err(SpectralError::LengthMismatch(n, b.len()));
             }
-            if let Some(i) = b.iter().position(|v| !v.is_finite()) {
+            // A branch-free scan first (vectorizes); the position only on failure.
+            if !b.iter().fold(true, |ok, v| ok & v.is_finite())
+                && let Some(i) = b.iter().position(|v| !v.is_finite())
+            {
                 return Err(SpectralError::NotFinite {
                     channel: c,
                     index: self.samples + i as u64,
@@ -403,58 +555,109 @@ impl WelchAnalyzer {
         }
         let nperseg = self.cfg.nperseg;
         let step = nperseg - self.noverlap;
+        // `pending` is processed when it holds a whole batch of overlapping segments.
+        let full = nperseg + (self.batch - 1) * step;
         let mut pos = 0;
         while pos < n {
             let have = self.pending.first().map_or(0, |p| p.len());
-            let take = (nperseg - have).min(n - pos);
+            let take = full.saturating_sub(have).min(n - pos);
             for (p, b) in self.pending.iter_mut().zip(blocks) {
                 p.extend_from_slice(&b.as_ref()[pos..pos + take]);
             }
             pos += take;
-            if have + take == nperseg {
-                self.process_segment()?;
-                for p in &mut self.pending {
-                    p.drain(..step);
-                }
+            if have + take >= full {
+                self.process_batch(self.pending_segments())?;
             }
         }
         self.samples += n as u64;
         Ok(())
     }
 
-    fn process_segment(&mut self) -> Result<(), SpectralError> {
+    /// Transforms and adds the first `count` segments of `pending` (they start every `step`
+    /// samples), then drops the samples no later segment needs.
+    fn process_batch(&mut self, count: usize) -> Result<(), SpectralError> {
         let nperseg = self.cfg.nperseg;
-        for (seg, spec) in self.pending.iter().zip(self.spectra.iter_mut()) {
-            let (head, tail) = self.fft_in.split_at_mut(nperseg);
-            detrend_window_into(seg, self.cfg.detrend, self.window.values(), head);
-            // realfft uses its input as scratch: the zero padding must be restored each time.
-            tail.fill(0.0);
-            self.fft
-                .process_with_scratch(&mut self.fft_in, spec, &mut self.scratch)
-                .map_err(|e| SpectralError::Fft(e.to_string()))?;
-        }
-        let median = self.cfg.average == Average::Median;
-        for (c, spec) in self.spectra.iter().enumerate() {
-            if median || self.keep_segments {
-                self.auto_segments[c].extend(spec.iter().map(|x| x.norm_sqr()));
+        let step = nperseg - self.noverlap;
+        let detrend = self.cfg.detrend;
+        let nb = self.nbins;
+        let WelchAnalyzer {
+            pending,
+            window,
+            transform,
+            spectra,
+            helpers,
+            sums,
+            ..
+        } = self;
+        let window = window.values();
+        let pending: &[Vec<f64>] = pending;
+        let segment = |c: usize, k: usize| {
+            pending
+                .get(c)
+                .and_then(|p| p.get(k * step..k * step + nperseg))
+                .unwrap_or(&[])
+        };
+        // Contiguous shares: the caller takes the first (adding as it goes), helper h the
+        // (h + 1)-th; the helpers' spectra are added after them, so the order is the file's.
+        let threads = (helpers.len() + 1).min(count);
+        let share = count.div_ceil(threads);
+        let mine = share.min(count);
+        let work = |t: &mut Transform, k: usize, out: &mut [Complex64]| {
+            for (c, spec) in out.chunks_exact_mut(nb).enumerate() {
+                t.run(segment(c, k), detrend, window, spec)?;
             }
-            if !median {
-                for (s, x) in self.auto_sum[c].iter_mut().zip(spec) {
-                    *s += x.norm_sqr();
-                }
+            Ok::<_, SpectralError>(())
+        };
+        let per_segment = spectra.len();
+        std::thread::scope(|scope| {
+            let running: Vec<_> = helpers
+                .iter_mut()
+                .enumerate()
+                .take(threads - 1)
+                .map(|(h, helper)| {
+                    let first = (h + 1) * share;
+                    let last = ((h + 2) * share).min(count);
+                    helper.spectra.resize(
+                        last.saturating_sub(first) * per_segment,
+                        Complex64::new(0.0, 0.0),
+                    );
+                    scope.spawn(move || {
+                        for (k, out) in
+                            (first..last).zip(helper.spectra.chunks_exact_mut(per_segment.max(1)))
+                        {
+                            work(&mut helper.transform, k, out)?;
+                        }
+                        Ok::<_, SpectralError>(())
+                    })
+                })
+                .collect();
+            for k in 0..mine {
+                work(transform, k, spectra)?;
+                sums.add(spectra);
+            }
+            for r in running {
+                r.join()
+                    .map_err(|_| SpectralError::Fft("an FFT thread panicked".into()))??;
+            }
+            Ok::<_, SpectralError>(())
+        })?;
+        for helper in helpers.iter().take(threads - 1) {
+            for seg in helper.spectra.chunks_exact(per_segment.max(1)) {
+                sums.add(seg);
             }
         }
-        for (p, &(i, j)) in self.pairs.iter().enumerate() {
-            let (xi, xj) = (&self.spectra[i], &self.spectra[j]);
-            if median {
-                self.cross_segments[p].extend(xi.iter().zip(xj).map(|(a, b)| a.conj() * b));
-            } else {
-                for ((s, a), b) in self.cross_sum[p].iter_mut().zip(xi).zip(xj) {
-                    *s += a.conj() * b;
-                }
-            }
+        for p in &mut self.pending {
+            p.drain(..(count * step).min(p.len()));
         }
-        self.segments += 1;
+        Ok(())
+    }
+
+    /// Transforms the complete segments still waiting for a batch (before finishing).
+    fn flush(&mut self) -> Result<(), SpectralError> {
+        let left = self.pending_segments();
+        if left > 0 {
+            self.process_batch(left)?;
+        }
         Ok(())
     }
 
@@ -469,7 +672,7 @@ impl WelchAnalyzer {
             scaling: self.cfg.scaling,
             onesided: self.cfg.onesided,
             average: self.cfg.average,
-            averages: self.segments,
+            averages: self.sums.segments,
             sample_rate_hz: self.fs,
             df_hz: self.fs / self.nfft as f64,
             enbw_hz: self.window.enbw_hz(self.fs),
@@ -519,8 +722,9 @@ impl WelchAnalyzer {
 
     /// Every segment's scaled spectrum of channel 0 (rows in time order) with the segment
     /// centre times (nperseg / 2 + k step) / fs: the spectrogram.
-    fn finish_segments(self) -> Result<Spectrogram, SpectralError> {
-        if self.segments == 0 {
+    fn finish_segments(mut self) -> Result<Spectrogram, SpectralError> {
+        self.flush()?;
+        if self.sums.segments == 0 {
             return Err(SpectralError::TooShort {
                 samples: self.samples,
                 nperseg: self.cfg.nperseg,
@@ -528,7 +732,11 @@ impl WelchAnalyzer {
         }
         let factors = self.bin_factors();
         let nb = self.nbins;
-        let rows = self.auto_segments.first().map_or(&[][..], |r| r.as_slice());
+        let rows = self
+            .sums
+            .auto_segments
+            .first()
+            .map_or(&[][..], |r| r.as_slice());
         let power = rows
             .chunks_exact(nb)
             .map(|row| {
@@ -541,7 +749,7 @@ impl WelchAnalyzer {
             })
             .collect();
         let step = (self.cfg.nperseg - self.noverlap) as f64;
-        let time_s = (0..self.segments)
+        let time_s = (0..self.sums.segments)
             .map(|k| (self.cfg.nperseg as f64 / 2.0 + k as f64 * step) / self.fs)
             .collect();
         Ok(Spectrogram {
@@ -558,8 +766,9 @@ impl WelchAnalyzer {
     }
 
     /// Averages the segments into the spectra. Errors when not even one segment was complete.
-    pub fn finish(self) -> Result<CrossSpectra, SpectralError> {
-        if self.segments == 0 {
+    pub fn finish(mut self) -> Result<CrossSpectra, SpectralError> {
+        self.flush()?;
+        if self.sums.segments == 0 {
             return Err(if self.samples == 0 {
                 SpectralError::EmptyInput
             } else {
@@ -570,16 +779,18 @@ impl WelchAnalyzer {
             });
         }
         let factors = self.bin_factors();
-        let k = self.segments;
+        let k = self.sums.segments;
         let (auto, cross): (Vec<Vec<f64>>, Vec<Vec<Complex64>>) = match self.cfg.average {
             Average::Mean => {
                 let kf = k as f64;
                 let auto = self
+                    .sums
                     .auto_sum
                     .iter()
                     .map(|s| s.iter().zip(&factors).map(|(v, f)| v / kf * f).collect())
                     .collect();
                 let cross = self
+                    .sums
                     .cross_sum
                     .iter()
                     .map(|s| s.iter().zip(&factors).map(|(v, f)| v / kf * f).collect())
@@ -596,12 +807,13 @@ impl WelchAnalyzer {
                     median_of(&mut column)
                 };
                 let auto: Vec<Vec<f64>> = self
+                    .sums
                     .auto_segments
                     .iter()
                     .map(|rows| (0..nb).map(|m| med(rows, m) * factors[m] / bias).collect())
                     .collect();
-                let mut cross = Vec::with_capacity(self.pairs.len());
-                for rows in &self.cross_segments {
+                let mut cross = Vec::with_capacity(self.sums.pairs.len());
+                for rows in &self.sums.cross_segments {
                     let re: Vec<f64> = rows.iter().map(|c| c.re).collect();
                     let im: Vec<f64> = rows.iter().map(|c| c.im).collect();
                     cross.push(
@@ -654,7 +866,7 @@ impl WelchAnalyzer {
         Ok(CrossSpectra {
             frequency_hz,
             auto,
-            pairs: self.pairs,
+            pairs: self.sums.pairs,
             cross,
             units: self.units,
             settings,
@@ -729,7 +941,7 @@ pub fn spectrogram(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Spectrogram,
     }
     let (cfg, warning) = cfg.capped(x.len());
     let mut a = WelchAnalyzer::new(fs, 1, &cfg)?;
-    a.keep_segments = true;
+    a.sums.keep_segments = true;
     a.warnings.extend(warning);
     a.push(x)?;
     a.finish_segments()
@@ -741,7 +953,7 @@ impl WelchAnalyzer {
     /// (single channel).
     pub fn spectrogram(fs: f64, cfg: &WelchConfig) -> Result<Self, SpectralError> {
         let mut a = WelchAnalyzer::new(fs, 1, cfg)?;
-        a.keep_segments = true;
+        a.sums.keep_segments = true;
         Ok(a)
     }
 
