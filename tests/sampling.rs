@@ -835,3 +835,188 @@ fn decimated_multisine_shows_energy_at_nyquist_and_fs_too_low() {
         "{codes:?}"
     );
 }
+
+// --- the streaming checker ----------------------------------------------------------------------
+
+use modalkit::sampling::CheckStream;
+
+/// Pushes `rec` through a [`CheckStream`] in blocks of `block` samples.
+fn streamed(rec: &Recording, cfg: &CheckConfig, block: usize, known_len: bool) -> CheckReport {
+    let names: Vec<&str> = rec.channels.iter().map(|c| c.name.as_str()).collect();
+    let len = known_len.then_some(rec.len());
+    let mut s = CheckStream::new(rec.sample_rate_hz, &names, cfg, len).unwrap();
+    let mut start = 0;
+    while start < rec.len() {
+        let end = (start + block).min(rec.len());
+        let b: Vec<&[f64]> = rec
+            .channels
+            .iter()
+            .map(|c| &c.samples[start..end])
+            .collect();
+        s.push(&b).unwrap();
+        start = end;
+    }
+    s.finish(&[]).unwrap()
+}
+
+/// Same findings (codes, channels, severities), same spectrum settings and the same measures
+/// to rounding.
+fn assert_same(a: &CheckReport, b: &CheckReport, what: &str) {
+    let key = |r: &CheckReport| -> Vec<(String, Option<String>, String)> {
+        r.findings
+            .iter()
+            .map(|f| {
+                (
+                    f.code.clone(),
+                    f.channel.clone(),
+                    format!("{:?}", f.severity),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(key(a), key(b), "{what}");
+    assert_eq!(a.settings.spectrum, b.settings.spectrum, "{what}");
+    let close = |x: Option<f64>, y: Option<f64>| match (x, y) {
+        (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1e-12),
+        (None, None) => true,
+        _ => false,
+    };
+    for (m, n) in a.measures.iter().zip(&b.measures) {
+        assert!(
+            close(m.offset_ratio, n.offset_ratio)
+                && close(m.trend_ratio, n.trend_ratio)
+                && close(m.top_band_share, n.top_band_share)
+                && close(m.edge_level_db, n.edge_level_db),
+            "{what}: {m:?} vs {n:?}"
+        );
+    }
+}
+
+/// A corrupted copy of the clean record with something for every per-channel check: an offset
+/// on acc1, flat tops on acc2, hum on force.
+fn corrupted() -> Recording {
+    let mut rec = clean();
+    let fs = rec.sample_rate_hz;
+    let s = std_of(&rec.channels[1].samples);
+    rec.channels[1]
+        .samples
+        .iter_mut()
+        .for_each(|v| *v += 2.0 * s);
+    let peak = 0.5
+        * rec.channels[2]
+            .samples
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+    rec.channels[2]
+        .samples
+        .iter_mut()
+        .for_each(|v| *v = v.clamp(-peak, peak));
+    let s0 = std_of(&rec.channels[0].samples);
+    for (i, v) in rec.channels[0].samples.iter_mut().enumerate() {
+        *v += 0.2 * s0 * (2.0 * std::f64::consts::PI * 60.0 * i as f64 / fs).sin();
+    }
+    rec
+}
+
+#[test]
+fn streaming_in_any_blocks_gives_the_whole_record_findings() {
+    let rec = corrupted();
+    let whole = check(&rec);
+    for code in [codes::DC_OFFSET, codes::CLIPPING, codes::MAINS_HUM] {
+        assert!(has(&whole, code, None), "{code}: {:?}", codes_of(&whole));
+    }
+    let cfg = CheckConfig::default();
+    for block in [1, 7, 1000, 4097, rec.len()] {
+        assert_same(
+            &streamed(&rec, &cfg, block, true),
+            &whole,
+            &format!("block {block}"),
+        );
+        // Without the length up front (a CSV stream) the result is the same.
+        assert_same(
+            &streamed(&rec, &cfg, block, false),
+            &whole,
+            &format!("block {block}, length unknown"),
+        );
+    }
+}
+
+#[test]
+fn streaming_a_wav_file_matches_reading_it_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.wav");
+    modalkit::io::write_wav(&corrupted(), &path, modalkit::io::WavEncoding::Float32).unwrap();
+    let (rec, warnings) = read(&path, &ReadOptions::default()).unwrap();
+    let whole = check_recording(&rec, &CheckConfig::default(), &warnings).unwrap();
+    let mut src = modalkit::io::open(&path, &ReadOptions::default()).unwrap();
+    let mut s = CheckStream::for_stream(src.info(), &CheckConfig::default()).unwrap();
+    let mut block = vec![Vec::new(); src.info().channels.len()];
+    while src.read_block(&mut block, 3000).unwrap() > 0 {
+        s.push(&block).unwrap();
+    }
+    let report = s.finish(&src.warnings()).unwrap();
+    assert_same(&report, &whole, "wav stream");
+    assert!(has(
+        &report,
+        codes::CLIPPING,
+        Some(report.channels[2].as_str())
+    ));
+}
+
+/// Beyond `MEDIAN_EXACT_SAMPLES` the medians come from a histogram: the offset and trend
+/// ratios stay within the histogram's resolution of the exact ones (computed here by sorting).
+#[test]
+fn long_records_use_binned_medians_close_to_the_exact_ones() {
+    use modalkit::sampling::stream::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS};
+    let fs = 2048.0;
+    let sys = chain(2, 300.0, 0.02);
+    let test = RandomTest {
+        fs,
+        duration_s: 80.0,
+        response_dofs: vec![0],
+        band_hz: [0.0, BAND_OVER_FS * fs],
+        seed: 11,
+        ..RandomTest::default()
+    };
+    let mut rec = random(&sys, &test).unwrap().recording;
+    let n = rec.len();
+    assert!(n > 2 * MEDIAN_EXACT_SAMPLES);
+    let x = &mut rec.channels[1].samples;
+    let s = std_of(x);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 1.5 * s + 1.0 * s * i as f64 / n as f64;
+    }
+    let x = rec.channels[1].samples.clone();
+    let mut sorted = x.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    let span = sorted[n - 1] - sorted[0];
+    let report = check_recording(&rec, &CheckConfig::default(), &[]).unwrap();
+    let m = &report.measures[1];
+    let exact_ratio = median.abs() / std_of(&x);
+    let tol = 2.0 * span / MEDIAN_HISTOGRAM_BINS as f64 / std_of(&x);
+    assert!(
+        (m.offset_ratio.unwrap() - exact_ratio).abs() <= tol,
+        "{m:?} vs exact {exact_ratio} (tolerance {tol})"
+    );
+    // The drift of one standard deviation over the record, seen through the binned block
+    // medians.
+    assert!((m.trend_ratio.unwrap() - 1.0).abs() < 0.15, "{m:?}");
+    assert!(has(&report, codes::TREND, Some("acc1")));
+}
+
+#[test]
+fn streaming_rejects_bad_blocks_and_samples() {
+    let cfg = CheckConfig::default();
+    let mut s = CheckStream::new(100.0, &["a", "b"], &cfg, None).unwrap();
+    assert!(s.push(&[vec![0.0; 3]]).is_err());
+    assert!(s.push(&[vec![0.0; 3], vec![0.0; 2]]).is_err());
+    let err = s.push(&[vec![0.0, f64::NAN], vec![0.0; 2]]).unwrap_err();
+    assert!(err.to_string().contains("'a'"), "{err}");
+    assert!(CheckStream::new(0.0, &["a"], &cfg, None).is_err());
+    let bad = CheckConfig {
+        channels: Some(vec![2]),
+        ..CheckConfig::default()
+    };
+    assert!(CheckStream::new(100.0, &["a", "b"], &bad, None).is_err());
+}

@@ -15,7 +15,8 @@ use serde_json::{Value, json};
 use super::SamplingError;
 use super::alias::{SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, num, percent, sig};
 use super::lines::{self, Line};
-use crate::spectral::{WelchConfig, welch};
+use super::stream::CheckStream;
+use crate::io::DEFAULT_BLOCK_FRAMES;
 use crate::{Recording, Warning};
 
 /// The finding codes (stable: JSON consumers match on them).
@@ -83,8 +84,8 @@ pub mod thresholds {
     pub const SENSOR_RANGE_CLIP_FRACTION: f64 = 0.98;
     /// Offset (the median, robust to pulses) over the standard deviation that warns.
     pub const DC_OFFSET_RATIO: f64 = 0.5;
-    /// Drift over the record (linear fit through block medians) over the standard deviation of
-    /// what remains that warns.
+    /// Drift over the record (a straight line through block medians) over the standard
+    /// deviation of what remains that warns.
     pub const TREND_RATIO: f64 = 0.5;
     /// Blocks whose medians the trend line is fitted to (robust to pulses and decays).
     pub const TREND_BLOCKS: usize = 8;
@@ -381,124 +382,64 @@ pub fn check_recording(
     cfg: &CheckConfig,
     reader_warnings: &[Warning],
 ) -> Result<CheckReport, SamplingError> {
-    let fs = rec.sample_rate_hz;
-    if !(fs.is_finite() && fs > 0.0) {
-        return Err(SamplingError::BadSampleRate(fs));
-    }
-    if let Some(f) = cfg.max_freq_hz
-        && !(f.is_finite() && f > 0.0)
-    {
-        return Err(SamplingError::BadMaxFreq(f));
-    }
-    if let Some(r) = cfg.sensor_range
-        && !(r.is_finite() && r > 0.0)
-    {
-        return Err(SamplingError::BadSensorRange(r));
-    }
-    let indices: Vec<usize> = match &cfg.channels {
-        Some(list) => {
-            for &index in list {
-                if index >= rec.channels.len() {
-                    return Err(SamplingError::BadChannel {
-                        index,
-                        count: rec.channels.len(),
-                    });
-                }
-            }
-            list.clone()
-        }
-        None => (0..rec.channels.len()).collect(),
-    };
-    let nyquist = fs / 2.0;
-    let mut findings = Vec::new();
-    if let Some(f_max) = cfg.max_freq_hz {
-        findings.extend(check_band(f_max, fs, cfg.time_domain));
-    }
-    findings.extend(check_reader(reader_warnings));
-    let spectrum_nperseg = check_nperseg(rec.len(), fs);
-    let mut spectrum_used = None;
-    let mut measures = Vec::with_capacity(indices.len());
-    for &i in &indices {
-        let ch = &rec.channels[i];
-        let name = ch.name.as_str();
-        let stats = Stats::of(&ch.samples);
-        let mut m = ChannelMeasures {
-            channel: ch.name.clone(),
-            ..ChannelMeasures::default()
-        };
-        if let Some(dead) = check_dead(name, &stats, cfg.sensor_range) {
-            findings.push(dead);
-            measures.push(m);
-            continue;
-        }
-        findings.extend(check_clipping(
-            name,
-            &ch.samples,
-            &stats,
-            stats.median,
-            cfg.sensor_range,
-        ));
-        findings.extend(check_offset_and_trend(
-            name,
-            &ch.samples,
-            &stats,
-            fs,
-            &mut m,
-        ));
-        if let Some(nperseg) = spectrum_nperseg {
-            let psd = welch(&ch.samples, fs, &WelchConfig::new(nperseg))
-                .map_err(|e| SamplingError::Spectral(e.to_string()))?;
-            let df = psd.settings.df_hz;
-            spectrum_used = Some(CheckSpectrum {
-                window: psd.settings.window.clone(),
-                nperseg,
-                averages: psd.settings.averages,
-                df_hz: df,
-            });
-            findings.extend(check_near_nyquist(name, &psd.values, df, fs, &mut m));
-            findings.extend(check_mains(name, &psd.values, df, nyquist));
-        }
-        measures.push(m);
-    }
-    let status = match findings.iter().map(|f| f.severity).max() {
-        Some(Severity::Error) => Status::Error,
-        Some(Severity::Warning) => Status::Warning,
-        _ => Status::Ok,
-    };
-    Ok(CheckReport {
-        sample_rate_hz: fs,
-        nyquist_hz: nyquist,
-        status,
-        findings,
-        channels: indices
+    let names: Vec<&str> = rec.channels.iter().map(|c| c.name.as_str()).collect();
+    let mut stream = CheckStream::new(rec.sample_rate_hz, &names, cfg, Some(rec.len()))?;
+    let n = rec.len();
+    let mut start = 0;
+    while start < n {
+        let end = (start + DEFAULT_BLOCK_FRAMES).min(n);
+        let block: Vec<&[f64]> = rec
+            .channels
             .iter()
-            .map(|&i| rec.channels[i].name.clone())
-            .collect(),
-        measures,
-        settings: CheckSettings {
-            max_freq_hz: cfg.max_freq_hz,
-            sensor_range: cfg.sensor_range,
-            time_domain: cfg.time_domain,
-            spectrum: spectrum_used,
-            thresholds: thresholds::as_json(),
-        },
-    })
+            .map(|c| c.samples.get(start..end).unwrap_or(&[]))
+            .collect();
+        stream.push(&block)?;
+        start = end;
+    }
+    stream.finish(reader_warnings)
+}
+
+/// The findings about one channel from its statistics and (when the record is long enough)
+/// its check spectrum `(psd, df_hz)`, in the order the checks run; fills `measures`.
+pub(crate) fn channel_findings(
+    name: &str,
+    stats: &ChannelStats,
+    psd: Option<(&[f64], f64)>,
+    fs: f64,
+    sensor_range: Option<f64>,
+    measures: &mut ChannelMeasures,
+) -> Vec<Finding> {
+    if let Some(dead) = check_dead(name, stats, sensor_range) {
+        return vec![dead];
+    }
+    let mut out = check_clipping(name, stats, sensor_range);
+    out.extend(check_offset_and_trend(name, stats, fs, measures));
+    if let Some((p, df)) = psd {
+        out.extend(check_near_nyquist(name, p, df, fs, measures));
+        out.extend(check_mains(name, p, df, fs / 2.0));
+    }
+    out
+}
+
+/// The segment length the check spectrum wants at `fs`: line spacing near
+/// [`SPECTRAL_TARGET_DF_HZ`], rounded up to a power of two.
+pub(crate) fn wanted_nperseg(fs: f64) -> usize {
+    let wanted = (fs / SPECTRAL_TARGET_DF_HZ).ceil();
+    if wanted >= (1u64 << 40) as f64 {
+        1 << 40
+    } else {
+        (wanted as usize).next_power_of_two()
+    }
 }
 
 /// Segment length of the check spectrum: a power of two with line spacing near
 /// [`SPECTRAL_TARGET_DF_HZ`], at most half the record (three or more averages).
-fn check_nperseg(n: usize, fs: f64) -> Option<usize> {
+pub(crate) fn check_nperseg(n: usize, fs: f64) -> Option<usize> {
     if n < SPECTRAL_MIN_SAMPLES {
         return None;
     }
     let longest = prev_power_of_two(n / 2);
-    let wanted = (fs / SPECTRAL_TARGET_DF_HZ).ceil();
-    let wanted = if wanted >= (1u64 << 40) as f64 {
-        usize::MAX
-    } else {
-        (wanted as usize).next_power_of_two()
-    };
-    Some(longest.min(wanted).max(SPECTRAL_MIN_NPERSEG))
+    Some(longest.min(wanted_nperseg(fs)).max(SPECTRAL_MIN_NPERSEG))
 }
 
 fn prev_power_of_two(n: usize) -> usize {
@@ -509,7 +450,7 @@ fn prev_power_of_two(n: usize) -> usize {
     }
 }
 
-fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
+pub(crate) fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
     let mut out = Vec::new();
     let nyquist = fs / 2.0;
     let values = json!({
@@ -609,7 +550,7 @@ fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
     out
 }
 
-fn check_reader(reader_warnings: &[Warning]) -> Vec<Finding> {
+pub(crate) fn check_reader(reader_warnings: &[Warning]) -> Vec<Finding> {
     reader_warnings
         .iter()
         .filter(|w| NON_UNIFORM_READER_CODES.contains(&w.code.as_str()))
@@ -629,48 +570,61 @@ fn check_reader(reader_warnings: &[Warning]) -> Vec<Finding> {
         .collect()
 }
 
-/// One pass of per-channel statistics.
-#[derive(Debug, Clone)]
-struct Stats {
-    n: usize,
-    min: f64,
-    max: f64,
-    mean: f64,
-    std: f64,
-    median: f64,
+/// One extreme of a channel as the clipping check sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ClipSide {
+    pub level: f64,
+    /// Samples at the extreme in runs of at least [`CLIP_MIN_RUN`].
+    pub stuck: usize,
+    /// Longest run at the extreme (of any length).
+    pub longest_run: usize,
+    /// Samples at the extreme when they pile up there (see the pile-up test).
+    pub pile_up: Option<usize>,
 }
 
-impl Stats {
-    fn of(x: &[f64]) -> Stats {
-        let n = x.len();
-        let mut min = f64::INFINITY;
-        let mut max = f64::NEG_INFINITY;
-        let mut sum = 0.0;
-        for &v in x {
-            min = min.min(v);
-            max = max.max(v);
-            sum += v;
-        }
-        let mean = if n > 0 { sum / n as f64 } else { 0.0 };
-        // Two-pass variance: accurate when the offset is large against the variation.
-        let var = if n > 0 {
-            x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64
-        } else {
-            0.0
+/// What the checks need to know about one channel (from [`super::CheckStream`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ChannelStats {
+    pub n: usize,
+    pub min: f64,
+    pub max: f64,
+    pub mean: f64,
+    pub std: f64,
+    pub median: f64,
+    /// Least-squares slope per sample and the standard deviation about that line.
+    pub slope: f64,
+    pub resid_std: f64,
+    pub high: ClipSide,
+    pub low: ClipSide,
+    /// Samples at or beyond `SENSOR_RANGE_CLIP_FRACTION` of the sensor range.
+    pub over_range: usize,
+}
+
+impl ChannelStats {
+    pub fn empty() -> Self {
+        let side = ClipSide {
+            level: 0.0,
+            stuck: 0,
+            longest_run: 0,
+            pile_up: None,
         };
-        let mut buf = x.to_vec();
-        Stats {
-            n,
-            min,
-            max,
-            mean,
-            std: var.sqrt(),
-            median: median_in_place(&mut buf),
+        ChannelStats {
+            n: 0,
+            min: 0.0,
+            max: 0.0,
+            mean: 0.0,
+            std: 0.0,
+            median: 0.0,
+            slope: 0.0,
+            resid_std: 0.0,
+            high: side.clone(),
+            low: side,
+            over_range: 0,
         }
     }
 }
 
-fn check_dead(name: &str, s: &Stats, sensor_range: Option<f64>) -> Option<Finding> {
+fn check_dead(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Option<Finding> {
     let hint = "check the sensor's cable, power (IEPE supply), the channel's enable and gain, \
                 and that the right channel is selected";
     if s.n == 0 {
@@ -722,76 +676,27 @@ fn check_dead(name: &str, s: &Stats, sensor_range: Option<f64>) -> Option<Findin
     ))
 }
 
-/// Samples exactly at `level` in runs of at least [`CLIP_MIN_RUN`]: how many, and the longest
-/// run at `level` (of any length).
-fn stuck_at(x: &[f64], level: f64) -> (usize, usize) {
-    let mut stuck = 0;
-    let mut run = 0;
-    let mut longest = 0;
-    for &v in x.iter().chain(std::iter::once(&f64::NAN)) {
-        if v == level {
-            run += 1;
-            longest = longest.max(run);
-        } else {
-            if run >= CLIP_MIN_RUN {
-                stuck += run;
-            }
-            run = 0;
-        }
-    }
-    (stuck, longest)
-}
-
-/// Samples exactly at `level` when they pile up there: at least [`CLIP_MIN_SAMPLES`] of them
-/// and more than in the band just inside it (`CLIP_INSIDE_BAND` of the span, and at least two
-/// gaps to the next value, i.e. two converter steps). A clean signal thins out toward its
-/// extreme; a clipped one collects there, even when each excursion is only a sample long.
-fn pile_up(x: &[f64], level: f64, median: f64, span: f64) -> Option<usize> {
-    let inward = if level >= median { -1.0 } else { 1.0 };
-    let at = x.iter().filter(|&&v| v == level).count();
-    if at < CLIP_MIN_SAMPLES {
-        return None;
-    }
-    // Distance to the nearest other value on the inside.
-    let gap = x
-        .iter()
-        .map(|&v| (v - level) * inward)
-        .filter(|&d| d > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    let width = (CLIP_INSIDE_BAND * span).max(2.0 * gap);
-    let inside = x
-        .iter()
-        .filter(|&&v| {
-            let d = (v - level) * inward;
-            d > 0.0 && d <= width
-        })
-        .count();
-    (at > inside).then_some(at)
-}
-
-fn check_clipping(
-    name: &str,
-    x: &[f64],
-    s: &Stats,
-    median: f64,
-    sensor_range: Option<f64>,
-) -> Vec<Finding> {
+fn check_clipping(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Vec<Finding> {
     let mut out = Vec::new();
     let hint = "re-record with a larger input range or lower gain (or a softer hammer tip); \
                 clipped parts of a record, hits above all, should be rejected: clipping adds \
                 harmonics and flattens peaks";
     let mut sides = Vec::new();
     let span = s.max - s.min;
-    for (label, level) in [("maximum", s.max), ("minimum", s.min)] {
+    for (label, side) in [("maximum", &s.high), ("minimum", &s.low)] {
+        let level = side.level;
         // A signal resting at its extreme (a hammer force between hits is exactly 0) is not
         // clipped there: a clipped extreme lies away from where the signal mostly is.
-        if (level - median).abs() < CLIP_MIN_EXCURSION * span {
+        if (level - s.median).abs() < CLIP_MIN_EXCURSION * span {
             continue;
         }
-        let (stuck, run) = stuck_at(x, level);
-        let pile = pile_up(x, level, median, span);
-        if stuck > 0 || pile.is_some() {
-            sides.push((label, level, stuck.max(pile.unwrap_or(0)), run));
+        if side.stuck > 0 || side.pile_up.is_some() {
+            sides.push((
+                label,
+                level,
+                side.stuck.max(side.pile_up.unwrap_or(0)),
+                side.longest_run,
+            ));
         }
     }
     if !sides.is_empty() {
@@ -826,8 +731,7 @@ fn check_clipping(
         return out;
     }
     if let Some(range) = sensor_range {
-        let limit = SENSOR_RANGE_CLIP_FRACTION * range;
-        let over = x.iter().filter(|v| v.abs() >= limit).count();
+        let over = s.over_range;
         if over > 0 {
             out.push(Finding::new(
                 codes::CLIPPING,
@@ -853,7 +757,7 @@ fn check_clipping(
     out
 }
 
-fn median_in_place(v: &mut [f64]) -> f64 {
+pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
     let n = v.len();
     if n == 0 {
         return 0.0;
@@ -871,8 +775,7 @@ fn median_in_place(v: &mut [f64]) -> f64 {
 
 fn check_offset_and_trend(
     name: &str,
-    x: &[f64],
-    s: &Stats,
+    s: &ChannelStats,
     fs: f64,
     measures: &mut ChannelMeasures,
 ) -> Vec<Finding> {
@@ -881,41 +784,11 @@ fn check_offset_and_trend(
         return out;
     }
     let median = s.median;
-    let mut buf = Vec::with_capacity(s.n / TREND_BLOCKS + TREND_BLOCKS);
     // Trend: a straight line through the medians of equal blocks (pulses and decays move a
     // block's mean but hardly its median).
-    let block = s.n / TREND_BLOCKS;
-    let mut t = Vec::with_capacity(TREND_BLOCKS);
-    let mut m = Vec::with_capacity(TREND_BLOCKS);
-    for b in 0..TREND_BLOCKS {
-        let start = b * block;
-        let end = if b + 1 == TREND_BLOCKS {
-            s.n
-        } else {
-            start + block
-        };
-        buf.clear();
-        buf.extend_from_slice(&x[start..end]);
-        t.push(0.5 * (start + end - 1) as f64);
-        m.push(median_in_place(&mut buf));
-    }
-    let tm = t.iter().sum::<f64>() / t.len() as f64;
-    let mm = m.iter().sum::<f64>() / m.len() as f64;
-    let sxx: f64 = t.iter().map(|ti| (ti - tm) * (ti - tm)).sum();
-    let sxy: f64 = t.iter().zip(&m).map(|(ti, mi)| (ti - tm) * (mi - mm)).sum();
-    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
-    let intercept = mm - slope * tm;
+    let slope = s.slope;
     let drift = slope * (s.n - 1) as f64;
-    let resid_var = x
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let r = v - (intercept + slope * i as f64);
-            r * r
-        })
-        .sum::<f64>()
-        / s.n as f64;
-    let resid_std = resid_var.sqrt();
+    let resid_std = s.resid_std;
     let trend_ratio = if resid_std > 0.0 {
         drift.abs() / resid_std
     } else {

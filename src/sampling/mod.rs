@@ -26,11 +26,13 @@ pub mod alias;
 pub mod checks;
 mod lines;
 pub mod quantization;
+pub mod stream;
 
 pub use checks::{
     CheckConfig, CheckReport, Finding, Severity, Status, check_recording, codes, combined_warnings,
     thresholds,
 };
+pub use stream::CheckStream;
 
 use thiserror::Error;
 
@@ -58,6 +60,12 @@ pub enum SamplingError {
     /// A channel index out of range in [`CheckConfig::channels`].
     #[error("channel index {index} is out of range; the recording has {count} channels")]
     BadChannel { index: usize, count: usize },
+    /// A sample that is not a finite number (the checks need numbers).
+    #[error("channel '{channel}': sample {index} is not a finite number")]
+    NotFinite { channel: String, index: u64 },
+    /// A pushed block does not match the stream (wrong channel count or unequal lengths).
+    #[error("block does not match the stream: {0}")]
+    BlockShape(String),
     /// The check spectrum could not be computed (a bug: its settings are chosen to be valid).
     #[error("check spectrum failed: {0}")]
     Spectral(String),
