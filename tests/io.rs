@@ -950,3 +950,33 @@ fn wav_with_unfinalized_length_reads_to_the_end() {
     assert_eq!(rec.len(), SAMPLE_FRAMES);
     assert_eq!(w[0].code, "wav-length-unknown");
 }
+
+/// A whole-file read appends block after block into the record: the frame named in the error
+/// counts from the start of the file, not of the block.
+#[test]
+fn float_wav_nan_past_the_first_block_is_named_by_its_file_frame() {
+    let frames = 70_001;
+    let rec = Recording::new(
+        100.0,
+        vec![Channel::new("a", "", vec![0.25; frames])],
+        Source::default(),
+    )
+    .unwrap();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    io::write_wav_to(&rec, &mut buf, WavEncoding::Float32).unwrap();
+    let mut bytes = buf.into_inner();
+    let n = bytes.len();
+    bytes[n - 4..].copy_from_slice(&f32::INFINITY.to_le_bytes());
+    let err = io::read_bytes(bytes.clone(), "n.wav", &opts()).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("frame 70000 of channel 1 ('ch1') is inf"),
+        "{err}"
+    );
+    // Without the damaged frame every sample is read, across the blocks.
+    bytes[n - 4..].copy_from_slice(&0.5f32.to_le_bytes());
+    let (back, _) = io::read_bytes(bytes, "n.wav", &opts()).unwrap();
+    assert_eq!(back.channels[0].samples.len(), frames);
+    assert_eq!(back.channels[0].samples[frames - 2], 0.25);
+    assert_eq!(back.channels[0].samples[frames - 1], 0.5);
+}

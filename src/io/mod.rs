@@ -55,9 +55,13 @@ const IO_BUFFER_BYTES: usize = 1 << 16;
 /// Samples (all channels) [`drain`] reserves from a header's length before reading.
 const PREALLOC_SAMPLES: usize = 1 << 26;
 
-/// Frames per block when [`read`] drains a stream: big enough to amortize calls, small enough
-/// to stay in cache.
+/// Frames per block for streaming passes over a file (the summary, the report): big enough to
+/// amortize calls, small enough to stay in cache.
 pub const DEFAULT_BLOCK_FRAMES: usize = 8192;
+
+/// Frames per call when [`drain`] appends a stream to a record (the WAV reader caps a call at
+/// 1 MiB of file data anyway; larger calls only amortize the per-call work).
+const DRAIN_BLOCK_FRAMES: usize = 1 << 16;
 
 /// File formats modalkit reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -227,6 +231,17 @@ pub trait FrameSource {
     /// number of frames read, 0 at the end of the data (and only there: a call may return fewer
     /// than `max_frames` before the end).
     fn read_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError>;
+    /// [`read_block`](Self::read_block) that appends to `out` instead of clearing it first, so
+    /// a whole-file read can decode straight into the record's vectors (the WAV reader does;
+    /// the default reads a block and copies it).
+    fn append_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
+        let mut block = vec![Vec::new(); out.len()];
+        let got = self.read_block(&mut block, max_frames)?;
+        for (all, part) in out.iter_mut().zip(&block) {
+            all.extend_from_slice(part);
+        }
+        Ok(got)
+    }
     /// Warnings found so far (non-uniform time, truncated data, ...); complete after the end.
     fn warnings(&self) -> Vec<Warning>;
 }
@@ -405,12 +420,7 @@ pub fn drain(mut src: Box<dyn FrameSource>) -> Result<(Recording, Vec<Warning>),
         .unwrap_or(0)
         .min(PREALLOC_SAMPLES / n.max(1));
     let mut samples: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(capacity)).collect();
-    let mut block = vec![Vec::with_capacity(DEFAULT_BLOCK_FRAMES); n];
-    while src.read_block(&mut block, DEFAULT_BLOCK_FRAMES)? > 0 {
-        for (all, part) in samples.iter_mut().zip(&block) {
-            all.extend_from_slice(part);
-        }
-    }
+    while src.append_block(&mut samples, DRAIN_BLOCK_FRAMES)? > 0 {}
     let channels = info
         .channels
         .iter()

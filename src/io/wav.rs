@@ -459,6 +459,10 @@ impl<R: BufRead> FrameSource for WavSource<R> {
         for o in out.iter_mut() {
             o.clear();
         }
+        self.append_block(out, max_frames)
+    }
+
+    fn append_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
         if self.ended_early {
             return Ok(0);
         }
@@ -486,6 +490,7 @@ impl<R: BufRead> FrameSource for WavSource<R> {
                 return Err(self.ctx.invalid("the WAV file holds no samples", None));
             }
         }
+        let start: Vec<usize> = out.iter().map(Vec::len).collect();
         decode(
             &self.raw[..frames * self.block_align],
             self.encoding,
@@ -495,7 +500,8 @@ impl<R: BufRead> FrameSource for WavSource<R> {
         );
         if self.encoding == Encoding::F32 {
             // NaN or infinity in a float WAV is damaged data, refused as in CSV cells.
-            for (c, o) in out.iter().enumerate() {
+            for (c, (o, &from)) in out.iter().zip(&start).enumerate() {
+                let o = o.get(from..).unwrap_or(&[]);
                 // A branch-free scan first (vectorizes); the position only on failure.
                 if o.iter().fold(true, |ok, v| ok & v.is_finite()) {
                     continue;
