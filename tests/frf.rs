@@ -793,3 +793,132 @@ fn impact_result_is_bit_identical_on_any_number_of_threads() {
         assert_eq!(result_bits(r), result_bits(&runs[0]));
     }
 }
+
+/// Lines of `r`'s first-output H1 between 10 Hz and the hits' bandwidth (capped at 150 Hz) that
+/// lie within 2 and 4 random errors of the analytic FRF of `form`: (lines, within 2, within 4).
+fn within_random_error(r: &FrfResult, form: FrfForm) -> (usize, usize, usize) {
+    let band = r
+        .hits
+        .iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.bandwidth_hz)
+        .fold(f64::INFINITY, f64::min)
+        .min(150.0);
+    let sys = three_dof();
+    let (mut lines, mut within_2, mut within_4) = (0, 0, 0);
+    for (j, o) in r.outputs.iter().enumerate() {
+        let err = o.random_error.as_ref().unwrap();
+        for (i, f) in r.frequency_hz.iter().enumerate() {
+            if *f < 10.0 || *f > band {
+                continue;
+            }
+            let h = sys.frf(2.0 * std::f64::consts::PI * f, j, 0, form).unwrap();
+            let rel = (o.h1[i].norm() / h.norm() - 1.0).abs();
+            lines += 1;
+            within_2 += usize::from(rel <= 2.0 * err[i]);
+            within_4 += usize::from(rel <= 4.0 * err[i] + 1e-3);
+        }
+    }
+    (lines, within_2, within_4)
+}
+
+#[test]
+fn accelerance_converts_to_the_analytic_receptance_and_mobility() {
+    let s = hammer_test(None, 1);
+    let r = frf::estimate(&s.recording, &FrfConfig::new("force", "acc1,acc2,acc3")).unwrap();
+    let x = r.to_form(FrfForm::Receptance).unwrap();
+    let v = r.to_form(FrfForm::Mobility).unwrap();
+    for (o, (ox, ov)) in r.outputs.iter().zip(x.outputs.iter().zip(&v.outputs)) {
+        assert_eq!(ox.form, Some(FrfForm::Receptance));
+        assert_eq!((ox.unit.as_str(), ox.frf_unit.as_str()), ("m", "m/N"));
+        assert_eq!(ov.frf_unit, "(m/s)/N");
+        assert_eq!(ox.coherence, o.coherence);
+        assert!(
+            ox.h1[0].re.is_nan(),
+            "0 Hz has no receptance from accelerance"
+        );
+        for (i, f) in r.frequency_hz.iter().enumerate().skip(1) {
+            // Accelerance = -w^2 receptance = j w mobility.
+            let w = 2.0 * std::f64::consts::PI * f;
+            let want_x = o.h1[i] / -(w * w);
+            let want_v = o.h1[i] / Complex64::new(0.0, w);
+            assert!(
+                (ox.h1[i] - want_x).norm() <= 1e-12 * want_x.norm(),
+                "line {i}"
+            );
+            assert!(
+                (ov.h1[i] - want_v).norm() <= 1e-12 * want_v.norm(),
+                "line {i}"
+            );
+            assert!((ox.h2[i] - o.h2[i] / -(w * w)).norm() <= 1e-12 * ox.h2[i].norm());
+        }
+    }
+    // And the converted H1 agrees with the analytic receptance as the measured H1 with the
+    // analytic accelerance: the same share of lines within the stated random error.
+    let (lines, a2, a4) = within_random_error(&r, FrfForm::Accelerance);
+    let (lines_x, x2, x4) = within_random_error(&x, FrfForm::Receptance);
+    assert_eq!(lines, lines_x);
+    assert!(lines > 100, "{lines}");
+    assert!((a2 as i64 - x2 as i64).abs() <= 2 && (a4 as i64 - x4 as i64).abs() <= 2);
+    assert!(x2 as f64 > 0.8 * lines as f64 && x4 as f64 > 0.97 * lines as f64);
+    // Already in that form: unchanged. Not a motion unit: an error that says so.
+    assert_eq!(r.to_form(FrfForm::Accelerance).unwrap(), r);
+    let mut volts = r.clone();
+    volts.outputs[0].unit = "V".into();
+    volts.outputs[0].form = None;
+    let err = volts.to_form(FrfForm::Receptance).unwrap_err().to_string();
+    assert!(err.contains("'V' is not a motion unit"), "{err}");
+}
+
+#[test]
+fn cli_frf_form_flag_converts_and_states_the_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = hammer_test(None, 1);
+    let path = dir.path().join("hammer.csv");
+    let mut file = std::fs::File::create(&path).unwrap();
+    io::write_csv(&s.recording, &mut file).unwrap();
+    drop(file);
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "frf",
+            path.to_str().unwrap(),
+            "--input",
+            "force",
+            "--output",
+            "acc1,acc2",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = modalkit(&args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let measured = run(&[]);
+    let receptance = run(&["--form", "receptance", "--out", "x.csv"]);
+    // The envelope's input is the file read (with its sha256); the force channel is apart.
+    assert_eq!(measured["input"]["sha256"].as_str().unwrap().len(), 64);
+    assert_eq!(measured["input_channel"]["name"], "force");
+    assert_eq!(measured["frf"][0]["form"], "accelerance");
+    assert_eq!(measured["settings"]["form"], "measured");
+    assert_eq!(receptance["settings"]["form"], "receptance");
+    let (a, x) = (&measured["frf"][1], &receptance["frf"][1]);
+    assert_eq!(x["form"], "receptance");
+    assert_eq!(x["unit"], "m/N");
+    let f = receptance["frequency_hz"].as_array().unwrap();
+    for i in [5, 50, 200] {
+        let w = 2.0 * std::f64::consts::PI * f[i].as_f64().unwrap();
+        let re = |d: &serde_json::Value| d["h1"]["re"][i].as_f64().unwrap();
+        assert!(
+            (re(x) + re(a) / (w * w)).abs() <= 1e-12 * re(x).abs(),
+            "line {i}"
+        );
+    }
+    // The CSV states the form too, and reads back as receptance.
+    let back = FrfResult::read_csv(&dir.path().join("x.csv")).unwrap();
+    assert_eq!(back.outputs[1].form, Some(FrfForm::Receptance));
+    assert_eq!(back.outputs[1].frf_unit, "m/N");
+}

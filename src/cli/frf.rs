@@ -2,6 +2,7 @@
 //! `modalkit frf`.
 
 use std::fmt::Write as _;
+use std::io::{BufWriter, Write as _};
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -14,8 +15,7 @@ use modalkit::sampling::{CheckConfig, check_recording, combined_warnings};
 use modalkit::{Recording, Warning};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, print_json, print_warnings,
-    write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, print_warnings, write_atomic,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg};
 
@@ -97,6 +97,12 @@ pub struct Args {
     /// Random: per-segment detrend.
     #[arg(long, value_name = "KIND", default_value = "constant", value_parser = ["constant", "linear", "none"])]
     pub detrend: String,
+    /// FRF form of the outputs: receptance (displacement/force), mobility (velocity/force) or
+    /// accelerance (acceleration/force) [default: as measured, from each output's unit]. A
+    /// different form is converted by (j w)^k and given in SI (m, m/s or m/s^2 per input unit);
+    /// NaN at 0 Hz when dividing by j w.
+    #[arg(long, value_name = "FORM", value_parser = ["receptance", "mobility", "accelerance"])]
+    pub form: Option<String>,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -127,11 +133,19 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         recs.push(rec);
     }
     let cfg = config(args, &recs)?;
-    let result = match recs.as_slice() {
+    let mut result = match recs.as_slice() {
         [one] => frf::estimate(one, &cfg),
         many => frf::estimate_hits(many, &cfg),
     }
     .map_err(explain)?;
+    // The records are not needed any more: free them before the outputs are formatted.
+    drop(recs);
+    if let Some(form) = args.form.as_deref().and_then(frf::form::parse_form) {
+        result = result
+            .to_form(form)
+            .map_err(anyhow::Error::new)
+            .hint("give the response channels' units with --units (e.g. m/s^2, g, mm/s, um)")?;
+    }
     for w in &result.warnings {
         if !warnings.contains(w) {
             warnings.push(w.clone());
@@ -154,14 +168,14 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             [one] => one.clone(),
             _ => Value::Array(inputs),
         };
-        let doc = json_document(
+        let head = json_document(
             "frf",
             input,
             settings_json(args, &cfg, &result),
             &warnings,
-            result.to_json(),
+            Value::Object(serde_json::Map::new()),
         );
-        print_json(&doc)?;
+        print_json_streamed(&head, &result.json_fields())?;
     } else {
         print!("{}", summary(&result));
         print_warnings(&warnings);
@@ -173,6 +187,28 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         Outcome::Done
     })
 }
+
+/// Prints the envelope `head` with the FRF fields `body` as one JSON document. The arrays hold
+/// millions of numbers, so they are streamed through a buffer (no `Value` tree, and not one
+/// write to stdout per line of the pretty-printed document).
+fn print_json_streamed(head: &Value, body: &impl serde::Serialize) -> anyhow::Result<()> {
+    #[derive(serde::Serialize)]
+    struct Document<'a, B> {
+        #[serde(flatten)]
+        head: &'a Value,
+        #[serde(flatten)]
+        body: &'a B,
+    }
+    let mut out = BufWriter::with_capacity(JSON_BUFFER_BYTES, std::io::stdout().lock());
+    serde_json::to_writer_pretty(&mut out, &Document { head, body })
+        .context("cannot write JSON to stdout")?;
+    writeln!(out).context("cannot write JSON to stdout")?;
+    out.flush().context("cannot write JSON to stdout")?;
+    Ok(())
+}
+
+/// Output buffer for the JSON document (a few pages; larger buys nothing).
+const JSON_BUFFER_BYTES: usize = 1 << 16;
 
 /// The sampling engineer's checks on the channels used, as warnings (prefixed by the file
 /// when there are several).
@@ -351,6 +387,7 @@ fn settings_json(args: &Args, cfg: &FrfConfig, r: &FrfResult) -> Value {
         "modes_hz": cfg.modes_hz,
         "sample_rate_hz": r.sample_rate_hz,
         "df_hz": r.df_hz(),
+        "form": args.form.as_deref().unwrap_or("measured"),
     })
 }
 

@@ -153,6 +153,15 @@ pub fn convert(
         .collect()
 }
 
+/// The SI unit of a form's motion quantity: `m`, `m/s` or `m/s^2`.
+pub fn si_motion_unit(form: FrfForm) -> &'static str {
+    match form {
+        FrfForm::Receptance => "m",
+        FrfForm::Mobility => "m/s",
+        FrfForm::Accelerance => "m/s^2",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,10 +10,10 @@ use std::fmt::Write as _;
 
 use num_complex::Complex64;
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::FrfError;
-use super::form::{FrfForm, form_name, frf_unit, parse_form};
+use super::form::{FrfForm, convert, form_name, frf_unit, motion_unit, parse_form, si_motion_unit};
 use crate::Warning;
 
 /// Which estimator a result's primary FRF is.
@@ -212,6 +212,53 @@ impl FrfResult {
         self.averages > 1
     }
 
+    /// The FRFs in another form: every output's H1 and H2 multiplied by (j w)^k (see
+    /// [`super::form::convert`]) and by its unit's factor to SI, so the result is in `m`, `m/s`
+    /// or `m/s^2` per input unit, and each output's `unit`, `form` and `frf_unit` say so.
+    /// Coherence and random error do not change (a known factor cancels in them). Outputs
+    /// already in that form are left as they are (in their own unit). At 0 Hz a division by
+    /// j w has no finite answer: NaN there. An output whose unit is not a motion unit is an
+    /// error (its form is unknown).
+    ///
+    /// ```
+    /// use modalkit::frf::{FrfForm, FrfResult};
+    /// let r = FrfResult::example(); // accelerance, (m/s^2)/N, lines 0 and 0.5 Hz
+    /// let x = r.to_form(FrfForm::Receptance).unwrap();
+    /// let w = 2.0 * std::f64::consts::PI * 0.5;
+    /// assert_eq!(x.outputs[0].frf_unit, "m/N");
+    /// assert!((x.outputs[0].h1[1] - r.outputs[0].h1[1] / -(w * w)).norm() < 1e-15);
+    /// ```
+    pub fn to_form(&self, to: FrfForm) -> Result<FrfResult, FrfError> {
+        let mut out = self.clone();
+        for o in &mut out.outputs {
+            let unit = motion_unit(&o.unit);
+            let Some(from) = o.form.or(unit.form) else {
+                return Err(FrfError::BadSetting(format!(
+                    "cannot convert output '{}' to {}: its unit '{}' is not a motion unit \
+                     (m, mm, m/s, mm/s, m/s^2, g, ...), so its form is unknown",
+                    o.name,
+                    form_name(Some(to)),
+                    o.unit
+                )));
+            };
+            if from == to {
+                continue;
+            }
+            let scale = |h: &[Complex64]| -> Vec<Complex64> {
+                convert(h, &self.frequency_hz, from, to)
+                    .into_iter()
+                    .map(|v| v * unit.to_si)
+                    .collect()
+            };
+            o.h1 = scale(&o.h1);
+            o.h2 = scale(&o.h2);
+            o.form = Some(to);
+            o.unit = si_motion_unit(to).to_string();
+            o.frf_unit = frf_unit(&o.unit, &self.input_unit);
+        }
+        Ok(out)
+    }
+
     /// The output named `name` (case-insensitive).
     pub fn output(&self, name: &str) -> Option<&OutputFrf> {
         self.outputs
@@ -220,43 +267,49 @@ impl FrfResult {
     }
 
     /// The JSON fields `modalkit frf --json` prints (cli.md): `frequency_hz`, `frf`,
-    /// `averages`, `hits`, plus `input`, `estimator`, `excitation`, `df_hz`,
+    /// `averages`, `hits`, plus `input_channel` (name and unit of the force channel), `estimator`, `excitation`, `df_hz`,
     /// `coherence_informative`, `exponential_window`. NaN becomes null.
     pub fn to_json(&self) -> Value {
-        let outputs: Vec<Value> = self
-            .outputs
-            .iter()
-            .map(|o| {
-                json!({
-                    "output": o.name,
-                    "unit": o.frf_unit,
-                    "output_unit": o.unit,
-                    "form": form_name(o.form),
-                    "h1": complex_json(&o.h1),
-                    "h2": complex_json(&o.h2),
-                    "coherence": o.coherence,
-                    "random_error": o.random_error,
+        serde_json::to_value(self.json_fields()).unwrap_or(Value::Null)
+    }
+
+    /// The fields of [`FrfResult::to_json`] as a borrowed, serializable view: written with
+    /// `serde_json::to_writer` it streams the arrays without building a `Value` tree first.
+    pub fn json_fields(&self) -> impl Serialize + '_ {
+        JsonFields {
+            frequency_hz: &self.frequency_hz,
+            df_hz: self.df_hz(),
+            input_channel: JsonInput {
+                name: &self.input_name,
+                unit: &self.input_unit,
+            },
+            estimator: self.settings.estimator.name(),
+            excitation: self.settings.excitation.name(),
+            frf: self
+                .outputs
+                .iter()
+                .map(|o| JsonOutput {
+                    output: &o.name,
+                    unit: &o.frf_unit,
+                    output_unit: &o.unit,
+                    form: form_name(o.form),
+                    h1: ComplexJson(&o.h1),
+                    h2: ComplexJson(&o.h2),
+                    coherence: &o.coherence,
+                    random_error: o.random_error.as_deref(),
                 })
-            })
-            .collect();
-        json!({
-            "frequency_hz": self.frequency_hz,
-            "df_hz": self.df_hz(),
-            "input": {"name": self.input_name, "unit": self.input_unit},
-            "estimator": self.settings.estimator.name(),
-            "excitation": self.settings.excitation.name(),
-            "frf": outputs,
-            "averages": self.averages,
-            "coherence_informative": self.coherence_informative(),
-            "hits": self.hits,
-            "hits_accepted": self.hits.iter().filter(|h| h.accepted).count(),
-            "exponential_window": self.settings.exponential.map(|e| json!({
-                "end_value": e.end_value,
-                "tau_s": e.tau_s,
-                "added_decay_rate_per_s": e.added_decay_rate_per_s(),
-                "damping_correction": "zeta_true = zeta_measured - 1 / (tau_s * 2 pi f_n)",
-            })),
-        })
+                .collect(),
+            averages: self.averages,
+            coherence_informative: self.coherence_informative(),
+            hits: &self.hits,
+            hits_accepted: self.hits.iter().filter(|h| h.accepted).count(),
+            exponential_window: self.settings.exponential.map(|e| JsonExponential {
+                end_value: e.end_value,
+                tau_s: e.tau_s,
+                added_decay_rate_per_s: e.added_decay_rate_per_s(),
+                damping_correction: "zeta_true = zeta_measured - 1 / (tau_s * 2 pi f_n)",
+            }),
+        }
     }
 
     /// The CSV text `modalkit frf --out` writes; see the module docs for the layout.
@@ -311,8 +364,28 @@ impl FrfResult {
         }
         out.push_str(&header.join(","));
         out.push('\n');
-        for (i, f) in self.frequency_hz.iter().enumerate() {
-            let _ = write!(out, "{f:e}");
+        // The rows, formatted on a few threads (each a contiguous block of lines).
+        let rows = self.frequency_hz.len();
+        let threads = super::parallel::thread_count(None, rows.div_ceil(CSV_ROWS_PER_THREAD));
+        let blocks =
+            super::parallel::run(super::parallel::split(rows, threads), |r| self.csv_rows(r));
+        let mut bytes = out.into_bytes();
+        bytes.reserve(blocks.iter().map(Vec::len).sum());
+        for b in blocks {
+            bytes.extend_from_slice(&b);
+        }
+        // Only ASCII was written.
+        String::from_utf8(bytes).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into())
+    }
+
+    /// CSV lines `rows` of the table.
+    fn csv_rows(&self, rows: std::ops::Range<usize>) -> Vec<u8> {
+        let per_row = 1 + self.outputs.len() * COLUMNS.len();
+        let mut out = Vec::with_capacity(rows.len() * per_row * CSV_BYTES_PER_NUMBER);
+        let mut fmt = ryu::Buffer::new();
+        for i in rows {
+            let f = self.frequency_hz.get(i).copied().unwrap_or(f64::NAN);
+            push_exp(&mut out, &mut fmt, f);
             for o in &self.outputs {
                 let h1 = o.h1.get(i).copied().unwrap_or_default();
                 let h2 = o.h2.get(i).copied().unwrap_or_default();
@@ -322,13 +395,12 @@ impl FrfResult {
                     .as_ref()
                     .and_then(|v| v.get(i).copied())
                     .unwrap_or(f64::NAN);
-                let _ = write!(
-                    out,
-                    ",{:e},{:e},{:e},{:e},{g:e},{e:e}",
-                    h1.re, h1.im, h2.re, h2.im
-                );
+                for v in [h1.re, h1.im, h2.re, h2.im, g, e] {
+                    out.push(b',');
+                    push_exp(&mut out, &mut fmt, v);
+                }
             }
-            out.push('\n');
+            out.push(b'\n');
         }
         out
     }
@@ -541,6 +613,94 @@ impl FrfResult {
     }
 }
 
+/// Rows of the CSV a thread formats at least (fewer are not worth a thread).
+const CSV_ROWS_PER_THREAD: usize = 4096;
+
+/// Typical length of a number in the CSV with its comma (shortest round-trip digits in
+/// exponent form, e.g. `-1.2345678901234567e-5,`), for reserving the output.
+const CSV_BYTES_PER_NUMBER: usize = 24;
+
+/// Longest text ryu writes for an f64 (`-2.2250738585072014e-308` is 24 bytes).
+const RYU_MAX_LEN: usize = 24;
+
+/// Appends `v` as Rust's `{:e}` formats it (the shortest digits that read back to the same
+/// value, in exponent form: `1.25e-3`, `0e0`, `NaN`, `-inf`), from the digits ryu finds, several
+/// times faster. Where two shortest texts are equally near the value, ryu may round the last
+/// digit the other way; both read back exactly.
+fn push_exp(out: &mut Vec<u8>, fmt: &mut ryu::Buffer, v: f64) {
+    if v.is_nan() {
+        out.extend_from_slice(b"NaN");
+        return;
+    }
+    if v.is_infinite() {
+        out.extend_from_slice(if v > 0.0 { b"inf" } else { b"-inf" });
+        return;
+    }
+    if v.is_sign_negative() {
+        out.push(b'-');
+    }
+    if v == 0.0 {
+        out.extend_from_slice(b"0e0");
+        return;
+    }
+    // ryu writes `ddd.ddd`, `0.000ddd` or `d.ddde-7` / `de16`: take its significant digits
+    // and the decimal exponent of the first one.
+    let text = fmt.format_finite(v.abs()).as_bytes();
+    let mut digits = [0u8; RYU_MAX_LEN];
+    let mut n = 0usize;
+    // Digits seen, digits before the point, position of the first significant digit.
+    let (mut pos, mut point, mut first) = (0i32, None, None);
+    let mut exp10 = 0i32;
+    let mut k = 0;
+    while let Some(&c) = text.get(k) {
+        k += 1;
+        match c {
+            b'.' => point = Some(pos),
+            b'e' => {
+                let (neg, rest) = match text.get(k..) {
+                    Some([b'-', rest @ ..]) => (true, rest),
+                    Some(rest) => (false, rest),
+                    None => (false, &[][..]),
+                };
+                let e = rest
+                    .iter()
+                    .fold(0i32, |e, d| 10 * e + i32::from(d.wrapping_sub(b'0')));
+                exp10 = if neg { -e } else { e };
+                break;
+            }
+            b'0' if first.is_none() => pos += 1,
+            _ => {
+                first.get_or_insert(pos);
+                if let Some(d) = digits.get_mut(n) {
+                    *d = c;
+                    n += 1;
+                }
+                pos += 1;
+            }
+        }
+    }
+    while n > 1 && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    let exponent = exp10 + point.unwrap_or(pos) - 1 - first.unwrap_or(0);
+    out.push(digits[0]);
+    if n > 1 {
+        out.push(b'.');
+        out.extend_from_slice(&digits[1..n]);
+    }
+    out.push(b'e');
+    if exponent < 0 {
+        out.push(b'-');
+    }
+    // Exponents of f64 lie within +-324: at most three digits.
+    let e = exponent.unsigned_abs();
+    for (place, always) in [(100, false), (10, false), (1, true)] {
+        if always || e >= place {
+            out.push(b'0' + (e / place % 10) as u8);
+        }
+    }
+}
+
 /// Per-output CSV columns, in order.
 const COLUMNS: [&str; 6] = [
     "h1_re",
@@ -551,11 +711,65 @@ const COLUMNS: [&str; 6] = [
     "random_error",
 ];
 
-fn complex_json(h: &[Complex64]) -> Value {
-    json!({
-        "re": h.iter().map(|c| c.re).collect::<Vec<_>>(),
-        "im": h.iter().map(|c| c.im).collect::<Vec<_>>(),
-    })
+#[derive(Serialize)]
+struct JsonFields<'a> {
+    frequency_hz: &'a [f64],
+    df_hz: f64,
+    /// The force channel (`input` is the envelope's: the files read).
+    input_channel: JsonInput<'a>,
+    estimator: &'static str,
+    excitation: &'static str,
+    frf: Vec<JsonOutput<'a>>,
+    averages: usize,
+    coherence_informative: bool,
+    hits: &'a [HitRecord],
+    hits_accepted: usize,
+    exponential_window: Option<JsonExponential>,
+}
+
+#[derive(Serialize)]
+struct JsonInput<'a> {
+    name: &'a str,
+    unit: &'a str,
+}
+
+#[derive(Serialize)]
+struct JsonOutput<'a> {
+    output: &'a str,
+    unit: &'a str,
+    output_unit: &'a str,
+    form: &'static str,
+    h1: ComplexJson<'a>,
+    h2: ComplexJson<'a>,
+    coherence: &'a [f64],
+    random_error: Option<&'a [f64]>,
+}
+
+#[derive(Serialize)]
+struct JsonExponential {
+    end_value: f64,
+    tau_s: f64,
+    added_decay_rate_per_s: f64,
+    damping_correction: &'static str,
+}
+
+/// A complex array as `{"re": [...], "im": [...]}`.
+struct ComplexJson<'a>(&'a [Complex64]);
+
+impl Serialize for ComplexJson<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        struct Part<'a>(&'a [Complex64], fn(&Complex64) -> f64);
+        impl Serialize for Part<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.collect_seq(self.0.iter().map(self.1))
+            }
+        }
+        let mut st = s.serialize_struct("Complex", 2)?;
+        st.serialize_field("re", &Part(self.0, |c| c.re))?;
+        st.serialize_field("im", &Part(self.0, |c| c.im))?;
+        st.end()
+    }
 }
 
 #[cfg(test)]
@@ -576,6 +790,66 @@ mod tests {
         one.outputs[0].random_error = None;
         one.averages = 1;
         assert_eq!(FrfResult::from_csv(&one.to_csv()).unwrap(), one);
+    }
+
+    #[test]
+    fn csv_numbers_are_written_as_rust_formats_them() {
+        let mut fmt = ryu::Buffer::new();
+        let text = |fmt: &mut ryu::Buffer, v: f64| {
+            let mut out = Vec::new();
+            push_exp(&mut out, fmt, v);
+            String::from_utf8(out).unwrap()
+        };
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            1234.5,
+            1e16,
+            1.5e16,
+            1e-7,
+            -2.5e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            0.1 + 0.2,
+            1.0 / 3.0,
+            123456789.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut x = 0.123_456_789_012_345_67f64;
+        for _ in 0..200 {
+            values.push(x);
+            x *= -7.77;
+        }
+        for v in values {
+            assert_eq!(text(&mut fmt, v), format!("{v:e}"), "{v:?}");
+        }
+        // Arbitrary bit patterns (all exponents, all digit counts): the same number of digits
+        // as `{:e}` and the same value read back. (Where two shortest texts are equally near,
+        // ryu and Rust may round the last digit differently; both read back exactly.)
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..5000 {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let v = f64::from_bits(state);
+            let (ours, rust) = (text(&mut fmt, v), format!("{v:e}"));
+            if v.is_nan() {
+                assert_eq!(ours, "NaN");
+                continue;
+            }
+            assert_eq!(
+                ours.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{ours}"
+            );
+            assert_eq!(ours.len(), rust.len(), "{ours} vs {rust}");
+        }
     }
 
     #[test]
