@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Times `modalkit psd` against scipy.signal.welch on the same float32 WAV, end to end (process
-# start to exit, reading included), and records peak memory (max RSS from /usr/bin/time -v).
+# start to exit, reading included), and records peak memory (max RSS of the process).
 #
 #   benches/scipy/psd_vs_scipy.sh [REPEATS]      (default 5; run from the repository root)
 #
@@ -22,26 +22,19 @@ for spec in "s22:4194304:1" "s25:33554432:1" "c4:8388608:4" "c1:8388608:1"; do
   [ -f "$DIR/$name.wav" ] || "$PY" "$HELPER" gen "$DIR/$name.wav" "$n" "$ch"
 done
 
-# One timed run: prints "wall_s cpu_s max_rss_kib" (cpu = user + system time).
-timed() {
-  local log; log=$(mktemp)
-  /usr/bin/time -v "$@" >/dev/null 2>"$log" || { cat "$log" >&2; exit 1; }
-  local wall cpu rss
-  wall=$(grep "Elapsed (wall clock)" "$log" | awk '{print $NF}' | awk -F: '{ if (NF==3) print $1*3600+$2*60+$3; else print $1*60+$2 }')
-  cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {print s}' "$log")
-  rss=$(grep "Maximum resident set size" "$log" | awk '{print $NF}')
-  rm -f "$log"
-  echo "$wall $cpu $rss"
-}
+# One timed run: prints "wall_s cpu_s max_rss_kib" (cpu = user + system time of the process;
+# wall from perf_counter around fork and wait, peak RSS from wait4's rusage, as
+# /usr/bin/time -v reports them but with sub-millisecond wall and CPU resolution).
+timed() { "$PY" "$HELPER" time "$@"; }
 
 # min and median of a list of numbers on stdin.
-minmed() { sort -g | awk '{a[NR]=$1} END {m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.3f %.3f", a[1], m}'; }
+minmed() { sort -g | awk '{a[NR]=$1} END {m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.4f %.4f", a[1], m}'; }
 
 # REPEATS runs: prints "wall_min wall_median cpu_min cpu_median max_rss_mib".
 series() {
   local walls=() cpus=() rss=0
   for _ in $(seq "$REPEATS"); do
-    read -r w c r < <(timed "$@")
+    read -r w c r < <(timed "$@") || exit 1
     walls+=("$w"); cpus+=("$c"); [ "$r" -gt "$rss" ] && rss=$r
   done
   echo "$(printf '%s\n' "${walls[@]}" | minmed) $(printf '%s\n' "${cpus[@]}" | minmed) $(awk -v r="$rss" 'BEGIN {printf "%.1f", r/1024}')"
