@@ -80,6 +80,18 @@ fn bench_streaming_blocks(c: &mut Criterion) {
             })
         });
     }
+    // The same stream with the segments transformed on 2 threads (as `modalkit psd` does).
+    g.bench_function("block_65536_threads_2", |b| {
+        b.iter(|| {
+            let mut a = WelchAnalyzer::new(51200.0, 1, &cfg)
+                .unwrap()
+                .with_threads(2);
+            for chunk in x.chunks(65536) {
+                a.push(black_box(chunk)).unwrap();
+            }
+            a.finish().unwrap()
+        })
+    });
     g.finish();
 }
 
