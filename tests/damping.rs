@@ -88,7 +88,7 @@ fn hilbert_matches_scipy_for_even_and_odd_lengths() {
 // ---------------------------------------------------------------------------------------------
 // Decay analysis against synthesized decays (model::synth closed-form free responses).
 
-use modalkit::damping::decay::DecayAnalysis;
+use modalkit::damping::decay::{DecayAnalysis, Estimate};
 use modalkit::damping::{
     DampingError, DecayConfig, analyse_decay, damping_coefficient, zeta_from_log_decrement,
 };
@@ -205,21 +205,22 @@ fn check(r: &DecayAnalysis, zeta: f64) -> (f64, bool) {
     )
 }
 
-#[test]
-fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
-    // f_n from 1 Hz to 0.2 fs (5 samples per cycle), zeta 0.0005 to 0.2, SNR 60 to 20 dB, a DC
-    // offset of half the amplitude and a drift of 0.2 over the record, three seeds per cell.
+/// The grid: f_n from 1 Hz to 0.2 fs (5 samples per cycle) at fs = 200 Hz, zeta 0.0005 to
+/// 0.2, SNR 60 to 20 dB, a DC offset of half the amplitude and a drift of 0.2 over the record;
+/// the records are long enough to decay by 60 dB, between 20 and 300 cycles. Asserts 5 % at
+/// 40 dB and above (10 % at 30 dB and 20 % at 20 dB as guards; refusals allowed below 40 dB);
+/// returns the worst relative error per SNR level and the interval coverage.
+fn grid(seeds: &[u64]) -> ([f64; 4], usize, usize) {
     let fs = 200.0;
-    let seeds = [5, 6, 7];
     let mut worst = [0.0f64; 4];
+    let (mut covered, mut analysed, mut time_fits) = (0, 0, 0);
     let snrs = [60.0, 40.0, 30.0, 20.0];
     for &f_n in &[1.0, 10.0, 0.2 * fs] {
         for &zeta in &[0.0005, 0.005, 0.05, 0.2] {
             for (level, &snr) in snrs.iter().enumerate() {
-                // Long enough to decay by 60 dB, between 20 and 300 cycles.
                 let alpha = zeta * 2.0 * std::f64::consts::PI * f_n;
                 let duration = (1000f64.ln() / alpha).clamp(20.0 / f_n, 300.0 / f_n);
-                for &seed in &seeds {
+                for &seed in seeds {
                     let mut x = decay(f_n, zeta, 1.0, 0.3, fs, duration, noise_for(1.0, snr), seed);
                     add_offset_and_drift(&mut x, 0.5, 0.2);
                     let cell = format!("f_n {f_n} zeta {zeta} snr {snr} seed {seed}");
@@ -230,7 +231,10 @@ fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
                         Err(DampingError::TooFewPeaks { .. }) if snr < 40.0 => continue,
                         Err(e) => panic!("{cell}: {e}"),
                     };
-                    let (err, _) = check(&r, zeta);
+                    let (err, inside) = check(&r, zeta);
+                    analysed += 1;
+                    covered += usize::from(inside);
+                    time_fits += usize::from(r.estimate == Estimate::TimeDomainFit);
                     // The criterion at 40 dB and above; below it, a guard against gross errors.
                     let tol = match snr {
                         s if s >= 40.0 => 0.05,
@@ -248,8 +252,27 @@ fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
             }
         }
     }
-    eprintln!("worst relative error of zeta at {snrs:?} dB: {worst:?}");
+    eprintln!(
+        "worst relative error of zeta at {snrs:?} dB: {worst:?}; 95 % interval held the truth \
+         in {covered} of {analysed} records; zeta from the time-domain fit in {time_fits}"
+    );
+    (worst, covered, analysed)
+}
+
+#[test]
+fn grid_of_decays_with_offset_and_drift_within_5_percent_at_40_db_and_above() {
+    let (worst, _, _) = grid(&[5, 6, 7]);
     assert!(worst[0] > 0.0);
+}
+
+/// The longer run quoted in docs/damping.md (10 seeds per cell, about a minute):
+/// `cargo test --test damping -- --ignored --nocapture grid_ten_seeds`.
+#[test]
+#[ignore]
+fn grid_ten_seeds_per_cell() {
+    let (worst, covered, analysed) = grid(&(0..10).collect::<Vec<u64>>());
+    assert!(worst[1] < 0.05);
+    assert!(covered as f64 > 0.9 * analysed as f64);
 }
 
 #[test]

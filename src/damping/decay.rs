@@ -33,7 +33,7 @@ use super::logdec::{LogDecrementFit, MIN_PEAKS, NPeakDecrement, fit_peaks, n_pea
 use super::peaks::{
     Peak, SpectralMode, decay_spectrum, detect_peaks, mode_search_spectrum, modes_in_spectrum,
 };
-use super::timefit::{DecaySineFit, TimeFitConfig, fit_decaying_sinusoid};
+use super::timefit::{DecaySineFit, DecayingPhasor, TimeFitConfig, fit_decaying_sinusoid};
 use super::{DampingError, ExponentialWindowCorrection, remove_exponential_window};
 
 /// A peak is usable while it is at least this many of its own noise standard deviations
@@ -403,18 +403,15 @@ fn baseline_fit(
     let mut aty = Vector4::<f64>::zeros();
     let mut yy = 0.0;
     let mut count = 0usize;
-    let basis = |i: usize| -> Vector4<f64> {
+    let stride = stride.max(1);
+    let phasor = DecayingPhasor::new(alpha, omega, stride as f64 / fs);
+    for (i, (ec, es)) in (i0..i1).step_by(stride).zip(phasor) {
         let t = (i - i0) as f64 / fs;
-        let e = (-alpha * t).exp();
-        let (s, c) = (omega * t).sin_cos();
-        if with_baseline {
-            Vector4::new(1.0, t / dur, e * c, e * s)
+        let b = if with_baseline {
+            Vector4::new(1.0, t / dur, ec, es)
         } else {
-            Vector4::new(0.0, 0.0, e * c, e * s)
-        }
-    };
-    for i in (i0..i1).step_by(stride.max(1)) {
-        let b = basis(i);
+            Vector4::new(0.0, 0.0, ec, es)
+        };
         ata += b * b.transpose();
         aty += b * y[i];
         yy += y[i] * y[i];
@@ -445,15 +442,16 @@ fn refine_baseline(
     omega: f64,
     with_baseline: bool,
 ) -> Option<(f64, f64, f64, f64, f64)> {
-    // Keep the least-squares cost bounded on long records (at least 8 samples per cycle).
-    const MAX_FIT_SAMPLES: usize = 200_000;
+    // The search evaluates the cost about 120 times: on every stride-th sample, keeping at
+    // least this many samples per cycle (the sinusoid stays well resolved, the noise white).
+    const SEARCH_SAMPLES_PER_CYCLE: f64 = 16.0;
     const SEARCH_FACTOR: f64 = 2.0;
     const ITERATIONS: usize = 40;
     if !(alpha > 0.0 && omega > 0.0) {
         return None;
     }
     let per_cycle = fs * 2.0 * std::f64::consts::PI / omega;
-    let stride = ((i1 - i0) / MAX_FIT_SAMPLES).clamp(1, ((per_cycle / 8.0) as usize).max(1));
+    let stride = ((per_cycle / SEARCH_SAMPLES_PER_CYCLE) as usize).max(1);
     let cost = |a: f64, w: f64| {
         baseline_fit(y, fs, i0, i1, stride, a, w, with_baseline).map_or(f64::INFINITY, |r| r.2)
     };

@@ -105,8 +105,12 @@ fn spectrum(x: &[f64], fs: f64, end_taper: bool) -> Result<DecaySpectrum, Dampin
     }
     let psd = welch(x, fs, &cfg).map_err(|e| DampingError::BadInput(e.to_string()))?;
     let mut sorted = psd.values.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median_level = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    let mid = sorted.len() / 2;
+    let median_level = if sorted.is_empty() {
+        0.0
+    } else {
+        *sorted.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
     Ok(DecaySpectrum {
         frequency_hz: psd.frequency_hz,
         values: psd.values,

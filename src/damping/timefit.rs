@@ -95,6 +95,62 @@ pub struct DecaySineFit {
     pub iterations: usize,
 }
 
+/// e^(-alpha t_k) (cos w t_k, sin w t_k) for t_k = k dt, k = 0, 1, ..., by complex
+/// multiplication (one rotation per sample instead of an exp and a sin_cos), recomputed
+/// exactly every [`PHASOR_ANCHOR`] samples so rounding cannot accumulate.
+pub(crate) struct DecayingPhasor {
+    alpha: f64,
+    omega: f64,
+    dt: f64,
+    k: usize,
+    re: f64,
+    im: f64,
+    step_re: f64,
+    step_im: f64,
+}
+
+/// Samples between exact recomputations of [`DecayingPhasor`] (rounding then stays near
+/// 1e-13 relative).
+const PHASOR_ANCHOR: usize = 256;
+
+impl DecayingPhasor {
+    pub(crate) fn new(alpha: f64, omega: f64, dt: f64) -> Self {
+        let e = (-alpha * dt).exp();
+        let (s, c) = (omega * dt).sin_cos();
+        DecayingPhasor {
+            alpha,
+            omega,
+            dt,
+            k: 0,
+            re: 1.0,
+            im: 0.0,
+            step_re: e * c,
+            step_im: e * s,
+        }
+    }
+}
+
+impl Iterator for DecayingPhasor {
+    /// (e^(-alpha t) cos w t, e^(-alpha t) sin w t).
+    type Item = (f64, f64);
+
+    fn next(&mut self) -> Option<(f64, f64)> {
+        if self.k.is_multiple_of(PHASOR_ANCHOR) {
+            let t = self.k as f64 * self.dt;
+            let e = (-self.alpha * t).exp();
+            let (s, c) = (self.omega * t).sin_cos();
+            self.re = e * c;
+            self.im = e * s;
+        }
+        let out = (self.re, self.im);
+        let re = self.re * self.step_re - self.im * self.step_im;
+        self.im = self.re * self.step_im + self.im * self.step_re;
+        self.re = re;
+        self.k += 1;
+        Some(out)
+    }
+}
+
 /// Sums over the window for the current parameters: J'J, J'r and r'r.
 struct Normal {
     jtj: DMatrix<f64>,
@@ -112,16 +168,14 @@ fn normal(y: &[f64], fs: f64, p: &[f64], with_baseline: bool) -> Normal {
     let mut jtr = DVector::<f64>::zeros(np);
     let mut rss = 0.0;
     let mut j = [0.0f64; 6];
-    for (k, &yk) in y.iter().enumerate() {
+    let phasor = DecayingPhasor::new(p[2], p[3], 1.0 / fs);
+    for (k, (&yk, (ec, es))) in y.iter().zip(phasor).enumerate() {
         let t = k as f64 / fs;
-        let e = (-p[2] * t).exp();
-        let (s, c) = (p[3] * t).sin_cos();
-        let osc = p[0] * c + p[1] * s;
-        let mut m = e * osc;
-        j[0] = e * c;
-        j[1] = e * s;
-        j[2] = -t * e * osc;
-        j[3] = t * e * (p[1] * c - p[0] * s);
+        let mut m = p[0] * ec + p[1] * es;
+        j[0] = ec;
+        j[1] = es;
+        j[2] = -t * m;
+        j[3] = t * (p[1] * ec - p[0] * es);
         if with_baseline {
             let tau = t / dur;
             m += p[4] + p[5] * tau;
@@ -317,6 +371,26 @@ pub fn fit_decaying_sinusoid(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn decaying_phasor_matches_exp_and_sin_cos_over_a_long_run() {
+        let (alpha, omega, dt) = (0.3, 2.0 * std::f64::consts::PI * 23.4, 1e-4);
+        for (k, (c, s)) in DecayingPhasor::new(alpha, omega, dt)
+            .take(1_000_000)
+            .enumerate()
+        {
+            if k % 997 == 0 {
+                let t = k as f64 * dt;
+                let e = (-alpha * t).exp();
+                let (es, ec) = ((omega * t).sin() * e, (omega * t).cos() * e);
+                // The reference itself rounds the phase w t (about 1e-12 rad at 5000 rad).
+                assert!(
+                    (c - ec).abs() < 1e-11 * e && (s - es).abs() < 1e-11 * e,
+                    "k {k}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn recovers_a_clean_decay_without_baseline_and_refuses_bad_starts() {
