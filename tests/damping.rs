@@ -430,6 +430,29 @@ fn exponential_window_damping_is_removed_and_stated() {
 }
 
 #[test]
+fn a_drifting_frequency_falls_back_to_the_ln_peak_fit_and_says_so() {
+    // A viscous envelope (zeta w_n = 0.5 1/s) under a frequency that drifts from 40 Hz by 1 %
+    // over the record (as a warming structure's might): one constant-frequency sinusoid no
+    // longer fits the samples, but the peaks still fall on the envelope.
+    let fs = 1000.0;
+    let (f0, alpha, drift_hz_per_s) = (40.0, 0.5, 0.05);
+    let x: Vec<f64> = (0..8000)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let phase = 2.0 * std::f64::consts::PI * (f0 * t + 0.5 * drift_hz_per_s * t * t);
+            (-alpha * t).exp() * phase.cos()
+        })
+        .collect();
+    let r = analyse_decay(&x, fs, &DecayConfig::default()).unwrap();
+    assert_eq!(r.estimate, Estimate::LogDecrementFit);
+    assert!(r.warnings.iter().any(|w| w.code == "estimates-disagree"));
+    assert!(r.method.starts_with("log decrement"), "{}", r.method);
+    // The ln|peak| fit's decay rate is the envelope's.
+    assert!((r.fit.decay_rate_per_s - alpha).abs() / alpha < 0.01);
+    assert_eq!(r.zeta, r.fit.zeta);
+}
+
+#[test]
 fn amplitude_dependent_damping_is_reported() {
     // Envelope decays at alpha1 for 3 s, then at 3 alpha1 (damping that grows at small
     // amplitude), 40 Hz, high SNR.

@@ -63,6 +63,8 @@ const MIN_SAMPLES: usize = 16;
 /// they differ by more than this many combined 95 % half-widths (about 4 standard errors) the
 /// record is not the model both assume, and the more robust ln|peak| fit is reported.
 const ESTIMATES_AGREE_HALF_WIDTHS: f64 = 2.0;
+/// Below this relative difference the two estimates agree whatever their intervals say.
+const AGREE_RELATIVE_FLOOR: f64 = 1e-9;
 /// The time-domain fit uses at most this many samples after the last usable peak, beyond
 /// TIME_FIT_TAIL_DECAY_TIMES decay times (only noise there; bounded cost on long records).
 const TIME_FIT_MAX_TAIL_SAMPLES: usize = 1 << 20;
@@ -861,7 +863,10 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
     let primary = match time_fit {
         Ok(t) => {
             let half = |c: [f64; 2]| 0.5 * (c[1] - c[0]);
-            let spread = half(t.zeta_ci95).hypot(half(fit.zeta_ci95));
+            // (Floored at rounding level: noise-free records have near-zero intervals.)
+            let spread = half(t.zeta_ci95)
+                .hypot(half(fit.zeta_ci95))
+                .max(AGREE_RELATIVE_FLOOR * fit.zeta);
             if (t.zeta - fit.zeta).abs() > ESTIMATES_AGREE_HALF_WIDTHS * spread {
                 warnings.push(Warning::new(
                     "estimates-disagree",
