@@ -548,8 +548,13 @@ fn example_report_finds_the_true_modes_and_damping() {
     assert_eq!(report["command"], "report");
     assert_eq!(report["input"].as_array().unwrap().len(), 2);
 
-    // Modes of the 3-DOF chain: frequencies within 0.5 %, damping within 15 % (half-power on
-    // 0.5 Hz lines, four averaged hits with noise).
+    // Modes of the 3-DOF chain: frequencies within 0.5 %. Damping: the FRF has 0.375 Hz lines
+    // (2729-sample frames), so the half-power bands (0.77, 1.30, 1.22 Hz wide) hold 2, 4 and 3
+    // lines, and interpolating their edges linearly between lines widens them: the exact
+    // (noise-free) FRF at the same lines and reference outputs gives +12.9 %, +5.7 % and
+    // +4.2 % by the same method, the measured FRF +12.8 %, +5.6 % and +4.1 %. The SDOF fit of
+    // the complex FRF is within 0.1 %. The summary's zeta is the fit where the half-power band
+    // holds fewer than 3 lines (mode 1), else half-power.
     let true_modes = truth["hammer_3dof.csv"]["truth"]["modes"]
         .as_array()
         .unwrap();
@@ -563,10 +568,58 @@ fn example_report_finds_the_true_modes_and_damping() {
             m["frequency_hz"].as_f64().unwrap(),
             t["natural_frequency_hz"].as_f64().unwrap(),
         );
-        let (z, z_true) = (m["zeta"].as_f64().unwrap(), t["zeta"].as_f64().unwrap());
+        let z_true = t["zeta"].as_f64().unwrap();
+        let z = |k: &str| m[k].as_f64().unwrap();
         assert!((f - f_true).abs() < 0.005 * f_true, "f {f} vs {f_true}");
-        assert!((z - z_true).abs() < 0.15 * z_true, "zeta {z} vs {z_true}");
+        let z_hp = z("zeta");
+        assert!(
+            z_hp > z_true && z_hp < 1.13 * z_true,
+            "half-power zeta {z_hp} vs {z_true}"
+        );
+        assert!(
+            (z("zeta_fit") - z_true).abs() < 0.01 * z_true,
+            "fit zeta {} vs {z_true}",
+            z("zeta_fit")
+        );
+        assert!(
+            (z("zeta_summary") - z_true).abs() < 0.06 * z_true,
+            "summary zeta {} vs {z_true}",
+            z("zeta_summary")
+        );
     }
+    let from: Vec<&str> = modes
+        .iter()
+        .map(|m| m["zeta_summary_method"].as_str().unwrap())
+        .collect();
+    assert_eq!(from, ["sdof-fit", "half-power", "half-power"]);
+    assert!(
+        modes[0]["zeta_summary_why"]
+            .as_str()
+            .unwrap()
+            .contains("only 2 line(s)")
+    );
+    // The hammer excites up to about 170 Hz, far above the highest mode (61 Hz): the FRF
+    // step's hit-bandwidth warning is a note here, saying why, not a warning.
+    let codes = |k: &str| -> Vec<String> {
+        report[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["code"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert!(!codes("warnings").contains(&"hit-bandwidth".to_string()));
+    assert_eq!(codes("notes"), ["hit-bandwidth"]);
+    assert!(
+        report["notes"][0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("every picked mode lies below that (the highest at 61.2")
+    );
+    // The half-power warning of mode 1 reaches the report's list, naming the mode.
+    assert!(report["warnings"].as_array().unwrap().iter().any(|w| {
+        w["code"] == "half-power-few-lines" && w["message"].as_str().unwrap().starts_with("mode 1")
+    }));
     // The hit log: five hits, the double hit (the third) rejected with its reason.
     let hits = report["frf"]["hits"].as_array().unwrap();
     assert_eq!(hits.len(), 5);

@@ -427,14 +427,26 @@ fn summary_text(built: &report::Built, dir: &Path) -> String {
         .and_then(|m| m.get("modes"))
         .and_then(|m| m.as_array())
     {
-        lines.push(format!("  {:>14} {:>10}", "f_n [Hz]", "zeta"));
+        lines.push(format!(
+            "  {:>14} {:>10} {:<11} {:>17} {:>15}",
+            "f_n [Hz]", "zeta", "zeta from", "zeta (half-power)", "zeta (SDOF fit)"
+        ));
         for m in modes {
             let f = m
                 .get("frequency_hz")
                 .and_then(|v| v.as_f64())
                 .unwrap_or(f64::NAN);
-            let z = m.get("zeta").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            lines.push(format!("  {f:>14.3} {z:>10.5}"));
+            let num = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            let from = m
+                .get("zeta_summary_method")
+                .and_then(|v| v.as_str())
+                .unwrap_or("-");
+            lines.push(format!(
+                "  {f:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
+                num("zeta_summary"),
+                num("zeta"),
+                num("zeta_fit")
+            ));
         }
     }
     for rec in &r.recordings {

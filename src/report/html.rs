@@ -166,8 +166,10 @@ fn exact_table(out: &mut String, items: &[Value], cols: &[(&str, &str)]) {
 }
 
 /// Columns of the modes tables.
-const MODE_COLUMNS: [(&str, &str); 9] = [
+const MODE_COLUMNS: [(&str, &str); 11] = [
     ("frequency_hz", "f_n [Hz]"),
+    ("zeta_summary", "zeta"),
+    ("zeta_summary_method", "zeta from"),
     ("zeta", "zeta (half-power)"),
     ("zeta_fit", "zeta (SDOF fit)"),
     ("method", "f_n from"),
@@ -303,7 +305,27 @@ fn summary(out: &mut String, report: &Report) {
     out.push_str("<h3>Modes</h3>");
     match &report.modes {
         Section::Done(v) => match v.get("modes").and_then(Value::as_array) {
-            Some(modes) if !modes.is_empty() => exact_table(out, modes, &MODE_COLUMNS[..6]),
+            Some(modes) if !modes.is_empty() => {
+                exact_table(out, modes, &MODE_COLUMNS[..8]);
+                // Why the summary's zeta is the estimate it is, where it is not half-power.
+                let notes: Vec<String> = modes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| m["zeta_summary_method"] != "half-power")
+                    .filter_map(|(i, m)| {
+                        let why = m.get("zeta_summary_why")?.as_str()?;
+                        Some(format!("<li>mode {}: {}.</li>", i + 1, esc(why)))
+                    })
+                    .collect();
+                if !notes.is_empty() {
+                    let _ = write!(
+                        out,
+                        "<p class=\"muted\">zeta is the better-founded of the two estimates \
+                         (both are shown):</p><ul class=\"muted\">{}</ul>",
+                        notes.concat()
+                    );
+                }
+            }
             _ => out.push_str("<p>No modes were found.</p>"),
         },
         other => {
@@ -411,6 +433,20 @@ fn summary(out: &mut String, report: &Report) {
                 status_badge(sev),
                 esc(code),
                 esc(msg)
+            );
+        }
+        out.push_str("</ul>");
+    }
+    // Notes: worth knowing, not a problem for these results.
+    if !report.notes.is_empty() {
+        out.push_str("<h3>Notes</h3><ul class=\"warnings\">");
+        for n in &report.notes {
+            let _ = write!(
+                out,
+                "<li>{} <code>{}</code> {}</li>",
+                status_badge("info"),
+                esc(&n.code),
+                esc(&n.message)
             );
         }
         out.push_str("</ul>");

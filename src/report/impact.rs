@@ -196,6 +196,11 @@ pub fn modes_step(
                         if let Some(o) = v.as_object_mut() {
                             // `method` as cli.md names it: how f_n was found.
                             o.insert("method".into(), json!(mode.method.name()));
+                            if let Some(z) = summary_zeta(mode) {
+                                o.insert("zeta_summary".into(), json!(z.value));
+                                o.insert("zeta_summary_method".into(), json!(z.method));
+                                o.insert("zeta_summary_why".into(), json!(z.why));
+                            }
                         }
                         v
                     })
@@ -209,6 +214,21 @@ pub fn modes_step(
                 );
             }
             warnings.extend(m.warnings.iter().cloned());
+            // Each mode's own warnings (few lines in the half-power band, disagreeing
+            // estimates, ...) belong in the report's list too, saying which mode.
+            for (i, mode) in m.modes.iter().enumerate() {
+                warnings.extend(mode.warnings.iter().map(|w| {
+                    Warning::new(
+                        w.code.clone(),
+                        format!(
+                            "mode {} ({:.3} Hz): {}",
+                            i + 1,
+                            mode.frequency_hz,
+                            w.message
+                        ),
+                    )
+                }));
+            }
             (Section::Done(value), Some(m), warnings)
         }
         Err(e) => (
@@ -218,6 +238,65 @@ pub fn modes_step(
             None,
             warnings,
         ),
+    }
+}
+
+/// The damping a report's summary shows for a mode, which estimate it is, and why.
+pub struct SummaryZeta {
+    pub value: f64,
+    /// `half-power` or `sdof-fit`, as in the modes table's column names.
+    pub method: &'static str,
+    pub why: String,
+}
+
+/// Warnings of peak picking that say a single-mode fit does not describe the peak.
+const FIT_DOUBT_CODES: [&str; 2] = ["sdof-fit-poor", "possible-merged-modes"];
+
+/// The better-founded of a mode's two damping estimates: half-power, unless its band holds
+/// fewer than [`crate::damping::half_power::MIN_LINES_IN_BAND`] lines and a single-mode fit
+/// describes the peak. With so few lines, interpolating the half-power points linearly between
+/// lines widens the band (on the example's exact 3-DOF FRF at its 0.375 Hz spacing, +12.9% for
+/// the 19.2 Hz mode with 2 lines in the band), while the SDOF fit uses the complex FRF over the
+/// whole peak.
+pub fn summary_zeta(mode: &modal::Mode) -> Option<SummaryZeta> {
+    use crate::damping::half_power::MIN_LINES_IN_BAND;
+    let fit_doubted = mode
+        .warnings
+        .iter()
+        .any(|w| FIT_DOUBT_CODES.contains(&w.code.as_str()));
+    match (&mode.half_power, mode.zeta, mode.zeta_fit) {
+        (Some(hp), Some(z_hp), Some(z_fit))
+            if hp.lines_in_band < MIN_LINES_IN_BAND && !fit_doubted =>
+        {
+            Some(SummaryZeta {
+                value: z_fit,
+                method: "sdof-fit",
+                why: format!(
+                    "the half-power band holds only {} line(s) at df {:.4} Hz (fewer than \
+                     {MIN_LINES_IN_BAND}): interpolating its edges between so few lines biases \
+                     the half-power zeta ({z_hp:.5}); the SDOF fit uses the complex FRF over \
+                     the whole peak",
+                    hp.lines_in_band, hp.df_hz
+                ),
+            })
+        }
+        (_, Some(z_hp), _) => Some(SummaryZeta {
+            value: z_hp,
+            method: "half-power",
+            why: match &mode.half_power {
+                Some(hp) => format!(
+                    "half-power on the mobility, {} lines in the band at df {:.4} Hz",
+                    hp.lines_in_band, hp.df_hz
+                ),
+                None => "half-power on the mobility".into(),
+            },
+        }),
+        (_, None, Some(z_fit)) => Some(SummaryZeta {
+            value: z_fit,
+            method: "sdof-fit",
+            why: "no half-power points were found; the SDOF fit is the only estimate".into(),
+        }),
+        _ => None,
     }
 }
 
@@ -243,6 +322,59 @@ fn spectrum_mains(
         return Vec::new();
     };
     modal::peaks::mains_lines_from_findings(&report.findings, mains_hz)
+}
+
+/// The FRF step warns `hit-bandwidth` whenever the hits excite less than most of the Nyquist
+/// band, before any mode is known. Once the modes are picked the report can say whether that
+/// matters: when every mode lies below the excited band, the warning becomes a note (returned)
+/// saying so; when a mode lies above it, a `mode-above-bandwidth` warning names it.
+pub fn place_hit_bandwidth(
+    r: &FrfResult,
+    modes: &ModalResult,
+    warnings: &mut Vec<Warning>,
+) -> Option<Warning> {
+    let band = r
+        .hits
+        .iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.bandwidth_hz)
+        .fold(f64::INFINITY, f64::min);
+    if !band.is_finite() {
+        return None;
+    }
+    let above: Vec<f64> = modes
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .filter(|&f| f > band)
+        .collect();
+    for f in &above {
+        warnings.push(Warning::new(
+            "mode-above-bandwidth",
+            format!(
+                "the mode at {f:.3} Hz lies above the hits' -10 dB bandwidth of {band:.1} Hz: it \
+                 is poorly excited and its FRF rests on little force; use a harder tip"
+            ),
+        ));
+    }
+    let highest = modes
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .fold(0.0, f64::max);
+    if !above.is_empty() || highest <= 0.0 {
+        return None;
+    }
+    let at = warnings.iter().position(|w| w.code == "hit-bandwidth")?;
+    warnings.remove(at);
+    Some(Warning::new(
+        "hit-bandwidth",
+        format!(
+            "the hits excite up to {band:.1} Hz (force spectrum -10 dB), and every picked mode \
+             lies below that (the highest at {highest:.3} Hz), so the modes are well excited; \
+             only the FRF above {band:.1} Hz rests on little force"
+        ),
+    ))
 }
 
 /// The FRF plot with the picked modes marked.

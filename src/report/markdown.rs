@@ -67,11 +67,31 @@ pub fn render(report: &Report) -> String {
     out.push_str("## Modes\n\n");
     match &report.modes {
         Section::Done(v) => match v.get("modes").and_then(Value::as_array) {
-            Some(m) if !m.is_empty() => table(
-                &mut out,
-                m,
-                &["frequency_hz", "zeta", "method", "coherence", "magnitude"],
-            ),
+            Some(m) if !m.is_empty() => {
+                table(
+                    &mut out,
+                    m,
+                    &[
+                        "frequency_hz",
+                        "zeta_summary",
+                        "zeta_summary_method",
+                        "zeta",
+                        "zeta_fit",
+                        "method",
+                        "coherence",
+                        "magnitude",
+                    ],
+                );
+                for (i, mode) in m.iter().enumerate() {
+                    if mode["zeta_summary_method"] != "half-power"
+                        && let Some(why) = mode.get("zeta_summary_why").and_then(Value::as_str)
+                    {
+                        let _ =
+                            writeln!(out, "- mode {}: zeta from the SDOF fit: {}", i + 1, md(why));
+                    }
+                }
+                out.push('\n');
+            }
             _ => out.push_str("No modes were found.\n\n"),
         },
         other => out.push_str(&reason(other)),
@@ -154,6 +174,14 @@ pub fn render(report: &Report) -> String {
     }
     if n == 0 {
         out.push_str("None.\n");
+    }
+    for w in &report.notes {
+        let _ = writeln!(
+            out,
+            "- note: `{}` {}",
+            w.code.replace('`', "'"),
+            md(&w.message)
+        );
     }
     out.push_str("\n## What was analysed, and why\n\n| step | runs | why | to change it |\n|---|---|---|---|\n");
     for d in &report.plan {

@@ -142,6 +142,9 @@ pub struct Report {
     /// Every warning of every step, each code prefixed by nothing: the message names the file
     /// and channel.
     pub warnings: Vec<Warning>,
+    /// Things worth knowing that are not a problem for these results, e.g. a hammer
+    /// bandwidth that every picked mode lies well inside.
+    pub notes: Vec<Warning>,
     /// What the report chose to run on which data, why, and how to change it.
     pub plan: Vec<Decision>,
     pub recordings: Vec<RecordingReport>,
@@ -241,6 +244,7 @@ pub fn build(
     }
     let plan = choose::plan(inputs, settings)?;
     let mut warnings: Vec<Warning> = Vec::new();
+    let mut notes: Vec<Warning> = Vec::new();
     let mut plots = Vec::new();
     let data_files = Vec::new();
     let mut recordings = Vec::new();
@@ -354,6 +358,9 @@ pub fn build(
                         settings,
                     );
                     warnings.extend(w);
+                    if let Some(m) = &picked {
+                        notes.extend(impact::place_hit_bandwidth(&r, m, &mut warnings));
+                    }
                     plots.extend(impact::frf_plot(&r, picked.as_ref()));
                     (step.section, modes)
                 }
@@ -382,6 +389,7 @@ pub fn build(
             input: inputs.iter().map(|i| i.file.clone()).collect(),
             settings: settings.clone(),
             warnings,
+            notes,
             plan: plan.decisions,
             recordings,
             frf,
