@@ -764,6 +764,16 @@ fn operational_record_gets_spectra_and_checks_and_no_frf() {
     assert_eq!(rec["channels"]["samples"], 222_400);
     assert_eq!(rec["autocorr"]["excerpt"]["excerpt_s"], 20.0);
     assert_eq!(rec["autocorr"]["excerpt"]["record_duration_s"], 69.5);
+    // The checks streamed over the whole record find what `modalkit check` finds on it.
+    let o = bin()
+        .arg("check")
+        .arg(real("pyuff_operational_4ch/operational_4ch.wav"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    let check: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rec["check"]["findings"], check["findings"]);
+    assert!(rec["check"].get("excerpt").is_none());
     assert!(
         report["plan"]
             .as_array()

@@ -181,14 +181,27 @@ pub fn check(
     reader_warnings: &[Warning],
     time_domain: bool,
 ) -> Result<(Value, Vec<Warning>), String> {
-    let cfg = crate::sampling::CheckConfig {
+    let report = crate::sampling::check_recording(rec, &check_config(time_domain), reader_warnings)
+        .map_err(|e| e.to_string())?;
+    Ok(check_fields(&report, reader_warnings))
+}
+
+/// The checks' settings in a report: every check, on every channel; `time_domain` for a
+/// free decay (log decrement needs more samples per cycle).
+pub fn check_config(time_domain: bool) -> crate::sampling::CheckConfig {
+    crate::sampling::CheckConfig {
         time_domain,
         ..Default::default()
-    };
-    let report =
-        crate::sampling::check_recording(rec, &cfg, reader_warnings).map_err(|e| e.to_string())?;
-    let warnings = crate::sampling::combined_warnings(reader_warnings, &report);
-    Ok((
+    }
+}
+
+/// The `modalkit check` fields of a check report, and the warnings it adds.
+pub fn check_fields(
+    report: &crate::sampling::CheckReport,
+    reader_warnings: &[Warning],
+) -> (Value, Vec<Warning>) {
+    let warnings = crate::sampling::combined_warnings(reader_warnings, report);
+    (
         json!({
             "sample_rate_hz": report.sample_rate_hz,
             "nyquist_hz": report.nyquist_hz,
@@ -204,7 +217,7 @@ pub fn check(
             },
         }),
         warnings,
-    ))
+    )
 }
 
 /// Free-decay damping of one channel (`damping::analyse_decay`): the `modalkit damping`

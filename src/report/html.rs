@@ -508,7 +508,7 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
     if r.streamed {
         out.push_str(
             "<p class=\"muted\">Streamed: this record was not read into memory. One pass over \
-             the file gave the statistics, PSDs, spectrogram and time plot of the whole \
+             the file gave the statistics, checks, PSDs, spectrogram and time plot of the whole \
              record; a section computed on a first excerpt says so.</p>",
         );
     }

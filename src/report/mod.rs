@@ -261,17 +261,16 @@ pub fn build(
             }
         };
         plots.append(&mut part.plots);
+        let checked = match part.check.take() {
+            Some(report) => report.map(|r| analyses::check_fields(&r, &part.read_warnings)),
+            None => analyses::check(rec, &part.read_warnings, roles.contains(&Role::Decay)),
+        };
         let check =
-            match analyses::check(rec, &part.read_warnings, roles.contains(&Role::Decay)) {
-                Ok((mut value, w)) => {
+            match checked {
+                Ok((value, w)) => {
                     warnings.extend(w.into_iter().map(|w| {
                         Warning::new(w.code, format!("{}: {}", input.file.path, w.message))
                     }));
-                    if input.stream.is_some()
-                        && let Some(m) = value.as_object_mut()
-                    {
-                        m.insert("excerpt".into(), stream::excerpt_note(rec, part.duration_s));
-                    }
                     Section::Done(value)
                 }
                 Err(reason) => {
@@ -405,6 +404,8 @@ struct Part {
     samples: usize,
     duration_s: f64,
     read_warnings: Vec<Warning>,
+    /// The checks, when the pass made them (streamed); else they run on the recording.
+    check: Option<Result<crate::sampling::CheckReport, String>>,
     channels: Section<serde_json::Value>,
     psd: Section<serde_json::Value>,
     spectrogram: Section<serde_json::Value>,
@@ -452,6 +453,7 @@ fn in_memory(index: usize, input: &Input, spectrogram_channel: usize, settings: 
         samples: rec.len(),
         duration_s: rec.duration_s(),
         read_warnings: input.read_warnings.clone(),
+        check: None,
         channels,
         psd,
         spectrogram,
@@ -477,6 +479,7 @@ fn streamed(
                 samples: usize::try_from(s.summary.samples).unwrap_or(usize::MAX),
                 duration_s: s.summary.duration_s,
                 read_warnings: s.summary.warnings.clone(),
+                check: Some(s.check),
                 channels: Section::Done(analyses::info_fields(&s.summary)),
                 psd,
                 spectrogram,
@@ -491,6 +494,7 @@ fn streamed(
                 samples: rec.len(),
                 duration_s: rec.duration_s(),
                 read_warnings: input.read_warnings.clone(),
+                check: Some(Err(format!("the streaming pass failed: {reason}"))),
                 channels: failed(),
                 psd: failed(),
                 spectrogram: failed(),

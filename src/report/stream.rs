@@ -4,8 +4,9 @@
 //! ([`super::choose::needs_whole_record`]: a force channel, or a single ringing channel). If
 //! not, [`analyse`] opens the file again and makes one streaming pass that feeds, block by
 //! block, the per-channel statistics and clipping (`io::summarize`), the Welch PSDs, the
-//! spectrogram (at most [`super::analyses::SPECTROGRAM_MAX_ROWS`] rows), the sampling checks and
-//! the min/max time-history plot. Only the autocorrelation uses the excerpt, and says so.
+//! spectrogram (at most [`super::analyses::SPECTROGRAM_MAX_ROWS`] rows), the sampling checks
+//! (`sampling::CheckStream`) and the min/max time-history plot. Only the autocorrelation uses
+//! the excerpt, and says so.
 //!
 //! Memory is then one block, the analyzers' segments, the excerpt and the results, however
 //! long the file. A file whose header does not give its length (CSV) is counted in a first
@@ -179,6 +180,8 @@ pub fn load(path: &Path, opts: &ReadOptions, settings: &Settings) -> Result<Load
 /// What the streaming pass found about one recording.
 pub struct Streamed {
     pub summary: Summary,
+    /// The sampling checks of the whole record (`sampling::CheckStream`).
+    pub check: Result<crate::sampling::CheckReport, String>,
     pub psd: Result<(Value, Option<Plot>), String>,
     pub spectrogram: Result<(Value, Option<Plot>), String>,
     pub time_plot: Option<Plot>,
@@ -187,11 +190,13 @@ pub struct Streamed {
 /// Everything fed from the stream, block by block.
 struct Sinks {
     psd: PsdAnalyzer,
+    check: crate::sampling::CheckStream,
     spectrogram: Option<(usize, SpectrogramRows)>,
     time: Vec<MinMaxDecimator>,
     /// The first error of each analysis (the others carry on).
     psd_error: Option<String>,
     spectrogram_error: Option<String>,
+    check_error: Option<String>,
 }
 
 impl Sinks {
@@ -200,6 +205,11 @@ impl Sinks {
             && let Err(e) = self.psd.push_channels(blocks)
         {
             self.psd_error = Some(e.to_string());
+        }
+        if self.check_error.is_none()
+            && let Err(e) = self.check.push(blocks)
+        {
+            self.check_error = Some(e.to_string());
         }
         if self.spectrogram_error.is_none()
             && let Some((c, rows)) = &mut self.spectrogram
@@ -266,8 +276,17 @@ pub fn analyse(
         )),
         None => None,
     };
+    let names: Vec<&str> = excerpt.channels.iter().map(|c| c.name.as_str()).collect();
+    let check = crate::sampling::CheckStream::new(
+        fs,
+        &names,
+        &analyses::check_config(false),
+        usize::try_from(frames).ok(),
+    )
+    .map_err(|e| e.to_string())?;
     let mut sinks = Sinks {
         psd: analyses::psd_analyzer(excerpt, frames, settings)?,
+        check,
         spectrogram,
         time: excerpt
             .channels
@@ -276,6 +295,7 @@ pub fn analyse(
             .collect(),
         psd_error: None,
         spectrogram_error: None,
+        check_error: None,
     };
     let summary = io::summarize(&mut Tee {
         inner: src.as_mut(),
@@ -284,11 +304,17 @@ pub fn analyse(
     .map_err(|e| e.to_string())?;
     let Sinks {
         psd,
+        check,
         spectrogram,
         time,
         psd_error,
         spectrogram_error,
+        check_error,
     } = sinks;
+    let check = match check_error {
+        Some(e) => Err(e),
+        None => check.finish(&summary.warnings).map_err(|e| e.to_string()),
+    };
     let psd = match psd_error {
         Some(e) => Err(e),
         None => analyses::psd_finish(index, excerpt, psd),
@@ -311,6 +337,7 @@ pub fn analyse(
     );
     Ok(Streamed {
         summary,
+        check,
         psd,
         spectrogram,
         time_plot,
