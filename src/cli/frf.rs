@@ -15,7 +15,8 @@ use modalkit::sampling::{CheckConfig, check_recording, combined_warnings};
 use modalkit::{Recording, Warning};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, print_warnings, write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input, open_input_hashed, print_warnings,
+    with_io_hint, write_atomic,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg};
 
@@ -123,21 +124,45 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let opts = args.read.options()?;
     let mut recs: Vec<Recording> = Vec::with_capacity(args.files.len());
-    let mut warnings: Vec<Warning> = Vec::new();
+    let mut reader_warnings: Vec<Vec<Warning>> = Vec::with_capacity(args.files.len());
+    // For --json the sha256 of each input is taken in the same read as its samples.
+    let mut hashed = Vec::new();
     for path in &args.files {
-        let (rec, reader_warnings) = modalkit::io::read(path, &opts)
+        let src = if args.json {
+            let (src, h) = open_input_hashed(path, &args.read)?;
+            hashed.push(h);
+            src
+        } else {
+            open_input(path, &args.read)?
+        };
+        let (rec, w) = modalkit::io::drain(src)
+            .map_err(with_io_hint)
             .with_context(|| format!("cannot read '{}'", path.display()))?;
-        warnings.extend(input_checks(&rec, &reader_warnings, args)?);
         recs.push(rec);
+        reader_warnings.push(w);
     }
     let cfg = config(args, &recs)?;
-    let mut result = match recs.as_slice() {
-        [one] => frf::estimate(one, &cfg),
-        many => frf::estimate_hits(many, &cfg),
-    }
-    .map_err(explain)?;
+    // The sampling checks and the FRFs only read the records: run them side by side.
+    let (checks, result) = std::thread::scope(|s| {
+        let checks = s.spawn(|| -> anyhow::Result<Vec<Warning>> {
+            let mut out = Vec::new();
+            for (rec, w) in recs.iter().zip(&reader_warnings) {
+                out.extend(input_checks(rec, w, args)?);
+            }
+            Ok(out)
+        });
+        let result = match recs.as_slice() {
+            [one] => frf::estimate(one, &cfg),
+            many => frf::estimate_hits(many, &cfg),
+        };
+        let checks = checks
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (checks, result)
+    });
+    let mut warnings = checks?;
+    let mut result = result.map_err(explain)?;
     // The records are not needed any more: free them before the outputs are formatted.
     drop(recs);
     if let Some(form) = args.form.as_deref().and_then(frf::form::parse_form) {
@@ -159,10 +184,9 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(plot, args.force, &args.files, svg.as_bytes())?;
     }
     if args.json {
-        let inputs = args
-            .files
-            .iter()
-            .map(|p| describe_input(p).and_then(|d| Ok(serde_json::to_value(d)?)))
+        let inputs = hashed
+            .into_iter()
+            .map(|h| h.finish().and_then(|d| Ok(serde_json::to_value(d)?)))
             .collect::<anyhow::Result<Vec<Value>>>()?;
         let input = match inputs.as_slice() {
             [one] => one.clone(),
@@ -223,13 +247,30 @@ fn input_checks(
     } else {
         channels.extend(rec.select(&args.output)?);
     }
-    let cfg = CheckConfig {
-        channels: Some(channels),
-        ..CheckConfig::default()
-    };
-    let report = check_recording(rec, &cfg, reader_warnings)
-        .with_context(|| format!("sampling checks of {}", frf::source_name(rec)))?;
-    let mut out = combined_warnings(reader_warnings, &report);
+    // The checks look at each channel on its own (the record-level findings come from the
+    // reader's warnings, kept once below), so groups of channels are checked side by side
+    // and their findings put back in channel order: the same warnings as one call.
+    let groups = frf::parallel::split(
+        channels.len(),
+        frf::parallel::thread_count(None, channels.len()),
+    );
+    let reports = frf::parallel::run(groups, |r| {
+        let cfg = CheckConfig {
+            channels: Some(channels.get(r).unwrap_or(&[]).to_vec()),
+            ..CheckConfig::default()
+        };
+        check_recording(rec, &cfg, reader_warnings)
+    });
+    let mut out = reader_warnings.to_vec();
+    for report in reports {
+        let report =
+            report.with_context(|| format!("sampling checks of {}", frf::source_name(rec)))?;
+        for w in combined_warnings(&[], &report) {
+            if !out.contains(&w) {
+                out.push(w);
+            }
+        }
+    }
     if args.files.len() > 1 {
         for w in &mut out {
             w.message = format!("{}: {}", frf::source_name(rec), w.message);
