@@ -127,9 +127,13 @@ def main():
           f"best of {a.repeat}")
     print(f"numpy rfft per hit:             {w_np:.3f} s wall, {c_np:.3f} s CPU ({n_np} hits), "
           f"best of {a.repeat}")
-    print("modalkit, same job end to end:")
-    print(f"  modalkit frf {a.wav} --input 1 --output 2,3,4,5,6,7,8,9 --frame {FRAME / FS} "
-          f"--pretrigger {PRE / FS} --out /tmp/frf_bench_out.csv --force")
+    cmd = (f"modalkit frf {a.wav} --input 1 --output 2,3,4,5,6,7,8,9 --frame {FRAME / FS} "
+           f"--pretrigger {PRE / FS}")
+    print("modalkit, the same job end to end (reads the WAV, finds the hits, H1/H2/coherence of "
+          "8 outputs, sampling checks, text summary):")
+    print(f"  {cmd}")
+    print("and writing the FRFs as CSV as well (the scipy job writes nothing):")
+    print(f"  {cmd} --out /tmp/frf_bench_out.csv --force")
 
 
 if __name__ == "__main__":

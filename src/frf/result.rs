@@ -385,7 +385,7 @@ impl FrfResult {
         let mut fmt = ryu::Buffer::new();
         for i in rows {
             let f = self.frequency_hz.get(i).copied().unwrap_or(f64::NAN);
-            push_exp(&mut out, &mut fmt, f);
+            push_number(&mut out, &mut fmt, f);
             for o in &self.outputs {
                 let h1 = o.h1.get(i).copied().unwrap_or_default();
                 let h2 = o.h2.get(i).copied().unwrap_or_default();
@@ -397,7 +397,7 @@ impl FrfResult {
                     .unwrap_or(f64::NAN);
                 for v in [h1.re, h1.im, h2.re, h2.im, g, e] {
                     out.push(b',');
-                    push_exp(&mut out, &mut fmt, v);
+                    push_number(&mut out, &mut fmt, v);
                 }
             }
             out.push(b'\n');
@@ -616,89 +616,14 @@ impl FrfResult {
 /// Rows of the CSV a thread formats at least (fewer are not worth a thread).
 const CSV_ROWS_PER_THREAD: usize = 4096;
 
-/// Typical length of a number in the CSV with its comma (shortest round-trip digits in
-/// exponent form, e.g. `-1.2345678901234567e-5,`), for reserving the output.
+/// Typical length of a number in the CSV with its comma (shortest round-trip digits, e.g.
+/// `-1.2345678901234567e-5,`), for reserving the output.
 const CSV_BYTES_PER_NUMBER: usize = 24;
 
-/// Longest text ryu writes for an f64 (`-2.2250738585072014e-308` is 24 bytes).
-const RYU_MAX_LEN: usize = 24;
-
-/// Appends `v` as Rust's `{:e}` formats it (the shortest digits that read back to the same
-/// value, in exponent form: `1.25e-3`, `0e0`, `NaN`, `-inf`), from the digits ryu finds, several
-/// times faster. Where two shortest texts are equally near the value, ryu may round the last
-/// digit the other way; both read back exactly.
-fn push_exp(out: &mut Vec<u8>, fmt: &mut ryu::Buffer, v: f64) {
-    if v.is_nan() {
-        out.extend_from_slice(b"NaN");
-        return;
-    }
-    if v.is_infinite() {
-        out.extend_from_slice(if v > 0.0 { b"inf" } else { b"-inf" });
-        return;
-    }
-    if v.is_sign_negative() {
-        out.push(b'-');
-    }
-    if v == 0.0 {
-        out.extend_from_slice(b"0e0");
-        return;
-    }
-    // ryu writes `ddd.ddd`, `0.000ddd` or `d.ddde-7` / `de16`: take its significant digits
-    // and the decimal exponent of the first one.
-    let text = fmt.format_finite(v.abs()).as_bytes();
-    let mut digits = [0u8; RYU_MAX_LEN];
-    let mut n = 0usize;
-    // Digits seen, digits before the point, position of the first significant digit.
-    let (mut pos, mut point, mut first) = (0i32, None, None);
-    let mut exp10 = 0i32;
-    let mut k = 0;
-    while let Some(&c) = text.get(k) {
-        k += 1;
-        match c {
-            b'.' => point = Some(pos),
-            b'e' => {
-                let (neg, rest) = match text.get(k..) {
-                    Some([b'-', rest @ ..]) => (true, rest),
-                    Some(rest) => (false, rest),
-                    None => (false, &[][..]),
-                };
-                let e = rest
-                    .iter()
-                    .fold(0i32, |e, d| 10 * e + i32::from(d.wrapping_sub(b'0')));
-                exp10 = if neg { -e } else { e };
-                break;
-            }
-            b'0' if first.is_none() => pos += 1,
-            _ => {
-                first.get_or_insert(pos);
-                if let Some(d) = digits.get_mut(n) {
-                    *d = c;
-                    n += 1;
-                }
-                pos += 1;
-            }
-        }
-    }
-    while n > 1 && digits[n - 1] == b'0' {
-        n -= 1;
-    }
-    let exponent = exp10 + point.unwrap_or(pos) - 1 - first.unwrap_or(0);
-    out.push(digits[0]);
-    if n > 1 {
-        out.push(b'.');
-        out.extend_from_slice(&digits[1..n]);
-    }
-    out.push(b'e');
-    if exponent < 0 {
-        out.push(b'-');
-    }
-    // Exponents of f64 lie within +-324: at most three digits.
-    let e = exponent.unsigned_abs();
-    for (place, always) in [(100, false), (10, false), (1, true)] {
-        if always || e >= place {
-            out.push(b'0' + (e / place % 10) as u8);
-        }
-    }
+/// Appends `v` with the fewest significant digits that read back to the same value (ryu:
+/// `0.5`, `1234.5`, `0.00012`, `1e-7`, `-2.5e-300`, `0.0`, `NaN`, `inf`, `-inf`).
+fn push_number(out: &mut Vec<u8>, fmt: &mut ryu::Buffer, v: f64) {
+    out.extend_from_slice(fmt.format(v).as_bytes());
 }
 
 /// Per-output CSV columns, in order.
@@ -793,63 +718,43 @@ mod tests {
     }
 
     #[test]
-    fn csv_numbers_are_written_as_rust_formats_them() {
+    fn csv_numbers_read_back_exactly() {
         let mut fmt = ryu::Buffer::new();
         let text = |fmt: &mut ryu::Buffer, v: f64| {
             let mut out = Vec::new();
-            push_exp(&mut out, fmt, v);
+            push_number(&mut out, fmt, v);
             String::from_utf8(out).unwrap()
         };
         let mut values = vec![
             0.0,
             -0.0,
             1.0,
-            -1.0,
             0.5,
-            1234.5,
             1e16,
-            1.5e16,
             1e-7,
-            -2.5e-300,
             5e-324,
             f64::MAX,
-            f64::MIN_POSITIVE,
-            0.1 + 0.2,
-            1.0 / 3.0,
-            123456789.0,
-            f64::NAN,
             f64::INFINITY,
             f64::NEG_INFINITY,
         ];
-        let mut x = 0.123_456_789_012_345_67f64;
-        for _ in 0..200 {
-            values.push(x);
-            x *= -7.77;
-        }
-        for v in values {
-            assert_eq!(text(&mut fmt, v), format!("{v:e}"), "{v:?}");
-        }
-        // Arbitrary bit patterns (all exponents, all digit counts): the same number of digits
-        // as `{:e}` and the same value read back. (Where two shortest texts are equally near,
-        // ryu and Rust may round the last digit differently; both read back exactly.)
+        // Arbitrary bit patterns: all exponents, all digit counts.
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         for _ in 0..5000 {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
-            let v = f64::from_bits(state);
-            let (ours, rust) = (text(&mut fmt, v), format!("{v:e}"));
-            if v.is_nan() {
-                assert_eq!(ours, "NaN");
-                continue;
-            }
-            assert_eq!(
-                ours.parse::<f64>().unwrap().to_bits(),
-                v.to_bits(),
-                "{ours}"
-            );
-            assert_eq!(ours.len(), rust.len(), "{ours} vs {rust}");
+            values.push(f64::from_bits(state));
         }
+        for v in values {
+            let t = text(&mut fmt, v);
+            let back: f64 = t.parse().unwrap();
+            assert!(
+                back.to_bits() == v.to_bits() || (v.is_nan() && back.is_nan()),
+                "{v:?} -> {t}"
+            );
+        }
+        assert_eq!(text(&mut fmt, 0.5), "0.5");
+        assert_eq!(text(&mut fmt, f64::NAN), "NaN");
     }
 
     #[test]
