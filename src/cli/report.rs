@@ -358,6 +358,16 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         // A first excerpt decides whether the record is read whole (a hammer test, a free
         // decay, or short) or streamed in bounded memory.
         let loaded = report::stream::load(path, &opts, &settings).map_err(with_io_hint)?;
+        if progress {
+            match (&loaded.stream, &loaded.whole_because) {
+                (Some(_), _) => eprintln!(
+                    "modalkit report: no force channel in the first {:.1} s: streaming the rest",
+                    loaded.recording.duration_s()
+                ),
+                (None, Some(why)) => eprintln!("modalkit report: read whole: {why}"),
+                (None, None) => {}
+            }
+        }
         // A record in memory still gets the readers' own summary pass: clipping at digital
         // full scale needs the file's encoding.
         let summary = match loaded.stream {

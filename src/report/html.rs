@@ -39,6 +39,8 @@ pre { background: #f6f8fa; padding: .7rem; overflow-x: auto; border-radius: 4px;
 .error { background: #ffebe9; color: #a40e26; }
 .na { background: #eaeef2; color: #57606a; }
 .muted { color: #57606a; }
+.settings { color: #57606a; font-size: .85rem; line-height: 1.6; }
+.settings span { white-space: nowrap; }
 .note { background: #fff8c5; border-left: 3px solid #d4a72c; padding: 0.3rem 0.6rem; }
 figure { margin: .6rem 0 1.2rem; }
 figure .plot svg { max-width: 100%; height: auto; display: block; border: 1px solid #eaeef2; }
@@ -84,6 +86,7 @@ fn cell(v: &Value) -> String {
         Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
         Value::Number(n) => n.as_f64().map(fmt_num).unwrap_or_else(|| n.to_string()),
         Value::String(s) => esc(s),
+        Value::Array(a) if a.is_empty() => "—".into(),
         Value::Array(a) if a.len() <= MAX_ARRAY_IN_TABLE && a.iter().all(|x| !x.is_object()) => {
             let parts: Vec<String> = a.iter().map(cell).collect();
             format!("[{}]", parts.join(", "))
@@ -96,7 +99,6 @@ fn cell(v: &Value) -> String {
                 .collect();
             codes.join(", ")
         }
-        Value::Array(a) if a.is_empty() => "—".into(),
         Value::Array(a) => format!("<span class=\"muted\">{} values</span>", a.len()),
         Value::Object(m) => {
             let parts: Vec<String> = m
@@ -223,10 +225,28 @@ fn list_table(out: &mut String, items: &[Value], preferred: &[&str]) {
     out.push_str("</table>");
 }
 
+/// A section's settings as one compact line of `name = value` (a table of a dozen one-word
+/// rows took a screen height per section).
 fn settings_block(out: &mut String, v: &Value) {
     if let Some(m) = v.get("settings").and_then(Value::as_object) {
-        out.push_str("<p class=\"muted\">Settings:</p>");
-        kv_table(out, m, &[]);
+        let items: Vec<String> = m
+            .iter()
+            .filter(|(_, v)| match v {
+                Value::Array(a) => {
+                    a.len() <= MAX_ARRAY_IN_TABLE && a.iter().all(|x| !x.is_object())
+                }
+                Value::Object(_) => false,
+                _ => true,
+            })
+            .map(|(k, v)| format!("<span><b>{}</b> = {}</span>", esc(k), cell(v)))
+            .collect();
+        if !items.is_empty() {
+            let _ = write!(
+                out,
+                "<p class=\"settings\">Settings: {}</p>",
+                items.join(" · ")
+            );
+        }
     }
 }
 
