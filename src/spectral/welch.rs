@@ -329,10 +329,10 @@ struct Helper {
     spectra: Vec<Complex64>,
 }
 
-/// Bytes of segment spectra one helper thread holds per batch: small enough to stay in a
-/// core's L2 cache until they are added (measured: 4 MiB cost more CPU than 1 MiB), large
-/// enough that starting the threads is a small part of a batch. Bounds the memory the
-/// threads add (a batch), whatever the record length.
+/// Bytes of segment spectra one helper thread holds per batch: about a core's L2 cache, and
+/// enough segments that starting the threads is a small part of a batch (on the 2^25-sample
+/// benchmark, batches of 64 and 256 segments cost the same CPU time, 16 about 15% more).
+/// Bounds the memory the threads add (a batch), whatever the record length.
 const HELPER_SPECTRA_BYTES: usize = 1 << 20;
 
 /// The running sums (or kept segments) of the auto and cross spectra, in segment order.
