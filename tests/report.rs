@@ -905,3 +905,91 @@ fn operational_report_memory_does_not_grow_with_the_record_length() {
         "peak RSS grew from {short_kb} kB to {long_kb} kB"
     );
 }
+
+#[test]
+fn long_records_are_streamed_unless_they_hold_a_force_channel() {
+    // 30 s at 200 Hz: longer than the 20 s excerpt. CSV, so the streaming pass first counts
+    // the rows (the header does not give the length).
+    let fs = 200.0;
+    let n = 6000;
+    let tone = |f: f64, i: usize| (2.0 * std::f64::consts::PI * f * i as f64 / fs).sin();
+    let noise = |i: usize| ((i * 7919) % 101) as f64 / 101.0 - 0.5;
+    let rec = Recording::new(
+        fs,
+        vec![
+            Channel::new(
+                "acc1",
+                "g",
+                (0..n).map(|i| tone(12.0, i) + noise(i)).collect(),
+            ),
+            Channel::new(
+                "acc2",
+                "g",
+                (0..n).map(|i| tone(31.0, i) - noise(i)).collect(),
+            ),
+        ],
+        Source::default(),
+    )
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("long.csv");
+    let mut bytes = Vec::new();
+    modalkit::io::write_csv(&rec, &mut bytes).unwrap();
+    std::fs::write(&path, bytes).unwrap();
+    let settings = Settings::new();
+    let opts = modalkit::io::ReadOptions::default();
+    let loaded = modalkit::report::stream::load(&path, &opts, &settings).unwrap();
+    assert!(loaded.stream.is_some());
+    assert_eq!(
+        loaded.recording.len(),
+        4000,
+        "the excerpt is the first 20 s"
+    );
+    let input = |l: modalkit::report::stream::Loaded| Input {
+        file: InputFile {
+            path: "long.csv".into(),
+            sha256: "0".repeat(64),
+        },
+        recording: l.recording,
+        read_warnings: l.read_warnings,
+        summary: None,
+        stream: l.stream,
+    };
+    let streamed = build(&[input(loaded)], &settings, &mut |_| {}).unwrap();
+    // The same record in memory: statistics, PSDs, spectrogram and checks agree exactly.
+    let (whole, _) = modalkit::io::read(&path, &opts).unwrap();
+    let in_memory = built_for(whole, "long.csv");
+    let (a, b) = (
+        &streamed.report.recordings[0],
+        &in_memory.report.recordings[0],
+    );
+    assert!(a.streamed && !b.streamed);
+    assert_eq!(a.samples, n);
+    for (name, x, y) in [
+        ("psd", &a.psd, &b.psd),
+        ("spectrogram", &a.spectrogram, &b.spectrogram),
+        ("check", &a.check, &b.check),
+    ] {
+        let (x, y) = (x.done().unwrap(), y.done().unwrap());
+        assert_eq!(x, y, "{name}");
+    }
+    let (x, y) = (a.channels.done().unwrap(), b.channels.done().unwrap());
+    assert_eq!(x["channels"], y["channels"]);
+
+    // With a force channel (unit N) the record is read whole, for the FRF.
+    let mut hammer = rec.clone();
+    hammer.channels[0].unit = "N".into();
+    let path = tmp.path().join("hammer.csv");
+    let mut bytes = Vec::new();
+    modalkit::io::write_csv(&hammer, &mut bytes).unwrap();
+    std::fs::write(&path, bytes).unwrap();
+    let loaded = modalkit::report::stream::load(&path, &opts, &settings).unwrap();
+    assert!(loaded.stream.is_none());
+    assert_eq!(loaded.recording.len(), n);
+    assert!(
+        loaded
+            .whole_because
+            .unwrap()
+            .contains("'acc1' is a force channel: its unit is N")
+    );
+}
