@@ -1020,3 +1020,63 @@ fn streaming_rejects_bad_blocks_and_samples() {
     };
     assert!(CheckStream::new(100.0, &["a", "b"], &bad, None).is_err());
 }
+
+// --- mains hum must be steady: a struck mode on a mains harmonic is not hum -------------------
+
+/// 20 s at `fs` of noise plus, when `hits` is given, a 180 Hz mode (damping `zeta`) struck at
+/// those times, plus steady sines `(f, amplitude)`.
+fn ringing(fs: f64, hits: &[f64], zeta: f64, steady: &[(f64, f64)], seed: u64) -> Recording {
+    use std::f64::consts::PI;
+    let n = (20.0 * fs) as usize;
+    let mut rng = Rng::new(seed);
+    let wn = 2.0 * PI * 180.0;
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let mut v = 1e-3 * (rng.uniform() - 0.5);
+            for &h in hits {
+                if t >= h {
+                    let tt = t - h;
+                    v += (-zeta * wn * tt).exp() * (wn * tt).sin();
+                }
+            }
+            for &(f, a) in steady {
+                v += a * (2.0 * PI * f * t).sin();
+            }
+            v
+        })
+        .collect();
+    Recording::new(fs, vec![Channel::new("acc", "g", x)], Source::default()).unwrap()
+}
+
+/// The frf benchmark's situation: hits every 1.28 s on a mode at 180 Hz (3 x 60 Hz). The
+/// regular hits make the response a comb of narrow lines, one of them at 179.7 Hz, that
+/// used to be reported as 60 Hz hum. At 12.8 kS/s the fine spectrum is decimated by 4.
+#[test]
+fn a_struck_180_hz_mode_is_not_mains_hum_but_a_steady_line_is() {
+    let fs = 12800.0;
+    let hits: Vec<f64> = (0..15).map(|h| 0.3 + 1.28 * h as f64).collect();
+    let struck = check(&ringing(fs, &hits, 0.01, &[], 1));
+    assert_eq!(struck.settings.spectrum.as_ref().unwrap().decimation, 4);
+    assert!(
+        !has(&struck, codes::MAINS_HUM, None),
+        "{:?}",
+        struck.findings
+    );
+    // Lighter damping and irregular hits: the mode itself is as narrow as a line.
+    let irregular = [0.5, 2.9, 4.1, 7.7, 9.0, 12.6, 15.3, 17.8];
+    let light = check(&ringing(fs, &irregular, 0.001, &[], 2));
+    assert!(!has(&light, codes::MAINS_HUM, None), "{:?}", light.findings);
+    // A steady line at 180 Hz, far weaker than the mode, is hum; so is 120 Hz hum on top of
+    // the struck mode, which alone is reported.
+    let line = check(&ringing(fs, &[], 0.01, &[(180.0, 0.01)], 3));
+    let hum: Vec<_> = line.with_code(codes::MAINS_HUM).collect();
+    assert_eq!(hum.len(), 1, "{:?}", line.findings);
+    assert_eq!(hum[0].values["harmonics"], serde_json::json!([3]));
+    let fluctuation = hum[0].values["fluctuation"][0].as_f64().unwrap();
+    assert!(fluctuation < 3.0, "{fluctuation}");
+    let both = check(&ringing(fs, &hits, 0.01, &[(120.0, 0.01)], 4));
+    let hum: Vec<_> = both.with_code(codes::MAINS_HUM).collect();
+    assert_eq!(hum.len(), 1, "{:?}", both.findings);
+    assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
+}

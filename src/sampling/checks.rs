@@ -15,6 +15,7 @@ use serde_json::{Value, json};
 use super::SamplingError;
 use super::alias::{SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, num, percent, sig};
 use super::lines::{self, Line};
+use super::spectra::{ChannelSpectra, Steadiness};
 use super::stream::CheckStream;
 use crate::io::DEFAULT_BLOCK_FRAMES;
 use crate::{Recording, Warning};
@@ -141,6 +142,11 @@ pub mod thresholds {
     /// The interpolated line frequency may be this many bins (plus the mains deviation) from
     /// the harmonic.
     pub const MAINS_TOLERANCE_BINS: f64 = 0.5;
+    /// A mains line must be steady: its power over short windows (`STEADY_WINDOW_S`) may vary
+    /// at most this many times what the noise next to it and the line-noise cross term
+    /// explain. A steady sine in noise gives about 1 (2 or 3 with few windows); a mode struck
+    /// by hammer hits, loud after each hit and quiet before the next, gives hundreds.
+    pub const MAINS_MAX_FLUCTUATION: f64 = 5.0;
     /// Reader warning codes that mean the time base is not uniform.
     pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
 
@@ -170,6 +176,7 @@ pub mod thresholds {
             "mains_deviation_fraction": MAINS_DEVIATION_FRACTION,
             "mains_max_df_hz": MAINS_MAX_DF_HZ,
             "mains_tolerance_bins": MAINS_TOLERANCE_BINS,
+            "mains_max_fluctuation": MAINS_MAX_FLUCTUATION,
         })
     }
 }
@@ -275,10 +282,19 @@ pub struct CheckConfig {
 /// The spectrum the spectral checks used (one per channel, same settings for all).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckSpectrum {
+    /// The fine spectrum (lines, mains hum): window, segment length, segments averaged and
+    /// line spacing, at the record's rate divided by `decimation`.
     pub window: String,
     pub nperseg: usize,
     pub averages: usize,
     pub df_hz: f64,
+    /// 1, or the factor the record was decimated by for the fine spectrum (above 6.4 kS/s).
+    pub decimation: usize,
+    /// The full-rate spectrum the near-Nyquist check uses (the fine one when not decimated).
+    pub band_nperseg: usize,
+    pub band_averages: usize,
+    /// Segment length of the short windows a mains line's steadiness is judged on.
+    pub steady_nperseg: usize,
 }
 
 /// What the checks measured on one channel, whether or not it led to a finding (so a user can
@@ -400,11 +416,11 @@ pub fn check_recording(
 }
 
 /// The findings about one channel from its statistics and (when the record is long enough)
-/// its check spectrum `(psd, df_hz)`, in the order the checks run; fills `measures`.
+/// its check spectra, in the order the checks run; fills `measures`.
 pub(crate) fn channel_findings(
     name: &str,
     stats: &ChannelStats,
-    psd: Option<(&[f64], f64)>,
+    spectra: Option<&ChannelSpectra>,
     fs: f64,
     sensor_range: Option<f64>,
     measures: &mut ChannelMeasures,
@@ -414,9 +430,19 @@ pub(crate) fn channel_findings(
     }
     let mut out = check_clipping(name, stats, sensor_range);
     out.extend(check_offset_and_trend(name, stats, fs, measures));
-    if let Some((p, df)) = psd {
-        out.extend(check_near_nyquist(name, p, df, fs, measures));
-        out.extend(check_mains(name, p, df, fs / 2.0));
+    if let Some(sp) = spectra {
+        out.extend(check_near_nyquist(
+            name, &sp.band, sp.band_df, fs, sp.total, measures,
+        ));
+        let steady = |f: f64| sp.steadiness(f);
+        out.extend(check_mains(
+            name,
+            &sp.fine,
+            sp.fine_df,
+            sp.fine_nyquist,
+            sp.total,
+            &steady,
+        ));
     }
     out
 }
@@ -874,10 +900,10 @@ fn check_near_nyquist(
     p: &[f64],
     df: f64,
     fs: f64,
+    total: f64,
     measures: &mut ChannelMeasures,
 ) -> Vec<Finding> {
     let nyquist = fs / 2.0;
-    let total: f64 = p.iter().sum::<f64>() * df;
     if total.is_nan() || total <= 0.0 || p.len() < 8 {
         return Vec::new();
     }
@@ -966,17 +992,30 @@ fn check_near_nyquist(
     )]
 }
 
-/// A mains line found: harmonic number, nominal and measured frequency, power.
+/// A mains line found: harmonic number, nominal and measured frequency, power, and how much
+/// its power fluctuates over short windows (see [`Steadiness`]).
 #[derive(Debug, Clone, Copy)]
 struct MainsLine {
     harmonic: usize,
     nominal_hz: f64,
     frequency_hz: f64,
     power: f64,
+    fluctuation: Option<f64>,
 }
 
-/// Lines at the harmonics of `base` up to [`MAINS_MAX_HZ`] (and below fs/2).
-fn mains_lines(p: &[f64], df: f64, nyquist: f64, base: f64) -> Vec<MainsLine> {
+/// How steady the line at a frequency is, when known.
+pub(crate) type SteadinessAt<'a> = &'a dyn Fn(f64) -> Option<Steadiness>;
+
+/// Steady lines at the harmonics of `base` up to [`MAINS_MAX_HZ`] (and below fs/2). A line
+/// whose power fluctuates over short windows more than [`MAINS_MAX_FLUCTUATION`] times what
+/// noise explains is not hum (a struck mode rings and decays) and is left out.
+fn mains_lines(
+    p: &[f64],
+    df: f64,
+    nyquist: f64,
+    base: f64,
+    steady: SteadinessAt,
+) -> Vec<MainsLine> {
     let mut out = Vec::new();
     for h in 1.. {
         let f = base * h as f64;
@@ -991,27 +1030,39 @@ fn mains_lines(p: &[f64], df: f64, nyquist: f64, base: f64) -> Vec<MainsLine> {
         };
         let near = (line.frequency_hz - f).abs()
             <= MAINS_DEVIATION_FRACTION * f + MAINS_TOLERANCE_BINS * df;
-        if line.is_line() && near {
-            out.push(MainsLine {
-                harmonic: h,
-                nominal_hz: f,
-                frequency_hz: line.frequency_hz,
-                power: line.power,
-            });
+        if !(line.is_line() && near) {
+            continue;
         }
+        let fluctuation = steady(line.frequency_hz).map(|s| s.fluctuation);
+        if fluctuation.is_some_and(|x| x > MAINS_MAX_FLUCTUATION) {
+            continue;
+        }
+        out.push(MainsLine {
+            harmonic: h,
+            nominal_hz: f,
+            frequency_hz: line.frequency_hz,
+            power: line.power,
+            fluctuation,
+        });
     }
     out
 }
 
-fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
+fn check_mains(
+    name: &str,
+    p: &[f64],
+    df: f64,
+    nyquist: f64,
+    total: f64,
+    steady: SteadinessAt,
+) -> Vec<Finding> {
     if df > MAINS_MAX_DF_HZ || p.len() < 8 {
         return Vec::new();
     }
-    let total: f64 = p.iter().sum::<f64>() * df;
     let [b50, b60] = MAINS_HZ;
     let found = [
-        mains_lines(p, df, nyquist, b50),
-        mains_lines(p, df, nyquist, b60),
+        mains_lines(p, df, nyquist, b50, steady),
+        mains_lines(p, df, nyquist, b60, steady),
     ];
     // 300 Hz, 600 Hz, ... are harmonics of both: give them to the base that has more lines of
     // its own; with none of either, say it could be both.
@@ -1052,8 +1103,8 @@ fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
             Severity::Warning,
             Some(name),
             format!(
-                "narrow line{} at {}: likely {of} Hz mains hum ({} of the power), not a \
-                 structural mode",
+                "narrow, steady line{} at {}: likely {of} Hz mains hum ({} of the power), \
+                 not a structural mode",
                 if lines.len() == 1 { "" } else { "s" },
                 which.join(", "),
                 percent(share)
@@ -1067,6 +1118,7 @@ fn check_mains(name: &str, p: &[f64], df: f64, nyquist: f64) -> Vec<Finding> {
                 "candidates_hz": bases,
                 "harmonics": lines.iter().map(|l| l.harmonic).collect::<Vec<_>>(),
                 "lines_hz": lines.iter().map(|l| l.frequency_hz).collect::<Vec<_>>(),
+                "fluctuation": lines.iter().map(|l| l.fluctuation).collect::<Vec<_>>(),
                 "share": share,
             }),
         ));
@@ -1136,17 +1188,23 @@ mod tests {
         p
     }
 
+    fn mains(lines_hz: &[f64]) -> Vec<Finding> {
+        let p = psd_with_lines(lines_hz);
+        let total = p.iter().sum::<f64>() * 0.5;
+        check_mains("x", &p, 0.5, 500.0, total, &|_| None)
+    }
+
     #[test]
     fn shared_mains_harmonics_go_to_the_better_supported_base() {
-        let only_300 = check_mains("x", &psd_with_lines(&[300.0]), 0.5, 500.0);
+        let only_300 = mains(&[300.0]);
         assert_eq!(only_300.len(), 1);
         assert_eq!(only_300[0].values["mains_hz"], Value::Null);
         assert!(only_300[0].message.contains("300 Hz (6 x 50 or 5 x 60)"));
-        let sixty = check_mains("x", &psd_with_lines(&[120.0, 300.0]), 0.5, 500.0);
+        let sixty = mains(&[120.0, 300.0]);
         assert_eq!(sixty.len(), 1);
         assert_eq!(sixty[0].values["mains_hz"], 60.0);
         assert_eq!(sixty[0].values["harmonics"], json!([2, 5]));
-        assert!(check_mains("x", &psd_with_lines(&[]), 0.5, 500.0).is_empty());
+        assert!(mains(&[]).is_empty());
     }
 
     #[test]

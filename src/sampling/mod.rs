@@ -26,6 +26,7 @@ pub mod alias;
 pub mod checks;
 mod lines;
 pub mod quantization;
+pub mod spectra;
 pub mod stream;
 
 pub use checks::{

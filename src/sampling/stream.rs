@@ -22,12 +22,12 @@ use super::SamplingError;
 use super::checks::thresholds::{CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
 use super::checks::{
     ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, CheckSpectrum,
-    ClipSide, Severity, Status, channel_findings, check_band, check_nperseg, check_reader,
-    median_in_place, thresholds, wanted_nperseg,
+    ClipSide, Severity, Status, channel_findings, check_band, check_reader, median_in_place,
+    thresholds, wanted_nperseg,
 };
+use super::spectra::CheckSpectra;
 use crate::Warning;
 use crate::io::StreamInfo;
-use crate::spectral::{WelchAnalyzer, WelchConfig};
 
 /// Samples per channel kept for an exact median; longer channels use the histogram.
 pub const MEDIAN_EXACT_SAMPLES: usize = 1 << 16;
@@ -188,9 +188,17 @@ struct Grid {
     lo: f64,
     width: f64,
     channel: Vec<u64>,
-    block: Vec<u64>,
+    /// The current block's counts, in [`GRID_WAYS`] interleaved copies (sample i counts into
+    /// copy i mod GRID_WAYS: consecutive samples in the same bin do not wait on each other).
+    block: Vec<Vec<u64>>,
     block_n: u64,
 }
+
+/// Interleaved copies of the block counts.
+const GRID_WAYS: usize = 4;
+/// 1.5 x 2^52: adding it to a float in [0, 2^51) leaves the float rounded to an integer in the
+/// low bits of the mantissa.
+const ROUNDING_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 impl Grid {
     fn new(min: f64, max: f64) -> Self {
@@ -205,7 +213,7 @@ impl Grid {
             lo: min,
             width,
             channel: vec![0; MEDIAN_HISTOGRAM_BINS],
-            block: vec![0; MEDIAN_HISTOGRAM_BINS],
+            block: vec![vec![0; MEDIAN_HISTOGRAM_BINS]; GRID_WAYS],
             block_n: 0,
         }
     }
@@ -231,7 +239,7 @@ impl Grid {
         while bins * factor < needed && factor.is_finite() {
             factor *= 2.0;
         }
-        for counts in [&mut self.channel, &mut self.block] {
+        for counts in std::iter::once(&mut self.channel).chain(self.block.iter_mut()) {
             let mut merged = vec![0; MEDIAN_HISTOGRAM_BINS];
             for (i, &c) in counts.iter().enumerate() {
                 if c > 0 {
@@ -250,9 +258,36 @@ impl Grid {
         self.cover(min, max);
         let inv = 1.0 / self.width;
         let last = MEDIAN_HISTOGRAM_BINS - 1;
-        for &v in x {
-            let i = (((v - self.lo) * inv) as usize).min(last);
-            self.block[i] += 1;
+        let lo = self.lo;
+        let top = last as f64;
+        // floor((v - lo) / width) kept in 0..=last, by rounding t - 1/2 with the 1.5 x 2^52
+        // trick (the integer lands in the low mantissa bits): a saturating float-to-int cast
+        // costs several times as much, and this loop runs on every sample.
+        let bin = |v: f64| {
+            let t = ((v - lo) * inv - 0.5).clamp(0.0, top);
+            ((t + ROUNDING_MAGIC).to_bits() & 0xffff_ffff) as usize
+        };
+        let [a, b, c, d] = &mut self.block[..] else {
+            return;
+        };
+        // The bins of a chunk first (a loop that vectorizes), then the counts.
+        let mut bins = [0usize; CHUNK];
+        for piece in x.chunks(CHUNK) {
+            for (i, &v) in bins.iter_mut().zip(piece) {
+                *i = bin(v);
+            }
+            let bins = &bins[..piece.len()];
+            let quads = bins.chunks_exact(GRID_WAYS);
+            let rest = quads.remainder();
+            for q in quads {
+                a[q[0]] += 1;
+                b[q[1]] += 1;
+                c[q[2]] += 1;
+                d[q[3]] += 1;
+            }
+            for &i in rest {
+                a[i] += 1;
+            }
         }
         self.block_n += x.len() as u64;
     }
@@ -274,10 +309,16 @@ impl Grid {
 
     /// Ends the current block: its median, and its counts moved to the channel's.
     fn end_block(&mut self) -> f64 {
-        let m = self.median_of(&self.block, self.block_n);
-        for (c, b) in self.channel.iter_mut().zip(self.block.iter_mut()) {
+        let mut merged = vec![0u64; MEDIAN_HISTOGRAM_BINS];
+        for way in &mut self.block {
+            for (m, b) in merged.iter_mut().zip(way.iter_mut()) {
+                *m += *b;
+                *b = 0;
+            }
+        }
+        let m = self.median_of(&merged, self.block_n);
+        for (c, b) in self.channel.iter_mut().zip(&merged) {
             *c += *b;
-            *b = 0;
         }
         self.block_n = 0;
         m
@@ -366,14 +407,14 @@ impl Medians {
                 .map(|n| (n / TREND_BLOCKS) as u64)
                 .filter(|&b| b > 0)
                 .unwrap_or((MEDIAN_EXACT_SAMPLES / TREND_BLOCKS) as u64);
-            self.count(&buf, true);
+            self.count(&buf, lo, hi, true);
         }
-        self.count(x, false);
+        self.count(x, min, max, false);
     }
 
     /// Counts `x` block by block; with `exact_blocks`, blocks held whole in `x` get their
     /// exact median.
-    fn count(&mut self, x: &[f64], exact_blocks: bool) {
+    fn count(&mut self, x: &[f64], min: f64, max: f64, exact_blocks: bool) {
         let Some(grid) = &mut self.grid else {
             return;
         };
@@ -382,8 +423,7 @@ impl Medians {
             let in_block = self.n - self.block_start;
             let take = ((self.block_len - in_block) as usize).min(x.len() - pos);
             let piece = &x[pos..pos + take];
-            let (lo, hi) = min_max(piece);
-            grid.add(piece, lo, hi);
+            grid.add(piece, min, max);
             pos += take;
             self.n += take as u64;
             if self.n - self.block_start == self.block_len {
@@ -436,7 +476,7 @@ impl Medians {
 
 /// Sums of one block, shifted by a reference value `r` (the channel's first sample) so that a
 /// large offset does not cost precision: sum of `x - r`, of its square, and of `j (x - r)`
-/// with `j` the index within the block.
+/// with `j` the index within the block. Independent lanes let the compiler vectorize it.
 fn block_sums(x: &[f64], r: f64) -> (f64, f64, f64) {
     let mut s1 = [0.0; LANES];
     let mut s2 = [0.0; LANES];
@@ -536,16 +576,43 @@ impl ChannelState {
         }
     }
 
-    fn push(&mut self, x: &[f64], range_limit: Option<f64>, expected_len: Option<usize>) {
+    /// Adds a block; `Err(i)` when sample `i` of it is not a finite number (the state is then
+    /// not to be used any more).
+    fn push(
+        &mut self,
+        x: &[f64],
+        range_limit: Option<f64>,
+        expected_len: Option<usize>,
+    ) -> Result<(), usize> {
         let Some(&first) = x.first() else {
-            return;
+            return Ok(());
         };
         if self.n == 0 {
             self.reference = first;
         }
-        // Moments of the block, merged into the running ones.
-        let len = x.len() as f64;
         let (s1, s2, sj) = block_sums(x, self.reference);
+        // A NaN or infinity makes the sum of squares non-finite (so can an overflow: then the
+        // scan finds nothing and the block counts).
+        if !s2.is_finite()
+            && let Some(i) = x.iter().position(|v| !v.is_finite())
+        {
+            return Err(i);
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for c in x.chunks(CHUNK) {
+            let (a, b) = min_max(c);
+            lo = lo.min(a);
+            hi = hi.max(b);
+            self.high.chunk(c, b);
+            self.low.chunk(c, -a);
+            if let Some(limit) = range_limit
+                && (b >= limit || -a >= limit)
+            {
+                self.over_range += c.iter().filter(|v| v.abs() >= limit).count() as u64;
+            }
+        }
+        // Moments of the block, merged into the running ones (Chan et al.).
+        let len = x.len() as f64;
         let mean_b = s1 / len;
         let m2_b = (s2 - s1 * mean_b).max(0.0);
         let tj = 0.5 * (len - 1.0);
@@ -561,24 +628,11 @@ impl ChannelState {
         self.c_tx += c_b + dx * dt * w;
         self.mean_x += dx * len / n;
         self.mean_t += dt * len / n;
-        // Extremes, chunk by chunk.
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for c in x.chunks(CHUNK) {
-            let (a, b) = min_max(c);
-            lo = lo.min(a);
-            hi = hi.max(b);
-            self.high.chunk(c, b);
-            self.low.chunk(c, -a);
-            if let Some(limit) = range_limit
-                && (b >= limit || -a >= limit)
-            {
-                self.over_range += c.iter().filter(|v| v.abs() >= limit).count() as u64;
-            }
-        }
         self.min = self.min.min(lo);
         self.max = self.max.max(hi);
         self.medians.add(x, lo, hi, expected_len);
         self.n += x.len() as u64;
+        Ok(())
     }
 
     fn summary(&mut self) -> ChannelStats {
@@ -618,7 +672,7 @@ enum Spectrum {
     /// The length is not known yet: blocks are kept until it is long enough to fix nperseg
     /// (at most twice the longest segment).
     Pending(Vec<Vec<f64>>),
-    Running(Box<WelchAnalyzer>),
+    Running(Box<CheckSpectra>),
 }
 
 /// The sampling checks of one record, fed block by block.
@@ -650,7 +704,6 @@ pub struct CheckStream {
     expected_len: Option<usize>,
     samples: u64,
     spectrum: Spectrum,
-    nperseg: Option<usize>,
     range_limit: Option<f64>,
 }
 
@@ -702,11 +755,10 @@ impl CheckStream {
             expected_len,
             samples: 0,
             spectrum: Spectrum::Pending(vec![Vec::new(); indices.len()]),
-            nperseg: None,
             range_limit: cfg.sensor_range.map(|r| SENSOR_RANGE_CLIP_FRACTION * r),
         };
         if let Some(n) = expected_len {
-            s.start_spectrum(check_nperseg(n, fs))?;
+            s.start_spectrum(n)?;
         }
         Ok(s)
     }
@@ -740,21 +792,18 @@ impl CheckStream {
         self.samples
     }
 
-    fn start_spectrum(&mut self, nperseg: Option<usize>) -> Result<(), SamplingError> {
+    /// Starts the check spectra for a record of `n` samples, with the blocks held so far.
+    fn start_spectrum(&mut self, n: usize) -> Result<(), SamplingError> {
         let pending = std::mem::replace(&mut self.spectrum, Spectrum::Off);
-        self.nperseg = nperseg;
-        let Some(nperseg) = nperseg else {
+        let Some(mut spectra) = CheckSpectra::new(self.fs, self.channels.len(), n)? else {
             return Ok(());
         };
-        let mut a = WelchAnalyzer::new(self.fs, self.channels.len(), &WelchConfig::new(nperseg))
-            .map_err(|e| SamplingError::Spectral(e.to_string()))?;
         if let Spectrum::Pending(held) = pending
             && held.first().is_some_and(|h| !h.is_empty())
         {
-            a.push_channels(&held)
-                .map_err(|e| SamplingError::Spectral(e.to_string()))?;
+            spectra.push(&held)?;
         }
-        self.spectrum = Spectrum::Running(Box::new(a));
+        self.spectrum = Spectrum::Running(Box::new(spectra));
         Ok(())
     }
 
@@ -782,20 +831,15 @@ impl CheckStream {
             return Ok(());
         }
         for ch in &mut self.channels {
-            let x = block[ch.index].as_ref();
-            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                return Err(SamplingError::NotFinite {
-                    channel: ch.name.clone(),
-                    index: self.samples + i as u64,
-                });
-            }
-        }
-        for ch in &mut self.channels {
             ch.push(
                 block[ch.index].as_ref(),
                 self.range_limit,
                 self.expected_len,
-            );
+            )
+            .map_err(|i| SamplingError::NotFinite {
+                channel: ch.name.clone(),
+                index: self.samples + i as u64,
+            })?;
         }
         self.samples += len as u64;
         match &mut self.spectrum {
@@ -806,8 +850,7 @@ impl CheckStream {
                     .iter()
                     .map(|c| block[c.index].as_ref())
                     .collect();
-                a.push_channels(&blocks)
-                    .map_err(|e| SamplingError::Spectral(e.to_string()))?;
+                a.push(&blocks)?;
             }
             Spectrum::Pending(held) => {
                 for (h, c) in held.iter_mut().zip(&self.channels) {
@@ -817,7 +860,7 @@ impl CheckStream {
                 let enough = 2 * wanted_nperseg(self.fs);
                 if held.first().map_or(0, Vec::len) >= enough {
                     let n = self.samples as usize;
-                    self.start_spectrum(check_nperseg(n, self.fs))?;
+                    self.start_spectrum(n)?;
                 }
             }
         }
@@ -829,7 +872,7 @@ impl CheckStream {
     pub fn finish(mut self, reader_warnings: &[Warning]) -> Result<CheckReport, SamplingError> {
         if matches!(self.spectrum, Spectrum::Pending(_)) {
             let n = self.samples as usize;
-            self.start_spectrum(check_nperseg(n, self.fs))?;
+            self.start_spectrum(n)?;
         }
         let fs = self.fs;
         let cfg = &self.cfg;
@@ -838,28 +881,29 @@ impl CheckStream {
             findings.extend(check_band(f_max, fs, cfg.time_domain));
         }
         findings.extend(check_reader(reader_warnings));
-        let spectra = match std::mem::replace(&mut self.spectrum, Spectrum::Off) {
-            Spectrum::Running(a) if a.segments() > 0 => Some(
-                a.finish()
-                    .map_err(|e| SamplingError::Spectral(e.to_string()))?,
-            ),
+        let finished = match std::mem::replace(&mut self.spectrum, Spectrum::Off) {
+            Spectrum::Running(a) => a.finish()?,
             _ => None,
         };
-        let spectrum_used = match (&spectra, self.nperseg) {
-            (Some(cs), Some(nperseg)) => Some(CheckSpectrum {
-                window: cs.settings.window.clone(),
-                nperseg,
-                averages: cs.settings.averages,
-                df_hz: cs.settings.df_hz,
-            }),
-            _ => None,
+        let (spectra, spectrum_used) = match finished {
+            Some((spectra, st)) => (
+                spectra,
+                Some(CheckSpectrum {
+                    window: st.window,
+                    nperseg: st.nperseg,
+                    averages: st.averages,
+                    df_hz: st.df_hz,
+                    decimation: st.decimation,
+                    band_nperseg: st.band_nperseg,
+                    band_averages: st.band_averages,
+                    steady_nperseg: st.steady_nperseg,
+                }),
+            ),
+            None => (Vec::new(), None),
         };
         let mut measures = Vec::with_capacity(self.channels.len());
         for (k, ch) in self.channels.iter_mut().enumerate() {
             let summary = ch.summary();
-            let psd = spectra
-                .as_ref()
-                .and_then(|cs| cs.auto.get(k).map(|p| (p.as_slice(), cs.settings.df_hz)));
             let mut m = ChannelMeasures {
                 channel: ch.name.clone(),
                 ..ChannelMeasures::default()
@@ -867,7 +911,7 @@ impl CheckStream {
             findings.extend(channel_findings(
                 &ch.name,
                 &summary,
-                psd,
+                spectra.get(k),
                 fs,
                 cfg.sensor_range,
                 &mut m,
@@ -957,7 +1001,7 @@ mod tests {
         g.add(&[0.1, 0.2, 0.9], 0.1, 0.9);
         g.add(&[-5.0, 40.0], -5.0, 40.0);
         assert!(g.lo <= -5.0 && g.hi() > 40.0);
-        assert_eq!(g.block.iter().sum::<u64>(), 5);
+        assert_eq!(g.block.iter().flatten().sum::<u64>(), 5);
         let m = g.end_block();
         assert!((m - 0.2).abs() <= 2.0 * g.width, "{m}");
     }
