@@ -13,10 +13,10 @@
 //!   accumulated (sums and sums of squares) so memory stays bounded.
 
 use super::SamplingError;
-use super::checks::check_nperseg;
 use super::checks::thresholds::{
     LINE_GUARD_BINS, LINE_POWER_HALF_WIDTH_BINS, MAINS_DEVIATION_FRACTION, MAINS_HZ, MAINS_MAX_HZ,
 };
+use super::checks::{CheckSpectrum, check_nperseg};
 use crate::spectral::{WelchAnalyzer, WelchConfig};
 
 /// The decimated rate the fine spectrum is computed at (at least): the mains band (600 Hz and
@@ -326,18 +326,6 @@ impl ChannelSpectra {
     }
 }
 
-/// Settings of the check spectra (the `settings.spectrum` of the report).
-pub(crate) struct SpectraSettings {
-    pub window: String,
-    pub nperseg: usize,
-    pub averages: usize,
-    pub df_hz: f64,
-    pub decimation: usize,
-    pub band_nperseg: usize,
-    pub band_averages: usize,
-    pub steady_nperseg: usize,
-}
-
 /// The check spectra of all checked channels.
 pub(crate) struct CheckSpectra {
     fs: f64,
@@ -420,7 +408,7 @@ impl CheckSpectra {
 
     /// The finished spectra per channel and their settings; `None` when not even one segment
     /// was complete.
-    pub fn finish(self) -> Result<Option<(Vec<ChannelSpectra>, SpectraSettings)>, SamplingError> {
+    pub fn finish(self) -> Result<Option<(Vec<ChannelSpectra>, CheckSpectrum)>, SamplingError> {
         if self.fine.segments() == 0 {
             return Ok(None);
         }
@@ -435,7 +423,7 @@ impl CheckSpectra {
             }
             _ => None,
         };
-        let settings = SpectraSettings {
+        let settings = CheckSpectrum {
             window: fine.settings.window.clone(),
             nperseg: self.fine_nperseg,
             averages: fine.settings.averages,

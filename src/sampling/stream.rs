@@ -21,9 +21,9 @@
 use super::SamplingError;
 use super::checks::thresholds::{CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
 use super::checks::{
-    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, CheckSpectrum,
-    ClipSide, Severity, Status, channel_findings, check_band, check_reader, median_in_place,
-    thresholds, wanted_nperseg,
+    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
+    Status, channel_findings, check_band, check_reader, median_in_place, thresholds,
+    wanted_nperseg,
 };
 use super::spectra::CheckSpectra;
 use crate::Warning;
@@ -886,19 +886,7 @@ impl CheckStream {
             _ => None,
         };
         let (spectra, spectrum_used) = match finished {
-            Some((spectra, st)) => (
-                spectra,
-                Some(CheckSpectrum {
-                    window: st.window,
-                    nperseg: st.nperseg,
-                    averages: st.averages,
-                    df_hz: st.df_hz,
-                    decimation: st.decimation,
-                    band_nperseg: st.band_nperseg,
-                    band_averages: st.band_averages,
-                    steady_nperseg: st.steady_nperseg,
-                }),
-            ),
+            Some((spectra, settings)) => (spectra, Some(settings)),
             None => (Vec::new(), None),
         };
         let mut measures = Vec::with_capacity(self.channels.len());
