@@ -384,12 +384,7 @@ fn hammer_3dof_rejects_double_and_overloaded_hits_and_matches_the_analytic_frf()
     // The averaged H1 matches the analytic accelerance within the stated random error, across
     // the band the hits excite (between 10 Hz and the -10 dB bandwidth; below 10 Hz the tiny
     // accelerance is swamped by the small aliased part of the force).
-    let band = r
-        .hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
+    let band = r.excited_band_hz();
     assert!(
         band > 150.0,
         "a 5 ms half-sine excites past 150 Hz, got {band}"
@@ -797,13 +792,7 @@ fn impact_result_is_bit_identical_on_any_number_of_threads() {
 /// Lines of `r`'s first-output H1 between 10 Hz and the hits' bandwidth (capped at 150 Hz) that
 /// lie within 2 and 4 random errors of the analytic FRF of `form`: (lines, within 2, within 4).
 fn within_random_error(r: &FrfResult, form: FrfForm) -> (usize, usize, usize) {
-    let band = r
-        .hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min)
-        .min(150.0);
+    let band = r.excited_band_hz().min(150.0);
     let sys = three_dof();
     let (mut lines, mut within_2, mut within_4) = (0, 0, 0);
     for (j, o) in r.outputs.iter().enumerate() {

@@ -486,12 +486,7 @@ fn summary(r: &FrfResult) -> String {
         "output", "form", "unit", "peak [Hz]", "|H| at peak", "coherence"
     );
     // Peaks only within the band every accepted hit excited (above it |H| is mostly noise).
-    let band = r
-        .hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
+    let band = r.excited_band_hz();
     for o in &r.outputs {
         let h = o.h(s.estimator);
         let peak = (1..h.len())

@@ -21,7 +21,7 @@ use realfft::RealToComplex;
 
 use super::estimate::{FrameAccumulator, plan};
 use super::quality::{self, Extremes};
-use super::result::Excitation;
+use super::result::{Excitation, accepted_bandwidth_hz};
 use super::segment::{self, Pulse};
 use super::{
     BANDWIDTH_WARNING_FRACTION, Candidate, DEFAULT_EXPONENTIAL_END, ExponentialWindow,
@@ -211,11 +211,7 @@ fn mark_weak_hits(records: &mut [HitRecord]) {
 
 /// Probe lines for the outlier check: spread over the band every accepted hit excited.
 fn probe_bins(records: &[HitRecord], df: f64, nbins: usize) -> Vec<usize> {
-    let band = records
-        .iter()
-        .filter(|r| r.accepted)
-        .map(|r| r.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
+    let band = accepted_bandwidth_hz(records);
     let top = ((band / df).floor() as usize).clamp(1, nbins.saturating_sub(1).max(1));
     let step = (top / OUTLIER_PROBE_LINES).max(1);
     (1..=top).step_by(step).collect()
@@ -630,11 +626,7 @@ pub(super) fn impact(
     if accepted == 1 {
         warnings.push(single_average_warning("hit"));
     }
-    let min_band = hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
+    let min_band = accepted_bandwidth_hz(&hits);
     let nyquist = fs / 2.0;
     if min_band < BANDWIDTH_WARNING_FRACTION * nyquist {
         warnings.push(Warning::new(

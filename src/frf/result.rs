@@ -125,6 +125,20 @@ pub struct HitRecord {
     pub detail: String,
 }
 
+/// The band every accepted hit excited: the smallest -10 dB force bandwidth among them, in Hz
+/// (infinite when no hit was accepted, or for random excitation, which has no hit log).
+///
+/// ```
+/// let r = modalkit::frf::FrfResult::example();
+/// assert_eq!(r.excited_band_hz(), f64::INFINITY);
+/// ```
+pub fn accepted_bandwidth_hz(hits: &[HitRecord]) -> f64 {
+    hits.iter()
+        .filter(|h| h.accepted)
+        .map(|h| h.bandwidth_hz)
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Every parameter the estimate actually used.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrfSettings {
@@ -205,6 +219,11 @@ impl FrfResult {
     /// Frequency resolution in Hz.
     pub fn df_hz(&self) -> f64 {
         self.sample_rate_hz / self.settings.nfft.max(1) as f64
+    }
+
+    /// The band every accepted hit excited ([`accepted_bandwidth_hz`] of the hit log).
+    pub fn excited_band_hz(&self) -> f64 {
+        accepted_bandwidth_hz(&self.hits)
     }
 
     /// Whether the coherence can say anything (more than one average).
