@@ -94,6 +94,9 @@ pub struct Panel {
     pub y: Axis,
     pub series: Vec<Series>,
     pub markers: Vec<(f64, String)>,
+    /// Legend in the upper right corner instead of plotters' default (middle right): for
+    /// decays, whose upper right is empty once the record has rung down.
+    pub legend_upper_right: bool,
 }
 
 impl Panel {
@@ -104,7 +107,13 @@ impl Panel {
             y,
             series: Vec::new(),
             markers: Vec::new(),
+            legend_upper_right: false,
         }
+    }
+    /// Puts the legend in the upper right corner (see [`Panel::legend_upper_right`]).
+    pub fn legend_upper_right(mut self) -> Self {
+        self.legend_upper_right = true;
+        self
     }
     pub fn with(mut self, s: Series) -> Self {
         self.series.push(s);
@@ -315,8 +324,11 @@ where
         }
     }
     if panel.series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
+        let mut labels = chart.configure_series_labels();
+        if panel.legend_upper_right {
+            labels.position(SeriesLabelPosition::UpperRight);
+        }
+        labels
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(200, 200, 200))
             .label_font(("sans-serif", 12))
