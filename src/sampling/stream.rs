@@ -13,7 +13,8 @@
 //!   [`MEDIAN_EXACT_SAMPLES`] samples per channel; beyond, from a histogram of
 //!   [`MEDIAN_HISTOGRAM_BINS`] bins that widens (merging neighbour bins) when a sample falls
 //!   outside it, interpolated within the bin: off by at most 1/[`MEDIAN_HISTOGRAM_BINS`] of the
-//!   histogram's range, which is at most twice the channel's span.
+//!   histogram's range, which is at most twice the channel's span (one sample of each pair is
+//!   counted, see `Grid::add`).
 //! - the pile-up test for clipping: the [`PILE_UP_KEEP`] values nearest each extreme are kept,
 //!   which decides the test exactly unless more than that many samples sit exactly at the
 //!   extreme with as many again just inside it (then the count inside is a lower bound).
@@ -34,11 +35,12 @@ pub const MEDIAN_EXACT_SAMPLES: usize = 1 << 16;
 /// Bins of the median histogram (resolution: 1/4096 of its range).
 pub const MEDIAN_HISTOGRAM_BINS: usize = 4096;
 /// Values kept next to each extreme for the pile-up test of clipping.
-pub const PILE_UP_KEEP: usize = 4096;
+pub const PILE_UP_KEEP: usize = 512;
 /// Samples scanned together: the extremes' state is only touched in chunks that reach them.
 const CHUNK: usize = 64;
-/// Independent accumulators in the summing loops (lets the compiler vectorize them).
-const LANES: usize = 8;
+/// Independent accumulators in the summing loops (lets the compiler vectorize them; four keep
+/// the three sums in SSE2 registers without spills).
+const LANES: usize = 4;
 
 /// One extreme of a channel, tracked on `sign * x` so that the same code serves the maximum
 /// (`sign = 1`) and the minimum (`sign = -1`).
@@ -254,7 +256,12 @@ impl Grid {
     }
 
     /// Counts `x` (whose extremes are `min`, `max`) into the current block.
-    fn add(&mut self, x: &[f64], min: f64, max: f64) {
+    /// Counts every other sample of `x` (which starts at absolute index `start`): one of each
+    /// pair, the same one for all pairs of an aligned run of [`CHUNK`] samples and chosen
+    /// pseudo-randomly per run, so that no tone (not even one at exactly fs/2) can line up with
+    /// the choice. Half the samples estimate the median to well within the bin width of long
+    /// channels, at half the cost of this, the checks' busiest loop.
+    fn add(&mut self, x: &[f64], start: u64, min: f64, max: f64) {
         self.cover(min, max);
         let inv = 1.0 / self.width;
         let last = MEDIAN_HISTOGRAM_BINS - 1;
@@ -270,13 +277,26 @@ impl Grid {
         let [a, b, c, d] = &mut self.block[..] else {
             return;
         };
-        // The bins of a chunk first (a loop that vectorizes), then the counts.
+        // The bins of a run first (a loop that vectorizes), then the counts.
         let mut bins = [0usize; CHUNK];
-        for piece in x.chunks(CHUNK) {
-            for (i, &v) in bins.iter_mut().zip(piece) {
-                *i = bin(v);
+        let (mut i, mut at) = (0, start);
+        let run = CHUNK as u64;
+        while i < x.len() {
+            let len = ((run - at % run) as usize).min(x.len() - i);
+            let piece = &x[i..i + len];
+            // Odd or even samples of this run, from a hash of its number (splitmix64's
+            // multiplier; the top bit is well mixed).
+            let parity = ((at / run).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 63) as usize;
+            let first = (parity + 2 - (at % 2) as usize) % 2;
+            let mut n = 0;
+            for (slot, &v) in bins.iter_mut().zip(piece.iter().skip(first).step_by(2)) {
+                *slot = bin(v);
+                n += 1;
             }
-            let bins = &bins[..piece.len()];
+            i += len;
+            at += len as u64;
+            self.block_n += n as u64;
+            let bins = &bins[..n];
             let quads = bins.chunks_exact(GRID_WAYS);
             let rest = quads.remainder();
             for q in quads {
@@ -285,11 +305,10 @@ impl Grid {
                 c[q[2]] += 1;
                 d[q[3]] += 1;
             }
-            for &i in rest {
-                a[i] += 1;
+            for &k in rest {
+                a[k] += 1;
             }
         }
-        self.block_n += x.len() as u64;
     }
 
     /// The median of `counts` (of `n` samples), interpolated within its bin.
@@ -423,7 +442,7 @@ impl Medians {
             let in_block = self.n - self.block_start;
             let take = ((self.block_len - in_block) as usize).min(x.len() - pos);
             let piece = &x[pos..pos + take];
-            grid.add(piece, min, max);
+            grid.add(piece, self.n, min, max);
             pos += take;
             self.n += take as u64;
             if self.n - self.block_start == self.block_len {
@@ -469,7 +488,8 @@ impl Medians {
             self.fit
                 .add(0.5 * (self.block_start + self.n - 1) as f64, m, w);
         }
-        let median = grid.median_of(&grid.channel, self.n);
+        let counted = grid.channel.iter().sum();
+        let median = grid.median_of(&grid.channel, counted);
         (median, self.fit.line())
     }
 }
@@ -986,10 +1006,12 @@ mod tests {
     #[test]
     fn the_grid_widens_without_losing_counts() {
         let mut g = Grid::new(0.0, 1.0);
-        g.add(&[0.1, 0.2, 0.9], 0.1, 0.9);
-        g.add(&[-5.0, 40.0], -5.0, 40.0);
+        // Pairs of equal values: whichever of each pair is counted, the counts are the same.
+        g.add(&[0.1, 0.1, 0.2, 0.2, 0.9, 0.9], 0, 0.1, 0.9);
+        g.add(&[-5.0, -5.0, 40.0, 40.0], 6, -5.0, 40.0);
         assert!(g.lo <= -5.0 && g.hi() > 40.0);
         assert_eq!(g.block.iter().flatten().sum::<u64>(), 5);
+        assert_eq!(g.block_n, 5);
         let m = g.end_block();
         assert!((m - 0.2).abs() <= 2.0 * g.width, "{m}");
     }
