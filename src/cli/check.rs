@@ -5,11 +5,14 @@ use std::path::PathBuf;
 
 use serde_json::json;
 
+use modalkit::io;
+use modalkit::recording::select_channels;
 use modalkit::sampling::alias::num;
-use modalkit::sampling::{CheckConfig, CheckReport, Severity, Status, check_recording, thresholds};
+use modalkit::sampling::{CheckConfig, CheckReport, CheckStream, Severity, Status, thresholds};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json, print_text,
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, open_input, print_json,
+    print_text, with_io_hint,
 };
 
 /// The thresholds, for `--help`.
@@ -30,7 +33,9 @@ fn thresholds_help() -> String {
          no lower than at {rb0}-{rb1} fs/2 and within {nfd} dB of the peak; or a narrow\n                         \
          line above {tbf} fs/2 with >= {nls}% of the power\n  \
          mains-hum              narrow lines (>= {lp} x the local median, <= {lw} bins wide) at\n                         \
-         50/60 Hz and harmonics up to {mh} Hz (needs a line spacing <= {mdf} Hz)\n\n\
+         50/60 Hz and harmonics up to {mh} Hz (needs a line spacing <= {mdf} Hz) that\n                         \
+         are steady: power over short windows fluctuating <= {mfl} x what noise explains\n                         \
+         (a mode struck by hammer hits rings and decays: not hum)\n\n\
          Status: error if any finding is an error, warning if any is a warning, else ok. With\n\
          --strict a warning or error exits with code 1.\n\n\
          Examples:\n  modalkit check rec.csv\n  modalkit check rec.wav --max-freq 500 --strict\n  \
@@ -55,6 +60,7 @@ fn thresholds_help() -> String {
         lp = LINE_PROMINENCE,
         lw = LINE_MAX_WIDTH_BINS,
         mh = MAINS_MAX_HZ,
+        mfl = MAINS_MAX_FLUCTUATION,
     )
 }
 
@@ -105,9 +111,10 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         ))
         .hint("give the range in the channels' unit, e.g. --sensor-range 50 for a +-50 g sensor");
     }
-    let (rec, reader_warnings) = load(&args.file, &args.read)?;
-    let channels = rec
-        .select(&args.channel)
+    // One streaming pass: memory does not grow with the record.
+    let mut src = open_input(&args.file, &args.read)?;
+    let info = src.info().clone();
+    let channels = select_channels(info.channels.iter().map(|c| c.name.as_str()), &args.channel)
         .hint("choose channels by name or 1-based number, e.g. --channel acc1,acc2")?;
     let cfg = CheckConfig {
         max_freq_hz: args.max_freq,
@@ -115,11 +122,21 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         time_domain: args.time_domain,
         channels: Some(channels),
     };
-    let report = check_recording(&rec, &cfg, &reader_warnings)?;
+    let mut checks = CheckStream::for_stream(&info, &cfg)?;
+    let mut block = vec![Vec::new(); info.channels.len()];
+    while src
+        .read_block(&mut block, io::DEFAULT_BLOCK_FRAMES)
+        .map_err(with_io_hint)?
+        > 0
+    {
+        checks.push(&block)?;
+    }
+    let reader_warnings = src.warnings();
+    let report = checks.finish(&reader_warnings)?;
     if args.json {
         let input = describe_input(&args.file)?;
         let settings = json!({
-            "format": rec.source.format,
+            "format": info.source.format,
             "fs": args.read.fs,
             "channel": args.channel,
             "max_freq_hz": args.max_freq,
