@@ -1080,3 +1080,32 @@ fn a_struck_180_hz_mode_is_not_mains_hum_but_a_steady_line_is() {
     assert_eq!(hum.len(), 1, "{:?}", both.findings);
     assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
 }
+
+/// Above 6.4 kS/s the fine spectrum is decimated and the band spectrum is separate: streaming
+/// in odd blocks, with or without the length up front, still gives the whole record's result.
+#[test]
+fn streaming_a_decimated_record_gives_the_whole_record_findings() {
+    let hits: Vec<f64> = (0..15).map(|h| 0.3 + 1.28 * h as f64).collect();
+    let rec = ringing(12800.0, &hits, 0.01, &[(120.0, 0.01)], 5);
+    let whole = check(&rec);
+    assert!(has(&whole, codes::MAINS_HUM, None), "{:?}", whole.findings);
+    let cfg = CheckConfig::default();
+    for block in [3001, 65536] {
+        assert_same(
+            &streamed(&rec, &cfg, block, true),
+            &whole,
+            &format!("block {block}"),
+        );
+        // Without the length, a record this long (over 65536 samples) fits its trend line
+        // through blocks of 8192 samples instead of eighths: the same findings, and a trend
+        // ratio as far from the threshold.
+        let unknown = streamed(&rec, &cfg, block, false);
+        assert_eq!(unknown.findings, whole.findings);
+        assert_eq!(unknown.settings, whole.settings);
+        let (a, b) = (
+            unknown.measures[0].trend_ratio.unwrap(),
+            whole.measures[0].trend_ratio.unwrap(),
+        );
+        assert!((a - b).abs() < 0.01 * thresholds::TREND_RATIO, "{a} vs {b}");
+    }
+}

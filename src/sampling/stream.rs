@@ -189,6 +189,15 @@ impl Extreme {
 struct Grid {
     lo: f64,
     width: f64,
+    /// The first grid's lower edge and bin width; the grid is always that one widened by
+    /// `factor` (a power of two) with its edge moved down by `shift` first-grid bins (a
+    /// multiple of `factor`), the smallest such that holds every sample so far. The layout so
+    /// depends only on the samples' range, not on how they came in blocks, and every bin
+    /// before a widening lies inside one bin after it (counts merge exactly).
+    lo0: f64,
+    width0: f64,
+    factor: f64,
+    shift: f64,
     channel: Vec<u64>,
     /// The current block's counts, in [`GRID_WAYS`] interleaved copies (sample i counts into
     /// copy i mod GRID_WAYS: consecutive samples in the same bin do not wait on each other).
@@ -214,6 +223,10 @@ impl Grid {
         Grid {
             lo: min,
             width,
+            lo0: min,
+            width0: width,
+            factor: 1.0,
+            shift: 0.0,
             channel: vec![0; MEDIAN_HISTOGRAM_BINS],
             block: vec![vec![0; MEDIAN_HISTOGRAM_BINS]; GRID_WAYS],
             block_n: 0,
@@ -229,30 +242,34 @@ impl Grid {
         if min >= self.lo && max < self.hi() {
             return;
         }
+        let (min, max) = (min.min(self.lo), max.max(self.hi()));
         let bins = MEDIAN_HISTOGRAM_BINS as f64;
-        // Old bins shifted up by `shift` make room below; the factor 2^k makes room above.
-        let shift = if min < self.lo {
-            ((self.lo - min) / self.width).ceil()
-        } else {
-            0.0
-        };
-        let needed = ((max - self.lo) / self.width + shift + 1.0).max(bins + shift);
-        let mut factor = 2.0f64;
-        while bins * factor < needed && factor.is_finite() {
+        let below = ((self.lo0 - min) / self.width0).max(0.0);
+        let mut factor = self.factor;
+        let mut shift;
+        loop {
+            shift = (below / factor).ceil() * factor;
+            let hi = self.lo0 + (bins * factor - shift) * self.width0;
+            if hi > max || !factor.is_finite() {
+                break;
+            }
             factor *= 2.0;
         }
+        let (old_factor, old_shift) = (self.factor, self.shift);
         for counts in std::iter::once(&mut self.channel).chain(self.block.iter_mut()) {
             let mut merged = vec![0; MEDIAN_HISTOGRAM_BINS];
             for (i, &c) in counts.iter().enumerate() {
                 if c > 0 {
-                    let j = ((i as f64 + shift) / factor).floor() as usize;
-                    merged[j.min(MEDIAN_HISTOGRAM_BINS - 1)] += c;
+                    let j = ((i as f64 * old_factor - old_shift + shift) / factor).floor();
+                    merged[(j.max(0.0) as usize).min(MEDIAN_HISTOGRAM_BINS - 1)] += c;
                 }
             }
             *counts = merged;
         }
-        self.lo -= shift * self.width;
-        self.width *= factor;
+        self.factor = factor;
+        self.shift = shift;
+        self.lo = self.lo0 - shift * self.width0;
+        self.width = self.width0 * factor;
     }
 
     /// Counts `x` (whose extremes are `min`, `max`) into the current block.
@@ -410,17 +427,20 @@ impl Medians {
     }
 
     fn add(&mut self, x: &[f64], min: f64, max: f64, expected_len: Option<usize>) {
+        let mut x = x;
         if let Some(buf) = &mut self.exact {
-            if buf.len() + x.len() <= MEDIAN_EXACT_SAMPLES {
-                buf.extend_from_slice(x);
+            // Exactly the first MEDIAN_EXACT_SAMPLES are kept, whatever the block sizes.
+            let room = MEDIAN_EXACT_SAMPLES - buf.len();
+            let (kept, rest) = x.split_at(room.min(x.len()));
+            buf.extend_from_slice(kept);
+            if rest.is_empty() {
                 return;
             }
+            x = rest;
             // Too long to keep: switch to the histogram, replaying what was kept.
             let buf = std::mem::take(buf);
             self.exact = None;
-            let (lo, hi) = buf
-                .iter()
-                .fold((min, max), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            let (lo, hi) = min_max(&buf);
             self.grid = Some(Grid::new(lo, hi));
             self.block_len = expected_len
                 .map(|n| (n / TREND_BLOCKS) as u64)
@@ -442,7 +462,14 @@ impl Medians {
             let in_block = self.n - self.block_start;
             let take = ((self.block_len - in_block) as usize).min(x.len() - pos);
             let piece = &x[pos..pos + take];
-            grid.add(piece, self.n, min, max);
+            // The piece's own range: the grid at a block's end then depends only on the
+            // samples up to there.
+            let (lo, hi) = if take == x.len() {
+                (min, max)
+            } else {
+                min_max(piece)
+            };
+            grid.add(piece, self.n, lo, hi);
             pos += take;
             self.n += take as u64;
             if self.n - self.block_start == self.block_len {
