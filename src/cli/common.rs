@@ -299,10 +299,12 @@ pub fn json_document(
 
 /// Prints one JSON document on stdout (and nothing else there).
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    // Stdout is line-buffered: without a buffer of our own, pretty JSON with long arrays
+    // costs one write system call per line.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
     serde_json::to_writer_pretty(&mut out, doc).context("cannot write JSON to stdout")?;
     writeln!(out).context("cannot write JSON to stdout")?;
+    out.flush().context("cannot write JSON to stdout")?;
     Ok(())
 }
 
