@@ -333,12 +333,7 @@ pub fn place_hit_bandwidth(
     modes: &ModalResult,
     warnings: &mut Vec<Warning>,
 ) -> Option<Warning> {
-    let band = r
-        .hits
-        .iter()
-        .filter(|h| h.accepted)
-        .map(|h| h.bandwidth_hz)
-        .fold(f64::INFINITY, f64::min);
+    let band = r.excited_band_hz();
     if !band.is_finite() {
         return None;
     }
