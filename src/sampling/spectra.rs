@@ -16,7 +16,7 @@ use super::SamplingError;
 use super::checks::thresholds::{
     LINE_GUARD_BINS, LINE_POWER_HALF_WIDTH_BINS, MAINS_DEVIATION_FRACTION, MAINS_HZ, MAINS_MAX_HZ,
 };
-use super::checks::{CheckSpectrum, check_nperseg};
+use super::checks::{CheckSpectrum, check_nperseg, wanted_nperseg};
 use crate::spectral::{WelchAnalyzer, WelchConfig};
 
 /// The decimated rate the fine spectrum is computed at (at least): the mains band (600 Hz and
@@ -337,16 +337,37 @@ pub(crate) struct CheckSpectra {
 }
 
 impl CheckSpectra {
-    /// Spectra for `channels` channels of a record of `n` samples at `fs`; `None` when too
-    /// short for spectral checks.
-    pub fn new(fs: f64, channels: usize, n: usize) -> Result<Option<Self>, SamplingError> {
+    /// The decimation factor at `fs` and the decimator's filter length.
+    fn decimation(fs: f64) -> (usize, usize) {
         let factor = if fs >= DECIMATE_ABOVE_HZ {
             (fs / MAINS_DECIMATED_FS_HZ).floor() as usize
         } else {
             1
         };
+        (factor, DECIMATION_STAGES * (factor - 1) + 1)
+    }
+
+    /// Samples the fine spectrum gets from `n` at `fs` (the decimator needs a whole filter
+    /// length of input for its first output).
+    fn fine_len(n: usize, fs: f64) -> usize {
+        let (factor, taps) = Self::decimation(fs);
+        (n + 1).saturating_sub(taps) / factor
+    }
+
+    /// The record length from which the settings no longer depend on it: a stream of unknown
+    /// length can start the spectra once it has this many samples.
+    pub fn settled_len(fs: f64) -> usize {
+        let (factor, taps) = Self::decimation(fs);
+        let fine = 2 * wanted_nperseg(fs / factor as f64) * factor + taps - 1;
+        fine.max(2 * BAND_NPERSEG_MAX)
+    }
+
+    /// Spectra for `channels` channels of a record of `n` samples at `fs`; `None` when too
+    /// short for spectral checks.
+    pub fn new(fs: f64, channels: usize, n: usize) -> Result<Option<Self>, SamplingError> {
+        let (factor, _) = Self::decimation(fs);
         let fs_fine = fs / factor as f64;
-        let Some(fine_nperseg) = check_nperseg(n / factor, fs_fine) else {
+        let Some(fine_nperseg) = check_nperseg(Self::fine_len(n, fs), fs_fine) else {
             return Ok(None);
         };
         let decimator = (factor > 1).then(|| Decimator::new(factor, channels));

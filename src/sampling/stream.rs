@@ -24,7 +24,6 @@ use super::checks::thresholds::{CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_
 use super::checks::{
     ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
     Status, channel_findings, check_band, check_reader, median_in_place, thresholds,
-    wanted_nperseg,
 };
 use super::spectra::CheckSpectra;
 use crate::Warning;
@@ -717,7 +716,7 @@ enum Spectrum {
     /// The record is too short (as announced) for spectral checks.
     Off,
     /// The length is not known yet: blocks are kept until it is long enough to fix nperseg
-    /// (at most twice the longest segment).
+    /// ([`CheckSpectra::settled_len`]: twice the longest fine segment).
     Pending(Vec<Vec<f64>>),
     Running(Box<CheckSpectra>),
 }
@@ -759,8 +758,8 @@ impl CheckStream {
     /// that will be pushed; `cfg.channels` chooses which are checked). `expected_len` is the
     /// record's length in samples when known (a WAV header, a recording in memory): it fixes the
     /// check spectrum's segment length up front. Without it, blocks are held until the record
-    /// is long enough to fix it (at most twice the longest check segment,
-    /// fs / `SPECTRAL_TARGET_DF_HZ` rounded up to a power of two), or until the end.
+    /// is long enough to fix it (twice the longest fine segment, about
+    /// 2 fs / `SPECTRAL_TARGET_DF_HZ` samples), or until the end.
     pub fn new<S: AsRef<str>>(
         fs: f64,
         names: &[S],
@@ -904,7 +903,7 @@ impl CheckStream {
                     h.extend_from_slice(block[c.index].as_ref());
                 }
                 // Long enough that the segment length cannot change any more.
-                let enough = 2 * wanted_nperseg(self.fs);
+                let enough = CheckSpectra::settled_len(self.fs);
                 if held.first().map_or(0, Vec::len) >= enough {
                     let n = self.samples as usize;
                     self.start_spectrum(n)?;
@@ -978,6 +977,7 @@ impl CheckStream {
 
 #[cfg(test)]
 mod tests {
+    use super::super::checks::wanted_nperseg;
     use super::*;
 
     #[test]
