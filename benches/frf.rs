@@ -9,62 +9,12 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use modalkit::frf::{FrfConfig, estimate};
-use modalkit::{Channel, Recording, Source};
-
-const FS: f64 = 51200.0;
-const HITS: usize = 20;
-const FRAME: usize = 65536;
-const OUTPUTS: usize = 8;
-/// 1 % pre-trigger, modalkit's default.
-const PRE: usize = 655;
-/// (natural frequency Hz, zeta) of the three modes in every response.
-const MODES: [(f64, f64); 3] = [(180.0, 0.01), (730.0, 0.008), (2100.0, 0.005)];
-
-/// Cheap deterministic noise in [-0.5, 0.5).
-fn noise(state: &mut u64) -> f64 {
-    *state = state
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (*state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-}
-
-/// The record of frf_vs_scipy.py: half-sine hits of 1 ms, three decaying modes per response.
-fn record() -> Recording {
-    let n = HITS * FRAME + 1000;
-    let mut state = 1u64;
-    let mut force: Vec<f64> = (0..n).map(|_| 0.003 * noise(&mut state)).collect();
-    let mut resp: Vec<Vec<f64>> = (0..OUTPUTS)
-        .map(|_| (0..n).map(|_| 0.0015 * noise(&mut state)).collect())
-        .collect();
-    let width = (0.001 * FS) as usize;
-    for h in 0..HITS {
-        let at = h * FRAME + PRE + 1;
-        let amp = 100.0 * (1.0 + 0.1 * (h as f64).sin());
-        for k in 0..width {
-            force[at + k] += amp * (std::f64::consts::PI * (k as f64 + 0.5) / width as f64).sin();
-        }
-        for (o, x) in resp.iter_mut().enumerate() {
-            for (i, v) in x.iter_mut().enumerate().take((h + 1) * FRAME).skip(at) {
-                let t = (i - at) as f64 / FS;
-                for (m, (f_n, zeta)) in MODES.iter().enumerate() {
-                    let wn = 2.0 * std::f64::consts::PI * f_n;
-                    let shape = ((o + 1) as f64 * (m + 1) as f64 * 0.3).cos();
-                    *v += amp * 1e-2 * shape * (-zeta * wn * t).exp() * (wn * t).sin();
-                }
-            }
-        }
-    }
-    let mut channels = vec![Channel::new("force", "N", force)];
-    channels.extend(
-        resp.into_iter()
-            .enumerate()
-            .map(|(o, x)| Channel::new(format!("acc{}", o + 1), "m/s^2", x)),
-    );
-    Recording::new(FS, channels, Source::default()).expect("equal channel lengths")
-}
+#[path = "support/hammer_record.rs"]
+mod hammer_record;
+use hammer_record::{FRAME, FS, HITS, PRE, record};
 
 fn bench_impact(c: &mut Criterion) {
-    let rec = record();
+    let rec = record("m/s^2");
     let mut cfg = FrfConfig::new("force", "all");
     cfg.frame_s = Some(FRAME as f64 / FS);
     cfg.pretrigger_s = Some(PRE as f64 / FS);
