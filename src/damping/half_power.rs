@@ -253,8 +253,8 @@ fn half_power_at_checked(
             format!(
                 "only {lines_in_band} spectral line(s) fall inside the half-power band \
                  {f1_hz:.6}..{f2_hz:.6} Hz (line spacing {df_hz:.6} Hz): the half-power zeta \
-                 {zeta:.6} is biased; use a finer frequency resolution (longer segments) or the \
-                 log decrement"
+                 {zeta:.6} is biased; use a finer frequency resolution (longer segments), or a \
+                 fit (the SDOF fit of an FRF peak, the log decrement of a free decay)"
             ),
         ));
     }

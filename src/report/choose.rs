@@ -370,8 +370,9 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                     run: true,
                     reason: format!(
                         "{}: its single channel rings down (the RMS of the first quarter is \
-                         {} times that of the last), so it is analysed as a free decay (log \
-                         decrement and envelope)",
+                         {} times that of the last), so it is analysed as a free decay \
+                         (a fit of the decaying sinusoid, started from the log decrement, with \
+                         the envelope and half-power beside it)",
                         input.file.path,
                         if r.is_finite() {
                             format!("{r:.0}")
