@@ -4,13 +4,13 @@
 #
 #   benches/scipy/psd_vs_scipy.sh [REPEATS]      (default 5; run from the repository root)
 #
-# Needs a release build (cargo build --release) and the pinned venv (/work/venv or $PYTHON).
+# Needs a release build (cargo build --release) and Python with the pinned numpy 2.3.5 / scipy 1.17.1 ($PYTHON, default python3).
 # The WAVs are generated into $BENCH_DIR (default /tmp/modalkit-bench) and not committed:
 # 2^22 and 2^25 samples single channel (8x apart, for memory), and 2^23 samples x 4 channels
 # (the CSD matrix). nperseg 4096, Hann, 50% overlap throughout.
 set -euo pipefail
 REPEATS=${1:-5}
-PY=${PYTHON:-/work/venv/bin/python}
+PY=${PYTHON:-python3}
 BIN=${MODALKIT:-target/release/modalkit}
 DIR=${BENCH_DIR:-/tmp/modalkit-bench}
 HELPER="$(dirname "$0")/psd_vs_scipy.py"
