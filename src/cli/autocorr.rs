@@ -8,8 +8,7 @@ use serde_json::json;
 use modalkit::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json,
-    print_warnings, write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, load, print_json, print_warnings, write_atomic,
 };
 
 /// Share of the record used as the default largest lag: long lags rest on few products.
@@ -59,7 +58,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         ))
         .hint("e.g. --max-lag 0.5");
     }
-    let (rec, mut warnings) = load(&args.file, &args.read)?;
+    let (rec, mut warnings, hashed) = load(&args.file, &args.read, args.json)?;
     let selected = rec
         .select(&args.channel)
         .map_err(anyhow::Error::new)
@@ -123,7 +122,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         )?;
     }
     if args.json {
-        let input = describe_input(&args.file)?;
+        let input = hashed.finish()?;
         let st = &first.settings;
         let settings = json!({
             "channel": args.channel,

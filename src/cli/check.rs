@@ -11,8 +11,8 @@ use modalkit::sampling::alias::num;
 use modalkit::sampling::{CheckConfig, CheckReport, CheckStream, Severity, Status, thresholds};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, open_input, print_json,
-    print_text, with_io_hint,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_text,
+    with_io_hint,
 };
 
 /// The thresholds, for `--help`.
@@ -112,7 +112,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         .hint("give the range in the channels' unit, e.g. --sensor-range 50 for a +-50 g sensor");
     }
     // One streaming pass: memory does not grow with the record.
-    let mut src = open_input(&args.file, &args.read)?;
+    let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
     let info = src.info().clone();
     let channels = select_channels(info.channels.iter().map(|c| c.name.as_str()), &args.channel)
         .hint("choose channels by name or 1-based number, e.g. --channel acc1,acc2")?;
@@ -134,7 +134,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let reader_warnings = src.warnings();
     let report = checks.finish(&reader_warnings)?;
     if args.json {
-        let input = describe_input(&args.file)?;
+        let input = hashed.finish()?;
         let settings = json!({
             "format": info.source.format,
             "fs": args.read.fs,

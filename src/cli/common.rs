@@ -132,10 +132,16 @@ impl ReadArgs {
 }
 
 /// Reads a whole input file with the reader flags: errors carry the file name, line and column
-/// and a hint; warnings are returned for the JSON document (and for [`print_warnings`]).
-pub fn load(path: &Path, read: &ReadArgs) -> anyhow::Result<(Recording, Vec<Warning>)> {
-    let src = open_input(path, read)?;
-    io::drain(src).map_err(with_io_hint)
+/// and a hint; warnings are returned for the JSON document (and for [`print_warnings`]). With
+/// `hash` (for `--json`) the sha256 is taken in the same read (see [`open_input_hashed`]).
+pub fn load(
+    path: &Path,
+    read: &ReadArgs,
+    hash: bool,
+) -> anyhow::Result<(Recording, Vec<Warning>, HashedInput)> {
+    let (src, input) = open_input_hashed(path, read, hash)?;
+    let (rec, warnings) = io::drain(src).map_err(with_io_hint)?;
+    Ok((rec, warnings, input))
 }
 
 /// Opens an input file for streaming (block by block, memory independent of its length).
@@ -222,7 +228,9 @@ impl Read for Hashing {
 /// The sha256 of an input opened with [`open_input_hashed`], ready once reading is done.
 pub struct HashedInput {
     path: PathBuf,
-    tap: std::sync::Arc<std::sync::Mutex<Tap>>,
+    /// None when the file was opened without hashing: [`HashedInput::finish`] then hashes it
+    /// whole.
+    tap: Option<std::sync::Arc<std::sync::Mutex<Tap>>>,
 }
 
 impl HashedInput {
@@ -230,7 +238,10 @@ impl HashedInput {
     /// after a WAV's samples, or all of it if reading stopped early).
     pub fn finish(self) -> anyhow::Result<InputFile> {
         use std::io::{Seek, SeekFrom};
-        let mut tap = std::mem::take(&mut *self.tap.lock().unwrap_or_else(|p| p.into_inner()));
+        let mut tap = match &self.tap {
+            Some(tap) => std::mem::take(&mut *tap.lock().unwrap_or_else(|p| p.into_inner())),
+            None => Tap::default(),
+        };
         let mut file = std::fs::File::open(&self.path)
             .with_context(|| format!("cannot open '{}'", self.path.display()))?;
         file.seek(SeekFrom::Start(tap.bytes))
@@ -243,11 +254,24 @@ impl HashedInput {
     }
 }
 
-/// [`open_input`] that also hashes the file as it is read (see [`HashedInput::finish`]).
+/// [`open_input`] that, with `hash` (for `--json`), also hashes the file as it is read, so the
+/// sha256 for the JSON envelope costs no second read. Without `hash` nothing is hashed while
+/// reading (it costs CPU) and [`HashedInput::finish`], if called, hashes the file then.
 pub fn open_input_hashed(
     path: &Path,
     read: &ReadArgs,
+    hash: bool,
 ) -> anyhow::Result<(Box<dyn io::FrameSource>, HashedInput)> {
+    if !hash {
+        let src = open_input(path, read)?;
+        return Ok((
+            src,
+            HashedInput {
+                path: path.to_path_buf(),
+                tap: None,
+            },
+        ));
+    }
     let opts = read.options()?;
     let file = std::fs::File::open(path).map_err(|source| {
         with_io_hint(io::IoError::Io {
@@ -265,7 +289,7 @@ pub fn open_input_hashed(
         src,
         HashedInput {
             path: path.to_path_buf(),
-            tap,
+            tap: Some(tap),
         },
     ))
 }

@@ -15,8 +15,8 @@ use modalkit::damping::{
 use modalkit::sampling::{CheckConfig, check_recording};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json, print_text,
-    print_warnings, write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, load, print_json, print_text, print_warnings,
+    write_atomic,
 };
 
 /// Metadata keys (CSV `# key: value`) that declare an exponential window on the record.
@@ -190,7 +190,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.cycles == Some(0.0) {
         return Err(anyhow::anyhow!("--cycles must be at least 1")).hint("e.g. --cycles 10");
     }
-    let (rec, mut warnings) = load(&args.file, &args.read)?;
+    let (rec, mut warnings, hashed) = load(&args.file, &args.read, args.json)?;
     let selector = args.channel.clone().unwrap_or_else(|| "1".into());
     let index = rec
         .channel_index(&selector)
@@ -376,7 +376,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             "noise_floor_factor": modalkit::damping::decay::NOISE_FLOOR_FACTOR,
             "confidence": modalkit::damping::logdec::CONFIDENCE,
         });
-        let input = describe_input(&args.file)?;
+        let input = hashed.finish()?;
         let doc = json_document("damping", json!([input]), settings, &warnings, body);
         print_json(&doc)?;
     } else {

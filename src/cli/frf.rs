@@ -15,7 +15,7 @@ use modalkit::sampling::{CheckConfig, check_recording, combined_warnings};
 use modalkit::{Recording, Warning};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input, open_input_hashed, print_warnings,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_warnings,
     with_io_hint, write_atomic,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg};
@@ -129,13 +129,8 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     // For --json the sha256 of each input is taken in the same read as its samples.
     let mut hashed = Vec::new();
     for path in &args.files {
-        let src = if args.json {
-            let (src, h) = open_input_hashed(path, &args.read)?;
-            hashed.push(h);
-            src
-        } else {
-            open_input(path, &args.read)?
-        };
+        let (src, h) = open_input_hashed(path, &args.read, args.json)?;
+        hashed.push(h);
         let (rec, w) = modalkit::io::drain(src)
             .map_err(with_io_hint)
             .with_context(|| format!("cannot read '{}'", path.display()))?;

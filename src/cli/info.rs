@@ -9,8 +9,8 @@ use modalkit::recording::select_channels;
 use modalkit::io::{self, CLIP_MIN_RUN, Summary};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, open_input, print_json,
-    print_warnings, with_io_hint,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_warnings,
+    with_io_hint,
 };
 
 #[derive(Debug, clap::Args)]
@@ -29,7 +29,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let mut src = open_input(&args.file, &args.read)?;
+    let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
     let names: Vec<&str> = src
         .info()
         .channels
@@ -45,7 +45,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         .filter_map(|&i| summary.channels.get(i).cloned())
         .collect();
     if args.json {
-        let input = describe_input(&args.file)?;
+        let input = hashed.finish()?;
         let settings = json!({
             "format": summary.format.name(),
             "fs": args.read.fs,

@@ -299,7 +299,7 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
     let mut warnings = Vec::new();
     let mut recs = Vec::with_capacity(args.files.len());
     for path in &args.files {
-        let (rec, w) = load(path, &args.read)?;
+        let (rec, w, _) = load(path, &args.read, false)?;
         warnings.extend(w);
         recs.push(rec);
     }

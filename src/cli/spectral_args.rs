@@ -157,14 +157,9 @@ pub fn stream_through(
     )
         -> Result<modalkit::spectral::WelchAnalyzer, modalkit::spectral::SpectralError>,
 ) -> anyhow::Result<Streamed> {
-    use super::common::{open_input, open_input_hashed, with_io_hint};
+    use super::common::{open_input_hashed, with_io_hint};
 
-    let (mut src, hashed) = if hash {
-        let (src, h) = open_input_hashed(path, read)?;
-        (src, Some(h))
-    } else {
-        (open_input(path, read)?, None)
-    };
+    let (mut src, hashed) = open_input_hashed(path, read, hash)?;
     let info = src.info().clone();
     let names: Vec<&str> = info.channels.iter().map(|c| c.name.as_str()).collect();
     let selected = modalkit::recording::select_channels(names.iter().copied(), channels)
@@ -254,7 +249,7 @@ pub fn stream_through(
         sample_rate_hz: fs,
         samples,
         warnings,
-        input: hashed.map(|h| h.finish()).transpose()?,
+        input: if hash { Some(hashed.finish()?) } else { None },
     })
 }
 
