@@ -33,6 +33,7 @@ pub mod recording;
 pub mod report;
 pub mod sampling;
 pub mod spectral;
+mod stats;
 pub mod warning;
 
 pub use recording::{Channel, Recording, RecordingError, Source};

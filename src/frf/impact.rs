@@ -41,7 +41,8 @@ const MIN_OUTPUTS_PER_THREAD: usize = 2;
 /// else of the frame outside the pulse and its margin.
 fn force_baseline(force: &[f64], pulse_start: usize, pulse_end: usize, margin: usize) -> f64 {
     if pulse_start >= segment::MIN_BASELINE_SAMPLES {
-        return segment::median_in_place(&mut force[..pulse_start.min(force.len())].to_vec());
+        return crate::stats::median_in_place(&mut force[..pulse_start.min(force.len())].to_vec())
+            .unwrap_or(0.0);
     }
     let skip_end = (pulse_end + margin).min(force.len());
     let mut rest: Vec<f64> = force[..pulse_start.min(skip_end)]
@@ -49,7 +50,7 @@ fn force_baseline(force: &[f64], pulse_start: usize, pulse_end: usize, margin: u
         .chain(&force[skip_end..])
         .copied()
         .collect();
-    segment::median_in_place(&mut rest)
+    crate::stats::median_in_place(&mut rest).unwrap_or(0.0)
 }
 
 /// Where a hit sits in its frame: samples relative to the frame start.
@@ -194,7 +195,7 @@ fn mark_weak_hits(records: &mut [HitRecord]) {
         .filter(|i| records[*i].accepted)
         .collect();
     let peaks: Vec<f64> = live.iter().map(|i| records[*i].peak_force).collect();
-    let median_peak = segment::median_in_place(&mut peaks.clone());
+    let median_peak = crate::stats::median_in_place(&mut peaks.clone()).unwrap_or(0.0);
     for w in quality::weak_hits(&peaks) {
         if let Some(r) = live.get(w).and_then(|i| records.get_mut(*i)) {
             r.accepted = false;

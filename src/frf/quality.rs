@@ -3,7 +3,8 @@
 
 use num_complex::Complex64;
 
-use super::segment::{Pulse, median_in_place};
+use super::segment::Pulse;
+use crate::stats::median_in_place;
 
 /// A second pulse counts as a double hit when it reaches this fraction of the main pulse's
 /// peak (and the trigger level). Textbook Example 4.2 has 50 %; rebounds of a few per cent
@@ -273,7 +274,7 @@ pub fn weak_hits(peaks: &[f64]) -> Vec<usize> {
     if peaks.len() < MIN_HITS_FOR_COMPARISON {
         return Vec::new();
     }
-    let median = median_in_place(&mut peaks.to_vec());
+    let median = median_in_place(&mut peaks.to_vec()).unwrap_or(0.0);
     peaks
         .iter()
         .enumerate()
@@ -305,7 +306,10 @@ pub fn outlier_hits(probes: &[Vec<Complex64>]) -> Vec<(usize, f64)> {
                 .filter_map(|p| p.get(b))
                 .map(|c| c.im)
                 .collect();
-            Complex64::new(median_in_place(&mut re), median_in_place(&mut im))
+            Complex64::new(
+                median_in_place(&mut re).unwrap_or(0.0),
+                median_in_place(&mut im).unwrap_or(0.0),
+            )
         })
         .collect();
     let deviation: Vec<f64> = probes
@@ -320,10 +324,10 @@ pub fn outlier_hits(probes: &[Vec<Complex64>]) -> Vec<(usize, f64)> {
                     if e.is_finite() { e } else { f64::MAX }
                 })
                 .collect();
-            median_in_place(&mut d)
+            median_in_place(&mut d).unwrap_or(0.0)
         })
         .collect();
-    let typical = median_in_place(&mut deviation.clone());
+    let typical = median_in_place(&mut deviation.clone()).unwrap_or(0.0);
     deviation
         .iter()
         .enumerate()

@@ -10,6 +10,8 @@
 //! have decayed from the previous one belongs to the same hit (a double hit, textbook
 //! Example 4.2); otherwise it starts a new hit.
 
+use crate::stats::median_in_place;
+
 /// Scale from the median absolute deviation to the standard deviation of Gaussian noise
 /// (1 / Phi^-1(3/4)).
 pub const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
@@ -71,31 +73,14 @@ pub struct NoiseFloor {
 /// ```
 pub fn noise_floor(x: &[f64]) -> NoiseFloor {
     let mut v: Vec<f64> = x.iter().copied().filter(|s| !s.is_nan()).collect();
-    let baseline = median_in_place(&mut v);
+    let baseline = median_in_place(&mut v).unwrap_or(0.0);
     for s in v.iter_mut() {
         *s = (*s - baseline).abs();
     }
-    let mad = median_in_place(&mut v);
+    let mad = median_in_place(&mut v).unwrap_or(0.0);
     NoiseFloor {
         baseline,
         sigma: MAD_TO_SIGMA * mad,
-    }
-}
-
-/// Median by selection (reorders `v`); 0 for an empty slice.
-pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
-    let n = v.len();
-    if n == 0 {
-        return 0.0;
-    }
-    let mid = n / 2;
-    let (lower, upper, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    let hi = *upper;
-    if n % 2 == 1 {
-        hi
-    } else {
-        let lo = lower.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (lo + hi)
     }
 }
 
@@ -466,13 +451,6 @@ mod tests {
             }
         }
         let _ = n;
-    }
-
-    #[test]
-    fn median_of_even_and_odd() {
-        assert_eq!(median_in_place(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median_in_place(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert_eq!(median_in_place(&mut []), 0.0);
     }
 
     #[test]

@@ -205,17 +205,8 @@ fn local_noise_db(level: &[f64], k: usize, lo: usize, hi: usize) -> f64 {
     if d2.is_empty() {
         return 0.0;
     }
-    MAD_TO_SIGMA * median(&mut d2) / SECOND_DIFFERENCE_GAIN
-}
-
-pub(crate) fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(|a, b| a.total_cmp(b));
-    let n = values.len();
-    match n {
-        0 => f64::NAN,
-        _ if n % 2 == 1 => values[n / 2],
-        _ => 0.5 * (values[n / 2 - 1] + values[n / 2]),
-    }
+    MAD_TO_SIGMA * crate::stats::median_in_place(&mut d2).unwrap_or(f64::NAN)
+        / SECOND_DIFFERENCE_GAIN
 }
 
 /// Peak frequency by a parabola through the three lines around `k` (in dB).

@@ -18,6 +18,7 @@ use super::lines::{self, Line};
 use super::spectra::{ChannelSpectra, Steadiness};
 use super::stream::CheckStream;
 use crate::io::DEFAULT_BLOCK_FRAMES;
+use crate::stats::median_in_place;
 use crate::{Recording, Warning};
 
 /// The finding codes (stable: JSON consumers match on them).
@@ -783,22 +784,6 @@ fn check_clipping(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Ve
     out
 }
 
-pub(crate) fn median_in_place(v: &mut [f64]) -> f64 {
-    let n = v.len();
-    if n == 0 {
-        return 0.0;
-    }
-    let mid = n / 2;
-    let (lo, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    let m = *m;
-    if n % 2 == 1 {
-        m
-    } else {
-        let below = lo.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (below + m)
-    }
-}
-
 fn check_offset_and_trend(
     name: &str,
     s: &ChannelStats,
@@ -912,7 +897,7 @@ fn check_near_nyquist(
     let share = p[top..].iter().sum::<f64>() * df / total;
     let median_of = |lo: usize, hi: usize| {
         let mut v = p[lo..=hi.max(lo)].to_vec();
-        median_in_place(&mut v)
+        median_in_place(&mut v).unwrap_or(0.0)
     };
     let edge = median_of(bin(EDGE_BAND_FRACTION), p.len() - 1);
     let reference = median_of(bin(REFERENCE_BAND.0), bin(REFERENCE_BAND.1));
@@ -1211,12 +1196,6 @@ mod tests {
     fn alias_sources_are_listed_once() {
         assert_eq!(source_candidates(80.0, 200.0), "120, 280 or 320");
         assert_eq!(source_candidates(100.0, 200.0), "100 or 300");
-    }
-
-    #[test]
-    fn median_of_even_and_odd() {
-        assert_eq!(median_in_place(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median_in_place(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
     }
 
     #[test]

@@ -27,19 +27,6 @@ impl Line {
     }
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
-}
-
 /// Median of `p` over the bins `LINE_GUARD_BINS + 1 ..= LINE_GUARD_BINS + LINE_BACKGROUND_BINS`
 /// away from `k` on either side (bin 0, DC, is left out).
 fn background(p: &[f64], k: usize) -> Option<f64> {
@@ -52,7 +39,7 @@ fn background(p: &[f64], k: usize) -> Option<f64> {
             v.push(*x);
         }
     }
-    median(v)
+    crate::stats::median_in_place(&mut v)
 }
 
 /// Measures the peak at bin `k` (which must be inside `p`).

@@ -23,11 +23,12 @@ use super::SamplingError;
 use super::checks::thresholds::{CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
 use super::checks::{
     ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
-    Status, channel_findings, check_band, check_reader, median_in_place, thresholds,
+    Status, channel_findings, check_band, check_reader, thresholds,
 };
 use super::spectra::CheckSpectra;
 use crate::Warning;
 use crate::io::StreamInfo;
+use crate::stats::median_in_place;
 
 /// Samples per channel kept for an exact median; longer channels use the histogram.
 pub const MEDIAN_EXACT_SAMPLES: usize = 1 << 16;
@@ -410,7 +411,7 @@ struct Medians {
 /// Median of a slice (copied; the slice is left as it is).
 fn exact_median(x: &[f64]) -> f64 {
     let mut v = x.to_vec();
-    median_in_place(&mut v)
+    median_in_place(&mut v).unwrap_or(0.0)
 }
 
 impl Medians {

@@ -804,7 +804,7 @@ impl WelchAnalyzer {
                 let mut med = |rows: &[f64], m: usize| {
                     column.clear();
                     column.extend((0..k).map(|s| rows[s * nb + m]));
-                    median_of(&mut column)
+                    crate::stats::median_in_place(&mut column).unwrap_or(f64::NAN)
                 };
                 let auto: Vec<Vec<f64>> = self
                     .sums
@@ -878,20 +878,6 @@ impl WelchAnalyzer {
 /// The full two-sided spectrum (numpy.fft order) of a real signal from its one-sided half.
 fn mirror_real(half: &[f64], n: usize) -> Vec<f64> {
     (0..n).map(|m| half[m.min(n - m)]).collect()
-}
-
-/// numpy.median of a non-empty slice (mean of the two middle values for even length).
-fn median_of(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    if !n.is_multiple_of(2) {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
 }
 
 /// Short-time power spectra: one scaled (density or spectrum, one-sided doubled) periodogram
