@@ -24,6 +24,7 @@
 
 pub mod damping;
 pub mod frf;
+pub mod geometry;
 pub mod io;
 pub mod modal;
 pub mod model;

@@ -89,8 +89,11 @@ pub fn print_error(err: &anyhow::Error) {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
     /// Input format instead of choosing by extension.
-    #[arg(long, value_parser = ["csv", "wav"])]
+    #[arg(long, value_parser = ["csv", "wav", "uff"])]
     pub format: Option<String>,
+    /// UFF: skip a dataset that cannot be read (with a warning naming it) instead of failing.
+    #[arg(long)]
+    pub skip_bad_datasets: bool,
     /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
     /// when they disagree).
     #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
@@ -121,7 +124,11 @@ impl ReadArgs {
             format: match self.format.as_deref() {
                 Some("csv") => Some(Format::Csv),
                 Some("wav") => Some(Format::Wav),
+                Some("uff") => Some(Format::Uff),
                 _ => None,
+            },
+            uff: modalkit::io::uff::ParseOptions {
+                skip_bad_datasets: self.skip_bad_datasets,
             },
             fs: self.fs,
             scale: self.scale.clone(),

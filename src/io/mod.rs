@@ -42,7 +42,9 @@ use thiserror::Error;
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
+mod memory;
 mod summary;
+pub mod uff;
 mod wav;
 mod write;
 
@@ -68,6 +70,8 @@ const DRAIN_BLOCK_FRAMES: usize = 1 << 16;
 pub enum Format {
     Csv,
     Wav,
+    /// Universal File Format (58/58b time responses).
+    Uff,
 }
 
 impl Format {
@@ -76,6 +80,7 @@ impl Format {
         match self {
             Format::Csv => "csv",
             Format::Wav => "wav",
+            Format::Uff => "uff",
         }
     }
 }
@@ -95,6 +100,8 @@ pub struct ReadOptions {
     pub names: Option<Vec<String>>,
     /// Channel units (replace the file's).
     pub units: Option<Vec<String>>,
+    /// How UFF files are read (`--skip-bad-datasets`).
+    pub uff: uff::ParseOptions,
 }
 
 /// Name and unit of one channel of a stream.
@@ -335,6 +342,7 @@ fn open_reader<R: std::io::BufRead + 'static>(
     match format {
         Format::Csv => Ok(Box::new(csv::CsvSource::open(reader, ctx, opts)?)),
         Format::Wav => Ok(Box::new(wav::WavSource::open(reader, ctx, opts)?)),
+        Format::Uff => Ok(Box::new(memory::open_uff(reader, ctx, opts)?)),
     }
 }
 
@@ -373,10 +381,14 @@ fn guess_format(name: &str, head: &[u8]) -> Format {
     let lower = name.to_ascii_lowercase();
     if lower.ends_with(".wav") || lower.ends_with(".wave") {
         Format::Wav
+    } else if lower.ends_with(".uff") || lower.ends_with(".unv") || lower.ends_with(".uf") {
+        Format::Uff
     } else if lower.ends_with(".csv") || lower.ends_with(".txt") || lower.ends_with(".tsv") {
         Format::Csv
     } else if head.starts_with(b"RIFF") {
         Format::Wav
+    } else if uff::looks_like_uff(&head[..head.len().min(4096)]) {
+        Format::Uff
     } else {
         Format::Csv
     }
