@@ -29,6 +29,10 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let datasets = uff_datasets(args)?;
+    if let Some((file, false)) = &datasets {
+        return geometry_only(args, file);
+    }
     let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
     let names: Vec<&str> = src
         .info()
@@ -60,11 +64,14 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             serde_json::to_value(&input)?,
             settings,
             &summary.warnings,
-            summary.to_json(),
+            with_datasets(summary.to_json(), &datasets),
         );
         print_json(&doc)?;
     } else {
         print_table(&args.file, &summary);
+        if let Some((file, _)) = &datasets {
+            print_datasets(file);
+        }
         print_warnings(&summary.warnings);
     }
     Ok(Outcome::Done)
@@ -152,4 +159,83 @@ fn print_table(path: &std::path::Path, s: &Summary) {
     for r in &rows {
         line(r);
     }
+}
+
+/// A UFF input's datasets (and whether it holds time responses); `None` for other formats.
+fn uff_datasets(args: &Args) -> anyhow::Result<Option<(io::uff::UffFile, bool)>> {
+    let opts = args.read.options()?;
+    let lower = args.file.display().to_string().to_ascii_lowercase();
+    let is_uff = match opts.format {
+        Some(f) => f == io::Format::Uff,
+        None => [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e)),
+    };
+    if !is_uff {
+        return Ok(None);
+    }
+    let bytes = std::fs::read(&args.file)
+        .map_err(|source| io::IoError::Io {
+            path: args.file.display().to_string(),
+            source,
+        })
+        .map_err(with_io_hint)?;
+    let file = io::uff::parse(&bytes, &args.file.display().to_string(), &opts.uff)
+        .map_err(with_io_hint)?;
+    let has_time = file
+        .functions()
+        .any(|(f, _)| f.function_type == 1 || f.function_type == 0);
+    Ok(Some((file, has_time)))
+}
+
+fn with_datasets(
+    mut result: serde_json::Value,
+    datasets: &Option<(io::uff::UffFile, bool)>,
+) -> serde_json::Value {
+    if let (Some((file, _)), Some(obj)) = (datasets, result.as_object_mut()) {
+        let list: Vec<serde_json::Value> = file.datasets.iter().map(|d| d.to_json()).collect();
+        obj.insert("datasets".into(), serde_json::Value::Array(list));
+    }
+    result
+}
+
+fn print_datasets(file: &io::uff::UffFile) {
+    println!();
+    println!("dataset  line      type                name");
+    for d in &file.datasets {
+        println!(
+            "{:<8} {:<9} {:<19} {}",
+            d.type_name(),
+            d.line,
+            d.kind(),
+            d.name()
+        );
+    }
+}
+
+/// `info` on a UFF file without time responses (geometry, FRFs, modes): its datasets.
+fn geometry_only(args: &Args, file: &io::uff::UffFile) -> anyhow::Result<Outcome> {
+    if args.json {
+        let input = serde_json::to_value(super::common::describe_input(&args.file)?)?;
+        let result = json!({
+            "format": "uff",
+            "sample_rate_hz": null,
+            "samples": 0,
+            "duration_s": null,
+            "channels": [],
+            "datasets": file.datasets.iter().map(|d| d.to_json()).collect::<Vec<_>>(),
+        });
+        let doc = json_document(
+            "info",
+            input,
+            json!({"format": "uff", "channel": args.channel}),
+            &file.warnings,
+            result,
+        );
+        print_json(&doc)?;
+    } else {
+        println!("file         {}", args.file.display());
+        println!("format       uff (no time responses: nothing to sample)");
+        print_datasets(file);
+        print_warnings(&file.warnings);
+    }
+    Ok(Outcome::Done)
 }

@@ -42,9 +42,7 @@ impl MemorySource {
             if ((fs - sample_rate_hz) / sample_rate_hz).abs() > 1e-9 {
                 warnings.push(Warning::new(
                     "fs-override",
-                    format!(
-                        "--fs {fs} Hz overrides the file's sample rate {sample_rate_hz} Hz"
-                    ),
+                    format!("--fs {fs} Hz overrides the file's sample rate {sample_rate_hz} Hz"),
                 ));
             }
             sample_rate_hz = fs;
@@ -109,9 +107,7 @@ impl FrameSource for MemorySource {
 /// Reads all of `reader` (bounded by what the reader holds; a file is read once).
 pub(crate) fn read_all(mut reader: impl BufRead, ctx: &OpenCtx) -> Result<Vec<u8>, IoError> {
     let mut bytes = Vec::new();
-    reader
-        .read_to_end(&mut bytes)
-        .map_err(|e| ctx.io_err(e))?;
+    reader.read_to_end(&mut bytes).map_err(|e| ctx.io_err(e))?;
     Ok(bytes)
 }
 

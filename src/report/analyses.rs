@@ -578,6 +578,8 @@ impl<'a> MemorySource<'a> {
     fn new(rec: &'a Recording) -> Self {
         let format = if rec.source.format.eq_ignore_ascii_case("wav") {
             Format::Wav
+        } else if rec.source.format.eq_ignore_ascii_case("uff") {
+            Format::Uff
         } else {
             Format::Csv
         };

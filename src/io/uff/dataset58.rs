@@ -3,7 +3,7 @@
 use num_complex::Complex64;
 
 use super::text::{self, Cursor, Line, fields, parse_int, parse_real};
-use super::{AxisInfo, DsCtx, Dof, Function, Ordinate, prealloc};
+use super::{AxisInfo, Dof, DsCtx, Function, Ordinate, prealloc};
 use crate::Warning;
 use crate::io::IoError;
 
@@ -44,7 +44,10 @@ fn real_field(ds: &DsCtx, line: &Line, f: (&[u8], usize), what: &str) -> Result<
 /// Half a unit in the last printed digit of a number field (`1.52588E-05` -> 5e-11).
 fn resolution(field: &[u8]) -> f64 {
     let t = text::trim(field);
-    let (mant, exp) = match t.iter().position(|b| matches!(b, b'E' | b'e' | b'D' | b'd')) {
+    let (mant, exp) = match t
+        .iter()
+        .position(|b| matches!(b, b'E' | b'e' | b'D' | b'd'))
+    {
         Some(i) => (&t[..i], parse_int(&t[i + 1..]).unwrap_or(0)),
         None => (t, 0),
     };
@@ -61,8 +64,8 @@ fn read_head(ds: &DsCtx, recs: &[Line]) -> Result<Head, IoError> {
     // Record 6: (2(I5,I10),2(1X,10A1,I10,I4))
     let r6 = &recs[5];
     let f6 = fields(r6.text, &[5, 10, 5, 10, 11, 10, 4, 11, 10, 4]);
-    let function_type = parse_int(f6[0].0)
-        .ok_or_else(|| ds.field(r6, 1, "record 6, function type", f6[0].0))?;
+    let function_type =
+        parse_int(f6[0].0).ok_or_else(|| ds.field(r6, 1, "record 6, function type", f6[0].0))?;
     let dof = |e: usize| -> Result<Dof, IoError> {
         Ok(Dof {
             entity: text::text(f6[e].0),
@@ -76,10 +79,15 @@ fn read_head(ds: &DsCtx, recs: &[Line]) -> Result<Head, IoError> {
     let r7 = &recs[6];
     let mut f7: Vec<(&[u8], usize)> = fields(r7.text, &[10, 10, 10, 13, 13, 13]);
     let fixed_ok = f7[..3].iter().all(|f| parse_int(f.0).is_some())
-        && f7[3..].iter().all(|f| text::trim(f.0).is_empty() || parse_real(f.0).is_some());
+        && f7[3..]
+            .iter()
+            .all(|f| text::trim(f.0).is_empty() || parse_real(f.0).is_some());
     if !fixed_ok {
         let toks: Vec<&[u8]> = text::tokens(r7.text).collect();
-        if toks.len() >= 5 {
+        let all_numbers = toks.len() >= 5
+            && toks[..3].iter().all(|t| parse_int(t).is_some())
+            && toks[3..].iter().all(|t| parse_real(t).is_some());
+        if all_numbers {
             f7 = toks.iter().map(|t| (*t, 1)).collect();
             f7.resize(6, (&[], 1));
         }
@@ -379,17 +387,17 @@ pub(crate) fn read_binary<'a>(
         .ok_or_else(|| ds.at(recs[6].number, "record 7: too many points"))?;
     let bytes = cur.bytes;
     let closes = |n: usize| closing_after(bytes, start, n);
+    if start.saturating_add(n_bytes) > len {
+        return Err(ds.at_byte(
+            data_line,
+            start,
+            format!(
+                "the 58b byte count {n_bytes} runs past the end of the file ({} bytes follow the header)",
+                len - start
+            ),
+        ));
+    }
     let used = if n_bytes == expected {
-        if start.saturating_add(n_bytes) > len {
-            return Err(ds.at_byte(
-                data_line,
-                start,
-                format!(
-                    "the 58b byte count {n_bytes} runs past the end of the file ({} bytes follow the header)",
-                    len - start
-                ),
-            ));
-        }
         n_bytes
     } else if n_bytes > expected && closes(n_bytes).is_some() {
         warnings.push(Warning::new(
@@ -409,15 +417,6 @@ pub(crate) fn read_binary<'a>(
             ),
         ));
         expected
-    } else if start.saturating_add(n_bytes) > len {
-        return Err(ds.at_byte(
-            data_line,
-            start,
-            format!(
-                "the 58b byte count {n_bytes} runs past the end of the file ({} bytes follow the header)",
-                len - start
-            ),
-        ));
     } else {
         return Err(ds.at_byte(
             data_line,

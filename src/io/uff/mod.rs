@@ -95,6 +95,34 @@ impl Dataset {
         }
     }
 
+    /// What it holds: the function type for 58 (`time response`, `FRF`, ...), else `header`,
+    /// `units`, `nodes`, `coordinate systems`, `trace line`, `elements`, `mode shape` or `data
+    /// at nodes`.
+    pub fn kind(&self) -> &'static str {
+        match &self.data {
+            DatasetData::Function(f) => function_type_name(f.function_type),
+            DatasetData::Header(_) => "header",
+            DatasetData::Units(_) => "units",
+            DatasetData::Nodes(_) => "nodes",
+            DatasetData::CoordinateSystems(_) => "coordinate systems",
+            DatasetData::TraceLine(_) => "trace line",
+            DatasetData::Elements(_) => "elements",
+            DatasetData::NodalData(d) if matches!(d.analysis_type, 2 | 3 | 7) => "mode shape",
+            DatasetData::NodalData(_) => "data at nodes",
+        }
+    }
+
+    /// `{number, type, name, line, binary}` for `info --json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "number": self.number,
+            "type": self.kind(),
+            "name": self.name(),
+            "line": self.line,
+            "binary": self.binary,
+        })
+    }
+
     /// A short name for listings (`info`): a function's ID line and DOF, a header's model name,
     /// counts of nodes or lines.
     pub fn name(&self) -> String {
@@ -239,19 +267,24 @@ impl Function {
         matches!(self.ordinate_type, 2 | 5)
     }
 
-    /// `ID line 1` and the response DOF (`node` + direction), the base of channel names.
+    /// `ID line 1` and the response DOF (`node` + direction), the base of channel names. A
+    /// file modalkit wrote (ID line 5 `modalkit ...`) holds the whole name in ID line 1; a DOF of
+    /// node 0, direction 0 (none) adds nothing.
     pub fn channel_stem(&self) -> String {
         let id = &self.id[0];
+        let named = !id.is_empty() && !id.eq_ignore_ascii_case("NONE");
+        if named
+            && (self.id[4].starts_with("modalkit")
+                || (self.response.node == 0 && self.response.direction == 0))
+        {
+            return id.clone();
+        }
         let dof = format!(
             "{}{}",
             self.response.node,
             direction_label(self.response.direction)
         );
-        if id.is_empty() || id.eq_ignore_ascii_case("NONE") {
-            dof
-        } else {
-            format!("{id} {dof}")
-        }
+        if !named { dof } else { format!("{id} {dof}") }
     }
 }
 
@@ -432,8 +465,30 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
     let mut cur = Cursor::new(bytes);
     let mut file = UffFile::default();
     let mut stray: Option<(u64, usize)> = None;
+    // Line of the last closing delimiter (a dataset number right after it means one is missing).
+    let mut last_close: Option<u64> = None;
     while let Some(line) = cur.next_line() {
         if !text::is_delimiter(line.text) {
+            if last_close == Some(line.number.saturating_sub(1))
+                && let Some((number, _, _)) = dataset_number(line.text)
+            {
+                let e = err(
+                    name,
+                    line.number,
+                    format!(
+                        "line {} reads like the number line of a dataset {number}, but no `    -1` line opens it: the dataset before it is missing its closing delimiter, so its end is unknown",
+                        line.number
+                    ),
+                    Some(
+                        "add the missing `    -1` line; with --skip-bad-datasets the datasets that can be read are kept",
+                    ),
+                );
+                if !opts.skip_bad_datasets {
+                    return Err(e);
+                }
+                file.warnings
+                    .push(Warning::new("uff-dataset-skipped", format!("{e}; skipped")));
+            }
             if !text::trim(line.text).is_empty() {
                 let s = stray.get_or_insert((line.number, 0));
                 s.1 += 1;
@@ -472,6 +527,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
                 Err(e) => Err(e),
             }
         };
+        last_close = Some(cur.line.saturating_sub(1));
         match result {
             Ok(Some(data)) => file.datasets.push(Dataset {
                 number,

@@ -283,8 +283,7 @@ pub(crate) fn read82(ds: &DsCtx, lines: &[Line]) -> Result<TraceLine, IoError> {
     };
     let h = numbers(ds, first, &[10, 10, 10], "record 1")?;
     let n = int_of(ds, first, h[1], "number of nodes")?;
-    let n = usize::try_from(n)
-        .map_err(|_| ds.at(first.number, format!("record 1: {n} nodes")))?;
+    let n = usize::try_from(n).map_err(|_| ds.at(first.number, format!("record 1: {n} nodes")))?;
     let label = lines.get(1).map(|l| text::text(l.text)).unwrap_or_default();
     let rest: Vec<&Line> = lines.iter().skip(2).collect();
     let (nodes, _) = ints(ds, &rest, n, "node labels")?;
@@ -493,7 +492,7 @@ pub(crate) fn read164(ds: &DsCtx, lines: &[Line]) -> Result<Units, IoError> {
             format!("truncated: {} of the 4 unit factors", v.len()),
         ));
     }
-    if v[..3].iter().any(|&x| x == 0.0) {
+    if v[..3].contains(&0.0) {
         return Err(ds.at(first.number + 1, "a unit factor is 0"));
     }
     Ok(Units {

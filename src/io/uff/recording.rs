@@ -307,14 +307,18 @@ impl UffFile {
         let invalid = |problem: String| IoError::Invalid {
             path: name.to_string(),
             problem,
-            hint: Some("write the FRFs with `modalkit frf --out FILE.uff`, or check the export".into()),
+            hint: Some(
+                "write the FRFs with `modalkit frf --out FILE.uff`, or check the export".into(),
+            ),
         };
         let frfs: Vec<(&Function, u64)> = self
             .functions()
             .filter(|(f, _)| f.function_type == 4)
             .collect();
         let Some(&(first, first_line)) = frfs.first() else {
-            return Err(invalid("no FRF (dataset 58, function type 4) in the file".into()));
+            return Err(invalid(
+                "no FRF (dataset 58, function type 4) in the file".into(),
+            ));
         };
         let n = first.len();
         let freq: Vec<f64> = (0..n).map(|i| first.abscissa_at(i)).collect();
@@ -374,7 +378,7 @@ impl UffFile {
             averages,
             hits: Vec::new(),
             settings: FrfSettings {
-                estimator: if first.id[0].starts_with("H2") {
+                estimator: if first.id[4] == "modalkit H2" {
                     Estimator::H2
                 } else {
                     Estimator::H1
@@ -481,7 +485,7 @@ fn uneven_rate(x: &[f64]) -> Option<(f64, f64)> {
         return None;
     }
     let mean = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
-    if !(mean > 0.0) || x.windows(2).any(|w| w[1] <= w[0]) {
+    if mean.is_nan() || mean <= 0.0 || x.windows(2).any(|w| w[1] <= w[0]) {
         return None;
     }
     let dev = x

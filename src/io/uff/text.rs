@@ -121,8 +121,7 @@ pub(crate) fn parse_real(field: &[u8]) -> Option<f64> {
         return None;
     }
     // `inf`/`nan` spelled out parse in Rust but are no UFF numbers.
-    if f
-        .iter()
+    if f.iter()
         .any(|b| b.is_ascii_alphabetic() && !matches!(b, b'e' | b'E' | b'd' | b'D'))
     {
         return None;
@@ -132,7 +131,10 @@ pub(crate) fn parse_real(field: &[u8]) -> Option<f64> {
         for (o, &b) in buf.iter_mut().zip(f) {
             *o = if b == b'D' || b == b'd' { b'E' } else { b };
         }
-        std::str::from_utf8(&buf[..f.len()]).ok()?.parse::<f64>().ok()?
+        std::str::from_utf8(&buf[..f.len()])
+            .ok()?
+            .parse::<f64>()
+            .ok()?
     } else {
         std::str::from_utf8(f).ok()?.parse::<f64>().ok()?
     };
@@ -150,7 +152,8 @@ pub(crate) fn parse_int(field: &[u8]) -> Option<i64> {
 
 /// Whitespace-separated tokens of a line (for records written free-format).
 pub(crate) fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty())
+    line.split(|b| b.is_ascii_whitespace())
+        .filter(|t| !t.is_empty())
 }
 
 #[cfg(test)]

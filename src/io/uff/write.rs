@@ -59,7 +59,13 @@ pub fn fortran_e(v: f64, w: usize, d: usize) -> String {
 fn col(s: &str, w: usize) -> String {
     let mut t: String = s
         .chars()
-        .map(|c| if c.is_ascii() && !c.is_ascii_control() { c } else { '?' })
+        .map(|c| {
+            if c.is_ascii() && !c.is_ascii_control() {
+                c
+            } else {
+                '?'
+            }
+        })
         .take(w)
         .collect();
     while t.len() < w {
@@ -269,12 +275,12 @@ fn none_axis() -> AxisInfo {
 }
 
 /// The node and direction a channel stands for: `dof.NAME: node N +Z` metadata (kept from a
-/// UFF file), else node = channel number, direction 0 (scalar).
-fn dof_of(rec_meta: &[(String, String)], name: &str, index: usize) -> Dof {
+/// UFF file), else node 0, direction 0 (none).
+fn dof_of(rec_meta: &[(String, String)], name: &str) -> Dof {
     let key = format!("dof.{name}");
     if let Some((_, v)) = rec_meta.iter().find(|(k, _)| *k == key) {
         let mut it = v.split_whitespace().skip(1);
-        let node = it.next().and_then(|s| s.parse().ok()).unwrap_or(index as i64 + 1);
+        let node = it.next().and_then(|s| s.parse().ok()).unwrap_or(0);
         let direction = it.next().map_or(0, parse_direction);
         return Dof {
             entity: "NONE".into(),
@@ -284,7 +290,7 @@ fn dof_of(rec_meta: &[(String, String)], name: &str, index: usize) -> Dof {
     }
     Dof {
         entity: "NONE".into(),
-        node: index as i64 + 1,
+        node: 0,
         direction: 0,
     }
 }
@@ -307,17 +313,6 @@ pub fn parse_direction(s: &str) -> i64 {
     sign * k
 }
 
-/// A channel name with the DOF suffix the reader appends (` 1+Z`) taken off again, so a file
-/// read and written keeps its ID lines.
-fn id_of(name: &str, dof: &Dof) -> String {
-    let suffix = format!(
-        " {}{}",
-        dof.node,
-        super::recording::direction_label(dof.direction)
-    );
-    name.strip_suffix(&suffix).unwrap_or(name).to_string()
-}
-
 /// A recording as UFF: 151, 164 (SI) and one 58 time response (function type 1) per channel;
 /// ID line 1 is the channel name, the unit goes to record 9.
 pub fn write_recording(
@@ -332,8 +327,8 @@ pub fn write_recording(
         .iter()
         .find(|(k, _)| k == "date")
         .map_or("NONE".to_string(), |(_, v)| v.clone());
-    for (i, ch) in rec.channels.iter().enumerate() {
-        let response = dof_of(&rec.metadata, &ch.name, i);
+    for ch in &rec.channels {
+        let response = dof_of(&rec.metadata, &ch.name);
         let f = time_function(ch, &response, rec.sample_rate_hz, &date);
         write_58(w, &f, opts)?;
     }
@@ -343,11 +338,11 @@ pub fn write_recording(
 fn time_function(ch: &Channel, response: &Dof, fs: f64, date: &str) -> Function {
     Function {
         id: [
-            id_of(&ch.name, response),
+            ch.name.clone(),
             "NONE".into(),
             date.to_string(),
             "NONE".into(),
-            "NONE".into(),
+            "modalkit time".into(),
         ],
         function_type: 1,
         function_id: 0,
@@ -412,7 +407,11 @@ pub fn write_frf(
             node,
             direction,
         };
-        let base = |function_type: i64, id1: String, values: Ordinate, ordinate: AxisInfo, denominator: AxisInfo| Function {
+        let base = |function_type: i64,
+                    id1: String,
+                    values: Ordinate,
+                    ordinate: AxisInfo,
+                    denominator: AxisInfo| Function {
             id: [
                 id1,
                 format!("reference: {}", res.input_name),
@@ -442,7 +441,7 @@ pub fn write_frf(
         let h: Vec<Complex64> = o.h(estimator).to_vec();
         let f = base(
             4,
-            format!("{est} {}", o.name),
+            o.name.clone(),
             Ordinate::Complex(h),
             axis_for(&o.unit, "Response"),
             axis_for(&res.input_unit, "Reference"),
@@ -576,13 +575,7 @@ pub fn write_55(w: &mut impl Write, modes: &ModeSet) -> Result<(), IoError> {
         let complex = m.complex;
         let per = if complex { per.min(3) } else { per };
         let mut s = format!("{:>6}\n{:>6}\n", -1, 55);
-        for id in [
-            m.label.as_str(),
-            "NONE",
-            "NONE",
-            "NONE",
-            "modalkit modes",
-        ] {
+        for id in [m.label.as_str(), "NONE", "NONE", "NONE", "modalkit modes"] {
             s.push_str(&id_line(id));
             s.push('\n');
         }
