@@ -42,9 +42,12 @@
 //! assert!((res.modes[0].zeta.unwrap() - 0.02).abs() < 0.002);
 //! ```
 
+pub mod cluster;
 pub mod params;
 pub mod peaks;
+pub mod pole;
 pub mod shapes;
+pub mod stabilization;
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -53,10 +56,15 @@ use thiserror::Error;
 use crate::Warning;
 
 pub use crate::damping::HalfPower;
+pub use cluster::{ClusterConfig, RejectedCluster, SelectedMode, Selection, select_modes};
 pub use peaks::{Indicator, MainsLine};
+pub use pole::{OrderPoles, Pole};
 pub use shapes::{
     BaselineMode, ModeComparison, ShapeComponent, auto_mac, compare_with_baseline, mac,
     mac_complex, normalize_shape,
+};
+pub use stabilization::{
+    ClassifiedPole, Dropped, Stability, Stabilization, StabilizationConfig, stabilize,
 };
 
 /// Peak picking could not run on this input.

@@ -8,6 +8,7 @@ pub mod alias;
 pub mod damping;
 pub mod heatmap;
 pub mod modes;
+pub mod stabilization;
 
 use plotters::prelude::*;
 use thiserror::Error;
