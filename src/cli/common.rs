@@ -85,6 +85,12 @@ pub fn print_error(err: &anyhow::Error) {
     }
 }
 
+/// Whether a path names a UFF file (`.uff`, `.unv`, `.uf`), for `--out` and `convert`.
+pub fn is_uff_path(path: &Path) -> bool {
+    let lower = path.display().to_string().to_ascii_lowercase();
+    [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e))
+}
+
 /// The reader flags every file-reading command takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {

@@ -172,7 +172,21 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         }
     }
     if let Some(out) = &args.out {
-        write_atomic(out, args.force, &args.files, result.to_csv().as_bytes())?;
+        let bytes = if super::common::is_uff_path(out) {
+            let mut b = Vec::new();
+            let opts = modalkit::io::uff::write::WriteOptions::default();
+            modalkit::io::uff::write::write_frf(
+                &result,
+                result.settings.estimator,
+                None,
+                &opts,
+                &mut b,
+            )?;
+            b
+        } else {
+            result.to_csv().into_bytes()
+        };
+        write_atomic(out, args.force, &args.files, &bytes)?;
     }
     if let Some(plot) = &args.plot {
         let svg = plot_svg(&result)?;

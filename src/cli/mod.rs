@@ -9,6 +9,7 @@ pub mod spectral_args;
 mod alias;
 mod autocorr;
 mod check;
+mod convert;
 mod damping;
 mod frf;
 mod info;
@@ -51,6 +52,8 @@ enum Command {
     Alias(alias::Args),
     /// FRF (H1/H2) with coherence from hammer or shaker tests.
     Frf(frf::Args),
+    /// Convert time data between CSV, WAV and UFF 58/58b, and FRFs between FRF CSV and UFF 58.
+    Convert(convert::Args),
     /// Damping from a free-decay record (log decrement, envelope).
     Damping(damping::Args),
     /// Modal parameters (frequencies, damping, shapes) by peak picking on FRFs.
@@ -104,6 +107,7 @@ fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
         Command::Frf(a) => frf::run(a, &ctx),
         Command::Damping(a) => damping::run(a, &ctx),
         Command::Modes(a) => modes::run(a, &ctx),
+        Command::Convert(a) => convert::run(a, &ctx),
         Command::Model(c) => model::run(c, &ctx),
         Command::Synth(c) => synth::run(c, &ctx),
         Command::Report(a) => report::run(a, &ctx),

@@ -114,6 +114,9 @@ struct Loaded {
 /// True when `path` is an FRF CSV written by `modalkit frf --out` (its first line says so).
 fn is_frf_csv(path: &Path) -> bool {
     use std::io::BufRead;
+    if super::common::is_uff_path(path) {
+        return read_uff_frf(path).is_ok();
+    }
     let Ok(f) = std::fs::File::open(path) else {
         return false;
     };
@@ -122,6 +125,18 @@ fn is_frf_csv(path: &Path) -> bool {
         return false;
     }
     first.trim_start().starts_with("# modalkit: frf")
+}
+
+/// The FRFs (58, function type 4) of a UFF file.
+fn read_uff_frf(path: &Path) -> Result<FrfResult, modalkit::io::IoError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| modalkit::io::IoError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let file =
+        modalkit::io::uff::parse(&bytes, &name, &modalkit::io::uff::ParseOptions::default())?;
+    file.frf_result(&name)
 }
 
 fn estimator(name: &str) -> Estimator {
@@ -173,8 +188,12 @@ fn modal_outputs(res: &FrfResult, est: Estimator, warnings: &mut Vec<Warning>) -
 fn load_frf_csvs(args: &Args) -> anyhow::Result<Loaded> {
     let mut loaded: Option<Loaded> = None;
     for path in &args.files {
-        let res = FrfResult::read_csv(path)
-            .with_context(|| format!("cannot read the FRF CSV '{}'", path.display()))?;
+        let res = if super::common::is_uff_path(path) {
+            read_uff_frf(path).map_err(super::common::with_io_hint)?
+        } else {
+            FrfResult::read_csv(path)
+                .with_context(|| format!("cannot read the FRF CSV '{}'", path.display()))?
+        };
         if let Some(input) = &args.input
             && !res.input_name.eq_ignore_ascii_case(input)
         {

@@ -65,7 +65,32 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     s.warnings.extend(cs.warnings.iter().cloned());
     let inputs = [args.file.clone()];
     if let Some(out) = &args.out {
-        write_atomic(out, args.force, &inputs, csv_table(cs, &s.names).as_bytes())?;
+        let bytes = if super::common::is_uff_path(out) {
+            let channels: Vec<(String, String, Vec<f64>)> = s
+                .names
+                .iter()
+                .zip(&cs.auto)
+                .enumerate()
+                .map(|(i, (n, a))| {
+                    (
+                        n.clone(),
+                        cs.units.get(i).cloned().unwrap_or_default(),
+                        a.clone(),
+                    )
+                })
+                .collect();
+            let mut b = Vec::new();
+            modalkit::io::uff::write::write_psd(
+                &cs.frequency_hz,
+                &channels,
+                &Default::default(),
+                &mut b,
+            )?;
+            b
+        } else {
+            csv_table(cs, &s.names).into_bytes()
+        };
+        write_atomic(out, args.force, &inputs, &bytes)?;
     }
     if let Some(plot) = &args.plot {
         let svg = plot_svg(cs, &s.names)?;

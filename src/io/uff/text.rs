@@ -174,7 +174,8 @@ mod tests {
 
     #[test]
     fn fixed_fields_run_together_and_short() {
-        let f = fields(b"-1.47553E-02-1.72957E-02 3.0", &[13, 13, 13, 13]);
+        // 13-character values fill their E13.5-wide fields with no blank between them.
+        let f = fields(b"-1.475530E-02-1.729570E-02 3.0", &[13, 13, 13, 13]);
         assert_eq!(parse_real(f[0].0), Some(-1.47553e-2));
         assert_eq!(parse_real(f[1].0), Some(-1.72957e-2));
         assert_eq!(parse_real(f[2].0), Some(3.0));
