@@ -3,16 +3,12 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use serde_json::json;
-
-use modalkit::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
+use modalkit::commands::autocorr::{AutocorrRequest, run as run_autocorr};
+use modalkit::spectral::{Correlation, Normalization};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, load, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, one_of, print_json, print_warnings, write_atomic,
 };
-
-/// Share of the record used as the default largest lag: long lags rest on few products.
-pub const DEFAULT_MAX_LAG_FRACTION: f64 = 0.1;
 
 /// Autocorrelation R[k] of each channel for lags 0..max lag, mean removed first (textbook eq
 /// 4.96) unless --keep-mean. Same numbers as numpy.correlate(x, x, 'full') normalized.
@@ -24,8 +20,8 @@ pub struct Args {
     #[arg(long, value_name = "C[,C...]", default_value = "all")]
     pub channel: String,
     /// biased: 1/N (its transform is the periodogram); unbiased: 1/(N-|k|); coeff: R[0] = 1.
-    #[arg(long, value_name = "KIND", default_value = "biased", value_parser = ["biased", "unbiased", "coeff"])]
-    pub normalization: String,
+    #[arg(long, value_name = "KIND", default_value = "biased", value_parser = one_of::<Normalization>(&["biased", "unbiased", "coeff"]))]
+    pub normalization: Normalization,
     /// Largest lag in seconds [default: 10% of the record length].
     #[arg(long, value_name = "S")]
     pub max_lag: Option<f64>,
@@ -49,65 +45,30 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let normalization: Normalization = args.normalization.parse().map_err(anyhow::Error::msg)?;
-    if let Some(s) = args.max_lag
-        && !(s.is_finite() && s >= 0.0)
-    {
-        return Err(anyhow::anyhow!(
-            "--max-lag must be a non-negative number of seconds, got {s}"
-        ))
-        .hint("e.g. --max-lag 0.5");
-    }
-    let (rec, mut warnings, hashed) = load(&args.file, &args.read, args.json)?;
-    let selected = rec
-        .select(&args.channel)
-        .map_err(anyhow::Error::new)
-        .map_err(|e| e.context(format!("--channel {}", args.channel)))?;
-    let n = rec.len();
-    let fs = rec.sample_rate_hz;
-    let max_lag = match args.max_lag {
-        Some(s) => (s * fs).round() as usize,
-        None => ((n as f64 * DEFAULT_MAX_LAG_FRACTION) as usize).max(1),
-    };
-    if max_lag >= n {
-        warnings.push(modalkit::Warning::new(
-            "max-lag-reduced",
-            format!(
-                "the largest lag is N-1 = {} samples ({} s)",
-                n.saturating_sub(1),
-                n.saturating_sub(1) as f64 / fs
-            ),
-        ));
-    }
-    let cfg = CorrelationConfig {
-        normalization,
-        max_lag: Some(max_lag),
+    let req = AutocorrRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
+        normalization: args.normalization,
+        max_lag_s: args.max_lag,
         keep_mean: args.keep_mean,
+        hash: args.json,
     };
-    let mut results: Vec<(String, Correlation)> = Vec::new();
-    for &i in &selected {
-        let ch = &rec.channels[i];
-        let r = autocorrelation(&ch.samples, fs, &cfg)
-            .map_err(anyhow::Error::new)
-            .map_err(|e| e.context(format!("channel '{}'", ch.name)))?;
-        results.push((ch.name.clone(), r.with_units(&ch.unit, &ch.unit)));
-    }
-    let first = &results
-        .first()
-        .ok_or_else(|| anyhow::anyhow!("no channel selected"))?
-        .1;
+    let out = run_autocorr(&req).map_err(command_error)?;
+    let results = &out.channels;
+    let first = out.first();
     let inputs = [args.file.clone()];
-    if let Some(out) = &args.out {
-        write_atomic(out, args.force, &inputs, csv_table(&results).as_bytes())?;
+    if let Some(path) = &args.out {
+        write_atomic(path, args.force, &inputs, csv_table(results).as_bytes())?;
     }
     if let Some(plot) = &args.plot {
         use modalkit::plot::{Axis, Panel, Series, render};
         let mut panel = Panel::new(
-            format!("autocorrelation ({normalization})"),
+            format!("autocorrelation ({})", args.normalization),
             Axis::linear("lag [s]"),
             Axis::linear(format!("R [{}]", first.unit)),
         );
-        for (name, r) in &results {
+        for (name, r) in results {
             panel = panel.with(Series::line(
                 name.clone(),
                 r.lag_s.clone(),
@@ -122,41 +83,10 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         )?;
     }
     if args.json {
-        let input = hashed.finish()?;
-        let st = &first.settings;
-        let settings = json!({
-            "channel": args.channel,
-            "normalization": st.normalization,
-            "max_lag_s": st.max_lag_s,
-            "max_lag": st.max_lag,
-            "mean_removed": st.mean_removed,
-            "nfft": st.nfft,
-            "sample_rate_hz": st.sample_rate_hz,
-            "method": "FFT, zero-padded to at least 2N-1 (no circular wrap)",
-        });
-        let channels: Vec<_> = results
-            .iter()
-            .map(|(name, r)| json!({"name": name, "unit": r.unit, "autocorrelation": r.values}))
-            .collect();
-        let mut body = json!({
-            "lag_s": first.lag_s,
-            "unit": first.unit,
-            "samples": n,
-            "channels": channels,
-        });
-        if results.len() == 1 {
-            body["autocorrelation"] = json!(first.values);
-        }
-        let doc = json_document(
-            "autocorr",
-            serde_json::to_value(&input)?,
-            settings,
-            &warnings,
-            body,
-        );
-        print_json(&doc)?;
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         let st = &first.settings;
+        let (n, fs) = (out.samples, out.settings.sample_rate_hz);
         println!("file           {}", args.file.display());
         println!("record         {n} samples at {fs} Hz");
         println!(
@@ -167,7 +97,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             if st.mean_removed { "removed" } else { "kept" }
         );
         println!("channel        R[0]            first zero crossing [s]");
-        for (name, r) in &results {
+        for (name, r) in results {
             let zero = r
                 .values
                 .windows(2)
@@ -178,7 +108,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
                 format!("{:.6e} {}", r.values[0], r.unit)
             );
         }
-        print_warnings(&warnings);
+        print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
 }

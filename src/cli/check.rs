@@ -3,17 +3,11 @@
 use std::fmt::Write;
 use std::path::PathBuf;
 
-use serde_json::json;
-
-use modalkit::io;
-use modalkit::recording::select_channels;
+use modalkit::commands::check::{CheckRequest, run as run_check};
 use modalkit::sampling::alias::num;
-use modalkit::sampling::{CheckConfig, CheckReport, CheckStream, Severity, Status, thresholds};
+use modalkit::sampling::{CheckReport, Severity, Status, thresholds};
 
-use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_text,
-    with_io_hint,
-};
+use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_text};
 
 /// The thresholds, for `--help`.
 fn thresholds_help() -> String {
@@ -95,86 +89,32 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    if let Some(f) = args.max_freq
-        && !(f.is_finite() && f > 0.0)
-    {
-        return Err(anyhow::anyhow!(
-            "--max-freq must be a positive number of Hz, got {f}"
-        ))
-        .hint("give the highest frequency you want to analyse, e.g. --max-freq 500");
-    }
-    if let Some(r) = args.sensor_range
-        && !(r.is_finite() && r > 0.0)
-    {
-        return Err(anyhow::anyhow!(
-            "--sensor-range must be a positive number, got {r}"
-        ))
-        .hint("give the range in the channels' unit, e.g. --sensor-range 50 for a +-50 g sensor");
-    }
-    // One streaming pass: memory does not grow with the record.
-    let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
-    let info = src.info().clone();
-    let channels = select_channels(info.channels.iter().map(|c| c.name.as_str()), &args.channel)
-        .hint("choose channels by name or 1-based number, e.g. --channel acc1,acc2")?;
-    let cfg = CheckConfig {
+    let req = CheckRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
         max_freq_hz: args.max_freq,
         sensor_range: args.sensor_range,
         time_domain: args.time_domain,
-        channels: Some(channels),
+        strict: args.strict,
+        hash: args.json,
     };
-    let mut checks = CheckStream::for_stream(&info, &cfg)?;
-    let mut block = vec![Vec::new(); info.channels.len()];
-    while src
-        .read_block(&mut block, io::DEFAULT_BLOCK_FRAMES)
-        .map_err(with_io_hint)?
-        > 0
-    {
-        checks.push(&block)?;
-    }
-    let reader_warnings = src.warnings();
-    let report = checks.finish(&reader_warnings)?;
+    // One streaming pass: memory does not grow with the record.
+    let out = run_check(&req).map_err(command_error)?;
     if args.json {
-        let input = hashed.finish()?;
-        let settings = json!({
-            "format": info.source.format,
-            "fs": args.read.fs,
-            "channel": args.channel,
-            "max_freq_hz": args.max_freq,
-            "sensor_range": args.sensor_range,
-            "time_domain": args.time_domain,
-            "strict": args.strict,
-            "spectrum": report.settings.spectrum,
-            "thresholds": report.settings.thresholds,
-        });
-        let body = json!({
-            "sample_rate_hz": report.sample_rate_hz,
-            "nyquist_hz": report.nyquist_hz,
-            "status": report.status,
-            "channels": report.channels,
-            "findings": report.findings,
-            "measures": report.measures,
-        });
-        // The reader's warnings plus every warning/error finding (the reader's own once).
-        let warnings = modalkit::sampling::combined_warnings(&reader_warnings, &report);
-        let doc = json_document(
-            "check",
-            serde_json::to_value(&input)?,
-            settings,
-            &warnings,
-            body,
-        );
-        print_json(&doc)?;
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_text(&text(args, &report))?;
+        print_text(&text(args, &out.report))?;
         // Reader warnings not already shown as findings.
-        let shown: Vec<_> = reader_warnings
+        let shown: Vec<_> = out
+            .reader_warnings
             .iter()
             .filter(|w| !thresholds::NON_UNIFORM_READER_CODES.contains(&w.code.as_str()))
             .cloned()
             .collect();
         super::common::print_warnings(&shown);
     }
-    if args.strict && report.status != Status::Ok {
+    if args.strict && out.report.status != Status::Ok {
         return Ok(Outcome::QualityFailed);
     }
     Ok(Outcome::Done)

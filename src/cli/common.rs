@@ -2,19 +2,19 @@
 //! errors with hints.
 
 use std::fmt;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use serde::Serialize;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use serde_json::{Map, Value, json};
-use sha2::{Digest, Sha256};
 
+use modalkit::commands::input::{self, HashedInput};
+use modalkit::commands::{CommandError, SCHEMA_VERSION};
 use modalkit::io::{self, Format, ReadOptions};
 use modalkit::{Recording, Warning};
 
-/// Version of the JSON documents' layout; bump when a field changes meaning.
-pub const SCHEMA_VERSION: u32 = 1;
+pub use modalkit::commands::InputFile;
 
 /// Process-wide settings from global flags.
 #[derive(Debug, Clone, Copy)]
@@ -85,6 +85,17 @@ pub fn print_error(err: &anyhow::Error) {
     }
 }
 
+/// A clap parser for an enum with `FromStr`, listing its values in `--help`.
+pub fn one_of<T>(values: &'static [&'static str]) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(values).map(|s| {
+        s.parse::<T>()
+            .unwrap_or_else(|_| unreachable!("{s} is one of the possible values"))
+    })
+}
+
 /// The reader flags every file-reading command takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
@@ -109,15 +120,7 @@ pub struct ReadArgs {
 impl ReadArgs {
     /// The library's read options, after checking what can be checked without the file.
     pub fn options(&self) -> anyhow::Result<ReadOptions> {
-        if let Some(fs) = self.fs
-            && !(fs.is_finite() && fs > 0.0)
-        {
-            return Err(anyhow::anyhow!(
-                "--fs must be a positive number of Hz, got {fs}"
-            ))
-            .hint("give the sample rate of the acquisition, e.g. --fs 51200");
-        }
-        Ok(ReadOptions {
+        let opts = ReadOptions {
             format: match self.format.as_deref() {
                 Some("csv") => Some(Format::Csv),
                 Some("wav") => Some(Format::Wav),
@@ -127,21 +130,21 @@ impl ReadArgs {
             scale: self.scale.clone(),
             names: self.names.clone(),
             units: self.units.clone(),
-        })
+        };
+        input::check_read_options(&opts).map_err(command_error)?;
+        Ok(opts)
     }
 }
 
 /// Reads a whole input file with the reader flags: errors carry the file name, line and column
 /// and a hint; warnings are returned for the JSON document (and for [`print_warnings`]). With
-/// `hash` (for `--json`) the sha256 is taken in the same read (see [`open_input_hashed`]).
+/// `hash` (for `--json`) the sha256 is taken in the same read.
 pub fn load(
     path: &Path,
     read: &ReadArgs,
     hash: bool,
 ) -> anyhow::Result<(Recording, Vec<Warning>, HashedInput)> {
-    let (src, input) = open_input_hashed(path, read, hash)?;
-    let (rec, warnings) = io::drain(src).map_err(with_io_hint)?;
-    Ok((rec, warnings, input))
+    input::load(path, &read.options()?, hash).map_err(command_error)
 }
 
 /// Opens an input file for streaming (block by block, memory independent of its length).
@@ -158,140 +161,74 @@ pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
     }
 }
 
-/// One input file as it appears in JSON: its path and the sha256 of its bytes.
-#[derive(Debug, Clone, Serialize)]
-pub struct InputFile {
-    pub path: String,
-    pub sha256: String,
+/// The flag of a request setting, where it is not `--` plus the name with `-` for `_`.
+fn flag_for(setting: &str) -> String {
+    match setting {
+        "max_freq_hz" => "--max-freq".into(),
+        other => format!("--{}", other.replace('_', "-")),
+    }
 }
 
-/// Bytes hashed per read when hashing a file on its own.
-const HASH_BUFFER_BYTES: usize = 1 << 16;
+/// A library message with its `setting` names replaced by the CLI's flags.
+pub fn flagify(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('`') {
+        let Some(len) = rest[open + 1..].find('`') else {
+            break;
+        };
+        let name = &rest[open + 1..open + 1 + len];
+        out.push_str(&rest[..open]);
+        if !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c == '_') {
+            out.push_str(&flag_for(name));
+        } else {
+            out.push_str(&rest[open..open + len + 2]);
+        }
+        rest = &rest[open + len + 2..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A command-layer error as the CLI shows it: settings named by their flags, the hint
+/// attached.
+pub fn command_error(err: CommandError) -> anyhow::Error {
+    match err {
+        CommandError::Io(e) => with_io_hint(e),
+        e @ (CommandError::Setting { .. }
+        | CommandError::Channels { .. }
+        | CommandError::Data { .. }) => {
+            let hint = e.hint().map(|h| flagify(&h));
+            let err = anyhow::anyhow!(flagify(&e.to_string()));
+            match hint {
+                Some(h) => err.context(Hint(h)),
+                None => err,
+            }
+        }
+        other => {
+            let hint = other.hint();
+            let err = anyhow::Error::new(other);
+            match hint {
+                Some(h) => err.context(Hint(h)),
+                None => err,
+            }
+        }
+    }
+}
 
 /// Path and sha256 of an input file (read in blocks, so memory stays small).
 pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
-    let mut file =
-        std::fs::File::open(path).with_context(|| format!("cannot open '{}'", path.display()))?;
-    let mut hasher = Sha256::new();
-    hash_rest(&mut file, &mut hasher, path)?;
-    Ok(InputFile {
-        path: path.display().to_string(),
-        sha256: hex(&hasher.finalize()),
-    })
-}
-
-/// Feeds everything `reader` still holds to `hasher`.
-fn hash_rest(reader: &mut impl Read, hasher: &mut Sha256, path: &Path) -> anyhow::Result<()> {
-    let mut buf = vec![0u8; HASH_BUFFER_BYTES];
-    loop {
-        let n = match reader.read(&mut buf) {
-            Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e).with_context(|| format!("cannot read '{}'", path.display())),
-        };
-        if n == 0 {
-            return Ok(());
-        }
-        hasher.update(&buf[..n]);
-    }
-}
-
-fn hex(digest: &[u8]) -> String {
-    digest.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// The running sha256 of the bytes a reader has taken from a file so far.
-#[derive(Default)]
-struct Tap {
-    hasher: Sha256,
-    bytes: u64,
-}
-
-/// A file that hashes its bytes as they are read, so one pass over the file both feeds the
-/// reader and gives the sha256 for the JSON envelope (no second read).
-struct Hashing {
-    file: std::fs::File,
-    tap: std::sync::Arc<std::sync::Mutex<Tap>>,
-}
-
-impl Read for Hashing {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.file.read(buf)?;
-        // A poisoned lock only means a panic elsewhere; the digest state is still whole.
-        let mut tap = self.tap.lock().unwrap_or_else(|p| p.into_inner());
-        tap.hasher.update(&buf[..n]);
-        tap.bytes += n as u64;
-        Ok(n)
-    }
-}
-
-/// The sha256 of an input opened with [`open_input_hashed`], ready once reading is done.
-pub struct HashedInput {
-    path: PathBuf,
-    /// None when the file was opened without hashing: [`HashedInput::finish`] then hashes it
-    /// whole.
-    tap: Option<std::sync::Arc<std::sync::Mutex<Tap>>>,
-}
-
-impl HashedInput {
-    /// Path and sha256 of the whole file: the bytes the reader took, then any it left (data
-    /// after a WAV's samples, or all of it if reading stopped early).
-    pub fn finish(self) -> anyhow::Result<InputFile> {
-        use std::io::{Seek, SeekFrom};
-        let mut tap = match &self.tap {
-            Some(tap) => std::mem::take(&mut *tap.lock().unwrap_or_else(|p| p.into_inner())),
-            None => Tap::default(),
-        };
-        let mut file = std::fs::File::open(&self.path)
-            .with_context(|| format!("cannot open '{}'", self.path.display()))?;
-        file.seek(SeekFrom::Start(tap.bytes))
-            .with_context(|| format!("cannot read '{}'", self.path.display()))?;
-        hash_rest(&mut file, &mut tap.hasher, &self.path)?;
-        Ok(InputFile {
-            path: self.path.display().to_string(),
-            sha256: hex(&tap.hasher.finalize()),
-        })
-    }
+    input::describe(path).map_err(command_error)
 }
 
 /// [`open_input`] that, with `hash` (for `--json`), also hashes the file as it is read, so the
-/// sha256 for the JSON envelope costs no second read. Without `hash` nothing is hashed while
-/// reading (it costs CPU) and [`HashedInput::finish`], if called, hashes the file then.
+/// sha256 for the JSON envelope costs no second read.
 pub fn open_input_hashed(
     path: &Path,
     read: &ReadArgs,
     hash: bool,
 ) -> anyhow::Result<(Box<dyn io::FrameSource>, HashedInput)> {
-    if !hash {
-        let src = open_input(path, read)?;
-        return Ok((
-            src,
-            HashedInput {
-                path: path.to_path_buf(),
-                tap: None,
-            },
-        ));
-    }
-    let opts = read.options()?;
-    let file = std::fs::File::open(path).map_err(|source| {
-        with_io_hint(io::IoError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    })?;
-    let tap = std::sync::Arc::new(std::sync::Mutex::new(Tap::default()));
-    let hashing = Hashing {
-        file,
-        tap: std::sync::Arc::clone(&tap),
-    };
-    let src = io::open_read(hashing, path, &opts).map_err(with_io_hint)?;
-    Ok((
-        src,
-        HashedInput {
-            path: path.to_path_buf(),
-            tap: Some(tap),
-        },
-    ))
+    input::open(path, &read.options()?, hash).map_err(command_error)
 }
 
 /// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the

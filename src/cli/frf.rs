@@ -181,7 +181,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         let inputs = hashed
             .into_iter()
-            .map(|h| h.finish().and_then(|d| Ok(serde_json::to_value(d)?)))
+            .map(|h| -> anyhow::Result<Value> { Ok(serde_json::to_value(h.finish()?)?) })
             .collect::<anyhow::Result<Vec<Value>>>()?;
         let input = match inputs.as_slice() {
             [one] => one.clone(),
@@ -312,9 +312,13 @@ fn config(args: &Args, recs: &[Recording]) -> anyhow::Result<FrfConfig> {
             nfft: args.nfft,
             window: kind,
             symmetric: false,
-            detrend: args.detrend.clone(),
-            scaling: "density".into(),
-            average: "mean".into(),
+            detrend: args
+                .detrend
+                .parse()
+                .map_err(anyhow::Error::msg)
+                .context("--detrend")?,
+            scaling: modalkit::spectral::Scaling::Density,
+            average: modalkit::spectral::Average::Mean,
         };
         let samples = recs.first().map_or(0, |r| r.len() as u64);
         cfg.welch = Some(spectral.config_with(Some(default_nperseg(samples)))?);

@@ -2,16 +2,10 @@
 
 use std::path::PathBuf;
 
-use serde_json::json;
+use modalkit::commands::info::{InfoRequest, run as run_info};
+use modalkit::io::Summary;
 
-use modalkit::recording::select_channels;
-
-use modalkit::io::{self, CLIP_MIN_RUN, Summary};
-
-use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_warnings,
-    with_io_hint,
-};
+use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -29,43 +23,18 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
-    let names: Vec<&str> = src
-        .info()
-        .channels
-        .iter()
-        .map(|c| c.name.as_str())
-        .collect();
-    let chosen = select_channels(names.iter().copied(), &args.channel)
-        .map_err(|e| anyhow::anyhow!("{e} (in '{}')", args.file.display()))
-        .hint("name channels as the file does (a unit suffix is ignored) or by number, from 1")?;
-    let mut summary = io::summarize(src.as_mut()).map_err(with_io_hint)?;
-    summary.channels = chosen
-        .iter()
-        .filter_map(|&i| summary.channels.get(i).cloned())
-        .collect();
+    let req = InfoRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
+        hash: args.json,
+    };
+    let out = run_info(&req).map_err(command_error)?;
     if args.json {
-        let input = hashed.finish()?;
-        let settings = json!({
-            "format": summary.format.name(),
-            "fs": args.read.fs,
-            "scale": args.read.scale,
-            "names": args.read.names,
-            "units": args.read.units,
-            "channel": args.channel,
-            "clip_min_run": CLIP_MIN_RUN,
-        });
-        let doc = json_document(
-            "info",
-            serde_json::to_value(&input)?,
-            settings,
-            &summary.warnings,
-            summary.to_json(),
-        );
-        print_json(&doc)?;
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_table(&args.file, &summary);
-        print_warnings(&summary.warnings);
+        print_table(&args.file, &out.summary);
+        print_warnings(&out.summary.warnings);
     }
     Ok(Outcome::Done)
 }

@@ -4,15 +4,13 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use serde_json::{Value, json};
-
+use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
 use modalkit::plot::{Axis, Panel, Series, render};
-use modalkit::spectral::{CrossSpectra, SpectralSettings, WelchAnalyzer, auto_unit};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
 };
-use super::spectral_args::{SpectralArgs, default_nperseg, few_averages_warning, stream_through};
+use super::spectral_args::SpectralArgs;
 
 /// Welch PSD, scipy.signal.welch conventions: one-sided, per Hz (density) or per line
 /// (spectrum), periodic window, the FIRST channel conjugated in cross spectra.
@@ -45,137 +43,35 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let cross = args.cross;
-    // The input's sha256 (for --json) is taken from the same read as the samples.
-    let mut s = stream_through(
-        &args.file,
-        &args.read,
-        args.json,
-        &args.channel,
-        &args.spectral,
-        default_nperseg,
-        |fs, n, cfg| {
-            let a = WelchAnalyzer::new(fs, n, cfg)?;
-            if cross { a.with_all_pairs() } else { Ok(a) }
-        },
-    )?;
-    let cs = &s.analyzer.finish()?;
-    s.warnings
-        .extend(few_averages_warning(cs.settings.averages));
-    s.warnings.extend(cs.warnings.iter().cloned());
+    let req = PsdRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
+        welch: args.spectral.request(),
+        cross: args.cross,
+        // The input's sha256 (for --json) is taken from the same read as the samples.
+        hash: args.json,
+    };
+    let out = run_psd(&req).map_err(command_error)?;
     let inputs = [args.file.clone()];
-    if let Some(out) = &args.out {
-        write_atomic(out, args.force, &inputs, csv_table(cs, &s.names).as_bytes())?;
+    if let Some(path) = &args.out {
+        write_atomic(path, args.force, &inputs, csv_table(&out).as_bytes())?;
     }
     if let Some(plot) = &args.plot {
-        let svg = plot_svg(cs, &s.names)?;
+        let svg = plot_svg(&out)?;
         write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
-    if let Some(input) = &s.input {
-        let mut settings = settings_json(&cs.settings);
-        settings["channel"] = json!(args.channel);
-        settings["cross"] = json!(args.cross);
-        let doc = json_document(
-            "psd",
-            serde_json::to_value(input)?,
-            settings,
-            &s.warnings,
-            body(cs, &s.names, s.samples),
-        );
-        print_json(&doc)?;
+    if args.json {
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_summary(args, cs, &s.names, s.samples);
-        print_warnings(&s.warnings);
+        print_summary(args, &out);
+        print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
 }
 
-/// Every spectral setting as JSON (the fixed names of cli.md plus the window factors).
-pub fn settings_json(st: &SpectralSettings) -> Value {
-    serde_json::to_value(st).unwrap_or(Value::Null)
-}
-
-fn unit_of(cs: &CrossSpectra, i: usize) -> String {
-    auto_unit(
-        cs.units.get(i).map_or("", |u| u.as_str()),
-        cs.settings.scaling,
-    )
-}
-
-fn rms_of(psd: &[f64], st: &SpectralSettings) -> f64 {
-    // sum(P) df is the mean square (exact for rect windows with full coverage; for other
-    // windows the ENBW normalization makes it the broadband mean square on average).
-    (psd.iter().sum::<f64>() * st.df_hz).sqrt()
-}
-
-fn peak_of(f: &[f64], p: &[f64]) -> (f64, f64) {
-    f.iter()
-        .zip(p)
-        .skip(1)
-        .fold((f64::NAN, f64::NEG_INFINITY), |best, (&fi, &pi)| {
-            if pi > best.1 { (fi, pi) } else { best }
-        })
-}
-
-fn body(cs: &CrossSpectra, names: &[String], samples: u64) -> Value {
-    let st = &cs.settings;
-    let channels: Vec<Value> = names
-        .iter()
-        .enumerate()
-        .map(|(i, name)| {
-            let (fp, pp) = peak_of(&cs.frequency_hz, &cs.auto[i]);
-            let mut c = json!({
-                "name": name,
-                "channel_unit": cs.units[i],
-                "unit": unit_of(cs, i),
-                "psd": cs.auto[i],
-                "peak_frequency_hz": fp,
-                "peak_value": pp,
-            });
-            if st.scaling == modalkit::spectral::Scaling::Density {
-                c["rms"] = json!(rms_of(&cs.auto[i], st));
-            }
-            c
-        })
-        .collect();
-    let mut doc = json!({
-        "frequency_hz": cs.frequency_hz,
-        "unit": unit_of(cs, 0),
-        "sample_rate_hz": st.sample_rate_hz,
-        "samples": samples,
-        "duration_s": samples as f64 / st.sample_rate_hz,
-        "averages": st.averages,
-        "df_hz": st.df_hz,
-        "enbw_hz": st.enbw_hz,
-        "channels": channels,
-    });
-    if names.len() == 1 {
-        doc["psd"] = json!(cs.auto[0]);
-    }
-    if !cs.pairs.is_empty() {
-        let cross: Vec<Value> = cs
-            .pairs
-            .iter()
-            .filter_map(|&(i, j)| {
-                let p = cs.csd(i, j)?;
-                let g = cs.coherence(i, j)?;
-                Some(json!({
-                    "x": names[i],
-                    "y": names[j],
-                    "convention": "conj(X) * Y",
-                    "unit": p.unit,
-                    "re": p.values.iter().map(|v| v.re).collect::<Vec<_>>(),
-                    "im": p.values.iter().map(|v| v.im).collect::<Vec<_>>(),
-                    "coherence": g.values,
-                }))
-            })
-            .collect();
-        doc["cross"] = json!(cross);
-    }
-    doc
-}
-
-fn csv_table(cs: &CrossSpectra, names: &[String]) -> String {
+fn csv_table(o: &PsdOutput) -> String {
+    let (cs, names) = (&o.spectra, &o.names);
     let st = &cs.settings;
     let mut out = String::new();
     let _ = writeln!(
@@ -197,7 +93,7 @@ fn csv_table(cs: &CrossSpectra, names: &[String]) -> String {
         names
             .iter()
             .enumerate()
-            .map(|(i, n)| format!("{n}[{}]", unit_of(cs, i))),
+            .map(|(i, n)| format!("{n}[{}]", o.unit(i))),
     );
     let _ = writeln!(out, "{}", header.join(","));
     for (m, f) in cs.frequency_hz.iter().enumerate() {
@@ -210,7 +106,8 @@ fn csv_table(cs: &CrossSpectra, names: &[String]) -> String {
     out
 }
 
-fn plot_svg(cs: &CrossSpectra, names: &[String]) -> anyhow::Result<String> {
+fn plot_svg(o: &PsdOutput) -> anyhow::Result<String> {
+    let (cs, names) = (&o.spectra, &o.names);
     let st = &cs.settings;
     let what = match st.scaling {
         modalkit::spectral::Scaling::Density => "PSD",
@@ -222,7 +119,7 @@ fn plot_svg(cs: &CrossSpectra, names: &[String]) -> anyhow::Result<String> {
             st.window, st.nperseg, st.averages, st.df_hz
         ),
         Axis::linear("frequency [Hz]"),
-        Axis::log(format!("{what} [{}]", unit_of(cs, 0))),
+        Axis::log(format!("{what} [{}]", o.unit(0))),
     );
     for (i, name) in names.iter().enumerate() {
         // A log axis cannot show zero (e.g. the DC line after mean removal): leave such lines out.
@@ -233,12 +130,13 @@ fn plot_svg(cs: &CrossSpectra, names: &[String]) -> anyhow::Result<String> {
             .filter(|(_, p)| **p > 0.0 && p.is_finite())
             .map(|(f, p)| (*f, *p))
             .unzip();
-        panel = panel.with(Series::line(format!("{name} [{}]", unit_of(cs, i)), f, p));
+        panel = panel.with(Series::line(format!("{name} [{}]", o.unit(i)), f, p));
     }
     Ok(render(&[panel], 1000, 500)?)
 }
 
-fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64) {
+fn print_summary(args: &Args, o: &PsdOutput) {
+    let (cs, names, samples) = (&o.spectra, &o.names, o.samples);
     let st = &cs.settings;
     println!("file       {}", args.file.display());
     println!(
@@ -265,11 +163,11 @@ fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64)
         .iter()
         .enumerate()
         .map(|(i, n)| {
-            let (fp, pp) = peak_of(&cs.frequency_hz, &cs.auto[i]);
+            let (fp, pp) = o.peak(i);
             [
                 n.clone(),
-                unit_of(cs, i),
-                format!("{:.6e}", rms_of(&cs.auto[i], st)),
+                o.unit(i),
+                format!("{:.6e}", o.rms(i)),
                 format!("{fp:.4}"),
                 format!("{pp:.6e}"),
             ]

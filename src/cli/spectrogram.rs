@@ -4,22 +4,14 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use serde_json::json;
-
+use modalkit::commands::spectrogram::{SpectrogramRequest, run as run_spectrogram};
 use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
-use modalkit::spectral::{Spectrogram, WelchAnalyzer};
+use modalkit::spectral::Spectrogram;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
 };
-use super::psd::settings_json;
-use super::spectral_args::{SpectralArgs, stream_through};
-
-/// Time slices aimed at by the default nperseg (with 50% overlap).
-pub const TARGET_SLICES: u64 = 100;
-/// Default nperseg limits for a spectrogram (powers of two).
-pub const MIN_SPECTROGRAM_NPERSEG: u64 = 64;
-pub const MAX_SPECTROGRAM_NPERSEG: u64 = 8192;
+use super::spectral_args::SpectralArgs;
 
 /// Short-time spectra: one Welch periodogram per segment, no averaging; times are segment
 /// centres (nperseg/2 + k (nperseg - noverlap)) / fs. The same flags as `psd` (defaults: Hann,
@@ -54,40 +46,20 @@ pub struct Args {
     pub force: bool,
 }
 
-/// The default spectrogram segment: the largest power of two with at least [`TARGET_SLICES`]
-/// half-overlapping segments, within 64..=8192 samples and never longer than the record.
-pub fn default_spectrogram_nperseg(samples: u64) -> usize {
-    let fit = 2 * samples / (TARGET_SLICES + 1);
-    let mut l = MIN_SPECTROGRAM_NPERSEG;
-    while l * 2 <= fit && l * 2 <= MAX_SPECTROGRAM_NPERSEG {
-        l *= 2;
-    }
-    l.min(samples.max(1)) as usize
-}
-
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    if args.channel.contains(',') || args.channel.trim().eq_ignore_ascii_case("all") {
-        return Err(anyhow::anyhow!(
-            "spectrogram takes one channel, got --channel {}",
-            args.channel
-        ))
-        .map_err(|e| e.context(super::common::Hint("run it once per channel".into())));
-    }
-    let mut s = stream_through(
-        &args.file,
-        &args.read,
-        args.json,
-        &args.channel,
-        &args.spectral,
-        default_spectrogram_nperseg,
-        |fs, _, cfg| WelchAnalyzer::spectrogram(fs, cfg),
-    )?;
-    let sg = s.analyzer.finish_spectrogram()?;
-    s.warnings.extend(sg.warnings.iter().cloned());
-    let name = s.names.first().cloned().unwrap_or_default();
+    let req = SpectrogramRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
+        welch: args.spectral.request(),
+        hash: args.json,
+    };
+    let out = run_spectrogram(&req).map_err(command_error)?;
+    let sg = &out.spectrogram;
+    let name = out.name.clone();
     let inputs = [args.file.clone()];
-    if let Some(out) = &args.out {
-        write_atomic(out, args.force, &inputs, csv_table(&sg, &name).as_bytes())?;
+    if let Some(path) = &args.out {
+        write_atomic(path, args.force, &inputs, csv_table(sg, &name).as_bytes())?;
     }
     if let Some(plot) = &args.plot {
         let st = &sg.settings;
@@ -109,39 +81,15 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             render_heatmap(&map, 1000, 500)?.as_bytes(),
         )?;
     }
-    if let Some(input) = &s.input {
-        let mut settings = settings_json(&sg.settings);
-        settings["channel"] = json!(args.channel);
-        // One periodogram per time: nothing is averaged.
-        if let Some(obj) = settings.as_object_mut() {
-            obj.remove("average");
-            obj.remove("averages");
-            obj.insert("segments".into(), json!(sg.time_s.len()));
-        }
-        let body = json!({
-            "channel": name,
-            "unit": sg.unit,
-            "time_s": sg.time_s,
-            "frequency_hz": sg.frequency_hz,
-            "power": sg.power,
-            "sample_rate_hz": s.sample_rate_hz,
-            "samples": s.samples,
-        });
-        let doc = json_document(
-            "spectrogram",
-            serde_json::to_value(input)?,
-            settings,
-            &s.warnings,
-            body,
-        );
-        print_json(&doc)?;
+    if args.json {
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         let st = &sg.settings;
         println!("file       {}", args.file.display());
         println!("channel    {name} ({})", sg.unit);
         println!(
             "record     {} samples at {} Hz",
-            s.samples, s.sample_rate_hz
+            out.samples, out.sample_rate_hz
         );
         println!(
             "settings   window {}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}",
@@ -156,7 +104,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             sg.frequency_hz.len(),
             st.df_hz
         );
-        print_warnings(&s.warnings);
+        print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
 }

@@ -27,8 +27,7 @@ pub mod stream;
 
 pub use choose::{Decision, Role};
 
-/// Version of `report.json`'s layout; bump when a field changes meaning.
-pub const SCHEMA_VERSION: u32 = 1;
+pub use crate::commands::SCHEMA_VERSION;
 
 /// One analysis section: its result, or why there is none.
 #[derive(Debug, Clone, Serialize)]
@@ -72,12 +71,7 @@ impl<T> Section<T> {
     }
 }
 
-/// Path and sha256 of one input file, as in every command's `input`.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct InputFile {
-    pub path: String,
-    pub sha256: String,
-}
+pub use crate::commands::InputFile;
 
 /// One recording handed to [`build`]: the data, where it came from and what reading it found.
 #[derive(Debug, Clone)]

@@ -1,0 +1,198 @@
+//! `autocorr`: autocorrelation of one or more channels by zero-padded FFT (no circular wrap),
+//! mean removed first (textbook eq 4.96) unless `keep_mean`; the same numbers as
+//! numpy.correlate(x, x, 'full') normalized.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::input::{self, InputFile};
+use super::{CommandError, Envelope, Inputs};
+use crate::Warning;
+use crate::io::ReadOptions;
+use crate::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
+
+/// Warning: the largest lag asked for is at least the record length; N-1 is used.
+pub const MAX_LAG_REDUCED: &str = "max-lag-reduced";
+
+/// Share of the record used as the default largest lag: long lags rest on few products.
+pub const DEFAULT_MAX_LAG_FRACTION: f64 = 0.1;
+
+/// What to correlate.
+#[derive(Debug, Clone)]
+pub struct AutocorrRequest {
+    /// The recording.
+    pub path: PathBuf,
+    /// How to read it.
+    pub read: ReadOptions,
+    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    pub channel: String,
+    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (R[0] = 1).
+    pub normalization: Normalization,
+    /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
+    pub max_lag_s: Option<f64>,
+    /// Do not remove the mean first.
+    pub keep_mean: bool,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+}
+
+/// `settings` of the `autocorr` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct AutocorrSettings {
+    /// The channel selector.
+    pub channel: String,
+    /// Normalization used.
+    pub normalization: Normalization,
+    /// Largest lag, s.
+    pub max_lag_s: f64,
+    /// Largest lag, samples.
+    pub max_lag: usize,
+    /// Whether the mean was removed.
+    pub mean_removed: bool,
+    /// FFT length used.
+    pub nfft: usize,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// How it is computed.
+    pub method: &'static str,
+}
+
+/// The autocorrelations.
+#[derive(Debug, Clone)]
+pub struct AutocorrOutput {
+    /// Path and sha256 (when hashed).
+    pub input: Option<InputFile>,
+    /// The settings used.
+    pub settings: AutocorrSettings,
+    /// Per selected channel: its name and autocorrelation (at least one).
+    pub channels: Vec<(String, Correlation)>,
+    /// Samples per channel.
+    pub samples: usize,
+    /// Reader warnings and [`MAX_LAG_REDUCED`].
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads the file and correlates each selected channel.
+pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
+    if let Some(s) = req.max_lag_s
+        && !(s.is_finite() && s >= 0.0)
+    {
+        return Err(CommandError::setting(
+            "max_lag",
+            format!("must be a non-negative number of seconds, got {s}"),
+            "e.g. `max_lag` 0.5",
+        ));
+    }
+    let (rec, mut warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
+    let selected = input::select(
+        rec.channels.iter().map(|c| c.name.as_str()),
+        &req.channel,
+        &req.path,
+    )?;
+    let n = rec.len();
+    let fs = rec.sample_rate_hz;
+    let max_lag = match req.max_lag_s {
+        Some(s) => (s * fs).round() as usize,
+        None => ((n as f64 * DEFAULT_MAX_LAG_FRACTION) as usize).max(1),
+    };
+    if max_lag >= n {
+        warnings.push(Warning::new(
+            MAX_LAG_REDUCED,
+            format!(
+                "the largest lag is N-1 = {} samples ({} s)",
+                n.saturating_sub(1),
+                n.saturating_sub(1) as f64 / fs
+            ),
+        ));
+    }
+    let cfg = CorrelationConfig {
+        normalization: req.normalization,
+        max_lag: Some(max_lag),
+        keep_mean: req.keep_mean,
+    };
+    let mut channels: Vec<(String, Correlation)> = Vec::new();
+    for &i in &selected {
+        let ch = &rec.channels[i];
+        let r = autocorrelation(&ch.samples, fs, &cfg).map_err(|e| CommandError::Data {
+            message: format!("channel '{}': {e}", ch.name),
+            hint: None,
+        })?;
+        channels.push((ch.name.clone(), r.with_units(&ch.unit, &ch.unit)));
+    }
+    let st = &channels
+        .first()
+        .ok_or_else(|| CommandError::Data {
+            message: "no channel selected".into(),
+            hint: None,
+        })?
+        .1
+        .settings;
+    let settings = AutocorrSettings {
+        channel: req.channel.clone(),
+        normalization: st.normalization,
+        max_lag_s: st.max_lag_s,
+        max_lag: st.max_lag,
+        mean_removed: st.mean_removed,
+        nfft: st.nfft,
+        sample_rate_hz: st.sample_rate_hz,
+        method: "FFT, zero-padded to at least 2N-1 (no circular wrap)",
+    };
+    Ok(AutocorrOutput {
+        input: hashed.finish_if(req.hash)?,
+        settings,
+        channels,
+        samples: n,
+        warnings,
+    })
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    lag_s: &'a [f64],
+    unit: &'a str,
+    samples: usize,
+    channels: Vec<ChannelView<'a>>,
+    /// The one channel's values again, when there is one channel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    autocorrelation: Option<&'a [f64]>,
+}
+
+#[derive(Serialize)]
+struct ChannelView<'a> {
+    name: &'a str,
+    unit: &'a str,
+    autocorrelation: &'a [f64],
+}
+
+impl AutocorrOutput {
+    /// The first channel's correlation (lags and unit are shared).
+    pub fn first(&self) -> &Correlation {
+        &self.channels[0].1
+    }
+
+    /// The `autocorr` JSON document.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let first = self.first();
+        let body = Body {
+            lag_s: &first.lag_s,
+            unit: &first.unit,
+            samples: self.samples,
+            channels: self
+                .channels
+                .iter()
+                .map(|(name, r)| ChannelView {
+                    name,
+                    unit: &r.unit,
+                    autocorrelation: &r.values,
+                })
+                .collect(),
+            autocorrelation: (self.channels.len() == 1).then(|| first.values.as_slice()),
+        };
+        let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
+            path: String::new(),
+            sha256: String::new(),
+        }));
+        Envelope::new("autocorr", &inputs, &self.settings, &self.warnings, &body).to_value()
+    }
+}

@@ -1,0 +1,162 @@
+//! `check`: sampling, aliasing and signal-quality checks of a recording, streamed in memory
+//! independent of the file's length.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::input::{self, InputFile};
+use super::{CommandError, Envelope, Inputs};
+use crate::Warning;
+use crate::io::{self, ReadOptions};
+use crate::sampling::checks::{ChannelMeasures, CheckSpectrum};
+use crate::sampling::{CheckConfig, CheckReport, CheckStream};
+
+/// What to check.
+#[derive(Debug, Clone)]
+pub struct CheckRequest {
+    /// The recording.
+    pub path: PathBuf,
+    /// How to read it.
+    pub read: ReadOptions,
+    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    pub channel: String,
+    /// Highest frequency of interest, Hz (checks fs against it).
+    pub max_freq_hz: Option<f64>,
+    /// Sensor range, +-value in the channels' unit.
+    pub sensor_range: Option<f64>,
+    /// The record is for time-domain work: few samples per cycle is a warning.
+    pub time_domain: bool,
+    /// The caller treats a warning or error status as a failure (recorded in `settings`).
+    pub strict: bool,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+}
+
+/// `settings` of the `check` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckSettings {
+    /// The format read.
+    pub format: String,
+    /// Sample rate override, Hz.
+    pub fs: Option<f64>,
+    /// The channel selector.
+    pub channel: String,
+    /// Highest frequency of interest, Hz.
+    pub max_freq_hz: Option<f64>,
+    /// Sensor range.
+    pub sensor_range: Option<f64>,
+    /// Time-domain work.
+    pub time_domain: bool,
+    /// Strict mode.
+    pub strict: bool,
+    /// The check spectrum's settings (`None` when the record is too short for it).
+    pub spectrum: Option<CheckSpectrum>,
+    /// The thresholds, as the checks used them.
+    pub thresholds: serde_json::Value,
+}
+
+/// What the checks found.
+#[derive(Debug, Clone)]
+pub struct CheckOutput {
+    /// Path and sha256 (when hashed).
+    pub input: Option<InputFile>,
+    /// The settings used.
+    pub settings: CheckSettings,
+    /// Status, findings and per-channel measures.
+    pub report: CheckReport,
+    /// The reader's warnings (some are also findings).
+    pub reader_warnings: Vec<Warning>,
+    /// The reader's warnings plus every warning/error finding (the reader's own once).
+    pub warnings: Vec<Warning>,
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    sample_rate_hz: f64,
+    nyquist_hz: f64,
+    status: &'a crate::sampling::Status,
+    channels: &'a [String],
+    findings: &'a [crate::sampling::Finding],
+    measures: &'a [ChannelMeasures],
+}
+
+/// Runs the checks in one streaming pass.
+pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
+    if let Some(f) = req.max_freq_hz
+        && !(f.is_finite() && f > 0.0)
+    {
+        return Err(CommandError::setting(
+            "max_freq_hz",
+            format!("must be a positive number of Hz, got {f}"),
+            "give the highest frequency you want to analyse, e.g. `max_freq_hz` 500",
+        ));
+    }
+    if let Some(r) = req.sensor_range
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(CommandError::setting(
+            "sensor_range",
+            format!("must be a positive number, got {r}"),
+            "give the range in the channels' unit, e.g. `sensor_range` 50 for a +-50 g sensor",
+        ));
+    }
+    let (mut src, hashed) = input::open(&req.path, &req.read, req.hash)?;
+    let info = src.info().clone();
+    let channels = input::select(
+        info.channels.iter().map(|c| c.name.as_str()),
+        &req.channel,
+        &req.path,
+    )?;
+    let cfg = CheckConfig {
+        max_freq_hz: req.max_freq_hz,
+        sensor_range: req.sensor_range,
+        time_domain: req.time_domain,
+        channels: Some(channels),
+    };
+    let mut checks = CheckStream::for_stream(&info, &cfg)?;
+    let mut block = vec![Vec::new(); info.channels.len()];
+    while src.read_block(&mut block, io::DEFAULT_BLOCK_FRAMES)? > 0 {
+        checks.push(&block)?;
+    }
+    let reader_warnings = src.warnings();
+    let report = checks.finish(&reader_warnings)?;
+    let warnings = crate::sampling::combined_warnings(&reader_warnings, &report);
+    Ok(CheckOutput {
+        input: hashed.finish_if(req.hash)?,
+        settings: CheckSettings {
+            format: info.source.format.clone(),
+            fs: req.read.fs,
+            channel: req.channel.clone(),
+            max_freq_hz: req.max_freq_hz,
+            sensor_range: req.sensor_range,
+            time_domain: req.time_domain,
+            strict: req.strict,
+            spectrum: report.settings.spectrum.clone(),
+            thresholds: report.settings.thresholds.clone(),
+        },
+        report,
+        reader_warnings,
+        warnings,
+    })
+}
+
+impl CheckOutput {
+    /// The `check` JSON document.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
+            path: String::new(),
+            sha256: String::new(),
+        }));
+        let r = &self.report;
+        let body = Body {
+            sample_rate_hz: r.sample_rate_hz,
+            nyquist_hz: r.nyquist_hz,
+            status: &r.status,
+            channels: &r.channels,
+            findings: &r.findings,
+            measures: &r.measures,
+        };
+        Envelope::new("check", &inputs, &self.settings, &self.warnings, &body).to_value()
+    }
+}

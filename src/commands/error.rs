@@ -1,0 +1,91 @@
+//! The error every command returns.
+
+use thiserror::Error;
+
+use crate::RecordingError;
+use crate::io::IoError;
+use crate::sampling::SamplingError;
+use crate::spectral::SpectralError;
+
+/// Why a command could not run. Settings are named as in the request, in backticks
+/// (`` `nperseg` ``), in messages and hints; a front end may replace them by its own names
+/// (the CLI's flags).
+#[derive(Debug, Error)]
+pub enum CommandError {
+    /// A setting's value cannot be used: "`setting` message".
+    #[error("`{setting}` {message}")]
+    Setting {
+        /// The request's name for the setting.
+        setting: &'static str,
+        /// What is wrong with its value.
+        message: String,
+        /// What to do instead.
+        hint: String,
+    },
+    /// A channel selector names no channel of the file.
+    #[error("{source} (in '{path}')")]
+    Channels {
+        /// The file.
+        path: String,
+        /// What the selector did not match.
+        source: RecordingError,
+    },
+    /// The input data cannot be analysed as asked (too short, not finite, ...).
+    #[error("{message}")]
+    Data {
+        /// What is wrong.
+        message: String,
+        /// What to do, if anything helps.
+        hint: Option<String>,
+    },
+    /// Reading an input failed.
+    #[error(transparent)]
+    Io(#[from] IoError),
+    /// The spectral engine refused its input.
+    #[error(transparent)]
+    Spectral(#[from] SpectralError),
+    /// The sampling checks refused their input.
+    #[error(transparent)]
+    Sampling(#[from] SamplingError),
+    /// Hashing an input file failed after it was read.
+    #[error("cannot read '{path}'")]
+    Hash {
+        /// The file.
+        path: String,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The JSON document could not be built (a bug: every output serializes).
+    #[error("cannot build the JSON document")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The hint for a channel selector that matched nothing.
+const CHANNELS_HINT: &str =
+    "name channels as the file does (a unit suffix is ignored) or by number, from 1";
+
+impl CommandError {
+    /// What the user can do about it, when there is something.
+    pub fn hint(&self) -> Option<String> {
+        match self {
+            CommandError::Setting { hint, .. } => Some(hint.clone()),
+            CommandError::Channels { .. } => Some(CHANNELS_HINT.to_string()),
+            CommandError::Data { hint, .. } => hint.clone(),
+            CommandError::Io(e) => e.hint(),
+            _ => None,
+        }
+    }
+
+    /// A setting error.
+    pub fn setting(
+        setting: &'static str,
+        message: impl Into<String>,
+        hint: impl Into<String>,
+    ) -> Self {
+        CommandError::Setting {
+            setting,
+            message: message.into(),
+            hint: hint.into(),
+        }
+    }
+}

@@ -1,0 +1,237 @@
+//! `psd`: Welch power spectral density of one or more channels, read in one streaming pass
+//! (optionally with every cross spectrum and coherence), with scipy.signal.welch's
+//! conventions: one-sided, per Hz (density) or per line (spectrum), periodic window, the
+//! FIRST channel conjugated in cross spectra.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::input::InputFile;
+use super::welch::{self, StreamSpec, WelchRequest, default_nperseg, few_averages_warning};
+use super::{CommandError, Envelope, Inputs};
+use crate::Warning;
+use crate::io::ReadOptions;
+use crate::spectral::{CrossSpectra, Scaling, SpectralSettings, WelchAnalyzer, auto_unit};
+
+/// What to analyse, and how.
+#[derive(Debug, Clone)]
+pub struct PsdRequest {
+    /// The recording.
+    pub path: PathBuf,
+    /// How to read it.
+    pub read: ReadOptions,
+    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    pub channel: String,
+    /// The Welch settings.
+    pub welch: WelchRequest,
+    /// Also every cross spectrum and coherence (same pass).
+    pub cross: bool,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+}
+
+/// `settings` of the `psd` document: every spectral setting used, the channel selector and
+/// `cross`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PsdSettings {
+    /// Window, nperseg, noverlap, nfft, detrend, scaling, average, averages, df, ENBW, ...
+    #[serde(flatten)]
+    pub spectral: SpectralSettings,
+    /// The channel selector.
+    pub channel: String,
+    /// Cross spectra computed.
+    pub cross: bool,
+}
+
+/// The spectra.
+#[derive(Debug, Clone)]
+pub struct PsdOutput {
+    /// Path and sha256 (when hashed).
+    pub input: Option<InputFile>,
+    /// The settings used.
+    pub settings: PsdSettings,
+    /// Auto spectra of every selected channel (and cross spectra with `cross`).
+    pub spectra: CrossSpectra,
+    /// Names of the selected channels.
+    pub names: Vec<String>,
+    /// Samples per channel read.
+    pub samples: u64,
+    /// Reader, segmenting and spectral warnings.
+    pub warnings: Vec<Warning>,
+}
+
+/// Computes the PSDs in one pass over the file (reading and FFTs on two threads).
+///
+/// ```
+/// use modalkit::commands::psd::{PsdRequest, run};
+/// let out = run(&PsdRequest {
+///     path: "data/decay_sdof.csv".into(),
+///     read: Default::default(),
+///     channel: "all".into(),
+///     welch: Default::default(),
+///     cross: false,
+///     hash: false,
+/// }).unwrap();
+/// assert_eq!(out.spectra.frequency_hz.len(), out.settings.spectral.nfft / 2 + 1);
+/// ```
+pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
+    let cross = req.cross;
+    let spec = StreamSpec {
+        path: &req.path,
+        read: &req.read,
+        hash: req.hash,
+        channels: &req.channel,
+    };
+    let s = welch::stream_through(&spec, &req.welch, default_nperseg, |fs, n, cfg| {
+        let a = WelchAnalyzer::new(fs, n, cfg)?;
+        if cross { a.with_all_pairs() } else { Ok(a) }
+    })?;
+    let spectra = s.analyzer.finish()?;
+    let mut warnings = s.warnings;
+    warnings.extend(few_averages_warning(spectra.settings.averages));
+    warnings.extend(spectra.warnings.iter().cloned());
+    Ok(PsdOutput {
+        input: s.input,
+        settings: PsdSettings {
+            spectral: spectra.settings.clone(),
+            channel: req.channel.clone(),
+            cross: req.cross,
+        },
+        spectra,
+        names: s.names,
+        samples: s.samples,
+        warnings,
+    })
+}
+
+impl PsdOutput {
+    /// Unit of channel `i`'s spectrum (`V^2/Hz`, `V^2`).
+    pub fn unit(&self, i: usize) -> String {
+        auto_unit(
+            self.spectra.units.get(i).map_or("", |u| u.as_str()),
+            self.spectra.settings.scaling,
+        )
+    }
+
+    /// RMS of channel `i` from its spectrum: sqrt(sum(P) df). Exact for rect windows with full
+    /// coverage; for other windows the ENBW normalization makes it the broadband mean square
+    /// on average.
+    pub fn rms(&self, i: usize) -> f64 {
+        (self.spectra.auto[i].iter().sum::<f64>() * self.spectra.settings.df_hz).sqrt()
+    }
+
+    /// Frequency and value of channel `i`'s largest line above 0 Hz (NaN frequency when
+    /// there is none).
+    pub fn peak(&self, i: usize) -> (f64, f64) {
+        self.spectra
+            .frequency_hz
+            .iter()
+            .zip(&self.spectra.auto[i])
+            .skip(1)
+            .fold((f64::NAN, f64::NEG_INFINITY), |best, (&fi, &pi)| {
+                if pi > best.1 { (fi, pi) } else { best }
+            })
+    }
+
+    /// The `psd` JSON document.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let cs = &self.spectra;
+        let st = &cs.settings;
+        let channels: Vec<ChannelView<'_>> = self
+            .names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let (fp, pp) = self.peak(i);
+                ChannelView {
+                    name,
+                    channel_unit: &cs.units[i],
+                    unit: self.unit(i),
+                    psd: &cs.auto[i],
+                    peak_frequency_hz: fp,
+                    peak_value: pp,
+                    rms: (st.scaling == Scaling::Density).then(|| self.rms(i)),
+                }
+            })
+            .collect();
+        let cross: Option<Vec<CrossView<'_>>> = (!cs.pairs.is_empty()).then(|| {
+            cs.pairs
+                .iter()
+                .filter_map(|&(i, j)| {
+                    let p = cs.csd(i, j)?;
+                    let g = cs.coherence(i, j)?;
+                    Some(CrossView {
+                        x: &self.names[i],
+                        y: &self.names[j],
+                        convention: "conj(X) * Y",
+                        unit: p.unit,
+                        re: p.values.iter().map(|v| v.re).collect(),
+                        im: p.values.iter().map(|v| v.im).collect(),
+                        coherence: g.values,
+                    })
+                })
+                .collect()
+        });
+        let body = Body {
+            frequency_hz: &cs.frequency_hz,
+            unit: self.unit(0),
+            sample_rate_hz: st.sample_rate_hz,
+            samples: self.samples,
+            duration_s: self.samples as f64 / st.sample_rate_hz,
+            averages: st.averages,
+            df_hz: st.df_hz,
+            enbw_hz: st.enbw_hz,
+            channels,
+            psd: (self.names.len() == 1).then(|| cs.auto[0].as_slice()),
+            cross,
+        };
+        let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
+            path: String::new(),
+            sha256: String::new(),
+        }));
+        Envelope::new("psd", &inputs, &self.settings, &self.warnings, &body).to_value()
+    }
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    frequency_hz: &'a [f64],
+    unit: String,
+    sample_rate_hz: f64,
+    samples: u64,
+    duration_s: f64,
+    averages: usize,
+    df_hz: f64,
+    enbw_hz: f64,
+    channels: Vec<ChannelView<'a>>,
+    /// The one channel's PSD again, when there is one channel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    psd: Option<&'a [f64]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cross: Option<Vec<CrossView<'a>>>,
+}
+
+#[derive(Serialize)]
+struct ChannelView<'a> {
+    name: &'a str,
+    channel_unit: &'a str,
+    unit: String,
+    psd: &'a [f64],
+    peak_frequency_hz: f64,
+    peak_value: f64,
+    /// Only for density scaling.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rms: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct CrossView<'a> {
+    x: &'a str,
+    y: &'a str,
+    convention: &'static str,
+    unit: String,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    coherence: Vec<f64>,
+}

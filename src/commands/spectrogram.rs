@@ -1,0 +1,198 @@
+//! `spectrogram`: short-time power spectra of one channel (scipy.signal.spectrogram, mode
+//! psd), read in one streaming pass: one Welch periodogram per segment, no averaging; times
+//! are segment centres (nperseg/2 + k (nperseg - noverlap)) / fs.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::input::InputFile;
+use super::welch::{self, StreamSpec, WelchRequest};
+use super::{CommandError, Envelope, Inputs};
+use crate::Warning;
+use crate::io::ReadOptions;
+use crate::prep::Detrend;
+use crate::spectral::{Scaling, Spectrogram, WelchAnalyzer};
+
+/// Time slices aimed at by the default nperseg (with 50% overlap).
+pub const TARGET_SLICES: u64 = 100;
+/// Smallest default nperseg for a spectrogram.
+pub const MIN_SPECTROGRAM_NPERSEG: u64 = 64;
+/// Largest default nperseg for a spectrogram.
+pub const MAX_SPECTROGRAM_NPERSEG: u64 = 8192;
+
+/// The default spectrogram segment: the largest power of two with at least [`TARGET_SLICES`]
+/// half-overlapping segments, within 64..=8192 samples and never longer than the record.
+///
+/// ```
+/// assert_eq!(modalkit::commands::spectrogram::default_nperseg(4096), 64);
+/// ```
+pub fn default_nperseg(samples: u64) -> usize {
+    let fit = 2 * samples / (TARGET_SLICES + 1);
+    let mut l = MIN_SPECTROGRAM_NPERSEG;
+    while l * 2 <= fit && l * 2 <= MAX_SPECTROGRAM_NPERSEG {
+        l *= 2;
+    }
+    l.min(samples.max(1)) as usize
+}
+
+/// What to analyse.
+#[derive(Debug, Clone)]
+pub struct SpectrogramRequest {
+    /// The recording.
+    pub path: PathBuf,
+    /// How to read it.
+    pub read: ReadOptions,
+    /// The one channel: a name or 1-based number.
+    pub channel: String,
+    /// The Welch settings (nperseg `None`: [`default_nperseg`]; `average` is not used).
+    pub welch: WelchRequest,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+}
+
+/// `settings` of the `spectrogram` document: the spectral settings but the averaging ones
+/// (one periodogram per time: nothing is averaged), and the number of segments.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpectrogramSettings {
+    /// The channel selector.
+    pub channel: String,
+    /// Window name.
+    pub window: String,
+    /// Symmetric window form.
+    pub symmetric: bool,
+    /// Segment length, samples.
+    pub nperseg: usize,
+    /// Overlap, samples.
+    pub noverlap: usize,
+    /// FFT length.
+    pub nfft: usize,
+    /// Per-segment detrend.
+    pub detrend: Detrend,
+    /// Density or spectrum.
+    pub scaling: Scaling,
+    /// One-sided spectra.
+    pub onesided: bool,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Line spacing, Hz.
+    pub df_hz: f64,
+    /// Equivalent noise bandwidth, Hz.
+    pub enbw_hz: f64,
+    /// Equivalent noise bandwidth, lines.
+    pub enbw_bins: f64,
+    /// Window coherent gain.
+    pub coherent_gain: f64,
+    /// Time slices.
+    pub segments: usize,
+}
+
+/// The spectrogram.
+#[derive(Debug, Clone)]
+pub struct SpectrogramOutput {
+    /// Path and sha256 (when hashed).
+    pub input: Option<InputFile>,
+    /// The settings used.
+    pub settings: SpectrogramSettings,
+    /// The channel's name.
+    pub name: String,
+    /// Times, frequencies and power.
+    pub spectrogram: Spectrogram,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples read.
+    pub samples: u64,
+    /// Reader, segmenting and spectral warnings.
+    pub warnings: Vec<Warning>,
+}
+
+/// Computes the spectrogram in one pass over the file.
+pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> {
+    if req.channel.contains(',') || req.channel.trim().eq_ignore_ascii_case("all") {
+        return Err(CommandError::Data {
+            message: format!(
+                "spectrogram takes one channel, got `channel` {}",
+                req.channel
+            ),
+            hint: Some("run it once per channel".into()),
+        });
+    }
+    let spec = StreamSpec {
+        path: &req.path,
+        read: &req.read,
+        hash: req.hash,
+        channels: &req.channel,
+    };
+    let s = welch::stream_through(&spec, &req.welch, default_nperseg, |fs, _, cfg| {
+        WelchAnalyzer::spectrogram(fs, cfg)
+    })?;
+    let sg = s.analyzer.finish_spectrogram()?;
+    let mut warnings = s.warnings;
+    warnings.extend(sg.warnings.iter().cloned());
+    let st = &sg.settings;
+    let settings = SpectrogramSettings {
+        channel: req.channel.clone(),
+        window: st.window.clone(),
+        symmetric: st.symmetric,
+        nperseg: st.nperseg,
+        noverlap: st.noverlap,
+        nfft: st.nfft,
+        detrend: st.detrend,
+        scaling: st.scaling,
+        onesided: st.onesided,
+        sample_rate_hz: st.sample_rate_hz,
+        df_hz: st.df_hz,
+        enbw_hz: st.enbw_hz,
+        enbw_bins: st.enbw_bins,
+        coherent_gain: st.coherent_gain,
+        segments: sg.time_s.len(),
+    };
+    Ok(SpectrogramOutput {
+        input: s.input,
+        settings,
+        name: s.names.first().cloned().unwrap_or_default(),
+        spectrogram: sg,
+        sample_rate_hz: s.sample_rate_hz,
+        samples: s.samples,
+        warnings,
+    })
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    channel: &'a str,
+    unit: &'a str,
+    time_s: &'a [f64],
+    frequency_hz: &'a [f64],
+    power: &'a [Vec<f64>],
+    sample_rate_hz: f64,
+    samples: u64,
+}
+
+impl SpectrogramOutput {
+    /// The `spectrogram` JSON document.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let sg = &self.spectrogram;
+        let body = Body {
+            channel: &self.name,
+            unit: &sg.unit,
+            time_s: &sg.time_s,
+            frequency_hz: &sg.frequency_hz,
+            power: &sg.power,
+            sample_rate_hz: self.sample_rate_hz,
+            samples: self.samples,
+        };
+        let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
+            path: String::new(),
+            sha256: String::new(),
+        }));
+        Envelope::new(
+            "spectrogram",
+            &inputs,
+            &self.settings,
+            &self.warnings,
+            &body,
+        )
+        .to_value()
+    }
+}

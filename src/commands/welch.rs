@@ -1,0 +1,397 @@
+//! The Welch settings shared by `psd`, `spectrogram` and the Welch step of `frf`, their
+//! defaults, and a file streamed once through a [`WelchAnalyzer`] (reading and FFTs on two
+//! threads).
+
+use std::path::Path;
+
+use super::CommandError;
+use super::input::{self, InputFile};
+use crate::Warning;
+use crate::io::{FrameSource, ReadOptions};
+use crate::prep::{Detrend, WindowKind};
+use crate::spectral::{Average, Scaling, SpectralError, WelchAnalyzer, WelchConfig};
+
+/// Warning: nperseg was longer than the record and was shortened to it (as scipy does).
+pub const NPERSEG_REDUCED: &str = "nperseg-reduced";
+/// Warning: fewer than [`FEW_AVERAGES`] averages.
+pub const FEW_AVERAGES_CODE: &str = "few-averages";
+
+/// Default segments aimed at when nperseg is not given: with 50% overlap, 16 averages keep the
+/// random error of a PSD line near 1/sqrt(16) = 25% (Bendat and Piersol, normalized random
+/// error of an auto spectrum 1/sqrt(n_d)), while the segment stays as long as possible for a
+/// fine line spacing.
+pub const TARGET_AVERAGES: u64 = 16;
+/// Largest default nperseg (2^16): beyond this, finer lines rarely help vibration work and
+/// the record is better spent on averages.
+pub const MAX_DEFAULT_NPERSEG: u64 = 1 << 16;
+/// Smallest default nperseg (scipy's own default), unless the record is shorter.
+pub const MIN_DEFAULT_NPERSEG: u64 = 256;
+/// Fewer averages than this earn a warning: the PSD's random error exceeds about 35%.
+pub const FEW_AVERAGES: usize = 8;
+
+/// Welch parameters, named and defaulted as scipy.signal.welch except nperseg (`None`: chosen
+/// from the record length by [`default_nperseg`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WelchRequest {
+    /// Segment length in samples.
+    pub nperseg: Option<usize>,
+    /// Overlap in samples; `None`: nperseg / 2.
+    pub noverlap: Option<usize>,
+    /// FFT length (>= nperseg); `None`: nperseg.
+    pub nfft: Option<usize>,
+    /// The window (periodic unless `symmetric`).
+    pub window: WindowKind,
+    /// Use the symmetric form of the window.
+    pub symmetric: bool,
+    /// Per-segment detrend.
+    pub detrend: Detrend,
+    /// Density (unit^2/Hz) or spectrum (unit^2).
+    pub scaling: Scaling,
+    /// Mean or median of the segments.
+    pub average: Average,
+}
+
+impl Default for WelchRequest {
+    /// scipy.signal.welch's defaults: Hann (periodic), half overlap, constant detrend,
+    /// density, mean.
+    fn default() -> Self {
+        WelchRequest {
+            nperseg: None,
+            noverlap: None,
+            nfft: None,
+            window: WindowKind::Hann,
+            symmetric: false,
+            detrend: Detrend::Constant,
+            scaling: Scaling::Density,
+            average: Average::Mean,
+        }
+    }
+}
+
+impl WelchRequest {
+    /// The Welch configuration with `default` as nperseg when none was asked for (e.g.
+    /// `default_nperseg(record_len)`; `None` falls back to 256).
+    pub fn config_with(&self, default: Option<usize>) -> Result<WelchConfig, CommandError> {
+        let nperseg = self
+            .nperseg
+            .or(default)
+            .unwrap_or(MIN_DEFAULT_NPERSEG as usize);
+        if nperseg == 0 {
+            return Err(CommandError::setting(
+                "nperseg",
+                "must be at least 1",
+                "segments of 1024-16384 samples suit most vibration records",
+            ));
+        }
+        let noverlap = self.noverlap.unwrap_or(nperseg / 2);
+        if noverlap >= nperseg {
+            return Err(CommandError::setting(
+                "noverlap",
+                format!("{noverlap} must be smaller than nperseg {nperseg}"),
+                "50% overlap (nperseg/2) is the usual choice for Hann",
+            ));
+        }
+        if let Some(nfft) = self.nfft
+            && nfft < nperseg
+        {
+            return Err(CommandError::setting(
+                "nfft",
+                format!("{nfft} must be at least nperseg {nperseg}"),
+                "leave `nfft` out to use nperseg, or give a larger value to zero-pad",
+            ));
+        }
+        Ok(WelchConfig {
+            nperseg,
+            noverlap: Some(noverlap),
+            nfft: self.nfft,
+            window: self.window,
+            symmetric: self.symmetric,
+            detrend: self.detrend,
+            scaling: self.scaling,
+            onesided: true,
+            average: self.average,
+        })
+    }
+}
+
+/// The default segment length for a record of `samples` frames: the largest power of two L
+/// with at least [`TARGET_AVERAGES`] half-overlapping segments (K = 2N/L - 1), clamped to
+/// [`MIN_DEFAULT_NPERSEG`]..=[`MAX_DEFAULT_NPERSEG`], and never longer than the record.
+///
+/// ```
+/// use modalkit::commands::welch::default_nperseg;
+/// assert_eq!(default_nperseg(222_400), 16384);
+/// assert_eq!(default_nperseg(100), 100);
+/// ```
+pub fn default_nperseg(samples: u64) -> usize {
+    let fit = 2 * samples / (TARGET_AVERAGES + 1);
+    let mut l = MIN_DEFAULT_NPERSEG;
+    while l * 2 <= fit && l * 2 <= MAX_DEFAULT_NPERSEG {
+        l *= 2;
+    }
+    l.min(samples.max(1)) as usize
+}
+
+/// Frames read per block when streaming a file through the analyzer (64 Ki frames: large
+/// enough to amortize the reader's per-call cost, small next to any memory budget).
+pub const STREAM_BLOCK_FRAMES: usize = 1 << 16;
+
+/// A file streamed through a Welch analyzer: the analyzer (ready to finish), the selected
+/// channels' names, and the reader's (and segmenting) warnings.
+pub struct Streamed {
+    /// The analyzer, every block pushed.
+    pub analyzer: WelchAnalyzer,
+    /// Names of the selected channels, in order.
+    pub names: Vec<String>,
+    /// The record's sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per channel read.
+    pub samples: u64,
+    /// The reader's warnings and [`NPERSEG_REDUCED`].
+    pub warnings: Vec<Warning>,
+    /// Path and sha256 of the file (when asked for), hashed in the same read.
+    pub input: Option<InputFile>,
+}
+
+/// What to stream: the file, how to read it, which channels (`all` or a list), and whether to
+/// hash it.
+pub struct StreamSpec<'a> {
+    /// The recording.
+    pub path: &'a Path,
+    /// Reader options.
+    pub read: &'a ReadOptions,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+    /// Channel selector: `all`, or names / 1-based numbers, comma-separated.
+    pub channels: &'a str,
+}
+
+/// Reads the file once, block by block, through a Welch analyzer over the selected channels.
+/// `default_nperseg` gives nperseg from the record length when the request has none; `make`
+/// finishes building the analyzer (pairs, spectrogram mode). Memory is proportional to
+/// nperseg, not to the file, except for a CSV without nperseg (its length is needed for the
+/// default, so it is read into memory first).
+pub fn stream_through(
+    spec: &StreamSpec<'_>,
+    welch: &WelchRequest,
+    default_nperseg: fn(u64) -> usize,
+    make: impl FnOnce(f64, usize, &WelchConfig) -> Result<WelchAnalyzer, SpectralError>,
+) -> Result<Streamed, CommandError> {
+    let (mut src, hashed) = input::open(spec.path, spec.read, spec.hash)?;
+    let info = src.info().clone();
+    let selected = input::select(
+        info.channels.iter().map(|c| c.name.as_str()),
+        spec.channels,
+        spec.path,
+    )?;
+    let fs = info.sample_rate_hz;
+    let all = info.channels.len();
+    let mut block: Vec<Vec<f64>> = vec![Vec::new(); all];
+
+    // The default nperseg needs the record length: WAV headers give it; otherwise read first.
+    let mut held: Option<Vec<Vec<f64>>> = None;
+    let frames = match info.frames_hint {
+        Some(n) => Some(n),
+        None if welch.nperseg.is_none() => {
+            let mut data = vec![Vec::new(); all];
+            loop {
+                let got = src.read_block(&mut block, STREAM_BLOCK_FRAMES)?;
+                if got == 0 {
+                    break;
+                }
+                for (d, b) in data.iter_mut().zip(&block) {
+                    d.extend_from_slice(b);
+                }
+            }
+            let n = data.first().map_or(0, |d| d.len() as u64);
+            held = Some(data);
+            Some(n)
+        }
+        None => None,
+    };
+    let mut cfg = welch.config_with(frames.map(default_nperseg))?;
+    let mut warnings = Vec::new();
+    if let Some(n) = frames
+        && n > 0
+        && (n as usize) < cfg.nperseg
+    {
+        // As scipy: a segment longer than the record is shortened to the record.
+        warnings.push(Warning::new(
+            NPERSEG_REDUCED,
+            format!(
+                "nperseg = {} is longer than the record ({n} samples); using nperseg = {n}",
+                cfg.nperseg
+            ),
+        ));
+        cfg.nperseg = n as usize;
+        cfg.noverlap = Some(
+            welch
+                .noverlap
+                .unwrap_or(cfg.nperseg / 2)
+                .min(cfg.nperseg - 1),
+        );
+        if cfg.nfft.is_some_and(|m| m < cfg.nperseg) {
+            cfg.nfft = None;
+        }
+    }
+    let units: Vec<String> = selected
+        .iter()
+        .map(|&i| info.channels[i].unit.clone())
+        .collect();
+    let mut analyzer = make(fs, selected.len(), &cfg)?
+        .with_units(&units)
+        .with_threads(fft_threads());
+    let samples = if let Some(data) = held {
+        let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
+        analyzer.push_channels(&picked)?;
+        data.first().map_or(0, |d| d.len() as u64)
+    } else {
+        let (a, n) = pipeline(src.as_mut(), block, analyzer, &selected)?;
+        analyzer = a;
+        n
+    };
+    warnings.extend(src.warnings());
+    if analyzer.segments() == 0 {
+        return Err(CommandError::Data {
+            message: format!(
+                "the record has {samples} samples, fewer than one segment of nperseg = {}",
+                cfg.nperseg
+            ),
+            hint: Some(
+                "give a smaller `nperseg` (or leave it out to choose one from the length)".into(),
+            ),
+        });
+    }
+    Ok(Streamed {
+        analyzer,
+        names: selected
+            .iter()
+            .map(|&i| info.channels[i].name.clone())
+            .collect(),
+        sample_rate_hz: fs,
+        samples,
+        warnings,
+        input: hashed.finish_if(spec.hash)?,
+    })
+}
+
+/// Most threads that transform segments: more rarely pays on the machines this runs on, as
+/// reading (and the input's sha256) takes a core too.
+const MAX_FFT_THREADS: usize = 2;
+
+/// Threads for the segment FFTs: the cores there are, up to [`MAX_FFT_THREADS`].
+fn fft_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_FFT_THREADS))
+}
+
+/// Blocks in flight between the reading thread and the analysing thread: enough to keep both
+/// busy, few enough to keep memory at a few blocks.
+const PIPELINE_DEPTH: usize = 2;
+
+/// Reads blocks on this thread while another pushes them through the analyzer, so reading
+/// and FFTs overlap on two cores. Blocks are recycled; the pushes happen in file order, so
+/// the result is bit-identical to a single-threaded pass.
+fn pipeline(
+    src: &mut dyn FrameSource,
+    first_block: Vec<Vec<f64>>,
+    mut analyzer: WelchAnalyzer,
+    selected: &[usize],
+) -> Result<(WelchAnalyzer, u64), CommandError> {
+    use std::sync::mpsc;
+
+    let all = first_block.len();
+    std::thread::scope(|scope| {
+        let (full_tx, full_rx) = mpsc::sync_channel::<Vec<Vec<f64>>>(PIPELINE_DEPTH);
+        let (empty_tx, empty_rx) = mpsc::channel::<Vec<Vec<f64>>>();
+        let worker = scope.spawn(move || {
+            for block in full_rx {
+                let picked: Vec<&[f64]> = selected.iter().map(|&i| block[i].as_slice()).collect();
+                analyzer.push_channels(&picked)?;
+                // The reader may have finished already; then the block is simply dropped.
+                let _ = empty_tx.send(block);
+            }
+            Ok::<_, SpectralError>(analyzer)
+        });
+        let mut samples = 0u64;
+        let mut spare = Some(first_block);
+        let read_result = loop {
+            let mut block = spare
+                .take()
+                .or_else(|| empty_rx.try_recv().ok())
+                .unwrap_or_else(|| vec![Vec::new(); all]);
+            match src.read_block(&mut block, STREAM_BLOCK_FRAMES) {
+                Ok(0) => break Ok(()),
+                Ok(got) => {
+                    samples += got as u64;
+                    // A send fails only when the worker stopped on an error: report that.
+                    if full_tx.send(block).is_err() {
+                        break Ok(());
+                    }
+                }
+                Err(e) => break Err(e),
+            }
+        };
+        drop(full_tx);
+        let analyzer = worker
+            .join()
+            .map_err(|_| CommandError::Data {
+                message: "internal error: the analysing thread panicked".into(),
+                hint: None,
+            })?
+            .map_err(|e| match e {
+                SpectralError::NotFinite {
+                    channel,
+                    index,
+                    value,
+                } => CommandError::Data {
+                    message: format!(
+                        "sample {index} (t = {:.6} s) of channel '{}' is not finite ({value})",
+                        index as f64 / src.info().sample_rate_hz,
+                        selected
+                            .get(channel)
+                            .and_then(|&i| src.info().channels.get(i))
+                            .map_or("?", |c| c.name.as_str())
+                    ),
+                    hint: None,
+                },
+                other => CommandError::Spectral(other),
+            })?;
+        read_result?;
+        Ok((analyzer, samples))
+    })
+}
+
+/// A warning when the average count leaves a large random error (1/sqrt(n) per line).
+pub fn few_averages_warning(averages: usize) -> Option<Warning> {
+    (averages < FEW_AVERAGES).then(|| {
+        Warning::new(
+            FEW_AVERAGES_CODE,
+            format!(
+                "only {averages} averages: each PSD line has a random error of about {:.0}% (1/sqrt(n)); a longer record or a shorter --nperseg gives more",
+                100.0 / (averages as f64).sqrt()
+            ),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_nperseg_gives_enough_averages() {
+        // The real 4-channel record: 222400 samples -> 16384 (26 averages, df 0.195 Hz at 3200 Hz).
+        assert_eq!(default_nperseg(222_400), 16384);
+        assert_eq!(default_nperseg(4096), 256);
+        assert_eq!(default_nperseg(100), 100);
+        assert_eq!(default_nperseg(1 << 30), 1 << 16);
+        for n in [300u64, 5000, 70_000, 1_000_000] {
+            let l = default_nperseg(n) as u64;
+            let k = (n - l / 2) / (l - l / 2);
+            assert!(
+                k >= TARGET_AVERAGES || l == MIN_DEFAULT_NPERSEG,
+                "n {n}: L {l}, K {k}"
+            );
+        }
+    }
+}
