@@ -50,7 +50,7 @@ enum Command {
     /// Apparent frequency of a tone after sampling (aliasing), with an explanation.
     Alias(alias::Args),
     /// FRF (H1/H2) with coherence from hammer or shaker tests.
-    Frf(frf::Args),
+    Frf(Box<frf::Args>),
     /// Damping from a free-decay record (log decrement, envelope).
     Damping(damping::Args),
     /// Modal parameters (frequencies, damping, shapes) by peak picking on FRFs.

@@ -187,7 +187,7 @@ impl AutocorrOutput {
                     autocorrelation: &r.values,
                 })
                 .collect(),
-            autocorrelation: (self.channels.len() == 1).then(|| first.values.as_slice()),
+            autocorrelation: (self.channels.len() == 1).then_some(first.values.as_slice()),
         };
         let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
             path: String::new(),
