@@ -1036,3 +1036,125 @@ mod props {
         run(100_000);
     }
 }
+
+#[test]
+fn frf_out_uff_feeds_modes_with_the_same_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/hammer_3dof.csv");
+    let (a_uff, a_csv) = (dir.path().join("a.uff"), dir.path().join("a.csv"));
+    for out in [&a_uff, &a_csv] {
+        let o = modalkit(&[
+            "frf",
+            rec.to_str().unwrap(),
+            "--input",
+            "1",
+            "--output",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let modes = |p: &Path| -> Value {
+        let o = modalkit(&["modes", "--json", p.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (u, c) = (modes(&a_uff), modes(&a_csv));
+    let (mu, mc) = (
+        u["modes"].as_array().unwrap(),
+        c["modes"].as_array().unwrap(),
+    );
+    assert_eq!(mu.len(), 3);
+    assert_eq!(mu.len(), mc.len());
+    for (a, b) in mu.iter().zip(mc) {
+        // Record 7 holds the line spacing as E13.5 (6 digits), so lines and modes agree to
+        // about 1e-6 relative, far below their uncertainty.
+        close(
+            a["frequency_hz"].as_f64().unwrap(),
+            b["frequency_hz"].as_f64().unwrap(),
+            1e-5,
+            "f",
+        );
+        close(
+            a["zeta"].as_f64().unwrap(),
+            b["zeta"].as_f64().unwrap(),
+            1e-4,
+            "zeta",
+        );
+    }
+    // pyuff-written FRFs feed modes too.
+    let p = data("uff/written_by_pyuff/frf_ascii_double.uff");
+    let m = modes(&p);
+    let f = m["modes"][0]["frequency_hz"].as_f64().unwrap();
+    assert!((f - 40.0).abs() < 2.5, "{f}");
+}
+
+#[test]
+fn convert_csv_to_uff_and_back_keeps_the_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/hammer_3dof.csv");
+    let (orig, _) = io::read(&src, &ReadOptions::default()).unwrap();
+    for (flags, rel) in [
+        (&[][..], 5e-12),
+        (&["--uff-binary"][..], 0.0),
+        (&["--uff-single"][..], 5e-6),
+        (&["--uff-binary", "--uff-single"][..], 6e-8),
+    ] {
+        let u = dir.path().join(format!("x{}.uff", flags.join("")));
+        let c = dir.path().join(format!("x{}.csv", flags.join("")));
+        let mut args = vec!["convert", src.to_str().unwrap(), u.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        let o = modalkit(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = modalkit(&["convert", u.to_str().unwrap(), c.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (back, _) = io::read(&c, &ReadOptions::default()).unwrap();
+        assert_eq!(back.sample_rate_hz, orig.sample_rate_hz, "{flags:?}");
+        assert_eq!(back.channels.len(), orig.channels.len());
+        for (a, b) in back.channels.iter().zip(&orig.channels) {
+            assert_eq!(a.name, b.name);
+            assert_eq!(a.unit, b.unit);
+            for (x, y) in a.samples.iter().zip(&b.samples) {
+                assert!(
+                    (x - y).abs() <= rel * y.abs() + 1e-300,
+                    "{flags:?}: {x} vs {y}"
+                );
+            }
+        }
+    }
+    // FRF CSV <-> UFF 58.
+    let frf_csv = dir.path().join("h.csv");
+    let o = modalkit(&[
+        "frf",
+        src.to_str().unwrap(),
+        "--input",
+        "1",
+        "--output",
+        "2,3",
+        "--out",
+        frf_csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let frf_uff = dir.path().join("h.uff");
+    let o = modalkit(&[
+        "convert",
+        frf_csv.to_str().unwrap(),
+        frf_uff.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let back = dir.path().join("h2.csv");
+    let o = modalkit(&["convert", frf_uff.to_str().unwrap(), back.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = FrfResult::read_csv(&frf_csv).unwrap();
+    let b = FrfResult::read_csv(&back).unwrap();
+    assert_eq!(a.outputs.len(), 2);
+    assert_eq!(b.outputs.len(), 2);
+    assert_eq!(a.input_name, b.input_name);
+    for (x, y) in a.outputs.iter().zip(&b.outputs) {
+        assert_eq!(x.name, y.name);
+        for (p, q) in x.h1.iter().zip(&y.h1) {
+            assert!((p - q).norm() <= 5e-12 * p.norm() * 2.0 + 1e-300);
+        }
+    }
+}

@@ -2,16 +2,10 @@
 
 use std::path::PathBuf;
 
-use serde_json::json;
+use modalkit::commands::info::{InfoRequest, run as run_info};
+use modalkit::io::Summary;
 
-use modalkit::recording::select_channels;
-
-use modalkit::io::{self, CLIP_MIN_RUN, Summary};
-
-use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_warnings,
-    with_io_hint,
-};
+use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -29,50 +23,26 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let datasets = uff_datasets(args)?;
-    if let Some((file, false)) = &datasets {
-        return geometry_only(args, file);
-    }
-    let (mut src, hashed) = open_input_hashed(&args.file, &args.read, args.json)?;
-    let names: Vec<&str> = src
-        .info()
-        .channels
-        .iter()
-        .map(|c| c.name.as_str())
-        .collect();
-    let chosen = select_channels(names.iter().copied(), &args.channel)
-        .map_err(|e| anyhow::anyhow!("{e} (in '{}')", args.file.display()))
-        .hint("name channels as the file does (a unit suffix is ignored) or by number, from 1")?;
-    let mut summary = io::summarize(src.as_mut()).map_err(with_io_hint)?;
-    summary.channels = chosen
-        .iter()
-        .filter_map(|&i| summary.channels.get(i).cloned())
-        .collect();
+    let req = InfoRequest {
+        path: args.file.clone(),
+        read: args.read.options()?,
+        channel: args.channel.clone(),
+        hash: args.json,
+    };
+    let out = run_info(&req).map_err(command_error)?;
     if args.json {
-        let input = hashed.finish()?;
-        let settings = json!({
-            "format": summary.format.name(),
-            "fs": args.read.fs,
-            "scale": args.read.scale,
-            "names": args.read.names,
-            "units": args.read.units,
-            "channel": args.channel,
-            "clip_min_run": CLIP_MIN_RUN,
-        });
-        let doc = json_document(
-            "info",
-            serde_json::to_value(&input)?,
-            settings,
-            &summary.warnings,
-            with_datasets(summary.to_json(), &datasets),
-        );
-        print_json(&doc)?;
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_table(&args.file, &summary);
-        if let Some((file, _)) = &datasets {
-            print_datasets(file);
+        if out.summary.samples > 0 || out.datasets.is_none() {
+            print_table(&args.file, &out.summary);
+        } else {
+            println!("file         {}", args.file.display());
+            println!("format       uff (no time responses)");
         }
-        print_warnings(&summary.warnings);
+        if let Some(ds) = &out.datasets {
+            print_datasets(ds);
+        }
+        print_warnings(&out.summary.warnings);
     }
     Ok(Outcome::Done)
 }
@@ -161,46 +131,10 @@ fn print_table(path: &std::path::Path, s: &Summary) {
     }
 }
 
-/// A UFF input's datasets (and whether it holds time responses); `None` for other formats.
-fn uff_datasets(args: &Args) -> anyhow::Result<Option<(io::uff::UffFile, bool)>> {
-    let opts = args.read.options()?;
-    let lower = args.file.display().to_string().to_ascii_lowercase();
-    let is_uff = match opts.format {
-        Some(f) => f == io::Format::Uff,
-        None => [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e)),
-    };
-    if !is_uff {
-        return Ok(None);
-    }
-    let bytes = std::fs::read(&args.file)
-        .map_err(|source| io::IoError::Io {
-            path: args.file.display().to_string(),
-            source,
-        })
-        .map_err(with_io_hint)?;
-    let file = io::uff::parse(&bytes, &args.file.display().to_string(), &opts.uff)
-        .map_err(with_io_hint)?;
-    let has_time = file
-        .functions()
-        .any(|(f, _)| f.function_type == 1 || f.function_type == 0);
-    Ok(Some((file, has_time)))
-}
-
-fn with_datasets(
-    mut result: serde_json::Value,
-    datasets: &Option<(io::uff::UffFile, bool)>,
-) -> serde_json::Value {
-    if let (Some((file, _)), Some(obj)) = (datasets, result.as_object_mut()) {
-        let list: Vec<serde_json::Value> = file.datasets.iter().map(|d| d.to_json()).collect();
-        obj.insert("datasets".into(), serde_json::Value::Array(list));
-    }
-    result
-}
-
-fn print_datasets(file: &io::uff::UffFile) {
+fn print_datasets(datasets: &[modalkit::io::uff::Dataset]) {
     println!();
     println!("dataset  line      type                name");
-    for d in &file.datasets {
+    for d in datasets {
         println!(
             "{:<8} {:<9} {:<19} {}",
             d.type_name(),
@@ -209,33 +143,4 @@ fn print_datasets(file: &io::uff::UffFile) {
             d.name()
         );
     }
-}
-
-/// `info` on a UFF file without time responses (geometry, FRFs, modes): its datasets.
-fn geometry_only(args: &Args, file: &io::uff::UffFile) -> anyhow::Result<Outcome> {
-    if args.json {
-        let input = serde_json::to_value(super::common::describe_input(&args.file)?)?;
-        let result = json!({
-            "format": "uff",
-            "sample_rate_hz": null,
-            "samples": 0,
-            "duration_s": null,
-            "channels": [],
-            "datasets": file.datasets.iter().map(|d| d.to_json()).collect::<Vec<_>>(),
-        });
-        let doc = json_document(
-            "info",
-            input,
-            json!({"format": "uff", "channel": args.channel}),
-            &file.warnings,
-            result,
-        );
-        print_json(&doc)?;
-    } else {
-        println!("file         {}", args.file.display());
-        println!("format       uff (no time responses: nothing to sample)");
-        print_datasets(file);
-        print_warnings(&file.warnings);
-    }
-    Ok(Outcome::Done)
 }

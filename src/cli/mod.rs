@@ -51,7 +51,7 @@ enum Command {
     /// Apparent frequency of a tone after sampling (aliasing), with an explanation.
     Alias(alias::Args),
     /// FRF (H1/H2) with coherence from hammer or shaker tests.
-    Frf(frf::Args),
+    Frf(Box<frf::Args>),
     /// Convert time data between CSV, WAV and UFF 58/58b, and FRFs between FRF CSV and UFF 58.
     Convert(convert::Args),
     /// Damping from a free-decay record (log decrement, envelope).
