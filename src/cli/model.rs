@@ -1,12 +1,10 @@
 //! `modalkit model`: analytic SDOF/MDOF natural frequencies, damping and mode shapes.
 
-use anyhow::bail;
-use serde_json::{Value, json};
-
+use modalkit::commands::model::{MdofRequest, SdofRequest, mdof as run_mdof, sdof as run_sdof};
+use modalkit::model::Normalization;
 use modalkit::model::sdof::log_decrement_from_zeta;
-use modalkit::model::{Mdof, Normalization, Sdof};
 
-use super::common::{Ctx, HintExt, Outcome, json_document, print_json, print_text};
+use super::common::{Ctx, Outcome, command_error, print_json, print_text};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
@@ -90,44 +88,20 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     }
 }
 
-/// JSON number, or null when not finite (JSON has no infinity).
-fn num(v: f64) -> Value {
-    if v.is_finite() { json!(v) } else { Value::Null }
-}
-
 fn sdof(args: &SdofArgs) -> anyhow::Result<Outcome> {
-    let s = match args.zeta {
-        Some(z) => Sdof::with_zeta(args.mass, args.stiffness, z),
-        None => Sdof::new(args.mass, args.stiffness, args.damping.unwrap_or(0.0)),
-    }
-    .hint("give --mass in kg and --stiffness in N/m as positive numbers, damping as 0 or more")?;
-    let zeta = s.zeta();
-    let body = json!({
-        "natural_frequency_rad_s": s.omega_n(),
-        "natural_frequency_hz": s.natural_frequency_hz(),
-        "period_s": s.period_s(),
-        "zeta": zeta,
-        "critical_damping": s.critical_damping(),
-        "damping_coefficient": s.damping_kg_per_s,
-        "damped_frequency_rad_s": s.omega_d(),
-        "damped_frequency_hz": s.damped_frequency_hz(),
-        "damping_case": s.damping_case().as_str(),
-        "log_decrement": num(log_decrement_from_zeta(zeta)),
-        "receptance_peak_frequency_hz": s.peak_frequency_rad_s() / (2.0 * std::f64::consts::PI),
-        "static_compliance_m_per_n": 1.0 / s.stiffness_n_per_m,
-        "poles": s.poles().iter().map(|p| json!({"re": p.re, "im": p.im})).collect::<Vec<_>>(),
-        "units": {"mass": "kg", "stiffness": "N/m", "damping": "kg/s", "frequency": "rad/s and Hz"},
-    });
+    let out = run_sdof(&SdofRequest {
+        mass_kg: args.mass,
+        stiffness_n_per_m: args.stiffness,
+        damping_kg_per_s: args.damping,
+        zeta: args.zeta,
+    })
+    .map_err(command_error)?;
     if args.json {
-        let settings = json!({
-            "mass_kg": args.mass,
-            "stiffness_n_per_m": args.stiffness,
-            "damping_kg_per_s": args.damping,
-            "zeta": args.zeta,
-        });
-        print_json(&json_document("model sdof", json!([]), settings, &[], body))?;
+        print_json(&out.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
+    let s = &out.system;
+    let zeta = s.zeta();
     let rows: Vec<(&str, String, &str)> = vec![
         ("natural frequency", format!("{:.6}", s.omega_n()), "rad/s"),
         (
@@ -178,52 +152,18 @@ fn sdof(args: &SdofArgs) -> anyhow::Result<Outcome> {
 }
 
 fn mdof(args: &MdofArgs) -> anyhow::Result<Outcome> {
-    const MATRIX_HINT: &str = "write each matrix as rows separated by ';' and entries by ',', \
-        e.g. --mass \"2,0;0,1\"; all matrices must be square and the same size, M and K \
-        symmetric, M positive definite";
-    let mut sys =
-        Mdof::parse(&args.mass, &args.stiffness, args.damping.as_deref()).hint(MATRIX_HINT)?;
-    if let Some(z) = &args.zeta {
-        sys = sys
-            .with_modal_damping(z)
-            .hint("--zeta takes damping ratios >= 0, e.g. 0.02 or 0.01,0.02")?;
-    }
-    let modes = sys
-        .modes()
-        .hint("the stiffness matrix must be positive semi-definite (a stable structure)")?;
-    if modes.is_empty() {
-        bail!("the model has no degrees of freedom");
-    }
-    let list: Vec<Value> = (0..modes.len())
-        .map(|i| {
-            json!({
-                "mode": i + 1,
-                "natural_frequency_rad_s": modes.natural_frequency_rad_s[i],
-                "natural_frequency_hz": modes.natural_frequency_hz[i],
-                "eigenvalue": modes.eigenvalues[i],
-                "zeta": modes.zeta[i],
-                "rigid_body": modes.rigid_body[i],
-                "shape": modes.shape(i, Normalization::MaxAbs),
-                "shape_mass_normalized": modes.shape(i, Normalization::Mass),
-            })
-        })
-        .collect();
+    let result = run_mdof(&MdofRequest {
+        mass: args.mass.clone(),
+        stiffness: args.stiffness.clone(),
+        damping: args.damping.clone(),
+        zeta: args.zeta.clone(),
+    })
+    .map_err(command_error)?;
     if args.json {
-        let settings = json!({
-            "mass": args.mass,
-            "stiffness": args.stiffness,
-            "damping": args.damping,
-            "zeta": args.zeta,
-            "dofs": sys.dofs(),
-        });
-        let body = json!({
-            "modes": list,
-            "shape_normalization": "max_abs (largest component +1); shape_mass_normalized has u^T M u = 1",
-            "zeta_method": modes.zeta_method,
-        });
-        print_json(&json_document("model mdof", json!([]), settings, &[], body))?;
+        print_json(&result.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
+    let modes = &result.modes;
     let mut out = format!(
         "{:>4}  {:>14}  {:>12}  {:>9}  shape (largest component +1)\n",
         "mode", "w_n [rad/s]", "f_n [Hz]", "zeta"

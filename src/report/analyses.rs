@@ -19,30 +19,22 @@ use crate::{Recording, Warning};
 /// file reader hands out; it changes nothing in the results, streaming is exact).
 pub const BLOCK_FRAMES: usize = 1 << 14;
 
-/// The report's PSD aims at this many segments (with 50% overlap about twice as many averages)
-/// over the record, so the estimate is smooth enough to read peaks from.
-pub const PSD_TARGET_SEGMENTS: usize = 8;
-/// Shortest and longest default nperseg: below 64 lines the spectrum says little, above 8192 a
-/// report's plot cannot show the resolution anyway.
+/// Shortest default nperseg of the report's spectrogram: below 64 lines the spectrum says
+/// little.
 pub const PSD_MIN_NPERSEG: usize = 64;
-pub const PSD_MAX_NPERSEG: usize = 8192;
 
-/// The default Welch segment length: the largest power of two that still gives
-/// [`PSD_TARGET_SEGMENTS`] segments, clamped to [`PSD_MIN_NPERSEG`]..=[`PSD_MAX_NPERSEG`] (and
-/// never longer than the record).
+/// The default Welch segment length: the same rule as `modalkit psd`
+/// ([`crate::commands::welch::default_nperseg`]), so the report's PSD of a record equals the
+/// command's.
 ///
 /// ```
 /// use modalkit::report::analyses::default_nperseg;
-/// assert_eq!(default_nperseg(4096), 512);
-/// assert_eq!(default_nperseg(222_400), 8192);
-/// assert_eq!(default_nperseg(100), 64);
-/// assert_eq!(default_nperseg(40), 40);
+/// assert_eq!(default_nperseg(4096), 256);
+/// assert_eq!(default_nperseg(222_400), 16384);
+/// assert_eq!(default_nperseg(100), 100);
 /// ```
 pub fn default_nperseg(samples: usize) -> usize {
-    let target = (samples / PSD_TARGET_SEGMENTS).max(1);
-    let pow2 = 1usize << (usize::BITS - 1 - target.leading_zeros());
-    pow2.clamp(PSD_MIN_NPERSEG, PSD_MAX_NPERSEG)
-        .min(samples.max(1))
+    crate::commands::welch::default_nperseg(samples as u64)
 }
 
 /// The Welch configuration the report uses for a record of `samples` samples (a given
