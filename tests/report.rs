@@ -802,7 +802,10 @@ const MEMORY_CHILD_ENV: &str = "MODALKIT_REPORT_MEMORY_CHILD";
 #[ignore = "a child process of the memory test"]
 fn streamed_report_memory_child() {
     let path = PathBuf::from(std::env::var(MEMORY_CHILD_ENV).expect("run by the memory test"));
-    let settings = Settings::new();
+    // One segment length for both record lengths: the default nperseg grows with the record
+    // (up to 65536 samples, a bounded cost), which is not the growth this test looks for.
+    let mut settings = Settings::new();
+    settings.nperseg = Some(16384);
     let loaded =
         modalkit::report::stream::load(&path, &modalkit::io::ReadOptions::default(), &settings)
             .unwrap();
