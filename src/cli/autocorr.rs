@@ -8,7 +8,8 @@ use serde_json::json;
 use modalkit::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, load, print_json, print_warnings, write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, cut_cell, json_document, load, print_json, print_text,
+    print_warnings, write_atomic,
 };
 
 /// Share of the record used as the default largest lag: long lags rest on few products.
@@ -156,28 +157,33 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json(&doc)?;
     } else {
+        let mut o = String::new();
         let st = &first.settings;
-        println!("file           {}", args.file.display());
-        println!("record         {n} samples at {fs} Hz");
-        println!(
+        outln!(o, "file           {}", args.file.display());
+        outln!(o, "record         {n} samples at {fs} Hz");
+        outln!(
+            o,
             "settings       normalization {}, max lag {} s ({} samples), mean {}",
             st.normalization,
             st.max_lag_s,
             st.max_lag,
             if st.mean_removed { "removed" } else { "kept" }
         );
-        println!("channel        R[0]            first zero crossing [s]");
+        outln!(o, "channel        R[0]            first zero crossing [s]");
         for (name, r) in &results {
             let zero = r
                 .values
                 .windows(2)
                 .position(|w| w[0] > 0.0 && w[1] <= 0.0)
                 .map_or("-".to_string(), |k| format!("{}", r.lag_s[k + 1]));
-            println!(
-                "{name:<14} {:<15} {zero}",
+            outln!(
+                o,
+                "{:<14} {:<15} {zero}",
+                cut_cell(name),
                 format!("{:.6e} {}", r.values[0], r.unit)
             );
         }
+        print_text(&o)?;
         print_warnings(&warnings);
     }
     Ok(Outcome::Done)

@@ -323,25 +323,46 @@ pub fn json_document(
 
 /// Prints one JSON document on stdout (and nothing else there).
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
-    // Stdout is line-buffered: without a buffer of our own, pretty JSON with long arrays
-    // costs one write system call per line.
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
-    serde_json::to_writer_pretty(&mut out, doc).context("cannot write JSON to stdout")?;
-    writeln!(out).context("cannot write JSON to stdout")?;
-    out.flush().context("cannot write JSON to stdout")?;
-    Ok(())
+    if stdout_holds_data() {
+        return Err(anyhow::anyhow!(
+            "--json and an output '-' both write to stdout"
+        ))
+        .hint("give the output a file name, or leave out --json");
+    }
+    write_stdout(|out| {
+        serde_json::to_writer_pretty(&mut *out, doc).map_err(std::io::Error::from)?;
+        writeln!(out)
+    })
 }
 
-/// Prints human-readable text on stdout. A reader that closed the pipe early (`| head`) is not
-/// an error, and unlike `println!` this never panics.
+/// Prints human-readable text on stdout (see [`write_stdout`]); unlike `println!` this never
+/// panics.
 pub fn print_text(text: &str) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(e).context("cannot write to stdout")
-        }
-        _ => Ok(()),
+    if stdout_holds_data() {
+        eprint!("{text}");
+        return Ok(());
     }
+    write_stdout(|out| out.write_all(text.as_bytes()))
+}
+
+/// Longest channel name or unit shown in a text table, in characters: a name of any length is
+/// kept whole in JSON and CSV, but a table cell wider than this is cut (a name of 65,536
+/// characters and more would not even format).
+pub const MAX_CELL_CHARS: usize = 40;
+
+/// `s` cut to [`MAX_CELL_CHARS`] characters, the cut marked with `...`.
+pub fn cut_cell(s: &str) -> String {
+    cut_chars(s, MAX_CELL_CHARS)
+}
+
+/// `s` cut to at most `max` characters (the last three `...` when cut).
+pub fn cut_chars(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        return s.to_string();
+    }
+    let mut cut: String = s.chars().take(max.saturating_sub(3)).collect();
+    cut.push_str("...");
+    cut
 }
 
 /// Prints warnings on stderr for the human-readable mode.
@@ -351,58 +372,79 @@ pub fn print_warnings(warnings: &[Warning]) {
     }
 }
 
-/// Writes an output file whole or not at all: into a temporary file beside it, then renamed.
-/// An existing file is refused unless `force`, and an input file is never overwritten.
+/// Turns an output error into an anyhow error with its hint attached.
+pub fn with_output_hint(err: modalkit::output::OutputError) -> anyhow::Error {
+    match err.hint() {
+        Some(h) => anyhow::Error::new(err).context(Hint(h.to_string())),
+        None => anyhow::Error::new(err),
+    }
+}
+
+/// Is this output path `-` (standard output)?
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Writes an output file through `modalkit::output` (whole or not at all, never in place of a
+/// device, FIFO or link, never over an input); `-` writes to stdout.
 pub fn write_atomic(
     path: &Path,
     force: bool,
     inputs: &[PathBuf],
     bytes: &[u8],
 ) -> anyhow::Result<()> {
-    if inputs.iter().any(|i| same_file(i, path)) {
-        return Err(anyhow::anyhow!(
-            "refusing to write '{}': it is one of the input files",
-            path.display()
-        ))
-        .hint("choose another output name");
+    if is_stdout(path) {
+        if STDOUT_HOLDS_DATA.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            bail!("two outputs are '-': only one can go to stdout");
+        }
+        return write_stdout(|w| w.write_all(bytes));
     }
-    if path.exists() && !force {
-        return Err(anyhow::anyhow!("'{}' already exists", path.display()))
-            .hint("choose another name, or pass --force to replace it");
-    }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        bail!(
-            "cannot write '{}': folder '{}' does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("cannot write '{}'", path.display()));
-    }
-    Ok(())
+    modalkit::output::write_file(path, force, inputs, bytes).map_err(with_output_hint)
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
+/// Set once an output file went to stdout (`--out -`): the text summary then goes to stderr,
+/// and `--json` is refused, so stdout holds the data alone.
+static STDOUT_HOLDS_DATA: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn stdout_holds_data() -> bool {
+    STDOUT_HOLDS_DATA.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Refuses, before any work, an output path that [`write_atomic`] would refuse.
+pub fn check_output(path: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Result<()> {
+    if is_stdout(path) {
+        return Ok(());
+    }
+    modalkit::output::check_file_target(path, force, inputs).map_err(with_output_hint)
+}
+
+/// A closed pipe on stdout: the reader has what it wanted, the program ends quietly.
+#[derive(Debug)]
+pub struct StdoutClosed;
+
+impl fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("stdout was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// The one way to stdout: everything a command prints goes through here. A closed pipe
+/// (`| head`) ends the program quietly ([`StdoutClosed`]); any other write error (a full disk)
+/// is `cannot write to stdout`.
+pub fn write_stdout(
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    // Stdout is line-buffered: without a buffer of our own, long output costs one write
+    // system call per line.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    match fill(&mut out).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            Err(anyhow::Error::new(StdoutClosed))
+        }
+        Err(e) => Err(anyhow::Error::new(e).context("cannot write to stdout")),
     }
 }
 

@@ -2,7 +2,6 @@
 //! `modalkit frf`.
 
 use std::fmt::Write as _;
-use std::io::{BufWriter, Write as _};
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -15,8 +14,8 @@ use modalkit::sampling::{CheckConfig, check_recording, combined_warnings};
 use modalkit::{Recording, Warning};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_warnings,
-    with_io_hint, write_atomic,
+    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_text, print_warnings,
+    with_io_hint, write_atomic, write_stdout,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg};
 
@@ -196,7 +195,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json_streamed(&head, &result.json_fields())?;
     } else {
-        print!("{}", summary(&result));
+        print_text(&summary(&result))?;
         print_warnings(&warnings);
     }
     let quality_failed = result.hits.iter().any(|h| !h.accepted || h.reason != "ok");
@@ -218,16 +217,12 @@ fn print_json_streamed(head: &Value, body: &impl serde::Serialize) -> anyhow::Re
         #[serde(flatten)]
         body: &'a B,
     }
-    let mut out = BufWriter::with_capacity(JSON_BUFFER_BYTES, std::io::stdout().lock());
-    serde_json::to_writer_pretty(&mut out, &Document { head, body })
-        .context("cannot write JSON to stdout")?;
-    writeln!(out).context("cannot write JSON to stdout")?;
-    out.flush().context("cannot write JSON to stdout")?;
-    Ok(())
+    write_stdout(|out| {
+        serde_json::to_writer_pretty(&mut *out, &Document { head, body })
+            .map_err(std::io::Error::from)?;
+        writeln!(out)
+    })
 }
-
-/// Output buffer for the JSON document (a few pages; larger buys nothing).
-const JSON_BUFFER_BYTES: usize = 1 << 16;
 
 /// The sampling engineer's checks on the channels used, as warnings (prefixed by the file
 /// when there are several).

@@ -9,8 +9,8 @@ use modalkit::recording::select_channels;
 use modalkit::io::{self, CLIP_MIN_RUN, Summary};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, json_document, open_input_hashed, print_json, print_warnings,
-    with_io_hint,
+    Ctx, HintExt, Outcome, ReadArgs, cut_cell, json_document, open_input_hashed, print_json,
+    print_text, print_warnings, with_io_hint,
 };
 
 #[derive(Debug, clap::Args)]
@@ -64,7 +64,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json(&doc)?;
     } else {
-        print_table(&args.file, &summary);
+        print_text(&table(&args.file, &summary))?;
         print_warnings(&summary.warnings);
     }
     Ok(Outcome::Done)
@@ -89,18 +89,20 @@ fn short(x: f64) -> String {
     }
 }
 
-fn print_table(path: &std::path::Path, s: &Summary) {
-    println!("file         {}", path.display());
-    println!(
+fn table(path: &std::path::Path, s: &Summary) -> String {
+    let mut o = String::new();
+    outln!(o, "file         {}", path.display());
+    outln!(
+        o,
         "format       {} ({})",
         s.format.name(),
         s.source.description
     );
-    println!("sample rate  {} Hz", short(s.sample_rate_hz));
-    println!("samples      {} per channel", s.samples);
-    println!("duration     {} s", short(s.duration_s));
+    outln!(o, "sample rate  {} Hz", short(s.sample_rate_hz));
+    outln!(o, "samples      {} per channel", s.samples);
+    outln!(o, "duration     {} s", short(s.duration_s));
     for (k, v) in &s.metadata {
-        println!("metadata     {k}: {v}");
+        outln!(o, "metadata     {k}: {v}");
     }
     let header = [
         "channel", "unit", "min", "max", "mean", "rms", "peak", "crest", "clipped",
@@ -110,11 +112,11 @@ fn print_table(path: &std::path::Path, s: &Summary) {
         .iter()
         .map(|c| {
             [
-                c.name.clone(),
+                cut_cell(&c.name),
                 if c.unit.is_empty() {
                     "-".into()
                 } else {
-                    c.unit.clone()
+                    cut_cell(&c.unit)
                 },
                 short(c.min),
                 short(c.max),
@@ -145,11 +147,12 @@ fn print_table(path: &std::path::Path, s: &Summary) {
                 }
             })
             .collect();
-        println!("{}", parts.join("  ").trim_end());
+        parts.join("  ").trim_end().to_string()
     };
-    println!();
-    line(&header.map(String::from));
+    outln!(o);
+    outln!(o, "{}", line(&header.map(String::from)));
     for r in &rows {
-        line(r);
+        outln!(o, "{}", line(r));
     }
+    o
 }

@@ -3,7 +3,28 @@
 
 use clap::{Parser, Subcommand};
 
+/// Appends a line to a `String` of output text (printed through `common::print_text`, the one
+/// way to stdout).
+macro_rules! outln {
+    ($o:expr) => {
+        $o.push('\n')
+    };
+    ($o:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($o, $($t)*);
+    }};
+}
+
+/// Appends text to a `String` of output text (see `outln!`).
+macro_rules! out {
+    ($o:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = write!($o, $($t)*);
+    }};
+}
+
 pub mod common;
+mod signals;
 pub mod spectral_args;
 
 mod alias;
@@ -68,7 +89,16 @@ enum Command {
 /// Runs the program and returns its exit code. Never panics outward: a panic is reported as
 /// an internal error with exit code 2.
 pub fn main() -> i32 {
+    signals::install();
     std::panic::set_hook(Box::new(|info| {
+        // A `println!` that slipped past `common::write_stdout`: say what it is, not a bug.
+        let text = info.to_string();
+        if text.contains("failed printing to stdout") {
+            if !text.contains("Broken pipe") {
+                eprintln!("error: cannot write to stdout");
+            }
+            return;
+        }
         eprintln!("error: internal error (this is a bug in modalkit): {info}");
         eprintln!("hint: please report it with the command line and input that caused it");
     }));
@@ -84,11 +114,23 @@ pub fn main() -> i32 {
     match result {
         Ok(Ok(Outcome::Done)) => 0,
         Ok(Ok(Outcome::QualityFailed)) => 1,
+        Ok(Err(err)) if err.downcast_ref::<common::StdoutClosed>().is_some() => 0,
         Ok(Err(err)) => {
             common::print_error(&err);
             2
         }
-        Err(_) => 2,
+        Err(payload) => {
+            let text = payload
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| payload.downcast_ref::<&str>().copied())
+                .unwrap_or("");
+            if text.contains("failed printing to stdout") && text.contains("Broken pipe") {
+                0
+            } else {
+                2
+            }
+        }
     }
 }
 

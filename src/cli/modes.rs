@@ -14,7 +14,7 @@ use modalkit::modal::{
 use modalkit::sampling::{self, CheckConfig};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json,
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, json_document, load, print_json, print_text,
     print_warnings, write_atomic,
 };
 
@@ -533,7 +533,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json(&doc)?;
     } else {
-        print_table(&result, comparison.as_deref(), &loaded);
+        print_text(&table(&result, comparison.as_deref(), &loaded))?;
         print_warnings(&warnings);
     }
     Ok(Outcome::Done)
@@ -592,8 +592,10 @@ fn body(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &Lo
     })
 }
 
-fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &Loaded) {
-    println!(
+fn table(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &Loaded) -> String {
+    let mut o = String::new();
+    outln!(
+        o,
         "{} mode(s) from {} output(s), df = {:.5} Hz, {} average(s), {}",
         result.modes.len(),
         result.outputs.len(),
@@ -602,14 +604,22 @@ fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, load
         loaded.estimator.name()
     );
     if !result.modes.is_empty() {
-        println!(
+        outln!(
+            o,
             "{:>4}  {:>12}  {:>9}  {:>9}  {:<18}  {:>9}  {:>10}",
-            "mode", "f_n [Hz]", "zeta", "zeta_fit", "method", "coherence", "peak/noise"
+            "mode",
+            "f_n [Hz]",
+            "zeta",
+            "zeta_fit",
+            "method",
+            "coherence",
+            "peak/noise"
         );
     }
     let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |x| format!("{x:.p$}"));
     for (i, m) in result.modes.iter().enumerate() {
-        println!(
+        outln!(
+            o,
             "{:>4}  {:>12.4}  {:>9}  {:>9}  {:<18}  {:>9}  {:>10.1}",
             i + 1,
             m.frequency_hz,
@@ -621,29 +631,33 @@ fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, load
         );
     }
     if result.outputs.len() > 1 && !result.modes.is_empty() {
-        println!("\nmode shapes (imaginary part of receptance at f_n, max = 1):");
-        print!("{:>16}", "output");
+        outln!(
+            o,
+            "\nmode shapes (imaginary part of receptance at f_n, max = 1):"
+        );
+        out!(o, "{:>16}", "output");
         for i in 0..result.modes.len() {
-            print!("  {:>8}", format!("mode {}", i + 1));
+            out!(o, "  {:>8}", format!("mode {}", i + 1));
         }
-        println!();
+        outln!(o);
         for (j, name) in result.outputs.iter().enumerate() {
-            print!("{name:>16}");
+            out!(o, "{name:>16}");
             for m in &result.modes {
-                print!("  {:>8.4}", m.shape.get(j).map_or(f64::NAN, |c| c.value));
+                out!(o, "  {:>8.4}", m.shape.get(j).map_or(f64::NAN, |c| c.value));
             }
-            println!();
+            outln!(o);
         }
-        println!("\nauto-MAC:");
+        outln!(o, "\nauto-MAC:");
         for row in &result.mac {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:6.3}")).collect();
-            println!("  {}", cells.join(" "));
+            outln!(o, "  {}", cells.join(" "));
         }
     }
     if !result.mains.is_empty() {
-        println!("\nmains lines:");
+        outln!(o, "\nmains lines:");
         for l in &result.mains {
-            println!(
+            outln!(
+                o,
                 "  {:>10.3} Hz  {} x {} Hz  {:>8}  {}{}",
                 l.frequency_hz,
                 l.harmonic,
@@ -659,9 +673,10 @@ fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, load
         }
     }
     if let Some(cmp) = comparison {
-        println!("\nagainst the baseline:");
+        outln!(o, "\nagainst the baseline:");
         for c in cmp {
-            println!(
+            outln!(
+                o,
                 "  mode {:>2}  {:>10.4} Hz  baseline {:>10}  shift {:>8}  MAC {:>6}  {}",
                 c.mode + 1,
                 c.frequency_hz,
@@ -673,4 +688,5 @@ fn print_table(result: &ModalResult, comparison: Option<&[ModeComparison]>, load
             );
         }
     }
+    o
 }

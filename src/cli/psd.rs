@@ -10,7 +10,8 @@ use modalkit::plot::{Axis, Panel, Series, render};
 use modalkit::spectral::{CrossSpectra, SpectralSettings, WelchAnalyzer, auto_unit};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, cut_cell, json_document, print_json, print_text,
+    print_warnings, write_atomic,
 };
 use super::spectral_args::{SpectralArgs, default_nperseg, few_averages_warning, stream_through};
 
@@ -46,6 +47,9 @@ pub struct Args {
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let cross = args.cross;
+    for out in args.out.iter().chain(&args.plot) {
+        check_output(out, args.force, std::slice::from_ref(&args.file))?;
+    }
     // The input's sha256 (for --json) is taken from the same read as the samples.
     let mut s = stream_through(
         &args.file,
@@ -84,7 +88,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json(&doc)?;
     } else {
-        print_summary(args, cs, &s.names, s.samples);
+        print_text(&summary(args, cs, &s.names, s.samples))?;
         print_warnings(&s.warnings);
     }
     Ok(Outcome::Done)
@@ -238,15 +242,18 @@ fn plot_svg(cs: &CrossSpectra, names: &[String]) -> anyhow::Result<String> {
     Ok(render(&[panel], 1000, 500)?)
 }
 
-fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64) {
+fn summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64) -> String {
+    let mut o = String::new();
     let st = &cs.settings;
-    println!("file       {}", args.file.display());
-    println!(
+    outln!(o, "file       {}", args.file.display());
+    outln!(
+        o,
         "record     {samples} samples at {} Hz ({:.3} s)",
         st.sample_rate_hz,
         samples as f64 / st.sample_rate_hz
     );
-    println!(
+    outln!(
+        o,
         "settings   window {}{}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}, average {}",
         st.window,
         if st.symmetric { " (symmetric)" } else { "" },
@@ -257,9 +264,13 @@ fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64)
         st.scaling,
         st.average
     );
-    println!(
+    outln!(
+        o,
         "           {} averages, df {:.6} Hz, ENBW {:.6} Hz ({:.3} bins)",
-        st.averages, st.df_hz, st.enbw_hz, st.enbw_bins
+        st.averages,
+        st.df_hz,
+        st.enbw_hz,
+        st.enbw_bins
     );
     let rows: Vec<[String; 5]> = names
         .iter()
@@ -267,8 +278,8 @@ fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64)
         .map(|(i, n)| {
             let (fp, pp) = peak_of(&cs.frequency_hz, &cs.auto[i]);
             [
-                n.clone(),
-                unit_of(cs, i),
+                cut_cell(n),
+                cut_cell(&unit_of(cs, i)),
                 format!("{:.6e}", rms_of(&cs.auto[i], st)),
                 format!("{fp:.4}"),
                 format!("{pp:.6e}"),
@@ -291,16 +302,18 @@ fn print_summary(args: &Args, cs: &CrossSpectra, names: &[String], samples: u64)
             .zip(&widths)
             .map(|(c, w)| format!("{c:<w$}"))
             .collect();
-        println!("{}", parts.join("  ").trim_end());
+        parts.join("  ").trim_end().to_string()
     };
-    line(header.to_vec());
+    outln!(o, "{}", line(header.to_vec()));
     for r in &rows {
-        line(r.iter().map(|s| s.as_str()).collect());
+        outln!(o, "{}", line(r.iter().map(|s| s.as_str()).collect()));
     }
     if !cs.pairs.is_empty() {
-        println!(
+        outln!(
+            o,
             "cross spectra and coherence of {} pairs: see --json",
             cs.pairs.len()
         );
     }
+    o
 }

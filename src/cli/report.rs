@@ -7,14 +7,15 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use modalkit::io;
 use modalkit::prep::WindowKind;
 use modalkit::report::{self, Input, InputFile, Settings};
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, open_input, print_json, with_io_hint,
+    Ctx, HintExt, Outcome, ReadArgs, describe_input, open_input, print_json, print_text,
+    with_io_hint, with_output_hint,
 };
 
 /// Folder written when `-o` is not given.
@@ -168,15 +169,10 @@ fn is_within(inner: &Path, outer: &Path) -> bool {
 
 /// Refuses an output folder that must not be written or replaced.
 fn check_out_dir(dir: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Result<()> {
-    if !dir.exists() {
-        return Ok(());
-    }
-    if !dir.is_dir() {
-        return Err(anyhow::anyhow!(
-            "'{}' exists and is not a folder",
-            dir.display()
-        ))
-        .hint("choose another output folder with -o DIR");
+    let is_folder = std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir());
+    if !is_folder {
+        // Absent (its parent must exist), or refused: a file, link or device.
+        return modalkit::output::check_report_target(dir, force).map_err(with_output_hint);
     }
     if let Some(input) = inputs.iter().find(|i| is_within(i, dir)) {
         return Err(anyhow::anyhow!(
@@ -195,132 +191,39 @@ fn check_out_dir(dir: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Result<
         ))
         .hint("choose a new output folder with -o DIR");
     }
-    let empty = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot read '{}'", dir.display()))?
-        .next()
-        .is_none();
-    if empty {
-        return Ok(());
-    }
-    if !force {
-        return Err(anyhow::anyhow!(
-            "output folder '{}' already exists and is not empty",
-            dir.display()
-        ))
-        .hint("choose another folder with -o DIR, or pass --force to replace it");
-    }
-    if !dir.join("report.json").is_file() {
-        return Err(anyhow::anyhow!(
-            "refusing to replace '{}': it is not empty and does not hold a previous modalkit \
-             report (no report.json), so --force does not delete it",
-            dir.display()
-        ))
-        .hint("choose another output folder with -o DIR");
-    }
-    Ok(())
+    modalkit::output::check_report_target(dir, force).map_err(with_output_hint)
 }
 
-/// A folder beside `dir`, removed on drop unless kept.
-struct TempDir {
-    path: PathBuf,
-    keep: bool,
-}
-
-impl TempDir {
-    fn beside(dir: &Path, tag: &str) -> anyhow::Result<TempDir> {
-        let parent = match dir.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        if !parent.is_dir() {
-            bail!(
-                "cannot write '{}': folder '{}' does not exist",
-                dir.display(),
-                parent.display()
-            );
-        }
-        let name = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_else(|| DEFAULT_DIR.to_string());
-        let path = parent.join(format!(".{name}.{tag}-{}", std::process::id()));
-        if path.exists() {
-            std::fs::remove_dir_all(&path)
-                .with_context(|| format!("cannot remove stale '{}'", path.display()))?;
-        }
-        Ok(TempDir { path, keep: false })
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if !self.keep {
-            let _ = std::fs::remove_dir_all(&self.path);
-        }
-    }
-}
-
-fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-    // Names come from the report (fixed patterns), never from file contents; refuse anything
-    // that would leave the folder all the same.
-    if name.contains('/') || name.contains('\\') || name.starts_with('.') {
-        bail!("internal error: bad output file name '{name}'");
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).with_context(|| format!("cannot write '{}'", path.display()))
-}
-
-/// Writes `value` as pretty JSON straight to the file (the text of a long record's report is
-/// megabytes; it is never held in memory whole).
-fn write_json(dir: &Path, name: &str, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    use std::io::Write as _;
-    let path = dir.join(name);
-    let file = std::fs::File::create(&path)
-        .with_context(|| format!("cannot write '{}'", path.display()))?;
-    let mut out = std::io::BufWriter::new(file);
-    serde_json::to_writer_pretty(&mut out, value)
-        .with_context(|| format!("cannot write '{}'", path.display()))?;
-    out.write_all(b"\n")
-        .and_then(|()| out.flush())
-        .with_context(|| format!("cannot write '{}'", path.display()))
-}
-
-/// Writes everything into a temporary folder, then puts it in place of `dir`.
-fn write_report(dir: &Path, built: &report::Built) -> anyhow::Result<()> {
-    let mut tmp = TempDir::beside(dir, "tmp")?;
-    std::fs::create_dir(&tmp.path)
-        .with_context(|| format!("cannot create '{}'", tmp.path.display()))?;
+/// Writes everything into a temporary folder beside `dir`, then puts it in place
+/// (`modalkit::output::ReportDir`: a folder that appeared meanwhile is never replaced).
+fn write_report(
+    out: modalkit::output::ReportDir,
+    force: bool,
+    built: &report::Built,
+) -> anyhow::Result<()> {
+    let file = |name: &str, bytes: &[u8]| {
+        out.write_with(name, |w| w.write_all(bytes))
+            .map_err(with_output_hint)
+    };
     let html = report::html::render(&built.report, &built.plots, &built.data_files);
-    write_file(&tmp.path, "report.html", html.as_bytes())?;
-    write_json(&tmp.path, "report.json", &built.report)?;
-    write_file(
-        &tmp.path,
+    file("report.html", html.as_bytes())?;
+    // The text of a long record's report is megabytes: streamed, never held whole.
+    out.write_with("report.json", |w| {
+        serde_json::to_writer_pretty(&mut *w, &built.report).map_err(std::io::Error::from)?;
+        w.write_all(b"\n")
+    })
+    .map_err(with_output_hint)?;
+    file(
         "report.md",
         report::markdown::render(&built.report).as_bytes(),
     )?;
     for p in &built.plots {
-        write_file(&tmp.path, &p.file_name, p.svg.as_bytes())?;
+        file(&p.file_name, p.svg.as_bytes())?;
     }
     for d in &built.data_files {
-        write_file(&tmp.path, &d.file_name, d.contents.as_bytes())?;
+        file(&d.file_name, d.contents.as_bytes())?;
     }
-    if dir.exists() {
-        // Empty, or a previous report with --force (checked before): move it aside first so
-        // that DIR is never half old, half new.
-        let old = TempDir::beside(dir, "old")?;
-        std::fs::rename(dir, &old.path)
-            .with_context(|| format!("cannot move the old '{}' aside", dir.display()))?;
-        if let Err(e) = std::fs::rename(&tmp.path, dir) {
-            let _ = std::fs::rename(&old.path, dir);
-            return Err(e).with_context(|| format!("cannot create '{}'", dir.display()));
-        }
-        drop(old);
-    } else {
-        std::fs::rename(&tmp.path, dir)
-            .with_context(|| format!("cannot create '{}'", dir.display()))?;
-    }
-    tmp.keep = true;
-    Ok(())
+    out.commit(force).map_err(with_output_hint)
 }
 
 pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
@@ -330,6 +233,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         args.files.clone()
     };
     check_out_dir(&args.dir, args.force, &files)?;
+    // The temporary folder exists from the start: a signal or an error removes it, and the
+    // next run beside it sweeps one left by a killed process.
+    let out = modalkit::output::ReportDir::begin(&args.dir).map_err(with_output_hint)?;
     args.read.options()?;
     args.window
         .parse::<WindowKind>()
@@ -394,11 +300,11 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let built = report::build(&inputs, &settings, &mut on_step)
         .hint("see modalkit report --help for how channels are chosen")?;
-    write_report(&args.dir, &built)?;
+    write_report(out, args.force, &built)?;
     if args.json {
         print_json(&serde_json::to_value(&built.report).context("cannot encode the report")?)?;
     } else {
-        println!("{}", summary_text(&built, &args.dir));
+        print_text(&format!("{}\n", summary_text(&built, &args.dir)))?;
     }
     let quality_failed = built.report.recordings.iter().any(|r| {
         r.check

@@ -10,7 +10,8 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::{Spectrogram, WelchAnalyzer};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, json_document, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, cut_cell, json_document, print_json, print_text, print_warnings,
+    write_atomic,
 };
 use super::psd::settings_json;
 use super::spectral_args::{SpectralArgs, stream_through};
@@ -136,18 +137,28 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         );
         print_json(&doc)?;
     } else {
+        let mut o = String::new();
         let st = &sg.settings;
-        println!("file       {}", args.file.display());
-        println!("channel    {name} ({})", sg.unit);
-        println!(
+        outln!(o, "file       {}", args.file.display());
+        outln!(o, "channel    {} ({})", cut_cell(&name), cut_cell(&sg.unit));
+        outln!(
+            o,
             "record     {} samples at {} Hz",
-            s.samples, s.sample_rate_hz
+            s.samples,
+            s.sample_rate_hz
         );
-        println!(
+        outln!(
+            o,
             "settings   window {}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}",
-            st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling
         );
-        println!(
+        outln!(
+            o,
             "grid       {} times ({} to {} s, step {} s) x {} frequencies (df {} Hz)",
             sg.time_s.len(),
             sg.time_s.first().copied().unwrap_or(0.0),
@@ -156,6 +167,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             sg.frequency_hz.len(),
             st.df_hz
         );
+        print_text(&o)?;
         print_warnings(&s.warnings);
     }
     Ok(Outcome::Done)

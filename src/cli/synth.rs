@@ -15,7 +15,9 @@ use modalkit::model::synth::{
 };
 use modalkit::model::{Mdof, Sdof};
 
-use super::common::{Ctx, HintExt, Outcome, json_document, print_json, print_text, write_atomic};
+use super::common::{
+    Ctx, HintExt, Outcome, check_output, json_document, print_json, print_text, write_atomic,
+};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
@@ -308,10 +310,7 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     // Refuse a bad output name before spending time on synthesis.
     output_format(&out.out)?;
-    if out.out.exists() && !out.force {
-        return Err(anyhow!("'{}' already exists", out.out.display()))
-            .hint("choose another name, or pass --force to replace it");
-    }
+    check_output(&out.out, out.force, &[])?;
     let (kind, out, synth, settings) = match command {
         Command::Tone(a) => (
             "tone",

@@ -1,0 +1,423 @@
+//! Hostile input and output, run on the real binary: report folders raced by a second run or
+//! made meanwhile, device nodes, FIFOs and links at output paths, full disks and closed pipes on
+//! stdout, signals during a report, absurd settings under an address-space limit, and messy
+//! text files.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_modalkit"));
+    c.arg("--quiet");
+    c
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}
+
+fn run(args: &[&std::ffi::OsStr]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).to_string()
+}
+
+/// A hammer record long enough that `report` on it takes a few seconds (written by the binary
+/// itself, as WAV, into `dir`).
+fn long_hammer(dir: &Path) -> PathBuf {
+    let path = dir.join("long_hammer.wav");
+    let out = bin()
+        .args([
+            "synth",
+            "hammer",
+            "--freq",
+            "20",
+            "--hits",
+            "12",
+            "--spacing",
+        ])
+        .args(["5", "--fs", "20000", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    path
+}
+
+/// Names of the entries of `dir`.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Waits until `dir` holds an entry whose name starts with `prefix` (a report's temporary
+/// folder): then the run is under way.
+fn wait_for_entry(dir: &Path, prefix: &str) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        if entries(dir).iter().any(|e| e.starts_with(prefix)) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    false
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. report -o: a folder that appears during the run is never replaced; two runs, one wins.
+
+#[test]
+fn report_into_a_folder_made_during_the_run_leaves_it_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = long_hammer(tmp.path());
+    let dir = tmp.path().join("rep");
+    let mut child = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for_entry(tmp.path(), ".rep.tmp-"));
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), b"the user's notes").unwrap();
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("appeared"), "{stderr}");
+    assert_eq!(
+        std::fs::read(dir.join("notes.txt")).unwrap(),
+        b"the user's notes"
+    );
+    assert_eq!(entries(&dir), ["notes.txt"]);
+    // Nothing temporary is left beside it.
+    assert_eq!(entries(tmp.path()), ["long_hammer.wav", "rep"]);
+}
+
+#[test]
+fn two_reports_into_one_folder_exactly_one_succeeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = long_hammer(tmp.path());
+    let dir = tmp.path().join("rep");
+    let spawn = || {
+        bin()
+            .arg("report")
+            .arg(&input)
+            .arg("-o")
+            .arg(&dir)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    let codes = [a.status.code(), b.status.code()];
+    assert!(
+        codes == [Some(0), Some(2)] || codes == [Some(2), Some(0)],
+        "{codes:?}: {} / {}",
+        text(&a.stderr),
+        text(&b.stderr)
+    );
+    let loser = if codes[0] == Some(2) { &a } else { &b };
+    assert!(text(&loser.stdout).is_empty());
+    assert!(
+        text(&loser.stderr).contains("appeared") || text(&loser.stderr).contains("exists"),
+        "{}",
+        text(&loser.stderr)
+    );
+    assert!(dir.join("report.json").is_file());
+    assert_eq!(entries(tmp.path()), ["long_hammer.wav", "rep"]);
+}
+
+#[test]
+fn force_replaces_a_previous_report_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = data("decay_sdof.csv");
+    let dir = tmp.path().join("rep");
+    let report = |force: bool| {
+        let mut c = bin();
+        c.arg("report").arg(&input).arg("-o").arg(&dir);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    assert!(report(false).status.success());
+    assert!(dir.join(".modalkit-report").is_file());
+    let again = report(false);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(report(true).status.success());
+    // A folder of the user's is refused even with --force.
+    let mine = tmp.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("report.json"), b"{\"mine\": true}").unwrap();
+    let out = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(&mine)
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("does not hold a previous modalkit report"));
+    assert_eq!(
+        std::fs::read(mine.join("report.json")).unwrap(),
+        b"{\"mine\": true}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Devices, FIFOs and links at an output path.
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_device_gives_no_space_and_stays_a_device() {
+    use std::os::unix::fs::FileTypeExt;
+    let out = run(&[
+        "psd".as_ref(),
+        data("decay_sdof.csv").as_os_str(),
+        "--out".as_ref(),
+        "/dev/full".as_ref(),
+        "--force".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(!err.contains("internal error"), "{err}");
+    let meta = std::fs::symlink_metadata("/dev/full").unwrap();
+    assert!(meta.file_type().is_char_device());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_written_into_and_a_link_is_never_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let fifo = tmp.path().join("spectra.csv");
+    let c_path = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(&fifo).unwrap())
+    };
+    let out = run(&[
+        "psd".as_ref(),
+        data("decay_sdof.csv").as_os_str(),
+        "--out".as_ref(),
+        fifo.as_os_str(),
+        "--force".as_ref(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let got = reader.join().unwrap();
+    assert!(got.contains("frequency_hz,"), "{got}");
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+
+    let target = tmp.path().join("target.csv");
+    std::fs::write(&target, b"keep").unwrap();
+    let link = tmp.path().join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    for plot_or_out in ["--out", "--plot"] {
+        let out = run(&[
+            "psd".as_ref(),
+            data("decay_sdof.csv").as_os_str(),
+            plot_or_out.as_ref(),
+            link.as_os_str(),
+            "--force".as_ref(),
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(text(&out.stderr).contains("symbolic link"));
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep");
+    }
+}
+
+#[test]
+fn out_dash_writes_the_csv_to_stdout_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = bin()
+        .current_dir(tmp.path())
+        .arg("psd")
+        .arg(data("decay_sdof.csv"))
+        .args(["--out", "-"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.lines().any(|l| l.starts_with("frequency_hz,")));
+    assert!(!stdout.contains("settings   window"), "summary mixed in");
+    assert!(entries(tmp.path()).is_empty(), "a file named '-' was made");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. One way to stdout: a full disk is an error, a closed pipe ends quietly.
+
+#[cfg(target_os = "linux")]
+#[test]
+fn text_output_to_a_full_disk_is_an_error_for_every_command() {
+    let file = data("hammer_3dof.csv");
+    let f: &std::ffi::OsStr = file.as_os_str();
+    let cases: Vec<Vec<&std::ffi::OsStr>> = vec![
+        vec!["info".as_ref(), f],
+        vec!["psd".as_ref(), f],
+        vec!["autocorr".as_ref(), f],
+        vec!["spectrogram".as_ref(), f],
+        vec![
+            "frf".as_ref(),
+            f,
+            "--input".as_ref(),
+            "force".as_ref(),
+            "--output".as_ref(),
+            "acc1".as_ref(),
+        ],
+        vec!["check".as_ref(), f],
+        vec!["info".as_ref(), f, "--json".as_ref()],
+    ];
+    for args in cases {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = bin().args(&args).stdout(full).output().unwrap();
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("error: cannot write to stdout"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("internal error"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let file = data("hammer_3dof.csv");
+    for cmd in ["info", "psd", "autocorr", "frf", "check"] {
+        let mut child = bin();
+        child.arg(cmd).arg(&file);
+        if cmd == "frf" {
+            child.args(["--input", "force", "--output", "acc1"]);
+        }
+        let mut child = child
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{cmd}: {err}");
+        assert!(!err.contains("error"), "{cmd}: {err}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8. Signals during a report remove its temporary folder; a killed run's is swept.
+
+#[cfg(unix)]
+#[test]
+fn sigterm_and_sigint_leave_no_temporary_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = long_hammer(tmp.path());
+    for sig in [libc::SIGTERM, libc::SIGINT] {
+        let dir = tmp.path().join("rep");
+        let mut child = bin()
+            .arg("report")
+            .arg(&input)
+            .arg("-o")
+            .arg(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        assert!(wait_for_entry(tmp.path(), ".rep.tmp-"));
+        // SAFETY: signalling our own child.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+        let status = child.wait().unwrap();
+        assert!(!status.success());
+        assert_eq!(entries(tmp.path()), ["long_hammer.wav"], "signal {sig}");
+    }
+    // SIGKILL cannot be caught: the next run beside it sweeps the dead run's folder.
+    let dir = tmp.path().join("rep");
+    let mut child = bin()
+        .arg("report")
+        .arg(&input)
+        .arg("-o")
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    assert!(wait_for_entry(tmp.path(), ".rep.tmp-"));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(entries(tmp.path()).len(), 2);
+    let out = bin()
+        .arg("report")
+        .arg(data("decay_sdof.csv"))
+        .arg("-o")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(entries(tmp.path()), ["long_hammer.wav", "rep"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. Channel names of any length.
+
+#[test]
+fn a_channel_name_of_70000_characters_is_cut_in_tables() {
+    let tmp = tempfile::tempdir().unwrap();
+    let name = "a".repeat(70_000);
+    let mut csv = format!("time,{name}\n");
+    for i in 0..2000 {
+        csv.push_str(&format!(
+            "{},{}\n",
+            i as f64 / 1000.0,
+            (i as f64 * 0.3).sin()
+        ));
+    }
+    let file = tmp.path().join("long_name.csv");
+    std::fs::write(&file, csv).unwrap();
+    for cmd in ["info", "psd", "autocorr", "spectrogram"] {
+        let out = run(&[cmd.as_ref(), file.as_os_str()]);
+        let (stdout, err) = (text(&out.stdout), text(&out.stderr));
+        assert!(out.status.success(), "{cmd}: {err}");
+        assert!(stdout.contains("aaa..."), "{cmd}: {stdout}");
+        assert!(stdout.lines().all(|l| l.len() < 400), "{cmd}");
+    }
+    // JSON keeps the name whole.
+    let out = run(&["info".as_ref(), file.as_os_str(), "--json".as_ref()]);
+    assert!(text(&out.stdout).contains(&name));
+}
