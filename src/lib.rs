@@ -25,6 +25,7 @@
 pub mod damping;
 pub mod frf;
 pub mod io;
+pub mod limits;
 pub mod modal;
 pub mod model;
 pub mod output;

@@ -421,3 +421,75 @@ fn a_channel_name_of_70000_characters_is_cut_in_tables() {
     let out = run(&["info".as_ref(), file.as_os_str(), "--json".as_ref()]);
     assert!(text(&out.stdout).contains(&name));
 }
+
+// ---------------------------------------------------------------------------------------------
+// 3. Absurd sizes are refused (error, hint, exit 2), under an address-space limit so that a
+// regression fails fast instead of taking the machine's memory.
+
+#[cfg(target_os = "linux")]
+fn run_limited(args: &[&str]) -> Output {
+    use std::os::unix::process::CommandExt;
+    let mut c = bin();
+    c.args(args);
+    // SAFETY: setrlimit is async-signal-safe; nothing else runs between fork and exec.
+    unsafe {
+        c.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: 3 << 30,
+                rlim_max: 3 << 30,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    c.output().unwrap()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn huge_sizes_are_refused_not_allocated() {
+    let decay = data("decay_sdof.csv");
+    let hammer = data("hammer_3dof.csv");
+    let (d, h) = (decay.to_str().unwrap(), hammer.to_str().unwrap());
+    let refused: [&[&str]; 6] = [
+        &["psd", d, "--nfft", "400000000"],
+        &["psd", d, "--nfft", "3200000000", "--nperseg", "100"],
+        &["psd", d, "--nfft", "4000000"],
+        &["spectrogram", d, "--nfft", "400000000"],
+        &[
+            "frf", h, "--input", "force", "--output", "acc1", "--frame", "1e9",
+        ],
+        &[
+            "frf",
+            h,
+            "--input",
+            "force",
+            "--output",
+            "acc1",
+            "--nperseg",
+            "3200000000",
+        ],
+    ];
+    for args in refused {
+        let out = run_limited(args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("is too large"), "{args:?}: {err}");
+        assert!(err.contains("hint: "), "{args:?}: {err}");
+        assert!(!err.contains("internal error"), "{args:?}: {err}");
+    }
+    // Sizes bounded by the record are cut to it, with a warning.
+    let cut: [&[&str]; 3] = [
+        &["psd", d, "--nperseg", "3200000000"],
+        &["spectrogram", d, "--nperseg", "3200000000"],
+        &["autocorr", d, "--max-lag", "1e15"],
+    ];
+    for args in cut {
+        let out = run_limited(args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(err.contains("reduced"), "{args:?}: {err}");
+    }
+}

@@ -65,7 +65,23 @@ where
 
 /// Prints `error: <what>`, the causes, and any hints, on stderr.
 pub fn print_error(err: &anyhow::Error) {
-    let hint = err.downcast_ref::<Hint>().map(|h| h.0.clone());
+    let hint = err.downcast_ref::<Hint>().map(|h| h.0.clone()).or_else(|| {
+        err.chain()
+            .find_map(|c| {
+                use modalkit::frf::FrfError;
+                use modalkit::spectral::SpectralError;
+                c.downcast_ref::<modalkit::limits::TooLarge>()
+                    .or(match c.downcast_ref::<SpectralError>() {
+                        Some(SpectralError::TooLarge(t)) => Some(t),
+                        _ => None,
+                    })
+                    .or(match c.downcast_ref::<FrfError>() {
+                        Some(FrfError::Spectral(SpectralError::TooLarge(t))) => Some(t),
+                        _ => None,
+                    })
+            })
+            .map(|t| t.hint())
+    });
     let mut messages: Vec<String> = Vec::new();
     for cause in err.chain() {
         let m = cause.to_string();

@@ -122,6 +122,23 @@ pub fn default_nperseg(samples: u64) -> usize {
     l.min(samples.max(1)) as usize
 }
 
+/// The record length from which `default` no longer grows (it is capped): holding this many
+/// samples is enough to choose the default for a record of any length.
+fn saturation_len(default: fn(u64) -> usize) -> u64 {
+    let cap = default(u64::MAX / 4) as u64;
+    // The smallest length whose default is the cap (the default grows with the length).
+    let (mut lo, mut hi) = (1u64, u64::MAX / 4);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if default(mid) as u64 >= cap {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
+}
+
 /// Frames read per block when streaming a file through the analyzer (64 Ki frames: large
 /// enough to amortize the reader's per-call cost, small next to any memory budget).
 pub const STREAM_BLOCK_FRAMES: usize = 1 << 16;
@@ -168,17 +185,24 @@ pub fn stream_through(
     let all = info.channels.len();
     let mut block: Vec<Vec<f64>> = vec![Vec::new(); all];
 
-    // The default nperseg needs the record length: WAV headers give it; otherwise read first.
+    // The default nperseg needs the record length: WAV headers give it. Otherwise the first
+    // rows are held until either the record ends (its length is then known) or they are so
+    // many that the default no longer depends on the length (it saturates): then the rest is
+    // streamed, and memory stays bounded however long the file is.
     let mut held: Option<Vec<Vec<f64>>> = None;
+    let mut default_len = info.frames_hint;
     let frames = match info.frames_hint {
         Some(n) => Some(n),
         None if spectral.nperseg.is_none() => {
+            let saturated = saturation_len(default_nperseg);
             let mut data = vec![Vec::new(); all];
-            loop {
+            let mut ended = false;
+            while data.first().map_or(0, |d| d.len() as u64) < saturated {
                 let got = src
                     .read_block(&mut block, STREAM_BLOCK_FRAMES)
                     .map_err(with_io_hint)?;
                 if got == 0 {
+                    ended = true;
                     break;
                 }
                 for (d, b) in data.iter_mut().zip(&block) {
@@ -187,11 +211,12 @@ pub fn stream_through(
             }
             let n = data.first().map_or(0, |d| d.len() as u64);
             held = Some(data);
-            Some(n)
+            default_len = Some(n);
+            ended.then_some(n)
         }
         None => None,
     };
-    let mut cfg = spectral.config_with(frames.map(default_nperseg))?;
+    let mut cfg = spectral.config_with(default_len.map(default_nperseg))?;
     let mut warnings = Vec::new();
     if let Some(n) = frames
         && n > 0
@@ -216,6 +241,9 @@ pub fn stream_through(
             cfg.nfft = None;
         }
     }
+    if let Some(n) = frames {
+        modalkit::limits::padding_within_record(cfg.resolved_nfft() as u64, n)?;
+    }
     let units: Vec<String> = selected
         .iter()
         .map(|&i| info.channels[i].unit.clone())
@@ -223,15 +251,17 @@ pub fn stream_through(
     let mut analyzer = make(fs, selected.len(), &cfg)?
         .with_units(&units)
         .with_threads(fft_threads());
-    let samples = if let Some(data) = held {
+    let mut samples = 0;
+    if let Some(data) = held {
         let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
         analyzer.push_channels(&picked)?;
-        data.first().map_or(0, |d| d.len() as u64)
-    } else {
+        samples = data.first().map_or(0, |d| d.len() as u64);
+    }
+    if frames.is_none_or(|n| samples < n) {
         let (a, n) = pipeline(src.as_mut(), block, analyzer, &selected)?;
         analyzer = a;
-        n
-    };
+        samples += n;
+    }
     warnings.extend(src.warnings());
     if analyzer.segments() == 0 {
         return Err(anyhow::anyhow!(
@@ -359,6 +389,10 @@ mod tests {
         assert_eq!(default_nperseg(4096), 256);
         assert_eq!(default_nperseg(100), 100);
         assert_eq!(default_nperseg(1 << 30), 1 << 16);
+        let sat = saturation_len(default_nperseg);
+        assert_eq!(default_nperseg(sat), 1 << 16);
+        assert!(default_nperseg(sat - 1) < 1 << 16);
+        assert!(sat < 1 << 20, "{sat}");
         for n in [300u64, 5000, 70_000, 1_000_000] {
             let l = default_nperseg(n) as u64;
             let k = (n - l / 2) / (l - l / 2);

@@ -26,8 +26,8 @@ use super::segment::{self, Pulse};
 use super::{
     BANDWIDTH_WARNING_FRACTION, Candidate, DEFAULT_EXPONENTIAL_END, ExponentialWindow,
     FORCE_WINDOW_MARGIN_WIDTHS, FORCE_WINDOW_MIN_MARGIN, FrfConfig, FrfError, FrfResult,
-    FrfSettings, HitRecord, ImpactWindow, OUTLIER_PROBE_LINES, outputs_from, parallel,
-    rejection_summary, samples, seconds_to_samples, single_average_warning,
+    FrfSettings, HitRecord, ImpactWindow, OUTLIER_PROBE_LINES, SpectralError, outputs_from,
+    parallel, rejection_summary, samples, seconds_to_samples, single_average_warning,
 };
 use crate::Warning;
 use crate::prep::{Decay, Window, WindowKind};
@@ -404,6 +404,17 @@ pub(super) fn impact(
         )));
     }
     let n_out = first.outputs.len();
+    // Bounded by the record (frames past its end are zero-padded) and by the memory budget,
+    // before the FFT plan and the per-hit buffers are allocated.
+    let record_len = first.rec.len() as u64;
+    let padded =
+        crate::limits::padding_within_record(frame_len as u64, record_len).map_err(|mut e| {
+            e.what = "frame".into();
+            e
+        });
+    padded.map_err(SpectralError::from)?;
+    let bytes = (frame_len as u64).saturating_mul(48 + 40 * n_out as u64);
+    crate::limits::within_budget("frame", frame_len as u64, bytes).map_err(SpectralError::from)?;
     let nfft = frame_len;
     let fft = plan(nfft);
     let nbins = nfft / 2 + 1;

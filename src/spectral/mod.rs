@@ -152,6 +152,9 @@ pub enum SpectralError {
     /// The window could not be built.
     #[error(transparent)]
     Window(#[from] WindowError),
+    /// A size beyond the record or the memory budget (see [`crate::limits`]).
+    #[error(transparent)]
+    TooLarge(#[from] crate::limits::TooLarge),
     /// An internal FFT length mismatch (a bug).
     #[error("FFT failed: {0}")]
     Fft(String),

@@ -393,9 +393,22 @@ impl WelchAnalyzer {
             return Err(SpectralError::BadSampleRate(fs));
         }
         cfg.validate()?;
-        let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
         let nfft = cfg.resolved_nfft();
         let nbins = nfft / 2 + 1;
+        // Checked before anything is allocated: a huge nperseg or nfft is refused, not an abort.
+        let (nperseg, nch) = (cfg.nperseg as u64, nchannels.max(1) as u64);
+        let bytes = 8u64
+            .saturating_mul(nperseg)
+            .saturating_mul(nch + 1)
+            .saturating_add((nfft as u64).saturating_mul(40))
+            .saturating_add((nbins as u64).saturating_mul(nch).saturating_mul(40));
+        let (what, value) = if cfg.nfft.is_some_and(|m| m > cfg.nperseg) {
+            ("nfft", nfft as u64)
+        } else {
+            ("nperseg", nperseg)
+        };
+        crate::limits::within_budget(what, value, bytes)?;
+        let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
         Ok(WelchAnalyzer {
             fs,
@@ -407,8 +420,9 @@ impl WelchAnalyzer {
             spectra: vec![Complex64::new(0.0, 0.0); nbins * nchannels],
             helpers: Vec::new(),
             batch: 1,
+            // Grown as samples arrive: bounded by the record, not by the setting.
             pending: (0..nchannels)
-                .map(|_| Vec::with_capacity(cfg.nperseg))
+                .map(|_| Vec::with_capacity(cfg.nperseg.min(1 << 16)))
                 .collect(),
             sums: Sums {
                 nbins,
@@ -436,6 +450,10 @@ impl WelchAnalyzer {
                 return Err(SpectralError::BadPair(i, j, n));
             }
         }
+        let bytes = (self.nbins as u64)
+            .saturating_mul(pairs.len() as u64)
+            .saturating_mul(32);
+        crate::limits::within_budget("nfft", self.nfft as u64, bytes)?;
         self.sums.pairs = pairs.to_vec();
         self.sums.cross_sum = vec![vec![Complex64::new(0.0, 0.0); self.nbins]; pairs.len()];
         self.sums.cross_segments = vec![Vec::new(); pairs.len()];
@@ -926,6 +944,7 @@ pub fn spectrogram(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Spectrogram,
         return Err(SpectralError::EmptyInput);
     }
     let (cfg, warning) = cfg.capped(x.len());
+    crate::limits::padding_within_record(cfg.resolved_nfft() as u64, x.len() as u64)?;
     let mut a = WelchAnalyzer::new(fs, 1, &cfg)?;
     a.sums.keep_segments = true;
     a.warnings.extend(warning);
@@ -964,6 +983,7 @@ fn whole_record(
         return Err(SpectralError::LengthMismatch(n, c.len()));
     }
     let (cfg, warning) = cfg.capped(n);
+    crate::limits::padding_within_record(cfg.resolved_nfft() as u64, n as u64)?;
     let mut a = WelchAnalyzer::new(fs, channels.len(), &cfg)?.with_pairs(pairs)?;
     a.warnings.extend(warning);
     a.push_channels(channels)?;
