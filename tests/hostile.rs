@@ -493,3 +493,34 @@ fn huge_sizes_are_refused_not_allocated() {
         assert!(err.contains("reduced"), "{args:?}: {err}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// 9. A failed report section is named in the summary, and --strict exits 1 for it.
+
+#[test]
+fn a_failed_section_is_named_and_strict_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = data("decay_sdof.csv");
+    for (strict, code) in [(false, 0), (true, 1)] {
+        let dir = tmp.path().join(format!("rep-{strict}"));
+        let mut c = bin();
+        c.arg("report")
+            .arg(&input)
+            .arg("-o")
+            .arg(&dir)
+            .args(["--nfft", "400000000"]);
+        if strict {
+            c.arg("--strict");
+        }
+        let out = c.output().unwrap();
+        let stdout = text(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{stdout}{}",
+            text(&out.stderr)
+        );
+        assert!(stdout.contains("FAILED   psd of"), "{stdout}");
+        assert!(stdout.contains("too large"), "{stdout}");
+    }
+}

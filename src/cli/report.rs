@@ -313,11 +313,42 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             .and_then(|s| s.as_str())
             .is_some_and(|s| s != "ok")
     });
-    Ok(if args.strict && quality_failed {
+    let section_failed = !failed_sections(&built.report).is_empty();
+    Ok(if args.strict && (quality_failed || section_failed) {
         Outcome::QualityFailed
     } else {
         Outcome::Done
     })
+}
+
+/// Every section of the report that was tried and failed, with its reason (the summary lists
+/// them and `--strict` exits 1 for them).
+fn failed_sections(r: &report::Report) -> Vec<(String, String)> {
+    let mut failed = Vec::new();
+    let mut add = |what: String, section_status: &str, reason: Option<&str>| {
+        if section_status == "failed" {
+            failed.push((what, reason.unwrap_or("").to_string()));
+        }
+    };
+    add("frf".into(), r.frf.status(), r.frf.reason());
+    add("modes".into(), r.modes.status(), r.modes.reason());
+    for rec in &r.recordings {
+        for (name, sec) in [
+            ("channels", &rec.channels),
+            ("check", &rec.check),
+            ("psd", &rec.psd),
+            ("spectrogram", &rec.spectrogram),
+            ("autocorr", &rec.autocorr),
+            ("damping", &rec.damping),
+        ] {
+            add(
+                format!("{name} of {}", rec.path),
+                sec.status(),
+                sec.reason(),
+            );
+        }
+    }
+    failed
 }
 
 /// The short human-readable summary on stdout.
@@ -377,6 +408,9 @@ fn summary_text(built: &report::Built, dir: &Path) -> String {
                 rec.path
             ));
         }
+    }
+    for (what, reason) in failed_sections(r) {
+        lines.push(format!("  FAILED   {what}: {reason}"));
     }
     let n_warn = r.warnings.len();
     if n_warn > 0 {
