@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use modalkit::commands::info::{InfoRequest, run as run_info};
 use modalkit::io::Summary;
 
-use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings};
+use super::common::{
+    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json, print_text, print_warnings,
+};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -34,7 +36,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         if out.summary.samples > 0 || out.datasets.is_none() {
-            print_table(&args.file, &out.summary);
+            print_text(&table(&args.file, &out.summary))?;
         } else {
             println!("file         {}", args.file.display());
             println!("format       uff (no time responses)");
@@ -66,18 +68,20 @@ fn short(x: f64) -> String {
     }
 }
 
-fn print_table(path: &std::path::Path, s: &Summary) {
-    println!("file         {}", path.display());
-    println!(
+fn table(path: &std::path::Path, s: &Summary) -> String {
+    let mut o = String::new();
+    outln!(o, "file         {}", path.display());
+    outln!(
+        o,
         "format       {} ({})",
         s.format.name(),
         s.source.description
     );
-    println!("sample rate  {} Hz", short(s.sample_rate_hz));
-    println!("samples      {} per channel", s.samples);
-    println!("duration     {} s", short(s.duration_s));
+    outln!(o, "sample rate  {} Hz", short(s.sample_rate_hz));
+    outln!(o, "samples      {} per channel", s.samples);
+    outln!(o, "duration     {} s", short(s.duration_s));
     for (k, v) in &s.metadata {
-        println!("metadata     {k}: {v}");
+        outln!(o, "metadata     {k}: {v}");
     }
     let header = [
         "channel", "unit", "min", "max", "mean", "rms", "peak", "crest", "clipped",
@@ -87,11 +91,11 @@ fn print_table(path: &std::path::Path, s: &Summary) {
         .iter()
         .map(|c| {
             [
-                c.name.clone(),
+                cut_cell(&c.name),
                 if c.unit.is_empty() {
                     "-".into()
                 } else {
-                    c.unit.clone()
+                    cut_cell(&c.unit)
                 },
                 short(c.min),
                 short(c.max),
@@ -122,13 +126,14 @@ fn print_table(path: &std::path::Path, s: &Summary) {
                 }
             })
             .collect();
-        println!("{}", parts.join("  ").trim_end());
+        parts.join("  ").trim_end().to_string()
     };
-    println!();
-    line(&header.map(String::from));
+    outln!(o);
+    outln!(o, "{}", line(&header.map(String::from)));
     for r in &rows {
-        line(r);
+        outln!(o, "{}", line(r));
     }
+    o
 }
 
 fn print_datasets(datasets: &[modalkit::io::uff::Dataset]) {

@@ -8,7 +8,8 @@ use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, print_json, print_text,
+    print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -43,6 +44,9 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    for out in args.out.iter().chain(&args.plot) {
+        check_output(out, args.force, std::slice::from_ref(&args.file))?;
+    }
     let req = PsdRequest {
         path: args.file.clone(),
         read: args.read.options()?,
@@ -83,7 +87,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_summary(args, &out);
+        print_text(&summary(args, &out))?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
@@ -154,16 +158,19 @@ fn plot_svg(o: &PsdOutput) -> anyhow::Result<String> {
     Ok(render(&[panel], 1000, 500)?)
 }
 
-fn print_summary(args: &Args, o: &PsdOutput) {
-    let (cs, names, samples) = (&o.spectra, &o.names, o.samples);
+fn summary(args: &Args, po: &PsdOutput) -> String {
+    let mut o = String::new();
+    let (cs, names, samples) = (&po.spectra, &po.names, po.samples);
     let st = &cs.settings;
-    println!("file       {}", args.file.display());
-    println!(
+    outln!(o, "file       {}", args.file.display());
+    outln!(
+        o,
         "record     {samples} samples at {} Hz ({:.3} s)",
         st.sample_rate_hz,
         samples as f64 / st.sample_rate_hz
     );
-    println!(
+    outln!(
+        o,
         "settings   window {}{}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}, average {}",
         st.window,
         if st.symmetric { " (symmetric)" } else { "" },
@@ -174,19 +181,23 @@ fn print_summary(args: &Args, o: &PsdOutput) {
         st.scaling,
         st.average
     );
-    println!(
+    outln!(
+        o,
         "           {} averages, df {:.6} Hz, ENBW {:.6} Hz ({:.3} bins)",
-        st.averages, st.df_hz, st.enbw_hz, st.enbw_bins
+        st.averages,
+        st.df_hz,
+        st.enbw_hz,
+        st.enbw_bins
     );
     let rows: Vec<[String; 5]> = names
         .iter()
         .enumerate()
         .map(|(i, n)| {
-            let (fp, pp) = o.peak(i);
+            let (fp, pp) = po.peak(i);
             [
-                n.clone(),
-                o.unit(i),
-                format!("{:.6e}", o.rms(i)),
+                cut_cell(n),
+                cut_cell(&po.unit(i)),
+                format!("{:.6e}", po.rms(i)),
                 format!("{fp:.4}"),
                 format!("{pp:.6e}"),
             ]
@@ -208,16 +219,18 @@ fn print_summary(args: &Args, o: &PsdOutput) {
             .zip(&widths)
             .map(|(c, w)| format!("{c:<w$}"))
             .collect();
-        println!("{}", parts.join("  ").trim_end());
+        parts.join("  ").trim_end().to_string()
     };
-    line(header.to_vec());
+    outln!(o, "{}", line(header.to_vec()));
     for r in &rows {
-        line(r.iter().map(|s| s.as_str()).collect());
+        outln!(o, "{}", line(r.iter().map(|s| s.as_str()).collect()));
     }
     if !cs.pairs.is_empty() {
-        println!(
+        outln!(
+            o,
             "cross spectra and coherence of {} pairs: see --json",
             cs.pairs.len()
         );
     }
+    o
 }
