@@ -27,6 +27,7 @@ pub mod frf;
 pub mod io;
 pub mod modal;
 pub mod model;
+pub mod oma;
 pub mod plot;
 pub mod prep;
 pub mod recording;

@@ -59,7 +59,7 @@ enum Engine {
     },
 }
 
-fn is_modal(modes: &Modes) -> bool {
+pub(super) fn is_modal(modes: &Modes) -> bool {
     matches!(
         modes.zeta_method,
         ZetaMethod::Undamped | ZetaMethod::Proportional

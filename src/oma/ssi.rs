@@ -1,0 +1,458 @@
+//! Covariance-driven stochastic subspace identification (SSI-cov; Peeters and De Roeck 1999).
+//!
+//! For outputs y (l channels) and references y_ref (r of them, a subset of the outputs):
+//!
+//! 1. Output correlations R_k = E[y(t + k) y_ref(t)^T] (l x r), k = 1..2i-1, estimated
+//!    unbiased (1 / (N - k)) by FFT from the mean-removed record.
+//! 2. The block Hankel matrix H (i l x i r) with block (p, q) = R_{p+q+1}; for a system
+//!    x(t+1) = A x(t) + w, y = C x + v it factors as H = O G with the observability matrix
+//!    O = [C; C A; ...; C A^(i-1)].
+//! 3. H = U S V^T; for model order n, O_n = U_n S_n^(1/2), C = the first l rows of O_n and A
+//!    the least-squares solution of O_up A = O_down (O without its last / first block row).
+//!    The least squares of every order come from one QR of U_up (its first n columns are the
+//!    QR of U_up,n), so the order sweep costs little beyond the SVD.
+//! 4. The eigenvalues mu of A give the poles lambda = fs ln(mu) and the eigenvectors psi the
+//!    observed shapes phi = C psi. Only the member of each conjugate pair with Im(mu) > 0 is
+//!    kept; real eigenvalues carry no oscillation and are dropped.
+
+use nalgebra::{DMatrix, Schur};
+use num_complex::Complex64;
+use realfft::RealFftPlanner;
+use serde::Serialize;
+
+use super::OmaError;
+
+/// Default number of block rows i (the Hankel matrix is i l x i r). It must exceed half the
+/// highest order over the number of references; 40 suits records with a few channels and
+/// modes up to about fs / 10 (the correlations then span 80 samples).
+pub const DEFAULT_BLOCK_ROWS: usize = 40;
+/// Default order range (system order n; n / 2 poles at most).
+pub const DEFAULT_ORDERS: (usize, usize) = (2, 80);
+/// Default order step: odd orders add only a real pole.
+pub const DEFAULT_ORDER_STEP: usize = 2;
+/// Largest Hankel dimension accepted (i l): a 4096-row SVD takes seconds and 128 MiB.
+pub const MAX_HANKEL_ROWS: usize = 4096;
+/// Schur iterations allowed per order before giving up on that order.
+const SCHUR_MAX_ITER: usize = 10_000;
+
+/// SSI-cov settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiConfig {
+    /// Block rows i of the Hankel matrix.
+    pub block_rows: usize,
+    /// Lowest and highest model order (system order), inclusive.
+    pub orders: (usize, usize),
+    pub order_step: usize,
+    /// 0-based reference channels (`None`: all channels).
+    pub references: Option<Vec<usize>>,
+}
+
+impl Default for SsiConfig {
+    fn default() -> Self {
+        SsiConfig {
+            block_rows: DEFAULT_BLOCK_ROWS,
+            orders: DEFAULT_ORDERS,
+            order_step: DEFAULT_ORDER_STEP,
+            references: None,
+        }
+    }
+}
+
+/// One pole of one order: continuous eigenvalue and observed shape.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiPole {
+    /// lambda = fs ln(mu), rad/s.
+    #[serde(skip)]
+    pub lambda: Complex64,
+    pub frequency_hz: f64,
+    pub zeta: f64,
+    /// phi = C psi, one complex value per output.
+    #[serde(skip)]
+    pub shape: Vec<Complex64>,
+}
+
+/// The poles of one model order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiOrder {
+    pub order: usize,
+    pub poles: Vec<SsiPole>,
+}
+
+/// What SSI-cov identified.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiResult {
+    pub orders: Vec<SsiOrder>,
+    /// Singular values of the Hankel matrix, descending (their drop suggests the order).
+    pub hankel_singular_values: Vec<f64>,
+    /// References actually used (0-based).
+    pub references: Vec<usize>,
+    pub settings: SsiConfig,
+    pub samples: usize,
+}
+
+/// Validates the settings against the record and returns (references, highest order).
+fn resolve(cfg: &SsiConfig, channels: usize, samples: usize) -> Result<Vec<usize>, OmaError> {
+    let refs: Vec<usize> = match &cfg.references {
+        Some(r) if r.is_empty() => {
+            return Err(OmaError::BadSetting {
+                name: "references",
+                reason: "empty list; give at least one reference channel".into(),
+            });
+        }
+        Some(r) => r.clone(),
+        None => (0..channels).collect(),
+    };
+    if let Some(&bad) = refs.iter().find(|&&r| r >= channels) {
+        return Err(OmaError::BadSetting {
+            name: "references",
+            reason: format!("channel {} does not exist ({channels} channels)", bad + 1),
+        });
+    }
+    let i = cfg.block_rows;
+    if i < 2 {
+        return Err(OmaError::BadSetting {
+            name: "block_rows",
+            reason: format!("need at least 2, got {i}"),
+        });
+    }
+    if i * channels > MAX_HANKEL_ROWS || i * refs.len() > MAX_HANKEL_ROWS {
+        return Err(OmaError::BadSetting {
+            name: "block_rows",
+            reason: format!(
+                "{i} block rows x {channels} channels exceed the largest Hankel matrix \
+                 ({MAX_HANKEL_ROWS} rows); use fewer block rows or channels"
+            ),
+        });
+    }
+    let (lo, hi) = cfg.orders;
+    let max_order = (i - 1) * channels.min(refs.len()).max(1);
+    let max_order = max_order.min(i * refs.len()).min((i - 1) * channels);
+    if lo == 0 || lo > hi {
+        return Err(OmaError::BadSetting {
+            name: "orders",
+            reason: format!("need 1 <= low <= high, got {lo}:{hi}"),
+        });
+    }
+    if hi > max_order {
+        return Err(OmaError::BadSetting {
+            name: "orders",
+            reason: format!(
+                "highest order {hi} exceeds what {i} block rows with {} reference(s) can \
+                 identify ({max_order}); raise --block-rows or lower the orders",
+                refs.len()
+            ),
+        });
+    }
+    if cfg.order_step == 0 {
+        return Err(OmaError::BadSetting {
+            name: "order_step",
+            reason: "must be at least 1".into(),
+        });
+    }
+    // The correlations need lags up to 2i - 1, each averaged over many samples.
+    if samples < 20 * 2 * i {
+        return Err(OmaError::TooShort(format!(
+            "{samples} samples for {i} block rows: SSI needs at least {} (20 x the largest lag)",
+            40 * i
+        )));
+    }
+    Ok(refs)
+}
+
+/// Runs SSI-cov on channels sampled at `fs`.
+///
+/// ```
+/// use modalkit::model::chain::shear_building;
+/// use modalkit::model::synth::{ambient, AmbientTest};
+/// use modalkit::oma::ssi::{ssi_cov, SsiConfig};
+/// let sys = shear_building(&[1.0, 1.0], &[4e3, 4e3], Some(&[0.4, 0.4])).unwrap();
+/// let test = AmbientTest { duration_s: 120.0, response_dofs: vec![0, 1], seed: 3, ..AmbientTest::default() };
+/// let rec = ambient(&sys, &test).unwrap();
+/// let x: Vec<&[f64]> = rec.recording.channels.iter().map(|c| &c.samples[..]).collect();
+/// let cfg = SsiConfig { block_rows: 20, orders: (4, 4), ..SsiConfig::default() };
+/// let res = ssi_cov(&x, 100.0, &cfg).unwrap();
+/// let f1 = rec.truth.modes[0].natural_frequency_hz;
+/// assert!(res.orders[0].poles.iter().any(|p| (p.frequency_hz - f1).abs() < 0.01 * f1));
+/// ```
+pub fn ssi_cov<S: AsRef<[f64]>>(
+    channels: &[S],
+    fs: f64,
+    cfg: &SsiConfig,
+) -> Result<SsiResult, OmaError> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(OmaError::BadSetting {
+            name: "sample rate",
+            reason: format!("must be positive and finite, got {fs}"),
+        });
+    }
+    let names: Vec<String> = (1..=channels.len()).map(|c| c.to_string()).collect();
+    let n = super::check_channels(channels, &names)?;
+    let refs = resolve(cfg, channels.len(), n)?;
+    let i = cfg.block_rows;
+    let corr = correlations(channels, &refs, 2 * i)?;
+    let h = hankel(&corr, channels.len(), refs.len(), i);
+    from_hankel(&h, channels.len(), i, fs, cfg, refs, n)
+}
+
+/// Output correlations R_k (k = 0..lags-1) as `[k][a * r + b]` = E[y_a(t + k) y_ref_b(t)].
+pub fn correlations<S: AsRef<[f64]>>(
+    channels: &[S],
+    refs: &[usize],
+    lags: usize,
+) -> Result<Vec<Vec<f64>>, OmaError> {
+    let n = channels.first().map_or(0, |c| c.as_ref().len());
+    let l = channels.len();
+    let r = refs.len();
+    if n <= lags {
+        return Err(OmaError::TooShort(format!(
+            "{n} samples for correlations up to lag {lags}"
+        )));
+    }
+    // Zero padding to at least n + lags keeps lags 0..lags free of circular wrap.
+    let nfft = (n + lags).next_power_of_two();
+    let mut planner = RealFftPlanner::<f64>::new();
+    let forward = planner.plan_fft_forward(nfft);
+    let inverse = planner.plan_fft_inverse(nfft);
+    let mut spectra = Vec::with_capacity(l);
+    let mut buf = forward.make_input_vec();
+    for x in channels {
+        let x = x.as_ref();
+        let mean = x.iter().sum::<f64>() / n as f64;
+        for (b, v) in buf.iter_mut().zip(x) {
+            *b = v - mean;
+        }
+        buf[n..].iter_mut().for_each(|b| *b = 0.0);
+        let mut spec = forward.make_output_vec();
+        forward
+            .process(&mut buf, &mut spec)
+            .map_err(|e| OmaError::Numerical(format!("FFT failed: {e}")))?;
+        spectra.push(spec);
+    }
+    let mut out = vec![vec![0.0; l * r]; lags];
+    let mut prod = inverse.make_input_vec();
+    let mut back = inverse.make_output_vec();
+    for a in 0..l {
+        for (bi, &b) in refs.iter().enumerate() {
+            // sum_t y_a(t + k) y_b(t) is the inverse FFT of Y_a conj(Y_b).
+            for ((p, ya), yb) in prod.iter_mut().zip(&spectra[a]).zip(&spectra[b]) {
+                *p = ya * yb.conj();
+            }
+            // The DC and Nyquist bins of a real signal's product are real; rounding is not.
+            prod[0].im = 0.0;
+            if let Some(last) = prod.last_mut() {
+                last.im = 0.0;
+            }
+            inverse
+                .process(&mut prod, &mut back)
+                .map_err(|e| OmaError::Numerical(format!("inverse FFT failed: {e}")))?;
+            for (k, row) in out.iter_mut().enumerate() {
+                // realfft's inverse is unnormalized (a factor nfft); unbiased 1 / (n - k).
+                row[a * r + bi] = back[k] / (nfft as f64 * (n - k) as f64);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The block Hankel matrix (i l x i r) of correlations, block (p, q) = R_{p+q+1}.
+pub fn hankel(corr: &[Vec<f64>], l: usize, r: usize, i: usize) -> DMatrix<f64> {
+    let mut h = DMatrix::zeros(i * l, i * r);
+    for p in 0..i {
+        for q in 0..i {
+            let rk = &corr[p + q + 1];
+            for a in 0..l {
+                for b in 0..r {
+                    h[(p * l + a, q * r + b)] = rk[a * r + b];
+                }
+            }
+        }
+    }
+    h
+}
+
+/// Poles of every order from a Hankel matrix of `l` outputs and `i` block rows.
+pub fn from_hankel(
+    h: &DMatrix<f64>,
+    l: usize,
+    i: usize,
+    fs: f64,
+    cfg: &SsiConfig,
+    references: Vec<usize>,
+    samples: usize,
+) -> Result<SsiResult, OmaError> {
+    if h.iter().any(|v| !v.is_finite()) {
+        return Err(OmaError::Numerical(
+            "the correlation matrix holds non-finite values".into(),
+        ));
+    }
+    let (lo, hi) = cfg.orders;
+    let svd = h.clone().svd(true, false);
+    let u = svd
+        .u
+        .ok_or_else(|| OmaError::Numerical("SVD of the Hankel matrix failed".into()))?;
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let s: Vec<f64> = order.iter().map(|&k| svd.singular_values[k]).collect();
+    if s.first().is_none_or(|&s0| !(s0 > 0.0)) {
+        return Err(OmaError::Numerical(
+            "the correlations are all zero (constant channels?)".into(),
+        ));
+    }
+    let nmax = hi.min(s.len());
+    // U_n in singular-value order, first nmax columns.
+    let mut un = DMatrix::zeros(u.nrows(), nmax);
+    for (c, &k) in order.iter().take(nmax).enumerate() {
+        un.set_column(c, &u.column(k));
+    }
+    let rows_up = (i - 1) * l;
+    let u_up = un.rows(0, rows_up).into_owned();
+    let u_dn = un.rows(l, rows_up).into_owned();
+    let qr = u_up.qr();
+    let (q, rmat) = (qr.q(), qr.r());
+    // M = Q^T U_dn: the order-n least squares is R_n^-1 M[..n, ..n].
+    let m = q.transpose() * &u_dn;
+    let mut orders = Vec::new();
+    let mut n = lo;
+    while n <= nmax {
+        let sq: Vec<f64> = s[..n].iter().map(|v| v.sqrt()).collect();
+        let r_n = rmat.view((0, 0), (n, n)).into_owned();
+        let m_n = m.view((0, 0), (n, n)).into_owned();
+        let Some(x) = r_n.solve_upper_triangular(&m_n) else {
+            n += cfg.order_step;
+            continue;
+        };
+        // A = S^-1/2 X S^1/2 in the coordinates O_n = U_n S^1/2; C = U_n[..l] S^1/2.
+        let a = DMatrix::from_fn(n, n, |p, c| x[(p, c)] * sq[c] / sq[p]);
+        let c = DMatrix::from_fn(l, n, |p, k| un[(p, k)] * sq[k]);
+        orders.push(SsiOrder {
+            order: n,
+            poles: poles(&a, &c, fs),
+        });
+        n += cfg.order_step;
+    }
+    Ok(SsiResult {
+        orders,
+        hankel_singular_values: s,
+        references,
+        settings: cfg.clone(),
+        samples,
+    })
+}
+
+/// Poles and observed shapes of (A, C): eigenvalues by the complex Schur form T = Q^H A Q,
+/// eigenvectors by back-substitution in T.
+fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<SsiPole> {
+    let n = a.nrows();
+    let ac = a.map(|v| Complex64::new(v, 0.0));
+    let Some(schur) = Schur::try_new(ac, f64::EPSILON, SCHUR_MAX_ITER) else {
+        return Vec::new();
+    };
+    let (qm, t) = schur.unpack();
+    let scale = t.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
+    let tiny = f64::EPSILON * scale;
+    let mut out = Vec::new();
+    for k in 0..n {
+        let mu = t[(k, k)];
+        // One member per conjugate pair; real eigenvalues carry no oscillation.
+        if mu.im <= tiny || mu.norm() == 0.0 {
+            continue;
+        }
+        let mut y = vec![Complex64::new(0.0, 0.0); n];
+        y[k] = Complex64::new(1.0, 0.0);
+        for j in (0..k).rev() {
+            let mut sum = Complex64::new(0.0, 0.0);
+            for (mm, ym) in y.iter().enumerate().take(k + 1).skip(j + 1) {
+                sum += t[(j, mm)] * ym;
+            }
+            let mut d = t[(j, j)] - mu;
+            if d.norm() < tiny {
+                d = Complex64::new(tiny, 0.0);
+            }
+            y[j] = -sum / d;
+        }
+        let psi: Vec<Complex64> = (0..n)
+            .map(|row| (0..=k).map(|col| qm[(row, col)] * y[col]).sum())
+            .collect();
+        let shape: Vec<Complex64> = (0..c.nrows())
+            .map(|row| {
+                (0..n)
+                    .map(|col| psi[col] * c[(row, col)])
+                    .sum::<Complex64>()
+            })
+            .collect();
+        let lambda = mu.ln() * fs;
+        let wn = lambda.norm();
+        out.push(SsiPole {
+            lambda,
+            frequency_hz: wn / (2.0 * std::f64::consts::PI),
+            zeta: -lambda.re / wn,
+            shape,
+        });
+    }
+    out.sort_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn correlations_match_direct_sums() {
+        let x: Vec<f64> = (0..500).map(|n| ((n * 37) % 11) as f64 - 5.0).collect();
+        let y: Vec<f64> = (0..500).map(|n| ((n * 13) % 7) as f64 * 0.5).collect();
+        let c = correlations(&[&x[..], &y[..]], &[1], 6).unwrap();
+        let mx = x.iter().sum::<f64>() / 500.0;
+        let my = y.iter().sum::<f64>() / 500.0;
+        for k in 0..6 {
+            let direct: f64 = (0..500 - k)
+                .map(|t| (x[t + k] - mx) * (y[t] - my))
+                .sum::<f64>()
+                / (500 - k) as f64;
+            assert!((c[k][0] - direct).abs() < 1e-10, "lag {k}");
+        }
+    }
+
+    #[test]
+    fn exact_correlations_of_a_known_system_give_its_poles() {
+        // R_k = C A^(k-1) G for a 2-mode system: SSI at order 4 returns the poles exactly.
+        let fs = 50.0;
+        let modes = [(2.0, 0.02), (7.0, 0.05)];
+        let mut a = DMatrix::zeros(4, 4);
+        for (m, &(f, z)) in modes.iter().enumerate() {
+            let wn = 2.0 * std::f64::consts::PI * f;
+            let lam = Complex64::new(-z * wn, wn * (1.0 - z * z).sqrt());
+            let mu = (lam / fs).exp();
+            a[(2 * m, 2 * m)] = mu.re;
+            a[(2 * m, 2 * m + 1)] = mu.im;
+            a[(2 * m + 1, 2 * m)] = -mu.im;
+            a[(2 * m + 1, 2 * m + 1)] = mu.re;
+        }
+        let c = DMatrix::from_row_slice(2, 4, &[1.0, 0.3, 0.5, -0.2, 0.8, 0.1, -1.0, 0.4]);
+        let g = DMatrix::from_row_slice(4, 2, &[0.2, 1.0, 0.7, -0.3, 0.4, 0.9, -0.6, 0.5]);
+        let i = 6;
+        let mut corr = Vec::new();
+        let mut ak = DMatrix::<f64>::identity(4, 4);
+        corr.push(vec![0.0; 4]);
+        for _ in 1..2 * i {
+            let rk = &c * &ak * &g;
+            corr.push(rk.transpose().iter().copied().collect::<Vec<f64>>());
+            ak = &ak * &a;
+        }
+        // corr[k] is row-major (a * r + b): transpose of column-major storage.
+        let h = hankel(&corr, 2, 2, i);
+        let cfg = SsiConfig {
+            block_rows: i,
+            orders: (4, 4),
+            order_step: 2,
+            references: None,
+        };
+        let res = from_hankel(&h, 2, i, fs, &cfg, vec![0, 1], 0).unwrap();
+        let p = &res.orders[0].poles;
+        assert_eq!(p.len(), 2);
+        for (pole, &(f, z)) in p.iter().zip(&modes) {
+            assert!((pole.frequency_hz - f).abs() < 1e-9 * f, "{}", pole.frequency_hz);
+            assert!((pole.zeta - z).abs() < 1e-9, "{}", pole.zeta);
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! Operational modal analysis against a synthesized ambient test with known modes (5-storey
+//! shear building, white-noise forces at every floor, 1 % sensor noise) and the real
+//! 4-channel operational record.
+
+use modalkit::model::chain::shear_building;
+use modalkit::model::synth::{AmbientTest, HarmonicForce, ResponseKind, Synthesized, ambient};
+use modalkit::modal::mac;
+use modalkit::oma::efdd::{EfddConfig, efdd};
+use modalkit::oma::fdd::{FddConfig, fdd, spectral_matrix};
+use modalkit::oma::harmonics::window_half_power_width_hz;
+use modalkit::oma::select;
+use modalkit::oma::ssi::{SsiConfig, ssi_cov};
+use modalkit::prep::{Window, WindowKind};
+use modalkit::spectral::WelchConfig;
+
+/// Spring stiffness / mass of a uniform 5-mass chain fixed at one end (a shear-building
+/// topology) with w_r = 2 sqrt(k/m) sin((2r - 1) pi / 22): modes at 25, 73, 115, 148 and
+/// 169 Hz, a lab-scale frame. (A building-scale version with the first mode at 2 Hz gives,
+/// over six seeds, an SSI frequency scatter of about 0.25 % for that mode from 10 minutes:
+/// the scatter of any estimator falls as 1 / sqrt(cycles recorded), so 0.2 % at 3 sigma needs
+/// a few times more cycles than 1200; see docs/oma.md.)
+const K_OVER_M: f64 = 304_600.0;
+const ZETA: f64 = 0.015;
+const FS: f64 = 1000.0;
+
+/// The ambient test: 5 masses, every one measured (acceleration), `duration_s` at 1 kHz,
+/// 1 % sensor noise, optional harmonic forces.
+fn building(duration_s: f64, harmonics: Vec<HarmonicForce>, seed: u64) -> Synthesized {
+    let m = vec![1.0; 5];
+    let k = vec![K_OVER_M; 5];
+    let sys = shear_building(&m, &k, None)
+        .unwrap()
+        .with_modal_damping(&[ZETA])
+        .unwrap();
+    let test = AmbientTest {
+        fs: FS,
+        duration_s,
+        response_dofs: (0..5).collect(),
+        response_kind: ResponseKind::Acceleration,
+        force_rms_n: 1.0,
+        band_hz: [0.0, FS / 2.0],
+        sensor_noise_ratio: 0.01,
+        harmonics,
+        seed,
+    };
+    ambient(&sys, &test).unwrap()
+}
+
+fn channels(s: &Synthesized) -> (Vec<&[f64]>, Vec<String>) {
+    let x = s
+        .recording
+        .channels
+        .iter()
+        .map(|c| &c.samples[..])
+        .collect();
+    let names = s
+        .recording
+        .channels
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    (x, names)
+}
+
+fn welch() -> WelchConfig {
+    WelchConfig::new(4096)
+}
+
+#[test]
+fn fdd_and_efdd_find_the_five_modes_of_a_ten_minute_ambient_test() {
+    let s = building(600.0, Vec::new(), 11);
+    let (x, names) = channels(&s);
+    let g = spectral_matrix(&x, FS, &welch()).unwrap();
+    let res = fdd(&g, &names, &FddConfig::default()).unwrap();
+    let truth = &s.truth.modes;
+    let e = efdd(&res, &g.settings, &EfddConfig::default()).unwrap();
+    for m in &res.modes {
+        eprintln!("FDD {:.4} Hz prom {:.1} dB s2 {:.1} dB", m.frequency_hz, m.prominence_db, m.s2_db);
+    }
+    for m in &e.modes {
+        eprintln!(
+            "EFDD {:.4} Hz zeta {:.5} bell {:?} ({} lines) fit {:?} s, {} peaks, r2 {:.4}",
+            m.frequency_hz, m.zeta, m.bell_hz, m.bell_lines, m.fit_range_s, m.peaks_used, m.fit_r2
+        );
+    }
+    for t in truth {
+        eprintln!("true {:.4} Hz", t.natural_frequency_hz);
+    }
+    assert_eq!(res.modes.len(), 5, "{:?}", res.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>());
+    for (m, t) in res.modes.iter().zip(truth) {
+        let err = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
+        assert!(err < 0.005, "FDD {} Hz vs {} Hz", m.frequency_hz, t.natural_frequency_hz);
+        let shape: Vec<f64> = m.shape.iter().map(|c| c.value).collect();
+        let mac = mac(&shape, &t.shape).unwrap();
+        assert!(mac > 0.99, "FDD MAC {mac} at {} Hz", t.natural_frequency_hz);
+    }
+    assert_eq!(e.modes.len(), 5, "rejected: {:?}", e.rejected);
+    for (m, t) in e.modes.iter().zip(truth) {
+        let zeta = t.zeta.unwrap();
+        let err = (m.zeta - zeta).abs() / zeta;
+        assert!(err < 0.25, "EFDD zeta {} vs {zeta} at {} Hz", m.zeta, t.natural_frequency_hz);
+        let ferr = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
+        assert!(ferr < 0.005, "EFDD {} Hz vs {} Hz", m.frequency_hz, t.natural_frequency_hz);
+    }
+}
+
+#[test]
+fn ssi_poles_at_the_true_order_match_the_model() {
+    let s = building(600.0, Vec::new(), 12);
+    let (x, _) = channels(&s);
+    let cfg = SsiConfig {
+        block_rows: 40,
+        orders: (10, 10),
+        ..SsiConfig::default()
+    };
+    let res = ssi_cov(&x, FS, &cfg).unwrap();
+    let sweep = ssi_cov(&x, FS, &SsiConfig { block_rows: 40, orders: (10, 60), ..SsiConfig::default() }).unwrap();
+    for t in &s.truth.modes {
+        let mut fs: Vec<(f64, f64)> = sweep
+            .orders
+            .iter()
+            .filter_map(|o| {
+                o.poles
+                    .iter()
+                    .filter(|p| (p.frequency_hz / t.natural_frequency_hz - 1.0).abs() < 0.01)
+                    .min_by(|a, b| (a.frequency_hz - t.natural_frequency_hz).abs().total_cmp(&(b.frequency_hz - t.natural_frequency_hz).abs()))
+                    .map(|p| (p.frequency_hz, p.zeta))
+            })
+            .collect();
+        fs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let med = fs[fs.len() / 2];
+        eprintln!("true {:.4} Hz: {} orders, median {:.4} Hz zeta {:.5}", t.natural_frequency_hz, fs.len(), med.0, med.1);
+    }
+    let poles = &res.orders[0].poles;
+    for p in poles {
+        eprintln!("order 10: {:.4} Hz zeta {:.5}", p.frequency_hz, p.zeta);
+    }
+    for t in &s.truth.modes {
+        let p = poles
+            .iter()
+            .min_by(|a, b| {
+                (a.frequency_hz - t.natural_frequency_hz)
+                    .abs()
+                    .total_cmp(&(b.frequency_hz - t.natural_frequency_hz).abs())
+            })
+            .unwrap();
+        let ferr = (p.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
+        assert!(ferr < 0.002, "SSI {} Hz vs {}", p.frequency_hz, t.natural_frequency_hz);
+        let zerr = (p.zeta - ZETA).abs() / ZETA;
+        assert!(zerr < 0.15, "SSI zeta {} at {} Hz", p.zeta, p.frequency_hz);
+        let shape = modalkit::oma::real_shape(&p.shape);
+        assert!(mac(&shape, &t.shape).unwrap() > 0.99);
+    }
+}
+
+
+/// A rotating-machine line at 95 Hz, between the second (73 Hz) and third (115 Hz) modes.
+const TONE_HZ: f64 = 95.0;
+
+fn with_tone(seed: u64) -> Synthesized {
+    building(
+        600.0,
+        vec![HarmonicForce {
+            dof: 2,
+            frequency_hz: TONE_HZ,
+            amplitude_n: 2.0,
+            phase_rad: 0.3,
+        }],
+        seed,
+    )
+}
+
+#[test]
+fn a_harmonic_between_two_modes_is_flagged_not_reported_by_fdd_and_efdd() {
+    let s = with_tone(13);
+    let (x, names) = channels(&s);
+    let g = spectral_matrix(&x, FS, &welch()).unwrap();
+    let res = fdd(&g, &names, &FddConfig::default()).unwrap();
+    // The line is a clear peak of s1 ...
+    assert!(res.modes.iter().any(|m| (m.frequency_hz - TONE_HZ).abs() < 0.5));
+    let width = window_half_power_width_hz(&Window::periodic(WindowKind::Hann, 4096).unwrap(), FS);
+    let e = efdd(&res, &g.settings, &EfddConfig::default()).unwrap();
+    for m in &res.modes {
+        let hp = modalkit::damping::half_power_at(&res.singular.frequency_hz, &res.singular.values[0], m.index, modalkit::damping::SpectrumKind::Power);
+        eprintln!("FDD {:.3} Hz mpc {:.5} width {:?} window {width}", m.frequency_hz, m.mpc, hp.map(|h| h.bandwidth_hz));
+    }
+    for m in &e.modes {
+        eprintln!("EFDD {:.3} Hz zeta {:.5}", m.frequency_hz, m.zeta);
+    }
+    for (label, out) in [
+        ("fdd", select::from_fdd(&res, width)),
+        ("efdd", select::from_efdd(&res, &e, width)),
+    ] {
+        // ... but not a mode: a candidate flagged as a harmonic, with a warning.
+        assert!(
+            out.modes.iter().all(|m| (m.frequency_hz - TONE_HZ).abs() > 1.0),
+            "{label}: {:?}",
+            out.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+        );
+        assert!(
+            out.candidates
+                .iter()
+                .any(|c| (c.frequency_hz - TONE_HZ).abs() < 0.5 && c.reason.starts_with("harmonic")),
+            "{label}: {:?}",
+            out.candidates
+        );
+        assert!(out.warnings.iter().any(|w| w.code == "oma-harmonic"));
+        assert_eq!(out.modes.len(), 5, "{label}");
+    }
+}
