@@ -2,9 +2,10 @@
 //! shear building, white-noise forces at every floor, 1 % sensor noise) and the real
 //! 4-channel operational record.
 
+use modalkit::modal::mac;
+use modalkit::modal::{ClusterConfig, StabilizationConfig};
 use modalkit::model::chain::shear_building;
 use modalkit::model::synth::{AmbientTest, HarmonicForce, ResponseKind, Synthesized, ambient};
-use modalkit::modal::mac;
 use modalkit::oma::efdd::{EfddConfig, efdd};
 use modalkit::oma::fdd::{FddConfig, fdd, spectral_matrix};
 use modalkit::oma::harmonics::window_half_power_width_hz;
@@ -75,7 +76,10 @@ fn fdd_and_efdd_find_the_five_modes_of_a_ten_minute_ambient_test() {
     let truth = &s.truth.modes;
     let e = efdd(&res, &g.settings, &EfddConfig::default()).unwrap();
     for m in &res.modes {
-        eprintln!("FDD {:.4} Hz prom {:.1} dB s2 {:.1} dB", m.frequency_hz, m.prominence_db, m.s2_db);
+        eprintln!(
+            "FDD {:.4} Hz prom {:.1} dB s2 {:.1} dB",
+            m.frequency_hz, m.prominence_db, m.s2_db
+        );
     }
     for m in &e.modes {
         eprintln!(
@@ -86,10 +90,20 @@ fn fdd_and_efdd_find_the_five_modes_of_a_ten_minute_ambient_test() {
     for t in truth {
         eprintln!("true {:.4} Hz", t.natural_frequency_hz);
     }
-    assert_eq!(res.modes.len(), 5, "{:?}", res.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>());
+    assert_eq!(
+        res.modes.len(),
+        5,
+        "{:?}",
+        res.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+    );
     for (m, t) in res.modes.iter().zip(truth) {
         let err = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
-        assert!(err < 0.005, "FDD {} Hz vs {} Hz", m.frequency_hz, t.natural_frequency_hz);
+        assert!(
+            err < 0.005,
+            "FDD {} Hz vs {} Hz",
+            m.frequency_hz,
+            t.natural_frequency_hz
+        );
         let shape: Vec<f64> = m.shape.iter().map(|c| c.value).collect();
         let mac = mac(&shape, &t.shape).unwrap();
         assert!(mac > 0.99, "FDD MAC {mac} at {} Hz", t.natural_frequency_hz);
@@ -98,61 +112,66 @@ fn fdd_and_efdd_find_the_five_modes_of_a_ten_minute_ambient_test() {
     for (m, t) in e.modes.iter().zip(truth) {
         let zeta = t.zeta.unwrap();
         let err = (m.zeta - zeta).abs() / zeta;
-        assert!(err < 0.25, "EFDD zeta {} vs {zeta} at {} Hz", m.zeta, t.natural_frequency_hz);
+        assert!(
+            err < 0.25,
+            "EFDD zeta {} vs {zeta} at {} Hz",
+            m.zeta,
+            t.natural_frequency_hz
+        );
         let ferr = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
-        assert!(ferr < 0.005, "EFDD {} Hz vs {} Hz", m.frequency_hz, t.natural_frequency_hz);
+        assert!(
+            ferr < 0.005,
+            "EFDD {} Hz vs {} Hz",
+            m.frequency_hz,
+            t.natural_frequency_hz
+        );
     }
 }
 
 #[test]
-fn ssi_poles_at_the_true_order_match_the_model() {
+fn ssi_cov_with_stabilization_and_clustering_finds_the_five_modes() {
     let s = building(600.0, Vec::new(), 12);
-    let (x, _) = channels(&s);
-    let cfg = SsiConfig {
-        block_rows: 40,
-        orders: (10, 10),
-        ..SsiConfig::default()
-    };
+    let (x, names) = channels(&s);
+    let cfg = SsiConfig::default();
+    assert_eq!((cfg.block_rows, cfg.orders), (40, (2, 80)));
     let res = ssi_cov(&x, FS, &cfg).unwrap();
-    let sweep = ssi_cov(&x, FS, &SsiConfig { block_rows: 40, orders: (10, 60), ..SsiConfig::default() }).unwrap();
-    for t in &s.truth.modes {
-        let mut fs: Vec<(f64, f64)> = sweep
-            .orders
-            .iter()
-            .filter_map(|o| {
-                o.poles
-                    .iter()
-                    .filter(|p| (p.frequency_hz / t.natural_frequency_hz - 1.0).abs() < 0.01)
-                    .min_by(|a, b| (a.frequency_hz - t.natural_frequency_hz).abs().total_cmp(&(b.frequency_hz - t.natural_frequency_hz).abs()))
-                    .map(|p| (p.frequency_hz, p.zeta))
-            })
-            .collect();
-        fs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let med = fs[fs.len() / 2];
-        eprintln!("true {:.4} Hz: {} orders, median {:.4} Hz zeta {:.5}", t.natural_frequency_hz, fs.len(), med.0, med.1);
+    let sel = select::from_ssi(
+        &res,
+        &names,
+        &StabilizationConfig::default(),
+        &ClusterConfig::default(),
+    );
+    for m in &sel.modes.modes {
+        eprintln!(
+            "SSI {:.4} Hz zeta {:.5} mpc {:.4}",
+            m.frequency_hz,
+            m.zeta.unwrap(),
+            m.mpc
+        );
     }
-    let poles = &res.orders[0].poles;
-    for p in poles {
-        eprintln!("order 10: {:.4} Hz zeta {:.5}", p.frequency_hz, p.zeta);
+    for c in &sel.modes.candidates {
+        eprintln!("candidate {:.4} Hz: {}", c.frequency_hz, c.reason);
     }
-    for t in &s.truth.modes {
-        let p = poles
-            .iter()
-            .min_by(|a, b| {
-                (a.frequency_hz - t.natural_frequency_hz)
-                    .abs()
-                    .total_cmp(&(b.frequency_hz - t.natural_frequency_hz).abs())
-            })
-            .unwrap();
-        let ferr = (p.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
-        assert!(ferr < 0.002, "SSI {} Hz vs {}", p.frequency_hz, t.natural_frequency_hz);
-        let zerr = (p.zeta - ZETA).abs() / ZETA;
-        assert!(zerr < 0.15, "SSI zeta {} at {} Hz", p.zeta, p.frequency_hz);
-        let shape = modalkit::oma::real_shape(&p.shape);
+    assert_eq!(sel.modes.modes.len(), 5);
+    for (m, t) in sel.modes.modes.iter().zip(&s.truth.modes) {
+        let ferr = (m.frequency_hz - t.natural_frequency_hz).abs() / t.natural_frequency_hz;
+        assert!(
+            ferr < 0.002,
+            "SSI {} Hz vs {}",
+            m.frequency_hz,
+            t.natural_frequency_hz
+        );
+        let zerr = (m.zeta.unwrap() - ZETA).abs() / ZETA;
+        assert!(
+            zerr < 0.15,
+            "SSI zeta {:?} at {} Hz",
+            m.zeta,
+            m.frequency_hz
+        );
+        let shape: Vec<f64> = m.shape.iter().map(|c| c.value).collect();
         assert!(mac(&shape, &t.shape).unwrap() > 0.99);
     }
 }
-
 
 /// A rotating-machine line at 95 Hz, between the second (73 Hz) and third (115 Hz) modes.
 const TONE_HZ: f64 = 95.0;
@@ -177,12 +196,26 @@ fn a_harmonic_between_two_modes_is_flagged_not_reported_by_fdd_and_efdd() {
     let g = spectral_matrix(&x, FS, &welch()).unwrap();
     let res = fdd(&g, &names, &FddConfig::default()).unwrap();
     // The line is a clear peak of s1 ...
-    assert!(res.modes.iter().any(|m| (m.frequency_hz - TONE_HZ).abs() < 0.5));
+    assert!(
+        res.modes
+            .iter()
+            .any(|m| (m.frequency_hz - TONE_HZ).abs() < 0.5)
+    );
     let width = window_half_power_width_hz(&Window::periodic(WindowKind::Hann, 4096).unwrap(), FS);
     let e = efdd(&res, &g.settings, &EfddConfig::default()).unwrap();
     for m in &res.modes {
-        let hp = modalkit::damping::half_power_at(&res.singular.frequency_hz, &res.singular.values[0], m.index, modalkit::damping::SpectrumKind::Power);
-        eprintln!("FDD {:.3} Hz mpc {:.5} width {:?} window {width}", m.frequency_hz, m.mpc, hp.map(|h| h.bandwidth_hz));
+        let hp = modalkit::damping::half_power_at(
+            &res.singular.frequency_hz,
+            &res.singular.values[0],
+            m.index,
+            modalkit::damping::SpectrumKind::Power,
+        );
+        eprintln!(
+            "FDD {:.3} Hz mpc {:.5} width {:?} window {width}",
+            m.frequency_hz,
+            m.mpc,
+            hp.map(|h| h.bandwidth_hz)
+        );
     }
     for m in &e.modes {
         eprintln!("EFDD {:.3} Hz zeta {:.5}", m.frequency_hz, m.zeta);
@@ -193,7 +226,9 @@ fn a_harmonic_between_two_modes_is_flagged_not_reported_by_fdd_and_efdd() {
     ] {
         // ... but not a mode: a candidate flagged as a harmonic, with a warning.
         assert!(
-            out.modes.iter().all(|m| (m.frequency_hz - TONE_HZ).abs() > 1.0),
+            out.modes
+                .iter()
+                .all(|m| (m.frequency_hz - TONE_HZ).abs() > 1.0),
             "{label}: {:?}",
             out.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
         );
@@ -207,4 +242,41 @@ fn a_harmonic_between_two_modes_is_flagged_not_reported_by_fdd_and_efdd() {
         assert!(out.warnings.iter().any(|w| w.code == "oma-harmonic"));
         assert_eq!(out.modes.len(), 5, "{label}");
     }
+}
+
+#[test]
+fn a_harmonic_between_two_modes_is_flagged_not_reported_by_ssi() {
+    let s = with_tone(14);
+    let (x, names) = channels(&s);
+    let res = ssi_cov(&x, FS, &SsiConfig::default()).unwrap();
+    let sel = select::from_ssi(
+        &res,
+        &names,
+        &StabilizationConfig::default(),
+        &ClusterConfig::default(),
+    );
+    for m in &sel.modes.modes {
+        eprintln!(
+            "SSI {:.4} Hz zeta {:.5} mpc {:.4}",
+            m.frequency_hz,
+            m.zeta.unwrap(),
+            m.mpc
+        );
+    }
+    for c in &sel.modes.candidates {
+        eprintln!("candidate {:.4} Hz: {}", c.frequency_hz, c.reason);
+    }
+    assert!(
+        sel.modes
+            .modes
+            .iter()
+            .all(|m| (m.frequency_hz - TONE_HZ).abs() > 1.0)
+    );
+    assert!(
+        sel.modes
+            .candidates
+            .iter()
+            .any(|c| (c.frequency_hz - TONE_HZ).abs() < 0.1 && c.reason.starts_with("harmonic"))
+    );
+    assert_eq!(sel.modes.modes.len(), 5);
 }

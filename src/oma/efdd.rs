@@ -209,11 +209,12 @@ fn lag_weight(spectral: &SpectralSettings) -> Result<Vec<f64>, OmaError> {
         name: "window",
         reason,
     };
-    let kind: crate::prep::WindowKind = spectral.window.parse().map_err(
-        |e: crate::prep::WindowError| bad(e.to_string()),
-    )?;
-    let w = Window::new(kind, spectral.nperseg, spectral.symmetric)
-        .map_err(|e| bad(e.to_string()))?;
+    let kind: crate::prep::WindowKind = spectral
+        .window
+        .parse()
+        .map_err(|e: crate::prep::WindowError| bad(e.to_string()))?;
+    let w =
+        Window::new(kind, spectral.nperseg, spectral.symmetric).map_err(|e| bad(e.to_string()))?;
     let nfft = spectral.nfft;
     // The circular autocorrelation is the inverse FFT of |W|^2.
     let mut planner = RealFftPlanner::<f64>::new();
@@ -337,7 +338,11 @@ mod tests {
             })
             .collect();
         let fit = fit_correlation(&x, fs, fd, DEFAULT_FIT_RANGE).unwrap();
-        assert!((fit.zeta - zeta).abs() < 1e-4 * zeta * 100.0, "{}", fit.zeta);
+        assert!(
+            (fit.zeta - zeta).abs() < 1e-4 * zeta * 100.0,
+            "{}",
+            fit.zeta
+        );
         assert!((fit.damped_hz - fd).abs() < 1e-3);
         assert!(fit.crossings >= 4);
     }

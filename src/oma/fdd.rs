@@ -203,11 +203,7 @@ pub fn fdd(g: &SpectralMatrix, outputs: &[String], cfg: &FddConfig) -> Result<Fd
     if outputs.len() != g.channels {
         return Err(OmaError::BadSetting {
             name: "outputs",
-            reason: format!(
-                "{} names for {} channels",
-                outputs.len(),
-                g.channels
-            ),
+            reason: format!("{} names for {} channels", outputs.len(), g.channels),
         });
     }
     let singular = singular_spectra(g);
@@ -309,7 +305,9 @@ fn refine_peak(f: &[f64], s1: &[f64], k: usize) -> Option<f64> {
     let m = nalgebra::Matrix3::new(
         sums[0], sums[1], sums[2], sums[1], sums[2], sums[3], sums[2], sums[3], sums[4],
     );
-    let c = m.lu().solve(&nalgebra::Vector3::new(rhs[0], rhs[1], rhs[2]))?;
+    let c = m
+        .lu()
+        .solve(&nalgebra::Vector3::new(rhs[0], rhs[1], rhs[2]))?;
     if !(c[2] < 0.0) {
         return None;
     }

@@ -86,7 +86,10 @@ pub(crate) fn check_channels<S: AsRef<[f64]>>(
     let first = channels.first().ok_or(OmaError::NoChannels)?.as_ref().len();
     for (c, x) in channels.iter().enumerate() {
         let x = x.as_ref();
-        let name = names.get(c).cloned().unwrap_or_else(|| format!("{}", c + 1));
+        let name = names
+            .get(c)
+            .cloned()
+            .unwrap_or_else(|| format!("{}", c + 1));
         if x.len() != first {
             return Err(OmaError::LengthMismatch {
                 name,

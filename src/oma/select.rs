@@ -6,9 +6,13 @@ use serde::Serialize;
 use super::efdd::EfddResult;
 use super::fdd::FddResult;
 use super::harmonics::{peak_is_harmonic, pole_is_harmonic};
-use super::OmaMode;
+use super::ssi::SsiResult;
+use super::{OmaMode, shape_components};
 use crate::Warning;
 use crate::damping::{SpectrumKind, half_power_at};
+use crate::modal::{
+    ClusterConfig, Selection, Stabilization, StabilizationConfig, select_modes, stabilize,
+};
 
 /// A peak or pole that is not reported as a mode, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -161,4 +165,104 @@ pub fn from_efdd(fdd: &FddResult, efdd: &EfddResult, window_width_hz: f64) -> Om
         });
     }
     out.finish()
+}
+
+/// SSI after stabilization and automatic selection.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SsiSelection {
+    pub stabilization: Stabilization,
+    pub selection: Selection,
+    #[serde(flatten)]
+    pub modes: OmaModes,
+}
+
+/// Classifies the poles of every order (the stabilization shared with LSCF), clusters them
+/// into modes, and flags harmonic lines: a selected mode with damping below
+/// [`super::harmonics::HARMONIC_MAX_ZETA`] and a real shape, or a line of nearly undamped poles
+/// recurring over the orders (a steady sinusoid can come out with a slightly negative damping,
+/// which the stabilization drops as unstable without a word).
+pub fn from_ssi(
+    ssi: &SsiResult,
+    outputs: &[String],
+    stabilization: &StabilizationConfig,
+    cluster: &ClusterConfig,
+) -> SsiSelection {
+    let stab = stabilize(&ssi.orders, stabilization);
+    let selection = select_modes(&stab, cluster);
+    let mut out = OmaModes::default();
+    for r in &selection.rejected {
+        out.candidates.push(OmaCandidate {
+            frequency_hz: r.frequency_hz,
+            reason: format!("SSI: {}", r.reason),
+        });
+    }
+    for m in &selection.modes {
+        let shape = m.pole.vector.clone().unwrap_or_default();
+        let mpc = super::mpc(&shape);
+        if let Some(flag) = pole_is_harmonic(m.frequency_hz, m.zeta, mpc) {
+            out.candidates.push(OmaCandidate {
+                frequency_hz: flag.frequency_hz,
+                reason: flag.reason,
+            });
+            continue;
+        }
+        out.modes.push(OmaMode {
+            frequency_hz: m.frequency_hz,
+            zeta: Some(m.zeta),
+            shape: shape_components(&shape, outputs),
+            mpc,
+            method: "ssi".into(),
+        });
+    }
+    let needed = ((cluster.min_share * ssi.orders.len() as f64).ceil() as usize).max(1);
+    for line in undamped_lines(ssi, stabilization.band_hz, needed) {
+        let known = out.candidates.iter().any(|c| {
+            c.reason.starts_with("harmonic") && (c.frequency_hz / line - 1.0).abs() < 0.002
+        });
+        if !known {
+            out.candidates.push(OmaCandidate {
+                frequency_hz: line,
+                reason: format!(
+                    "harmonic: poles with |damping| below {:.1} % and a real shape at {line:.4} Hz \
+                     in at least {needed} orders: a steady line, not a mode",
+                    100.0 * super::harmonics::HARMONIC_MAX_ZETA
+                ),
+            });
+        }
+    }
+    SsiSelection {
+        stabilization: stab,
+        selection,
+        modes: out.finish(),
+    }
+}
+
+/// Frequencies where poles with |zeta| below the harmonic bound and a real shape recur in at
+/// least `needed` orders (grouped within 0.2 %).
+fn undamped_lines(ssi: &SsiResult, band: Option<(f64, f64)>, needed: usize) -> Vec<f64> {
+    let mut f: Vec<f64> = ssi
+        .orders
+        .iter()
+        .flat_map(|o| o.poles.iter())
+        .filter(|p| {
+            p.zeta.abs() < super::harmonics::HARMONIC_MAX_ZETA
+                && p.vector
+                    .as_ref()
+                    .is_some_and(|v| super::mpc(v) >= super::harmonics::HARMONIC_MIN_MPC)
+                && band.is_none_or(|(lo, hi)| p.frequency_hz >= lo && p.frequency_hz <= hi)
+        })
+        .map(|p| p.frequency_hz)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    let mut lines = Vec::new();
+    let mut start = 0;
+    for k in 1..=f.len() {
+        if k == f.len() || f[k] / f[k - 1] - 1.0 > 0.002 {
+            if k - start >= needed {
+                lines.push(f[start + (k - start) / 2]);
+            }
+            start = k;
+        }
+    }
+    lines
 }

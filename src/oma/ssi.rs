@@ -21,6 +21,7 @@ use realfft::RealFftPlanner;
 use serde::Serialize;
 
 use super::OmaError;
+use crate::modal::{OrderPoles, Pole};
 
 /// Default number of block rows i (the Hankel matrix is i l x i r). It must exceed half the
 /// highest order over the number of references; 40 suits records with a few channels and
@@ -58,30 +59,11 @@ impl Default for SsiConfig {
     }
 }
 
-/// One pole of one order: continuous eigenvalue and observed shape.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SsiPole {
-    /// lambda = fs ln(mu), rad/s.
-    #[serde(skip)]
-    pub lambda: Complex64,
-    pub frequency_hz: f64,
-    pub zeta: f64,
-    /// phi = C psi, one complex value per output.
-    #[serde(skip)]
-    pub shape: Vec<Complex64>,
-}
-
-/// The poles of one model order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SsiOrder {
-    pub order: usize,
-    pub poles: Vec<SsiPole>,
-}
-
 /// What SSI-cov identified.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SsiResult {
-    pub orders: Vec<SsiOrder>,
+    /// Poles per order; each pole's `vector` is its observed shape phi = C psi.
+    pub orders: Vec<OrderPoles>,
     /// Singular values of the Hankel matrix, descending (their drop suggests the order).
     pub hankel_singular_values: Vec<f64>,
     /// References actually used (0-based).
@@ -324,7 +306,7 @@ pub fn from_hankel(
         // A = S^-1/2 X S^1/2 in the coordinates O_n = U_n S^1/2; C = U_n[..l] S^1/2.
         let a = DMatrix::from_fn(n, n, |p, c| x[(p, c)] * sq[c] / sq[p]);
         let c = DMatrix::from_fn(l, n, |p, k| un[(p, k)] * sq[k]);
-        orders.push(SsiOrder {
+        orders.push(OrderPoles {
             order: n,
             poles: poles(&a, &c, fs),
         });
@@ -341,7 +323,7 @@ pub fn from_hankel(
 
 /// Poles and observed shapes of (A, C): eigenvalues by the complex Schur form T = Q^H A Q,
 /// eigenvectors by back-substitution in T.
-fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<SsiPole> {
+fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<Pole> {
     let n = a.nrows();
     let ac = a.map(|v| Complex64::new(v, 0.0));
     let Some(schur) = Schur::try_new(ac, f64::EPSILON, SCHUR_MAX_ITER) else {
@@ -380,14 +362,7 @@ fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<SsiPole> {
                     .sum::<Complex64>()
             })
             .collect();
-        let lambda = mu.ln() * fs;
-        let wn = lambda.norm();
-        out.push(SsiPole {
-            lambda,
-            frequency_hz: wn / (2.0 * std::f64::consts::PI),
-            zeta: -lambda.re / wn,
-            shape,
-        });
+        out.push(Pole::from_lambda(mu.ln() * fs, Some(shape)));
     }
     out.sort_by(|p, q| p.frequency_hz.total_cmp(&q.frequency_hz));
     out
@@ -451,7 +426,11 @@ mod tests {
         let p = &res.orders[0].poles;
         assert_eq!(p.len(), 2);
         for (pole, &(f, z)) in p.iter().zip(&modes) {
-            assert!((pole.frequency_hz - f).abs() < 1e-9 * f, "{}", pole.frequency_hz);
+            assert!(
+                (pole.frequency_hz - f).abs() < 1e-9 * f,
+                "{}",
+                pole.frequency_hz
+            );
             assert!((pole.zeta - z).abs() < 1e-9, "{}", pole.zeta);
         }
     }

@@ -243,7 +243,9 @@ mod tests {
         let x = &s.recording.channels[0].samples;
         // Exact steady-state amplitude |w^2 H_21(10 Hz)|.
         let w = 2.0 * PI * 10.0;
-        let h = sys.frf(w, 1, 0, crate::model::FrfForm::Accelerance).unwrap();
+        let h = sys
+            .frf(w, 1, 0, crate::model::FrfForm::Accelerance)
+            .unwrap();
         // 200 whole cycles: the rms of a sinusoid is its amplitude / sqrt(2).
         let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!((rms * 2f64.sqrt() - h.norm()).abs() < 1e-9 * h.norm());
