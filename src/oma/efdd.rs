@@ -144,7 +144,7 @@ pub fn efdd(
             .position(|&w| w < MIN_LAG_WEIGHT)
             .unwrap_or(weight.len());
         let r0 = r[0];
-        if !(r0 > 0.0) {
+        if r0.is_nan() || r0 <= 0.0 {
             out.rejected.push(EfddRejected {
                 frequency_hz: m.frequency_hz,
                 reason: "the bell holds no power".into(),
@@ -234,7 +234,7 @@ fn lag_weight(spectral: &SpectralSettings) -> Result<Vec<f64>, OmaError> {
         .process(&mut spectrum, &mut a)
         .map_err(|e| OmaError::Numerical(format!("inverse FFT failed: {e}")))?;
     let a0 = a[0];
-    if !(a0 > 0.0) {
+    if a0.is_nan() || a0 <= 0.0 {
         return Err(bad("the window is all zeros".into()));
     }
     Ok(a[..=nfft / 2].iter().map(|v| v / a0).collect())

@@ -122,8 +122,8 @@ pub fn singular_spectra(g: &SpectralMatrix) -> SingularSpectra {
     let lines = g.frequency_hz.len();
     let mut values = vec![vec![0.0; lines]; n];
     let mut first_vectors = Vec::with_capacity(lines);
-    for k in 0..lines {
-        let m = g.at(k);
+    for (k, block) in g.values.chunks_exact(n * n).enumerate().take(lines) {
+        let m = DMatrix::from_row_slice(n, n, block);
         // Hermitian: the eigen decomposition is the SVD (eigenvalues >= 0 up to rounding).
         let eig = SymmetricEigen::new(m);
         let mut order: Vec<usize> = (0..n).collect();
@@ -275,7 +275,7 @@ pub fn pick(
 /// maximum inside the lines used.
 fn refine_peak(f: &[f64], s1: &[f64], k: usize) -> Option<f64> {
     let peak = *s1.get(k)?;
-    if !(peak > 0.0) || k == 0 || k + 1 >= s1.len() {
+    if peak.is_nan() || peak <= 0.0 || k == 0 || k + 1 >= s1.len() {
         return None;
     }
     let above = |j: usize| s1[j] >= 0.5 * peak;
@@ -290,9 +290,9 @@ fn refine_peak(f: &[f64], s1: &[f64], k: usize) -> Option<f64> {
     // Normal equations of y = c0 + c1 x + c2 x^2 with x in lines from k.
     let mut sums = [0.0f64; 5];
     let mut rhs = [0.0f64; 3];
-    for j in a..=b {
+    for (j, v) in s1.iter().enumerate().take(b + 1).skip(a) {
         let x = j as f64 - k as f64;
-        let y = 10.0 * s1[j].max(f64::MIN_POSITIVE).log10();
+        let y = 10.0 * v.max(f64::MIN_POSITIVE).log10();
         let mut p = 1.0;
         for (e, sum) in sums.iter_mut().enumerate() {
             *sum += p;
@@ -308,7 +308,7 @@ fn refine_peak(f: &[f64], s1: &[f64], k: usize) -> Option<f64> {
     let c = m
         .lu()
         .solve(&nalgebra::Vector3::new(rhs[0], rhs[1], rhs[2]))?;
-    if !(c[2] < 0.0) {
+    if c[2].is_nan() || c[2] >= 0.0 {
         return None;
     }
     let vertex = -c[1] / (2.0 * c[2]);

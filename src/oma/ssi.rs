@@ -275,7 +275,7 @@ pub fn from_hankel(
     let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
     order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
     let s: Vec<f64> = order.iter().map(|&k| svd.singular_values[k]).collect();
-    if s.first().is_none_or(|&s0| !(s0 > 0.0)) {
+    if s.first().is_none_or(|&s0| s0.is_nan() || s0 <= 0.0) {
         return Err(OmaError::Numerical(
             "the correlations are all zero (constant channels?)".into(),
         ));
