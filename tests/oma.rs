@@ -280,3 +280,138 @@ fn a_harmonic_between_two_modes_is_flagged_not_reported_by_ssi() {
     );
     assert_eq!(sel.modes.modes.len(), 5);
 }
+
+mod common;
+
+fn oma_json(args: &[&str]) -> serde_json::Value {
+    let out = common::modalkit(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON document")
+}
+
+fn mode_freqs(doc: &serde_json::Value) -> Vec<f64> {
+    doc["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect()
+}
+
+fn golden() -> serde_json::Value {
+    let text =
+        std::fs::read_to_string(common::root().join("tests/golden/oma_pyoma2.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+const SYNTH: &str = "tests/data/synth/ambient_5dof_500hz.wav";
+const REAL: &str = "tests/data/real/pyuff_operational_4ch/operational_4ch.wav";
+
+#[test]
+fn oma_command_fdd_and_ssi_agree_on_the_synthesized_record_and_with_pyoma2() {
+    let fdd = oma_json(&[
+        "oma",
+        SYNTH,
+        "--method",
+        "fdd",
+        "--nperseg",
+        "2048",
+        "--json",
+    ]);
+    let ssi = oma_json(&["oma", SYNTH, "--method", "ssi", "--json"]);
+    assert_eq!(fdd["command"], "oma");
+    assert!(fdd["modes"][0]["zeta"].is_null());
+    assert!(ssi["modes"][0]["zeta"].as_f64().unwrap() > 0.0);
+    assert_eq!(ssi["settings"]["ssi"]["block_rows"], 40);
+    assert!(ssi["modes"][0]["shape"][0]["output"].is_string());
+    let (ff, fs) = (mode_freqs(&fdd), mode_freqs(&ssi));
+    let g = golden();
+    let truth: Vec<f64> = g["synthesized"]["true_frequency_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let near = |list: &[f64], f: f64| {
+        list.iter()
+            .copied()
+            .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()))
+    };
+    for &t in &truth {
+        let a = near(&ff, t).unwrap();
+        let b = near(&fs, t).unwrap();
+        // FDD and SSI agree with each other (and with the model) to 0.5 %.
+        assert!((a / b - 1.0).abs() < 0.005, "FDD {a} vs SSI {b}");
+        assert!((b / t - 1.0).abs() < 0.005, "SSI {b} vs true {t}");
+    }
+    // pyOMA2's FDD returns the nearest spectral line (no interpolation): agreement to 0.5 %
+    // or half of its line spacing, whichever is larger.
+    let df = 500.0 / 2048.0;
+    for v in g["synthesized"]["fdd"]["frequency_hz"].as_array().unwrap() {
+        let p = v.as_f64().unwrap();
+        let a = near(&ff, p).unwrap();
+        assert!(
+            (a - p).abs() <= (0.005 * p).max(0.5 * df + 1e-9),
+            "pyOMA2 FDD {p} vs {a}"
+        );
+    }
+    for v in g["synthesized"]["ssi"]["frequency_hz"].as_array().unwrap() {
+        let p = v.as_f64().unwrap();
+        let b = near(&fs, p).unwrap();
+        assert!((b / p - 1.0).abs() < 0.005, "pyOMA2 SSI {p} vs {b}");
+    }
+}
+
+#[test]
+fn oma_command_on_the_real_operational_record() {
+    let fdd = oma_json(&[
+        "oma",
+        REAL,
+        "--method",
+        "fdd",
+        "--nperseg",
+        "4096",
+        "--json",
+    ]);
+    let ssi = oma_json(&["oma", REAL, "--method", "ssi", "--json"]);
+    let g = golden();
+    // pyOMA2's SSI finds one line stable over its orders, near 182.3 Hz; modalkit's FDD has
+    // a mode there to 0.5 %, and its SSI a mode or a candidate there (see docs/oma.md).
+    let ff = mode_freqs(&fdd);
+    for v in g["real"]["ssi"]["frequency_hz"].as_array().unwrap() {
+        let p = v.as_f64().unwrap();
+        assert!(
+            ff.iter().any(|&a| (a / p - 1.0).abs() < 0.005),
+            "pyOMA2 SSI {p}, FDD {ff:?}"
+        );
+        let listed = ssi["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain(ssi["candidates"].as_array().unwrap())
+            .any(|m| (m["frequency_hz"].as_f64().unwrap() / p - 1.0).abs() < 0.005);
+        assert!(
+            listed,
+            "pyOMA2 SSI {p} not among modalkit SSI's modes or candidates"
+        );
+    }
+    // The 100 Hz harmonics are mains lines, not modes.
+    assert!(
+        ff.iter()
+            .all(|&f| (f - 100.0).abs() > 1.0 && (f - 300.0).abs() > 1.0)
+    );
+}
+
+#[test]
+fn oma_command_refuses_bad_settings_with_a_hint() {
+    let out = common::modalkit(&["oma", SYNTH, "--method", "ssi", "--block-rows", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("error:") && err.contains("hint:"), "{err}");
+    let out = common::modalkit(&["oma", SYNTH, "--orders", "80"]);
+    assert_eq!(out.status.code(), Some(2));
+}

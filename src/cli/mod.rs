@@ -14,6 +14,7 @@ mod frf;
 mod info;
 mod model;
 mod modes;
+mod oma;
 mod psd;
 mod report;
 mod spectrogram;
@@ -55,6 +56,8 @@ enum Command {
     Damping(damping::Args),
     /// Modal parameters (frequencies, damping, shapes) by peak picking on FRFs.
     Modes(modes::Args),
+    /// Operational modal analysis: modes from response-only records (FDD, EFDD, SSI-cov).
+    Oma(Box<oma::Args>),
     /// Analytic SDOF/MDOF natural frequencies, damping and mode shapes.
     #[command(subcommand)]
     Model(model::Command),
@@ -97,6 +100,7 @@ fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
     match &cli.command {
         Command::Info(a) => info::run(a, &ctx),
         Command::Psd(a) => psd::run(a, &ctx),
+        Command::Oma(a) => oma::run(a, &ctx),
         Command::Autocorr(a) => autocorr::run(a, &ctx),
         Command::Spectrogram(a) => spectrogram::run(a, &ctx),
         Command::Check(a) => check::run(a, &ctx),

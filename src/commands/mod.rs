@@ -46,6 +46,7 @@ mod envelope;
 mod error;
 pub mod info;
 pub mod input;
+pub mod oma;
 pub mod psd;
 pub mod spectrogram;
 pub mod welch;

@@ -1,0 +1,223 @@
+//! `modalkit oma`: output-only modal analysis (FDD, EFDD, SSI-cov).
+
+use std::path::PathBuf;
+
+use modalkit::commands::oma::{OmaMethod, OmaOutput, OmaRequest, run as run_oma};
+use modalkit::plot::stabilization::{Background, render_stabilization};
+use modalkit::plot::{Axis, Panel, Series, render};
+
+use super::common::{
+    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
+};
+use super::spectral_args::SpectralArgs;
+
+/// Operational modal analysis: modes from response-only records (ambient or operating
+/// vibration, no force channel).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Recording (CSV, WAV, ...): the response channels.
+    pub file: Vec<PathBuf>,
+    /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
+    /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
+    /// identification with stabilization and clustering (closely spaced modes).
+    #[arg(long, default_value = "efdd", value_parser = ["fdd", "efdd", "ssi"])]
+    pub method: String,
+    /// Channels: names or 1-based numbers, comma-separated, or `all`.
+    #[arg(long, value_name = "C[,C...]", default_value = "all")]
+    pub channels: String,
+    /// Band searched for modes, Hz.
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// Highest frequency of interest, Hz (the band's top when --band is not given).
+    #[arg(long, value_name = "HZ")]
+    pub fmax: Option<f64>,
+    /// SSI: block rows of the correlation Hankel matrix (default 40).
+    #[arg(long, value_name = "N")]
+    pub block_rows: Option<usize>,
+    /// SSI: model orders LO:HI (default 2:80, even orders).
+    #[arg(long, value_name = "LO:HI")]
+    pub orders: Option<String>,
+    /// SSI: reference channels (1-based among the selected channels, comma-separated; default
+    /// all).
+    #[arg(long, value_name = "N[,N...]")]
+    pub references: Option<String>,
+    #[command(flatten)]
+    pub spectral: SpectralArgs,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Print one JSON document on stdout instead of the summary table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a plot (SVG): the singular values with the modes (fdd, efdd) or the
+    /// stabilization diagram over s1 (ssi).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn pair<T: std::str::FromStr>(text: &str, flag: &str) -> anyhow::Result<(T, T)> {
+    let bad =
+        || anyhow::anyhow!("{flag} expects LO:HI, got '{text}'\nhint: for example {flag} 2:80");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    Ok((
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let file = match args.file.as_slice() {
+        [one] => one.clone(),
+        [] => anyhow::bail!("no recording given\nhint: modalkit oma FILE"),
+        _ => anyhow::bail!(
+            "oma analyses one recording at a time ({} given)\nhint: put the channels of one \
+             test into one file (modalkit convert), or run oma once per file",
+            args.file.len()
+        ),
+    };
+    let method = match args.method.as_str() {
+        "fdd" => OmaMethod::Fdd,
+        "ssi" => OmaMethod::Ssi,
+        _ => OmaMethod::Efdd,
+    };
+    let references = match &args.references {
+        None => None,
+        Some(text) => Some(
+            text.split(',')
+                .map(|t| {
+                    t.trim()
+                        .parse::<usize>()
+                        .ok()
+                        .filter(|&n| n >= 1)
+                        .map(|n| n - 1)
+                        .ok_or_else(|| {
+                            anyhow::anyhow!(
+                                "--references expects 1-based channel numbers, got '{t}'\nhint: \
+                                 for example --references 1,3"
+                            )
+                        })
+                })
+                .collect::<anyhow::Result<Vec<usize>>>()?,
+        ),
+    };
+    let req = OmaRequest {
+        path: file.clone(),
+        read: args.read.options()?,
+        channels: args.channels.clone(),
+        method,
+        band_hz: args
+            .band
+            .as_deref()
+            .map(|b| pair(b, "--band"))
+            .transpose()?,
+        fmax_hz: args.fmax,
+        welch: args.spectral.request(),
+        block_rows: args.block_rows,
+        orders: args
+            .orders
+            .as_deref()
+            .map(|o| pair(o, "--orders"))
+            .transpose()?,
+        references,
+        hash: args.json,
+    };
+    let out = run_oma(&req).map_err(command_error)?;
+    if let Some(plot) = &args.plot {
+        let svg = plot_svg(&out)?;
+        write_atomic(
+            plot,
+            args.force,
+            std::slice::from_ref(&file),
+            svg.as_bytes(),
+        )?;
+    }
+    if args.json {
+        print_json(&out.to_json().map_err(command_error)?)?;
+    } else {
+        print_summary(&out);
+        print_warnings(&out.warnings);
+    }
+    Ok(Outcome::Done)
+}
+
+fn plot_svg(o: &OmaOutput) -> anyhow::Result<String> {
+    let s = &o.singular;
+    let modes: Vec<f64> = o.modes.modes.iter().map(|m| m.frequency_hz).collect();
+    if let Some(stab) = &o.stabilization {
+        let bg = Background {
+            label: "s1",
+            frequency_hz: &s.frequency_hz,
+            values: &s.values[0],
+        };
+        return Ok(render_stabilization(stab, Some(bg), &modes, 1000, 600)?);
+    }
+    let mut panel = Panel::new(
+        format!(
+            "singular values of the spectral matrix ({} channels, nperseg {}, {} averages)",
+            o.names.len(),
+            o.settings.spectral.nperseg,
+            o.settings.spectral.averages
+        ),
+        Axis::linear("frequency [Hz]"),
+        Axis::log("singular value"),
+    );
+    for (k, sv) in s.values.iter().enumerate().take(3) {
+        let (f, v): (Vec<f64>, Vec<f64>) = s
+            .frequency_hz
+            .iter()
+            .zip(sv)
+            .filter(|(_, v)| **v > 0.0 && v.is_finite())
+            .map(|(f, v)| (*f, *v))
+            .unzip();
+        panel = panel.with(Series::line(format!("s{}", k + 1), f, v));
+    }
+    let (mf, mv): (Vec<f64>, Vec<f64>) = o
+        .modes
+        .modes
+        .iter()
+        .filter_map(|m| {
+            let k = s.frequency_hz.iter().position(|&f| f >= m.frequency_hz)?;
+            Some((m.frequency_hz, s.values[0][k]))
+        })
+        .unzip();
+    panel = panel.with(Series::points("modes", mf, mv));
+    Ok(render(&[panel], 1000, 500)?)
+}
+
+fn print_summary(o: &OmaOutput) {
+    println!(
+        "{} on {} channel(s), {} samples at {} Hz ({:.1} s)",
+        o.settings.method.name(),
+        o.names.len(),
+        o.samples,
+        o.sample_rate_hz,
+        o.samples as f64 / o.sample_rate_hz
+    );
+    println!(
+        "{:>4}  {:>12}  {:>9}  {:>6}  shape",
+        "mode", "f [Hz]", "zeta [%]", "MPC"
+    );
+    for (i, m) in o.modes.modes.iter().enumerate() {
+        let zeta = m
+            .zeta
+            .map_or("-".to_string(), |z| format!("{:.3}", 100.0 * z));
+        let shape: Vec<String> = m
+            .shape
+            .iter()
+            .map(|c| format!("{}={:+.3}", c.output, c.value))
+            .collect();
+        println!(
+            "{:>4}  {:>12.4}  {:>9}  {:>6.3}  {}",
+            i + 1,
+            m.frequency_hz,
+            zeta,
+            m.mpc,
+            shape.join(" ")
+        );
+    }
+    for c in &o.modes.candidates {
+        println!("  not a mode: {:.4} Hz: {}", c.frequency_hz, c.reason);
+    }
+}
