@@ -30,6 +30,7 @@ pub mod io;
 pub mod limits;
 pub mod modal;
 pub mod model;
+pub mod oma;
 pub mod output;
 pub mod plot;
 pub mod prep;

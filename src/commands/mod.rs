@@ -47,6 +47,7 @@ mod error;
 pub mod info;
 pub mod input;
 pub mod model;
+pub mod oma;
 pub mod psd;
 pub mod spectrogram;
 pub mod welch;
