@@ -43,6 +43,9 @@
 //! ```
 
 pub mod cluster;
+pub mod fit;
+pub mod lscf;
+pub mod lsfd;
 pub mod params;
 pub mod peaks;
 pub mod pole;

@@ -1,0 +1,203 @@
+//! Multi-mode curve fitting, the whole chain: LSCF poles over a range of orders,
+//! stabilization, automatic (or manual) pole selection, LSFD residues, shapes, MPC, MPD,
+//! MAC and the fit error per FRF.
+
+use num_complex::Complex64;
+use serde::Serialize;
+
+use super::cluster::{ClusterConfig, RejectedCluster, select_modes};
+use super::lscf::{FrfRows, LscfConfig, lscf};
+use super::lsfd::{lsfd, shape_fit};
+use super::stabilization::{Stabilization, StabilizationConfig, stabilize};
+use super::{FrfForm, ModalError, ShapeComponent, mac};
+
+/// Default lowest and highest model order.
+pub const DEFAULT_ORDERS: (usize, usize) = (2, 60);
+
+/// Settings of [`fit_modes`]. `Default` gives the documented defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitConfig {
+    /// Band fitted, Hz (`None`: every line above 0 Hz).
+    pub band_hz: Option<(f64, f64)>,
+    /// Model orders, lowest and highest, and the step.
+    pub orders: (usize, usize),
+    pub order_step: usize,
+    pub stabilization: StabilizationConfig,
+    pub cluster: ClusterConfig,
+    /// Manual selection: for each frequency, the stable pole nearest to it (at the highest
+    /// order where it is stable) replaces the automatic choice.
+    pub select_hz: Option<Vec<f64>>,
+    /// FRF row (output, reference) measured at one DOF in one direction, for modal scaling.
+    pub driving_point: Option<(usize, usize)>,
+}
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        FitConfig {
+            band_hz: None,
+            orders: DEFAULT_ORDERS,
+            order_step: 2,
+            stabilization: StabilizationConfig::default(),
+            cluster: ClusterConfig::default(),
+            select_hz: None,
+            driving_point: None,
+        }
+    }
+}
+
+/// One fitted mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FittedMode {
+    pub frequency_hz: f64,
+    pub zeta: f64,
+    pub frequency_spread_hz: f64,
+    pub zeta_spread: f64,
+    /// Poles in the cluster (0 for a manual selection).
+    pub cluster_size: usize,
+    /// Real normal-mode shape, max |value| = 1.
+    pub shape: Vec<ShapeComponent>,
+    /// Complex shape (same scaling), one entry per output.
+    #[serde(skip)]
+    pub complex_shape: Vec<Complex64>,
+    pub mpc: f64,
+    pub mpd_deg: f64,
+    pub modal_mass: Option<f64>,
+    /// Continuous-time pole, rad/s.
+    #[serde(skip)]
+    pub lambda: Complex64,
+}
+
+/// Everything the fit found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitResult {
+    pub modes: Vec<FittedMode>,
+    /// Clusters not taken as modes.
+    pub rejected: Vec<RejectedCluster>,
+    /// Auto-MAC of the real shapes.
+    pub mac: Vec<Vec<f64>>,
+    /// Fit error per FRF row, percent.
+    pub fit_error_percent: Vec<f64>,
+    #[serde(skip)]
+    pub stabilization: Stabilization,
+    /// The synthesized FRFs on `synthesis_lines`, one per row.
+    #[serde(skip)]
+    pub synthesized: Vec<Vec<Complex64>>,
+    #[serde(skip)]
+    pub synthesis_lines: Vec<usize>,
+    pub settings: FitConfig,
+}
+
+/// Runs the chain on the FRF rows (`form` is the rows' form, used by LSFD).
+pub fn fit_modes(
+    frf: &FrfRows<'_>,
+    form: FrfForm,
+    outputs: &[String],
+    config: &FitConfig,
+) -> Result<FitResult, ModalError> {
+    let (lo, hi) = config.orders;
+    if lo == 0 || hi < lo || config.order_step == 0 {
+        return Err(ModalError::BadSetting {
+            name: "orders",
+            reason: format!("need 1 <= LO <= HI and a step >= 1, got {lo}:{hi}"),
+        });
+    }
+    let orders: Vec<usize> = (lo..=hi).step_by(config.order_step).collect();
+    let band = config.band_hz.or(Some((f64::MIN_POSITIVE, f64::INFINITY)));
+    let poles = lscf(
+        frf,
+        &LscfConfig {
+            band_hz: band,
+            orders,
+        },
+    )?;
+    let mut stab_config = config.stabilization.clone();
+    if stab_config.band_hz.is_none() {
+        stab_config.band_hz = Some(poles.band_hz);
+    }
+    let stabilization = stabilize(&poles.orders, &stab_config);
+    let selection = select_modes(&stabilization, &config.cluster);
+    let mut chosen: Vec<(f64, f64, f64, f64, usize, Complex64)> = selection
+        .modes
+        .iter()
+        .map(|m| {
+            (
+                m.frequency_hz,
+                m.zeta,
+                m.frequency_spread_hz,
+                m.zeta_spread,
+                m.cluster_size,
+                m.pole.lambda,
+            )
+        })
+        .collect();
+    if let Some(targets) = &config.select_hz {
+        chosen = targets
+            .iter()
+            .filter_map(|&t| {
+                stabilization
+                    .poles
+                    .iter()
+                    .filter(|p| p.stability >= config.cluster.min_stability)
+                    .min_by(|a, b| {
+                        (a.pole.frequency_hz - t)
+                            .abs()
+                            .total_cmp(&(b.pole.frequency_hz - t).abs())
+                            .then(b.order.cmp(&a.order))
+                    })
+                    .map(|p| (p.pole.frequency_hz, p.pole.zeta, 0.0, 0.0, 0, p.pole.lambda))
+            })
+            .collect();
+    }
+    let lambdas: Vec<Complex64> = chosen.iter().map(|c| c.5).collect();
+    let fit = lsfd(frf, form, &lambdas, Some(poles.band_hz))?;
+    let modes: Vec<FittedMode> = chosen
+        .iter()
+        .enumerate()
+        .map(|(r, c)| {
+            let s = shape_fit(&fit.residues[r], frf.references, c.5, config.driving_point);
+            FittedMode {
+                frequency_hz: c.0,
+                zeta: c.1,
+                frequency_spread_hz: c.2,
+                zeta_spread: c.3,
+                cluster_size: c.4,
+                shape: outputs
+                    .iter()
+                    .zip(&s.real)
+                    .map(|(o, v)| ShapeComponent {
+                        output: o.clone(),
+                        value: *v,
+                    })
+                    .collect(),
+                complex_shape: s.complex,
+                mpc: s.mpc,
+                mpd_deg: s.mpd_deg,
+                modal_mass: s.modal_mass,
+                lambda: c.5,
+            }
+        })
+        .collect();
+    let mac_matrix = modes
+        .iter()
+        .map(|a| {
+            modes
+                .iter()
+                .map(|b| {
+                    let va: Vec<f64> = a.shape.iter().map(|c| c.value).collect();
+                    let vb: Vec<f64> = b.shape.iter().map(|c| c.value).collect();
+                    mac(&va, &vb).unwrap_or(f64::NAN)
+                })
+                .collect()
+        })
+        .collect();
+    Ok(FitResult {
+        modes,
+        rejected: selection.rejected,
+        mac: mac_matrix,
+        fit_error_percent: fit.fit_error_percent,
+        stabilization,
+        synthesized: fit.synthesized,
+        synthesis_lines: fit.lines,
+        settings: config.clone(),
+    })
+}
