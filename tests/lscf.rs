@@ -204,3 +204,240 @@ fn half_percent_noise() {
     let res = fit(&set, (10.0, 240.0));
     check(&set, &res, 0.10);
 }
+
+/// sdypy-EMA 0.31.0's LSCF poles and LSFD residues on the same FRFs
+/// (tests/golden/generate_lscf.py).
+#[test]
+fn poles_and_residues_agree_with_sdypy_ema() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/lscf_sdypy.json"),
+    )
+    .unwrap();
+    let golden: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let nums = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let orders: Vec<usize> = nums(&golden["orders"])
+        .iter()
+        .map(|&o| o as usize)
+        .collect();
+    for case in golden["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
+        let f = nums(&case["frequency_hz"]);
+        let rows: Vec<Vec<Complex64>> = case["frf_re"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(case["frf_im"].as_array().unwrap())
+            .map(|(re, im)| {
+                nums(re)
+                    .into_iter()
+                    .zip(nums(im))
+                    .map(|(a, b)| Complex64::new(a, b))
+                    .collect()
+            })
+            .collect();
+        let band = nums(&case["band_hz"]);
+        let frf = FrfRows {
+            frequency_hz: &f,
+            rows: &rows,
+            references: 1,
+            weights: None,
+        };
+        let res = modalkit::modal::lscf::lscf(
+            &frf,
+            &modalkit::modal::lscf::LscfConfig {
+                band_hz: Some((band[0], band[1])),
+                orders: orders.clone(),
+            },
+        )
+        .unwrap();
+        let dt = case["sampling_time_s"].as_f64().unwrap();
+        assert!((res.sampling_time_s / dt - 1.0).abs() < 1e-12);
+        let truth_f = nums(&case["truth"]["frequency_hz"]);
+        let truth_z = nums(&case["truth"]["zeta"]);
+        // Compared strictly: every pole of the low orders (6, 10: at most the true model order
+        // plus a little), and at every order the poles of the true modes. Above the true order
+        // the noise-free normal matrix is rank deficient and the extra (computational) poles
+        // are set by round-off, different in any two implementations: only counted.
+        let (mut worst_f, mut worst_z, mut compared, mut extra) = (0.0_f64, 0.0_f64, 0, 0);
+        let mut narrow_checked = 0;
+        for set in &res.orders {
+            let g = &case["poles"][set.order.to_string()];
+            for (re, im) in nums(&g["re"]).into_iter().zip(nums(&g["im"])) {
+                let p = modalkit::modal::Pole::from_lambda(Complex64::new(re, im), None);
+                if im <= 0.0 || p.zeta <= 0.0 || p.zeta > 0.2 {
+                    continue;
+                }
+                if p.frequency_hz < band[0] || p.frequency_hz > band[1] {
+                    continue;
+                }
+                let physical = truth_f.iter().zip(&truth_z).any(|(f, z)| {
+                    (p.frequency_hz / f - 1.0).abs() < 0.01 && (p.zeta / z - 1.0).abs() < 0.5
+                });
+                if set.order > 10 && !physical {
+                    extra += 1;
+                    continue;
+                }
+                // On the narrow bands (close_pair 80..150 Hz, damped_between 50..160 Hz) the
+                // basis Gram matrix R is ill-conditioned beyond order ~6, and sdypy inverts it
+                // explicitly (np.linalg.inv) where modalkit factors it (Cholesky): there the
+                // poles agree at order 6 only, and from order 20 (where both models are
+                // converged) modalkit's must be at least as close to the true poles as sdypy's
+                // or within 1e-5 of them (the note gives the figures).
+                let narrow = band[0] > 0.2 * band[1];
+                if narrow && set.order > 6 {
+                    if physical && set.order >= 20 {
+                        let q = set
+                            .poles
+                            .iter()
+                            .min_by(|a, b| {
+                                (a.lambda - p.lambda)
+                                    .norm()
+                                    .total_cmp(&(b.lambda - p.lambda).norm())
+                            })
+                            .unwrap();
+                        let err = |x: f64| {
+                            truth_f
+                                .iter()
+                                .map(|f| (x / f - 1.0).abs())
+                                .fold(f64::INFINITY, f64::min)
+                        };
+                        assert!(
+                            err(q.frequency_hz) <= err(p.frequency_hz).max(1e-5),
+                            "{name} order {}: modalkit {} Hz, sdypy {} Hz",
+                            set.order,
+                            q.frequency_hz,
+                            p.frequency_hz
+                        );
+                        narrow_checked += 1;
+                    }
+                    continue;
+                }
+                let q = set
+                    .poles
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.lambda - p.lambda)
+                            .norm()
+                            .total_cmp(&(b.lambda - p.lambda).norm())
+                    })
+                    .unwrap();
+                if std::env::var("LSCF_DEBUG").is_ok() {
+                    eprintln!(
+                        "{name} order {}: sdypy {:.6} {:.6} ours {:.6} {:.6}",
+                        set.order, p.frequency_hz, p.zeta, q.frequency_hz, q.zeta
+                    );
+                }
+                worst_f = worst_f.max((q.frequency_hz / p.frequency_hz - 1.0).abs());
+                worst_z = worst_z.max((q.zeta / p.zeta - 1.0).abs());
+                compared += 1;
+            }
+        }
+        eprintln!(
+            "{name}: {compared} poles compared, worst rel f {worst_f:.1e}, worst rel zeta \
+             {worst_z:.1e}; {narrow_checked} checked against the truth; {extra} computational \
+             poles above order 10 not compared"
+        );
+        assert!(compared + narrow_checked >= 6);
+        assert!(
+            worst_f < 1e-6,
+            "{name}: frequency differs by {worst_f:e} (relative)"
+        );
+        assert!(
+            worst_z < 1e-4,
+            "{name}: damping differs by {worst_z:e} (relative)"
+        );
+        // LSFD residues for sdypy's chosen poles.
+        let l = &case["lsfd"];
+        let lambdas: Vec<Complex64> = nums(&l["poles_re"])
+            .into_iter()
+            .zip(nums(&l["poles_im"]))
+            .map(|(a, b)| Complex64::new(a, b))
+            .collect();
+        let fit = modalkit::modal::lsfd::lsfd(&frf, FrfForm::Accelerance, &lambdas, None).unwrap();
+        let (mut worst_r, mut scale) = (0.0_f64, 0.0_f64);
+        for (row, (re, im)) in l["residue_re"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(l["residue_im"].as_array().unwrap())
+            .enumerate()
+        {
+            for (r, (a, b)) in nums(re).into_iter().zip(nums(im)).enumerate() {
+                let theirs = Complex64::new(a, b);
+                scale = scale.max(theirs.norm());
+                worst_r = worst_r.max((fit.residues[r][row] - theirs).norm());
+            }
+        }
+        eprintln!(
+            "{name}: worst residue difference {:.1e} of the largest",
+            worst_r / scale
+        );
+        assert!(
+            worst_r < 1e-6 * scale,
+            "{name}: residues differ by {worst_r:e}"
+        );
+    }
+}
+
+mod common;
+
+/// The real analyser impact record (vibration_toolbox case1, one hammer, one response): the
+/// LSCF fit over 20..600 Hz finds the published 212.09 Hz mode (circle fit of the analyser FRF,
+/// 212.0925 Hz) within 0.1 Hz, every mode it reports is a cluster stable over at least 40 % of
+/// the orders, and the stabilization diagram is written.
+#[test]
+fn real_vtb_case1_lscf_finds_212_hz() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("stab.svg");
+    let file = common::vtb("case1_time.csv");
+    let out = common::modalkit(&[
+        "modes",
+        file.to_str().unwrap(),
+        "--input",
+        "chan1",
+        "--output",
+        "chan2",
+        "--method",
+        "lscf",
+        "--band",
+        "20:600",
+        "--orders",
+        "2:60",
+        "--stabilization",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let modes = doc["modes"].as_array().unwrap();
+    let freqs: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    eprintln!("case1 LSCF modes {freqs:?}");
+    assert!(
+        freqs.iter().any(|f| (f - 212.0925).abs() < 0.1),
+        "no mode within 0.1 Hz of 212.09 Hz: {freqs:?}"
+    );
+    let orders = doc["stabilization"]["orders"].as_array().unwrap().len();
+    for m in modes {
+        assert!(m["cluster_size"].as_u64().unwrap() as f64 >= 0.4 * orders as f64);
+        assert!(m["zeta"].as_f64().unwrap() > 0.0 && m["zeta"].as_f64().unwrap() < 0.05);
+        for key in ["mpc", "mpd", "shape", "frequency_spread_hz", "zeta_spread"] {
+            assert!(!m[key].is_null(), "{key} missing");
+        }
+    }
+    assert!(doc["candidates"].is_array());
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("Stabilization diagram") && text.contains("model order"));
+}

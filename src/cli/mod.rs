@@ -36,6 +36,7 @@ mod frf;
 mod info;
 mod model;
 mod modes;
+mod modes_lscf;
 mod oma;
 mod psd;
 mod report;

@@ -92,19 +92,47 @@ pub struct Options {
     /// Impact window for recordings: `none`, `force-exponential` (damping corrected) or `hann`.
     #[arg(long, value_parser = ["none", "force-exponential", "hann"], default_value = "none")]
     pub window: String,
+    /// `peak` (peak picking, the textbook's method) or `lscf` (multi-mode fit over model
+    /// orders with a stabilization diagram and automatic pole selection).
+    #[arg(long, value_parser = ["peak", "lscf"], default_value = "peak")]
+    pub method: String,
+    /// LSCF: lowest and highest model order (every second order is analysed).
+    #[arg(long, value_name = "LO:HI")]
+    pub orders: Option<String>,
+    /// LSCF: band fitted, Hz (default: --fmin/--fmax, else every line above 0 Hz).
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// LSCF: write the stabilization diagram as SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub stabilization: Option<PathBuf>,
+    /// LSCF: choose the stable poles nearest these frequencies instead of the automatic choice.
+    #[arg(long, value_name = "HZ[,HZ]", value_delimiter = ',')]
+    pub select: Option<Vec<f64>>,
+    /// LSCF: list every pole of every order in the JSON (`poles`).
+    #[arg(long)]
+    pub poles: bool,
+    /// LSCF stabilization: relative frequency tolerance between orders.
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_FREQ_TOL)]
+    pub freq_tol: f64,
+    /// LSCF stabilization: relative damping tolerance between orders.
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_ZETA_TOL)]
+    pub zeta_tol: f64,
+    /// LSCF stabilization: tolerance on 1 - MAC of the participation vectors.
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
+    pub mac_tol: f64,
 }
 
 /// The FRFs peak picking runs on, and where they came from.
-struct Loaded {
-    frequency_hz: Vec<f64>,
-    outputs: Vec<OutputFrf>,
+pub(super) struct Loaded {
+    pub(super) frequency_hz: Vec<f64>,
+    pub(super) outputs: Vec<OutputFrf>,
     /// `recordings` or `frf-csv`.
-    kind: &'static str,
-    averages: usize,
+    pub(super) kind: &'static str,
+    pub(super) averages: usize,
     estimator: Estimator,
     exponential_tau_s: Option<f64>,
-    frf_settings: Value,
-    warnings: Vec<Warning>,
+    pub(super) frf_settings: Value,
+    pub(super) warnings: Vec<Warning>,
     /// Mains lines found in the responses' own spectra (recordings only).
     spectrum_mains: Vec<modal::MainsLine>,
     /// The band the accepted hits excited (the lowest of their -10 dB force bandwidths), Hz.
@@ -440,6 +468,9 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             .hint("give either recordings or FRF CSVs, not both");
         }
     };
+    if args.opts.method == "lscf" {
+        return super::modes_lscf::run(args, _ctx, loaded);
+    }
     let config = PickConfig {
         fmin_hz: args.opts.fmin,
         fmax_hz: args.opts.fmax,

@@ -201,3 +201,57 @@ pub fn fit_modes(
         settings: config.clone(),
     })
 }
+
+/// [`fit_modes`] on peak-picking's inputs: one reference, the outputs' FRFs converted to the
+/// first output's form, weighted by coherence where it carries information.
+///
+/// ```
+/// use modalkit::modal::fit::{fit_outputs, FitConfig};
+/// use modalkit::modal::{FrfForm, OutputFrf};
+/// use num_complex::Complex64;
+/// let f: Vec<f64> = (0..=800).map(|k| k as f64 * 0.05).collect();
+/// let h = |fk: f64, fn_hz: f64, z: f64| {
+///     let (w, wn) = (2.0 * std::f64::consts::PI * fk, 2.0 * std::f64::consts::PI * fn_hz);
+///     Complex64::new(1.0, 0.0) / Complex64::new(wn * wn - w * w, 2.0 * z * wn * w)
+/// };
+/// let x1: Vec<Complex64> = f.iter().map(|&fk| h(fk, 10.0, 0.02) + h(fk, 25.0, 0.01)).collect();
+/// let x2: Vec<Complex64> = f.iter().map(|&fk| h(fk, 10.0, 0.02) - h(fk, 25.0, 0.01)).collect();
+/// let outs = [OutputFrf::new("x1", FrfForm::Receptance, x1), OutputFrf::new("x2", FrfForm::Receptance, x2)];
+/// let cfg = FitConfig { band_hz: Some((2.0, 38.0)), orders: (2, 30), ..Default::default() };
+/// let res = fit_outputs(&f, &outs, &cfg).unwrap();
+/// assert_eq!(res.modes.len(), 2);
+/// assert!((res.modes[1].frequency_hz - 25.0).abs() < 1e-3);
+/// ```
+pub fn fit_outputs(
+    frequency_hz: &[f64],
+    outputs: &[super::OutputFrf],
+    config: &FitConfig,
+) -> Result<FitResult, ModalError> {
+    let first = outputs.first().ok_or(ModalError::NoOutputs)?;
+    let form = first.form;
+    let rows: Vec<Vec<Complex64>> = outputs
+        .iter()
+        .map(|o| super::in_form(&o.values, frequency_hz, o.form, form))
+        .collect();
+    let weights: Option<Vec<Vec<f64>>> = outputs.iter().all(|o| o.coherence.is_some()).then(|| {
+        outputs
+            .iter()
+            .map(|o| {
+                o.coherence
+                    .as_ref()
+                    .expect("checked")
+                    .iter()
+                    .map(|g| g.clamp(0.0, 1.0))
+                    .collect()
+            })
+            .collect()
+    });
+    let names: Vec<String> = outputs.iter().map(|o| o.name.clone()).collect();
+    let frf = FrfRows {
+        frequency_hz,
+        rows: &rows,
+        references: 1,
+        weights: weights.as_deref(),
+    };
+    fit_modes(&frf, form, &names, config)
+}

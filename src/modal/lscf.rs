@@ -59,6 +59,9 @@ pub struct LscfResult {
     pub lines: usize,
     /// Band actually used (first and last line), Hz.
     pub band_hz: (f64, f64),
+    /// Relative ridge added to the basis Gram matrix R where it was numerically singular
+    /// (0: none).
+    pub basis_regularization: f64,
 }
 
 /// Runs LSCF on `frf` at every order of `config.orders`.
@@ -163,6 +166,7 @@ pub fn lscf(frf: &FrfRows<'_>, config: &LscfConfig) -> Result<LscfResult, ModalE
     let mut t_seq = vec![0.0; l * l * width];
     let mut r_common: Option<Vec<f64>> = None;
     let mut x_mats: Vec<DMatrix<f64>> = Vec::with_capacity(n_out);
+    let mut regularization: f64 = 0.0;
     let mut zpow = vec![Complex64::new(0.0, 0.0); n1];
     // Line multiplicity in the two-sided sum: 0 Hz and the top line are their own mirrors.
     let multiplicity = |k: usize| {
@@ -214,7 +218,21 @@ pub fn lscf(frf: &FrfRows<'_>, config: &LscfConfig) -> Result<LscfResult, ModalE
         }
         let r = r_common.as_ref().unwrap_or(&r_seq);
         let r_mat = DMatrix::from_fn(n1, n1, |p, q| r[p.abs_diff(q)]);
-        let chol = r_mat.cholesky().ok_or_else(|| {
+        // On a narrow band (far from 0 Hz) the z powers are nearly dependent at high orders and
+        // R is numerically singular: a ridge of relative size 1e-14, 1e-13, .. makes it
+        // factorable without moving the well-determined poles.
+        let mut chol = r_mat.clone().cholesky();
+        let mut ridge = 1e-14;
+        while chol.is_none() && ridge < 1e-6 {
+            let mut reg = r_mat.clone();
+            for d in 0..n1 {
+                reg[(d, d)] += ridge * r[0];
+            }
+            chol = reg.cholesky();
+            regularization = regularization.max(ridge);
+            ridge *= 10.0;
+        }
+        let chol = chol.ok_or_else(|| {
             ModalError::BadGrid(format!(
                 "the {}-line band cannot support order {n} (singular basis)",
                 lines.len()
@@ -257,6 +275,7 @@ pub fn lscf(frf: &FrfRows<'_>, config: &LscfConfig) -> Result<LscfResult, ModalE
         sampling_time_s: dt,
         lines: lines.len(),
         band_hz: (f_first, f_top),
+        basis_regularization: regularization,
     })
 }
 
