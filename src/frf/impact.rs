@@ -389,6 +389,25 @@ impl Group {
     }
 }
 
+/// A frame too short for an FRF worth the name is refused, with the reason (a 2-line FRF of
+/// 12.8 kHz lines says nothing and must not pass silently).
+fn check_frame(frame_len: usize, fs: f64) -> Result<(), FrfError> {
+    let lines = frame_len / 2 + 1;
+    let seconds = frame_len as f64 / fs;
+    if lines < segment::MIN_FRAME_LINES || seconds < segment::MIN_FRAME_S {
+        return Err(FrfError::BadSetting(format!(
+            "the frame of {frame_len} samples ({:.2} ms) gives {lines} frequency lines of {:.1} Hz; \
+             an impact FRF needs at least {} lines and {} ms: give a longer --frame, or (with \
+             an automatic frame) leave more time between the hits",
+            1e3 * seconds,
+            fs / frame_len.max(1) as f64,
+            segment::MIN_FRAME_LINES,
+            1e3 * segment::MIN_FRAME_S
+        )));
+    }
+    Ok(())
+}
+
 /// The impact path shared by continuous records and one-hit-per-file tests.
 pub(super) fn impact(
     candidates: Vec<Candidate<'_>>,
@@ -398,11 +417,7 @@ pub(super) fn impact(
     cfg: &FrfConfig,
 ) -> Result<FrfResult, FrfError> {
     let first = candidates.first().ok_or(FrfError::NoInput)?;
-    if frame_len < 2 {
-        return Err(FrfError::BadSetting(format!(
-            "the frame must hold at least 2 samples, got {frame_len}"
-        )));
-    }
+    check_frame(frame_len, fs)?;
     let n_out = first.outputs.len();
     // Bounded by the record (frames past its end are zero-padded) and by the memory budget,
     // before the FFT plan and the per-hit buffers are allocated.

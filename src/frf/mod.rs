@@ -321,11 +321,15 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         .iter()
         .map(|x| segment::response_noise_rms(x, first_hit))
         .collect();
+    let frame_len = cfg
+        .frame_s
+        .map(|s| seconds_to_samples(s, fs, "--frame"))
+        .transpose()?;
+    if let Some(len) = frame_len.filter(|len| *len > rec.len()) {
+        return Err(frame_longer_than_record(len, rec.len(), fs, &source_name(rec)));
+    }
     let framing = Framing {
-        frame_len: cfg
-            .frame_s
-            .map(|s| seconds_to_samples(s, fs, "--frame"))
-            .transpose()?,
+        frame_len,
         pretrigger: cfg
             .pretrigger_s
             .map(|s| seconds_to_samples(s, fs, "--pretrigger"))
@@ -356,7 +360,16 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
     let fs = first.sample_rate_hz;
     let mut candidates = Vec::new();
     let mut searches = Vec::new();
-    for rec in recs {
+    for (k, rec) in recs.iter().enumerate() {
+        if let Some(j) = recs[..k].iter().position(|r| same_recording(r, rec)) {
+            return Err(FrfError::BadSetting(format!(
+                "files {} and {} ({}) are the same recording (same samples): each file must \
+                 hold a hit of its own; a continuous record with several hits is given alone",
+                j + 1,
+                k + 1,
+                source_name(rec)
+            )));
+        }
         if rec.sample_rate_hz != fs {
             return Err(FrfError::SampleRateMismatch {
                 source_name: source_name(rec),
@@ -401,11 +414,45 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
         let input = rec.channel_index(&cfg.input)?;
         return Err(no_impact(rec, input, search, cfg));
     }
+    let longest = recs.iter().map(Recording::len).max().unwrap_or(0);
     let frame_len = match cfg.frame_s {
         Some(s) => seconds_to_samples(s, fs, "--frame")?,
-        None => recs.iter().map(Recording::len).max().unwrap_or(0),
+        None => longest,
     };
+    if frame_len > longest {
+        return Err(frame_longer_than_record(
+            frame_len,
+            longest,
+            fs,
+            "the longest file",
+        ));
+    }
     impact::impact(candidates, frame_len, 0, fs, cfg)
+}
+
+/// The same recording twice: the same file, or the same samples on every channel.
+fn same_recording(a: &Recording, b: &Recording) -> bool {
+    if let (Some(pa), Some(pb)) = (&a.source.path, &b.source.path)
+        && pa == pb
+    {
+        return true;
+    }
+    a.sample_rate_hz == b.sample_rate_hz
+        && a.channels.len() == b.channels.len()
+        && a.channels
+            .iter()
+            .zip(&b.channels)
+            .all(|(x, y)| x.samples == y.samples)
+}
+
+fn frame_longer_than_record(frame: usize, record: usize, fs: f64, what: &str) -> FrfError {
+    FrfError::BadSetting(format!(
+        "the frame ({frame} samples, {:.4} s) is longer than the record ({what}: {record} \
+         samples, {:.4} s); give a --frame of at most {:.4} s",
+        frame as f64 / fs,
+        record as f64 / fs,
+        record as f64 / fs
+    ))
 }
 
 fn no_impact(

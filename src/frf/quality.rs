@@ -216,11 +216,16 @@ pub fn double_hit(main: &Pulse, extra: &[Pulse], fs: f64) -> Option<String> {
         .filter(|p| p.peak >= DOUBLE_HIT_MIN_FRACTION * main.peak)
         .max_by(|a, b| a.peak.total_cmp(&b.peak))?;
     let dt = (second.peak_index as f64 - main.peak_index as f64) / fs;
+    let (what, when) = if dt >= 0.0 {
+        ("first", "after")
+    } else {
+        ("largest", "before")
+    };
     Some(format!(
-        "a second pulse of {:.4} ({:.0} % of the first) {:.4} s after it",
+        "a second pulse of {:.4} ({:.0} % of the {what}) {:.4} s {when} it",
         second.peak,
         100.0 * second.peak / main.peak,
-        dt
+        dt.abs()
     ))
 }
 

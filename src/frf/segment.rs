@@ -1,14 +1,19 @@
 //! Impact detection on a force channel and framing of hits.
 //!
 //! The force channel's baseline and noise floor are estimated robustly (median and scaled
-//! median absolute deviation), so a few pulse samples do not move them. A hit is a pulse whose
-//! excursion from the baseline exceeds [`TRIGGER_NOISE_MULTIPLE`] times the noise floor; its
-//! edges are where the force falls below [`PULSE_EDGE_FRACTION`] of the pulse's own peak, so the
-//! measured pulse (and the force window built from it) does not depend on the noise level.
+//! median absolute deviation), so a few pulse samples do not move them. The trigger level is
+//! the larger of [`TRIGGER_NOISE_MULTIPLE`] noise sigmas and [`TRIGGER_PEAK_FRACTION`] of the
+//! largest excursion in the record. A pulse is everything from where the force leaves the noise
+//! band ([`NOISE_BAND_SIGMAS`]) before its peak to where it is back in the band after it: the
+//! start is found by walking back from the peak, so the few rising samples a real pulse has
+//! after the anti-alias filter belong to it and never trigger hits of their own. Its end (for
+//! the force window) is where it falls below [`PULSE_EDGE_FRACTION`] of its own peak.
 //!
-//! Pulses are grouped into hits by the responses: a pulse that arrives before the responses
-//! have decayed from the previous one belongs to the same hit (a double hit, textbook
-//! Example 4.2); otherwise it starts a new hit.
+//! Pulses are grouped into hits by the responses and the rhythm of the test: a pulse that
+//! arrives before the responses have decayed from the previous one belongs to the same hit (a
+//! double hit, textbook Example 4.2) when it is also much closer to it than the hits are to
+//! each other (gap below [`BOUNCE_GAP_FRACTION`] of the longest gap, with three or more
+//! pulses); otherwise it starts a new hit, and the frame is cut at the hit spacing.
 
 use crate::stats::median_in_place;
 
@@ -28,6 +33,30 @@ pub const PULSE_EDGE_FRACTION: f64 = 0.1;
 /// When the force channel has no measurable noise (synthesized data), pulses must exceed this
 /// fraction of the largest excursion.
 pub const NOISELESS_TRIGGER_FRACTION: f64 = 0.01;
+
+/// Whatever the noise, a pulse must exceed this fraction of the largest excursion in the
+/// record: a hammer test's hits are of one size, and the smallest second pulse that matters
+/// (a double hit, [`super::quality::DOUBLE_HIT_MIN_FRACTION`] = 5 %) stays well above it.
+pub const TRIGGER_PEAK_FRACTION: f64 = 0.02;
+
+/// The noise band around the baseline, in noise sigmas: a pulse starts where the force leaves
+/// it and has settled where it is back in it (P(|z| > 3) = 0.27 % per noise sample).
+pub const NOISE_BAND_SIGMAS: f64 = 3.0;
+
+/// A pulse has settled back into the noise band at most this many pulse widths after its end.
+pub const SETTLE_MAX_WIDTHS: usize = 4;
+
+/// With three or more pulses, a pulse closer to the previous one than this fraction of the
+/// longest gap between pulses may be a double hit of it (if the responses are still ringing);
+/// a pulse further away starts a new hit. Hits of a test come at a rhythm (gaps within a factor
+/// of two of each other), a bounce comes a few milliseconds after its hit.
+pub const BOUNCE_GAP_FRACTION: f64 = 0.25;
+
+/// The shortest frame an impact FRF is computed from, in frequency lines (0..fs/2) ...
+pub const MIN_FRAME_LINES: usize = 64;
+
+/// ... and in seconds (a frame this short resolves nothing below 100 Hz).
+pub const MIN_FRAME_S: f64 = 0.01;
 
 /// The response counts as decayed once its block RMS has fallen to this fraction (-40 dB) of
 /// its largest block RMS after the hit ...
@@ -87,7 +116,7 @@ pub fn noise_floor(x: &[f64]) -> NoiseFloor {
 /// One force pulse, in samples of the channel it was found in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pulse {
-    /// First sample above [`PULSE_EDGE_FRACTION`] of the peak.
+    /// First sample outside the noise band ([`NOISE_BAND_SIGMAS`]) on the way up to the peak.
     pub start: usize,
     /// Sample of the largest excursion.
     pub peak_index: usize,
@@ -156,16 +185,19 @@ pub fn find_pulses(force: &[f64], level_sigmas: f64) -> PulseSearch {
     let polarity = if -lo > hi { -1.0 } else { 1.0 };
     let largest_excursion = hi.max(-lo);
     let threshold = if floor.sigma > 0.0 {
-        level_sigmas * floor.sigma
+        (level_sigmas * floor.sigma).max(TRIGGER_PEAK_FRACTION * largest_excursion)
     } else {
         NOISELESS_TRIGGER_FRACTION * largest_excursion
     };
+    let band = NOISE_BAND_SIGMAS * floor.sigma;
     let excursion = |i: usize| -> f64 {
         force
             .get(i)
             .map_or(0.0, |s| polarity * (s - floor.baseline))
     };
     let mut pulses = Vec::new();
+    // Where the last pulse is back in the noise band.
+    let mut settled = 0usize;
     let mut n = 0;
     // A channel of zeros has threshold 0 and no pulses.
     while threshold > 0.0 && n < force.len() {
@@ -184,23 +216,35 @@ pub fn find_pulses(force: &[f64], level_sigmas: f64) -> PulseSearch {
         }
         let peak = excursion(peak_index);
         let edge = PULSE_EDGE_FRACTION * peak;
+        // Back from the peak to where the force leaves the noise band (not into the previous
+        // pulse).
+        let floor_start = pulses.last().map_or(0, |p: &Pulse| p.end);
         let mut start = run_start;
-        while start > 0 && excursion(start - 1) > edge {
+        while start > floor_start && excursion(start - 1) > band {
             start -= 1;
         }
         let mut end = n;
         while end < force.len() && excursion(end) > edge {
             end += 1;
         }
-        // Noise can split one pulse into several runs above the threshold: merge them.
+        // Not further than a few pulse widths: a force channel whose offset shifts after a
+        // hit would otherwise swallow every later pulse.
+        let settle_limit = (end + SETTLE_MAX_WIDTHS * (end - start).max(1)).min(force.len());
+        let mut back_in_band = end;
+        while back_in_band < settle_limit && excursion(back_in_band) > band {
+            back_in_band += 1;
+        }
+        // A run that begins before the previous pulse is back in the noise band is part of it
+        // (noise or the pulse's own shape can split one pulse into several runs).
         if let Some(last) = pulses.last_mut() {
             let last: &mut Pulse = last;
-            if start < last.end {
+            if run_start < settled {
                 if peak > last.peak {
                     last.peak = peak;
                     last.peak_index = peak_index;
                 }
                 last.end = last.end.max(end);
+                settled = settled.max(back_in_band);
                 n = n.max(end);
                 continue;
             }
@@ -211,6 +255,7 @@ pub fn find_pulses(force: &[f64], level_sigmas: f64) -> PulseSearch {
             end,
             peak,
         });
+        settled = back_in_band;
         n = n.max(end);
     }
     PulseSearch {
@@ -319,8 +364,9 @@ pub struct HitLayout {
 /// Groups the pulses of a continuous record into hits and chooses the frame.
 ///
 /// With a given frame length, any pulse inside a hit's frame is a double hit of it. Without,
-/// a pulse that comes before every response has decayed from the previous one is a double hit,
-/// and the frame is the longest decay, limited by the spacing of the hits.
+/// a pulse that comes before every response has decayed from the previous one is a double hit
+/// if it may be a bounce (see [`BOUNCE_GAP_FRACTION`]), and the frame is the longest decay,
+/// limited by the spacing of the hits.
 /// `responses` are the response channels' samples, `noise` their noise floors
 /// ([`response_noise_rms`], 0 when unknown).
 pub fn layout_hits(
@@ -336,6 +382,16 @@ pub fn layout_hits(
             latest = latest.max(from + decay_sample(x, from, to, *nr)?);
         }
         Some(latest)
+    };
+    let longest_gap = pulses
+        .windows(2)
+        .map(|w| w[1].start.saturating_sub(w[0].start))
+        .max()
+        .unwrap_or(0);
+    let may_bounce = |prev: &Pulse, p: &Pulse| {
+        pulses.len() < 3
+            || (p.start.saturating_sub(prev.start) as f64)
+                < BOUNCE_GAP_FRACTION * longest_gap as f64
     };
     // Group pulses into hits.
     let mut groups: Vec<(Pulse, Vec<Pulse>, Option<usize>)> = Vec::new();
@@ -365,6 +421,9 @@ pub fn layout_hits(
                     match (d, pulses.get(i)) {
                         (Some(d), _) => break Some(d),
                         (None, None) => break None,
+                        // Still ringing, but too far from the last pulse for a bounce: the
+                        // next hit of the test (its frame stops at the hit spacing).
+                        (None, Some(p)) if !may_bounce(&last, p) => break None,
                         (None, Some(p)) => {
                             extra.push(*p);
                             last = *p;
