@@ -126,7 +126,10 @@ fn summary(r: &Result<frf::FrfResult, FrfError>) -> String {
             "Ok: {} lines, frame {} samples, hits {:?}",
             r.frequency_hz.len(),
             r.settings.frame_len,
-            r.hits.iter().map(|h| (h.start_s, &h.reason)).collect::<Vec<_>>()
+            r.hits
+                .iter()
+                .map(|h| (h.start_s, &h.reason))
+                .collect::<Vec<_>>()
         ),
         Err(e) => format!("Err: {e}"),
     }
@@ -141,7 +144,11 @@ fn five_hits(shape: &[f64], first: usize, spacing: usize, scale: f64) -> Vec<(&[
 fn assert_five_clean_hits(r: &frf::FrfResult, spacing: usize, first: usize, what: &str) {
     assert_eq!(r.hits.len(), 5, "{what}: {:?}", r.hits);
     for (k, h) in r.hits.iter().enumerate() {
-        assert!(h.accepted, "{what}: hit {k} rejected: {} {}", h.reason, h.detail);
+        assert!(
+            h.accepted,
+            "{what}: hit {k} rejected: {} {}",
+            h.reason, h.detail
+        );
         // The frame starts before the pulse (the pre-trigger), never inside another pulse.
         let pulse_s = (first + k * spacing) as f64 / FS_HAMMER;
         assert!(h.start_s <= pulse_s, "{what}: hit {k} at {} s", h.start_s);
@@ -152,7 +159,11 @@ fn assert_five_clean_hits(r: &frf::FrfResult, spacing: usize, first: usize, what
         );
     }
     // A frame of at least 10 ms and 64 lines, never more than the hit spacing.
-    assert!(r.frequency_hz.len() >= 64, "{what}: {} lines", r.frequency_hz.len());
+    assert!(
+        r.frequency_hz.len() >= 64,
+        "{what}: {} lines",
+        r.frequency_hz.len()
+    );
     assert!(r.settings.frame_len as f64 / FS_HAMMER >= 0.01);
     assert!(r.settings.frame_len <= spacing);
     assert_eq!(r.averages, 5);
@@ -168,7 +179,11 @@ fn real_hammer_pulses_with_sensor_noise_between_them_are_five_hits() {
         (&filtered[..], 85.0, "filtered half-sine"),
     ] {
         let first = 2000;
-        let rec = hammer_record(5 * spacing + first, &five_hits(shape, first, spacing, scale), 3);
+        let rec = hammer_record(
+            5 * spacing + first,
+            &five_hits(shape, first, spacing, scale),
+            3,
+        );
         let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2")).unwrap();
         assert_five_clean_hits(&r, spacing, first, what);
     }
@@ -203,7 +218,11 @@ fn a_true_double_hit_4_ms_later_at_60_percent_is_still_rejected() {
     assert_eq!(bad, vec![2], "{:?}", r.hits);
     assert_eq!(r.hits[2].reason, "double-hit");
     assert!(r.hits[2].detail.contains("60 %"), "{}", r.hits[2].detail);
-    assert!(r.hits[2].detail.contains("0.0040 s"), "{}", r.hits[2].detail);
+    assert!(
+        r.hits[2].detail.contains("0.0040 s"),
+        "{}",
+        r.hits[2].detail
+    );
 }
 
 #[test]
@@ -235,14 +254,20 @@ fn frames_too_short_or_longer_than_the_record_are_errors() {
                 assert!(msg.contains("frame"), "{msg}");
                 assert!(msg.contains("lines") || msg.contains("ms"), "{msg}");
             }
-            other => panic!("a {frame_s} s frame must be refused, got {:?}", summary(&other)),
+            other => panic!(
+                "a {frame_s} s frame must be refused, got {:?}",
+                summary(&other)
+            ),
         }
     }
     let mut cfg = FrfConfig::new("force", "acc1");
     cfg.frame_s = Some(100.0);
     match frf::estimate(&rec, &cfg) {
         Err(FrfError::BadSetting(msg)) => assert!(msg.contains("longer than the record"), "{msg}"),
-        other => panic!("a frame longer than the record must be refused, got {:?}", summary(&other)),
+        other => panic!(
+            "a frame longer than the record must be refused, got {:?}",
+            summary(&other)
+        ),
     }
 }
 
@@ -253,7 +278,10 @@ fn the_same_file_given_twice_is_said_to_be_the_same_file() {
     let recs = vec![rec.clone(), rec];
     match frf::estimate_hits(&recs, &FrfConfig::new("force", "acc1")) {
         Err(FrfError::BadSetting(msg)) => assert!(msg.contains("same"), "{msg}"),
-        other => panic!("the same record twice must be refused, got {:?}", summary(&other)),
+        other => panic!(
+            "the same record twice must be refused, got {:?}",
+            summary(&other)
+        ),
     }
 }
 

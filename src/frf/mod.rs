@@ -326,7 +326,12 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         .map(|s| seconds_to_samples(s, fs, "--frame"))
         .transpose()?;
     if let Some(len) = frame_len.filter(|len| *len > rec.len()) {
-        return Err(frame_longer_than_record(len, rec.len(), fs, &source_name(rec)));
+        return Err(frame_longer_than_record(
+            len,
+            rec.len(),
+            fs,
+            &source_name(rec),
+        ));
     }
     let framing = Framing {
         frame_len,
