@@ -297,3 +297,192 @@ fn the_real_analyser_pulse_is_still_one_hit() {
     assert!(r.hits[0].accepted);
     assert_eq!(r.hits[0].start_s, 0.0);
 }
+
+// ---- Mode candidates and the headline damping ----------------------------------------------
+
+use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig, ZetaMethod};
+use modalkit::model::synth::{Acquisition, HammerTest, hammer};
+
+fn frf_outputs(r: &frf::FrfResult) -> Vec<OutputFrf> {
+    r.outputs
+        .iter()
+        .map(|o| {
+            OutputFrf::new(
+                o.name.clone(),
+                o.form.unwrap_or(FrfForm::Accelerance),
+                o.h1.clone(),
+            )
+            .with_coherence(o.coherence.clone())
+        })
+        .collect()
+}
+
+/// The example data's 3-DOF chain (masses 2, 1.5, 1 kg; springs 1.2e5, 8e4, 5e4 N/m, fixed-free:
+/// modes near 19.2, 43.3 and 61.2 Hz) hit 5 times with 0.2 % noise (0.2 N on 100 N hits; 0.1
+/// m/s^2, 0.2 % of the responses' peak), and a loose fixture that rattles near one
+/// accelerometer after every hit, at a slightly different frequency (8.0-8.3 Hz) and delay each
+/// time: an 8.15 Hz peak in the FRF that is not a mode of the structure.
+const BURST_AMPLITUDE: f64 = 1.0;
+
+fn disturbed_hammer_test() -> (modalkit::model::synth::Synthesized, Recording) {
+    let sys = spring_mass_chain(&[2.0, 1.5, 1.0], &[1.2e5, 8e4, 5e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02, 0.015, 0.01])
+        .unwrap();
+    let test = HammerTest {
+        fs: 1024.0,
+        response_dofs: vec![0, 1, 2],
+        hits: 5,
+        pulse_duration_s: 0.006,
+        force: Acquisition {
+            noise_rms: 0.2,
+            ..Acquisition::default()
+        },
+        response: Acquisition {
+            noise_rms: 0.1,
+            ..Acquisition::default()
+        },
+        seed: 11,
+        ..HammerTest::default()
+    };
+    let s = hammer(&sys, &test).unwrap();
+    let mut rec = s.recording.clone();
+    let fs = rec.sample_rate_hz;
+    // After each hit a loose fixture near the third accelerometer rattles: 8.0-8.3 Hz, from a
+    // delay that differs from hit to hit (so only partly coherent with the force).
+    let rattles = [
+        (7.95, 0.0),
+        (8.4, 0.05),
+        (8.1, 0.02),
+        (8.3, 0.06),
+        (8.0, 0.03),
+    ];
+    for (hit, (f, delay)) in s.truth.hits.iter().zip(rattles) {
+        let t0 = hit.start_s + delay;
+        for (n, v) in rec.channels[3].samples.iter_mut().enumerate() {
+            let t = n as f64 / fs - t0;
+            if t >= 0.0 {
+                *v +=
+                    BURST_AMPLITUDE * (-t / 0.8).exp() * (2.0 * std::f64::consts::PI * f * t).sin();
+            }
+        }
+    }
+    (s, rec)
+}
+
+#[test]
+fn a_disturbance_peak_is_a_rejected_candidate_not_a_mode() {
+    let (s, rec) = disturbed_hammer_test();
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "all")).unwrap();
+    let picked =
+        modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+    // Before the quality gates it was a fourth mode (coherence 0.62, above the detection's
+    // 0.6; single-mode misfit 19 %).
+    let found: Vec<f64> = picked.modes.iter().map(|m| m.frequency_hz).collect();
+    let truth: Vec<f64> = s
+        .truth
+        .modes
+        .iter()
+        .map(|m| m.natural_frequency_hz)
+        .collect();
+    assert_eq!(
+        found.len(),
+        3,
+        "modes {found:?}, truth {truth:?}, candidates {:?}",
+        picked.candidates
+    );
+    for (f, t) in found.iter().zip(&truth) {
+        assert!((f - t).abs() < 0.01 * t, "{f} vs {t}");
+    }
+    let spurious: Vec<_> = picked
+        .candidates
+        .iter()
+        .filter(|c| (c.frequency_hz - 8.15).abs() < 0.3)
+        .collect();
+    assert_eq!(spurious.len(), 1, "{:?}", picked.candidates);
+    assert_eq!(spurious[0].code, "quality-gates", "{:?}", spurious[0]);
+    assert!(
+        spurious[0].reason.contains("misfit"),
+        "{}",
+        spurious[0].reason
+    );
+    assert!(picked.warnings.iter().any(|w| w.code == "peaks-not-modes"));
+}
+
+#[test]
+fn the_clean_3dof_test_keeps_all_three_modes_and_no_gated_peak() {
+    let sys = spring_mass_chain(&[1.0, 1.0, 1.0], &[1e4, 1e4, 1e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02])
+        .unwrap();
+    for seed in 0..4 {
+        let test = HammerTest {
+            fs: 1000.0,
+            response_dofs: vec![0, 1, 2],
+            force: Acquisition {
+                noise_rms: 0.2,
+                ..Acquisition::default()
+            },
+            response: Acquisition {
+                noise_rms: 0.2,
+                ..Acquisition::default()
+            },
+            seed,
+            ..HammerTest::default()
+        };
+        let s = hammer(&sys, &test).unwrap();
+        let r = frf::estimate(&s.recording, &FrfConfig::new("force", "all")).unwrap();
+        let picked =
+            modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+        assert_eq!(
+            picked.modes.len(),
+            3,
+            "seed {seed}: {:?}",
+            picked.candidates
+        );
+        assert!(
+            picked.gated.is_empty(),
+            "seed {seed}: {:?}",
+            picked.candidates
+        );
+        // The headline damping is the fit here, within 8 % of the truth (the frame cuts the
+        // 7 Hz mode's decay); half-power is beside it.
+        for (m, t) in picked.modes.iter().zip(&s.truth.modes) {
+            let z = m.zeta.unwrap();
+            let zt = t.zeta.unwrap();
+            assert_eq!(
+                m.zeta_method,
+                ZetaMethod::SdofFit,
+                "seed {seed}: {}",
+                m.zeta_why
+            );
+            assert!((z - zt).abs() < 0.08 * zt, "seed {seed}: zeta {z} vs {zt}");
+            assert!(m.zeta_half_power.is_some());
+        }
+    }
+}
+
+#[test]
+fn the_headline_damping_of_the_example_data_is_the_fit() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/hammer_3dof.csv");
+    let rec = modalkit::io::read(&path, &modalkit::io::ReadOptions::default())
+        .unwrap()
+        .0;
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2,acc3")).unwrap();
+    let picked =
+        modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+    // Truth: data/example_truth.json (0.020, 0.015, 0.010).
+    let truth = [0.020, 0.015, 0.010];
+    assert_eq!(picked.modes.len(), 3);
+    for (m, zt) in picked.modes.iter().zip(truth) {
+        let z = m.zeta.unwrap();
+        assert_eq!(m.zeta_method, ZetaMethod::SdofFit, "{}", m.zeta_why);
+        assert!((z - zt).abs() < 0.01 * zt, "headline zeta {z} vs {zt}");
+        // The half-power value is still there, beside it (and further off).
+        let hp = m.zeta_half_power.unwrap();
+        assert!(
+            (hp - zt).abs() > (z - zt).abs(),
+            "half-power {hp}, fit {z}, truth {zt}"
+        );
+    }
+}

@@ -571,10 +571,16 @@ fn example_report_finds_the_true_modes_and_damping() {
         let z_true = t["zeta"].as_f64().unwrap();
         let z = |k: &str| m[k].as_f64().unwrap();
         assert!((f - f_true).abs() < 0.005 * f_true, "f {f} vs {f_true}");
-        let z_hp = z("zeta");
+        let z_hp = z("zeta_half_power");
         assert!(
             z_hp > z_true && z_hp < 1.13 * z_true,
             "half-power zeta {z_hp} vs {z_true}"
+        );
+        // The headline zeta is the better-founded estimate: the fit, exact here (issue 13).
+        assert!(
+            (z("zeta") - z_true).abs() < 0.01 * z_true,
+            "headline zeta {} vs {z_true}",
+            z("zeta")
         );
         assert!(
             (z("zeta_fit") - z_true).abs() < 0.01 * z_true,
@@ -582,7 +588,7 @@ fn example_report_finds_the_true_modes_and_damping() {
             z("zeta_fit")
         );
         assert!(
-            (z("zeta_summary") - z_true).abs() < 0.06 * z_true,
+            (z("zeta_summary") - z_true).abs() < 0.01 * z_true,
             "summary zeta {} vs {z_true}",
             z("zeta_summary")
         );
@@ -591,12 +597,12 @@ fn example_report_finds_the_true_modes_and_damping() {
         .iter()
         .map(|m| m["zeta_summary_method"].as_str().unwrap())
         .collect();
-    assert_eq!(from, ["sdof-fit", "half-power", "half-power"]);
+    assert_eq!(from, ["sdof-fit", "sdof-fit", "sdof-fit"]);
     assert!(
         modes[0]["zeta_summary_why"]
             .as_str()
             .unwrap()
-            .contains("only 2 line(s)")
+            .contains("2 lines in its band")
     );
     // The hammer excites up to about 170 Hz, far above the highest mode (61 Hz): the FRF
     // step's hit-bandwidth warning is a note here, saying why, not a warning.

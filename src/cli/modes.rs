@@ -576,6 +576,10 @@ fn body(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &Lo
                 "shape": m.shape,
                 "peak_frequency_hz": m.peak_frequency_hz,
                 "zeta_fit": m.zeta_fit,
+                "zeta_half_power": m.zeta_half_power,
+                "zeta_method": m.zeta_method.name(),
+                "zeta_why": m.zeta_why,
+                "fit_misfit": m.fit_misfit,
                 "damping_method": m.damping_method,
                 "half_power": m.half_power.as_ref().map(|h| json!({
                     "f1_hz": h.f1_hz,
@@ -603,6 +607,7 @@ fn body(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &Lo
         "mac": mac,
         "mains": result.mains,
         "rejected": result.rejected,
+        "candidates": result.candidates,
         "outputs": result.outputs,
         "df_hz": result.df_hz,
         "averages": loaded.averages,
@@ -625,11 +630,13 @@ fn table(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &L
     if !result.modes.is_empty() {
         outln!(
             o,
-            "{:>4}  {:>12}  {:>9}  {:>9}  {:<18}  {:>9}  {:>10}",
+            "{:>4}  {:>12}  {:>9}  {:>9}  {:>9}  {:<10}  {:<18}  {:>9}  {:>10}",
             "mode",
             "f_n [Hz]",
             "zeta",
+            "zeta_hp",
             "zeta_fit",
+            "zeta from",
             "method",
             "coherence",
             "peak/noise"
@@ -639,15 +646,28 @@ fn table(result: &ModalResult, comparison: Option<&[ModeComparison]>, loaded: &L
     for (i, m) in result.modes.iter().enumerate() {
         outln!(
             o,
-            "{:>4}  {:>12.4}  {:>9}  {:>9}  {:<18}  {:>9}  {:>10.1}",
+            "{:>4}  {:>12.4}  {:>9}  {:>9}  {:>9}  {:<10}  {:<18}  {:>9}  {:>10.1}",
             i + 1,
             m.frequency_hz,
             opt(m.zeta, 5),
+            opt(m.zeta_half_power, 5),
             opt(m.zeta_fit, 5),
+            m.zeta_method.name(),
             m.method.name(),
             opt(m.coherence, 3),
             m.peak_to_noise
         );
+    }
+    let gated: Vec<_> = result
+        .candidates
+        .iter()
+        .filter(|c| c.code == "quality-gates")
+        .collect();
+    if !gated.is_empty() {
+        outln!(o, "\npeaks that are not modes (candidates):");
+        for c in gated {
+            outln!(o, "  {:>12.4} Hz  {}", c.frequency_hz, c.reason);
+        }
     }
     if result.outputs.len() > 1 && !result.modes.is_empty() {
         outln!(

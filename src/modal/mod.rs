@@ -238,10 +238,24 @@ pub struct Mode {
     pub frequency_hz: f64,
     /// The indicator's maximum, interpolated between lines, Hz.
     pub peak_frequency_hz: f64,
-    /// Viscous damping ratio by half-power (corrected for an exponential window when given).
+    /// The headline viscous damping ratio: the better-founded of the two estimates (the
+    /// single-mode fit where it describes the peak, else half-power; `zeta_method` says which
+    /// and `zeta_why` why), corrected for an exponential window when given.
     pub zeta: Option<f64>,
-    /// Damping ratio from the local single-mode fit, as a cross-check.
+    /// Damping ratio by half-power on the mobility.
+    pub zeta_half_power: Option<f64>,
+    /// Damping ratio from the local single-mode fit.
     pub zeta_fit: Option<f64>,
+    /// Which estimate `zeta` is.
+    pub zeta_method: ZetaMethod,
+    /// Why `zeta` is that estimate.
+    pub zeta_why: String,
+    /// Relative rms misfit of the local single-mode fit over the outputs and lines of the peak.
+    pub fit_misfit: Option<f64>,
+    /// A two-pole fit explains the peak much better than one: two close modes share it.
+    pub merged_modes: bool,
+    /// MAC between the quadrature patterns at the two half-power points (1: one mode).
+    pub shape_mac_across_peak: Option<f64>,
     /// How `frequency_hz` was found.
     pub method: FrequencyMethod,
     /// How `zeta` was found.
@@ -268,6 +282,124 @@ pub struct Mode {
     pub warnings: Vec<Warning>,
 }
 
+/// Which estimate a mode's headline damping is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ZetaMethod {
+    SdofFit,
+    HalfPower,
+}
+
+impl ZetaMethod {
+    pub fn name(self) -> &'static str {
+        match self {
+            ZetaMethod::SdofFit => "sdof-fit",
+            ZetaMethod::HalfPower => "half-power",
+        }
+    }
+}
+
+/// A peak that was looked at and not accepted as a mode (listed as `candidates`): detection
+/// rejects (noise, coherence, separation, count), mains lines and peaks that failed the
+/// quality gates ([`quality_gates`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeCandidate {
+    pub frequency_hz: f64,
+    /// Stable code: `quality-gates`, `mains-line` or the detection's reason.
+    pub code: String,
+    /// Why it is not a mode, with the measured values and thresholds.
+    pub reason: String,
+}
+
+/// A single-mode fit with more misfit than this does not describe the peak at all (unless a
+/// two-mode fit does): not a mode's peak.
+pub const CANDIDATE_MAX_MISFIT: f64 = 0.3;
+/// Quality gates that each alone only doubt a peak; two of them failing reject it. Coherence at
+/// the peak (when it carries information) ...
+pub const CANDIDATE_MIN_COHERENCE: f64 = 0.8;
+/// ... prominence over noise, in multiples of [`PickConfig::noise_factor`] ...
+pub const CANDIDATE_PEAK_TO_NOISE_FACTOR: f64 = 2.0;
+/// ... the single-mode misfit above [`params::FIT_RESIDUAL_WARN`], and the quadrature pattern
+/// changing across the peak (MAC below this) without a two-mode explanation.
+pub const CANDIDATE_MIN_SHAPE_MAC: f64 = 0.9;
+
+/// The quality gates a detected peak must pass to be a mode; `None` when it passes, else the
+/// reason listing every failed gate. Hard: a single-mode misfit above
+/// [`CANDIDATE_MAX_MISFIT`] with no two-mode explanation. Soft (two reject): coherence below
+/// [`CANDIDATE_MIN_COHERENCE`], peak/noise below [`CANDIDATE_PEAK_TO_NOISE_FACTOR`] x the noise
+/// factor, misfit above [`params::FIT_RESIDUAL_WARN`], shape MAC across the peak below
+/// [`CANDIDATE_MIN_SHAPE_MAC`]. Two merged modes fail no fit or shape gate: they are real. A
+/// mains line reported as a mode on request (`include_mains`) passes.
+pub fn quality_gates(mode: &Mode, config: &PickConfig) -> Option<String> {
+    // Mains lines asked for as modes are reported as they are (with their warning).
+    if config.include_mains
+        && mode
+            .warnings
+            .iter()
+            .any(|w| w.code == "mode-at-mains-frequency")
+    {
+        return None;
+    }
+    let mut hard = Vec::new();
+    let mut soft = Vec::new();
+    if let Some(r) = mode.fit_misfit.filter(|_| !mode.merged_modes) {
+        if r > CANDIDATE_MAX_MISFIT {
+            hard.push(format!(
+                "single-mode fit misfit {:.0} % > {:.0} %",
+                100.0 * r,
+                100.0 * CANDIDATE_MAX_MISFIT
+            ));
+        } else if r > params::FIT_RESIDUAL_WARN {
+            soft.push(format!(
+                "single-mode fit misfit {:.0} % > {:.0} %",
+                100.0 * r,
+                100.0 * params::FIT_RESIDUAL_WARN
+            ));
+        }
+    }
+    if let Some(g) = mode.coherence.filter(|g| *g < CANDIDATE_MIN_COHERENCE) {
+        soft.push(format!("coherence {g:.2} < {CANDIDATE_MIN_COHERENCE}"));
+    }
+    let min_pn = CANDIDATE_PEAK_TO_NOISE_FACTOR * config.noise_factor;
+    if mode.peak_to_noise < min_pn {
+        soft.push(format!(
+            "peak/noise {:.1} < {min_pn:.0}",
+            mode.peak_to_noise
+        ));
+    }
+    if let Some(m) = mode
+        .shape_mac_across_peak
+        .filter(|m| *m < CANDIDATE_MIN_SHAPE_MAC && !mode.merged_modes)
+    {
+        soft.push(format!(
+            "shape MAC across the peak {m:.2} < {CANDIDATE_MIN_SHAPE_MAC}"
+        ));
+    }
+    if hard.is_empty() && soft.len() < 2 {
+        return None;
+    }
+    hard.extend(soft);
+    Some(format!(
+        "failed the quality gates: {} (a mode needs a misfit of at most {:.0} % and at most one \
+         doubtful gate)",
+        hard.join("; "),
+        100.0 * CANDIDATE_MAX_MISFIT
+    ))
+}
+
+/// A stable code for a detection reject (its reason is prose).
+fn rejected_code(reason: &str) -> &'static str {
+    if reason.starts_with("coherence") {
+        "low-coherence"
+    } else if reason.starts_with("within the minimum separation") {
+        "too-close"
+    } else if reason.starts_with("beyond") {
+        "beyond-max-modes"
+    } else {
+        "rejected"
+    }
+}
+
 /// A peak that was seen but not reported as a mode, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RejectedPeak {
@@ -287,6 +419,11 @@ pub struct ModalResult {
     pub mains: Vec<MainsLine>,
     /// Other peaks left out (noise, low coherence, too close, beyond `max_modes`).
     pub rejected: Vec<RejectedPeak>,
+    /// Every peak that is not a mode, with its reason, by frequency: `rejected`, the mains
+    /// lines, and peaks that failed the quality gates (their estimates are in `gated`).
+    pub candidates: Vec<ModeCandidate>,
+    /// Peaks that were estimated as modes but failed the quality gates.
+    pub gated: Vec<Mode>,
     /// Output names, in shape order.
     pub outputs: Vec<String>,
     /// Frequency line spacing, Hz.
@@ -364,7 +501,52 @@ pub fn pick_modes(
             config,
         ));
     }
+    // The quality gates: a peak that fails them is a candidate, not a mode (mode numbers
+    // count accepted modes only).
+    let (modes, gated): (Vec<Mode>, Vec<Mode>) = modes
+        .into_iter()
+        .partition(|m| quality_gates(m, config).is_none());
+    let mut modes = modes;
     params::check_close_modes(&mut modes);
+    let mut candidates: Vec<ModeCandidate> = gated
+        .iter()
+        .filter_map(|m| {
+            Some(ModeCandidate {
+                frequency_hz: m.frequency_hz,
+                code: "quality-gates".into(),
+                reason: quality_gates(m, config)?,
+            })
+        })
+        .collect();
+    candidates.extend(detection.rejected.iter().map(|r| ModeCandidate {
+        frequency_hz: r.frequency_hz,
+        code: rejected_code(&r.reason).into(),
+        reason: r.reason.clone(),
+    }));
+    candidates.extend(detection.mains.iter().map(|l| ModeCandidate {
+        frequency_hz: l.frequency_hz,
+        code: "mains-line".into(),
+        reason: format!(
+            "a mains line ({} x {} Hz), not a mode",
+            l.harmonic, l.base_hz
+        ),
+    }));
+    candidates.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    if !gated.is_empty() {
+        warnings.push(Warning::new(
+            "peaks-not-modes",
+            format!(
+                "{} peak(s) failed the quality gates and are listed as candidates, not modes: {}",
+                gated.len(),
+                candidates
+                    .iter()
+                    .filter(|c| c.code == "quality-gates")
+                    .map(|c| format!("{:.4} Hz ({})", c.frequency_hz, c.reason))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        ));
+    }
     let mac = auto_mac(&modes);
     if outputs.len() == 1 && modes.len() > 1 {
         warnings.push(Warning::new(
@@ -384,6 +566,8 @@ pub fn pick_modes(
         mac,
         mains: detection.mains,
         rejected: detection.rejected,
+        candidates,
+        gated,
         outputs: outputs.iter().map(|o| o.name.clone()).collect(),
         df_hz,
         warnings,

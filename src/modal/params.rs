@@ -8,7 +8,8 @@ use num_complex::Complex64;
 use super::peaks::Candidate;
 use super::shapes::{self, ShapeComponent};
 use super::{
-    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, OutputFrf, PickConfig, in_form,
+    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, OutputFrf, PickConfig, ZetaMethod,
+    in_form,
 };
 use crate::Warning;
 use crate::damping::{self, HalfPower, SpectrumKind};
@@ -29,7 +30,7 @@ const FIT_MAX_ZETA: f64 = 0.3;
 const FIT_RCOND: f64 = 1e-12;
 /// The single-mode fit leaving more than this relative residual (and well above the noise)
 /// suggests the peak is not one mode.
-const FIT_RESIDUAL_WARN: f64 = 0.1;
+pub const FIT_RESIDUAL_WARN: f64 = 0.1;
 /// ... "well above the noise": this many times the noise's relative amplitude.
 const FIT_RESIDUAL_NOISE_FACTOR: f64 = 3.0;
 /// A two-mode fit explaining the band this many times better than the one-mode fit (residual
@@ -418,6 +419,9 @@ pub fn estimate(
     }
     // Is this one mode? Fit misfit, a two-mode fit, and the shape across the band.
     let noise_rel = cand.noise_db / DB_PER_NEPER;
+    let fit_misfit = fit.as_ref().map(|f| f.residual);
+    let mut merged = false;
+    let mut shape_mac_across_peak = None;
     if let Some(f1) = &fit {
         let poor = f1.residual > FIT_RESIDUAL_WARN.max(FIT_RESIDUAL_NOISE_FACTOR * noise_rel);
         let two = rational_fit(&omega, &receptances_fit, 2).and_then(|f2| {
@@ -433,6 +437,7 @@ pub fn estimate(
                 .then_some(inside)
         });
         if let Some(two) = two {
+            merged = true;
             warnings.push(Warning::new(
                 "possible-merged-modes",
                 format!(
@@ -465,7 +470,9 @@ pub fn estimate(
                 .map(|o| receptance_at(frequency_hz, o, f).im)
                 .collect()
         };
-        if let Some(m) = shapes::mac(&at(hp.f1_hz), &at(hp.f2_hz))
+        let consistency = shapes::mac(&at(hp.f1_hz), &at(hp.f2_hz));
+        shape_mac_across_peak = consistency;
+        if let Some(m) = consistency
             && m < SHAPE_CONSISTENCY_MAC
         {
             warnings.push(Warning::new(
@@ -500,7 +507,12 @@ pub fn estimate(
         .coherence
         .as_ref()
         .and_then(|g| g.get(cand.index).copied());
-    let mut damping_method = String::from("half-power on mobility");
+    let fit_trusted = fit_misfit.is_some_and(|r| r <= FIT_RESIDUAL_WARN) && !merged;
+    let headline = headline_zeta(zeta, zeta_fit, fit_misfit, fit_trusted, half_power.as_ref());
+    let mut damping_method = String::from(match headline.method {
+        ZetaMethod::SdofFit => "single-mode fit of the complex FRF over the peak",
+        ZetaMethod::HalfPower => "half-power on mobility",
+    });
     if let Some(tau) = config.exponential_tau_s {
         damping_method.push_str(&format!(
             ", corrected for an exponential window (tau {tau} s): zeta - 1/(tau w_n)"
@@ -509,8 +521,14 @@ pub fn estimate(
     Mode {
         frequency_hz: frequency_hz_n,
         peak_frequency_hz: cand.frequency_hz,
-        zeta,
+        zeta: headline.value,
+        zeta_half_power: zeta,
         zeta_fit,
+        zeta_method: headline.method,
+        zeta_why: headline.why,
+        fit_misfit,
+        merged_modes: merged,
+        shape_mac_across_peak,
         method,
         damping_method,
         half_power,
@@ -529,6 +547,69 @@ pub fn estimate(
         },
         shape,
         warnings,
+    }
+}
+
+/// The headline damping and why it was chosen.
+struct Headline {
+    value: Option<f64>,
+    method: ZetaMethod,
+    why: String,
+}
+
+/// The better-founded of the two damping estimates. The single-mode fit uses the complex FRF
+/// at every line across the peak, so where it describes the peak (misfit at most
+/// [`FIT_RESIDUAL_WARN`], not two modes) its zeta is the headline; half-power rests on two
+/// interpolated points, and leakage, noise and line spacing move them (on the example hammer
+/// data it gives 0.01584 and 0.01041 where the truth and the fit are 0.015 and 0.010).
+fn headline_zeta(
+    half_power: Option<f64>,
+    fit: Option<f64>,
+    misfit: Option<f64>,
+    fit_trusted: bool,
+    hp: Option<&HalfPower>,
+) -> Headline {
+    let lines = hp.map_or(String::new(), |h| {
+        format!(
+            ", {} lines in its band at df {:.4} Hz",
+            h.lines_in_band, h.df_hz
+        )
+    });
+    match (fit, half_power) {
+        (Some(z), _) if fit_trusted => Headline {
+            value: Some(z),
+            method: ZetaMethod::SdofFit,
+            why: format!(
+                "the single-mode fit describes the peak ({:.1} % misfit, at most {:.0} %): it \
+                 uses every line across the peak, half-power ({}) only two interpolated \
+                 points{lines}",
+                100.0 * misfit.unwrap_or(0.0),
+                100.0 * FIT_RESIDUAL_WARN,
+                half_power.map_or("not found".to_string(), |z| format!("{z:.5}"))
+            ),
+        },
+        (_, Some(z)) => Headline {
+            value: Some(z),
+            method: ZetaMethod::HalfPower,
+            why: match (fit, misfit) {
+                (Some(_), Some(r)) => format!(
+                    "the single-mode fit does not describe the peak well ({:.1} % misfit, or two \
+                     modes): half-power on the mobility{lines}",
+                    100.0 * r
+                ),
+                _ => format!("no single-mode fit: half-power on the mobility{lines}"),
+            },
+        },
+        (Some(z), None) => Headline {
+            value: Some(z),
+            method: ZetaMethod::SdofFit,
+            why: "no half-power points were found; the single-mode fit is the only estimate".into(),
+        },
+        (None, None) => Headline {
+            value: None,
+            method: ZetaMethod::HalfPower,
+            why: "neither half-power points nor a single-mode fit were found".into(),
+        },
     }
 }
 

@@ -172,7 +172,7 @@ const MODE_COLUMNS: [(&str, &str); 11] = [
     ("frequency_hz", "f_n [Hz]"),
     ("zeta_summary", "zeta"),
     ("zeta_summary_method", "zeta from"),
-    ("zeta", "zeta (half-power)"),
+    ("zeta_half_power", "zeta (half-power)"),
     ("zeta_fit", "zeta (SDOF fit)"),
     ("method", "f_n from"),
     ("coherence", "coherence at peak"),

@@ -249,55 +249,14 @@ pub struct SummaryZeta {
     pub why: String,
 }
 
-/// Warnings of peak picking that say a single-mode fit does not describe the peak.
-const FIT_DOUBT_CODES: [&str; 2] = ["sdof-fit-poor", "possible-merged-modes"];
-
-/// The better-founded of a mode's two damping estimates: half-power, unless its band holds
-/// fewer than [`crate::damping::half_power::MIN_LINES_IN_BAND`] lines and a single-mode fit
-/// describes the peak. With so few lines, interpolating the half-power points linearly between
-/// lines widens the band (on the example's exact 3-DOF FRF at its 0.375 Hz spacing, +12.9% for
-/// the 19.2 Hz mode with 2 lines in the band), while the SDOF fit uses the complex FRF over the
-/// whole peak.
+/// A mode's headline damping as the library chose it ([`modal::Mode::zeta`]: the single-mode
+/// fit where it describes the peak, else half-power), for the report's summary columns.
 pub fn summary_zeta(mode: &modal::Mode) -> Option<SummaryZeta> {
-    use crate::damping::half_power::MIN_LINES_IN_BAND;
-    let fit_doubted = mode
-        .warnings
-        .iter()
-        .any(|w| FIT_DOUBT_CODES.contains(&w.code.as_str()));
-    match (&mode.half_power, mode.zeta, mode.zeta_fit) {
-        (Some(hp), Some(z_hp), Some(z_fit))
-            if hp.lines_in_band < MIN_LINES_IN_BAND && !fit_doubted =>
-        {
-            Some(SummaryZeta {
-                value: z_fit,
-                method: "sdof-fit",
-                why: format!(
-                    "the half-power band holds only {} line(s) at df {:.4} Hz (fewer than \
-                     {MIN_LINES_IN_BAND}): interpolating its edges between so few lines biases \
-                     the half-power zeta ({z_hp:.5}); the SDOF fit uses the complex FRF over \
-                     the whole peak",
-                    hp.lines_in_band, hp.df_hz
-                ),
-            })
-        }
-        (_, Some(z_hp), _) => Some(SummaryZeta {
-            value: z_hp,
-            method: "half-power",
-            why: match &mode.half_power {
-                Some(hp) => format!(
-                    "half-power on the mobility, {} lines in the band at df {:.4} Hz",
-                    hp.lines_in_band, hp.df_hz
-                ),
-                None => "half-power on the mobility".into(),
-            },
-        }),
-        (_, None, Some(z_fit)) => Some(SummaryZeta {
-            value: z_fit,
-            method: "sdof-fit",
-            why: "no half-power points were found; the SDOF fit is the only estimate".into(),
-        }),
-        _ => None,
-    }
+    mode.zeta.map(|value| SummaryZeta {
+        value,
+        method: mode.zeta_method.name(),
+        why: mode.zeta_why.clone(),
+    })
 }
 
 /// Mains lines the sampling checks find in each response's own spectrum (`mains-hum`): hum is

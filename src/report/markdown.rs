@@ -75,7 +75,7 @@ pub fn render(report: &Report) -> String {
                         "frequency_hz",
                         "zeta_summary",
                         "zeta_summary_method",
-                        "zeta",
+                        "zeta_half_power",
                         "zeta_fit",
                         "method",
                         "coherence",
