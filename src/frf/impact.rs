@@ -394,7 +394,7 @@ impl Group {
 fn check_frame(frame_len: usize, fs: f64) -> Result<(), FrfError> {
     let lines = frame_len / 2 + 1;
     let seconds = frame_len as f64 / fs;
-    if lines < segment::MIN_FRAME_LINES || seconds < segment::MIN_FRAME_S {
+    if frame_len < segment::min_frame_len(fs) {
         return Err(FrfError::BadSetting(format!(
             "the frame of {frame_len} samples ({:.2} ms) gives {lines} frequency lines of {:.1} Hz; \
              an impact FRF needs at least {} lines and {} ms: give a longer --frame, or (with \

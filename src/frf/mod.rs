@@ -334,6 +334,7 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         ));
     }
     let framing = Framing {
+        min_frame_len: segment::min_frame_len(fs),
         frame_len,
         pretrigger: cfg
             .pretrigger_s

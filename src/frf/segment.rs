@@ -351,6 +351,14 @@ pub struct Framing {
     pub frame_len: Option<usize>,
     /// Pre-trigger samples; `None` uses [`PRETRIGGER_FRACTION`] of the frame.
     pub pretrigger: Option<usize>,
+    /// The shortest automatic frame (see [`min_frame_len`]): a response that decays at once
+    /// still gets a frame with enough lines, as far as the hit spacing allows.
+    pub min_frame_len: usize,
+}
+
+/// The shortest frame at `fs`: [`MIN_FRAME_LINES`] lines and [`MIN_FRAME_S`].
+pub fn min_frame_len(fs: f64) -> usize {
+    (2 * (MIN_FRAME_LINES - 1)).max((MIN_FRAME_S * fs).ceil() as usize)
 }
 
 /// The hits of a continuous record and the frame length they share.
@@ -454,6 +462,7 @@ pub fn layout_hits(
             let mut len =
                 ((AUTO_FRAME_DECAY_MULTIPLE * needed as f64 / (1.0 - PRETRIGGER_FRACTION)).ceil()
                     as usize)
+                    .max(framing.min_frame_len)
                     .min(spacing)
                     .max(1);
             if let [(only, _, _)] = groups.as_slice() {
@@ -553,6 +562,7 @@ mod tests {
             Framing {
                 frame_len: None,
                 pretrigger: None,
+                min_frame_len: 0,
             },
         );
         assert_eq!(layout.hits.len(), 2);

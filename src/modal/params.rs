@@ -36,6 +36,12 @@ const FIT_RESIDUAL_NOISE_FACTOR: f64 = 3.0;
 /// A two-mode fit explaining the band this many times better than the one-mode fit (residual
 /// ratio), with both poles inside the band, means two modes share the peak.
 const TWO_MODE_IMPROVEMENT: f64 = 5.0;
+/// The fit's zeta is the headline only when its half-power bandwidth 2 zeta f_n spans at
+/// least this many lines: a peak much narrower than a line is not resolved by the grid (the
+/// frame's leakage, not damping, shapes it). The example data's 19.2 Hz mode spans 2 lines and
+/// a synthesized 7 Hz mode at zeta 0.02 0.8 lines, both fitted within 1 %; the real analyser
+/// record's 34 Hz peak "fits" zeta 0.0002, 0.05 lines.
+const FIT_MIN_BANDWIDTH_LINES: f64 = 0.5;
 /// MAC between the response vectors at the two half-power points below this means the shape
 /// changes across the peak: more than one mode is there.
 const SHAPE_CONSISTENCY_MAC: f64 = 0.9;
@@ -507,7 +513,10 @@ pub fn estimate(
         .coherence
         .as_ref()
         .and_then(|g| g.get(cand.index).copied());
-    let fit_trusted = fit_misfit.is_some_and(|r| r <= FIT_RESIDUAL_WARN) && !merged;
+    // A fitted peak narrower than a line is not resolved: its zeta is not founded either.
+    let fit_resolved =
+        zeta_fit.is_some_and(|z| 2.0 * z * frequency_hz_n >= FIT_MIN_BANDWIDTH_LINES * df);
+    let fit_trusted = fit_misfit.is_some_and(|r| r <= FIT_RESIDUAL_WARN) && !merged && fit_resolved;
     let headline = headline_zeta(zeta, zeta_fit, fit_misfit, fit_trusted, half_power.as_ref());
     let mut damping_method = String::from(match headline.method {
         ZetaMethod::SdofFit => "single-mode fit of the complex FRF over the peak",
@@ -592,10 +601,12 @@ fn headline_zeta(
             value: Some(z),
             method: ZetaMethod::HalfPower,
             why: match (fit, misfit) {
-                (Some(_), Some(r)) => format!(
-                    "the single-mode fit does not describe the peak well ({:.1} % misfit, or two \
-                     modes): half-power on the mobility{lines}",
-                    100.0 * r
+                (Some(zf), Some(r)) => format!(
+                    "the single-mode fit (zeta {zf:.5}, {:.1} % misfit) does not describe the \
+                     peak well enough (misfit above {:.0} %, two modes, or a peak narrower than \
+                     a line): half-power on the mobility{lines}",
+                    100.0 * r,
+                    100.0 * FIT_RESIDUAL_WARN
                 ),
                 _ => format!("no single-mode fit: half-power on the mobility{lines}"),
             },
