@@ -325,7 +325,8 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         .frame_s
         .map(|s| seconds_to_samples(s, fs, "--frame"))
         .transpose()?;
-    if let Some(len) = frame_len.filter(|len| *len > rec.len()) {
+    // (A frame far beyond the record is refused by the size limits, with their hint.)
+    if let Some(len) = frame_len.filter(|len| *len > rec.len() && within_padding(*len, rec.len())) {
         return Err(frame_longer_than_record(
             len,
             rec.len(),
@@ -425,7 +426,7 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
         Some(s) => seconds_to_samples(s, fs, "--frame")?,
         None => longest,
     };
-    if frame_len > longest {
+    if frame_len > longest && within_padding(frame_len, longest) {
         return Err(frame_longer_than_record(
             frame_len,
             longest,
@@ -451,10 +452,14 @@ fn same_recording(a: &Recording, b: &Recording) -> bool {
             .all(|(x, y)| x.samples == y.samples)
 }
 
+fn within_padding(frame: usize, record: usize) -> bool {
+    crate::limits::padding_within_record(frame as u64, record as u64).is_ok()
+}
+
 fn frame_longer_than_record(frame: usize, record: usize, fs: f64, what: &str) -> FrfError {
     FrfError::BadSetting(format!(
-        "the frame ({frame} samples, {:.4} s) is longer than the record ({what}: {record} \
-         samples, {:.4} s); give a --frame of at most {:.4} s",
+        "the frame ({frame} samples, {:.4} s) is too large: longer than the record ({what}: \
+         {record} samples, {:.4} s); give a --frame of at most {:.4} s",
         frame as f64 / fs,
         record as f64 / fs,
         record as f64 / fs
