@@ -1,0 +1,488 @@
+//! Records with the properties of real laboratory records (issue 13): hammer pulses that rise
+//! over a few samples after the anti-alias filter, the force sensor's own noise between hits,
+//! mains hum beside a decaying mode, flat sensor noise floors, true aliasing, spurious peaks.
+//! Each test builds the record from what was measured on the real one and checks that the
+//! analysis gives the answer a careful engineer would.
+
+use modalkit::frf::{self, FrfConfig, FrfError};
+use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::synth::{ResponseKind, forced_response};
+use modalkit::{Channel, Recording, Source};
+
+/// Gaussian noise for the test records: a 64-bit LCG (Knuth's MMIX constants) and Box-Muller.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+const FS_HAMMER: f64 = 25_600.0;
+/// The force sensor's noise between hits on the real record, N.
+const FORCE_NOISE_N: f64 = 0.028;
+
+/// A hammer pulse as the real record shows it at 25.6 kS/s: three small rising samples (the
+/// anti-alias filter's response to the contact), 85 N at the peak, about 7 samples in all
+/// (0.27 ms). The rising samples are the ones quoted from the real record; the fall is a
+/// filtered half-sine's.
+const REAL_PULSE_N: [f64; 7] = [0.36, 0.74, 1.38, 85.0, 56.0, 11.0, 1.2];
+
+/// A half-sine contact of `width` samples seen through an anti-alias filter: the half-sine on a
+/// grid 16 x finer, smoothed by a Gaussian of 0.7 samples (a steep low-pass near 0.4 fs), then
+/// sampled. Rises over 2-4 samples. Peak normalised to 1.
+fn filtered_pulse(width: f64) -> Vec<f64> {
+    let fine = 16;
+    let sigma = 0.7 * fine as f64;
+    let len = (width.ceil() as usize + 8) * fine;
+    let offset = 4 * fine;
+    let contact: Vec<f64> = (0..len)
+        .map(|k| {
+            let t = (k as f64 - offset as f64) / fine as f64;
+            if (0.0..width).contains(&t) {
+                (std::f64::consts::PI * t / width).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let smoothed: Vec<f64> = (0..len)
+        .map(|k| {
+            contact
+                .iter()
+                .enumerate()
+                .map(|(j, c)| c * (-((k as f64 - j as f64) / sigma).powi(2) / 2.0).exp())
+                .sum::<f64>()
+        })
+        .collect();
+    let out: Vec<f64> = smoothed.iter().step_by(fine).copied().collect();
+    let peak = out.iter().copied().fold(0.0, f64::max);
+    out.iter().map(|v| v / peak).collect()
+}
+
+/// A continuous hammer record at 25.6 kS/s: `pulses` (shape, sample where it starts, scale)
+/// on the force channel with its noise, the accelerations of a 2-DOF structure (modes near
+/// 139 and 364 Hz, 0.5 and 1 % damping: still ringing 0.3 s after a hit) with 1e-3 m/s^2 of
+/// noise.
+fn hammer_record(n: usize, pulses: &[(&[f64], usize, f64)], seed: u64) -> Recording {
+    let mut rng = Rng::new(seed);
+    let mut clean = vec![0.0; n];
+    for (shape, at, scale) in pulses {
+        for (k, v) in shape.iter().enumerate() {
+            if let Some(s) = clean.get_mut(at + k) {
+                *s += scale * v;
+            }
+        }
+    }
+    let sys = spring_mass_chain(&[1.0, 1.0], &[2.0e6, 2.0e6], None)
+        .unwrap()
+        .with_modal_damping(&[0.005, 0.01])
+        .unwrap();
+    let x = forced_response(
+        &sys,
+        0,
+        &clean,
+        FS_HAMMER,
+        &[0, 1],
+        ResponseKind::Acceleration,
+    )
+    .unwrap();
+    let force: Vec<f64> = clean
+        .iter()
+        .map(|v| v + FORCE_NOISE_N * rng.normal())
+        .collect();
+    let acc = |x: &[f64], rng: &mut Rng| -> Vec<f64> {
+        x.iter().map(|v| v + 1e-3 * rng.normal()).collect()
+    };
+    let a1 = acc(&x[0], &mut rng);
+    let a2 = acc(&x[1], &mut rng);
+    Recording::new(
+        FS_HAMMER,
+        vec![
+            Channel::new("force", "N", force),
+            Channel::new("acc1", "m/s^2", a1),
+            Channel::new("acc2", "m/s^2", a2),
+        ],
+        Source::default(),
+    )
+    .unwrap()
+}
+
+/// An FRF outcome in a few words (the whole result is too long for a panic message).
+fn summary(r: &Result<frf::FrfResult, FrfError>) -> String {
+    match r {
+        Ok(r) => format!(
+            "Ok: {} lines, frame {} samples, hits {:?}",
+            r.frequency_hz.len(),
+            r.settings.frame_len,
+            r.hits
+                .iter()
+                .map(|h| (h.start_s, &h.reason))
+                .collect::<Vec<_>>()
+        ),
+        Err(e) => format!("Err: {e}"),
+    }
+}
+
+fn five_hits(shape: &[f64], first: usize, spacing: usize, scale: f64) -> Vec<(&[f64], usize, f64)> {
+    (0..5)
+        .map(|k| (shape, first + k * spacing, scale * (1.0 + 0.04 * k as f64)))
+        .collect()
+}
+
+fn assert_five_clean_hits(r: &frf::FrfResult, spacing: usize, first: usize, what: &str) {
+    assert_eq!(r.hits.len(), 5, "{what}: {:?}", r.hits);
+    for (k, h) in r.hits.iter().enumerate() {
+        assert!(
+            h.accepted,
+            "{what}: hit {k} rejected: {} {}",
+            h.reason, h.detail
+        );
+        // The frame starts before the pulse (the pre-trigger), never inside another pulse.
+        let pulse_s = (first + k * spacing) as f64 / FS_HAMMER;
+        assert!(h.start_s <= pulse_s, "{what}: hit {k} at {} s", h.start_s);
+        assert!(
+            h.start_s > pulse_s - 0.05 * spacing as f64 / FS_HAMMER - 1e-9,
+            "{what}: hit {k} at {} s",
+            h.start_s
+        );
+    }
+    // A frame of at least 10 ms and 64 lines, never more than the hit spacing.
+    assert!(
+        r.frequency_hz.len() >= 64,
+        "{what}: {} lines",
+        r.frequency_hz.len()
+    );
+    assert!(r.settings.frame_len as f64 / FS_HAMMER >= 0.01);
+    assert!(r.settings.frame_len <= spacing);
+    assert_eq!(r.averages, 5);
+}
+
+#[test]
+fn real_hammer_pulses_with_sensor_noise_between_them_are_five_hits() {
+    // 0.3 s of the force sensor's noise between hits (the responses are still ringing).
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let filtered = filtered_pulse(5.0);
+    for (shape, scale, what) in [
+        (&REAL_PULSE_N[..], 1.0, "quoted pulse"),
+        (&filtered[..], 85.0, "filtered half-sine"),
+    ] {
+        let first = 2000;
+        let rec = hammer_record(
+            5 * spacing + first,
+            &five_hits(shape, first, spacing, scale),
+            3,
+        );
+        let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2")).unwrap();
+        assert_five_clean_hits(&r, spacing, first, what);
+    }
+}
+
+#[test]
+fn back_to_back_hits_are_not_their_own_double_hits() {
+    // Five 1 s stretches, each hit 0.86 ms (22 samples) after the start of its stretch.
+    let spacing = FS_HAMMER as usize;
+    let filtered = filtered_pulse(5.0);
+    for (shape, scale, what) in [
+        (&REAL_PULSE_N[..], 1.0, "quoted pulse"),
+        (&filtered[..], 85.0, "filtered half-sine"),
+    ] {
+        let rec = hammer_record(5 * spacing, &five_hits(shape, 22, spacing, scale), 4);
+        let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+        assert_five_clean_hits(&r, spacing, 22, what);
+    }
+}
+
+#[test]
+fn a_true_double_hit_4_ms_later_at_60_percent_is_still_rejected() {
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let first = 2000;
+    let mut pulses = five_hits(&REAL_PULSE_N, first, spacing, 1.0);
+    let bounce = first + 2 * spacing + (0.004 * FS_HAMMER) as usize;
+    pulses.push((&REAL_PULSE_N, bounce, 0.6 * 1.08));
+    let rec = hammer_record(5 * spacing + first, &pulses, 5);
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+    assert_eq!(r.hits.len(), 5, "{:?}", r.hits);
+    let bad: Vec<usize> = (0..5).filter(|k| !r.hits[*k].accepted).collect();
+    assert_eq!(bad, vec![2], "{:?}", r.hits);
+    assert_eq!(r.hits[2].reason, "double-hit");
+    assert!(r.hits[2].detail.contains("60 %"), "{}", r.hits[2].detail);
+    assert!(
+        r.hits[2].detail.contains("0.0040 s"),
+        "{}",
+        r.hits[2].detail
+    );
+}
+
+#[test]
+fn a_small_bounce_below_the_double_hit_threshold_is_accepted() {
+    // 3 % of the first pulse: below the 5 % double-hit threshold.
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let first = 2000;
+    let mut pulses = five_hits(&REAL_PULSE_N, first, spacing, 1.0);
+    pulses.push((&REAL_PULSE_N, first + spacing + 100, 0.03));
+    let rec = hammer_record(5 * spacing + first, &pulses, 6);
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+    assert_five_clean_hits(&r, spacing, first, "small bounce");
+}
+
+#[test]
+fn frames_too_short_or_longer_than_the_record_are_errors() {
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let first = 2000;
+    let rec = hammer_record(
+        5 * spacing + first,
+        &five_hits(&REAL_PULSE_N, first, spacing, 1.0),
+        7,
+    );
+    for frame_s in [0.002, 0.004] {
+        let mut cfg = FrfConfig::new("force", "acc1");
+        cfg.frame_s = Some(frame_s);
+        match frf::estimate(&rec, &cfg) {
+            Err(FrfError::BadSetting(msg)) => {
+                assert!(msg.contains("frame"), "{msg}");
+                assert!(msg.contains("lines") || msg.contains("ms"), "{msg}");
+            }
+            other => panic!(
+                "a {frame_s} s frame must be refused, got {:?}",
+                summary(&other)
+            ),
+        }
+    }
+    let mut cfg = FrfConfig::new("force", "acc1");
+    cfg.frame_s = Some(100.0);
+    match frf::estimate(&rec, &cfg) {
+        Err(FrfError::BadSetting(msg)) => assert!(msg.contains("longer than the record"), "{msg}"),
+        other => panic!(
+            "a frame longer than the record must be refused, got {:?}",
+            summary(&other)
+        ),
+    }
+}
+
+#[test]
+fn the_same_file_given_twice_is_said_to_be_the_same_file() {
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let rec = hammer_record(spacing, &[(&REAL_PULSE_N, 500, 1.0)], 8);
+    let recs = vec![rec.clone(), rec];
+    match frf::estimate_hits(&recs, &FrfConfig::new("force", "acc1")) {
+        Err(FrfError::BadSetting(msg)) => assert!(msg.contains("same"), "{msg}"),
+        other => panic!(
+            "the same record twice must be refused, got {:?}",
+            summary(&other)
+        ),
+    }
+}
+
+#[test]
+fn the_real_analyser_pulse_is_still_one_hit() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/real/vtb_analyzer_impact/case1_time.csv");
+    let rec = modalkit::io::read(&path, &modalkit::io::ReadOptions::default())
+        .unwrap()
+        .0;
+    let r = frf::estimate(&rec, &FrfConfig::new("chan1", "chan2")).unwrap();
+    assert_eq!(r.hits.len(), 1);
+    assert!(r.hits[0].accepted);
+    assert_eq!(r.hits[0].start_s, 0.0);
+}
+
+// ---- Mode candidates and the headline damping ----------------------------------------------
+
+use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig, ZetaMethod};
+use modalkit::model::synth::{Acquisition, HammerTest, hammer};
+
+fn frf_outputs(r: &frf::FrfResult) -> Vec<OutputFrf> {
+    r.outputs
+        .iter()
+        .map(|o| {
+            OutputFrf::new(
+                o.name.clone(),
+                o.form.unwrap_or(FrfForm::Accelerance),
+                o.h1.clone(),
+            )
+            .with_coherence(o.coherence.clone())
+        })
+        .collect()
+}
+
+/// The example data's 3-DOF chain (masses 2, 1.5, 1 kg; springs 1.2e5, 8e4, 5e4 N/m, fixed-free:
+/// modes near 19.2, 43.3 and 61.2 Hz) hit 5 times with 0.2 % noise (0.2 N on 100 N hits; 0.1
+/// m/s^2, 0.2 % of the responses' peak), and a loose fixture that rattles near one
+/// accelerometer after every hit, at a slightly different frequency (8.0-8.3 Hz) and delay each
+/// time: an 8.15 Hz peak in the FRF that is not a mode of the structure.
+const BURST_AMPLITUDE: f64 = 1.0;
+
+fn disturbed_hammer_test() -> (modalkit::model::synth::Synthesized, Recording) {
+    let sys = spring_mass_chain(&[2.0, 1.5, 1.0], &[1.2e5, 8e4, 5e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02, 0.015, 0.01])
+        .unwrap();
+    let test = HammerTest {
+        fs: 1024.0,
+        response_dofs: vec![0, 1, 2],
+        hits: 5,
+        pulse_duration_s: 0.006,
+        force: Acquisition {
+            noise_rms: 0.2,
+            ..Acquisition::default()
+        },
+        response: Acquisition {
+            noise_rms: 0.1,
+            ..Acquisition::default()
+        },
+        seed: 11,
+        ..HammerTest::default()
+    };
+    let s = hammer(&sys, &test).unwrap();
+    let mut rec = s.recording.clone();
+    let fs = rec.sample_rate_hz;
+    // After each hit a loose fixture near the third accelerometer rattles: 8.0-8.3 Hz, from a
+    // delay that differs from hit to hit (so only partly coherent with the force).
+    let rattles = [
+        (7.95, 0.0),
+        (8.4, 0.05),
+        (8.1, 0.02),
+        (8.3, 0.06),
+        (8.0, 0.03),
+    ];
+    for (hit, (f, delay)) in s.truth.hits.iter().zip(rattles) {
+        let t0 = hit.start_s + delay;
+        for (n, v) in rec.channels[3].samples.iter_mut().enumerate() {
+            let t = n as f64 / fs - t0;
+            if t >= 0.0 {
+                *v +=
+                    BURST_AMPLITUDE * (-t / 0.8).exp() * (2.0 * std::f64::consts::PI * f * t).sin();
+            }
+        }
+    }
+    (s, rec)
+}
+
+#[test]
+fn a_disturbance_peak_is_a_rejected_candidate_not_a_mode() {
+    let (s, rec) = disturbed_hammer_test();
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "all")).unwrap();
+    let picked =
+        modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+    // Before the quality gates it was a fourth mode (coherence 0.62, above the detection's
+    // 0.6; single-mode misfit 19 %).
+    let found: Vec<f64> = picked.modes.iter().map(|m| m.frequency_hz).collect();
+    let truth: Vec<f64> = s
+        .truth
+        .modes
+        .iter()
+        .map(|m| m.natural_frequency_hz)
+        .collect();
+    assert_eq!(
+        found.len(),
+        3,
+        "modes {found:?}, truth {truth:?}, candidates {:?}",
+        picked.candidates
+    );
+    for (f, t) in found.iter().zip(&truth) {
+        assert!((f - t).abs() < 0.01 * t, "{f} vs {t}");
+    }
+    let spurious: Vec<_> = picked
+        .candidates
+        .iter()
+        .filter(|c| (c.frequency_hz - 8.15).abs() < 0.3)
+        .collect();
+    assert_eq!(spurious.len(), 1, "{:?}", picked.candidates);
+    assert_eq!(spurious[0].code, "quality-gates", "{:?}", spurious[0]);
+    assert!(
+        spurious[0].reason.contains("misfit"),
+        "{}",
+        spurious[0].reason
+    );
+    assert!(picked.warnings.iter().any(|w| w.code == "peaks-not-modes"));
+}
+
+#[test]
+fn the_clean_3dof_test_keeps_all_three_modes_and_no_gated_peak() {
+    let sys = spring_mass_chain(&[1.0, 1.0, 1.0], &[1e4, 1e4, 1e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.02])
+        .unwrap();
+    for seed in 0..4 {
+        let test = HammerTest {
+            fs: 1000.0,
+            response_dofs: vec![0, 1, 2],
+            force: Acquisition {
+                noise_rms: 0.2,
+                ..Acquisition::default()
+            },
+            response: Acquisition {
+                noise_rms: 0.2,
+                ..Acquisition::default()
+            },
+            seed,
+            ..HammerTest::default()
+        };
+        let s = hammer(&sys, &test).unwrap();
+        let r = frf::estimate(&s.recording, &FrfConfig::new("force", "all")).unwrap();
+        let picked =
+            modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+        assert_eq!(
+            picked.modes.len(),
+            3,
+            "seed {seed}: {:?}",
+            picked.candidates
+        );
+        assert!(
+            picked.gated.is_empty(),
+            "seed {seed}: {:?}",
+            picked.candidates
+        );
+        // The headline damping is the fit here, within 8 % of the truth (the frame cuts the
+        // 7 Hz mode's decay); half-power is beside it.
+        for (m, t) in picked.modes.iter().zip(&s.truth.modes) {
+            let z = m.zeta.unwrap();
+            let zt = t.zeta.unwrap();
+            assert_eq!(
+                m.zeta_method,
+                ZetaMethod::SdofFit,
+                "seed {seed}: {}",
+                m.zeta_why
+            );
+            assert!((z - zt).abs() < 0.08 * zt, "seed {seed}: zeta {z} vs {zt}");
+            assert!(m.zeta_half_power.is_some());
+        }
+    }
+}
+
+#[test]
+fn the_headline_damping_of_the_example_data_is_the_fit() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/hammer_3dof.csv");
+    let rec = modalkit::io::read(&path, &modalkit::io::ReadOptions::default())
+        .unwrap()
+        .0;
+    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2,acc3")).unwrap();
+    let picked =
+        modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
+    // Truth: data/example_truth.json (0.020, 0.015, 0.010).
+    let truth = [0.020, 0.015, 0.010];
+    assert_eq!(picked.modes.len(), 3);
+    for (m, zt) in picked.modes.iter().zip(truth) {
+        let z = m.zeta.unwrap();
+        assert_eq!(m.zeta_method, ZetaMethod::SdofFit, "{}", m.zeta_why);
+        assert!((z - zt).abs() < 0.01 * zt, "headline zeta {z} vs {zt}");
+        // The half-power value is still there, beside it (and further off).
+        let hp = m.zeta_half_power.unwrap();
+        assert!(
+            (hp - zt).abs() > (z - zt).abs(),
+            "half-power {hp}, fit {z}, truth {zt}"
+        );
+    }
+}
