@@ -3,13 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use serde_json::{Value, json};
-
+use modalkit::commands::alias::{AliasRequest, run as run_alias};
 use modalkit::plot::alias::alias_svg;
-use modalkit::sampling::alias::{Alias, alias, num as short};
-use modalkit::sampling::quantization::{Quantization, quantization};
+use modalkit::sampling::alias::{Alias, num as short};
+use modalkit::sampling::quantization::Quantization;
 
-use super::common::{Ctx, HintExt, Outcome, json_document, print_json, print_text, write_atomic};
+use super::common::{Ctx, Outcome, command_error, print_json, print_text, write_atomic};
 
 /// Width of the SVG plot in pixels.
 const PLOT_WIDTH: u32 = 900;
@@ -67,73 +66,28 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
-    let tones = args
-        .freq
-        .iter()
-        .map(|&f| alias(f, args.fs))
-        .collect::<Result<Vec<Alias>, _>>()
-        .hint("give --fs as a positive sample rate and each --freq as 0 Hz or more")?;
-    let quant = match args.bits {
-        Some(bits) => Some(
-            quantization(bits, args.full_scale)
-                .hint("--bits is the converter's word length (e.g. 16 or 24), --full-scale the peak of its input range")?,
-        ),
-        None => None,
-    };
+    let out = run_alias(&AliasRequest {
+        freq_hz: args.freq.clone(),
+        fs_hz: args.fs,
+        bits: args.bits,
+        full_scale: args.full_scale,
+        plot: args.plot.as_ref().map(|p| p.display().to_string()),
+    })
+    .map_err(command_error)?;
     if let Some(path) = &args.plot {
-        let svg = alias_svg(&tones, PLOT_WIDTH).context("cannot draw the alias plot")?;
+        let svg = alias_svg(&out.tones, PLOT_WIDTH).context("cannot draw the alias plot")?;
         write_atomic(path, args.force, &[], svg.as_bytes())?;
     }
     if args.json {
-        print_json(&document(args, &tones, quant.as_ref()))?;
+        print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        let mut out = text(&tones, quant.as_ref());
+        let mut text = text(&out.tones, out.quantization.as_ref());
         if let Some(path) = &args.plot {
-            out.push_str(&format!("\nplot written to {}\n", path.display()));
+            text.push_str(&format!("\nplot written to {}\n", path.display()));
         }
-        print_text(&out)?;
+        print_text(&text)?;
     }
     Ok(Outcome::Done)
-}
-
-fn tone_json(a: &Alias) -> Value {
-    json!({
-        "frequency_hz": a.frequency_hz,
-        "alias_hz": a.alias_hz,
-        "aliased": a.aliased,
-        "at_nyquist": a.at_nyquist,
-        "zone": a.zone,
-        "inverted": a.inverted,
-        "nearest_multiple": a.nearest_multiple,
-        "samples_per_cycle": if a.samples_per_cycle.is_finite() { json!(a.samples_per_cycle) } else { Value::Null },
-        "min_sample_rate_hz": a.min_sample_rate_hz,
-        "time_domain_sample_rate_hz": a.time_domain_sample_rate_hz,
-        "explanation": a.explanation(),
-    })
-}
-
-fn document(args: &Args, tones: &[Alias], quant: Option<&Quantization>) -> Value {
-    let settings = json!({
-        "freq_hz": args.freq,
-        "fs_hz": args.fs,
-        "bits": args.bits,
-        "full_scale": args.bits.map(|_| args.full_scale),
-        "plot": args.plot.as_ref().map(|p| p.display().to_string()),
-    });
-    let mut body = tone_json(&tones[0]);
-    if let Value::Object(map) = &mut body {
-        map.insert("sample_rate_hz".into(), json!(args.fs));
-        map.insert("nyquist_hz".into(), json!(args.fs / 2.0));
-        map.insert(
-            "tones".into(),
-            Value::Array(tones.iter().map(tone_json).collect()),
-        );
-        map.insert(
-            "quantization".into(),
-            quant.map_or(Value::Null, |q| json!(q)),
-        );
-    }
-    json_document("alias", json!([]), settings, &[], body)
 }
 
 fn text(tones: &[Alias], quant: Option<&Quantization>) -> String {

@@ -40,6 +40,7 @@
 //!    its flag in `cli::common::flag_for` when they differ.
 //! 6. Add the command's cases to `tests/snapshots.rs` (`UPDATE_SNAPSHOTS=<case>` creates them).
 
+pub mod alias;
 pub mod autocorr;
 pub mod check;
 mod envelope;

@@ -1,0 +1,152 @@
+//! `alias`: the apparent frequency of tones after sampling (aliasing), with a plain
+//! explanation; optionally the quantization of an N-bit converter. No input file.
+
+use serde::Serialize;
+
+use super::{CommandError, Envelope, Inputs};
+use crate::sampling::alias::{Alias, alias};
+use crate::sampling::quantization::{Quantization, quantization};
+
+/// Tones and a sample rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AliasRequest {
+    /// Tone frequencies, Hz (at least one).
+    pub freq_hz: Vec<f64>,
+    /// Sample rate, S/s.
+    pub fs_hz: f64,
+    /// Converter word length for the quantization figures.
+    pub bits: Option<u32>,
+    /// Converter input range -full_scale..+full_scale (used with `bits`).
+    pub full_scale: f64,
+    /// Where the caller writes a plot (recorded in `settings` only).
+    pub plot: Option<String>,
+}
+
+/// `settings` of the `alias` document.
+#[derive(Debug, Clone, Serialize)]
+pub struct AliasSettings {
+    /// Hz.
+    pub freq_hz: Vec<f64>,
+    /// S/s.
+    pub fs_hz: f64,
+    /// Word length, or null.
+    pub bits: Option<u32>,
+    /// Input range; null without `bits`.
+    pub full_scale: Option<f64>,
+    /// Plot path, or null.
+    pub plot: Option<String>,
+}
+
+/// Where each tone appears.
+#[derive(Debug, Clone)]
+pub struct AliasOutput {
+    /// The settings used.
+    pub settings: AliasSettings,
+    /// One per tone, in the order given (at least one).
+    pub tones: Vec<Alias>,
+    /// The converter's quantization, with `bits`.
+    pub quantization: Option<Quantization>,
+}
+
+/// Computes the aliases (and the quantization).
+pub fn run(req: &AliasRequest) -> Result<AliasOutput, CommandError> {
+    let tones = req
+        .freq_hz
+        .iter()
+        .map(|&f| alias(f, req.fs_hz))
+        .collect::<Result<Vec<Alias>, _>>()
+        .map_err(|e| CommandError::Data {
+            message: e.to_string(),
+            hint: Some(
+                "give `fs` as a positive sample rate and each `freq` as 0 Hz or more".into(),
+            ),
+        })?;
+    if tones.is_empty() {
+        return Err(CommandError::setting(
+            "freq",
+            "needs at least one frequency",
+            "e.g. `freq` 100",
+        ));
+    }
+    let quantization = match req.bits {
+        Some(bits) => Some(quantization(bits, req.full_scale).map_err(|e| CommandError::Data {
+            message: e.to_string(),
+            hint: Some(
+                "`bits` is the converter's word length (e.g. 16 or 24), `full_scale` the peak of its input range"
+                    .into(),
+            ),
+        })?),
+        None => None,
+    };
+    Ok(AliasOutput {
+        settings: AliasSettings {
+            freq_hz: req.freq_hz.clone(),
+            fs_hz: req.fs_hz,
+            bits: req.bits,
+            full_scale: req.bits.map(|_| req.full_scale),
+            plot: req.plot.clone(),
+        },
+        tones,
+        quantization,
+    })
+}
+
+#[derive(Serialize)]
+struct Tone {
+    frequency_hz: f64,
+    alias_hz: f64,
+    aliased: bool,
+    at_nyquist: bool,
+    zone: u64,
+    inverted: bool,
+    nearest_multiple: u64,
+    /// null when infinite (a 0 Hz tone).
+    samples_per_cycle: f64,
+    min_sample_rate_hz: f64,
+    time_domain_sample_rate_hz: f64,
+    explanation: String,
+}
+
+impl From<&Alias> for Tone {
+    fn from(a: &Alias) -> Self {
+        Tone {
+            frequency_hz: a.frequency_hz,
+            alias_hz: a.alias_hz,
+            aliased: a.aliased,
+            at_nyquist: a.at_nyquist,
+            zone: a.zone,
+            inverted: a.inverted,
+            nearest_multiple: a.nearest_multiple,
+            samples_per_cycle: a.samples_per_cycle,
+            min_sample_rate_hz: a.min_sample_rate_hz,
+            time_domain_sample_rate_hz: a.time_domain_sample_rate_hz,
+            explanation: a.explanation(),
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    /// The first tone's fields at the top level.
+    #[serde(flatten)]
+    first: Tone,
+    sample_rate_hz: f64,
+    nyquist_hz: f64,
+    tones: Vec<Tone>,
+    quantization: Option<&'a Quantization>,
+}
+
+impl AliasOutput {
+    /// The `alias` JSON document: the first tone's fields at the top level, every tone in
+    /// `tones`.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let body = Body {
+            first: Tone::from(&self.tones[0]),
+            sample_rate_hz: self.settings.fs_hz,
+            nyquist_hz: self.settings.fs_hz / 2.0,
+            tones: self.tones.iter().map(Tone::from).collect(),
+            quantization: self.quantization.as_ref(),
+        };
+        Envelope::new("alias", &Inputs::none(), &self.settings, &[], &body).to_value()
+    }
+}
