@@ -9,7 +9,8 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::Spectrogram;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json, print_text, print_warnings,
+    write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -85,17 +86,27 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         let st = &sg.settings;
-        println!("file       {}", args.file.display());
-        println!("channel    {name} ({})", sg.unit);
-        println!(
+        let mut o = String::new();
+        outln!(o, "file       {}", args.file.display());
+        outln!(o, "channel    {} ({})", cut_cell(&name), cut_cell(&sg.unit));
+        outln!(
+            o,
             "record     {} samples at {} Hz",
-            out.samples, out.sample_rate_hz
+            out.samples,
+            out.sample_rate_hz
         );
-        println!(
+        outln!(
+            o,
             "settings   window {}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}",
-            st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling
         );
-        println!(
+        outln!(
+            o,
             "grid       {} times ({} to {} s, step {} s) x {} frequencies (df {} Hz)",
             sg.time_s.len(),
             sg.time_s.first().copied().unwrap_or(0.0),
@@ -104,6 +115,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             sg.frequency_hz.len(),
             st.df_hz
         );
+        print_text(&o)?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)

@@ -72,6 +72,7 @@ impl CommandError {
             CommandError::Channels { .. } => Some(CHANNELS_HINT.to_string()),
             CommandError::Data { hint, .. } => hint.clone(),
             CommandError::Io(e) => e.hint(),
+            CommandError::Spectral(SpectralError::TooLarge(t)) => Some(t.hint()),
             _ => None,
         }
     }
