@@ -524,3 +524,105 @@ fn a_failed_section_is_named_and_strict_exits_1() {
         assert!(stdout.contains("too large"), "{stdout}");
     }
 }
+
+/// Runs the binary with `stdin` piped in.
+fn run_piped(args: &[&str], stdin: &[u8], dir: &Path) -> Output {
+    use std::io::Write;
+    let mut child = bin()
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let bytes = stdin.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = input.write_all(&bytes);
+    });
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    out
+}
+
+#[test]
+fn json_and_report_read_from_a_pipe_with_the_sha256_of_what_came_through() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = std::fs::read(data("decay_sdof.csv")).unwrap();
+    let from_file = run(&[
+        "info".as_ref(),
+        data("decay_sdof.csv").as_os_str(),
+        "--json".as_ref(),
+    ]);
+    let file_json: serde_json::Value = serde_json::from_slice(&from_file.stdout).unwrap();
+    for cmd in ["info", "psd", "check"] {
+        let out = run_piped(&[cmd, "-", "--json"], &bytes, dir.path());
+        assert!(out.status.success(), "{cmd}: {}", text(&out.stderr));
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(json["input"]["path"], "-");
+        assert_eq!(
+            json["input"]["sha256"], file_json["input"]["sha256"],
+            "{cmd}"
+        );
+    }
+    let out = run_piped(&["report", "-", "-o", "r"], &bytes, dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("r/report.json")).unwrap()).unwrap();
+    assert_eq!(
+        report["input"][0]["sha256"], file_json["input"]["sha256"],
+        "{}",
+        report["input"]
+    );
+    // The private copy of standard input is gone.
+    let left: Vec<_> = std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(".modalkit-stdin-")
+        })
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn report_refuses_more_channels_than_it_can_show_and_says_what_to_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wide.csv");
+    let n = 3000;
+    let mut csv = String::from("# sample_rate: 100\n");
+    csv.push_str(
+        &(0..n)
+            .map(|i| format!("c{i}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    csv.push('\n');
+    for k in 0..50 {
+        csv.push_str(
+            &(0..n)
+                .map(|i| ((i + k) % 5).to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+        );
+        csv.push('\n');
+    }
+    std::fs::write(&path, csv).unwrap();
+    let out = run(&[
+        "report".as_ref(),
+        path.as_os_str(),
+        "-o".as_ref(),
+        dir.path().join("r").as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("3000 channels") && err.contains("at most 64"),
+        "{err}"
+    );
+    assert!(err.contains("hint:"), "{err}");
+    assert!(!dir.path().join("r").exists());
+}

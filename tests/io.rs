@@ -980,3 +980,122 @@ fn float_wav_nan_past_the_first_block_is_named_by_its_file_frame() {
     assert_eq!(back.channels[0].samples[frames - 2], 0.25);
     assert_eq!(back.channels[0].samples[frames - 1], 0.5);
 }
+
+// ------------------------------------------------ messy DAQ exports (issue 14, items 6 and 7)
+
+fn csv_bytes(text: &[u8]) -> Result<(Recording, Vec<modalkit::Warning>), IoError> {
+    io::read_bytes(text.to_vec(), "daq.csv", &opts())
+}
+
+#[test]
+fn csv_cr_only_line_endings_of_old_mac_exports() {
+    let (rec, w) = csv_bytes(b"time[s],acc[g]\r0,1\r0.01,2\r0.02,3\r").unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 100.0);
+    assert_eq!(rec.channels[0].samples, vec![1.0, 2.0, 3.0]);
+    // Mixed endings in one file, a `\r\n` split across the reader's buffer included.
+    let mut text = b"time,a\r\n".to_vec();
+    for k in 0..200_000 {
+        text.extend_from_slice(format!("{},{}", k as f64 / 1000.0, k % 7).as_bytes());
+        text.extend_from_slice([&b"\r\n"[..], b"\n", b"\r"][k % 3]);
+    }
+    let (rec, _) = csv_bytes(&text).unwrap();
+    assert_eq!(rec.sample_rate_hz, 1000.0);
+    assert_eq!(rec.channels[0].samples.len(), 200_000);
+    assert_eq!(rec.channels[0].samples[199_999], (199_999 % 7) as f64);
+}
+
+#[test]
+fn csv_messages_quote_at_most_about_100_characters() {
+    // A 28 MB file whose line ends were not recognised used to be quoted whole.
+    let long_name = "x".repeat(5_000_000);
+    let err = csv_bytes(format!("time,{long_name}\n0,1,2\n").as_bytes()).unwrap_err();
+    let msg = format!("{err}");
+    assert!(msg.len() < 600, "{} bytes", msg.len());
+    assert!(msg.contains("(5000006 characters)"), "{}", &msg[..300]);
+    let big_cell = "7".repeat(1_000_000);
+    let err = csv_bytes(format!("time,a\n0,1\n1,{big_cell}x\n").as_bytes()).unwrap_err();
+    assert!(format!("{err}").len() < 600);
+    assert!(format!("{err}").contains("line 3, column 2"), "{err}");
+}
+
+#[test]
+fn csv_delimiter_is_found_outside_quotes_and_quoted_cells_are_honoured() {
+    let with_fs = ReadOptions {
+        fs: Some(1.0),
+        ..Default::default()
+    };
+    let (rec, _) = io::read_bytes(
+        b"\"acc x;y [g]\",b\n0,1\n1,2\n2,3\n".to_vec(),
+        "q.csv",
+        &with_fs,
+    )
+    .unwrap();
+    assert_eq!(rec.channels.len(), 2);
+    assert_eq!(rec.channels[0].name, "acc x;y");
+    assert_eq!(rec.channels[0].unit, "g");
+    assert_eq!(rec.channels[1].samples, vec![1.0, 2.0, 3.0]);
+    // Quoted decimal-comma cells in a comma-separated file, and a quoted delimiter.
+    let (rec, _) = csv_bytes(b"time,a,b\n0,\"0,5\",1\n1,\"1,25\",\"2\"\n").unwrap();
+    assert_eq!(rec.channels[0].samples, vec![0.5, 1.25]);
+    assert_eq!(rec.channels[1].samples, vec![1.0, 2.0]);
+}
+
+#[test]
+fn csv_units_row_under_the_header_gives_the_units() {
+    let (rec, w) = csv_bytes(b"time,acc1,acc2\ns,g,m/s^2\n0,1,2\n0.5,3,4\n").unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    assert_eq!(rec.sample_rate_hz, 2.0);
+    assert_eq!(rec.channels[0].unit, "g");
+    assert_eq!(rec.channels[1].unit, "m/s^2");
+    // A time unit in the units row scales the time column.
+    let (rec, _) = csv_bytes(b"time;force\nms;N\n0;1,5\n0,5;2\n").unwrap();
+    assert_eq!(rec.sample_rate_hz, 2000.0);
+    assert_eq!(rec.channels[0].samples, vec![1.5, 2.0]);
+}
+
+#[test]
+fn csv_free_text_preamble_is_skipped_with_a_warning_or_named() {
+    let (rec, w) =
+        csv_bytes(b"Test rig 3 export\nOperator: JS\ntime[s],acc[g]\n0,1\n0.25,2\n").unwrap();
+    assert_eq!(rec.sample_rate_hz, 4.0);
+    assert_eq!(rec.channels[0].name, "acc");
+    assert!(
+        w.iter()
+            .any(|w| w.code == "csv-preamble" && w.message.contains("line(s) 1 to 2")),
+        "{w:?}"
+    );
+    // When the line above the data does not fit it, the reader does not guess.
+    let err = csv_bytes(b"Test rig 3\ntime,a,b\nnote: gain 10\n0,1,2\n").unwrap_err();
+    let msg = format!("{err}");
+    assert!(msg.contains("line 3") && msg.contains("not clear"), "{msg}");
+    assert!(err.hint().unwrap().contains('#'));
+    // A bad first data row is still a cell error, not taken for a header.
+    let err = csv_bytes(b"time,a\n0,abc\n1,2\n").unwrap_err();
+    assert!(format!("{err}").contains("line 2, column 2"), "{err}");
+}
+
+#[test]
+fn other_formats_are_named_not_called_binary() {
+    let utf16: Vec<u8> = [0xFF, 0xFE]
+        .into_iter()
+        .chain("time,a\n0,1\n".encode_utf16().flat_map(u16::to_le_bytes))
+        .collect();
+    let err = csv_bytes(&utf16).unwrap_err();
+    assert!(format!("{err}").contains("UTF-16"), "{err}");
+    assert!(err.hint().unwrap().contains("UTF-8"));
+    for (head, what) in [
+        (&b"fLaC\0\0\0\x22\x10\x00"[..], "FLAC"),
+        (b"ID3\x04\0\0\0\0\0\x21", "MP3"),
+        (
+            &[
+                b'r', b'i', b'f', b'f', 0x2E, 0x91, 0xCF, 0x11, 0xA5, 0xD6, 0x28, 0xDB,
+            ][..],
+            "W64",
+        ),
+    ] {
+        let err = io::read_bytes(head.to_vec(), "renamed.wav", &opts()).unwrap_err();
+        assert!(format!("{err}").contains(what), "{err}");
+        assert!(err.hint().unwrap().contains("WAV"), "{err}");
+    }
+}

@@ -226,6 +226,37 @@ fn write_report(
     out.commit(force).map_err(with_output_hint)
 }
 
+/// Standard input copied to a private temporary file, removed on drop.
+struct Spool {
+    path: PathBuf,
+}
+
+impl Spool {
+    fn from_stdin() -> anyhow::Result<Spool> {
+        let path = std::env::temp_dir().join(format!(".modalkit-stdin-{}", std::process::id()));
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .with_context(|| {
+                format!(
+                    "cannot make a temporary copy of standard input at {}",
+                    path.display()
+                )
+            })?;
+        let spool = Spool { path };
+        std::io::copy(&mut std::io::stdin().lock(), &mut file)
+            .context("cannot copy standard input to a temporary file")?;
+        Ok(spool)
+    }
+}
+
+impl Drop for Spool {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     let files = if args.files.is_empty() {
         example_files()?
@@ -255,8 +286,19 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         max_modes: args.max_modes,
     };
     let opts = args.read.options()?;
+    // The report reads each file more than once (a first excerpt decides streaming): standard
+    // input is copied to a temporary file of its own first, removed when the report is done.
+    let spool = match files.iter().filter(|p| io::is_stdin(p)).count() {
+        0 => None,
+        1 => Some(Spool::from_stdin()?),
+        _ => anyhow::bail!("`-` (standard input) is given more than once"),
+    };
     let mut inputs = Vec::with_capacity(files.len());
-    for path in &files {
+    for named in &files {
+        let path = match &spool {
+            Some(spool) if io::is_stdin(named) => spool.path.as_path(),
+            _ => named.as_path(),
+        };
         if progress {
             eprintln!("modalkit report: reading {}", path.display());
         }
@@ -284,7 +326,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         };
         inputs.push(Input {
             file: InputFile {
-                path: described.path,
+                path: named.display().to_string(),
                 sha256: described.sha256,
             },
             recording: loaded.recording,
@@ -298,8 +340,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             eprintln!("modalkit report: {step}");
         }
     };
-    let built = report::build(&inputs, &settings, &mut on_step)
-        .hint("see modalkit report --help for how channels are chosen")?;
+    let built = match report::build(&inputs, &settings, &mut on_step) {
+        Err(e @ report::ReportError::TooManyChannels { .. }) => Err(anyhow::Error::from(e)).hint(
+            "run the single commands on the channels you need (e.g. `modalkit psd FILE --channel a,b`), or split the file into files of at most 64 channels",
+        )?,
+        other => other.hint("see modalkit report --help for how channels are chosen")?,
+    };
     write_report(out, args.force, &built)?;
     if args.json {
         print_json(&serde_json::to_value(&built.report).context("cannot encode the report")?)?;

@@ -92,7 +92,7 @@ struct Tap {
 /// A file that hashes its bytes as they are read, so one pass over the file both feeds the
 /// reader and gives the sha256 (no second read).
 struct Hashing {
-    file: std::fs::File,
+    file: Box<dyn Read>,
     tap: Arc<Mutex<Tap>>,
 }
 
@@ -124,16 +124,26 @@ impl HashedInput {
             Some(tap) => std::mem::take(&mut *tap.lock().unwrap_or_else(|p| p.into_inner())),
             None => Tap::default(),
         };
-        let mut file = std::fs::File::open(&self.path).map_err(|source| IoError::Io {
-            path: self.path.display().to_string(),
-            source,
-        })?;
-        file.seek(SeekFrom::Start(tap.bytes))
-            .map_err(|source| CommandError::Hash {
+        if io::is_stdin(&self.path) {
+            // A pipe has no second reading: what is left in it follows what was read.
+            hash_rest(&mut std::io::stdin(), &mut tap.hasher, &self.path)?;
+        } else {
+            let mut file = std::fs::File::open(&self.path).map_err(|source| IoError::Io {
                 path: self.path.display().to_string(),
                 source,
             })?;
-        hash_rest(&mut file, &mut tap.hasher, &self.path)?;
+            // A FIFO (or /dev/stdin) opened again continues where the reader stopped; only a
+            // regular file needs the seek.
+            let regular = file.metadata().map(|m| m.is_file()).unwrap_or(false);
+            if regular {
+                file.seek(SeekFrom::Start(tap.bytes))
+                    .map_err(|source| CommandError::Hash {
+                        path: self.path.display().to_string(),
+                        source,
+                    })?;
+            }
+            hash_rest(&mut file, &mut tap.hasher, &self.path)?;
+        }
         Ok(InputFile {
             path: self.path.display().to_string(),
             sha256: hex(&tap.hasher.finalize()),
@@ -170,10 +180,14 @@ pub fn open(
             },
         ));
     }
-    let file = std::fs::File::open(path).map_err(|source| IoError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let file: Box<dyn Read> = if io::is_stdin(path) {
+        Box::new(std::io::stdin())
+    } else {
+        Box::new(std::fs::File::open(path).map_err(|source| IoError::Io {
+            path: path.display().to_string(),
+            source,
+        })?)
+    };
     let tap = Arc::new(Mutex::new(Tap::default()));
     let hashing = Hashing {
         file,

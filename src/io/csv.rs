@@ -42,6 +42,135 @@ pub const DRIFT_LIMIT_STEPS: f64 = 0.5;
 /// Longest numeric cell copied for decimal-comma conversion.
 const MAX_NUMBER_CHARS: usize = 64;
 
+/// Longest line read (a header of 300,000 channel names is about 3.5 MB): beyond it the file is
+/// not line-oriented text, and reading on would hold it all.
+const MAX_LINE_BYTES: usize = 16 << 20;
+
+/// Text lines before the first data row searched for the header (free-text preambles of DAQ
+/// exports are a few lines); beyond these, the first line is the header as usual.
+const MAX_PREAMBLE_LINES: usize = 64;
+
+/// ... and at most this many bytes of them.
+const MAX_PREAMBLE_BYTES: usize = 32 << 20;
+
+/// Characters of a cell or line quoted in a message.
+const MESSAGE_CHARS: usize = 100;
+
+/// `text` cut to [`MESSAGE_CHARS`] characters, saying how long it was.
+fn cut(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= MESSAGE_CHARS {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(MESSAGE_CHARS).collect();
+        format!("{head}... ({n} characters)")
+    }
+}
+
+/// Reads one line ending in `\n`, `\r\n` or a lone `\r` (old Mac exports) into `buf`, without
+/// its ending. Returns the bytes consumed (0 at the end of the input).
+fn read_line<R: BufRead>(reader: &mut R, buf: &mut Vec<u8>) -> std::io::Result<usize> {
+    let mut consumed = 0;
+    loop {
+        let avail = match reader.fill_buf() {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        if avail.is_empty() {
+            return Ok(consumed);
+        }
+        match memchr::memchr2(b'\n', b'\r', avail) {
+            Some(i) => {
+                let cr = avail[i] == b'\r';
+                buf.extend_from_slice(&avail[..i]);
+                reader.consume(i + 1);
+                consumed += i + 1;
+                if cr {
+                    // `\r\n`: the `\n` may be in the next buffer.
+                    let next = loop {
+                        match reader.fill_buf() {
+                            Ok(b) => break b.first().copied(),
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                            Err(e) => return Err(e),
+                        }
+                    };
+                    if next == Some(b'\n') {
+                        reader.consume(1);
+                        consumed += 1;
+                    }
+                }
+                return Ok(consumed);
+            }
+            None => {
+                let n = avail.len();
+                buf.extend_from_slice(avail);
+                reader.consume(n);
+                consumed += n;
+                if buf.len() > MAX_LINE_BYTES {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!(
+                            "a line longer than {} MiB: this is not line-oriented CSV text",
+                            MAX_LINE_BYTES >> 20
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+}
+
+/// One cell of a row: its byte range, and whether it was in double quotes.
+#[derive(Debug, Clone, Copy)]
+struct CellSpan {
+    start: usize,
+    end: usize,
+    quoted: bool,
+}
+
+/// Splits a row on `delim` outside double quotes into `out`.
+fn split_row(line: &[u8], delim: u8, out: &mut Vec<CellSpan>) {
+    out.clear();
+    if memchr::memchr(b'"', line).is_none() {
+        let mut start = 0;
+        for i in memchr::memchr_iter(delim, line) {
+            out.push(CellSpan {
+                start,
+                end: i,
+                quoted: false,
+            });
+            start = i + 1;
+        }
+        out.push(CellSpan {
+            start,
+            end: line.len(),
+            quoted: false,
+        });
+        return;
+    }
+    let (mut start, mut in_quotes, mut quoted) = (0, false, false);
+    for (i, &b) in line.iter().enumerate() {
+        if b == b'"' {
+            in_quotes = !in_quotes;
+            quoted = true;
+        } else if b == delim && !in_quotes {
+            out.push(CellSpan {
+                start,
+                end: i,
+                quoted,
+            });
+            start = i + 1;
+            quoted = false;
+        }
+    }
+    out.push(CellSpan {
+        start,
+        end: line.len(),
+        quoted,
+    });
+}
+
 pub(crate) struct CsvSource<R> {
     reader: R,
     ctx: OpenCtx,
@@ -67,6 +196,10 @@ pub(crate) struct CsvSource<R> {
     fs_given: bool,
     fixed_warnings: Vec<Warning>,
     done: bool,
+    /// Lines read while looking for the header that are data rows (line number, bytes).
+    carry: std::collections::VecDeque<(u64, Vec<u8>)>,
+    /// The cells of the current row.
+    spans: Vec<CellSpan>,
 }
 
 /// Running check of the time column against the expected step.
@@ -266,14 +399,109 @@ fn split_header(line: &str, delim: char) -> Vec<String> {
     cells
 }
 
+/// The header's delimiter: tab, else `;`, else `,`, counting only characters outside double
+/// quotes (a quoted `"acc x;y [g]"` does not make a comma file `;`-separated).
 fn detect_delimiter(header: &str) -> u8 {
-    if header.contains('\t') {
+    let outside = outside_quotes(header);
+    if outside.contains('\t') {
         b'\t'
-    } else if header.contains(';') {
+    } else if outside.contains(';') {
         b';'
     } else {
         b','
     }
+}
+
+/// The characters of `line` that are not inside double quotes.
+fn outside_quotes(line: &str) -> String {
+    let mut quoted = false;
+    line.chars()
+        .filter(|&c| {
+            if c == '"' {
+                quoted = !quoted;
+            }
+            !quoted && c != '"'
+        })
+        .collect()
+}
+
+/// Whether a header has more than one column.
+fn has_delimiter(header: &str) -> bool {
+    outside_quotes(header).contains([',', ';', '\t'])
+}
+
+/// The delimiter and decimal-comma rule a header implies.
+fn delimiter_rule(header: &str) -> (u8, bool) {
+    if has_delimiter(header) {
+        let delim = detect_delimiter(header);
+        (delim, delim != b',')
+    } else {
+        // With one column there is no delimiter to confuse with a decimal comma.
+        (b'\t', true)
+    }
+}
+
+/// How a line before the data reads under a header's delimiter rule.
+#[derive(Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum LineKind {
+    /// Every cell a number (a trailing empty cell allowed): a data row.
+    Numbers,
+    /// Half or more of the cells numbers: a data row with a bad cell (the reader says which).
+    MostlyNumbers,
+    /// Text.
+    Text,
+}
+
+fn line_kind(line: &[u8], (delim, decimal_comma): (u8, bool)) -> (LineKind, usize) {
+    let mut spans = Vec::new();
+    split_row(line, delim, &mut spans);
+    if spans.len() > 1 && line[spans[spans.len() - 1].start..].trim_ascii().is_empty() {
+        spans.pop();
+    }
+    let numbers = spans
+        .iter()
+        .filter(|c| parse_number(&line[c.start..c.end], decimal_comma || c.quoted).is_ok())
+        .count();
+    let kind = if numbers == spans.len() {
+        LineKind::Numbers
+    } else if 2 * numbers >= spans.len() && numbers > 0 {
+        LineKind::MostlyNumbers
+    } else {
+        LineKind::Text
+    };
+    (kind, spans.len())
+}
+
+/// A units row under the header (`s,g,g` below `time,acc1,acc2`): as many cells as the header,
+/// each empty or short and unit-like, and the header cells without units of their own.
+fn units_row(header: &[String], line: &str, delim: u8) -> Option<Vec<String>> {
+    let cells = split_header(line, delim as char);
+    if cells.len() != header.len() || cells.iter().all(|c| c.is_empty()) {
+        return None;
+    }
+    let unit_like = |c: &str| {
+        let c = c
+            .trim_start_matches(['[', '('])
+            .trim_end_matches([']', ')']);
+        c.chars().count() <= 16
+            && c.parse::<f64>().is_err()
+            && c.chars()
+                .all(|ch| ch.is_alphanumeric() || "/^*.-%°µμ²³·".contains(ch))
+    };
+    let header_has_units = header
+        .iter()
+        .zip(&cells)
+        .any(|(h, u)| !u.is_empty() && split_name_unit(h).1.is_some());
+    (cells.iter().all(|c| unit_like(c)) && !header_has_units).then(|| {
+        cells
+            .into_iter()
+            .map(|c| {
+                c.trim_start_matches(['[', '('])
+                    .trim_end_matches([']', ')'])
+                    .to_string()
+            })
+            .collect()
+    })
 }
 
 /// Seconds per unit of the time column, or `None` for a unit that is not a time.
@@ -353,6 +581,12 @@ impl<R: BufRead> CsvSource<R> {
                 Some("pass --format wav, or give the file a .wav extension"),
             ));
         }
+        if let Some(other) = super::sniff::other_format(sniff) {
+            return Err(ctx.invalid(
+                format!("not a CSV text file: this is {}", other.what),
+                Some(other.hint),
+            ));
+        }
         if let Some(pos) = sniff.iter().position(|&b| b == 0) {
             return Err(ctx.invalid(
                 format!("not a text CSV file: binary data (a zero byte at offset {pos})"),
@@ -364,17 +598,17 @@ impl<R: BufRead> CsvSource<R> {
         let mut line_no = 0u64;
         let mut metadata = Vec::new();
         let mut meta_rate: Option<(f64, u64)> = None;
-        // Find the header: the first line that is neither blank nor a comment.
-        let header = loop {
+        // The text lines read so far (line number, text, bytes), up to the first data row: the
+        // header is the last of them (or the one above a units row); lines above it are a
+        // free-text preamble.
+        let mut texts: Vec<(u64, String, Vec<u8>)> = Vec::new();
+        let mut text_bytes = 0usize;
+        let mut first_row: Option<(u64, Vec<u8>)> = None;
+        loop {
             line.clear();
-            let n = reader
-                .read_until(b'\n', &mut line)
-                .map_err(|e| ctx.io_err(e))?;
+            let n = read_line(&mut reader, &mut line).map_err(|e| ctx.io_err(e))?;
             if n == 0 {
-                return Err(ctx.invalid(
-                    "no header line: the file holds only comments or blank lines",
-                    Some("the first non-comment line must name the columns, e.g. `time[s],force[N],acc[g]`"),
-                ));
+                break;
             }
             line_no += 1;
             let mut text = decode(&line);
@@ -396,7 +630,8 @@ impl<R: BufRead> CsvSource<R> {
                                     path: ctx.name.clone(),
                                     line: line_no,
                                     problem: format!(
-                                        "'{key}: {value}' is not a positive sample rate in Hz"
+                                        "'{}' is not a positive sample rate in Hz",
+                                        cut(&format!("{key}: {value}"))
                                     ),
                                     hint: Some("write it as `# sample_rate: 51200`".into()),
                                 });
@@ -409,21 +644,98 @@ impl<R: BufRead> CsvSource<R> {
                 }
                 continue;
             }
-            break text.to_string();
-        };
-
-        let delim = detect_delimiter(&header);
-        let single_column = !header.contains([',', ';', '\t']);
-        // With one column there is no delimiter to confuse with a decimal comma.
-        let (delim, decimal_comma) = if single_column {
-            (b'\t', true)
-        } else {
-            (delim, delim != b',')
-        };
+            if let Some((_, prev, _)) = texts.last() {
+                // Data under the rule of the line above it or under its own.
+                let kind = line_kind(text.as_bytes(), delimiter_rule(prev))
+                    .0
+                    .min(line_kind(text.as_bytes(), delimiter_rule(text)).0);
+                if kind != LineKind::Text {
+                    first_row = Some((line_no, std::mem::take(&mut line)));
+                    break;
+                }
+            }
+            text_bytes += line.len();
+            texts.push((line_no, text.to_string(), std::mem::take(&mut line)));
+            if texts.len() > MAX_PREAMBLE_LINES || text_bytes > MAX_PREAMBLE_BYTES {
+                break;
+            }
+        }
+        if texts.is_empty() {
+            return Err(ctx.invalid(
+                "no header line: the file holds only comments or blank lines",
+                Some("the first non-comment line must name the columns, e.g. `time[s],force[N],acc[g]`"),
+            ));
+        }
+        // Where the data starts, the header is the text line above it, or the one above that
+        // when it is a units row; without data rows in reach, the first line as usual.
+        let mut header_at = 0;
+        let mut units: Option<Vec<String>> = None;
+        if first_row.is_some() {
+            header_at = texts.len() - 1;
+            if header_at >= 1 {
+                let above = &texts[header_at - 1].1;
+                let (delim, _) = delimiter_rule(above);
+                if let Some(u) = units_row(
+                    &split_header(above, delim as char),
+                    &texts[header_at].1,
+                    delim,
+                ) {
+                    header_at -= 1;
+                    units = Some(u);
+                }
+            }
+        }
+        let (header_line, header) = (texts[header_at].0, texts[header_at].1.clone());
+        let (delim, decimal_comma) = delimiter_rule(&header);
+        let mut preamble_warning = None;
+        if header_at > 0 {
+            let first = texts[0].0;
+            let cells = split_header(&header, delim as char).len();
+            let (kind, data_cells) = first_row
+                .as_ref()
+                .map_or((LineKind::Numbers, cells), |(_, row)| {
+                    line_kind(row, (delim, decimal_comma))
+                });
+            if data_cells != cells || kind == LineKind::Text {
+                return Err(IoError::Line {
+                    path: ctx.name.clone(),
+                    line: header_line,
+                    problem: format!(
+                        "lines {first} to {header_line} are text above the data, and the last of them ('{}', {cells} cell(s)) does not fit the data rows below it ({data_cells} cell(s)), so which line names the columns is not clear",
+                        cut(&header)
+                    ),
+                    hint: Some(
+                        "mark the lines above the header with `#` (or delete them), so the first line names the columns".into(),
+                    ),
+                });
+            }
+            preamble_warning = Some(Warning::new(
+                "csv-preamble",
+                format!(
+                    "line(s) {first} to {} above the header (line {header_line}) are free text ('{}'): skipped; mark them with `#` to keep them as comments",
+                    texts[header_at - 1].0,
+                    cut(&texts[0].1)
+                ),
+            ));
+        }
+        // Lines after the header (and the units row) are data rows, read again by next_row.
+        let mut carry: std::collections::VecDeque<(u64, Vec<u8>)> = texts
+            .drain(header_at + 1 + usize::from(units.is_some())..)
+            .map(|(no, _, bytes)| (no, bytes))
+            .collect();
+        carry.extend(first_row);
         let mut headers = split_header(&header, delim as char);
+        let line_no = header_line;
         // A trailing delimiter (spreadsheet export) leaves an empty last cell.
         if headers.len() > 1 && headers.last().is_some_and(|h| h.is_empty()) {
             headers.pop();
+        }
+        if let Some(units) = &units {
+            for (h, u) in headers.iter_mut().zip(units) {
+                if !u.is_empty() {
+                    *h = format!("{h} [{u}]");
+                }
+            }
         }
         for (i, h) in headers.iter_mut().enumerate() {
             if h.is_empty() {
@@ -532,8 +844,10 @@ impl<R: BufRead> CsvSource<R> {
             time: TimeCheck::default(),
             time_decimals: 0,
             fs_given: opts.fs.is_some(),
-            fixed_warnings: Vec::new(),
+            fixed_warnings: preamble_warning.into_iter().collect(),
             done: false,
+            carry,
+            spans: Vec::new(),
         };
 
         // Prescan: the first rows give the sample rate (and prove there is data).
@@ -556,7 +870,7 @@ impl<R: BufRead> CsvSource<R> {
             return Err(src.ctx.invalid(
                 format!(
                     "no data rows: the file has a header ({}) but no numbers below it",
-                    src.headers.join(", ")
+                    cut(&src.headers.join(", "))
                 ),
                 Some("the recording may not have been exported; check the file"),
             ));
@@ -660,24 +974,20 @@ impl<R: BufRead> CsvSource<R> {
             return Ok(false);
         }
         loop {
-            self.line.clear();
-            let n = self
-                .reader
-                .read_until(b'\n', &mut self.line)
-                .map_err(|e| self.ctx.io_err(e))?;
-            if n == 0 {
-                self.done = true;
-                return Ok(false);
-            }
-            self.line_no += 1;
-            let mut line: &[u8] = &self.line;
-            while let Some((&last, rest)) = line.split_last() {
-                if last == b'\n' || last == b'\r' {
-                    line = rest;
-                } else {
-                    break;
+            if let Some((no, bytes)) = self.carry.pop_front() {
+                self.line = bytes;
+                self.line_no = no;
+            } else {
+                self.line.clear();
+                let n =
+                    read_line(&mut self.reader, &mut self.line).map_err(|e| self.ctx.io_err(e))?;
+                if n == 0 {
+                    self.done = true;
+                    return Ok(false);
                 }
+                self.line_no += 1;
             }
+            let line: &[u8] = &self.line;
             let trimmed = line.trim_ascii();
             if trimmed.is_empty() || trimmed[0] == b'#' {
                 continue;
@@ -697,18 +1007,21 @@ impl<R: BufRead> CsvSource<R> {
                 });
             }
             let ncols = self.headers.len();
-            let mut cells = line.split(|&b| b == self.delim).count();
+            split_row(line, self.delim, &mut self.spans);
             // Tolerate one trailing delimiter (spreadsheet exports).
-            if cells == ncols + 1 && line.trim_ascii_end().ends_with(&[self.delim]) {
-                cells = ncols;
+            if self.spans.len() == ncols + 1
+                && line[self.spans[ncols].start..].trim_ascii().is_empty()
+            {
+                self.spans.pop();
             }
+            let cells = self.spans.len();
             if cells != ncols {
                 return Err(IoError::Line {
                     path: self.ctx.name.clone(),
                     line: self.line_no,
                     problem: format!(
                         "the row has {cells} cells but the header has {ncols} ({})",
-                        self.headers.join(", ")
+                        cut(&self.headers.join(", "))
                     ),
                     hint: Some(
                         "every row must have as many cells as the header; fix or remove that line"
@@ -716,11 +1029,14 @@ impl<R: BufRead> CsvSource<R> {
                     ),
                 });
             }
-            for (col, cell) in line.split(|&b| b == self.delim).take(ncols).enumerate() {
-                match parse_number(cell, self.decimal_comma) {
+            for (col, span) in self.spans.iter().enumerate() {
+                let cell = &line[span.start..span.end];
+                // A quoted cell may hold a decimal comma even in a comma-separated file.
+                let decimal_comma = self.decimal_comma || (span.quoted && !cell.contains(&b'.'));
+                match parse_number(cell, decimal_comma) {
                     Ok(v) => self.row[col] = v,
                     Err(problem) => {
-                        let text = decode(strip_quotes(cell.trim_ascii()));
+                        let text = cut(&decode(strip_quotes(cell.trim_ascii())));
                         let problem = match problem {
                             CellProblem::Empty => "the cell is empty".to_string(),
                             CellProblem::NotNumber => format!("'{text}' is not a number"),
@@ -732,7 +1048,7 @@ impl<R: BufRead> CsvSource<R> {
                             path: self.ctx.name.clone(),
                             line: self.line_no,
                             column: col + 1,
-                            name: self.headers[col].clone(),
+                            name: cut(&self.headers[col]),
                             problem,
                         });
                     }

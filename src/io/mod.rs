@@ -43,6 +43,7 @@ use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
 mod memory;
+mod sniff;
 mod summary;
 pub mod uff;
 mod wav;
@@ -253,8 +254,14 @@ pub trait FrameSource {
     fn warnings(&self) -> Vec<Warning>;
 }
 
+/// Whether `path` is `-`, which names standard input (a pipe), as in most command-line tools.
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
 /// Opens a file for streaming. The format comes from `opts.format`, else the extension
-/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`), else the first bytes.
+/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`), else the first bytes. The path `-` reads
+/// standard input.
 ///
 /// ```
 /// use modalkit::io::{self, ReadOptions};
@@ -268,6 +275,9 @@ pub trait FrameSource {
 /// assert_eq!(block[0], vec![1.0, 2.0]);
 /// ```
 pub fn open(path: &Path, opts: &ReadOptions) -> Result<Box<dyn FrameSource>, IoError> {
+    if is_stdin(path) {
+        return open_read(std::io::stdin(), path, opts);
+    }
     let name = path.display().to_string();
     let file = File::open(path).map_err(|source| IoError::Io {
         path: name.clone(),

@@ -129,6 +129,12 @@ fn not_wav(ctx: &OpenCtx, head: &[u8]) -> IoError {
             .iter()
             .take(512)
             .all(|&b| b == b'\n' || b == b'\r' || b == b'\t' || (0x20..0x7f).contains(&b));
+    if let Some(other) = super::sniff::other_format(head) {
+        return ctx.invalid(
+            format!("not a WAV file: this is {}", other.what),
+            Some(other.hint),
+        );
+    }
     let (problem, hint) = if head.starts_with(b"RIFX") {
         (
             "big-endian RIFX WAV files are not supported".to_string(),

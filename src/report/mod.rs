@@ -206,7 +206,17 @@ pub enum ReportError {
     /// A channel named by the user does not exist in any recording.
     #[error("{0}")]
     Channel(#[from] crate::RecordingError),
+    /// More channels than a report plots and tabulates.
+    #[error(
+        "'{path}' has {count} channels; a report plots and tabulates at most {MAX_REPORT_CHANNELS} channels per recording"
+    )]
+    TooManyChannels { path: String, count: usize },
 }
+
+/// Channels of one recording a report analyses: each gets statistics, checks, a PSD and plots,
+/// so the report's size and memory grow with the count (300,000 channels once gave an 11 GB
+/// folder). Wider files are refused with a hint, not cut silently.
+pub const MAX_REPORT_CHANNELS: usize = 64;
 
 /// Runs the pipeline on the recordings of one test and returns the report, its plots and its
 /// data files. `progress` is called with a short description before each step.
@@ -235,6 +245,15 @@ pub fn build(
 ) -> Result<Built, ReportError> {
     if inputs.is_empty() {
         return Err(ReportError::NoInput);
+    }
+    if let Some(wide) = inputs
+        .iter()
+        .find(|i| i.recording.channels.len() > MAX_REPORT_CHANNELS)
+    {
+        return Err(ReportError::TooManyChannels {
+            path: wide.file.path.clone(),
+            count: wide.recording.channels.len(),
+        });
     }
     let plan = choose::plan(inputs, settings)?;
     let mut warnings: Vec<Warning> = Vec::new();
