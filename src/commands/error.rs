@@ -38,6 +38,17 @@ pub enum CommandError {
         /// What to do, if anything helps.
         hint: Option<String>,
     },
+    /// The damping analysis could not identify the decay.
+    #[error("{context}")]
+    Damping {
+        /// Which channel of which record.
+        context: String,
+        /// Why.
+        #[source]
+        source: crate::damping::DampingError,
+        /// What to do, if anything helps.
+        hint: Option<String>,
+    },
     /// Reading an input failed.
     #[error(transparent)]
     Io(#[from] IoError),
@@ -70,7 +81,7 @@ impl CommandError {
         match self {
             CommandError::Setting { hint, .. } => Some(hint.clone()),
             CommandError::Channels { .. } => Some(CHANNELS_HINT.to_string()),
-            CommandError::Data { hint, .. } => hint.clone(),
+            CommandError::Data { hint, .. } | CommandError::Damping { hint, .. } => hint.clone(),
             CommandError::Io(e) => e.hint(),
             CommandError::Spectral(SpectralError::TooLarge(t)) => Some(t.hint()),
             _ => None,

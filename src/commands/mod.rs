@@ -43,6 +43,7 @@
 pub mod alias;
 pub mod autocorr;
 pub mod check;
+pub mod damping;
 mod envelope;
 mod error;
 pub mod info;
