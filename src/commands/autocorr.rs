@@ -8,9 +8,9 @@ use serde::Serialize;
 
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
-use crate::Warning;
 use crate::io::ReadOptions;
 use crate::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
+use crate::{Recording, Warning};
 
 /// Warning: the largest lag asked for is at least the record length; N-1 is used.
 pub const MAX_LAG_REDUCED: &str = "max-lag-reduced";
@@ -73,9 +73,36 @@ pub struct AutocorrOutput {
     pub warnings: Vec<Warning>,
 }
 
+/// The settings of an autocorrelation, without the input.
+#[derive(Debug, Clone)]
+pub struct AutocorrParams {
+    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    pub channel: String,
+    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (R[0] = 1).
+    pub normalization: Normalization,
+    /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
+    pub max_lag_s: Option<f64>,
+    /// Do not remove the mean first.
+    pub keep_mean: bool,
+}
+
 /// Reads the file and correlates each selected channel.
 pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
-    if let Some(s) = req.max_lag_s
+    let p = AutocorrParams {
+        channel: req.channel.clone(),
+        normalization: req.normalization,
+        max_lag_s: req.max_lag_s,
+        keep_mean: req.keep_mean,
+    };
+    check_params(&p)?;
+    let (rec, warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
+    let mut out = analyse(&rec, &p, warnings)?;
+    out.input = hashed.finish_if(req.hash)?;
+    Ok(out)
+}
+
+fn check_params(p: &AutocorrParams) -> Result<(), CommandError> {
+    if let Some(s) = p.max_lag_s
         && !(s.is_finite() && s >= 0.0)
     {
         return Err(CommandError::setting(
@@ -84,15 +111,26 @@ pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
             "e.g. `max_lag` 0.5",
         ));
     }
-    let (rec, mut warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
+    Ok(())
+}
+
+/// Correlates each selected channel of a recording in memory; `warnings` (the reader's)
+/// come first.
+pub fn analyse(
+    rec: &Recording,
+    p: &AutocorrParams,
+    mut warnings: Vec<Warning>,
+) -> Result<AutocorrOutput, CommandError> {
+    check_params(p)?;
+    let path = rec.source.path.clone().unwrap_or_default();
     let selected = input::select(
         rec.channels.iter().map(|c| c.name.as_str()),
-        &req.channel,
-        &req.path,
+        &p.channel,
+        &path,
     )?;
     let n = rec.len();
     let fs = rec.sample_rate_hz;
-    let max_lag = match req.max_lag_s {
+    let max_lag = match p.max_lag_s {
         Some(s) => (s * fs).round() as usize,
         None => ((n as f64 * DEFAULT_MAX_LAG_FRACTION) as usize).max(1),
     };
@@ -107,9 +145,9 @@ pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
         ));
     }
     let cfg = CorrelationConfig {
-        normalization: req.normalization,
+        normalization: p.normalization,
         max_lag: Some(max_lag),
-        keep_mean: req.keep_mean,
+        keep_mean: p.keep_mean,
     };
     let mut channels: Vec<(String, Correlation)> = Vec::new();
     for &i in &selected {
@@ -129,7 +167,7 @@ pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
         .1
         .settings;
     let settings = AutocorrSettings {
-        channel: req.channel.clone(),
+        channel: p.channel.clone(),
         normalization: st.normalization,
         max_lag_s: st.max_lag_s,
         max_lag: st.max_lag,
@@ -139,7 +177,7 @@ pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
         method: "FFT, zero-padded to at least 2N-1 (no circular wrap)",
     };
     Ok(AutocorrOutput {
-        input: hashed.finish_if(req.hash)?,
+        input: None,
         settings,
         channels,
         samples: n,

@@ -7,10 +7,10 @@ use serde::Serialize;
 
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
-use crate::Warning;
 use crate::io::{self, ReadOptions};
 use crate::sampling::checks::{ChannelMeasures, CheckSpectrum};
 use crate::sampling::{CheckConfig, CheckReport, CheckStream};
+use crate::{Recording, Warning};
 
 /// What to check.
 #[derive(Debug, Clone)]
@@ -81,9 +81,59 @@ struct Body<'a> {
     measures: &'a [ChannelMeasures],
 }
 
-/// Runs the checks in one streaming pass.
-pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
-    if let Some(f) = req.max_freq_hz
+/// The settings of the checks, without the input.
+#[derive(Debug, Clone, Default)]
+pub struct CheckParams {
+    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    pub channel: String,
+    /// Highest frequency of interest, Hz (checks fs against it).
+    pub max_freq_hz: Option<f64>,
+    /// Sensor range, +-value in the channels' unit.
+    pub sensor_range: Option<f64>,
+    /// The record is for time-domain work: few samples per cycle is a warning.
+    pub time_domain: bool,
+    /// The caller treats a warning or error status as a failure (recorded in `settings`).
+    pub strict: bool,
+}
+
+/// Runs the checks on a recording in memory (the same checks as [`run`]'s stream).
+pub fn analyse(rec: &Recording, p: &CheckParams) -> Result<CheckOutput, CommandError> {
+    check_limits(p.max_freq_hz, p.sensor_range)?;
+    let path = rec.source.path.clone().unwrap_or_default();
+    let channels = input::select(
+        rec.channels.iter().map(|c| c.name.as_str()),
+        &p.channel,
+        &path,
+    )?;
+    let cfg = CheckConfig {
+        max_freq_hz: p.max_freq_hz,
+        sensor_range: p.sensor_range,
+        time_domain: p.time_domain,
+        channels: Some(channels),
+    };
+    let report = crate::sampling::check_recording(rec, &cfg, &[])?;
+    let warnings = crate::sampling::combined_warnings(&[], &report);
+    Ok(CheckOutput {
+        input: None,
+        settings: CheckSettings {
+            format: rec.source.format.clone(),
+            fs: None,
+            channel: p.channel.clone(),
+            max_freq_hz: p.max_freq_hz,
+            sensor_range: p.sensor_range,
+            time_domain: p.time_domain,
+            strict: p.strict,
+            spectrum: report.settings.spectrum.clone(),
+            thresholds: report.settings.thresholds.clone(),
+        },
+        report,
+        reader_warnings: Vec::new(),
+        warnings,
+    })
+}
+
+fn check_limits(max_freq_hz: Option<f64>, sensor_range: Option<f64>) -> Result<(), CommandError> {
+    if let Some(f) = max_freq_hz
         && !(f.is_finite() && f > 0.0)
     {
         return Err(CommandError::setting(
@@ -92,7 +142,7 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
             "give the highest frequency you want to analyse, e.g. `max_freq_hz` 500",
         ));
     }
-    if let Some(r) = req.sensor_range
+    if let Some(r) = sensor_range
         && !(r.is_finite() && r > 0.0)
     {
         return Err(CommandError::setting(
@@ -101,6 +151,12 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
             "give the range in the channels' unit, e.g. `sensor_range` 50 for a +-50 g sensor",
         ));
     }
+    Ok(())
+}
+
+/// Runs the checks in one streaming pass.
+pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
+    check_limits(req.max_freq_hz, req.sensor_range)?;
     let (mut src, hashed) = input::open(&req.path, &req.read, req.hash)?;
     let info = src.info().clone();
     let channels = input::select(

@@ -389,7 +389,7 @@ fn coefficient(a: &DecayAnalysis, phys: Physical) -> Result<Option<Coefficient>,
 /// come first in the output's list. `settings.fs` is `None` (no reader override).
 ///
 /// ```
-/// use modalkit::{Channel, Recording};
+/// use modalkit::{Channel, Recording, Source};
 /// use modalkit::commands::damping::{DampingParams, analyse};
 /// let fs = 1000.0;
 /// let x: Vec<f64> = (0..4000)
@@ -399,7 +399,7 @@ fn coefficient(a: &DecayAnalysis, phys: Physical) -> Result<Option<Coefficient>,
 ///             * (2.0 * std::f64::consts::PI * 10.0 * t).cos()
 ///     })
 ///     .collect();
-/// let rec = Recording::new(fs, vec![Channel::new("x", "m", x)]).unwrap();
+/// let rec = Recording::new(fs, vec![Channel::new("x", "m", x)], Source::default()).unwrap();
 /// let out = analyse(&rec, &DampingParams::default(), Vec::new()).unwrap();
 /// assert!((out.primary.analysis.zeta - 0.02).abs() < 1e-3);
 /// ```

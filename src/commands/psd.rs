@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::input::InputFile;
-use super::welch::{self, StreamSpec, WelchRequest, default_nperseg, few_averages_warning};
+use super::welch::{self, Slices, StreamSpec, WelchRequest, default_nperseg, few_averages_warning};
 use super::{CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
@@ -101,6 +101,46 @@ pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
         spectra,
         names: s.names,
         samples: s.samples,
+        warnings,
+    })
+}
+
+/// [`run`] on channels in memory (no file, no sha256): the same defaults, checks, warnings
+/// and document.
+///
+/// ```
+/// use modalkit::commands::psd::run_slices;
+/// use modalkit::commands::welch::{Slices, WelchRequest};
+/// let x: Vec<f64> = (0..4096).map(|i| (0.3 * i as f64).sin()).collect();
+/// let names = ["x".to_string()];
+/// let units = ["m".to_string()];
+/// let data = Slices { channels: &[&x], names: &names, units: &units, sample_rate_hz: 100.0 };
+/// let out = run_slices(&data, &WelchRequest::default(), false).unwrap();
+/// assert_eq!(out.settings.spectral.nperseg, 256);
+/// ```
+pub fn run_slices(
+    data: &Slices<'_>,
+    welch: &WelchRequest,
+    cross: bool,
+) -> Result<PsdOutput, CommandError> {
+    let (analyzer, mut warnings) =
+        welch::analyse_slices(data, welch, default_nperseg, |fs, n, cfg| {
+            let a = WelchAnalyzer::new(fs, n, cfg)?;
+            if cross { a.with_all_pairs() } else { Ok(a) }
+        })?;
+    let spectra = analyzer.finish()?;
+    warnings.extend(few_averages_warning(spectra.settings.averages));
+    warnings.extend(spectra.warnings.iter().cloned());
+    Ok(PsdOutput {
+        input: None,
+        settings: PsdSettings {
+            spectral: spectra.settings.clone(),
+            channel: "all".into(),
+            cross,
+        },
+        spectra,
+        names: data.names.to_vec(),
+        samples: data.channels.first().map_or(0, |c| c.len() as u64),
         warnings,
     })
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::input::InputFile;
-use super::welch::{self, StreamSpec, WelchRequest};
+use super::welch::{self, Slices, StreamSpec, WelchRequest};
 use super::{CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
@@ -129,9 +129,50 @@ pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> 
     let sg = s.analyzer.finish_spectrogram()?;
     let mut warnings = s.warnings;
     warnings.extend(sg.warnings.iter().cloned());
+    let settings = settings_of(&sg, req.channel.clone());
+    Ok(SpectrogramOutput {
+        input: s.input,
+        settings,
+        name: s.names.first().cloned().unwrap_or_default(),
+        spectrogram: sg,
+        sample_rate_hz: s.sample_rate_hz,
+        samples: s.samples,
+        warnings,
+    })
+}
+
+/// [`run`] on one channel in memory (no file, no sha256).
+pub fn run_slices(
+    data: &Slices<'_>,
+    welch: &WelchRequest,
+) -> Result<SpectrogramOutput, CommandError> {
+    if data.channels.len() != 1 {
+        return Err(CommandError::Data {
+            message: format!("spectrogram takes one channel, got {}", data.channels.len()),
+            hint: Some("run it once per channel".into()),
+        });
+    }
+    let (analyzer, mut warnings) =
+        welch::analyse_slices(data, welch, default_nperseg, |fs, _, cfg| {
+            WelchAnalyzer::spectrogram(fs, cfg)
+        })?;
+    let sg = analyzer.finish_spectrogram()?;
+    warnings.extend(sg.warnings.iter().cloned());
+    Ok(SpectrogramOutput {
+        input: None,
+        settings: settings_of(&sg, data.names[0].clone()),
+        name: data.names[0].clone(),
+        spectrogram: sg,
+        sample_rate_hz: data.sample_rate_hz,
+        samples: data.channels[0].len() as u64,
+        warnings,
+    })
+}
+
+fn settings_of(sg: &Spectrogram, channel: String) -> SpectrogramSettings {
     let st = &sg.settings;
-    let settings = SpectrogramSettings {
-        channel: req.channel.clone(),
+    SpectrogramSettings {
+        channel,
         window: st.window.clone(),
         symmetric: st.symmetric,
         nperseg: st.nperseg,
@@ -146,16 +187,7 @@ pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> 
         enbw_bins: st.enbw_bins,
         coherent_gain: st.coherent_gain,
         segments: sg.time_s.len(),
-    };
-    Ok(SpectrogramOutput {
-        input: s.input,
-        settings,
-        name: s.names.first().cloned().unwrap_or_default(),
-        spectrogram: sg,
-        sample_rate_hz: s.sample_rate_hz,
-        samples: s.samples,
-        warnings,
-    })
+    }
 }
 
 #[derive(Serialize)]

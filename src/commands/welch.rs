@@ -235,28 +235,8 @@ pub fn stream_through(
     };
     let mut cfg = welch.config_with(default_len.map(default_nperseg))?;
     let mut warnings = Vec::new();
-    if let Some(n) = frames
-        && n > 0
-        && (n as usize) < cfg.nperseg
-    {
-        // As scipy: a segment longer than the record is shortened to the record.
-        warnings.push(Warning::new(
-            NPERSEG_REDUCED,
-            format!(
-                "nperseg = {} is longer than the record ({n} samples); using nperseg = {n}",
-                cfg.nperseg
-            ),
-        ));
-        cfg.nperseg = n as usize;
-        cfg.noverlap = Some(
-            welch
-                .noverlap
-                .unwrap_or(cfg.nperseg / 2)
-                .min(cfg.nperseg - 1),
-        );
-        if cfg.nfft.is_some_and(|m| m < cfg.nperseg) {
-            cfg.nfft = None;
-        }
+    if let Some(n) = frames {
+        fit_to_record(&mut cfg, welch, n, &mut warnings);
     }
     if let Some(n) = frames {
         crate::limits::padding_within_record(cfg.resolved_nfft() as u64, n)
@@ -303,6 +283,134 @@ pub fn stream_through(
         warnings,
         input: hashed.finish_if(spec.hash)?,
     })
+}
+
+/// As scipy: a segment longer than a record of `n` (> 0) samples is shortened to the record
+/// ([`NPERSEG_REDUCED`]), the overlap and FFT length with it.
+fn fit_to_record(cfg: &mut WelchConfig, welch: &WelchRequest, n: u64, warnings: &mut Vec<Warning>) {
+    if n > 0 && (n as usize) < cfg.nperseg {
+        warnings.push(Warning::new(
+            NPERSEG_REDUCED,
+            format!(
+                "nperseg = {} is longer than the record ({n} samples); using nperseg = {n}",
+                cfg.nperseg
+            ),
+        ));
+        cfg.nperseg = n as usize;
+        cfg.noverlap = Some(
+            welch
+                .noverlap
+                .unwrap_or(cfg.nperseg / 2)
+                .min(cfg.nperseg - 1),
+        );
+        if cfg.nfft.is_some_and(|m| m < cfg.nperseg) {
+            cfg.nfft = None;
+        }
+    }
+}
+
+/// Channels already in memory (e.g. numpy arrays from the Python bindings): equal-length
+/// sample slices, their names and units, and the sample rate.
+#[derive(Debug, Clone, Copy)]
+pub struct Slices<'a> {
+    /// One slice per channel, all of one length.
+    pub channels: &'a [&'a [f64]],
+    /// One name per channel.
+    pub names: &'a [String],
+    /// One unit per channel (`""` when unknown).
+    pub units: &'a [String],
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+}
+
+impl Slices<'_> {
+    /// Checks the sample rate and the shape: at least one channel, all of one non-zero length,
+    /// one name and unit each. Returns the length.
+    pub fn check(&self) -> Result<usize, CommandError> {
+        let fs = self.sample_rate_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(CommandError::setting(
+                "fs",
+                format!("must be a positive number of Hz, got {fs}"),
+                "give the sample rate of the acquisition, e.g. `fs` 51200",
+            ));
+        }
+        let n = self.channels.first().map_or(0, |c| c.len());
+        if self.channels.is_empty() || n == 0 {
+            return Err(CommandError::Data {
+                message: "no samples: give at least one channel with samples".into(),
+                hint: None,
+            });
+        }
+        if let Some(bad) = self.channels.iter().position(|c| c.len() != n) {
+            return Err(CommandError::Data {
+                message: format!(
+                    "channel {} has {} samples, channel 1 has {n}: channels must be of one length",
+                    bad + 1,
+                    self.channels[bad].len()
+                ),
+                hint: None,
+            });
+        }
+        if self.names.len() != self.channels.len() || self.units.len() != self.channels.len() {
+            return Err(CommandError::Data {
+                message: format!(
+                    "{} channels but {} names and {} units",
+                    self.channels.len(),
+                    self.names.len(),
+                    self.units.len()
+                ),
+                hint: None,
+            });
+        }
+        Ok(n)
+    }
+}
+
+/// [`stream_through`] for channels in memory: the same defaults, checks and warnings, the
+/// slices pushed without a copy.
+pub fn analyse_slices(
+    data: &Slices<'_>,
+    welch: &WelchRequest,
+    default_nperseg: fn(u64) -> usize,
+    make: impl FnOnce(f64, usize, &WelchConfig) -> Result<WelchAnalyzer, SpectralError>,
+) -> Result<(WelchAnalyzer, Vec<Warning>), CommandError> {
+    let n = data.check()?;
+    let mut cfg = welch.config_with(Some(default_nperseg(n as u64)))?;
+    let mut warnings = Vec::new();
+    fit_to_record(&mut cfg, welch, n as u64, &mut warnings);
+    crate::limits::padding_within_record(cfg.resolved_nfft() as u64, n as u64)
+        .map_err(SpectralError::from)?;
+    let mut analyzer = make(data.sample_rate_hz, data.channels.len(), &cfg)?
+        .with_units(data.units)
+        .with_threads(fft_threads());
+    analyzer.push_channels(data.channels).map_err(|e| match e {
+        SpectralError::NotFinite {
+            channel,
+            index,
+            value,
+        } => CommandError::Data {
+            message: format!(
+                "sample {index} (t = {:.6} s) of channel '{}' is not finite ({value})",
+                index as f64 / data.sample_rate_hz,
+                data.names.get(channel).map_or("?", |c| c.as_str())
+            ),
+            hint: Some("remove or interpolate the NaN/inf samples first".into()),
+        },
+        other => CommandError::Spectral(other),
+    })?;
+    if analyzer.segments() == 0 {
+        return Err(CommandError::Data {
+            message: format!(
+                "the record has {n} samples, fewer than one segment of nperseg = {}",
+                cfg.nperseg
+            ),
+            hint: Some(
+                "give a smaller `nperseg` (or leave it out to choose one from the length)".into(),
+            ),
+        });
+    }
+    Ok((analyzer, warnings))
 }
 
 /// Most threads that transform segments: more rarely pays on the machines this runs on, as
