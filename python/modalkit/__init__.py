@@ -1,0 +1,670 @@
+"""modalkit: experimental vibration and modal analysis, numpy in and out.
+
+Every function calls modalkit's command layer (the same code as the ``modalkit``
+command line) and returns a typed result whose attributes are the command's JSON
+field names (``modalkit psd --json`` has ``frequency_hz``, so ``psd(...)`` has
+``.frequency_hz``). Arrays are numpy arrays; ``.to_dict()`` gives the document.
+Warnings are raised as :class:`ModalkitWarning` (with the CLI's ``.code``); errors
+are :class:`ModalkitError` and its relatives, with the CLI's hint in ``.hint``.
+
+Functions that take samples accept a 1-D array (one channel), a 2-D array of
+shape (channels, samples), or a :class:`Recording` from :func:`read` (then
+``fs`` and the channel names come from the file). The long work runs with the
+GIL released, so threads (and Dask workers with threads) run in parallel.
+"""
+
+from __future__ import annotations
+
+import warnings as _warnings
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _modalkit
+from ._modalkit import AnalysisError, InputError, ModalkitError, SettingError
+
+__version__: str = _modalkit.__version__
+
+__all__ = [
+    "read",
+    "psd",
+    "csd",
+    "coherence",
+    "spectrogram",
+    "autocorr",
+    "check",
+    "alias",
+    "damping",
+    "Recording",
+    "Result",
+    "PsdResult",
+    "CsdResult",
+    "CoherenceResult",
+    "SpectrogramResult",
+    "AutocorrResult",
+    "CheckResult",
+    "AliasResult",
+    "DampingResult",
+    "ModalkitError",
+    "InputError",
+    "SettingError",
+    "AnalysisError",
+    "ModalkitWarning",
+]
+
+
+class ModalkitWarning(UserWarning):
+    """A warning of a modalkit command, with its stable ``code`` (as in the JSON)."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(f"{code}: {message}")
+        self.code = code
+        self.message = message
+
+
+class Result:
+    """A command's result: one attribute per field of the command's JSON document.
+
+    Every result has ``settings`` (every setting used, defaults resolved),
+    ``warnings`` (a list of ``{"code", "message"}``), ``schema_version``,
+    ``command`` and ``modalkit_version``; the other attributes are the
+    command's own fields.
+    """
+
+    def __init__(self, doc: Dict[str, Any]) -> None:
+        self.__dict__.update(doc)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The document as a dict (numeric arrays as numpy arrays)."""
+        return dict(self.__dict__)
+
+    def __repr__(self) -> str:
+        fields = ", ".join(sorted(k for k in self.__dict__ if k not in ("settings", "warnings")))
+        return f"{type(self).__name__}({fields})"
+
+
+class PsdResult(Result):
+    """``psd``: ``frequency_hz`` (Hz), ``psd`` (1-D for one channel, one row per
+    channel otherwise), ``channels`` (per channel: ``name``, ``unit``, ``psd``,
+    ``peak_frequency_hz``, ``peak_value``, ``rms``), ``unit``, ``df_hz``,
+    ``enbw_hz``, ``averages``, ``samples``, ``duration_s``, ``sample_rate_hz``."""
+
+
+class CsdResult(Result):
+    """``csd``: ``frequency_hz``, ``csd`` (complex, conj(X) Y as scipy),
+    ``coherence``, plus the ``psd`` command's fields (``channels``, ``cross``, ...)."""
+
+
+class CoherenceResult(Result):
+    """``coherence``: ``frequency_hz``, ``coherence`` (magnitude-squared, 0..1),
+    plus the ``psd`` command's fields."""
+
+
+class SpectrogramResult(Result):
+    """``spectrogram``: ``time_s`` (segment centres), ``frequency_hz``, ``power``
+    (one row per time, one column per frequency), ``unit``, ``samples``."""
+
+
+class AutocorrResult(Result):
+    """``autocorr``: ``lag_s``, ``autocorrelation`` (one channel) and ``channels``."""
+
+
+class CheckResult(Result):
+    """``check``: ``status`` (ok / warning / error), ``findings`` (code, severity,
+    message, hint, channel), ``measures``, ``channels``, ``nyquist_hz``."""
+
+
+class AliasResult(Result):
+    """``alias``: ``tones`` (apparent frequency of each tone) and ``quantization``."""
+
+
+class DampingResult(Result):
+    """``damping``: ``zeta``, ``zeta_ci95``, ``natural_frequency_hz``,
+    ``damped_frequency_hz``, ``log_decrement``, ``envelope``, ``half_power``,
+    ``amplitude_dependence``, ``peaks_used``, ``modes`` (with ``all_modes``), ..."""
+
+
+class Recording:
+    """A recording read by :func:`read`.
+
+    Attributes
+    ----------
+    fs : float
+        Sample rate, Hz.
+    channels : list of str
+        Channel names.
+    units : list of str
+        Channel units ('' when the file states none).
+    data : numpy.ndarray
+        float64, shape (channels, samples).
+    metadata : list of (str, str)
+        The file's ``key: value`` metadata.
+    format : str
+        ``csv``, ``wav``, ``uff``, ...
+    path : str
+        The file.
+    warnings : list of dict
+        The reader's warnings (also raised as :class:`ModalkitWarning`).
+    """
+
+    def __init__(self, doc: Dict[str, Any]) -> None:
+        self.__dict__.update(doc)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The recording as a dict."""
+        return dict(self.__dict__)
+
+    def __repr__(self) -> str:
+        return (
+            f"Recording({self.path!r}, fs={self.fs}, channels={self.channels}, "
+            f"samples={self.data.shape[1]})"
+        )
+
+
+ArrayLike = Union[np.ndarray, Sequence[float], Sequence[Sequence[float]], Recording]
+
+
+def _error(cls: type, message: str, hint: Optional[str] = None) -> Exception:
+    e = cls(message)
+    e.hint = hint
+    return e
+
+
+def _warn(doc: Dict[str, Any]) -> None:
+    for w in doc.get("warnings") or ():
+        _warnings.warn(ModalkitWarning(w["code"], w["message"]), stacklevel=3)
+
+
+def _samples(
+    x: ArrayLike,
+    fs: Optional[float],
+    names: Optional[Sequence[str]],
+    units: Optional[Sequence[str]],
+    what: str = "x",
+) -> Tuple[np.ndarray, float, List[str], List[str], bool]:
+    """(channels, samples) float64 C-contiguous data (no copy when it already is), fs,
+    names, units, and whether the input was 1-D."""
+    if isinstance(x, Recording):
+        a = x.data
+        fs = x.fs if fs is None else fs
+        names = x.channels if names is None else names
+        units = x.units if units is None else units
+    else:
+        a = np.asarray(x)
+    if a.dtype.kind not in "fiu":
+        raise _error(
+            InputError,
+            f"`{what}` must be an array of real numbers, got dtype {a.dtype}",
+            "pass float samples, e.g. np.asarray(x, dtype=float)",
+        )
+    if a.ndim == 0 or a.ndim > 2:
+        raise _error(
+            InputError,
+            f"`{what}` must be 1-D (one channel) or 2-D (channels, samples), got {a.ndim}-D",
+            "a single channel is a 1-D array of samples",
+        )
+    one = a.ndim == 1
+    a = np.ascontiguousarray(a.reshape(1, -1) if one else a, dtype=np.float64)
+    if fs is None:
+        raise _error(SettingError, "`fs` is missing", "give the sample rate in Hz")
+    try:
+        fs = float(fs)
+    except (TypeError, ValueError):
+        raise _error(SettingError, f"`fs` must be a number of Hz, got {fs!r}") from None
+    n = a.shape[0]
+    if names is None:
+        names = [what] if n == 1 else [f"{what}{i + 1}" for i in range(n)]
+    if units is None:
+        units = [""] * n
+    return a, fs, list(names), list(units), one
+
+
+def _detrend(detrend: Union[str, bool]) -> str:
+    if detrend is False:
+        return "none"
+    if not isinstance(detrend, str):
+        raise _error(SettingError, "`detrend` must be 'constant', 'linear' or False")
+    return detrend
+
+
+def _window(window: Any) -> str:
+    if isinstance(window, tuple) and len(window) == 2 and window[0] == "tukey":
+        return f"tukey:{window[1]}"
+    if not isinstance(window, str):
+        raise _error(
+            SettingError,
+            f"`window` must be a name (hann, hamming, blackman, blackmanharris, flattop, "
+            f"boxcar, tukey) or ('tukey', alpha), got {window!r}",
+        )
+    return window
+
+
+def _int_or_none(name: str, v: Any) -> Optional[int]:
+    if v is None:
+        return None
+    if isinstance(v, (bool, float)) or not isinstance(v, (int, np.integer)) or v < 0:
+        raise _error(SettingError, f"`{name}` must be a non-negative integer, got {v!r}")
+    return int(v)
+
+
+def read(
+    path: Any,
+    fs: Optional[float] = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+    scale: Optional[Sequence[float]] = None,
+    format: Optional[str] = None,
+) -> Recording:
+    """Read a recording (CSV, WAV, UFF).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    fs : float, optional
+        Sample rate in Hz, for files without a time column (or to override it).
+    names, units : sequence of str, optional
+        Channel names and units, where the file has none.
+    scale : sequence of float, optional
+        Per-channel factors applied to the samples (e.g. sensitivities).
+    format : {'csv', 'wav', 'uff'}, optional
+        The format; by default from the extension, else the first bytes.
+
+    Returns
+    -------
+    Recording
+        ``.fs``, ``.channels``, ``.units`` and ``.data`` (float64, channels x samples).
+
+    Raises
+    ------
+    InputError
+        The file cannot be read as a recording (the message names the line and column).
+
+    Examples
+    --------
+    >>> rec = modalkit.read("data/decay_sdof.csv")   # doctest: +SKIP
+    >>> rec.data.shape                               # doctest: +SKIP
+    (1, 5000)
+    """
+    doc = _modalkit.read(path, fs, names and list(names), units and list(units),
+                         scale and list(scale), format)
+    _warn(doc)
+    return Recording(doc)
+
+
+def psd(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    scaling: str = "density",
+    average: str = "mean",
+    *,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> PsdResult:
+    """Power spectral density by Welch's method (as ``scipy.signal.welch``).
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        Samples: 1-D, or 2-D of shape (channels, samples).
+    fs : float
+        Sample rate, Hz (taken from a Recording when omitted).
+    nperseg : int, optional
+        Segment length. Default: the largest power of two giving at least 16
+        half-overlapping averages, between 256 and 65536 (never longer than the
+        record). Note: scipy's default is 256.
+    noverlap : int, optional
+        Overlap in samples; default ``nperseg // 2``.
+    nfft : int, optional
+        FFT length (>= nperseg, zero-padded); default ``nperseg``.
+    window : str or ('tukey', alpha), optional
+        hann (periodic), hamming, blackman, blackmanharris, flattop, boxcar, tukey.
+    detrend : {'constant', 'linear', False}, optional
+        Per-segment detrend.
+    scaling : {'density', 'spectrum'}, optional
+        unit^2/Hz or unit^2.
+    average : {'mean', 'median'}, optional
+        How segments are averaged (median with scipy's bias correction).
+    names, units : sequence of str, optional
+        Channel names and units (for the result's ``channels`` and ``unit``).
+
+    Returns
+    -------
+    PsdResult
+        ``frequency_hz`` and ``psd`` (1-D for 1-D ``x``, one row per channel for
+        2-D ``x``), ``settings``, ``warnings`` and the ``psd`` command's fields.
+
+    Raises
+    ------
+    InputError
+        Not real numbers, 0-d, NaN/inf samples, fewer samples than one segment.
+    SettingError
+        ``fs <= 0``, ``noverlap >= nperseg``, ``nfft < nperseg``, unknown window.
+
+    Examples
+    --------
+    >>> import numpy as np, modalkit
+    >>> x = np.sin(2 * np.pi * 50 * np.arange(4096) / 1000.0)
+    >>> r = modalkit.psd(x, 1000.0, nperseg=1024)
+    >>> float(r.frequency_hz[np.argmax(r.psd)])
+    50.78125
+    """
+    a, fs, names, units, one = _samples(x, fs, names, units)
+    doc = _modalkit.psd(
+        a, fs, names, units,
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling, average,
+        False,
+    )
+    if "psd" not in doc:
+        doc["psd"] = np.stack([c["psd"] for c in doc["channels"]])
+    _warn(doc)
+    return PsdResult(doc)
+
+
+def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Dict[str, Any]:
+    xa, fs, _, ux, _ = _samples(x, fs, None, None, "x")
+    ya, _, _, uy, _ = _samples(y, fs, None, None, "y")
+    if xa.shape[0] != 1 or ya.shape[0] != 1:
+        raise _error(InputError, "`x` and `y` must each be one channel (1-D)")
+    if xa.shape[1] != ya.shape[1]:
+        raise _error(
+            InputError,
+            f"`x` has {xa.shape[1]} samples and `y` {ya.shape[1]}: they must be of one length",
+        )
+    both = np.concatenate([xa, ya])
+    doc = _modalkit.psd(
+        both, fs, ["x", "y"], [ux[0], uy[0]],
+        _int_or_none("nperseg", kw["nperseg"]), _int_or_none("noverlap", kw["noverlap"]),
+        _int_or_none("nfft", kw["nfft"]), _window(kw["window"]), _detrend(kw["detrend"]),
+        kw["scaling"], kw["average"], True,
+    )
+    doc["coherence"] = doc["cross"][0]["coherence"]
+    _warn(doc)
+    return doc
+
+
+def csd(
+    x: ArrayLike,
+    y: ArrayLike,
+    fs: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    scaling: str = "density",
+    average: str = "mean",
+) -> CsdResult:
+    """Cross spectral density by Welch's method (as ``scipy.signal.csd``: conj(X) Y).
+
+    Parameters
+    ----------
+    x, y : array_like
+        Two channels of one length (1-D).
+    fs, nperseg, noverlap, nfft, window, detrend, scaling, average
+        As :func:`psd`.
+
+    Returns
+    -------
+    CsdResult
+        ``frequency_hz``, ``csd`` (complex), ``coherence`` and the ``psd --cross``
+        fields (``channels``, ``cross``).
+
+    Raises
+    ------
+    InputError, SettingError
+        As :func:`psd`; also when ``x`` and ``y`` differ in length.
+    """
+    return CsdResult(_pair(x, y, fs, locals()))
+
+
+def coherence(
+    x: ArrayLike,
+    y: ArrayLike,
+    fs: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    scaling: str = "density",
+    average: str = "mean",
+) -> CoherenceResult:
+    """Magnitude-squared coherence |Pxy|^2 / (Pxx Pyy) (as ``scipy.signal.coherence``).
+
+    Parameters
+    ----------
+    x, y : array_like
+        Two channels of one length (1-D).
+    fs, nperseg, noverlap, nfft, window, detrend, scaling, average
+        As :func:`psd`.
+
+    Returns
+    -------
+    CoherenceResult
+        ``frequency_hz`` and ``coherence`` (0..1), with the ``psd --cross`` fields.
+    """
+    return CoherenceResult(_pair(x, y, fs, locals()))
+
+
+def spectrogram(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    scaling: str = "density",
+    *,
+    name: Optional[str] = None,
+    unit: Optional[str] = None,
+) -> SpectrogramResult:
+    """Spectrogram of one channel (as ``scipy.signal.spectrogram``, mode 'psd').
+
+    Parameters
+    ----------
+    x : array_like
+        One channel (1-D, or a one-channel Recording).
+    fs, nperseg, noverlap, nfft, window, detrend, scaling
+        As :func:`psd` (window hann, noverlap nperseg // 2: the ``spectrogram``
+        command's defaults; scipy's spectrogram defaults to ('tukey', 0.25) and
+        nperseg // 8). The default nperseg aims at about 100 slices (64..8192).
+    name, unit : str, optional
+        The channel's name and unit.
+
+    Returns
+    -------
+    SpectrogramResult
+        ``time_s`` (segment centres, s), ``frequency_hz`` and ``power`` (shape
+        (times, frequencies): ``power.T`` is scipy's ``Sxx``).
+    """
+    a, fs, names, units, _ = _samples(
+        x, fs, None if name is None else [name], None if unit is None else [unit]
+    )
+    doc = _modalkit.spectrogram(
+        a, fs, names, units,
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling,
+    )
+    _warn(doc)
+    return SpectrogramResult(doc)
+
+
+def autocorr(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    normalization: str = "biased",
+    max_lag: Optional[float] = None,
+    keep_mean: bool = False,
+    *,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> AutocorrResult:
+    """Autocorrelation by zero-padded FFT, mean removed first.
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        1-D or (channels, samples).
+    fs : float
+        Sample rate, Hz.
+    normalization : {'biased', 'unbiased', 'coeff'}, optional
+        1/N, 1/(N-|k|), or R[0] = 1.
+    max_lag : float, optional
+        Largest lag in seconds; default 10 % of the record.
+    keep_mean : bool, optional
+        Do not remove the mean.
+
+    Returns
+    -------
+    AutocorrResult
+        ``lag_s``, ``autocorrelation`` (one channel) and ``channels``.
+    """
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    doc = _modalkit.autocorr(a, fs, names, units, normalization, max_lag, bool(keep_mean))
+    _warn(doc)
+    return AutocorrResult(doc)
+
+
+def check(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    max_freq: Optional[float] = None,
+    sensor_range: Optional[float] = None,
+    time_domain: bool = False,
+    *,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> CheckResult:
+    """Sampling, aliasing and signal-quality checks (as ``modalkit check``).
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        1-D or (channels, samples).
+    fs : float
+        Sample rate, Hz.
+    max_freq : float, optional
+        Highest frequency of interest, Hz: checks fs against it.
+    sensor_range : float, optional
+        +-range of the sensor in the channels' unit (clipping near it).
+    time_domain : bool, optional
+        The record is for time-domain work (fewer than 10 samples per cycle warns).
+
+    Returns
+    -------
+    CheckResult
+        ``status``, ``findings`` (each with ``code``, ``severity``, ``message``,
+        ``hint``), ``measures``. Warning and error findings are also raised as
+        :class:`ModalkitWarning`.
+    """
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    doc = _modalkit.check(a, fs, names, units, max_freq, sensor_range, bool(time_domain))
+    _warn(doc)
+    return CheckResult(doc)
+
+
+def alias(
+    freq: Union[float, Sequence[float]],
+    fs: float,
+    bits: Optional[int] = None,
+    full_scale: float = 1.0,
+) -> AliasResult:
+    """Where tones appear after sampling at ``fs`` (aliasing), with an explanation.
+
+    Parameters
+    ----------
+    freq : float or sequence of float
+        Tone frequencies, Hz.
+    fs : float
+        Sample rate, S/s.
+    bits : int, optional
+        Converter word length: adds the quantization figures.
+    full_scale : float, optional
+        Converter range +-full_scale (with ``bits``).
+
+    Returns
+    -------
+    AliasResult
+        ``tones`` (one per tone: apparent frequency, folding zone, explanation) and
+        ``quantization``.
+    """
+    freqs = [float(freq)] if np.isscalar(freq) else [float(f) for f in freq]
+    doc = _modalkit.alias(freqs, float(fs), bits, float(full_scale))
+    _warn(doc)
+    return AliasResult(doc)
+
+
+def damping(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    *,
+    channel: Optional[Union[str, int]] = None,
+    all_modes: bool = False,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+    cycles: Optional[float] = None,
+    mass: Optional[float] = None,
+    stiffness: Optional[float] = None,
+    inertia: Optional[float] = None,
+    torsional_stiffness: Optional[float] = None,
+    exp_window_tau: Optional[float] = None,
+    band_order: int = 4,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> DampingResult:
+    """Damping from a free decay (log decrement with a 95 % interval, Hilbert
+    envelope, amplitude dependence, half-power), as ``modalkit damping``.
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        The decay (1-D), or channels with ``channel`` choosing one.
+    fs : float
+        Sample rate, Hz.
+    band : (float, float), optional
+        Band-pass (low, high) Hz around one mode first (zero-phase Butterworth).
+    channel : str or int, optional
+        Name or 1-based number; default the first.
+    all_modes : bool, optional
+        Analyse every mode the spectrum shows (``modes``).
+    start, end : float, optional
+        Fit window, s.
+    cycles : float, optional
+        Fit at most this many cycles.
+    mass, stiffness : float, optional
+        For c = 2 zeta sqrt(k m) (``damping_coefficient``).
+    inertia, torsional_stiffness : float, optional
+        Torsional form of the same.
+    exp_window_tau : float, optional
+        Time constant of an exponential window on the record: its damping is removed.
+    band_order : int, optional
+        Butterworth order.
+
+    Returns
+    -------
+    DampingResult
+        ``zeta``, ``zeta_ci95``, ``natural_frequency_hz``, ``log_decrement``, ...
+
+    Raises
+    ------
+    AnalysisError
+        No usable decay (not oscillating, too few peaks, not decaying).
+    """
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    doc = _modalkit.damping(
+        a, fs, names, units, None if channel is None else str(channel),
+        None if band is None else (float(band[0]), float(band[1])), bool(all_modes),
+        start, end, cycles, mass, stiffness, inertia, torsional_stiffness,
+        exp_window_tau, int(band_order),
+    )
+    _warn(doc)
+    return DampingResult(doc)

@@ -1,0 +1,56 @@
+# Stubs of the native half (modalkit._modalkit). The public API is modalkit/__init__.py,
+# which checks the arrays and wraps these documents in typed results.
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ModalkitError(Exception):
+    hint: Optional[str]
+
+class InputError(ModalkitError): ...
+class SettingError(InputError): ...
+class AnalysisError(ModalkitError): ...
+
+Doc = Dict[str, Any]
+F64_2D = npt.NDArray[np.float64]
+
+def read(
+    path: Union[str, PathLike[str]],
+    fs: Optional[float] = ...,
+    names: Optional[List[str]] = ...,
+    units: Optional[List[str]] = ...,
+    scale: Optional[List[float]] = ...,
+    format: Optional[str] = ...,
+) -> Doc: ...
+def psd(
+    x: F64_2D, fs: float, names: List[str], units: List[str],
+    nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
+    window: str = ..., detrend: str = ..., scaling: str = ..., average: str = ...,
+    cross: bool = ...,
+) -> Doc: ...
+def spectrogram(
+    x: F64_2D, fs: float, names: List[str], units: List[str],
+    nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
+    window: str = ..., detrend: str = ..., scaling: str = ...,
+) -> Doc: ...
+def autocorr(
+    x: F64_2D, fs: float, names: List[str], units: List[str],
+    normalization: str = ..., max_lag: Optional[float] = ..., keep_mean: bool = ...,
+) -> Doc: ...
+def check(
+    x: F64_2D, fs: float, names: List[str], units: List[str],
+    max_freq: Optional[float] = ..., sensor_range: Optional[float] = ..., time_domain: bool = ...,
+) -> Doc: ...
+def alias(freq: List[float], fs: float, bits: Optional[int] = ..., full_scale: float = ...) -> Doc: ...
+def damping(
+    x: F64_2D, fs: float, names: List[str], units: List[str],
+    channel: Optional[str] = ..., band: Optional[Tuple[float, float]] = ..., all_modes: bool = ...,
+    start: Optional[float] = ..., end: Optional[float] = ..., cycles: Optional[float] = ...,
+    mass: Optional[float] = ..., stiffness: Optional[float] = ..., inertia: Optional[float] = ...,
+    torsional_stiffness: Optional[float] = ..., exp_window_tau: Optional[float] = ...,
+    band_order: int = ...,
+) -> Doc: ...

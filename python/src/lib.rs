@@ -1,0 +1,533 @@
+//! `modalkit._modalkit`: the native half of the Python package. Each function maps its Python
+//! arguments to a request of the library's command layer (`modalkit::commands`), runs it with
+//! the GIL released, and returns the command's JSON document as Python objects, numeric arrays
+//! as numpy arrays. There is no numerical code here: the Python half (`modalkit/__init__.py`)
+//! checks shapes and dtypes, wraps the documents in typed result objects and raises warnings.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use modalkit::commands::welch::{Slices, WelchRequest};
+use modalkit::commands::{self, CommandError};
+use modalkit::damping::DampingError;
+use modalkit::io::{Format, ReadOptions};
+use modalkit::prep::{Detrend, WindowKind};
+use modalkit::spectral::{Average, Normalization, Scaling};
+use modalkit::{Channel, Recording, Source};
+use numpy::{Complex64, IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde_json::Value;
+
+create_exception!(
+    _modalkit,
+    ModalkitError,
+    PyException,
+    "Base class of modalkit's errors; `.hint` says what to do (or is None)."
+);
+create_exception!(
+    _modalkit,
+    InputError,
+    ModalkitError,
+    "The input cannot be used: a file, an array (dtype, shape, NaN) or a channel."
+);
+create_exception!(
+    _modalkit,
+    SettingError,
+    InputError,
+    "A setting's value cannot be used (e.g. fs <= 0, noverlap >= nperseg)."
+);
+create_exception!(
+    _modalkit,
+    AnalysisError,
+    ModalkitError,
+    "The analysis could not identify what it looks for (e.g. no decay in the record)."
+);
+
+/// The error as Python sees it: the message with its causes (as the CLI prints them) and the
+/// hint in `.hint`.
+fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
+    let hint = e.hint();
+    let mut message = e.to_string();
+    let mut source = std::error::Error::source(&e);
+    while let Some(s) = source {
+        let m = s.to_string();
+        if !message.contains(&m) {
+            message.push_str(": ");
+            message.push_str(&m);
+        }
+        source = s.source();
+    }
+    let err = match &e {
+        CommandError::Setting { .. } => SettingError::new_err(message),
+        CommandError::Damping {
+            source: DampingError::NonFinite { .. } | DampingError::BadInput(_),
+            ..
+        } => InputError::new_err(message),
+        CommandError::Damping { .. } => AnalysisError::new_err(message),
+        CommandError::Json(_) => ModalkitError::new_err(message),
+        _ => InputError::new_err(message),
+    };
+    let _ = err.value(py).setattr("hint", hint);
+    err
+}
+
+fn setting_err(name: &str, message: String) -> PyErr {
+    let err = SettingError::new_err(format!("`{name}` {message}"));
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("hint", None::<String>);
+    });
+    err
+}
+
+fn parse<T: FromStr>(name: &str, text: &str) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
+    text.parse::<T>()
+        .map_err(|e| setting_err(name, format!("'{text}': {e}")))
+}
+
+/// A JSON value as Python objects: arrays of numbers (null read as NaN) become 1-D numpy
+/// arrays (int64 when every element is an integer), arrays of equal-length number arrays 2-D
+/// float64 arrays; objects become dicts.
+fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(a) => array_to_py(py, a)?,
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, v) in m {
+                d.set_item(k, to_py(py, v)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn numeric(a: &[Value]) -> bool {
+    !a.is_empty()
+        && a.iter().all(|x| x.is_number() || x.is_null())
+        && a.iter().any(Value::is_number)
+}
+
+fn floats(a: &[Value]) -> Vec<f64> {
+    a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
+}
+
+fn array_to_py<'py>(py: Python<'py>, a: &[Value]) -> PyResult<Bound<'py, PyAny>> {
+    if numeric(a) {
+        if a.iter().all(|x| x.is_i64()) {
+            let v: Vec<i64> = a.iter().filter_map(Value::as_i64).collect();
+            return Ok(v.into_pyarray(py).into_any());
+        }
+        return Ok(floats(a).into_pyarray(py).into_any());
+    }
+    let rows: Option<Vec<&Vec<Value>>> = a.iter().map(Value::as_array).collect();
+    if let Some(rows) = rows
+        && let Some(first) = rows.first()
+        && rows.iter().all(|r| r.len() == first.len() && numeric(r))
+    {
+        let flat: Vec<f64> = rows.iter().flat_map(|r| floats(r)).collect();
+        return Ok(flat
+            .into_pyarray(py)
+            .reshape([rows.len(), first.len()])?
+            .into_any());
+    }
+    let list = PyList::empty(py);
+    for x in a {
+        list.append(to_py(py, x)?)?;
+    }
+    Ok(list.into_any())
+}
+
+/// A C-contiguous (channels, samples) float64 array as one slice per channel.
+fn rows<'a>(x: &'a PyReadonlyArray2<'_, f64>) -> PyResult<Vec<&'a [f64]>> {
+    let shape = x.shape();
+    let flat = x
+        .as_slice()
+        .map_err(|_| InputError::new_err("the array must be C-contiguous"))?;
+    let n = shape[1];
+    Ok((0..shape[0]).map(|i| &flat[i * n..(i + 1) * n]).collect())
+}
+
+/// Channels in memory as a recording (the commands that take whole records copy them once).
+fn recording(
+    x: &PyReadonlyArray2<'_, f64>,
+    fs: f64,
+    names: &[String],
+    units: &[String],
+) -> Result<Recording, CommandError> {
+    let r = rows(x).map_err(|e| CommandError::Data {
+        message: e.to_string(),
+        hint: None,
+    })?;
+    let data = Slices {
+        channels: &r,
+        names,
+        units,
+        sample_rate_hz: fs,
+    };
+    data.check()?;
+    let channels = r
+        .iter()
+        .zip(names.iter().zip(units))
+        .map(|(s, (n, u))| Channel::new(n.clone(), u.clone(), s.to_vec()))
+        .collect();
+    let source = Source {
+        path: None,
+        format: "array".into(),
+        description: "numpy array".into(),
+    };
+    Recording::new(fs, channels, source).map_err(|e| CommandError::Data {
+        message: e.to_string(),
+        hint: None,
+    })
+}
+
+/// The Welch settings from scipy's argument names.
+fn welch(
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    detrend: &str,
+    scaling: &str,
+    average: &str,
+) -> PyResult<WelchRequest> {
+    Ok(WelchRequest {
+        nperseg,
+        noverlap,
+        nfft,
+        window: parse::<WindowKind>("window", window)?,
+        symmetric: false,
+        detrend: parse::<Detrend>("detrend", detrend)?,
+        scaling: parse::<Scaling>("scaling", scaling)?,
+        average: parse::<Average>("average", average)?,
+    })
+}
+
+/// Runs `f` without the GIL and turns its JSON document into Python objects.
+fn document<'py>(
+    py: Python<'py>,
+    f: impl FnOnce() -> Result<Value, CommandError> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let doc = py.detach(f).map_err(|e| py_err(py, e))?;
+    to_py(py, &doc)
+}
+
+/// Reads a recording (CSV, WAV, UFF; LVM where the reader has it).
+#[pyfunction]
+#[pyo3(signature = (path, fs=None, names=None, units=None, scale=None, format=None))]
+fn read<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    fs: Option<f64>,
+    names: Option<Vec<String>>,
+    units: Option<Vec<String>>,
+    scale: Option<Vec<f64>>,
+    format: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let opts = ReadOptions {
+        format: match format.as_deref() {
+            None => None,
+            Some("csv") => Some(Format::Csv),
+            Some("wav") => Some(Format::Wav),
+            Some("uff") => Some(Format::Uff),
+            Some(other) => {
+                return Err(setting_err(
+                    "format",
+                    format!("'{other}' is not one of csv, wav, uff"),
+                ));
+            }
+        },
+        fs,
+        scale,
+        names,
+        units,
+        ..ReadOptions::default()
+    };
+    let (rec, warnings) = py
+        .detach(|| -> Result<_, CommandError> {
+            let (rec, warnings, _) = commands::input::load(&PathBuf::from(&path), &opts, false)?;
+            Ok((rec, warnings))
+        })
+        .map_err(|e| py_err(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("fs", rec.sample_rate_hz)?;
+    d.set_item(
+        "channels",
+        rec.channels
+            .iter()
+            .map(|c| c.name.clone())
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "units",
+        rec.channels
+            .iter()
+            .map(|c| c.unit.clone())
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item("metadata", rec.metadata.clone())?;
+    d.set_item("format", rec.source.format.clone())?;
+    d.set_item("path", path.display().to_string())?;
+    let n = rec.len();
+    let nch = rec.channels.len();
+    // One channel moves into numpy without a copy; several are laid out row by row once.
+    let data = if nch == 1 {
+        let ch = rec.channels.into_iter().next().map(|c| c.samples);
+        ch.unwrap_or_default().into_pyarray(py).reshape([1, n])?
+    } else {
+        let mut flat = Vec::with_capacity(nch * n);
+        for c in rec.channels {
+            flat.extend_from_slice(&c.samples);
+        }
+        flat.into_pyarray(py).reshape([nch, n])?
+    };
+    d.set_item("data", data)?;
+    d.set_item(
+        "warnings",
+        to_py(
+            py,
+            &serde_json::to_value(&warnings).map_err(|e| ModalkitError::new_err(e.to_string()))?,
+        )?,
+    )?;
+    Ok(d)
+}
+
+/// Welch PSD of each row (and every cross spectrum and coherence with `cross`).
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density", average="mean", cross=false))]
+#[allow(clippy::too_many_arguments)]
+fn psd<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    detrend: &str,
+    scaling: &str,
+    average: &str,
+    cross: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let req = welch(nperseg, noverlap, nfft, window, detrend, scaling, average)?;
+    let r = rows(&x)?;
+    let (doc, csd) = py
+        .detach(|| -> Result<_, CommandError> {
+            let data = Slices {
+                channels: &r,
+                names: &names,
+                units: &units,
+                sample_rate_hz: fs,
+            };
+            let out = commands::psd::run_slices(&data, &req, cross)?;
+            let doc = out.to_json()?;
+            // The first pair's cross spectrum as complex numbers (csd()/coherence()).
+            let csd = out.spectra.csd(0, 1).map(|c| c.values);
+            Ok((doc, csd))
+        })
+        .map_err(|e| py_err(py, e))?;
+    let d = to_py(py, &doc)?;
+    if let Some(c) = csd {
+        let c: Vec<Complex64> = c;
+        d.set_item("csd", c.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// Spectrogram of one row.
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density"))]
+#[allow(clippy::too_many_arguments)]
+fn spectrogram<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    detrend: &str,
+    scaling: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let req = welch(nperseg, noverlap, nfft, window, detrend, scaling, "mean")?;
+    let r = rows(&x)?;
+    document(py, || {
+        let data = Slices {
+            channels: &r,
+            names: &names,
+            units: &units,
+            sample_rate_hz: fs,
+        };
+        commands::spectrogram::run_slices(&data, &req)?.to_json()
+    })
+}
+
+/// Autocorrelation of each row.
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, normalization="biased", max_lag=None, keep_mean=false))]
+#[allow(clippy::too_many_arguments)]
+fn autocorr<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    normalization: &str,
+    max_lag: Option<f64>,
+    keep_mean: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let normalization = parse::<Normalization>("normalization", normalization)?;
+    let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+    document(py, move || {
+        let p = commands::autocorr::AutocorrParams {
+            channel: "all".into(),
+            normalization,
+            max_lag_s: max_lag,
+            keep_mean,
+        };
+        commands::autocorr::analyse(&rec, &p, Vec::new())?.to_json()
+    })
+}
+
+/// Sampling and signal-quality checks of the rows.
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, max_freq=None, sensor_range=None, time_domain=false))]
+#[allow(clippy::too_many_arguments)]
+fn check<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    max_freq: Option<f64>,
+    sensor_range: Option<f64>,
+    time_domain: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+    document(py, move || {
+        let p = commands::check::CheckParams {
+            channel: "all".into(),
+            max_freq_hz: max_freq,
+            sensor_range,
+            time_domain,
+            strict: false,
+        };
+        commands::check::analyse(&rec, &p)?.to_json()
+    })
+}
+
+/// Where tones appear after sampling at `fs`.
+#[pyfunction]
+#[pyo3(signature = (freq, fs, bits=None, full_scale=1.0))]
+fn alias<'py>(
+    py: Python<'py>,
+    freq: Vec<f64>,
+    fs: f64,
+    bits: Option<u32>,
+    full_scale: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    document(py, move || {
+        commands::alias::run(&commands::alias::AliasRequest {
+            freq_hz: freq,
+            fs_hz: fs,
+            bits,
+            full_scale,
+            plot: None,
+        })?
+        .to_json()
+    })
+}
+
+/// Damping of a free decay in one row.
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, channel=None, band=None, all_modes=false, start=None, end=None, cycles=None, mass=None, stiffness=None, inertia=None, torsional_stiffness=None, exp_window_tau=None, band_order=4))]
+#[allow(clippy::too_many_arguments)]
+fn damping<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    channel: Option<String>,
+    band: Option<(f64, f64)>,
+    all_modes: bool,
+    start: Option<f64>,
+    end: Option<f64>,
+    cycles: Option<f64>,
+    mass: Option<f64>,
+    stiffness: Option<f64>,
+    inertia: Option<f64>,
+    torsional_stiffness: Option<f64>,
+    exp_window_tau: Option<f64>,
+    band_order: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::damping::{DampingParams, Physical};
+    let physical = match (mass, stiffness, inertia, torsional_stiffness) {
+        (None, None, None, None) => Physical::None,
+        (Some(mass), Some(stiffness), None, None) => Physical::Linear { mass, stiffness },
+        (None, None, Some(inertia), Some(stiffness)) => Physical::Torsional { inertia, stiffness },
+        _ => {
+            return Err(setting_err(
+                "mass",
+                "goes with `stiffness` (translational), or give `inertia` with \
+                 `torsional_stiffness` (torsional)"
+                    .into(),
+            ));
+        }
+    };
+    let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+    document(py, move || {
+        let p = DampingParams {
+            channel,
+            band,
+            all_modes,
+            start,
+            end,
+            cycles,
+            physical,
+            exp_window_tau,
+            band_order,
+        };
+        commands::damping::analyse(&rec, &p, Vec::new())?.to_json()
+    })
+}
+
+/// The native module.
+#[pymodule]
+fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ModalkitError", py.get_type::<ModalkitError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("SettingError", py.get_type::<SettingError>())?;
+    m.add("AnalysisError", py.get_type::<AnalysisError>())?;
+    m.add("__version__", modalkit::VERSION)?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(psd, m)?)?;
+    m.add_function(wrap_pyfunction!(spectrogram, m)?)?;
+    m.add_function(wrap_pyfunction!(autocorr, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(alias, m)?)?;
+    m.add_function(wrap_pyfunction!(damping, m)?)?;
+    Ok(())
+}
