@@ -381,9 +381,18 @@ pub fn analyse_slices(
     fit_to_record(&mut cfg, welch, n as u64, &mut warnings);
     crate::limits::padding_within_record(cfg.resolved_nfft() as u64, n as u64)
         .map_err(SpectralError::from)?;
+    // A few segments are transformed faster than helper threads start (small arrays from
+    // Python are called many times over).
+    let step = (cfg.nperseg - cfg.resolved_noverlap()).max(1);
+    let segments = (n - cfg.nperseg) / step + 1;
+    let threads = if segments < MIN_THREADED_SEGMENTS {
+        1
+    } else {
+        fft_threads()
+    };
     let mut analyzer = make(data.sample_rate_hz, data.channels.len(), &cfg)?
         .with_units(data.units)
-        .with_threads(fft_threads());
+        .with_threads(threads);
     analyzer.push_channels(data.channels).map_err(|e| match e {
         SpectralError::NotFinite {
             channel,
@@ -412,6 +421,9 @@ pub fn analyse_slices(
     }
     Ok((analyzer, warnings))
 }
+
+/// Fewer segments than this (per channel) are transformed on the calling thread alone.
+const MIN_THREADED_SEGMENTS: usize = 64;
 
 /// Most threads that transform segments: more rarely pays on the machines this runs on, as
 /// reading (and the input's sha256) takes a core too.
