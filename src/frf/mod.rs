@@ -41,6 +41,7 @@
 pub mod estimate;
 pub mod form;
 mod impact;
+pub mod mimo;
 pub mod parallel;
 pub mod quality;
 pub mod result;
