@@ -22,6 +22,7 @@
 //! The library never prints, exits or reads the environment: it takes slices and config structs
 //! and returns owned result structs that carry their settings and units.
 
+pub mod campaign;
 pub mod commands;
 pub mod damping;
 pub mod frf;

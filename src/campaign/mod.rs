@@ -1,0 +1,128 @@
+//! Modal test campaigns: many measurement files on one structure, described by a TOML file
+//! (geometry, sensors, which channel is which node and direction), turned into the FRF matrix,
+//! checks across the campaign and the modes of the whole structure.
+//!
+//! The flow: [`description::read`] -> [`matrix::build`] (one FRF per response and reference
+//! DOF: hammer hits through `frf::estimate`, several shaker drives through `frf::mimo`) ->
+//! [`modes::fit`] (LSCF over the whole matrix, peak picking as fallback) -> [`checks`]. Each
+//! FRF is stored as accelerance in SI ((m/s^2)/N), its sign turned so that it relates the
+//! positive global axes of its two DOFs.
+//!
+//! See `docs/campaign.md` for the keys of the description and a complete example.
+
+pub mod checks;
+pub mod description;
+pub mod matrix;
+pub mod modes;
+pub mod units;
+
+use serde::Serialize;
+use thiserror::Error;
+
+pub use checks::Check;
+pub use description::{Direction, Dof, Measurement, TestDescription};
+pub use matrix::{FrfEntry, FrfMatrix};
+pub use modes::{CampaignMode, CampaignModes};
+
+/// Why a campaign could not be analysed.
+#[derive(Debug, Error)]
+pub enum CampaignError {
+    /// The test description is wrong at a line.
+    #[error("{path}, line {line}: {message}")]
+    Description {
+        path: String,
+        line: usize,
+        message: String,
+        hint: String,
+    },
+    /// A file cannot be read.
+    #[error("cannot read '{path}': {message}")]
+    Read { path: String, message: String },
+    /// A measurement's file does not fit its description.
+    #[error("{measurement}, file '{file}': {message}")]
+    Measurement {
+        /// `measurement N (pattern)` with the line of the description.
+        measurement: String,
+        file: String,
+        message: String,
+        hint: String,
+    },
+}
+
+impl CampaignError {
+    /// What to do about it.
+    pub fn hint(&self) -> Option<String> {
+        match self {
+            CampaignError::Description { hint, .. } | CampaignError::Measurement { hint, .. } => {
+                Some(hint.clone())
+            }
+            CampaignError::Read { .. } => None,
+        }
+    }
+}
+
+/// Everything a campaign gives.
+#[derive(Debug, Clone, Serialize)]
+pub struct Campaign {
+    pub modes: CampaignModes,
+    pub checks: Vec<Check>,
+    #[serde(skip)]
+    pub matrix: FrfMatrix,
+}
+
+/// Runs the campaign on a read description; `load` reads one file (the command layer hashes it
+/// on the way).
+pub fn analyse(
+    description: &TestDescription,
+    load: &mut dyn FnMut(&std::path::Path) -> Result<crate::Recording, CampaignError>,
+) -> Result<Campaign, CampaignError> {
+    let mut checks = Vec::new();
+    let matrix = matrix::build(description, load, &mut checks)?;
+    if matrix.entries.is_empty() {
+        return Err(CampaignError::Read {
+            path: description.path.display().to_string(),
+            message: "no measurement gave a usable FRF (see the checks above)".into(),
+        });
+    }
+    let excluded = checks::before_fit(description, &matrix, &mut checks);
+    let mut fit_checks = Vec::new();
+    let mut modes = modes::fit(description, &matrix, &excluded, &mut fit_checks);
+    let mut after = Vec::new();
+    let bad = checks::after_fit(description, &matrix, &modes, &mut after);
+    if !bad.is_empty() {
+        // A sensor whose driving point has the wrong phase points the wrong way: its FRFs are
+        // left out and the modes fitted again without them (when anything is left).
+        let mut without = excluded.clone();
+        without.extend(
+            (0..matrix.entries.len()).filter(|&i| bad.contains(&matrix.entries[i].response.key())),
+        );
+        without.sort_unstable();
+        without.dedup();
+        if without.len() < matrix.entries.len() {
+            fit_checks.clear();
+            modes = modes::fit(description, &matrix, &without, &mut fit_checks);
+            let labels: Vec<String> = bad
+                .iter()
+                .map(|&(n, a)| format!("{n}+{}", description::axis_name(a)))
+                .collect();
+            checks.push(Check::new(
+                "left-out",
+                checks::Severity::Warning,
+                format!(
+                    "the FRFs measured at {} are left out of the modal fit: the driving-point \
+                     check failed there",
+                    labels.join(", ")
+                ),
+                bad.first().map(|k| k.0),
+                None,
+            ));
+        }
+    }
+    checks.extend(fit_checks);
+    checks.extend(after);
+    Ok(Campaign {
+        modes,
+        checks,
+        matrix,
+    })
+}
