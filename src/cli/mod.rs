@@ -29,6 +29,7 @@ pub mod spectral_args;
 
 mod alias;
 mod autocorr;
+mod campaign;
 mod check;
 mod convert;
 mod damping;
@@ -91,6 +92,8 @@ enum Command {
     Synth(synth::Command),
     /// The whole pipeline on a test's recordings, written as HTML, JSON and Markdown.
     Report(Box<report::Args>),
+    /// A modal test over many points (TOML test description): FRF matrix, checks, modes, shapes.
+    Campaign(Box<campaign::Args>),
 }
 
 /// Runs the program and returns its exit code. Never panics outward: a panic is reported as
@@ -158,5 +161,6 @@ fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
         Command::Model(c) => model::run(c, &ctx),
         Command::Synth(c) => synth::run(c, &ctx),
         Command::Report(a) => report::run(a, &ctx),
+        Command::Campaign(a) => campaign::run(a, &ctx),
     }
 }

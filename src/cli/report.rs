@@ -227,6 +227,14 @@ fn write_report(
 }
 
 pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
+    // A test description (TOML) is a campaign: `report TEST.toml` is `campaign TEST.toml`.
+    if let [one] = args.files.as_slice()
+        && one
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    {
+        return super::campaign::run_on(one, &args.dir, args.force, args.json, args.strict);
+    }
     let files = if args.files.is_empty() {
         example_files()?
     } else {

@@ -42,6 +42,7 @@
 
 pub mod alias;
 pub mod autocorr;
+pub mod campaign;
 pub mod check;
 mod envelope;
 mod error;

@@ -9,6 +9,7 @@ pub mod damping;
 pub mod heatmap;
 pub mod modes;
 pub mod stabilization;
+pub mod structure;
 
 use plotters::prelude::*;
 use thiserror::Error;

@@ -16,7 +16,7 @@ use super::{DataFile, Plot, RecordingReport, Report, Section};
 /// Arrays longer than this are data for plots and CSV, not for a table of numbers.
 const MAX_ARRAY_IN_TABLE: usize = 8;
 
-const CSS: &str = r#"
+pub(crate) const CSS: &str = r#"
 :root { color-scheme: light; }
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
   margin: 0 auto; max-width: 940px; padding: 1.5rem 1.25rem 3rem; color: #1b1f24; line-height: 1.45;
@@ -252,7 +252,7 @@ fn settings_block(out: &mut String, v: &Value) {
 
 /// An SVG from plotters is inlined only if it is what we expect: one `<svg>` element with no
 /// script or foreign content (plotters escapes text; this guards against our own mistakes).
-fn safe_svg(svg: &str) -> Option<&str> {
+pub(crate) fn safe_svg(svg: &str) -> Option<&str> {
     let s = svg.trim_start();
     let lower = s.to_ascii_lowercase();
     let handler_in_a_tag = lower

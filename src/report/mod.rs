@@ -17,6 +17,7 @@ use serde::Serialize;
 use crate::{Recording, Warning};
 
 pub mod analyses;
+pub mod campaign;
 pub mod choose;
 pub mod escape;
 pub mod html;

@@ -1,0 +1,123 @@
+//! `modalkit campaign TEST.toml -o DIR` (and `modalkit report TEST.toml`): translates the
+//! arguments into a `commands::campaign` request, renders the page and writes the folder.
+
+use std::path::{Path, PathBuf};
+
+use modalkit::campaign::checks::Severity;
+use modalkit::commands::campaign::{CampaignOutput, CampaignRequest, run as run_campaign};
+use modalkit::report::campaign::{render_html, render_markdown};
+
+use super::common::{Ctx, Outcome, command_error, print_json, print_text, with_output_hint};
+
+/// Folder written when `-o` is not given.
+pub const DEFAULT_DIR: &str = "modalkit-campaign";
+
+#[derive(Debug, clap::Args)]
+#[command(
+    about = "A modal test over many points: FRF matrix, checks, modes and shapes on the structure",
+    long_about = "A modal test over many points, from its test description (TOML: geometry, \
+                  sensors, which channel of which file is which node and direction; see \
+                  docs/campaign.md) to the FRF matrix, the checks across the campaign (driving \
+                  point, reciprocity, coherence, rejected hits, DOFs measured twice) and the \
+                  modes of the structure (LSCF over all FRFs, peak picking as fallback).\n\n\
+                  DIR gets report.html (animated shapes on the structure, AutoMAC, checks), \
+                  report.json, report.md, one modeNN_shape.svg per mode, frf.uff (UFF 58 FRF \
+                  matrix) and modes.uff (UFF 15/82 geometry and 55 shapes).\n\n\
+                  Example: modalkit campaign data/campaign/test.toml -o my-test"
+)]
+pub struct Args {
+    /// The test description (TOML).
+    #[arg(value_name = "TEST.toml")]
+    pub description: PathBuf,
+    /// Output folder (refused if it exists and is not empty, unless --force).
+    #[arg(short = 'o', long = "out-dir", value_name = "DIR", default_value = DEFAULT_DIR)]
+    pub dir: PathBuf,
+    /// Replace an existing output folder (only one that holds a previous report).
+    #[arg(long)]
+    pub force: bool,
+    /// Exit with code 1 when a check finds a warning or an error.
+    #[arg(long)]
+    pub strict: bool,
+    /// Also print report.json on stdout (and nothing else there).
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    run_on(
+        &args.description,
+        &args.dir,
+        args.force,
+        args.json,
+        args.strict,
+    )
+}
+
+/// The whole command, shared with `modalkit report TEST.toml`.
+pub fn run_on(
+    description: &Path,
+    dir: &Path,
+    force: bool,
+    json: bool,
+    strict: bool,
+) -> anyhow::Result<Outcome> {
+    modalkit::output::check_report_target(dir, force).map_err(with_output_hint)?;
+    let out = run_campaign(&CampaignRequest {
+        description: description.to_path_buf(),
+        hash: true,
+    })
+    .map_err(command_error)?;
+    out.write_folder(dir, force, &render_html(&out), &render_markdown(&out))
+        .map_err(with_output_hint)?;
+    if json {
+        print_json(&out.to_json().map_err(command_error)?)?;
+    } else {
+        print_text(&summary(&out, dir))?;
+    }
+    let failed = out
+        .campaign
+        .checks
+        .iter()
+        .any(|c| c.severity != Severity::Info);
+    Ok(if strict && failed {
+        Outcome::QualityFailed
+    } else {
+        Outcome::Done
+    })
+}
+
+fn summary(out: &CampaignOutput, dir: &Path) -> String {
+    let c = &out.campaign;
+    let mut s = String::new();
+    outln!(
+        s,
+        "{}: {} FRFs, {} modes ({}), written to {}",
+        out.description.name,
+        c.matrix.entries.len(),
+        c.modes.modes.len(),
+        c.modes.method,
+        dir.display()
+    );
+    outln!(
+        s,
+        "{:>4}  {:>12}  {:>9}  {:>14}",
+        "mode",
+        "f (Hz)",
+        "zeta",
+        "modal mass kg"
+    );
+    for (i, m) in c.modes.modes.iter().enumerate() {
+        outln!(
+            s,
+            "{:>4}  {:>12.4}  {:>9}  {:>14}",
+            i + 1,
+            m.frequency_hz,
+            m.zeta.map_or("-".into(), |z| format!("{z:.5}")),
+            m.modal_mass_kg.map_or("-".into(), |v| format!("{v:.4}"))
+        );
+    }
+    for k in c.checks.iter().filter(|k| k.severity != Severity::Info) {
+        outln!(s, "{:?} [{}]: {}", k.severity, k.code, k.message);
+    }
+    s
+}

@@ -1,0 +1,407 @@
+//! `campaign TEST.toml -o DIR`: a modal test over many points, from its test description to
+//! the FRF matrix, the checks and the modes of the structure, written to a report folder
+//! (report.json/html/md, a shape drawing per mode, UFF 15/82/58/55).
+//!
+//! The request names the description; every file it lists is read (and hashed) here. The
+//! output holds the description, the campaign and the inputs; [`CampaignOutput::write_folder`]
+//! writes the folder through `output::ReportDir` (written whole in a temporary folder beside
+//! DIR, then renamed into place).
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::{CommandError, Envelope, InputFile, Inputs, input};
+use crate::Warning;
+use crate::campaign::{self, Campaign, CampaignError, TestDescription};
+use crate::geometry::{Mode, ModeSet, NodeShape};
+use crate::io::ReadOptions;
+use crate::io::uff::{self, Function, Ordinate};
+use crate::output::{OutputError, ReportDir};
+use crate::plot::structure::{NodeValue, mode_shape_svg};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct CampaignRequest {
+    /// The TOML test description.
+    pub description: PathBuf,
+    /// Hash every input (sha256 in `input`).
+    pub hash: bool,
+}
+
+/// The settings a campaign used: its `[frf]` table as read, plus the fitted band.
+#[derive(Debug, Clone, Serialize)]
+pub struct CampaignSettings {
+    pub frf: campaign::description::FrfOptions,
+    pub band_hz: [f64; 2],
+    pub frame_len: usize,
+    pub sample_rate_hz: f64,
+}
+
+/// The result of a campaign.
+#[derive(Debug, Clone)]
+pub struct CampaignOutput {
+    pub description: TestDescription,
+    pub campaign: Campaign,
+    /// The description first, then every measurement file.
+    pub inputs: Vec<InputFile>,
+    pub settings: CampaignSettings,
+    pub warnings: Vec<Warning>,
+}
+
+fn data_error(e: CampaignError) -> CommandError {
+    CommandError::Data {
+        hint: e.hint(),
+        message: e.to_string(),
+    }
+}
+
+/// Runs a campaign.
+pub fn run(req: &CampaignRequest) -> Result<CampaignOutput, CommandError> {
+    let description = campaign::description::read(&req.description).map_err(data_error)?;
+    let mut inputs = vec![input::describe(&req.description)?];
+    let mut load_error = None;
+    let mut load = |path: &Path| -> Result<crate::Recording, CampaignError> {
+        match input::load(path, &ReadOptions::default(), req.hash) {
+            Ok((rec, _warnings, hashed)) => {
+                match hashed.finish_if(req.hash) {
+                    Ok(Some(f)) => inputs.push(f),
+                    Ok(None) => {}
+                    Err(e) => {
+                        let msg = e.to_string();
+                        load_error = Some(e);
+                        return Err(CampaignError::Read {
+                            path: path.display().to_string(),
+                            message: msg,
+                        });
+                    }
+                }
+                Ok(rec)
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                load_error = Some(e);
+                Err(CampaignError::Read {
+                    path: path.display().to_string(),
+                    message: msg,
+                })
+            }
+        }
+    };
+    let result = campaign::analyse(&description, &mut load);
+    let campaign = match result {
+        Ok(c) => c,
+        Err(CampaignError::Read { .. }) if load_error.is_some() => {
+            return Err(load_error.take().expect("checked"));
+        }
+        Err(e) => return Err(data_error(e)),
+    };
+    let warnings = campaign
+        .checks
+        .iter()
+        .filter(|c| c.severity != campaign::checks::Severity::Info)
+        .map(|c| Warning::new(c.code.clone(), c.message.clone()))
+        .collect();
+    Ok(CampaignOutput {
+        settings: CampaignSettings {
+            frf: description.frf.clone(),
+            band_hz: campaign.modes.band_hz,
+            frame_len: campaign.matrix.frame_len,
+            sample_rate_hz: campaign.matrix.sample_rate_hz,
+        },
+        description,
+        campaign,
+        inputs,
+        warnings,
+    })
+}
+
+#[derive(Serialize)]
+struct FrfRow<'a> {
+    measurement: usize,
+    file: &'a str,
+    response: String,
+    reference: String,
+    response_channel: &'a str,
+    reference_channel: &'a str,
+    coherence_kind: &'a str,
+    averages: usize,
+}
+
+#[derive(Serialize)]
+struct GeometryJson {
+    nodes: Vec<[f64; 4]>,
+    lines: Vec<Vec<i64>>,
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    name: &'a str,
+    modes: &'a [campaign::CampaignMode],
+    checks: &'a [campaign::Check],
+    auto_mac: &'a [Vec<f64>],
+    fit: FitInfo<'a>,
+    frf_matrix: Vec<FrfRow<'a>>,
+    hits: &'a [campaign::matrix::MeasurementLog],
+    geometry: GeometryJson,
+    files: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct FitInfo<'a> {
+    method: &'a str,
+    rows_are: &'a str,
+    columns: &'a [String],
+    driving_point: Option<&'a str>,
+    band_hz: [f64; 2],
+}
+
+/// File name of mode `i`'s drawing (1-based in the name).
+pub fn shape_file_name(i: usize) -> String {
+    format!("mode{:02}_shape.svg", i + 1)
+}
+
+/// Files in the folder besides the reports and drawings.
+pub const UFF_FRF: &str = "frf.uff";
+/// Geometry (15, 82) and shapes (55).
+pub const UFF_MODES: &str = "modes.uff";
+
+impl CampaignOutput {
+    /// The campaign's JSON document (also report.json).
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let c = &self.campaign;
+        let body = Body {
+            name: &self.description.name,
+            modes: &c.modes.modes,
+            checks: &c.checks,
+            auto_mac: &c.modes.auto_mac,
+            fit: FitInfo {
+                method: &c.modes.method,
+                rows_are: &c.modes.rows_are,
+                columns: &c.modes.columns,
+                driving_point: c.modes.driving_point.as_deref(),
+                band_hz: c.modes.band_hz,
+            },
+            frf_matrix: c
+                .matrix
+                .entries
+                .iter()
+                .map(|e| FrfRow {
+                    measurement: e.measurement,
+                    file: &e.file,
+                    response: e.response.label(),
+                    reference: e.reference.label(),
+                    response_channel: &e.response_channel,
+                    reference_channel: &e.reference_channel,
+                    coherence_kind: e.coherence_kind,
+                    averages: e.averages,
+                })
+                .collect(),
+            hits: &c.matrix.logs,
+            geometry: GeometryJson {
+                nodes: self
+                    .description
+                    .geometry
+                    .nodes
+                    .iter()
+                    .map(|n| {
+                        let p = self.description.geometry.global_xyz(n).unwrap_or(n.xyz);
+                        [n.id as f64, p[0], p[1], p[2]]
+                    })
+                    .collect(),
+                lines: self
+                    .description
+                    .geometry
+                    .lines
+                    .iter()
+                    .map(|l| l.nodes.clone())
+                    .collect(),
+            },
+            files: self.file_names(),
+        };
+        let inputs = Inputs::Many(self.inputs.clone());
+        Envelope::new("campaign", &inputs, &self.settings, &self.warnings, &body).to_value()
+    }
+
+    /// Names of every file the folder holds besides report.html/json/md.
+    pub fn file_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = if self.description.geometry.nodes.is_empty() {
+            Vec::new()
+        } else {
+            (0..self.campaign.modes.modes.len())
+                .map(shape_file_name)
+                .collect()
+        };
+        v.push(UFF_FRF.into());
+        v.push(UFF_MODES.into());
+        v
+    }
+
+    /// The drawing of each mode on the geometry (none without geometry): (file name, SVG).
+    pub fn shape_drawings(&self) -> Vec<(String, String)> {
+        if self.description.geometry.nodes.is_empty() {
+            return Vec::new();
+        }
+        self.campaign
+            .modes
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let values: Vec<NodeValue> = m
+                    .shape
+                    .iter()
+                    .map(|s| NodeValue {
+                        node: s.node,
+                        axis: axis_of(&s.direction),
+                        value: s.value,
+                    })
+                    .collect();
+                let title = format!(
+                    "mode {}: {:.3} Hz, zeta {}",
+                    i + 1,
+                    m.frequency_hz,
+                    m.zeta.map_or("n/a".into(), |z| format!("{:.4}", z))
+                );
+                (
+                    shape_file_name(i),
+                    mode_shape_svg(&self.description.geometry, &values, &title),
+                )
+            })
+            .collect()
+    }
+
+    /// The modes as UFF 55 (normal modes, real shapes, three translations per node).
+    pub fn mode_set(&self) -> ModeSet {
+        ModeSet {
+            modes: self
+                .campaign
+                .modes
+                .modes
+                .iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let mut by_node: std::collections::BTreeMap<i64, Vec<num_complex::Complex64>> =
+                        Default::default();
+                    for s in &m.shape {
+                        by_node
+                            .entry(s.node)
+                            .or_insert_with(|| vec![Default::default(); 3])
+                            [axis_of(&s.direction)] = num_complex::Complex64::new(s.value, 0.0);
+                    }
+                    Mode {
+                        number: i as i64 + 1,
+                        frequency_hz: m.frequency_hz,
+                        zeta: m.zeta.unwrap_or(f64::NAN),
+                        modal_mass: m.modal_mass_kg,
+                        shape: by_node
+                            .into_iter()
+                            .map(|(node, values)| NodeShape { node, values })
+                            .collect(),
+                        complex: false,
+                        label: format!("mode {} {:.4} Hz", i + 1, m.frequency_hz),
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// Writes the FRF matrix as UFF 58 (accelerance, SI) into `w`.
+    fn write_frf_uff(&self, w: &mut dyn std::io::Write) -> Result<(), crate::io::IoError> {
+        let mut w = w;
+        uff::write::write_151(&mut w, &self.description.name, "campaign FRF matrix")?;
+        uff::write::write_164(&mut w, &uff::Units::si())?;
+        let m = &self.campaign.matrix;
+        let df = m.frequency_hz.get(1).copied().unwrap_or(1.0);
+        let axis = |data_type: i64, length_exp: i64, force_exp: i64, label: &str, unit: &str| {
+            uff::AxisInfo {
+                data_type,
+                length_exp,
+                force_exp,
+                temperature_exp: 0,
+                label: label.into(),
+                unit: unit.into(),
+            }
+        };
+        for (i, e) in m.entries.iter().enumerate() {
+            let dof = |d: &campaign::Dof| uff::Dof {
+                entity: "NONE".into(),
+                node: d.node,
+                direction: d.direction.axis as i64 + 1,
+            };
+            let f = Function {
+                id: [
+                    format!("H1 {} / {}", e.response.label(), e.reference.label()),
+                    format!("measurement {} {}", e.measurement, e.file),
+                    "NONE".into(),
+                    format!("averages {}", e.averages),
+                    "modalkit campaign, accelerance along +axes".into(),
+                ],
+                function_type: 4,
+                function_id: i as i64 + 1,
+                version: 0,
+                load_case: 0,
+                response: dof(&e.response),
+                reference: dof(&e.reference),
+                ordinate_type: 6,
+                even: true,
+                abscissa_min: m.frequency_hz.first().copied().unwrap_or(0.0),
+                abscissa_inc: df,
+                abscissa_inc_resolution: 0.0,
+                z_value: 0.0,
+                abscissa: axis(18, 0, 0, "Frequency", "Hz"),
+                ordinate: axis(12, 1, 0, "Response", "m/s^2"),
+                denominator: axis(13, 0, 1, "Reference", "N"),
+                z_axis: axis(0, 0, 0, "NONE", "NONE"),
+                x: None,
+                values: Ordinate::Complex(e.h.clone()),
+            };
+            uff::write::write_58(&mut w, &f, &uff::write::WriteOptions::default())?;
+        }
+        Ok(())
+    }
+
+    /// Writes the whole folder. Nothing is left behind when it fails.
+    pub fn write_folder(
+        &self,
+        dir: &Path,
+        force: bool,
+        html: &str,
+        markdown: &str,
+    ) -> Result<(), OutputError> {
+        crate::output::check_report_target(dir, force)?;
+        let out = ReportDir::begin(dir)?;
+        let json = self.to_json().map_err(|e| OutputError::Write {
+            path: dir.display().to_string(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        out.write_with("report.json", |w| {
+            serde_json::to_writer_pretty(&mut *w, &json).map_err(std::io::Error::from)?;
+            w.write_all(b"\n")
+        })?;
+        out.write_with("report.html", |w| w.write_all(html.as_bytes()))?;
+        out.write_with("report.md", |w| w.write_all(markdown.as_bytes()))?;
+        for (name, svg) in self.shape_drawings() {
+            out.write_with(&name, |w| w.write_all(svg.as_bytes()))?;
+        }
+        out.write_with(UFF_FRF, |w| {
+            self.write_frf_uff(w).map_err(std::io::Error::other)
+        })?;
+        let geometry = &self.description.geometry;
+        out.write_with(UFF_MODES, |w| {
+            let mut w = w;
+            uff::write::write_modes(&self.mode_set(), Some(geometry), &mut w)
+                .map_err(std::io::Error::other)
+        })?;
+        out.commit(force)
+    }
+}
+
+/// Axis index of `+X`, `+Y`, `+Z`.
+fn axis_of(direction: &str) -> usize {
+    match direction.trim_start_matches(['+', '-']) {
+        "X" => 0,
+        "Y" => 1,
+        _ => 2,
+    }
+}
