@@ -25,10 +25,12 @@ use super::mdof::{Mdof, Modes, Normalization};
 use crate::{Channel, Recording, Source};
 
 mod ambient;
+mod roving;
 pub mod signals;
 mod structural;
 
 pub use ambient::{AmbientTest, HarmonicForce, ambient};
+pub use roving::{RovingHammerTest, roving_hammer};
 pub use signals::{SignalSpec, Sweep, Tone, band_noise, chirp, tones, white_noise};
 pub use structural::{
     DEFAULT_OVERSAMPLE, DoubleHit, HammerTest, RandomTest, forced_response, hammer, mdof_decay,

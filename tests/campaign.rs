@@ -1,0 +1,633 @@
+//! `modalkit campaign`: synthesized campaigns on spring-mass chains with known modes (roving
+//! hammer, roving response, two-shaker MIMO), the example campaign with its planted faults, bad
+//! test descriptions, the folder's files read back, and the page in a browser.
+
+mod common;
+
+use std::path::Path;
+
+use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::synth::{
+    Acquisition, HammerTest, ResponseKind, RovingHammerTest, SignalSpec, forced_response, hammer,
+    roving_hammer, white_noise,
+};
+use modalkit::model::{FrfForm, Mdof, Normalization};
+use modalkit::{Channel, Recording, Source};
+use serde_json::Value;
+
+use common::{modalkit_in, root};
+
+const MASSES: [f64; 5] = [1.2, 1.0, 1.0, 0.8, 0.6];
+const SPRINGS: [f64; 5] = [6.0e4, 5.0e4, 4.0e4, 3.0e4, 2.0e4];
+const ZETAS: [f64; 5] = [0.04, 0.03, 0.03, 0.025, 0.025];
+
+fn chain() -> Mdof {
+    spring_mass_chain(&MASSES, &SPRINGS, None)
+        .unwrap()
+        .with_modal_damping(&ZETAS)
+        .unwrap()
+}
+
+/// Hammer tests with realistic acquisition: 8 ms pulses (a soft tip, exciting to about
+/// 120 Hz, below the 256 Hz Nyquist frequency), force noise 0.02 N, response noise
+/// 0.01 m/s^2, 16-bit quantization, peak forces varying by 20 %.
+fn hammer_base(response_dofs: Vec<usize>) -> HammerTest {
+    HammerTest {
+        fs: 512.0,
+        response_dofs,
+        hits: 3,
+        peak_force_n: 80.0,
+        pulse_duration_s: 0.008,
+        force: Acquisition {
+            noise_rms: 0.02,
+            range: None,
+            quantization_bits: Some(16),
+        },
+        response: Acquisition {
+            noise_rms: 0.01,
+            range: None,
+            quantization_bits: Some(16),
+        },
+        seed: 77,
+        ..HammerTest::default()
+    }
+}
+
+fn write_csv(rec: &Recording, path: &Path) {
+    let mut f = std::fs::File::create(path).unwrap();
+    modalkit::io::write_csv(rec, &mut f).unwrap();
+}
+
+const GEOMETRY: &str = "[geometry]\nnodes = [[6, 0.0, 0.0, 0.0], [1, 0.2, 0.0, 0.0], \
+    [2, 0.4, 0.0, 0.0], [3, 0.6, 0.0, 0.0], [4, 0.8, 0.0, 0.0], [5, 1.0, 0.0, 0.0]]\n\
+    lines = [[6, 1, 2, 3, 4, 5]]\n\n";
+
+/// Writes a roving-hammer campaign (accelerometers on nodes 5 and 3) into `dir`.
+fn roving_hammer_files(dir: &Path) {
+    let test = RovingHammerTest {
+        points: (0..5).collect(),
+        base: hammer_base(vec![4, 2]),
+    };
+    for (i, s) in roving_hammer(&chain(), &test).unwrap().iter().enumerate() {
+        write_csv(&s.recording, &dir.join(format!("p{}.csv", i + 1)));
+    }
+}
+
+fn roving_hammer_toml(responses: &str) -> String {
+    // One frame for every file (without it the first file's measured frame is used, which
+    // may be longer than another file's hit spacing).
+    let mut t = format!("[test]\nname = \"chain\"\n\n[frf]\nframe = 2.0\n\n{GEOMETRY}");
+    for p in 1..=5 {
+        t.push_str(&format!(
+            "[[measurement]]\nfile = \"p{p}.csv\"\n\
+             reference = {{ channel = \"force\", node = {p}, direction = \"+Z\" }}\n\
+             responses = [{responses}]\n\n"
+        ));
+    }
+    t
+}
+
+/// Runs `campaign --json` in `dir` and returns report.json as printed.
+fn run_campaign(dir: &Path, toml: &str, out: &str) -> Value {
+    std::fs::write(dir.join("test.toml"), toml).unwrap();
+    let o = modalkit_in(&["campaign", "test.toml", "-o", out, "--json"], dir);
+    assert!(
+        o.status.success(),
+        "campaign failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let saved: Value =
+        serde_json::from_slice(&std::fs::read(dir.join(out).join("report.json")).unwrap()).unwrap();
+    assert_eq!(doc, saved, "stdout and report.json differ");
+    doc
+}
+
+fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|x| x * x).sum();
+    ab * ab / (aa * bb)
+}
+
+/// The model's modes: frequency, max-normalized shape over nodes 1..5, modal mass for it.
+fn truth() -> Vec<(f64, Vec<f64>, f64)> {
+    let modes = chain().modes().unwrap();
+    (0..5)
+        .map(|r| {
+            let p = modes.shape(r, Normalization::Mass);
+            let pmax = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            (
+                modes.natural_frequency_hz[r],
+                modes.shape(r, Normalization::MaxAbs),
+                1.0 / (pmax * pmax),
+            )
+        })
+        .collect()
+}
+
+/// Shape values of a mode at nodes 1..5 (+Z).
+fn shape_at_nodes(mode: &Value) -> Vec<f64> {
+    (1..=5)
+        .map(|n| {
+            mode["shape"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|s| s["node"] == n && s["direction"] == "+Z")
+                .unwrap_or_else(|| panic!("no value at node {n}"))["value"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect()
+}
+
+fn assert_modes_match(doc: &Value, modal_mass_tolerance: Option<f64>) {
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 5, "{modes:#?}");
+    for (m, (f, shape, mass)) in modes.iter().zip(truth()) {
+        let fm = m["frequency_hz"].as_f64().unwrap();
+        assert!((fm / f - 1.0).abs() < 0.005, "{fm} Hz against {f} Hz");
+        let v = shape_at_nodes(m);
+        assert!(v.iter().fold(0.0f64, |a, x| a.max(x.abs())) == 1.0);
+        let mac = mac(&v, &shape);
+        assert!(mac > 0.99, "MAC {mac} at {f} Hz");
+        if let Some(tol) = modal_mass_tolerance {
+            let mm = m["modal_mass_kg"].as_f64().expect("a modal mass");
+            assert!(
+                (mm / mass - 1.0).abs() < tol,
+                "{mm} kg against {mass} kg at {f} Hz"
+            );
+        }
+    }
+}
+
+/// Roving hammer over 5 points, 3 hits each, the accelerometer at node 5 (a driving point at
+/// point 5): modes within 0.5 % of the model, MAC > 0.99, modal mass within 5 %.
+#[test]
+fn roving_hammer_gives_the_models_modes_and_modal_masses() {
+    let dir = tempfile::tempdir().unwrap();
+    roving_hammer_files(dir.path());
+    let doc = run_campaign(
+        dir.path(),
+        &roving_hammer_toml("{ channel = \"acc5\", node = 5, direction = \"+Z\" }"),
+        "out",
+    );
+    assert_eq!(doc["command"], "campaign");
+    assert_eq!(doc["fit"]["method"], "lscf");
+    assert_eq!(doc["fit"]["rows_are"], "references");
+    assert_eq!(doc["fit"]["driving_point"], "5+Z");
+    assert_modes_match(&doc, Some(0.05));
+    // The driving point passes its phase check; every check has the contract's fields.
+    let checks = doc["checks"].as_array().unwrap();
+    let dp = checks
+        .iter()
+        .find(|c| c["code"] == "driving-point")
+        .unwrap();
+    assert_eq!(dp["severity"], "info");
+    assert_eq!(dp["node"], 5);
+    assert_eq!(dp["measurement"], "p5.csv");
+    for c in checks {
+        for k in ["code", "severity", "message", "node", "measurement"] {
+            assert!(c.get(k).is_some(), "{c} lacks {k}");
+        }
+    }
+    // The folder holds everything, and modes.uff reads back to the same shapes and geometry.
+    let out = dir.path().join("out");
+    for f in [
+        "report.html",
+        "report.json",
+        "report.md",
+        "frf.uff",
+        "modes.uff",
+        "mode01_shape.svg",
+        "mode05_shape.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let bytes = std::fs::read(out.join("modes.uff")).unwrap();
+    let uff = modalkit::io::uff::parse(&bytes, "modes.uff", &Default::default()).unwrap();
+    let g = uff.geometry();
+    assert_eq!(g.nodes.len(), 6);
+    assert_eq!(g.lines.len(), 1);
+    let shapes: Vec<_> = uff
+        .datasets
+        .iter()
+        .filter_map(|d| match &d.data {
+            modalkit::io::uff::DatasetData::NodalData(n) => Some(n),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(shapes.len(), 5);
+    let m1 = &doc["modes"][0];
+    assert!((shapes[0].frequency_hz() / m1["frequency_hz"].as_f64().unwrap() - 1.0).abs() < 1e-4);
+    let frf = std::fs::read(out.join("frf.uff")).unwrap();
+    let frf = modalkit::io::uff::parse(&frf, "frf.uff", &Default::default()).unwrap();
+    assert_eq!(frf.functions().count(), 5);
+}
+
+/// Two accelerometers (nodes 3 and 5): two fixed references for the fit, and H(3, 5) against
+/// H(5, 3) is reciprocal within noise.
+#[test]
+fn two_fixed_sensors_are_reciprocal_and_give_the_same_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    roving_hammer_files(dir.path());
+    let doc = run_campaign(
+        dir.path(),
+        &roving_hammer_toml(
+            "{ channel = \"acc5\", node = 5, direction = \"+Z\" }, \
+             { channel = \"acc3\", node = 3, direction = \"+Z\" }",
+        ),
+        "out",
+    );
+    assert_eq!(doc["fit"]["columns"].as_array().unwrap().len(), 2);
+    assert_modes_match(&doc, None);
+    let rec = doc["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["code"] == "reciprocity")
+        .expect("a reciprocity check");
+    assert_eq!(rec["severity"], "info", "{rec}");
+}
+
+/// Roving response: the hammer fixed at node 5, accelerometers on every node in one record.
+/// Same modes and shapes as the roving-hammer test (reciprocity).
+#[test]
+fn roving_response_gives_the_same_modes_as_roving_hammer() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = hammer_base(vec![0, 1, 2, 3, 4]);
+    t.excitation_dof = 4;
+    let s = hammer(&chain(), &t).unwrap();
+    write_csv(&s.recording, &dir.path().join("all.csv"));
+    let responses: Vec<String> = (1..=5)
+        .map(|n| format!("{{ channel = \"acc{n}\", node = {n}, direction = \"+Z\" }}"))
+        .collect();
+    let toml = format!(
+        "{GEOMETRY}[[measurement]]\nfile = \"all.csv\"\n\
+         reference = {{ channel = \"force\", node = 5, direction = \"+Z\" }}\n\
+         responses = [{}]\n",
+        responses.join(", ")
+    );
+    let doc = run_campaign(dir.path(), &toml, "out");
+    assert_eq!(doc["fit"]["rows_are"], "responses");
+    assert_modes_match(&doc, Some(0.05));
+}
+
+/// White noise, N(0, sigma^2), from the crate's generator.
+fn noise(seed: u64, n: usize, sigma: f64) -> Vec<f64> {
+    let mut spec = SignalSpec::new(512.0, n as f64 / 512.0);
+    spec.seed = seed;
+    let mut x = white_noise(&spec, sigma).unwrap().recording.channels[0]
+        .samples
+        .clone();
+    x.resize(n, 0.0);
+    x
+}
+
+fn chain4() -> Mdof {
+    spring_mass_chain(&[1.0, 1.5, 1.0, 0.8], &[4.0e4, 3.0e4, 3.0e4, 2.0e4], None)
+        .unwrap()
+        .with_modal_damping(&[0.03])
+        .unwrap()
+}
+
+/// Two shakers (DOFs 1 and 3) driven by independent random signals on a 4-DOF chain: the
+/// responses are the superposition of each input's forced response.
+fn mimo_record(correlated: bool) -> Recording {
+    let sys = chain4();
+    let fs = 512.0;
+    let n = 512 * 120;
+    let f1 = noise(11, n, 10.0);
+    let f2 = if correlated {
+        f1.iter().map(|v| 0.5 * v).collect()
+    } else {
+        noise(12, n, 10.0)
+    };
+    let outs = [0, 1, 2, 3];
+    let a = forced_response(&sys, 0, &f1, fs, &outs, ResponseKind::Acceleration).unwrap();
+    let b = forced_response(&sys, 2, &f2, fs, &outs, ResponseKind::Acceleration).unwrap();
+    let mut channels = vec![
+        Channel::new("shaker1", "N", f1),
+        Channel::new("shaker2", "N", f2),
+    ];
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        let e = noise(20 + k as u64, n, 0.01);
+        channels.push(Channel::new(
+            format!("acc{}", k + 1),
+            "m/s^2",
+            x.iter()
+                .zip(y)
+                .zip(e)
+                .map(|((u, v), w)| u + v + w)
+                .collect(),
+        ));
+    }
+    Recording::new(fs, channels, Source::default()).unwrap()
+}
+
+/// MIMO H1 of the library against the model's analytic accelerance matrix: on the lines of
+/// 5..120 Hz where |H| is within 20 dB of its peak, 95 % within 10 % and the median within 3 % (the bias left is the Hann window's leakage
+/// at the peaks and the simulation's sampling).
+#[test]
+fn mimo_h1_equals_the_analytic_frf_matrix() {
+    let rec = mimo_record(false);
+    let ch = |i: usize| rec.channels[i].samples.as_slice();
+    let r = modalkit::frf::mimo::estimate_mimo(
+        &[ch(0), ch(1)],
+        &[ch(2), ch(3), ch(4), ch(5)],
+        rec.sample_rate_hz,
+        // df = 0.125 Hz, several lines per half-power band: little Hann leakage at the peaks.
+        &modalkit::frf::mimo::MimoConfig::new(4096),
+    )
+    .unwrap();
+    assert!(r.warnings.is_empty());
+    let sys = chain4();
+    for (o, outputs) in r.h.iter().enumerate() {
+        for (j, input) in [0usize, 2].iter().enumerate() {
+            let lines: Vec<(usize, num_complex::Complex64)> = r
+                .frequency_hz
+                .iter()
+                .enumerate()
+                .filter(|(_, f)| (5.0..=120.0).contains(*f))
+                .map(|(k, &f)| {
+                    let w = 2.0 * std::f64::consts::PI * f;
+                    (k, sys.frf(w, o, *input, FrfForm::Accelerance).unwrap())
+                })
+                .collect();
+            // Relative to the FRF's level around its modes (lines within 20 dB of its peak),
+            // so an antiresonance's near-zero does not dominate.
+            let peak = lines.iter().map(|(_, t)| t.norm()).fold(0.0, f64::max);
+            let mut errs: Vec<f64> = lines
+                .iter()
+                .filter(|(_, t)| t.norm() >= 0.1 * peak)
+                .map(|&(k, t)| (outputs[j][k] - t).norm() / t.norm())
+                .collect();
+            errs.sort_by(f64::total_cmp);
+            let median = errs[errs.len() / 2];
+            let p95 = errs[errs.len() * 95 / 100];
+            eprintln!(
+                "H{}{}: median {median:.4}, p95 {p95:.4} over {} lines",
+                o + 1,
+                j + 1,
+                errs.len()
+            );
+            assert!(
+                median < 0.03 && p95 < 0.1,
+                "H{}{}: median {median}, p95 {p95}",
+                o + 1,
+                j + 1
+            );
+        }
+    }
+    assert!(r.multiple_coherence[0][400] > 0.95);
+}
+
+fn mimo_toml() -> String {
+    "[frf]\nnperseg = 1024\n\n[[measurement]]\nfile = \"mimo.csv\"\n\
+     references = [{ channel = \"shaker1\", node = 1, direction = \"+Z\" }, \
+     { channel = \"shaker2\", node = 3, direction = \"+Z\" }]\n\
+     responses = [{ channel = \"acc1\", node = 1, direction = \"+Z\" }, \
+     { channel = \"acc2\", node = 2, direction = \"+Z\" }, \
+     { channel = \"acc3\", node = 3, direction = \"+Z\" }, \
+     { channel = \"acc4\", node = 4, direction = \"+Z\" }]\n"
+        .to_string()
+}
+
+/// The two-shaker test through the command: the model's four modes; fully correlated drives
+/// give the `mimo-correlated-inputs` warning.
+#[test]
+fn mimo_campaign_finds_the_modes_and_warns_on_correlated_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    write_csv(&mimo_record(false), &dir.path().join("mimo.csv"));
+    let doc = run_campaign(dir.path(), &mimo_toml(), "out");
+    let modes = chain4().modes().unwrap();
+    let found = doc["modes"].as_array().unwrap();
+    assert_eq!(found.len(), 4, "{found:#?}");
+    for (m, f) in found.iter().zip(&modes.natural_frequency_hz) {
+        assert!((m["frequency_hz"].as_f64().unwrap() / f - 1.0).abs() < 0.005);
+    }
+    assert!(found[0]["modal_mass_kg"].is_number());
+    assert!(
+        !doc["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"] == "mimo-correlated-inputs")
+    );
+    write_csv(&mimo_record(true), &dir.path().join("mimo.csv"));
+    let doc = run_campaign(dir.path(), &mimo_toml(), "out2");
+    assert!(
+        doc["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"] == "mimo-correlated-inputs"),
+        "{}",
+        doc["warnings"]
+    );
+}
+
+/// The committed example: modes as its truth.json says, the double hit rejected, the reversed
+/// accelerometer found (named by node and file) and left out.
+#[test]
+fn example_campaign_finds_its_planted_faults() {
+    let work = tempfile::tempdir().unwrap();
+    let toml = root().join("data/campaign/test.toml");
+    let o = modalkit_in(
+        &["report", toml.to_str().unwrap(), "-o", "rep", "--json"],
+        work.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let truth: Value =
+        serde_json::from_slice(&std::fs::read(root().join("data/campaign/truth.json")).unwrap())
+            .unwrap();
+    for (m, t) in doc["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(truth["modes"].as_array().unwrap())
+    {
+        let (f, ft) = (
+            m["frequency_hz"].as_f64().unwrap(),
+            t["frequency_hz"].as_f64().unwrap(),
+        );
+        assert!((f / ft - 1.0).abs() < 0.005, "{f} against {ft}");
+        let shape: Vec<f64> = t["shape_nodes_1_to_5"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!(mac(&shape_at_nodes(m), &shape) > 0.99);
+    }
+    let checks = doc["checks"].as_array().unwrap();
+    let reversed = checks
+        .iter()
+        .find(|c| c["code"] == "driving-point-phase")
+        .expect("the reversed sensor is found");
+    assert_eq!(reversed["node"], 3);
+    assert_eq!(reversed["measurement"], "point03.csv");
+    assert!(reversed["message"].as_str().unwrap().contains("acc3"));
+    assert!(checks.iter().any(|c| c["code"] == "left-out"));
+    let rejected = checks
+        .iter()
+        .find(|c| c["code"] == "rejected-hits")
+        .expect("the double hit is rejected");
+    assert_eq!(rejected["measurement"], "point02.csv");
+    assert!(rejected["message"].as_str().unwrap().contains("double-hit"));
+    assert!(
+        checks
+            .iter()
+            .any(|c| c["code"] == "reciprocity" && c["severity"] == "warning")
+    );
+}
+
+/// One valid one-hit-per-file measurement and a description around it.
+fn bad_case(toml: &str, files: &[(&str, f64)]) -> (String, i32) {
+    let dir = tempfile::tempdir().unwrap();
+    for &(name, fs) in files {
+        let mut t = hammer_base(vec![4]);
+        t.fs = fs;
+        t.hits = 1;
+        let s = hammer(&chain(), &t).unwrap();
+        write_csv(&s.recording, &dir.path().join(name));
+    }
+    std::fs::write(dir.path().join("t.toml"), toml).unwrap();
+    let o = modalkit_in(&["campaign", "t.toml", "-o", "out"], dir.path());
+    assert!(
+        !dir.path().join("out").exists(),
+        "nothing is written on an error"
+    );
+    (
+        String::from_utf8_lossy(&o.stderr).to_string(),
+        o.status.code().unwrap_or(-1),
+    )
+}
+
+/// A description, its files (name, sample rate) and the text the error must hold.
+type BadCase<'a> = (String, Vec<(&'a str, f64)>, &'a str);
+
+const ONE: &str = "[geometry]\nnodes = [[1, 0.0, 0.0, 0.0], [5, 1.0, 0.0, 0.0]]\n\n";
+
+#[test]
+fn bad_descriptions_are_errors_naming_the_line_or_file() {
+    let m = |file: &str, node: i64, dir: &str, chan: &str| {
+        format!(
+            "[[measurement]]\nfile = \"{file}\"\n\
+             reference = {{ channel = \"force\", node = 1, direction = \"+Z\" }}\n\
+             responses = [{{ channel = \"{chan}\", node = {node}, direction = \"{dir}\" }}]\n"
+        )
+    };
+    let cases: Vec<BadCase> = vec![
+        (
+            format!("{ONE}{}", m("a.csv", 9, "+Z", "acc5")),
+            vec![("a.csv", 512.0)],
+            "line 7: measurement 1 (a.csv): node 9 is not defined",
+        ),
+        (
+            format!("{ONE}{}", m("a.csv", 5, "+W", "acc5")),
+            vec![("a.csv", 512.0)],
+            "line 7: measurement 1 (a.csv): direction '+W' is not one of +X -X +Y -Y +Z -Z",
+        ),
+        (
+            format!(
+                "{ONE}{}\n{}",
+                m("a.csv", 5, "+Z", "acc5"),
+                m("a.csv", 5, "+Z", "acc5")
+            ),
+            vec![("a.csv", 512.0)],
+            "line 10: measurement 2: the file",
+        ),
+        (
+            format!("{ONE}{}", m("a.csv", 5, "+Z", "acc9")),
+            vec![("a.csv", 512.0)],
+            "channel 'acc9' not found",
+        ),
+        (
+            format!(
+                "{ONE}{}\n{}",
+                m("a.csv", 5, "+Z", "acc5"),
+                m("b.csv", 5, "+Z", "acc5")
+            ),
+            vec![("a.csv", 512.0), ("b.csv", 1024.0)],
+            "sampled at 1024 Hz, but the campaign's first file at 512 Hz",
+        ),
+        (
+            format!(
+                "{ONE}[[measurement]]\nfile = \"a.csv\"\nresponses = [{{ channel = \"acc5\", node = 5, direction = \"+Z\" }}]\n"
+            ),
+            vec![("a.csv", 512.0)],
+            "line 5: measurement 1 (a.csv) has no reference",
+        ),
+        (
+            format!("{ONE}[[measurement]\nfile = 3\n"),
+            vec![],
+            "t.toml, line 4:",
+        ),
+        (
+            format!("{ONE}{}", m("missing*.csv", 5, "+Z", "acc5")),
+            vec![],
+            "no file matches 'missing*.csv'",
+        ),
+    ];
+    for (toml, files, expected) in cases {
+        let (stderr, code) = bad_case(&toml, &files);
+        assert_eq!(code, 2, "{toml}\n{stderr}");
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(
+            stderr.contains(expected),
+            "expected '{expected}' in:\n{stderr}"
+        );
+        assert!(stderr.contains("hint: "), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
+/// The page in headless Chromium: the animated shape drawings and the AutoMAC are there.
+#[test]
+fn campaign_page_shows_the_animated_shapes_in_a_browser() {
+    let chrome = ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find_map(|n| {
+            std::env::var_os("PATH").and_then(|p| {
+                std::env::split_paths(&p)
+                    .map(|d| d.join(n))
+                    .find(|c| c.is_file())
+            })
+        });
+    let Some(chrome) = chrome else {
+        eprintln!("\n*** campaign browser test: NO CHROMIUM ON PATH: it did NOT run ***\n");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "chromium is required in CI (CI=true) but is not installed"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    roving_hammer_files(dir.path());
+    run_campaign(
+        dir.path(),
+        &roving_hammer_toml("{ channel = \"acc5\", node = 5, direction = \"+Z\" }"),
+        "out",
+    );
+    let page = dir.path().join("out/report.html");
+    let o = std::process::Command::new(chrome)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            &format!("--user-data-dir={}", dir.path().join("profile").display()),
+            "--dump-dom",
+            &format!("file://{}", page.display()),
+        ])
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(dom.matches("class=\"mode-shape\"").count(), 5, "{dom}");
+    assert!(dom.contains("<animate"));
+    assert!(dom.contains("id=\"mac\""));
+    assert!(dom.contains("class=\"undeformed\"") && dom.contains("class=\"deformed\""));
+}
