@@ -76,6 +76,17 @@ fn filtered_pulse(width: f64) -> Vec<f64> {
 /// 139 and 364 Hz, 0.5 and 1 % damping: still ringing 0.3 s after a hit) with 1e-3 m/s^2 of
 /// noise.
 fn hammer_record(n: usize, pulses: &[(&[f64], usize, f64)], seed: u64) -> Recording {
+    hammer_record_with(n, pulses, seed, FORCE_NOISE_N, 1e-3)
+}
+
+/// [`hammer_record`] with the force and acceleration noise (rms) given.
+fn hammer_record_with(
+    n: usize,
+    pulses: &[(&[f64], usize, f64)],
+    seed: u64,
+    force_noise: f64,
+    acc_noise: f64,
+) -> Recording {
     let mut rng = Rng::new(seed);
     let mut clean = vec![0.0; n];
     for (shape, at, scale) in pulses {
@@ -100,10 +111,10 @@ fn hammer_record(n: usize, pulses: &[(&[f64], usize, f64)], seed: u64) -> Record
     .unwrap();
     let force: Vec<f64> = clean
         .iter()
-        .map(|v| v + FORCE_NOISE_N * rng.normal())
+        .map(|v| v + force_noise * rng.normal())
         .collect();
     let acc = |x: &[f64], rng: &mut Rng| -> Vec<f64> {
-        x.iter().map(|v| v + 1e-3 * rng.normal()).collect()
+        x.iter().map(|v| v + acc_noise * rng.normal()).collect()
     };
     let a1 = acc(&x[0], &mut rng);
     let a2 = acc(&x[1], &mut rng);
@@ -485,4 +496,214 @@ fn the_headline_damping_of_the_example_data_is_the_fit() {
             "half-power {hp}, fit {z}, truth {zt}"
         );
     }
+}
+
+// --- the checks on realistic records: hum beside a decaying mode, flat noise floors, aliasing ---
+
+use modalkit::sampling::{CheckConfig, CheckReport, check_recording, codes};
+use modalkit::spectral::{WelchConfig, welch};
+
+/// The steel cantilever's free decay: 50 s at 1651.6 S/s, struck once at 0.5 s. Bending modes
+/// at 18.75, 117.5 and 329 Hz (the cantilever's 1 : 6.27 : 17.5 ratios; 0.4, 0.2 and 0.15 %
+/// damping), accelerometer noise 0.01 m/s^2 rms, and `hum` m/s^2 of a steady 120 Hz line
+/// (2 x 60 Hz). With `mode_hz` the second mode sits there instead of at 117.5 Hz.
+fn cantilever(hum: f64, mode_hz: f64, seed: u64) -> Recording {
+    use std::f64::consts::PI;
+    let fs = 1651.6;
+    let n = (50.0 * fs) as usize;
+    let mut rng = Rng::new(seed);
+    let modes = [
+        (18.75, 0.5, 0.004),
+        (mode_hz, 2.0, 0.002),
+        (329.0, 1.0, 0.0015),
+    ];
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let mut v = 0.01 * rng.normal() + hum * (2.0 * PI * 120.0 * t + 0.3).sin();
+            if t >= 0.5 {
+                let tt = t - 0.5;
+                for (f, a, zeta) in modes {
+                    let wn = 2.0 * PI * f;
+                    v += a * (-zeta * wn * tt).exp() * (wn * (1.0 - zeta * zeta).sqrt() * tt).sin();
+                }
+            }
+            v
+        })
+        .collect();
+    Recording::new(fs, vec![Channel::new("acc", "m/s^2", x)], Source::default()).unwrap()
+}
+
+/// dB by which the PSD at `f` stands above the noise floor (the median level over 150-300 Hz,
+/// clear of the modes) in every 5 s stretch of `x` (Welch, 4096 samples per segment).
+fn stands_above_floor_db(x: &[f64], fs: f64, f: f64) -> Vec<f64> {
+    let stretch = (5.0 * fs) as usize;
+    x.chunks_exact(stretch)
+        .map(|part| {
+            let p = welch(part, fs, &WelchConfig::new(4096)).unwrap();
+            let df = p.frequency_hz[1];
+            let k = (f / df).round() as usize;
+            let peak = p.values[k - 1..=k + 1].iter().copied().fold(0.0, f64::max);
+            let mut floor: Vec<f64> = p
+                .frequency_hz
+                .iter()
+                .zip(&p.values)
+                .filter(|(fr, _)| (150.0..300.0).contains(*fr))
+                .map(|(_, v)| *v)
+                .collect();
+            floor.sort_by(f64::total_cmp);
+            10.0 * (peak / floor[floor.len() / 2]).log10()
+        })
+        .collect()
+}
+
+fn check(rec: &Recording) -> CheckReport {
+    check_recording(rec, &CheckConfig::default(), &[]).unwrap()
+}
+
+fn codes_of(r: &CheckReport) -> Vec<String> {
+    r.findings.iter().map(|f| f.code.clone()).collect()
+}
+
+#[test]
+fn steady_120_hz_hum_beside_a_decaying_117_5_hz_mode_is_found() {
+    let rec = cantilever(0.009, 117.5, 11);
+    let fs = rec.sample_rate_hz;
+    // The record has the stated properties: 120 Hz stands about 27 dB above the floor in every
+    // 5 s stretch (more in the first, where the mode's skirt adds to it), and the 117.5 Hz mode
+    // rings far above the line for the first seconds.
+    let above = stands_above_floor_db(&rec.channels[0].samples, fs, 120.0);
+    assert_eq!(above.len(), 10);
+    assert!(above.iter().all(|d| *d >= 25.0), "{above:?}");
+    assert!(
+        above[1..].iter().all(|d| (25.0..29.0).contains(d)),
+        "{above:?}"
+    );
+    let mode = stands_above_floor_db(&rec.channels[0].samples, fs, 117.5);
+    assert!(mode[0] > above[0] + 20.0, "{mode:?}");
+    let report = check(&rec);
+    let hum: Vec<_> = report.with_code(codes::MAINS_HUM).collect();
+    assert_eq!(hum.len(), 1, "{:?}", report.findings);
+    assert_eq!(hum[0].values["mains_hz"], 60.0);
+    assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
+    let line = hum[0].values["lines_hz"][0].as_f64().unwrap();
+    assert!((line - 120.0).abs() < 0.2, "{line}");
+    // Not steady over the whole record (the mode's decay), steady in most stretches after it.
+    let stretches = hum[0].values["stretches"][0].as_u64().unwrap();
+    let steady = hum[0].values["steady_stretches"][0].as_u64().unwrap();
+    assert_eq!(stretches, 10);
+    assert!(steady >= 8, "{steady} of {stretches}");
+    // Nothing else: the record is clean otherwise.
+    assert_eq!(
+        codes_of(&report),
+        vec![codes::MAINS_HUM],
+        "{:?}",
+        report.findings
+    );
+}
+
+#[test]
+fn a_lightly_damped_mode_struck_once_on_a_mains_harmonic_is_not_hum() {
+    // The same cantilever with its second mode at 120 Hz and no hum: the mode rings after the
+    // impact and is gone from the later stretches.
+    let rec = cantilever(0.0, 120.0, 12);
+    let report = check(&rec);
+    assert!(
+        report.with_code(codes::MAINS_HUM).next().is_none(),
+        "{:?}",
+        report.findings
+    );
+}
+
+/// Median PSD level (Welch, 4096 samples) over `lo..hi` Hz relative to the PSD's highest
+/// level, dB.
+fn band_level_db(x: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
+    let p = welch(x, fs, &WelchConfig::new(4096)).unwrap();
+    let peak = p.values.iter().skip(1).copied().fold(0.0, f64::max);
+    let mut v: Vec<f64> = p
+        .frequency_hz
+        .iter()
+        .zip(&p.values)
+        .filter(|(f, _)| (lo..hi).contains(*f))
+        .map(|(_, v)| *v)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    10.0 * (v[v.len() / 2] / peak).log10()
+}
+
+#[test]
+fn a_flat_sensor_noise_floor_up_to_nyquist_is_not_aliasing() {
+    // Five hits 1 s apart at 25.6 kS/s with a 1.2 ms contact (its spectrum falls to the floor
+    // by 1 kHz), the force sensor's noise making a floor flat from 1 kHz to fs/2 about 31 dB
+    // below the force spectrum's peak; accelerometers whose noise floor holds most of their
+    // power (the old rule's "12 % of the power in the top of the band").
+    let pulse = filtered_pulse(0.0012 * FS_HAMMER);
+    let spacing = FS_HAMMER as usize;
+    let rec = hammer_record_with(
+        5 * spacing,
+        &five_hits(&pulse, 2000, spacing, 85.0),
+        21,
+        0.32,
+        15.0,
+    );
+    let fs = rec.sample_rate_hz;
+    let force = &rec.channels[0].samples;
+    let floor = band_level_db(force, fs, 1000.0, 12800.0);
+    let top = band_level_db(force, fs, 10240.0, 12800.0);
+    let mid = band_level_db(force, fs, 3000.0, 6000.0);
+    assert!((-34.0..-28.0).contains(&floor), "force floor {floor} dB");
+    assert!(
+        (top - mid).abs() < 1.0,
+        "flat: top {top} dB, middle {mid} dB"
+    );
+    let report = check(&rec);
+    assert!(
+        report
+            .with_code(codes::ENERGY_NEAR_NYQUIST)
+            .next()
+            .is_none(),
+        "{:?}",
+        report.findings
+    );
+    // The raw share of the top band is large on the accelerometers (their floor is most of
+    // their power): that alone used to be taken for aliasing.
+    let raw = report
+        .measures
+        .iter()
+        .map(|m| m.top_band_share.unwrap())
+        .fold(0.0, f64::max);
+    assert!(raw > 0.1, "largest raw top-band share {raw}");
+    assert!(report.findings.is_empty(), "{:?}", codes_of(&report));
+}
+
+/// A 120 Hz and a 150 Hz tone (with a little noise) sampled at 3200 S/s and decimated to
+/// 200 S/s by keeping every 16th sample, without a filter: they fold to 80 and 50 Hz.
+fn aliased_two_tones(seconds: f64, seed: u64) -> Recording {
+    use std::f64::consts::PI;
+    let mut rng = Rng::new(seed);
+    let fine = 3200.0;
+    let x: Vec<f64> = (0..(seconds * fine) as usize)
+        .step_by(16)
+        .map(|i| {
+            let t = i as f64 / fine;
+            (2.0 * PI * 120.0 * t + 0.4).sin()
+                + 0.8 * (2.0 * PI * 150.0 * t + 1.1).sin()
+                + 1e-3 * rng.normal()
+        })
+        .collect();
+    Recording::new(200.0, vec![Channel::new("acc", "g", x)], Source::default()).unwrap()
+}
+
+#[test]
+fn a_truly_aliased_record_is_still_flagged() {
+    let report = check(&aliased_two_tones(20.0, 22));
+    let f = report
+        .with_code(codes::ENERGY_NEAR_NYQUIST)
+        .next()
+        .unwrap_or_else(|| panic!("{:?}", report.findings));
+    // The 80 Hz alias (of 120 Hz) stands far above the floor in the top of the band.
+    let lines: Vec<f64> = serde_json::from_value(f.values["lines_hz"].clone()).unwrap();
+    assert!(lines.iter().any(|l| (l - 80.0).abs() < 0.5), "{lines:?}");
+    assert!(f.values["top_band_excess_share"].as_f64().unwrap() > 0.1);
+    assert!(f.message.contains("120"), "{}", f.message);
 }

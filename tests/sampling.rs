@@ -687,17 +687,20 @@ fn few_samples_per_cycle_for_time_domain_work() {
 #[test]
 fn energy_near_nyquist_white_noise_rising_spectrum_and_a_line() {
     use modalkit::model::synth::{SignalSpec, white_noise};
-    // White noise up to fs/2: a fifth of the power in the top fifth of the band.
+    // White noise up to fs/2: a fifth of the power in the top fifth of the band, but all of
+    // it at the level of the middle of the band. A flat floor is no evidence of aliasing
+    // (issue 13): nothing stands above it near fs/2.
     let noise = white_noise(&SignalSpec::new(2048.0, 8.0), 1.0)
         .unwrap()
         .recording;
     let report = check(&noise);
-    let f = report
-        .with_code(codes::ENERGY_NEAR_NYQUIST)
-        .next()
-        .expect("white noise");
-    assert!((f.values["top_band_share"].as_f64().unwrap() - 0.2).abs() < 0.02);
-    // Differentiated noise rises toward fs/2: the spectrum is not falling.
+    assert!(
+        !has(&report, codes::ENERGY_NEAR_NYQUIST, None),
+        "{:?}",
+        report.findings
+    );
+    assert!((report.measures[0].top_band_share.unwrap() - 0.2).abs() < 0.02);
+    // Differentiated noise rises toward fs/2 (by 1.6 dB): the spectrum is not falling.
     let x = &noise.channels[0].samples;
     let rising: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
     let rising = Recording::new(

@@ -25,7 +25,8 @@ use crate::{Recording, Warning};
 pub mod codes {
     /// The analysis band (`max_freq_hz`) reaches fs/2 (error) or the anti-alias roll-off (warning).
     pub const FS_TOO_LOW: &str = "fs-too-low";
-    /// Much power near fs/2, a spectrum not falling toward fs/2, or strong lines near fs/2.
+    /// Much power near fs/2 above the mid-band floor, a spectrum rising toward fs/2, or strong
+    /// lines near fs/2.
     pub const ENERGY_NEAR_NYQUIST: &str = "energy-near-nyquist";
     /// Fewer than 10 samples per cycle at the highest frequency of interest.
     pub const FEW_SAMPLES_PER_CYCLE: &str = "few-samples-per-cycle";
@@ -104,16 +105,20 @@ pub mod thresholds {
     pub const SPECTRAL_MIN_NPERSEG: usize = 64;
     /// The top of the band, from this fraction of fs/2 up to fs/2.
     pub const TOP_BAND_FRACTION: f64 = 0.8;
-    /// Share of the power in the top band that warns (white noise holds 0.2 there; a record
-    /// through an anti-alias filter almost none).
+    /// Share of the power in the top band, counted above the mid-band floor (the median level
+    /// over [`REFERENCE_BAND`]), that warns. A flat sensor noise floor up to fs/2 adds nothing
+    /// (it is the floor); content above it, such as a tone folded from above fs/2, does.
     pub const TOP_BAND_SHARE_MAX: f64 = 0.1;
     /// "Not falling": the median level over the last part of the band (from this fraction of
     /// fs/2) ...
     pub const EDGE_BAND_FRACTION: f64 = 0.9;
-    /// ... is at least the median level over this reference part of the band ...
+    /// ... against the median level over this middle part of the band (the floor) ...
     pub const REFERENCE_BAND: (f64, f64) = (0.5, 0.75);
-    /// ... and within this many dB of the spectrum's highest level (a flat noise floor far
-    /// below the signal is not a sign of aliasing).
+    /// ... rises above it by this factor (1 dB: a flat floor's two medians agree within a few
+    /// per cent; differentiated white noise rises by 1.6 dB) within [`NOT_FALLING_WITHIN_DB`]
+    /// of the spectrum's highest level. A spectrum that stays flat to fs/2 is not flagged: a
+    /// flat sensor or converter noise floor is no sign of aliasing.
+    pub const EDGE_RISE: f64 = 1.25;
     pub const NOT_FALLING_WITHIN_DB: f64 = 30.0;
     /// A narrow line in the top band with at least this share of the power warns.
     pub const NYQUIST_LINE_MIN_SHARE: f64 = 0.01;
@@ -148,6 +153,15 @@ pub mod thresholds {
     /// explain. A steady sine in noise gives about 1 (2 or 3 with few windows); a mode struck
     /// by hammer hits, loud after each hit and quiet before the next, gives hundreds.
     pub const MAINS_MAX_FLUCTUATION: f64 = 5.0;
+    /// A line that is not steady over the whole record is still hum when it is steady, and
+    /// stands [`STRETCH_MIN_ABOVE_FLOOR`] times above its local floor, in at least this share
+    /// of the record's 5 s stretches (`STEADY_STRETCH_S`): hum beside a mode that rings after
+    /// one impact and dies away. A mode struck again and again (hits every 1.28 s) fluctuates
+    /// in every stretch; a single struck mode on a harmonic is gone from the later stretches.
+    pub const MAINS_MIN_STEADY_SHARE: f64 = 0.5;
+    /// In a stretch, the line's mean lobe power over the larger of its two controls' (3 dB):
+    /// the line is there, not just noise that happens to be steady.
+    pub const STRETCH_MIN_ABOVE_FLOOR: f64 = 2.0;
     /// Reader warning codes that mean the time base is not uniform.
     pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
 
@@ -169,6 +183,7 @@ pub mod thresholds {
             "top_band_share_max": TOP_BAND_SHARE_MAX,
             "edge_band_fraction": EDGE_BAND_FRACTION,
             "not_falling_within_db": NOT_FALLING_WITHIN_DB,
+            "edge_rise": EDGE_RISE,
             "nyquist_line_min_share": NYQUIST_LINE_MIN_SHARE,
             "line_prominence": LINE_PROMINENCE,
             "line_max_width_bins": LINE_MAX_WIDTH_BINS,
@@ -178,6 +193,8 @@ pub mod thresholds {
             "mains_max_df_hz": MAINS_MAX_DF_HZ,
             "mains_tolerance_bins": MAINS_TOLERANCE_BINS,
             "mains_max_fluctuation": MAINS_MAX_FLUCTUATION,
+            "mains_min_steady_share": MAINS_MIN_STEADY_SHARE,
+            "stretch_min_above_floor": STRETCH_MIN_ABOVE_FLOOR,
         })
     }
 }
@@ -901,9 +918,17 @@ fn check_near_nyquist(
     };
     let edge = median_of(bin(EDGE_BAND_FRACTION), p.len() - 1);
     let reference = median_of(bin(REFERENCE_BAND.0), bin(REFERENCE_BAND.1));
+    // What the top band holds above the floor of the middle of the band: a flat noise floor
+    // (sensor, converter) contributes nothing, content standing above it does.
+    let excess_share = p[top..]
+        .iter()
+        .map(|v| (v - reference).max(0.0))
+        .sum::<f64>()
+        * df
+        / total;
     let peak = p.iter().skip(1).copied().fold(0.0, f64::max);
     let edge_db = 10.0 * (edge / peak).log10();
-    let not_falling = edge >= reference && edge_db >= -NOT_FALLING_WITHIN_DB;
+    let not_falling = edge >= EDGE_RISE * reference && edge_db >= -NOT_FALLING_WITHIN_DB;
     measures.top_band_share = Some(share);
     measures.edge_level_db = Some(edge_db);
     let mut found: Vec<Line> = lines::local_maxima(p, top, p.len() - 1)
@@ -913,25 +938,27 @@ fn check_near_nyquist(
         .collect();
     found.sort_by(|a, b| b.power.total_cmp(&a.power));
     found.truncate(5);
-    let big_share = share > TOP_BAND_SHARE_MAX;
+    let big_share = excess_share > TOP_BAND_SHARE_MAX;
     if !(big_share || not_falling || !found.is_empty()) {
         return Vec::new();
     }
     let mut why = Vec::new();
     if big_share {
         why.push(format!(
-            "{} of the power lies in the top of the band, {}-{} Hz",
-            percent(share),
+            "{} of the power lies in the top of the band, {}-{} Hz, above the floor of the \
+             middle of the band",
+            percent(excess_share),
             sig(TOP_BAND_FRACTION * nyquist, 4),
             sig(nyquist, 4)
         ));
     }
     if not_falling {
         why.push(format!(
-            "the spectrum is not falling toward fs/2 (the level above {} Hz is {} dB from the \
-             peak and no lower than at {}-{} Hz)",
+            "the spectrum rises toward fs/2 (the level above {} Hz is {} dB from the peak and \
+             {} dB above the level at {}-{} Hz)",
             num(EDGE_BAND_FRACTION * nyquist),
             num(edge_db.round()),
+            num((10.0 * (edge / reference).log10() * 10.0).round() / 10.0),
             num(REFERENCE_BAND.0 * nyquist),
             num(REFERENCE_BAND.1 * nyquist)
         ));
@@ -969,6 +996,7 @@ fn check_near_nyquist(
         json!({
             "top_band_hz": [TOP_BAND_FRACTION * nyquist, nyquist],
             "top_band_share": share,
+            "top_band_excess_share": excess_share,
             "edge_level_db": edge_db,
             "not_falling": not_falling,
             "lines_hz": lines_hz,
@@ -986,6 +1014,8 @@ struct MainsLine {
     frequency_hz: f64,
     power: f64,
     fluctuation: Option<f64>,
+    /// Stretches judged and those in which the line was steady (see [`Steadiness`]).
+    stretches: Option<(usize, usize)>,
 }
 
 /// How steady the line at a frequency is, when known.
@@ -1018,8 +1048,8 @@ fn mains_lines(
         if !(line.is_line() && near) {
             continue;
         }
-        let fluctuation = steady(line.frequency_hz).map(|s| s.fluctuation);
-        if fluctuation.is_some_and(|x| x > MAINS_MAX_FLUCTUATION) {
+        let st = steady(line.frequency_hz);
+        if st.is_some_and(|s| !s.is_steady()) {
             continue;
         }
         out.push(MainsLine {
@@ -1027,7 +1057,8 @@ fn mains_lines(
             nominal_hz: f,
             frequency_hz: line.frequency_hz,
             power: line.power,
-            fluctuation,
+            fluctuation: st.map(|s| s.fluctuation),
+            stretches: st.map(|s| (s.stretches, s.steady_stretches)),
         });
     }
     out
@@ -1104,6 +1135,14 @@ fn check_mains(
                 "harmonics": lines.iter().map(|l| l.harmonic).collect::<Vec<_>>(),
                 "lines_hz": lines.iter().map(|l| l.frequency_hz).collect::<Vec<_>>(),
                 "fluctuation": lines.iter().map(|l| l.fluctuation).collect::<Vec<_>>(),
+                "steady_stretches": lines
+                    .iter()
+                    .map(|l| l.stretches.map(|(_, steady)| steady))
+                    .collect::<Vec<_>>(),
+                "stretches": lines
+                    .iter()
+                    .map(|l| l.stretches.map(|(all, _)| all))
+                    .collect::<Vec<_>>(),
                 "share": share,
             }),
         ));

@@ -14,7 +14,8 @@
 
 use super::SamplingError;
 use super::checks::thresholds::{
-    LINE_GUARD_BINS, LINE_POWER_HALF_WIDTH_BINS, MAINS_DEVIATION_FRACTION, MAINS_HZ, MAINS_MAX_HZ,
+    LINE_GUARD_BINS, LINE_POWER_HALF_WIDTH_BINS, MAINS_DEVIATION_FRACTION, MAINS_HZ,
+    MAINS_MAX_FLUCTUATION, MAINS_MAX_HZ, MAINS_MIN_STEADY_SHARE, STRETCH_MIN_ABOVE_FLOOR,
 };
 use super::checks::{CheckSpectrum, check_nperseg, wanted_nperseg};
 use crate::spectral::{WelchAnalyzer, WelchConfig};
@@ -42,6 +43,10 @@ pub const STEADY_WINDOW_S: f64 = 0.25;
 const STEADY_EPOCH_WINDOWS: usize = 64;
 /// Fewest short windows to judge steadiness on; with fewer a line is taken as steady.
 pub const STEADY_MIN_WINDOWS: usize = 8;
+/// Steadiness is also judged stretch by stretch, over stretches this long (rounded to whole
+/// short windows): long enough for a few dozen windows, short enough that the part of a
+/// record after a single impact's decay has died away makes most of the stretches.
+pub const STEADY_STRETCH_S: f64 = 5.0;
 /// Control positions sit this many bins either side of a candidate bin: clear of its lobe and
 /// guard bins.
 const CONTROL_OFFSET_BINS: usize = LINE_GUARD_BINS + 2 * LINE_POWER_HALF_WIDTH_BINS + 1;
@@ -123,25 +128,120 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     acc.iter().sum::<f64>() + ra.iter().zip(rb).map(|(x, y)| x * y).sum::<f64>()
 }
 
-/// Sums of the lobe power at one candidate bin and at its controls, over short windows.
-#[derive(Debug, Clone, Default)]
-struct BinStats {
-    bin: usize,
+/// Sums and sums of squares of the lobe power at one candidate bin and at its two controls,
+/// over some short windows.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
     windows: f64,
     line: (f64, f64),
     below: Option<(f64, f64)>,
     above: Option<(f64, f64)>,
 }
 
+impl Sums {
+    fn add(&mut self, line: f64, below: Option<f64>, above: Option<f64>) {
+        self.windows += 1.0;
+        self.line.0 += line;
+        self.line.1 += line * line;
+        for (acc, v) in [(&mut self.below, below), (&mut self.above, above)] {
+            if let Some(v) = v {
+                let e = acc.get_or_insert((0.0, 0.0));
+                e.0 += v;
+                e.1 += v * v;
+            }
+        }
+    }
+
+    /// The fluctuation (see [`Steadiness::fluctuation`]) and the mean line lobe over the
+    /// larger control mean; `None` with fewer than [`STEADY_MIN_WINDOWS`] windows or no
+    /// control.
+    fn judge(&self) -> Option<(f64, f64)> {
+        let n = self.windows;
+        if n < STEADY_MIN_WINDOWS as f64 {
+            return None;
+        }
+        let var = |(sum, sq): (f64, f64)| (sq / n - (sum / n).powi(2)).max(0.0);
+        let controls: Vec<(f64, f64)> = [self.below, self.above].into_iter().flatten().collect();
+        if controls.is_empty() {
+            return None;
+        }
+        let control_var = controls.iter().map(|&c| var(c)).fold(0.0, f64::max);
+        let control_mean = controls.iter().map(|c| c.0 / n).fold(0.0, f64::max);
+        let lobe_bins = (2 * LINE_POWER_HALF_WIDTH_BINS + 1) as f64;
+        let line_mean = self.line.0 / n;
+        let excess = (line_mean - control_mean).max(0.0);
+        let expected = control_var + 2.0 * excess * control_mean / lobe_bins;
+        let fluctuation = if expected > 0.0 {
+            var(self.line) / expected
+        } else if var(self.line) > 0.0 {
+            f64::INFINITY
+        } else {
+            0.0
+        };
+        let above_floor = if control_mean > 0.0 {
+            line_mean / control_mean
+        } else if line_mean > 0.0 {
+            f64::INFINITY
+        } else {
+            0.0
+        };
+        Some((fluctuation, above_floor))
+    }
+}
+
+/// The short-window sums of one candidate bin: over the whole record, and over the current
+/// stretch of [`STEADY_STRETCH_S`] with the count of stretches so far and of those in which
+/// the line was steady and stood above its local floor.
+#[derive(Debug, Clone, Default)]
+struct BinStats {
+    bin: usize,
+    whole: Sums,
+    part: Sums,
+    stretches: usize,
+    steady_stretches: usize,
+}
+
+impl BinStats {
+    /// Judges the current stretch (when it has enough windows) and starts the next.
+    fn close_stretch(&mut self) {
+        if let Some((fluctuation, above_floor)) = self.part.judge() {
+            self.stretches += 1;
+            if fluctuation <= MAINS_MAX_FLUCTUATION && above_floor >= STRETCH_MIN_ABOVE_FLOOR {
+                self.steady_stretches += 1;
+            }
+        }
+        self.part = Sums::default();
+    }
+}
+
 /// How steady a line is: its lobe power's variance over the short windows against what noise
-/// (measured at the control positions) and the line-noise cross term would give.
+/// (measured at the control positions) and the line-noise cross term would give, over the
+/// whole record and stretch by stretch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Steadiness {
     /// Var(line lobe power) / (largest control variance + 2 x line power x background per
-    /// bin): about 1 (up to 2 or 3) for a steady line in noise, far above for a struck mode.
+    /// bin) over the whole record: about 1 (up to 2 or 3) for a steady line in noise, far
+    /// above for a struck mode.
     pub fluctuation: f64,
     /// Short windows judged on.
     pub windows: usize,
+    /// Stretches of [`STEADY_STRETCH_S`] judged (those with enough windows).
+    pub stretches: usize,
+    /// Stretches in which the line was steady (fluctuation at most
+    /// [`MAINS_MAX_FLUCTUATION`]) and stood [`STRETCH_MIN_ABOVE_FLOOR`] times above its
+    /// local floor: a steady hum beside a mode that rings and dies away after one impact is
+    /// steady in most stretches though not over the whole record.
+    pub steady_stretches: usize,
+}
+
+impl Steadiness {
+    /// Steady over the whole record, or in at least [`MAINS_MIN_STEADY_SHARE`] of two or
+    /// more stretches.
+    pub fn is_steady(&self) -> bool {
+        self.fluctuation <= MAINS_MAX_FLUCTUATION
+            || (self.stretches >= 2
+                && self.steady_stretches as f64 >= MAINS_MIN_STEADY_SHARE * self.stretches as f64)
+    }
 }
 
 /// Short-window periodograms of one channel, folded into [`BinStats`] epoch by epoch.
@@ -155,6 +255,9 @@ struct SteadyTracker {
     /// The last `noverlap` samples pushed: the next epoch's first half window.
     recent: Vec<f64>,
     stats: Vec<BinStats>,
+    /// Short windows folded so far, and per stretch.
+    windows: usize,
+    stretch_windows: usize,
     /// Per-bin power correction (the decimator's droop), indexed by bin.
     correction: Vec<f64>,
 }
@@ -199,6 +302,8 @@ impl SteadyTracker {
             recent: Vec::new(),
             stats,
             correction: (0..nbins).map(|k| correction(k as f64 * df)).collect(),
+            windows: 0,
+            stretch_windows: ((STEADY_STRETCH_S * fs / step as f64).round() as usize).max(1),
             cfg,
         })
     }
@@ -251,17 +356,15 @@ impl SteadyTracker {
                 let Some(line) = lobe(s.bin) else {
                     continue;
                 };
-                s.windows += 1.0;
-                s.line.0 += line;
-                s.line.1 += line * line;
                 let below = s.bin.checked_sub(CONTROL_OFFSET_BINS).and_then(lobe);
                 let above = lobe(s.bin + CONTROL_OFFSET_BINS);
-                for (acc, v) in [(&mut s.below, below), (&mut s.above, above)] {
-                    if let Some(v) = v {
-                        let e = acc.get_or_insert((0.0, 0.0));
-                        e.0 += v;
-                        e.1 += v * v;
-                    }
+                s.whole.add(line, below, above);
+                s.part.add(line, below, above);
+            }
+            self.windows += 1;
+            if self.windows % self.stretch_windows == 0 {
+                for s in &mut self.stats {
+                    s.close_stretch();
                 }
             }
         }
@@ -269,7 +372,12 @@ impl SteadyTracker {
     }
 
     fn finish(&mut self) -> Result<(), SamplingError> {
-        self.fold()
+        self.fold()?;
+        // The last, partial stretch counts when it has enough windows (see `Sums::judge`).
+        for s in &mut self.stats {
+            s.close_stretch();
+        }
+        Ok(())
     }
 
     /// The steadiness of a line at `f` Hz (its nearest candidate bin).
@@ -277,30 +385,12 @@ impl SteadyTracker {
         let df = self.fs / self.cfg.nperseg as f64;
         let k = (f / df).round() as usize;
         let s = self.stats.iter().find(|s| s.bin == k)?;
-        let n = s.windows;
-        if n < STEADY_MIN_WINDOWS as f64 {
-            return None;
-        }
-        let var = |(sum, sq): (f64, f64)| (sq / n - (sum / n).powi(2)).max(0.0);
-        let controls: Vec<(f64, f64)> = [s.below, s.above].into_iter().flatten().collect();
-        if controls.is_empty() {
-            return None;
-        }
-        let control_var = controls.iter().map(|&c| var(c)).fold(0.0, f64::max);
-        let control_mean = controls.iter().map(|c| c.0 / n).fold(0.0, f64::max);
-        let lobe_bins = (2 * LINE_POWER_HALF_WIDTH_BINS + 1) as f64;
-        let excess = (s.line.0 / n - control_mean).max(0.0);
-        let expected = control_var + 2.0 * excess * control_mean / lobe_bins;
-        let fluctuation = if expected > 0.0 {
-            var(s.line) / expected
-        } else if var(s.line) > 0.0 {
-            f64::INFINITY
-        } else {
-            0.0
-        };
+        let (fluctuation, _) = s.whole.judge()?;
         Some(Steadiness {
             fluctuation,
-            windows: n as usize,
+            windows: s.whole.windows as usize,
+            stretches: s.stretches,
+            steady_stretches: s.steady_stretches,
         })
     }
 }
