@@ -21,6 +21,9 @@ pub enum RecordingError {
         count: usize,
         available: String,
     },
+    /// The selector names several channels (equal names); the message lists them.
+    #[error("channel '{selector}' is ambiguous: it matches {matches}")]
+    AmbiguousChannel { selector: String, matches: String },
     /// An empty selector or list.
     #[error("empty channel selection")]
     EmptySelection,
@@ -150,7 +153,12 @@ impl Recording {
 
     /// Index of the channel a selector names; see [`find_channel`].
     pub fn channel_index(&self, selector: &str) -> Result<usize, RecordingError> {
-        find_channel(self.channels.iter().map(|c| c.name.as_str()), selector)
+        find_channel_with_units(
+            self.channels
+                .iter()
+                .map(|c| (c.name.as_str(), c.unit.as_str())),
+            selector,
+        )
     }
 
     /// The channel a selector names: a name (case-insensitive, unit suffix ignored) or a
@@ -175,7 +183,12 @@ impl Recording {
 
     /// Indices of a comma-separated list of selectors, or of every channel for `all`.
     pub fn select(&self, list: &str) -> Result<Vec<usize>, RecordingError> {
-        select_channels(self.channels.iter().map(|c| c.name.as_str()), list)
+        select_channels_with_units(
+            self.channels
+                .iter()
+                .map(|c| (c.name.as_str(), c.unit.as_str())),
+            list,
+        )
     }
 }
 
@@ -202,21 +215,48 @@ pub fn split_name_unit(cell: &str) -> (String, Option<String>) {
 }
 
 /// Finds one channel among `names` by a selector: a name (case-insensitive, with any unit
-/// suffix on either side ignored) or a 1-based channel number.
+/// suffix on either side ignored) or a 1-based channel number. A name that several channels
+/// carry is an error that lists them ([`RecordingError::AmbiguousChannel`]).
 pub fn find_channel<'a>(
     names: impl Iterator<Item = &'a str> + Clone,
+    selector: &str,
+) -> Result<usize, RecordingError> {
+    find_channel_with_units(names.map(|n| (n, "")), selector)
+}
+
+/// [`find_channel`] among `(name, unit)` pairs: where several channels carry the name, a unit
+/// in the selector (`acc [m/s^2]`) chooses among them; if it still names more than one (or
+/// none is given), the selector is ambiguous and the error lists the candidates.
+///
+/// ```
+/// use modalkit::recording::find_channel_with_units;
+/// let chans = [("time", "s"), ("acc", "g"), ("acc", "m/s^2"), ("acc", "g")];
+/// assert_eq!(find_channel_with_units(chans.iter().copied(), "acc[m/s^2]").unwrap(), 2);
+/// let err = find_channel_with_units(chans.iter().copied(), "acc [g]").unwrap_err();
+/// assert!(err.to_string().contains("channel 2 (acc [g]), channel 4 (acc [g])"), "{err}");
+/// assert_eq!(find_channel_with_units(chans.iter().copied(), "3").unwrap(), 2);
+/// ```
+pub fn find_channel_with_units<'a>(
+    channels: impl Iterator<Item = (&'a str, &'a str)> + Clone,
     selector: &str,
 ) -> Result<usize, RecordingError> {
     let sel = selector.trim();
     if sel.is_empty() {
         return Err(RecordingError::EmptySelection);
     }
+    let names = channels.clone().map(|(n, _)| n);
     let available = || names.clone().collect::<Vec<_>>().join(", ");
     let count = names.clone().count();
     if let Ok(number) = sel.parse::<usize>() {
         // A channel literally named "2" wins over channel number 2 only if it exists.
-        if let Some(i) = names.clone().position(|n| n == sel) {
-            return Ok(i);
+        let literal: Vec<usize> = names
+            .clone()
+            .enumerate()
+            .filter(|(_, n)| *n == sel)
+            .map(|(i, _)| i)
+            .collect();
+        if literal.len() == 1 {
+            return Ok(literal[0]);
         }
         if number >= 1 && number <= count {
             return Ok(number - 1);
@@ -227,14 +267,53 @@ pub fn find_channel<'a>(
             available: available(),
         });
     }
-    let (wanted, _) = split_name_unit(sel);
-    names
+    let (wanted, wanted_unit) = split_name_unit(sel);
+    let mut matches: Vec<(usize, &str, &str)> = channels
         .clone()
-        .position(|n| split_name_unit(n).0.eq_ignore_ascii_case(&wanted))
-        .ok_or_else(|| RecordingError::UnknownChannel {
+        .enumerate()
+        .filter(|(_, (n, _))| split_name_unit(n).0.eq_ignore_ascii_case(&wanted))
+        .map(|(i, (n, u))| (i, n, u))
+        .collect();
+    if matches.len() > 1
+        && let Some(unit) = &wanted_unit
+    {
+        let unit_of = |n: &str, u: &str| {
+            if u.is_empty() {
+                split_name_unit(n).1.unwrap_or_default()
+            } else {
+                u.to_string()
+            }
+        };
+        let same: Vec<_> = matches
+            .iter()
+            .copied()
+            .filter(|(_, n, u)| unit_of(n, u) == *unit)
+            .collect();
+        if !same.is_empty() {
+            matches = same;
+        }
+    }
+    match matches.as_slice() {
+        [] => Err(RecordingError::UnknownChannel {
             selector: sel.to_string(),
             available: available(),
-        })
+        }),
+        [(i, _, _)] => Ok(*i),
+        many => Err(RecordingError::AmbiguousChannel {
+            selector: sel.to_string(),
+            matches: many
+                .iter()
+                .map(|(i, n, u)| {
+                    if u.is_empty() {
+                        format!("channel {} ({n})", i + 1)
+                    } else {
+                        format!("channel {} ({n} [{u}])", i + 1)
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
 }
 
 /// Resolves a comma-separated selector list (or `all`) to channel indices, in the order given.
@@ -242,18 +321,48 @@ pub fn select_channels<'a>(
     names: impl Iterator<Item = &'a str> + Clone,
     list: &str,
 ) -> Result<Vec<usize>, RecordingError> {
+    select_channels_with_units(names.map(|n| (n, "")), list)
+}
+
+/// [`select_channels`] among `(name, unit)` pairs (see [`find_channel_with_units`]).
+pub fn select_channels_with_units<'a>(
+    channels: impl Iterator<Item = (&'a str, &'a str)> + Clone,
+    list: &str,
+) -> Result<Vec<usize>, RecordingError> {
     if list.trim().eq_ignore_ascii_case("all") {
-        return Ok((0..names.count()).collect());
+        return Ok((0..channels.count()).collect());
     }
     let out = list
         .split(',')
         .filter(|s| !s.trim().is_empty())
-        .map(|s| find_channel(names.clone(), s))
+        .map(|s| find_channel_with_units(channels.clone(), s))
         .collect::<Result<Vec<_>, _>>()?;
     if out.is_empty() {
         return Err(RecordingError::EmptySelection);
     }
     Ok(out)
+}
+
+/// Channel names that more than one channel carries (case-insensitive, unit suffix ignored),
+/// each once, in order of first appearance: selecting them by name is ambiguous.
+///
+/// ```
+/// use modalkit::recording::duplicate_names;
+/// assert_eq!(duplicate_names(["acc", "force", "ACC [g]"].into_iter()), vec!["acc".to_string()]);
+/// assert!(duplicate_names(["a", "b"].into_iter()).is_empty());
+/// ```
+pub fn duplicate_names<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let keys: Vec<(String, &str)> = names
+        .map(|n| (split_name_unit(n).0.to_lowercase(), n))
+        .collect();
+    let mut out: Vec<String> = Vec::new();
+    for (i, (k, n)) in keys.iter().enumerate() {
+        let first = keys.iter().position(|(k2, _)| k2 == k) == Some(i);
+        if first && keys.iter().filter(|(k2, _)| k2 == k).count() > 1 {
+            out.push(split_name_unit(n).0);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

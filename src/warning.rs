@@ -29,3 +29,37 @@ impl std::fmt::Display for Warning {
         write!(f, "{}: {}", self.code, self.message)
     }
 }
+
+/// Code of the warning that a result holds values that are not finite numbers.
+pub const NON_FINITE_RESULT: &str = "non-finite-result";
+
+/// A [`NON_FINITE_RESULT`] warning when any of `values` is NaN or infinite: `what` names the
+/// result (e.g. "channel 'acc': mean"). JSON prints such numbers as `null`, so the warning
+/// is the only trace of them.
+///
+/// ```
+/// use modalkit::warning::non_finite;
+/// assert!(non_finite("psd of 'acc'", [1.0, 2.0]).is_none());
+/// let w = non_finite("psd of 'acc'", [1.0, f64::NAN, f64::INFINITY]).unwrap();
+/// assert_eq!(w.code, "non-finite-result");
+/// assert!(w.message.contains("2 of 3 values"), "{}", w.message);
+/// ```
+pub fn non_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Option<Warning> {
+    let (mut bad, mut all) = (0usize, 0usize);
+    for v in values {
+        all += 1;
+        if !v.is_finite() {
+            bad += 1;
+        }
+    }
+    (bad > 0).then(|| {
+        Warning::new(
+            NON_FINITE_RESULT,
+            format!(
+                "{what}: {bad} of {all} values are not finite numbers (NaN or infinite; null in \
+                 JSON): the data or the settings overflow double precision; rescale the data \
+                 or choose settings in a physical range"
+            ),
+        )
+    })
+}

@@ -86,7 +86,9 @@ pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
     }
     let (rec, mut warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
     let selected = input::select(
-        rec.channels.iter().map(|c| c.name.as_str()),
+        rec.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &req.channel,
         &req.path,
     )?;

@@ -104,7 +104,9 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
     let (mut src, hashed) = input::open(&req.path, &req.read, req.hash)?;
     let info = src.info().clone();
     let channels = input::select(
-        info.channels.iter().map(|c| c.name.as_str()),
+        info.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &req.channel,
         &req.path,
     )?;

@@ -60,9 +60,10 @@ pub enum CommandError {
     Json(#[from] serde_json::Error),
 }
 
-/// The hint for a channel selector that matched nothing.
-const CHANNELS_HINT: &str =
-    "name channels as the file does (a unit suffix is ignored) or by number, from 1";
+/// The hint for a channel selector that matched nothing, or several channels.
+const CHANNELS_HINT: &str = "name channels as the file does or by number, from 1; where \
+                             several channels share a name, add the unit ('acc [g]') or use \
+                             the number";
 
 impl CommandError {
     /// What the user can do about it, when there is something.

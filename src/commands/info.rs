@@ -97,7 +97,10 @@ pub fn run(req: &InfoRequest) -> Result<InfoOutput, CommandError> {
     }
     let (mut src, hashed) = input::open(&req.path, &req.read, req.hash)?;
     let chosen = input::select(
-        src.info().channels.iter().map(|c| c.name.as_str()),
+        src.info()
+            .channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &req.channel,
         &req.path,
     )?;
@@ -106,6 +109,13 @@ pub fn run(req: &InfoRequest) -> Result<InfoOutput, CommandError> {
         .iter()
         .filter_map(|&i| summary.channels.get(i).cloned())
         .collect();
+    for c in &summary.channels {
+        let values = [c.min, c.max, c.mean, c.rms, c.std, c.peak];
+        summary.warnings.extend(crate::warning::non_finite(
+            &format!("channel '{}': min, max, mean, rms, std or peak", c.name),
+            values.into_iter().chain(c.crest_factor),
+        ));
+    }
     Ok(InfoOutput {
         input: hashed.finish_if(req.hash)?,
         settings: InfoSettings {

@@ -35,6 +35,36 @@ pub fn check_read_options(opts: &ReadOptions) -> Result<(), CommandError> {
             "give the sample rate of the acquisition, e.g. `fs` 51200",
         ));
     }
+    if let Some(fs) = opts.fs
+        && fs > io::MAX_SAMPLE_RATE_HZ
+    {
+        return Err(CommandError::setting(
+            "fs",
+            format!(
+                "{fs:e} Hz is beyond any acquisition (at most {:e} S/s): spectra and times would \
+                 not be finite numbers",
+                io::MAX_SAMPLE_RATE_HZ
+            ),
+            "give the sample rate of the acquisition, e.g. `fs` 51200",
+        ));
+    }
+    if let Some(bad) = opts
+        .scale
+        .iter()
+        .flatten()
+        .find(|s| !(s.is_finite() && s.abs() <= io::MAX_SCALE))
+    {
+        return Err(CommandError::setting(
+            "scale",
+            format!(
+                "{bad:e} is too large (or not finite): the scaled samples' squares and sums would overflow (at \
+                 most {:e})",
+                io::MAX_SCALE
+            ),
+            "give the sensor's sensitivity in engineering units per full scale (WAV) or per \
+             recorded unit (CSV), e.g. `scale` 9.81",
+        ));
+    }
     Ok(())
 }
 
@@ -202,15 +232,18 @@ pub fn load(
 }
 
 /// The channel indices `selector` (`all`, or names / 1-based numbers, comma-separated)
-/// chooses among `names`.
+/// chooses among the `(name, unit)` pairs of the channels (a unit in the selector chooses
+/// among channels of one name; a name several channels carry is an error listing them).
 pub fn select<'a>(
-    names: impl Iterator<Item = &'a str> + Clone,
+    channels: impl Iterator<Item = (&'a str, &'a str)> + Clone,
     selector: &str,
     path: &Path,
 ) -> Result<Vec<usize>, CommandError> {
-    crate::recording::select_channels(names, selector).map_err(|source| CommandError::Channels {
-        path: path.display().to_string(),
-        source,
+    crate::recording::select_channels_with_units(channels, selector).map_err(|source| {
+        CommandError::Channels {
+            path: path.display().to_string(),
+            source,
+        }
     })
 }
 

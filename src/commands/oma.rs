@@ -252,7 +252,9 @@ fn window_width(settings: &SpectralSettings) -> Result<f64, CommandError> {
 fn run_ssi(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
     let (rec, mut warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
     let selected = input::select(
-        rec.channels.iter().map(|c| c.name.as_str()),
+        rec.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &req.channels,
         &req.path,
     )?;

@@ -91,6 +91,12 @@ pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
     let mut warnings = s.warnings;
     warnings.extend(few_averages_warning(spectra.settings.averages));
     warnings.extend(spectra.warnings.iter().cloned());
+    for (name, p) in s.names.iter().zip(&spectra.auto) {
+        warnings.extend(crate::warning::non_finite(
+            &format!("the PSD of '{name}'"),
+            p.iter().copied(),
+        ));
+    }
     Ok(PsdOutput {
         input: s.input,
         settings: PsdSettings {

@@ -76,10 +76,12 @@ impl WelchRequest {
             .nperseg
             .or(default)
             .unwrap_or(MIN_DEFAULT_NPERSEG as usize);
-        if nperseg == 0 {
+        // One sample per segment: the Hann window is a single zero, its energy is zero and
+        // the PSD would be 0/0; two samples give the DC and fs/2 lines.
+        if nperseg < 2 {
             return Err(CommandError::setting(
                 "nperseg",
-                "must be at least 1",
+                format!("must be at least 2, got {nperseg}"),
                 "segments of 1024-16384 samples suit most vibration records",
             ));
         }
@@ -196,7 +198,9 @@ pub fn stream_through(
     let (mut src, hashed) = input::open(spec.path, spec.read, spec.hash)?;
     let info = src.info().clone();
     let selected = input::select(
-        info.channels.iter().map(|c| c.name.as_str()),
+        info.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         spec.channels,
         spec.path,
     )?;

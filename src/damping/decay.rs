@@ -51,6 +51,9 @@ const AUTO_BAND_MAX_RATIO: f64 = 2.0;
 const CROSSING_HYSTERESIS: f64 = 0.05;
 /// A decay must cross its rest level at least this often (one full cycle).
 const MIN_CROSSINGS: usize = 2;
+/// Crossings before the largest excursion that make a record a steady (not decaying)
+/// oscillation rather than an overdamped one: five cycles.
+const STEADY_MIN_CROSSINGS: usize = 10;
 /// An R^2 of the ln|peak| fit below this earns a warning (a clean exponential gives > 0.99).
 pub const LOW_R2: f64 = 0.98;
 /// A band narrower than this many half-power bandwidths (2 zeta f_n) distorts the decay.
@@ -361,6 +364,23 @@ pub fn analyse_all_modes(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<AllMod
 }
 
 /// Crossings of zero with hysteresis +-h, from index `from`.
+/// Decay rate (1/s) between the largest |x| of the first and of the last quarter of `x`:
+/// about 0 for a steady vibration, negative for a growing one.
+fn quarter_decay_rate(x: &[f64], fs: f64) -> f64 {
+    let q = (x.len() / 4).max(1);
+    let peak = |s: &[f64]| s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (first, last) = (
+        peak(&x[..q.min(x.len())]),
+        peak(&x[x.len().saturating_sub(q)..]),
+    );
+    let dt = (x.len() - q) as f64 / fs;
+    if first > 0.0 && last > 0.0 && dt > 0.0 {
+        (first / last).ln() / dt
+    } else {
+        0.0
+    }
+}
+
 fn crossings(x: &[f64], from: usize, h: f64) -> usize {
     let mut state = 0i8;
     let mut count = 0;
@@ -695,6 +715,14 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         .unwrap_or(i_from);
     let c = crossings(&y[..i_to], i_max, CROSSING_HYSTERESIS * largest);
     if c < MIN_CROSSINGS {
+        // Many cycles before the largest excursion: the record oscillates, its amplitude just
+        // does not decay (a steady or growing vibration), which is not overdamping.
+        let before = crossings(&y[..=i_max], i_from, CROSSING_HYSTERESIS * largest);
+        if before >= STEADY_MIN_CROSSINGS {
+            return Err(DampingError::NotDecaying {
+                decay_rate_per_s: quarter_decay_rate(&y[i_from..i_to], fs),
+            });
+        }
         return Err(DampingError::NotOscillating {
             reason: format!(
                 "after its largest excursion it crosses its rest level {c} time(s) by more than \

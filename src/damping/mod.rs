@@ -68,7 +68,7 @@ pub enum DampingError {
     },
     /// The peaks do not decrease.
     #[error(
-        "the peaks do not decay (fitted decay rate {decay_rate_per_s:.4e} 1/s): this is not a free decay (a steady or growing vibration has no positive damping to measure)"
+        "the amplitude does not decay (decay rate {decay_rate_per_s:.4e} 1/s from its peaks): this is not a free decay (a steady or growing vibration has no positive damping to measure)"
     )]
     NotDecaying { decay_rate_per_s: f64 },
     /// No mode in the requested band.

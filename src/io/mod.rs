@@ -48,7 +48,9 @@ pub mod uff;
 mod wav;
 mod write;
 
-pub use summary::{CLIP_MIN_RUN, ChannelSummary, Clipping, Summary, summarize};
+pub use summary::{
+    CLIP_MIN_RUN, ChannelSummary, Clipping, NEAR_FULL_SCALE, Summary, near_full_scale, summarize,
+};
 pub use write::{WavEncoding, WavWriteReport, write_csv, write_wav, write_wav_to};
 
 /// Bytes read from the file at a time (and the block the WAV reader decodes).
@@ -230,6 +232,13 @@ impl IoError {
     }
 }
 
+/// Highest sample rate a `--fs` override may give (1 TS/s, beyond any vibration
+/// acquisition): spectra and times computed from larger rates overflow or underflow.
+pub const MAX_SAMPLE_RATE_HZ: f64 = 1e12;
+/// Largest scale factor (`--scale`): scaled samples of order 1 must still square and sum
+/// without overflowing (1e150 squared is 1e300, below the double-precision maximum 1.8e308).
+pub const MAX_SCALE: f64 = 1e150;
+
 /// A source of frames, read block by block.
 pub trait FrameSource {
     /// Sample rate, channels and provenance.
@@ -316,10 +325,20 @@ fn open_reader<R: std::io::BufRead + 'static>(
     opts: &ReadOptions,
 ) -> Result<Box<dyn FrameSource>, IoError> {
     if let Some(fs) = opts.fs
-        && !(fs.is_finite() && fs > 0.0)
+        && !(fs.is_finite() && fs > 0.0 && fs <= MAX_SAMPLE_RATE_HZ)
     {
         return Err(IoError::BadOption(format!(
-            "--fs must be a positive number of Hz, got {fs}"
+            "--fs must be a positive number of Hz up to {MAX_SAMPLE_RATE_HZ:e}, got {fs:e}"
+        )));
+    }
+    if let Some(bad) = opts
+        .scale
+        .iter()
+        .flatten()
+        .find(|s| !(s.is_finite() && s.abs() <= MAX_SCALE))
+    {
+        return Err(IoError::BadOption(format!(
+            "--scale must be a finite factor of at most {MAX_SCALE:e} in size, got {bad:e}"
         )));
     }
     let head = reader
@@ -339,10 +358,59 @@ fn open_reader<R: std::io::BufRead + 'static>(
         name: name.to_string(),
         path: path.map(Path::to_path_buf),
     };
-    match format {
-        Format::Csv => Ok(Box::new(csv::CsvSource::open(reader, ctx, opts)?)),
-        Format::Wav => Ok(Box::new(wav::WavSource::open(reader, ctx, opts)?)),
-        Format::Uff => Ok(Box::new(memory::open_uff(reader, ctx, opts)?)),
+    let src: Box<dyn FrameSource> = match format {
+        Format::Csv => Box::new(csv::CsvSource::open(reader, ctx, opts)?),
+        Format::Wav => Box::new(wav::WavSource::open(reader, ctx, opts)?),
+        Format::Uff => Box::new(memory::open_uff(reader, ctx, opts)?),
+    };
+    Ok(NamesChecked::wrap(src))
+}
+
+/// A source whose channel names were checked for duplicates: the warning (code
+/// `duplicate-channel-names`) joins the reader's own.
+struct NamesChecked {
+    inner: Box<dyn FrameSource>,
+    warning: Warning,
+}
+
+impl NamesChecked {
+    fn wrap(inner: Box<dyn FrameSource>) -> Box<dyn FrameSource> {
+        let names = inner.info().channels.iter().map(|c| c.name.as_str());
+        let dups = crate::recording::duplicate_names(names);
+        if dups.is_empty() {
+            return inner;
+        }
+        let list = dups
+            .iter()
+            .map(|d| format!("'{d}'"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let warning = Warning::new(
+            "duplicate-channel-names",
+            format!(
+                "several channels are called {list}: choosing one of them by name is an error \
+                 (a unit, as in 'acc [g]', chooses among channels of different units); choose \
+                 by number (1 = first channel) or rename them with --names"
+            ),
+        );
+        Box::new(NamesChecked { inner, warning })
+    }
+}
+
+impl FrameSource for NamesChecked {
+    fn info(&self) -> &StreamInfo {
+        self.inner.info()
+    }
+    fn read_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
+        self.inner.read_block(out, max_frames)
+    }
+    fn append_block(&mut self, out: &mut [Vec<f64>], max_frames: usize) -> Result<usize, IoError> {
+        self.inner.append_block(out, max_frames)
+    }
+    fn warnings(&self) -> Vec<Warning> {
+        let mut w = self.inner.warnings();
+        w.push(self.warning.clone());
+        w
     }
 }
 

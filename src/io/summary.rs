@@ -11,6 +11,27 @@ use serde_json::{Map, Value, json};
 /// row much less often; a clipped acquisition shows long runs.
 pub const CLIP_MIN_RUN: u64 = 3;
 
+/// Where the encoding's full scale is known (integer WAV), a flat run counts as clipping only
+/// at or beyond this fraction of it: clipping is at or near full scale. A sine at half scale
+/// in an 8-bit file sits at its top code for many samples in a row without being clipped.
+pub const NEAR_FULL_SCALE: f64 = 0.9;
+
+/// True when `level` is at or beyond [`NEAR_FULL_SCALE`] of `limit` (a full-scale value,
+/// on the same side of zero).
+///
+/// ```
+/// use modalkit::io::near_full_scale;
+/// assert!(near_full_scale(0.99, 1.0) && near_full_scale(-1.0, -1.0));
+/// assert!(!near_full_scale(0.5, 0.992) && !near_full_scale(-0.5, -1.0));
+/// ```
+pub fn near_full_scale(level: f64, limit: f64) -> bool {
+    if limit >= 0.0 {
+        level >= NEAR_FULL_SCALE * limit
+    } else {
+        level <= NEAR_FULL_SCALE * limit
+    }
+}
+
 /// How a channel is clipped.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Clipping {
@@ -237,12 +258,14 @@ impl Accumulator {
             let (fs_lo, fs_hi) = self
                 .full_scale
                 .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-            // Runs at a full-scale value are already counted in `at_full_scale`.
-            if max < fs_hi {
+            // Runs at a full-scale value are already counted in `at_full_scale`; with the full
+            // scale known, runs well inside it are a quiet signal's top code, not clipping.
+            let known = self.full_scale.is_some();
+            if max < fs_hi && (!known || near_full_scale(max, fs_hi)) {
                 clipping.stuck_runs += self.high.stuck_runs;
                 clipping.stuck_samples += self.high.stuck_samples;
             }
-            if min > fs_lo {
+            if min > fs_lo && (!known || near_full_scale(min, fs_lo)) {
                 clipping.stuck_runs += self.low.stuck_runs;
                 clipping.stuck_samples += self.low.stuck_samples;
             }

@@ -85,6 +85,9 @@ pub mod thresholds {
     /// With `--sensor-range`, samples at or beyond this fraction of it count as clipped
     /// (sensors and amplifiers saturate softly just before their range).
     pub const SENSOR_RANGE_CLIP_FRACTION: f64 = 0.98;
+    /// With the converter's full scale known (integer WAV), flat tops and pile-ups count as
+    /// clipping only at or beyond this fraction of it ([`crate::io::NEAR_FULL_SCALE`]).
+    pub const NEAR_FULL_SCALE: f64 = crate::io::NEAR_FULL_SCALE;
     /// Offset (the median, robust to pulses) over the standard deviation that warns.
     pub const DC_OFFSET_RATIO: f64 = 0.5;
     /// Drift over the record (a straight line through block medians) over the standard
@@ -177,6 +180,7 @@ pub mod thresholds {
             "clip_min_samples": CLIP_MIN_SAMPLES,
             "clip_inside_band": CLIP_INSIDE_BAND,
             "sensor_range_clip_fraction": SENSOR_RANGE_CLIP_FRACTION,
+            "near_full_scale": NEAR_FULL_SCALE,
             "dc_offset_ratio": DC_OFFSET_RATIO,
             "trend_ratio": TREND_RATIO,
             "top_band_fraction": TOP_BAND_FRACTION,
@@ -642,6 +646,8 @@ pub(crate) struct ChannelStats {
     pub low: ClipSide,
     /// Samples at or beyond `SENSOR_RANGE_CLIP_FRACTION` of the sensor range.
     pub over_range: usize,
+    /// The encoding's digital full scale (low, high), when the reader knows it (integer WAV).
+    pub full_scale: Option<(f64, f64)>,
 }
 
 impl ChannelStats {
@@ -664,6 +670,7 @@ impl ChannelStats {
             high: side.clone(),
             low: side,
             over_range: 0,
+            full_scale: None,
         }
     }
 }
@@ -733,6 +740,14 @@ fn check_clipping(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Ve
         // clipped there: a clipped extreme lies away from where the signal mostly is.
         if (level - s.median).abs() < CLIP_MIN_EXCURSION * span {
             continue;
+        }
+        // Where the converter's full scale is known, clipping is at or near it: a quiet sine
+        // in an 8-bit file sits at its top code for many samples without being clipped.
+        if let Some((lo, hi)) = s.full_scale {
+            let limit = if label == "maximum" { hi } else { lo };
+            if !crate::io::near_full_scale(level, limit) {
+                continue;
+            }
         }
         if side.stuck > 0 || side.pile_up.is_some() {
             sides.push((

@@ -600,11 +600,14 @@ struct ChannelState {
     low: Extreme,
     over_range: u64,
     medians: Medians,
+    /// The encoding's digital full scale (integer WAV), when the reader knows it.
+    full_scale: Option<(f64, f64)>,
 }
 
 impl ChannelState {
     fn new(name: String, index: usize) -> Self {
         ChannelState {
+            full_scale: None,
             name,
             index,
             n: 0,
@@ -708,6 +711,7 @@ impl ChannelState {
             high: self.high.side(span),
             low: self.low.side(span),
             over_range: self.over_range as usize,
+            full_scale: self.full_scale,
         }
     }
 }
@@ -831,7 +835,12 @@ impl CheckStream {
     pub fn for_stream(info: &StreamInfo, cfg: &CheckConfig) -> Result<Self, SamplingError> {
         let names: Vec<&str> = info.channels.iter().map(|c| c.name.as_str()).collect();
         let len = info.frames_hint.and_then(|n| usize::try_from(n).ok());
-        CheckStream::new(info.sample_rate_hz, &names, cfg, len)
+        let mut s = CheckStream::new(info.sample_rate_hz, &names, cfg, len)?;
+        // Where the encoding's full scale is known, clipping is judged against it.
+        for ch in &mut s.channels {
+            ch.full_scale = info.channels.get(ch.index).and_then(|c| c.full_scale);
+        }
+        Ok(s)
     }
 
     /// Samples per channel pushed so far.
