@@ -707,3 +707,305 @@ fn a_truly_aliased_record_is_still_flagged() {
     assert!(f.values["top_band_excess_share"].as_f64().unwrap() > 0.1);
     assert!(f.message.contains("120"), "{}", f.message);
 }
+
+// --- wrong or useless diagnoses, refused settings, plots (issue 13 items 5 and 7) ------------
+
+#[path = "common/mod.rs"]
+mod common;
+
+fn write_csv(dir: &std::path::Path, name: &str, rec: &Recording) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let mut file = std::fs::File::create(&path).unwrap();
+    modalkit::io::write_csv(rec, &mut file).unwrap();
+    path
+}
+
+#[test]
+fn damping_on_a_steady_sine_says_it_does_not_decay_not_overdamped() {
+    use std::f64::consts::PI;
+    let fs = 1000.0;
+    let mut rng = Rng::new(31);
+    // A 20 Hz sine at constant amplitude with 1 % noise, 8 s (the largest excursion falls
+    // anywhere in it).
+    let x: Vec<f64> = (0..8000)
+        .map(|i| (2.0 * PI * 20.0 * i as f64 / fs).sin() + 0.01 * rng.normal())
+        .collect();
+    let rec = Recording::new(fs, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_csv(dir.path(), "sine.csv", &rec);
+    let out = common::modalkit(&["damping", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("the amplitude does not decay"), "{err}");
+    assert!(err.contains("not a free decay"), "{err}");
+    assert!(!err.contains("overdamped"), "{err}");
+    assert!(err.contains("hint:"), "{err}");
+}
+
+/// An 8-bit PCM WAV of `x` (values in -1..1 of full scale).
+fn wav8(path: &std::path::Path, fs: u32, x: &[f64]) {
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: fs,
+        bits_per_sample: 8,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(path, spec).unwrap();
+    for v in x {
+        w.write_sample((v * 128.0).round().clamp(-128.0, 127.0) as i8)
+            .unwrap();
+    }
+    w.finalize().unwrap();
+}
+
+#[test]
+fn an_8_bit_sine_at_half_scale_is_not_clipped_but_one_at_full_scale_is() {
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let fs = 8000;
+    for (f, amplitude, clipped) in [(5.0, 0.5, false), (100.0, 0.5, false), (5.0, 1.3, true)] {
+        let x: Vec<f64> = (0..16000)
+            .map(|i| amplitude * (2.0 * PI * f * i as f64 / fs as f64).sin())
+            .collect();
+        let path = dir.path().join(format!("sine_{f}_{amplitude}.wav"));
+        wav8(&path, fs, &x);
+        let p = path.to_str().unwrap();
+        let check = common::modalkit(&["check", p, "--json"]);
+        let doc: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        let found = doc["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["code"] == "clipping");
+        assert_eq!(found, clipped, "{f} Hz at {amplitude}: {}", doc["findings"]);
+        let info = common::modalkit(&["info", p, "--json"]);
+        let doc: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+        let n = doc["channels"][0]["clipped_samples"].as_u64().unwrap();
+        assert_eq!(n > 0, clipped, "{f} Hz at {amplitude}: {n} clipped");
+    }
+}
+
+#[test]
+fn a_name_several_channels_carry_is_an_error_listing_them_and_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dup.csv");
+    let mut text = String::from("time[s],acc[g],acc[m/s^2],acc[g]\n");
+    for i in 0..2000 {
+        let t = i as f64 / 1000.0;
+        let v = (2.0 * std::f64::consts::PI * 30.0 * t).sin();
+        text.push_str(&format!("{t},{v},{},{}\n", 9.81 * v, 0.5 * v));
+    }
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    // A unit that tells them apart chooses; the one in m/s^2 is the second channel.
+    let out = common::modalkit(&["psd", p, "--channel", "acc[m/s^2]", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["channels"][0]["channel_unit"], "m/s^2");
+    let warnings: Vec<&str> = doc["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(
+        warnings.contains(&"duplicate-channel-names"),
+        "{warnings:?}"
+    );
+    // A name alone, or a unit two of them share, is ambiguous: an error naming both.
+    for sel in ["acc", "acc [g]"] {
+        let out = common::modalkit(&["psd", p, "--channel", sel]);
+        assert_eq!(out.status.code(), Some(2), "{sel}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains("ambiguous"),
+            "{err}"
+        );
+        assert!(err.contains("channel 1 (acc [g])") && err.contains("channel 3 (acc [g])"));
+        assert!(err.contains("hint:"), "{err}");
+    }
+    // By number it is not ambiguous.
+    assert!(
+        common::modalkit(&["psd", p, "--channel", "3"])
+            .status
+            .success()
+    );
+}
+
+#[test]
+fn settings_that_cannot_give_a_finite_result_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = cantilever(0.0, 117.5, 41);
+    let short = Recording::new(
+        rec.sample_rate_hz,
+        vec![Channel::new(
+            "acc",
+            "m/s^2",
+            rec.channels[0].samples[..8000].to_vec(),
+        )],
+        Source::default(),
+    )
+    .unwrap();
+    let path = write_csv(dir.path(), "acc.csv", &short);
+    let p = path.to_str().unwrap();
+    for (args, flag) in [
+        (vec!["info", p, "--scale", "1e308"], "--scale"),
+        (vec!["psd", p, "--nperseg", "1"], "--nperseg"),
+        (vec!["psd", p, "--fs", "1e300"], "--fs"),
+        (vec!["info", p, "--fs", "1e300"], "--fs"),
+    ] {
+        let out = common::modalkit(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with(&format!("error: {flag}")),
+            "{args:?}: {err}"
+        );
+        assert!(err.contains("hint:"), "{err}");
+    }
+    // Large but finite settings still work, and their results are finite.
+    let out = common::modalkit(&["info", p, "--scale", "1e100", "--json"]);
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["channels"][0]["rms"].as_f64().unwrap().is_finite());
+    assert!(
+        doc["warnings"].as_array().unwrap().is_empty(),
+        "{}",
+        doc["warnings"]
+    );
+}
+
+#[test]
+fn non_finite_values_in_a_result_get_a_warning() {
+    // Samples near the double-precision maximum: their mean and rms overflow.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("huge.csv");
+    let mut text = String::from("time[s],x\n");
+    for i in 0..100 {
+        text.push_str(&format!(
+            "{},{}\n",
+            i as f64 / 100.0,
+            if i % 2 == 0 { 1.7e308 } else { 1.6e308 }
+        ));
+    }
+    std::fs::write(&path, text).unwrap();
+    let out = common::modalkit(&["info", path.to_str().unwrap(), "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let codes: Vec<&str> = doc["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(codes.contains(&"non-finite-result"), "{}", doc["warnings"]);
+}
+
+/// The `<text>` contents of an SVG.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
+/// `(x, y, width, height)` of every `<rect>` with the given opacity.
+fn svg_rects(svg: &str, opacity: &str) -> Vec<(f64, f64, f64, f64)> {
+    let attr = |tag: &str, name: &str| -> Option<f64> {
+        let key = format!(" {name}=\"");
+        let start = tag.find(&key)? + key.len();
+        tag[start..start + tag[start..].find('"')?].parse().ok()
+    };
+    svg.split("<rect")
+        .skip(1)
+        .filter_map(|t| {
+            let tag = &t[..t.find('>')?];
+            if !tag.contains(&format!("opacity=\"{opacity}\"")) {
+                return None;
+            }
+            Some((
+                attr(tag, "x")?,
+                attr(tag, "y")?,
+                attr(tag, "width")?,
+                attr(tag, "height")?,
+            ))
+        })
+        .collect()
+}
+
+/// The points of every `<polyline>` and the centres of every `<circle>`.
+fn svg_points(svg: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for t in svg.split("<polyline").skip(1) {
+        if let Some(start) = t.find("points=\"") {
+            let rest = &t[start + 8..];
+            for pair in rest[..rest.find('"').unwrap()].split_whitespace() {
+                if let Some((x, y)) = pair.split_once(',') {
+                    out.push((x.parse().unwrap(), y.parse().unwrap()));
+                }
+            }
+        }
+    }
+    for t in svg.split("<circle").skip(1) {
+        let num = |k: &str| -> f64 {
+            let s = t.find(k).unwrap() + k.len();
+            t[s..s + t[s..].find('"').unwrap()].parse().unwrap()
+        };
+        out.push((num("cx=\""), num("cy=\"")));
+    }
+    out
+}
+
+#[test]
+fn alias_plot_ticks_are_round_and_its_legends_cover_no_data() {
+    let dir = tempfile::tempdir().unwrap();
+    for (f, fs) in [("3", "5"), ("120", "200"), ("7", "5")] {
+        let svg = dir.path().join(format!("alias_{f}_{fs}.svg"));
+        let out = common::modalkit(&[
+            "alias",
+            "--freq",
+            f,
+            "--fs",
+            fs,
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+        let text = std::fs::read_to_string(&svg).unwrap();
+        // Every numeric label is a round number: no float noise such as -2.22e-16.
+        for label in svg_texts(&text) {
+            if let Ok(v) = label.parse::<f64>() {
+                assert!(!label.contains("e-1"), "{f} Hz at {fs}: tick '{label}'");
+                let digits = label.trim_start_matches('-').replace(['.', '-'], "");
+                assert!(
+                    digits.trim_start_matches('0').len() <= 4 || v.abs() >= 1e4,
+                    "{f} Hz at {fs}: tick '{label}'"
+                );
+            }
+        }
+        // The legend boxes (white, 85 % opaque) hold no point of any curve or sample.
+        let legends = svg_rects(&text, "0.85");
+        assert!(!legends.is_empty());
+        let points = svg_points(&text);
+        for (x, y, w, h) in legends {
+            let inside: Vec<_> = points
+                .iter()
+                .filter(|(px, py)| *px > x && *px < x + w && *py > y && *py < y + h)
+                .collect();
+            // The legend's own sample line and marker are inside it: at most 2 points each
+            // for three entries.
+            assert!(
+                inside.len() <= 6,
+                "{f} Hz at {fs}: {} points under the legend {:?}",
+                inside.len(),
+                (x, y, w, h)
+            );
+        }
+    }
+}

@@ -17,6 +17,9 @@ const POINTS_PER_CYCLE: f64 = 40.0;
 const MAX_CURVE_POINTS: f64 = 4000.0;
 /// Points of the folding curve (its corners are added exactly).
 const FOLDING_POINTS: usize = 400;
+/// Top of the amplitude axis: the waves reach 1, the legend (three entries) sits above them
+/// in the upper right corner.
+const LEGEND_ROOM_TOP: f64 = 2.3;
 /// Pixel height of one panel.
 const PANEL_HEIGHT: u32 = 300;
 
@@ -55,8 +58,10 @@ fn time_panel(a: &Alias) -> Panel {
     let mut panel = Panel::new(
         title,
         Axis::linear("time [s]"),
-        Axis::linear("amplitude").with_range(-1.15, 1.15),
+        // Room above the waves for the legend, which must not cover them.
+        Axis::linear("amplitude").with_range(-1.15, LEGEND_ROOM_TOP),
     )
+    .legend_upper_right()
     .with(Series::line(
         format!("{} Hz tone", num(f)),
         fine.clone(),

@@ -225,6 +225,35 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
+/// [`tick_label`] for a tick of a linear axis spanning `span`: the tick generator's float
+/// noise (a zero tick at `-2.22e-16`, a tick at `0.30000000000000004`) is rounded away to a
+/// millionth of the span first, so every label is a round number.
+///
+/// ```
+/// use modalkit::plot::tick_label_on_span;
+/// assert_eq!(tick_label_on_span(-2.220446049250313e-16, 2.3), "0");
+/// assert_eq!(tick_label_on_span(0.30000000000000004, 2.3), "0.3");
+/// assert_eq!(tick_label_on_span(1500.0000000002, 4000.0), "1500");
+/// ```
+pub fn tick_label_on_span(v: f64, span: f64) -> String {
+    if !(span.is_finite() && span > 0.0 && v.is_finite()) {
+        return tick_label(v);
+    }
+    let quantum = 10f64.powf((span.log10() - 6.0).floor());
+    let snapped = (v / quantum).round() * quantum;
+    // -0 prints as "-0".
+    tick_label(if snapped == 0.0 { 0.0 } else { snapped })
+}
+
+/// A tick label on a linear (rounded to its span) or log axis.
+fn label_on(v: f64, log: bool, span: f64) -> String {
+    if log {
+        tick_label(v)
+    } else {
+        tick_label_on_span(v, span)
+    }
+}
+
 fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
@@ -243,15 +272,28 @@ fn draw_panel(panel: &Panel, area: &Area<'_, '_>) -> Result<(), PlotError> {
     )
     .ok_or_else(|| PlotError::Empty(format!("no finite y values in '{}'", panel.title)))?;
     // Four combinations of linear/log axes give four chart types in plotters.
+    let spans = (x1 - x0, y1 - y0);
     match (panel.x.log, panel.y.log) {
-        (false, false) => draw_in(panel, area, x0..x1, y0..y1),
-        (false, true) => draw_in(panel, area, x0..x1, (y0..y1).log_scale()),
-        (true, false) => draw_in(panel, area, (x0..x1).log_scale(), y0..y1),
-        (true, true) => draw_in(panel, area, (x0..x1).log_scale(), (y0..y1).log_scale()),
+        (false, false) => draw_in(panel, area, x0..x1, y0..y1, spans),
+        (false, true) => draw_in(panel, area, x0..x1, (y0..y1).log_scale(), spans),
+        (true, false) => draw_in(panel, area, (x0..x1).log_scale(), y0..y1, spans),
+        (true, true) => draw_in(
+            panel,
+            area,
+            (x0..x1).log_scale(),
+            (y0..y1).log_scale(),
+            spans,
+        ),
     }
 }
 
-fn draw_in<X, Y>(panel: &Panel, area: &Area<'_, '_>, xr: X, yr: Y) -> Result<(), PlotError>
+fn draw_in<X, Y>(
+    panel: &Panel,
+    area: &Area<'_, '_>,
+    xr: X,
+    yr: Y,
+    (x_span, y_span): (f64, f64),
+) -> Result<(), PlotError>
 where
     X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
     Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
@@ -270,8 +312,8 @@ where
         .x_desc(panel.x.label.as_str())
         .y_desc(panel.y.label.as_str())
         .label_style(("sans-serif", 12))
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
+        .x_label_formatter(&|v| label_on(*v, panel.x.log, x_span))
+        .y_label_formatter(&|v| label_on(*v, panel.y.log, y_span))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(draw_err)?;
