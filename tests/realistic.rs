@@ -1009,3 +1009,180 @@ fn alias_plot_ticks_are_round_and_its_legends_cover_no_data() {
         }
     }
 }
+
+// --- false alarms and misses over the realistic and real records ------------------------------
+
+/// A record, the finding codes it must give (per channel name, or `*` for any channel) and
+/// whether any other finding counts as a false alarm (clean records) or is only reported
+/// (real records, whose content nobody here controls).
+struct Case {
+    name: String,
+    rec: Recording,
+    must: Vec<(&'static str, &'static str)>,
+    clean: bool,
+}
+
+fn real_record(path: &str) -> Recording {
+    let p = common::root().join("tests/data/real").join(path);
+    modalkit::io::read(&p, &modalkit::io::ReadOptions::default())
+        .unwrap()
+        .0
+}
+
+fn cases() -> Vec<Case> {
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let pulse = filtered_pulse(0.0012 * FS_HAMMER);
+    let mut clipped = cantilever(0.0, 117.5, 52);
+    for v in &mut clipped.channels[0].samples {
+        *v = v.clamp(-1.2, 1.2);
+    }
+    let case = |name: &str, rec, must, clean| Case {
+        name: name.to_string(),
+        rec,
+        must,
+        clean,
+    };
+    vec![
+        case(
+            "hammer, quoted real pulses, 0.3 s apart",
+            hammer_record(
+                6 * spacing,
+                &five_hits(&REAL_PULSE_N, 2000, spacing, 1.0),
+                51,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "hammer, filtered half-sines, 1 s apart",
+            hammer_record(
+                5 * FS_HAMMER as usize,
+                &five_hits(&filtered_pulse(5.0), 22, FS_HAMMER as usize, 85.0),
+                53,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "hammer, flat force floor at -31 dB and noisy accelerometers",
+            hammer_record_with(
+                5 * FS_HAMMER as usize,
+                &five_hits(&pulse, 2000, FS_HAMMER as usize, 85.0),
+                21,
+                0.32,
+                15.0,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever free decay, no hum",
+            cantilever(0.0, 117.5, 54),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever, second mode struck once on 120 Hz",
+            cantilever(0.0, 120.0, 55),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever with 120 Hz hum",
+            cantilever(0.009, 117.5, 56),
+            vec![(codes::MAINS_HUM, "acc")],
+            false,
+        ),
+        case(
+            "cantilever clipped at 1.2 m/s^2",
+            clipped,
+            vec![(codes::CLIPPING, "acc")],
+            false,
+        ),
+        case(
+            "120 + 150 Hz decimated to 200 S/s without a filter",
+            aliased_two_tones(20.0, 57),
+            // 150 Hz folds onto 50 Hz exactly: a steady line there is hum as far as any
+            // record can tell (the aliasing finding names 150 Hz as a source).
+            vec![
+                (codes::ENERGY_NEAR_NYQUIST, "acc"),
+                (codes::MAINS_HUM, "acc"),
+            ],
+            false,
+        ),
+        case(
+            "real: vtb case1 (analyser impact record)",
+            real_record("vtb_analyzer_impact/case1_time.csv"),
+            vec![(codes::MAINS_HUM, "chan2")],
+            false,
+        ),
+        case(
+            "real: vtb case2 (no pulse)",
+            real_record("vtb_analyzer_impact/case2_time.csv"),
+            vec![(codes::MAINS_HUM, "chan2")],
+            false,
+        ),
+        case(
+            "real: pyuff operational 4 channels",
+            real_record("pyuff_operational_4ch/operational_4ch.wav"),
+            vec![
+                (codes::DC_OFFSET, "ch2"),
+                (codes::DC_OFFSET, "ch4"),
+                (codes::MAINS_HUM, "*"),
+            ],
+            false,
+        ),
+    ]
+}
+
+/// The issue's false-alarm count: every clean record gives no finding at all, every record
+/// with a known fault (hum, clipping, aliasing; the real records' known hum and offsets) gives
+/// it. The counts are printed (`cargo test -- --nocapture`) for the issue note.
+#[test]
+fn realistic_and_real_records_false_alarms_and_misses() {
+    let (mut false_alarms, mut misses, mut clean, mut faulty) = (Vec::new(), Vec::new(), 0, 0);
+    for c in cases() {
+        let report = check(&c.rec);
+        let got: Vec<(String, String)> = report
+            .findings
+            .iter()
+            .map(|f| (f.code.clone(), f.channel.clone().unwrap_or_default()))
+            .collect();
+        if c.clean {
+            clean += 1;
+            false_alarms.extend(got.iter().map(|g| format!("{}: {g:?}", c.name)));
+        } else {
+            faulty += 1;
+            for (code, ch) in &c.must {
+                if !got
+                    .iter()
+                    .any(|(g, gc)| g == code && (*ch == "*" || gc == ch))
+                {
+                    misses.push(format!("{}: no {code} on {ch} (got {got:?})", c.name));
+                }
+            }
+            if !c.name.starts_with("real") {
+                // Synthesized faulty records: nothing but the fault.
+                false_alarms.extend(
+                    got.iter()
+                        .filter(|(g, _)| !c.must.iter().any(|(m, _)| m == g))
+                        .map(|g| format!("{}: {g:?}", c.name)),
+                );
+            } else {
+                eprintln!("{}: {got:?}", c.name);
+            }
+        }
+    }
+    eprintln!(
+        "false alarms: {} ({clean} clean and 3 faulty synthesized records); misses: {} \
+         ({faulty} records with known faults)",
+        false_alarms.len(),
+        misses.len()
+    );
+    assert!(
+        false_alarms.is_empty(),
+        "false alarms:\n{}",
+        false_alarms.join("\n")
+    );
+    assert!(misses.is_empty(), "misses:\n{}", misses.join("\n"));
+}

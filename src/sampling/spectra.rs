@@ -362,7 +362,7 @@ impl SteadyTracker {
                 s.part.add(line, below, above);
             }
             self.windows += 1;
-            if self.windows % self.stretch_windows == 0 {
+            if self.windows.is_multiple_of(self.stretch_windows) {
                 for s in &mut self.stats {
                     s.close_stretch();
                 }
