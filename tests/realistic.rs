@@ -76,6 +76,17 @@ fn filtered_pulse(width: f64) -> Vec<f64> {
 /// 139 and 364 Hz, 0.5 and 1 % damping: still ringing 0.3 s after a hit) with 1e-3 m/s^2 of
 /// noise.
 fn hammer_record(n: usize, pulses: &[(&[f64], usize, f64)], seed: u64) -> Recording {
+    hammer_record_with(n, pulses, seed, FORCE_NOISE_N, 1e-3)
+}
+
+/// [`hammer_record`] with the force and acceleration noise (rms) given.
+fn hammer_record_with(
+    n: usize,
+    pulses: &[(&[f64], usize, f64)],
+    seed: u64,
+    force_noise: f64,
+    acc_noise: f64,
+) -> Recording {
     let mut rng = Rng::new(seed);
     let mut clean = vec![0.0; n];
     for (shape, at, scale) in pulses {
@@ -100,10 +111,10 @@ fn hammer_record(n: usize, pulses: &[(&[f64], usize, f64)], seed: u64) -> Record
     .unwrap();
     let force: Vec<f64> = clean
         .iter()
-        .map(|v| v + FORCE_NOISE_N * rng.normal())
+        .map(|v| v + force_noise * rng.normal())
         .collect();
     let acc = |x: &[f64], rng: &mut Rng| -> Vec<f64> {
-        x.iter().map(|v| v + 1e-3 * rng.normal()).collect()
+        x.iter().map(|v| v + acc_noise * rng.normal()).collect()
     };
     let a1 = acc(&x[0], &mut rng);
     let a2 = acc(&x[1], &mut rng);
@@ -485,4 +496,693 @@ fn the_headline_damping_of_the_example_data_is_the_fit() {
             "half-power {hp}, fit {z}, truth {zt}"
         );
     }
+}
+
+// --- the checks on realistic records: hum beside a decaying mode, flat noise floors, aliasing ---
+
+use modalkit::sampling::{CheckConfig, CheckReport, check_recording, codes};
+use modalkit::spectral::{WelchConfig, welch};
+
+/// The steel cantilever's free decay: 50 s at 1651.6 S/s, struck once at 0.5 s. Bending modes
+/// at 18.75, 117.5 and 329 Hz (the cantilever's 1 : 6.27 : 17.5 ratios; 0.4, 0.2 and 0.15 %
+/// damping), accelerometer noise 0.01 m/s^2 rms, and `hum` m/s^2 of a steady 120 Hz line
+/// (2 x 60 Hz). With `mode_hz` the second mode sits there instead of at 117.5 Hz.
+fn cantilever(hum: f64, mode_hz: f64, seed: u64) -> Recording {
+    use std::f64::consts::PI;
+    let fs = 1651.6;
+    let n = (50.0 * fs) as usize;
+    let mut rng = Rng::new(seed);
+    let modes = [
+        (18.75, 0.5, 0.004),
+        (mode_hz, 2.0, 0.002),
+        (329.0, 1.0, 0.0015),
+    ];
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            let mut v = 0.01 * rng.normal() + hum * (2.0 * PI * 120.0 * t + 0.3).sin();
+            if t >= 0.5 {
+                let tt = t - 0.5;
+                for (f, a, zeta) in modes {
+                    let wn = 2.0 * PI * f;
+                    v += a * (-zeta * wn * tt).exp() * (wn * (1.0 - zeta * zeta).sqrt() * tt).sin();
+                }
+            }
+            v
+        })
+        .collect();
+    Recording::new(fs, vec![Channel::new("acc", "m/s^2", x)], Source::default()).unwrap()
+}
+
+/// dB by which the PSD at `f` stands above the noise floor (the median level over 150-300 Hz,
+/// clear of the modes) in every 5 s stretch of `x` (Welch, 4096 samples per segment).
+fn stands_above_floor_db(x: &[f64], fs: f64, f: f64) -> Vec<f64> {
+    let stretch = (5.0 * fs) as usize;
+    x.chunks_exact(stretch)
+        .map(|part| {
+            let p = welch(part, fs, &WelchConfig::new(4096)).unwrap();
+            let df = p.frequency_hz[1];
+            let k = (f / df).round() as usize;
+            let peak = p.values[k - 1..=k + 1].iter().copied().fold(0.0, f64::max);
+            let mut floor: Vec<f64> = p
+                .frequency_hz
+                .iter()
+                .zip(&p.values)
+                .filter(|(fr, _)| (150.0..300.0).contains(*fr))
+                .map(|(_, v)| *v)
+                .collect();
+            floor.sort_by(f64::total_cmp);
+            10.0 * (peak / floor[floor.len() / 2]).log10()
+        })
+        .collect()
+}
+
+fn check(rec: &Recording) -> CheckReport {
+    check_recording(rec, &CheckConfig::default(), &[]).unwrap()
+}
+
+fn codes_of(r: &CheckReport) -> Vec<String> {
+    r.findings.iter().map(|f| f.code.clone()).collect()
+}
+
+#[test]
+fn steady_120_hz_hum_beside_a_decaying_117_5_hz_mode_is_found() {
+    let rec = cantilever(0.009, 117.5, 11);
+    let fs = rec.sample_rate_hz;
+    // The record has the stated properties: 120 Hz stands about 27 dB above the floor in every
+    // 5 s stretch (more in the first, where the mode's skirt adds to it), and the 117.5 Hz mode
+    // rings far above the line for the first seconds.
+    let above = stands_above_floor_db(&rec.channels[0].samples, fs, 120.0);
+    assert_eq!(above.len(), 10);
+    assert!(above.iter().all(|d| *d >= 25.0), "{above:?}");
+    assert!(
+        above[1..].iter().all(|d| (25.0..29.0).contains(d)),
+        "{above:?}"
+    );
+    let mode = stands_above_floor_db(&rec.channels[0].samples, fs, 117.5);
+    assert!(mode[0] > above[0] + 20.0, "{mode:?}");
+    let report = check(&rec);
+    let hum: Vec<_> = report.with_code(codes::MAINS_HUM).collect();
+    assert_eq!(hum.len(), 1, "{:?}", report.findings);
+    assert_eq!(hum[0].values["mains_hz"], 60.0);
+    assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
+    let line = hum[0].values["lines_hz"][0].as_f64().unwrap();
+    assert!((line - 120.0).abs() < 0.2, "{line}");
+    // Not steady over the whole record (the mode's decay), steady in most stretches after it.
+    let stretches = hum[0].values["stretches"][0].as_u64().unwrap();
+    let steady = hum[0].values["steady_stretches"][0].as_u64().unwrap();
+    assert_eq!(stretches, 10);
+    assert!(steady >= 8, "{steady} of {stretches}");
+    // Nothing else: the record is clean otherwise.
+    assert_eq!(
+        codes_of(&report),
+        vec![codes::MAINS_HUM],
+        "{:?}",
+        report.findings
+    );
+}
+
+#[test]
+fn a_lightly_damped_mode_struck_once_on_a_mains_harmonic_is_not_hum() {
+    // The same cantilever with its second mode at 120 Hz and no hum: the mode rings after the
+    // impact and is gone from the later stretches.
+    let rec = cantilever(0.0, 120.0, 12);
+    let report = check(&rec);
+    assert!(
+        report.with_code(codes::MAINS_HUM).next().is_none(),
+        "{:?}",
+        report.findings
+    );
+}
+
+/// Median PSD level (Welch, 4096 samples) over `lo..hi` Hz relative to the PSD's highest
+/// level, dB.
+fn band_level_db(x: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
+    let p = welch(x, fs, &WelchConfig::new(4096)).unwrap();
+    let peak = p.values.iter().skip(1).copied().fold(0.0, f64::max);
+    let mut v: Vec<f64> = p
+        .frequency_hz
+        .iter()
+        .zip(&p.values)
+        .filter(|(f, _)| (lo..hi).contains(*f))
+        .map(|(_, v)| *v)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    10.0 * (v[v.len() / 2] / peak).log10()
+}
+
+#[test]
+fn a_flat_sensor_noise_floor_up_to_nyquist_is_not_aliasing() {
+    // Five hits 1 s apart at 25.6 kS/s with a 1.2 ms contact (its spectrum falls to the floor
+    // by 1 kHz), the force sensor's noise making a floor flat from 1 kHz to fs/2 about 31 dB
+    // below the force spectrum's peak; accelerometers whose noise floor holds most of their
+    // power (the old rule's "12 % of the power in the top of the band").
+    let pulse = filtered_pulse(0.0012 * FS_HAMMER);
+    let spacing = FS_HAMMER as usize;
+    let rec = hammer_record_with(
+        5 * spacing,
+        &five_hits(&pulse, 2000, spacing, 85.0),
+        21,
+        0.32,
+        15.0,
+    );
+    let fs = rec.sample_rate_hz;
+    let force = &rec.channels[0].samples;
+    let floor = band_level_db(force, fs, 1000.0, 12800.0);
+    let top = band_level_db(force, fs, 10240.0, 12800.0);
+    let mid = band_level_db(force, fs, 3000.0, 6000.0);
+    assert!((-34.0..-28.0).contains(&floor), "force floor {floor} dB");
+    assert!(
+        (top - mid).abs() < 1.0,
+        "flat: top {top} dB, middle {mid} dB"
+    );
+    let report = check(&rec);
+    assert!(
+        report
+            .with_code(codes::ENERGY_NEAR_NYQUIST)
+            .next()
+            .is_none(),
+        "{:?}",
+        report.findings
+    );
+    // The raw share of the top band is large on the accelerometers (their floor is most of
+    // their power): that alone used to be taken for aliasing.
+    let raw = report
+        .measures
+        .iter()
+        .map(|m| m.top_band_share.unwrap())
+        .fold(0.0, f64::max);
+    assert!(raw > 0.1, "largest raw top-band share {raw}");
+    assert!(report.findings.is_empty(), "{:?}", codes_of(&report));
+}
+
+/// A 120 Hz and a 150 Hz tone (with a little noise) sampled at 3200 S/s and decimated to
+/// 200 S/s by keeping every 16th sample, without a filter: they fold to 80 and 50 Hz.
+fn aliased_two_tones(seconds: f64, seed: u64) -> Recording {
+    use std::f64::consts::PI;
+    let mut rng = Rng::new(seed);
+    let fine = 3200.0;
+    let x: Vec<f64> = (0..(seconds * fine) as usize)
+        .step_by(16)
+        .map(|i| {
+            let t = i as f64 / fine;
+            (2.0 * PI * 120.0 * t + 0.4).sin()
+                + 0.8 * (2.0 * PI * 150.0 * t + 1.1).sin()
+                + 1e-3 * rng.normal()
+        })
+        .collect();
+    Recording::new(200.0, vec![Channel::new("acc", "g", x)], Source::default()).unwrap()
+}
+
+#[test]
+fn a_truly_aliased_record_is_still_flagged() {
+    let report = check(&aliased_two_tones(20.0, 22));
+    let f = report
+        .with_code(codes::ENERGY_NEAR_NYQUIST)
+        .next()
+        .unwrap_or_else(|| panic!("{:?}", report.findings));
+    // The 80 Hz alias (of 120 Hz) stands far above the floor in the top of the band.
+    let lines: Vec<f64> = serde_json::from_value(f.values["lines_hz"].clone()).unwrap();
+    assert!(lines.iter().any(|l| (l - 80.0).abs() < 0.5), "{lines:?}");
+    assert!(f.values["top_band_excess_share"].as_f64().unwrap() > 0.1);
+    assert!(f.message.contains("120"), "{}", f.message);
+}
+
+// --- wrong or useless diagnoses, refused settings, plots (issue 13 items 5 and 7) ------------
+
+#[path = "common/mod.rs"]
+mod common;
+
+fn write_csv(dir: &std::path::Path, name: &str, rec: &Recording) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let mut file = std::fs::File::create(&path).unwrap();
+    modalkit::io::write_csv(rec, &mut file).unwrap();
+    path
+}
+
+#[test]
+fn damping_on_a_steady_sine_says_it_does_not_decay_not_overdamped() {
+    use std::f64::consts::PI;
+    let fs = 1000.0;
+    let mut rng = Rng::new(31);
+    // A 20 Hz sine at constant amplitude with 1 % noise, 8 s (the largest excursion falls
+    // anywhere in it).
+    let x: Vec<f64> = (0..8000)
+        .map(|i| (2.0 * PI * 20.0 * i as f64 / fs).sin() + 0.01 * rng.normal())
+        .collect();
+    let rec = Recording::new(fs, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_csv(dir.path(), "sine.csv", &rec);
+    let out = common::modalkit(&["damping", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("the amplitude does not decay"), "{err}");
+    assert!(err.contains("not a free decay"), "{err}");
+    assert!(!err.contains("overdamped"), "{err}");
+    assert!(err.contains("hint:"), "{err}");
+}
+
+/// An 8-bit PCM WAV of `x` (values in -1..1 of full scale).
+fn wav8(path: &std::path::Path, fs: u32, x: &[f64]) {
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: fs,
+        bits_per_sample: 8,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(path, spec).unwrap();
+    for v in x {
+        w.write_sample((v * 128.0).round().clamp(-128.0, 127.0) as i8)
+            .unwrap();
+    }
+    w.finalize().unwrap();
+}
+
+#[test]
+fn an_8_bit_sine_at_half_scale_is_not_clipped_but_one_at_full_scale_is() {
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let fs = 8000;
+    for (f, amplitude, clipped) in [(5.0, 0.5, false), (100.0, 0.5, false), (5.0, 1.3, true)] {
+        let x: Vec<f64> = (0..16000)
+            .map(|i| amplitude * (2.0 * PI * f * i as f64 / fs as f64).sin())
+            .collect();
+        let path = dir.path().join(format!("sine_{f}_{amplitude}.wav"));
+        wav8(&path, fs, &x);
+        let p = path.to_str().unwrap();
+        let check = common::modalkit(&["check", p, "--json"]);
+        let doc: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        let found = doc["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["code"] == "clipping");
+        assert_eq!(found, clipped, "{f} Hz at {amplitude}: {}", doc["findings"]);
+        let info = common::modalkit(&["info", p, "--json"]);
+        let doc: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+        let n = doc["channels"][0]["clipped_samples"].as_u64().unwrap();
+        assert_eq!(n > 0, clipped, "{f} Hz at {amplitude}: {n} clipped");
+    }
+}
+
+#[test]
+fn a_name_several_channels_carry_is_an_error_listing_them_and_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dup.csv");
+    let mut text = String::from("time[s],acc[g],acc[m/s^2],acc[g]\n");
+    for i in 0..2000 {
+        let t = i as f64 / 1000.0;
+        let v = (2.0 * std::f64::consts::PI * 30.0 * t).sin();
+        text.push_str(&format!("{t},{v},{},{}\n", 9.81 * v, 0.5 * v));
+    }
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    // A unit that tells them apart chooses; the one in m/s^2 is the second channel.
+    let out = common::modalkit(&["psd", p, "--channel", "acc[m/s^2]", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["channels"][0]["channel_unit"], "m/s^2");
+    let warnings: Vec<&str> = doc["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(
+        warnings.contains(&"duplicate-channel-names"),
+        "{warnings:?}"
+    );
+    // A name alone, or a unit two of them share, is ambiguous: an error naming both.
+    for sel in ["acc", "acc [g]"] {
+        let out = common::modalkit(&["psd", p, "--channel", sel]);
+        assert_eq!(out.status.code(), Some(2), "{sel}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with("error: ") && err.contains("ambiguous"),
+            "{err}"
+        );
+        assert!(err.contains("channel 1 (acc [g])") && err.contains("channel 3 (acc [g])"));
+        assert!(err.contains("hint:"), "{err}");
+    }
+    // By number it is not ambiguous.
+    assert!(
+        common::modalkit(&["psd", p, "--channel", "3"])
+            .status
+            .success()
+    );
+}
+
+#[test]
+fn settings_that_cannot_give_a_finite_result_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = cantilever(0.0, 117.5, 41);
+    let short = Recording::new(
+        rec.sample_rate_hz,
+        vec![Channel::new(
+            "acc",
+            "m/s^2",
+            rec.channels[0].samples[..8000].to_vec(),
+        )],
+        Source::default(),
+    )
+    .unwrap();
+    let path = write_csv(dir.path(), "acc.csv", &short);
+    let p = path.to_str().unwrap();
+    for (args, flag) in [
+        (vec!["info", p, "--scale", "1e308"], "--scale"),
+        (vec!["psd", p, "--nperseg", "1"], "--nperseg"),
+        (vec!["psd", p, "--fs", "1e300"], "--fs"),
+        (vec!["info", p, "--fs", "1e300"], "--fs"),
+    ] {
+        let out = common::modalkit(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.starts_with(&format!("error: {flag}")),
+            "{args:?}: {err}"
+        );
+        assert!(err.contains("hint:"), "{err}");
+    }
+    // Large but finite settings still work, and their results are finite.
+    let out = common::modalkit(&["info", p, "--scale", "1e100", "--json"]);
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["channels"][0]["rms"].as_f64().unwrap().is_finite());
+    assert!(
+        doc["warnings"].as_array().unwrap().is_empty(),
+        "{}",
+        doc["warnings"]
+    );
+}
+
+#[test]
+fn non_finite_values_in_a_result_get_a_warning() {
+    // Samples near the double-precision maximum: their mean and rms overflow.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("huge.csv");
+    let mut text = String::from("time[s],x\n");
+    for i in 0..100 {
+        text.push_str(&format!(
+            "{},{}\n",
+            i as f64 / 100.0,
+            if i % 2 == 0 { 1.7e308 } else { 1.6e308 }
+        ));
+    }
+    std::fs::write(&path, text).unwrap();
+    let out = common::modalkit(&["info", path.to_str().unwrap(), "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let codes: Vec<&str> = doc["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(codes.contains(&"non-finite-result"), "{}", doc["warnings"]);
+}
+
+/// The `<text>` contents of an SVG.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
+/// `(x, y, width, height)` of every `<rect>` with the given opacity.
+fn svg_rects(svg: &str, opacity: &str) -> Vec<(f64, f64, f64, f64)> {
+    let attr = |tag: &str, name: &str| -> Option<f64> {
+        let key = format!(" {name}=\"");
+        let start = tag.find(&key)? + key.len();
+        tag[start..start + tag[start..].find('"')?].parse().ok()
+    };
+    svg.split("<rect")
+        .skip(1)
+        .filter_map(|t| {
+            let tag = &t[..t.find('>')?];
+            if !tag.contains(&format!("opacity=\"{opacity}\"")) {
+                return None;
+            }
+            Some((
+                attr(tag, "x")?,
+                attr(tag, "y")?,
+                attr(tag, "width")?,
+                attr(tag, "height")?,
+            ))
+        })
+        .collect()
+}
+
+/// The points of every `<polyline>` and the centres of every `<circle>`.
+fn svg_points(svg: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for t in svg.split("<polyline").skip(1) {
+        if let Some(start) = t.find("points=\"") {
+            let rest = &t[start + 8..];
+            for pair in rest[..rest.find('"').unwrap()].split_whitespace() {
+                if let Some((x, y)) = pair.split_once(',') {
+                    out.push((x.parse().unwrap(), y.parse().unwrap()));
+                }
+            }
+        }
+    }
+    for t in svg.split("<circle").skip(1) {
+        let num = |k: &str| -> f64 {
+            let s = t.find(k).unwrap() + k.len();
+            t[s..s + t[s..].find('"').unwrap()].parse().unwrap()
+        };
+        out.push((num("cx=\""), num("cy=\"")));
+    }
+    out
+}
+
+#[test]
+fn alias_plot_ticks_are_round_and_its_legends_cover_no_data() {
+    let dir = tempfile::tempdir().unwrap();
+    for (f, fs) in [("3", "5"), ("120", "200"), ("7", "5")] {
+        let svg = dir.path().join(format!("alias_{f}_{fs}.svg"));
+        let out = common::modalkit(&[
+            "alias",
+            "--freq",
+            f,
+            "--fs",
+            fs,
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+        let text = std::fs::read_to_string(&svg).unwrap();
+        // Every numeric label is a round number: no float noise such as -2.22e-16.
+        for label in svg_texts(&text) {
+            if let Ok(v) = label.parse::<f64>() {
+                assert!(!label.contains("e-1"), "{f} Hz at {fs}: tick '{label}'");
+                let digits = label.trim_start_matches('-').replace(['.', '-'], "");
+                assert!(
+                    digits.trim_start_matches('0').len() <= 4 || v.abs() >= 1e4,
+                    "{f} Hz at {fs}: tick '{label}'"
+                );
+            }
+        }
+        // The legend boxes (white, 85 % opaque) hold no point of any curve or sample.
+        let legends = svg_rects(&text, "0.85");
+        assert!(!legends.is_empty());
+        let points = svg_points(&text);
+        for (x, y, w, h) in legends {
+            let inside: Vec<_> = points
+                .iter()
+                .filter(|(px, py)| *px > x && *px < x + w && *py > y && *py < y + h)
+                .collect();
+            // The legend's own sample line and marker are inside it: at most 2 points each
+            // for three entries.
+            assert!(
+                inside.len() <= 6,
+                "{f} Hz at {fs}: {} points under the legend {:?}",
+                inside.len(),
+                (x, y, w, h)
+            );
+        }
+    }
+}
+
+// --- false alarms and misses over the realistic and real records ------------------------------
+
+/// A record, the finding codes it must give (per channel name, or `*` for any channel) and
+/// whether any other finding counts as a false alarm (clean records) or is only reported
+/// (real records, whose content nobody here controls).
+struct Case {
+    name: String,
+    rec: Recording,
+    must: Vec<(&'static str, &'static str)>,
+    clean: bool,
+}
+
+fn real_record(path: &str) -> Recording {
+    let p = common::root().join("tests/data/real").join(path);
+    modalkit::io::read(&p, &modalkit::io::ReadOptions::default())
+        .unwrap()
+        .0
+}
+
+fn cases() -> Vec<Case> {
+    let spacing = (0.3 * FS_HAMMER) as usize;
+    let pulse = filtered_pulse(0.0012 * FS_HAMMER);
+    let mut clipped = cantilever(0.0, 117.5, 52);
+    for v in &mut clipped.channels[0].samples {
+        *v = v.clamp(-1.2, 1.2);
+    }
+    let case = |name: &str, rec, must, clean| Case {
+        name: name.to_string(),
+        rec,
+        must,
+        clean,
+    };
+    vec![
+        case(
+            "hammer, quoted real pulses, 0.3 s apart",
+            hammer_record(
+                6 * spacing,
+                &five_hits(&REAL_PULSE_N, 2000, spacing, 1.0),
+                51,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "hammer, filtered half-sines, 1 s apart",
+            hammer_record(
+                5 * FS_HAMMER as usize,
+                &five_hits(&filtered_pulse(5.0), 22, FS_HAMMER as usize, 85.0),
+                53,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "hammer, flat force floor at -31 dB and noisy accelerometers",
+            hammer_record_with(
+                5 * FS_HAMMER as usize,
+                &five_hits(&pulse, 2000, FS_HAMMER as usize, 85.0),
+                21,
+                0.32,
+                15.0,
+            ),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever free decay, no hum",
+            cantilever(0.0, 117.5, 54),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever, second mode struck once on 120 Hz",
+            cantilever(0.0, 120.0, 55),
+            vec![],
+            true,
+        ),
+        case(
+            "cantilever with 120 Hz hum",
+            cantilever(0.009, 117.5, 56),
+            vec![(codes::MAINS_HUM, "acc")],
+            false,
+        ),
+        case(
+            "cantilever clipped at 1.2 m/s^2",
+            clipped,
+            vec![(codes::CLIPPING, "acc")],
+            false,
+        ),
+        case(
+            "120 + 150 Hz decimated to 200 S/s without a filter",
+            aliased_two_tones(20.0, 57),
+            // 150 Hz folds onto 50 Hz exactly: a steady line there is hum as far as any
+            // record can tell (the aliasing finding names 150 Hz as a source).
+            vec![
+                (codes::ENERGY_NEAR_NYQUIST, "acc"),
+                (codes::MAINS_HUM, "acc"),
+            ],
+            false,
+        ),
+        case(
+            "real: vtb case1 (analyser impact record)",
+            real_record("vtb_analyzer_impact/case1_time.csv"),
+            vec![(codes::MAINS_HUM, "chan2")],
+            false,
+        ),
+        case(
+            "real: vtb case2 (no pulse)",
+            real_record("vtb_analyzer_impact/case2_time.csv"),
+            vec![(codes::MAINS_HUM, "chan2")],
+            false,
+        ),
+        case(
+            "real: pyuff operational 4 channels",
+            real_record("pyuff_operational_4ch/operational_4ch.wav"),
+            vec![
+                (codes::DC_OFFSET, "ch2"),
+                (codes::DC_OFFSET, "ch4"),
+                (codes::MAINS_HUM, "*"),
+            ],
+            false,
+        ),
+    ]
+}
+
+/// The issue's false-alarm count: every clean record gives no finding at all, every record
+/// with a known fault (hum, clipping, aliasing; the real records' known hum and offsets) gives
+/// it. The counts are printed (`cargo test -- --nocapture`) for the issue note.
+#[test]
+fn realistic_and_real_records_false_alarms_and_misses() {
+    let (mut false_alarms, mut misses, mut clean, mut faulty) = (Vec::new(), Vec::new(), 0, 0);
+    for c in cases() {
+        let report = check(&c.rec);
+        let got: Vec<(String, String)> = report
+            .findings
+            .iter()
+            .map(|f| (f.code.clone(), f.channel.clone().unwrap_or_default()))
+            .collect();
+        if c.clean {
+            clean += 1;
+            false_alarms.extend(got.iter().map(|g| format!("{}: {g:?}", c.name)));
+        } else {
+            faulty += 1;
+            for (code, ch) in &c.must {
+                if !got
+                    .iter()
+                    .any(|(g, gc)| g == code && (*ch == "*" || gc == ch))
+                {
+                    misses.push(format!("{}: no {code} on {ch} (got {got:?})", c.name));
+                }
+            }
+            if !c.name.starts_with("real") {
+                // Synthesized faulty records: nothing but the fault.
+                false_alarms.extend(
+                    got.iter()
+                        .filter(|(g, _)| !c.must.iter().any(|(m, _)| m == g))
+                        .map(|g| format!("{}: {g:?}", c.name)),
+                );
+            } else {
+                eprintln!("{}: {got:?}", c.name);
+            }
+        }
+    }
+    eprintln!(
+        "false alarms: {} ({clean} clean and 3 faulty synthesized records); misses: {} \
+         ({faulty} records with known faults)",
+        false_alarms.len(),
+        misses.len()
+    );
+    assert!(
+        false_alarms.is_empty(),
+        "false alarms:\n{}",
+        false_alarms.join("\n")
+    );
+    assert!(misses.is_empty(), "misses:\n{}", misses.join("\n"));
 }

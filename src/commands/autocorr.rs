@@ -124,7 +124,9 @@ pub fn analyse(
     check_params(p)?;
     let path = rec.source.path.clone().unwrap_or_default();
     let selected = input::select(
-        rec.channels.iter().map(|c| c.name.as_str()),
+        rec.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &p.channel,
         &path,
     )?;
