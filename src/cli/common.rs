@@ -122,7 +122,7 @@ where
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
     /// Input format instead of choosing by extension.
-    #[arg(long, value_parser = ["csv", "wav", "uff"])]
+    #[arg(long, value_parser = ["csv", "wav", "uff", "lvm"])]
     pub format: Option<String>,
     /// UFF: skip a dataset that cannot be read (with a warning naming it) instead of failing.
     #[arg(long)]
@@ -150,6 +150,7 @@ impl ReadArgs {
                 Some("csv") => Some(Format::Csv),
                 Some("wav") => Some(Format::Wav),
                 Some("uff") => Some(Format::Uff),
+                Some("lvm") => Some(Format::Lvm),
                 _ => None,
             },
             uff: modalkit::io::uff::ParseOptions {

@@ -1,4 +1,4 @@
-//! `modalkit convert IN OUT`: time data between CSV, WAV and UFF 58/58b (and LVM in), FRFs
+//! `modalkit convert IN OUT`: time data between CSV, WAV, UFF 58/58b and LVM, FRFs
 //! between the FRF CSV of `modalkit frf --out` and UFF 58. The format of OUT comes from its
 //! extension; names, units, node/direction and sample rate are kept.
 
@@ -14,7 +14,8 @@ use super::common::{HintExt, Outcome, ReadArgs, is_uff_path, load, with_io_hint,
 pub struct Args {
     /// Input: CSV, WAV, UFF (58/58b time responses or FRFs), LVM, or an FRF CSV.
     pub input: PathBuf,
-    /// Output: `.csv`, `.wav` (float32) or `.uff`/`.unv` (ASCII 58 unless --uff-binary).
+    /// Output: `.csv`, `.wav` (float32), `.lvm` (LabVIEW Measurement) or `.uff`/`.unv` (ASCII 58
+    /// unless --uff-binary).
     pub output: PathBuf,
     /// Write UFF as binary 58b (little endian) instead of ASCII 58.
     #[arg(long)]
@@ -42,12 +43,15 @@ pub fn run(args: &Args, _ctx: &super::common::Ctx) -> anyhow::Result<Outcome> {
     };
     let inputs = [args.input.clone()];
     let out_ext = ext(&args.output);
-    if !matches!(out_ext.as_str(), "csv" | "wav" | "uff" | "unv" | "uf") {
+    if !matches!(
+        out_ext.as_str(),
+        "csv" | "wav" | "lvm" | "uff" | "unv" | "uf"
+    ) {
         return Err(anyhow::anyhow!(
             "cannot tell the output format of '{}' from its extension",
             args.output.display()
         ))
-        .hint("name the output .csv, .wav or .uff");
+        .hint("name the output .csv, .wav, .lvm or .uff");
     }
     // FRFs: an FRF CSV in, or a UFF file holding FRFs and no time data.
     if let Some(frf) = frf_input(args)? {
@@ -59,7 +63,7 @@ pub fn run(args: &Args, _ctx: &super::common::Ctx) -> anyhow::Result<Outcome> {
         } else if out_ext == "csv" {
             frf.to_csv().into_bytes()
         } else {
-            return Err(anyhow::anyhow!("FRFs cannot be written as WAV"))
+            return Err(anyhow::anyhow!("FRFs cannot be written as WAV or LVM"))
                 .hint("name the output .csv or .uff");
         };
         write_atomic(&args.output, args.force, &inputs, &bytes)?;
@@ -87,6 +91,11 @@ pub fn run(args: &Args, _ctx: &super::common::Ctx) -> anyhow::Result<Outcome> {
         "csv" => {
             let mut b = Vec::new();
             io::write_csv(&rec, &mut b).map_err(with_io_hint)?;
+            write_atomic(&args.output, args.force, &inputs, &b)?;
+        }
+        "lvm" => {
+            let mut b = Vec::new();
+            io::write_lvm(&rec, &mut b).map_err(with_io_hint)?;
             write_atomic(&args.output, args.force, &inputs, &b)?;
         }
         _ => {

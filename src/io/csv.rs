@@ -35,6 +35,11 @@ const RATE_AGREEMENT: f64 = 1e-6;
 /// difference is floating-point noise of `n / fs` printed in full precision.
 const WHOLE_HZ_SNAP: f64 = 1e-9;
 
+/// Sample clocks of acquisition hardware whose rates are the clock divided by a whole number
+/// (NI's DSA devices run from 51.2 kHz, audio interfaces from 48 and 44.1 kHz): a rate from time
+/// stamps that is one of these, within what the stamps can tell, is that exact fraction.
+const SAMPLE_CLOCKS_HZ: [f64; 4] = [51_200.0, 48_000.0, 44_100.0, 65_536.0];
+
 /// A time column that strays from `t0 + n / fs` by more than this many steps (with no gaps)
 /// is reported: the clock and the assumed rate disagree.
 pub const DRIFT_LIMIT_STEPS: f64 = 0.5;
@@ -69,9 +74,9 @@ pub(crate) struct CsvSource<R> {
     done: bool,
 }
 
-/// Running check of the time column against the expected step.
+/// Running check of the time column against the expected step (also the LVM reader's).
 #[derive(Debug, Default)]
-struct TimeCheck {
+pub(crate) struct TimeCheck {
     /// Expected step in seconds (from the time column, not from --fs).
     dt: f64,
     /// The rate that step comes from, for messages.
@@ -91,8 +96,17 @@ struct TimeCheck {
 }
 
 impl TimeCheck {
+    /// A check against the step of `rate_hz`.
+    pub(crate) fn with_rate(rate_hz: f64) -> Self {
+        TimeCheck {
+            dt: 1.0 / rate_hz,
+            rate_hz,
+            ..TimeCheck::default()
+        }
+    }
+
     /// Checks one time stamp (seconds) on `line`; decreasing or repeated time is an error.
-    fn push(&mut self, t: f64, line: u64, ctx: &OpenCtx) -> Result<(), IoError> {
+    pub(crate) fn push(&mut self, t: f64, line: u64, ctx: &OpenCtx) -> Result<(), IoError> {
         if let Some((prev, prev_line)) = self.prev {
             let step = t - prev;
             if step <= 0.0 {
@@ -140,7 +154,7 @@ impl TimeCheck {
 
     /// Warnings about the time column; `resolution_s` is the printed resolution of the time
     /// stamps (a step can be off by that much from rounding alone).
-    fn warnings(&self, resolution_s: f64) -> Vec<Warning> {
+    pub(crate) fn warnings(&self, resolution_s: f64) -> Vec<Warning> {
         let mut out = Vec::new();
         if self.dt <= 0.0 {
             return out;
@@ -194,13 +208,13 @@ fn seconds(x: f64) -> f64 {
 }
 
 /// What went wrong with one cell.
-enum CellProblem {
+pub(crate) enum CellProblem {
     Empty,
     NotNumber,
     NotFinite,
 }
 
-fn parse_number(cell: &[u8], decimal_comma: bool) -> Result<f64, CellProblem> {
+pub(crate) fn parse_number(cell: &[u8], decimal_comma: bool) -> Result<f64, CellProblem> {
     let cell = strip_quotes(cell.trim_ascii());
     if cell.is_empty() {
         return Err(CellProblem::Empty);
@@ -241,7 +255,7 @@ fn strip_quotes(cell: &[u8]) -> &[u8] {
 }
 
 /// Decodes a text line: UTF-8, or Latin-1 (common in lab exports, e.g. `°C`) where it is not.
-fn decode(line: &[u8]) -> String {
+pub(crate) fn decode(line: &[u8]) -> String {
     match std::str::from_utf8(line) {
         Ok(s) => s.to_string(),
         Err(_) => line.iter().map(|&b| b as char).collect(),
@@ -298,7 +312,7 @@ fn is_time_name(name: &str) -> bool {
 /// the printed resolution) bounds what the stamps can say about the rate: when a whole-hertz rate
 /// lies inside it, that is the acquisition's rate (time columns accumulated in float32 drift by
 /// parts in 1e4, yet the rate they were made from is whole hertz).
-fn estimate_rate(sorted_steps: &[f64], span_s: f64, resolution_s: f64) -> f64 {
+pub(crate) fn estimate_rate(sorted_steps: &[f64], span_s: f64, resolution_s: f64) -> f64 {
     let median = sorted_steps[sorted_steps.len() / 2];
     // Never so wide that a gap counts as a regular step.
     let band = (JITTER_TOLERANCE * median + resolution_s).min((GAP_FACTOR - 1.0) * median);
@@ -323,16 +337,40 @@ fn estimate_rate(sorted_steps: &[f64], span_s: f64, resolution_s: f64) -> f64 {
     };
     let central = 1.0 / mean;
     let whole = central.round();
-    let inside = whole >= 1.0 / hi && whole <= 1.0 / lo;
-    if whole > 0.0 && (inside || ((central - whole) / central).abs() < WHOLE_HZ_SNAP) {
-        whole
-    } else {
-        central
+    if whole > 0.0 && ((central - whole) / central).abs() < WHOLE_HZ_SNAP {
+        return whole;
     }
+    let inside = |fs: f64| fs >= 1.0 / hi && fs <= 1.0 / lo;
+    if !no_gaps {
+        return if whole > 0.0 && inside(whole) {
+            whole
+        } else {
+            central
+        };
+    }
+    // Without gaps the span says more than the spread of single steps: a candidate rate must also
+    // put the last stamp within half a step (plus the printed resolution) of where it is. NI's
+    // 51200/31 S/s prints as steps of 0.000605 and 0.000606, inside which lies 1652 Hz, but
+    // 16 000 rows of 1652 Hz end 3.7 steps early.
+    let steps = sorted_steps.len() as f64;
+    let fits_span = |fs: f64| (span_s - steps / fs).abs() <= DRIFT_LIMIT_STEPS / fs + resolution_s;
+    if whole > 0.0 && inside(whole) && fits_span(whole) {
+        return whole;
+    }
+    for clock in SAMPLE_CLOCKS_HZ {
+        let k = (clock / central).round();
+        if k >= 1.0 {
+            let fs = clock / k;
+            if inside(fs) && fits_span(fs) {
+                return fs;
+            }
+        }
+    }
+    central
 }
 
 /// Decimal places of a number as printed (`0.00125` -> 5); 0 for exponent notation.
-fn printed_decimals(cell: &[u8]) -> u32 {
+pub(crate) fn printed_decimals(cell: &[u8]) -> u32 {
     let cell = cell.trim_ascii();
     if cell.iter().any(|&b| b == b'e' || b == b'E') {
         return 0;

@@ -122,3 +122,14 @@ pub(crate) fn open_uff(
     let (rec, warnings) = file.recording(&ctx.name)?;
     MemorySource::new(rec, warnings, Format::Uff, &ctx, opts)
 }
+
+/// An LVM file as a stream.
+pub(crate) fn open_lvm(
+    reader: impl BufRead,
+    ctx: OpenCtx,
+    opts: &ReadOptions,
+) -> Result<MemorySource, IoError> {
+    let bytes = read_all(reader, &ctx)?;
+    let (rec, warnings) = super::lvm::parse(&bytes, &ctx.name, opts.fs)?;
+    MemorySource::new(rec, warnings, Format::Lvm, &ctx, opts)
+}

@@ -42,6 +42,7 @@ use thiserror::Error;
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
+pub mod lvm;
 mod memory;
 mod summary;
 pub mod uff;
@@ -49,7 +50,7 @@ mod wav;
 mod write;
 
 pub use summary::{CLIP_MIN_RUN, ChannelSummary, Clipping, Summary, summarize};
-pub use write::{WavEncoding, WavWriteReport, write_csv, write_wav, write_wav_to};
+pub use write::{WavEncoding, WavWriteReport, write_csv, write_lvm, write_wav, write_wav_to};
 
 /// Bytes read from the file at a time (and the block the WAV reader decodes).
 const IO_BUFFER_BYTES: usize = 1 << 16;
@@ -72,15 +73,18 @@ pub enum Format {
     Wav,
     /// Universal File Format (58/58b time responses).
     Uff,
+    /// LabVIEW Measurement file (`.lvm`).
+    Lvm,
 }
 
 impl Format {
-    /// `csv` or `wav`, as in `Source::format` and JSON.
+    /// `csv`, `wav`, `uff` or `lvm`, as in `Source::format` and JSON.
     pub fn name(self) -> &'static str {
         match self {
             Format::Csv => "csv",
             Format::Wav => "wav",
             Format::Uff => "uff",
+            Format::Lvm => "lvm",
         }
     }
 }
@@ -343,6 +347,7 @@ fn open_reader<R: std::io::BufRead + 'static>(
         Format::Csv => Ok(Box::new(csv::CsvSource::open(reader, ctx, opts)?)),
         Format::Wav => Ok(Box::new(wav::WavSource::open(reader, ctx, opts)?)),
         Format::Uff => Ok(Box::new(memory::open_uff(reader, ctx, opts)?)),
+        Format::Lvm => Ok(Box::new(memory::open_lvm(reader, ctx, opts)?)),
     }
 }
 
@@ -383,6 +388,8 @@ fn guess_format(name: &str, head: &[u8]) -> Format {
         Format::Wav
     } else if lower.ends_with(".uff") || lower.ends_with(".unv") || lower.ends_with(".uf") {
         Format::Uff
+    } else if lower.ends_with(".lvm") || lvm::looks_like_lvm(head) {
+        Format::Lvm
     } else if lower.ends_with(".csv") || lower.ends_with(".txt") || lower.ends_with(".tsv") {
         Format::Csv
     } else if head.starts_with(b"RIFF") {

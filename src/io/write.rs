@@ -289,3 +289,138 @@ pub fn write_csv(rec: &Recording, out: &mut impl Write) -> Result<(), IoError> {
     w.flush().map_err(io)?;
     Ok(())
 }
+
+/// Writes a recording as a LabVIEW Measurement file (LVM 2.0): the file header (tab separator,
+/// decimal point, `X_Columns One`, `Time_Pref Relative`), one segment header (`Channels`,
+/// `Samples`, `Date`, `Time`, `Y_Unit_Label`, `X_Dimension`, `X0`, `Delta_X` per channel),
+/// the heading row `X_Value`, names, `Comment`, then one row per frame: time n / fs and the
+/// values in the shortest form that reads back to the same f64. `date`, `time`, `operator`,
+/// `description` and `project` metadata go to the file header (date and time default to now,
+/// UTC).
+///
+/// ```
+/// use modalkit::{Channel, Recording, Source};
+/// use modalkit::io::{self, ReadOptions};
+/// let rec = Recording::new(1000.0, vec![Channel::new("acc", "g", vec![0.5, -1.0])], Source::default())
+///     .unwrap();
+/// let mut out = Vec::new();
+/// io::write_lvm(&rec, &mut out).unwrap();
+/// let (back, _) = io::read_bytes(out, "x.lvm", &ReadOptions::default()).unwrap();
+/// assert_eq!(back.sample_rate_hz, 1000.0);
+/// assert_eq!(back.channels[0].label(), "acc [g]");
+/// assert_eq!(back.channels[0].samples, vec![0.5, -1.0]);
+/// ```
+pub fn write_lvm(rec: &Recording, out: &mut impl Write) -> Result<(), IoError> {
+    let what = "LVM";
+    check_lengths(rec, what)?;
+    let bad = |s: &str| s.contains(['\t', '\n', '\r']);
+    for ch in &rec.channels {
+        if bad(&ch.name) || bad(&ch.unit) {
+            return Err(write_err(
+                what,
+                format!(
+                    "channel name or unit '{}' contains a tab or line break",
+                    ch.label()
+                ),
+            ));
+        }
+    }
+    let meta = |k: &str| {
+        rec.metadata
+            .iter()
+            .find(|(key, _)| key == k)
+            .map(|(_, v)| v.replace(['\t', '\n', '\r'], " "))
+    };
+    let (today, now) = utc_date_time();
+    let date = meta("date").unwrap_or(today);
+    let time = meta("time").unwrap_or(now);
+    let mut w = BufWriter::new(out);
+    let io = |e: std::io::Error| write_err(what, e);
+    let n = rec.channels.len();
+    let per_channel = |w: &mut BufWriter<_>, tag: &str, value: &dyn Fn(usize) -> String| {
+        write!(w, "{tag}")?;
+        for k in 0..n {
+            write!(w, "\t{}", value(k))?;
+        }
+        writeln!(w, "\t")
+    };
+    (|| -> std::io::Result<()> {
+        writeln!(w, "LabVIEW Measurement\t")?;
+        writeln!(w, "Writer_Version\t2")?;
+        writeln!(w, "Reader_Version\t2")?;
+        writeln!(w, "Separator\tTab")?;
+        writeln!(w, "Decimal_Separator\t.")?;
+        writeln!(w, "Multi_Headings\tNo")?;
+        writeln!(w, "X_Columns\tOne")?;
+        writeln!(w, "Time_Pref\tRelative")?;
+        writeln!(
+            w,
+            "Operator\t{}",
+            meta("operator").unwrap_or_else(|| "modalkit".into())
+        )?;
+        for key in ["description", "project"] {
+            if let Some(v) = meta(key) {
+                let mut tag = key.to_string();
+                tag[..1].make_ascii_uppercase();
+                writeln!(w, "{tag}\t{v}")?;
+            }
+        }
+        writeln!(w, "Date\t{date}")?;
+        writeln!(w, "Time\t{time}")?;
+        writeln!(w, "***End_of_Header***\t")?;
+        writeln!(w, "\t")?;
+        writeln!(w, "Channels\t{n}\t")?;
+        let len = rec.len().to_string();
+        per_channel(&mut w, "Samples", &|_| len.clone())?;
+        per_channel(&mut w, "Date", &|_| date.clone())?;
+        per_channel(&mut w, "Time", &|_| time.clone())?;
+        per_channel(&mut w, "Y_Unit_Label", &|k| rec.channels[k].unit.clone())?;
+        per_channel(&mut w, "X_Dimension", &|_| "Time".into())?;
+        per_channel(&mut w, "X0", &|_| "0.0000000000000000E+0".into())?;
+        let dx = format!("{:E}", 1.0 / rec.sample_rate_hz);
+        per_channel(&mut w, "Delta_X", &|_| dx.clone())?;
+        write!(w, "***End_of_Header***")?;
+        for _ in 0..=n {
+            write!(w, "\t")?;
+        }
+        writeln!(w)?;
+        write!(w, "X_Value")?;
+        for ch in &rec.channels {
+            write!(w, "\t{}", ch.name)?;
+        }
+        writeln!(w, "\tComment")?;
+        let mut buf = ryu::Buffer::new();
+        for i in 0..rec.len() {
+            w.write_all(buf.format(i as f64 / rec.sample_rate_hz).as_bytes())?;
+            for ch in &rec.channels {
+                w.write_all(b"\t")?;
+                w.write_all(buf.format(ch.samples[i]).as_bytes())?;
+            }
+            w.write_all(b"\n")?;
+        }
+        w.flush()
+    })()
+    .map_err(io)
+}
+
+/// Today's date (`YYYY/MM/DD`, as LabVIEW writes it) and the time of day, UTC.
+fn utc_date_time() -> (String, String) {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Civil date from days since 1970-01-01 (proleptic Gregorian calendar).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    (
+        format!("{year:04}/{month:02}/{day:02}"),
+        format!("{:02}:{:02}:{:02}", rem / 3600, rem % 3600 / 60, rem % 60),
+    )
+}
