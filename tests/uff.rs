@@ -302,6 +302,22 @@ fn real_58b_record_reads_as_its_wav_conversion() {
     }
     // Dof1 and Dof4 share node 1 +Z but stay two channels with different names.
     assert_ne!(u.channels[0].name, u.channels[3].name);
+    // The CSV conversion of ../shared/data (numpy, 9 significant digits: every float32 exactly)
+    // agrees too; its first 2000 rows are committed.
+    let (csv, _) = io::read(
+        &data("real/pyuff_operational_4ch/operational_4ch_head.csv"),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(csv.sample_rate_hz, u.sample_rate_hz);
+    assert_eq!(csv.len(), 2000);
+    for (k, (c, ch)) in csv.channels.iter().zip(&u.channels).enumerate() {
+        assert_eq!(c.unit, ch.unit);
+        assert!(c.name.starts_with(&format!("Dof{}_node{}", k + 1, [1, 2, 3, 1][k])));
+        for (i, (a, b)) in c.samples.iter().zip(&ch.samples).enumerate() {
+            assert_eq!(*a as f32, *b as f32, "channel {k} sample {i}");
+        }
+    }
 }
 
 fn modalkit(args: &[&str]) -> std::process::Output {
