@@ -313,7 +313,10 @@ fn real_58b_record_reads_as_its_wav_conversion() {
     assert_eq!(csv.len(), 2000);
     for (k, (c, ch)) in csv.channels.iter().zip(&u.channels).enumerate() {
         assert_eq!(c.unit, ch.unit);
-        assert!(c.name.starts_with(&format!("Dof{}_node{}", k + 1, [1, 2, 3, 1][k])));
+        assert!(
+            c.name
+                .starts_with(&format!("Dof{}_node{}", k + 1, [1, 2, 3, 1][k]))
+        );
         for (i, (a, b)) in c.samples.iter().zip(&ch.samples).enumerate() {
             assert_eq!(*a as f32, *b as f32, "channel {k} sample {i}");
         }
@@ -1098,6 +1101,43 @@ fn frf_out_uff_feeds_modes_with_the_same_modes() {
             1e-4,
             "zeta",
         );
+    }
+    // `modes --out FILE.uff`: one dataset 55 per mode, frequency, damping and shape as reported
+    // (peak picking and LSCF).
+    for method in ["peak", "lscf"] {
+        let m_uff = dir.path().join(format!("modes_{method}.uff"));
+        let o = modalkit(&[
+            "modes",
+            "--json",
+            a_uff.to_str().unwrap(),
+            "--method",
+            method,
+            "--out",
+            m_uff.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let set = parse_file(&m_uff).mode_set();
+        let reported = doc["modes"].as_array().unwrap();
+        assert!(!reported.is_empty(), "{method}");
+        assert_eq!(set.modes.len(), reported.len(), "{method}");
+        for (m, r) in set.modes.iter().zip(reported) {
+            close(
+                m.frequency_hz,
+                r["frequency_hz"].as_f64().unwrap(),
+                5e-6,
+                "f",
+            );
+            close(m.zeta, r["zeta"].as_f64().unwrap(), 5e-6, "zeta");
+            let shape = r["shape"].as_array().unwrap();
+            assert_eq!(m.shape.len(), shape.len());
+            for (k, (n, c)) in m.shape.iter().zip(shape).enumerate() {
+                // Outputs without a node in their name are nodes 1, 2, ... in +Z.
+                assert_eq!(n.node, k as i64 + 1);
+                let v = c["value"].as_f64().unwrap();
+                assert!((n.values[2].re - v).abs() <= 5e-6 * v.abs() + 1e-12, "{v}");
+            }
+        }
     }
     // pyuff-written FRFs feed modes too.
     let p = data("uff/written_by_pyuff/frf_ascii_double.uff");

@@ -42,9 +42,35 @@ pub struct Args {
     /// Write a plot (FRF with the modes marked, and the mode shapes) as SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Replace an existing plot file.
+    /// Write the modes as UFF (`.uff`/`.unv`): 151, 164 and one dataset 55 (normal mode:
+    /// frequency, damping ratio, shape) per mode; outputs named `... NODE+DIR` (read from UFF)
+    /// keep their node and direction, others become nodes 1, 2, ... in +Z.
+    #[arg(long, value_name = "FILE.uff")]
+    pub out: Option<PathBuf>,
+    /// Replace an existing plot or output file.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--out FILE.uff`: the modes as dataset 55 shapes.
+pub(super) fn write_modes_uff(
+    args: &Args,
+    modes: &[modalkit::io::uff::write::OutputMode],
+) -> anyhow::Result<()> {
+    let Some(out) = &args.out else {
+        return Ok(());
+    };
+    if !super::common::is_uff_path(out) {
+        bail!(
+            "--out writes UFF; name the file .uff or .unv, not '{}'",
+            out.display()
+        );
+    }
+    let set = modalkit::io::uff::write::mode_set_from_outputs(modes);
+    let mut bytes = Vec::new();
+    modalkit::io::uff::write::write_modes(&set, None, &mut bytes)
+        .map_err(super::common::with_io_hint)?;
+    write_atomic(out, args.force, &args.files, &bytes)
 }
 
 /// The options of `modalkit modes` beyond the inputs and outputs.
@@ -551,6 +577,22 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             ));
         }
     }
+    write_modes_uff(
+        args,
+        &result
+            .modes
+            .iter()
+            .map(|m| modalkit::io::uff::write::OutputMode {
+                frequency_hz: m.frequency_hz,
+                zeta: m.zeta.unwrap_or(f64::NAN),
+                shape: m
+                    .shape
+                    .iter()
+                    .map(|c| (c.output.clone(), c.value))
+                    .collect(),
+            })
+            .collect::<Vec<_>>(),
+    )?;
     if let Some(plot) = &args.plot {
         let svg =
             modalkit::plot::modes::render_modes(&loaded.frequency_hz, &loaded.outputs, &result)

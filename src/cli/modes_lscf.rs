@@ -62,6 +62,22 @@ pub fn run(args: &Args, _ctx: &Ctx, loaded: Loaded) -> anyhow::Result<Outcome> {
             "no cluster of poles stayed stable over enough orders: widen --band or raise --orders",
         ));
     }
+    super::modes::write_modes_uff(
+        args,
+        &result
+            .modes
+            .iter()
+            .map(|m| modalkit::io::uff::write::OutputMode {
+                frequency_hz: m.frequency_hz,
+                zeta: m.zeta,
+                shape: m
+                    .shape
+                    .iter()
+                    .map(|c| (c.output.clone(), c.value))
+                    .collect(),
+            })
+            .collect::<Vec<_>>(),
+    )?;
     if let Some(path) = &o.stabilization {
         let sum: Vec<f64> = (0..loaded.frequency_hz.len())
             .map(|k| loaded.outputs.iter().map(|out| out.values[k].norm()).sum())

@@ -648,3 +648,102 @@ pub fn write_modes(
     }
     write_55(w, modes)
 }
+
+/// One mode as `modalkit modes` reports it: frequency, damping ratio and one (real) shape value
+/// per output, for [`mode_set_from_outputs`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputMode {
+    pub frequency_hz: f64,
+    pub zeta: f64,
+    /// (output name, value), one per output.
+    pub shape: Vec<(String, f64)>,
+}
+
+/// The node and direction an output name ends in (`acc 12+Z`, `MPS Dof1 1-RX`): what
+/// [`super::Function::channel_stem`] appends to the ID line.
+fn dof_of_name(name: &str) -> Option<(i64, i64)> {
+    let last = name.split_whitespace().last()?;
+    let sign_at = last.find(['+', '-'])?;
+    let node: i64 = last[..sign_at].parse().ok()?;
+    let axis = match &last[sign_at + 1..] {
+        "X" => 1,
+        "Y" => 2,
+        "Z" => 3,
+        "RX" => 4,
+        "RY" => 5,
+        "RZ" => 6,
+        _ => return None,
+    };
+    Some((
+        node,
+        if last.as_bytes()[sign_at] == b'-' {
+            -axis
+        } else {
+            axis
+        },
+    ))
+}
+
+/// Normal modes (dataset 55, analysis type 2) from per-output shapes. An output whose name ends
+/// in a node and direction (as names read from UFF do, `... 3+Z`) goes to that node and
+/// direction; the others to nodes 1, 2, 3, ... in output order, direction +Z. Nodes hold 3
+/// translations, or 6 values when a rotation occurs.
+///
+/// ```
+/// use modalkit::io::uff::write::{OutputMode, mode_set_from_outputs};
+/// let m = OutputMode {
+///     frequency_hz: 12.5,
+///     zeta: 0.02,
+///     shape: vec![("acc1".into(), 1.0), ("tip 7-Y".into(), 0.5)],
+/// };
+/// let set = mode_set_from_outputs(&[m]);
+/// let shape = &set.modes[0].shape;
+/// assert_eq!((shape[0].node, shape[0].values[2].re), (1, 1.0));
+/// assert_eq!((shape[1].node, shape[1].values[1].re), (7, -0.5));
+/// ```
+pub fn mode_set_from_outputs(modes: &[OutputMode]) -> crate::geometry::ModeSet {
+    use crate::geometry::{Mode, NodeShape};
+    let dofs = |m: &OutputMode| -> Vec<(i64, i64)> {
+        m.shape
+            .iter()
+            .enumerate()
+            .map(|(k, (name, _))| dof_of_name(name).unwrap_or((k as i64 + 1, 3)))
+            .collect()
+    };
+    let per_node = if modes.iter().flat_map(dofs).any(|(_, d)| d.abs() > 3) {
+        6
+    } else {
+        3
+    };
+    let modes = modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let mut shape: Vec<NodeShape> = Vec::new();
+            for ((node, dir), (_, value)) in dofs(m).into_iter().zip(&m.shape) {
+                let k = match shape.iter().position(|s| s.node == node) {
+                    Some(k) => k,
+                    None => {
+                        shape.push(NodeShape {
+                            node,
+                            values: vec![Complex64::new(0.0, 0.0); per_node],
+                        });
+                        shape.len() - 1
+                    }
+                };
+                let v = if dir < 0 { -value } else { *value };
+                shape[k].values[(dir.unsigned_abs() - 1) as usize] = Complex64::new(v, 0.0);
+            }
+            Mode {
+                number: i as i64 + 1,
+                frequency_hz: m.frequency_hz,
+                zeta: m.zeta,
+                modal_mass: None,
+                shape,
+                complex: false,
+                label: format!("modalkit mode {}", i + 1),
+            }
+        })
+        .collect();
+    crate::geometry::ModeSet { modes }
+}
