@@ -1,9 +1,10 @@
-//! Readers (and writers) for recordings: CSV and WAV, whole-file and streaming.
+//! Readers (and writers) for recordings: CSV, WAV, UFF and LVM, whole-file and streaming.
 //!
 //! - [`open`] returns a [`FrameSource`] that yields blocks of frames in memory independent of
 //!   the file length; [`read`] builds a whole [`Recording`] on top of it (one implementation).
 //! - [`ReadOptions`] carries the user's `--format`, `--fs`, `--scale`, `--names`, `--units`.
-//! - [`write_csv`] and [`write_wav`] write a [`Recording`] back out.
+//! - [`write_csv`], [`write_wav`], [`write_lvm`] and [`uff::write`] write a [`Recording`] back
+//!   out.
 //! - [`summarize`] computes per-channel statistics and clipping in one streaming pass.
 //!
 //! Conventions (see `docs/io.md`):
@@ -14,6 +15,8 @@
 //! - WAV: PCM 8/16/24/32-bit integer (scaled so digital full scale is 1.0) and 32-bit float,
 //!   any channel count, WAVE_FORMAT_EXTENSIBLE included. Channels are `ch1`, `ch2`, ... unless
 //!   `--names` says otherwise.
+//! - UFF ([`uff`]) and LVM ([`lvm`]) are read whole into memory (their datasets or segments must
+//!   be seen before the channels are known) and then handed out block by block.
 //!
 //! ```
 //! use modalkit::{Channel, Recording, Source};
@@ -258,7 +261,8 @@ pub trait FrameSource {
 }
 
 /// Opens a file for streaming. The format comes from `opts.format`, else the extension
-/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`), else the first bytes.
+/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`, `.uff`, `.unv`, `.uf`, `.lvm`), else the first bytes
+/// (a `.txt` or `.csv` that starts `LabVIEW Measurement` is LVM).
 ///
 /// ```
 /// use modalkit::io::{self, ReadOptions};
