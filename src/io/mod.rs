@@ -1,9 +1,10 @@
-//! Readers (and writers) for recordings: CSV and WAV, whole-file and streaming.
+//! Readers (and writers) for recordings: CSV, WAV, UFF and LVM, whole-file and streaming.
 //!
 //! - [`open`] returns a [`FrameSource`] that yields blocks of frames in memory independent of
 //!   the file length; [`read`] builds a whole [`Recording`] on top of it (one implementation).
 //! - [`ReadOptions`] carries the user's `--format`, `--fs`, `--scale`, `--names`, `--units`.
-//! - [`write_csv`] and [`write_wav`] write a [`Recording`] back out.
+//! - [`write_csv`], [`write_wav`], [`write_lvm`] and [`uff::write`] write a [`Recording`] back
+//!   out.
 //! - [`summarize`] computes per-channel statistics and clipping in one streaming pass.
 //!
 //! Conventions (see `docs/io.md`):
@@ -14,6 +15,8 @@
 //! - WAV: PCM 8/16/24/32-bit integer (scaled so digital full scale is 1.0) and 32-bit float,
 //!   any channel count, WAVE_FORMAT_EXTENSIBLE included. Channels are `ch1`, `ch2`, ... unless
 //!   `--names` says otherwise.
+//! - UFF ([`uff`]) and LVM ([`lvm`]) are read whole into memory (their datasets or segments must
+//!   be seen before the channels are known) and then handed out block by block.
 //!
 //! ```
 //! use modalkit::{Channel, Recording, Source};
@@ -42,6 +45,7 @@ use thiserror::Error;
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
+pub mod lvm;
 mod memory;
 mod sniff;
 mod summary;
@@ -52,7 +56,7 @@ mod write;
 pub use summary::{
     CLIP_MIN_RUN, ChannelSummary, Clipping, NEAR_FULL_SCALE, Summary, near_full_scale, summarize,
 };
-pub use write::{WavEncoding, WavWriteReport, write_csv, write_wav, write_wav_to};
+pub use write::{WavEncoding, WavWriteReport, write_csv, write_lvm, write_wav, write_wav_to};
 
 /// Bytes read from the file at a time (and the block the WAV reader decodes).
 const IO_BUFFER_BYTES: usize = 1 << 16;
@@ -75,15 +79,18 @@ pub enum Format {
     Wav,
     /// Universal File Format (58/58b time responses).
     Uff,
+    /// LabVIEW Measurement file (`.lvm`).
+    Lvm,
 }
 
 impl Format {
-    /// `csv` or `wav`, as in `Source::format` and JSON.
+    /// `csv`, `wav`, `uff` or `lvm`, as in `Source::format` and JSON.
     pub fn name(self) -> &'static str {
         match self {
             Format::Csv => "csv",
             Format::Wav => "wav",
             Format::Uff => "uff",
+            Format::Lvm => "lvm",
         }
     }
 }
@@ -269,8 +276,9 @@ pub fn is_stdin(path: &Path) -> bool {
 }
 
 /// Opens a file for streaming. The format comes from `opts.format`, else the extension
-/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`), else the first bytes. The path `-` reads
-/// standard input.
+/// (`.csv`, `.txt`, `.tsv`, `.wav`, `.wave`, `.uff`, `.unv`, `.uf`, `.lvm`), else the first bytes
+/// (a `.txt` or `.csv` that starts `LabVIEW Measurement` is LVM). The path `-` reads standard
+/// input.
 ///
 /// ```
 /// use modalkit::io::{self, ReadOptions};
@@ -372,6 +380,7 @@ fn open_reader<R: std::io::BufRead + 'static>(
         Format::Csv => Box::new(csv::CsvSource::open(reader, ctx, opts)?),
         Format::Wav => Box::new(wav::WavSource::open(reader, ctx, opts)?),
         Format::Uff => Box::new(memory::open_uff(reader, ctx, opts)?),
+        Format::Lvm => Box::new(memory::open_lvm(reader, ctx, opts)?),
     };
     Ok(NamesChecked::wrap(src))
 }
@@ -461,6 +470,8 @@ fn guess_format(name: &str, head: &[u8]) -> Format {
         Format::Wav
     } else if lower.ends_with(".uff") || lower.ends_with(".unv") || lower.ends_with(".uf") {
         Format::Uff
+    } else if lower.ends_with(".lvm") || lvm::looks_like_lvm(head) {
+        Format::Lvm
     } else if lower.ends_with(".csv") || lower.ends_with(".txt") || lower.ends_with(".tsv") {
         Format::Csv
     } else if head.starts_with(b"RIFF") {
