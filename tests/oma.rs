@@ -379,26 +379,23 @@ fn oma_command_on_the_real_operational_record() {
     ]);
     let ssi = oma_json(&["oma", REAL, "--method", "ssi", "--json"]);
     let g = golden();
-    // pyOMA2's SSI finds one line stable over its orders, near 182.3 Hz; modalkit's FDD has
-    // a mode there to 0.5 %, and its SSI a mode or a candidate there (see docs/oma.md).
+    // pyOMA2's SSI finds one line stable over its orders, near 182.3 Hz; modalkit's FDD and
+    // SSI (default settings: 40 block rows, orders 2..80) both report a mode there, within
+    // 0.5 % of pyOMA2's and of each other. Its damping is tiny (0.06 %): it is stable over the
+    // orders only because damping is compared relative to at least 0.5 % (docs/oma.md).
     let ff = mode_freqs(&fdd);
+    let fs = mode_freqs(&ssi);
     for v in g["real"]["ssi"]["frequency_hz"].as_array().unwrap() {
         let p = v.as_f64().unwrap();
-        assert!(
-            ff.iter().any(|&a| (a / p - 1.0).abs() < 0.005),
-            "pyOMA2 SSI {p}, FDD {ff:?}"
-        );
-        let listed = ssi["modes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .chain(ssi["candidates"].as_array().unwrap())
-            .any(|m| (m["frequency_hz"].as_f64().unwrap() / p - 1.0).abs() < 0.005);
-        assert!(
-            listed,
-            "pyOMA2 SSI {p} not among modalkit SSI's modes or candidates"
-        );
+        let a = ff.iter().copied().find(|&a| (a / p - 1.0).abs() < 0.005);
+        let b = fs.iter().copied().find(|&b| (b / p - 1.0).abs() < 0.005);
+        let (Some(a), Some(b)) = (a, b) else {
+            panic!("pyOMA2 SSI {p}: FDD {ff:?}, SSI {fs:?}");
+        };
+        assert!((a / b - 1.0).abs() < 0.005, "FDD {a} vs SSI {b}");
     }
+    let z = ssi["modes"][0]["zeta"].as_f64().unwrap();
+    assert!(z > 0.0 && z < 0.002, "{z}");
     // The 100 Hz harmonics are mains lines, not modes.
     assert!(
         ff.iter()

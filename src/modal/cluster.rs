@@ -4,7 +4,7 @@
 //! Poles at least as stable as [`ClusterConfig::min_stability`] are grouped by average-linkage
 //! (UPGMA) agglomerative clustering on the distance
 //!
-//! d(i, j) = |f_i - f_j| / max(f_i, f_j) / freq_tol + |zeta_i - zeta_j| / max(zeta_i, zeta_j) / zeta_tol
+//! d(i, j) = |f_i - f_j| / max(f_i, f_j) / freq_tol + |zeta_i - zeta_j| / max(zeta_i, zeta_j, 0.005) / zeta_tol
 //!           + (1 - MAC(v_i, v_j)) / mac_tol            (the last term only when both carry a vector)
 //!
 //! and the tree is cut at d = 1. A physical mode shows up at (nearly) every order above the one
@@ -155,7 +155,9 @@ pub fn select_modes(stabilization: &Stabilization, config: &ClusterConfig) -> Se
 
 fn distance(a: &Pole, b: &Pole, config: &ClusterConfig) -> f64 {
     let df = (a.frequency_hz - b.frequency_hz).abs() / a.frequency_hz.max(b.frequency_hz);
-    let dz = (a.zeta - b.zeta).abs() / a.zeta.max(b.zeta).max(f64::MIN_POSITIVE);
+    // Relative to at least the stabilization's damping floor (a nearly undamped mode's
+    // damping scatters by far more than its own size).
+    let dz = (a.zeta - b.zeta).abs() / a.zeta.max(b.zeta).max(super::stabilization::ZETA_FLOOR);
     let dm = match (&a.vector, &b.vector) {
         (Some(u), Some(v)) => mac_complex(u, v).map_or(0.0, |m| 1.0 - m),
         _ => 0.0,

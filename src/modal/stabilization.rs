@@ -7,7 +7,7 @@
 //!
 //! - `New`: no earlier pole within the frequency tolerance (or the first order),
 //! - `Frequency`: |f - f'| / f' <= `freq_tol`,
-//! - `FrequencyDamping`: also |zeta - zeta'| / zeta' <= `zeta_tol`,
+//! - `FrequencyDamping`: also |zeta - zeta'| / max(zeta', [`ZETA_FLOOR`]) <= `zeta_tol`,
 //! - `Stable`: also 1 - MAC(v, v') <= `mac_tol` (only when both poles carry a vector).
 //!
 //! Defaults: 1 % in frequency, 5 % in damping, 2 % in MAC (the values of commercial PolyMAX
@@ -34,6 +34,11 @@ pub const DEFAULT_FREQ_TOL: f64 = 0.01;
 pub const DEFAULT_ZETA_TOL: f64 = 0.05;
 /// Default tolerance on 1 - MAC of the pole vectors between consecutive orders.
 pub const DEFAULT_MAC_TOL: f64 = 0.02;
+/// Damping differences are relative to at least this damping ratio: the scatter of a damping
+/// estimate over orders does not shrink with the damping, so below about 0.5 % a relative
+/// tolerance becomes unattainable (a 0.05 % mode whose estimate moves by 0.01 % between
+/// orders would move by 20 %), and a nearly undamped mode would never look stable.
+pub const ZETA_FLOOR: f64 = 0.005;
 /// Poles more damped than this are taken as noise or computational poles, not modes of a
 /// lightly damped structure.
 pub const DEFAULT_MAX_ZETA: f64 = 0.2;
@@ -176,7 +181,7 @@ fn classify(p: &Pole, previous: &[Pole], config: &StabilizationConfig) -> Stabil
     if (p.frequency_hz - q.frequency_hz).abs() > config.freq_tol * q.frequency_hz {
         return Stability::New;
     }
-    if (p.zeta - q.zeta).abs() > config.zeta_tol * q.zeta {
+    if (p.zeta - q.zeta).abs() > config.zeta_tol * q.zeta.max(ZETA_FLOOR) {
         return Stability::Frequency;
     }
     let vector_mac = match (&p.vector, &q.vector) {
