@@ -196,22 +196,7 @@ fn run_fdd(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
     let spectra = s.analyzer.finish()?;
     let g = SpectralMatrix::from_cross_spectra(&spectra).map_err(oma_error)?;
     let band = band(req, s.sample_rate_hz / 2.0)?;
-    let cfg = FddConfig {
-        peaks: PickConfig {
-            fmin_hz: band.map(|b| b.0),
-            fmax_hz: band.map(|b| b.1),
-            ..PickConfig::default()
-        },
-    };
-    let res = fdd(&g, &s.names, &cfg).map_err(oma_error)?;
-    let width = window_width(&g.settings)?;
-    let (modes, efdd_cfg) = if req.method == OmaMethod::Efdd {
-        let ecfg = EfddConfig::default();
-        let e = efdd(&res, &g.settings, &ecfg).map_err(oma_error)?;
-        (select::from_efdd(&res, &e, width), Some(ecfg))
-    } else {
-        (select::from_fdd(&res, width), None)
-    };
+    let (modes, singular, efdd_cfg) = fdd_modes(&g, &s.names, band, req.method)?;
     let mut warnings = s.warnings;
     warnings.extend(welch::few_averages_warning(g.settings.averages));
     warnings.extend(modes.warnings.iter().cloned());
@@ -228,13 +213,41 @@ fn run_fdd(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
             ssi: None,
         },
         modes,
-        singular: res.singular,
+        singular,
         stabilization: None,
         names: s.names,
         sample_rate_hz: s.sample_rate_hz,
         samples: s.samples,
         warnings,
     })
+}
+
+/// FDD (or EFDD) modes of a spectral matrix already estimated (e.g. in a report's
+/// streaming pass): peaks of s1 in `band`, harmonics flagged, EFDD damping when asked.
+/// Returns the modes, the singular values and the EFDD settings used.
+pub fn fdd_modes(
+    g: &SpectralMatrix,
+    names: &[String],
+    band: Option<(f64, f64)>,
+    method: OmaMethod,
+) -> Result<(OmaModes, SingularSpectra, Option<EfddConfig>), CommandError> {
+    let cfg = FddConfig {
+        peaks: PickConfig {
+            fmin_hz: band.map(|b| b.0),
+            fmax_hz: band.map(|b| b.1),
+            ..PickConfig::default()
+        },
+    };
+    let res = fdd(g, names, &cfg).map_err(oma_error)?;
+    let width = window_width(&g.settings)?;
+    let (modes, efdd_cfg) = if method == OmaMethod::Efdd {
+        let ecfg = EfddConfig::default();
+        let e = efdd(&res, &g.settings, &ecfg).map_err(oma_error)?;
+        (select::from_efdd(&res, &e, width), Some(ecfg))
+    } else {
+        (select::from_fdd(&res, width), None)
+    };
+    Ok((modes, res.singular, efdd_cfg))
 }
 
 fn window_width(settings: &SpectralSettings) -> Result<f64, CommandError> {
@@ -273,12 +286,7 @@ fn run_ssi(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
         references: req.references.clone(),
     };
     let res = ssi_cov(&x, fs, &cfg).map_err(oma_error)?;
-    let stab_cfg = StabilizationConfig {
-        band_hz: band,
-        ..StabilizationConfig::default()
-    };
-    let clus_cfg = ClusterConfig::default();
-    let sel = select::from_ssi(&res, &names, &stab_cfg, &clus_cfg);
+    let (sel, stab_cfg, clus_cfg) = ssi_modes(&res, &names, band);
     // s1 of the spectral matrix as the stabilization diagram's background.
     let n = rec.len() as u64;
     let wcfg = req.welch.config_with(Some(default_nperseg(n)))?;
@@ -312,6 +320,22 @@ fn run_ssi(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
         samples: n,
         warnings,
     })
+}
+
+/// Stabilization, clustering and harmonic flags on SSI's poles, with the settings used
+/// (poles outside `band` dropped).
+pub fn ssi_modes(
+    res: &ssi::SsiResult,
+    names: &[String],
+    band: Option<(f64, f64)>,
+) -> (select::SsiSelection, StabilizationConfig, ClusterConfig) {
+    let stab_cfg = StabilizationConfig {
+        band_hz: band,
+        ..StabilizationConfig::default()
+    };
+    let clus_cfg = ClusterConfig::default();
+    let sel = select::from_ssi(res, names, &stab_cfg, &clus_cfg);
+    (sel, stab_cfg, clus_cfg)
 }
 
 impl OmaOutput {

@@ -11,6 +11,8 @@
 //! - [`ssi`]: covariance-driven stochastic subspace identification. Output correlations, a
 //!   block Hankel matrix of them, its SVD, the system matrices (A, C) for every model order of
 //!   a range, and the poles and observed shapes per order.
+//! - [`correlation`]: the same correlations fed block by block, for records streamed in
+//!   bounded memory.
 //! - [`select`]: the reported list: accepted modes and the candidates left out, with reasons.
 //! - [`harmonics`]: lines that look like modes but are harmonic excitation (rotating
 //!   machinery, mains): very narrow, nearly undamped, with a near-perfectly real shape.
@@ -28,6 +30,7 @@ use thiserror::Error;
 use crate::modal::ShapeComponent;
 use crate::spectral::SpectralError;
 
+pub mod correlation;
 pub mod efdd;
 pub mod fdd;
 pub mod harmonics;

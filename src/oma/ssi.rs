@@ -176,6 +176,50 @@ pub fn ssi_cov<S: AsRef<[f64]>>(
     from_hankel(&h, channels.len(), i, fs, cfg, refs, n)
 }
 
+/// SSI-cov from correlations already estimated (`corr[k][a * r + b]`, k = 0..2i-1, e.g. by
+/// [`super::correlation::CorrelationStream`] on a streamed record) of `channels` outputs
+/// over `samples` samples: the settings are checked as [`ssi_cov`] checks them.
+pub fn ssi_from_correlations(
+    corr: &[Vec<f64>],
+    channels: usize,
+    samples: usize,
+    fs: f64,
+    cfg: &SsiConfig,
+) -> Result<SsiResult, OmaError> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(OmaError::BadSetting {
+            name: "sample rate",
+            reason: format!("must be positive and finite, got {fs}"),
+        });
+    }
+    let refs = resolve(cfg, channels, samples)?;
+    let i = cfg.block_rows;
+    if corr.len() < 2 * i || corr.iter().any(|row| row.len() != channels * refs.len()) {
+        return Err(OmaError::BadSetting {
+            name: "block_rows",
+            reason: format!(
+                "{} correlation lags of {} values for {i} block rows and {channels} x {} \
+                 channels",
+                corr.len(),
+                corr.first().map_or(0, Vec::len),
+                refs.len()
+            ),
+        });
+    }
+    let h = hankel(corr, channels, refs.len(), i);
+    from_hankel(&h, channels, i, fs, cfg, refs, samples)
+}
+
+/// The reference channels [`ssi_cov`] uses for these settings (all channels by default),
+/// after checking them against the record.
+pub fn references(
+    cfg: &SsiConfig,
+    channels: usize,
+    samples: usize,
+) -> Result<Vec<usize>, OmaError> {
+    resolve(cfg, channels, samples)
+}
+
 /// Output correlations R_k (k = 0..lags-1) as `[k][a * r + b]` = E[y_a(t + k) y_ref_b(t)].
 pub fn correlations<S: AsRef<[f64]>>(
     channels: &[S],
