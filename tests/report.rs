@@ -354,6 +354,16 @@ fn svgs(dom: &str) -> Vec<&str> {
     out
 }
 
+/// The SVG of the figure whose caption links `file` (each figure is its SVG, then a caption
+/// naming the file).
+fn plot_in_dom<'a>(dom: &str, drawn: &[&'a str], file: &str) -> &'a str {
+    let at = dom
+        .find(&format!("href=\"{file}\""))
+        .unwrap_or_else(|| panic!("{file} is not in the page"));
+    let before = dom[..at].matches("<svg").count();
+    drawn[before - 1]
+}
+
 /// Points drawn in an SVG: polyline coordinates plus circles and rectangles.
 fn drawn_points(svg: &str) -> usize {
     let mut n = 0;
@@ -467,6 +477,13 @@ fn report_loads_in_headless_chromium() {
     for (i, svg) in drawn.iter().enumerate() {
         assert!(drawn_points(svg) >= 20, "plot {i} is empty: {svg:.300}");
     }
+    // The LSCF stabilization diagram and the synthesized-vs-measured FRFs are among them,
+    // drawn: pole symbols over the orders, two curves per output.
+    let stab = plot_in_dom(dom, &drawn, "stabilization_lscf.svg");
+    assert!(stab.contains("model order"), "{stab:.300}");
+    assert!(stab.matches("<circle").count() + stab.matches("<rect").count() > 50);
+    let syn = plot_in_dom(dom, &drawn, "frf_synthesized.svg");
+    assert!(syn.contains("synthesized") && syn.matches("<polyline").count() >= 2);
 
     // Without its Content-Security-Policy the page still asks for nothing (the policy would
     // otherwise hide a request from the NetLog).
@@ -484,6 +501,38 @@ fn report_loads_in_headless_chromium() {
         page_requests(&run.netlog)
     );
     assert!(console_messages(&run.stderr).is_empty());
+
+    // The report of the real operational record (issue 19): the singular values and the SSI
+    // stabilization diagram are in the page and drawn.
+    let op = work.path().join("op");
+    let o = bin()
+        .arg("report")
+        .arg(real("pyuff_operational_4ch/operational_4ch.wav"))
+        .arg("-o")
+        .arg(&op)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = run_chromium(
+        &chrome,
+        work.path(),
+        &op.join("report.html"),
+        &["--dump-dom".into()],
+    );
+    assert!(console_messages(&run.stderr).is_empty());
+    assert!(page_requests(&run.netlog).is_empty());
+    let dom = &run.stdout;
+    let drawn = svgs(dom);
+    let sv = plot_in_dom(dom, &drawn, "oma_singular_values_1.svg");
+    assert!(sv.contains("s1") && drawn_points(sv) > 1000, "{sv:.300}");
+    let stab = plot_in_dom(dom, &drawn, "oma_stabilization_1.svg");
+    assert!(stab.contains("model order"), "{stab:.300}");
+    assert!(stab.matches("<circle").count() + stab.matches("<rect").count() > 50);
+    assert!(
+        dom.contains("Modes FDD and SSI agree on"),
+        "no agreed OMA modes in the page"
+    );
 
     // A screenshot, kept for a person to look at.
     let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-screenshot.png");
@@ -659,6 +708,34 @@ fn example_report_finds_the_true_modes_and_damping() {
         "{z}"
     );
 
+    // The multi-mode fit on the same FRFs (issue 17): the three true modes within 0.1 % in
+    // frequency and 5 % in damping, no other, each beside its peak-picked twin in the
+    // comparison with a sentence; the stabilization diagram and the synthesized FRFs drawn.
+    let lscf = &report["lscf"];
+    assert_eq!(lscf["section_status"], "done", "{lscf}");
+    let fitted = lscf["modes"].as_array().unwrap();
+    assert_eq!(fitted.len(), true_modes.len(), "{fitted:?}");
+    for (m, t) in fitted.iter().zip(true_modes) {
+        let f_true = t["natural_frequency_hz"].as_f64().unwrap();
+        let z_true = t["zeta"].as_f64().unwrap();
+        let f = m["frequency_hz"].as_f64().unwrap();
+        let z = m["zeta"].as_f64().unwrap();
+        assert!((f / f_true - 1.0).abs() < 0.001, "LSCF f {f} vs {f_true}");
+        assert!((z / z_true - 1.0).abs() < 0.05, "LSCF zeta {z} vs {z_true}");
+        assert_eq!(m["method"], "lscf");
+    }
+    let rows = lscf["comparison"].as_array().unwrap();
+    assert_eq!(rows.len(), 3, "{rows:?}");
+    for r in rows {
+        assert!(r["lscf_frequency_hz"].is_f64() && r["peak_frequency_hz"].is_f64());
+        assert!(!r["note"].as_str().unwrap().is_empty());
+    }
+    for f in ["stabilization_lscf.svg", "frf_synthesized.svg"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("LSCF against peak picking"));
+
     // data/README.md states the same true values.
     let readme = std::fs::read_to_string(data_dir().join("README.md")).unwrap();
     for t in true_modes {
@@ -724,6 +801,33 @@ fn vtb_case1_report_shows_the_212_hz_mode_and_flags_120_hz_as_mains() {
             .iter()
             .any(|f| f["code"] == "mains-hum" && f["message"].as_str().unwrap().contains("at 120"))
     );
+    // The multi-mode fit on the same FRF finds the published 212.09 Hz within 0.1 Hz, and the
+    // comparison gives every picked mode a row with a sentence: 212.1 Hz agrees, and the
+    // 34 Hz peak is one no cluster of LSCF poles supports over enough orders.
+    let lscf = &report["lscf"];
+    assert_eq!(lscf["section_status"], "done", "{lscf}");
+    let fitted: Vec<f64> = lscf["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(fitted.iter().any(|f| (f - 212.0925).abs() < 0.1), "{fitted:?}");
+    let rows = lscf["comparison"].as_array().unwrap();
+    for f in &freqs {
+        assert!(
+            rows.iter()
+                .any(|r| r["peak_frequency_hz"].as_f64() == Some(*f) && r["note"].is_string()),
+            "picked {f} has no comparison row: {rows:?}"
+        );
+    }
+    let row_at = |f: f64| {
+        rows.iter()
+            .find(|r| r["peak_frequency_hz"].as_f64().is_some_and(|p| (p - f).abs() < 1.0))
+            .unwrap()
+    };
+    assert_eq!(row_at(212.1)["agreement"], "agree");
+    assert_eq!(row_at(34.05)["agreement"], "peak-only");
     // ...and the page shows both.
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(
@@ -795,6 +899,39 @@ fn operational_record_gets_spectra_and_checks_and_no_frf() {
     );
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("no force channel, so no FRF"));
+    // Operational modal analysis from the same streaming pass (issue 19): FDD and SSI agree
+    // on the 182.2 Hz mode, the same SSI mode `modalkit oma --method ssi` reports (the
+    // streamed correlations equal the in-memory ones), within 0.5 % of pyOMA2's.
+    let oma = &rec["oma"];
+    assert_eq!(oma["section_status"], "done", "{oma}");
+    let modes = oma["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 1, "{modes:?}");
+    let f = modes[0]["frequency_hz"].as_f64().unwrap();
+    let f_fdd = modes[0]["fdd_frequency_hz"].as_f64().unwrap();
+    assert!((f / f_fdd - 1.0).abs() < 0.005, "SSI {f} vs FDD {f_fdd}");
+    assert!(modes[0]["mac_fdd_ssi"].as_f64().unwrap() > 0.99);
+    let o = bin()
+        .arg("oma")
+        .arg(real("pyuff_operational_4ch/operational_4ch.wav"))
+        .args(["--method", "ssi", "--json"])
+        .output()
+        .unwrap();
+    let cmd: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f_cmd = cmd["modes"][0]["frequency_hz"].as_f64().unwrap();
+    assert!((f / f_cmd - 1.0).abs() < 1e-6, "report {f} vs oma {f_cmd}");
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/oma_pyoma2.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let p = golden["real"]["ssi"]["frequency_hz"][0].as_f64().unwrap();
+    assert!((f / p - 1.0).abs() < 0.005, "report {f} vs pyOMA2 {p}");
+    for f in ["oma_singular_values_1.svg", "oma_stabilization_1.svg"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    assert!(page.contains("Modes FDD and SSI agree on"));
 }
 
 /// Names the WAV that a child run of this test binary reports on

@@ -612,6 +612,103 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
             }
         });
     }
+    oma_section(out, i, r, plots);
+}
+
+/// Operational modal analysis of one recording: the plots, the modes FDD and SSI agree on,
+/// and what each method found alone.
+fn oma_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) {
+    if matches!(r.oma, Section::NotApplicable { .. }) {
+        return;
+    }
+    section(
+        out,
+        "Operational modal analysis (FDD, EFDD, SSI-cov)",
+        &r.oma,
+        |out, v| {
+            figures(out, plots, &format!("recording:{i}:oma"));
+            match v.get("modes").and_then(Value::as_array) {
+                Some(m) if !m.is_empty() => {
+                    out.push_str("<p>Modes FDD and SSI agree on:</p>");
+                    exact_table(
+                        out,
+                        m,
+                        &[
+                            ("frequency_hz", "f_n SSI [Hz]"),
+                            ("zeta", "zeta SSI"),
+                            ("fdd_frequency_hz", "f_n FDD [Hz]"),
+                            ("efdd_zeta", "zeta EFDD"),
+                            ("mpc", "MPC"),
+                            ("mac_fdd_ssi", "MAC FDD/SSI"),
+                        ],
+                    );
+                    mode_shapes(out, m);
+                }
+                _ => out.push_str("<p>FDD and SSI agree on no mode.</p>"),
+            }
+            for (key, what) in [("fdd_only", "FDD alone"), ("ssi_only", "SSI alone")] {
+                if let Some(m) = v
+                    .get(key)
+                    .and_then(Value::as_array)
+                    .filter(|m| !m.is_empty())
+                {
+                    let _ = write!(out, "<p>Found by {what} (not reported as modes):</p>");
+                    exact_table(
+                        out,
+                        m,
+                        &[
+                            ("frequency_hz", "f [Hz]"),
+                            ("zeta", "zeta"),
+                            ("mpc", "MPC"),
+                            ("note", "note"),
+                        ],
+                    );
+                }
+            }
+            let cands: Vec<Value> = ["fdd", "ssi"]
+                .iter()
+                .flat_map(|m| {
+                    v.get(*m)
+                        .and_then(|x| x.get("candidates"))
+                        .and_then(Value::as_array)
+                        .into_iter()
+                        .flatten()
+                        .map(move |c| {
+                            let mut c = c.clone();
+                            if let Some(o) = c.as_object_mut() {
+                                o.insert("method".into(), Value::String(m.to_uppercase()));
+                            }
+                            c
+                        })
+                })
+                .collect();
+            if !cands.is_empty() {
+                out.push_str("<p>Peaks and pole clusters left out:</p>");
+                exact_table(
+                    out,
+                    &cands,
+                    &[
+                        ("method", "method"),
+                        ("frequency_hz", "f [Hz]"),
+                        ("reason", "reason"),
+                    ],
+                );
+            }
+            if let Some(reason) = v
+                .get("ssi")
+                .filter(|s| s["section_status"] == "failed")
+                .and_then(|s| s.get("reason"))
+                .and_then(Value::as_str)
+            {
+                let _ = write!(
+                    out,
+                    "<p class=\"muted\">SSI did not run: {}</p>",
+                    esc(reason)
+                );
+            }
+            settings_block(out, v);
+        },
+    );
 }
 
 fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[DataFile]) {
@@ -728,6 +825,80 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
     );
 }
 
+/// The multi-mode fit: its plots, the comparison with peak picking, the fitted modes.
+fn lscf_section(out: &mut String, report: &Report, plots: &[Plot]) {
+    section(
+        out,
+        "Multi-mode fit (LSCF poles, LSFD shapes)",
+        &report.lscf,
+        |out, v| {
+            figures(out, plots, "lscf");
+            if let Some(rows) = v.get("comparison").and_then(Value::as_array)
+                && !rows.is_empty()
+            {
+                out.push_str("<p>LSCF against peak picking, mode by mode:</p>");
+                exact_table(
+                    out,
+                    rows,
+                    &[
+                        ("lscf_frequency_hz", "f_n LSCF [Hz]"),
+                        ("peak_frequency_hz", "f_n peak [Hz]"),
+                        ("lscf_zeta", "zeta LSCF"),
+                        ("peak_zeta", "zeta peak"),
+                        ("agreement", "agreement"),
+                        ("note", "what it means"),
+                    ],
+                );
+            }
+            if let Some(modes) = v.get("modes").and_then(Value::as_array) {
+                if modes.is_empty() {
+                    out.push_str("<p>No cluster of poles stayed stable over enough orders.</p>");
+                } else {
+                    out.push_str(
+                        "<p>Fitted modes (median of each cluster, spread over the orders):</p>",
+                    );
+                    exact_table(
+                        out,
+                        modes,
+                        &[
+                            ("frequency_hz", "f_n [Hz]"),
+                            ("frequency_spread_hz", "spread [Hz]"),
+                            ("zeta", "zeta"),
+                            ("zeta_spread", "zeta spread"),
+                            ("cluster_size", "poles"),
+                            ("mpc", "MPC"),
+                            ("mpd", "MPD [deg]"),
+                        ],
+                    );
+                    mode_shapes(out, modes);
+                }
+            }
+            if let Some(e) = v.get("fit_error").and_then(Value::as_array) {
+                out.push_str("<p>Fit error per FRF:</p>");
+                exact_table(out, e, &[("output", "output"), ("percent", "error [%]")]);
+            }
+            if let Some(c) = v
+                .get("candidates")
+                .and_then(Value::as_array)
+                .filter(|c| !c.is_empty())
+            {
+                out.push_str("<p>Pole clusters not taken as modes:</p>");
+                exact_table(
+                    out,
+                    c,
+                    &[
+                        ("frequency_hz", "f [Hz]"),
+                        ("zeta", "zeta"),
+                        ("cluster_size", "poles"),
+                        ("reason", "reason"),
+                    ],
+                );
+            }
+            settings_block(out, v);
+        },
+    );
+}
+
 /// Mode shapes: one row per output, one column per mode.
 fn mode_shapes(out: &mut String, modes: &[Value]) {
     let shapes: Vec<&Vec<Value>> = modes
@@ -837,6 +1008,7 @@ pub fn render(report: &Report, plots: &[Plot], data_files: &[DataFile]) -> Strin
         recording_section(&mut out, i, r, plots);
     }
     frf_section(&mut out, report, plots, data_files);
+    lscf_section(&mut out, report, plots);
     provenance(&mut out, report);
     out.push_str("</body></html>\n");
     out

@@ -136,12 +136,10 @@ fn pick_form(
     }
 }
 
-/// Peak picking on the FRF result: the `modalkit modes` fields.
-pub fn modes_step(
-    r: &FrfResult,
-    first: Option<&crate::Recording>,
-    settings: &Settings,
-) -> (Section<Value>, Option<ModalResult>, Vec<Warning>) {
+/// The FRFs as the modal steps take them: one [`OutputFrf`] per response in its measured form
+/// (coherence attached when it carries information), DC left out (the force spectrum's mean
+/// is no FRF worth the name), and the warnings of assumed forms.
+pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>, Vec<Warning>) {
     let mut warnings = Vec::new();
     let outputs: Vec<OutputFrf> = r
         .outputs
@@ -157,17 +155,9 @@ pub fn modes_step(
             }
         })
         .collect();
-    let cfg = PickConfig {
-        fmin_hz: settings.fmin_hz,
-        fmax_hz: settings.fmax_hz,
-        max_modes: settings.max_modes,
-        exponential_tau_s: r.settings.exponential.map(|e| e.tau_s),
-        ..PickConfig::default()
-    };
-    // DC has no FRF worth the name (the force spectrum's mean); start at the first line.
-    let (freq, outputs) = match r.frequency_hz.first() {
+    match r.frequency_hz.first() {
         Some(f0) if *f0 == 0.0 && r.frequency_hz.len() > 1 => (
-            &r.frequency_hz[1..],
+            r.frequency_hz[1..].to_vec(),
             outputs
                 .into_iter()
                 .map(|mut o| {
@@ -178,10 +168,27 @@ pub fn modes_step(
                     o
                 })
                 .collect(),
+            warnings,
         ),
-        _ => (&r.frequency_hz[..], outputs),
+        _ => (r.frequency_hz.clone(), outputs, warnings),
+    }
+}
+
+/// Peak picking on the FRF result: the `modalkit modes` fields.
+pub fn modes_step(
+    r: &FrfResult,
+    first: Option<&crate::Recording>,
+    settings: &Settings,
+) -> (Section<Value>, Option<ModalResult>, Vec<Warning>) {
+    let (freq, outputs, mut warnings) = modal_inputs(r);
+    let cfg = PickConfig {
+        fmin_hz: settings.fmin_hz,
+        fmax_hz: settings.fmax_hz,
+        max_modes: settings.max_modes,
+        exponential_tau_s: r.settings.exponential.map(|e| e.tau_s),
+        ..PickConfig::default()
     };
-    match modal::pick_modes(freq, &outputs, &cfg) {
+    match modal::pick_modes(&freq, &outputs, &cfg) {
         Ok(mut m) => {
             if let Some(rec) = first {
                 m.add_spectrum_mains(spectrum_mains(r, rec, &cfg.mains_hz));

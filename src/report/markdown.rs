@@ -96,6 +96,63 @@ pub fn render(report: &Report) -> String {
         },
         other => out.push_str(&reason(other)),
     }
+    if let Section::Done(v) = &report.lscf {
+        out.push_str("## Multi-mode fit (LSCF) against peak picking\n\n");
+        match v.get("comparison").and_then(Value::as_array) {
+            Some(rows) if !rows.is_empty() => {
+                table(
+                    &mut out,
+                    rows,
+                    &[
+                        "lscf_frequency_hz",
+                        "peak_frequency_hz",
+                        "lscf_zeta",
+                        "peak_zeta",
+                        "agreement",
+                    ],
+                );
+                for r in rows {
+                    if let Some(note) = r.get("note").and_then(Value::as_str) {
+                        let _ = writeln!(out, "- {}", md(note));
+                    }
+                }
+                out.push('\n');
+            }
+            _ => out.push_str("No modes by either method.\n\n"),
+        }
+    }
+    for r in &report.recordings {
+        if let Section::Done(v) = &r.oma {
+            let _ = writeln!(out, "## Operational modal analysis: {}\n", md(&r.path));
+            match v.get("modes").and_then(Value::as_array) {
+                Some(m) if !m.is_empty() => {
+                    out.push_str("Modes FDD and SSI agree on:\n\n");
+                    table(
+                        &mut out,
+                        m,
+                        &[
+                            "frequency_hz",
+                            "zeta",
+                            "fdd_frequency_hz",
+                            "efdd_zeta",
+                            "mpc",
+                            "mac_fdd_ssi",
+                        ],
+                    );
+                    out.push('\n');
+                }
+                _ => out.push_str("FDD and SSI agree on no mode.\n\n"),
+            }
+            for key in ["fdd_only", "ssi_only"] {
+                for m in v.get(key).and_then(Value::as_array).into_iter().flatten() {
+                    if let Some(note) = m.get("note").and_then(Value::as_str) {
+                        let _ = writeln!(out, "- {}", md(note));
+                    }
+                }
+            }
+            out.push('\n');
+        }
+    }
     out.push_str("## Damping from free decays\n\n");
     let mut rows = Vec::new();
     for r in &report.recordings {

@@ -21,7 +21,9 @@ pub mod choose;
 pub mod escape;
 pub mod html;
 pub mod impact;
+pub mod lscf;
 pub mod markdown;
+pub mod oma;
 mod plots;
 pub mod stream;
 
@@ -144,6 +146,9 @@ pub struct Report {
     pub recordings: Vec<RecordingReport>,
     pub frf: Section<serde_json::Value>,
     pub modes: Section<serde_json::Value>,
+    /// The multi-mode fit (LSCF, stabilization, LSFD) on the same FRFs, with `comparison`:
+    /// each fitted mode beside the peak-picked one and a sentence on each disagreement.
+    pub lscf: Section<serde_json::Value>,
 }
 
 /// What the report found about one recording: the `info` fields, then each analysis.
@@ -168,6 +173,9 @@ pub struct RecordingReport {
     pub autocorr: Section<serde_json::Value>,
     /// Free-decay damping (single ringing channel only).
     pub damping: Section<serde_json::Value>,
+    /// Operational modal analysis (long records without a force channel, streamed): FDD/EFDD
+    /// and SSI-cov, `modes` being those the two agree on.
+    pub oma: Section<serde_json::Value>,
 }
 
 /// One plot: its file name in the report folder, a caption and the SVG text.
@@ -255,6 +263,11 @@ pub fn build(
             }
         };
         plots.append(&mut part.plots);
+        warnings.extend(
+            part.oma_warnings
+                .drain(..)
+                .map(|w| Warning::new(w.code, format!("{}: {}", input.file.path, w.message))),
+        );
         let checked = match part.check.take() {
             Some(report) => report.map(|r| analyses::check_fields(&r, &part.read_warnings)),
             None => analyses::check(rec, &part.read_warnings, roles.contains(&Role::Decay)),
@@ -329,10 +342,11 @@ pub fn build(
             spectrogram: part.spectrogram,
             autocorr,
             damping,
+            oma: part.oma,
         });
     }
     let mut data_files = data_files;
-    let (frf, modes) = match &plan.force {
+    let (frf, modes, lscf) = match &plan.force {
         Some(force) => {
             progress("FRF (hits, H1, coherence)");
             let step = impact::frf_step(inputs, force);
@@ -355,12 +369,19 @@ pub fn build(
                         notes.extend(impact::place_hit_bandwidth(&r, m, &mut warnings));
                     }
                     plots.extend(impact::frf_plot(&r, picked.as_ref()));
-                    (step.section, modes)
+                    progress("multi-mode fit (LSCF, stabilization, LSFD)");
+                    let fit = lscf::lscf_step(&r, picked.as_ref(), settings);
+                    warnings.extend(fit.warnings);
+                    plots.extend(fit.plots);
+                    (step.section, modes, fit.section)
                 }
                 None => (
                     step.section,
                     Section::NotApplicable {
                         reason: "the FRF step failed, so no modal parameters".to_string(),
+                    },
+                    Section::NotApplicable {
+                        reason: "the FRF step failed, so no multi-mode fit".to_string(),
                     },
                 ),
             }
@@ -371,6 +392,9 @@ pub fn build(
             },
             Section::NotApplicable {
                 reason: "no FRF, so no modal parameters".to_string(),
+            },
+            Section::NotApplicable {
+                reason: "no FRF, so no multi-mode fit".to_string(),
             },
         ),
     };
@@ -387,6 +411,7 @@ pub fn build(
             recordings,
             frf,
             modes,
+            lscf,
         },
         plots,
         data_files,
@@ -403,6 +428,9 @@ struct Part {
     channels: Section<serde_json::Value>,
     psd: Section<serde_json::Value>,
     spectrogram: Section<serde_json::Value>,
+    oma: Section<serde_json::Value>,
+    /// Warnings of the OMA step (named by file in the report's list).
+    oma_warnings: Vec<Warning>,
     plots: Vec<Plot>,
 }
 
@@ -451,6 +479,12 @@ fn in_memory(index: usize, input: &Input, spectrogram_channel: usize, settings: 
         channels,
         psd,
         spectrogram,
+        oma: Section::NotApplicable {
+            reason: "operational modal analysis runs on long records without a force channel \
+                     (streamed); this record is read whole"
+                .to_string(),
+        },
+        oma_warnings: Vec::new(),
         plots,
     }
 }
@@ -469,10 +503,17 @@ fn streamed(
             let mut plots: Vec<Plot> = s.time_plot.into_iter().collect();
             let psd = section_of(s.psd, &mut plots);
             let spectrogram = section_of(s.spectrogram, &mut plots);
+            plots.extend(s.oma_plots);
+            let oma = match s.oma {
+                Ok(v) => Section::Done(v),
+                Err(reason) => Section::Failed { reason },
+            };
             Part {
+                oma,
                 samples: usize::try_from(s.summary.samples).unwrap_or(usize::MAX),
                 duration_s: s.summary.duration_s,
                 read_warnings: s.summary.warnings.clone(),
+                oma_warnings: s.oma_warnings,
                 check: Some(s.check),
                 channels: Section::Done(analyses::info_fields(&s.summary)),
                 psd,
@@ -492,6 +533,8 @@ fn streamed(
                 channels: failed(),
                 psd: failed(),
                 spectrogram: failed(),
+                oma: failed(),
+                oma_warnings: Vec::new(),
                 plots: plots::time_history(index, rec).into_iter().collect(),
             }
         }

@@ -185,6 +185,11 @@ pub struct Streamed {
     pub psd: Result<(Value, Option<Plot>), String>,
     pub spectrogram: Result<(Value, Option<Plot>), String>,
     pub time_plot: Option<Plot>,
+    /// Operational modal analysis (FDD/EFDD and SSI-cov, [`super::oma`]), its plots and
+    /// warnings.
+    pub oma: Result<Value, String>,
+    pub oma_plots: Vec<Plot>,
+    pub oma_warnings: Vec<Warning>,
 }
 
 /// Everything fed from the stream, block by block.
@@ -193,6 +198,7 @@ struct Sinks {
     check: crate::sampling::CheckStream,
     spectrogram: Option<(usize, SpectrogramRows)>,
     time: Vec<MinMaxDecimator>,
+    oma: Result<super::oma::OmaSinks, String>,
     /// The first error of each analysis (the others carry on).
     psd_error: Option<String>,
     spectrogram_error: Option<String>,
@@ -220,6 +226,11 @@ impl Sinks {
         }
         for (d, b) in self.time.iter_mut().zip(blocks) {
             d.push(b);
+        }
+        if let Ok(o) = &mut self.oma
+            && let Err(e) = o.push(blocks)
+        {
+            self.oma = Err(e);
         }
     }
 }
@@ -284,7 +295,19 @@ pub fn analyse(
         usize::try_from(frames).ok(),
     )
     .map_err(|e| e.to_string())?;
+    // FDD wants more averages than a PSD (see `oma::fdd_nperseg`), unless --nperseg says.
+    let oma_settings = Settings {
+        nperseg: Some(
+            settings
+                .nperseg
+                .unwrap_or_else(|| super::oma::fdd_nperseg(frames)),
+        ),
+        ..settings.clone()
+    };
+    let oma = analyses::welch_config(&oma_settings, usize::try_from(frames).unwrap_or(usize::MAX))
+        .and_then(|(cfg, _)| super::oma::OmaSinks::new(fs, excerpt.channels.len(), frames, &cfg));
     let mut sinks = Sinks {
+        oma,
         psd: analyses::psd_analyzer(excerpt, frames, settings)?,
         check,
         spectrogram,
@@ -307,6 +330,7 @@ pub fn analyse(
         check,
         spectrogram,
         time,
+        oma,
         psd_error,
         spectrogram_error,
         check_error,
@@ -335,12 +359,20 @@ pub fn analyse(
         excerpt,
         time.into_iter().map(MinMaxDecimator::finish).collect(),
     );
+    let names: Vec<String> = excerpt.channels.iter().map(|c| c.name.clone()).collect();
+    let (oma, oma_plots, oma_warnings) = match oma {
+        Ok(sinks) => super::oma::finish(index, sinks, &names, fs, summary.samples, settings),
+        Err(e) => (Err(e), Vec::new(), Vec::new()),
+    };
     Ok(Streamed {
         summary,
         check,
         psd,
         spectrogram,
         time_plot,
+        oma,
+        oma_plots,
+        oma_warnings,
     })
 }
 
