@@ -812,7 +812,10 @@ fn vtb_case1_report_shows_the_212_hz_mode_and_flags_120_hz_as_mains() {
         .iter()
         .map(|m| m["frequency_hz"].as_f64().unwrap())
         .collect();
-    assert!(fitted.iter().any(|f| (f - 212.0925).abs() < 0.1), "{fitted:?}");
+    assert!(
+        fitted.iter().any(|f| (f - 212.0925).abs() < 0.1),
+        "{fitted:?}"
+    );
     let rows = lscf["comparison"].as_array().unwrap();
     for f in &freqs {
         assert!(
@@ -823,7 +826,11 @@ fn vtb_case1_report_shows_the_212_hz_mode_and_flags_120_hz_as_mains() {
     }
     let row_at = |f: f64| {
         rows.iter()
-            .find(|r| r["peak_frequency_hz"].as_f64().is_some_and(|p| (p - f).abs() < 1.0))
+            .find(|r| {
+                r["peak_frequency_hz"]
+                    .as_f64()
+                    .is_some_and(|p| (p - f).abs() < 1.0)
+            })
             .unwrap()
     };
     assert_eq!(row_at(212.1)["agreement"], "agree");
