@@ -101,7 +101,9 @@ pub fn analyse(rec: &Recording, p: &CheckParams) -> Result<CheckOutput, CommandE
     check_limits(p.max_freq_hz, p.sensor_range)?;
     let path = rec.source.path.clone().unwrap_or_default();
     let channels = input::select(
-        rec.channels.iter().map(|c| c.name.as_str()),
+        rec.channels
+            .iter()
+            .map(|c| (c.name.as_str(), c.unit.as_str())),
         &p.channel,
         &path,
     )?;
