@@ -1099,3 +1099,42 @@ fn other_formats_are_named_not_called_binary() {
         assert!(err.hint().unwrap().contains("WAV"), "{err}");
     }
 }
+
+/// The fuzzers' committed corpus and the inputs of fixed findings (fuzz/corpus/<target>/,
+/// fuzz/regressions/<target>/) go through the same readers as in the fuzz targets: a value or
+/// a short error, never a panic. CI runs these, not the fuzzer (fuzz/README.md).
+#[test]
+fn fuzz_corpus_and_regressions_never_panic() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
+    let mut seen = 0;
+    for kind in ["corpus", "regressions"] {
+        for (target, name) in [
+            ("csv", "fuzz.csv"),
+            ("wav", "fuzz.wav"),
+            ("uff", "fuzz.uff"),
+        ] {
+            let Ok(entries) = std::fs::read_dir(root.join(kind).join(target)) else {
+                continue;
+            };
+            for entry in entries {
+                let bytes = std::fs::read(entry.unwrap().path()).unwrap();
+                if target == "uff" {
+                    for skip_bad_datasets in [false, true] {
+                        let opts = io::uff::ParseOptions { skip_bad_datasets };
+                        if let Err(e) = io::uff::parse(&bytes, name, &opts) {
+                            assert!(e.to_string().len() < 2000);
+                        }
+                    }
+                }
+                match io::read_bytes(bytes, name, &opts()) {
+                    Ok((rec, _)) => {
+                        assert!(rec.sample_rate_hz.is_finite() && rec.sample_rate_hz > 0.0)
+                    }
+                    Err(e) => assert!(e.to_string().len() < 2000, "{} bytes", e.to_string().len()),
+                }
+                seen += 1;
+            }
+        }
+    }
+    assert!(seen >= 40, "only {seen} corpus files");
+}
