@@ -593,6 +593,12 @@ fn example_report_finds_the_true_modes_and_damping() {
     }
     let report = json_file(&out.join("report.json"));
     let truth = json_file(&data_dir().join("example_truth.json"));
+    // The summary's half-power column is the half-power value (not the headline again).
+    let summary = String::from_utf8_lossy(&o.stdout);
+    let hp = report["modes"]["modes"][0]["zeta_half_power"]
+        .as_f64()
+        .unwrap();
+    assert!(summary.contains(&format!("{hp:.5}")), "{summary}");
     assert_eq!(report["schema_version"], 1);
     assert_eq!(report["command"], "report");
     assert_eq!(report["input"].as_array().unwrap().len(), 2);

@@ -445,7 +445,7 @@ fn summary_text(built: &report::Built, dir: &Path) -> String {
             lines.push(format!(
                 "  {f:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
                 num("zeta_summary"),
-                num("zeta"),
+                num("zeta_half_power"),
                 num("zeta_fit")
             ));
         }
