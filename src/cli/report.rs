@@ -349,9 +349,12 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         }
     };
     let built = match report::build(&inputs, &settings, &mut on_step) {
-        Err(e @ report::ReportError::TooManyChannels { .. }) => Err(anyhow::Error::from(e)).hint(
-            "run the single commands on the channels you need (e.g. `modalkit psd FILE --channel a,b`), or split the file into files of at most 64 channels",
-        )?,
+        Err(e @ report::ReportError::TooManyChannels { .. }) => {
+            Err(anyhow::Error::from(e)).hint(format!(
+                "run the single commands on the channels you need (e.g. `modalkit psd FILE --channel a,b`), or split the file into files of at most {} channels",
+                report::MAX_REPORT_CHANNELS
+            ))?
+        }
         other => other.hint("see modalkit report --help for how channels are chosen")?,
     };
     write_report(out, args.force, &built)?;

@@ -725,10 +725,11 @@ impl<R: BufRead> CsvSource<R> {
         }
         let (header_line, header) = (texts[header_at].0, texts[header_at].1.clone());
         let (delim, decimal_comma) = delimiter_rule(&header);
+        let mut headers = split_header(&header, delim as char);
         let mut preamble_warning = None;
         if header_at > 0 {
             let first = texts[0].0;
-            let cells = split_header(&header, delim as char).len();
+            let cells = headers.len();
             let (kind, data_cells) = first_row
                 .as_ref()
                 .map_or((LineKind::Numbers, cells), |(_, row)| {
@@ -762,7 +763,6 @@ impl<R: BufRead> CsvSource<R> {
             .map(|(no, _, bytes)| (no, bytes))
             .collect();
         carry.extend(first_row);
-        let mut headers = split_header(&header, delim as char);
         let line_no = header_line;
         // A trailing delimiter (spreadsheet export) leaves an empty last cell.
         if headers.len() > 1 && headers.last().is_some_and(|h| h.is_empty()) {
