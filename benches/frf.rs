@@ -8,14 +8,14 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use modalkit::frf::{FrfConfig, estimate};
+use modalkit::frf::{self, FrfConfig, estimate};
 #[path = "support/hammer_record.rs"]
 mod hammer_record;
 use hammer_record::{FRAME, FS, HITS, PRE, record};
 
 fn bench_impact(c: &mut Criterion) {
     let rec = record("m/s^2");
-    let mut cfg = FrfConfig::new("force", "all");
+    let mut cfg = FrfConfig::new("force", frf::OutputSelection::All);
     cfg.frame_s = Some(FRAME as f64 / FS);
     cfg.pretrigger_s = Some(PRE as f64 / FS);
     let r = estimate(&rec, &cfg).expect("the bench record has 20 clean hits");

@@ -93,3 +93,83 @@ fn psd_and_report_give_the_same_psd_on_the_long_operational_record() {
     // used to take 8192).
     psd_equals_report_psd("tests/data/real/pyuff_operational_4ch/operational_4ch.wav");
 }
+
+/// The FRF command on a recording in memory (the bindings' entry point) gives what it gives
+/// on the file: the same FRFs, settings and warnings. The example record's structure has its
+/// modes at 19.23, 43.30 and 61.24 Hz (data/README): each output's peak lies on one of them.
+#[test]
+fn frf_in_memory_equals_frf_on_the_file() {
+    use modalkit::commands::frf::{FrfParams, FrfRequest, analyse, run};
+    use modalkit::frf::OutputSelection;
+    let path = common::root().join("data/hammer_3dof.csv");
+    let params = FrfParams::new("force", OutputSelection::All);
+    let from_file = run(&FrfRequest {
+        paths: vec![path.clone()],
+        read: Default::default(),
+        params: params.clone(),
+        hash: true,
+    })
+    .unwrap();
+    let (rec, reader_warnings) =
+        modalkit::io::drain(modalkit::io::open(&path, &Default::default()).unwrap()).unwrap();
+    let in_memory = analyse(&[rec], &[reader_warnings], &params).unwrap();
+    assert_eq!(in_memory.result, from_file.result);
+    assert_eq!(in_memory.settings, from_file.settings);
+    assert_eq!(in_memory.warnings, from_file.warnings);
+    assert!(in_memory.inputs.is_empty());
+    assert_eq!(from_file.inputs[0].sha256.len(), 64);
+    let df = from_file.result.df_hz();
+    for p in from_file.peaks() {
+        assert!(
+            [19.233, 43.297, 61.240]
+                .iter()
+                .any(|f| (p.frequency_hz - f).abs() <= df),
+            "{p:?}"
+        );
+    }
+    // The document is the serialization of the output: written or as a value, the same
+    // fields (the numbers may differ in the last bit once read back from text).
+    let mut text = Vec::new();
+    from_file.write_json(&mut text).unwrap();
+    let written: Value = serde_json::from_slice(&text).unwrap();
+    let value = from_file.to_json().unwrap();
+    let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&written), keys(&value));
+    for k in ["settings", "warnings", "hits", "input"] {
+        assert_eq!(written[k], value[k], "{k}");
+    }
+    assert_eq!(written["settings"]["output"], "all");
+    assert_eq!(written["input"]["path"], path.display().to_string());
+}
+
+/// The FRF command's refusals name the setting as the request does (the CLI shows flags).
+#[test]
+fn frf_refusals_name_the_setting() {
+    use modalkit::commands::CommandError;
+    use modalkit::commands::frf::{FrfParams, FrfWindow, analyse};
+    use modalkit::frf::OutputSelection;
+    let path = common::root().join("data/hammer_3dof.csv");
+    let (rec, _) =
+        modalkit::io::drain(modalkit::io::open(&path, &Default::default()).unwrap()).unwrap();
+    let recs = [rec];
+    let base = FrfParams::new("force", OutputSelection::channels(["acc1"]));
+    let setting_of = |p: &FrfParams| match analyse(&recs, &[], p) {
+        Err(CommandError::Setting { setting, .. }) => setting,
+        other => panic!("{:?}", other.map(|o| o.settings)),
+    };
+    let mut p = base.clone();
+    p.nperseg = Some(1024);
+    p.window = Some(FrfWindow::ForceExponential);
+    assert_eq!(setting_of(&p), "window");
+    let mut p = base.clone();
+    p.exponential = Some(0.1);
+    assert_eq!(setting_of(&p), "exponential");
+    let mut p = base.clone();
+    p.trigger = 0.0;
+    assert_eq!(setting_of(&p), "trigger");
+    let mut p = base;
+    p.input = "forc".into();
+    let err = analyse(&recs, &[], &p).unwrap_err();
+    assert!(err.to_string().contains("unknown channel 'forc'"), "{err}");
+    assert!(err.hint().unwrap().contains("numbers count from 1"));
+}

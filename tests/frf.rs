@@ -49,7 +49,11 @@ fn analyzer_frf(name: &str) -> (Vec<f64>, Vec<Complex64>) {
 #[test]
 fn vtb_case1_peaks_agree_with_the_analyser() {
     let rec = read(&real("case1_time.csv"));
-    let r = frf::estimate(&rec, &FrfConfig::new("chan1", "chan2")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"])),
+    )
+    .unwrap();
     assert_eq!(r.averages, 1);
     assert_eq!(r.hits.len(), 1);
     assert!(r.hits[0].accepted);
@@ -79,7 +83,11 @@ fn vtb_case1_peaks_agree_with_the_analyser() {
 #[test]
 fn vtb_case2_reports_no_impact() {
     let rec = read(&real("case2_time.csv"));
-    let err = frf::estimate(&rec, &FrfConfig::new("chan1", "chan2")).unwrap_err();
+    let err = frf::estimate(
+        &rec,
+        &FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"])),
+    )
+    .unwrap_err();
     match &err {
         FrfError::NoImpact {
             excursion_sigmas,
@@ -139,7 +147,7 @@ fn continuous_hits(fs: f64, n: usize, hits: &[(usize, f64)]) -> Recording {
 fn continuous_record_equals_the_same_hits_in_separate_files() {
     let fs = 1000.0;
     let rec = continuous_hits(fs, 12_000, &[(1000, 10.0), (4000, 8.0), (7500, 12.0)]);
-    let cfg = FrfConfig::new("force", "x1,x2");
+    let cfg = FrfConfig::new("force", frf::OutputSelection::channels(["x1", "x2"]));
     let joined = frf::estimate(&rec, &cfg).unwrap();
     assert_eq!(joined.averages, 3);
     let frame = joined.settings.frame_len;
@@ -193,7 +201,11 @@ fn continuous_record_equals_the_same_hits_in_separate_files() {
 #[test]
 fn frf_csv_round_trip_through_a_file() {
     let rec = continuous_hits(1000.0, 6000, &[(500, 5.0), (3000, 5.0)]);
-    let r = frf::estimate(&rec, &FrfConfig::new("force", "x1,x2")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new("force", frf::OutputSelection::channels(["x1", "x2"])),
+    )
+    .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("frf.csv");
     std::fs::write(&p, r.to_csv()).unwrap();
@@ -240,7 +252,7 @@ fn random_h1_h2_coherence_equal_scipy_csd_over_welch() {
     let s = &g["settings"];
     let mut welch = modalkit::spectral::WelchConfig::new(s["nperseg"].as_u64().unwrap() as usize);
     welch.noverlap = Some(s["noverlap"].as_u64().unwrap() as usize);
-    let mut cfg = FrfConfig::new("force", "x1,x2");
+    let mut cfg = FrfConfig::new("force", frf::OutputSelection::channels(["x1", "x2"]));
     cfg.welch = Some(welch);
     let r = frf::estimate(&rec, &cfg).unwrap();
     assert_eq!(r.settings.excitation, frf::Excitation::Random);
@@ -358,7 +370,10 @@ fn hammer_3dof_rejects_double_and_overloaded_hits_and_matches_the_analytic_frf()
 
     // The noise added after clipping hides the flat top of a 10-sample pulse: the overload is
     // found from the hammer's declared range, as the sensor's data sheet gives it.
-    let mut cfg = FrfConfig::new("force", "acc1,acc2,acc3");
+    let mut cfg = FrfConfig::new(
+        "force",
+        frf::OutputSelection::channels(["acc1", "acc2", "acc3"]),
+    );
     cfg.force_range = Some(range);
     let r = frf::estimate(&s.recording, &cfg).unwrap();
     assert_eq!(r.hits.len(), 5, "{:#?}", r.hits);
@@ -445,7 +460,7 @@ fn shaker_test(
         seed: 11,
     };
     let s = synth::random(&three_dof(), &test).unwrap();
-    let mut cfg = FrfConfig::new("force", "acc1,acc3");
+    let mut cfg = FrfConfig::new("force", frf::OutputSelection::channels(["acc1", "acc3"]));
     cfg.welch = Some(modalkit::spectral::WelchConfig::new(nperseg));
     let r = frf::estimate(&s.recording, &cfg).unwrap();
     (s, r)
@@ -728,7 +743,10 @@ fn textbook_example_4_2_double_hit_is_rejected() {
         Source::default(),
     )
     .unwrap();
-    match frf::estimate(&rec, &FrfConfig::new("force", "x")) {
+    match frf::estimate(
+        &rec,
+        &FrfConfig::new("force", frf::OutputSelection::channels(["x"])),
+    ) {
         Err(FrfError::NoUsableHit { hits, .. }) => {
             assert_eq!(hits.len(), 1, "the second impact belongs to the first hit");
             assert_eq!(hits[0].reason, "double-hit");
@@ -755,7 +773,10 @@ fn result_bits(r: &FrfResult) -> Vec<u64> {
 #[test]
 fn impact_result_is_bit_identical_on_any_number_of_threads() {
     let s = hammer_test(None, 4);
-    let mut cfg = FrfConfig::new("force", "acc1,acc2,acc3");
+    let mut cfg = FrfConfig::new(
+        "force",
+        frf::OutputSelection::channels(["acc1", "acc2", "acc3"]),
+    );
     // A response range only the loudest hit reaches: its overload is found while the responses
     // are summed, which then start over without it.
     let peak = s.recording.channels[1]
@@ -814,7 +835,14 @@ fn within_random_error(r: &FrfResult, form: FrfForm) -> (usize, usize, usize) {
 #[test]
 fn accelerance_converts_to_the_analytic_receptance_and_mobility() {
     let s = hammer_test(None, 1);
-    let r = frf::estimate(&s.recording, &FrfConfig::new("force", "acc1,acc2,acc3")).unwrap();
+    let r = frf::estimate(
+        &s.recording,
+        &FrfConfig::new(
+            "force",
+            frf::OutputSelection::channels(["acc1", "acc2", "acc3"]),
+        ),
+    )
+    .unwrap();
     let x = r.to_form(FrfForm::Receptance).unwrap();
     let v = r.to_form(FrfForm::Mobility).unwrap();
     for (o, (ox, ov)) in r.outputs.iter().zip(x.outputs.iter().zip(&v.outputs)) {

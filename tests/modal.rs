@@ -279,7 +279,10 @@ fn hammer_case(system: &modalkit::model::Mdof, test: &HammerTest, frame_s: f64) 
         .iter()
         .map(|c| c.name.clone())
         .collect();
-    let mut cfg = frf::FrfConfig::new("force", outputs.join(","));
+    let mut cfg = frf::FrfConfig::new(
+        "force",
+        frf::OutputSelection::channels(outputs.iter().cloned()),
+    );
     cfg.frame_s = Some(frame_s);
     let res = frf::estimate(&synth.recording, &cfg).unwrap();
     assert_eq!(res.averages, test.hits);
@@ -505,7 +508,7 @@ fn cli_on_frf_csv_matches_library_and_compares_with_baseline() {
         ..HammerTest::default()
     };
     let synth = hammer(&system, &test).unwrap();
-    let mut cfg = frf::FrfConfig::new("force", "all");
+    let mut cfg = frf::FrfConfig::new("force", frf::OutputSelection::All);
     cfg.frame_s = Some(4.0);
     let res = frf::estimate(&synth.recording, &cfg).unwrap();
     let csv = dir.path().join("chain.frf.csv");

@@ -195,7 +195,11 @@ fn real_hammer_pulses_with_sensor_noise_between_them_are_five_hits() {
             &five_hits(shape, first, spacing, scale),
             3,
         );
-        let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2")).unwrap();
+        let r = frf::estimate(
+            &rec,
+            &FrfConfig::new("force", frf::OutputSelection::channels(["acc1", "acc2"])),
+        )
+        .unwrap();
         assert_five_clean_hits(&r, spacing, first, what);
     }
 }
@@ -210,7 +214,11 @@ fn back_to_back_hits_are_not_their_own_double_hits() {
         (&filtered[..], 85.0, "filtered half-sine"),
     ] {
         let rec = hammer_record(5 * spacing, &five_hits(shape, 22, spacing, scale), 4);
-        let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+        let r = frf::estimate(
+            &rec,
+            &FrfConfig::new("force", frf::OutputSelection::channels(["acc1"])),
+        )
+        .unwrap();
         assert_five_clean_hits(&r, spacing, 22, what);
     }
 }
@@ -223,7 +231,11 @@ fn a_true_double_hit_4_ms_later_at_60_percent_is_still_rejected() {
     let bounce = first + 2 * spacing + (0.004 * FS_HAMMER) as usize;
     pulses.push((&REAL_PULSE_N, bounce, 0.6 * 1.08));
     let rec = hammer_record(5 * spacing + first, &pulses, 5);
-    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new("force", frf::OutputSelection::channels(["acc1"])),
+    )
+    .unwrap();
     assert_eq!(r.hits.len(), 5, "{:?}", r.hits);
     let bad: Vec<usize> = (0..5).filter(|k| !r.hits[*k].accepted).collect();
     assert_eq!(bad, vec![2], "{:?}", r.hits);
@@ -244,7 +256,11 @@ fn a_small_bounce_below_the_double_hit_threshold_is_accepted() {
     let mut pulses = five_hits(&REAL_PULSE_N, first, spacing, 1.0);
     pulses.push((&REAL_PULSE_N, first + spacing + 100, 0.03));
     let rec = hammer_record(5 * spacing + first, &pulses, 6);
-    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new("force", frf::OutputSelection::channels(["acc1"])),
+    )
+    .unwrap();
     assert_five_clean_hits(&r, spacing, first, "small bounce");
 }
 
@@ -258,7 +274,7 @@ fn frames_too_short_or_longer_than_the_record_are_errors() {
         7,
     );
     for frame_s in [0.002, 0.004] {
-        let mut cfg = FrfConfig::new("force", "acc1");
+        let mut cfg = FrfConfig::new("force", frf::OutputSelection::channels(["acc1"]));
         cfg.frame_s = Some(frame_s);
         match frf::estimate(&rec, &cfg) {
             Err(FrfError::BadSetting(msg)) => {
@@ -271,7 +287,7 @@ fn frames_too_short_or_longer_than_the_record_are_errors() {
             ),
         }
     }
-    let mut cfg = FrfConfig::new("force", "acc1");
+    let mut cfg = FrfConfig::new("force", frf::OutputSelection::channels(["acc1"]));
     cfg.frame_s = Some(100.0);
     match frf::estimate(&rec, &cfg) {
         Err(FrfError::BadSetting(msg)) => assert!(msg.contains("longer than the record"), "{msg}"),
@@ -287,7 +303,10 @@ fn the_same_file_given_twice_is_said_to_be_the_same_file() {
     let spacing = (0.3 * FS_HAMMER) as usize;
     let rec = hammer_record(spacing, &[(&REAL_PULSE_N, 500, 1.0)], 8);
     let recs = vec![rec.clone(), rec];
-    match frf::estimate_hits(&recs, &FrfConfig::new("force", "acc1")) {
+    match frf::estimate_hits(
+        &recs,
+        &FrfConfig::new("force", frf::OutputSelection::channels(["acc1"])),
+    ) {
         Err(FrfError::BadSetting(msg)) => assert!(msg.contains("same"), "{msg}"),
         other => panic!(
             "the same record twice must be refused, got {:?}",
@@ -303,7 +322,11 @@ fn the_real_analyser_pulse_is_still_one_hit() {
     let rec = modalkit::io::read(&path, &modalkit::io::ReadOptions::default())
         .unwrap()
         .0;
-    let r = frf::estimate(&rec, &FrfConfig::new("chan1", "chan2")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"])),
+    )
+    .unwrap();
     assert_eq!(r.hits.len(), 1);
     assert!(r.hits[0].accepted);
     assert_eq!(r.hits[0].start_s, 0.0);
@@ -384,7 +407,7 @@ fn disturbed_hammer_test() -> (modalkit::model::synth::Synthesized, Recording) {
 #[test]
 fn a_disturbance_peak_is_a_rejected_candidate_not_a_mode() {
     let (s, rec) = disturbed_hammer_test();
-    let r = frf::estimate(&rec, &FrfConfig::new("force", "all")).unwrap();
+    let r = frf::estimate(&rec, &FrfConfig::new("force", frf::OutputSelection::All)).unwrap();
     let picked =
         modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
     // Before the quality gates it was a fourth mode (coherence 0.62, above the detection's
@@ -442,7 +465,11 @@ fn the_clean_3dof_test_keeps_all_three_modes_and_no_gated_peak() {
             ..HammerTest::default()
         };
         let s = hammer(&sys, &test).unwrap();
-        let r = frf::estimate(&s.recording, &FrfConfig::new("force", "all")).unwrap();
+        let r = frf::estimate(
+            &s.recording,
+            &FrfConfig::new("force", frf::OutputSelection::All),
+        )
+        .unwrap();
         let picked =
             modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
         assert_eq!(
@@ -479,7 +506,14 @@ fn the_headline_damping_of_the_example_data_is_the_fit() {
     let rec = modalkit::io::read(&path, &modalkit::io::ReadOptions::default())
         .unwrap()
         .0;
-    let r = frf::estimate(&rec, &FrfConfig::new("force", "acc1,acc2,acc3")).unwrap();
+    let r = frf::estimate(
+        &rec,
+        &FrfConfig::new(
+            "force",
+            frf::OutputSelection::channels(["acc1", "acc2", "acc3"]),
+        ),
+    )
+    .unwrap();
     let picked =
         modal::pick_modes(&r.frequency_hz, &frf_outputs(&r), &PickConfig::default()).unwrap();
     // Truth: data/example_truth.json (0.020, 0.015, 0.010).

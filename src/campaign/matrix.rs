@@ -76,7 +76,7 @@ pub struct FrfMatrix {
 /// per measurement).
 pub fn frf_config(d: &TestDescription) -> Result<FrfConfig, String> {
     let o = &d.frf;
-    let mut cfg = FrfConfig::new("1", "2");
+    let mut cfg = FrfConfig::new("1", frf::OutputSelection::channels(["2"]));
     if let Some(w) = &o.window {
         cfg.window = match w.as_str() {
             "none" => ImpactWindow::None,
@@ -285,12 +285,12 @@ fn single_reference(
         return Ok(Vec::new());
     };
     cfg.input = channel_number(first, reference);
-    cfg.outputs = m
-        .responses
-        .iter()
-        .map(|r| channel_number(first, r))
-        .collect::<Vec<_>>()
-        .join(",");
+    cfg.outputs = frf::OutputSelection::Channels(
+        m.responses
+            .iter()
+            .map(|r| channel_number(first, r))
+            .collect(),
+    );
     let result = if recs.len() == 1 {
         frf::estimate(&recs[0], cfg)
     } else {

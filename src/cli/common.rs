@@ -235,6 +235,20 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
                 None => err,
             }
         }
+        CommandError::Frf { source, hint } => {
+            // Settings in the library's messages are named as in the request: show the flags.
+            let hint = hint.map(|h| flagify(&h)).or_else(|| match &source {
+                modalkit::frf::FrfError::Spectral(modalkit::spectral::SpectralError::TooLarge(
+                    t,
+                )) => Some(t.hint()),
+                _ => None,
+            });
+            let err = anyhow::anyhow!(flagify(&source.to_string()));
+            match hint {
+                Some(h) => err.context(Hint(h)),
+                None => err,
+            }
+        }
         other => {
             let hint = other.hint();
             let err = anyhow::Error::new(other);
@@ -249,16 +263,6 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
 /// Path and sha256 of an input file (read in blocks, so memory stays small).
 pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
     input::describe(path).map_err(command_error)
-}
-
-/// [`open_input`] that, with `hash` (for `--json`), also hashes the file as it is read, so the
-/// sha256 for the JSON envelope costs no second read.
-pub fn open_input_hashed(
-    path: &Path,
-    read: &ReadArgs,
-    hash: bool,
-) -> anyhow::Result<(Box<dyn io::FrameSource>, HashedInput)> {
-    input::open(path, &read.options()?, hash).map_err(command_error)
 }
 
 /// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the
@@ -299,6 +303,30 @@ pub fn print_json(doc: &Value) -> anyhow::Result<()> {
     write_stdout(|out| {
         serde_json::to_writer_pretty(&mut *out, doc).map_err(std::io::Error::from)?;
         writeln!(out)
+    })
+}
+
+/// Prints one JSON document on stdout, written by `write` (for documents too large to build
+/// as a `Value` first).
+pub fn print_json_with(
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    if stdout_holds_data() {
+        return Err(anyhow::anyhow!(
+            "--json and an output '-' both write to stdout"
+        ))
+        .hint("give the output a file name, or leave out --json");
+    }
+    write_stdout(write)
+}
+
+/// Parses `--output C[,C...]` (or `all`: every channel but the input) for the FRF commands.
+pub fn parse_outputs(s: &str) -> Result<modalkit::frf::OutputSelection, String> {
+    use modalkit::frf::OutputSelection;
+    Ok(if s.trim().eq_ignore_ascii_case("all") {
+        OutputSelection::All
+    } else {
+        OutputSelection::Channels(s.split(',').map(str::to_string).collect())
     })
 }
 

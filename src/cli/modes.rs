@@ -376,7 +376,8 @@ fn load_recordings(args: &Args) -> anyhow::Result<Loaded> {
         warnings.extend(w);
         recs.push(rec);
     }
-    let mut cfg = FrfConfig::new(input.clone(), output.clone());
+    let outputs = super::common::parse_outputs(output).map_err(anyhow::Error::msg)?;
+    let mut cfg = FrfConfig::new(input.clone(), outputs);
     cfg.estimator = estimator(&args.opts.estimator);
     cfg.window = match args.opts.window.as_str() {
         "force-exponential" => ImpactWindow::ForceExponential,

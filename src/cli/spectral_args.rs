@@ -4,11 +4,9 @@
 
 use modalkit::commands::welch::WelchRequest;
 use modalkit::prep::{Detrend, WindowKind};
-use modalkit::spectral::{Average, Scaling, WelchConfig};
+use modalkit::spectral::{Average, Scaling};
 
-use super::common::{command_error, one_of};
-
-pub use modalkit::commands::welch::default_nperseg;
+use super::common::one_of;
 
 fn parse_window(s: &str) -> Result<WindowKind, String> {
     s.parse::<WindowKind>().map_err(|e| e.to_string())
@@ -59,10 +57,5 @@ impl SpectralArgs {
             scaling: self.scaling,
             average: self.average,
         }
-    }
-
-    /// The Welch configuration with `default` as nperseg when --nperseg was not given.
-    pub fn config_with(&self, default: Option<usize>) -> anyhow::Result<WelchConfig> {
-        self.request().config_with(default).map_err(command_error)
     }
 }

@@ -49,6 +49,14 @@ pub enum CommandError {
         /// What to do, if anything helps.
         hint: Option<String>,
     },
+    /// The FRF estimate failed.
+    #[error("{source}")]
+    Frf {
+        /// Why.
+        source: crate::frf::FrfError,
+        /// What to do, if anything helps.
+        hint: Option<String>,
+    },
     /// Reading an input failed.
     #[error(transparent)]
     Io(#[from] IoError),
@@ -83,6 +91,11 @@ impl CommandError {
             CommandError::Setting { hint, .. } => Some(hint.clone()),
             CommandError::Channels { .. } => Some(CHANNELS_HINT.to_string()),
             CommandError::Data { hint, .. } | CommandError::Damping { hint, .. } => hint.clone(),
+            CommandError::Frf { hint: Some(h), .. } => Some(h.clone()),
+            CommandError::Frf {
+                source: crate::frf::FrfError::Spectral(SpectralError::TooLarge(t)),
+                ..
+            } => Some(t.hint()),
             CommandError::Io(e) => e.hint(),
             CommandError::Spectral(SpectralError::TooLarge(t)) => Some(t.hint()),
             _ => None,

@@ -47,6 +47,7 @@ pub mod check;
 pub mod damping;
 mod envelope;
 mod error;
+pub mod frf;
 pub mod info;
 pub mod input;
 pub mod model;

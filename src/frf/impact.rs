@@ -80,7 +80,7 @@ impl FrameGeometry {
         let margin = ((FORCE_WINDOW_MARGIN_WIDTHS * pulse.width_samples() as f64).ceil() as usize)
             .max(FORCE_WINDOW_MIN_MARGIN);
         let force_window_end = match cfg.force_window_s {
-            Some(s) => pulse_start + seconds_to_samples(s, fs, "--force-window")?.max(1),
+            Some(s) => pulse_start + seconds_to_samples(s, fs, "`force_window`")?.max(1),
             None => pulse_end + margin,
         }
         .min(frame_len);

@@ -31,7 +31,7 @@
 //!     Source::default(),
 //! )
 //! .unwrap();
-//! let cfg = FrfConfig::new("force", "acc");
+//! let cfg = FrfConfig::new("force", modalkit::frf::OutputSelection::channels(["acc"]));
 //! let r = estimate(&rec, &cfg).unwrap();
 //! assert_eq!(r.averages, 2);
 //! assert_eq!(r.outputs[0].form, Some(modalkit::frf::FrfForm::Accelerance));
@@ -101,13 +101,70 @@ impl ImpactWindow {
     }
 }
 
+/// The response (output) channels of an FRF estimate.
+///
+/// ```
+/// use modalkit::frf::OutputSelection;
+/// assert_eq!(OutputSelection::channels(["acc1", "3"]).to_string(), "acc1,3");
+/// assert_eq!(OutputSelection::All.to_string(), "all");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum OutputSelection {
+    /// Every channel but the input.
+    All,
+    /// These channels, each a name (case-insensitive, a unit suffix chooses among channels of
+    /// one name) or a 1-based number.
+    Channels(Vec<String>),
+}
+
+impl OutputSelection {
+    /// The channels named by `selectors`.
+    pub fn channels<S: Into<String>>(selectors: impl IntoIterator<Item = S>) -> Self {
+        OutputSelection::Channels(selectors.into_iter().map(Into::into).collect())
+    }
+
+    /// The channel indices chosen in `rec`, given the input channel's index.
+    pub fn indices(&self, rec: &Recording, input: usize) -> Result<Vec<usize>, RecordingError> {
+        match self {
+            OutputSelection::All => Ok((0..rec.channels.len()).filter(|i| *i != input).collect()),
+            OutputSelection::Channels(list) => {
+                let out = list
+                    .iter()
+                    .filter(|s| !s.trim().is_empty())
+                    .map(|s| rec.channel_index(s))
+                    .collect::<Result<Vec<_>, _>>()?;
+                if out.is_empty() {
+                    return Err(RecordingError::EmptySelection);
+                }
+                Ok(out)
+            }
+        }
+    }
+}
+
+/// `all`, or the selectors joined by commas (as the settings of a JSON document show them).
+impl std::fmt::Display for OutputSelection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OutputSelection::All => f.write_str("all"),
+            OutputSelection::Channels(list) => f.write_str(&list.join(",")),
+        }
+    }
+}
+
+impl serde::Serialize for OutputSelection {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// What to estimate and how.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrfConfig {
     /// The force channel (name or 1-based number).
     pub input: String,
-    /// The response channels, comma-separated (or `all` for every channel but the input).
-    pub outputs: String,
+    /// The response channels.
+    pub outputs: OutputSelection,
     /// Which FRF is primary (both are always computed).
     pub estimator: Estimator,
     /// `None`: random when `welch` is given, impact otherwise.
@@ -140,10 +197,10 @@ pub struct FrfConfig {
 
 impl FrfConfig {
     /// Defaults: H1, impact, no window, automatic frame, trigger at 10 noise sigmas.
-    pub fn new(input: impl Into<String>, outputs: impl Into<String>) -> FrfConfig {
+    pub fn new(input: impl Into<String>, outputs: OutputSelection) -> FrfConfig {
         FrfConfig {
             input: input.into(),
-            outputs: outputs.into(),
+            outputs,
             estimator: Estimator::H1,
             excitation: None,
             window: ImpactWindow::None,
@@ -262,11 +319,7 @@ pub fn source_name(rec: &Recording) -> String {
 /// Input and output channel indices.
 fn channels(rec: &Recording, cfg: &FrfConfig) -> Result<(usize, Vec<usize>), FrfError> {
     let input = rec.channel_index(&cfg.input)?;
-    let outputs: Vec<usize> = if cfg.outputs.trim().eq_ignore_ascii_case("all") {
-        (0..rec.channels.len()).filter(|i| *i != input).collect()
-    } else {
-        rec.select(&cfg.outputs)?
-    };
+    let outputs = cfg.outputs.indices(rec, input)?;
     if let Some(i) = outputs.iter().find(|i| **i == input) {
         let name = rec.channels.get(*i).map_or("", |c| c.name.as_str());
         return Err(FrfError::InputIsOutput(name.to_string()));
@@ -324,7 +377,7 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         .collect();
     let frame_len = cfg
         .frame_s
-        .map(|s| seconds_to_samples(s, fs, "--frame"))
+        .map(|s| seconds_to_samples(s, fs, "`frame`"))
         .transpose()?;
     // (A frame far beyond the record is refused by the size limits, with their hint.)
     if let Some(len) = frame_len.filter(|len| *len > rec.len() && within_padding(*len, rec.len())) {
@@ -340,7 +393,7 @@ fn estimate_continuous(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, Fr
         frame_len,
         pretrigger: cfg
             .pretrigger_s
-            .map(|s| seconds_to_samples(s, fs, "--pretrigger"))
+            .map(|s| seconds_to_samples(s, fs, "`pretrigger`"))
             .transpose()?,
     };
     let layout = segment::layout_hits(&search.pulses, &responses, &noise, rec.len(), framing);
@@ -424,7 +477,7 @@ fn estimate_per_file(recs: &[Recording], cfg: &FrfConfig) -> Result<FrfResult, F
     }
     let longest = recs.iter().map(Recording::len).max().unwrap_or(0);
     let frame_len = match cfg.frame_s {
-        Some(s) => seconds_to_samples(s, fs, "--frame")?,
+        Some(s) => seconds_to_samples(s, fs, "`frame`")?,
         None => longest,
     };
     if frame_len > longest && within_padding(frame_len, longest) {
@@ -460,7 +513,7 @@ fn within_padding(frame: usize, record: usize) -> bool {
 fn frame_longer_than_record(frame: usize, record: usize, fs: f64, what: &str) -> FrfError {
     FrfError::BadSetting(format!(
         "the frame ({frame} samples, {:.4} s) is too large: longer than the record ({what}: \
-         {record} samples, {:.4} s); give a --frame of at most {:.4} s",
+         {record} samples, {:.4} s); give a `frame` of at most {:.4} s",
         frame as f64 / fs,
         record as f64 / fs,
         record as f64 / fs
@@ -572,7 +625,7 @@ fn estimate_random(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, FrfErr
     }
     if cfg.window != ImpactWindow::None && cfg.window != ImpactWindow::Hann {
         return Err(FrfError::BadSetting(format!(
-            "--window {} is for impact tests; random excitation uses a Welch window (e.g. hann)",
+            "`window` {} is for impact tests; random excitation uses a Welch window (e.g. hann)",
             cfg.window.name()
         )));
     }

@@ -42,6 +42,21 @@ impl Estimator {
     }
 }
 
+impl std::str::FromStr for Estimator {
+    type Err = String;
+
+    /// [`Estimator::parse`], with a message naming the accepted values.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Estimator::parse(s).ok_or_else(|| format!("'{s}' is not h1 or h2"))
+    }
+}
+
+impl std::fmt::Display for Estimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How the structure was excited, which decides how spectra are averaged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -65,6 +80,21 @@ impl Excitation {
             "random" => Some(Excitation::Random),
             _ => None,
         }
+    }
+}
+
+impl std::str::FromStr for Excitation {
+    type Err = String;
+
+    /// [`Excitation::parse`], with a message naming the accepted values.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Excitation::parse(s).ok_or_else(|| format!("'{s}' is not impact or random"))
+    }
+}
+
+impl std::fmt::Display for Excitation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

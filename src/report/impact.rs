@@ -42,7 +42,10 @@ pub fn file_stem(name: &str) -> String {
 
 /// Runs the FRF step on the recordings the plan chose.
 pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
-    let cfg = FrfConfig::new(force.input.clone(), force.outputs.join(","));
+    let cfg = FrfConfig::new(
+        force.input.clone(),
+        frf::OutputSelection::channels(force.outputs.iter().cloned()),
+    );
     let recs: Vec<crate::Recording> = force
         .recordings
         .iter()
