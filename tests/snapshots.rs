@@ -167,6 +167,18 @@ const CASES: &[(&str, &str)] = &[
         "modes_real_vtb_case1_wav",
         "modes {VTB}/case1_time.wav --input 1 --output 2 --window force-exponential",
     ),
+    (
+        "modes_example_hammer_lscf",
+        "modes data/hammer_3dof.csv --input force --output all --method lscf",
+    ),
+    (
+        "modes_uff_frf",
+        "modes tests/data/uff/written_by_modalkit/frf_ascii_double.uff",
+    ),
+    (
+        "modes_uff_frf_lscf",
+        "modes tests/data/uff/written_by_modalkit/frf_ascii_double.uff --method lscf --orders 2:20",
+    ),
     // model
     (
         "model_sdof",
