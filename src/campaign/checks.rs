@@ -114,8 +114,17 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
                 Some(&log.file),
             ));
         }
-        // The hit log's own summary of rejected hits is the check above.
-        for w in log.warnings.iter().filter(|w| w.code != "hits-rejected") {
+        // The hit log's own summary of rejected hits is the check above. Its bandwidth warning
+        // speaks of the whole Nyquist band; it matters only when the band fitted reaches above
+        // what these hits excited.
+        let excited = crate::frf::result::accepted_bandwidth_hz(&log.hits);
+        let fitted_inside = d.frf.band.is_some_and(|[_, hi]| hi <= excited);
+        for w in log
+            .warnings
+            .iter()
+            .filter(|w| w.code != "hits-rejected")
+            .filter(|w| !(w.code == "hit-bandwidth" && fitted_inside))
+        {
             checks.push(Check::new(
                 &w.code,
                 Severity::Warning,

@@ -7,6 +7,7 @@
 //!   normalizations, modal damping, poles, FRF matrix, impulse responses, free response by modal
 //!   superposition.
 //! - [`chain`]: builders for spring-mass chains and shear buildings.
+//! - [`beam`]: a uniform Euler-Bernoulli beam by finite elements (free-free or hung on springs).
 //! - [`synth`]: signals and test records (tones, chirps, noise, decays, hammer and shaker tests)
 //!   as [`crate::Recording`]s, with the true modal parameters alongside.
 //!
@@ -16,6 +17,7 @@
 
 use thiserror::Error;
 
+pub mod beam;
 pub mod chain;
 pub mod mdof;
 pub mod sdof;
