@@ -173,3 +173,67 @@ fn frf_refusals_name_the_setting() {
     assert!(err.to_string().contains("unknown channel 'forc'"), "{err}");
     assert!(err.hint().unwrap().contains("numbers count from 1"));
 }
+
+/// `modes` in memory: on the recording (the FRF step inside) and on the FRF command's result,
+/// the same modes as on the file, and they are the example structure's (data/README.md:
+/// 19.2321, 43.2973 and 61.2398 Hz, zeta 0.020, 0.015, 0.010).
+#[test]
+fn modes_in_memory_equal_modes_on_the_file_and_the_truth() {
+    use modalkit::commands::frf::{FrfParams, analyse as frf_analyse};
+    use modalkit::commands::modes::{
+        ModesFound, ModesMethod, ModesParams, ModesRequest, analyse, analyse_frfs, run,
+    };
+    use modalkit::frf::OutputSelection;
+    let path = common::root().join("data/hammer_3dof.csv");
+    let params = ModesParams {
+        input: Some("force".into()),
+        outputs: Some(OutputSelection::All),
+        ..Default::default()
+    };
+    let from_file = run(&ModesRequest {
+        paths: vec![path.clone()],
+        read: Default::default(),
+        params: params.clone(),
+        compare: None,
+        hash: false,
+    })
+    .unwrap();
+    let (rec, w) =
+        modalkit::io::drain(modalkit::io::open(&path, &Default::default()).unwrap()).unwrap();
+    let in_memory = analyse(std::slice::from_ref(&rec), &[w], &params).unwrap();
+    assert_eq!(in_memory.to_json().unwrap(), from_file.to_json().unwrap());
+    let ModesFound::Peak { result, .. } = &in_memory.found else {
+        panic!("peak picking")
+    };
+    let truth = [(19.2321, 0.020), (43.2973, 0.015), (61.2398, 0.010)];
+    assert_eq!(result.modes.len(), 3);
+    for (m, (f, z)) in result.modes.iter().zip(truth) {
+        assert!(
+            (m.frequency_hz - f).abs() < 0.005 * f,
+            "{} vs {f}",
+            m.frequency_hz
+        );
+        let zeta = m.zeta.unwrap();
+        assert!((zeta - z).abs() < 0.1 * z, "{zeta} vs {z}");
+    }
+    // From the FRF command's result: LSCF finds the same three modes.
+    let frf = frf_analyse(&[rec], &[], &FrfParams::new("force", OutputSelection::All)).unwrap();
+    let lscf = ModesParams {
+        method: ModesMethod::Lscf,
+        ..Default::default()
+    };
+    let out = analyse_frfs(&[("hammer".into(), frf.result)], &lscf).unwrap();
+    let ModesFound::Lscf { result, .. } = &out.found else {
+        panic!("lscf")
+    };
+    assert_eq!(result.modes.len(), 3);
+    for (m, (f, z)) in result.modes.iter().zip(truth) {
+        assert!(
+            (m.frequency_hz - f).abs() < 0.001 * f,
+            "{} vs {f}",
+            m.frequency_hz
+        );
+        assert!((m.zeta - z).abs() < 0.05 * z, "{} vs {z}", m.zeta);
+    }
+    assert_eq!(out.to_json().unwrap()["settings"]["method"], "lscf");
+}

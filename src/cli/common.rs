@@ -101,11 +101,7 @@ pub fn print_error(err: &anyhow::Error) {
     }
 }
 
-/// Whether a path names a UFF file (`.uff`, `.unv`, `.uf`), for `--out` and `convert`.
-pub fn is_uff_path(path: &Path) -> bool {
-    let lower = path.display().to_string().to_ascii_lowercase();
-    [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e))
-}
+pub use modalkit::io::uff::is_uff_path;
 
 /// A clap parser for an enum with `FromStr`, listing its values in `--help`.
 pub fn one_of<T>(values: &'static [&'static str]) -> impl TypedValueParser<Value = T>
@@ -232,6 +228,17 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
             let err = anyhow::anyhow!(flagify(&e.to_string()));
             match hint {
                 Some(h) => err.context(Hint(h)),
+                None => err,
+            }
+        }
+        CommandError::Modal {
+            context,
+            source,
+            hint,
+        } => {
+            let err = anyhow::Error::new(source).context(context);
+            match hint {
+                Some(h) => err.context(Hint(flagify(&h))),
                 None => err,
             }
         }

@@ -37,7 +37,6 @@ mod frf;
 mod info;
 mod model;
 mod modes;
-mod modes_lscf;
 mod oma;
 mod psd;
 mod report;

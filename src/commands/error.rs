@@ -57,6 +57,17 @@ pub enum CommandError {
         /// What to do, if anything helps.
         hint: Option<String>,
     },
+    /// A modal step (peak picking, the LSCF fit) failed.
+    #[error("{context}")]
+    Modal {
+        /// Which step.
+        context: String,
+        /// Why.
+        #[source]
+        source: crate::modal::ModalError,
+        /// What to do, if anything helps.
+        hint: Option<String>,
+    },
     /// Reading an input failed.
     #[error(transparent)]
     Io(#[from] IoError),
@@ -91,7 +102,9 @@ impl CommandError {
             CommandError::Setting { hint, .. } => Some(hint.clone()),
             CommandError::Channels { .. } => Some(CHANNELS_HINT.to_string()),
             CommandError::Data { hint, .. } | CommandError::Damping { hint, .. } => hint.clone(),
-            CommandError::Frf { hint: Some(h), .. } => Some(h.clone()),
+            CommandError::Frf { hint: Some(h), .. } | CommandError::Modal { hint: Some(h), .. } => {
+                Some(h.clone())
+            }
             CommandError::Frf {
                 source: crate::frf::FrfError::Spectral(SpectralError::TooLarge(t)),
                 ..

@@ -51,6 +51,7 @@ pub mod frf;
 pub mod info;
 pub mod input;
 pub mod model;
+pub mod modes;
 pub mod oma;
 pub mod psd;
 pub mod spectrogram;

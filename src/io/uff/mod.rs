@@ -697,6 +697,17 @@ fn read_ascii(
 }
 
 /// Whether bytes look like a UFF file: the first non-blank line is a `-1` delimiter.
+/// Whether a path names a UFF file by its extension (`.uff`, `.unv`, `.uf`, any case).
+///
+/// ```
+/// assert!(modalkit::io::uff::is_uff_path(std::path::Path::new("frf.UNV")));
+/// assert!(!modalkit::io::uff::is_uff_path(std::path::Path::new("frf.csv")));
+/// ```
+pub fn is_uff_path(path: &std::path::Path) -> bool {
+    let lower = path.display().to_string().to_ascii_lowercase();
+    [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e))
+}
+
 pub fn looks_like_uff(head: &[u8]) -> bool {
     let mut c = Cursor::new(head);
     while let Some(l) = c.next_line() {
