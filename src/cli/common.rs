@@ -327,6 +327,14 @@ pub fn print_json_with(
     write_stdout(write)
 }
 
+/// Parses `LO:HI` (two numbers with a colon: a band in Hz, a range of model orders), the one
+/// parser of every such flag; whether the numbers make sense is the command layer's check.
+pub fn parse_range<T: std::str::FromStr>(text: &str) -> Result<(T, T), String> {
+    text.split_once(':')
+        .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
+        .ok_or_else(|| format!("'{text}' is not LO:HI (two numbers with a colon, e.g. 10:30)"))
+}
+
 /// Parses `--output C[,C...]` (or `all`: every channel but the input) for the FRF commands.
 pub fn parse_outputs(s: &str) -> Result<modalkit::frf::OutputSelection, String> {
     use modalkit::frf::OutputSelection;

@@ -26,8 +26,8 @@ pub struct Args {
     #[arg(long, value_name = "C")]
     pub channel: Option<String>,
     /// Band-pass LO:HI Hz (zero-phase Butterworth) around one mode before the analysis.
-    #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
+    #[arg(long, value_name = "LO:HI", value_parser = super::common::parse_range::<f64>)]
+    pub band: Option<(f64, f64)>,
     /// Analyse every mode seen in the spectrum, each in its own band.
     #[arg(long)]
     pub all_modes: bool,
@@ -74,19 +74,6 @@ pub struct Args {
     pub force: bool,
 }
 
-fn parse_band(text: &str) -> anyhow::Result<(f64, f64)> {
-    let parsed = text
-        .split_once(':')
-        .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)));
-    match parsed {
-        Some((lo, hi)) => Ok((lo, hi)),
-        _ => Err(anyhow::anyhow!(
-            "--band must be LO:HI in Hz with 0 < LO < HI, got '{text}'"
-        ))
-        .hint("e.g. --band 8:12 around a mode near 10 Hz"),
-    }
-}
-
 fn physical(args: &Args) -> anyhow::Result<Physical> {
     match (
         args.mass,
@@ -113,7 +100,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         read: args.read.options()?,
         params: DampingParams {
             channel: args.channel.clone(),
-            band: args.band.as_deref().map(parse_band).transpose()?,
+            band: args.band,
             all_modes: args.all_modes,
             start: args.start,
             end: args.end,

@@ -12,8 +12,8 @@ use modalkit::modal::fit::FitResult;
 use modalkit::modal::{self, Indicator, ModalResult, ModeComparison};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, one_of, parse_outputs, print_json, print_text,
-    print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, one_of, parse_outputs, parse_range, print_json,
+    print_text, print_warnings, write_atomic,
 };
 
 #[derive(Debug, clap::Args)]
@@ -100,10 +100,10 @@ pub struct Options {
     #[arg(long, value_parser = parse_method, default_value = "peak")]
     pub method: ModesMethod,
     /// LSCF: lowest and highest model order (every second order is analysed).
-    #[arg(long, value_name = "LO:HI", value_parser = range::<usize>)]
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]
     pub orders: Option<(usize, usize)>,
     /// LSCF: band fitted, Hz (default: --fmin/--fmax, else every line above 0 Hz).
-    #[arg(long, value_name = "LO:HI", value_parser = range::<f64>)]
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
     pub band: Option<(f64, f64)>,
     /// LSCF: write the stabilization diagram as SVG.
     #[arg(long, value_name = "FILE.svg")]
@@ -148,13 +148,6 @@ fn parse_method(s: &str) -> Result<ModesMethod, String> {
         "lscf" => Ok(ModesMethod::Lscf),
         _ => Err(format!("'{s}' is not peak or lscf")),
     }
-}
-
-/// Parses `LO:HI` (both numbers).
-fn range<T: std::str::FromStr>(text: &str) -> Result<(T, T), String> {
-    text.split_once(':')
-        .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
-        .ok_or_else(|| format!("'{text}' is not LO:HI (two numbers with a colon, e.g. 2:60)"))
 }
 
 /// The request's settings from the flags.

@@ -98,17 +98,7 @@ pub struct Args {
 }
 
 fn parse_band(s: &str) -> Result<(f64, f64), String> {
-    let (lo, hi) = s
-        .split_once(':')
-        .ok_or_else(|| format!("expected LO:HI in Hz, e.g. 10:30, got '{s}'"))?;
-    let lo: f64 = lo
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{lo}' is not a number of Hz"))?;
-    let hi: f64 = hi
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{hi}' is not a number of Hz"))?;
+    let (lo, hi): (f64, f64) = super::common::parse_range(s)?;
     if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
         return Err(format!("the band needs 0 <= LO < HI, got {lo}:{hi}"));
     }

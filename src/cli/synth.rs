@@ -476,13 +476,10 @@ fn chirp(a: &ChirpArgs) -> anyhow::Result<Synthesized> {
     .hint(SIGNAL_HINT)
 }
 
+/// `--band LO:HI` in Hz.
 fn parse_band(text: &str) -> anyhow::Result<[f64; 2]> {
-    let parts: Vec<&str> = text.split(':').collect();
-    let nums: Vec<f64> = parts.iter().filter_map(|p| p.trim().parse().ok()).collect();
-    match nums.as_slice() {
-        [lo, hi] if parts.len() == 2 => Ok([*lo, *hi]),
-        _ => Err(anyhow!("--band '{text}' is not LO:HI in Hz")).hint("e.g. --band 20:200"),
-    }
+    let (lo, hi) = super::common::parse_range(text).map_err(anyhow::Error::msg)?;
+    Ok([lo, hi])
 }
 
 fn noise(a: &NoiseArgs) -> anyhow::Result<Synthesized> {

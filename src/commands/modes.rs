@@ -27,10 +27,10 @@ use crate::{Recording, Warning};
 
 /// Warning: the FRF has one average, so no coherence check is applied at the peaks.
 pub const COHERENCE_UNINFORMATIVE: &str = "coherence-uninformative";
-/// Warning: an output's unit is not a motion unit; peak picking assumes accelerance.
-pub const FRF_FORM_UNKNOWN: &str = "frf-form-unknown";
 /// Warning: a mode lies above the band the hits excited.
-pub const MODE_ABOVE_EXCITED_BAND: &str = "mode-above-excited-band";
+pub use crate::frf::MODE_ABOVE_BANDWIDTH;
+/// Warning: an output's unit is not a motion unit; peak picking assumes accelerance.
+pub use crate::modal::FRF_FORM_ASSUMED;
 /// Warning: a peak on a mains line, not reported as a mode.
 pub const MAINS_LINE: &str = "mains-line";
 /// Warning: a mode's frequency moved beyond [`modal::FREQUENCY_SHIFT_FLAG_PERCENT`] from the
@@ -488,7 +488,7 @@ fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf>
             let form = o.form.unwrap_or(FrfForm::Accelerance);
             if o.form.is_none() {
                 warnings.push(Warning::new(
-                    FRF_FORM_UNKNOWN,
+                    FRF_FORM_ASSUMED,
                     format!(
                         "output '{}' has unit '{}', not a motion unit: peak picking assumes an \
                          accelerometer (accelerance); frequencies hardly depend on it, shape \
@@ -726,7 +726,7 @@ fn pick(mut frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandErro
     if let Some(band) = frfs.excited_band_hz {
         for m in result.modes.iter_mut().filter(|m| m.frequency_hz > band) {
             m.warnings.push(Warning::new(
-                MODE_ABOVE_EXCITED_BAND,
+                MODE_ABOVE_BANDWIDTH,
                 format!(
                     "the mode at {:.4} Hz lies above the {band:.1} Hz the hits excited (force \
                      spectrum -10 dB): little force went in there, so treat it with caution",
@@ -879,7 +879,9 @@ struct HalfPowerView {
     peak_frequency_hz: f64,
     bandwidth_hz: f64,
     lines_in_band: usize,
-    zeta_uncorrected: f64,
+    /// (f2 - f1) / (2 f_r), before any exponential-window correction (the mode's
+    /// `zeta_half_power` is corrected), named as in report.json and the library.
+    zeta: f64,
 }
 
 #[derive(Serialize)]
@@ -1133,7 +1135,7 @@ fn peak_mode_view(m: &modal::Mode) -> PeakModeView<'_> {
             peak_frequency_hz: h.peak_frequency_hz,
             bandwidth_hz: h.bandwidth_hz,
             lines_in_band: h.lines_in_band,
-            zeta_uncorrected: h.zeta,
+            zeta: h.zeta,
         }),
         reference_output: &m.reference_output,
         prominence_db: m.prominence_db,

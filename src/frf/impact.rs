@@ -667,7 +667,7 @@ pub(super) fn impact(
     }
     for f in cfg.modes_hz.iter().filter(|f| **f > min_band) {
         warnings.push(Warning::new(
-            "mode-above-bandwidth",
+            super::MODE_ABOVE_BANDWIDTH,
             format!(
                 "the mode of interest at {f} Hz lies above the hits' -10 dB bandwidth of \
                  {min_band:.1} Hz: it is poorly excited; use a harder tip"

@@ -80,6 +80,11 @@ pub const OUTLIER_PROBE_LINES: usize = 256;
 /// The hits must excite this fraction of the Nyquist band, else a `hit-bandwidth` warning.
 pub const BANDWIDTH_WARNING_FRACTION: f64 = 0.8;
 
+/// Warning: a mode (of interest, or found later) lies above the band the accepted hits
+/// excited (their smallest -10 dB force bandwidth). The one code for this condition: `frf`,
+/// `modes` and the report all use it.
+pub const MODE_ABOVE_BANDWIDTH: &str = "mode-above-bandwidth";
+
 /// Windows for impact frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ImpactWindow {

@@ -144,6 +144,10 @@ impl OutputFrf {
 /// Minimum prominence of a peak in dB of the indicator, whatever the noise (6 dB: the peak
 /// stands at twice the level of the deeper of its two flanking troughs' higher one).
 pub const DEFAULT_MIN_PROMINENCE_DB: f64 = 6.0;
+
+/// Warning: an output's unit is not a motion unit, so peak picking assumes an accelerometer
+/// (accelerance). The one code for this condition: `modes` and the report use it.
+pub const FRF_FORM_ASSUMED: &str = "frf-form-assumed";
 /// A peak must also stand this many times the local line-to-line scatter (dB rms) above its
 /// base, so noise spikes in badly excited bands are not taken for modes.
 pub const DEFAULT_NOISE_FACTOR: f64 = 8.0;

@@ -128,7 +128,7 @@ fn pick_form(
         None => (
             FrfForm::Accelerance,
             Some(Warning::new(
-                "frf-form-assumed",
+                modal::FRF_FORM_ASSUMED,
                 format!(
                     "the unit of '{output}' ('{unit}') is not a motion unit: peak picking assumes \
                      an accelerometer (accelerance); frequencies hardly depend on it, mode-shape \
@@ -314,7 +314,7 @@ pub fn place_hit_bandwidth(
         .collect();
     for f in &above {
         warnings.push(Warning::new(
-            "mode-above-bandwidth",
+            frf::MODE_ABOVE_BANDWIDTH,
             format!(
                 "the mode at {f:.3} Hz lies above the hits' -10 dB bandwidth of {band:.1} Hz: it \
                  is poorly excited and its FRF rests on little force; use a harder tip"
