@@ -5,8 +5,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::frf::{FrfOutput, FrfParams, FrfRequest, FrfWindow, run as run_frf};
-use modalkit::frf::{self, Estimator, Excitation, FrfForm, FrfResult, OutputSelection};
-use modalkit::plot::{Axis, Panel, Series, render};
+use modalkit::frf::{self, Estimator, Excitation, FrfForm, OutputSelection};
 use modalkit::prep::Detrend;
 
 use super::common::{
@@ -164,7 +163,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(path, args.force, &args.files, &bytes)?;
     }
     if let Some(plot) = &args.plot {
-        let svg = plot_svg(result)?;
+        let svg = modalkit::plot::frf::render_frf(result, &[], 900, 900)?;
         write_atomic(plot, args.force, &args.files, svg.as_bytes())?;
     }
     if args.json {
@@ -276,54 +275,4 @@ fn summary(out: &FrfOutput) -> String {
         );
     }
     text
-}
-
-/// |H| (log), phase (deg) and coherence, stacked.
-fn plot_svg(r: &FrfResult) -> anyhow::Result<String> {
-    let est = r.settings.estimator;
-    let name = est.name().to_uppercase();
-    let unit = r
-        .outputs
-        .first()
-        .map_or(String::new(), |o| o.frf_unit.clone());
-    let f = &r.frequency_hz;
-    // Skip DC (log axis, and often undefined) and lines without a finite value.
-    let series = |values: &dyn Fn(usize) -> f64| -> (Vec<f64>, Vec<f64>) {
-        (1..f.len())
-            .filter_map(|i| {
-                let v = values(i);
-                v.is_finite().then_some((f[i], v))
-            })
-            .unzip()
-    };
-    let mut mag = Panel::new(
-        format!("{name} magnitude"),
-        Axis::linear("frequency [Hz]"),
-        Axis::log(format!("|{name}| [{unit}]")),
-    );
-    let mut phase = Panel::new(
-        format!("{name} phase"),
-        Axis::linear("frequency [Hz]"),
-        Axis::linear("phase [deg]").with_range(-180.0, 180.0),
-    );
-    let coherence_title = if r.coherence_informative() {
-        "coherence".to_string()
-    } else {
-        "coherence (1 average: identically 1, no information)".to_string()
-    };
-    let mut coh = Panel::new(
-        coherence_title,
-        Axis::linear("frequency [Hz]"),
-        Axis::linear("coherence [1]").with_range(0.0, 1.05),
-    );
-    for o in &r.outputs {
-        let h = o.h(est);
-        let (x, y) = series(&|i| h[i].norm().max(f64::MIN_POSITIVE));
-        mag = mag.with(Series::line(o.name.clone(), x, y));
-        let (x, y) = series(&|i| h[i].arg().to_degrees());
-        phase = phase.with(Series::line(o.name.clone(), x, y));
-        let (x, y) = series(&|i| o.coherence.get(i).copied().unwrap_or(f64::NAN));
-        coh = coh.with(Series::line(o.name.clone(), x, y));
-    }
-    Ok(render(&[mag, phase, coh], 900, 900)?)
 }

@@ -6,6 +6,7 @@
 
 pub mod alias;
 pub mod damping;
+pub mod frf;
 pub mod heatmap;
 pub mod modes;
 pub mod stabilization;

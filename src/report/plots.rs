@@ -255,58 +255,8 @@ pub fn spectrogram(index: usize, spec: &crate::spectral::Spectrogram, label: &st
 /// FRF magnitude (log) and phase of H1 for every output, coherence beneath, with the picked
 /// modes marked.
 pub fn frf(r: &crate::frf::FrfResult, modes: Option<&crate::modal::ModalResult>) -> Option<Plot> {
-    // DC is left out: the log axis and the phase have nothing to say there.
-    let f: Vec<f64> = r.frequency_hz.iter().skip(1).copied().collect();
-    let unit = r
-        .outputs
-        .first()
-        .map(|o| o.frf_unit.clone())
-        .unwrap_or_default();
-    let mut mag = Panel::new(
-        format!(
-            "H1 magnitude ({})",
-            r.outputs
-                .first()
-                .map_or("", |o| crate::frf::form::form_name(o.form))
-        ),
-        Axis::linear("frequency [Hz]"),
-        Axis::log(format!("|H1| [{unit}]")),
-    );
-    let mut phase = Panel::new(
-        "H1 phase",
-        Axis::linear("frequency [Hz]"),
-        Axis::linear("phase [deg]").with_range(-180.0, 180.0),
-    );
-    let mut coh = Panel::new(
-        if r.coherence_informative() {
-            format!("Coherence ({} averages)", r.averages)
-        } else {
-            "Coherence (one average: identically 1, carries no information)".to_string()
-        },
-        Axis::linear("frequency [Hz]"),
-        Axis::linear("coherence").with_range(0.0, 1.05),
-    );
-    for o in &r.outputs {
-        let h: Vec<_> = o.h1.iter().skip(1).collect();
-        mag = mag.with(Series::line(
-            o.name.clone(),
-            f.clone(),
-            h.iter().map(|c| c.norm()).collect(),
-        ));
-        phase = phase.with(Series::line(
-            o.name.clone(),
-            f.clone(),
-            h.iter().map(|c| c.arg().to_degrees()).collect(),
-        ));
-        coh = coh.with(Series::line(
-            o.name.clone(),
-            f.clone(),
-            o.coherence.iter().skip(1).copied().collect(),
-        ));
-    }
-    if let Some(m) = modes {
-        let marks: Vec<(f64, String)> = m
-            .modes
+    let marks: Vec<(f64, String)> = modes.map_or_else(Vec::new, |m| {
+        m.modes
             .iter()
             .enumerate()
             .map(|(i, mode)| {
@@ -315,12 +265,9 @@ pub fn frf(r: &crate::frf::FrfResult, modes: Option<&crate::modal::ModalResult>)
                     format!("mode {} {:.2} Hz", i + 1, mode.frequency_hz),
                 )
             })
-            .collect();
-        mag.markers = marks.clone();
-        phase.markers = marks.iter().map(|(x, _)| (*x, String::new())).collect();
-        coh.markers = phase.markers.clone();
-    }
-    let svg = render(&[mag, phase, coh], PLOT_WIDTH, 3 * PANEL_HEIGHT).ok()?;
+            .collect()
+    });
+    let svg = crate::plot::frf::render_frf(r, &marks, PLOT_WIDTH, 3 * PANEL_HEIGHT).ok()?;
     Some(Plot {
         file_name: "frf.svg".into(),
         section: "frf".into(),
