@@ -101,11 +101,7 @@ pub fn print_error(err: &anyhow::Error) {
     }
 }
 
-/// Whether a path names a UFF file (`.uff`, `.unv`, `.uf`), for `--out` and `convert`.
-pub fn is_uff_path(path: &Path) -> bool {
-    let lower = path.display().to_string().to_ascii_lowercase();
-    [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e))
-}
+pub use modalkit::io::uff::is_uff_path;
 
 /// A clap parser for an enum with `FromStr`, listing its values in `--help`.
 pub fn one_of<T>(values: &'static [&'static str]) -> impl TypedValueParser<Value = T>
@@ -235,6 +231,17 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
                 None => err,
             }
         }
+        CommandError::Modal {
+            context,
+            source,
+            hint,
+        } => {
+            let err = anyhow::Error::new(source).context(context);
+            match hint {
+                Some(h) => err.context(Hint(flagify(&h))),
+                None => err,
+            }
+        }
         CommandError::Frf { source, hint } => {
             // Settings in the library's messages are named as in the request: show the flags.
             let hint = hint.map(|h| flagify(&h)).or_else(|| match &source {
@@ -318,6 +325,14 @@ pub fn print_json_with(
         .hint("give the output a file name, or leave out --json");
     }
     write_stdout(write)
+}
+
+/// Parses `LO:HI` (two numbers with a colon: a band in Hz, a range of model orders), the one
+/// parser of every such flag; whether the numbers make sense is the command layer's check.
+pub fn parse_range<T: std::str::FromStr>(text: &str) -> Result<(T, T), String> {
+    text.split_once(':')
+        .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
+        .ok_or_else(|| format!("'{text}' is not LO:HI (two numbers with a colon, e.g. 10:30)"))
 }
 
 /// Parses `--output C[,C...]` (or `all`: every channel but the input) for the FRF commands.
