@@ -35,6 +35,7 @@ pub mod oma;
 pub mod output;
 pub mod plot;
 pub mod prep;
+pub mod progress;
 pub mod recording;
 pub mod report;
 pub mod sampling;

@@ -36,7 +36,8 @@ fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
 fn psd_equals_report_psd(record: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("r");
-    let psd = json_of(&["psd", record, "--json", "--quiet"]);
+    // The report's PSD is double precision; psd's default would be single for a float32 WAV.
+    let psd = json_of(&["psd", record, "--json", "--quiet", "--precision", "f64"]);
     let report = json_of(&[
         "report",
         record,

@@ -626,3 +626,56 @@ fn report_refuses_more_channels_than_it_can_show_and_says_what_to_do() {
     assert!(err.contains("hint:"), "{err}");
     assert!(!dir.path().join("r").exists());
 }
+
+/// A CSV long enough that the default nperseg saturates: it is now chosen from the length
+/// estimated from the file size and the first rows' width (no rows held beyond the first
+/// block), and is the one the whole record gives (65536, as with the rows held before). The
+/// spectrum is bit-equal to the one with that nperseg given. Every pass here takes over a
+/// second in a test build, yet stderr, a pipe, gets no progress line, with or without
+/// `--quiet`.
+#[test]
+fn psd_default_nperseg_of_a_long_csv_from_its_estimated_length_and_no_progress_on_a_pipe() {
+    use std::fmt::Write as _;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("long.csv");
+    let rows = 1_300_000usize;
+    let mut csv = String::with_capacity(rows * 12);
+    csv.push_str("# sample_rate: 1000\nacc [g]\n");
+    let mut state = 12345u32;
+    for n in 0..rows {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let noise = f64::from(state >> 8) / f64::from(1u32 << 24) - 0.5;
+        let v = (0.05 * n as f64).sin() + 0.1 * noise;
+        let _ = writeln!(csv, "{v:.5}");
+    }
+    std::fs::write(&path, csv).unwrap();
+    let p = path.as_os_str();
+    let json = |extra: &[&str], quiet: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_modalkit"));
+        if quiet {
+            c.arg("--quiet");
+        }
+        let out = c
+            .arg("psd")
+            .arg(p)
+            .arg("--json")
+            .args(extra)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        assert_eq!(
+            text(&out.stderr),
+            "",
+            "stderr is a pipe: nothing but warnings"
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let default = json(&[], false);
+    assert_eq!(default["settings"]["nperseg"], 65536);
+    assert_eq!(default["samples"], rows as u64);
+    assert_eq!(default["settings"]["precision"], "f64");
+    let given = json(&["--nperseg", "65536"], true);
+    assert_eq!(default["psd"], given["psd"]);
+    assert_eq!(default["settings"], given["settings"]);
+}

@@ -610,9 +610,14 @@ mod commands {
                 "--units",
                 "m/s^2,m/s^2,m/s^2,m/s^2",
                 "--json",
+                // scipy's golden is double precision; the float32 WAV would get f32 FFTs by
+                // default (see `f32_ffts_match_f64_on_the_real_record`).
+                "--precision",
+                "f64",
             ],
             dir.path(),
         ));
+        assert_eq!(doc["settings"]["precision"], "f64");
         assert_eq!(doc["schema_version"], 1);
         assert_eq!(doc["command"], "psd");
         assert_eq!(doc["input"]["sha256"].as_str().unwrap().len(), 64);
@@ -642,6 +647,78 @@ mod commands {
             &floats(&doc["frequency_hz"]),
             &floats(&case["frequency_hz"]),
         );
+    }
+
+    /// `--precision auto` on a float32 WAV transforms in single precision (and says so); the
+    /// result is the double-precision one to 1e-5 relative: on every PSD line above 1e-8 of the
+    /// largest, and on every spectrogram cell above 1e-3 of its row's largest (a single
+    /// periodogram has no averaging, so its weakest cells sit nearer the f32 rounding floor);
+    /// every cell is within 1e-6 of its row's largest (2.8e-7 seen: a few f32 ulps). A CSV
+    /// (text: its precision is not known) stays in double precision.
+    #[test]
+    fn f32_ffts_match_f64_on_the_real_record() {
+        let dir = tempfile::tempdir().unwrap();
+        let wav = real_wav();
+        let psd = |p: &str| json_of(&run(&["psd", &wav, "--json", "--precision", p], dir.path()));
+        let (single, double) = (psd("auto"), psd("f64"));
+        assert_eq!(single["settings"]["precision"], "f32");
+        assert_eq!(double["settings"]["precision"], "f64");
+        let chans = |d: &Value| d["channels"].as_array().unwrap().clone();
+        let mut worst = 0.0f64;
+        for (a, b) in chans(&single).iter().zip(&chans(&double)) {
+            let (a, b) = (floats(&a["psd"]), floats(&b["psd"]));
+            let max = b.iter().cloned().fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(&b) {
+                if *y > 1e-8 * max {
+                    worst = worst.max((x - y).abs() / y);
+                }
+            }
+        }
+        assert!(worst < 1e-5, "psd: f32 vs f64 max relative {worst:e}");
+        assert!(worst > 0.0, "the f32 path must really be single precision");
+
+        let sg = |p: &str| {
+            json_of(&run(
+                &[
+                    "spectrogram",
+                    &wav,
+                    "--channel",
+                    "2",
+                    "--nperseg",
+                    "4096",
+                    "--json",
+                    "--precision",
+                    p,
+                ],
+                dir.path(),
+            ))
+        };
+        let (single, double) = (sg("auto"), sg("f64"));
+        assert_eq!(single["settings"]["precision"], "f32");
+        let rows = |d: &Value| d["power"].as_array().unwrap().clone();
+        let (mut rel, mut abs) = (0.0f64, 0.0f64);
+        for (a, b) in rows(&single).iter().zip(&rows(&double)) {
+            let (a, b) = (floats(a), floats(b));
+            let max = b.iter().cloned().fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(&b) {
+                abs = abs.max((x - y).abs() / max);
+                if *y > 1e-3 * max {
+                    rel = rel.max((x - y).abs() / y);
+                }
+            }
+        }
+        assert!(rel < 1e-5, "spectrogram: f32 vs f64 max relative {rel:e}");
+        assert!(
+            abs < 1e-6,
+            "spectrogram: f32 vs f64 max error / row max {abs:e}"
+        );
+
+        let csv = format!(
+            "{}/tests/data/real/vtb_analyzer_impact/case1_time.csv",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let doc = json_of(&run(&["psd", &csv, "--json"], dir.path()));
+        assert_eq!(doc["settings"]["precision"], "f64");
     }
 
     /// The JSON envelope's sha256 is taken from the same read as the samples: it must still be

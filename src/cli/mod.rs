@@ -39,6 +39,7 @@ mod model;
 mod modes;
 mod modes_lscf;
 mod oma;
+mod progress;
 mod psd;
 mod report;
 mod spectrogram;
@@ -146,6 +147,7 @@ pub fn main() -> i32 {
 
 fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
     let ctx = common::Ctx { quiet: cli.quiet };
+    progress::install(&ctx);
     match &cli.command {
         Command::Info(a) => info::run(a, &ctx),
         Command::Psd(a) => psd::run(a, &ctx),

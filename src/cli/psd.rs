@@ -27,6 +27,10 @@ pub struct Args {
     /// Also compute the cross spectrum and coherence of every channel pair (same pass).
     #[arg(long)]
     pub cross: bool,
+    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
+    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[arg(long, value_name = "P", default_value = "auto")]
+    pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary table.
@@ -55,6 +59,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         cross: args.cross,
         // The input's sha256 (for --json) is taken from the same read as the samples.
         hash: args.json,
+        precision: args.precision,
     };
     let out = run_psd(&req).map_err(command_error)?;
     let inputs = [args.file.clone()];

@@ -31,6 +31,10 @@ pub struct Args {
     /// Dynamic range of the plot's colour scale in dB below the largest cell.
     #[arg(long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
     pub range_db: f64,
+    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
+    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[arg(long, value_name = "P", default_value = "auto")]
+    pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -54,6 +58,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         channel: args.channel.clone(),
         welch: args.spectral.request(),
         hash: args.json,
+        precision: args.precision,
     };
     let out = run_spectrogram(&req).map_err(command_error)?;
     let sg = &out.spectrogram;

@@ -3,7 +3,7 @@
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::mpsc;
 
 use serde::Serialize;
 use sha2::{Digest, Sha256};
@@ -119,20 +119,72 @@ struct Tap {
     bytes: u64,
 }
 
-/// A file that hashes its bytes as they are read, so one pass over the file both feeds the
-/// reader and gives the sha256 (no second read).
+/// Chunks of read bytes waiting for the hashing thread: enough to ride out a slow moment of
+/// either side, few enough to keep a few MiB in flight.
+const HASH_QUEUE_DEPTH: usize = 4;
+
+/// What the reading side sends the hashing thread.
+enum HashMsg {
+    /// Bytes just read, in file order (the buffer comes back for reuse).
+    Bytes(Vec<u8>),
+    /// Reading is done: hand back the digest state.
+    Done,
+}
+
+/// The sha256 taken on its own thread: the reader copies each chunk it reads into a recycled
+/// buffer and queues it (a bounded queue), so hashing overlaps decoding and the FFTs on
+/// another core instead of adding to the reading thread's time.
+struct HashThread {
+    queue: mpsc::SyncSender<HashMsg>,
+    handle: Option<std::thread::JoinHandle<Tap>>,
+}
+
+impl HashThread {
+    /// Starts the thread; the receiver gives back the buffers it is done with.
+    fn start() -> (Self, mpsc::Receiver<Vec<u8>>) {
+        let (queue, rx) = mpsc::sync_channel::<HashMsg>(HASH_QUEUE_DEPTH);
+        let (back, spare) = mpsc::channel::<Vec<u8>>();
+        let handle = std::thread::spawn(move || {
+            let mut tap = Tap::default();
+            for msg in rx {
+                match msg {
+                    HashMsg::Bytes(b) => {
+                        tap.hasher.update(&b);
+                        tap.bytes += b.len() as u64;
+                        // The reader may be gone already; then the buffer is dropped.
+                        let _ = back.send(b);
+                    }
+                    HashMsg::Done => break,
+                }
+            }
+            tap
+        });
+        let thread = HashThread {
+            queue,
+            handle: Some(handle),
+        };
+        (thread, spare)
+    }
+}
+
+/// A file that hashes its bytes as they are read (on a [`HashThread`]), so one pass over the
+/// file both feeds the reader and gives the sha256 (no second read).
 struct Hashing {
     file: Box<dyn Read>,
-    tap: Arc<Mutex<Tap>>,
+    queue: mpsc::SyncSender<HashMsg>,
+    spare: mpsc::Receiver<Vec<u8>>,
 }
 
 impl Read for Hashing {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.file.read(buf)?;
-        // A poisoned lock only means a panic elsewhere; the digest state is still whole.
-        let mut tap = self.tap.lock().unwrap_or_else(|p| p.into_inner());
-        tap.hasher.update(&buf[..n]);
-        tap.bytes += n as u64;
+        if n > 0 {
+            let mut chunk = self.spare.try_recv().unwrap_or_default();
+            chunk.clear();
+            chunk.extend_from_slice(&buf[..n]);
+            // A send fails only if the hashing thread is gone; `finish` then reports it.
+            let _ = self.queue.send(HashMsg::Bytes(chunk));
+        }
         Ok(n)
     }
 }
@@ -142,7 +194,7 @@ pub struct HashedInput {
     path: PathBuf,
     /// None when the file was opened without hashing: [`HashedInput::finish`] then hashes it
     /// whole.
-    tap: Option<Arc<Mutex<Tap>>>,
+    tap: Option<HashThread>,
 }
 
 impl HashedInput {
@@ -150,8 +202,18 @@ impl HashedInput {
     /// after a WAV's samples, or all of it if reading stopped early).
     pub fn finish(self) -> Result<InputFile, CommandError> {
         use std::io::{Seek, SeekFrom};
-        let mut tap = match &self.tap {
-            Some(tap) => std::mem::take(&mut *tap.lock().unwrap_or_else(|p| p.into_inner())),
+        let mut tap = match self.tap {
+            Some(mut t) => {
+                // Queued after every chunk the reader sent (same thread), so it is taken last.
+                let _ = t.queue.send(HashMsg::Done);
+                t.handle
+                    .take()
+                    .and_then(|h| h.join().ok())
+                    .ok_or_else(|| CommandError::Data {
+                        message: "internal error: the hashing thread stopped".into(),
+                        hint: None,
+                    })?
+            }
             None => Tap::default(),
         };
         if io::is_stdin(&self.path) {
@@ -218,17 +280,18 @@ pub fn open(
             source,
         })?)
     };
-    let tap = Arc::new(Mutex::new(Tap::default()));
+    let (thread, spare) = HashThread::start();
     let hashing = Hashing {
         file,
-        tap: Arc::clone(&tap),
+        queue: thread.queue.clone(),
+        spare,
     };
     let src = io::open_read(hashing, path, opts)?;
     Ok((
         src,
         HashedInput {
             path: path.to_path_buf(),
-            tap: Some(tap),
+            tap: Some(thread),
         },
     ))
 }

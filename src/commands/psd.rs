@@ -12,7 +12,9 @@ use super::welch::{self, Slices, StreamSpec, WelchRequest, default_nperseg, few_
 use super::{CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
-use crate::spectral::{CrossSpectra, Scaling, SpectralSettings, WelchAnalyzer, auto_unit};
+use crate::spectral::{
+    CrossSpectra, Precision, Scaling, SpectralSettings, WelchAnalyzer, auto_unit,
+};
 
 /// What to analyse, and how.
 #[derive(Debug, Clone)]
@@ -29,6 +31,8 @@ pub struct PsdRequest {
     pub cross: bool,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
+    /// Precision of the segment FFTs (`Auto`: single for float32 and 8/16/24-bit WAV).
+    pub precision: Precision,
 }
 
 /// `settings` of the `psd` document: every spectral setting used, the channel selector and
@@ -42,6 +46,8 @@ pub struct PsdSettings {
     pub channel: String,
     /// Cross spectra computed.
     pub cross: bool,
+    /// The precision of the segment FFTs: `f32` or `f64` (sums are double either way).
+    pub precision: Precision,
 }
 
 /// The spectra.
@@ -72,6 +78,7 @@ pub struct PsdOutput {
 ///     welch: Default::default(),
 ///     cross: false,
 ///     hash: false,
+///     precision: Default::default(),
 /// }).unwrap();
 /// assert_eq!(out.spectra.frequency_hz.len(), out.settings.spectral.nfft / 2 + 1);
 /// ```
@@ -83,10 +90,16 @@ pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
         hash: req.hash,
         channels: &req.channel,
     };
-    let s = welch::stream_through(&spec, &req.welch, default_nperseg, |fs, n, cfg| {
-        let a = WelchAnalyzer::new(fs, n, cfg)?;
-        if cross { a.with_all_pairs() } else { Ok(a) }
-    })?;
+    let s = welch::stream_through_at(
+        &spec,
+        &req.welch,
+        req.precision,
+        default_nperseg,
+        |fs, n, cfg| {
+            let a = WelchAnalyzer::new(fs, n, cfg)?;
+            if cross { a.with_all_pairs() } else { Ok(a) }
+        },
+    )?;
     let spectra = s.analyzer.finish()?;
     let mut warnings = s.warnings;
     warnings.extend(few_averages_warning(spectra.settings.averages));
@@ -103,6 +116,7 @@ pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
             spectral: spectra.settings.clone(),
             channel: req.channel.clone(),
             cross: req.cross,
+            precision: s.precision,
         },
         spectra,
         names: s.names,
@@ -143,6 +157,7 @@ pub fn run_slices(
             spectral: spectra.settings.clone(),
             channel: "all".into(),
             cross,
+            precision: Precision::F64,
         },
         spectra,
         names: data.names.to_vec(),

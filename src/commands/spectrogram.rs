@@ -12,7 +12,7 @@ use super::{CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
 use crate::prep::Detrend;
-use crate::spectral::{Scaling, Spectrogram, WelchAnalyzer};
+use crate::spectral::{Precision, Scaling, Spectrogram, WelchAnalyzer};
 
 /// Time slices aimed at by the default nperseg (with 50% overlap).
 pub const TARGET_SLICES: u64 = 100;
@@ -49,6 +49,8 @@ pub struct SpectrogramRequest {
     pub welch: WelchRequest,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
+    /// Precision of the segment FFTs (`Auto`: single for float32 and 8/16/24-bit WAV).
+    pub precision: Precision,
 }
 
 /// `settings` of the `spectrogram` document: the spectral settings but the averaging ones
@@ -85,6 +87,8 @@ pub struct SpectrogramSettings {
     pub coherent_gain: f64,
     /// Time slices.
     pub segments: usize,
+    /// The precision of the segment FFTs: `f32` or `f64`.
+    pub precision: Precision,
 }
 
 /// The spectrogram.
@@ -123,13 +127,17 @@ pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> 
         hash: req.hash,
         channels: &req.channel,
     };
-    let s = welch::stream_through(&spec, &req.welch, default_nperseg, |fs, _, cfg| {
-        WelchAnalyzer::spectrogram(fs, cfg)
-    })?;
+    let s = welch::stream_through_at(
+        &spec,
+        &req.welch,
+        req.precision,
+        default_nperseg,
+        |fs, _, cfg| WelchAnalyzer::spectrogram(fs, cfg),
+    )?;
     let sg = s.analyzer.finish_spectrogram()?;
     let mut warnings = s.warnings;
     warnings.extend(sg.warnings.iter().cloned());
-    let settings = settings_of(&sg, req.channel.clone());
+    let settings = settings_of(&sg, req.channel.clone(), s.precision);
     Ok(SpectrogramOutput {
         input: s.input,
         settings,
@@ -160,7 +168,7 @@ pub fn run_slices(
     warnings.extend(sg.warnings.iter().cloned());
     Ok(SpectrogramOutput {
         input: None,
-        settings: settings_of(&sg, data.names[0].clone()),
+        settings: settings_of(&sg, data.names[0].clone(), Precision::F64),
         name: data.names[0].clone(),
         spectrogram: sg,
         sample_rate_hz: data.sample_rate_hz,
@@ -169,7 +177,7 @@ pub fn run_slices(
     })
 }
 
-fn settings_of(sg: &Spectrogram, channel: String) -> SpectrogramSettings {
+fn settings_of(sg: &Spectrogram, channel: String, precision: Precision) -> SpectrogramSettings {
     let st = &sg.settings;
     SpectrogramSettings {
         channel,
@@ -187,6 +195,7 @@ fn settings_of(sg: &Spectrogram, channel: String) -> SpectrogramSettings {
         enbw_bins: st.enbw_bins,
         coherent_gain: st.coherent_gain,
         segments: sg.time_s.len(),
+        precision,
     }
 }
 

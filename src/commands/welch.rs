@@ -9,7 +9,7 @@ use super::input::{self, InputFile};
 use crate::Warning;
 use crate::io::{FrameSource, ReadOptions};
 use crate::prep::{Detrend, WindowKind};
-use crate::spectral::{Average, Scaling, SpectralError, WelchAnalyzer, WelchConfig};
+use crate::spectral::{Average, Precision, Scaling, SpectralError, WelchAnalyzer, WelchConfig};
 
 /// Warning: nperseg was longer than the record and was shortened to it (as scipy does).
 pub const NPERSEG_REDUCED: &str = "nperseg-reduced";
@@ -151,6 +151,11 @@ fn saturation_len(default: fn(u64) -> usize) -> u64 {
     lo
 }
 
+/// How far past the saturation length a record's estimated length must be for the default
+/// nperseg to be chosen from the estimate (the estimate assumes rows of even width; a factor 2
+/// covers any export whose later rows are not much shorter than its first ones).
+const ESTIMATE_MARGIN: u64 = 2;
+
 /// Frames read per block when streaming a file through the analyzer (64 Ki frames: large
 /// enough to amortize the reader's per-call cost, small next to any memory budget).
 pub const STREAM_BLOCK_FRAMES: usize = 1 << 16;
@@ -170,6 +175,8 @@ pub struct Streamed {
     pub warnings: Vec<Warning>,
     /// Path and sha256 of the file (when asked for), hashed in the same read.
     pub input: Option<InputFile>,
+    /// The precision the segments were transformed in (`F32` or `F64`).
+    pub precision: Precision,
 }
 
 /// What to stream: the file, how to read it, which channels (`all` or a list), and whether to
@@ -192,6 +199,19 @@ pub struct StreamSpec<'a> {
 pub fn stream_through(
     spec: &StreamSpec<'_>,
     welch: &WelchRequest,
+    default_nperseg: fn(u64) -> usize,
+    make: impl FnOnce(f64, usize, &WelchConfig) -> Result<WelchAnalyzer, SpectralError>,
+) -> Result<Streamed, CommandError> {
+    stream_through_at(spec, welch, Precision::F64, default_nperseg, make)
+}
+
+/// [`stream_through`] with the segment FFTs in `precision` (`Auto`: single precision when the
+/// reader says the samples hold at most 24 significant bits, see
+/// [`crate::io::FrameSource::sample_bits`]).
+pub fn stream_through_at(
+    spec: &StreamSpec<'_>,
+    welch: &WelchRequest,
+    precision: Precision,
     default_nperseg: fn(u64) -> usize,
     make: impl FnOnce(f64, usize, &WelchConfig) -> Result<WelchAnalyzer, SpectralError>,
 ) -> Result<Streamed, CommandError> {
@@ -220,6 +240,7 @@ pub fn stream_through(
             let saturated = saturation_len(default_nperseg);
             let mut data = vec![Vec::new(); all];
             let mut ended = false;
+            let mut estimated = None;
             while data.first().map_or(0, |d| d.len() as u64) < saturated {
                 let got = src.read_block(&mut block, STREAM_BLOCK_FRAMES)?;
                 if got == 0 {
@@ -229,10 +250,18 @@ pub fn stream_through(
                 for (d, b) in data.iter_mut().zip(&block) {
                     d.extend_from_slice(b);
                 }
+                // A file estimated (from its size and its rows' width) at well over the
+                // saturation length gets the capped default now: only this block is held.
+                if let Some(e) = src.estimated_frames()
+                    && e >= ESTIMATE_MARGIN * saturated
+                {
+                    estimated = Some(e);
+                    break;
+                }
             }
             let n = data.first().map_or(0, |d| d.len() as u64);
             held = Some(data);
-            default_len = Some(n);
+            default_len = Some(estimated.unwrap_or(n));
             ended.then_some(n)
         }
         None => None,
@@ -252,7 +281,8 @@ pub fn stream_through(
         .collect();
     let mut analyzer = make(fs, selected.len(), &cfg)?
         .with_units(&units)
-        .with_threads(fft_threads());
+        .with_threads(fft_threads())
+        .with_precision(precision.resolve(src.sample_bits()));
     let mut samples = 0;
     if let Some(data) = held {
         let picked: Vec<&[f64]> = selected.iter().map(|&i| data[i].as_slice()).collect();
@@ -276,6 +306,7 @@ pub fn stream_through(
             ),
         });
     }
+    let precision = analyzer.precision();
     Ok(Streamed {
         analyzer,
         names: selected
@@ -286,6 +317,7 @@ pub fn stream_through(
         samples,
         warnings,
         input: hashed.finish_if(spec.hash)?,
+        precision,
     })
 }
 

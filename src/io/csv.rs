@@ -205,6 +205,10 @@ pub(crate) struct CsvSource<R> {
     carry: std::collections::VecDeque<(u64, Vec<u8>)>,
     /// The cells of the current row.
     spans: Vec<CellSpan>,
+    /// Data rows read from the file so far and the bytes of their lines (comments between
+    /// them included): their mean width estimates the record length from the file size.
+    rows_read: u64,
+    row_bytes: u64,
 }
 
 /// Running check of the time column against the expected step (also the LVM reader's).
@@ -886,6 +890,8 @@ impl<R: BufRead> CsvSource<R> {
             done: false,
             carry,
             spans: Vec::new(),
+            rows_read: 0,
+            row_bytes: 0,
         };
 
         // Prescan: the first rows give the sample rate (and prove there is data).
@@ -1011,6 +1017,7 @@ impl<R: BufRead> CsvSource<R> {
         if self.done {
             return Ok(false);
         }
+        let mut consumed = 0u64;
         loop {
             if let Some((no, bytes)) = self.carry.pop_front() {
                 self.line = bytes;
@@ -1024,6 +1031,7 @@ impl<R: BufRead> CsvSource<R> {
                     return Ok(false);
                 }
                 self.line_no += 1;
+                consumed += n as u64;
             }
             let line: &[u8] = &self.line;
             let trimmed = line.trim_ascii();
@@ -1095,6 +1103,10 @@ impl<R: BufRead> CsvSource<R> {
                     self.time_decimals = self.time_decimals.max(printed_decimals(cell));
                 }
             }
+            if consumed > 0 {
+                self.rows_read += 1;
+                self.row_bytes += consumed;
+            }
             return Ok(true);
         }
     }
@@ -1163,4 +1175,18 @@ impl<R: BufRead> FrameSource for CsvSource<R> {
         w.extend(self.time.warnings(self.time_resolution_s()));
         w
     }
+
+    /// The file's size over the mean width of the rows read so far (a regular file only).
+    fn estimated_frames(&self) -> Option<u64> {
+        if self.rows_read < MIN_ESTIMATE_ROWS {
+            return None;
+        }
+        let path = self.ctx.path.as_ref()?;
+        let meta = std::fs::metadata(path).ok().filter(|m| m.is_file())?;
+        let width = self.row_bytes as f64 / self.rows_read as f64;
+        Some((meta.len() as f64 / width) as u64)
+    }
 }
+
+/// Rows whose mean width is trusted to estimate a file's length.
+const MIN_ESTIMATE_ROWS: u64 = 1000;

@@ -268,6 +268,18 @@ pub trait FrameSource {
     }
     /// Warnings found so far (non-uniform time, truncated data, ...); complete after the end.
     fn warnings(&self) -> Vec<Warning>;
+    /// Significant bits of every stored sample where the encoding fixes them (integer WAV: the
+    /// valid bits; float32 WAV: 24, the mantissa), `None` where it does not (text, doubles).
+    /// Chooses the FFT precision of `--precision auto`.
+    fn sample_bits(&self) -> Option<u32> {
+        None
+    }
+    /// The record length in frames estimated cheaply where the header does not give it (CSV:
+    /// the file size over the mean width of the rows read so far); `None` where it cannot be
+    /// (a pipe, too few rows read). Good to a few percent on a uniform export, not exact.
+    fn estimated_frames(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Whether `path` is `-`, which names standard input (a pipe), as in most command-line tools.
@@ -322,6 +334,12 @@ pub fn open_read<R: Read + 'static>(
     opts: &ReadOptions,
 ) -> Result<Box<dyn FrameSource>, IoError> {
     let name = path.display().to_string();
+    // The pass is reported to a progress hook if the front end installed one.
+    let total = std::fs::metadata(path)
+        .ok()
+        .filter(|m| m.is_file() && !is_stdin(path))
+        .map(|m| m.len());
+    let inner = crate::progress::counted(inner, &name, total);
     let reader = BufReader::with_capacity(IO_BUFFER_BYTES, inner);
     open_reader(reader, &name, Some(path), opts)
 }
@@ -430,6 +448,12 @@ impl FrameSource for NamesChecked {
         let mut w = self.inner.warnings();
         w.push(self.warning.clone());
         w
+    }
+    fn sample_bits(&self) -> Option<u32> {
+        self.inner.sample_bits()
+    }
+    fn estimated_frames(&self) -> Option<u64> {
+        self.inner.estimated_frames()
     }
 }
 

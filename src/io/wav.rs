@@ -110,6 +110,8 @@ pub(crate) struct WavSource<R> {
     ctx: OpenCtx,
     info: StreamInfo,
     encoding: Encoding,
+    /// Significant bits per sample (valid bits; 24 for float32).
+    sample_bits: u32,
     block_align: usize,
     /// Per-channel factor from the stored value to engineering units.
     factor: Vec<f64>,
@@ -345,6 +347,10 @@ impl<R: BufRead> WavSource<R> {
             ctx,
             info,
             encoding,
+            sample_bits: match encoding {
+                Encoding::F32 => crate::spectral::F32_MANTISSA_BITS,
+                _ => u32::from(fmt.valid_bits.min(fmt.bits)),
+            },
             block_align,
             factor,
             promised,
@@ -528,6 +534,10 @@ impl<R: BufRead> FrameSource for WavSource<R> {
         }
         self.frames_read += frames as u64;
         Ok(frames)
+    }
+
+    fn sample_bits(&self) -> Option<u32> {
+        Some(self.sample_bits)
     }
 
     fn warnings(&self) -> Vec<Warning> {

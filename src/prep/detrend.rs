@@ -153,12 +153,38 @@ pub fn detrend(x: &[f64], kind: Detrend) -> Vec<f64> {
     out
 }
 
-/// Detrends `x` and multiplies by `w` into `out[..x.len()]` in one pass (the Welch hot loop).
-pub(crate) fn detrend_window_into(x: &[f64], kind: Detrend, w: &[f64], out: &mut [f64]) {
+/// A sample type the Welch transform's input may be stored in: the detrend and window are
+/// computed in double precision and the product is rounded once into it.
+pub(crate) trait FftSample: Copy {
+    fn from_f64(v: f64) -> Self;
+}
+
+impl FftSample for f64 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+}
+
+impl FftSample for f32 {
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+}
+
+/// Detrends `x` and multiplies by `w` into `out[..x.len()]` in one pass (the Welch hot loop),
+/// in double precision; each product is then stored as `T` (for `f64`, unchanged).
+pub(crate) fn detrend_window_into<T: FftSample>(
+    x: &[f64],
+    kind: Detrend,
+    w: &[f64],
+    out: &mut [T],
+) {
     match kind {
         Detrend::None => {
             for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
-                *o = v * wi;
+                *o = T::from_f64(v * wi);
             }
         }
         Detrend::Constant => {
@@ -168,14 +194,14 @@ pub(crate) fn detrend_window_into(x: &[f64], kind: Detrend, w: &[f64], out: &mut
                 sum(x) / x.len() as f64
             };
             for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
-                *o = (v - mean) * wi;
+                *o = T::from_f64((v - mean) * wi);
             }
         }
         Detrend::Linear => {
             let (mean, slope) = line_fit(x);
             let centre = (x.len() as f64 - 1.0) / 2.0;
             for (i, ((o, &v), &wi)) in out.iter_mut().zip(x).zip(w).enumerate() {
-                *o = (v - (mean + slope * (i as f64 - centre))) * wi;
+                *o = T::from_f64((v - (mean + slope * (i as f64 - centre))) * wi);
             }
         }
     }

@@ -34,6 +34,75 @@ pub use welch::{
     coherence, csd, spectrogram, spectrogram_config, welch,
 };
 
+/// Floating-point precision of the segment FFTs. The sums over segments are always formed in
+/// double precision; only the transform (window, FFT) of each segment is single in `F32`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// Single-precision FFTs where the input holds no more than 24 significant bits (float32
+    /// or 8/16/24-bit integer WAV), double otherwise: as scipy computes float32 input in single
+    /// precision.
+    #[default]
+    Auto,
+    /// Single-precision FFTs (24-bit mantissa).
+    F32,
+    /// Double-precision FFTs.
+    F64,
+}
+
+/// Significant bits a single-precision float holds (23 stored + 1 implicit): inputs with no
+/// more lose nothing in an `f32` FFT's input.
+pub const F32_MANTISSA_BITS: u32 = 24;
+
+impl Precision {
+    /// `auto`, `f32` or `f64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::Auto => "auto",
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+
+    /// The precision used for an input of `input_bits` significant bits per sample (`None`:
+    /// unknown, e.g. CSV text): `Auto` is `F32` for at most [`F32_MANTISSA_BITS`] bits.
+    ///
+    /// ```
+    /// use modalkit::spectral::Precision;
+    /// assert_eq!(Precision::Auto.resolve(Some(16)), Precision::F32);
+    /// assert_eq!(Precision::Auto.resolve(Some(32)), Precision::F64);
+    /// assert_eq!(Precision::Auto.resolve(None), Precision::F64);
+    /// assert_eq!(Precision::F32.resolve(None), Precision::F32);
+    /// ```
+    pub fn resolve(self, input_bits: Option<u32>) -> Precision {
+        match self {
+            Precision::Auto => match input_bits {
+                Some(b) if b <= F32_MANTISSA_BITS => Precision::F32,
+                _ => Precision::F64,
+            },
+            other => other,
+        }
+    }
+}
+
+impl fmt::Display for Precision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Precision {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(Precision::Auto),
+            "f32" | "single" => Ok(Precision::F32),
+            "f64" | "double" => Ok(Precision::F64),
+            other => Err(format!("unknown precision '{other}'; use f32, f64 or auto")),
+        }
+    }
+}
+
 /// Normalization of a spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

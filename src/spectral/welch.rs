@@ -2,11 +2,11 @@
 
 use std::sync::Arc;
 
-use num_complex::Complex64;
+use num_complex::{Complex32, Complex64};
 use realfft::{RealFftPlanner, RealToComplex};
 use serde::Serialize;
 
-use super::{Average, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
+use super::{Average, Precision, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
 use crate::Warning;
 use crate::prep::detrend::detrend_window_into;
 use crate::prep::{Detrend, Window, WindowKind};
@@ -273,7 +273,9 @@ pub struct WelchAnalyzer {
     nfft: usize,
     nbins: usize,
     window: Window,
-    /// The calling thread's FFT plan and buffers.
+    /// The FFT plan (of the precision in use), shared by the threads.
+    plan: Plan,
+    /// The calling thread's FFT buffers.
     transform: Transform,
     /// One spectrum per channel (channel-major, nbins each): the segment being accumulated.
     spectra: Vec<Complex64>,
@@ -288,20 +290,61 @@ pub struct WelchAnalyzer {
     warnings: Vec<Warning>,
 }
 
+/// The FFT plan of one precision, shared by every thread's [`Transform`].
+#[derive(Clone)]
+enum Plan {
+    F64(Arc<dyn RealToComplex<f64>>),
+    F32(Arc<dyn RealToComplex<f32>>),
+}
+
+impl Plan {
+    fn new(nfft: usize, precision: Precision) -> Plan {
+        match precision {
+            Precision::F32 => Plan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft)),
+            _ => Plan::F64(RealFftPlanner::<f64>::new().plan_fft_forward(nfft)),
+        }
+    }
+
+    fn precision(&self) -> Precision {
+        match self {
+            Plan::F64(_) => Precision::F64,
+            Plan::F32(_) => Precision::F32,
+        }
+    }
+}
+
 /// Detrend, window, zero padding and FFT of one segment: the FFT plan and its buffers (one per
-/// thread; the plan itself is shared).
-struct Transform {
-    fft: Arc<dyn RealToComplex<f64>>,
-    fft_in: Vec<f64>,
-    scratch: Vec<Complex64>,
+/// thread; the plan itself is shared). Allocated once; nothing is allocated per segment.
+enum Transform {
+    F64 {
+        fft: Arc<dyn RealToComplex<f64>>,
+        fft_in: Vec<f64>,
+        scratch: Vec<Complex64>,
+    },
+    /// Single-precision transform: the detrended, windowed segment is rounded once to `f32`,
+    /// transformed, and its spectrum widened back to `f64` for the sums.
+    F32 {
+        fft: Arc<dyn RealToComplex<f32>>,
+        fft_in: Vec<f32>,
+        spectrum: Vec<Complex32>,
+        scratch: Vec<Complex32>,
+    },
 }
 
 impl Transform {
-    fn new(fft: &Arc<dyn RealToComplex<f64>>) -> Self {
-        Transform {
-            fft: Arc::clone(fft),
-            fft_in: vec![0.0; fft.len()],
-            scratch: fft.make_scratch_vec(),
+    fn new(plan: &Plan) -> Self {
+        match plan {
+            Plan::F64(fft) => Transform::F64 {
+                fft: Arc::clone(fft),
+                fft_in: vec![0.0; fft.len()],
+                scratch: fft.make_scratch_vec(),
+            },
+            Plan::F32(fft) => Transform::F32 {
+                fft: Arc::clone(fft),
+                fft_in: vec![0.0; fft.len()],
+                spectrum: fft.make_output_vec(),
+                scratch: fft.make_scratch_vec(),
+            },
         }
     }
 
@@ -312,13 +355,37 @@ impl Transform {
         window: &[f64],
         out: &mut [Complex64],
     ) -> Result<(), SpectralError> {
-        let (head, tail) = self.fft_in.split_at_mut(seg.len().min(window.len()));
-        detrend_window_into(seg, detrend, window, head);
-        // realfft uses its input as scratch: the zero padding must be restored each time.
-        tail.fill(0.0);
-        self.fft
-            .process_with_scratch(&mut self.fft_in, out, &mut self.scratch)
-            .map_err(|e| SpectralError::Fft(e.to_string()))
+        let n = seg.len().min(window.len());
+        match self {
+            Transform::F64 {
+                fft,
+                fft_in,
+                scratch,
+            } => {
+                let (head, tail) = fft_in.split_at_mut(n);
+                detrend_window_into(seg, detrend, window, head);
+                // realfft uses its input as scratch: the zero padding must be restored each time.
+                tail.fill(0.0);
+                fft.process_with_scratch(fft_in, out, scratch)
+                    .map_err(|e| SpectralError::Fft(e.to_string()))
+            }
+            Transform::F32 {
+                fft,
+                fft_in,
+                spectrum,
+                scratch,
+            } => {
+                let (head, tail) = fft_in.split_at_mut(n);
+                detrend_window_into(seg, detrend, window, head);
+                tail.fill(0.0);
+                fft.process_with_scratch(fft_in, spectrum, scratch)
+                    .map_err(|e| SpectralError::Fft(e.to_string()))?;
+                for (o, c) in out.iter_mut().zip(spectrum.iter()) {
+                    *o = Complex64::new(f64::from(c.re), f64::from(c.im));
+                }
+                Ok(())
+            }
+        }
     }
 }
 
@@ -409,14 +476,15 @@ impl WelchAnalyzer {
         };
         crate::limits::within_budget(what, value, bytes)?;
         let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        let plan = Plan::new(nfft, Precision::F64);
         Ok(WelchAnalyzer {
             fs,
             noverlap: cfg.resolved_noverlap(),
             nfft,
             nbins,
             window,
-            transform: Transform::new(&fft),
+            transform: Transform::new(&plan),
+            plan,
             spectra: vec![Complex64::new(0.0, 0.0); nbins * nchannels],
             helpers: Vec::new(),
             batch: 1,
@@ -477,6 +545,45 @@ impl WelchAnalyzer {
         self
     }
 
+    /// Transform each segment in `precision` (`F32` or `F64`; `Auto` is taken as `F64`, as
+    /// the analyzer does not know the input's precision: resolve it first with
+    /// [`Precision::resolve`]). The sums are double precision either way; `F64` is the default
+    /// and gives the same bits as before this option existed.
+    ///
+    /// ```
+    /// use modalkit::spectral::{Precision, WelchAnalyzer, WelchConfig};
+    /// let x: Vec<f64> = (0..20_000).map(|n| (0.37 * n as f64).sin() as f32 as f64).collect();
+    /// let cfg = WelchConfig::new(1024);
+    /// let mut double = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap();
+    /// let mut single = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap().with_precision(Precision::F32);
+    /// double.push(&x).unwrap();
+    /// single.push(&x).unwrap();
+    /// assert_eq!(single.precision(), Precision::F32);
+    /// let (d, s) = (double.finish().unwrap(), single.finish().unwrap());
+    /// let peak = d.auto[0].iter().cloned().fold(0.0, f64::max);
+    /// let (i, &p) = d.auto[0].iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
+    /// assert!(((s.auto[0][i] - p) / peak).abs() < 1e-5);
+    /// ```
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        let precision = match precision {
+            Precision::F32 => Precision::F32,
+            _ => Precision::F64,
+        };
+        if precision != self.plan.precision() {
+            self.plan = Plan::new(self.nfft, precision);
+            self.transform = Transform::new(&self.plan);
+            for h in &mut self.helpers {
+                h.transform = Transform::new(&self.plan);
+            }
+        }
+        self
+    }
+
+    /// The precision the segments are transformed in (`F32` or `F64`).
+    pub fn precision(&self) -> Precision {
+        self.plan.precision()
+    }
+
     /// Transform segments on `threads` threads (the caller's and `threads - 1` more, started
     /// per batch of segments). The sums are still formed one segment at a time in file order,
     /// so the result is bit-identical to one thread; memory grows by a few MiB (a batch of
@@ -497,12 +604,11 @@ impl WelchAnalyzer {
     /// ```
     pub fn with_threads(mut self, threads: usize) -> Self {
         let threads = threads.max(1);
-        let fft = Arc::clone(&self.transform.fft);
         let per_segment = (self.spectra.len() * std::mem::size_of::<Complex64>()).max(1);
         let share = (HELPER_SPECTRA_BYTES / per_segment).max(1);
         self.helpers = (1..threads)
             .map(|_| Helper {
-                transform: Transform::new(&fft),
+                transform: Transform::new(&self.plan),
                 spectra: Vec::new(),
             })
             .collect();
