@@ -37,7 +37,8 @@ impl Progress for Bars {
 
 impl Pass {
     fn show(&self) -> ProgressBar {
-        let target = ProgressDrawTarget::stderr();
+        // Hidden while it is set up, so its first line already shows where the pass is.
+        let target = ProgressDrawTarget::hidden();
         let (bar, template) = match self.total {
             Some(n) => (
                 ProgressBar::with_draw_target(Some(n), target),
@@ -52,6 +53,10 @@ impl Pass {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_message(format!("reading {}", self.what));
+        // The bytes read before the bar appeared are not a step of its rate estimate.
+        bar.set_position(self.done);
+        bar.reset_eta();
+        bar.set_draw_target(ProgressDrawTarget::stderr());
         bar
     }
 }
@@ -59,11 +64,10 @@ impl Pass {
 impl PassProgress for Pass {
     fn advance(&mut self, bytes: u64) {
         self.done += bytes;
-        if self.bar.is_none() && self.start.elapsed() >= SHOW_AFTER {
-            self.bar = Some(self.show());
-        }
         if let Some(bar) = &self.bar {
             bar.set_position(self.done);
+        } else if self.start.elapsed() >= SHOW_AFTER {
+            self.bar = Some(self.show());
         }
     }
 }
