@@ -38,6 +38,7 @@ mod info;
 mod model;
 mod modes;
 mod oma;
+mod progress;
 mod psd;
 mod report;
 mod spectrogram;
@@ -145,6 +146,7 @@ pub fn main() -> i32 {
 
 fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
     let ctx = common::Ctx { quiet: cli.quiet };
+    progress::install(&ctx);
     match &cli.command {
         Command::Info(a) => info::run(a, &ctx),
         Command::Psd(a) => psd::run(a, &ctx),
