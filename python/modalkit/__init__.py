@@ -71,14 +71,54 @@ class Result:
     command's own fields.
     """
 
-    def __init__(self, doc: Dict[str, Any]) -> None:
+    def __init__(self, doc: Dict[str, Any], native: Any = None) -> None:
         self.__dict__.update(doc)
+        if native is not None:
+            # The rest of the document is built on first use (see _load).
+            self.__dict__["_native"] = native
+
+    def _load(self) -> None:
+        """Fills in the fields not given at construction from the native document (built once,
+        on first use: for short records it costs more than the analysis). Fields already set
+        are kept."""
+        native = self.__dict__.get("_native")
+        if native is None:
+            return
+        for k, v in native.document().items():
+            self.__dict__.setdefault(k, v)
+        self.__dict__.pop("_native", None)
+
+    def __getattr__(self, name: str) -> Any:
+        # Only called when an attribute is missing: the first look at a document field.
+        if name.startswith("__") or "_native" not in self.__dict__:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        self._load()
+        try:
+            return self.__dict__[name]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__!r} object has no attribute {name!r}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        self._load()
+        return list(super().__dir__())
+
+    def __getstate__(self) -> Dict[str, Any]:
+        # Pickled (e.g. sent between Dask workers) as the complete document.
+        self._load()
+        return dict(self.__dict__)
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
 
     def to_dict(self) -> Dict[str, Any]:
         """The document as a dict (numeric arrays as numpy arrays)."""
+        self._load()
         return dict(self.__dict__)
 
     def __repr__(self) -> str:
+        self._load()
         fields = ", ".join(sorted(k for k in self.__dict__ if k not in ("settings", "warnings")))
         return f"{type(self).__name__}({fields})"
 
@@ -173,6 +213,11 @@ def _error(cls: type, message: str, hint: Optional[str] = None) -> Exception:
 def _warn(doc: Dict[str, Any]) -> None:
     for w in doc.get("warnings") or ():
         _warnings.warn(ModalkitWarning(w["code"], w["message"]), stacklevel=3)
+
+
+def _warn_pairs(pairs: Sequence[Tuple[str, str]]) -> None:
+    for code, message in pairs:
+        _warnings.warn(ModalkitWarning(code, message), stacklevel=3)
 
 
 def _samples(
@@ -336,8 +381,8 @@ def psd(
     Returns
     -------
     PsdResult
-        ``frequency_hz`` and ``psd`` (1-D for 1-D ``x``, one row per channel for
-        2-D ``x``), ``settings``, ``warnings`` and the ``psd`` command's fields.
+        ``frequency_hz`` and ``psd`` (1-D for one channel, one row per channel
+        otherwise), ``settings``, ``warnings`` and the ``psd`` command's fields.
 
     Raises
     ------
@@ -354,20 +399,20 @@ def psd(
     >>> float(r.frequency_hz[np.argmax(r.psd)])
     50.78125
     """
-    a, fs, names, units, one = _samples(x, fs, names, units)
-    doc = _modalkit.psd(
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    native, freq, auto, warns, _, _ = _modalkit.psd(
         a, fs, names, units,
         _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
         _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling, average,
         False,
     )
-    if "psd" not in doc:
-        doc["psd"] = np.stack([c["psd"] for c in doc["channels"]])
-    _warn(doc)
-    return PsdResult(doc)
+    _warn_pairs(warns)
+    # One channel gives a 1-D psd, as the document's `psd` field (a one-channel Recording too).
+    doc = {"frequency_hz": freq, "psd": auto[0] if auto.shape[0] == 1 else auto}
+    return PsdResult(doc, native)
 
 
-def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Dict[str, Any]:
+def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Tuple[Any, Dict[str, Any]]:
     xa, fs, _, ux, _ = _samples(x, fs, None, None, "x")
     ya, _, _, uy, _ = _samples(y, fs, None, None, "y")
     if xa.shape[0] != 1 or ya.shape[0] != 1:
@@ -378,15 +423,14 @@ def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -
             f"`x` has {xa.shape[1]} samples and `y` {ya.shape[1]}: they must be of one length",
         )
     both = np.concatenate([xa, ya])
-    doc = _modalkit.psd(
+    native, freq, _, warns, pxy, cxy = _modalkit.psd(
         both, fs, ["x", "y"], [ux[0], uy[0]],
         _int_or_none("nperseg", kw["nperseg"]), _int_or_none("noverlap", kw["noverlap"]),
         _int_or_none("nfft", kw["nfft"]), _window(kw["window"]), _detrend(kw["detrend"]),
         kw["scaling"], kw["average"], True,
     )
-    doc["coherence"] = doc["cross"][0]["coherence"]
-    _warn(doc)
-    return doc
+    _warn_pairs(warns)
+    return native, {"frequency_hz": freq, "csd": pxy, "coherence": cxy}
 
 
 def csd(
@@ -421,7 +465,8 @@ def csd(
     InputError, SettingError
         As :func:`psd`; also when ``x`` and ``y`` differ in length.
     """
-    return CsdResult(_pair(x, y, fs, locals()))
+    native, doc = _pair(x, y, fs, locals())
+    return CsdResult(doc, native)
 
 
 def coherence(
@@ -450,7 +495,8 @@ def coherence(
     CoherenceResult
         ``frequency_hz`` and ``coherence`` (0..1), with the ``psd --cross`` fields.
     """
-    return CoherenceResult(_pair(x, y, fs, locals()))
+    native, doc = _pair(x, y, fs, locals())
+    return CoherenceResult(doc, native)
 
 
 def spectrogram(

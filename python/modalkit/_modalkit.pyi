@@ -26,12 +26,23 @@ def read(
     scale: Optional[List[float]] = ...,
     format: Optional[str] = ...,
 ) -> Doc: ...
+class PsdDocument:
+    """The psd command's output, kept native; document() builds its JSON document."""
+    def document(self) -> Doc: ...
+
 def psd(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
     window: str = ..., detrend: str = ..., scaling: str = ..., average: str = ...,
     cross: bool = ...,
-) -> Doc: ...
+) -> Tuple[
+    PsdDocument,
+    npt.NDArray[np.float64],
+    F64_2D,
+    List[Tuple[str, str]],
+    Optional[npt.NDArray[np.complex128]],
+    Optional[npt.NDArray[np.float64]],
+]: ...
 def spectrogram(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,

@@ -14,7 +14,10 @@ use modalkit::io::{Format, ReadOptions};
 use modalkit::prep::{Detrend, WindowKind};
 use modalkit::spectral::{Average, Normalization, Scaling};
 use modalkit::{Channel, Recording, Source};
-use numpy::{Complex64, IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -309,6 +312,35 @@ fn read<'py>(
     Ok(d)
 }
 
+/// A `psd` command's output kept on the native side. The arrays a caller needs first are
+/// handed to numpy at once (one copy each); the whole JSON document (settings, per-channel
+/// peaks, the envelope) is built only when Python asks for it: for a short record building it
+/// costs several times the spectrum itself.
+#[pyclass(frozen, module = "modalkit._modalkit")]
+struct PsdDocument {
+    out: commands::psd::PsdOutput,
+}
+
+#[pymethods]
+impl PsdDocument {
+    /// The `psd` JSON document as Python objects (numeric arrays as numpy arrays).
+    fn document<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        document(py, || self.out.to_json())
+    }
+}
+
+/// What `psd` hands back at once: the native output (for the document), the frequencies, the
+/// auto spectra (one row per channel), the warnings as (code, message), and for two channels
+/// with `cross` the cross spectrum (conj(X) Y) and coherence of the first pair.
+type PsdReturn<'py> = (
+    PsdDocument,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<(String, String)>,
+    Option<Bound<'py, PyArray1<Complex64>>>,
+    Option<Bound<'py, PyArray1<f64>>>,
+);
+
 /// Welch PSD of each row (and every cross spectrum and coherence with `cross`).
 #[pyfunction]
 #[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density", average="mean", cross=false))]
@@ -327,30 +359,48 @@ fn psd<'py>(
     scaling: &str,
     average: &str,
     cross: bool,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<PsdReturn<'py>> {
     let req = welch(nperseg, noverlap, nfft, window, detrend, scaling, average)?;
     let r = rows(&x)?;
-    let (doc, csd) = py
-        .detach(|| -> Result<_, CommandError> {
+    let out = py
+        .detach(|| {
             let data = Slices {
                 channels: &r,
                 names: &names,
                 units: &units,
                 sample_rate_hz: fs,
             };
-            let out = commands::psd::run_slices(&data, &req, cross)?;
-            let doc = out.to_json()?;
-            // The first pair's cross spectrum as complex numbers (csd()/coherence()).
-            let csd = out.spectra.csd(0, 1).map(|c| c.values);
-            Ok((doc, csd))
+            commands::psd::run_slices(&data, &req, cross)
         })
         .map_err(|e| py_err(py, e))?;
-    let d = to_py(py, &doc)?;
-    if let Some(c) = csd {
-        let c: Vec<Complex64> = c;
-        d.set_item("csd", c.into_pyarray(py))?;
+    let cs = &out.spectra;
+    let frequency = PyArray1::from_slice(py, &cs.frequency_hz);
+    let auto = PyArray2::zeros(py, [cs.auto.len(), cs.frequency_hz.len()], false);
+    {
+        let mut rw = auto.readwrite();
+        let flat = rw.as_slice_mut()?;
+        for (row, a) in flat
+            .chunks_exact_mut(cs.frequency_hz.len().max(1))
+            .zip(&cs.auto)
+        {
+            row.copy_from_slice(a);
+        }
     }
-    Ok(d)
+    let warnings = out
+        .warnings
+        .iter()
+        .map(|w| (w.code.clone(), w.message.clone()))
+        .collect();
+    let csd = cs.csd(0, 1).map(|c| PyArray1::from_vec(py, c.values));
+    let coherence = cs.coherence(0, 1).map(|g| PyArray1::from_vec(py, g.values));
+    Ok((
+        PsdDocument { out },
+        frequency,
+        auto,
+        warnings,
+        csd,
+        coherence,
+    ))
 }
 
 /// Spectrogram of one row.
@@ -523,6 +573,7 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AnalysisError", py.get_type::<AnalysisError>())?;
     m.add("__version__", modalkit::VERSION)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_class::<PsdDocument>()?;
     m.add_function(wrap_pyfunction!(psd, m)?)?;
     m.add_function(wrap_pyfunction!(spectrogram, m)?)?;
     m.add_function(wrap_pyfunction!(autocorr, m)?)?;

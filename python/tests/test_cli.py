@@ -124,3 +124,23 @@ class _nothing:
 
     def __exit__(self, *a):
         return False
+
+
+def test_psd_document_is_built_on_first_use_and_travels_whole(root):
+    # The arrays are there at once; the rest of the document (built on first use) agrees with
+    # them, and a pickled result (as Dask sends it between workers) carries the whole document.
+    import pickle
+
+    rec = modalkit.read(root / "data" / "decay_sdof.csv")
+    r = modalkit.psd(rec, nperseg=1024)
+    assert "settings" not in vars(r) and "frequency_hz" in vars(r)
+    again = pickle.loads(pickle.dumps(r))
+    d = r.to_dict()
+    assert d["settings"]["nperseg"] == 1024 and d["command"] == "psd"
+    np.testing.assert_array_equal(d["channels"][0]["psd"], r.psd)
+    assert set(again.to_dict()) == set(d)
+    np.testing.assert_array_equal(again.psd, r.psd)
+    with pytest.raises(AttributeError):
+        r.no_such_field
+    c = modalkit.coherence(rec.data[0], rec.data[0][::-1].copy(), rec.fs, nperseg=512)
+    np.testing.assert_array_equal(c.coherence, c.cross[0]["coherence"])

@@ -23,6 +23,7 @@ use crate::prep::WindowError;
 
 mod correlation;
 pub mod hilbert;
+mod plans;
 mod welch;
 
 pub use correlation::{

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use num_complex::Complex64;
-use realfft::{RealFftPlanner, RealToComplex};
+use realfft::RealToComplex;
 use serde::Serialize;
 
 use super::{Average, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
@@ -408,8 +408,9 @@ impl WelchAnalyzer {
             ("nperseg", nperseg)
         };
         crate::limits::within_budget(what, value, bytes)?;
-        let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        // Cached: for short records planning and the window cost more than the transforms.
+        let window = super::plans::window(cfg.window, cfg.nperseg, cfg.symmetric)?;
+        let fft = super::plans::fft_forward(nfft);
         Ok(WelchAnalyzer {
             fs,
             noverlap: cfg.resolved_noverlap(),
