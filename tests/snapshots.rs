@@ -150,6 +150,12 @@ const CASES: &[(&str, &str)] = &[
         "damping_real_vtb",
         "damping {VTB}/case1_time.csv --channel chan2",
     ),
+    // oma (the Python bindings' oma is compared with these)
+    ("oma_real_operational_ssi", "oma {OP} --method ssi"),
+    (
+        "oma_real_operational_efdd",
+        "oma {OP} --nperseg 4096 --band 20:1000",
+    ),
     // modes
     (
         "modes_example_hammer",

@@ -35,6 +35,7 @@ __all__ = [
     "check",
     "alias",
     "damping",
+    "oma",
     "Recording",
     "Result",
     "PsdResult",
@@ -45,6 +46,7 @@ __all__ = [
     "CheckResult",
     "AliasResult",
     "DampingResult",
+    "OmaResult",
     "ModalkitError",
     "InputError",
     "SettingError",
@@ -162,6 +164,13 @@ class DampingResult(Result):
     """``damping``: ``zeta``, ``zeta_ci95``, ``natural_frequency_hz``,
     ``damped_frequency_hz``, ``log_decrement``, ``envelope``, ``half_power``,
     ``amplitude_dependence``, ``peaks_used``, ``modes`` (with ``all_modes``), ..."""
+
+
+class OmaResult(Result):
+    """``oma``: ``method``, ``modes`` (each with ``frequency_hz``, ``zeta`` (None for
+    fdd), ``shape`` (per output: ``output``, ``re``, ``im``), ``mpc``, ``harmonic``, ...),
+    ``candidates`` (peaks or clusters not taken as modes, with the reason), ``outputs``
+    (channel names), ``sample_rate_hz``, ``samples``, ``duration_s``."""
 
 
 class Recording:
@@ -714,3 +723,97 @@ def damping(
     )
     _warn(doc)
     return DampingResult(doc)
+
+
+def oma(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    method: str = "efdd",
+    band: Optional[Tuple[float, float]] = None,
+    fmax: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    *,
+    block_rows: Optional[int] = None,
+    orders: Optional[Tuple[int, int]] = None,
+    references: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> OmaResult:
+    """Operational (output-only) modal analysis, as ``modalkit oma``.
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        The response channels, (channels, samples); at least two for mode shapes.
+    fs : float
+        Sample rate, Hz (taken from a Recording when omitted).
+    method : {'efdd', 'fdd', 'ssi'}, optional
+        fdd: peaks of the first singular value of the spectral matrix (no damping);
+        efdd: FDD plus damping from each peak's SDOF bell; ssi: covariance-driven
+        stochastic subspace identification with stabilization and clustering.
+    band : (float, float), optional
+        Band searched for modes (low, high), Hz.
+    fmax : float, optional
+        Highest frequency of interest, Hz (the band's top when no band is given).
+    nperseg, noverlap, nfft, window, detrend
+        Welch settings of the spectral matrix, as :func:`psd`.
+    block_rows : int, optional
+        SSI: block rows of the correlation Hankel matrix (default 40).
+    orders : (int, int), optional
+        SSI: model orders (low, high) (default (2, 80), even orders).
+    references : sequence of str or int, optional
+        SSI: reference channels, by name or 1-based number (default all).
+    names, units : sequence of str, optional
+        Channel names and units.
+
+    Returns
+    -------
+    OmaResult
+        ``modes``, ``candidates``, ``outputs``, ``settings`` (spectral, EFDD or SSI
+        settings as used), ``warnings``.
+
+    Raises
+    ------
+    InputError
+        Not real numbers, NaN/inf samples, too short a record.
+    SettingError
+        Unknown method, a band outside 0..Nyquist, too few block rows, bad orders.
+
+    Examples
+    --------
+    >>> rec = modalkit.read("tests/data/synth/ambient_5dof_500hz.wav")  # doctest: +SKIP
+    >>> r = modalkit.oma(rec, method="ssi")                             # doctest: +SKIP
+    >>> [round(m["frequency_hz"], 1) for m in r.modes]                  # doctest: +SKIP
+    [25.0, 73.0, 115.0, 147.8, 168.6]
+    """
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    refs = None
+    if references is not None:
+        refs = []
+        for ref in references:
+            if isinstance(ref, str) and ref in names:
+                refs.append(names.index(ref))
+            elif isinstance(ref, (int, np.integer)) and not isinstance(ref, bool) and 1 <= ref <= len(names):
+                refs.append(int(ref) - 1)
+            else:
+                raise _error(
+                    SettingError,
+                    f"`references`: {ref!r} is not one of the channels {names} "
+                    f"(names or 1-based numbers)",
+                )
+    doc = _modalkit.oma(
+        a, fs, names, units, str(method),
+        None if band is None else (float(band[0]), float(band[1])),
+        None if fmax is None else float(fmax),
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _window(window), _detrend(detrend),
+        _int_or_none("block_rows", block_rows),
+        None if orders is None else (_int_or_none("orders", orders[0]), _int_or_none("orders", orders[1])),
+        refs,
+    )
+    _warn(doc)
+    return OmaResult(doc)

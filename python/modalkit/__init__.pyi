@@ -104,6 +104,15 @@ class DampingResult(Result):
     damping_coefficient_detail: Dict[str, Any]
     modes: List[Dict[str, Any]]
 
+class OmaResult(Result):
+    method: str
+    modes: List[Dict[str, Any]]
+    candidates: List[Dict[str, Any]]
+    outputs: List[str]
+    sample_rate_hz: float
+    samples: int
+    duration_s: float
+
 class Recording:
     fs: float
     channels: List[str]
@@ -171,3 +180,12 @@ def damping(
     exp_window_tau: Optional[float] = None, band_order: int = 4,
     names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
 ) -> DampingResult: ...
+def oma(
+    x: ArrayLike, fs: Optional[float] = None, method: str = "efdd",
+    band: Optional[Tuple[float, float]] = None, fmax: Optional[float] = None,
+    nperseg: Optional[int] = None, noverlap: Optional[int] = None, nfft: Optional[int] = None,
+    window: Window = "hann", detrend: Union[str, bool] = "constant",
+    *, block_rows: Optional[int] = None, orders: Optional[Tuple[int, int]] = None,
+    references: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
+) -> OmaResult: ...

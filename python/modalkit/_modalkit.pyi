@@ -65,3 +65,10 @@ def damping(
     torsional_stiffness: Optional[float] = ..., exp_window_tau: Optional[float] = ...,
     band_order: int = ...,
 ) -> Doc: ...
+def oma(
+    x: F64_2D, fs: float, names: List[str], units: List[str], method: str = ...,
+    band: Optional[Tuple[float, float]] = ..., fmax: Optional[float] = ...,
+    nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
+    window: str = ..., detrend: str = ..., block_rows: Optional[int] = ...,
+    orders: Optional[Tuple[int, int]] = ..., references: Optional[List[int]] = ...,
+) -> Doc: ...

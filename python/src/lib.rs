@@ -563,6 +563,61 @@ fn damping<'py>(
     })
 }
 
+/// Operational modal analysis of the rows (outputs only).
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, method="efdd", band=None, fmax=None, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", block_rows=None, orders=None, references=None))]
+#[allow(clippy::too_many_arguments)]
+fn oma<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    method: &str,
+    band: Option<(f64, f64)>,
+    fmax: Option<f64>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    detrend: &str,
+    block_rows: Option<usize>,
+    orders: Option<(usize, usize)>,
+    references: Option<Vec<usize>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::oma::{OmaAnalysis, OmaMethod};
+    let method = match method {
+        "fdd" => OmaMethod::Fdd,
+        "efdd" => OmaMethod::Efdd,
+        "ssi" => OmaMethod::Ssi,
+        other => {
+            return Err(setting_err(
+                "method",
+                format!("'{other}' is not one of fdd, efdd, ssi"),
+            ));
+        }
+    };
+    let analysis = OmaAnalysis {
+        method,
+        band_hz: band,
+        fmax_hz: fmax,
+        welch: welch(nperseg, noverlap, nfft, window, detrend, "density", "mean")?,
+        block_rows,
+        orders,
+        references,
+    };
+    let r = rows(&x)?;
+    document(py, || {
+        let data = Slices {
+            channels: &r,
+            names: &names,
+            units: &units,
+            sample_rate_hz: fs,
+        };
+        commands::oma::run_slices(&data, &analysis)?.to_json()
+    })
+}
+
 /// The native module.
 #[pymodule]
 fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -580,5 +635,6 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(alias, m)?)?;
     m.add_function(wrap_pyfunction!(damping, m)?)?;
+    m.add_function(wrap_pyfunction!(oma, m)?)?;
     Ok(())
 }

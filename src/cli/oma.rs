@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use modalkit::commands::oma::{OmaMethod, OmaOutput, OmaRequest, run as run_oma};
+use modalkit::commands::oma::{OmaAnalysis, OmaMethod, OmaOutput, OmaRequest, run as run_oma};
 use modalkit::plot::stabilization::{Background, render_stabilization};
 use modalkit::plot::{Axis, Panel, Series, render};
 
@@ -106,22 +106,24 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         path: file.clone(),
         read: args.read.options()?,
         channels: args.channels.clone(),
-        method,
-        band_hz: args
-            .band
-            .as_deref()
-            .map(|b| pair(b, "--band"))
-            .transpose()?,
-        fmax_hz: args.fmax,
-        welch: args.spectral.request(),
-        block_rows: args.block_rows,
-        orders: args
-            .orders
-            .as_deref()
-            .map(|o| pair(o, "--orders"))
-            .transpose()?,
-        references,
         hash: args.json,
+        analysis: OmaAnalysis {
+            method,
+            band_hz: args
+                .band
+                .as_deref()
+                .map(|b| pair(b, "--band"))
+                .transpose()?,
+            fmax_hz: args.fmax,
+            welch: args.spectral.request(),
+            block_rows: args.block_rows,
+            orders: args
+                .orders
+                .as_deref()
+                .map(|o| pair(o, "--orders"))
+                .transpose()?,
+            references,
+        },
     };
     let out = run_oma(&req).map_err(command_error)?;
     if let Some(plot) = &args.plot {

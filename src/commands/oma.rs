@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::input::{self, InputFile};
-use super::welch::{self, StreamSpec, WelchRequest, default_nperseg};
+use super::welch::{self, Slices, StreamSpec, WelchRequest, default_nperseg};
 use super::{CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
@@ -46,13 +46,22 @@ impl OmaMethod {
     }
 }
 
-/// What to analyse, and how.
+/// What to analyse, and how: the recording and the analysis.
 #[derive(Debug, Clone)]
 pub struct OmaRequest {
     pub path: PathBuf,
     pub read: ReadOptions,
     /// Channels: `all`, or names / 1-based numbers, comma-separated.
     pub channels: String,
+    /// Take the file's sha256 in the same read.
+    pub hash: bool,
+    /// Method and settings (also what [`run_slices`] takes for channels in memory).
+    pub analysis: OmaAnalysis,
+}
+
+/// The method and its settings, wherever the samples come from.
+#[derive(Debug, Clone, Default)]
+pub struct OmaAnalysis {
     pub method: OmaMethod,
     /// Frequency band searched [lo, hi], Hz (`None`: 0 to `fmax_hz` or Nyquist).
     pub band_hz: Option<(f64, f64)>,
@@ -66,8 +75,6 @@ pub struct OmaRequest {
     pub orders: Option<(usize, usize)>,
     /// SSI reference channels among the selected ones (0-based; `None`: all).
     pub references: Option<Vec<usize>>,
-    /// Take the file's sha256 in the same read.
-    pub hash: bool,
 }
 
 /// `settings` of the `oma` document.
@@ -136,7 +143,7 @@ fn oma_error(e: OmaError) -> CommandError {
     }
 }
 
-fn band(req: &OmaRequest, nyquist: f64) -> Result<Option<(f64, f64)>, CommandError> {
+fn band(req: &OmaAnalysis, nyquist: f64) -> Result<Option<(f64, f64)>, CommandError> {
     let b = match (req.band_hz, req.fmax_hz) {
         (Some(b), _) => Some(b),
         (None, Some(f)) => Some((0.0, f)),
@@ -157,27 +164,117 @@ fn band(req: &OmaRequest, nyquist: f64) -> Result<Option<(f64, f64)>, CommandErr
 /// Runs OMA on one recording.
 ///
 /// ```
-/// use modalkit::commands::oma::{OmaMethod, OmaRequest, run};
+/// use modalkit::commands::oma::{OmaAnalysis, OmaMethod, OmaRequest, run};
 /// let out = run(&OmaRequest {
 ///     path: "tests/data/synth/ambient_5dof_500hz.wav".into(),
 ///     read: Default::default(),
 ///     channels: "all".into(),
-///     method: OmaMethod::Fdd,
-///     band_hz: None,
-///     fmax_hz: None,
-///     welch: modalkit::commands::welch::WelchRequest { nperseg: Some(2048), ..Default::default() },
-///     block_rows: None,
-///     orders: None,
-///     references: None,
 ///     hash: false,
+///     analysis: OmaAnalysis {
+///         method: OmaMethod::Fdd,
+///         welch: modalkit::commands::welch::WelchRequest { nperseg: Some(2048), ..Default::default() },
+///         ..Default::default()
+///     },
 /// }).unwrap();
 /// assert!(out.modes.modes.iter().any(|m| (m.frequency_hz - 25.0).abs() < 0.2));
 /// ```
 pub fn run(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
-    match req.method {
+    match req.analysis.method {
         OmaMethod::Fdd | OmaMethod::Efdd => run_fdd(req),
         OmaMethod::Ssi => run_ssi(req),
     }
+}
+
+/// Runs OMA on channels already in memory (the Python bindings): the same analysis as
+/// [`run`] on a file holding these channels. The output's `path` is empty and `input` `None`.
+///
+/// ```
+/// use modalkit::commands::oma::{OmaAnalysis, OmaMethod, run_slices};
+/// use modalkit::commands::welch::Slices;
+/// // Two outputs of a 12 Hz mode (zeta 2 %) driven by noise, 100 S/s for 200 s.
+/// let (fs, n) = (100.0, 20_000);
+/// let (w, z) = (2.0 * std::f64::consts::PI * 12.0, 0.02);
+/// let (mut x, mut v, mut seed) = (0.0f64, 0.0f64, 1u64);
+/// let mut a = Vec::with_capacity(n);
+/// for _ in 0..n {
+///     seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+///     let f = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+///     for _ in 0..10 {
+///         let dt = 0.1 / fs;
+///         v += (f - 2.0 * z * w * v - w * w * x) * dt;
+///         x += v * dt;
+///     }
+///     a.push(x);
+/// }
+/// let b: Vec<f64> = a.iter().map(|s| -0.5 * s).collect();
+/// let names = ["a".to_string(), "b".to_string()];
+/// let units = [String::new(), String::new()];
+/// let data = Slices { channels: &[&a, &b], names: &names, units: &units, sample_rate_hz: fs };
+/// let out = run_slices(&data, &OmaAnalysis { method: OmaMethod::Fdd, ..Default::default() }).unwrap();
+/// assert!((out.modes.modes[0].frequency_hz - 12.0).abs() < 0.3);
+/// ```
+pub fn run_slices(data: &Slices<'_>, a: &OmaAnalysis) -> Result<OmaOutput, CommandError> {
+    let n = data.check()? as u64;
+    let fs = data.sample_rate_hz;
+    match a.method {
+        OmaMethod::Fdd | OmaMethod::Efdd => {
+            let (analyzer, warnings) =
+                welch::analyse_slices(data, &a.welch, default_nperseg, fdd_analyzer)?;
+            let s = welch::Streamed {
+                analyzer,
+                names: data.names.to_vec(),
+                sample_rate_hz: fs,
+                samples: n,
+                warnings,
+                input: None,
+            };
+            fdd_output(s, PathBuf::new(), "all", a)
+        }
+        OmaMethod::Ssi => {
+            finite(data)?;
+            let x = ssi_output(data.channels, data.names.to_vec(), fs, a)?;
+            Ok(OmaOutput {
+                path: PathBuf::new(),
+                input: None,
+                settings: x.settings("all".into(), a),
+                modes: x.modes,
+                singular: x.singular,
+                stabilization: Some(x.stabilization),
+                names: x.names,
+                sample_rate_hz: fs,
+                samples: n,
+                warnings: x.warnings,
+            })
+        }
+    }
+}
+
+/// The samples from memory must be finite (the readers refuse NaN/inf in files).
+fn finite(data: &Slices<'_>) -> Result<(), CommandError> {
+    for (c, samples) in data.channels.iter().enumerate() {
+        if let Some((index, value)) = samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(CommandError::Data {
+                message: format!(
+                    "sample {index} (t = {:.6} s) of channel '{}' is not finite ({value})",
+                    index as f64 / data.sample_rate_hz,
+                    data.names.get(c).map_or("?", |n| n.as_str())
+                ),
+                hint: Some("remove or interpolate the NaN/inf samples first".into()),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn fdd_analyzer(
+    fs: f64,
+    n: usize,
+    cfg: &crate::spectral::WelchConfig,
+) -> Result<crate::spectral::WelchAnalyzer, crate::spectral::SpectralError> {
+    analyzer(fs, n, cfg).map_err(|e| match e {
+        OmaError::Spectral(s) => s,
+        other => crate::spectral::SpectralError::Fft(other.to_string()),
+    })
 }
 
 fn run_fdd(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
@@ -187,27 +284,32 @@ fn run_fdd(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
         hash: req.hash,
         channels: &req.channels,
     };
-    let s = welch::stream_through(&spec, &req.welch, default_nperseg, |fs, n, cfg| {
-        analyzer(fs, n, cfg).map_err(|e| match e {
-            OmaError::Spectral(s) => s,
-            other => crate::spectral::SpectralError::Fft(other.to_string()),
-        })
-    })?;
+    let s = welch::stream_through(&spec, &req.analysis.welch, default_nperseg, fdd_analyzer)?;
+    fdd_output(s, req.path.clone(), &req.channels, &req.analysis)
+}
+
+/// FDD/EFDD on the spectral matrix of every block pushed (from a file or from memory).
+fn fdd_output(
+    s: welch::Streamed,
+    path: PathBuf,
+    channels: &str,
+    a: &OmaAnalysis,
+) -> Result<OmaOutput, CommandError> {
     let spectra = s.analyzer.finish()?;
     let g = SpectralMatrix::from_cross_spectra(&spectra).map_err(oma_error)?;
-    let band = band(req, s.sample_rate_hz / 2.0)?;
-    let (modes, singular, efdd_cfg) = fdd_modes(&g, &s.names, band, req.method)?;
+    let band = band(a, s.sample_rate_hz / 2.0)?;
+    let (modes, singular, efdd_cfg) = fdd_modes(&g, &s.names, band, a.method)?;
     let mut warnings = s.warnings;
     warnings.extend(welch::few_averages_warning(g.settings.averages));
     warnings.extend(modes.warnings.iter().cloned());
     Ok(OmaOutput {
-        path: req.path.clone(),
+        path,
         input: s.input,
         settings: OmaSettings {
-            method: req.method,
-            channels: req.channels.clone(),
+            method: a.method,
+            channels: channels.to_string(),
             band_hz: band.map(|b| [b.0, b.1]),
-            fmax_hz: req.fmax_hz,
+            fmax_hz: a.fmax_hz,
             spectral: g.settings.clone(),
             efdd: efdd_cfg,
             ssi: None,
@@ -280,46 +382,85 @@ fn run_ssi(req: &OmaRequest) -> Result<OmaOutput, CommandError> {
         .iter()
         .map(|&i| rec.channels[i].samples.as_slice())
         .collect();
-    let band = band(req, fs / 2.0)?;
-    let cfg = SsiConfig {
-        block_rows: req.block_rows.unwrap_or(ssi::DEFAULT_BLOCK_ROWS),
-        orders: req.orders.unwrap_or(ssi::DEFAULT_ORDERS),
-        order_step: ssi::DEFAULT_ORDER_STEP,
-        references: req.references.clone(),
-    };
-    let res = ssi_cov(&x, fs, &cfg).map_err(oma_error)?;
-    let (sel, stab_cfg, clus_cfg) = ssi_modes(&res, &names, band);
-    // s1 of the spectral matrix as the stabilization diagram's background.
-    let n = rec.len() as u64;
-    let wcfg = req.welch.config_with(Some(default_nperseg(n)))?;
-    let g = crate::oma::fdd::spectral_matrix(&x, fs, &wcfg).map_err(oma_error)?;
-    let singular = singular_spectra(&g);
-    warnings.extend(sel.modes.warnings.iter().cloned());
+    let out = ssi_output(&x, names, fs, &req.analysis)?;
+    warnings.extend(out.warnings.iter().cloned());
     Ok(OmaOutput {
         path: req.path.clone(),
         input: hashed.finish_if(req.hash)?,
-        settings: OmaSettings {
-            method: req.method,
-            channels: req.channels.clone(),
-            band_hz: band.map(|b| [b.0, b.1]),
-            fmax_hz: req.fmax_hz,
-            spectral: g.settings.clone(),
+        settings: out.settings(req.channels.clone(), &req.analysis),
+        modes: out.modes,
+        singular: out.singular,
+        stabilization: Some(out.stabilization),
+        names: out.names,
+        sample_rate_hz: fs,
+        samples: rec.len() as u64,
+        warnings,
+    })
+}
+
+/// What SSI-cov gives on the selected channels, before it is placed in an [`OmaOutput`].
+struct SsiOutput {
+    modes: OmaModes,
+    stabilization: Stabilization,
+    singular: SingularSpectra,
+    spectral: SpectralSettings,
+    ssi: SsiSettings,
+    band: Option<(f64, f64)>,
+    names: Vec<String>,
+    warnings: Vec<Warning>,
+}
+
+impl SsiOutput {
+    fn settings(&self, channels: String, a: &OmaAnalysis) -> OmaSettings {
+        OmaSettings {
+            method: a.method,
+            channels,
+            band_hz: self.band.map(|b| [b.0, b.1]),
+            fmax_hz: a.fmax_hz,
+            spectral: self.spectral.clone(),
             efdd: None,
-            ssi: Some(SsiSettings {
-                block_rows: cfg.block_rows,
-                orders: [cfg.orders.0, cfg.orders.1],
-                order_step: cfg.order_step,
-                references: res.references.iter().map(|&r| names[r].clone()).collect(),
-                stabilization: stab_cfg,
-                clustering: clus_cfg,
-            }),
+            ssi: Some(self.ssi.clone()),
+        }
+    }
+}
+
+/// SSI-cov with stabilization and selection on channels `x` (all of one length).
+fn ssi_output(
+    x: &[&[f64]],
+    names: Vec<String>,
+    fs: f64,
+    a: &OmaAnalysis,
+) -> Result<SsiOutput, CommandError> {
+    let band = band(a, fs / 2.0)?;
+    let cfg = SsiConfig {
+        block_rows: a.block_rows.unwrap_or(ssi::DEFAULT_BLOCK_ROWS),
+        orders: a.orders.unwrap_or(ssi::DEFAULT_ORDERS),
+        order_step: ssi::DEFAULT_ORDER_STEP,
+        references: a.references.clone(),
+    };
+    let res = ssi_cov(x, fs, &cfg).map_err(oma_error)?;
+    let (sel, stab_cfg, clus_cfg) = ssi_modes(&res, &names, band);
+    // s1 of the spectral matrix as the stabilization diagram's background.
+    let n = x.first().map_or(0, |c| c.len()) as u64;
+    let wcfg = a.welch.config_with(Some(default_nperseg(n)))?;
+    let g = crate::oma::fdd::spectral_matrix(x, fs, &wcfg).map_err(oma_error)?;
+    let singular = singular_spectra(&g);
+    let warnings = sel.modes.warnings.clone();
+    Ok(SsiOutput {
+        ssi: SsiSettings {
+            block_rows: cfg.block_rows,
+            orders: [cfg.orders.0, cfg.orders.1],
+            order_step: cfg.order_step,
+            references: res.references.iter().map(|&r| names[r].clone()).collect(),
+            stabilization: stab_cfg,
+            clustering: clus_cfg,
         },
         modes: sel.modes,
+        stabilization: sel.stabilization,
         singular,
-        stabilization: Some(sel.stabilization),
+        spectral: g.settings.clone(),
+        band,
         names,
-        sample_rate_hz: fs,
-        samples: n,
         warnings,
     })
 }
