@@ -36,6 +36,7 @@ __all__ = [
     "alias",
     "damping",
     "oma",
+    "frf",
     "Recording",
     "Result",
     "PsdResult",
@@ -47,6 +48,7 @@ __all__ = [
     "AliasResult",
     "DampingResult",
     "OmaResult",
+    "FrfResult",
     "ModalkitError",
     "InputError",
     "SettingError",
@@ -171,6 +173,17 @@ class OmaResult(Result):
     fdd), ``shape`` (per output: ``output``, ``re``, ``im``), ``mpc``, ``harmonic``, ...),
     ``candidates`` (peaks or clusters not taken as modes, with the reason), ``outputs``
     (channel names), ``sample_rate_hz``, ``samples``, ``duration_s``."""
+
+
+class FrfResult(Result):
+    """``frf``: ``frequency_hz``, ``frf`` (per output: ``output``, ``unit``, ``form``,
+    ``h1`` and ``h2`` as ``re``/``im``, ``coherence``, ``random_error``), ``hits`` (the
+    hit log: ``start_s``, ``peak_force``, ``accepted``, ``reason``, ...),
+    ``hits_accepted``, ``averages``, ``estimator``, ``excitation``, ``df_hz``,
+    ``input_channel``, ``exponential_window``, ``coherence_informative``.
+
+    Also, not in the JSON document: ``h1`` and ``h2`` (complex, one row per output) and
+    ``coherence`` (one row per output)."""
 
 
 class Recording:
@@ -817,3 +830,163 @@ def oma(
     )
     _warn(doc)
     return OmaResult(doc)
+
+
+def _selector(c: Union[str, int], what: str) -> str:
+    if isinstance(c, bool) or not isinstance(c, (str, int, np.integer)):
+        raise _error(SettingError, f"`{what}` takes channel names or 1-based numbers, got {c!r}")
+    return str(c)
+
+
+def frf(
+    force: ArrayLike,
+    responses: Optional[ArrayLike] = None,
+    fs: Optional[float] = None,
+    estimator: str = "h1",
+    excitation: Optional[str] = None,
+    window: Optional[str] = None,
+    exponential: Optional[float] = None,
+    force_window: Optional[float] = None,
+    frame: Optional[float] = None,
+    pretrigger: Optional[float] = None,
+    trigger: Optional[float] = None,
+    force_range: Optional[float] = None,
+    response_range: Optional[float] = None,
+    modes_hz: Optional[Sequence[float]] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+    form: Optional[str] = None,
+    *,
+    input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> FrfResult:
+    """Frequency response functions H1 and H2 with coherence, as ``modalkit frf``.
+
+    Hammer (impact) tests: hits are found on the force channel (trigger, double hits,
+    overloads, responses that have not decayed are logged and rejected or warned about),
+    one frame per hit, averaged over the accepted hits. Shaker (random) records: Welch
+    segments (``nperseg`` given, or ``excitation='random'``).
+
+    Parameters
+    ----------
+    force : array_like or Recording
+        The force (input) channel, 1-D; or a Recording holding every channel (then give
+        ``input`` and optionally ``output``, and leave ``responses`` out).
+    responses : array_like, optional
+        The response channels: 1-D (one) or 2-D (responses, samples), as long as ``force``.
+    fs : float
+        Sample rate, Hz (taken from a Recording when omitted).
+    estimator : {'h1', 'h2'}, optional
+        The primary estimator (both are always computed).
+    excitation : {'impact', 'random'}, optional
+        Default: random when ``nperseg`` is given, impact otherwise.
+    window : str, optional
+        Impact: 'none' (default), 'force-exponential' or 'hann' (warned about); random:
+        any :func:`psd` window (default hann).
+    exponential : float, optional
+        Exponential window's value at the end of the frame (0..1), with
+        ``window='force-exponential'``.
+    force_window : float, optional
+        Force window length after the pulse start, s.
+    frame : float, optional
+        Frame length per hit, s (default: three decay times, up to the hit spacing).
+    pretrigger : float, optional
+        Time kept before each pulse, s (default 1 % of the frame).
+    trigger : float, optional
+        Trigger level in noise standard deviations above the force baseline (default 10).
+    force_range, response_range : float, optional
+        Declared sensor ranges (+-value in the channel's unit): hits reaching them are
+        overloads.
+    modes_hz : sequence of float, optional
+        Natural frequencies of interest: a warning when they lie above the hits' band.
+    nperseg, noverlap, nfft, detrend
+        Random excitation: Welch settings as :func:`psd`.
+    form : {'receptance', 'mobility', 'accelerance'}, optional
+        Convert the FRFs to this form (from each response's unit).
+    input : str or int, optional
+        With a Recording: the force channel (name or 1-based number).
+    output : sequence of str or int, optional
+        With a Recording: the response channels (default every channel but the input).
+    names, units : sequence of str, optional
+        Names and units of [force, *responses] (units decide the FRF form, e.g. 'N',
+        'm/s^2').
+
+    Returns
+    -------
+    FrfResult
+        ``frequency_hz``, ``frf`` (per output), ``hits``, ``averages``, ``settings``,
+        ``warnings``; ``h1``, ``h2`` (complex) and ``coherence`` as 2-D arrays.
+
+    Raises
+    ------
+    AnalysisError
+        No hit found on the force channel, or no usable hit (the message has the hit log).
+    InputError, SettingError
+        Shapes, NaN, unknown channels, settings that do not go together.
+
+    Examples
+    --------
+    >>> rec = modalkit.read("data/hammer_3dof.csv")          # doctest: +SKIP
+    >>> r = modalkit.frf(rec, input="force")                 # doctest: +SKIP
+    >>> r.hits_accepted, r.h1.shape                          # doctest: +SKIP
+    (4, (3, 1365))
+    """
+    if isinstance(force, Recording):
+        if responses is not None:
+            raise _error(
+                InputError,
+                "give either a Recording (with `input`, `output`) or `force` and `responses` arrays",
+            )
+        if input is None:
+            raise _error(SettingError, "`input` is missing", "name the force channel, e.g. input='force'")
+        a, fs, names, units, _ = _samples(force, fs, names, units)
+        inp = _selector(input, "input")
+        outs = None if output is None else [_selector(c, "output") for c in (
+            [output] if isinstance(output, (str, int)) else output)]
+    else:
+        if responses is None:
+            raise _error(InputError, "`responses` is missing", "frf(force, responses, fs)")
+        f, fs, _, _, _ = _samples(force, fs, None, None, "force")
+        r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
+        if f.shape[0] != 1:
+            raise _error(InputError, "`force` must be one channel (1-D)")
+        if f.shape[1] != r.shape[1]:
+            raise _error(
+                InputError,
+                f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
+            )
+        a = np.concatenate([f, r])
+        n = r.shape[0]
+        if names is None:
+            names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
+        if units is None:
+            units = [""] * (n + 1)
+        names, units = list(names), list(units)
+        if len(names) != n + 1 or len(units) != n + 1:
+            raise _error(
+                InputError,
+                f"`names` and `units` name [force, *responses]: {n + 1} each, got "
+                f"{len(names)} and {len(units)}",
+            )
+        inp, outs = "1", None
+    doc = _modalkit.frf(
+        a, fs, names, units, inp, outs, str(estimator),
+        None if excitation is None else str(excitation),
+        None if window is None else str(window),
+        exponential, force_window, frame, pretrigger, trigger, force_range, response_range,
+        None if modes_hz is None else [float(m) for m in modes_hz],
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _detrend(detrend),
+        None if form is None else str(form),
+    )
+    _warn(doc)
+    rows = doc.get("frf") or []
+    if rows:
+        doc["h1"] = np.stack([o["h1"]["re"] + 1j * o["h1"]["im"] for o in rows])
+        doc["h2"] = np.stack([o["h2"]["re"] + 1j * o["h2"]["im"] for o in rows])
+        doc["coherence"] = np.stack([o["coherence"] for o in rows])
+    return FrfResult(doc)

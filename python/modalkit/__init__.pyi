@@ -113,6 +113,22 @@ class OmaResult(Result):
     samples: int
     duration_s: float
 
+class FrfResult(Result):
+    frequency_hz: F64
+    frf: List[Dict[str, Any]]
+    hits: List[Dict[str, Any]]
+    hits_accepted: int
+    averages: int
+    estimator: str
+    excitation: str
+    df_hz: float
+    input_channel: Dict[str, str]
+    exponential_window: Optional[Dict[str, Any]]
+    coherence_informative: bool
+    h1: npt.NDArray[np.complex128]
+    h2: npt.NDArray[np.complex128]
+    coherence: F64
+
 class Recording:
     fs: float
     channels: List[str]
@@ -189,3 +205,16 @@ def oma(
     references: Optional[Sequence[Union[str, int]]] = None,
     names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
 ) -> OmaResult: ...
+def frf(
+    force: ArrayLike, responses: Optional[ArrayLike] = None, fs: Optional[float] = None,
+    estimator: str = "h1", excitation: Optional[str] = None, window: Optional[str] = None,
+    exponential: Optional[float] = None, force_window: Optional[float] = None,
+    frame: Optional[float] = None, pretrigger: Optional[float] = None,
+    trigger: Optional[float] = None, force_range: Optional[float] = None,
+    response_range: Optional[float] = None, modes_hz: Optional[Sequence[float]] = None,
+    nperseg: Optional[int] = None, noverlap: Optional[int] = None, nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant", form: Optional[str] = None,
+    *, input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
+) -> FrfResult: ...

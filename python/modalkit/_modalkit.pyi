@@ -72,3 +72,14 @@ def oma(
     window: str = ..., detrend: str = ..., block_rows: Optional[int] = ...,
     orders: Optional[Tuple[int, int]] = ..., references: Optional[List[int]] = ...,
 ) -> Doc: ...
+def frf(
+    x: F64_2D, fs: float, names: List[str], units: List[str], input: str,
+    outputs: Optional[List[str]] = ..., estimator: str = ..., excitation: Optional[str] = ...,
+    window: Optional[str] = ..., exponential: Optional[float] = ...,
+    force_window: Optional[float] = ..., frame: Optional[float] = ...,
+    pretrigger: Optional[float] = ..., trigger: Optional[float] = ...,
+    force_range: Optional[float] = ..., response_range: Optional[float] = ...,
+    modes_hz: Optional[List[float]] = ..., nperseg: Optional[int] = ...,
+    noverlap: Optional[int] = ..., nfft: Optional[int] = ..., detrend: str = ...,
+    form: Optional[str] = ...,
+) -> Doc: ...

@@ -10,6 +10,7 @@ use std::str::FromStr;
 use modalkit::commands::welch::{Slices, WelchRequest};
 use modalkit::commands::{self, CommandError};
 use modalkit::damping::DampingError;
+use modalkit::frf::FrfError;
 use modalkit::io::{Format, ReadOptions};
 use modalkit::prep::{Detrend, WindowKind};
 use modalkit::spectral::{Average, Normalization, Scaling};
@@ -70,6 +71,14 @@ fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
             ..
         } => InputError::new_err(message),
         CommandError::Damping { .. } => AnalysisError::new_err(message),
+        CommandError::Frf {
+            source: FrfError::NoImpact { .. } | FrfError::NoUsableHit { .. },
+            ..
+        } => AnalysisError::new_err(message),
+        CommandError::Frf {
+            source: FrfError::BadSetting(_),
+            ..
+        } => SettingError::new_err(message),
         CommandError::Json(_) => ModalkitError::new_err(message),
         _ => InputError::new_err(message),
     };
@@ -563,6 +572,78 @@ fn damping<'py>(
     })
 }
 
+/// FRFs (H1 and H2, coherence, the hit log) of the rows: `input` is the force row, `outputs`
+/// the responses (`None`: every other row).
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, input, outputs=None, estimator="h1", excitation=None, window=None, exponential=None, force_window=None, frame=None, pretrigger=None, trigger=None, force_range=None, response_range=None, modes_hz=None, nperseg=None, noverlap=None, nfft=None, detrend="constant", form=None))]
+#[allow(clippy::too_many_arguments)]
+fn frf<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    input: String,
+    outputs: Option<Vec<String>>,
+    estimator: &str,
+    excitation: Option<&str>,
+    window: Option<&str>,
+    exponential: Option<f64>,
+    force_window: Option<f64>,
+    frame: Option<f64>,
+    pretrigger: Option<f64>,
+    trigger: Option<f64>,
+    force_range: Option<f64>,
+    response_range: Option<f64>,
+    modes_hz: Option<Vec<f64>>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    detrend: &str,
+    form: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::frf::{FrfParams, FrfWindow};
+    use modalkit::frf::{Estimator, Excitation, OutputSelection};
+    let mut p = FrfParams::new(
+        input,
+        outputs.map_or(OutputSelection::All, OutputSelection::Channels),
+    );
+    p.estimator = parse::<Estimator>("estimator", estimator)?;
+    p.excitation = excitation
+        .map(|e| parse::<Excitation>("excitation", e))
+        .transpose()?;
+    p.window = window
+        .map(|w| parse::<FrfWindow>("window", w))
+        .transpose()?;
+    p.exponential = exponential;
+    p.force_window = force_window;
+    p.frame = frame;
+    p.pretrigger = pretrigger;
+    if let Some(t) = trigger {
+        p.trigger = t;
+    }
+    p.force_range = force_range;
+    p.response_range = response_range;
+    p.modes_hz = modes_hz.unwrap_or_default();
+    p.nperseg = nperseg;
+    p.noverlap = noverlap;
+    p.nfft = nfft;
+    p.detrend = parse::<Detrend>("detrend", detrend)?;
+    p.form = match form {
+        None => None,
+        Some(f) => Some(modalkit::frf::form::parse_form(f).ok_or_else(|| {
+            setting_err(
+                "form",
+                format!("'{f}' is not receptance, mobility or accelerance"),
+            )
+        })?),
+    };
+    let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+    document(py, move || {
+        commands::frf::analyse(std::slice::from_ref(&rec), &[], &p)?.to_json()
+    })
+}
+
 /// Operational modal analysis of the rows (outputs only).
 #[pyfunction]
 #[pyo3(signature = (x, fs, names, units, method="efdd", band=None, fmax=None, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", block_rows=None, orders=None, references=None))]
@@ -636,5 +717,6 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(alias, m)?)?;
     m.add_function(wrap_pyfunction!(damping, m)?)?;
     m.add_function(wrap_pyfunction!(oma, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
     Ok(())
 }
