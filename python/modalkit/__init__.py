@@ -35,6 +35,8 @@ __all__ = [
     "check",
     "alias",
     "damping",
+    "oma",
+    "frf",
     "Recording",
     "Result",
     "PsdResult",
@@ -45,6 +47,8 @@ __all__ = [
     "CheckResult",
     "AliasResult",
     "DampingResult",
+    "OmaResult",
+    "FrfResult",
     "ModalkitError",
     "InputError",
     "SettingError",
@@ -71,14 +75,54 @@ class Result:
     command's own fields.
     """
 
-    def __init__(self, doc: Dict[str, Any]) -> None:
+    def __init__(self, doc: Dict[str, Any], native: Any = None) -> None:
         self.__dict__.update(doc)
+        if native is not None:
+            # The rest of the document is built on first use (see _load).
+            self.__dict__["_native"] = native
+
+    def _load(self) -> None:
+        """Fills in the fields not given at construction from the native document (built once,
+        on first use: for short records it costs more than the analysis). Fields already set
+        are kept."""
+        native = self.__dict__.get("_native")
+        if native is None:
+            return
+        for k, v in native.document().items():
+            self.__dict__.setdefault(k, v)
+        self.__dict__.pop("_native", None)
+
+    def __getattr__(self, name: str) -> Any:
+        # Only called when an attribute is missing: the first look at a document field.
+        if name.startswith("__") or "_native" not in self.__dict__:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        self._load()
+        try:
+            return self.__dict__[name]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__!r} object has no attribute {name!r}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        self._load()
+        return list(super().__dir__())
+
+    def __getstate__(self) -> Dict[str, Any]:
+        # Pickled (e.g. sent between Dask workers) as the complete document.
+        self._load()
+        return dict(self.__dict__)
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
 
     def to_dict(self) -> Dict[str, Any]:
         """The document as a dict (numeric arrays as numpy arrays)."""
+        self._load()
         return dict(self.__dict__)
 
     def __repr__(self) -> str:
+        self._load()
         fields = ", ".join(sorted(k for k in self.__dict__ if k not in ("settings", "warnings")))
         return f"{type(self).__name__}({fields})"
 
@@ -122,6 +166,24 @@ class DampingResult(Result):
     """``damping``: ``zeta``, ``zeta_ci95``, ``natural_frequency_hz``,
     ``damped_frequency_hz``, ``log_decrement``, ``envelope``, ``half_power``,
     ``amplitude_dependence``, ``peaks_used``, ``modes`` (with ``all_modes``), ..."""
+
+
+class OmaResult(Result):
+    """``oma``: ``method``, ``modes`` (each with ``frequency_hz``, ``zeta`` (None for
+    fdd), ``shape`` (per output: ``output``, ``re``, ``im``), ``mpc``, ``harmonic``, ...),
+    ``candidates`` (peaks or clusters not taken as modes, with the reason), ``outputs``
+    (channel names), ``sample_rate_hz``, ``samples``, ``duration_s``."""
+
+
+class FrfResult(Result):
+    """``frf``: ``frequency_hz``, ``frf`` (per output: ``output``, ``unit``, ``form``,
+    ``h1`` and ``h2`` as ``re``/``im``, ``coherence``, ``random_error``), ``hits`` (the
+    hit log: ``start_s``, ``peak_force``, ``accepted``, ``reason``, ...),
+    ``hits_accepted``, ``averages``, ``estimator``, ``excitation``, ``df_hz``,
+    ``input_channel``, ``exponential_window``, ``coherence_informative``.
+
+    Also, not in the JSON document: ``h1`` and ``h2`` (complex, one row per output) and
+    ``coherence`` (one row per output)."""
 
 
 class Recording:
@@ -173,6 +235,11 @@ def _error(cls: type, message: str, hint: Optional[str] = None) -> Exception:
 def _warn(doc: Dict[str, Any]) -> None:
     for w in doc.get("warnings") or ():
         _warnings.warn(ModalkitWarning(w["code"], w["message"]), stacklevel=3)
+
+
+def _warn_pairs(pairs: Sequence[Tuple[str, str]]) -> None:
+    for code, message in pairs:
+        _warnings.warn(ModalkitWarning(code, message), stacklevel=3)
 
 
 def _samples(
@@ -336,8 +403,8 @@ def psd(
     Returns
     -------
     PsdResult
-        ``frequency_hz`` and ``psd`` (1-D for 1-D ``x``, one row per channel for
-        2-D ``x``), ``settings``, ``warnings`` and the ``psd`` command's fields.
+        ``frequency_hz`` and ``psd`` (1-D for one channel, one row per channel
+        otherwise), ``settings``, ``warnings`` and the ``psd`` command's fields.
 
     Raises
     ------
@@ -354,20 +421,20 @@ def psd(
     >>> float(r.frequency_hz[np.argmax(r.psd)])
     50.78125
     """
-    a, fs, names, units, one = _samples(x, fs, names, units)
-    doc = _modalkit.psd(
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    native, freq, auto, warns, _, _ = _modalkit.psd(
         a, fs, names, units,
         _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
         _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling, average,
         False,
     )
-    if "psd" not in doc:
-        doc["psd"] = np.stack([c["psd"] for c in doc["channels"]])
-    _warn(doc)
-    return PsdResult(doc)
+    _warn_pairs(warns)
+    # One channel gives a 1-D psd, as the document's `psd` field (a one-channel Recording too).
+    doc = {"frequency_hz": freq, "psd": auto[0] if auto.shape[0] == 1 else auto}
+    return PsdResult(doc, native)
 
 
-def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Dict[str, Any]:
+def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Tuple[Any, Dict[str, Any]]:
     xa, fs, _, ux, _ = _samples(x, fs, None, None, "x")
     ya, _, _, uy, _ = _samples(y, fs, None, None, "y")
     if xa.shape[0] != 1 or ya.shape[0] != 1:
@@ -378,15 +445,14 @@ def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -
             f"`x` has {xa.shape[1]} samples and `y` {ya.shape[1]}: they must be of one length",
         )
     both = np.concatenate([xa, ya])
-    doc = _modalkit.psd(
+    native, freq, _, warns, pxy, cxy = _modalkit.psd(
         both, fs, ["x", "y"], [ux[0], uy[0]],
         _int_or_none("nperseg", kw["nperseg"]), _int_or_none("noverlap", kw["noverlap"]),
         _int_or_none("nfft", kw["nfft"]), _window(kw["window"]), _detrend(kw["detrend"]),
         kw["scaling"], kw["average"], True,
     )
-    doc["coherence"] = doc["cross"][0]["coherence"]
-    _warn(doc)
-    return doc
+    _warn_pairs(warns)
+    return native, {"frequency_hz": freq, "csd": pxy, "coherence": cxy}
 
 
 def csd(
@@ -421,7 +487,8 @@ def csd(
     InputError, SettingError
         As :func:`psd`; also when ``x`` and ``y`` differ in length.
     """
-    return CsdResult(_pair(x, y, fs, locals()))
+    native, doc = _pair(x, y, fs, locals())
+    return CsdResult(doc, native)
 
 
 def coherence(
@@ -450,7 +517,8 @@ def coherence(
     CoherenceResult
         ``frequency_hz`` and ``coherence`` (0..1), with the ``psd --cross`` fields.
     """
-    return CoherenceResult(_pair(x, y, fs, locals()))
+    native, doc = _pair(x, y, fs, locals())
+    return CoherenceResult(doc, native)
 
 
 def spectrogram(
@@ -668,3 +736,257 @@ def damping(
     )
     _warn(doc)
     return DampingResult(doc)
+
+
+def oma(
+    x: ArrayLike,
+    fs: Optional[float] = None,
+    method: str = "efdd",
+    band: Optional[Tuple[float, float]] = None,
+    fmax: Optional[float] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    detrend: Union[str, bool] = "constant",
+    *,
+    block_rows: Optional[int] = None,
+    orders: Optional[Tuple[int, int]] = None,
+    references: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> OmaResult:
+    """Operational (output-only) modal analysis, as ``modalkit oma``.
+
+    Parameters
+    ----------
+    x : array_like or Recording
+        The response channels, (channels, samples); at least two for mode shapes.
+    fs : float
+        Sample rate, Hz (taken from a Recording when omitted).
+    method : {'efdd', 'fdd', 'ssi'}, optional
+        fdd: peaks of the first singular value of the spectral matrix (no damping);
+        efdd: FDD plus damping from each peak's SDOF bell; ssi: covariance-driven
+        stochastic subspace identification with stabilization and clustering.
+    band : (float, float), optional
+        Band searched for modes (low, high), Hz.
+    fmax : float, optional
+        Highest frequency of interest, Hz (the band's top when no band is given).
+    nperseg, noverlap, nfft, window, detrend
+        Welch settings of the spectral matrix, as :func:`psd`.
+    block_rows : int, optional
+        SSI: block rows of the correlation Hankel matrix (default 40).
+    orders : (int, int), optional
+        SSI: model orders (low, high) (default (2, 80), even orders).
+    references : sequence of str or int, optional
+        SSI: reference channels, by name or 1-based number (default all).
+    names, units : sequence of str, optional
+        Channel names and units.
+
+    Returns
+    -------
+    OmaResult
+        ``modes``, ``candidates``, ``outputs``, ``settings`` (spectral, EFDD or SSI
+        settings as used), ``warnings``.
+
+    Raises
+    ------
+    InputError
+        Not real numbers, NaN/inf samples, too short a record.
+    SettingError
+        Unknown method, a band outside 0..Nyquist, too few block rows, bad orders.
+
+    Examples
+    --------
+    >>> rec = modalkit.read("tests/data/synth/ambient_5dof_500hz.wav")  # doctest: +SKIP
+    >>> r = modalkit.oma(rec, method="ssi")                             # doctest: +SKIP
+    >>> [round(m["frequency_hz"], 1) for m in r.modes]                  # doctest: +SKIP
+    [25.0, 73.0, 115.0, 147.8, 168.6]
+    """
+    a, fs, names, units, _ = _samples(x, fs, names, units)
+    refs = None
+    if references is not None:
+        refs = []
+        for ref in references:
+            if isinstance(ref, str) and ref in names:
+                refs.append(names.index(ref))
+            elif isinstance(ref, (int, np.integer)) and not isinstance(ref, bool) and 1 <= ref <= len(names):
+                refs.append(int(ref) - 1)
+            else:
+                raise _error(
+                    SettingError,
+                    f"`references`: {ref!r} is not one of the channels {names} "
+                    f"(names or 1-based numbers)",
+                )
+    doc = _modalkit.oma(
+        a, fs, names, units, str(method),
+        None if band is None else (float(band[0]), float(band[1])),
+        None if fmax is None else float(fmax),
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _window(window), _detrend(detrend),
+        _int_or_none("block_rows", block_rows),
+        None if orders is None else (_int_or_none("orders", orders[0]), _int_or_none("orders", orders[1])),
+        refs,
+    )
+    _warn(doc)
+    return OmaResult(doc)
+
+
+def _selector(c: Union[str, int], what: str) -> str:
+    if isinstance(c, bool) or not isinstance(c, (str, int, np.integer)):
+        raise _error(SettingError, f"`{what}` takes channel names or 1-based numbers, got {c!r}")
+    return str(c)
+
+
+def frf(
+    force: ArrayLike,
+    responses: Optional[ArrayLike] = None,
+    fs: Optional[float] = None,
+    estimator: str = "h1",
+    excitation: Optional[str] = None,
+    window: Optional[str] = None,
+    exponential: Optional[float] = None,
+    force_window: Optional[float] = None,
+    frame: Optional[float] = None,
+    pretrigger: Optional[float] = None,
+    trigger: Optional[float] = None,
+    force_range: Optional[float] = None,
+    response_range: Optional[float] = None,
+    modes_hz: Optional[Sequence[float]] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+    form: Optional[str] = None,
+    *,
+    input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> FrfResult:
+    """Frequency response functions H1 and H2 with coherence, as ``modalkit frf``.
+
+    Hammer (impact) tests: hits are found on the force channel (trigger, double hits,
+    overloads, responses that have not decayed are logged and rejected or warned about),
+    one frame per hit, averaged over the accepted hits. Shaker (random) records: Welch
+    segments (``nperseg`` given, or ``excitation='random'``).
+
+    Parameters
+    ----------
+    force : array_like or Recording
+        The force (input) channel, 1-D; or a Recording holding every channel (then give
+        ``input`` and optionally ``output``, and leave ``responses`` out).
+    responses : array_like, optional
+        The response channels: 1-D (one) or 2-D (responses, samples), as long as ``force``.
+    fs : float
+        Sample rate, Hz (taken from a Recording when omitted).
+    estimator : {'h1', 'h2'}, optional
+        The primary estimator (both are always computed).
+    excitation : {'impact', 'random'}, optional
+        Default: random when ``nperseg`` is given, impact otherwise.
+    window : str, optional
+        Impact: 'none' (default), 'force-exponential' or 'hann' (warned about); random:
+        any :func:`psd` window (default hann).
+    exponential : float, optional
+        Exponential window's value at the end of the frame (0..1), with
+        ``window='force-exponential'``.
+    force_window : float, optional
+        Force window length after the pulse start, s.
+    frame : float, optional
+        Frame length per hit, s (default: three decay times, up to the hit spacing).
+    pretrigger : float, optional
+        Time kept before each pulse, s (default 1 % of the frame).
+    trigger : float, optional
+        Trigger level in noise standard deviations above the force baseline (default 10).
+    force_range, response_range : float, optional
+        Declared sensor ranges (+-value in the channel's unit): hits reaching them are
+        overloads.
+    modes_hz : sequence of float, optional
+        Natural frequencies of interest: a warning when they lie above the hits' band.
+    nperseg, noverlap, nfft, detrend
+        Random excitation: Welch settings as :func:`psd`.
+    form : {'receptance', 'mobility', 'accelerance'}, optional
+        Convert the FRFs to this form (from each response's unit).
+    input : str or int, optional
+        With a Recording: the force channel (name or 1-based number).
+    output : sequence of str or int, optional
+        With a Recording: the response channels (default every channel but the input).
+    names, units : sequence of str, optional
+        Names and units of [force, *responses] (units decide the FRF form, e.g. 'N',
+        'm/s^2').
+
+    Returns
+    -------
+    FrfResult
+        ``frequency_hz``, ``frf`` (per output), ``hits``, ``averages``, ``settings``,
+        ``warnings``; ``h1``, ``h2`` (complex) and ``coherence`` as 2-D arrays.
+
+    Raises
+    ------
+    AnalysisError
+        No hit found on the force channel, or no usable hit (the message has the hit log).
+    InputError, SettingError
+        Shapes, NaN, unknown channels, settings that do not go together.
+
+    Examples
+    --------
+    >>> rec = modalkit.read("data/hammer_3dof.csv")          # doctest: +SKIP
+    >>> r = modalkit.frf(rec, input="force")                 # doctest: +SKIP
+    >>> r.hits_accepted, r.h1.shape                          # doctest: +SKIP
+    (4, (3, 1365))
+    """
+    if isinstance(force, Recording):
+        if responses is not None:
+            raise _error(
+                InputError,
+                "give either a Recording (with `input`, `output`) or `force` and `responses` arrays",
+            )
+        if input is None:
+            raise _error(SettingError, "`input` is missing", "name the force channel, e.g. input='force'")
+        a, fs, names, units, _ = _samples(force, fs, names, units)
+        inp = _selector(input, "input")
+        outs = None if output is None else [_selector(c, "output") for c in (
+            [output] if isinstance(output, (str, int)) else output)]
+    else:
+        if responses is None:
+            raise _error(InputError, "`responses` is missing", "frf(force, responses, fs)")
+        f, fs, _, _, _ = _samples(force, fs, None, None, "force")
+        r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
+        if f.shape[0] != 1:
+            raise _error(InputError, "`force` must be one channel (1-D)")
+        if f.shape[1] != r.shape[1]:
+            raise _error(
+                InputError,
+                f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
+            )
+        a = np.concatenate([f, r])
+        n = r.shape[0]
+        if names is None:
+            names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
+        if units is None:
+            units = [""] * (n + 1)
+        names, units = list(names), list(units)
+        if len(names) != n + 1 or len(units) != n + 1:
+            raise _error(
+                InputError,
+                f"`names` and `units` name [force, *responses]: {n + 1} each, got "
+                f"{len(names)} and {len(units)}",
+            )
+        inp, outs = "1", None
+    doc = _modalkit.frf(
+        a, fs, names, units, inp, outs, str(estimator),
+        None if excitation is None else str(excitation),
+        None if window is None else str(window),
+        exponential, force_window, frame, pretrigger, trigger, force_range, response_range,
+        None if modes_hz is None else [float(m) for m in modes_hz],
+        _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft), _detrend(detrend),
+        None if form is None else str(form),
+    )
+    _warn(doc)
+    rows = doc.get("frf") or []
+    if rows:
+        doc["h1"] = np.stack([o["h1"]["re"] + 1j * o["h1"]["im"] for o in rows])
+        doc["h2"] = np.stack([o["h2"]["re"] + 1j * o["h2"]["im"] for o in rows])
+        doc["coherence"] = np.stack([o["coherence"] for o in rows])
+    return FrfResult(doc)

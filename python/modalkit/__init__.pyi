@@ -25,7 +25,7 @@ class Result:
     modalkit_version: str
     settings: Dict[str, Any]
     warnings: List[Dict[str, str]]
-    def __init__(self, doc: Dict[str, Any]) -> None: ...
+    def __init__(self, doc: Dict[str, Any], native: Any = ...) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
 class PsdResult(Result):
@@ -104,6 +104,31 @@ class DampingResult(Result):
     damping_coefficient_detail: Dict[str, Any]
     modes: List[Dict[str, Any]]
 
+class OmaResult(Result):
+    method: str
+    modes: List[Dict[str, Any]]
+    candidates: List[Dict[str, Any]]
+    outputs: List[str]
+    sample_rate_hz: float
+    samples: int
+    duration_s: float
+
+class FrfResult(Result):
+    frequency_hz: F64
+    frf: List[Dict[str, Any]]
+    hits: List[Dict[str, Any]]
+    hits_accepted: int
+    averages: int
+    estimator: str
+    excitation: str
+    df_hz: float
+    input_channel: Dict[str, str]
+    exponential_window: Optional[Dict[str, Any]]
+    coherence_informative: bool
+    h1: npt.NDArray[np.complex128]
+    h2: npt.NDArray[np.complex128]
+    coherence: F64
+
 class Recording:
     fs: float
     channels: List[str]
@@ -171,3 +196,25 @@ def damping(
     exp_window_tau: Optional[float] = None, band_order: int = 4,
     names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
 ) -> DampingResult: ...
+def oma(
+    x: ArrayLike, fs: Optional[float] = None, method: str = "efdd",
+    band: Optional[Tuple[float, float]] = None, fmax: Optional[float] = None,
+    nperseg: Optional[int] = None, noverlap: Optional[int] = None, nfft: Optional[int] = None,
+    window: Window = "hann", detrend: Union[str, bool] = "constant",
+    *, block_rows: Optional[int] = None, orders: Optional[Tuple[int, int]] = None,
+    references: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
+) -> OmaResult: ...
+def frf(
+    force: ArrayLike, responses: Optional[ArrayLike] = None, fs: Optional[float] = None,
+    estimator: str = "h1", excitation: Optional[str] = None, window: Optional[str] = None,
+    exponential: Optional[float] = None, force_window: Optional[float] = None,
+    frame: Optional[float] = None, pretrigger: Optional[float] = None,
+    trigger: Optional[float] = None, force_range: Optional[float] = None,
+    response_range: Optional[float] = None, modes_hz: Optional[Sequence[float]] = None,
+    nperseg: Optional[int] = None, noverlap: Optional[int] = None, nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant", form: Optional[str] = None,
+    *, input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
+) -> FrfResult: ...

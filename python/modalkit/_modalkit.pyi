@@ -26,12 +26,23 @@ def read(
     scale: Optional[List[float]] = ...,
     format: Optional[str] = ...,
 ) -> Doc: ...
+class PsdDocument:
+    """The psd command's output, kept native; document() builds its JSON document."""
+    def document(self) -> Doc: ...
+
 def psd(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
     window: str = ..., detrend: str = ..., scaling: str = ..., average: str = ...,
     cross: bool = ...,
-) -> Doc: ...
+) -> Tuple[
+    PsdDocument,
+    npt.NDArray[np.float64],
+    F64_2D,
+    List[Tuple[str, str]],
+    Optional[npt.NDArray[np.complex128]],
+    Optional[npt.NDArray[np.float64]],
+]: ...
 def spectrogram(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
@@ -53,4 +64,22 @@ def damping(
     mass: Optional[float] = ..., stiffness: Optional[float] = ..., inertia: Optional[float] = ...,
     torsional_stiffness: Optional[float] = ..., exp_window_tau: Optional[float] = ...,
     band_order: int = ...,
+) -> Doc: ...
+def oma(
+    x: F64_2D, fs: float, names: List[str], units: List[str], method: str = ...,
+    band: Optional[Tuple[float, float]] = ..., fmax: Optional[float] = ...,
+    nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
+    window: str = ..., detrend: str = ..., block_rows: Optional[int] = ...,
+    orders: Optional[Tuple[int, int]] = ..., references: Optional[List[int]] = ...,
+) -> Doc: ...
+def frf(
+    x: F64_2D, fs: float, names: List[str], units: List[str], input: str,
+    outputs: Optional[List[str]] = ..., estimator: str = ..., excitation: Optional[str] = ...,
+    window: Optional[str] = ..., exponential: Optional[float] = ...,
+    force_window: Optional[float] = ..., frame: Optional[float] = ...,
+    pretrigger: Optional[float] = ..., trigger: Optional[float] = ...,
+    force_range: Optional[float] = ..., response_range: Optional[float] = ...,
+    modes_hz: Optional[List[float]] = ..., nperseg: Optional[int] = ...,
+    noverlap: Optional[int] = ..., nfft: Optional[int] = ..., detrend: str = ...,
+    form: Optional[str] = ...,
 ) -> Doc: ...

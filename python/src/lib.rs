@@ -10,11 +10,15 @@ use std::str::FromStr;
 use modalkit::commands::welch::{Slices, WelchRequest};
 use modalkit::commands::{self, CommandError};
 use modalkit::damping::DampingError;
+use modalkit::frf::FrfError;
 use modalkit::io::{Format, ReadOptions};
 use modalkit::prep::{Detrend, WindowKind};
 use modalkit::spectral::{Average, Normalization, Scaling};
 use modalkit::{Channel, Recording, Source};
-use numpy::{Complex64, IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -67,6 +71,14 @@ fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
             ..
         } => InputError::new_err(message),
         CommandError::Damping { .. } => AnalysisError::new_err(message),
+        CommandError::Frf {
+            source: FrfError::NoImpact { .. } | FrfError::NoUsableHit { .. },
+            ..
+        } => AnalysisError::new_err(message),
+        CommandError::Frf {
+            source: FrfError::BadSetting(_),
+            ..
+        } => SettingError::new_err(message),
         CommandError::Json(_) => ModalkitError::new_err(message),
         _ => InputError::new_err(message),
     };
@@ -309,6 +321,35 @@ fn read<'py>(
     Ok(d)
 }
 
+/// A `psd` command's output kept on the native side. The arrays a caller needs first are
+/// handed to numpy at once (one copy each); the whole JSON document (settings, per-channel
+/// peaks, the envelope) is built only when Python asks for it: for a short record building it
+/// costs several times the spectrum itself.
+#[pyclass(frozen, module = "modalkit._modalkit")]
+struct PsdDocument {
+    out: commands::psd::PsdOutput,
+}
+
+#[pymethods]
+impl PsdDocument {
+    /// The `psd` JSON document as Python objects (numeric arrays as numpy arrays).
+    fn document<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        document(py, || self.out.to_json())
+    }
+}
+
+/// What `psd` hands back at once: the native output (for the document), the frequencies, the
+/// auto spectra (one row per channel), the warnings as (code, message), and for two channels
+/// with `cross` the cross spectrum (conj(X) Y) and coherence of the first pair.
+type PsdReturn<'py> = (
+    PsdDocument,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Vec<(String, String)>,
+    Option<Bound<'py, PyArray1<Complex64>>>,
+    Option<Bound<'py, PyArray1<f64>>>,
+);
+
 /// Welch PSD of each row (and every cross spectrum and coherence with `cross`).
 #[pyfunction]
 #[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density", average="mean", cross=false))]
@@ -327,30 +368,48 @@ fn psd<'py>(
     scaling: &str,
     average: &str,
     cross: bool,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<PsdReturn<'py>> {
     let req = welch(nperseg, noverlap, nfft, window, detrend, scaling, average)?;
     let r = rows(&x)?;
-    let (doc, csd) = py
-        .detach(|| -> Result<_, CommandError> {
+    let out = py
+        .detach(|| {
             let data = Slices {
                 channels: &r,
                 names: &names,
                 units: &units,
                 sample_rate_hz: fs,
             };
-            let out = commands::psd::run_slices(&data, &req, cross)?;
-            let doc = out.to_json()?;
-            // The first pair's cross spectrum as complex numbers (csd()/coherence()).
-            let csd = out.spectra.csd(0, 1).map(|c| c.values);
-            Ok((doc, csd))
+            commands::psd::run_slices(&data, &req, cross)
         })
         .map_err(|e| py_err(py, e))?;
-    let d = to_py(py, &doc)?;
-    if let Some(c) = csd {
-        let c: Vec<Complex64> = c;
-        d.set_item("csd", c.into_pyarray(py))?;
+    let cs = &out.spectra;
+    let frequency = PyArray1::from_slice(py, &cs.frequency_hz);
+    let auto = PyArray2::zeros(py, [cs.auto.len(), cs.frequency_hz.len()], false);
+    {
+        let mut rw = auto.readwrite();
+        let flat = rw.as_slice_mut()?;
+        for (row, a) in flat
+            .chunks_exact_mut(cs.frequency_hz.len().max(1))
+            .zip(&cs.auto)
+        {
+            row.copy_from_slice(a);
+        }
     }
-    Ok(d)
+    let warnings = out
+        .warnings
+        .iter()
+        .map(|w| (w.code.clone(), w.message.clone()))
+        .collect();
+    let csd = cs.csd(0, 1).map(|c| PyArray1::from_vec(py, c.values));
+    let coherence = cs.coherence(0, 1).map(|g| PyArray1::from_vec(py, g.values));
+    Ok((
+        PsdDocument { out },
+        frequency,
+        auto,
+        warnings,
+        csd,
+        coherence,
+    ))
 }
 
 /// Spectrogram of one row.
@@ -513,6 +572,133 @@ fn damping<'py>(
     })
 }
 
+/// FRFs (H1 and H2, coherence, the hit log) of the rows: `input` is the force row, `outputs`
+/// the responses (`None`: every other row).
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, input, outputs=None, estimator="h1", excitation=None, window=None, exponential=None, force_window=None, frame=None, pretrigger=None, trigger=None, force_range=None, response_range=None, modes_hz=None, nperseg=None, noverlap=None, nfft=None, detrend="constant", form=None))]
+#[allow(clippy::too_many_arguments)]
+fn frf<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    input: String,
+    outputs: Option<Vec<String>>,
+    estimator: &str,
+    excitation: Option<&str>,
+    window: Option<&str>,
+    exponential: Option<f64>,
+    force_window: Option<f64>,
+    frame: Option<f64>,
+    pretrigger: Option<f64>,
+    trigger: Option<f64>,
+    force_range: Option<f64>,
+    response_range: Option<f64>,
+    modes_hz: Option<Vec<f64>>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    detrend: &str,
+    form: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::frf::{FrfParams, FrfWindow};
+    use modalkit::frf::{Estimator, Excitation, OutputSelection};
+    let mut p = FrfParams::new(
+        input,
+        outputs.map_or(OutputSelection::All, OutputSelection::Channels),
+    );
+    p.estimator = parse::<Estimator>("estimator", estimator)?;
+    p.excitation = excitation
+        .map(|e| parse::<Excitation>("excitation", e))
+        .transpose()?;
+    p.window = window
+        .map(|w| parse::<FrfWindow>("window", w))
+        .transpose()?;
+    p.exponential = exponential;
+    p.force_window = force_window;
+    p.frame = frame;
+    p.pretrigger = pretrigger;
+    if let Some(t) = trigger {
+        p.trigger = t;
+    }
+    p.force_range = force_range;
+    p.response_range = response_range;
+    p.modes_hz = modes_hz.unwrap_or_default();
+    p.nperseg = nperseg;
+    p.noverlap = noverlap;
+    p.nfft = nfft;
+    p.detrend = parse::<Detrend>("detrend", detrend)?;
+    p.form = match form {
+        None => None,
+        Some(f) => Some(modalkit::frf::form::parse_form(f).ok_or_else(|| {
+            setting_err(
+                "form",
+                format!("'{f}' is not receptance, mobility or accelerance"),
+            )
+        })?),
+    };
+    let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+    document(py, move || {
+        commands::frf::analyse(std::slice::from_ref(&rec), &[], &p)?.to_json()
+    })
+}
+
+/// Operational modal analysis of the rows (outputs only).
+#[pyfunction]
+#[pyo3(signature = (x, fs, names, units, method="efdd", band=None, fmax=None, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", block_rows=None, orders=None, references=None))]
+#[allow(clippy::too_many_arguments)]
+fn oma<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    names: Vec<String>,
+    units: Vec<String>,
+    method: &str,
+    band: Option<(f64, f64)>,
+    fmax: Option<f64>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    detrend: &str,
+    block_rows: Option<usize>,
+    orders: Option<(usize, usize)>,
+    references: Option<Vec<usize>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::oma::{OmaAnalysis, OmaMethod};
+    let method = match method {
+        "fdd" => OmaMethod::Fdd,
+        "efdd" => OmaMethod::Efdd,
+        "ssi" => OmaMethod::Ssi,
+        other => {
+            return Err(setting_err(
+                "method",
+                format!("'{other}' is not one of fdd, efdd, ssi"),
+            ));
+        }
+    };
+    let analysis = OmaAnalysis {
+        method,
+        band_hz: band,
+        fmax_hz: fmax,
+        welch: welch(nperseg, noverlap, nfft, window, detrend, "density", "mean")?,
+        block_rows,
+        orders,
+        references,
+    };
+    let r = rows(&x)?;
+    document(py, || {
+        let data = Slices {
+            channels: &r,
+            names: &names,
+            units: &units,
+            sample_rate_hz: fs,
+        };
+        commands::oma::run_slices(&data, &analysis)?.to_json()
+    })
+}
+
 /// The native module.
 #[pymodule]
 fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -523,11 +709,14 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AnalysisError", py.get_type::<AnalysisError>())?;
     m.add("__version__", modalkit::VERSION)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_class::<PsdDocument>()?;
     m.add_function(wrap_pyfunction!(psd, m)?)?;
     m.add_function(wrap_pyfunction!(spectrogram, m)?)?;
     m.add_function(wrap_pyfunction!(autocorr, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(alias, m)?)?;
     m.add_function(wrap_pyfunction!(damping, m)?)?;
+    m.add_function(wrap_pyfunction!(oma, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
     Ok(())
 }

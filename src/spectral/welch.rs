@@ -301,7 +301,9 @@ impl Plan {
     fn new(nfft: usize, precision: Precision) -> Plan {
         match precision {
             Precision::F32 => Plan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft)),
-            _ => Plan::F64(RealFftPlanner::<f64>::new().plan_fft_forward(nfft)),
+            // Cached (src/spectral/plans.rs): for short records planning costs more than the
+            // transforms.
+            _ => Plan::F64(super::plans::fft_forward(nfft)),
         }
     }
 
@@ -475,7 +477,8 @@ impl WelchAnalyzer {
             ("nperseg", nperseg)
         };
         crate::limits::within_budget(what, value, bytes)?;
-        let window = Window::new(cfg.window, cfg.nperseg, cfg.symmetric)?;
+        // Cached: for short records planning and the window cost more than the transforms.
+        let window = super::plans::window(cfg.window, cfg.nperseg, cfg.symmetric)?;
         let plan = Plan::new(nfft, Precision::F64);
         Ok(WelchAnalyzer {
             fs,
