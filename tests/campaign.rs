@@ -631,3 +631,177 @@ fn campaign_page_shows_the_animated_shapes_in_a_browser() {
     assert!(dom.contains("id=\"mac\""));
     assert!(dom.contains("class=\"undeformed\"") && dom.contains("class=\"deformed\""));
 }
+
+/// Rewrites every roving-hammer file in `dir` with `edit` applied to its recording.
+fn edit_files(dir: &Path, edit: impl Fn(&mut Recording)) {
+    let test = RovingHammerTest {
+        points: (0..5).collect(),
+        base: hammer_base(vec![4, 2]),
+    };
+    for (i, s) in roving_hammer(&chain(), &test)
+        .unwrap()
+        .into_iter()
+        .enumerate()
+    {
+        let mut rec = s.recording;
+        edit(&mut rec);
+        write_csv(&rec, &dir.join(format!("p{}.csv", i + 1)));
+    }
+}
+
+/// Force in mV from a 2.25 mV/N hammer, acc5 in V from a 10.2 mV/(m/s^2) accelerometer, node
+/// coordinates in mm: the same modes and modal masses as the SI record, and the geometry in m.
+#[test]
+fn volt_records_with_sensors_and_mm_coordinates_give_the_same_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    edit_files(dir.path(), |rec| {
+        for ch in &mut rec.channels {
+            let (scale, unit) = match ch.name.as_str() {
+                "force" => (2.25, "mV"),
+                "acc5" => (10.2e-3, "V"),
+                _ => continue,
+            };
+            ch.samples.iter_mut().for_each(|v| *v *= scale);
+            ch.unit = unit.into();
+        }
+    });
+    let geometry_mm = GEOMETRY
+        .replace("0.2, 0.0", "200.0, 0.0")
+        .replace("0.4, 0.0", "400.0, 0.0")
+        .replace("0.6, 0.0", "600.0, 0.0")
+        .replace("0.8, 0.0", "800.0, 0.0")
+        .replace("1.0, 0.0, 0.0]", "1000.0, 0.0, 0.0]");
+    let mut t = format!(
+        "[test]\nname = \"volts\"\n\n[units]\nlength = \"mm\"\n\n\
+         [sensors.hammer]\nsensitivity = 2.25\nunit = \"N\"\n\n\
+         [sensors.acc]\nsensitivity = 10.2\nunit = \"m/s^2\"\n\n\
+         [frf]\nframe = 2.0\n\n{geometry_mm}"
+    );
+    for p in 1..=5 {
+        t.push_str(&format!(
+            "[[measurement]]\nfile = \"p{p}.csv\"\n\
+             reference = {{ channel = \"force\", node = {p}, direction = \"+Z\", sensor = \"hammer\" }}\n\
+             responses = [{{ channel = \"acc5\", node = 5, direction = \"+Z\", sensor = \"acc\" }}]\n\n"
+        ));
+    }
+    let doc = run_campaign(dir.path(), &t, "out");
+    assert_modes_match(&doc, Some(0.05));
+    let geometry = doc["geometry"].to_string();
+    assert!(
+        geometry.contains("0.2") && !geometry.contains("200"),
+        "coordinates not in m: {geometry}"
+    );
+    // No unit was assumed: every channel had one.
+    assert!(
+        !doc["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["code"] == "unit-assumed")
+    );
+}
+
+/// A channel written without a unit is taken as SI, and the campaign says so.
+#[test]
+fn a_channel_without_a_unit_is_taken_as_si_and_said() {
+    let dir = tempfile::tempdir().unwrap();
+    edit_files(dir.path(), |rec| {
+        for ch in rec.channels.iter_mut().filter(|c| c.name == "acc5") {
+            ch.unit = String::new();
+        }
+    });
+    let doc = run_campaign(
+        dir.path(),
+        &roving_hammer_toml("{ channel = \"acc5\", node = 5, direction = \"+Z\" }"),
+        "out",
+    );
+    assert_modes_match(&doc, Some(0.05));
+    let assumed: Vec<&Value> = doc["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["code"] == "unit-assumed")
+        .collect();
+    assert_eq!(assumed.len(), 5, "{assumed:#?}");
+    assert_eq!(assumed[0]["severity"], "warning");
+    assert!(assumed[0]["message"].as_str().unwrap().contains("m/s^2"));
+}
+
+/// One hit per file, a glob per point: three files per point give three averages.
+#[test]
+fn a_glob_of_one_hit_files_is_one_measurement_with_one_average_per_file() {
+    let dir = tempfile::tempdir().unwrap();
+    for p in 0..5 {
+        for k in 0..3 {
+            let mut t = hammer_base(vec![4]);
+            t.excitation_dof = p;
+            t.hits = 1;
+            t.seed = 100 + 10 * p as u64 + k;
+            let s = hammer(&chain(), &t).unwrap();
+            write_csv(
+                &s.recording,
+                &dir.path().join(format!("p{}_{k}.csv", p + 1)),
+            );
+        }
+    }
+    let mut t = format!("[test]\nname = \"glob\"\n\n[frf]\nframe = 2.0\n\n{GEOMETRY}");
+    for p in 1..=5 {
+        t.push_str(&format!(
+            "[[measurement]]\nfile = \"p{p}_*.csv\"\n\
+             reference = {{ channel = \"force\", node = {p}, direction = \"+Z\" }}\n\
+             responses = [{{ channel = \"acc5\", node = 5, direction = \"+Z\" }}]\n\n"
+        ));
+    }
+    let doc = run_campaign(dir.path(), &t, "out");
+    assert_modes_match(&doc, Some(0.05));
+    for row in doc["frf_matrix"].as_array().unwrap() {
+        assert_eq!(row["averages"], 3, "{row}");
+    }
+    // Every matched file is an input with its sha256 (the TOML first).
+    assert_eq!(doc["input"].as_array().unwrap().len(), 1 + 15);
+}
+
+/// Point 5 measured again from another file: the later one is named and left out; a point
+/// whose response is only noise has low coherence and is left out too, never averaged in.
+#[test]
+fn measured_twice_and_low_coherence_are_named_and_left_out() {
+    let dir = tempfile::tempdir().unwrap();
+    edit_files(dir.path(), |_| {});
+    std::fs::copy(dir.path().join("p5.csv"), dir.path().join("p5_again.csv")).unwrap();
+    // p3: the accelerometer cable picked up noise only (the sensor came loose).
+    let mut rec = modalkit::io::read(&dir.path().join("p3.csv"), &Default::default())
+        .unwrap()
+        .0;
+    let n = rec.channels[0].samples.len();
+    let noise = noise(99, n, 1.0);
+    for ch in rec.channels.iter_mut().filter(|c| c.name == "acc5") {
+        ch.samples = noise.clone();
+    }
+    write_csv(&rec, &dir.path().join("p3.csv"));
+    let mut t = roving_hammer_toml("{ channel = \"acc5\", node = 5, direction = \"+Z\" }");
+    t.push_str(
+        "[[measurement]]\nfile = \"p5_again.csv\"\n\
+         reference = { channel = \"force\", node = 5, direction = \"+Z\" }\n\
+         responses = [{ channel = \"acc5\", node = 5, direction = \"+Z\" }]\n",
+    );
+    let doc = run_campaign(dir.path(), &t, "out");
+    let checks = doc["checks"].as_array().unwrap();
+    let twice = checks
+        .iter()
+        .find(|c| c["code"] == "measured-twice")
+        .expect("measured-twice");
+    assert_eq!(twice["measurement"], "p5_again.csv");
+    let low = checks
+        .iter()
+        .find(|c| c["code"] == "low-coherence")
+        .unwrap_or_else(|| panic!("low-coherence: {checks:#?}"));
+    assert_eq!(low["measurement"], "p3.csv");
+    assert!(low["message"].as_str().unwrap().contains("left out"));
+    // The fit goes on without them: the model's five modes.
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 5);
+    for (m, (f, _, _)) in modes.iter().zip(truth()) {
+        let fm = m["frequency_hz"].as_f64().unwrap();
+        assert!((fm / f - 1.0).abs() < 0.005, "{fm} against {f}");
+    }
+}

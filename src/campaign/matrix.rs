@@ -159,8 +159,24 @@ pub fn build(
                 ));
             }
             for role in m.references.iter().chain(&m.responses) {
-                to_si(d, &mut rec, role, m.references.iter().any(|r| r == role))
+                let assumed = to_si(d, &mut rec, role, m.references.iter().any(|r| r == role))
                     .map_err(|(msg, hint)| merr(f, msg, hint))?;
+                // Said once per measurement and channel (not once per file of a glob).
+                if let Some(unit) = assumed.filter(|_| recs.is_empty()) {
+                    checks.push(Check::new(
+                        "unit-assumed",
+                        Severity::Warning,
+                        format!(
+                            "{}: channel '{}' has no unit; it is taken as {unit} (write the \
+                             unit in the file's header, e.g. 'acc [g]', or give a sensor for a \
+                             record in volts)",
+                            m.label(),
+                            role.channel
+                        ),
+                        Some(role.dof.node),
+                        Some(&m.file_pattern),
+                    ));
+                }
             }
             recs.push(rec);
         }
@@ -207,12 +223,13 @@ pub fn build(
 type Failure = (String, &'static str);
 
 /// Converts a role's channel to SI in place (a sensor's sensitivity first when given).
+/// Returns the SI unit assumed for a channel written without a unit.
 fn to_si(
     d: &TestDescription,
     rec: &mut Recording,
     role: &ChannelRole,
     is_reference: bool,
-) -> Result<(), Failure> {
+) -> Result<Option<&'static str>, Failure> {
     let names: Vec<String> = rec.channels.iter().map(|c| c.name.clone()).collect();
     let idx = rec.channel_index(&role.channel).map_err(|e| {
         (
@@ -225,6 +242,7 @@ fn to_si(
         )
     })?;
     let ch = &mut rec.channels[idx];
+    let mut assumed = None;
     let (factor, si) = if let Some(s) = role.sensor.as_ref().and_then(|s| d.sensors.get(s)) {
         let v = units::volts(&ch.unit).ok_or((
             format!(
@@ -238,8 +256,10 @@ fn to_si(
     } else if let Some((f, si)) = units::to_si(&ch.unit) {
         (f, si)
     } else if ch.unit.trim().is_empty() {
-        // No unit written: SI assumed (a force in N, a response in m/s^2).
-        (1.0, if is_reference { "N" } else { "m/s^2" })
+        // No unit written: SI assumed (a force in N, a response in m/s^2), and said.
+        let si = if is_reference { "N" } else { "m/s^2" };
+        assumed = Some(si);
+        (1.0, si)
     } else {
         return Err((
             format!(
@@ -264,7 +284,7 @@ fn to_si(
         }
     }
     ch.unit = si.to_string();
-    Ok(())
+    Ok(assumed)
 }
 
 fn channel_number(rec: &Recording, role: &ChannelRole) -> String {
