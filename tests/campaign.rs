@@ -174,6 +174,16 @@ fn roving_hammer_gives_the_models_modes_and_modal_masses() {
         "out",
     );
     assert_eq!(doc["command"], "campaign");
+    // Clean points: no mode moves from one point to another.
+    assert!(
+        !doc["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["code"] == "frequency-shift"),
+        "{:#?}",
+        doc["checks"]
+    );
     assert_eq!(doc["fit"]["method"], "lscf");
     assert_eq!(doc["fit"]["rows_are"], "references");
     assert_eq!(doc["fit"]["driving_point"], "5+Z");
@@ -803,5 +813,51 @@ fn measured_twice_and_low_coherence_are_named_and_left_out() {
     for (m, (f, _, _)) in modes.iter().zip(truth()) {
         let fm = m["frequency_hz"].as_f64().unwrap();
         assert!((fm / f - 1.0).abs() < 0.005, "{fm} against {f}");
+    }
+}
+
+/// Point 2's record comes from the chain with 25 % more mass at node 2 (a heavy sensor or a
+/// loose fixture there): its peaks move, and the consistency check names that point; the clean
+/// points raise nothing.
+#[test]
+fn a_point_whose_modes_shift_is_named_by_the_frequency_check() {
+    let dir = tempfile::tempdir().unwrap();
+    edit_files(dir.path(), |_| {});
+    let mut masses = MASSES;
+    masses[1] *= 1.25;
+    let loaded = spring_mass_chain(&masses, &SPRINGS, None)
+        .unwrap()
+        .with_modal_damping(&ZETAS)
+        .unwrap();
+    let mut t = hammer_base(vec![4, 2]);
+    t.excitation_dof = 1;
+    t.seed = 78;
+    let s = hammer(&loaded, &t).unwrap();
+    write_csv(&s.recording, &dir.path().join("p2.csv"));
+    let doc = run_campaign(
+        dir.path(),
+        &roving_hammer_toml("{ channel = \"acc5\", node = 5, direction = \"+Z\" }"),
+        "out",
+    );
+    let shifts: Vec<&Value> = doc["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["code"] == "frequency-shift")
+        .collect();
+    assert!(
+        !shifts.is_empty(),
+        "the shifted point is not found: {:#?} {:#?}",
+        doc["checks"],
+        doc["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| (m["frequency_hz"].clone(), m["zeta"].clone()))
+            .collect::<Vec<_>>()
+    );
+    for c in &shifts {
+        assert_eq!(c["measurement"], "p2.csv", "{c}");
+        assert_eq!(c["node"], 2);
     }
 }

@@ -239,6 +239,10 @@ fn free_free_beam_roving_hammer_and_roving_response_agree_with_the_model() {
         !checks.iter().any(|c| c["code"] == "hit-bandwidth"),
         "{checks:#?}"
     );
+    assert!(
+        !checks.iter().any(|c| c["code"] == "frequency-shift"),
+        "{checks:#?}"
+    );
     let rec = checks
         .iter()
         .find(|c| c["code"] == "reciprocity")

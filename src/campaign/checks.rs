@@ -321,6 +321,159 @@ pub fn after_fit(
     bad
 }
 
+/// A mode's peak in one FRF may move by this share of its frequency (or by half a line, or by
+/// zeta f, when those are larger) from the median over the points before it is a
+/// `frequency-shift`.
+pub const MAX_FREQUENCY_SHIFT: f64 = 0.01;
+
+/// Two fitted modes closer than this share of their frequency, one of them seen at a single
+/// point only, are one mode shifted at that point.
+const NEIGHBOUR_SHARE: f64 = 0.05;
+
+/// Where each FRF shows a peak of mode `r`: the parabola vertex through log|H| on its three
+/// highest lines within half the distance to the neighbouring modes (and +-10 %), kept when
+/// the peak is at least a tenth of the largest; FRFs in `left_out` are not looked at.
+fn located_peaks(m: &FrfMatrix, freqs: &[f64], r: usize, left_out: &[usize]) -> Vec<(usize, f64)> {
+    let f = &m.frequency_hz;
+    let df = f[1] - f[0];
+    let fr = freqs[r];
+    let below = if r > 0 {
+        0.5 * (fr + freqs[r - 1])
+    } else {
+        0.5 * fr
+    };
+    let above = freqs.get(r + 1).map_or(1.5 * fr, |&n| 0.5 * (fr + n));
+    let (lo, hi) = (below.max(fr * 0.9), above.min(fr * 1.1));
+    let (Some(a), Some(b)) = (
+        f.iter().position(|&x| x >= lo),
+        f.iter().rposition(|&x| x <= hi),
+    ) else {
+        return Vec::new();
+    };
+    if b < a + 2 {
+        return Vec::new();
+    }
+    let peaks: Vec<Option<(f64, f64)>> = m
+        .entries
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            if left_out.contains(&i) {
+                return None;
+            }
+            let k = (a..=b).max_by(|&i, &j| e.h[i].norm().total_cmp(&e.h[j].norm()))?;
+            // A peak, not a flank running into the window (a node, or a neighbour's peak).
+            let n = |j: usize| e.h[j].norm();
+            if k == 0 || k + 1 >= e.h.len() || n(k - 1) > n(k) || n(k + 1) > n(k) {
+                return None;
+            }
+            let (y0, y1, y2) = (
+                e.h[k - 1].norm().ln(),
+                e.h[k].norm().ln(),
+                e.h[k + 1].norm().ln(),
+            );
+            let den = y0 - 2.0 * y1 + y2;
+            let shift = if den < 0.0 {
+                0.5 * (y0 - y2) / den
+            } else {
+                0.0
+            };
+            Some((f[k] + shift.clamp(-0.5, 0.5) * df, e.h[k].norm()))
+        })
+        .collect();
+    let largest = peaks.iter().flatten().map(|p| p.1).fold(0.0f64, f64::max);
+    peaks
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| p.filter(|p| p.1 >= 0.1 * largest).map(|p| (i, p.0)))
+        .collect()
+}
+
+/// Consistency of each mode's frequency across the points. A point whose peak of a mode sits
+/// away from the median of all points, or whose FRF alone carries a "mode" next to one the
+/// other points share (the fit then reports the shifted peak as a mode of its own), has a
+/// loose sensor or mass loading there: `frequency-shift`, once per measurement and mode.
+pub fn frequency_consistency(
+    m: &FrfMatrix,
+    modes: &CampaignModes,
+    left_out: &[usize],
+    checks: &mut Vec<Check>,
+) {
+    let f = &m.frequency_hz;
+    if f.len() < 3 || m.entries.len() < 3 {
+        return;
+    }
+    let df = f[1] - f[0];
+    let freqs: Vec<f64> = modes.modes.iter().map(|md| md.frequency_hz).collect();
+    let located: Vec<Vec<(usize, f64)>> = (0..freqs.len())
+        .map(|r| located_peaks(m, &freqs, r, left_out))
+        .collect();
+    let medians: Vec<Option<f64>> = located
+        .iter()
+        .map(|l| {
+            (l.len() >= 3).then(|| {
+                let mut v: Vec<f64> = l.iter().map(|p| p.1).collect();
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            })
+        })
+        .collect();
+    let mut found: Vec<(usize, usize, f64, f64)> = Vec::new(); // entry, mode, peak, median
+    for (r, l) in located.iter().enumerate() {
+        if let Some(median) = medians[r] {
+            // A peak of |H| sits off the natural frequency by a share of the half-power band
+            // that depends on the other modes' residues, so the point-to-point spread of a
+            // mode with damping zeta is up to about zeta f without any fault.
+            let zeta = modes.modes[r].zeta.unwrap_or(0.0).max(0.0);
+            let tolerance = (MAX_FREQUENCY_SHIFT * median)
+                .max(0.5 * df)
+                .max(zeta * median);
+            for &(i, fp) in l.iter().filter(|p| (p.1 - median).abs() > tolerance) {
+                found.push((i, r, fp, median));
+            }
+        } else if l.len() == 1 || l.len() * 10 <= m.entries.len() {
+            let neighbour = [r.wrapping_sub(1), r + 1].into_iter().find_map(|s| {
+                let med = (*medians.get(s)?)?;
+                ((freqs[s] / freqs[r] - 1.0).abs() < NEIGHBOUR_SHARE).then_some((s, med))
+            });
+            if let Some((s, median)) = neighbour {
+                for &(i, fp) in l {
+                    found.push((i, s, fp, median));
+                }
+            }
+        }
+    }
+    found.sort_by_key(|p| (p.0, p.1));
+    found.dedup_by_key(|p| (p.0, p.1));
+    let rows_are_references = modes.rows_are == "references";
+    for (i, r, fp, median) in found {
+        let e = &m.entries[i];
+        let point = if rows_are_references {
+            &e.reference
+        } else {
+            &e.response
+        };
+        checks.push(Check::new(
+            "frequency-shift",
+            Severity::Warning,
+            format!(
+                "measurement {} ({}): the mode near {:.2} Hz peaks at {fp:.2} Hz in H({}/{}), \
+                 {:+.1} % from the {median:.2} Hz of the other points: a loose sensor or mass \
+                 loading at point {}",
+                e.measurement,
+                e.file,
+                freqs[r],
+                e.response.label(),
+                e.reference.label(),
+                100.0 * (fp / median - 1.0),
+                point.label()
+            ),
+            Some(point.node),
+            Some(&e.file),
+        ));
+    }
+}
+
 /// Index of the line nearest to `f`.
 pub fn nearest_line(frequency_hz: &[f64], f: f64) -> usize {
     frequency_hz

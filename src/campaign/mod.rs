@@ -87,6 +87,7 @@ pub fn analyse(
     let excluded = checks::before_fit(description, &matrix, &mut checks);
     let mut fit_checks = Vec::new();
     let mut modes = modes::fit(description, &matrix, &excluded, &mut fit_checks);
+    let mut left_out = excluded.clone();
     let mut after = Vec::new();
     let bad = checks::after_fit(description, &matrix, &modes, &mut after);
     if !bad.is_empty() {
@@ -101,6 +102,7 @@ pub fn analyse(
         if without.len() < matrix.entries.len() {
             fit_checks.clear();
             modes = modes::fit(description, &matrix, &without, &mut fit_checks);
+            left_out = without;
             let labels: Vec<String> = bad
                 .iter()
                 .map(|&(n, a)| format!("{n}+{}", description::axis_name(a)))
@@ -120,6 +122,7 @@ pub fn analyse(
     }
     checks.extend(fit_checks);
     checks.extend(after);
+    checks::frequency_consistency(&matrix, &modes, &left_out, &mut checks);
     Ok(Campaign {
         modes,
         checks,
