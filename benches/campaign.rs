@@ -1,6 +1,6 @@
 //! Campaign benchmark (issue 18): a roving-hammer test of 60 points x 5 hits, 1 force + 3
-//! responses per file, 8192 S/s, 2 s per hit (hits 2.3 s apart), one CSV per point as a DAQ
-//! exports it (about 4.5 MB each). The structure is a free-free steel beam of 59 elements hung
+//! responses per file, 8192 S/s, 2 s per hit (hits 2.05 s apart, 10.3 s per file), one CSV per
+//! point as a DAQ exports it (a time column and 7 significant digits: about 4.4 MB each). The structure is a free-free steel beam of 59 elements hung
 //! on soft springs (src/model/beam.rs); the fixed accelerometers sit at nodes 1, 20 and 45.
 //!
 //! Stages, each its own benchmark:
@@ -63,8 +63,8 @@ fn ensure_campaign(dir: &Path) {
             hits: 5,
             peak_force_n: 200.0,
             pulse_duration_s: 0.0015,
-            spacing_s: Some(2.3),
-            spacing_jitter: 0.05,
+            spacing_s: Some(2.05),
+            spacing_jitter: 0.0,
             force: Acquisition {
                 noise_rms: 0.05,
                 range: None,
@@ -95,8 +95,7 @@ fn ensure_campaign(dir: &Path) {
     toml.push_str(&format!("]\nlines = [[{}]]\n\n", line.join(", ")));
     for (i, s) in roving_hammer(&sys, &test).unwrap().into_iter().enumerate() {
         let p = i + 1;
-        let mut f = std::fs::File::create(dir.join(format!("p{p:02}.csv"))).unwrap();
-        modalkit::io::write_csv(&s.recording, &mut f).unwrap();
+        write_daq_csv(&s.recording, &dir.join(format!("p{p:02}.csv")));
         let responses: Vec<String> = SENSORS
             .iter()
             .map(|&n| {
@@ -118,6 +117,25 @@ fn ensure_campaign(dir: &Path) {
         "wrote the 60-point campaign in {:.1} s",
         t0.elapsed().as_secs_f64()
     );
+}
+
+/// A CSV as a DAQ exports it: `time [s]` then each channel with its unit, 7 significant digits.
+fn write_daq_csv(rec: &modalkit::Recording, path: &Path) {
+    use std::io::Write as _;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    write!(w, "time [s]").unwrap();
+    for ch in &rec.channels {
+        write!(w, ",{} [{}]", ch.name, ch.unit).unwrap();
+    }
+    writeln!(w).unwrap();
+    let n = rec.channels[0].samples.len();
+    for i in 0..n {
+        write!(w, "{:.7}", i as f64 / rec.sample_rate_hz).unwrap();
+        for ch in &rec.channels {
+            write!(w, ",{:.6e}", ch.samples[i]).unwrap();
+        }
+        writeln!(w).unwrap();
+    }
 }
 
 fn load(path: &Path) -> Result<modalkit::Recording, CampaignError> {

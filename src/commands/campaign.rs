@@ -56,39 +56,96 @@ fn data_error(e: CampaignError) -> CommandError {
     }
 }
 
+/// Files read ahead of the FRF step, each reader thread holding at most this many parsed
+/// recordings (so memory stays a few recordings, whatever the campaign's length).
+const READ_AHEAD: usize = 1;
+
+/// Reader threads: parsing the files is most of a campaign's time, and the FRF step of one file
+/// runs while the next ones are parsed.
+const READERS: usize = 2;
+
+type Loaded = Result<(crate::Recording, Option<InputFile>), CommandError>;
+
+/// Reads `files` in order on [`READERS`] threads (file i on thread i mod READERS); the
+/// receivers hand them back in the same order.
+fn read_ahead<'s>(
+    scope: &'s std::thread::Scope<'s, '_>,
+    files: &'s [PathBuf],
+    hash: bool,
+) -> Vec<std::sync::mpsc::Receiver<Loaded>> {
+    (0..READERS)
+        .map(|t| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Loaded>(READ_AHEAD);
+            scope.spawn(move || {
+                for f in files.iter().skip(t).step_by(READERS) {
+                    let loaded = input::load(f, &ReadOptions::default(), hash)
+                        .and_then(|(rec, _warnings, hashed)| Ok((rec, hashed.finish_if(hash)?)));
+                    let stop = loaded.is_err();
+                    // The campaign stops at its first error: the receiver is gone then.
+                    if tx.send(loaded).is_err() || stop {
+                        break;
+                    }
+                }
+            });
+            rx
+        })
+        .collect()
+}
+
 /// Runs a campaign.
 pub fn run(req: &CampaignRequest) -> Result<CampaignOutput, CommandError> {
     let description = campaign::description::read(&req.description).map_err(data_error)?;
     let mut inputs = vec![input::describe(&req.description)?];
-    let mut load_error = None;
-    let mut load = |path: &Path| -> Result<crate::Recording, CampaignError> {
-        match input::load(path, &ReadOptions::default(), req.hash) {
-            Ok((rec, _warnings, hashed)) => {
-                match hashed.finish_if(req.hash) {
-                    Ok(Some(f)) => inputs.push(f),
-                    Ok(None) => {}
-                    Err(e) => {
-                        let msg = e.to_string();
-                        load_error = Some(e);
-                        return Err(CampaignError::Read {
-                            path: path.display().to_string(),
-                            message: msg,
-                        });
-                    }
+    let files: Vec<PathBuf> = description
+        .measurements
+        .iter()
+        .flat_map(|m| m.files.iter().cloned())
+        .collect();
+    std::thread::scope(|scope| {
+        let readers = read_ahead(scope, &files, req.hash);
+        let mut next = 0usize;
+        let mut load_error = None;
+        let mut load = |path: &Path| -> Result<crate::Recording, CampaignError> {
+            // The campaign asks for the files in the order they are listed.
+            let expected = files.get(next).filter(|f| f.as_path() == path);
+            let loaded = match expected {
+                Some(_) => readers[next % READERS].recv().unwrap_or_else(|_| {
+                    Err(CommandError::Data {
+                        message: format!("{}: its reader stopped", path.display()),
+                        hint: None,
+                    })
+                }),
+                None => input::load(path, &ReadOptions::default(), req.hash)
+                    .and_then(|(rec, _w, hashed)| Ok((rec, hashed.finish_if(req.hash)?))),
+            };
+            next += 1;
+            match loaded {
+                Ok((rec, hashed)) => {
+                    inputs.extend(hashed);
+                    Ok(rec)
                 }
-                Ok(rec)
+                Err(e) => {
+                    let msg = e.to_string();
+                    load_error = Some(e);
+                    Err(CampaignError::Read {
+                        path: path.display().to_string(),
+                        message: msg,
+                    })
+                }
             }
-            Err(e) => {
-                let msg = e.to_string();
-                load_error = Some(e);
-                Err(CampaignError::Read {
-                    path: path.display().to_string(),
-                    message: msg,
-                })
-            }
-        }
-    };
-    let result = campaign::analyse(&description, &mut load);
+        };
+        let result = campaign::analyse(&description, &mut load);
+        drop(readers);
+        finish(result, load_error, description, inputs)
+    })
+}
+
+fn finish(
+    result: Result<Campaign, CampaignError>,
+    mut load_error: Option<CommandError>,
+    description: TestDescription,
+    inputs: Vec<InputFile>,
+) -> Result<CampaignOutput, CommandError> {
     let campaign = match result {
         Ok(c) => c,
         Err(CampaignError::Read { .. }) if load_error.is_some() => {
