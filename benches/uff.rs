@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("58b_single_4x2^22_to_recording", |b| {
         b.iter(|| {
             let f = uff::parse(black_box(&bin), "b.uff", &ParseOptions::default()).unwrap();
-            black_box(f.recording("b.uff").unwrap());
+            black_box(f.into_recording("b.uff").unwrap());
         })
     });
     drop(bin);
@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("58_ascii_single_4x2^18_to_recording", |b| {
         b.iter(|| {
             let f = uff::parse(black_box(&ascii), "a.uff", &ParseOptions::default()).unwrap();
-            black_box(f.recording("a.uff").unwrap());
+            black_box(f.into_recording("a.uff").unwrap());
         })
     });
     g.finish();

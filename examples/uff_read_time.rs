@@ -41,7 +41,7 @@ fn main() {
         let t = Instant::now();
         let bytes = std::fs::read(path).unwrap();
         let f = uff::parse(&bytes, path, &ParseOptions::default()).unwrap();
-        let (rec, _) = f.recording(path).unwrap();
+        let (rec, _) = f.into_recording(path).unwrap();
         samples = rec.len() * rec.channels.len();
         best = best.min(t.elapsed().as_secs_f64());
     }

@@ -119,7 +119,7 @@ pub(crate) fn open_uff(
 ) -> Result<MemorySource, IoError> {
     let bytes = read_all(reader, &ctx)?;
     let file = super::uff::parse(&bytes, &ctx.name, &opts.uff)?;
-    let (rec, warnings) = file.recording(&ctx.name)?;
+    let (rec, warnings) = file.into_recording(&ctx.name)?;
     MemorySource::new(rec, warnings, Format::Uff, &ctx, opts)
 }
 

@@ -206,34 +206,72 @@ fn widths(head: &Head) -> &'static [usize] {
     }
 }
 
-pub(crate) fn read_ascii(ds: &DsCtx, lines: &[Line]) -> Result<Function, IoError> {
-    if lines.len() < 11 {
-        let at = lines.last().map_or(ds.start + 1, |l| l.number);
-        return Err(ds.at(
-            at,
-            format!(
-                "only {} of the 11 header records before the closing `-1`",
-                lines.len()
-            ),
-        ));
+/// How reading an ASCII dataset stopped short.
+enum Stop {
+    /// The file ended before the closing delimiter.
+    Eof,
+    /// An error while the dataset is still open (its delimiter not yet read).
+    Open(IoError),
+    /// An error found at the closing delimiter, which has been read.
+    Closed(IoError),
+}
+
+/// Reads an ASCII 58 dataset from the line after its number line through its closing
+/// delimiter, decoding the data lines as they come (a large dataset is never held as a list
+/// of lines). The errors and their precedence are those of reading the dataset's lines first:
+/// a dataset the file ends inside is reported as that, whatever else is wrong with it.
+pub(crate) fn read_ascii(cur: &mut Cursor, ds: &DsCtx) -> Result<Function, IoError> {
+    match read_ascii_lines(cur, ds) {
+        Ok(f) => Ok(f),
+        Err(Stop::Closed(e)) => Err(e),
+        Err(Stop::Open(e)) if super::skip_past_delimiter(cur) => Err(e),
+        Err(Stop::Open(_) | Stop::Eof) => Err(super::unterminated(cur, ds)),
     }
-    let head = read_head(ds, &lines[..11])?;
+}
+
+fn read_ascii_lines(cur: &mut Cursor, ds: &DsCtx) -> Result<Function, Stop> {
+    let mut recs: Vec<Line> = Vec::with_capacity(11);
+    while recs.len() < 11 {
+        match cur.next_line() {
+            None => return Err(Stop::Eof),
+            Some(l) if text::is_delimiter(l.text) => {
+                let at = recs.last().map_or(ds.start + 1, |l| l.number);
+                return Err(Stop::Closed(ds.at(
+                    at,
+                    format!(
+                        "only {} of the 11 header records before the closing `-1`",
+                        recs.len()
+                    ),
+                )));
+            }
+            Some(l) => recs.push(l),
+        }
+    }
+    let head = read_head(ds, &recs).map_err(Stop::Open)?;
     let want = head
         .num_pts
         .checked_mul(head.values_per_point())
-        .ok_or_else(|| ds.at(lines[6].number, "record 7: too many points"))?;
+        .ok_or_else(|| Stop::Open(ds.at(recs[6].number, "record 7: too many points")))?;
     let widths = widths(&head);
     let mut values: Vec<f64> = Vec::with_capacity(prealloc(want));
-    for line in &lines[11..] {
+    let mut last = recs[10].number;
+    loop {
+        let Some(line) = cur.next_line() else {
+            return Err(Stop::Eof);
+        };
+        if text::is_delimiter(line.text) {
+            break;
+        }
+        last = line.number;
         let before = values.len();
         if values.len() >= want && !text::trim(line.text).is_empty() {
-            return Err(ds.at(
+            return Err(Stop::Open(ds.at(
                 line.number,
                 format!(
                     "more data than the {} points record 7 promises (a missing `    -1` delimiter?)",
                     head.num_pts
                 ),
-            ));
+            )));
         }
         if let Err(column) = fixed_values(line.text, widths, &mut values) {
             // Not the standard widths: accept blank-separated numbers (free-format writers).
@@ -251,30 +289,34 @@ pub(crate) fn read_ascii(ds: &DsCtx, lines: &[Line]) -> Result<Function, IoError
             if !ok {
                 values.truncate(before);
                 let end = (column - 1 + widths[0]).min(line.text.len());
-                return Err(ds.field(line, column, "data value", &line.text[column - 1..end]));
+                return Err(Stop::Open(ds.field(
+                    &line,
+                    column,
+                    "data value",
+                    &line.text[column - 1..end],
+                )));
             }
         }
         if values.len() > want {
-            return Err(ds.at(
+            return Err(Stop::Open(ds.at(
                 line.number,
                 format!(
                     "more data than the {} points record 7 promises",
                     head.num_pts
                 ),
-            ));
+            )));
         }
     }
     if values.len() < want {
-        let at = lines.last().map_or(ds.start, |l| l.number);
-        return Err(ds.at(
-            at,
+        return Err(Stop::Closed(ds.at(
+            last,
             format!(
                 "truncated: {} of the {} values record 7 promises ({} points)",
                 values.len(),
                 want,
                 head.num_pts
             ),
-        ));
+        )));
     }
     Ok(finish(head, values))
 }

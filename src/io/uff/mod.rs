@@ -521,6 +521,8 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
         };
         let result = if number == 58 && binary {
             dataset58::read_binary(&mut cur, &ds, head, &mut file.warnings)
+        } else if number == 58 {
+            dataset58::read_ascii(&mut cur, &ds).map(|f| Some(DatasetData::Function(Box::new(f))))
         } else {
             match body(&mut cur, &ds) {
                 Ok(lines) => read_ascii(&ds, &lines, &mut file.warnings),
@@ -636,14 +638,27 @@ fn body<'a>(cur: &mut Cursor<'a>, ds: &DsCtx) -> Result<Vec<Line<'a>>, IoError> 
         match cur.next_line() {
             Some(l) if text::is_delimiter(l.text) => return Ok(lines),
             Some(l) => lines.push(l),
-            None => {
-                return Err(ds.at(
-                    cur.line.saturating_sub(1).max(ds.start),
-                    "the file ends before the dataset's closing `    -1` line (truncated, or the delimiter is missing)",
-                ));
-            }
+            None => return Err(unterminated(cur, ds)),
         }
     }
+}
+
+/// The error for a dataset the file ends inside (the cursor is at the end).
+pub(crate) fn unterminated(cur: &Cursor, ds: &DsCtx) -> IoError {
+    ds.at(
+        cur.line.saturating_sub(1).max(ds.start),
+        "the file ends before the dataset's closing `    -1` line (truncated, or the delimiter is missing)",
+    )
+}
+
+/// Reads lines through the next delimiter; false when the file ends first.
+pub(crate) fn skip_past_delimiter(cur: &mut Cursor) -> bool {
+    while let Some(l) = cur.next_line() {
+        if text::is_delimiter(l.text) {
+            return true;
+        }
+    }
+    false
 }
 
 fn skip_to_delimiter(cur: &mut Cursor) {
@@ -672,7 +687,6 @@ fn read_ascii(
     warnings: &mut Vec<Warning>,
 ) -> Result<Option<DatasetData>, IoError> {
     Ok(Some(match ds.number {
-        58 => DatasetData::Function(Box::new(dataset58::read_ascii(ds, lines)?)),
         15 => DatasetData::Nodes(nodes::read15(ds, lines)?),
         2411 => DatasetData::Nodes(nodes::read2411(ds, lines)?),
         18 => DatasetData::CoordinateSystems(nodes::read18(ds, lines)?),

@@ -13,6 +13,33 @@ use crate::{Channel, Recording, Source, Warning};
 /// printed increments allow, are reported.
 const RATE_AGREEMENT: f64 = 1e-6;
 
+/// A recording from time responses, short of its samples.
+struct TimePlan {
+    fs: f64,
+    /// Dataset index, channel name, unit, factor to that unit.
+    channels: Vec<(usize, String, String, f64)>,
+    source: Source,
+    metadata: Vec<(String, String)>,
+    warnings: Vec<Warning>,
+}
+
+impl TimePlan {
+    /// The recording, with each channel's samples from `samples(dataset index, factor)`.
+    fn build(
+        self,
+        mut samples: impl FnMut(usize, f64) -> Vec<f64>,
+    ) -> Result<(Recording, Vec<Warning>), IoError> {
+        let channels = self
+            .channels
+            .into_iter()
+            .map(|(i, name, unit, factor)| Channel::new(name, unit, samples(i, factor)))
+            .collect();
+        let mut rec = Recording::new(self.fs, channels, self.source)?;
+        rec.metadata.extend(self.metadata);
+        Ok((rec, self.warnings))
+    }
+}
+
 /// `+X`, `-RZ`, ... for a UFF direction code (0: scalar, empty).
 ///
 /// ```
@@ -162,9 +189,53 @@ impl UffFile {
     /// [`rate_from_increment`]). Datasets whose rates disagree are reported; different lengths
     /// are an error.
     pub fn recording(&self, name: &str) -> Result<(Recording, Vec<Warning>), IoError> {
+        let plan = self.time_plan(name)?;
+        plan.build(|i, factor| {
+            let DatasetData::Function(f) = &self.datasets[i].data else {
+                unreachable!("the plan names function datasets")
+            };
+            let Ordinate::Real(v) = &f.values else {
+                unreachable!("complex time data is rejected by the plan")
+            };
+            if factor == 1.0 {
+                v.clone()
+            } else {
+                v.iter().map(|x| x * factor).collect()
+            }
+        })
+    }
+
+    /// [`UffFile::recording`] that moves the samples out of the datasets instead of copying
+    /// them (what the commands use: a large file's values are held once).
+    pub fn into_recording(mut self, name: &str) -> Result<(Recording, Vec<Warning>), IoError> {
+        let plan = self.time_plan(name)?;
+        plan.build(|i, factor| {
+            let DatasetData::Function(f) = &mut self.datasets[i].data else {
+                unreachable!("the plan names function datasets")
+            };
+            let Ordinate::Real(v) = &mut f.values else {
+                unreachable!("complex time data is rejected by the plan")
+            };
+            let mut v = std::mem::take(v);
+            if factor != 1.0 {
+                v.iter_mut().for_each(|x| *x *= factor);
+            }
+            v
+        })
+    }
+
+    /// Everything about the recording but the samples: checks, rate, names, units.
+    fn time_plan(&self, name: &str) -> Result<TimePlan, IoError> {
         let mut warnings = self.warnings.clone();
         let units = self.units();
         let time: Vec<(&Function, u64)> = self.functions().filter(|(f, _)| is_time(f)).collect();
+        let index: Vec<usize> = self
+            .datasets
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| matches!(&d.data, DatasetData::Function(f) if is_time(f)))
+            .map(|(i, _)| i)
+            .collect();
         let invalid = |problem: String, hint: &str| IoError::Invalid {
             path: name.to_string(),
             problem,
@@ -255,17 +326,9 @@ impl UffFile {
         }
         let names = unique(time.iter().map(|(f, _)| f.channel_stem()).collect());
         let mut channels = Vec::with_capacity(time.len());
-        for ((f, _), name) in time.iter().zip(names) {
+        for (((f, _), name), &i) in time.iter().zip(names).zip(&index) {
             let (unit, factor) = axis_unit(&f.ordinate, &units);
-            let Ordinate::Real(v) = &f.values else {
-                unreachable!("complex time data rejected above")
-            };
-            let samples = if factor == 1.0 {
-                v.clone()
-            } else {
-                v.iter().map(|x| x * factor).collect()
-            };
-            channels.push(Channel::new(name, unit, samples));
+            channels.push((i, name, unit, factor));
         }
         let binary = self.datasets.iter().any(|d| d.binary);
         let source = Source {
@@ -282,12 +345,12 @@ impl UffFile {
                 }
             ),
         };
-        let mut rec = Recording::new(fs, channels, source)?;
+        let mut metadata = Vec::new();
         if let Some(date) = Some(&first.id[2]).filter(|d| !d.is_empty() && *d != "NONE") {
-            rec.metadata.push(("date".into(), date.clone()));
+            metadata.push(("date".into(), date.clone()));
         }
         for (f, _) in &time {
-            rec.metadata.push((
+            metadata.push((
                 format!("dof.{}", f.channel_stem()),
                 format!(
                     "node {} {}",
@@ -296,7 +359,13 @@ impl UffFile {
                 ),
             ));
         }
-        Ok((rec, warnings))
+        Ok(TimePlan {
+            fs,
+            channels,
+            source,
+            metadata,
+            warnings,
+        })
     }
 
     /// The FRFs (function type 4) as one FRF set: outputs named from `ID line 1` + response DOF,
