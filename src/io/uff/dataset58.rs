@@ -325,14 +325,16 @@ fn read_ascii_lines(cur: &mut Cursor, ds: &DsCtx) -> Result<Function, Stop> {
 /// number. Trailing blank fields (short last lines) end the line.
 fn fixed_values(line: &[u8], widths: &[usize], out: &mut Vec<f64>) -> Result<(), usize> {
     let mut pos = 0;
-    let mut k = out.len();
+    // Index of the next field's width (the cycle continues across lines); one division per
+    // line, not per field.
+    let mut k = out.len() % widths.len();
     while pos < line.len() {
-        let w = widths[k % widths.len()];
+        let w = widths[k];
         let end = (pos + w).min(line.len());
         let field = &line[pos..end];
-        match parse_real(field) {
-            Some(v) if v.is_finite() => out.push(v),
-            _ => {
+        match text::parse_finite(field) {
+            Some(v) => out.push(v),
+            None => {
                 if text::trim(&line[pos..]).is_empty() {
                     return Ok(());
                 }
@@ -341,6 +343,9 @@ fn fixed_values(line: &[u8], widths: &[usize], out: &mut Vec<f64>) -> Result<(),
         }
         pos = end;
         k += 1;
+        if k == widths.len() {
+            k = 0;
+        }
     }
     Ok(())
 }

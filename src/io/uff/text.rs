@@ -133,6 +133,21 @@ pub(crate) fn parse_real(field: &[u8]) -> Option<f64> {
     }
 }
 
+/// [`parse_real`] for data values: `None` also for infinities (an out-of-range exponent). The
+/// fast paths only give finite values, so only the standard parser's results are checked and
+/// the common path does not wait for the value before going on.
+#[inline]
+pub(crate) fn parse_finite(field: &[u8]) -> Option<f64> {
+    if let Some(v) = e_format(field) {
+        return Some(v);
+    }
+    match fast_real(field) {
+        Fast::Value(v) => Some(v),
+        Fast::Invalid => None,
+        Fast::Slow => parse_real_std(field).filter(|v| v.is_finite()),
+    }
+}
+
 enum Fast {
     Value(f64),
     /// Certainly not a number `parse_real_std` accepts.
@@ -201,7 +216,18 @@ fn e_format(f: &[u8]) -> Option<f64> {
     let s = if pre > 0 { f[pre - 1] } else { b' ' };
     let negative = s == b'-';
     let blanks = pre - usize::from(negative || s == b'+');
-    if !f[..blanks].iter().all(|&b| b == b' ') {
+    // Branch-free for the usual one or two blanks (their count follows the sign).
+    if blanks <= 8 {
+        let head = u64::from_le_bytes(f[..8].try_into().ok()?) ^ (b' ' as u64 * ONES);
+        let mask = if blanks == 8 {
+            !0
+        } else {
+            (1u64 << (8 * blanks)) - 1
+        };
+        if head & mask != 0 {
+            return None;
+        }
+    } else if !f[..blanks].iter().all(|&b| b == b' ') {
         return None;
     }
     let e = i32::from(d1 * 10 + d2);
@@ -210,13 +236,15 @@ fn e_format(f: &[u8]) -> Option<f64> {
     if !(-22..=22).contains(&scale) {
         return None;
     }
-    let x = m as f64;
+    // Below 10^7, so the signed conversion (one instruction) is exact.
+    let x = m as i64 as f64;
     let v = if scale >= 0 {
         x * POW10[scale as usize]
     } else {
         x / POW10[(-scale) as usize]
     };
-    Some(if negative { -v } else { v })
+    // The sign bit set without a branch (signs in data are random).
+    Some(f64::from_bits(v.to_bits() | (u64::from(negative) << 63)))
 }
 
 /// The fixed-width decoder: `[blanks][sign]digits[.digits][(E|D)[sign]digits][blanks]` with at
@@ -432,6 +460,10 @@ mod tests {
         v.map(f64::to_bits)
     }
 
+    fn finite_std(s: &[u8]) -> Option<f64> {
+        parse_real_std(s).filter(|v| v.is_finite())
+    }
+
     /// Edge cases of the grammar and of the exact range, against the standard parser.
     #[test]
     fn fast_decoder_edges_equal_std() {
@@ -509,6 +541,7 @@ mod tests {
                 "{:?}",
                 String::from_utf8_lossy(c)
             );
+            assert_eq!(bits(parse_finite(c)), bits(finite_std(c)));
         }
     }
 
@@ -577,7 +610,7 @@ mod tests {
 
     mod prop {
         use super::super::*;
-        use super::{bits, fortran_field};
+        use super::{bits, finite_std, fortran_field};
         use proptest::prelude::*;
 
         proptest! {
@@ -595,6 +628,7 @@ mod tests {
                     let mut field = vec![b' '; width.saturating_sub(f.len())];
                     field.extend_from_slice(f.as_bytes());
                     prop_assert_eq!(bits(parse_real(&field)), bits(parse_real_std(&field)));
+                prop_assert_eq!(bits(parse_finite(&field)), bits(finite_std(&field)));
                     let d: Vec<u8> = field.iter().map(|&b| if b == b'E' { b'D' } else { b }).collect();
                     prop_assert_eq!(bits(parse_real(&d)), bits(parse_real_std(&d)));
                 }
@@ -613,6 +647,7 @@ mod tests {
             ) {
                 let field = fortran_field(neg, &mant, point, exp, letter, width);
                 prop_assert_eq!(bits(parse_real(&field)), bits(parse_real_std(&field)));
+                prop_assert_eq!(bits(parse_finite(&field)), bits(finite_std(&field)));
             }
 
             /// E13.5/E13.6-shaped fields with one or two bytes replaced: the fixed-position
@@ -636,6 +671,7 @@ mod tests {
                     }
                 }
                 prop_assert_eq!(bits(parse_real(&field)), bits(parse_real_std(&field)));
+                prop_assert_eq!(bits(parse_finite(&field)), bits(finite_std(&field)));
             }
 
             /// Random strings over the bytes numbers are made of (and a few they are not):
@@ -644,6 +680,7 @@ mod tests {
             fn random_strings(s in proptest::collection::vec(
                 prop::sample::select(b"0123456789+-.eEdD \t\rx".to_vec()), 0..30)) {
                 prop_assert_eq!(bits(parse_real(&s)), bits(parse_real_std(&s)));
+                prop_assert_eq!(bits(parse_finite(&s)), bits(finite_std(&s)));
             }
         }
     }
