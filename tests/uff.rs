@@ -1131,11 +1131,21 @@ fn frf_out_uff_feeds_modes_with_the_same_modes() {
             close(m.zeta, r["zeta"].as_f64().unwrap(), 5e-6, "zeta");
             let shape = r["shape"].as_array().unwrap();
             assert_eq!(m.shape.len(), shape.len());
+            // Peak picking gives real shapes (normal modes, analysis type 2); LSCF's are complex
+            // and written as complex modes (type 3), with the complex values reported.
+            assert_eq!(m.complex, method == "lscf", "{method}");
             for (k, (n, c)) in m.shape.iter().zip(shape).enumerate() {
                 // Outputs without a node in their name are nodes 1, 2, ... in +Z.
                 assert_eq!(n.node, k as i64 + 1);
-                let v = c["value"].as_f64().unwrap();
-                assert!((n.values[2].re - v).abs() <= 5e-6 * v.abs() + 1e-12, "{v}");
+                let (re, im) = if m.complex {
+                    let z = &c["complex"];
+                    (z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap())
+                } else {
+                    (c["value"].as_f64().unwrap(), 0.0)
+                };
+                let tol = 5e-6 * re.hypot(im) + 1e-12;
+                assert!((n.values[2].re - re).abs() <= tol, "{re}");
+                assert!((n.values[2].im - im).abs() <= tol, "{im}");
             }
         }
     }

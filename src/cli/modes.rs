@@ -20,8 +20,9 @@ use super::common::{
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recordings (CSV/WAV: one continuous hammer record, or one file per hit), or FRF CSVs
-    /// written by `modalkit frf --out` (detected from their header).
+    /// Recordings (CSV, WAV, UFF 58/58b or LVM: one continuous hammer record, or one file per
+    /// hit), FRF CSVs written by `modalkit frf --out` (detected from their header), or UFF
+    /// files of FRFs (58, function type 4).
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Force (input) channel: name or 1-based number. Required for recordings.
@@ -590,6 +591,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
                     .iter()
                     .map(|c| (c.output.clone(), c.value))
                     .collect(),
+                complex_shape: None,
             })
             .collect::<Vec<_>>(),
     )?;

@@ -75,6 +75,7 @@ pub fn run(args: &Args, _ctx: &Ctx, loaded: Loaded) -> anyhow::Result<Outcome> {
                     .iter()
                     .map(|c| (c.output.clone(), c.value))
                     .collect(),
+                complex_shape: Some(m.complex_shape.clone()),
             })
             .collect::<Vec<_>>(),
     )?;

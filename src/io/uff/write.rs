@@ -649,14 +649,17 @@ pub fn write_modes(
     write_55(w, modes)
 }
 
-/// One mode as `modalkit modes` reports it: frequency, damping ratio and one (real) shape value
-/// per output, for [`mode_set_from_outputs`].
+/// One mode as `modalkit modes` reports it: frequency, damping ratio and one shape value per
+/// output, for [`mode_set_from_outputs`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputMode {
     pub frequency_hz: f64,
     pub zeta: f64,
-    /// (output name, value), one per output.
+    /// (output name, value), one per output: the real (normal-mode) shape.
     pub shape: Vec<(String, f64)>,
+    /// The complex shape, one value per output in the order of `shape`, when the method
+    /// estimates one (LSCF/LSFD); the mode is then written as a complex mode.
+    pub complex_shape: Option<Vec<Complex64>>,
 }
 
 /// The node and direction an output name ends in (`acc 12+Z`, `MPS Dof1 1-RX`): what
@@ -684,7 +687,8 @@ fn dof_of_name(name: &str) -> Option<(i64, i64)> {
     ))
 }
 
-/// Normal modes (dataset 55, analysis type 2) from per-output shapes. An output whose name ends
+/// Modes for dataset 55 from per-output shapes: normal modes (analysis type 2) from the real
+/// shapes, complex modes (type 3) where a complex shape is given. An output whose name ends
 /// in a node and direction (as names read from UFF do, `... 3+Z`) goes to that node and
 /// direction; the others to nodes 1, 2, 3, ... in output order, direction +Z. Nodes hold 3
 /// translations, or 6 values when a rotation occurs.
@@ -695,6 +699,7 @@ fn dof_of_name(name: &str) -> Option<(i64, i64)> {
 ///     frequency_hz: 12.5,
 ///     zeta: 0.02,
 ///     shape: vec![("acc1".into(), 1.0), ("tip 7-Y".into(), 0.5)],
+///     complex_shape: None,
 /// };
 /// let set = mode_set_from_outputs(&[m]);
 /// let shape = &set.modes[0].shape;
@@ -719,6 +724,7 @@ pub fn mode_set_from_outputs(modes: &[OutputMode]) -> crate::geometry::ModeSet {
         .iter()
         .enumerate()
         .map(|(i, m)| {
+            let complex = m.complex_shape.as_deref();
             let mut shape: Vec<NodeShape> = Vec::new();
             for ((node, dir), (_, value)) in dofs(m).into_iter().zip(&m.shape) {
                 let k = match shape.iter().position(|s| s.node == node) {
@@ -734,13 +740,20 @@ pub fn mode_set_from_outputs(modes: &[OutputMode]) -> crate::geometry::ModeSet {
                 let v = if dir < 0 { -value } else { *value };
                 shape[k].values[(dir.unsigned_abs() - 1) as usize] = Complex64::new(v, 0.0);
             }
+            if let Some(z) = complex.filter(|z| z.len() == m.shape.len()) {
+                for ((node, dir), &v) in dofs(m).into_iter().zip(z) {
+                    let k = shape.iter().position(|s| s.node == node).unwrap_or(0);
+                    shape[k].values[(dir.unsigned_abs() - 1) as usize] =
+                        if dir < 0 { -v } else { v };
+                }
+            }
             Mode {
                 number: i as i64 + 1,
                 frequency_hz: m.frequency_hz,
                 zeta: m.zeta,
                 modal_mass: None,
                 shape,
-                complex: false,
+                complex: complex.is_some_and(|z| z.len() == m.shape.len()),
                 label: format!("modalkit mode {}", i + 1),
             }
         })
