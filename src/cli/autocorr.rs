@@ -15,7 +15,7 @@ use super::common::{
 /// 4.96) unless --keep-mean. Same numbers as numpy.correlate(x, x, 'full') normalized.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recording (CSV or WAV).
+    /// Recording (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]

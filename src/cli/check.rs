@@ -63,7 +63,7 @@ fn thresholds_help() -> String {
 #[derive(Debug, clap::Args)]
 #[command(after_long_help = thresholds_help())]
 pub struct Args {
-    /// Recording to check (CSV or WAV).
+    /// Recording to check (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
     #[command(flatten)]
     pub read: ReadArgs,

@@ -20,7 +20,7 @@ use super::common::{
 /// dependence) and the half-power width of the record's own spectrum.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recording (CSV or WAV) of a free decay.
+    /// Recording (CSV, WAV, UFF 58/58b or LVM) of a free decay.
     pub file: PathBuf,
     /// Channel: name or 1-based number (default: the first channel).
     #[arg(long, value_name = "C")]

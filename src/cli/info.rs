@@ -11,7 +11,7 @@ use super::common::{
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recording to describe (CSV or WAV).
+    /// Recording to describe (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
     /// Channels to show: names (case-insensitive) or 1-based numbers, comma-separated, or
     /// `all`.

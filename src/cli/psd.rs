@@ -17,7 +17,7 @@ use super::spectral_args::SpectralArgs;
 /// (spectrum), periodic window, the FIRST channel conjugated in cross spectra.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recording (CSV or WAV).
+    /// Recording (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]

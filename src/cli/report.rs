@@ -42,7 +42,7 @@ pub const EXAMPLE_PREFIXES: [&str; 2] = ["hammer_", "decay_"];
                   decay_*.csv).\n\nExample: modalkit report data/hammer_3dof.csv -o my-test"
 )]
 pub struct Args {
-    /// Recordings (CSV or WAV); several files of one test, e.g. one per hit. Default: the
+    /// Recordings (CSV, WAV, UFF 58/58b or LVM); several files of one test, e.g. one per hit. Default: the
     /// example data in data/.
     #[arg(value_name = "FILE")]
     pub files: Vec<PathBuf>,

@@ -19,7 +19,7 @@ use super::spectral_args::SpectralArgs;
 /// 50% overlap; pass --window tukey:0.25 --noverlap N/8 for scipy's own defaults).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recording (CSV or WAV).
+    /// Recording (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
     /// The channel: a name or 1-based number.
     #[arg(long, value_name = "C", default_value = "1")]

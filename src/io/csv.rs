@@ -628,7 +628,7 @@ impl<R: BufRead> CsvSource<R> {
         if let Some(pos) = sniff.iter().position(|&b| b == 0) {
             return Err(ctx.invalid(
                 format!("not a text CSV file: binary data (a zero byte at offset {pos})"),
-                Some("modalkit reads CSV text and WAV files; export the recording as CSV or WAV"),
+                Some("modalkit reads CSV text, WAV, UFF 58/58b (.uff/.unv) and LabVIEW .lvm files; export the recording as one of them"),
             ));
         }
 
@@ -1039,7 +1039,7 @@ impl<R: BufRead> CsvSource<R> {
                         pos + 1
                     ),
                     hint: Some(
-                        "modalkit reads CSV text and WAV files; export the recording as CSV or WAV"
+                        "modalkit reads CSV text, WAV, UFF 58/58b (.uff/.unv) and LabVIEW .lvm files; export the recording as one of them"
                             .into(),
                     ),
                 });

@@ -93,6 +93,19 @@ impl Format {
             Format::Lvm => "lvm",
         }
     }
+
+    /// The format a [`Format::name`] stands for (any case), e.g. a `Source::format`.
+    ///
+    /// ```
+    /// use modalkit::io::Format;
+    /// assert_eq!(Format::from_name("LVM"), Some(Format::Lvm));
+    /// assert_eq!(Format::from_name("xlsx"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Format> {
+        [Format::Csv, Format::Wav, Format::Uff, Format::Lvm]
+            .into_iter()
+            .find(|f| f.name().eq_ignore_ascii_case(name))
+    }
 }
 
 /// What the user said about how to read a file.

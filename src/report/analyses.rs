@@ -568,13 +568,8 @@ struct MemorySource<'a> {
 
 impl<'a> MemorySource<'a> {
     fn new(rec: &'a Recording) -> Self {
-        let format = if rec.source.format.eq_ignore_ascii_case("wav") {
-            Format::Wav
-        } else if rec.source.format.eq_ignore_ascii_case("uff") {
-            Format::Uff
-        } else {
-            Format::Csv
-        };
+        // A recording made in memory (synthesized, joined) has no file format: CSV, as before.
+        let format = Format::from_name(&rec.source.format).unwrap_or(Format::Csv);
         MemorySource {
             rec,
             info: StreamInfo {
