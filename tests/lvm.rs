@@ -387,7 +387,11 @@ fn every_command_reads_lvm() {
         "-o",
         s(&rep),
     ]);
-    assert!(rep.join("report.json").exists());
+    let doc: Value =
+        serde_json::from_slice(&std::fs::read(rep.join("report.json")).unwrap()).unwrap();
+    // The recording and its channel summary both say LVM (the summary once said CSV).
+    assert_eq!(doc["recordings"][0]["format"], "lvm");
+    assert_eq!(doc["recordings"][0]["channels"]["format"], "lvm");
 }
 
 // ---------------------------------------------------------------------------------------------
