@@ -1112,6 +1112,7 @@ fn fuzz_corpus_and_regressions_never_panic() {
             ("csv", "fuzz.csv"),
             ("wav", "fuzz.wav"),
             ("uff", "fuzz.uff"),
+            ("lvm", "fuzz.lvm"),
         ] {
             let Ok(entries) = std::fs::read_dir(root.join(kind).join(target)) else {
                 continue;
@@ -1123,6 +1124,16 @@ fn fuzz_corpus_and_regressions_never_panic() {
                         let opts = io::uff::ParseOptions { skip_bad_datasets };
                         if let Err(e) = io::uff::parse(&bytes, name, &opts) {
                             assert!(e.to_string().len() < 2000);
+                        }
+                    }
+                }
+                if target == "lvm" {
+                    for fs in [None, Some(1000.0)] {
+                        match io::lvm::parse(&bytes, name, fs) {
+                            Ok((rec, _)) => {
+                                assert!(rec.sample_rate_hz.is_finite() && rec.sample_rate_hz > 0.0)
+                            }
+                            Err(e) => assert!(e.to_string().len() < 2000),
                         }
                     }
                 }
