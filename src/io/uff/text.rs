@@ -318,7 +318,7 @@ fn fast_real(f: &[u8]) -> Fast {
         0.0
     } else {
         // Trailing zeros of the mantissa (`1.0000000000000000D+00`) move into the exponent.
-        while m > (1 << 53) && m % 10 == 0 {
+        while m > (1 << 53) && m.is_multiple_of(10) {
             m /= 10;
             scale += 1;
         }
