@@ -960,7 +960,8 @@ struct LscfBody<'a> {
 }
 
 impl ModesOutput {
-    /// The modes as UFF dataset 55 shapes take them (frequency, damping, real shape).
+    /// The modes as UFF dataset 55 shapes take them (frequency, damping, real shape; LSCF's
+    /// complex shape too).
     pub fn uff_modes(&self) -> Vec<crate::io::uff::write::OutputMode> {
         let shape = |s: &[modal::ShapeComponent]| -> Vec<(String, f64)> {
             s.iter().map(|c| (c.output.clone(), c.value)).collect()
@@ -973,6 +974,7 @@ impl ModesOutput {
                     frequency_hz: m.frequency_hz,
                     zeta: m.zeta.unwrap_or(f64::NAN),
                     shape: shape(&m.shape),
+                    complex_shape: None,
                 })
                 .collect(),
             ModesFound::Lscf { result, .. } => result
@@ -982,6 +984,8 @@ impl ModesOutput {
                     frequency_hz: m.frequency_hz,
                     zeta: m.zeta,
                     shape: shape(&m.shape),
+                    // LSCF shapes are complex: written as complex modes (55, analysis type 3).
+                    complex_shape: Some(m.complex_shape.clone()),
                 })
                 .collect(),
         }
