@@ -49,6 +49,7 @@ pub mod lsfd;
 pub mod params;
 pub mod peaks;
 pub mod pole;
+pub mod roots;
 pub mod shapes;
 pub mod stabilization;
 

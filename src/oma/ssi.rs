@@ -365,15 +365,59 @@ pub fn from_hankel(
     })
 }
 
+/// The complex Schur form A = Q T Q^H of a real matrix, from its real Schur form: the
+/// iteration runs in real arithmetic (several times cheaper than on the complexified matrix),
+/// then each 2x2 diagonal block is made triangular by one unitary rotation (the classic
+/// real-to-complex Schur step).
+fn complex_schur(a: &DMatrix<f64>) -> Option<(DMatrix<Complex64>, DMatrix<Complex64>)> {
+    let (q, t) = Schur::try_new(a.clone(), f64::EPSILON, SCHUR_MAX_ITER)?.unpack();
+    let n = t.nrows();
+    let mut t = t.map(|v| Complex64::new(v, 0.0));
+    let mut q = q.map(|v| Complex64::new(v, 0.0));
+    for m in (1..n).rev() {
+        let below = t[(m, m - 1)];
+        if below.norm() == 0.0 {
+            continue;
+        }
+        // One eigenvalue of the block [a b; c d], less d, and the sub-diagonal entry give the
+        // rotation G = [conj(cs) sn; -conj(sn) cs] with (G T G^H)[m, m-1] = 0.
+        let (ba, bb, bd) = (t[(m - 1, m - 1)], t[(m - 1, m)], t[(m, m)]);
+        let half_trace = (ba + bd) * 0.5;
+        let det = ba * bd - bb * below;
+        let ev = half_trace + (half_trace * half_trace - det).sqrt();
+        let mu = ev - bd;
+        let r = (mu.norm_sqr() + below.norm_sqr()).sqrt();
+        if r == 0.0 {
+            continue;
+        }
+        let (cs, sn) = (mu / r, below / r);
+        for j in (m - 1)..n {
+            let (x, y) = (t[(m - 1, j)], t[(m, j)]);
+            t[(m - 1, j)] = cs.conj() * x + sn * y;
+            t[(m, j)] = -sn.conj() * x + cs * y;
+        }
+        for i in 0..=m {
+            let (x, y) = (t[(i, m - 1)], t[(i, m)]);
+            t[(i, m - 1)] = x * cs + y * sn.conj();
+            t[(i, m)] = -x * sn + y * cs.conj();
+        }
+        for i in 0..n {
+            let (x, y) = (q[(i, m - 1)], q[(i, m)]);
+            q[(i, m - 1)] = x * cs + y * sn.conj();
+            q[(i, m)] = -x * sn + y * cs.conj();
+        }
+        t[(m, m - 1)] = Complex64::new(0.0, 0.0);
+    }
+    Some((q, t))
+}
+
 /// Poles and observed shapes of (A, C): eigenvalues by the complex Schur form T = Q^H A Q,
 /// eigenvectors by back-substitution in T.
 fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<Pole> {
     let n = a.nrows();
-    let ac = a.map(|v| Complex64::new(v, 0.0));
-    let Some(schur) = Schur::try_new(ac, f64::EPSILON, SCHUR_MAX_ITER) else {
+    let Some((qm, t)) = complex_schur(a) else {
         return Vec::new();
     };
-    let (qm, t) = schur.unpack();
     let scale = t.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
     let tiny = f64::EPSILON * scale;
     let mut out = Vec::new();
@@ -415,6 +459,48 @@ fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<Pole> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn complex_schur_of_a_real_matrix_is_unitary_triangular_and_reproduces_it() {
+        // A damped oscillator pair, a real pole and a random coupling: complex and real
+        // eigenvalues together.
+        let n = 7;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 7 + j * 13) % 11) as f64 / 11.0 - 0.5;
+            if i == j { 0.3 + 0.1 * i as f64 } else { x }
+        });
+        let (q, t) = complex_schur(&a).unwrap();
+        for i in 0..n {
+            for j in 0..i {
+                assert_eq!(t[(i, j)].norm(), 0.0, "T[{i},{j}]");
+            }
+        }
+        let qh = q.adjoint();
+        let eye = &qh * &q;
+        let back = &q * &t * &qh;
+        for i in 0..n {
+            for j in 0..n {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((eye[(i, j)] - Complex64::new(want, 0.0)).norm() < 1e-12);
+                assert!((back[(i, j)] - Complex64::new(a[(i, j)], 0.0)).norm() < 1e-12);
+            }
+        }
+        // The same eigenvalues as the complexified matrix's own Schur form.
+        let direct = Schur::new(a.map(|v| Complex64::new(v, 0.0))).unpack().1;
+        let mut ours: Vec<Complex64> = (0..n).map(|k| t[(k, k)]).collect();
+        let mut theirs: Vec<Complex64> = (0..n).map(|k| direct[(k, k)]).collect();
+        let key = |z: &Complex64| {
+            (z.re * 1e9).round() as i64 * 1_000_000_000 + (z.im * 1e6).round() as i64
+        };
+        ours.sort_by_key(key);
+        theirs.sort_by_key(key);
+        assert!(
+            ours.iter()
+                .zip(&theirs)
+                .all(|(a, b)| (a - b).norm() < 1e-10),
+            "{ours:?} vs {theirs:?}"
+        );
+    }
 
     #[test]
     fn correlations_match_direct_sums() {
