@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """Times SSI-cov in modalkit and pyOMA2 on the same record with the same settings, and FDD
-on a long multi-channel record (peak memory), in one run on one machine.
+on a long multi-channel record (peak memory), in one run on one machine. One command from the
+crate root (it builds the release binary first unless --no-build):
 
-    /work/venv/bin/python benches/oma_vs_pyoma2.py [--modalkit target/release/modalkit]
-        [--long-minutes 60] [--long-channels 8]
+    /work/venv/bin/python benches/oma_vs_pyoma2.py [--pairs 5] [--no-build] [--skip-long]
+        [--modalkit target/release/modalkit] [--long-minutes 60] [--long-channels 8]
 
 1. SSI-cov on tests/data/real/pyuff_operational_4ch/operational_4ch.wav (4 channels,
    222,400 samples), 40 block rows, orders 2..80 step 2: pyOMA2's SSI (method `cov`,
-   run only, no mode extraction) against `modalkit oma --method ssi --block-rows 40
-   --orders 2:80 --json` (which also reads the file, clusters and computes the s1 background).
-   Best of 3 wall-clock times each.
+   run only, no mode extraction; benches/ssi_pyoma2.py, timed inside Python after a warm-up
+   call) against the whole `modalkit oma --method ssi --block-rows 40 --orders 2:80 --json`
+   process (which also starts, reads the file, clusters and computes the s1 background).
+   Paired alternating runs (benches/pairs.py): median wall and CPU time, peak RSS, ratio.
 2. FDD on a generated 8-channel float32 WAV (default 1 hour at 200 Hz) written to /tmp:
    `modalkit oma --method fdd` under /usr/bin/time -v, peak RSS quoted, and again on a record
    a quarter as long to show that the peak memory does not grow with the length.
@@ -23,6 +25,9 @@ import sys
 import time
 
 import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import pairs  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 REAL = ROOT / "tests/data/real/pyuff_operational_4ch/operational_4ch.wav"
@@ -71,44 +76,27 @@ def write_long_wav(path, minutes, channels, fs=200, seed=7):
     return n
 
 
-def best_of(k, fn):
-    times = []
-    for _ in range(k):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--modalkit", default=str(ROOT / "target/release/modalkit"))
     ap.add_argument("--long-minutes", type=float, default=60.0)
     ap.add_argument("--long-channels", type=int, default=8)
     ap.add_argument("--skip-long", action="store_true")
+    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--no-build", action="store_true")
     a = ap.parse_args()
     mk = a.modalkit
-    print("uptime:", subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip())
 
-    from pyoma2.algorithms import SSI
-    from pyoma2.setup import SingleSetup
-    import logging
-    logging.disable(logging.WARNING)
-
-    def pyoma():
-        x, fs = read_float_wav(REAL)
-        setup = SingleSetup(x, fs=fs)
-        setup.add_algorithms(SSI(name="SSI", br=40, method="cov", ordmin=2, ordmax=80, step=2))
-        setup.run_all()
-
-    def modalkit():
-        subprocess.run([mk, "oma", str(REAL), "--method", "ssi", "--block-rows", "40",
-                        "--orders", "2:80", "--json"], check=True, capture_output=True)
-
-    tp = best_of(3, pyoma)
-    tm = best_of(3, modalkit)
-    print(f"SSI-cov, real 4-channel record, 40 block rows, orders 2..80 step 2:")
-    print(f"  pyOMA2 1.4.3: {tp:.3f} s   modalkit: {tm:.3f} s   ratio {tp / tm:.1f}x")
+    if not a.no_build and a.modalkit == str(ROOT / "target/release/modalkit"):
+        subprocess.run(["cargo", "build", "--release", "--bin", "modalkit"], cwd=ROOT, check=True)
+    print("SSI-cov, real 4-channel record, 40 block rows, orders 2..80 step 2")
+    pairs.compare(
+        "modalkit",
+        [mk, "oma", str(REAL), "--method", "ssi", "--block-rows", "40", "--orders", "2:80", "--json"],
+        "pyOMA2",
+        [sys.executable, str(ROOT / "benches/ssi_pyoma2.py"), "--reps", "1"],
+        pairs=a.pairs,
+    )
 
     if a.skip_long:
         return

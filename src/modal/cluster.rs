@@ -85,8 +85,8 @@ pub struct SelectedMode {
     pub cluster_size: usize,
     /// Number of distinct orders the poles come from.
     pub orders: usize,
-    /// The pole with the median frequency and damping; its vector is that of the member
-    /// nearest to the median frequency.
+    /// The pole with the median frequency and damping; its vector is that of the member at
+    /// the median frequency (the lower of the two middle ones when their number is even).
     #[serde(skip)]
     pub pole: Pole,
 }
@@ -269,14 +269,17 @@ fn summarize(
         });
         return;
     }
-    let nearest = cluster
-        .iter()
-        .min_by(|a, b| {
-            (a.1.frequency_hz - fm)
-                .abs()
-                .total_cmp(&(b.1.frequency_hz - fm).abs())
-        })
-        .expect("cluster not empty");
+    // The shape is the member's at the median frequency, the lower of the two middle members
+    // when their number is even: "nearest to the median" was then a tie that rounding decided
+    // (the real operational record's 182.2 Hz SSI mode: order 24's shape, MPC 0.9418, or
+    // order 26's, 0.9411, as the last bit of the median fell).
+    let mut by_f: Vec<&(usize, &Pole)> = cluster.iter().collect();
+    by_f.sort_by(|a, b| {
+        a.1.frequency_hz
+            .total_cmp(&b.1.frequency_hz)
+            .then(a.0.cmp(&b.0))
+    });
+    let nearest = by_f[(by_f.len() - 1) / 2];
     modes.push(SelectedMode {
         frequency_hz: fm,
         zeta: zm,

@@ -420,6 +420,9 @@ fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<Pole> {
     };
     let scale = t.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
     let tiny = f64::EPSILON * scale;
+    // The observed shape C psi = (C Q) y: one l x n product per order instead of psi = Q y
+    // (n x k) for every pole.
+    let cq = c.map(|v| Complex64::new(v, 0.0)) * &qm;
     let mut out = Vec::new();
     for k in 0..n {
         let mu = t[(k, k)];
@@ -440,15 +443,8 @@ fn poles(a: &DMatrix<f64>, c: &DMatrix<f64>, fs: f64) -> Vec<Pole> {
             }
             y[j] = -sum / d;
         }
-        let psi: Vec<Complex64> = (0..n)
-            .map(|row| (0..=k).map(|col| qm[(row, col)] * y[col]).sum())
-            .collect();
         let shape: Vec<Complex64> = (0..c.nrows())
-            .map(|row| {
-                (0..n)
-                    .map(|col| psi[col] * c[(row, col)])
-                    .sum::<Complex64>()
-            })
+            .map(|row| (0..=k).map(|col| cq[(row, col)] * y[col]).sum())
             .collect();
         out.push(Pole::from_lambda(mu.ln() * fs, Some(shape)));
     }
