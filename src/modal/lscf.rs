@@ -533,27 +533,13 @@ fn order_poles(
     Ok(poles)
 }
 
-/// Solves the order's normal equations `a x = rhs` (`a` symmetric positive semi-definite).
-/// Past the number of modes the data hold, `a` is singular to rounding and its Cholesky
-/// factorization fails: a ridge of 1e-13 (then 1e-11) of the largest diagonal value makes it
-/// factorable and picks a small solution, at half the cost of LU; LU is the last resort.
+/// Solves the order's normal equations `a x = rhs` (`a` symmetric positive semi-definite):
+/// Cholesky, or LU where `a` is singular to rounding (past the number of modes the data hold).
 fn solve_normal(a: DMatrix<f64>, rhs: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    if let Some(c) = a.clone().cholesky() {
-        return Some(c.solve(rhs));
+    match a.clone().cholesky() {
+        Some(c) => Some(c.solve(rhs)),
+        None => a.lu().solve(rhs),
     }
-    let top = a.diagonal().iter().fold(0.0_f64, |m, &v| m.max(v));
-    if top > 0.0 && top.is_finite() {
-        for ridge in [1e-13, 1e-11] {
-            let mut work = a.clone();
-            for d in 0..work.nrows() {
-                work[(d, d)] += ridge * top;
-            }
-            if let Some(c) = work.cholesky() {
-                return Some(c.solve(rhs));
-            }
-        }
-    }
-    a.lu().solve(rhs)
 }
 
 /// Eigenvalues of the block companion matrix of A(z) = sum z^i alpha_i + z^n I.
