@@ -15,7 +15,7 @@ use modalkit::model::{FrfForm, Mdof, Normalization};
 use modalkit::{Channel, Recording, Source};
 use serde_json::Value;
 
-use common::{modalkit_in, root};
+use common::{mac, modalkit_in, root, write_csv};
 
 const MASSES: [f64; 5] = [1.2, 1.0, 1.0, 0.8, 0.6];
 const SPRINGS: [f64; 5] = [6.0e4, 5.0e4, 4.0e4, 3.0e4, 2.0e4];
@@ -51,11 +51,6 @@ fn hammer_base(response_dofs: Vec<usize>) -> HammerTest {
         seed: 77,
         ..HammerTest::default()
     }
-}
-
-fn write_csv(rec: &Recording, path: &Path) {
-    let mut f = std::fs::File::create(path).unwrap();
-    modalkit::io::write_csv(rec, &mut f).unwrap();
 }
 
 const GEOMETRY: &str = "[geometry]\nnodes = [[6, 0.0, 0.0, 0.0], [1, 0.2, 0.0, 0.0], \
@@ -101,13 +96,6 @@ fn run_campaign(dir: &Path, toml: &str, out: &str) -> Value {
         serde_json::from_slice(&std::fs::read(dir.join(out).join("report.json")).unwrap()).unwrap();
     assert_eq!(doc, saved, "stdout and report.json differ");
     doc
-}
-
-fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let bb: f64 = b.iter().map(|x| x * x).sum();
-    ab * ab / (aa * bb)
 }
 
 /// The model's modes: frequency, max-normalized shape over nodes 1..5, modal mass for it.
@@ -174,6 +162,14 @@ fn roving_hammer_gives_the_models_modes_and_modal_masses() {
         "out",
     );
     assert_eq!(doc["command"], "campaign");
+    // The default band stops where the hits stop exciting: no bandwidth warning.
+    assert!(
+        !doc["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["code"] == "hit-bandwidth")
+    );
     // Clean points: no mode moves from one point to another.
     assert!(
         !doc["checks"]

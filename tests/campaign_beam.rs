@@ -8,13 +8,12 @@ mod common;
 
 use std::path::Path;
 
-use modalkit::Recording;
 use modalkit::model::beam::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, hammer, roving_hammer};
 use modalkit::model::{Mdof, Normalization};
 use serde_json::Value;
 
-use common::modalkit_in;
+use common::{mac, modalkit_in, write_csv};
 
 /// 1.4 m steel flat bar 50 x 10 mm (EI = 875 N m^2, 3.925 kg/m), nodes every 0.1 m, hung on
 /// 1 kN/m springs at its ends (bounce and pitch near 3 and 5 Hz). Bending modes near 27, 75,
@@ -73,11 +72,6 @@ fn hammer_base(response_dofs: Vec<usize>) -> HammerTest {
     }
 }
 
-fn write_csv(rec: &Recording, path: &Path) {
-    let mut f = std::fs::File::create(path).unwrap();
-    modalkit::io::write_csv(rec, &mut f).unwrap();
-}
-
 fn geometry() -> String {
     let nodes: Vec<String> = (1..=POINTS)
         .map(|n| format!("[{n}, {:.1}, 0.0, 0.0]", (n - 1) as f64 * 0.1))
@@ -107,13 +101,6 @@ fn run_campaign(dir: &Path, toml: &str) -> Value {
         String::from_utf8_lossy(&o.stderr)
     );
     serde_json::from_slice(&o.stdout).unwrap()
-}
-
-fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let bb: f64 = b.iter().map(|x| x * x).sum();
-    ab * ab / (aa * bb)
 }
 
 /// The five bending modes: frequency, shape at the 15 nodes, and the modal mass of that shape

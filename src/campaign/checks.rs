@@ -116,9 +116,9 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
         }
         // The hit log's own summary of rejected hits is the check above. Its bandwidth warning
         // speaks of the whole Nyquist band; it matters only when the band fitted reaches above
-        // what these hits excited.
+        // what these hits excited (the default band stops there by construction).
         let excited = crate::frf::result::accepted_bandwidth_hz(&log.hits);
-        let fitted_inside = d.frf.band.is_some_and(|[_, hi]| hi <= excited);
+        let fitted_inside = d.frf.band.is_none_or(|[_, hi]| hi <= excited);
         for w in log
             .warnings
             .iter()

@@ -36,3 +36,18 @@ pub fn modalkit_in(args: &[&str], dir: &Path) -> Output {
 pub fn modalkit(args: &[&str]) -> Output {
     modalkit_in(args, &root())
 }
+
+/// Writes a recording as the CSV modalkit writes (the tests' synthesized records on disk).
+pub fn write_csv(rec: &modalkit::Recording, path: &Path) {
+    let mut f = std::fs::File::create(path).expect("a file in the test's folder");
+    modalkit::io::write_csv(rec, &mut f).expect("the CSV is written");
+}
+
+/// MAC of two real shapes, (a.b)^2 / (a.a b.b): written out here so that tests do not check
+/// the library's shapes with the library's own MAC.
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let bb: f64 = b.iter().map(|x| x * x).sum();
+    ab * ab / (aa * bb)
+}
