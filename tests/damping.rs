@@ -595,6 +595,24 @@ fn cli_exponential_window_from_flag_and_from_metadata_is_removed() {
         "-1",
     ]);
     assert_eq!(out.status.code(), Some(2));
+    // A negative value after a space gets the same message as with `=` (not clap's `-- -1`).
+    let joined = modalkit(&["damping", plain.to_str().unwrap(), "--exponential-tau=-1"]);
+    assert_eq!(out.stderr, joined.stderr);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("-- -1"));
+    for (flag, other) in [("--mass", "--stiffness"), ("--stiffness", "--mass")] {
+        let spaced = modalkit(&["damping", plain.to_str().unwrap(), flag, "-1", other, "43"]);
+        let joined = modalkit(&[
+            "damping",
+            plain.to_str().unwrap(),
+            &format!("{flag}=-1"),
+            other,
+            "43",
+        ]);
+        assert_eq!(spaced.status.code(), Some(2), "{flag}");
+        assert_eq!(spaced.stderr, joined.stderr, "{flag}");
+        let err = String::from_utf8_lossy(&spaced.stderr);
+        assert!(err.contains("error:") && !err.contains("-- -1"), "{err}");
+    }
 }
 
 #[test]

@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_name = "KIND", default_value = "biased", value_parser = one_of::<Normalization>(&["biased", "unbiased", "coeff"]))]
     pub normalization: Normalization,
     /// Largest lag in seconds [default: 10% of the record length].
-    #[arg(long, value_name = "S")]
+    #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub max_lag: Option<f64>,
     /// Do not remove the mean first.
     #[arg(long)]

@@ -49,10 +49,10 @@ pub struct Args {
     /// Exponential window value at the end of the frame (0 < R < 1) with
     /// --window force-exponential [default: 0.01]. It adds damping 1/(tau w_n): recorded in
     /// the output so damping can be corrected.
-    #[arg(long, value_name = "R")]
+    #[arg(allow_negative_numbers = true, long, value_name = "R")]
     pub exponential: Option<f64>,
     /// Force window length after the pulse start, s [default: the pulse plus one pulse width].
-    #[arg(long, value_name = "S")]
+    #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub force_window: Option<f64>,
     /// How hits are found: auto (trigger on the force channel; one hit per file when several
     /// files are given).
@@ -60,20 +60,20 @@ pub struct Args {
     pub hits: String,
     /// Frame length per hit, s [default: three times the measured decay time of the
     /// responses, up to the spacing of the hits; the whole file for one hit per file].
-    #[arg(long, value_name = "S")]
+    #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub frame: Option<f64>,
     /// Pre-trigger before each pulse, s [default: 1 % of the frame].
-    #[arg(long, value_name = "S")]
+    #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub pretrigger: Option<f64>,
     /// Trigger level in noise standard deviations above the force baseline.
-    #[arg(long, value_name = "SIGMAS", default_value_t = frf::segment::TRIGGER_NOISE_MULTIPLE)]
+    #[arg(allow_negative_numbers = true, long, value_name = "SIGMAS", default_value_t = frf::segment::TRIGGER_NOISE_MULTIPLE)]
     pub trigger: f64,
     /// Declared range of the force sensor (+-value in its unit): a hit reaching it is an
     /// overload.
-    #[arg(long, value_name = "X")]
+    #[arg(allow_negative_numbers = true, long, value_name = "X")]
     pub force_range: Option<f64>,
     /// Declared range of the response sensors (+-value in their unit).
-    #[arg(long, value_name = "X")]
+    #[arg(allow_negative_numbers = true, long, value_name = "X")]
     pub response_range: Option<f64>,
     /// Natural frequencies of interest, Hz: warns when they lie above the hits' bandwidth.
     #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]

@@ -54,10 +54,10 @@ pub struct Args {
 #[derive(Debug, clap::Args)]
 pub struct Options {
     /// Lowest frequency searched, Hz (default: the first line above 0 Hz).
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub fmin: Option<f64>,
     /// Highest frequency searched, Hz (default: the last line).
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// Report at most N modes (the most prominent peaks).
     #[arg(long, value_name = "N")]
@@ -73,17 +73,17 @@ pub struct Options {
     #[arg(long, value_name = "FILE.json")]
     pub compare: Option<PathBuf>,
     /// Minimum peak prominence, dB.
-    #[arg(long, value_name = "DB", default_value_t = modal::DEFAULT_MIN_PROMINENCE_DB)]
+    #[arg(allow_negative_numbers = true, long, value_name = "DB", default_value_t = modal::DEFAULT_MIN_PROMINENCE_DB)]
     pub min_prominence: f64,
     /// A peak must stand this many times the local noise (dB rms line-to-line scatter) above
     /// its base.
-    #[arg(long, value_name = "X", default_value_t = modal::DEFAULT_NOISE_FACTOR)]
+    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::DEFAULT_NOISE_FACTOR)]
     pub noise_factor: f64,
     /// Coherence required at a peak (ignored with a single average).
-    #[arg(long, value_name = "G", default_value_t = modal::DEFAULT_MIN_COHERENCE)]
+    #[arg(allow_negative_numbers = true, long, value_name = "G", default_value_t = modal::DEFAULT_MIN_COHERENCE)]
     pub min_coherence: f64,
     /// Minimum separation between peaks, Hz (default: 3 frequency lines).
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub min_separation: Option<f64>,
     /// Peak indicator over outputs: `svd` (first singular value; outputs share units) or `sum`
     /// (sum of each output's magnitude over its maximum).
@@ -115,13 +115,13 @@ pub struct Options {
     #[arg(long)]
     pub poles: bool,
     /// LSCF stabilization: relative frequency tolerance between orders.
-    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_FREQ_TOL)]
+    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_FREQ_TOL)]
     pub freq_tol: f64,
     /// LSCF stabilization: relative damping tolerance between orders.
-    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_ZETA_TOL)]
+    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_ZETA_TOL)]
     pub zeta_tol: f64,
     /// LSCF stabilization: tolerance on 1 - MAC of the participation vectors.
-    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
+    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
     pub mac_tol: f64,
 }
 

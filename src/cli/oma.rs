@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, value_name = "LO:HI")]
     pub band: Option<String>,
     /// Highest frequency of interest, Hz (the band's top when --band is not given).
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// SSI: block rows of the correlation Hankel matrix (default 40).
     #[arg(long, value_name = "N")]

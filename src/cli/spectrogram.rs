@@ -29,7 +29,7 @@ pub struct Args {
     #[command(flatten)]
     pub spectral: SpectralArgs,
     /// Dynamic range of the plot's colour scale in dB below the largest cell.
-    #[arg(long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
+    #[arg(allow_negative_numbers = true, long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
     pub range_db: f64,
     /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
     /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.

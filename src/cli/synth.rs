@@ -109,7 +109,12 @@ pub struct ToneArgs {
     )]
     pub phase: Vec<f64>,
     /// Record length in seconds.
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 1.0
+    )]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -127,17 +132,22 @@ pub struct SignalArgs {
     #[arg(long, default_value = "")]
     pub unit: String,
     /// RMS of white Gaussian noise added (in the channel's unit).
-    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "RMS",
+        default_value_t = 0.0
+    )]
     pub noise: f64,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct ChirpArgs {
     /// Start frequency, Hz.
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub f0: f64,
     /// End frequency, Hz.
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub f1: f64,
     /// Amplitude.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -146,7 +156,12 @@ pub struct ChirpArgs {
     #[arg(long, value_parser = ["linear", "log"], default_value = "linear")]
     pub sweep: String,
     /// Record length in seconds.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 10.0
+    )]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -157,13 +172,18 @@ pub struct ChirpArgs {
 #[derive(Debug, clap::Args)]
 pub struct NoiseArgs {
     /// RMS of the noise.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(allow_negative_numbers = true, long, default_value_t = 1.0)]
     pub rms: f64,
     /// Band-limit to LO:HI Hz (flat PSD inside, nothing outside). Default: white.
     #[arg(long, value_name = "LO:HI")]
     pub band: Option<String>,
     /// Record length in seconds.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 10.0
+    )]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -174,13 +194,18 @@ pub struct NoiseArgs {
 #[derive(Debug, clap::Args)]
 pub struct DecayArgs {
     /// Natural frequency f_n in Hz.
-    #[arg(long, value_name = "HZ")]
+    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub freq: f64,
     /// Damping ratio zeta.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(allow_negative_numbers = true, long, default_value_t = 0.02)]
     pub zeta: f64,
     /// Mass in kg (sets k = m (2 pi f_n)^2 and c).
-    #[arg(long, value_name = "KG", default_value_t = 1.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "KG",
+        default_value_t = 1.0
+    )]
     pub mass: f64,
     /// Initial displacement, m.
     #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
@@ -192,10 +217,20 @@ pub struct DecayArgs {
     #[arg(long, default_value = "displacement")]
     pub kind: String,
     /// RMS of white noise added, in the response unit.
-    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "RMS",
+        default_value_t = 0.0
+    )]
     pub noise: f64,
     /// Record length in seconds.
-    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 5.0
+    )]
     pub duration: f64,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -216,10 +251,20 @@ pub struct StructureArgs {
     #[arg(long, value_name = "K1,K2,...", value_delimiter = ',')]
     pub springs: Option<Vec<f64>>,
     /// SDOF natural frequency in Hz instead of a chain.
-    #[arg(long, value_name = "HZ", conflicts_with = "masses")]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "HZ",
+        conflicts_with = "masses"
+    )]
     pub freq: Option<f64>,
     /// SDOF mass in kg (with --freq).
-    #[arg(long, value_name = "KG", default_value_t = 1.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "KG",
+        default_value_t = 1.0
+    )]
     pub mass: f64,
     /// Modal damping ratios, one per mode (the last repeats).
     #[arg(
@@ -239,16 +284,26 @@ pub struct StructureArgs {
     #[arg(long, default_value = "acceleration")]
     pub kind: String,
     /// RMS noise on the force channel, N.
-    #[arg(long, value_name = "N", default_value_t = 0.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        default_value_t = 0.0
+    )]
     pub force_noise: f64,
     /// RMS noise on the response channels, in their unit.
-    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "RMS",
+        default_value_t = 0.0
+    )]
     pub response_noise: f64,
     /// Force sensor range, N: the recorded force clips beyond it (overload).
-    #[arg(long, value_name = "N")]
+    #[arg(allow_negative_numbers = true, long, value_name = "N")]
     pub force_range: Option<f64>,
     /// Response sensor range, in the response unit.
-    #[arg(long, value_name = "R")]
+    #[arg(allow_negative_numbers = true, long, value_name = "R")]
     pub response_range: Option<f64>,
 }
 
@@ -260,16 +315,26 @@ pub struct HammerArgs {
     #[arg(long, default_value_t = 5)]
     pub hits: usize,
     /// Nominal peak force, N.
-    #[arg(long, value_name = "N", default_value_t = 100.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        default_value_t = 100.0
+    )]
     pub peak_force: f64,
     /// Random variation of each hit's peak, +- fraction.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(allow_negative_numbers = true, long, default_value_t = 0.2)]
     pub variation: f64,
     /// Half-sine pulse duration, s (hard tip: short pulse, wide band).
-    #[arg(long, value_name = "S", default_value_t = 0.002)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 0.002
+    )]
     pub pulse: f64,
     /// Time between hits, s. Default: until the slowest mode has decayed 60 dB.
-    #[arg(long, value_name = "S")]
+    #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub spacing: Option<f64>,
     /// A double hit HIT:DELAY_S:RATIO on hit number HIT (1-based), e.g. 3:0.004:0.5.
     #[arg(long, value_name = "HIT:DELAY:RATIO")]
@@ -283,13 +348,23 @@ pub struct RandomArgs {
     #[command(flatten)]
     pub structure: StructureArgs,
     /// RMS of the force, N.
-    #[arg(long, value_name = "N", default_value_t = 10.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "N",
+        default_value_t = 10.0
+    )]
     pub force_rms: f64,
     /// Excitation band LO:HI in Hz. Default: up to 0.4 fs.
     #[arg(long, value_name = "LO:HI")]
     pub band: Option<String>,
     /// Record length in seconds.
-    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        value_name = "S",
+        default_value_t = 60.0
+    )]
     pub duration: f64,
     #[command(flatten)]
     pub output: OutputArgs,
