@@ -66,6 +66,12 @@ const READERS: usize = 2;
 
 type Loaded = Result<(crate::Recording, Option<InputFile>), CommandError>;
 
+/// Reads one file whole, hashing it in the same read when asked.
+fn load_one(path: &Path, hash: bool) -> Loaded {
+    let (rec, _warnings, hashed) = input::load(path, &ReadOptions::default(), hash)?;
+    Ok((rec, hashed.finish_if(hash)?))
+}
+
 /// Reads `files` in order on [`READERS`] threads (file i on thread i mod READERS); the
 /// receivers hand them back in the same order.
 fn read_ahead<'s>(
@@ -78,8 +84,7 @@ fn read_ahead<'s>(
             let (tx, rx) = std::sync::mpsc::sync_channel::<Loaded>(READ_AHEAD);
             scope.spawn(move || {
                 for f in files.iter().skip(t).step_by(READERS) {
-                    let loaded = input::load(f, &ReadOptions::default(), hash)
-                        .and_then(|(rec, _warnings, hashed)| Ok((rec, hashed.finish_if(hash)?)));
+                    let loaded = load_one(f, hash);
                     let stop = loaded.is_err();
                     // The campaign stops at its first error: the receiver is gone then.
                     if tx.send(loaded).is_err() || stop {
@@ -115,8 +120,7 @@ pub fn run(req: &CampaignRequest) -> Result<CampaignOutput, CommandError> {
                         hint: None,
                     })
                 }),
-                None => input::load(path, &ReadOptions::default(), req.hash)
-                    .and_then(|(rec, _w, hashed)| Ok((rec, hashed.finish_if(req.hash)?))),
+                None => load_one(path, req.hash),
             };
             next += 1;
             match loaded {
