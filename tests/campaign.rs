@@ -15,7 +15,7 @@ use modalkit::model::{FrfForm, Mdof, Normalization};
 use modalkit::{Channel, Recording, Source};
 use serde_json::Value;
 
-use common::{mac, modalkit_in, root, write_csv};
+use common::{mac, modalkit_in, root, run_campaign, write_csv};
 
 const MASSES: [f64; 5] = [1.2, 1.0, 1.0, 0.8, 0.6];
 const SPRINGS: [f64; 5] = [6.0e4, 5.0e4, 4.0e4, 3.0e4, 2.0e4];
@@ -80,22 +80,6 @@ fn roving_hammer_toml(responses: &str) -> String {
         ));
     }
     t
-}
-
-/// Runs `campaign --json` in `dir` and returns report.json as printed.
-fn run_campaign(dir: &Path, toml: &str, out: &str) -> Value {
-    std::fs::write(dir.join("test.toml"), toml).unwrap();
-    let o = modalkit_in(&["campaign", "test.toml", "-o", out, "--json"], dir);
-    assert!(
-        o.status.success(),
-        "campaign failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let saved: Value =
-        serde_json::from_slice(&std::fs::read(dir.join(out).join("report.json")).unwrap()).unwrap();
-    assert_eq!(doc, saved, "stdout and report.json differ");
-    doc
 }
 
 /// The model's modes: frequency, max-normalized shape over nodes 1..5, modal mass for it.

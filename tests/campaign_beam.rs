@@ -13,7 +13,7 @@ use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, hammer, 
 use modalkit::model::{Mdof, Normalization};
 use serde_json::Value;
 
-use common::{mac, modalkit_in, write_csv};
+use common::{mac, run_campaign, write_csv};
 
 /// 1.4 m steel flat bar 50 x 10 mm (EI = 875 N m^2, 3.925 kg/m), nodes every 0.1 m, hung on
 /// 1 kN/m springs at its ends (bounce and pitch near 3 and 5 Hz). Bending modes near 27, 75,
@@ -89,18 +89,6 @@ fn header() -> String {
         "[test]\nname = \"free-free beam\"\n\n[frf]\nframe = 2.0\nband = [15.0, 420.0]\n\n{}",
         geometry()
     )
-}
-
-/// Runs `campaign --json` in `dir` and returns report.json as printed.
-fn run_campaign(dir: &Path, toml: &str) -> Value {
-    std::fs::write(dir.join("test.toml"), toml).unwrap();
-    let o = modalkit_in(&["campaign", "test.toml", "-o", "out", "--json"], dir);
-    assert!(
-        o.status.success(),
-        "campaign failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).unwrap()
 }
 
 /// The five bending modes: frequency, shape at the 15 nodes, and the modal mass of that shape
@@ -189,7 +177,7 @@ fn roving_hammer_doc(dir: &Path) -> Value {
             acc(REVERSED)
         ));
     }
-    run_campaign(dir, &t)
+    run_campaign(dir, &t, "out")
 }
 
 /// The beam: the first five bending modes within 0.2 %, MAC > 0.99, modal masses within
@@ -257,7 +245,7 @@ fn free_free_beam_roving_hammer_and_roving_response_agree_with_the_model() {
         header(),
         responses.join(", ")
     );
-    let rdoc = run_campaign(rdir.path(), &toml);
+    let rdoc = run_campaign(rdir.path(), &toml, "out");
     assert_eq!(rdoc["fit"]["rows_are"], "responses");
     let response_shapes = assert_bending_modes(&rdoc, true);
     for (r, (a, b)) in hammer_shapes.iter().zip(&response_shapes).enumerate() {

@@ -51,3 +51,20 @@ pub fn mac(a: &[f64], b: &[f64]) -> f64 {
     let bb: f64 = b.iter().map(|x| x * x).sum();
     ab * ab / (aa * bb)
 }
+
+/// Writes `toml` as `test.toml` in `dir`, runs `campaign test.toml -o OUT --json` there, checks
+/// that it succeeded and that stdout equals the folder's report.json, and returns the document.
+pub fn run_campaign(dir: &Path, toml: &str, out: &str) -> serde_json::Value {
+    std::fs::write(dir.join("test.toml"), toml).unwrap();
+    let o = modalkit_in(&["campaign", "test.toml", "-o", out, "--json"], dir);
+    assert!(
+        o.status.success(),
+        "campaign failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let saved: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join(out).join("report.json")).unwrap()).unwrap();
+    assert_eq!(doc, saved, "stdout and report.json differ");
+    doc
+}
