@@ -399,7 +399,6 @@ fn every_command_reads_lvm() {
 
 mod props {
     use super::*;
-    use proptest::prelude::*;
 
     fn seeds() -> Vec<Vec<u8>> {
         let mut v: Vec<Vec<u8>> = [
@@ -423,61 +422,19 @@ mod props {
         v
     }
 
-    fn mutate(seed: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
-        let mut b = seed.to_vec();
-        for &(pos, byte, op) in edits {
-            if b.is_empty() {
-                b.push(byte);
-                continue;
-            }
-            let p = pos % b.len();
-            match op % 5 {
-                0 => b[p] = byte,
-                1 => b.insert(p, byte),
-                2 => {
-                    b.remove(p);
-                }
-                // Structure bytes matter most: separators, line ends, signs, digits.
-                3 => b[p] = b"\t\n,.-E0*"[byte as usize % 8],
-                _ => b.truncate(p),
-            }
-        }
-        b
-    }
-
     fn no_panic(bytes: &[u8]) {
         let _ = io::lvm::parse(bytes, "p.lvm", None);
         let _ = io::lvm::parse(bytes, "p.lvm", Some(1000.0));
     }
 
     fn run(cases: u32) {
-        let seeds = seeds();
-        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        common::bytes::never_panics(
+            &seeds(),
+            b"\t\n,.-E0*",
+            b"LabVIEW Measurement\t\n",
             cases,
-            failure_persistence: None,
-            ..ProptestConfig::default()
-        });
-        runner
-            .run(
-                &(
-                    0..seeds.len(),
-                    proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..8),
-                ),
-                |(k, edits)| {
-                    no_panic(&mutate(&seeds[k], &edits));
-                    Ok(())
-                },
-            )
-            .unwrap();
-        runner
-            .run(&proptest::collection::vec(any::<u8>(), 0..400), |b| {
-                no_panic(&b);
-                let mut with_head = b"LabVIEW Measurement\t\n".to_vec();
-                with_head.extend_from_slice(&b);
-                no_panic(&with_head);
-                Ok(())
-            })
-            .unwrap();
+            no_panic,
+        );
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! UFF reader and writer: against pyuff (golden, tests/golden/generate_uff.py), against the real
 //! 58b record's WAV conversion, on lenient and bad input of our own making, and property tests.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use modalkit::Recording;
@@ -964,7 +966,6 @@ fn skip_bad_datasets_keeps_the_good_ones_with_a_warning() {
 
 mod props {
     use super::*;
-    use proptest::prelude::*;
 
     fn seeds() -> Vec<Vec<u8>> {
         let mut v = vec![good_58().into_bytes(), good_58b()];
@@ -973,28 +974,6 @@ mod props {
         }
         v.push(std::fs::read(data("uff/written_by_pyuff/geometry_modes.uff")).unwrap());
         v
-    }
-
-    fn mutate(seed: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
-        let mut b = seed.to_vec();
-        for &(pos, byte, op) in edits {
-            if b.is_empty() {
-                b.push(byte);
-                continue;
-            }
-            let p = pos % b.len();
-            match op % 4 {
-                0 => b[p] = byte,
-                1 => {
-                    b.insert(p, byte);
-                }
-                2 => {
-                    b.remove(p);
-                }
-                _ => b.truncate(p),
-            }
-        }
-        b
     }
 
     fn no_panic(bytes: &[u8]) {
@@ -1015,33 +994,7 @@ mod props {
     }
 
     fn run(cases: u32) {
-        let seeds = seeds();
-        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
-            cases,
-            failure_persistence: None,
-            ..ProptestConfig::default()
-        });
-        runner
-            .run(
-                &(
-                    0..seeds.len(),
-                    proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..8),
-                ),
-                |(k, edits)| {
-                    no_panic(&mutate(&seeds[k], &edits));
-                    Ok(())
-                },
-            )
-            .unwrap();
-        runner
-            .run(&proptest::collection::vec(any::<u8>(), 0..400), |b| {
-                no_panic(&b);
-                let mut with_head = b"    -1\n    58b".to_vec();
-                with_head.extend_from_slice(&b);
-                no_panic(&with_head);
-                Ok(())
-            })
-            .unwrap();
+        common::bytes::never_panics(&seeds(), b"", b"    -1\n    58b", cases, no_panic);
     }
 
     #[test]
