@@ -227,6 +227,30 @@ const CASES: &[(&str, &str)] = &[
         "synth_random",
         "synth random --masses 1,1 --springs 10000,10000 --zeta 0.02 --duration 4 --fs 512 -o {tmp}/random.wav",
     ),
+    (
+        "synth_tone_phase_bits",
+        "synth tone --freq 5,12 --phase 90 --fs 50 --duration 0.5 --bits 12 --noise 0.01 --name v --unit V -o {tmp}/t.csv",
+    ),
+    (
+        "synth_chirp_linear_int16",
+        "synth chirp --f0 2 --f1 20 --duration 1 --fs 100 --encoding int16 -o {tmp}/c.wav",
+    ),
+    (
+        "synth_noise_white_float32",
+        "synth noise --rms 2 --duration 0.5 --fs 100 --encoding float32 --name acc --unit g -o {tmp}/w.wav",
+    ),
+    (
+        "synth_decay_velocity",
+        "synth decay --freq 5 --zeta 0.05 --mass 2 --x0 0 --v0 0.1 --kind velocity --duration 1 --fs 100 -o {tmp}/d.csv",
+    ),
+    (
+        "synth_hammer_sdof_wav",
+        "synth hammer --freq 20 --zeta 0.01 --hits 2 --spacing 1.5 --force-range 90 --response-range 50 --kind velocity --force-noise 0.01 --response-noise 0.001 --bits 16 --variation 0 --pulse 0.003 --fs 256 -o {tmp}/h.wav",
+    ),
+    (
+        "synth_random_band",
+        "synth random --masses 1,1 --springs 10000,10000,10000 --zeta 0.02,0.03 --hit 2 --response 1 --kind displacement --band 5:60 --force-rms 3 --duration 2 --fs 256 -o {tmp}/r.csv",
+    ),
     // report (report.json on stdout)
     ("report_example", "report -o {tmp}/report --json"),
     (

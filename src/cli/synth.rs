@@ -1,22 +1,18 @@
 //! `modalkit synth`: write a synthesized recording (CSV or WAV) with known true parameters.
 
-use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, anyhow, bail};
-use serde_json::{Value, json};
+use anyhow::anyhow;
 
-use modalkit::Recording;
-use modalkit::io::{WavEncoding, write_csv, write_wav_to};
-use modalkit::model::chain::spring_mass_chain;
-use modalkit::model::synth::{
-    self, Acquisition, DoubleHit, HammerTest, RandomTest, ResponseKind, SignalSpec, Sweep,
-    Synthesized, Tone,
+use modalkit::commands::synth::{
+    self as cmd, ChannelParams, ChirpParams, Common, DecayParams, FileFormat, FileKind,
+    HammerParams, NoiseParams, RandomParams, Signal, StructureParams, SynthRequest, ToneParams,
 };
-use modalkit::model::{Mdof, Sdof};
+use modalkit::io::WavEncoding;
+use modalkit::model::synth::{DoubleHit, ResponseKind, Sweep};
 
 use super::common::{
-    Ctx, HintExt, Outcome, check_output, json_document, print_json, print_text, write_atomic,
+    Ctx, HintExt, Outcome, check_output, command_error, print_json, print_text, write_atomic,
 };
 
 #[derive(Debug, clap::Subcommand)]
@@ -370,10 +366,6 @@ pub struct RandomArgs {
     pub output: OutputArgs,
 }
 
-/// Default top of a random test's band as a fraction of fs: below Nyquist with room for an
-/// anti-alias filter's transition band, as analysers do (0.4 fs ~ 2.56 samples per Hz).
-const DEFAULT_BAND_FRACTION: f64 = 0.4;
-
 pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let out = match command {
         Command::Tone(a) => &a.output,
@@ -383,172 +375,142 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         Command::Hammer(a) => &a.output,
         Command::Random(a) => &a.output,
     };
-    // Refuse a bad output name before spending time on synthesis.
-    output_format(&out.out)?;
-    check_output(&out.out, out.force, &[])?;
-    let (kind, out, synth, settings) = match command {
-        Command::Tone(a) => (
-            "tone",
-            &a.output,
-            tone(a)?,
-            json!({
-                "freq_hz": a.freq, "amplitude": a.amplitude, "phase_deg": a.phase, "duration_s": a.duration,
-                "name": a.signal.name, "unit": a.signal.unit, "noise_rms": a.signal.noise,
-            }),
-        ),
-        Command::Chirp(a) => (
-            "chirp",
-            &a.output,
-            chirp(a)?,
-            json!({
-                "f0_hz": a.f0, "f1_hz": a.f1, "amplitude": a.amplitude, "sweep": a.sweep,
-                "duration_s": a.duration, "name": a.signal.name, "unit": a.signal.unit, "noise_rms": a.signal.noise,
-            }),
-        ),
-        Command::Noise(a) => (
-            "noise",
-            &a.output,
-            noise(a)?,
-            json!({
-                "rms": a.rms, "band_hz": a.band, "duration_s": a.duration,
-                "name": a.signal.name, "unit": a.signal.unit, "noise_rms": a.signal.noise,
-            }),
-        ),
-        Command::Decay(a) => (
-            "decay",
-            &a.output,
-            decay(a)?,
-            json!({
-                "freq_hz": a.freq, "zeta": a.zeta, "mass_kg": a.mass, "x0_m": a.x0, "v0_m_s": a.v0,
-                "kind": a.kind, "noise_rms": a.noise, "duration_s": a.duration,
-            }),
-        ),
-        Command::Hammer(a) => (
-            "hammer",
-            &a.output,
-            hammer(a)?,
-            json!({
-                "structure": structure_settings(&a.structure), "hits": a.hits, "peak_force_n": a.peak_force,
-                "variation": a.variation, "pulse_s": a.pulse, "spacing_s": a.spacing, "double_hit": a.double_hit,
-            }),
-        ),
-        Command::Random(a) => (
-            "random",
-            &a.output,
-            random(a)?,
-            json!({
-                "structure": structure_settings(&a.structure), "force_rms_n": a.force_rms,
-                "band_hz": a.band, "duration_s": a.duration,
-            }),
+    // Refuse a bad output name or encoding before spending time on synthesis.
+    let format = match cmd::file_kind(&out.out).map_err(command_error)? {
+        FileKind::Csv => FileFormat::Csv,
+        FileKind::Wav => FileFormat::Wav(
+            out.encoding
+                .parse::<WavEncoding>()
+                .hint("use --encoding int16, int24, int32 or float32")?,
         ),
     };
-    let written = write(&synth.recording, out)?;
-    let rec = &synth.recording;
+    check_output(&out.out, out.force, &[])?;
+    let req = SynthRequest {
+        signal: signal(command)?,
+        common: Common {
+            fs: out.fs,
+            seed: out.seed,
+            bits: out.bits,
+        },
+        path: out.out.display().to_string(),
+        format,
+    };
+    let output = cmd::run(&req).map_err(command_error)?;
+    write_atomic(&out.out, out.force, &[], &output.bytes)?;
     if out.json {
-        let mut settings = settings;
-        if let Value::Object(m) = &mut settings {
-            m.insert("fs_hz".into(), json!(out.fs));
-            m.insert("seed".into(), json!(out.seed));
-            m.insert("bits".into(), json!(out.bits));
-        }
-        let body = json!({
-            "kind": kind,
-            "output": written,
-            "sample_rate_hz": rec.sample_rate_hz,
-            "samples": rec.len(),
-            "duration_s": rec.duration_s(),
-            "channels": rec.channels.iter().map(|c| json!({"name": c.name, "unit": c.unit})).collect::<Vec<_>>(),
-            "description": rec.source.description,
-            "truth": synth.truth,
-        });
-        print_json(&json_document(
-            &format!("synth {kind}"),
-            json!([]),
-            settings,
-            &[],
-            body,
-        ))?;
-    } else {
-        let mut text = format!(
-            "wrote {} ({} channels, {} samples at {} Hz, {:.3} s): {}\n",
-            out.out.display(),
-            rec.channels.len(),
-            rec.len(),
-            rec.sample_rate_hz,
-            rec.duration_s(),
-            rec.source.description
-        );
-        if let Some(scales) = written.get("wav_scale").and_then(|v| v.as_array()) {
-            let list: Vec<String> = scales.iter().map(|v| v.to_string()).collect();
-            text.push_str(&format!(
-                "WAV channels scaled to full scale; read back with --scale {}\n",
-                list.join(",")
-            ));
-        }
-        for (i, m) in synth.truth.modes.iter().enumerate() {
-            let zeta = m.zeta.map_or("rigid".to_string(), |z| format!("{z:.5}"));
-            text.push_str(&format!(
-                "mode {}: f_n {:.6} Hz, zeta {zeta}\n",
-                i + 1,
-                m.natural_frequency_hz
-            ));
-        }
-        print_text(&text)?;
+        return print_json(&output.to_json().map_err(command_error)?).map(|()| Outcome::Done);
     }
+    let rec = &output.synthesized.recording;
+    let mut text = format!(
+        "wrote {} ({} channels, {} samples at {} Hz, {:.3} s): {}\n",
+        out.out.display(),
+        rec.channels.len(),
+        rec.len(),
+        rec.sample_rate_hz,
+        rec.duration_s(),
+        rec.source.description
+    );
+    if let Some(scales) = &output.file.wav_scale {
+        let list: Vec<String> = scales
+            .iter()
+            .map(|v| serde_json::json!(v).to_string())
+            .collect();
+        text.push_str(&format!(
+            "WAV channels scaled to full scale; read back with --scale {}\n",
+            list.join(",")
+        ));
+    }
+    for (i, m) in output.synthesized.truth.modes.iter().enumerate() {
+        let zeta = m.zeta.map_or("rigid".to_string(), |z| format!("{z:.5}"));
+        text.push_str(&format!(
+            "mode {}: f_n {:.6} Hz, zeta {zeta}\n",
+            i + 1,
+            m.natural_frequency_hz
+        ));
+    }
+    print_text(&text)?;
     Ok(Outcome::Done)
 }
 
-fn acquisition(out: &OutputArgs, noise: f64, range: Option<f64>) -> Acquisition {
-    Acquisition {
-        noise_rms: noise,
-        range,
-        quantization_bits: out.bits,
-    }
+/// The request's signal from the kind's flags.
+fn signal(command: &Command) -> anyhow::Result<Signal> {
+    Ok(match command {
+        Command::Tone(a) => Signal::Tone(ToneParams {
+            freq: a.freq.clone(),
+            amplitude: a.amplitude.clone(),
+            phase: a.phase.clone(),
+            duration: a.duration,
+            channel: channel(&a.signal),
+        }),
+        Command::Chirp(a) => Signal::Chirp(ChirpParams {
+            f0: a.f0,
+            f1: a.f1,
+            amplitude: a.amplitude,
+            sweep: if a.sweep == "log" {
+                Sweep::Logarithmic
+            } else {
+                Sweep::Linear
+            },
+            duration: a.duration,
+            channel: channel(&a.signal),
+        }),
+        Command::Noise(a) => Signal::Noise(NoiseParams {
+            rms: a.rms,
+            band: a.band.as_deref().map(parse_band).transpose()?,
+            duration: a.duration,
+            channel: channel(&a.signal),
+        }),
+        Command::Decay(a) => Signal::Decay(DecayParams {
+            freq: a.freq,
+            zeta: a.zeta,
+            mass: a.mass,
+            x0: a.x0,
+            v0: a.v0,
+            kind: kind(&a.kind)?,
+            noise: a.noise,
+            duration: a.duration,
+        }),
+        Command::Hammer(a) => Signal::Hammer(HammerParams {
+            structure: structure(&a.structure)?,
+            hits: a.hits,
+            peak_force: a.peak_force,
+            variation: a.variation,
+            pulse: a.pulse,
+            spacing: a.spacing,
+            double_hit: a.double_hit.as_deref().map(parse_double_hit).transpose()?,
+        }),
+        Command::Random(a) => Signal::Random(RandomParams {
+            structure: structure(&a.structure)?,
+            force_rms: a.force_rms,
+            band: a.band.as_deref().map(parse_band).transpose()?,
+            duration: a.duration,
+        }),
+    })
 }
 
-fn spec(out: &OutputArgs, duration: f64, s: &SignalArgs) -> SignalSpec {
-    SignalSpec {
-        fs: out.fs,
-        duration_s: duration,
+fn channel(s: &SignalArgs) -> ChannelParams {
+    ChannelParams {
         name: s.name.clone(),
         unit: s.unit.clone(),
-        acquisition: acquisition(out, s.noise, None),
-        seed: out.seed,
+        noise: s.noise,
     }
 }
 
-const SIGNAL_HINT: &str = "check --fs (Hz, > 0), --duration (s, > 0) and the signal's parameters";
-
-fn tone(a: &ToneArgs) -> anyhow::Result<Synthesized> {
-    let pick =
-        |v: &[f64], i: usize, default: f64| v.get(i).or(v.last()).copied().unwrap_or(default);
-    let tones: Vec<Tone> = a
-        .freq
-        .iter()
-        .enumerate()
-        .map(|(i, &f)| Tone {
-            frequency_hz: f,
-            amplitude: pick(&a.amplitude, i, 1.0),
-            phase_rad: pick(&a.phase, i, 0.0) * PI / 180.0,
-        })
-        .collect();
-    synth::tones(&spec(&a.output, a.duration, &a.signal), &tones).hint(SIGNAL_HINT)
-}
-
-fn chirp(a: &ChirpArgs) -> anyhow::Result<Synthesized> {
-    let sweep = if a.sweep == "log" {
-        Sweep::Logarithmic
-    } else {
-        Sweep::Linear
-    };
-    synth::chirp(
-        &spec(&a.output, a.duration, &a.signal),
-        a.f0,
-        a.f1,
-        a.amplitude,
-        sweep,
-    )
-    .hint(SIGNAL_HINT)
+fn structure(s: &StructureArgs) -> anyhow::Result<StructureParams> {
+    Ok(StructureParams {
+        masses: s.masses.clone(),
+        springs: s.springs.clone(),
+        freq: s.freq,
+        mass: s.mass,
+        zeta: s.zeta.clone(),
+        hit: s.hit,
+        response: s.response.clone(),
+        kind: kind(&s.kind)?,
+        force_noise: s.force_noise,
+        response_noise: s.response_noise,
+        force_range: s.force_range,
+        response_range: s.response_range,
+    })
 }
 
 /// `--band LO:HI` in Hz.
@@ -557,228 +519,27 @@ fn parse_band(text: &str) -> anyhow::Result<[f64; 2]> {
     Ok([lo, hi])
 }
 
-fn noise(a: &NoiseArgs) -> anyhow::Result<Synthesized> {
-    let s = spec(&a.output, a.duration, &a.signal);
-    match &a.band {
-        Some(b) => {
-            let [lo, hi] = parse_band(b)?;
-            synth::band_noise(&s, lo, hi, a.rms).hint("the band must lie inside 0..fs/2")
-        }
-        None => synth::white_noise(&s, a.rms).hint(SIGNAL_HINT),
-    }
-}
-
 fn kind(text: &str) -> anyhow::Result<ResponseKind> {
     ResponseKind::parse(text)
         .ok_or_else(|| anyhow!("unknown response kind '{text}'"))
         .hint("use displacement, velocity or acceleration")
 }
 
-fn decay(a: &DecayArgs) -> anyhow::Result<Synthesized> {
-    let s = Sdof::from_natural_frequency(a.freq, a.zeta, a.mass)
-        .hint("--freq (Hz) and --mass (kg) must be > 0, --zeta >= 0")?;
-    synth::sdof_decay(
-        &s,
-        a.x0,
-        a.v0,
-        kind(&a.kind)?,
-        a.output.fs,
-        a.duration,
-        &acquisition(&a.output, a.noise, None),
-        a.output.seed,
-    )
-    .hint(SIGNAL_HINT)
-}
-
-fn structure(s: &StructureArgs) -> anyhow::Result<Mdof> {
-    let sys = match (&s.masses, &s.springs, s.freq) {
-        (Some(m), Some(k), None) => spring_mass_chain(m, k, None).hint(
-            "for n masses give n-1 springs (free-free), n (fixed-free) or n+1 (fixed-fixed), all > 0",
-        )?,
-        (None, None, Some(f)) => Mdof::from_sdof(
-            &Sdof::from_natural_frequency(f, 0.0, s.mass)
-                .hint("--freq (Hz) and --mass (kg) must be > 0")?,
-        ),
-        _ => bail!("no structure given: pass --masses and --springs (a chain) or --freq (an SDOF)"),
-    };
-    sys.with_modal_damping(&s.zeta)
-        .hint("--zeta takes damping ratios >= 0, e.g. 0.02 or 0.01,0.02")
-}
-
-/// 1-based DOF numbers to 0-based indices, with a clear error for 0.
-fn dofs(list: &[usize], count: usize, flag: &str) -> anyhow::Result<Vec<usize>> {
-    list.iter()
-        .map(|&d| {
-            if d == 0 || d > count {
-                Err(anyhow!("{flag} {d}: the model has DOFs 1..={count}"))
-                    .hint("DOFs count from 1 along the chain")
-            } else {
-                Ok(d - 1)
-            }
-        })
-        .collect()
-}
-
-fn structure_settings(s: &StructureArgs) -> Value {
-    json!({
-        "masses_kg": s.masses, "springs_n_per_m": s.springs, "freq_hz": s.freq, "mass_kg": s.mass,
-        "zeta": s.zeta, "hit_dof": s.hit, "response_dofs": s.response, "kind": s.kind,
-        "force_noise_n": s.force_noise, "response_noise": s.response_noise,
-        "force_range_n": s.force_range, "response_range": s.response_range,
-    })
-}
-
-/// System, excitation DOF, response DOFs, kind, force and response acquisition.
-type Setup = (
-    Mdof,
-    usize,
-    Vec<usize>,
-    ResponseKind,
-    Acquisition,
-    Acquisition,
-);
-
-fn setup(s: &StructureArgs, out: &OutputArgs) -> anyhow::Result<Setup> {
-    let sys = structure(s)?;
-    let n = sys.dofs();
-    let hit = dofs(&[s.hit], n, "--hit")?[0];
-    let response = match &s.response {
-        Some(r) => dofs(r, n, "--response")?,
-        None => (0..n).collect(),
-    };
-    Ok((
-        sys,
-        hit,
-        response,
-        kind(&s.kind)?,
-        acquisition(out, s.force_noise, s.force_range),
-        acquisition(out, s.response_noise, s.response_range),
-    ))
-}
-
-fn hammer(a: &HammerArgs) -> anyhow::Result<Synthesized> {
-    let (sys, hit, response, kind, force, resp) = setup(&a.structure, &a.output)?;
-    let double_hit = match &a.double_hit {
-        Some(text) => {
-            let p: Vec<f64> = text
-                .split(':')
-                .filter_map(|v| v.trim().parse().ok())
-                .collect();
-            match p.as_slice() {
-                [h, d, r] if *h >= 1.0 && h.fract() == 0.0 && text.split(':').count() == 3 => {
-                    Some(DoubleHit {
-                        hit: *h as usize - 1,
-                        delay_s: *d,
-                        ratio: *r,
-                    })
-                }
-                _ => {
-                    return Err(anyhow!("--double-hit '{text}' is not HIT:DELAY_S:RATIO")).hint(
-                        "e.g. --double-hit 3:0.004:0.5 (hit 3 bounces after 4 ms at half force)",
-                    );
-                }
-            }
+/// `--double-hit HIT:DELAY_S:RATIO`, the hit counted from 1.
+fn parse_double_hit(text: &str) -> anyhow::Result<DoubleHit> {
+    let p: Vec<f64> = text
+        .split(':')
+        .filter_map(|v| v.trim().parse().ok())
+        .collect();
+    match p.as_slice() {
+        [h, d, r] if *h >= 1.0 && h.fract() == 0.0 && text.split(':').count() == 3 => {
+            Ok(DoubleHit {
+                hit: *h as usize - 1,
+                delay_s: *d,
+                ratio: *r,
+            })
         }
-        None => None,
-    };
-    let test = HammerTest {
-        fs: a.output.fs,
-        excitation_dof: hit,
-        response_dofs: response,
-        response_kind: kind,
-        hits: a.hits,
-        peak_force_n: a.peak_force,
-        amplitude_variation: a.variation,
-        pulse_duration_s: a.pulse,
-        spacing_s: a.spacing,
-        double_hit,
-        force,
-        response: resp,
-        seed: a.output.seed,
-        ..HammerTest::default()
-    };
-    synth::hammer(&sys, &test).hint("check --fs, --pulse, --spacing, --hits and --double-hit")
-}
-
-fn random(a: &RandomArgs) -> anyhow::Result<Synthesized> {
-    let (sys, hit, response, kind, force, resp) = setup(&a.structure, &a.output)?;
-    let band = match &a.band {
-        Some(b) => parse_band(b)?,
-        None => [0.0, DEFAULT_BAND_FRACTION * a.output.fs],
-    };
-    let test = RandomTest {
-        fs: a.output.fs,
-        duration_s: a.duration,
-        excitation_dof: hit,
-        response_dofs: response,
-        response_kind: kind,
-        force_rms_n: a.force_rms,
-        band_hz: band,
-        force,
-        response: resp,
-        seed: a.output.seed,
-    };
-    synth::random(&sys, &test).hint("the band must lie inside 0..fs/2 and hold frequency lines")
-}
-
-/// Writes the recording as CSV or WAV (by extension), whole or not at all; describes the file.
-fn write(rec: &Recording, out: &OutputArgs) -> anyhow::Result<Value> {
-    match output_format(&out.out)? {
-        "csv" => {
-            let mut bytes = Vec::new();
-            write_csv(rec, &mut bytes).context("cannot format the CSV")?;
-            write_atomic(&out.out, out.force, &[], &bytes)?;
-            Ok(json!({"path": path_text(&out.out), "format": "csv"}))
-        }
-        "wav" => {
-            let encoding: WavEncoding = out
-                .encoding
-                .parse()
-                .hint("use --encoding int16, int24, int32 or float32")?;
-            // Each channel to full scale 1.0; the factors convert back to engineering units.
-            let mut scaled = rec.clone();
-            let mut scales = Vec::new();
-            for ch in &mut scaled.channels {
-                let peak = ch.samples.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let scale = if peak > 0.0 { peak } else { 1.0 };
-                for v in &mut ch.samples {
-                    *v /= scale;
-                }
-                scales.push(scale);
-            }
-            let mut cursor = std::io::Cursor::new(Vec::new());
-            write_wav_to(&scaled, &mut cursor, encoding).context("cannot encode the WAV")?;
-            write_atomic(&out.out, out.force, &[], cursor.get_ref())?;
-            Ok(json!({
-                "path": path_text(&out.out),
-                "format": "wav",
-                "encoding": encoding.to_string(),
-                "wav_scale": scales,
-                "names": rec.channels.iter().map(|c| c.name.clone()).collect::<Vec<_>>().join(","),
-                "units": rec.channels.iter().map(|c| c.unit.clone()).collect::<Vec<_>>().join(","),
-            }))
-        }
-        _ => bail!("unreachable output format"),
+        _ => Err(anyhow!("--double-hit '{text}' is not HIT:DELAY_S:RATIO"))
+            .hint("e.g. --double-hit 3:0.004:0.5 (hit 3 bounces after 4 ms at half force)"),
     }
-}
-
-/// `csv` or `wav` from the output file's extension.
-fn output_format(path: &Path) -> anyhow::Result<&'static str> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    match ext.as_str() {
-        "csv" => Ok("csv"),
-        "wav" => Ok("wav"),
-        _ => Err(anyhow!(
-            "cannot tell the output format of '{}'",
-            path.display()
-        ))
-        .hint("name the output FILE.csv or FILE.wav"),
-    }
-}
-
-fn path_text(p: &Path) -> String {
-    p.display().to_string()
 }

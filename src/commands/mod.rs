@@ -55,6 +55,7 @@ pub mod modes;
 pub mod oma;
 pub mod psd;
 pub mod spectrogram;
+pub mod synth;
 pub mod welch;
 
 pub use envelope::{Envelope, Inputs, SCHEMA_VERSION};

@@ -1,0 +1,735 @@
+//! `synth <kind>`: a synthesized recording (tone, chirp, noise, free decay, hammer test,
+//! random test) with its true parameters, encoded as the bytes of a CSV or WAV file.
+//!
+//! The command does not write the file: the front end places [`SynthOutput::bytes`] where the
+//! user asked (the CLI through `modalkit::output`, whole or not at all). A WAV file holds each
+//! channel scaled to full scale 1.0 (its largest magnitude); the factors that convert back to
+//! engineering units are in the document's `output.wav_scale`.
+//!
+//! Setting names (in messages and hints) are the request's field names: `fs`, `duration`,
+//! `freq`, `masses`, `hit`, ...
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use serde::{Serialize, Serializer};
+
+use super::{CommandError, Envelope, Inputs};
+use crate::Recording;
+use crate::io::{WavEncoding, write_csv, write_wav_to};
+use crate::model::chain::spring_mass_chain;
+use crate::model::synth::{
+    self, Acquisition, DoubleHit, HammerTest, RandomTest, ResponseKind, SignalSpec, Sweep,
+    Synthesized, Tone,
+};
+use crate::model::{Mdof, ModelError, Sdof};
+
+/// Default top of a random test's band as a fraction of fs: below Nyquist with room for an
+/// anti-alias filter's transition band, as analysers do (0.4 fs ~ 2.56 samples per Hz).
+pub const DEFAULT_BAND_FRACTION: f64 = 0.4;
+
+/// What to synthesize, with the settings every kind shares and the file to encode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthRequest {
+    /// The signal or test and its own settings.
+    pub signal: Signal,
+    /// Sample rate, seed and quantization.
+    pub common: Common,
+    /// The output's name as the document reports it (`output.path`).
+    pub path: String,
+    /// The file format to encode.
+    pub format: FileFormat,
+}
+
+/// The settings every kind takes (JSON: `fs_hz`, `seed`, `bits` in `settings`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Common {
+    /// Sample rate, Hz.
+    #[serde(rename = "fs_hz")]
+    pub fs: f64,
+    /// Random seed: the same seed gives the same record.
+    pub seed: u64,
+    /// Quantize every channel to this many bits over its range (or its largest magnitude).
+    pub bits: Option<u32>,
+}
+
+impl Default for Common {
+    fn default() -> Self {
+        Common {
+            fs: 1000.0,
+            seed: 0,
+            bits: None,
+        }
+    }
+}
+
+/// The file a synthesized record is encoded as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileFormat {
+    /// A time column and one column per channel, `name[unit]` headers.
+    Csv,
+    /// WAV with this encoding, each channel scaled to full scale 1.0.
+    Wav(WavEncoding),
+}
+
+/// The kind of file an output name asks for, by its extension (`.csv` or `.wav`, any case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    /// `.csv`.
+    Csv,
+    /// `.wav`.
+    Wav,
+}
+
+/// The file kind of `path` from its extension; anything but `.csv` and `.wav` is refused.
+///
+/// ```
+/// use modalkit::commands::synth::{file_kind, FileKind};
+/// assert_eq!(file_kind("out/TONE.WAV".as_ref()).unwrap(), FileKind::Wav);
+/// assert!(file_kind("tone.txt".as_ref()).is_err());
+/// ```
+pub fn file_kind(path: &Path) -> Result<FileKind, CommandError> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "csv" => Ok(FileKind::Csv),
+        "wav" => Ok(FileKind::Wav),
+        _ => Err(CommandError::Data {
+            message: format!("cannot tell the output format of '{}'", path.display()),
+            hint: Some("name the output FILE.csv or FILE.wav".into()),
+        }),
+    }
+}
+
+/// The signal or test to synthesize. Serializes (flattened) as the kind's own `settings` keys.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Signal {
+    /// A tone or a sum of tones.
+    Tone(ToneParams),
+    /// A linear or logarithmic sweep.
+    Chirp(ChirpParams),
+    /// White or band-limited Gaussian noise.
+    Noise(NoiseParams),
+    /// An SDOF free decay.
+    Decay(DecayParams),
+    /// A hammer test on a chain or an SDOF.
+    Hammer(HammerParams),
+    /// A random (shaker) test on a chain or an SDOF.
+    Random(RandomParams),
+}
+
+impl Signal {
+    /// The kind's name: `tone`, `chirp`, `noise`, `decay`, `hammer` or `random`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Signal::Tone(_) => "tone",
+            Signal::Chirp(_) => "chirp",
+            Signal::Noise(_) => "noise",
+            Signal::Decay(_) => "decay",
+            Signal::Hammer(_) => "hammer",
+            Signal::Random(_) => "random",
+        }
+    }
+}
+
+/// Name, unit and noise of a plain signal's one channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelParams {
+    /// Channel name.
+    pub name: String,
+    /// Channel unit.
+    pub unit: String,
+    /// RMS of white Gaussian noise added, in the channel's unit.
+    #[serde(rename = "noise_rms")]
+    pub noise: f64,
+}
+
+impl Default for ChannelParams {
+    fn default() -> Self {
+        ChannelParams {
+            name: "signal".into(),
+            unit: String::new(),
+            noise: 0.0,
+        }
+    }
+}
+
+/// A sum of tones a sin(2 pi f t + phase).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ToneParams {
+    /// Frequencies, Hz.
+    #[serde(rename = "freq_hz")]
+    pub freq: Vec<f64>,
+    /// Amplitudes, one per tone; the last repeats; none: 1.
+    pub amplitude: Vec<f64>,
+    /// Phases in degrees, one per tone; the last repeats; none: 0.
+    #[serde(rename = "phase_deg")]
+    pub phase: Vec<f64>,
+    /// Record length, s.
+    #[serde(rename = "duration_s")]
+    pub duration: f64,
+    /// The channel.
+    #[serde(flatten)]
+    pub channel: ChannelParams,
+}
+
+/// A sweep a cos(phase(t)) from `f0` to `f1` over the record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChirpParams {
+    /// Start frequency, Hz.
+    #[serde(rename = "f0_hz")]
+    pub f0: f64,
+    /// End frequency, Hz.
+    #[serde(rename = "f1_hz")]
+    pub f1: f64,
+    /// Amplitude.
+    pub amplitude: f64,
+    /// Sweep law (JSON `linear` or `log`).
+    #[serde(serialize_with = "sweep_name")]
+    pub sweep: Sweep,
+    /// Record length, s.
+    #[serde(rename = "duration_s")]
+    pub duration: f64,
+    /// The channel.
+    #[serde(flatten)]
+    pub channel: ChannelParams,
+}
+
+/// White Gaussian noise, or band-limited noise (flat PSD inside the band, nothing outside).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NoiseParams {
+    /// RMS of the noise.
+    pub rms: f64,
+    /// Band [lo, hi], Hz (JSON `"LO:HI"`); `None`: white.
+    #[serde(rename = "band_hz", serialize_with = "band_text")]
+    pub band: Option<[f64; 2]>,
+    /// Record length, s.
+    #[serde(rename = "duration_s")]
+    pub duration: f64,
+    /// The channel.
+    #[serde(flatten)]
+    pub channel: ChannelParams,
+}
+
+/// SDOF free decay from `x0`, `v0` (closed form).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DecayParams {
+    /// Natural frequency f_n, Hz.
+    #[serde(rename = "freq_hz")]
+    pub freq: f64,
+    /// Damping ratio.
+    pub zeta: f64,
+    /// Mass, kg (sets k = m (2 pi f_n)^2 and c).
+    #[serde(rename = "mass_kg")]
+    pub mass: f64,
+    /// Initial displacement, m.
+    #[serde(rename = "x0_m")]
+    pub x0: f64,
+    /// Initial velocity, m/s.
+    #[serde(rename = "v0_m_s")]
+    pub v0: f64,
+    /// What the sensor measures.
+    pub kind: ResponseKind,
+    /// RMS of white noise added, in the response unit.
+    #[serde(rename = "noise_rms")]
+    pub noise: f64,
+    /// Record length, s.
+    #[serde(rename = "duration_s")]
+    pub duration: f64,
+}
+
+/// The structure of a hammer or random test and its sensors: a spring-mass chain (`masses`
+/// and `springs`) or an SDOF (`freq`, `mass`). DOFs count from 1.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StructureParams {
+    /// Chain masses, kg.
+    #[serde(rename = "masses_kg")]
+    pub masses: Option<Vec<f64>>,
+    /// Chain springs, N/m: n-1 (free-free), n (fixed-free) or n+1 (fixed-fixed) for n masses.
+    #[serde(rename = "springs_n_per_m")]
+    pub springs: Option<Vec<f64>>,
+    /// SDOF natural frequency, Hz, instead of a chain.
+    #[serde(rename = "freq_hz")]
+    pub freq: Option<f64>,
+    /// SDOF mass, kg.
+    #[serde(rename = "mass_kg")]
+    pub mass: f64,
+    /// Modal damping ratios, one per mode (the last repeats).
+    pub zeta: Vec<f64>,
+    /// The excited DOF (1-based).
+    #[serde(rename = "hit_dof")]
+    pub hit: usize,
+    /// Response DOFs (1-based); `None`: all.
+    #[serde(rename = "response_dofs")]
+    pub response: Option<Vec<usize>>,
+    /// What the response sensors measure.
+    pub kind: ResponseKind,
+    /// RMS noise on the force channel, N.
+    #[serde(rename = "force_noise_n")]
+    pub force_noise: f64,
+    /// RMS noise on the response channels, in their unit.
+    pub response_noise: f64,
+    /// Force sensor range, N: the recorded force clips beyond it.
+    #[serde(rename = "force_range_n")]
+    pub force_range: Option<f64>,
+    /// Response sensor range, in the response unit.
+    pub response_range: Option<f64>,
+}
+
+impl Default for StructureParams {
+    fn default() -> Self {
+        StructureParams {
+            masses: None,
+            springs: None,
+            freq: None,
+            mass: 1.0,
+            zeta: vec![0.02],
+            hit: 1,
+            response: None,
+            kind: ResponseKind::Acceleration,
+            force_noise: 0.0,
+            response_noise: 0.0,
+            force_range: None,
+            response_range: None,
+        }
+    }
+}
+
+/// A hammer test: half-sine force pulses on one DOF, several hits in one record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HammerParams {
+    /// The structure and sensors.
+    pub structure: StructureParams,
+    /// Number of hits.
+    pub hits: usize,
+    /// Nominal peak force, N.
+    #[serde(rename = "peak_force_n")]
+    pub peak_force: f64,
+    /// Random variation of each hit's peak, +- fraction.
+    pub variation: f64,
+    /// Half-sine pulse duration, s.
+    #[serde(rename = "pulse_s")]
+    pub pulse: f64,
+    /// Time between hits, s; `None`: until the slowest mode has decayed 60 dB.
+    #[serde(rename = "spacing_s")]
+    pub spacing: Option<f64>,
+    /// A double hit (0-based hit; JSON `"HIT:DELAY_S:RATIO"` with the hit from 1).
+    #[serde(serialize_with = "double_hit_text")]
+    pub double_hit: Option<DoubleHit>,
+}
+
+/// A random (shaker) test: band-limited Gaussian force on one DOF.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RandomParams {
+    /// The structure and sensors.
+    pub structure: StructureParams,
+    /// RMS of the force, N.
+    #[serde(rename = "force_rms_n")]
+    pub force_rms: f64,
+    /// Excitation band [lo, hi], Hz (JSON `"LO:HI"`); `None`: 0 to
+    /// [`DEFAULT_BAND_FRACTION`] fs.
+    #[serde(rename = "band_hz", serialize_with = "band_text")]
+    pub band: Option<[f64; 2]>,
+    /// Record length, s.
+    #[serde(rename = "duration_s")]
+    pub duration: f64,
+}
+
+fn sweep_name<S: Serializer>(sweep: &Sweep, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(match sweep {
+        Sweep::Linear => "linear",
+        Sweep::Logarithmic => "log",
+    })
+}
+
+fn band_text<S: Serializer>(band: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
+    match band {
+        Some([lo, hi]) => s.serialize_str(&format!("{lo}:{hi}")),
+        None => s.serialize_none(),
+    }
+}
+
+fn double_hit_text<S: Serializer>(d: &Option<DoubleHit>, s: S) -> Result<S::Ok, S::Error> {
+    match d {
+        Some(d) => s.serialize_str(&format!("{}:{}:{}", d.hit + 1, d.delay_s, d.ratio)),
+        None => s.serialize_none(),
+    }
+}
+
+/// The `settings` object: the kind's settings, then `fs_hz`, `seed`, `bits`.
+#[derive(Debug, Serialize)]
+pub struct SynthSettings<'a> {
+    #[serde(flatten)]
+    signal: &'a Signal,
+    #[serde(flatten)]
+    common: &'a Common,
+}
+
+/// The encoded file as the document describes it (`output`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileDescription {
+    /// The output's name.
+    pub path: String,
+    /// `csv` or `wav`.
+    pub format: &'static str,
+    /// WAV only: the encoding (`int16`, `int24`, `int32`, `float32`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub encoding: Option<String>,
+    /// WAV only: per channel, the factor a stored sample is multiplied by to give the value in
+    /// the channel's unit (its largest magnitude, or 1 for a silent channel).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wav_scale: Option<Vec<f64>>,
+    /// WAV only: the channel names, comma-separated (WAV has no header for them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub names: Option<String>,
+    /// WAV only: the channel units, comma-separated.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
+}
+
+/// A synthesized record, encoded.
+#[derive(Debug, Clone)]
+pub struct SynthOutput {
+    /// The request's signal and shared settings (the document's `settings`).
+    pub signal: Signal,
+    /// Sample rate, seed, bits.
+    pub common: Common,
+    /// The record and its true parameters.
+    pub synthesized: Synthesized,
+    /// The file's description.
+    pub file: FileDescription,
+    /// The file's bytes.
+    pub bytes: Vec<u8>,
+}
+
+/// Synthesizes the record and encodes it.
+///
+/// ```
+/// use modalkit::commands::synth::*;
+/// let req = SynthRequest {
+///     signal: Signal::Tone(ToneParams {
+///         freq: vec![50.0],
+///         amplitude: vec![],
+///         phase: vec![],
+///         duration: 1.0,
+///         channel: ChannelParams::default(),
+///     }),
+///     common: Common::default(),
+///     path: "tone.csv".into(),
+///     format: FileFormat::Csv,
+/// };
+/// let out = run(&req).unwrap();
+/// assert_eq!(out.synthesized.recording.len(), 1000);
+/// assert!(out.bytes.starts_with(b"time[s],signal"));
+/// assert_eq!(out.to_json().unwrap()["command"], "synth tone");
+/// ```
+pub fn run(req: &SynthRequest) -> Result<SynthOutput, CommandError> {
+    let c = &req.common;
+    let synthesized = match &req.signal {
+        Signal::Tone(p) => tone(p, c),
+        Signal::Chirp(p) => synth::chirp(
+            &spec(c, p.duration, &p.channel),
+            p.f0,
+            p.f1,
+            p.amplitude,
+            p.sweep,
+        )
+        .map_err(|e| model_error(e, SIGNAL_HINT)),
+        Signal::Noise(p) => noise(p, c),
+        Signal::Decay(p) => decay(p, c),
+        Signal::Hammer(p) => hammer(p, c),
+        Signal::Random(p) => random(p, c),
+    }?;
+    let (file, bytes) = encode(&synthesized.recording, &req.path, req.format)?;
+    Ok(SynthOutput {
+        signal: req.signal.clone(),
+        common: req.common.clone(),
+        synthesized,
+        file,
+        bytes,
+    })
+}
+
+const SIGNAL_HINT: &str = "check `fs` (Hz, > 0), `duration` (s, > 0) and the signal's parameters";
+
+fn model_error(e: ModelError, hint: &str) -> CommandError {
+    CommandError::Data {
+        message: e.to_string(),
+        hint: Some(hint.to_string()),
+    }
+}
+
+fn acquisition(c: &Common, noise: f64, range: Option<f64>) -> Acquisition {
+    Acquisition {
+        noise_rms: noise,
+        range,
+        quantization_bits: c.bits,
+    }
+}
+
+fn spec(c: &Common, duration: f64, ch: &ChannelParams) -> SignalSpec {
+    SignalSpec {
+        fs: c.fs,
+        duration_s: duration,
+        name: ch.name.clone(),
+        unit: ch.unit.clone(),
+        acquisition: acquisition(c, ch.noise, None),
+        seed: c.seed,
+    }
+}
+
+fn tone(p: &ToneParams, c: &Common) -> Result<Synthesized, CommandError> {
+    let pick =
+        |v: &[f64], i: usize, default: f64| v.get(i).or(v.last()).copied().unwrap_or(default);
+    let tones: Vec<Tone> = p
+        .freq
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| Tone {
+            frequency_hz: f,
+            amplitude: pick(&p.amplitude, i, 1.0),
+            phase_rad: pick(&p.phase, i, 0.0) * PI / 180.0,
+        })
+        .collect();
+    synth::tones(&spec(c, p.duration, &p.channel), &tones).map_err(|e| model_error(e, SIGNAL_HINT))
+}
+
+fn noise(p: &NoiseParams, c: &Common) -> Result<Synthesized, CommandError> {
+    let s = spec(c, p.duration, &p.channel);
+    match p.band {
+        Some([lo, hi]) => synth::band_noise(&s, lo, hi, p.rms)
+            .map_err(|e| model_error(e, "the band must lie inside 0..fs/2")),
+        None => synth::white_noise(&s, p.rms).map_err(|e| model_error(e, SIGNAL_HINT)),
+    }
+}
+
+fn decay(p: &DecayParams, c: &Common) -> Result<Synthesized, CommandError> {
+    let s = Sdof::from_natural_frequency(p.freq, p.zeta, p.mass)
+        .map_err(|e| model_error(e, "`freq` (Hz) and `mass` (kg) must be > 0, `zeta` >= 0"))?;
+    synth::sdof_decay(
+        &s,
+        p.x0,
+        p.v0,
+        p.kind,
+        c.fs,
+        p.duration,
+        &acquisition(c, p.noise, None),
+        c.seed,
+    )
+    .map_err(|e| model_error(e, SIGNAL_HINT))
+}
+
+fn structure(s: &StructureParams) -> Result<Mdof, CommandError> {
+    let sys = match (&s.masses, &s.springs, s.freq) {
+        (Some(m), Some(k), None) => spring_mass_chain(m, k, None).map_err(|e| {
+            model_error(
+                e,
+                "for n masses give n-1 springs (free-free), n (fixed-free) or n+1 (fixed-fixed), \
+                 all > 0",
+            )
+        })?,
+        (None, None, Some(f)) => Mdof::from_sdof(
+            &Sdof::from_natural_frequency(f, 0.0, s.mass)
+                .map_err(|e| model_error(e, "`freq` (Hz) and `mass` (kg) must be > 0"))?,
+        ),
+        _ => {
+            return Err(CommandError::Data {
+                message: "no structure given: pass `masses` and `springs` (a chain) or `freq` \
+                          (an SDOF)"
+                    .into(),
+                hint: None,
+            });
+        }
+    };
+    sys.with_modal_damping(&s.zeta).map_err(|e| {
+        model_error(
+            e,
+            "`zeta` takes damping ratios >= 0, e.g. 0.02 or 0.01,0.02",
+        )
+    })
+}
+
+/// 1-based DOF numbers to 0-based indices, with a clear error for 0.
+fn dofs(list: &[usize], count: usize, setting: &'static str) -> Result<Vec<usize>, CommandError> {
+    list.iter()
+        .map(|&d| {
+            if d == 0 || d > count {
+                Err(CommandError::setting(
+                    setting,
+                    format!("{d}: the model has DOFs 1..={count}"),
+                    "DOFs count from 1 along the chain",
+                ))
+            } else {
+                Ok(d - 1)
+            }
+        })
+        .collect()
+}
+
+/// The system, the excited DOF and the response DOFs (0-based).
+fn setup(s: &StructureParams) -> Result<(Mdof, usize, Vec<usize>), CommandError> {
+    let sys = structure(s)?;
+    let n = sys.dofs();
+    let hit = dofs(&[s.hit], n, "hit")?[0];
+    let response = match &s.response {
+        Some(r) => dofs(r, n, "response")?,
+        None => (0..n).collect(),
+    };
+    Ok((sys, hit, response))
+}
+
+fn hammer(p: &HammerParams, c: &Common) -> Result<Synthesized, CommandError> {
+    let s = &p.structure;
+    let (sys, hit, response) = setup(s)?;
+    let test = HammerTest {
+        fs: c.fs,
+        excitation_dof: hit,
+        response_dofs: response,
+        response_kind: s.kind,
+        hits: p.hits,
+        peak_force_n: p.peak_force,
+        amplitude_variation: p.variation,
+        pulse_duration_s: p.pulse,
+        spacing_s: p.spacing,
+        double_hit: p.double_hit,
+        force: acquisition(c, s.force_noise, s.force_range),
+        response: acquisition(c, s.response_noise, s.response_range),
+        seed: c.seed,
+        ..HammerTest::default()
+    };
+    synth::hammer(&sys, &test)
+        .map_err(|e| model_error(e, "check `fs`, `pulse`, `spacing`, `hits` and `double_hit`"))
+}
+
+fn random(p: &RandomParams, c: &Common) -> Result<Synthesized, CommandError> {
+    let s = &p.structure;
+    let (sys, hit, response) = setup(s)?;
+    let test = RandomTest {
+        fs: c.fs,
+        duration_s: p.duration,
+        excitation_dof: hit,
+        response_dofs: response,
+        response_kind: s.kind,
+        force_rms_n: p.force_rms,
+        band_hz: p.band.unwrap_or([0.0, DEFAULT_BAND_FRACTION * c.fs]),
+        force: acquisition(c, s.force_noise, s.force_range),
+        response: acquisition(c, s.response_noise, s.response_range),
+        seed: c.seed,
+    };
+    synth::random(&sys, &test).map_err(|e| {
+        model_error(
+            e,
+            "the band must lie inside 0..fs/2 and hold frequency lines",
+        )
+    })
+}
+
+/// Encodes the record as CSV, or as WAV with each channel scaled to full scale 1.0.
+fn encode(
+    rec: &Recording,
+    path: &str,
+    format: FileFormat,
+) -> Result<(FileDescription, Vec<u8>), CommandError> {
+    let cannot = |what: &str, e: crate::io::IoError| CommandError::Data {
+        message: format!("cannot {what}: {e}"),
+        hint: None,
+    };
+    match format {
+        FileFormat::Csv => {
+            let mut bytes = Vec::new();
+            write_csv(rec, &mut bytes).map_err(|e| cannot("format the CSV", e))?;
+            let file = FileDescription {
+                path: path.to_string(),
+                format: "csv",
+                encoding: None,
+                wav_scale: None,
+                names: None,
+                units: None,
+            };
+            Ok((file, bytes))
+        }
+        FileFormat::Wav(encoding) => {
+            let mut scaled = rec.clone();
+            let mut scales = Vec::with_capacity(scaled.channels.len());
+            for ch in &mut scaled.channels {
+                let peak = ch.samples.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let scale = if peak > 0.0 { peak } else { 1.0 };
+                for v in &mut ch.samples {
+                    *v /= scale;
+                }
+                scales.push(scale);
+            }
+            let mut cursor = std::io::Cursor::new(Vec::new());
+            write_wav_to(&scaled, &mut cursor, encoding)
+                .map_err(|e| cannot("encode the WAV", e))?;
+            let join = |f: fn(&crate::Channel) -> &str| {
+                rec.channels.iter().map(f).collect::<Vec<_>>().join(",")
+            };
+            let file = FileDescription {
+                path: path.to_string(),
+                format: "wav",
+                encoding: Some(encoding.to_string()),
+                wav_scale: Some(scales),
+                names: Some(join(|c| &c.name)),
+                units: Some(join(|c| &c.unit)),
+            };
+            Ok((file, cursor.into_inner()))
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct ChannelView<'a> {
+    name: &'a str,
+    unit: &'a str,
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    kind: &'static str,
+    output: &'a FileDescription,
+    sample_rate_hz: f64,
+    samples: usize,
+    duration_s: f64,
+    channels: Vec<ChannelView<'a>>,
+    description: &'a str,
+    truth: &'a synth::Truth,
+}
+
+impl SynthOutput {
+    /// The `settings` object.
+    pub fn settings(&self) -> SynthSettings<'_> {
+        SynthSettings {
+            signal: &self.signal,
+            common: &self.common,
+        }
+    }
+
+    /// The `synth <kind>` JSON document.
+    pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let rec = &self.synthesized.recording;
+        let kind = self.signal.kind();
+        let body = Body {
+            kind,
+            output: &self.file,
+            sample_rate_hz: rec.sample_rate_hz,
+            samples: rec.len(),
+            duration_s: rec.duration_s(),
+            channels: rec
+                .channels
+                .iter()
+                .map(|c| ChannelView {
+                    name: &c.name,
+                    unit: &c.unit,
+                })
+                .collect(),
+            description: &rec.source.description,
+            truth: &self.synthesized.truth,
+        };
+        let command = format!("synth {kind}");
+        Envelope::new(&command, &Inputs::none(), &self.settings(), &[], &body).to_value()
+    }
+}
