@@ -221,15 +221,6 @@ pub fn run(req: &DampingRequest) -> Result<DampingOutput, CommandError> {
 }
 
 fn check_params(p: &DampingParams) -> Result<(), CommandError> {
-    if let Some((lo, hi)) = p.band
-        && !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo)
-    {
-        return Err(CommandError::setting(
-            "band",
-            format!("must be LO:HI in Hz with 0 < LO < HI, got {lo}:{hi}"),
-            "e.g. `band` 8:12 around a mode near 10 Hz",
-        ));
-    }
     let positive = |name: &'static str, v: f64| -> Result<f64, CommandError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -252,25 +243,44 @@ fn check_params(p: &DampingParams) -> Result<(), CommandError> {
             positive("torsional_stiffness", stiffness)?;
         }
     }
-    for (name, v) in [("start", p.start), ("end", p.end), ("cycles", p.cycles)] {
-        if let Some(v) = v
-            && !(v.is_finite() && v >= 0.0)
-        {
-            return Err(CommandError::setting(
-                name,
-                format!("must be a non-negative number, got {v}"),
-                "times are in seconds from the first sample",
-            ));
-        }
+    // The decay settings are checked once, by the analysis's own configuration.
+    decay_config(p, None).check().map_err(|e| {
+        setting_error(e).unwrap_or_else(|source| CommandError::Damping {
+            context: "the damping settings cannot be used".into(),
+            source,
+            hint: None,
+        })
+    })
+}
+
+/// The decay analysis's configuration from the request.
+fn decay_config(p: &DampingParams, tau: Option<f64>) -> DecayConfig {
+    DecayConfig {
+        band_hz: p.band,
+        start_s: p.start,
+        end_s: p.end,
+        cycles: p.cycles,
+        band_order: p.band_order,
+        exponential_window_tau_s: tau,
+        ..DecayConfig::default()
     }
-    if p.cycles == Some(0.0) {
-        return Err(CommandError::setting(
-            "cycles",
-            "must be at least 1",
-            "e.g. `cycles` 10",
-        ));
-    }
-    Ok(())
+}
+
+/// A refused decay setting as the request names it, with what to do; any other damping
+/// error is given back.
+fn setting_error(err: DampingError) -> Result<CommandError, DampingError> {
+    let DampingError::Setting { setting, message } = err else {
+        return Err(err);
+    };
+    let (name, hint) = match setting {
+        "band_hz" => ("band", "e.g. `band` 8:12 around a mode near 10 Hz"),
+        "start_s" => ("start", "times are in seconds from the first sample"),
+        "end_s" => ("end", "times are in seconds from the first sample"),
+        "cycles" => ("cycles", "e.g. `cycles` 10"),
+        "band_order" => ("band_order", "e.g. `band_order` 4"),
+        _ => return Err(DampingError::Setting { setting, message }),
+    };
+    Ok(CommandError::setting(name, message, hint))
 }
 
 /// What to do about a damping error, naming the settings that help.
@@ -423,15 +433,7 @@ pub fn analyse(
     let channel = &rec.channels[index];
     let fs = rec.sample_rate_hz;
     let (tau, tau_source) = window_tau(rec, p)?;
-    let cfg = DecayConfig {
-        band_hz: p.band,
-        start_s: p.start,
-        end_s: p.end,
-        cycles: p.cycles,
-        band_order: p.band_order,
-        exponential_window_tau_s: tau,
-        ..DecayConfig::default()
-    };
+    let cfg = decay_config(p, tau);
     let context = || match &rec.source.path {
         Some(path) => format!(
             "cannot identify damping in channel '{}' of '{}'",
@@ -440,10 +442,13 @@ pub fn analyse(
         ),
         None => format!("cannot identify damping in channel '{}'", channel.name),
     };
-    let failed = |source: DampingError| CommandError::Damping {
-        hint: damping_hint(&source),
-        context: context(),
-        source,
+    let failed = |source: DampingError| match setting_error(source) {
+        Ok(refused) => refused,
+        Err(source) => CommandError::Damping {
+            hint: damping_hint(&source),
+            context: context(),
+            source,
+        },
     };
     let (primary, others) = if p.all_modes {
         let (_, results) = analyse_all_modes(&channel.samples, fs, &cfg).map_err(failed)?;

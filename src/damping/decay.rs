@@ -110,6 +110,58 @@ impl Default for DecayConfig {
     }
 }
 
+impl DecayConfig {
+    /// Checks the settings that need no record: each refusal is a [`DampingError::Setting`]
+    /// naming the field (`band_hz`, `start_s`, `end_s`, `cycles`, `band_order`). The band's
+    /// upper edge is checked against the Nyquist frequency when the record is analysed.
+    ///
+    /// ```
+    /// use modalkit::damping::decay::DecayConfig;
+    /// assert!(DecayConfig::default().check().is_ok());
+    /// let bad = DecayConfig { cycles: Some(0.0), ..DecayConfig::default() };
+    /// assert_eq!(bad.check().unwrap_err().to_string(), "`cycles` must be at least 1");
+    /// ```
+    pub fn check(&self) -> Result<(), DampingError> {
+        let refuse = |setting: &'static str, message: String| {
+            Err(DampingError::Setting { setting, message })
+        };
+        if let Some((lo, hi)) = self.band_hz
+            && !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo)
+        {
+            return refuse(
+                "band_hz",
+                format!("must be LO:HI in Hz with 0 < LO < HI, got {lo}:{hi}"),
+            );
+        }
+        if self.band_order == 0 {
+            return refuse("band_order", "must be at least 1".into());
+        }
+        for (name, v) in [
+            ("start_s", self.start_s),
+            ("end_s", self.end_s),
+            ("cycles", self.cycles),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return refuse(name, format!("must be a non-negative number, got {v}"));
+            }
+        }
+        if self.cycles == Some(0.0) {
+            return refuse("cycles", "must be at least 1".into());
+        }
+        if let (Some(s), Some(e)) = (self.start_s, self.end_s)
+            && e <= s
+        {
+            return refuse(
+                "end_s",
+                format!("{e} s must be after the window's start {s} s"),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Where the band-pass came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -284,38 +336,17 @@ fn check_input(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<(), DampingError
             index,
         });
     }
+    cfg.check()?;
     if let Some((lo, hi)) = cfg.band_hz
-        && !(lo > 0.0 && hi > lo && hi < fs / 2.0)
+        && hi >= fs / 2.0
     {
-        return Err(DampingError::BadInput(format!(
-            "the band {lo}:{hi} Hz must satisfy 0 < LO < HI < the Nyquist frequency {} Hz",
-            fs / 2.0
-        )));
-    }
-    if cfg.band_order == 0 {
-        return Err(DampingError::BadInput(
-            "the band-pass order must be at least 1".into(),
-        ));
-    }
-    for (name, v) in [
-        ("start", cfg.start_s),
-        ("end", cfg.end_s),
-        ("cycles", cfg.cycles),
-    ] {
-        if let Some(v) = v
-            && !(v.is_finite() && v >= 0.0)
-        {
-            return Err(DampingError::BadInput(format!(
-                "--{name} must be a non-negative number, got {v}"
-            )));
-        }
-    }
-    if let (Some(s), Some(e)) = (cfg.start_s, cfg.end_s)
-        && e <= s
-    {
-        return Err(DampingError::BadInput(format!(
-            "the fit window end {e} s must be after its start {s} s"
-        )));
+        return Err(DampingError::Setting {
+            setting: "band_hz",
+            message: format!(
+                "{lo}:{hi} Hz must lie below the Nyquist frequency {} Hz",
+                fs / 2.0
+            ),
+        });
     }
     Ok(())
 }

@@ -31,6 +31,14 @@ pub enum DampingError {
     /// Frequency and value arrays of different lengths, or too few points.
     #[error("{0}")]
     BadInput(String),
+    /// A setting of [`decay::DecayConfig`] that cannot be used, named by its field.
+    #[error("`{setting}` {message}")]
+    Setting {
+        /// The field of the configuration.
+        setting: &'static str,
+        /// What is wrong with its value.
+        message: String,
+    },
     /// A value that must be finite is NaN or infinite.
     #[error("{what} contains a non-finite value (NaN or infinity) at index {index}")]
     NonFinite { what: &'static str, index: usize },
