@@ -47,7 +47,7 @@ pub enum OutputError {
     #[error("output folder '{path}' already exists and is not empty")]
     FolderNotEmpty { path: String },
     #[error(
-        "refusing to replace '{path}': it does not hold a previous modalkit report (no {REPORT_MARKER} marker), so --force does not delete it"
+        "refusing to replace '{path}': it does not hold a previous modalkit report (no {REPORT_MARKER} marker), so `force` does not delete it"
     )]
     NotAReport { path: String },
 }
@@ -56,7 +56,7 @@ impl OutputError {
     /// What the user can do about it.
     pub fn hint(&self) -> Option<&'static str> {
         Some(match self {
-            OutputError::Exists { .. } => "choose another name, or pass --force to replace it",
+            OutputError::Exists { .. } => "choose another name, or pass `force` to replace it",
             OutputError::IsInput { .. } => "choose another output name",
             OutputError::NotRegular { .. } => {
                 "choose another output name; modalkit writes into a FIFO or character device \
@@ -66,9 +66,9 @@ impl OutputError {
             OutputError::Write { .. } => return None,
             OutputError::Appeared { .. } => "run again with another output name",
             OutputError::FolderNotEmpty { .. } => {
-                "choose another folder with -o DIR, or pass --force to replace a previous report"
+                "choose another folder with `out_dir` DIR, or pass `force` to replace a previous report"
             }
-            OutputError::NotAReport { .. } => "choose another output folder with -o DIR",
+            OutputError::NotAReport { .. } => "choose another output folder with `out_dir` DIR",
         })
     }
 }

@@ -445,7 +445,7 @@ fn csv_without_time_column_needs_fs() {
     let err = io::read(&path, &opts()).unwrap_err();
     assert!(matches!(err, IoError::NoSampleRate { .. }), "{err}");
     assert!(err.to_string().contains("no time column"));
-    assert!(err.hint().unwrap().contains("--fs"));
+    assert!(err.hint().unwrap().contains("`fs`"));
     let o = ReadOptions {
         fs: Some(250.0),
         ..opts()

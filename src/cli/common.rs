@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use serde_json::{Map, Value, json};
+use serde_json::Value;
 
+use modalkit::commands::CommandError;
 use modalkit::commands::input::{self, HashedInput};
-use modalkit::commands::{CommandError, SCHEMA_VERSION};
 use modalkit::io::{self, Format, ReadOptions};
 use modalkit::{Recording, Warning};
 
@@ -179,11 +179,43 @@ pub fn open_input(path: &Path, read: &ReadArgs) -> anyhow::Result<Box<dyn io::Fr
     io::open(path, &opts).map_err(with_io_hint)
 }
 
-/// Turns a reader error into an anyhow error with its hint attached.
+/// Turns a reader error into an anyhow error with its hint attached, the settings it names
+/// shown as flags.
 pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
-    match err.hint() {
-        Some(h) => anyhow::Error::new(err).context(Hint(h)),
-        None => anyhow::Error::new(err),
+    let hint = err.hint().map(|h| flagify(&h));
+    let err = anyhow::Error::new(Flagged::new(err));
+    match hint {
+        Some(h) => err.context(Hint(h)),
+        None => err,
+    }
+}
+
+/// A library error shown with the settings it names (`` `fs` ``) as the CLI's flags (`--fs`);
+/// its causes are kept.
+#[derive(Debug)]
+struct Flagged<E> {
+    text: String,
+    inner: E,
+}
+
+impl<E: std::error::Error> Flagged<E> {
+    fn new(inner: E) -> Self {
+        Flagged {
+            text: flagify(&inner.to_string()),
+            inner,
+        }
+    }
+}
+
+impl<E> fmt::Display for Flagged<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+impl<E: std::error::Error> std::error::Error for Flagged<E> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.inner.source()
     }
 }
 
@@ -272,33 +304,6 @@ pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
     input::describe(path).map_err(command_error)
 }
 
-/// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the
-/// command's own fields from `body` (an object).
-pub fn json_document(
-    command: &str,
-    input: Value,
-    settings: Value,
-    warnings: &[Warning],
-    body: Value,
-) -> Value {
-    let mut doc = Map::new();
-    doc.insert("schema_version".into(), json!(SCHEMA_VERSION));
-    doc.insert("command".into(), json!(command));
-    doc.insert("modalkit_version".into(), json!(modalkit::VERSION));
-    doc.insert("input".into(), input);
-    doc.insert("settings".into(), settings);
-    doc.insert(
-        "warnings".into(),
-        serde_json::to_value(warnings).unwrap_or(Value::Array(vec![])),
-    );
-    if let Value::Object(fields) = body {
-        for (k, v) in fields {
-            doc.insert(k, v);
-        }
-    }
-    Value::Object(doc)
-}
-
 /// Prints one JSON document on stdout (and nothing else there).
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
     if stdout_holds_data() {
@@ -384,9 +389,11 @@ pub fn print_warnings(warnings: &[Warning]) {
 
 /// Turns an output error into an anyhow error with its hint attached.
 pub fn with_output_hint(err: modalkit::output::OutputError) -> anyhow::Error {
-    match err.hint() {
-        Some(h) => anyhow::Error::new(err).context(Hint(h.to_string())),
-        None => anyhow::Error::new(err),
+    let hint = err.hint().map(flagify);
+    let err = anyhow::Error::new(Flagged::new(err));
+    match hint {
+        Some(h) => err.context(Hint(h)),
+        None => err,
     }
 }
 
@@ -461,21 +468,6 @@ pub fn write_stdout(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn envelope_has_required_fields() {
-        let doc = json_document(
-            "info",
-            json!({"path": "x.csv", "sha256": "00"}),
-            json!({"fs": null}),
-            &[Warning::new("w", "m")],
-            json!({"samples": 3}),
-        );
-        assert_eq!(doc["schema_version"], 1);
-        assert_eq!(doc["command"], "info");
-        assert_eq!(doc["warnings"][0]["code"], "w");
-        assert_eq!(doc["samples"], 3);
-    }
 
     #[test]
     fn atomic_write_refuses_existing_and_inputs() {

@@ -155,7 +155,7 @@ fn band(req: &OmaAnalysis, nyquist: f64) -> Result<Option<(f64, f64)>, CommandEr
         return Err(CommandError::setting(
             "band",
             format!("{lo}:{hi} Hz is not a band below the Nyquist frequency {nyquist} Hz"),
-            "give LO:HI with 0 <= LO < HI, e.g. --band 1:50",
+            "give LO:HI with 0 <= LO < HI, e.g. `band` 1:50",
         ));
     }
     Ok(b)

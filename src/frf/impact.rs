@@ -397,7 +397,7 @@ fn check_frame(frame_len: usize, fs: f64) -> Result<(), FrfError> {
     if frame_len < segment::min_frame_len(fs) {
         return Err(FrfError::BadSetting(format!(
             "the frame of {frame_len} samples ({:.2} ms) gives {lines} frequency lines of {:.1} Hz; \
-             an impact FRF needs at least {} lines and {} ms: give a longer --frame, or (with \
+             an impact FRF needs at least {} lines and {} ms: give a longer `frame`, or (with \
              an automatic frame) leave more time between the hits",
             1e3 * seconds,
             fs / frame_len.max(1) as f64,

@@ -620,7 +620,7 @@ impl<R: BufRead> CsvSource<R> {
         if sniff.starts_with(b"RIFF") {
             return Err(ctx.invalid(
                 "this is a WAV (RIFF) file, not a CSV text file",
-                Some("pass --format wav, or give the file a .wav extension"),
+                Some("pass `format` wav, or give the file a .wav extension"),
             ));
         }
         if let Some(other) = super::sniff::other_format(sniff) {
@@ -968,7 +968,7 @@ impl<R: BufRead> CsvSource<R> {
             return match (meta_rate, self.fs_given) {
                 (None, false) => Err(self.ctx.invalid(
                     "only one data row: a time column needs two rows to give the sample rate",
-                    Some("pass the sample rate with --fs HZ"),
+                    Some("pass the sample rate with `fs` HZ"),
                 )),
                 _ => Ok(meta_rate.map(|(r, _)| r)),
             };
@@ -980,7 +980,7 @@ impl<R: BufRead> CsvSource<R> {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(self.ctx.invalid(
                 format!("the time column gives an impossible sample rate ({rate} Hz)"),
-                Some("check the time column's unit, or pass --fs HZ"),
+                Some("check the time column's unit, or pass `fs` HZ"),
             ));
         }
         if let Some((meta, meta_line)) = meta_rate {

@@ -221,7 +221,7 @@ pub fn parse(
                 decode(&first[..first.len().min(40)]).trim()
             ),
             hint: Some(
-                "an .lvm file starts with the line `LabVIEW Measurement`; for a plain text table pass --format csv"
+                "an .lvm file starts with the line `LabVIEW Measurement`; for a plain text table pass `format` csv"
                     .into(),
             ),
         });
@@ -868,7 +868,7 @@ fn sample_rate(
                         "Delta_X of channel '{}' is {d}: the sample interval must be positive",
                         h.name
                     ),
-                    "fix Delta_X, or pass the sample rate with --fs HZ",
+                    "fix Delta_X, or pass the sample rate with `fs` HZ",
                 ));
             }
             match dx {
@@ -949,7 +949,7 @@ fn sample_rate(
                         "no sample rate: the segment at line {} has no Delta_X and no X_Value stamps",
                         first.line
                     ),
-                    hint: Some("pass the acquisition's sample rate with --fs HZ".into()),
+                    hint: Some("pass the acquisition's sample rate with `fs` HZ".into()),
                 });
             }
         },

@@ -240,7 +240,7 @@ impl IoError {
                     .into(),
             ),
             IoError::NoSampleRate { .. } => Some(
-                "pass the acquisition's sample rate with --fs HZ, or add a time column".into(),
+                "pass the acquisition's sample rate with `fs` HZ, or add a time column".into(),
             ),
             IoError::OptionCount { option, .. } => {
                 Some(format!("give {option} one value per channel, comma-separated"))
@@ -377,7 +377,7 @@ fn open_reader<R: std::io::BufRead + 'static>(
         && !(fs.is_finite() && fs > 0.0 && fs <= MAX_SAMPLE_RATE_HZ)
     {
         return Err(IoError::BadOption(format!(
-            "--fs must be a positive number of Hz up to {MAX_SAMPLE_RATE_HZ:e}, got {fs:e}"
+            "`fs` must be a positive number of Hz up to {MAX_SAMPLE_RATE_HZ:e}, got {fs:e}"
         )));
     }
     if let Some(bad) = opts
@@ -387,7 +387,7 @@ fn open_reader<R: std::io::BufRead + 'static>(
         .find(|s| !(s.is_finite() && s.abs() <= MAX_SCALE))
     {
         return Err(IoError::BadOption(format!(
-            "--scale must be a finite factor of at most {MAX_SCALE:e} in size, got {bad:e}"
+            "`scale` must be a finite factor of at most {MAX_SCALE:e} in size, got {bad:e}"
         )));
     }
     let head = reader
@@ -599,18 +599,18 @@ pub(crate) fn apply_channel_options(
         }
     };
     if let Some(v) = &opts.scale {
-        check("--scale", v.len())?;
+        check("`scale`", v.len())?;
         if let Some(bad) = v.iter().find(|s| !s.is_finite() || **s == 0.0) {
             return Err(IoError::BadOption(format!(
-                "--scale values must be finite and non-zero, got {bad}"
+                "`scale` values must be finite and non-zero, got {bad}"
             )));
         }
     }
     if let Some(v) = &opts.names {
-        check("--names", v.len())?;
+        check("`names`", v.len())?;
     }
     if let Some(v) = &opts.units {
-        check("--units", v.len())?;
+        check("`units`", v.len())?;
     }
     if let Some(v) = &opts.names {
         for (c, n) in channels.iter_mut().zip(v) {

@@ -150,7 +150,7 @@ fn not_wav(ctx: &OpenCtx, head: &[u8]) -> IoError {
     } else if looks_text {
         (
             "not a WAV file: it starts with text, not a 'RIFF....WAVE' header".to_string(),
-            "if it is a CSV file, pass --format csv or give it a .csv extension",
+            "if it is a CSV file, pass `format` csv or give it a .csv extension",
         )
     } else {
         (
@@ -321,7 +321,7 @@ impl<R: BufRead> WavSource<R> {
             None if fmt.sample_rate == 0 => {
                 return Err(ctx.invalid(
                     "the WAV header gives a sample rate of 0 Hz",
-                    Some("pass the acquisition's sample rate with --fs HZ"),
+                    Some("pass the acquisition's sample rate with `fs` HZ"),
                 ));
             }
             None => f64::from(fmt.sample_rate),

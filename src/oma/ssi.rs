@@ -120,7 +120,7 @@ fn resolve(cfg: &SsiConfig, channels: usize, samples: usize) -> Result<Vec<usize
             name: "orders",
             reason: format!(
                 "highest order {hi} exceeds what {i} block rows with {} reference(s) can \
-                 identify ({max_order}); raise --block-rows or lower the orders",
+                 identify ({max_order}); raise `block_rows` or lower the orders",
                 refs.len()
             ),
         });

@@ -480,7 +480,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
                         line.number
                     ),
                     Some(
-                        "add the missing `    -1` line; with --skip-bad-datasets the datasets that can be read are kept",
+                        "add the missing `    -1` line; with `skip_bad_datasets` the datasets that can be read are kept",
                     ),
                 );
                 if !opts.skip_bad_datasets {
@@ -601,7 +601,7 @@ impl DsCtx<'_> {
                 "dataset {} (starting at line {}): {problem}",
                 self.number, self.start
             ),
-            Some("fix or remove that dataset; with --skip-bad-datasets the others are kept"),
+            Some("fix or remove that dataset; with `skip_bad_datasets` the others are kept"),
         )
     }
 
