@@ -9,7 +9,7 @@ use serde::Serialize;
 /// let w = modalkit::Warning::new("non-uniform-sampling", "time step jitter 3% of the median step");
 /// assert_eq!(w.code, "non-uniform-sampling");
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Warning {
     pub code: String,
     pub message: String,

@@ -11,7 +11,7 @@ pub const SCHEMA_VERSION: u32 = 1;
 
 /// The inputs of a document: one file (an object), several (an array), or none (`[]`, e.g.
 /// `model` and `alias`).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Inputs {
     /// One input file: `"input": {path, sha256}`.
@@ -29,7 +29,7 @@ impl Inputs {
 
 /// A command's JSON document: the shared fields, then the command's own (`body`, flattened:
 /// it must serialize as a map).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, schemars::JsonSchema)]
 pub struct Envelope<'a, S: Serialize, B: Serialize> {
     /// [`SCHEMA_VERSION`].
     pub schema_version: u32,

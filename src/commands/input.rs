@@ -13,7 +13,7 @@ use crate::io::{self, FrameSource, IoError, ReadOptions};
 use crate::{Recording, Warning};
 
 /// One input file as it appears in JSON: its path and the sha256 of its bytes.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 pub struct InputFile {
     /// The path as given.
     pub path: String,

@@ -1,6 +1,7 @@
 //! `model sdof` and `model mdof`: analytic natural frequencies, damping and mode shapes of
 //! lumped systems (no input file).
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
@@ -22,7 +23,7 @@ pub struct SdofRequest {
 }
 
 /// `settings` of the `model sdof` document (the values given).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct SdofSettings {
     /// kg.
     pub mass_kg: f64,
@@ -75,13 +76,13 @@ fn model_error(e: ModelError, hint: &str) -> CommandError {
     }
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct Pole {
     re: f64,
     im: f64,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct SdofUnits {
     mass: &'static str,
     stiffness: &'static str,
@@ -89,7 +90,7 @@ struct SdofUnits {
     frequency: &'static str,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct SdofBody {
     natural_frequency_rad_s: f64,
     natural_frequency_hz: f64,
@@ -101,6 +102,7 @@ struct SdofBody {
     damped_frequency_hz: f64,
     damping_case: &'static str,
     /// null when not finite (zeta >= 1).
+    #[schemars(with = "Option<f64>")]
     log_decrement: f64,
     receptance_peak_frequency_hz: f64,
     static_compliance_m_per_n: f64,
@@ -109,6 +111,11 @@ struct SdofBody {
 }
 
 impl SdofOutput {
+    /// The JSON Schema of the `model sdof` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, SdofSettings, SdofBody>)
+    }
+
     /// The `model sdof` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let s = &self.system;
@@ -157,7 +164,7 @@ pub struct MdofRequest {
 }
 
 /// `settings` of the `model mdof` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct MdofSettings {
     /// As given.
     pub mass: String,
@@ -220,7 +227,7 @@ pub fn mdof(req: &MdofRequest) -> Result<MdofOutput, CommandError> {
     })
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct MdofMode {
     mode: usize,
     natural_frequency_rad_s: f64,
@@ -232,7 +239,7 @@ struct MdofMode {
     shape_mass_normalized: Vec<f64>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct MdofBody<'a> {
     modes: Vec<MdofMode>,
     shape_normalization: &'static str,
@@ -240,6 +247,11 @@ struct MdofBody<'a> {
 }
 
 impl MdofOutput {
+    /// The JSON Schema of the `model mdof` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, MdofSettings, MdofBody<'static>>)
+    }
+
     /// The `model mdof` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let m = &self.modes;

@@ -12,6 +12,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use schemars::JsonSchema;
 use serde::{Serialize, Serializer};
 
 use super::{CommandError, Envelope, Inputs};
@@ -42,7 +43,7 @@ pub struct SynthRequest {
 }
 
 /// The settings every kind takes (JSON: `fs_hz`, `seed`, `bits` in `settings`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct Common {
     /// Sample rate, Hz.
     #[serde(rename = "fs_hz")]
@@ -104,7 +105,7 @@ pub fn file_kind(path: &Path) -> Result<FileKind, CommandError> {
 }
 
 /// The signal or test to synthesize. Serializes (flattened) as the kind's own `settings` keys.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum Signal {
     /// A tone or a sum of tones.
@@ -136,7 +137,7 @@ impl Signal {
 }
 
 /// Name, unit and noise of a plain signal's one channel.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct ChannelParams {
     /// Channel name.
     pub name: String,
@@ -158,7 +159,7 @@ impl Default for ChannelParams {
 }
 
 /// A sum of tones a sin(2 pi f t + phase).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct ToneParams {
     /// Frequencies, Hz.
     #[serde(rename = "freq_hz")]
@@ -177,7 +178,7 @@ pub struct ToneParams {
 }
 
 /// A sweep a cos(phase(t)) from `f0` to `f1` over the record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct ChirpParams {
     /// Start frequency, Hz.
     #[serde(rename = "f0_hz")]
@@ -189,6 +190,7 @@ pub struct ChirpParams {
     pub amplitude: f64,
     /// Sweep law (JSON `linear` or `log`).
     #[serde(serialize_with = "sweep_name")]
+    #[schemars(with = "SweepName")]
     pub sweep: Sweep,
     /// Record length, s.
     #[serde(rename = "duration_s")]
@@ -199,12 +201,13 @@ pub struct ChirpParams {
 }
 
 /// White Gaussian noise, or band-limited noise (flat PSD inside the band, nothing outside).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct NoiseParams {
     /// RMS of the noise.
     pub rms: f64,
     /// Band [lo, hi], Hz (JSON `"LO:HI"`); `None`: white.
     #[serde(rename = "band_hz", serialize_with = "band_text")]
+    #[schemars(with = "Option<String>")]
     pub band: Option<[f64; 2]>,
     /// Record length, s.
     #[serde(rename = "duration_s")]
@@ -215,7 +218,7 @@ pub struct NoiseParams {
 }
 
 /// SDOF free decay from `x0`, `v0` (closed form).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct DecayParams {
     /// Natural frequency f_n, Hz.
     #[serde(rename = "freq_hz")]
@@ -243,7 +246,7 @@ pub struct DecayParams {
 
 /// The structure of a hammer or random test and its sensors: a spring-mass chain (`masses`
 /// and `springs`) or an SDOF (`freq`, `mass`). DOFs count from 1.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct StructureParams {
     /// Chain masses, kg.
     #[serde(rename = "masses_kg")]
@@ -299,7 +302,7 @@ impl Default for StructureParams {
 }
 
 /// A hammer test: half-sine force pulses on one DOF, several hits in one record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct HammerParams {
     /// The structure and sensors.
     pub structure: StructureParams,
@@ -318,11 +321,12 @@ pub struct HammerParams {
     pub spacing: Option<f64>,
     /// A double hit (0-based hit; JSON `"HIT:DELAY_S:RATIO"` with the hit from 1).
     #[serde(serialize_with = "double_hit_text")]
+    #[schemars(with = "Option<String>")]
     pub double_hit: Option<DoubleHit>,
 }
 
 /// A random (shaker) test: band-limited Gaussian force on one DOF.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct RandomParams {
     /// The structure and sensors.
     pub structure: StructureParams,
@@ -332,10 +336,20 @@ pub struct RandomParams {
     /// Excitation band [lo, hi], Hz (JSON `"LO:HI"`); `None`: 0 to
     /// [`DEFAULT_BAND_FRACTION`] fs.
     #[serde(rename = "band_hz", serialize_with = "band_text")]
+    #[schemars(with = "Option<String>")]
     pub band: Option<[f64; 2]>,
     /// Record length, s.
     #[serde(rename = "duration_s")]
     pub duration: f64,
+}
+
+/// The JSON names of [`Sweep`] (for the schema).
+#[derive(JsonSchema)]
+#[serde(rename_all = "lowercase")]
+#[allow(dead_code)]
+enum SweepName {
+    Linear,
+    Log,
 }
 
 fn sweep_name<S: Serializer>(sweep: &Sweep, s: S) -> Result<S::Ok, S::Error> {
@@ -360,7 +374,7 @@ fn double_hit_text<S: Serializer>(d: &Option<DoubleHit>, s: S) -> Result<S::Ok, 
 }
 
 /// The `settings` object: the kind's settings, then `fs_hz`, `seed`, `bits`.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct SynthSettings<'a> {
     #[serde(flatten)]
     signal: &'a Signal,
@@ -369,7 +383,7 @@ pub struct SynthSettings<'a> {
 }
 
 /// The encoded file as the document describes it (`output`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct FileDescription {
     /// The output's name.
     pub path: String,
@@ -681,14 +695,16 @@ fn encode(
     }
 }
 
-#[derive(Serialize)]
-struct ChannelView<'a> {
+/// One channel's name and unit.
+#[derive(Serialize, JsonSchema)]
+pub struct ChannelView<'a> {
     name: &'a str,
     unit: &'a str,
 }
 
-#[derive(Serialize)]
-struct Body<'a> {
+/// The document's own fields.
+#[derive(Serialize, JsonSchema)]
+pub struct Body<'a> {
     kind: &'static str,
     output: &'a FileDescription,
     sample_rate_hz: f64,
@@ -699,7 +715,15 @@ struct Body<'a> {
     truth: &'a synth::Truth,
 }
 
+/// The `synth <kind>` document's type.
+pub type SynthDocument<'a> = Envelope<'a, SynthSettings<'a>, Body<'a>>;
+
 impl SynthOutput {
+    /// The JSON Schema of every `synth <kind>` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(SynthDocument<'static>)
+    }
+
     /// The `settings` object.
     pub fn settings(&self) -> SynthSettings<'_> {
         SynthSettings {

@@ -55,7 +55,7 @@ pub enum Normalization {
 }
 
 /// How the modal damping ratios were obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ZetaMethod {
     /// No damping matrix given: zeta = 0.

@@ -38,7 +38,7 @@ pub use structural::{
 };
 
 /// What a response channel measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ResponseKind {
     Displacement,
@@ -86,7 +86,7 @@ impl ResponseKind {
 }
 
 /// A mode as it really is in the synthesized system.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TrueMode {
     pub natural_frequency_hz: f64,
     pub natural_frequency_rad_s: f64,
@@ -98,7 +98,7 @@ pub struct TrueMode {
 }
 
 /// One hammer hit as it was made.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TrueHit {
     pub start_s: f64,
     pub peak_force_n: f64,
@@ -109,7 +109,7 @@ pub struct TrueHit {
 }
 
 /// The true parameters of a synthesized record.
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
 pub struct Truth {
     /// Modes of the structure (empty for plain signals).
     pub modes: Vec<TrueMode>,

@@ -1,0 +1,371 @@
+//! JSON Schemas of the command documents (`docs/schema/<name>.json`, generated from the
+//! typed outputs with schemars), and every snapshot case's real `--json` output validated
+//! against its command's schema.
+//!
+//! Refreshing the schema files after a change of an output type:
+//!
+//! ```text
+//! UPDATE_SCHEMAS=1 cargo test --test schemas
+//! git diff docs/schema/
+//! ```
+//!
+//! The cases are those of `tests/snapshots.rs` (read from its source, so there is one list);
+//! a case is validated when its command has a schema here.
+
+mod common;
+
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// (schema file name, the command words its documents have, the schema).
+fn schemas() -> Vec<(&'static str, &'static str, Value)> {
+    use modalkit::commands::{model, synth};
+    let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
+    vec![
+        ("synth", "synth", v(synth::SynthOutput::json_schema())),
+        (
+            "model-sdof",
+            "model sdof",
+            v(model::SdofOutput::json_schema()),
+        ),
+        (
+            "model-mdof",
+            "model mdof",
+            v(model::MdofOutput::json_schema()),
+        ),
+    ]
+}
+
+fn schema_dir() -> PathBuf {
+    common::root().join("docs/schema")
+}
+
+#[test]
+fn schema_files_are_generated_from_the_types() {
+    let update = std::env::var("UPDATE_SCHEMAS").is_ok_and(|v| v == "1");
+    let mut stale = Vec::new();
+    for (name, _, schema) in schemas() {
+        let path = schema_dir().join(format!("{name}.json"));
+        let text = serde_json::to_string_pretty(&schema).unwrap() + "\n";
+        if update {
+            std::fs::create_dir_all(schema_dir()).unwrap();
+            std::fs::write(&path, text).unwrap();
+        } else if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+            stale.push(path.display().to_string());
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "schema files differ from the types (UPDATE_SCHEMAS=1 cargo test --test schemas): {stale:?}"
+    );
+}
+
+#[test]
+fn every_case_validates_against_its_schema() {
+    let schemas = schemas();
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    for (case, line) in snapshot_cases() {
+        let Some((_, _, schema)) = schemas
+            .iter()
+            .find(|(_, words, _)| line == *words || line.starts_with(&format!("{words} ")))
+        else {
+            continue;
+        };
+        let doc = run_case(&line);
+        let mut errors = Vec::new();
+        validate(schema, schema, &doc, "$", &mut errors);
+        if !errors.is_empty() {
+            errors.truncate(10);
+            failures.push(format!("{case} ({line}):\n    {}", errors.join("\n    ")));
+        }
+        checked += 1;
+    }
+    // Every schema is exercised by at least one case.
+    for (name, words, _) in &schemas {
+        assert!(
+            snapshot_cases().iter().any(|(_, l)| l.starts_with(words)),
+            "no snapshot case runs `{words}` for docs/schema/{name}.json"
+        );
+    }
+    assert!(checked > 0);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_validator_refuses_what_the_schema_does_not_allow() {
+    // A check of the checker: one document that passes, and each kind of violation found.
+    let (_, _, schema) = &schemas()[1];
+    let good = run_case("model sdof --mass 1 --stiffness 1000 --damping 3");
+    let mut errors = Vec::new();
+    validate(schema, schema, &good, "$", &mut errors);
+    assert!(errors.is_empty(), "{errors:?}");
+    let mut bad = good.clone();
+    bad["zeta"] = Value::String("0.05".into());
+    bad.as_object_mut().unwrap().remove("poles");
+    bad["settings"]["mass_kg"] = Value::Null;
+    bad["warnings"] = serde_json::json!([{"code": 1}]);
+    let mut errors = Vec::new();
+    validate(schema, schema, &bad, "$", &mut errors);
+    let all = errors.join("\n");
+    for want in [
+        "$.zeta: \"0.05\" is not of type",
+        "the required field 'poles' is missing",
+        "$.settings.mass_kg: null is not of type",
+        "$.warnings[0].code: 1 is not of type",
+        "$.warnings[0]: the required field 'message' is missing",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+}
+
+/// The (case, command line) pairs of `tests/snapshots.rs`'s `CASES`, in order.
+fn snapshot_cases() -> Vec<(String, String)> {
+    let src = std::fs::read_to_string(common::root().join("tests/snapshots.rs")).unwrap();
+    let start = src
+        .find("const CASES")
+        .expect("tests/snapshots.rs has CASES");
+    let body = &src[start..];
+    let body = &body[..body.find("\n];").expect("CASES ends with ];")];
+    let mut strings = Vec::new();
+    let mut rest = body;
+    while let Some(open) = rest.find('"') {
+        let close = rest[open + 1..].find('"').expect("a closed string") + open + 1;
+        strings.push(rest[open + 1..close].to_string());
+        rest = &rest[close + 1..];
+    }
+    assert!(strings.len() % 2 == 0 && !strings.is_empty());
+    strings
+        .chunks(2)
+        .map(|p| (p[0].clone(), p[1].clone()))
+        .collect()
+}
+
+/// Runs one case's command line with `--json` and returns the document.
+fn run_case(line: &str) -> Value {
+    let tmp = tempfile::tempdir().unwrap();
+    let tmp_str = tmp.path().to_str().unwrap().to_owned();
+    let args: Vec<String> = line
+        .split_whitespace()
+        .map(|a| {
+            a.replace("{VTB}", "tests/data/real/vtb_analyzer_impact")
+                .replace(
+                    "{OP}",
+                    "tests/data/real/pyuff_operational_4ch/operational_4ch.wav",
+                )
+                .replace("{tmp}", &tmp_str)
+        })
+        .collect();
+    let mut argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    if !argv.contains(&"--json") {
+        argv.push("--json");
+    }
+    argv.push("--quiet");
+    let out = common::modalkit_in(&argv, &common::root());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{line}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON document")
+}
+
+/// Validates `value` against `schema` for the subset of JSON Schema that schemars emits:
+/// `type` (one name or a list), `properties`, `required`, `additionalProperties`, `items`
+/// (one schema) and `prefixItems`, `enum`, `const`, `$ref` into `$defs`, `anyOf`, `oneOf`,
+/// `allOf`, `minimum`/`maximum`, `minItems`/`maxItems`, and `nullable`. Anything else is
+/// refused, so a schema this checker cannot read fails the test instead of passing it.
+/// Returns every violation, each with its JSON path.
+fn validate(root: &Value, schema: &Value, value: &Value, at: &str, errors: &mut Vec<String>) {
+    let schema = match schema {
+        Value::Bool(true) => return,
+        Value::Bool(false) => {
+            errors.push(format!("{at}: no value is allowed here"));
+            return;
+        }
+        Value::Object(m) => m,
+        other => {
+            errors.push(format!("{at}: the schema is not an object: {other}"));
+            return;
+        }
+    };
+    const KNOWN: &[&str] = &[
+        "$schema",
+        "title",
+        "description",
+        "$defs",
+        "definitions",
+        "format",
+        "default",
+        "examples",
+        "type",
+        "properties",
+        "required",
+        "additionalProperties",
+        "items",
+        "prefixItems",
+        "enum",
+        "const",
+        "$ref",
+        "anyOf",
+        "oneOf",
+        "allOf",
+        "minimum",
+        "maximum",
+        "minItems",
+        "maxItems",
+        "nullable",
+        "readOnly",
+        "writeOnly",
+        "deprecated",
+    ];
+    for key in schema.keys() {
+        if !KNOWN.contains(&key.as_str()) {
+            errors.push(format!(
+                "{at}: the checker does not know the keyword '{key}'"
+            ));
+        }
+    }
+    if schema.get("nullable") == Some(&Value::Bool(true)) && value.is_null() {
+        return;
+    }
+    if let Some(Value::String(r)) = schema.get("$ref") {
+        match r
+            .strip_prefix("#/$defs/")
+            .or_else(|| r.strip_prefix("#/definitions/"))
+            .and_then(|name| {
+                root.get("$defs")
+                    .or_else(|| root.get("definitions"))
+                    .and_then(|d| d.get(name))
+            }) {
+            Some(target) => validate(root, target, value, at, errors),
+            None => errors.push(format!("{at}: unresolved $ref {r}")),
+        }
+    }
+    if let Some(t) = schema.get("type") {
+        let names: Vec<&str> = match t {
+            Value::String(s) => vec![s.as_str()],
+            Value::Array(a) => a.iter().filter_map(Value::as_str).collect(),
+            _ => vec![],
+        };
+        if !names.iter().any(|n| type_matches(n, value)) {
+            errors.push(format!("{at}: {} is not of type {t}", short(value)));
+            return;
+        }
+    }
+    if let Some(Value::Array(options)) = schema.get("enum")
+        && !options.contains(value)
+    {
+        errors.push(format!("{at}: {} is not one of {options:?}", short(value)));
+    }
+    if let Some(c) = schema.get("const")
+        && c != value
+    {
+        errors.push(format!("{at}: {} is not {c}", short(value)));
+    }
+    if let Some(n) = value.as_f64() {
+        if let Some(min) = schema.get("minimum").and_then(Value::as_f64)
+            && n < min
+        {
+            errors.push(format!("{at}: {n} is below the minimum {min}"));
+        }
+        if let Some(max) = schema.get("maximum").and_then(Value::as_f64)
+            && n > max
+        {
+            errors.push(format!("{at}: {n} is above the maximum {max}"));
+        }
+    }
+    for (key, exactly_one) in [("anyOf", false), ("oneOf", true)] {
+        if let Some(Value::Array(options)) = schema.get(key) {
+            let passing = options
+                .iter()
+                .filter(|s| {
+                    let mut e = Vec::new();
+                    validate(root, s, value, at, &mut e);
+                    e.is_empty()
+                })
+                .count();
+            if passing == 0 || (exactly_one && passing > 1) {
+                errors.push(format!(
+                    "{at}: {} matches {passing} of the {} {key} schemas",
+                    short(value),
+                    options.len()
+                ));
+            }
+        }
+    }
+    if let Some(Value::Array(all)) = schema.get("allOf") {
+        for s in all {
+            validate(root, s, value, at, errors);
+        }
+    }
+    if let Value::Object(fields) = value {
+        let props = schema.get("properties").and_then(Value::as_object);
+        if let Some(Value::Array(required)) = schema.get("required") {
+            for r in required.iter().filter_map(Value::as_str) {
+                if !fields.contains_key(r) {
+                    errors.push(format!("{at}: the required field '{r}' is missing"));
+                }
+            }
+        }
+        for (k, v) in fields {
+            let path = format!("{at}.{k}");
+            match props.and_then(|p| p.get(k)) {
+                Some(s) => validate(root, s, v, &path, errors),
+                None => match schema.get("additionalProperties") {
+                    Some(Value::Bool(false)) => {
+                        errors.push(format!("{path}: a field the schema does not have"))
+                    }
+                    Some(s @ Value::Object(_)) => validate(root, s, v, &path, errors),
+                    _ => {}
+                },
+            }
+        }
+    }
+    if let Value::Array(items) = value {
+        let prefix = schema
+            .get("prefixItems")
+            .and_then(Value::as_array)
+            .map_or(&[][..], Vec::as_slice);
+        for (i, v) in items.iter().enumerate() {
+            let path = format!("{at}[{i}]");
+            match prefix.get(i).or_else(|| schema.get("items")) {
+                Some(s) => validate(root, s, v, &path, errors),
+                None => {}
+            }
+        }
+        if let Some(min) = schema.get("minItems").and_then(Value::as_u64)
+            && (items.len() as u64) < min
+        {
+            errors.push(format!("{at}: {} items, fewer than {min}", items.len()));
+        }
+        if let Some(max) = schema.get("maxItems").and_then(Value::as_u64)
+            && (items.len() as u64) > max
+        {
+            errors.push(format!("{at}: {} items, more than {max}", items.len()));
+        }
+    }
+}
+
+fn type_matches(name: &str, value: &Value) -> bool {
+    match name {
+        "null" => value.is_null(),
+        "boolean" => value.is_boolean(),
+        "object" => value.is_object(),
+        "array" => value.is_array(),
+        "string" => value.is_string(),
+        "number" => value.is_number(),
+        "integer" => value.is_i64() || value.is_u64(),
+        _ => false,
+    }
+}
+
+fn short(value: &Value) -> String {
+    let text = value.to_string();
+    if text.chars().count() > 60 {
+        format!("{}...", text.chars().take(57).collect::<String>())
+    } else {
+        text
+    }
+}
