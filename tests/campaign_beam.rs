@@ -256,3 +256,138 @@ fn free_free_beam_roving_hammer_and_roving_response_agree_with_the_model() {
         assert!((fa / fb - 1.0).abs() < 0.002, "{fa} against {fb}");
     }
 }
+
+/// The values of a UFF 55 mode at `node`: its three translations (global axes).
+fn uff_translations(n: &modalkit::io::uff::NodalData, node: i64) -> [f64; 3] {
+    let k = n.nodes.iter().position(|&id| id == node).expect("the node");
+    let v = &n.values[k * n.values_per_node..];
+    [v[0].re, v[1].re, v[2].re]
+}
+
+/// Local coordinate systems (docs/campaign.md): the accelerometer at node 12 of the roving-
+/// hammer test reads global -Z (mounted upside down, as above). Described truthfully this time,
+/// in a csys of node 12 turned 90 degrees about global Y (local x = global -Z, so the sensor
+/// reads local +X, and the hammer at node 12, hitting global +Z, is local -X), the campaign
+/// takes it in: no driving-point failure, the pair (1, 12) reciprocal, and the shapes in global
+/// axes (`global` at node 12 in report.json, the drawing and modes.uff) are the model's, node 12
+/// included.
+#[test]
+fn a_sensor_described_in_a_rotated_csys_gives_the_same_global_shapes() {
+    let dir = tempfile::tempdir().unwrap();
+    let test = RovingHammerTest {
+        points: (1..=POINTS).map(dof).collect(),
+        base: hammer_base(vec![dof(GOOD), dof(REVERSED)]),
+    };
+    for (i, s) in roving_hammer(&beam(), &test)
+        .unwrap()
+        .into_iter()
+        .enumerate()
+    {
+        let mut rec = s.recording;
+        let name = acc(REVERSED);
+        let ch = rec.channels.iter_mut().find(|c| c.name == name).unwrap();
+        ch.samples.iter_mut().for_each(|v| *v = -*v);
+        write_csv(&rec, &dir.path().join(format!("p{:02}.csv", i + 1)));
+    }
+    let nodes: Vec<String> = (1..=POINTS)
+        .map(|n| {
+            let csys = if n == REVERSED { ", 1" } else { "" };
+            format!("[{n}, {:.1}, 0.0, 0.0{csys}]", (n - 1) as f64 * 0.1)
+        })
+        .collect();
+    let line: Vec<String> = (1..=POINTS).map(|n| n.to_string()).collect();
+    let mut t = format!(
+        "[test]\nname = \"free-free beam, csys\"\n\n[frf]\nframe = 2.0\nband = [15.0, 420.0]\n\n\
+         [geometry]\ncsys = [{{ id = 1, axes = [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]] }}]\n\
+         nodes = [{}]\nlines = [[{}]]\n\n",
+        nodes.join(", "),
+        line.join(", ")
+    );
+    for p in 1..=POINTS {
+        let hammer = if p == REVERSED { "-X" } else { "+Z" };
+        t.push_str(&format!(
+            "[[measurement]]\nfile = \"p{p:02}.csv\"\n\
+             reference = {{ channel = \"force\", node = {p}, direction = \"{hammer}\" }}\n\
+             responses = [{{ channel = \"{}\", node = {GOOD}, direction = \"+Z\" }}, \
+             {{ channel = \"{}\", node = {REVERSED}, direction = \"+X\" }}]\n\n",
+            acc(GOOD),
+            acc(REVERSED)
+        ));
+    }
+    let doc = run_campaign(dir.path(), &t, "out");
+    let checks = doc["checks"].as_array().unwrap();
+    for code in ["driving-point-phase", "left-out"] {
+        assert!(
+            !checks.iter().any(|c| c["code"] == code),
+            "{code}: {checks:#?}"
+        );
+    }
+    let rec: Vec<_> = checks
+        .iter()
+        .filter(|c| c["code"] == "reciprocity")
+        .collect();
+    assert_eq!(rec.len(), 1, "{rec:#?}");
+    assert_eq!(rec[0]["severity"], "info", "{}", rec[0]);
+    assert_eq!(
+        doc["geometry"]["csys"][0]["nodes"],
+        serde_json::json!([REVERSED])
+    );
+    // Global Z at every node: `value` along +Z, and at node 12 the `global` vector's Z.
+    let global_z = |m: &Value| -> Vec<f64> {
+        (1..=POINTS)
+            .map(|n| {
+                let s = m["shape"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|s| s["node"] == n)
+                    .unwrap_or_else(|| panic!("no value at node {n}"));
+                if n == REVERSED {
+                    assert_eq!(s["direction"], "+X");
+                    let g = s["global"].as_array().expect("a global vector at node 12");
+                    let v = s["value"].as_f64().unwrap();
+                    assert!(g[0].as_f64().unwrap().abs() < 1e-12);
+                    assert!((g[2].as_f64().unwrap() + v).abs() < 1e-12, "{s}");
+                    g[2].as_f64().unwrap()
+                } else {
+                    assert_eq!(s["direction"], "+Z");
+                    assert!(s.get("global").is_none());
+                    s["value"].as_f64().unwrap()
+                }
+            })
+            .collect()
+    };
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 5, "{modes:#?}");
+    let bytes = std::fs::read(dir.path().join("out/modes.uff")).unwrap();
+    let uff = modalkit::io::uff::parse(&bytes, "modes.uff", &Default::default()).unwrap();
+    assert!(uff.geometry().nodes.iter().all(|n| n.disp_cs == 0));
+    let shapes: Vec<_> = uff
+        .datasets
+        .iter()
+        .filter_map(|d| match &d.data {
+            modalkit::io::uff::DatasetData::NodalData(n) => Some(n),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(shapes.len(), 5);
+    for ((m, (f, shape, mass)), n) in modes.iter().zip(truth()).zip(&shapes) {
+        let fm = m["frequency_hz"].as_f64().unwrap();
+        assert!((fm / f - 1.0).abs() < 0.002, "{fm} Hz against {f} Hz");
+        let z = global_z(m);
+        let mac = mac(&z, &shape);
+        assert!(mac > 0.99, "MAC {mac} at {f} Hz");
+        let mm = m["modal_mass_kg"].as_f64().expect("a modal mass");
+        assert!((mm / mass - 1.0).abs() < 0.05, "{mm} kg against {mass} kg");
+        // modes.uff: global translations, node 12's value on Z (to the file's 5 digits).
+        for node in 1..=POINTS {
+            let t = uff_translations(n, node as i64);
+            assert!(t[0].abs() < 1e-9 && t[1].abs() < 1e-9, "{t:?}");
+            assert!(
+                (t[2] - z[node - 1]).abs() < 1e-4,
+                "node {node}: {t:?} against {}",
+                z[node - 1]
+            );
+        }
+    }
+}

@@ -189,13 +189,8 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
         }
     }
     // Reciprocity: H_ij against H_ji.
-    for (&(r, c), &i) in &seen {
-        if r >= c {
-            continue;
-        }
-        let Some(&j) = seen.get(&(c, r)) else {
-            continue;
-        };
+    for (i, j) in reciprocal_pairs(m) {
+        let r = m.entries[i].response.key();
         let (hi, hj) = (&m.entries[i].h, &m.entries[j].h);
         let (mut num, mut den) = (0.0, 0.0);
         for k in a..=b.min(hi.len().saturating_sub(1)) {
@@ -234,6 +229,21 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
     excluded.sort_unstable();
     excluded.dedup();
     excluded
+}
+
+/// The pairs of FRF entries (H_ij, H_ji) measured both ways, i < j in DOF order (the first
+/// entry of a DOF pair measured twice): what the reciprocity check compares and the report
+/// draws.
+pub fn reciprocal_pairs(m: &FrfMatrix) -> Vec<(usize, usize)> {
+    let mut seen: BTreeMap<(DofKey, DofKey), usize> = BTreeMap::new();
+    for (i, e) in m.entries.iter().enumerate() {
+        seen.entry((e.response.key(), e.reference.key()))
+            .or_insert(i);
+    }
+    seen.iter()
+        .filter(|((r, c), _)| r < c)
+        .filter_map(|(&(r, c), &i)| seen.get(&(c, r)).map(|&j| (i, j)))
+        .collect()
 }
 
 /// The node a measurement's (first) reference is at.

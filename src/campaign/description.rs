@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use super::CampaignError;
-use crate::geometry::{Geometry, Node, TraceLine};
+use crate::geometry::{CoordinateSystem, Geometry, Node, TraceLine};
 
 /// Most measurements one description may list (each is at least one file read whole).
 pub const MAX_MEASUREMENTS: usize = 10_000;
@@ -221,7 +221,20 @@ struct RawGeometry {
     file: Option<Spanned<String>>,
     nodes: Option<Vec<Spanned<Vec<toml::Value>>>>,
     lines: Option<Vec<Spanned<Vec<i64>>>>,
+    csys: Option<Vec<Spanned<RawCsys>>>,
 }
+
+/// A local coordinate system for the directions at a node: `{ id, axes }`, the rows of `axes`
+/// the local x, y and z unit vectors in global coordinates (as UFF 2420 stores them).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCsys {
+    id: Spanned<i64>,
+    axes: Spanned<Vec<Vec<f64>>>,
+}
+
+/// How far from orthonormal (and right-handed) a csys' axes may be.
+const AXES_TOLERANCE: f64 = 1e-6;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -542,6 +555,32 @@ fn geometry(
         }
         file = Some(p);
     }
+    for c in raw.csys.iter().flatten() {
+        let r = c.get_ref();
+        let id = *r.id.get_ref();
+        if id < 1 || g.system(id).is_some() {
+            return Err(cx.err(
+                r.id.span(),
+                format!("[geometry] csys id {id}: ids are integers from 1, each used once"),
+                "e.g. csys = [{ id = 1, axes = [[0, 0, -1], [0, 1, 0], [1, 0, 0]] }]",
+            ));
+        }
+        let axes = csys_axes(r.axes.get_ref()).map_err(|why| {
+            cx.err(
+                r.axes.span(),
+                format!("[geometry] csys {id}: {why}"),
+                "axes = [[x], [y], [z]]: the local x, y and z unit vectors in global \
+                 coordinates, at right angles and right-handed",
+            )
+        })?;
+        g.coordinate_systems.push(CoordinateSystem {
+            id,
+            kind: 0,
+            name: format!("csys {id}"),
+            axes,
+            origin: [0.0; 3],
+        });
+    }
     for n in raw.nodes.iter().flatten() {
         let v = n.get_ref();
         let num = |x: &toml::Value| match x {
@@ -559,14 +598,31 @@ fn geometry(
                 ));
             }
         };
-        let xyz: Vec<f64> = v.iter().skip(1).filter_map(num).collect();
-        if v.len() != 4 || xyz.len() != 3 {
+        let xyz: Vec<f64> = v.iter().skip(1).take(3).filter_map(num).collect();
+        if !(v.len() == 4 || v.len() == 5) || xyz.len() != 3 {
             return Err(cx.err(
                 n.span(),
-                format!("[geometry] node {id}: expected [id, x, y, z] with finite numbers"),
+                format!(
+                    "[geometry] node {id}: expected [id, x, y, z] or [id, x, y, z, csys] with \
+                     finite numbers"
+                ),
                 "e.g. [2, 0.1, 0.0, 0.0]",
             ));
         }
+        // The fifth value: the csys its directions are given in (UFF's displacement system).
+        let disp_cs = match v.get(4) {
+            None => 0,
+            Some(toml::Value::Integer(c)) if g.system(*c).is_some() => *c,
+            Some(other) => {
+                return Err(cx.err(
+                    n.span(),
+                    format!(
+                        "[geometry] node {id}: csys {other} is not defined in [geometry] csys"
+                    ),
+                    "define it, e.g. csys = [{ id = 1, axes = [[0, 0, -1], [0, 1, 0], [1, 0, 0]] }]",
+                ));
+            }
+        };
         if g.node(id).is_some() {
             return Err(cx.err(
                 n.span(),
@@ -577,7 +633,7 @@ fn geometry(
         g.nodes.push(Node {
             id,
             def_cs: 0,
-            disp_cs: 0,
+            disp_cs,
             color: 0,
             xyz: [xyz[0] * to_m, xyz[1] * to_m, xyz[2] * to_m],
         });
@@ -603,6 +659,77 @@ fn geometry(
         });
     }
     Ok((g, file))
+}
+
+/// The rows of a csys' `axes`, checked: three unit vectors at right angles, right-handed.
+fn csys_axes(rows: &[Vec<f64>]) -> Result<[[f64; 3]; 3], String> {
+    if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
+        return Err("axes must be three rows of three numbers".into());
+    }
+    if rows.iter().flatten().any(|v| !v.is_finite()) {
+        return Err("axes must be finite numbers".into());
+    }
+    let a: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|k| rows[i][k]));
+    let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    for i in 0..3 {
+        for j in 0..3 {
+            let want = if i == j { 1.0 } else { 0.0 };
+            if (dot(&a[i], &a[j]) - want).abs() > AXES_TOLERANCE {
+                return Err(format!(
+                    "the axes are not unit vectors at right angles (row {} . row {} = {:.6})",
+                    i + 1,
+                    j + 1,
+                    dot(&a[i], &a[j])
+                ));
+            }
+        }
+    }
+    let cross = [
+        a[0][1] * a[1][2] - a[0][2] * a[1][1],
+        a[0][2] * a[1][0] - a[0][0] * a[1][2],
+        a[0][0] * a[1][1] - a[0][1] * a[1][0],
+    ];
+    if dot(&cross, &a[2]) < 0.0 {
+        return Err("the axes are left-handed (x cross y is -z)".into());
+    }
+    Ok(a)
+}
+
+impl TestDescription {
+    /// The global unit vector of `axis` (0 = X, 1 = Y, 2 = Z) at `node`: that axis of the
+    /// node's csys when it has one, else the global axis.
+    ///
+    /// ```
+    /// use modalkit::campaign::description::parse;
+    /// let text = r#"
+    /// [geometry]
+    /// csys = [{ id = 1, axes = [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]] }]
+    /// nodes = [[1, 0.0, 0.0, 0.0], [2, 0.1, 0.0, 0.0, 1]]
+    /// [[measurement]]
+    /// file = "point02.csv"
+    /// reference = { channel = "force", node = 2, direction = "-X" }
+    /// responses = [{ channel = "acc", node = 1, direction = "+Z" }]
+    /// "#;
+    /// let d = parse(text, std::path::Path::new("test.toml")).unwrap();
+    /// assert_eq!(d.axis_vector(2, 0), [0.0, 0.0, -1.0]); // node 2's local +X is global -Z
+    /// assert_eq!(d.axis_vector(1, 2), [0.0, 0.0, 1.0]);
+    /// ```
+    pub fn axis_vector(&self, node: i64, axis: usize) -> [f64; 3] {
+        let mut unit = [0.0; 3];
+        unit[axis.min(2)] = 1.0;
+        let g = &self.geometry;
+        g.node(node)
+            .filter(|n| n.disp_cs != 0)
+            .and_then(|n| g.system(n.disp_cs))
+            .map_or(unit, |cs| cs.axes[axis.min(2)])
+    }
+
+    /// Does `node` give its directions in a csys of its own?
+    pub fn has_csys(&self, node: i64) -> bool {
+        let g = &self.geometry;
+        g.node(node)
+            .is_some_and(|n| n.disp_cs != 0 && g.system(n.disp_cs).is_some())
+    }
 }
 
 /// Expands each measurement's `file` (a path or a glob with `*` and `?` in its last component),

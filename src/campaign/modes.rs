@@ -22,13 +22,21 @@ use crate::modal::fit::{FitConfig, fit_modes};
 use crate::modal::lscf::FrfRows;
 use crate::modal::{FrfForm, OutputFrf, PickConfig, mac, pick_modes};
 
+/// Lowest modal phase collinearity of a fitted pole taken as a mode of the structure.
+pub const MIN_MPC: f64 = 0.5;
+
 /// One shape value: `{node, direction, value}`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ShapeValue {
     pub node: i64,
-    /// The positive axis the value is along: `+X`, `+Y` or `+Z`.
+    /// The positive axis the value is along: `+X`, `+Y` or `+Z` (of the node's csys when it
+    /// has one).
     pub direction: String,
     pub value: f64,
+    /// At a node with a csys of its own: the value as a global vector, `value` times the
+    /// local axis in global coordinates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub global: Option<[f64; 3]>,
 }
 
 /// One mode of the structure.
@@ -235,6 +243,9 @@ pub fn fit(
                 node,
                 direction: format!("+{}", axis_name(axis)),
                 value,
+                global: d
+                    .has_csys(node)
+                    .then(|| d.axis_vector(node, axis).map(|a| a * value)),
             })
             .collect()
     };
@@ -253,6 +264,33 @@ pub fn fit(
                     method: "lscf",
                 })
                 .collect();
+            // A pole whose shape is far from a normal mode's (MPC near 0: phases scattered
+            // over the points) is a computational mode of the fit on noise, not a mode of a
+            // lightly damped structure: said and left out, unless it is all there is.
+            let (normal, scattered): (Vec<_>, Vec<_>) = std::mem::take(&mut out.modes)
+                .into_iter()
+                .partition(|m| m.mpc.is_none_or(|p| p >= MIN_MPC));
+            if normal.is_empty() {
+                out.modes = scattered;
+            } else {
+                for m in &scattered {
+                    checks.push(Check::new(
+                        "low-mpc",
+                        Severity::Info,
+                        format!(
+                            "the pole at {:.2} Hz (zeta {:.4}) has a shape with MPC {:.2} (a \
+                             normal mode's is near 1): taken as a computational mode of the fit, \
+                             not a mode of the structure, and left out",
+                            m.frequency_hz,
+                            m.zeta.unwrap_or(f64::NAN),
+                            m.mpc.unwrap_or(f64::NAN)
+                        ),
+                        None,
+                        None,
+                    ));
+                }
+                out.modes = normal;
+            }
         }
         other => {
             let why = match other {

@@ -193,6 +193,17 @@ struct FrfRow<'a> {
 struct GeometryJson {
     nodes: Vec<[f64; 4]>,
     lines: Vec<Vec<i64>>,
+    /// The local coordinate systems and the nodes whose directions are given in them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    csys: Vec<CsysJson>,
+}
+
+#[derive(Serialize)]
+struct CsysJson {
+    id: i64,
+    /// Rows: the local x, y and z axes in global coordinates.
+    axes: [[f64; 3]; 3],
+    nodes: Vec<i64>,
 }
 
 #[derive(Serialize)]
@@ -220,6 +231,11 @@ struct FitInfo<'a> {
 /// File name of mode `i`'s drawing (1-based in the name).
 pub fn shape_file_name(i: usize) -> String {
     format!("mode{:02}_shape.svg", i + 1)
+}
+
+/// File name of the `k`-th reciprocity figure (1-based in the name).
+pub fn reciprocity_file_name(k: usize) -> String {
+    format!("reciprocity{:02}.svg", k + 1)
 }
 
 /// Files in the folder besides the reports and drawings.
@@ -277,6 +293,24 @@ impl CampaignOutput {
                     .iter()
                     .map(|l| l.nodes.clone())
                     .collect(),
+                csys: self
+                    .description
+                    .geometry
+                    .coordinate_systems
+                    .iter()
+                    .map(|cs| CsysJson {
+                        id: cs.id,
+                        axes: cs.axes,
+                        nodes: self
+                            .description
+                            .geometry
+                            .nodes
+                            .iter()
+                            .filter(|n| n.disp_cs == cs.id)
+                            .map(|n| n.id)
+                            .collect(),
+                    })
+                    .collect(),
             },
             files: self.file_names(),
         };
@@ -293,6 +327,10 @@ impl CampaignOutput {
                 .map(shape_file_name)
                 .collect()
         };
+        v.extend(
+            (0..campaign::checks::reciprocal_pairs(&self.campaign.matrix).len())
+                .map(reciprocity_file_name),
+        );
         v.push(UFF_FRF.into());
         v.push(UFF_MODES.into());
         v
@@ -332,7 +370,75 @@ impl CampaignOutput {
             .collect()
     }
 
-    /// The modes as UFF 55 (normal modes, real shapes, three translations per node).
+    /// A figure per reciprocity pair (H_ij and H_ji both measured): |H| of the two overlaid
+    /// over the fitted band (log), their phase beneath: (file name, caption, SVG), one per
+    /// pair of `campaign::checks::reciprocal_pairs` (a pair with no line to draw gets a figure
+    /// that says so).
+    pub fn reciprocity_plots(&self) -> Vec<(String, String, String)> {
+        use crate::plot::{Axis, Panel, Series, render};
+        let m = &self.campaign.matrix;
+        let [lo, hi] = self.campaign.modes.band_hz;
+        campaign::checks::reciprocal_pairs(m)
+            .into_iter()
+            .enumerate()
+            .map(|(k, (i, j))| {
+                let label = |e: &campaign::FrfEntry| {
+                    format!(
+                        "H({}, {}) measurement {}",
+                        e.response.label(),
+                        e.reference.label(),
+                        e.measurement
+                    )
+                };
+                let (a, b) = (&m.entries[i], &m.entries[j]);
+                let series = |e: &campaign::FrfEntry, f: &dyn Fn(num_complex::Complex64) -> f64| {
+                    m.frequency_hz
+                        .iter()
+                        .zip(&e.h)
+                        .filter(|(fr, h)| (lo..=hi).contains(*fr) && h.norm() > 0.0)
+                        .map(|(fr, h)| (*fr, f(*h)))
+                        .filter(|(_, v)| v.is_finite())
+                        .unzip::<f64, f64, Vec<f64>, Vec<f64>>()
+                };
+                let mut mag = Panel::new(
+                    format!("reciprocity: {} against {}", label(a), label(b)),
+                    Axis::linear("frequency [Hz]"),
+                    Axis::log("|H| [(m/s^2)/N]"),
+                );
+                let mut phase = Panel::new(
+                    "phase",
+                    Axis::linear("frequency [Hz]"),
+                    Axis::linear("phase [deg]").with_range(-180.0, 180.0),
+                );
+                for e in [a, b] {
+                    let (f, v) = series(e, &|h| h.norm());
+                    mag = mag.with(Series::line(label(e), f, v));
+                    let (f, v) = series(e, &|h| h.arg().to_degrees());
+                    phase = phase.with(Series::points(label(e), f, v));
+                }
+                let svg = render(&[mag, phase], 900, 560).unwrap_or_else(|e| {
+                    format!(
+                        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"600\" height=\"40\">\
+                         <text x=\"10\" y=\"25\">not drawn: {}</text></svg>",
+                        crate::report::escape::html(&e.to_string())
+                    )
+                });
+                (
+                    reciprocity_file_name(k),
+                    format!(
+                        "{} against {}: the two curves lie on each other when the pair is \
+                         reciprocal",
+                        label(a),
+                        label(b)
+                    ),
+                    svg,
+                )
+            })
+            .collect()
+    }
+
+    /// The modes as UFF 55 (normal modes, real shapes, three translations per node, in global
+    /// axes: a value along a node's local axis is turned into global components).
     pub fn mode_set(&self) -> ModeSet {
         ModeSet {
             modes: self
@@ -345,10 +451,13 @@ impl CampaignOutput {
                     let mut by_node: std::collections::BTreeMap<i64, Vec<num_complex::Complex64>> =
                         Default::default();
                     for s in &m.shape {
-                        by_node
+                        let v = by_node
                             .entry(s.node)
-                            .or_insert_with(|| vec![Default::default(); 3])
-                            [axis_of(&s.direction)] = num_complex::Complex64::new(s.value, 0.0);
+                            .or_insert_with(|| vec![Default::default(); 3]);
+                        let axis = self.description.axis_vector(s.node, axis_of(&s.direction));
+                        for (k, a) in axis.iter().enumerate() {
+                            v[k] += num_complex::Complex64::new(s.value * a, 0.0);
+                        }
                     }
                     Mode {
                         number: i as i64 + 1,
@@ -365,6 +474,20 @@ impl CampaignOutput {
                 })
                 .collect(),
         }
+    }
+
+    /// The geometry as modes.uff holds it: global coordinates and directions (the shapes of
+    /// [`Self::mode_set`] are global), so no node refers to a csys.
+    pub fn export_geometry(&self) -> crate::geometry::Geometry {
+        let g = &self.description.geometry;
+        let mut out = g.clone();
+        for n in &mut out.nodes {
+            n.xyz = g.global_xyz(n).unwrap_or(n.xyz);
+            n.def_cs = 0;
+            n.disp_cs = 0;
+        }
+        out.coordinate_systems.clear();
+        out
     }
 
     /// Writes the FRF matrix as UFF 58 (accelerance, SI) into `w`.
@@ -445,13 +568,16 @@ impl CampaignOutput {
         for (name, svg) in self.shape_drawings() {
             out.write_with(&name, |w| w.write_all(svg.as_bytes()))?;
         }
+        for (name, _, svg) in self.reciprocity_plots() {
+            out.write_with(&name, |w| w.write_all(svg.as_bytes()))?;
+        }
         out.write_with(UFF_FRF, |w| {
             self.write_frf_uff(w).map_err(std::io::Error::other)
         })?;
-        let geometry = &self.description.geometry;
+        let geometry = self.export_geometry();
         out.write_with(UFF_MODES, |w| {
             let mut w = w;
-            uff::write::write_modes(&self.mode_set(), Some(geometry), &mut w)
+            uff::write::write_modes(&self.mode_set(), Some(&geometry), &mut w)
                 .map_err(std::io::Error::other)
         })?;
         out.commit(force)

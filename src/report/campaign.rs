@@ -145,6 +145,28 @@ pub fn render_html(out: &CampaignOutput) -> String {
         );
     }
     s.push_str("</table>");
+    let reciprocity = out.reciprocity_plots();
+    if !reciprocity.is_empty() {
+        s.push_str(
+            "<h3 id=\"reciprocity\">Reciprocity</h3><p>Every pair measured both ways, H_ij \
+             against H_ji (accelerance along the positive axes): magnitude overlaid, phase \
+             beneath. A sensor pointing the other way than described shows as phases 180° \
+             apart on equal magnitudes.</p>",
+        );
+    }
+    for (name, caption, svg) in &reciprocity {
+        s.push_str("<figure class=\"reciprocity\"><div class=\"plot\">");
+        match safe_svg(svg) {
+            Some(svg) => s.push_str(svg),
+            None => s.push_str("<p class=\"error\">plot withheld: unexpected SVG content</p>"),
+        }
+        let _ = write!(
+            s,
+            "</div><figcaption>{} — <a href=\"{1}\">{1}</a></figcaption></figure>",
+            esc(caption),
+            esc(name)
+        );
+    }
     s.push_str(
         "<h2 id=\"matrix\">FRF matrix</h2><table><tr><th>measurement</th><th>file</th>\
          <th>response</th><th>reference</th><th>averages</th><th>coherence</th></tr>",
@@ -214,6 +236,23 @@ pub fn render_markdown(out: &CampaignOutput) -> String {
             opt(m.modal_mass_kg),
             shape
         );
+    }
+    let pairs = crate::campaign::checks::reciprocal_pairs(&c.matrix);
+    if !pairs.is_empty() {
+        s.push_str("\n## Reciprocity (H_ij against H_ji)\n\n");
+        for (k, (i, j)) in pairs.into_iter().enumerate() {
+            let (a, b) = (&c.matrix.entries[i], &c.matrix.entries[j]);
+            let _ = writeln!(
+                s,
+                "- H({}, {}) against H({}, {}): ![reciprocity {}]({})",
+                markdown_cell(&a.response.label()),
+                markdown_cell(&a.reference.label()),
+                markdown_cell(&b.response.label()),
+                markdown_cell(&b.reference.label()),
+                k + 1,
+                crate::commands::campaign::reciprocity_file_name(k)
+            );
+        }
     }
     s.push_str("\n## Checks\n\n| severity | code | node | measurement | message |\n|---|---|---|---|---|\n");
     for k in &c.checks {
