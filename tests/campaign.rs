@@ -418,8 +418,12 @@ fn mimo_campaign_finds_the_modes_and_warns_on_correlated_inputs() {
     );
 }
 
-/// The committed example: modes as its truth.json says, the double hit rejected, the reversed
-/// accelerometer found (named by node and file) and left out.
+/// The committed example (data/campaign, examples/make_campaign.rs): a roving-hammer test of a
+/// free-free beam. truth.json holds the beam model's own modes (`model::beam`, its eigen-
+/// solution): the four bending modes in the fitted band within 0.2 % in frequency, MAC > 0.99 at
+/// the 11 nodes, modal masses within 5 % (the driving point at node 1 is measured). The double
+/// hit on point 6 is rejected; the upside-down acc11 is found (named by node, file and channel),
+/// its FRFs left out, and the pair H(1, 11) / H(11, 1) is not reciprocal, with its figure.
 #[test]
 fn example_campaign_finds_its_planted_faults() {
     let work = tempfile::tempdir().unwrap();
@@ -433,45 +437,209 @@ fn example_campaign_finds_its_planted_faults() {
     let truth: Value =
         serde_json::from_slice(&std::fs::read(root().join("data/campaign/truth.json")).unwrap())
             .unwrap();
-    for (m, t) in doc["modes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(truth["modes"].as_array().unwrap())
-    {
+    let true_modes = truth["modes"].as_array().unwrap();
+    assert_eq!(true_modes.len(), 4);
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), true_modes.len(), "{modes:#?}");
+    for (m, t) in modes.iter().zip(true_modes) {
         let (f, ft) = (
             m["frequency_hz"].as_f64().unwrap(),
             t["frequency_hz"].as_f64().unwrap(),
         );
-        assert!((f / ft - 1.0).abs() < 0.005, "{f} against {ft}");
-        let shape: Vec<f64> = t["shape_nodes_1_to_5"]
+        assert!((f / ft - 1.0).abs() < 0.002, "{f} against {ft}");
+        let shape: Vec<f64> = t["shape_at_nodes"]
             .as_array()
             .unwrap()
             .iter()
             .map(|v| v.as_f64().unwrap())
             .collect();
-        assert!(mac(&shape_at_nodes(m), &shape) > 0.99);
+        assert_eq!(shape.len(), 11);
+        let got: Vec<f64> = (1..=11)
+            .map(|n| {
+                m["shape"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|s| s["node"] == n && s["direction"] == "+Z")
+                    .unwrap_or_else(|| panic!("no value at node {n}"))["value"]
+                    .as_f64()
+                    .unwrap()
+            })
+            .collect();
+        let mac = mac(&got, &shape);
+        assert!(mac > 0.99, "MAC {mac} at {ft} Hz");
+        let (mm, mt) = (
+            m["modal_mass_kg"].as_f64().expect("a modal mass"),
+            t["modal_mass_kg"].as_f64().unwrap(),
+        );
+        assert!((mm / mt - 1.0).abs() < 0.05, "{mm} kg against {mt} kg");
     }
     let checks = doc["checks"].as_array().unwrap();
     let reversed = checks
         .iter()
         .find(|c| c["code"] == "driving-point-phase")
         .expect("the reversed sensor is found");
-    assert_eq!(reversed["node"], 3);
-    assert_eq!(reversed["measurement"], "point03.csv");
-    assert!(reversed["message"].as_str().unwrap().contains("acc3"));
+    assert_eq!(reversed["node"], 11);
+    assert_eq!(reversed["measurement"], "point11.csv");
+    assert!(reversed["message"].as_str().unwrap().contains("acc11"));
     assert!(checks.iter().any(|c| c["code"] == "left-out"));
     let rejected = checks
         .iter()
         .find(|c| c["code"] == "rejected-hits")
         .expect("the double hit is rejected");
-    assert_eq!(rejected["measurement"], "point02.csv");
+    assert_eq!(rejected["measurement"], "point06.csv");
     assert!(rejected["message"].as_str().unwrap().contains("double-hit"));
-    assert!(
+    assert_eq!(
         checks
             .iter()
-            .any(|c| c["code"] == "reciprocity" && c["severity"] == "warning")
+            .filter(|c| c["code"] == "rejected-hits")
+            .count(),
+        1,
+        "{checks:#?}"
     );
+    let reciprocity: Vec<_> = checks
+        .iter()
+        .filter(|c| c["code"] == "reciprocity")
+        .collect();
+    assert_eq!(reciprocity.len(), 1, "{reciprocity:#?}");
+    assert_eq!(reciprocity[0]["severity"], "warning");
+    // Its figure: in the folder, listed in `files`, and on the page.
+    let rep = work.path().join("rep");
+    let svg = std::fs::read_to_string(rep.join("reciprocity01.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("H(1+Z, 11+Z)") && svg.contains("H(11+Z, 1+Z)")
+    );
+    assert!(
+        doc["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "reciprocity01.svg")
+    );
+    let html = std::fs::read_to_string(rep.join("report.html")).unwrap();
+    assert!(html.contains("id=\"reciprocity\"") && html.contains("reciprocity01.svg"));
+}
+
+/// The example campaign's modes.uff read back in pyuff (tests/golden/generate_campaign_uff.py,
+/// run on the committed copy tests/data/campaign/modes.uff): modalkit reads the same file to
+/// the same nodes, trace lines and shapes as pyuff did, and a fresh run of the campaign gives
+/// report.json shapes and geometry equal to pyuff's (to the file's 6 digits, with room for
+/// rounding-level changes of the fit: 1e-4 relative in frequency, 2e-3 in a shape value).
+#[test]
+fn campaign_uff_export_reads_back_in_pyuff() {
+    let golden: Value = serde_json::from_slice(
+        &std::fs::read(root().join("tests/golden/campaign_uff.json")).unwrap(),
+    )
+    .unwrap();
+    let nums = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let ints = |v: &Value| -> Vec<i64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_i64().unwrap())
+            .collect()
+    };
+    let gn = &golden["nodes"];
+    let (ids, x, y, z) = (
+        ints(&gn["ids"]),
+        nums(&gn["x"]),
+        nums(&gn["y"]),
+        nums(&gn["z"]),
+    );
+    let pyuff_modes = golden["modes"].as_array().unwrap();
+
+    // 1. modalkit's reader on the committed file: what pyuff read.
+    let bytes = std::fs::read(root().join("tests/data/campaign/modes.uff")).unwrap();
+    let uff = modalkit::io::uff::parse(&bytes, "modes.uff", &Default::default()).unwrap();
+    let g = uff.geometry();
+    assert_eq!(g.nodes.iter().map(|n| n.id).collect::<Vec<_>>(), ids);
+    for (k, n) in g.nodes.iter().enumerate() {
+        assert_eq!(n.xyz, [x[k], y[k], z[k]], "node {}", n.id);
+        assert_eq!((n.def_cs, n.disp_cs), (0, 0));
+    }
+    let lines: Vec<Vec<i64>> = golden["trace_lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(&ints)
+        .collect();
+    assert_eq!(
+        g.lines.iter().map(|l| l.nodes.clone()).collect::<Vec<_>>(),
+        lines
+    );
+    let shapes: Vec<_> = uff
+        .datasets
+        .iter()
+        .filter_map(|d| match &d.data {
+            modalkit::io::uff::DatasetData::NodalData(n) => Some(n),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(shapes.len(), pyuff_modes.len());
+    for (n, p) in shapes.iter().zip(pyuff_modes) {
+        assert_eq!(n.frequency_hz(), p["frequency_hz"].as_f64().unwrap());
+        assert_eq!(n.zeta(), p["zeta"].as_f64().unwrap());
+        assert_eq!(n.modal_mass(), p["modal_mass"].as_f64());
+        assert_eq!(n.nodes, ints(&p["node_nums"]));
+        let (r1, r2, r3) = (nums(&p["r1"]), nums(&p["r2"]), nums(&p["r3"]));
+        for k in 0..n.nodes.len() {
+            let v = &n.values[k * n.values_per_node..];
+            assert_eq!([v[0].re, v[1].re, v[2].re], [r1[k], r2[k], r3[k]]);
+        }
+    }
+
+    // 2. A fresh run: report.json's shapes and geometry are what pyuff read from the export.
+    let work = tempfile::tempdir().unwrap();
+    let toml = root().join("data/campaign/test.toml");
+    let o = modalkit_in(
+        &["campaign", toml.to_str().unwrap(), "-o", "out", "--json"],
+        work.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let nodes = doc["geometry"]["nodes"].as_array().unwrap();
+    assert_eq!(nodes.len(), ids.len());
+    for (k, n) in nodes.iter().enumerate() {
+        let n = nums(n);
+        assert_eq!(n[0] as i64, ids[k]);
+        for (a, b) in n[1..].iter().zip([x[k], y[k], z[k]]) {
+            assert!((a - b).abs() < 1e-9, "node {}: {a} against {b}", ids[k]);
+        }
+    }
+    let modes = doc["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), pyuff_modes.len());
+    for (m, p) in modes.iter().zip(pyuff_modes) {
+        let (f, fp) = (
+            m["frequency_hz"].as_f64().unwrap(),
+            p["frequency_hz"].as_f64().unwrap(),
+        );
+        assert!((f / fp - 1.0).abs() < 1e-4, "{f} against {fp}");
+        let node_nums = ints(&p["node_nums"]);
+        let (r1, r2, r3) = (nums(&p["r1"]), nums(&p["r2"]), nums(&p["r3"]));
+        for s in m["shape"].as_array().unwrap() {
+            let k = node_nums
+                .iter()
+                .position(|&id| id == s["node"].as_i64().unwrap())
+                .expect("every shape node is in the export");
+            let v = s["value"].as_f64().unwrap();
+            let got = match s["direction"].as_str().unwrap() {
+                "+X" => r1[k],
+                "+Y" => r2[k],
+                _ => r3[k],
+            };
+            assert!(
+                (got - v).abs() < 2e-3,
+                "node {}: pyuff {got} against {v}",
+                s["node"]
+            );
+        }
+    }
 }
 
 /// One valid one-hit-per-file measurement and a description around it.

@@ -593,6 +593,25 @@ fn example_report_finds_the_true_modes_and_damping() {
     }
     let report = json_file(&out.join("report.json"));
     let truth = json_file(&data_dir().join("example_truth.json"));
+    // The example campaign (data/campaign, a free-free beam) beside it, with its shapes drawn:
+    // its own truth is checked in tests/campaign.rs.
+    let campaign = json_file(&out.join("campaign/report.json"));
+    assert_eq!(campaign["command"], "campaign");
+    let n_modes = campaign["modes"].as_array().unwrap().len();
+    assert_eq!(
+        n_modes,
+        json_file(&data_dir().join("campaign/truth.json"))["modes"]
+            .as_array()
+            .unwrap()
+            .len()
+    );
+    let page = std::fs::read_to_string(out.join("campaign/report.html")).unwrap();
+    assert_eq!(page.matches("class=\"mode-shape\"").count(), n_modes);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("the example campaign (data/campaign)"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     // The summary's half-power column is the half-power value (not the headline again).
     let summary = String::from_utf8_lossy(&o.stdout);
     let hp = report["modes"]["modes"][0]["zeta_half_power"]

@@ -53,14 +53,15 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     )
 }
 
-/// The whole command, shared with `modalkit report TEST.toml`.
-pub fn run_on(
-    description: &Path,
-    dir: &Path,
-    force: bool,
-    json: bool,
-    strict: bool,
-) -> anyhow::Result<Outcome> {
+/// Runs the campaign and writes its folder, printing nothing: `modalkit report` with no FILE
+/// writes the example campaign (data/campaign) this way beside the example report. Returns the
+/// one-line summary.
+pub fn write_quietly(description: &Path, dir: &Path, force: bool) -> anyhow::Result<String> {
+    let out = run_and_write(description, dir, force)?;
+    Ok(summary(&out, dir))
+}
+
+fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<CampaignOutput> {
     modalkit::output::check_report_target(dir, force).map_err(with_output_hint)?;
     let out = run_campaign(&CampaignRequest {
         description: description.to_path_buf(),
@@ -69,6 +70,18 @@ pub fn run_on(
     .map_err(command_error)?;
     out.write_folder(dir, force, &render_html(&out), &render_markdown(&out))
         .map_err(with_output_hint)?;
+    Ok(out)
+}
+
+/// The whole command, shared with `modalkit report TEST.toml`.
+pub fn run_on(
+    description: &Path,
+    dir: &Path,
+    force: bool,
+    json: bool,
+    strict: bool,
+) -> anyhow::Result<Outcome> {
+    let out = run_and_write(description, dir, force)?;
     if json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {

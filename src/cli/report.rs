@@ -39,7 +39,8 @@ pub const EXAMPLE_PREFIXES: [&str; 2] = ["hammer_", "decay_"];
                   hit log and the modal parameters; with a single ringing channel a damping \
                   analysis. The report says what it chose and why.\n\n\
                   With no FILE it runs on the example data in data/ (hammer_*.csv and \
-                  decay_*.csv).\n\nExample: modalkit report data/hammer_3dof.csv -o my-test"
+                  decay_*.csv) and writes the example campaign (data/campaign/test.toml) into \
+                  DIR/campaign.\n\nExample: modalkit report data/hammer_3dof.csv -o my-test"
 )]
 pub struct Args {
     /// Recordings (CSV, WAV, UFF 58/58b or LVM); several files of one test, e.g. one per hit. Default: the
@@ -147,6 +148,19 @@ fn example_files() -> anyhow::Result<Vec<PathBuf>> {
         "no FILE given and no example data found in ./data"
     ))
     .hint("give the recordings to report on, e.g. modalkit report test.csv -o my-report")
+}
+
+/// Subfolder of the report folder the example campaign is written to.
+pub const EXAMPLE_CAMPAIGN_DIR: &str = "campaign";
+
+/// `campaign/test.toml` beside the example recordings, when it is there.
+fn example_campaign(example_files: &[PathBuf]) -> Option<PathBuf> {
+    let toml = example_files
+        .first()?
+        .parent()?
+        .join(EXAMPLE_CAMPAIGN_DIR)
+        .join("test.toml");
+    toml.is_file().then_some(toml)
 }
 
 /// Is `inner` inside (or equal to) `outer`? Both canonicalized where they exist.
@@ -348,10 +362,23 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         other => other.hint("see modalkit report --help for how channels are chosen")?,
     };
     write_report(out, args.force, &built)?;
+    // The example data also hold a campaign (data/campaign): written into DIR/campaign, so that
+    // the README's one command shows mode shapes on a structure too.
+    let campaign = match args.files.is_empty().then(|| example_campaign(&files)) {
+        Some(Some(toml)) => Some(super::campaign::write_quietly(
+            &toml,
+            &args.dir.join(EXAMPLE_CAMPAIGN_DIR),
+            false,
+        )?),
+        _ => None,
+    };
     if args.json {
         print_json(&serde_json::to_value(&built.report).context("cannot encode the report")?)?;
     } else {
         print_text(&format!("{}\n", summary_text(&built, &args.dir)))?;
+        if let Some(text) = campaign {
+            print_text(&format!("\nthe example campaign (data/campaign):\n{text}"))?;
+        }
     }
     let quality_failed = built.report.recordings.iter().any(|r| {
         r.check
