@@ -678,7 +678,49 @@ fn bad_descriptions_are_errors_naming_the_line_or_file() {
              responses = [{{ channel = \"{chan}\", node = {node}, direction = \"{dir}\" }}]\n"
         )
     };
+    let csys = |axes: &str, node5: &str| {
+        format!(
+            "[geometry]\ncsys = [{{ id = 1, axes = {axes} }}]\n\
+             nodes = [[1, 0.0, 0.0, 0.0], {node5}]\n\n"
+        )
+    };
     let cases: Vec<BadCase> = vec![
+        (
+            format!(
+                "{}{}",
+                csys(
+                    "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.5, 1.0]]",
+                    "[5, 1.0, 0.0, 0.0, 1]"
+                ),
+                m("a.csv", 5, "+Z", "acc5")
+            ),
+            vec![("a.csv", 512.0)],
+            "line 2: [geometry] csys 1: the axes are not unit vectors at right angles",
+        ),
+        (
+            format!(
+                "{}{}",
+                csys(
+                    "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]",
+                    "[5, 1.0, 0.0, 0.0, 1]"
+                ),
+                m("a.csv", 5, "+Z", "acc5")
+            ),
+            vec![("a.csv", 512.0)],
+            "line 2: [geometry] csys 1: the axes are left-handed",
+        ),
+        (
+            format!(
+                "{}{}",
+                csys(
+                    "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]",
+                    "[5, 1.0, 0.0, 0.0, 2]"
+                ),
+                m("a.csv", 5, "+Z", "acc5")
+            ),
+            vec![("a.csv", 512.0)],
+            "line 3: [geometry] node 5: csys 2 is not defined in [geometry] csys",
+        ),
         (
             format!("{ONE}{}", m("a.csv", 9, "+Z", "acc5")),
             vec![("a.csv", 512.0)],
