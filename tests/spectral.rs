@@ -431,6 +431,16 @@ mod properties {
             }
             let streamed = a.finish().unwrap();
             prop_assert_eq!(&streamed, &whole);
+            // Auto spectra only (the threads then pass |X|^2, not the spectra), pushed as
+            // already checked: the same bits.
+            let mut auto = WelchAnalyzer::new(512.0, 2, &cfg)
+                .unwrap()
+                .with_threads(threads)
+                .with_batch(batch);
+            for pair in cuts.windows(2) {
+                auto.push_finite_channels(&[&x[pair[0]..pair[1]], &y[pair[0]..pair[1]]]).unwrap();
+            }
+            prop_assert_eq!(&auto.finish().unwrap().auto, &whole.auto);
             // And the whole-slice functions agree with the analyzer.
             prop_assert_eq!(&welch(&x, 512.0, &cfg).unwrap().values, &whole.auto[0]);
             prop_assert_eq!(&csd(&x, &y, 512.0, &cfg).unwrap().values, &whole.cross[0]);

@@ -486,13 +486,19 @@ fn pipeline(
     use std::sync::mpsc;
 
     let all = first_block.len();
+    // The reader has refused NaN and infinity already: the samples are not scanned again.
+    let finite = src.finite();
     std::thread::scope(|scope| {
         let (full_tx, full_rx) = mpsc::sync_channel::<Vec<Vec<f64>>>(PIPELINE_DEPTH);
         let (empty_tx, empty_rx) = mpsc::channel::<Vec<Vec<f64>>>();
         let worker = scope.spawn(move || {
             for block in full_rx {
                 let picked: Vec<&[f64]> = selected.iter().map(|&i| block[i].as_slice()).collect();
-                analyzer.push_channels(&picked)?;
+                if finite {
+                    analyzer.push_finite_channels(&picked)?;
+                } else {
+                    analyzer.push_channels(&picked)?;
+                }
                 // The reader may have finished already; then the block is simply dropped.
                 let _ = empty_tx.send(block);
             }

@@ -293,6 +293,12 @@ pub trait FrameSource {
     fn estimated_frames(&self) -> Option<u64> {
         None
     }
+    /// Whether every sample [`read_block`](Self::read_block) gives is finite because the
+    /// reader refuses NaN and infinity itself (after any scaling), so a consumer need not scan
+    /// the samples again. `false` unless the reader guarantees it.
+    fn finite(&self) -> bool {
+        false
+    }
 }
 
 /// Whether `path` is `-`, which names standard input (a pipe), as in most command-line tools.
@@ -467,6 +473,9 @@ impl FrameSource for NamesChecked {
     }
     fn estimated_frames(&self) -> Option<u64> {
         self.inner.estimated_frames()
+    }
+    fn finite(&self) -> bool {
+        self.inner.finite()
     }
 }
 

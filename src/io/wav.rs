@@ -442,10 +442,8 @@ fn decode_as<const W: usize>(
     if block_align == W {
         // Single channel: the samples are contiguous.
         if let (Some(o), Some(&k)) = (out.first_mut(), factor.first()) {
-            o.extend(
-                raw.chunks_exact(W)
-                    .map(|s| code(s.try_into().unwrap_or([0; W])) * k),
-            );
+            // Whole arrays, not slices: no length check per sample, so the loop vectorizes.
+            o.extend(raw.as_chunks::<W>().0.iter().map(|&s| code(s) * k));
         }
         return;
     }
@@ -538,6 +536,12 @@ impl<R: BufRead> FrameSource for WavSource<R> {
 
     fn sample_bits(&self) -> Option<u32> {
         Some(self.sample_bits)
+    }
+
+    /// Integer samples times a finite factor are finite, and float samples are checked as
+    /// they are decoded.
+    fn finite(&self) -> bool {
+        true
     }
 
     fn warnings(&self) -> Vec<Warning> {

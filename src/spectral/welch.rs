@@ -275,14 +275,14 @@ pub struct WelchAnalyzer {
     window: Window,
     /// The FFT plan (of the precision in use), shared by the threads.
     plan: Plan,
-    /// The calling thread's FFT buffers.
-    transform: Transform,
-    /// One spectrum per channel (channel-major, nbins each): the segment being accumulated.
-    spectra: Vec<Complex64>,
-    /// Extra threads' transforms and the spectra they computed (see [`with_threads`](Self::with_threads)).
+    /// The calling thread's transform and the segment it is accumulating.
+    own: Worker,
+    /// Extra threads' transforms and chunk buffers (see [`with_threads`](Self::with_threads)).
     helpers: Vec<Helper>,
-    /// Segments transformed per batch: 1 single-threaded, else enough to amortize the threads.
+    /// Segments per chunk handed to a thread (threaded analyzers only).
     batch: usize,
+    /// The samples of the next segment that has not all arrived yet (fewer than nperseg per
+    /// channel, starting where that segment starts): the only samples copied.
     pending: Vec<Vec<f64>>,
     sums: Sums,
     samples: u64,
@@ -321,10 +321,12 @@ enum Transform {
     F64 {
         fft: Arc<dyn RealToComplex<f64>>,
         fft_in: Vec<f64>,
+        /// The spectrum when the caller does not keep it (auto spectra only).
+        spectrum: Vec<Complex64>,
         scratch: Vec<Complex64>,
     },
     /// Single-precision transform: the detrended, windowed segment is rounded once to `f32`,
-    /// transformed, and its spectrum widened back to `f64` for the sums.
+    /// transformed, and |X|^2 formed in `f64` straight from the `f32` spectrum.
     F32 {
         fft: Arc<dyn RealToComplex<f32>>,
         fft_in: Vec<f32>,
@@ -339,6 +341,7 @@ impl Transform {
             Plan::F64(fft) => Transform::F64 {
                 fft: Arc::clone(fft),
                 fft_in: vec![0.0; fft.len()],
+                spectrum: fft.make_output_vec(),
                 scratch: fft.make_scratch_vec(),
             },
             Plan::F32(fft) => Transform::F32 {
@@ -350,26 +353,40 @@ impl Transform {
         }
     }
 
+    /// Transforms `seg` into its power |X|^2 (`power`) and, when `keep` is not empty, its
+    /// spectrum (for cross spectra). The power is `Complex64::norm_sqr` of the (widened)
+    /// spectrum, whichever thread forms it, so the sums do not depend on where it was formed.
     fn run(
         &mut self,
         seg: &[f64],
         detrend: Detrend,
         window: &[f64],
-        out: &mut [Complex64],
+        power: &mut [f64],
+        keep: &mut [Complex64],
     ) -> Result<(), SpectralError> {
         let n = seg.len().min(window.len());
         match self {
             Transform::F64 {
                 fft,
                 fft_in,
+                spectrum,
                 scratch,
             } => {
                 let (head, tail) = fft_in.split_at_mut(n);
                 detrend_window_into(seg, detrend, window, head);
                 // realfft uses its input as scratch: the zero padding must be restored each time.
                 tail.fill(0.0);
+                let out = if keep.is_empty() {
+                    &mut spectrum[..]
+                } else {
+                    &mut keep[..]
+                };
                 fft.process_with_scratch(fft_in, out, scratch)
-                    .map_err(|e| SpectralError::Fft(e.to_string()))
+                    .map_err(|e| SpectralError::Fft(e.to_string()))?;
+                for (p, x) in power.iter_mut().zip(out.iter()) {
+                    *p = x.norm_sqr();
+                }
+                Ok(())
             }
             Transform::F32 {
                 fft,
@@ -382,7 +399,11 @@ impl Transform {
                 tail.fill(0.0);
                 fft.process_with_scratch(fft_in, spectrum, scratch)
                     .map_err(|e| SpectralError::Fft(e.to_string()))?;
-                for (o, c) in out.iter_mut().zip(spectrum.iter()) {
+                for (p, c) in power.iter_mut().zip(spectrum.iter()) {
+                    let (re, im) = (f64::from(c.re), f64::from(c.im));
+                    *p = re * re + im * im;
+                }
+                for (o, c) in keep.iter_mut().zip(spectrum.iter()) {
                     *o = Complex64::new(f64::from(c.re), f64::from(c.im));
                 }
                 Ok(())
@@ -391,18 +412,187 @@ impl Transform {
     }
 }
 
-/// An extra thread's share of a batch: its transform and the spectra of its segments
-/// (segment-major, then channel-major), added to the sums after the thread is joined.
-struct Helper {
+/// A thread's transform and the buffers of one segment: |X|^2 of every channel
+/// (channel-major, nbins each) and, with cross spectra, the spectra themselves.
+struct Worker {
     transform: Transform,
+    power: Vec<f64>,
     spectra: Vec<Complex64>,
 }
 
-/// Bytes of segment spectra one helper thread holds per batch: about a core's L2 cache, and
-/// enough segments that starting the threads is a small part of a batch (on the 2^25-sample
-/// benchmark, batches of 64 and 256 segments cost the same CPU time, 16 about 15% more).
-/// Bounds the memory the threads add (a batch), whatever the record length.
+impl Worker {
+    fn new(plan: &Plan) -> Self {
+        Worker {
+            transform: Transform::new(plan),
+            power: Vec::new(),
+            spectra: Vec::new(),
+        }
+    }
+}
+
+/// The results of a chunk of segments (segment-major, then channel-major), passed from a
+/// helper thread to the calling thread, which adds them in file order.
+#[derive(Default)]
+struct Chunk {
+    power: Vec<f64>,
+    spectra: Vec<Complex64>,
+}
+
+/// An extra thread's transform and its two chunk buffers (one filled while the other is
+/// added), kept from batch to batch.
+struct Helper {
+    transform: Transform,
+    chunks: Vec<Chunk>,
+}
+
+/// Bytes of segment results in one chunk: about a core's L2 cache, and enough segments that
+/// handing a chunk between threads is a small part of its work. Bounds the memory the threads
+/// add (two chunks per helper), whatever the record length.
 const HELPER_SPECTRA_BYTES: usize = 1 << 20;
+
+/// How a pass transforms its segments: read-only, shared by the threads.
+struct Engine<'a> {
+    detrend: Detrend,
+    window: &'a [f64],
+    /// Segments per chunk handed to a thread.
+    batch: usize,
+    channels: usize,
+    nbins: usize,
+    /// Cross spectra are formed, so the spectra are kept as well as |X|^2.
+    cross: bool,
+}
+
+/// Fewest segments in a push for which the helper thread is started.
+const MIN_THREADED_PUSH: usize = 8;
+
+impl Engine<'_> {
+    /// Segment `k` of every channel into `power` (and `spectra` when cross spectra are formed).
+    fn transform<'s, F>(
+        &self,
+        t: &mut Transform,
+        segment: &F,
+        k: usize,
+        power: &mut [f64],
+        spectra: &mut [Complex64],
+    ) -> Result<(), SpectralError>
+    where
+        F: Fn(usize, usize) -> &'s [f64],
+    {
+        let nb = self.nbins;
+        for c in 0..self.channels {
+            let keep = spectra.get_mut(c * nb..(c + 1) * nb).unwrap_or(&mut []);
+            t.run(
+                segment(c, k),
+                self.detrend,
+                self.window,
+                &mut power[c * nb..(c + 1) * nb],
+                keep,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Transforms segments `0..count` and adds them to `sums` in order. With a helper, the
+    /// segments are cut into chunks that alternate between this thread and the helper; the
+    /// helper's results are added here, in file order, while it computes its next chunk.
+    fn run<'s, F>(
+        &self,
+        count: usize,
+        segment: &F,
+        own: &mut Worker,
+        helpers: &mut [Helper],
+        sums: &mut Sums,
+    ) -> Result<(), SpectralError>
+    where
+        F: Fn(usize, usize) -> &'s [f64] + Sync,
+    {
+        let per = self.channels * self.nbins;
+        let cross_len = if self.cross { per } else { 0 };
+        own.power.resize(per, 0.0);
+        own.spectra.resize(cross_len, Complex64::new(0.0, 0.0));
+        let Some(helper) = helpers.first_mut().filter(|_| count >= MIN_THREADED_PUSH) else {
+            for k in 0..count {
+                self.transform(
+                    &mut own.transform,
+                    segment,
+                    k,
+                    &mut own.power,
+                    &mut own.spectra,
+                )?;
+                sums.add(&own.power, &own.spectra);
+            }
+            return Ok(());
+        };
+        let chunk = self.batch.min(count.div_ceil(2)).max(1);
+        let chunks = count.div_ceil(chunk);
+        let range = move |i: usize| i * chunk..((i + 1) * chunk).min(count);
+        let Helper {
+            transform: theirs,
+            chunks: bufs,
+        } = helper;
+        let mut spare = std::mem::take(bufs);
+        spare.resize_with(2, Chunk::default);
+        std::thread::scope(|scope| {
+            let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Chunk>(2);
+            let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Chunk>();
+            let worker = scope.spawn(move || {
+                for i in (1..chunks).step_by(2) {
+                    let Some(mut buf) = spare.pop().or_else(|| empty_rx.recv().ok()) else {
+                        break;
+                    };
+                    let r = range(i);
+                    buf.power.resize(r.len() * per, 0.0);
+                    buf.spectra
+                        .resize(r.len() * cross_len, Complex64::new(0.0, 0.0));
+                    for (j, k) in r.enumerate() {
+                        let spectra = &mut buf.spectra[j * cross_len..(j + 1) * cross_len];
+                        let power = &mut buf.power[j * per..(j + 1) * per];
+                        self.transform(theirs, segment, k, power, spectra)?;
+                    }
+                    // Fails only when the caller stopped on an error.
+                    if full_tx.send(buf).is_err() {
+                        break;
+                    }
+                }
+                drop(full_tx);
+                // The buffers come back until the caller is done with them.
+                spare.extend(empty_rx.iter());
+                Ok::<_, SpectralError>(spare)
+            });
+            let mut result = Ok(());
+            'chunks: for i in 0..chunks {
+                if i % 2 == 0 {
+                    for k in range(i) {
+                        let (power, spectra) = (&mut own.power, &mut own.spectra);
+                        if let Err(e) =
+                            self.transform(&mut own.transform, segment, k, power, spectra)
+                        {
+                            result = Err(e);
+                            break 'chunks;
+                        }
+                        sums.add(&own.power, &own.spectra);
+                    }
+                } else {
+                    // A closed channel means the helper failed: its error comes from the join.
+                    let Ok(buf) = full_rx.recv() else { break };
+                    for j in 0..range(i).len() {
+                        sums.add(
+                            &buf.power[j * per..(j + 1) * per],
+                            &buf.spectra[j * cross_len..(j + 1) * cross_len],
+                        );
+                    }
+                    let _ = empty_tx.send(buf);
+                }
+            }
+            drop(empty_tx);
+            drop(full_rx);
+            *bufs = worker
+                .join()
+                .map_err(|_| SpectralError::Fft("an FFT thread panicked".into()))??;
+            result
+        })
+    }
+}
 
 /// The running sums (or kept segments) of the auto and cross spectra, in segment order.
 struct Sums {
@@ -420,19 +610,20 @@ struct Sums {
 }
 
 impl Sums {
-    /// Adds one segment: `spectra` holds one spectrum per channel, channel-major.
-    fn add(&mut self, spectra: &[Complex64]) {
+    /// Adds one segment: `power` holds |X|^2 of every channel and `spectra` (used only with
+    /// cross pairs) the spectra, channel-major.
+    fn add(&mut self, power: &[f64], spectra: &[Complex64]) {
         let nb = self.nbins;
         let median = self.median;
-        for (c, spec) in spectra.chunks_exact(nb).enumerate() {
+        for (c, pow) in power.chunks_exact(nb).enumerate() {
             if (median || self.keep_segments)
                 && let Some(rows) = self.auto_segments.get_mut(c)
             {
-                rows.extend(spec.iter().map(|x| x.norm_sqr()));
+                rows.extend_from_slice(pow);
             }
             if !median && let Some(sum) = self.auto_sum.get_mut(c) {
-                for (s, x) in sum.iter_mut().zip(spec) {
-                    *s += x.norm_sqr();
+                for (s, p) in sum.iter_mut().zip(pow) {
+                    *s += p;
                 }
             }
         }
@@ -486,15 +677,12 @@ impl WelchAnalyzer {
             nfft,
             nbins,
             window,
-            transform: Transform::new(&plan),
+            own: Worker::new(&plan),
             plan,
-            spectra: vec![Complex64::new(0.0, 0.0); nbins * nchannels],
             helpers: Vec::new(),
             batch: 1,
             // Grown as samples arrive: bounded by the record, not by the setting.
-            pending: (0..nchannels)
-                .map(|_| Vec::with_capacity(cfg.nperseg.min(1 << 16)))
-                .collect(),
+            pending: vec![Vec::new(); nchannels],
             sums: Sums {
                 nbins,
                 pairs: Vec::new(),
@@ -574,7 +762,7 @@ impl WelchAnalyzer {
         };
         if precision != self.plan.precision() {
             self.plan = Plan::new(self.nfft, precision);
-            self.transform = Transform::new(&self.plan);
+            self.own.transform = Transform::new(&self.plan);
             for h in &mut self.helpers {
                 h.transform = Transform::new(&self.plan);
             }
@@ -588,9 +776,9 @@ impl WelchAnalyzer {
     }
 
     /// Transform segments on `threads` threads (the caller's and `threads - 1` more, started
-    /// per batch of segments). The sums are still formed one segment at a time in file order,
-    /// so the result is bit-identical to one thread; memory grows by a few MiB (a batch of
-    /// segments and their spectra), still independent of the record length.
+    /// once per pushed block). The sums are still formed one segment at a time in file order,
+    /// so the result is bit-identical to one thread; memory grows by a few MiB (two chunks of
+    /// segment results per extra thread), still independent of the record length.
     ///
     /// ```
     /// use modalkit::spectral::{WelchAnalyzer, WelchConfig};
@@ -607,21 +795,26 @@ impl WelchAnalyzer {
     /// ```
     pub fn with_threads(mut self, threads: usize) -> Self {
         let threads = threads.max(1);
-        let per_segment = (self.spectra.len() * std::mem::size_of::<Complex64>()).max(1);
-        let share = (HELPER_SPECTRA_BYTES / per_segment).max(1);
+        // |X|^2 per bin, plus the spectrum when cross spectra are formed.
+        let per_bin = if self.sums.pairs.is_empty() { 8 } else { 24 };
+        let per_segment = (self.nbins * self.pending.len() * per_bin).max(1);
         self.helpers = (1..threads)
             .map(|_| Helper {
                 transform: Transform::new(&self.plan),
-                spectra: Vec::new(),
+                chunks: Vec::new(),
             })
             .collect();
-        self.batch = if threads == 1 { 1 } else { share * threads };
+        self.batch = if threads == 1 {
+            1
+        } else {
+            (HELPER_SPECTRA_BYTES / per_segment).max(1)
+        };
         self
     }
 
-    /// Segments transformed together when threaded (default: as many as keep each extra
-    /// thread's spectra near 1 MiB). Smaller batches start threads more often; the result is
-    /// the same for any batch.
+    /// Segments per chunk handed to a thread when threaded (default: as many as keep a chunk
+    /// near 1 MiB). Smaller chunks are handed over more often; the result is the same for any
+    /// chunk size.
     pub fn with_batch(mut self, segments: usize) -> Self {
         if !self.helpers.is_empty() {
             self.batch = segments.max(1);
@@ -634,20 +827,9 @@ impl WelchAnalyzer {
         &self.window
     }
 
-    /// Segments completed so far (transformed, or complete and waiting for their batch).
+    /// Segments completed so far (every complete segment is transformed when it arrives).
     pub fn segments(&self) -> usize {
-        self.sums.segments + self.pending_segments()
-    }
-
-    /// Complete segments in `pending`.
-    fn pending_segments(&self) -> usize {
-        let have = self.pending.first().map_or(0, |p| p.len());
-        let step = self.cfg.nperseg - self.noverlap;
-        if have < self.cfg.nperseg {
-            0
-        } else {
-            (have - self.cfg.nperseg) / step + 1
-        }
+        self.sums.segments
     }
 
     /// Pushes a block of a single-channel analyzer.
@@ -655,20 +837,12 @@ impl WelchAnalyzer {
         self.push_channels(&[block])
     }
 
-    /// Pushes one block per channel (all equally long).
+    /// Pushes one block per channel (all equally long). Segments that lie inside the blocks
+    /// are transformed where they are; only a segment cut by a block's end is copied.
     pub fn push_channels<S: AsRef<[f64]>>(&mut self, blocks: &[S]) -> Result<(), SpectralError> {
-        if blocks.len() != self.pending.len() {
-            return Err(SpectralError::ChannelCount {
-                expected: self.pending.len(),
-                got: blocks.len(),
-            });
-        }
-        let n = blocks.first().map_or(0, |b| b.as_ref().len());
+        self.check_shape(blocks)?;
         for (c, b) in blocks.iter().enumerate() {
             let b = b.as_ref();
-            if b.len() != n {
-                return Err(SpectralError::LengthMismatch(n, b.len()));
-            }
             // A branch-free scan first (vectorizes); the position only on failure.
             if !b.iter().fold(true, |ok, v| ok & v.is_finite())
                 && let Some(i) = b.iter().position(|v| !v.is_finite())
@@ -680,111 +854,141 @@ impl WelchAnalyzer {
                 });
             }
         }
+        let blocks: Vec<&[f64]> = blocks.iter().map(|b| b.as_ref()).collect();
+        self.push_unchecked(&blocks)
+    }
+
+    /// [`push_channels`](Self::push_channels) for blocks whose samples the caller has
+    /// already found finite (a reader that refuses NaN and infinity, see
+    /// [`crate::io::FrameSource::finite`]), so they are not scanned a second time. A
+    /// non-finite sample here gives non-finite spectra, not an error.
+    ///
+    /// ```
+    /// use modalkit::spectral::{WelchAnalyzer, WelchConfig};
+    /// let x: Vec<f64> = (0..4000).map(|n| (0.3 * n as f64).sin()).collect();
+    /// let cfg = WelchConfig::new(256);
+    /// let mut checked = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap();
+    /// let mut trusted = WelchAnalyzer::new(1000.0, 1, &cfg).unwrap();
+    /// checked.push(&x).unwrap();
+    /// trusted.push_finite_channels(&[&x[..]]).unwrap();
+    /// assert_eq!(checked.finish().unwrap(), trusted.finish().unwrap());
+    /// ```
+    pub fn push_finite_channels<S: AsRef<[f64]>>(
+        &mut self,
+        blocks: &[S],
+    ) -> Result<(), SpectralError> {
+        self.check_shape(blocks)?;
+        let blocks: Vec<&[f64]> = blocks.iter().map(|b| b.as_ref()).collect();
+        self.push_unchecked(&blocks)
+    }
+
+    fn check_shape<S: AsRef<[f64]>>(&self, blocks: &[S]) -> Result<(), SpectralError> {
+        if blocks.len() != self.pending.len() {
+            return Err(SpectralError::ChannelCount {
+                expected: self.pending.len(),
+                got: blocks.len(),
+            });
+        }
+        let n = blocks.first().map_or(0, |b| b.as_ref().len());
+        if let Some(b) = blocks.iter().find(|b| b.as_ref().len() != n) {
+            return Err(SpectralError::LengthMismatch(n, b.as_ref().len()));
+        }
+        Ok(())
+    }
+
+    fn push_unchecked(&mut self, blocks: &[&[f64]]) -> Result<(), SpectralError> {
+        let n = blocks.first().map_or(0, |b| b.len());
         let nperseg = self.cfg.nperseg;
         let step = nperseg - self.noverlap;
-        // `pending` is processed when it holds a whole batch of overlapping segments.
-        let full = nperseg + (self.batch - 1) * step;
+        // `pending` starts where the next segment starts and holds less than one segment.
+        // First the segments that begin in `pending`: completed with the block's first samples.
         let mut pos = 0;
-        while pos < n {
-            let have = self.pending.first().map_or(0, |p| p.len());
-            let take = full.saturating_sub(have).min(n - pos);
+        let have = self.pending.first().map_or(0, |p| p.len());
+        if have > 0 {
+            let straddling = (have - 1) / step + 1;
+            let need = (straddling - 1) * step + nperseg - have;
+            let take = need.min(n);
             for (p, b) in self.pending.iter_mut().zip(blocks) {
-                p.extend_from_slice(&b.as_ref()[pos..pos + take]);
+                p.extend_from_slice(&b[..take]);
             }
-            pos += take;
-            if have + take >= full {
-                self.process_batch(self.pending_segments())?;
+            let held = have + take;
+            let count = if held < nperseg {
+                0
+            } else {
+                (held - nperseg) / step + 1
+            };
+            if count > 0 {
+                let WelchAnalyzer {
+                    pending,
+                    window,
+                    own,
+                    helpers,
+                    sums,
+                    batch,
+                    cfg,
+                    ..
+                } = self;
+                let pending: &[Vec<f64>] = pending;
+                let segment = |c: usize, k: usize| &pending[c][k * step..k * step + nperseg];
+                let engine = Engine {
+                    detrend: cfg.detrend,
+                    window: window.values(),
+                    batch: *batch,
+                    channels: pending.len(),
+                    nbins: sums.nbins,
+                    cross: !sums.pairs.is_empty(),
+                };
+                engine.run(count, &segment, own, helpers, sums)?;
             }
+            if take < need {
+                // The block ended inside these segments: keep what they still need.
+                for p in &mut self.pending {
+                    p.drain(..count * step);
+                }
+                self.samples += n as u64;
+                return Ok(());
+            }
+            for p in &mut self.pending {
+                p.clear();
+            }
+            // The next segment starts in the block (a step after the last one in `pending`).
+            pos = straddling * step - have;
+        }
+        // The segments inside the block, straight from it.
+        let count = if n - pos < nperseg {
+            0
+        } else {
+            (n - pos - nperseg) / step + 1
+        };
+        if count > 0 {
+            let WelchAnalyzer {
+                window,
+                own,
+                helpers,
+                sums,
+                batch,
+                cfg,
+                ..
+            } = self;
+            let segment = |c: usize, k: usize| {
+                let start = pos + k * step;
+                &blocks[c][start..start + nperseg]
+            };
+            let engine = Engine {
+                detrend: cfg.detrend,
+                window: window.values(),
+                batch: *batch,
+                channels: blocks.len(),
+                nbins: sums.nbins,
+                cross: !sums.pairs.is_empty(),
+            };
+            engine.run(count, &segment, own, helpers, sums)?;
+        }
+        pos += count * step;
+        for (p, b) in self.pending.iter_mut().zip(blocks) {
+            p.extend_from_slice(&b[pos..]);
         }
         self.samples += n as u64;
-        Ok(())
-    }
-
-    /// Transforms and adds the first `count` segments of `pending` (they start every `step`
-    /// samples), then drops the samples no later segment needs.
-    fn process_batch(&mut self, count: usize) -> Result<(), SpectralError> {
-        let nperseg = self.cfg.nperseg;
-        let step = nperseg - self.noverlap;
-        let detrend = self.cfg.detrend;
-        let nb = self.nbins;
-        let WelchAnalyzer {
-            pending,
-            window,
-            transform,
-            spectra,
-            helpers,
-            sums,
-            ..
-        } = self;
-        let window = window.values();
-        let pending: &[Vec<f64>] = pending;
-        let segment = |c: usize, k: usize| {
-            pending
-                .get(c)
-                .and_then(|p| p.get(k * step..k * step + nperseg))
-                .unwrap_or(&[])
-        };
-        // Contiguous shares: the caller takes the first (adding as it goes), helper h the
-        // (h + 1)-th; the helpers' spectra are added after them, so the order is the file's.
-        let threads = (helpers.len() + 1).min(count);
-        let share = count.div_ceil(threads);
-        let mine = share.min(count);
-        let work = |t: &mut Transform, k: usize, out: &mut [Complex64]| {
-            for (c, spec) in out.chunks_exact_mut(nb).enumerate() {
-                t.run(segment(c, k), detrend, window, spec)?;
-            }
-            Ok::<_, SpectralError>(())
-        };
-        let per_segment = spectra.len();
-        std::thread::scope(|scope| {
-            let running: Vec<_> = helpers
-                .iter_mut()
-                .enumerate()
-                .take(threads - 1)
-                .map(|(h, helper)| {
-                    let first = (h + 1) * share;
-                    let last = ((h + 2) * share).min(count);
-                    helper.spectra.resize(
-                        last.saturating_sub(first) * per_segment,
-                        Complex64::new(0.0, 0.0),
-                    );
-                    scope.spawn(move || {
-                        for (k, out) in
-                            (first..last).zip(helper.spectra.chunks_exact_mut(per_segment.max(1)))
-                        {
-                            work(&mut helper.transform, k, out)?;
-                        }
-                        Ok::<_, SpectralError>(())
-                    })
-                })
-                .collect();
-            for k in 0..mine {
-                work(transform, k, spectra)?;
-                sums.add(spectra);
-            }
-            for r in running {
-                r.join()
-                    .map_err(|_| SpectralError::Fft("an FFT thread panicked".into()))??;
-            }
-            Ok::<_, SpectralError>(())
-        })?;
-        for helper in helpers.iter().take(threads - 1) {
-            for seg in helper.spectra.chunks_exact(per_segment.max(1)) {
-                sums.add(seg);
-            }
-        }
-        for p in &mut self.pending {
-            p.drain(..(count * step).min(p.len()));
-        }
-        Ok(())
-    }
-
-    /// Transforms the complete segments still waiting for a batch (before finishing).
-    fn flush(&mut self) -> Result<(), SpectralError> {
-        let left = self.pending_segments();
-        if left > 0 {
-            self.process_batch(left)?;
-        }
         Ok(())
     }
 
@@ -849,8 +1053,7 @@ impl WelchAnalyzer {
 
     /// Every segment's scaled spectrum of channel 0 (rows in time order) with the segment
     /// centre times (nperseg / 2 + k step) / fs: the spectrogram.
-    fn finish_segments(mut self) -> Result<Spectrogram, SpectralError> {
-        self.flush()?;
+    fn finish_segments(self) -> Result<Spectrogram, SpectralError> {
         if self.sums.segments == 0 {
             return Err(SpectralError::TooShort {
                 samples: self.samples,
@@ -893,8 +1096,7 @@ impl WelchAnalyzer {
     }
 
     /// Averages the segments into the spectra. Errors when not even one segment was complete.
-    pub fn finish(mut self) -> Result<CrossSpectra, SpectralError> {
-        self.flush()?;
+    pub fn finish(self) -> Result<CrossSpectra, SpectralError> {
         if self.sums.segments == 0 {
             return Err(if self.samples == 0 {
                 SpectralError::EmptyInput
