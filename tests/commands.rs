@@ -238,3 +238,63 @@ fn modes_in_memory_equal_modes_on_the_file_and_the_truth() {
     }
     assert_eq!(out.to_json().unwrap()["settings"]["method"], "lscf");
 }
+
+/// `modes --json` and report.json's `modes` section: the report's modes step is the modes
+/// command's code (`commands::modes::analyse_estimated`), so every mode has the same
+/// frequency, damping estimates and shape, to the last bit. The example hammer test
+/// (data/README: modes at 19.233, 43.297 and 61.240 Hz) and the real analyser record (the
+/// report finds 'chan1' to be the force channel).
+#[test]
+fn modes_and_report_give_the_same_modes() {
+    for (record, input, output) in [
+        ("data/hammer_3dof.csv", "force", "all"),
+        (
+            "tests/data/real/vtb_analyzer_impact/case1_time.csv",
+            "chan1",
+            "chan2",
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out_dir = dir.path().join("r");
+        let modes = json_of(&[
+            "modes", record, "--input", input, "--output", output, "--json", "--quiet",
+        ]);
+        let report = json_of(&[
+            "report",
+            record,
+            "-o",
+            out_dir.to_str().unwrap(),
+            "--json",
+            "--quiet",
+        ]);
+        let section = &report["modes"];
+        assert_eq!(section["section_status"], "done", "{record}: {section}");
+        let (a, b) = (
+            modes["modes"].as_array().unwrap(),
+            section["modes"].as_array().unwrap(),
+        );
+        assert!(!a.is_empty());
+        assert_eq!(a.len(), b.len(), "{record}: mode count");
+        for (m, r) in a.iter().zip(b) {
+            for key in [
+                "frequency_hz",
+                "zeta",
+                "zeta_half_power",
+                "zeta_fit",
+                "zeta_method",
+                "method",
+                "magnitude",
+                "coherence",
+                "shape",
+                "peak_frequency_hz",
+                "prominence_db",
+            ] {
+                assert_eq!(m[key], r[key], "{record}: {key}");
+            }
+            assert_eq!(m["half_power"]["zeta"], r["half_power"]["zeta"], "{record}");
+        }
+        for key in ["mac", "candidates", "mains", "outputs"] {
+            assert_eq!(modes[key], section[key], "{record}: {key}");
+        }
+    }
+}

@@ -14,8 +14,6 @@ use modalkit::commands::{CommandError, SCHEMA_VERSION};
 use modalkit::io::{self, Format, ReadOptions};
 use modalkit::{Recording, Warning};
 
-pub use modalkit::commands::InputFile;
-
 /// Process-wide settings from global flags.
 #[derive(Debug, Clone, Copy)]
 pub struct Ctx {
@@ -173,12 +171,6 @@ pub fn load(
     input::load(path, &read.options()?, hash).map_err(command_error)
 }
 
-/// Opens an input file for streaming (block by block, memory independent of its length).
-pub fn open_input(path: &Path, read: &ReadArgs) -> anyhow::Result<Box<dyn io::FrameSource>> {
-    let opts = read.options()?;
-    io::open(path, &opts).map_err(with_io_hint)
-}
-
 /// Turns a reader error into an anyhow error with its hint attached.
 pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
     match err.hint() {
@@ -265,11 +257,6 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
             }
         }
     }
-}
-
-/// Path and sha256 of an input file (read in blocks, so memory stays small).
-pub fn describe_input(path: &Path) -> anyhow::Result<InputFile> {
-    input::describe(path).map_err(command_error)
 }
 
 /// Builds a JSON document: `schema_version`, `command`, `input`, `settings`, `warnings`, then the

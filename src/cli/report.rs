@@ -1,22 +1,18 @@
 //! `modalkit report`: the whole pipeline on a test's recordings, written to a folder.
 //!
-//! Reads every input first (so a bad file stops the run before anything is written), runs
-//! `modalkit::report::build`, then writes `report.html`, `report.json`, `report.md`, the plots
-//! and the FRF tables into a temporary folder beside DIR and renames it to DIR at the end: a
-//! run that fails part-way leaves nothing behind.
+//! Builds a `commands::report` request from the arguments (the example data when no FILE is
+//! given), runs it, has `commands::report::ReportFolder` write the folder, and prints the
+//! summary or report.json.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-
-use modalkit::io;
-use modalkit::prep::WindowKind;
-use modalkit::report::{self, Input, InputFile, Settings};
-
-use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, describe_input, open_input, print_json, print_text,
-    with_io_hint, with_output_hint,
+use modalkit::commands::{
+    self,
+    report::{ReportFolder, ReportInput, ReportOutput, ReportRequest},
 };
+use modalkit::report::Settings;
+
+use super::common::{Ctx, HintExt, Outcome, ReadArgs, command_error, print_json, print_text};
 
 /// Folder written when `-o` is not given.
 pub const DEFAULT_DIR: &str = "modalkit-report";
@@ -149,104 +145,6 @@ fn example_files() -> anyhow::Result<Vec<PathBuf>> {
     .hint("give the recordings to report on, e.g. modalkit report test.csv -o my-report")
 }
 
-/// Is `inner` inside (or equal to) `outer`? Both canonicalized where they exist.
-fn is_within(inner: &Path, outer: &Path) -> bool {
-    match (inner.canonicalize(), outer.canonicalize()) {
-        (Ok(i), Ok(o)) => i.starts_with(o),
-        _ => false,
-    }
-}
-
-/// Refuses an output folder that must not be written or replaced.
-fn check_out_dir(dir: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Result<()> {
-    let is_folder = std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir());
-    if !is_folder {
-        // Absent (its parent must exist), or refused: a file, link or device.
-        return modalkit::output::check_report_target(dir, force).map_err(with_output_hint);
-    }
-    if let Some(input) = inputs.iter().find(|i| is_within(i, dir)) {
-        return Err(anyhow::anyhow!(
-            "refusing to write into '{}': it holds the input '{}'",
-            dir.display(),
-            input.display()
-        ))
-        .hint("choose another output folder with -o DIR");
-    }
-    if let Ok(cwd) = std::env::current_dir()
-        && is_within(&cwd, dir)
-    {
-        return Err(anyhow::anyhow!(
-            "refusing to replace '{}': it is (or holds) the working folder",
-            dir.display()
-        ))
-        .hint("choose a new output folder with -o DIR");
-    }
-    modalkit::output::check_report_target(dir, force).map_err(with_output_hint)
-}
-
-/// Writes everything into a temporary folder beside `dir`, then puts it in place
-/// (`modalkit::output::ReportDir`: a folder that appeared meanwhile is never replaced).
-fn write_report(
-    out: modalkit::output::ReportDir,
-    force: bool,
-    built: &report::Built,
-) -> anyhow::Result<()> {
-    let file = |name: &str, bytes: &[u8]| {
-        out.write_with(name, |w| w.write_all(bytes))
-            .map_err(with_output_hint)
-    };
-    let html = report::html::render(&built.report, &built.plots, &built.data_files);
-    file("report.html", html.as_bytes())?;
-    // The text of a long record's report is megabytes: streamed, never held whole.
-    out.write_with("report.json", |w| {
-        serde_json::to_writer_pretty(&mut *w, &built.report).map_err(std::io::Error::from)?;
-        w.write_all(b"\n")
-    })
-    .map_err(with_output_hint)?;
-    file(
-        "report.md",
-        report::markdown::render(&built.report).as_bytes(),
-    )?;
-    for p in &built.plots {
-        file(&p.file_name, p.svg.as_bytes())?;
-    }
-    for d in &built.data_files {
-        file(&d.file_name, d.contents.as_bytes())?;
-    }
-    out.commit(force).map_err(with_output_hint)
-}
-
-/// Standard input copied to a private temporary file, removed on drop.
-struct Spool {
-    path: PathBuf,
-}
-
-impl Spool {
-    fn from_stdin() -> anyhow::Result<Spool> {
-        let path = std::env::temp_dir().join(format!(".modalkit-stdin-{}", std::process::id()));
-        let mut file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&path)
-            .with_context(|| {
-                format!(
-                    "cannot make a temporary copy of standard input at {}",
-                    path.display()
-                )
-            })?;
-        let spool = Spool { path };
-        std::io::copy(&mut std::io::stdin().lock(), &mut file)
-            .context("cannot copy standard input to a temporary file")?;
-        Ok(spool)
-    }
-}
-
-impl Drop for Spool {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
 pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     // A test description (TOML) is a campaign: `report TEST.toml` is `campaign TEST.toml`.
     if let [one] = args.files.as_slice()
@@ -261,145 +159,47 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     } else {
         args.files.clone()
     };
-    check_out_dir(&args.dir, args.force, &files)?;
-    // The temporary folder exists from the start: a signal or an error removes it, and the
-    // next run beside it sweeps one left by a killed process.
-    let out = modalkit::output::ReportDir::begin(&args.dir).map_err(with_output_hint)?;
-    args.read.options()?;
-    args.window
-        .parse::<WindowKind>()
-        .hint("use hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect")?;
+    let folder = ReportFolder::prepare(&args.dir, args.force, &files).map_err(command_error)?;
     let progress = ctx.progress_enabled();
-    let settings = Settings {
-        input: args.input.clone(),
-        output: args.output.clone(),
-        nperseg: args.nperseg,
-        noverlap: args.noverlap,
-        nfft: args.nfft,
-        window: args.window.clone(),
-        max_lag_s: args.max_lag_s,
-        damping_band_hz: args.band,
-        fmin_hz: args.fmin,
-        fmax_hz: args.fmax,
-        max_modes: args.max_modes,
+    let req = ReportRequest {
+        inputs: files.iter().cloned().map(ReportInput::File).collect(),
+        read: args.read.options()?,
+        settings: Settings {
+            input: args.input.clone(),
+            output: args.output.clone(),
+            nperseg: args.nperseg,
+            noverlap: args.noverlap,
+            nfft: args.nfft,
+            window: args.window.clone(),
+            max_lag_s: args.max_lag_s,
+            damping_band_hz: args.band,
+            fmin_hz: args.fmin,
+            fmax_hz: args.fmax,
+            max_modes: args.max_modes,
+        },
     };
-    let opts = args.read.options()?;
-    // The report reads each file more than once (a first excerpt decides streaming): standard
-    // input is copied to a temporary file of its own first, removed when the report is done.
-    let spool = match files.iter().filter(|p| io::is_stdin(p)).count() {
-        0 => None,
-        1 => Some(Spool::from_stdin()?),
-        _ => anyhow::bail!("`-` (standard input) is given more than once"),
-    };
-    let mut inputs = Vec::with_capacity(files.len());
-    for named in &files {
-        let path = match &spool {
-            Some(spool) if io::is_stdin(named) => spool.path.as_path(),
-            _ => named.as_path(),
-        };
-        if progress {
-            eprintln!("modalkit report: reading {}", path.display());
-        }
-        let described = describe_input(path)?;
-        // A first excerpt decides whether the record is read whole (a hammer test, a free
-        // decay, or short) or streamed in bounded memory.
-        let loaded = report::stream::load(path, &opts, &settings).map_err(with_io_hint)?;
-        if progress {
-            match (&loaded.stream, &loaded.whole_because) {
-                (Some(_), _) => eprintln!(
-                    "modalkit report: no force channel in the first {:.1} s: streaming the rest",
-                    loaded.recording.duration_s()
-                ),
-                (None, Some(why)) => eprintln!("modalkit report: read whole: {why}"),
-                (None, None) => {}
-            }
-        }
-        // A record in memory still gets the readers' own summary pass: clipping at digital
-        // full scale needs the file's encoding.
-        let summary = match loaded.stream {
-            None => {
-                Some(io::summarize(open_input(path, &args.read)?.as_mut()).map_err(with_io_hint)?)
-            }
-            Some(_) => None,
-        };
-        inputs.push(Input {
-            file: InputFile {
-                path: named.display().to_string(),
-                sha256: described.sha256,
-            },
-            recording: loaded.recording,
-            read_warnings: loaded.read_warnings,
-            summary,
-            stream: loaded.stream,
-        });
-    }
     let mut on_step = |step: &str| {
         if progress {
             eprintln!("modalkit report: {step}");
         }
     };
-    let built = match report::build(&inputs, &settings, &mut on_step) {
-        Err(e @ report::ReportError::TooManyChannels { .. }) => {
-            Err(anyhow::Error::from(e)).hint(format!(
-                "run the single commands on the channels you need (e.g. `modalkit psd FILE --channel a,b`), or split the file into files of at most {} channels",
-                report::MAX_REPORT_CHANNELS
-            ))?
-        }
-        other => other.hint("see modalkit report --help for how channels are chosen")?,
-    };
-    write_report(out, args.force, &built)?;
+    let built = commands::report::run(&req, &mut on_step).map_err(command_error)?;
+    folder.write(&built).map_err(command_error)?;
     if args.json {
-        print_json(&serde_json::to_value(&built.report).context("cannot encode the report")?)?;
+        print_json(&built.to_json().map_err(command_error)?)?;
     } else {
         print_text(&format!("{}\n", summary_text(&built, &args.dir)))?;
     }
-    let quality_failed = built.report.recordings.iter().any(|r| {
-        r.check
-            .done()
-            .and_then(|c| c.get("status"))
-            .and_then(|s| s.as_str())
-            .is_some_and(|s| s != "ok")
-    });
-    let section_failed = !failed_sections(&built.report).is_empty();
-    Ok(if args.strict && (quality_failed || section_failed) {
+    let failed = built.checks_failed() || !built.failed_sections().is_empty();
+    Ok(if args.strict && failed {
         Outcome::QualityFailed
     } else {
         Outcome::Done
     })
 }
 
-/// Every section of the report that was tried and failed, with its reason (the summary lists
-/// them and `--strict` exits 1 for them).
-fn failed_sections(r: &report::Report) -> Vec<(String, String)> {
-    let mut failed = Vec::new();
-    let mut add = |what: String, section_status: &str, reason: Option<&str>| {
-        if section_status == "failed" {
-            failed.push((what, reason.unwrap_or("").to_string()));
-        }
-    };
-    add("frf".into(), r.frf.status(), r.frf.reason());
-    add("modes".into(), r.modes.status(), r.modes.reason());
-    for rec in &r.recordings {
-        for (name, sec) in [
-            ("channels", &rec.channels),
-            ("check", &rec.check),
-            ("psd", &rec.psd),
-            ("spectrogram", &rec.spectrogram),
-            ("autocorr", &rec.autocorr),
-            ("damping", &rec.damping),
-        ] {
-            add(
-                format!("{name} of {}", rec.path),
-                sec.status(),
-                sec.reason(),
-            );
-        }
-    }
-    failed
-}
-
 /// The short human-readable summary on stdout.
-fn summary_text(built: &report::Built, dir: &Path) -> String {
+fn summary_text(built: &ReportOutput, dir: &Path) -> String {
     let r = &built.report;
     let mut lines = vec![format!(
         "wrote {}: report.html, report.json, report.md, {} plots, {} tables",
@@ -456,7 +256,7 @@ fn summary_text(built: &report::Built, dir: &Path) -> String {
             ));
         }
     }
-    for (what, reason) in failed_sections(r) {
+    for (what, reason) in built.failed_sections() {
         lines.push(format!("  FAILED   {what}: {reason}"));
     }
     let n_warn = r.warnings.len();

@@ -85,6 +85,9 @@ pub enum CommandError {
         /// The operating system's error.
         source: std::io::Error,
     },
+    /// Writing an output (a file, a report folder) failed or was refused.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// The JSON document could not be built (a bug: every output serializes).
     #[error("cannot build the JSON document")]
     Json(#[from] serde_json::Error),
@@ -110,6 +113,7 @@ impl CommandError {
                 ..
             } => Some(t.hint()),
             CommandError::Io(e) => e.hint(),
+            CommandError::Output(e) => e.hint().map(str::to_string),
             CommandError::Spectral(SpectralError::TooLarge(t)) => Some(t.hint()),
             _ => None,
         }

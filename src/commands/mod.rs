@@ -54,6 +54,7 @@ pub mod model;
 pub mod modes;
 pub mod oma;
 pub mod psd;
+pub mod report;
 pub mod spectrogram;
 pub mod welch;
 

@@ -363,6 +363,33 @@ pub fn analyse_frfs(
     find(file_frfs(results, params)?, params)
 }
 
+/// Peak picking (or the LSCF fit) on the result of an FRF step already run on recordings:
+/// what [`analyse`] does after its own FRF step, for a front end that shows the FRF step
+/// separately (`modalkit report`). `first` is the first recording the FRF came from; the
+/// mains lines are looked for in its responses' own spectra.
+///
+/// Unlike [`analyse`], the output's warnings are only those of the modal step (the FRF step's
+/// own are the caller's), and no `mode-above-bandwidth` warning is attached to the modes: the
+/// caller has the hit log and places the hits' bandwidth itself.
+///
+/// ```
+/// use modalkit::commands::modes::{ModesFound, ModesParams, analyse_estimated};
+/// use modalkit::frf::{FrfConfig, OutputSelection, estimate};
+/// let (rec, _) = modalkit::io::read("data/hammer_3dof.csv".as_ref(), &Default::default()).unwrap();
+/// let frf = estimate(&rec, &FrfConfig::new("force".into(), OutputSelection::All)).unwrap();
+/// let out = analyse_estimated(&frf, Some(&rec), &ModesParams::default()).unwrap();
+/// let ModesFound::Peak { result, .. } = &out.found else { unreachable!() };
+/// assert_eq!(result.modes.len(), 3);
+/// ```
+pub fn analyse_estimated(
+    res: &FrfResult,
+    first: Option<&Recording>,
+    params: &ModesParams,
+) -> Result<ModesOutput, CommandError> {
+    check_params(params)?;
+    find(estimated_frfs(res, first, params), params)
+}
+
 fn check_params(p: &ModesParams) -> Result<(), CommandError> {
     for (name, v) in [("fmin", p.fmin), ("fmax", p.fmax)] {
         if let Some(v) = v
@@ -655,11 +682,28 @@ fn recording_frfs(
     }
     .map_err(|source| CommandError::Frf { source, hint: None })?;
     warnings.extend(res.warnings.iter().cloned());
-    let modal = modal_outputs(&res, &mut warnings);
+    let mut frfs = estimated_frfs(&res, recs.first(), p);
+    warnings.append(&mut frfs.warnings);
+    frfs.warnings = warnings;
+    frfs.excited_band_hz = res
+        .hits
+        .iter()
+        .filter(|h| h.accepted && h.bandwidth_hz.is_finite() && h.bandwidth_hz > 0.0)
+        .map(|h| h.bandwidth_hz)
+        .reduce(f64::min);
+    Ok(frfs)
+}
+
+/// The modal view of an FRF step's result: the outputs in their measured forms (with the
+/// coherence and form warnings only, not the FRF step's own), and the mains lines in the
+/// responses' own spectra of `first` (the first recording the FRF came from).
+fn estimated_frfs(res: &FrfResult, first: Option<&Recording>, p: &ModesParams) -> ModalFrfs {
+    let mut warnings = Vec::new();
+    let modal = modal_outputs(res, &mut warnings);
     // Hum is a steady sinusoid: the sampling checks look for it in each response's own
     // spectrum, where the FRF can hide it under the structure's response.
     let mut spectrum_mains = Vec::new();
-    if let Some(rec) = recs.first() {
+    if let Some(rec) = first {
         let channels: Vec<usize> = res
             .outputs
             .iter()
@@ -673,23 +717,18 @@ fn recording_frfs(
             spectrum_mains = modal::peaks::mains_lines_from_findings(&report.findings, &p.mains_hz);
         }
     }
-    Ok(ModalFrfs {
+    ModalFrfs {
         frequency_hz: res.frequency_hz.clone(),
         outputs: modal,
         source: "recordings",
         averages: res.averages,
         estimator: res.settings.estimator,
         exponential_tau_s: res.settings.exponential.map(|e| e.tau_s),
-        frf_settings: frf_summary(&res),
+        frf_settings: frf_summary(res),
         warnings,
         spectrum_mains,
-        excited_band_hz: res
-            .hits
-            .iter()
-            .filter(|h| h.accepted && h.bandwidth_hz.is_finite() && h.bandwidth_hz > 0.0)
-            .map(|h| h.bandwidth_hz)
-            .reduce(f64::min),
-    })
+        excited_band_hz: None,
+    }
 }
 
 fn find(frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandError> {

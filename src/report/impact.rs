@@ -7,8 +7,9 @@ use serde_json::{Value, json};
 use super::choose::ForceChoice;
 use super::{DataFile, Input, Plot, Section, Settings, plots};
 use crate::Warning;
+use crate::commands::{self, modes::ModesFound, modes::ModesParams};
 use crate::frf::{self, FrfConfig, FrfResult};
-use crate::modal::{self, FrfForm, ModalResult, OutputFrf, PickConfig};
+use crate::modal::{self, FrfForm, ModalResult, OutputFrf};
 
 /// What the FRF step produced.
 pub struct FrfStep {
@@ -113,44 +114,20 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
     }
 }
 
-/// The FRF form peak picking assumes for a measured output, and a warning when the unit did
-/// not say.
-fn pick_form(
-    form: Option<crate::model::FrfForm>,
-    output: &str,
-    unit: &str,
-) -> (FrfForm, Option<Warning>) {
-    use crate::model::FrfForm as Measured;
-    match form {
-        Some(Measured::Receptance) => (FrfForm::Receptance, None),
-        Some(Measured::Mobility) => (FrfForm::Mobility, None),
-        Some(Measured::Accelerance) => (FrfForm::Accelerance, None),
-        None => (
-            FrfForm::Accelerance,
-            Some(Warning::new(
-                modal::FRF_FORM_ASSUMED,
-                format!(
-                    "the unit of '{output}' ('{unit}') is not a motion unit: peak picking assumes \
-                     an accelerometer (accelerance); frequencies hardly depend on it, mode-shape \
-                     signs and damping corrections do. Give the unit (CSV header or --units)"
-                ),
-            )),
-        ),
-    }
-}
-
-/// The FRFs as the modal steps take them: one [`OutputFrf`] per response in its measured form
-/// (coherence attached when it carries information), DC left out (the force spectrum's mean
-/// is no FRF worth the name), and the warnings of assumed forms.
-pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>, Vec<Warning>) {
-    let mut warnings = Vec::new();
+/// The FRFs as the LSCF step takes them: one [`OutputFrf`] per response in its measured form
+/// (accelerance where the unit does not say; the modes step warns about that), coherence
+/// attached when it carries information, DC left out (the force spectrum's mean is no FRF
+/// worth the name; peak picking, which keeps it, searches from the first line above 0 Hz).
+pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>) {
     let outputs: Vec<OutputFrf> = r
         .outputs
         .iter()
         .map(|o| {
-            let (form, w) = pick_form(o.form, &o.name, &o.unit);
-            warnings.extend(w);
-            let out = OutputFrf::new(o.name.clone(), form, o.h1.clone());
+            let out = OutputFrf::new(
+                o.name.clone(),
+                o.form.unwrap_or(FrfForm::Accelerance),
+                o.h1.clone(),
+            );
             if r.coherence_informative() {
                 out.with_coherence(o.coherence.clone())
             } else {
@@ -171,84 +148,106 @@ pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>, Vec<Warning>) {
                     o
                 })
                 .collect(),
-            warnings,
         ),
-        _ => (r.frequency_hz.clone(), outputs, warnings),
+        _ => (r.frequency_hz.clone(), outputs),
     }
 }
 
-/// Peak picking on the FRF result: the `modalkit modes` fields.
+/// Peak picking on the FRF result, by the `modes` command's own code
+/// ([`commands::modes::analyse_estimated`]), shown as the library's [`ModalResult`] fields
+/// plus each mode's summary damping.
+///
+/// The warnings are the modes step's (assumed forms, the result's, each mode's own naming the
+/// mode and its frequency) except `coherence-uninformative`: with one average the FRF step
+/// has already warned `coherence-one-average`, and the report lists every step's warnings in
+/// one list. `mains-line` is not repeated either: the report shows the mains lines in a table
+/// of their own. The hits' bandwidth is placed against the modes by [`place_hit_bandwidth`].
 pub fn modes_step(
     r: &FrfResult,
     first: Option<&crate::Recording>,
     settings: &Settings,
 ) -> (Section<Value>, Option<ModalResult>, Vec<Warning>) {
-    let (freq, outputs, mut warnings) = modal_inputs(r);
-    let cfg = PickConfig {
-        fmin_hz: settings.fmin_hz,
-        fmax_hz: settings.fmax_hz,
+    let params = ModesParams {
+        fmin: settings.fmin_hz,
+        fmax: settings.fmax_hz,
         max_modes: settings.max_modes,
-        exponential_tau_s: r.settings.exponential.map(|e| e.tau_s),
-        ..PickConfig::default()
+        ..ModesParams::default()
     };
-    match modal::pick_modes(&freq, &outputs, &cfg) {
-        Ok(mut m) => {
-            if let Some(rec) = first {
-                m.add_spectrum_mains(spectrum_mains(r, rec, &cfg.mains_hz));
-            }
-            let mut value = serde_json::to_value(&m).unwrap_or(Value::Null);
-            if let Some(obj) = value.as_object_mut() {
-                let modes: Vec<Value> = m
-                    .modes
-                    .iter()
-                    .map(|mode| {
-                        let mut v = serde_json::to_value(mode).unwrap_or(Value::Null);
-                        if let Some(o) = v.as_object_mut() {
-                            // `method` as cli.md names it: how f_n was found.
-                            o.insert("method".into(), json!(mode.method.name()));
-                            if let Some(z) = summary_zeta(mode) {
-                                o.insert("zeta_summary".into(), json!(z.value));
-                                o.insert("zeta_summary_method".into(), json!(z.method));
-                                o.insert("zeta_summary_why".into(), json!(z.why));
-                            }
-                        }
-                        v
-                    })
-                    .collect();
-                obj.insert("modes".into(), Value::Array(modes));
-                let mut all = m.warnings.clone();
-                all.extend(warnings.iter().cloned());
-                obj.insert(
-                    "warnings".into(),
-                    serde_json::to_value(&all).unwrap_or(Value::Null),
-                );
-            }
-            warnings.extend(m.warnings.iter().cloned());
-            // Each mode's own warnings (few lines in the half-power band, disagreeing
-            // estimates, ...) belong in the report's list too, saying which mode.
-            for (i, mode) in m.modes.iter().enumerate() {
-                warnings.extend(mode.warnings.iter().map(|w| {
-                    Warning::new(
-                        w.code.clone(),
-                        format!(
-                            "mode {} ({:.3} Hz): {}",
-                            i + 1,
-                            mode.frequency_hz,
-                            w.message
-                        ),
-                    )
-                }));
-            }
-            (Section::Done(value), Some(m), warnings)
+    let out = match commands::modes::analyse_estimated(r, first, &params) {
+        Ok(out) => out,
+        Err(e) => {
+            let reason = match e {
+                commands::CommandError::Modal { source, .. } => source.to_string(),
+                other => other.to_string(),
+            };
+            return (Section::Failed { reason }, None, Vec::new());
         }
-        Err(e) => (
-            Section::Failed {
-                reason: e.to_string(),
-            },
-            None,
-            warnings,
-        ),
+    };
+    let ModesFound::Peak { result, .. } = out.found else {
+        unreachable!("ModesParams::default() is peak picking")
+    };
+    let m = *result;
+    let mut warnings: Vec<Warning> = out
+        .frfs
+        .warnings
+        .into_iter()
+        .filter(|w| w.code != commands::modes::COHERENCE_UNINFORMATIVE)
+        .collect();
+    let mut value = match serde_json::to_value(&m) {
+        Ok(v) => v,
+        Err(e) => {
+            return (
+                Section::Failed {
+                    reason: format!("cannot encode the modes: {e}"),
+                },
+                None,
+                warnings,
+            );
+        }
+    };
+    if let Some(obj) = value.as_object_mut() {
+        let modes: Vec<Value> = m
+            .modes
+            .iter()
+            .map(|mode| {
+                let mut v = serde_json::to_value(mode).unwrap_or(Value::Null);
+                if let Some(o) = v.as_object_mut() {
+                    // `method` as cli.md names it: how f_n was found.
+                    o.insert("method".into(), json!(mode.method.name()));
+                    if let Some(z) = summary_zeta(mode) {
+                        o.insert("zeta_summary".into(), json!(z.value));
+                        o.insert("zeta_summary_method".into(), json!(z.method));
+                        o.insert("zeta_summary_why".into(), json!(z.why));
+                    }
+                }
+                v
+            })
+            .collect();
+        obj.insert("modes".into(), Value::Array(modes));
+        let mut all = m.warnings.clone();
+        all.extend(warnings.iter().cloned());
+        obj.insert(
+            "warnings".into(),
+            serde_json::to_value(&all).unwrap_or(Value::Null),
+        );
     }
+    warnings.extend(m.warnings.iter().cloned());
+    // Each mode's own warnings (few lines in the half-power band, disagreeing estimates, ...)
+    // belong in the report's list too, saying which mode.
+    for (i, mode) in m.modes.iter().enumerate() {
+        warnings.extend(mode.warnings.iter().map(|w| {
+            Warning::new(
+                w.code.clone(),
+                format!(
+                    "mode {} ({:.3} Hz): {}",
+                    i + 1,
+                    mode.frequency_hz,
+                    w.message
+                ),
+            )
+        }));
+    }
+    (Section::Done(value), Some(m), warnings)
 }
 
 /// The damping a report's summary shows for a mode, which estimate it is, and why.
@@ -267,30 +266,6 @@ pub fn summary_zeta(mode: &modal::Mode) -> Option<SummaryZeta> {
         method: mode.zeta_method.name(),
         why: mode.zeta_why.clone(),
     })
-}
-
-/// Mains lines the sampling checks find in each response's own spectrum (`mains-hum`): hum is
-/// a steady sinusoid and shows there even where the FRF hides it under the structure's
-/// response (what `modalkit modes` does).
-fn spectrum_mains(
-    r: &FrfResult,
-    rec: &crate::Recording,
-    mains_hz: &[f64],
-) -> Vec<modal::MainsLine> {
-    use crate::sampling::{CheckConfig, check_recording};
-    let channels: Vec<usize> = r
-        .outputs
-        .iter()
-        .filter_map(|o| rec.channel_index(&o.name).ok())
-        .collect();
-    let cfg = CheckConfig {
-        channels: Some(channels),
-        ..CheckConfig::default()
-    };
-    let Ok(report) = check_recording(rec, &cfg, &[]) else {
-        return Vec::new();
-    };
-    modal::peaks::mains_lines_from_findings(&report.findings, mains_hz)
 }
 
 /// The FRF step warns `hit-bandwidth` whenever the hits excite less than most of the Nyquist

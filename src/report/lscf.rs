@@ -48,7 +48,7 @@ pub fn fit_config(settings: &Settings) -> FitConfig {
 
 /// Runs the fit on the FRF result and compares it with peak picking's modes.
 pub fn lscf_step(r: &FrfResult, picked: Option<&ModalResult>, settings: &Settings) -> LscfStep {
-    let (freq, outputs, _) = super::impact::modal_inputs(r);
+    let (freq, outputs) = super::impact::modal_inputs(r);
     let config = fit_config(settings);
     let (lo, hi) = config.band_hz.unwrap_or((f64::MIN_POSITIVE, f64::INFINITY));
     let lines = freq.iter().filter(|&&f| f >= lo && f <= hi).count();
