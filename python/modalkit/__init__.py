@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _modalkit
-from ._modalkit import AnalysisError, InputError, ModalkitError, SettingError
+from ._modalkit import AnalysisError, InputError, ModalkitError, OutputError, SettingError
 
 __version__: str = _modalkit.__version__
 
@@ -37,6 +37,8 @@ __all__ = [
     "damping",
     "oma",
     "frf",
+    "modes",
+    "report",
     "Recording",
     "Result",
     "PsdResult",
@@ -49,10 +51,13 @@ __all__ = [
     "DampingResult",
     "OmaResult",
     "FrfResult",
+    "ModesResult",
+    "ReportResult",
     "ModalkitError",
     "InputError",
     "SettingError",
     "AnalysisError",
+    "OutputError",
     "ModalkitWarning",
 ]
 
@@ -109,9 +114,10 @@ class Result:
         return list(super().__dir__())
 
     def __getstate__(self) -> Dict[str, Any]:
-        # Pickled (e.g. sent between Dask workers) as the complete document.
+        # Pickled (e.g. sent between Dask workers) as the complete document; native handles
+        # (such as an FRF result's, for `modes`) stay in the process.
         self._load()
-        return dict(self.__dict__)
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -119,11 +125,15 @@ class Result:
     def to_dict(self) -> Dict[str, Any]:
         """The document as a dict (numeric arrays as numpy arrays)."""
         self._load()
-        return dict(self.__dict__)
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
 
     def __repr__(self) -> str:
         self._load()
-        fields = ", ".join(sorted(k for k in self.__dict__ if k not in ("settings", "warnings")))
+        fields = ", ".join(
+            sorted(
+                k for k in self.__dict__ if k not in ("settings", "warnings") and not k.startswith("_")
+            )
+        )
         return f"{type(self).__name__}({fields})"
 
 
@@ -184,6 +194,24 @@ class FrfResult(Result):
 
     Also, not in the JSON document: ``h1`` and ``h2`` (complex, one row per output) and
     ``coherence`` (one row per output)."""
+
+
+class ModesResult(Result):
+    """``modes``: ``modes`` (peak picking: per mode ``frequency_hz``, ``zeta`` (the headline
+    damping), ``zeta_method``, ``zeta_half_power``, ``zeta_fit``, ``half_power``, ``shape``
+    (per output: ``output``, ``value``), ``magnitude``, ``coherence``, ``warnings``, ...;
+    LSCF: ``frequency_hz``, ``zeta``, spreads, ``shape`` with ``complex``, ``mpc``, ``mpd``),
+    ``candidates`` (peaks or pole clusters not taken as modes, with the reason), ``mac``,
+    ``outputs``, ``averages``; peak picking also ``mains``, ``rejected``, ``df_hz``,
+    ``estimator``, ``comparison``; LSCF ``fit_error`` and ``stabilization``."""
+
+
+class ReportResult(Result):
+    """``report``: the fields of ``report.json``: ``input`` (each file with its sha256),
+    ``settings``, ``warnings``, ``notes``, ``plan`` (what the report ran on which data and
+    why), ``recordings`` (per file: ``channels``, ``check``, ``psd``, ``spectrogram``,
+    ``autocorr``, ``damping``, ``oma``, each a section with ``section_status``), ``frf``,
+    ``modes``, ``lscf``. ``out_dir`` is the folder written (None when none was)."""
 
 
 class Recording:
@@ -973,7 +1001,7 @@ def frf(
                 f"{len(names)} and {len(units)}",
             )
         inp, outs = "1", None
-    doc = _modalkit.frf(
+    doc, native = _modalkit.frf(
         a, fs, names, units, inp, outs, str(estimator),
         None if excitation is None else str(excitation),
         None if window is None else str(window),
@@ -989,4 +1017,347 @@ def frf(
         doc["h1"] = np.stack([o["h1"]["re"] + 1j * o["h1"]["im"] for o in rows])
         doc["h2"] = np.stack([o["h2"]["re"] + 1j * o["h2"]["im"] for o in rows])
         doc["coherence"] = np.stack([o["coherence"] for o in rows])
+    doc["_frf"] = native
     return FrfResult(doc)
+
+
+def _paths(p: Any) -> Optional[List[str]]:
+    """A path, a Recording read from a file, or a sequence of them, as a list of str; None
+    when ``p`` is none of these."""
+    import os
+
+    if isinstance(p, (str, os.PathLike)):
+        return [os.fspath(p)]
+    if isinstance(p, Recording):
+        return [p.path]
+    if isinstance(p, (list, tuple)) and p and all(
+        isinstance(q, (str, os.PathLike, Recording)) for q in p
+    ):
+        return [q.path if isinstance(q, Recording) else os.fspath(q) for q in p]
+    return None
+
+
+def modes(
+    x: Any,
+    responses: Optional[ArrayLike] = None,
+    fs: Optional[float] = None,
+    method: str = "peak",
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
+    max_modes: Optional[int] = None,
+    *,
+    input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    include_mains: bool = False,
+    mains_hz: Optional[Sequence[float]] = None,
+    min_prominence: Optional[float] = None,
+    noise_factor: Optional[float] = None,
+    min_coherence: Optional[float] = None,
+    min_separation: Optional[float] = None,
+    indicator: str = "svd",
+    estimator: str = "h1",
+    window: str = "none",
+    orders: Optional[Tuple[int, int]] = None,
+    band: Optional[Tuple[float, float]] = None,
+    select: Optional[Sequence[float]] = None,
+    poles: bool = False,
+    freq_tol: Optional[float] = None,
+    zeta_tol: Optional[float] = None,
+    mac_tol: Optional[float] = None,
+    compare: Any = None,
+    names: Optional[Sequence[str]] = None,
+    units: Optional[Sequence[str]] = None,
+) -> ModesResult:
+    """Modal parameters (natural frequency, damping ratio, mode shape), as ``modalkit modes``.
+
+    By peak picking (the textbook's method: a peak indicator over the outputs, quality
+    gates, half-power and single-mode-fit damping, MAC) or by the LSCF multi-mode fit
+    (poles over model orders, stabilization, automatic selection, LSFD shapes).
+
+    Parameters
+    ----------
+    x : FrfResult, array_like, Recording, str or sequence of str
+        What to analyse:
+
+        - an :class:`FrfResult` from :func:`frf` in this process (as ``modes`` on an FRF file);
+        - the force channel (1-D) with ``responses``, or a :class:`Recording` with
+          ``input`` (the FRF step runs first, hits detected as :func:`frf` does);
+        - a path or a list of paths: recordings (give ``input``, ``output``), or FRF files
+          (``modalkit frf --out`` CSV, UFF 58 FRFs), several combined when they share the
+          frequency grid.
+    responses : array_like, optional
+        The response channels when ``x`` is the force array: 1-D or 2-D (responses, samples).
+    fs : float, optional
+        Sample rate, Hz, with arrays.
+    method : {'peak', 'lscf'}, optional
+        Peak picking (default) or the LSCF fit.
+    fmin, fmax : float, optional
+        Frequency range searched, Hz (default: from the first line above 0 Hz to the last).
+        With ``method='lscf'`` they set the band fitted unless ``band`` is given.
+    max_modes : int, optional
+        At most this many modes (the most prominent peaks).
+    input : str or int, optional
+        The force channel (name or 1-based number) of a Recording or of recording files;
+        for FRF files, the input they must have been measured with.
+    output : sequence of str or int, optional
+        Response channels (default: every channel but the input); for FRF files, the
+        outputs kept.
+    include_mains : bool, optional
+        Report peaks on mains lines (50/60 Hz and harmonics) as modes, with a warning.
+    mains_hz : sequence of float, optional
+        Mains base frequencies whose harmonics are flagged (default 50 and 60 Hz).
+    min_prominence : float, optional
+        Minimum peak prominence, dB (default 6).
+    noise_factor : float, optional
+        A peak must stand this many times the local noise above its base (default 8).
+    min_coherence : float, optional
+        Coherence required at a peak, ignored with one average (default 0.6).
+    min_separation : float, optional
+        Minimum separation between peaks, Hz (default: 3 lines).
+    indicator : {'svd', 'sum'}, optional
+        Peak indicator over the outputs: first singular value, or sum of normalized
+        magnitudes.
+    estimator : {'h1', 'h2'}, optional
+        FRF estimator for recordings.
+    window : {'none', 'force-exponential', 'hann'}, optional
+        Impact window for recordings (the exponential window's damping is removed).
+    orders : (int, int), optional
+        LSCF: lowest and highest model order.
+    band : (float, float), optional
+        LSCF: band fitted, Hz.
+    select : sequence of float, optional
+        LSCF: the stable poles nearest these frequencies instead of the automatic choice.
+    poles : bool, optional
+        LSCF: list every pole of every order (``poles``).
+    freq_tol, zeta_tol, mac_tol : float, optional
+        LSCF stabilization tolerances (frequency, damping, 1 - MAC between orders).
+    compare : str or path, optional
+        A baseline ``modes`` JSON document (``modalkit modes --json`` output): MAC and
+        frequency shift per mode, shifts beyond 10 % flagged.
+    names, units : sequence of str, optional
+        With arrays: names and units of [force, *responses].
+
+    Returns
+    -------
+    ModesResult
+        ``modes``, ``candidates``, ``mac``, ``outputs``, ``settings``, ``warnings``, ...
+        (the fields of ``modalkit modes --json``).
+
+    Raises
+    ------
+    AnalysisError
+        No hit found on the force channel, or no usable hit.
+    InputError, SettingError
+        Shapes, NaN, unknown channels, files that are neither recordings nor FRF files,
+        settings that do not go together.
+
+    Examples
+    --------
+    >>> rec = modalkit.read("data/hammer_3dof.csv")              # doctest: +SKIP
+    >>> m = modalkit.modes(rec, input="force")                   # doctest: +SKIP
+    >>> [round(mode["frequency_hz"], 2) for mode in m.modes]     # doctest: +SKIP
+    [19.23, 43.3, 61.24]
+    >>> m2 = modalkit.modes(modalkit.frf(rec, input="force"))    # doctest: +SKIP
+    """
+    import os
+
+    outs = None if output is None else [
+        _selector(c, "output") for c in ([output] if isinstance(output, (str, int)) else output)
+    ]
+    inp = None if input is None else _selector(input, "input")
+    kw: Dict[str, Any] = dict(
+        input=inp,
+        outputs=outs,
+        method=str(method),
+        fmin=None if fmin is None else float(fmin),
+        fmax=None if fmax is None else float(fmax),
+        max_modes=_int_or_none("max_modes", max_modes),
+        include_mains=bool(include_mains),
+        mains_hz=None if mains_hz is None else [float(m) for m in mains_hz],
+        min_prominence=None if min_prominence is None else float(min_prominence),
+        noise_factor=None if noise_factor is None else float(noise_factor),
+        min_coherence=None if min_coherence is None else float(min_coherence),
+        min_separation=None if min_separation is None else float(min_separation),
+        indicator=str(indicator),
+        estimator=str(estimator),
+        window=str(window),
+        orders=None if orders is None else (int(orders[0]), int(orders[1])),
+        band=None if band is None else (float(band[0]), float(band[1])),
+        select=None if select is None else [float(f) for f in select],
+        poles=bool(poles),
+        freq_tol=None if freq_tol is None else float(freq_tol),
+        zeta_tol=None if zeta_tol is None else float(zeta_tol),
+        mac_tol=None if mac_tol is None else float(mac_tol),
+        compare=None if compare is None else os.fspath(compare),
+    )
+    # Recordings: every channel but the input is a response unless `output` says otherwise
+    # (the CLI asks for --output; the Python default is frf()'s).
+    all_outputs = ["all"] if outs is None else outs
+    if isinstance(x, FrfResult):
+        if responses is not None:
+            raise _error(InputError, "`responses` goes with a force array, not an FrfResult")
+        native = x.__dict__.get("_frf")
+        if native is None:
+            raise _error(
+                InputError,
+                "this FrfResult has no FRF data in this process (it was pickled, e.g. sent by "
+                "Dask); modes needs the result of frf() itself",
+                "call modes() where frf() ran, or save the FRF with the CLI's `frf --out` and "
+                "give that file",
+            )
+        doc = _modalkit.modes(frf=native, **kw)
+    elif isinstance(x, Recording):
+        if responses is not None:
+            raise _error(
+                InputError,
+                "give either a Recording (with `input`, `output`) or `force` and `responses` arrays",
+            )
+        if input is None:
+            raise _error(SettingError, "`input` is missing", "name the force channel, e.g. input='force'")
+        a, fs, names, units, _ = _samples(x, fs, names, units)
+        kw["outputs"] = all_outputs
+        doc = _modalkit.modes(x=a, fs=fs, names=names, units=units, **kw)
+    elif responses is None and _paths(x) is not None:
+        if input is not None:
+            kw["outputs"] = all_outputs
+        doc = _modalkit.modes(paths=_paths(x), **kw)
+    else:
+        if responses is None:
+            raise _error(
+                InputError,
+                "`responses` is missing",
+                "modes(force, responses, fs), modes(recording, input=...), modes(frf_result) "
+                "or modes(paths)",
+            )
+        f, fs, _, _, _ = _samples(x, fs, None, None, "force")
+        r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
+        if f.shape[0] != 1:
+            raise _error(InputError, "`force` must be one channel (1-D)")
+        if f.shape[1] != r.shape[1]:
+            raise _error(
+                InputError,
+                f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
+            )
+        a = np.concatenate([f, r])
+        n = r.shape[0]
+        if names is None:
+            names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
+        if units is None:
+            units = [""] * (n + 1)
+        names, units = list(names), list(units)
+        if len(names) != n + 1 or len(units) != n + 1:
+            raise _error(
+                InputError,
+                f"`names` and `units` name [force, *responses]: {n + 1} each, got "
+                f"{len(names)} and {len(units)}",
+            )
+        kw["input"] = "1" if input is None else kw["input"]
+        kw["outputs"] = all_outputs
+        doc = _modalkit.modes(x=a, fs=fs, names=names, units=units, **kw)
+    _warn(doc)
+    return ModesResult(doc)
+
+
+def report(
+    paths: Any,
+    out_dir: Any = None,
+    *,
+    force: bool = False,
+    input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None,
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    window: Any = "hann",
+    max_lag: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    fmin: Optional[float] = None,
+    fmax: Optional[float] = None,
+    max_modes: Optional[int] = None,
+) -> ReportResult:
+    """The whole pipeline on a test's recordings, as ``modalkit report``.
+
+    Runs the checks, statistics, PSDs, a spectrogram and the autocorrelation on every
+    recording; with a force channel the FRF with its hit log, peak picking and the LSCF
+    fit; with a single ringing channel a damping analysis; on a long record without a force
+    channel operational modal analysis. The report says what it chose and why (``plan``).
+
+    Parameters
+    ----------
+    paths : str, path, Recording or sequence of them
+        The recording files of one test (CSV, WAV, UFF 58/58b, LVM), e.g. one per hit. A
+        Recording stands for the file it was read from.
+    out_dir : str or path, optional
+        Write the report folder here (``report.html``, ``report.json``, ``report.md``, the
+        plots as SVG, a CSV per FRF). It must not exist, or be an empty folder; with
+        ``force``, a previous report is replaced. Default: nothing is written.
+    force : bool, optional
+        Replace an existing report folder (only one that holds a previous report).
+    input : str or int, optional
+        The force channel of the FRF step (default: recognized by unit, name or shape).
+    output : sequence of str or int, optional
+        The response channels of the FRF step (default: every other channel).
+    nperseg, noverlap, nfft : int, optional
+        Welch settings of the PSDs (default: chosen from the record length, as :func:`psd`).
+    window : str, optional
+        Window of the PSDs and the spectrogram.
+    max_lag : float, optional
+        Maximum autocorrelation lag, s.
+    band : (float, float), optional
+        Band-pass (Hz) around one mode before the damping analysis.
+    fmin, fmax : float, optional
+        Frequency range for peak picking, Hz.
+    max_modes : int, optional
+        At most this many modes.
+
+    Returns
+    -------
+    ReportResult
+        The fields of ``report.json``, and ``out_dir``.
+
+    Raises
+    ------
+    OutputError
+        ``out_dir`` exists and is not empty (or, with ``force``, not a previous report).
+        Checked before any work is done; nothing there is changed.
+    InputError, SettingError
+        A file that cannot be read, a folder that holds an input, unknown channels, bad
+        settings.
+
+    Examples
+    --------
+    >>> r = modalkit.report(["data/hammer_3dof.csv"], "my-report")   # doctest: +SKIP
+    >>> [round(m["frequency_hz"], 3) for m in r.modes["modes"]]       # doctest: +SKIP
+    [19.233, 43.297, 61.24]
+    """
+    import os
+
+    files = _paths(paths)
+    if files is None:
+        raise _error(
+            InputError,
+            f"`paths` must be a path or a sequence of paths, got {type(paths).__name__}",
+            "report on files, e.g. report(['test.csv'], 'my-report')",
+        )
+    outs = None if output is None else [
+        _selector(c, "output") for c in ([output] if isinstance(output, (str, int)) else output)
+    ]
+    doc = _modalkit.report(
+        files,
+        None if out_dir is None else os.fspath(out_dir),
+        bool(force),
+        None if input is None else _selector(input, "input"),
+        outs,
+        _int_or_none("nperseg", nperseg),
+        _int_or_none("noverlap", noverlap),
+        _int_or_none("nfft", nfft),
+        _window(window),
+        None if max_lag is None else float(max_lag),
+        None if band is None else (float(band[0]), float(band[1])),
+        None if fmin is None else float(fmin),
+        None if fmax is None else float(fmax),
+        _int_or_none("max_modes", max_modes),
+    )
+    doc["out_dir"] = None if out_dir is None else os.fspath(out_dir)
+    _warn(doc)
+    return ReportResult(doc)

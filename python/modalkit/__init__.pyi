@@ -9,6 +9,7 @@ import numpy.typing as npt
 from ._modalkit import AnalysisError as AnalysisError
 from ._modalkit import InputError as InputError
 from ._modalkit import ModalkitError as ModalkitError
+from ._modalkit import OutputError as OutputError
 from ._modalkit import SettingError as SettingError
 
 __version__: str
@@ -129,6 +130,30 @@ class FrfResult(Result):
     h2: npt.NDArray[np.complex128]
     coherence: F64
 
+class ModesResult(Result):
+    modes: List[Dict[str, Any]]
+    candidates: List[Dict[str, Any]]
+    mac: F64
+    outputs: List[str]
+    averages: int
+    mains: List[Dict[str, Any]]
+    rejected: List[Dict[str, Any]]
+    df_hz: float
+    estimator: str
+    comparison: Optional[List[Dict[str, Any]]]
+    fit_error: List[Dict[str, Any]]
+    stabilization: Dict[str, Any]
+
+class ReportResult(Result):
+    input: List[Dict[str, str]]
+    notes: List[Dict[str, str]]
+    plan: List[Dict[str, Any]]
+    recordings: List[Dict[str, Any]]
+    frf: Dict[str, Any]
+    modes: Dict[str, Any]
+    lscf: Dict[str, Any]
+    out_dir: Optional[str]
+
 class Recording:
     fs: float
     channels: List[str]
@@ -218,3 +243,27 @@ def frf(
     output: Optional[Sequence[Union[str, int]]] = None,
     names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
 ) -> FrfResult: ...
+def modes(
+    x: Any, responses: Optional[ArrayLike] = None, fs: Optional[float] = None,
+    method: str = "peak", fmin: Optional[float] = None, fmax: Optional[float] = None,
+    max_modes: Optional[int] = None,
+    *, input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None, include_mains: bool = False,
+    mains_hz: Optional[Sequence[float]] = None, min_prominence: Optional[float] = None,
+    noise_factor: Optional[float] = None, min_coherence: Optional[float] = None,
+    min_separation: Optional[float] = None, indicator: str = "svd", estimator: str = "h1",
+    window: str = "none", orders: Optional[Tuple[int, int]] = None,
+    band: Optional[Tuple[float, float]] = None, select: Optional[Sequence[float]] = None,
+    poles: bool = False, freq_tol: Optional[float] = None, zeta_tol: Optional[float] = None,
+    mac_tol: Optional[float] = None, compare: Union[str, PathLike[str], None] = None,
+    names: Optional[Sequence[str]] = None, units: Optional[Sequence[str]] = None,
+) -> ModesResult: ...
+def report(
+    paths: Union[str, PathLike[str], Recording, Sequence[Union[str, PathLike[str], Recording]]],
+    out_dir: Union[str, PathLike[str], None] = None,
+    *, force: bool = False, input: Optional[Union[str, int]] = None,
+    output: Optional[Sequence[Union[str, int]]] = None, nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None, nfft: Optional[int] = None, window: Any = "hann",
+    max_lag: Optional[float] = None, band: Optional[Tuple[float, float]] = None,
+    fmin: Optional[float] = None, fmax: Optional[float] = None, max_modes: Optional[int] = None,
+) -> ReportResult: ...

@@ -14,6 +14,7 @@ class ModalkitError(Exception):
 class InputError(ModalkitError): ...
 class SettingError(InputError): ...
 class AnalysisError(ModalkitError): ...
+class OutputError(ModalkitError): ...
 
 Doc = Dict[str, Any]
 F64_2D = npt.NDArray[np.float64]
@@ -82,4 +83,28 @@ def frf(
     modes_hz: Optional[List[float]] = ..., nperseg: Optional[int] = ...,
     noverlap: Optional[int] = ..., nfft: Optional[int] = ..., detrend: str = ...,
     form: Optional[str] = ...,
+) -> Tuple[Doc, FrfNative]: ...
+class FrfNative:
+    """An FRF result kept native, for modes(frf=...)."""
+
+def modes(
+    x: Optional[F64_2D] = ..., fs: Optional[float] = ..., names: Optional[List[str]] = ...,
+    units: Optional[List[str]] = ..., frf: Optional[FrfNative] = ...,
+    paths: Optional[List[str]] = ..., input: Optional[str] = ...,
+    outputs: Optional[List[str]] = ..., method: str = ..., fmin: Optional[float] = ...,
+    fmax: Optional[float] = ..., max_modes: Optional[int] = ..., include_mains: bool = ...,
+    mains_hz: Optional[List[float]] = ..., min_prominence: Optional[float] = ...,
+    noise_factor: Optional[float] = ..., min_coherence: Optional[float] = ...,
+    min_separation: Optional[float] = ..., indicator: str = ..., estimator: str = ...,
+    window: str = ..., orders: Optional[Tuple[int, int]] = ...,
+    band: Optional[Tuple[float, float]] = ..., select: Optional[List[float]] = ...,
+    poles: bool = ..., freq_tol: Optional[float] = ..., zeta_tol: Optional[float] = ...,
+    mac_tol: Optional[float] = ..., compare: Optional[str] = ...,
+) -> Doc: ...
+def report(
+    paths: List[str], out_dir: Optional[str] = ..., force: bool = ...,
+    input: Optional[str] = ..., outputs: Optional[List[str]] = ...,
+    nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
+    window: str = ..., max_lag: Optional[float] = ..., band: Optional[Tuple[float, float]] = ...,
+    fmin: Optional[float] = ..., fmax: Optional[float] = ..., max_modes: Optional[int] = ...,
 ) -> Doc: ...

@@ -50,6 +50,14 @@ create_exception!(
     "The analysis could not identify what it looks for (e.g. no decay in the record)."
 );
 
+create_exception!(
+    _modalkit,
+    OutputError,
+    ModalkitError,
+    "An output cannot be written: the folder exists and is not a previous report, it holds an \
+     input, ... Nothing that was there is changed."
+);
+
 /// The error as Python sees it: the message with its causes (as the CLI prints them) and the
 /// hint in `.hint`.
 fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
@@ -64,8 +72,11 @@ fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
         }
         source = s.source();
     }
+    let message = python_names(&message);
+    let hint = hint.map(|h| python_names(&h));
     let err = match &e {
         CommandError::Setting { .. } => SettingError::new_err(message),
+        CommandError::Output(_) => OutputError::new_err(message),
         CommandError::Damping {
             source: DampingError::NonFinite { .. } | DampingError::BadInput(_),
             ..
@@ -84,6 +95,47 @@ fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
     };
     let _ = err.value(py).setattr("hint", hint);
     err
+}
+
+/// The request's setting names whose Python argument is named otherwise.
+const PYTHON_NAMES: [(&str, &str); 5] = [
+    ("max_freq_hz", "max_freq"),
+    ("max_lag_s", "max_lag"),
+    ("damping_band_hz", "band"),
+    ("fmin_hz", "fmin"),
+    ("fmax_hz", "fmax"),
+];
+
+/// A library message with its settings named as the Python arguments are: `` `setting` ``
+/// names (the command layer's convention) mapped through [`PYTHON_NAMES`], and the
+/// command-line flags some library messages still name (`--nperseg`, `--force`) shown as
+/// the argument (`` `nperseg` ``; `-o DIR` as `` `out_dir` ``). `--help` is left alone.
+fn python_names(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("--") {
+        let name_len = rest[at + 2..]
+            .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'))
+            .unwrap_or(rest.len() - at - 2);
+        let name = &rest[at + 2..at + 2 + name_len];
+        let starts_word = at == 0 || !rest[..at].ends_with(|c: char| c.is_alphanumeric());
+        out.push_str(&rest[..at]);
+        if starts_word && !name.is_empty() && name != "help" && !name.ends_with('-') {
+            out.push('`');
+            out.push_str(&name.replace('-', "_"));
+            out.push('`');
+        } else {
+            out.push_str(&rest[at..at + 2 + name_len]);
+        }
+        rest = &rest[at + 2 + name_len..];
+    }
+    out.push_str(rest);
+    // The report folder's flag in the output messages.
+    out = out.replace("-o DIR", "`out_dir`");
+    for (setting, arg) in PYTHON_NAMES {
+        out = out.replace(&format!("`{setting}`"), &format!("`{arg}`"));
+    }
+    out
 }
 
 fn setting_err(name: &str, message: String) -> PyErr {
@@ -601,7 +653,7 @@ fn frf<'py>(
     nfft: Option<usize>,
     detrend: &str,
     form: Option<&str>,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<(Bound<'py, PyAny>, FrfNative)> {
     use commands::frf::{FrfParams, FrfWindow};
     use modalkit::frf::{Estimator, Excitation, OutputSelection};
     let mut p = FrfParams::new(
@@ -639,9 +691,226 @@ fn frf<'py>(
         })?),
     };
     let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
-    document(py, move || {
-        commands::frf::analyse(std::slice::from_ref(&rec), &[], &p)?.to_json()
-    })
+    let (doc, result) = py
+        .detach(move || -> Result<_, CommandError> {
+            let out = commands::frf::analyse(std::slice::from_ref(&rec), &[], &p)?;
+            Ok((out.to_json()?, out.result))
+        })
+        .map_err(|e| py_err(py, e))?;
+    Ok((to_py(py, &doc)?, FrfNative { result }))
+}
+
+/// An FRF result kept on the native side, so that `modes` can run on it as `modes` runs on
+/// an FRF file.
+#[pyclass(frozen, module = "modalkit._modalkit")]
+struct FrfNative {
+    result: modalkit::frf::FrfResult,
+}
+
+fn impact_window(text: &str) -> PyResult<modalkit::frf::ImpactWindow> {
+    use modalkit::frf::ImpactWindow;
+    match text {
+        "none" => Ok(ImpactWindow::None),
+        "force-exponential" => Ok(ImpactWindow::ForceExponential),
+        "hann" => Ok(ImpactWindow::Hann),
+        other => Err(setting_err(
+            "window",
+            format!("'{other}' is not none, force-exponential or hann"),
+        )),
+    }
+}
+
+/// Modal parameters by peak picking or the LSCF fit, as `modalkit modes`: on the rows `x`
+/// (recording path: the FRF step runs first), on an FRF result `frf` of `frf`, or on files
+/// `paths` (recordings, or FRF files: `frf --out` CSV or UFF 58). `None` settings take the
+/// command's defaults.
+#[pyfunction]
+#[pyo3(signature = (x=None, fs=None, names=None, units=None, frf=None, paths=None, input=None, outputs=None, method="peak", fmin=None, fmax=None, max_modes=None, include_mains=false, mains_hz=None, min_prominence=None, noise_factor=None, min_coherence=None, min_separation=None, indicator="svd", estimator="h1", window="none", orders=None, band=None, select=None, poles=false, freq_tol=None, zeta_tol=None, mac_tol=None, compare=None))]
+#[allow(clippy::too_many_arguments)]
+fn modes<'py>(
+    py: Python<'py>,
+    x: Option<PyReadonlyArray2<'py, f64>>,
+    fs: Option<f64>,
+    names: Option<Vec<String>>,
+    units: Option<Vec<String>>,
+    frf: Option<PyRef<'py, FrfNative>>,
+    paths: Option<Vec<PathBuf>>,
+    input: Option<String>,
+    outputs: Option<Vec<String>>,
+    method: &str,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    max_modes: Option<usize>,
+    include_mains: bool,
+    mains_hz: Option<Vec<f64>>,
+    min_prominence: Option<f64>,
+    noise_factor: Option<f64>,
+    min_coherence: Option<f64>,
+    min_separation: Option<f64>,
+    indicator: &str,
+    estimator: &str,
+    window: &str,
+    orders: Option<(usize, usize)>,
+    band: Option<(f64, f64)>,
+    select: Option<Vec<f64>>,
+    poles: bool,
+    freq_tol: Option<f64>,
+    zeta_tol: Option<f64>,
+    mac_tol: Option<f64>,
+    compare: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::modes::{ModesMethod, ModesParams, ModesRequest};
+    use modalkit::frf::{Estimator, OutputSelection};
+    use modalkit::modal::Indicator;
+    let d = ModesParams::default();
+    let p = ModesParams {
+        input,
+        outputs: outputs.map(|o| {
+            if o.len() == 1 && o[0].eq_ignore_ascii_case("all") {
+                OutputSelection::All
+            } else {
+                OutputSelection::Channels(o)
+            }
+        }),
+        estimator: parse::<Estimator>("estimator", estimator)?,
+        window: impact_window(window)?,
+        method: match method {
+            "peak" => ModesMethod::Peak,
+            "lscf" => ModesMethod::Lscf,
+            other => {
+                return Err(setting_err(
+                    "method",
+                    format!("'{other}' is not peak or lscf"),
+                ));
+            }
+        },
+        fmin,
+        fmax,
+        max_modes,
+        include_mains,
+        mains_hz: mains_hz.unwrap_or(d.mains_hz),
+        min_prominence: min_prominence.unwrap_or(d.min_prominence),
+        noise_factor: noise_factor.unwrap_or(d.noise_factor),
+        min_coherence: min_coherence.unwrap_or(d.min_coherence),
+        min_separation,
+        indicator: match indicator {
+            "svd" | "first-singular-value" => Indicator::FirstSingularValue,
+            "sum" => Indicator::Sum,
+            other => {
+                return Err(setting_err(
+                    "indicator",
+                    format!("'{other}' is not svd or sum"),
+                ));
+            }
+        },
+        compare: None,
+        orders,
+        band,
+        select,
+        poles,
+        freq_tol: freq_tol.unwrap_or(d.freq_tol),
+        zeta_tol: zeta_tol.unwrap_or(d.zeta_tol),
+        mac_tol: mac_tol.unwrap_or(d.mac_tol),
+    };
+    let doc = match (x, frf, paths) {
+        (Some(x), None, None) => {
+            let fs = fs.ok_or_else(|| setting_err("fs", "is missing".into()))?;
+            let names = names.unwrap_or_default();
+            let units = units.unwrap_or_default();
+            let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
+            py.detach(move || -> Result<_, CommandError> {
+                let mut p = p;
+                if let Some(path) = &compare {
+                    p.compare = Some(commands::modes::read_baseline(path)?);
+                }
+                commands::modes::analyse(std::slice::from_ref(&rec), &[], &p)?.to_json()
+            })
+        }
+        (None, Some(frf), None) => {
+            let res = &frf.result;
+            py.detach(move || -> Result<_, CommandError> {
+                let mut p = p;
+                if let Some(path) = &compare {
+                    p.compare = Some(commands::modes::read_baseline(path)?);
+                }
+                commands::modes::analyse_frfs(&[("frf".to_string(), res.clone())], &p)?.to_json()
+            })
+        }
+        (None, None, Some(paths)) => py.detach(move || -> Result<_, CommandError> {
+            commands::modes::run(&ModesRequest {
+                paths,
+                read: ReadOptions::default(),
+                params: p,
+                compare,
+                hash: true,
+            })?
+            .to_json()
+        }),
+        _ => {
+            return Err(InputError::new_err(
+                "give one of `x` (samples), `frf` (an FRF result) or `paths`",
+            ));
+        }
+    }
+    .map_err(|e| py_err(py, e))?;
+    to_py(py, &doc)
+}
+
+/// The whole-pipeline report on recording files, as `modalkit report`: returns report.json
+/// as Python objects, and writes the report folder when `out_dir` is given.
+#[pyfunction]
+#[pyo3(signature = (paths, out_dir=None, force=false, input=None, outputs=None, nperseg=None, noverlap=None, nfft=None, window="hann", max_lag=None, band=None, fmin=None, fmax=None, max_modes=None))]
+#[allow(clippy::too_many_arguments)]
+fn report<'py>(
+    py: Python<'py>,
+    paths: Vec<PathBuf>,
+    out_dir: Option<PathBuf>,
+    force: bool,
+    input: Option<String>,
+    outputs: Option<Vec<String>>,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    window: &str,
+    max_lag: Option<f64>,
+    band: Option<(f64, f64)>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    max_modes: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use commands::report::{ReportFolder, ReportInput, ReportRequest};
+    let req = ReportRequest {
+        inputs: paths.iter().cloned().map(ReportInput::File).collect(),
+        read: ReadOptions::default(),
+        settings: modalkit::report::Settings {
+            input,
+            output: outputs,
+            nperseg,
+            noverlap,
+            nfft,
+            window: window.to_string(),
+            max_lag_s: max_lag,
+            damping_band_hz: band,
+            fmin_hz: fmin,
+            fmax_hz: fmax,
+            max_modes,
+        },
+    };
+    let doc = py
+        .detach(move || -> Result<_, CommandError> {
+            // The folder is checked before any work is done, as the command line does.
+            let folder = out_dir
+                .as_deref()
+                .map(|dir| ReportFolder::prepare(dir, force, &paths))
+                .transpose()?;
+            let out = commands::report::run(&req, &mut |_| {})?;
+            if let Some(folder) = folder {
+                folder.write(&out)?;
+            }
+            out.to_json()
+        })
+        .map_err(|e| py_err(py, e))?;
+    to_py(py, &doc)
 }
 
 /// Operational modal analysis of the rows (outputs only).
@@ -707,6 +976,7 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<InputError>())?;
     m.add("SettingError", py.get_type::<SettingError>())?;
     m.add("AnalysisError", py.get_type::<AnalysisError>())?;
+    m.add("OutputError", py.get_type::<OutputError>())?;
     m.add("__version__", modalkit::VERSION)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_class::<PsdDocument>()?;
@@ -718,5 +988,8 @@ fn _modalkit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(damping, m)?)?;
     m.add_function(wrap_pyfunction!(oma, m)?)?;
     m.add_function(wrap_pyfunction!(frf, m)?)?;
+    m.add_class::<FrfNative>()?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
     Ok(())
 }

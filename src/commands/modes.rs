@@ -350,7 +350,29 @@ pub fn analyse(
     params: &ModesParams,
 ) -> Result<ModesOutput, CommandError> {
     check_params(params)?;
+    finite(recs)?;
     find(recording_frfs(recs, reader_warnings, params)?, params)
+}
+
+/// Samples from memory must be finite (the readers refuse NaN/inf in files; a NaN outside
+/// every hit's frame would otherwise pass unseen).
+fn finite(recs: &[Recording]) -> Result<(), CommandError> {
+    for rec in recs {
+        for c in &rec.channels {
+            if let Some((index, value)) = c.samples.iter().enumerate().find(|(_, v)| !v.is_finite())
+            {
+                return Err(CommandError::Data {
+                    message: format!(
+                        "sample {index} (t = {:.6} s) of channel '{}' is not finite ({value})",
+                        index as f64 / rec.sample_rate_hz,
+                        c.name
+                    ),
+                    hint: Some("remove or interpolate the NaN/inf samples first".into()),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// [`run`] on FRF results in memory, each with a name for messages (its path): several are
