@@ -298,3 +298,39 @@ fn modes_and_report_give_the_same_modes() {
         }
     }
 }
+
+/// The report on a recording in memory (`ReportInput::Recording`) gives what it gives on the
+/// file, apart from the provenance: the free decay's damping (data/README: f_n 12.5 Hz, zeta
+/// 0.012) and its PSD section are equal, and the in-memory input has no sha256.
+#[test]
+fn report_in_memory_equals_report_on_the_file() {
+    use modalkit::commands::report::{ReportInput, ReportRequest, run};
+    let path = common::root().join("data/decay_sdof.csv");
+    let request = |input: ReportInput| ReportRequest {
+        inputs: vec![input],
+        read: Default::default(),
+        settings: modalkit::report::Settings::new(),
+    };
+    let from_file = run(&request(ReportInput::File(path.clone())), &mut |_| {}).unwrap();
+    let (recording, _) = modalkit::io::read(&path, &Default::default()).unwrap();
+    let in_memory = run(
+        &request(ReportInput::Recording {
+            name: "decay".into(),
+            recording,
+        }),
+        &mut |_| {},
+    )
+    .unwrap();
+    let (a, b) = (from_file.to_json().unwrap(), in_memory.to_json().unwrap());
+    assert_eq!(a["recordings"][0]["damping"], b["recordings"][0]["damping"]);
+    assert_eq!(a["recordings"][0]["psd"], b["recordings"][0]["psd"]);
+    let d = &a["recordings"][0]["damping"];
+    assert!(
+        (d["natural_frequency_hz"].as_f64().unwrap() - 12.5).abs() < 1e-3,
+        "{d}"
+    );
+    assert!((d["zeta"].as_f64().unwrap() - 0.012).abs() < 1e-5, "{d}");
+    assert_eq!(in_memory.inputs()[0].path, "decay");
+    assert!(in_memory.inputs()[0].sha256.is_empty());
+    assert_eq!(from_file.inputs()[0].sha256.len(), 64);
+}

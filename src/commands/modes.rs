@@ -398,7 +398,7 @@ pub fn analyse_frfs(
 /// use modalkit::commands::modes::{ModesFound, ModesParams, analyse_estimated};
 /// use modalkit::frf::{FrfConfig, OutputSelection, estimate};
 /// let (rec, _) = modalkit::io::read("data/hammer_3dof.csv".as_ref(), &Default::default()).unwrap();
-/// let frf = estimate(&rec, &FrfConfig::new("force".into(), OutputSelection::All)).unwrap();
+/// let frf = estimate(&rec, &FrfConfig::new("force", OutputSelection::All)).unwrap();
 /// let out = analyse_estimated(&frf, Some(&rec), &ModesParams::default()).unwrap();
 /// let ModesFound::Peak { result, .. } = &out.found else { unreachable!() };
 /// assert_eq!(result.modes.len(), 3);
