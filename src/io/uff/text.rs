@@ -164,6 +164,9 @@ const POW10: [f64; 23] = [
 
 const ONES: u64 = 0x0101_0101_0101_0101;
 
+/// 2^52: doubles from it up to 2^53 step by exactly 1.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+
 /// The value of up to eight digits held one per byte, the most significant in the lowest byte
 /// (zero bytes below the digits are leading zeros): pairs, then quads, then the eight.
 #[inline]
@@ -177,7 +180,7 @@ fn swar8(mut v: u64) -> u64 {
 /// fraction digits (E13.5, E13.6), checked at fixed positions from the field's end instead of
 /// character by character; `None` for anything else. The mantissa is below 10^7, so with the
 /// power of ten in -22..=22 one IEEE operation gives the correctly rounded value.
-#[inline]
+#[inline(always)]
 fn e_format(f: &[u8]) -> Option<f64> {
     let n = f.len();
     if !(12..=64).contains(&n) {
@@ -236,8 +239,10 @@ fn e_format(f: &[u8]) -> Option<f64> {
     if !(-22..=22).contains(&scale) {
         return None;
     }
-    // Below 10^7, so the signed conversion (one instruction) is exact.
-    let x = m as i64 as f64;
+    // Below 10^7 < 2^52: placed in the mantissa of 2^52 and 2^52 taken off, which is exact.
+    // Not `m as f64`: its instruction (cvtsi2sd) also reads the register it writes, which holds
+    // the previous field's quotient, so every field waited for the last one's division.
+    let x = f64::from_bits(m | TWO_POW_52.to_bits()) - TWO_POW_52;
     let v = if scale >= 0 {
         x * POW10[scale as usize]
     } else {
