@@ -7,8 +7,11 @@ sdypy-EMA's get_poles on the same FRFs and orders). One command from the crate r
 
 It builds examples/lscf_speed.rs (release), then runs it and benches/lscf_sdypy.py alternately,
 5 pairs: modalkit 40 calls and sdypy 5 calls per run, each after one warm-up call, each run
-under /usr/bin/time -v. Prints every run, the median wall and CPU time per call, the peak RSS
-of each process, the ratio sdypy / modalkit, and `uptime` before and after.
+under /usr/bin/time -v. Prints every run, the median wall and CPU time per call (CPU: the
+process, all threads), the peak RSS of each process, the ratio sdypy / modalkit, and `uptime`
+before and after. modalkit runs as `lscf` does (two threads where the machine has two cores;
+sdypy's BLAS uses them too); then, for the record, 5 more pairs compare modalkit on one thread
+(`--threads 1`, the same poles bit for bit) with the default.
 """
 import argparse
 import pathlib
@@ -30,3 +33,5 @@ mk = [str(ROOT / "target/release/examples/lscf_speed"), "--reps", "40"]
 py = [sys.executable, str(ROOT / "benches/lscf_sdypy.py"), "--reps", "5"]
 print("LSCF poles (+ stabilization in modalkit), 8 FRFs x 4000 lines, orders 2..100 step 2")
 pairs.compare("modalkit", mk, "sdypy-EMA", py, pairs=a.pairs)
+print("modalkit on one thread against the default")
+pairs.compare("default", mk, "1 thread", mk + ["--threads", "1"], pairs=a.pairs)
