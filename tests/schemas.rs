@@ -134,7 +134,7 @@ fn snapshot_cases() -> Vec<(String, String)> {
         strings.push(rest[open + 1..close].to_string());
         rest = &rest[close + 1..];
     }
-    assert!(strings.len() % 2 == 0 && !strings.is_empty());
+    assert!(strings.len().is_multiple_of(2) && !strings.is_empty());
     strings
         .chunks(2)
         .map(|p| (p[0].clone(), p[1].clone()))
@@ -330,9 +330,8 @@ fn validate(root: &Value, schema: &Value, value: &Value, at: &str, errors: &mut 
             .map_or(&[][..], Vec::as_slice);
         for (i, v) in items.iter().enumerate() {
             let path = format!("{at}[{i}]");
-            match prefix.get(i).or_else(|| schema.get("items")) {
-                Some(s) => validate(root, s, v, &path, errors),
-                None => {}
+            if let Some(s) = prefix.get(i).or_else(|| schema.get("items")) {
+                validate(root, s, v, &path, errors);
             }
         }
         if let Some(min) = schema.get("minItems").and_then(Value::as_u64)

@@ -437,7 +437,7 @@ pub struct SynthOutput {
 /// };
 /// let out = run(&req).unwrap();
 /// assert_eq!(out.synthesized.recording.len(), 1000);
-/// assert!(out.bytes.starts_with(b"time[s],signal"));
+/// assert!(out.bytes.starts_with(b"# sample_rate: 1000\n"));
 /// assert_eq!(out.to_json().unwrap()["command"], "synth tone");
 /// ```
 pub fn run(req: &SynthRequest) -> Result<SynthOutput, CommandError> {
