@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{model, synth};
+    use modalkit::commands::{alias, model, synth};
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -33,6 +33,7 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             "model mdof",
             v(model::MdofOutput::json_schema()),
         ),
+        ("alias", "alias", v(alias::AliasOutput::json_schema())),
     ]
 }
 

@@ -1,6 +1,7 @@
 //! `alias`: the apparent frequency of tones after sampling (aliasing), with a plain
 //! explanation; optionally the quantization of an N-bit converter. No input file.
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
@@ -23,7 +24,7 @@ pub struct AliasRequest {
 }
 
 /// `settings` of the `alias` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct AliasSettings {
     /// Hz.
     pub freq_hz: Vec<f64>,
@@ -91,7 +92,7 @@ pub fn run(req: &AliasRequest) -> Result<AliasOutput, CommandError> {
     })
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct Tone {
     frequency_hz: f64,
     alias_hz: f64,
@@ -101,6 +102,7 @@ struct Tone {
     inverted: bool,
     nearest_multiple: u64,
     /// null when infinite (a 0 Hz tone).
+    #[schemars(with = "Option<f64>")]
     samples_per_cycle: f64,
     min_sample_rate_hz: f64,
     time_domain_sample_rate_hz: f64,
@@ -125,7 +127,7 @@ impl From<&Alias> for Tone {
     }
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct Body<'a> {
     /// The first tone's fields at the top level.
     #[serde(flatten)]
@@ -137,6 +139,11 @@ struct Body<'a> {
 }
 
 impl AliasOutput {
+    /// The JSON Schema of the `alias` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, AliasSettings, Body<'static>>)
+    }
+
     /// The `alias` JSON document: the first tone's fields at the top level, every tone in
     /// `tones`.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {

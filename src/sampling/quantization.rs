@@ -15,7 +15,7 @@ use super::SamplingError;
 pub const MAX_BITS: u32 = 48;
 
 /// Ideal quantization of an N-bit converter spanning `-full_scale..+full_scale`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Quantization {
     pub bits: u32,
     /// Peak of the input range: the converter spans `-full_scale..+full_scale`.
