@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{model, synth};
+    use modalkit::commands::{alias, model, synth};
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -33,6 +33,7 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             "model mdof",
             v(model::MdofOutput::json_schema()),
         ),
+        ("alias", "alias", v(alias::AliasOutput::json_schema())),
     ]
 }
 
@@ -134,7 +135,7 @@ fn snapshot_cases() -> Vec<(String, String)> {
         strings.push(rest[open + 1..close].to_string());
         rest = &rest[close + 1..];
     }
-    assert!(strings.len() % 2 == 0 && !strings.is_empty());
+    assert!(strings.len().is_multiple_of(2) && !strings.is_empty());
     strings
         .chunks(2)
         .map(|p| (p[0].clone(), p[1].clone()))
@@ -330,9 +331,8 @@ fn validate(root: &Value, schema: &Value, value: &Value, at: &str, errors: &mut 
             .map_or(&[][..], Vec::as_slice);
         for (i, v) in items.iter().enumerate() {
             let path = format!("{at}[{i}]");
-            match prefix.get(i).or_else(|| schema.get("items")) {
-                Some(s) => validate(root, s, v, &path, errors),
-                None => {}
+            if let Some(s) = prefix.get(i).or_else(|| schema.get("items")) {
+                validate(root, s, v, &path, errors);
             }
         }
         if let Some(min) = schema.get("minItems").and_then(Value::as_u64)
