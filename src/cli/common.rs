@@ -245,6 +245,7 @@ pub fn flagify(text: &str) -> String {
 pub fn command_error(err: CommandError) -> anyhow::Error {
     match err {
         CommandError::Io(e) => with_io_hint(e),
+        CommandError::Output(e) => with_output_hint(e),
         e @ (CommandError::Setting { .. }
         | CommandError::Channels { .. }
         | CommandError::Data { .. }) => {
