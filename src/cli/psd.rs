@@ -8,7 +8,7 @@ use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, print_json, print_text,
+    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, print_json_with, print_text,
     print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
@@ -90,7 +90,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json_with(|w| out.write_json(w))?;
     } else {
         print_text(&summary(args, &out))?;
         print_warnings(&out.warnings);

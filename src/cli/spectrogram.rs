@@ -9,7 +9,7 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::Spectrogram;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json, print_text, print_warnings,
+    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json_with, print_text, print_warnings,
     write_atomic,
 };
 use super::spectral_args::SpectralArgs;
@@ -88,7 +88,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         )?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json_with(|w| out.write_json(w))?;
     } else {
         let st = &sg.settings;
         let mut o = String::new();

@@ -57,6 +57,6 @@ pub mod psd;
 pub mod spectrogram;
 pub mod welch;
 
-pub use envelope::{Envelope, Inputs, SCHEMA_VERSION};
+pub use envelope::{ArraySlots, Envelope, Inputs, SCHEMA_VERSION};
 pub use error::CommandError;
 pub use input::InputFile;

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::input::InputFile;
 use super::welch::{self, Slices, StreamSpec, WelchRequest, default_nperseg, few_averages_warning};
-use super::{CommandError, Envelope, Inputs};
+use super::{ArraySlots, CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
 use crate::spectral::{
@@ -197,9 +197,51 @@ impl PsdOutput {
 
     /// The `psd` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        let cross = self.cross_arrays();
+        self.document(&cross, &|v| v)
+    }
+
+    /// Writes the `psd` JSON document (the bytes `to_json` would print) with the spectra
+    /// streamed as numbers, not built into a JSON tree first.
+    pub fn write_json(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let cross = self.cross_arrays();
+        let slots = ArraySlots::new();
+        let doc = self
+            .document(&cross, &|v| slots.slot(v))
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        slots.write_pretty(&doc, out)?;
+        writeln!(out)
+    }
+
+    /// Each computed pair's CSD unit, real and imaginary parts, and coherence.
+    fn cross_arrays(&self) -> Vec<CrossArrays<'_>> {
+        let cs = &self.spectra;
+        cs.pairs
+            .iter()
+            .filter_map(|&(i, j)| {
+                let p = cs.csd(i, j)?;
+                let g = cs.coherence(i, j)?;
+                Some(CrossArrays {
+                    x: &self.names[i],
+                    y: &self.names[j],
+                    unit: p.unit,
+                    re: p.values.iter().map(|v| v.re).collect(),
+                    im: p.values.iter().map(|v| v.im).collect(),
+                    coherence: g.values,
+                })
+            })
+            .collect()
+    }
+
+    /// The document, each array of numbers given by `arr` (the numbers, or a slot).
+    fn document<'x, A: Serialize>(
+        &'x self,
+        cross_arrays: &'x [CrossArrays<'x>],
+        arr: &dyn Fn(&'x [f64]) -> A,
+    ) -> Result<serde_json::Value, CommandError> {
         let cs = &self.spectra;
         let st = &cs.settings;
-        let channels: Vec<ChannelView<'_>> = self
+        let channels: Vec<ChannelView<'_, A>> = self
             .names
             .iter()
             .enumerate()
@@ -209,33 +251,29 @@ impl PsdOutput {
                     name,
                     channel_unit: &cs.units[i],
                     unit: self.unit(i),
-                    psd: &cs.auto[i],
+                    psd: arr(&cs.auto[i]),
                     peak_frequency_hz: fp,
                     peak_value: pp,
                     rms: (st.scaling == Scaling::Density).then(|| self.rms(i)),
                 }
             })
             .collect();
-        let cross: Option<Vec<CrossView<'_>>> = (!cs.pairs.is_empty()).then(|| {
-            cs.pairs
+        let cross: Option<Vec<CrossView<'_, A>>> = (!cs.pairs.is_empty()).then(|| {
+            cross_arrays
                 .iter()
-                .filter_map(|&(i, j)| {
-                    let p = cs.csd(i, j)?;
-                    let g = cs.coherence(i, j)?;
-                    Some(CrossView {
-                        x: &self.names[i],
-                        y: &self.names[j],
-                        convention: "conj(X) * Y",
-                        unit: p.unit,
-                        re: p.values.iter().map(|v| v.re).collect(),
-                        im: p.values.iter().map(|v| v.im).collect(),
-                        coherence: g.values,
-                    })
+                .map(|c| CrossView {
+                    x: c.x,
+                    y: c.y,
+                    convention: "conj(X) * Y",
+                    unit: &c.unit,
+                    re: arr(&c.re),
+                    im: arr(&c.im),
+                    coherence: arr(&c.coherence),
                 })
                 .collect()
         });
         let body = Body {
-            frequency_hz: &cs.frequency_hz,
+            frequency_hz: arr(&cs.frequency_hz),
             unit: self.unit(0),
             sample_rate_hz: st.sample_rate_hz,
             samples: self.samples,
@@ -244,7 +282,7 @@ impl PsdOutput {
             df_hz: st.df_hz,
             enbw_hz: st.enbw_hz,
             channels,
-            psd: (self.names.len() == 1).then(|| cs.auto[0].as_slice()),
+            psd: (self.names.len() == 1).then(|| arr(cs.auto[0].as_slice())),
             cross,
         };
         let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
@@ -255,9 +293,19 @@ impl PsdOutput {
     }
 }
 
+/// The arrays of one cross pair, computed once for the document.
+struct CrossArrays<'a> {
+    x: &'a str,
+    y: &'a str,
+    unit: String,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    coherence: Vec<f64>,
+}
+
 #[derive(Serialize)]
-struct Body<'a> {
-    frequency_hz: &'a [f64],
+struct Body<'a, A> {
+    frequency_hz: A,
     unit: String,
     sample_rate_hz: f64,
     samples: u64,
@@ -265,20 +313,20 @@ struct Body<'a> {
     averages: usize,
     df_hz: f64,
     enbw_hz: f64,
-    channels: Vec<ChannelView<'a>>,
+    channels: Vec<ChannelView<'a, A>>,
     /// The one channel's PSD again, when there is one channel.
     #[serde(skip_serializing_if = "Option::is_none")]
-    psd: Option<&'a [f64]>,
+    psd: Option<A>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    cross: Option<Vec<CrossView<'a>>>,
+    cross: Option<Vec<CrossView<'a, A>>>,
 }
 
 #[derive(Serialize)]
-struct ChannelView<'a> {
+struct ChannelView<'a, A> {
     name: &'a str,
     channel_unit: &'a str,
     unit: String,
-    psd: &'a [f64],
+    psd: A,
     peak_frequency_hz: f64,
     peak_value: f64,
     /// Only for density scaling.
@@ -287,12 +335,12 @@ struct ChannelView<'a> {
 }
 
 #[derive(Serialize)]
-struct CrossView<'a> {
+struct CrossView<'a, A> {
     x: &'a str,
     y: &'a str,
     convention: &'static str,
-    unit: String,
-    re: Vec<f64>,
-    im: Vec<f64>,
-    coherence: Vec<f64>,
+    unit: &'a str,
+    re: A,
+    im: A,
+    coherence: A,
 }

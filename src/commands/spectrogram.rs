@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::input::InputFile;
 use super::welch::{self, Slices, StreamSpec, WelchRequest};
-use super::{CommandError, Envelope, Inputs};
+use super::{ArraySlots, CommandError, Envelope, Inputs};
 use crate::Warning;
 use crate::io::ReadOptions;
 use crate::prep::Detrend;
@@ -200,12 +200,12 @@ fn settings_of(sg: &Spectrogram, channel: String, precision: Precision) -> Spect
 }
 
 #[derive(Serialize)]
-struct Body<'a> {
+struct Body<'a, A> {
     channel: &'a str,
     unit: &'a str,
-    time_s: &'a [f64],
-    frequency_hz: &'a [f64],
-    power: &'a [Vec<f64>],
+    time_s: A,
+    frequency_hz: A,
+    power: Vec<A>,
     sample_rate_hz: f64,
     samples: u64,
 }
@@ -213,13 +213,32 @@ struct Body<'a> {
 impl SpectrogramOutput {
     /// The `spectrogram` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
+        self.document(&|v| v)
+    }
+
+    /// Writes the `spectrogram` JSON document (the bytes `to_json` would print) with the
+    /// times, frequencies and power streamed as numbers, not built into a JSON tree first.
+    pub fn write_json(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let slots = ArraySlots::new();
+        let doc = self
+            .document(&|v| slots.slot(v))
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        slots.write_pretty(&doc, out)?;
+        writeln!(out)
+    }
+
+    /// The document, each array of numbers given by `arr` (the numbers, or a slot).
+    fn document<'x, A: Serialize>(
+        &'x self,
+        arr: &dyn Fn(&'x [f64]) -> A,
+    ) -> Result<serde_json::Value, CommandError> {
         let sg = &self.spectrogram;
         let body = Body {
             channel: &self.name,
             unit: &sg.unit,
-            time_s: &sg.time_s,
-            frequency_hz: &sg.frequency_hz,
-            power: &sg.power,
+            time_s: arr(&sg.time_s),
+            frequency_hz: arr(&sg.frequency_hz),
+            power: sg.power.iter().map(|row| arr(row)).collect(),
             sample_rate_hz: self.sample_rate_hz,
             samples: self.samples,
         };
