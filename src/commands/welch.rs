@@ -467,7 +467,7 @@ const MAX_FFT_THREADS: usize = 2;
 
 /// Threads for the segment FFTs: the cores there are, up to [`MAX_FFT_THREADS`].
 fn fft_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_FFT_THREADS))
+    crate::frf::parallel::thread_count(None, MAX_FFT_THREADS)
 }
 
 /// Blocks in flight between the reading thread and the analysing thread: enough to keep both

@@ -6,12 +6,19 @@
 //! result is bit-identical for any number of threads.
 
 use std::num::NonZeroUsize;
+use std::sync::OnceLock;
 
 /// Threads to use: `requested`, or the available parallelism when `None`; never more than
 /// `jobs` and at least 1.
 pub fn thread_count(requested: Option<usize>, jobs: usize) -> usize {
-    let available = || std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
     requested.unwrap_or_else(available).min(jobs).max(1)
+}
+
+/// The cores this process may use, asked once: on Linux the answer reads the cgroup files,
+/// which costs more than a small call (a 1024-sample psd from Python) takes.
+fn available() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get))
 }
 
 /// Runs `f` on every job, the first on this thread and each other one on its own scoped

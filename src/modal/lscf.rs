@@ -99,8 +99,7 @@ pub struct LscfResult {
 /// assert!((best.zeta - 0.02).abs() < 1e-6);
 /// ```
 pub fn lscf(frf: &FrfRows<'_>, config: &LscfConfig) -> Result<LscfResult, ModalError> {
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    lscf_with_threads(frf, config, threads)
+    lscf_with_threads(frf, config, crate::frf::parallel::thread_count(None, 2))
 }
 
 /// Below this many multiply-adds in the line sums (lines x outputs x lags) one thread does
