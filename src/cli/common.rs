@@ -174,12 +174,28 @@ pub fn load(
 /// Turns a reader error into an anyhow error with its hint attached, the settings it names
 /// shown as flags.
 pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
-    let hint = err.hint().map(|h| flagify(&h));
-    let err = anyhow::Error::new(Flagged::new(err));
+    let hint = err.hint();
+    flagged(err, hint)
+}
+
+/// `err` with a `hint:` line when there is one.
+fn with_hint(err: anyhow::Error, hint: Option<String>) -> anyhow::Error {
     match hint {
         Some(h) => err.context(Hint(h)),
         None => err,
     }
+}
+
+/// A library error and its hint with the settings they name shown as flags; the error's causes
+/// are kept.
+fn flagged<E>(err: E, hint: Option<String>) -> anyhow::Error
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    with_hint(
+        anyhow::Error::new(Flagged::new(err)),
+        hint.map(|h| flagify(&h)),
+    )
 }
 
 /// A library error shown with the settings it names (`` `fs` ``) as the CLI's flags (`--fs`);
@@ -250,22 +266,15 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
         | CommandError::Channels { .. }
         | CommandError::Data { .. }) => {
             let hint = e.hint().map(|h| flagify(&h));
-            let err = anyhow::anyhow!(flagify(&e.to_string()));
-            match hint {
-                Some(h) => err.context(Hint(h)),
-                None => err,
-            }
+            with_hint(anyhow::anyhow!(flagify(&e.to_string())), hint)
         }
         CommandError::Modal {
             context,
             source,
             hint,
         } => {
-            let err = anyhow::Error::new(source).context(context);
-            match hint {
-                Some(h) => err.context(Hint(flagify(&h))),
-                None => err,
-            }
+            let hint = hint.map(|h| flagify(&h));
+            with_hint(anyhow::Error::new(source).context(context), hint)
         }
         CommandError::Frf { source, hint } => {
             // Settings in the library's messages are named as in the request: show the flags.
@@ -275,19 +284,11 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
                 )) => Some(t.hint()),
                 _ => None,
             });
-            let err = anyhow::anyhow!(flagify(&source.to_string()));
-            match hint {
-                Some(h) => err.context(Hint(h)),
-                None => err,
-            }
+            with_hint(anyhow::anyhow!(flagify(&source.to_string())), hint)
         }
         other => {
             let hint = other.hint();
-            let err = anyhow::Error::new(other);
-            match hint {
-                Some(h) => err.context(Hint(h)),
-                None => err,
-            }
+            with_hint(anyhow::Error::new(other), hint)
         }
     }
 }
@@ -377,12 +378,8 @@ pub fn print_warnings(warnings: &[Warning]) {
 
 /// Turns an output error into an anyhow error with its hint attached.
 pub fn with_output_hint(err: modalkit::output::OutputError) -> anyhow::Error {
-    let hint = err.hint().map(flagify);
-    let err = anyhow::Error::new(Flagged::new(err));
-    match hint {
-        Some(h) => err.context(Hint(h)),
-        None => err,
-    }
+    let hint = err.hint().map(str::to_string);
+    flagged(err, hint)
 }
 
 /// Is this output path `-` (standard output)?
