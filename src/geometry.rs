@@ -75,6 +75,20 @@ impl CoordinateSystem {
     }
 }
 
+/// The dot product of two 3-vectors.
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The cross product a x b of two 3-vectors.
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 /// A trace line: a polyline through nodes, drawn between the measurement points; node 0 lifts
 /// the pen (starts a new polyline).
 #[derive(Debug, Clone, PartialEq)]

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use super::CampaignError;
-use crate::geometry::{CoordinateSystem, Geometry, Node, TraceLine};
+use crate::geometry::{CoordinateSystem, Geometry, Node, TraceLine, cross, dot};
 
 /// Most measurements one description may list (each is at least one file read whole).
 pub const MAX_MEASUREMENTS: usize = 10_000;
@@ -670,26 +670,20 @@ fn csys_axes(rows: &[Vec<f64>]) -> Result<[[f64; 3]; 3], String> {
         return Err("axes must be finite numbers".into());
     }
     let a: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|k| rows[i][k]));
-    let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
     for i in 0..3 {
         for j in 0..3 {
             let want = if i == j { 1.0 } else { 0.0 };
-            if (dot(&a[i], &a[j]) - want).abs() > AXES_TOLERANCE {
+            if (dot(a[i], a[j]) - want).abs() > AXES_TOLERANCE {
                 return Err(format!(
                     "the axes are not unit vectors at right angles (row {} . row {} = {:.6})",
                     i + 1,
                     j + 1,
-                    dot(&a[i], &a[j])
+                    dot(a[i], a[j])
                 ));
             }
         }
     }
-    let cross = [
-        a[0][1] * a[1][2] - a[0][2] * a[1][1],
-        a[0][2] * a[1][0] - a[0][0] * a[1][2],
-        a[0][0] * a[1][1] - a[0][1] * a[1][0],
-    ];
-    if dot(&cross, &a[2]) < 0.0 {
+    if dot(cross(a[0], a[1]), a[2]) < 0.0 {
         return Err("the axes are left-handed (x cross y is -z)".into());
     }
     Ok(a)

@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 use super::text::{self, Line, fields, parse_int, parse_real};
 use super::{DsCtx, Header, NodalData, Units, prealloc};
-use crate::geometry::{CoordinateSystem, Element, Node, TraceLine};
+use crate::geometry::{CoordinateSystem, Element, Node, TraceLine, cross, dot};
 use crate::io::IoError;
 
 /// Numbers of a line by fixed widths, or blank-separated when the widths do not fit (free-format
@@ -107,18 +107,6 @@ pub(crate) fn read2411(ds: &DsCtx, lines: &[Line]) -> Result<Vec<Node>, IoError>
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
