@@ -1051,3 +1051,62 @@ fn a_point_whose_modes_shift_is_named_by_the_frequency_check() {
         assert_eq!(c["node"], 2);
     }
 }
+
+/// A campaign over the real analyser impact record (vibration_toolbox case1: one hammer hit,
+/// one response, raw volts with unknown sensitivities, a frame the response has not decayed
+/// in). Only the frequency and damping are asserted, as the volts' scale is unknown: the
+/// published 212.09 Hz mode (the analyser FRF's circle fit, 212.0925 Hz) within 0.1 Hz, and
+/// the record's real shortcomings named by the checks.
+#[test]
+fn real_vtb_case1_campaign_finds_212_hz() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        common::vtb("case1_time.csv"),
+        dir.path().join("case1_time.csv"),
+    )
+    .unwrap();
+    let toml = r#"
+[test]
+name = "vtb case1, one point"
+
+[geometry]
+nodes = [[1, 0.0, 0.0, 0.0], [2, 0.1, 0.0, 0.0]]
+
+[sensors.hammer]
+sensitivity = 1000.0
+unit = "N"
+
+[sensors.acc]
+sensitivity = 1000.0
+unit = "m/s^2"
+
+[frf]
+band = [20.0, 600.0]
+
+[[measurement]]
+file = "case1_time.csv"
+reference = { channel = "chan1", node = 1, direction = "+Z", sensor = "hammer" }
+responses = [{ channel = "chan2", node = 2, direction = "+Z", sensor = "acc" }]
+"#;
+    let doc = run_campaign(dir.path(), toml, "out");
+    let modes = doc["modes"].as_array().unwrap();
+    let m = modes
+        .iter()
+        .find(|m| (m["frequency_hz"].as_f64().unwrap() - 212.0925).abs() < 0.1)
+        .unwrap_or_else(|| panic!("no mode within 0.1 Hz of 212.09 Hz: {modes:#?}"));
+    let zeta = m["zeta"].as_f64().unwrap();
+    assert!(zeta > 0.0 && zeta < 0.01, "zeta {zeta}");
+    let codes: Vec<&str> = doc["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["code"].as_str())
+        .collect();
+    for code in [
+        "response-not-decayed",
+        "coherence-one-average",
+        "no-driving-point",
+    ] {
+        assert!(codes.contains(&code), "{code} missing: {codes:?}");
+    }
+}
