@@ -273,6 +273,14 @@ fn read_ascii_lines(cur: &mut Cursor, ds: &DsCtx) -> Result<Function, Stop> {
                 ),
             )));
         }
+        // The usual full line of six single-precision values, decoded as one.
+        if widths == [13]
+            && values.len() + 6 <= want
+            && let Some(six) = text::e13_5_line(line.text)
+        {
+            values.extend_from_slice(&six);
+            continue;
+        }
         if let Err(column) = fixed_values(line.text, widths, &mut values) {
             // Not the standard widths: accept blank-separated numbers (free-format writers).
             values.truncate(before);

@@ -340,6 +340,73 @@ fn fast_real(f: &[u8]) -> Fast {
     Fast::Value(if negative { -v } else { v })
 }
 
+/// Six E13.5 fields make a full single-precision data line (what pyuff, modalkit and most
+/// writers emit).
+pub(crate) const E13_5_LINE: usize = 78;
+
+/// A whole data line of six E13.5 fields (`  d.dddddE+dd` or ` -d.dddddE-dd`), decoded with
+/// one validity branch for the line instead of one per field; `None` for anything else, which
+/// the caller hands to the general field loop. Each value is the same IEEE operation as in
+/// [`e_format`], so the bits are the same.
+///
+/// Why: per field the general loop spends more instructions on bookkeeping (widths, bounds,
+/// the `Option`) than on the digits, and fewer instructions per field let more fields'
+/// divisions overlap.
+#[inline]
+pub(crate) fn e13_5_line(line: &[u8]) -> Option<[f64; 6]> {
+    let line: &[u8; E13_5_LINE] = line.try_into().ok()?;
+    let mut out = [0.0; 6];
+    let mut bad = 0u64;
+    for (k, v) in out.iter_mut().enumerate() {
+        let f: &[u8; 13] = line[13 * k..13 * k + 13].try_into().ok()?;
+        let (x, b) = e13_5(f);
+        *v = x;
+        bad |= b;
+    }
+    (bad == 0).then_some(out)
+}
+
+/// One E13.5 field: the value and a non-zero word when the field is not in that exact layout
+/// (the value is then meaningless).
+#[inline(always)]
+fn e13_5(f: &[u8; 13]) -> (f64, u64) {
+    // Bytes 1..9: sign or blank, the integer digit, '.', five fraction digits.
+    let c = u64::from_le_bytes([f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]]);
+    let lo = c & (0x0F * ONES);
+    // Non-zero bytes are not digits (the test of e_format, without carries between bytes).
+    let not_digit = ((c & (0xF0 * ONES)) ^ (0x30 * ONES)) | ((lo + 0x06 * ONES) & (0x10 * ONES));
+    const DIGITS: u64 = 0xFFFF_FFFF_FF00_FF00;
+    let sign = f[1];
+    let negative = sign == b'-';
+    let mut bad = not_digit & DIGITS;
+    bad |= u64::from(f[0] != b' ') | u64::from(f[3] != b'.');
+    bad |= u64::from(!(negative || sign == b' ' || sign == b'+'));
+    let letter = f[9] | 0x20;
+    bad |= u64::from(letter != b'e' && letter != b'd');
+    let exp_sign = f[10];
+    bad |= u64::from(exp_sign != b'+' && exp_sign != b'-');
+    let d1 = f[11].wrapping_sub(b'0');
+    let d2 = f[12].wrapping_sub(b'0');
+    bad |= u64::from(d1 > 9 || d2 > 9);
+    // The integer digit moved next to the fraction: digits d0..d5 in bytes 2..7, leading
+    // zeros below, as swar8 reads them.
+    let m = swar8((lo & 0xFFFF_FFFF_FF00_0000) | ((lo & 0xFF00) << 8));
+    let e = i32::from(d1) * 10 + i32::from(d2);
+    let scale = if exp_sign == b'-' { -e } else { e } - 5;
+    bad |= u64::from(!(-22..=22).contains(&scale));
+    let x = f64::from_bits(m | TWO_POW_52.to_bits()) - TWO_POW_52;
+    let s = scale.unsigned_abs().min(22) as usize;
+    let v = if scale >= 0 {
+        x * POW10[s]
+    } else {
+        x / POW10[s]
+    };
+    (
+        f64::from_bits(v.to_bits() | (u64::from(negative) << 63)),
+        bad,
+    )
+}
+
 /// 10^k for the eight-digit chunks.
 const POW10_U64: [u64; 9] = [
     1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000,
@@ -677,6 +744,41 @@ mod tests {
                 }
                 prop_assert_eq!(bits(parse_real(&field)), bits(parse_real_std(&field)));
                 prop_assert_eq!(bits(parse_finite(&field)), bits(finite_std(&field)));
+            }
+
+            /// Lines of six E13.5 fields, some with bytes replaced: the whole-line decoder
+            /// either declines or gives exactly the standard parser's six values, and it
+            /// never declines an unmutated line whose exponents are in its range.
+            #[test]
+            fn e13_5_lines(
+                xs in proptest::collection::vec(-1e20f64..1e20, 6),
+                edits in proptest::collection::vec((0usize..E13_5_LINE, prop::sample::select(
+                    b"0123456789+-.eEdD \tx".to_vec())), 0..3),
+            ) {
+                let mut line = Vec::new();
+                for x in &xs {
+                    let s = format!("{x:.5E}");
+                    let (m, e) = s.split_once('E').unwrap();
+                    let e: i32 = e.parse().unwrap();
+                    let f = format!("{m}E{e:+03}");
+                    line.extend(std::iter::repeat_n(b' ', 13 - f.len()));
+                    line.extend_from_slice(f.as_bytes());
+                }
+                let clean = edits.is_empty();
+                for (at, b) in edits {
+                    line[at] = b;
+                }
+                let got = e13_5_line(&line);
+                if clean {
+                    let in_range = xs.iter().all(|x| *x == 0.0 || (1e-17..1e17).contains(&x.abs()));
+                    prop_assert!(got.is_some() || !in_range, "{:?}", String::from_utf8_lossy(&line));
+                }
+                if let Some(six) = got {
+                    for (k, v) in six.iter().enumerate() {
+                        let want = parse_real_std(&line[13 * k..13 * k + 13]);
+                        prop_assert_eq!(Some(v.to_bits()), bits(want));
+                    }
+                }
             }
 
             /// Random strings over the bytes numbers are made of (and a few they are not):
