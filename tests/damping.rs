@@ -1,24 +1,16 @@
 //! Damping identification, zero-phase filters and the Hilbert transform: scipy golden files,
 //! textbook examples, synthesized decays with known damping, and the `damping` command.
 
+mod common;
+
 use modalkit::prep::filter::{BandKind, butterworth, sosfilt, sosfiltfilt};
 use modalkit::spectral::hilbert::analytic_signal;
 use serde_json::Value;
 
-fn golden() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/golden/damping_filters.json"
-    );
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+use common::{floats, modalkit};
 
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+fn golden() -> Value {
+    common::golden("damping_filters.json")
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -494,13 +486,6 @@ fn write_decay_csv(dir: &std::path::Path, name: &str, fs: f64, x: &[f64]) -> std
     let p = dir.join(name);
     std::fs::write(&p, s).unwrap();
     p
-}
-
-fn modalkit(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 /// A free decay multiplied by the exponential window exp(-t / tau), as an impact test's

@@ -1,17 +1,19 @@
 //! FRF estimation: real analyser records, synthesized hammer and shaker tests with analytic
 //! answers, scipy golden files, and the `modalkit frf` command.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 
 use modalkit::frf::{self, FrfConfig, FrfError, FrfResult};
 use modalkit::io::{self, ReadOptions};
 use modalkit::{Channel, Recording, Source};
 use num_complex::Complex64;
 
-fn real(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/real/vtb_analyzer_impact")
-        .join(name)
+use common::{floats, modalkit_in, vtb};
+
+fn golden() -> serde_json::Value {
+    common::golden("frf_random.json")
 }
 
 fn read(path: &Path) -> Recording {
@@ -35,7 +37,7 @@ fn interpolated_peak_hz(f: &[f64], h: &[Complex64], i: usize) -> f64 {
 
 /// The analyser's own FRF from `caseN_analyzer_spectra.csv` (frequency, H re, H im).
 fn analyzer_frf(name: &str) -> (Vec<f64>, Vec<Complex64>) {
-    let text = std::fs::read_to_string(real(name)).unwrap();
+    let text = std::fs::read_to_string(vtb(name)).unwrap();
     let mut f = Vec::new();
     let mut h = Vec::new();
     for line in text.lines().skip(1) {
@@ -48,7 +50,7 @@ fn analyzer_frf(name: &str) -> (Vec<f64>, Vec<Complex64>) {
 
 #[test]
 fn vtb_case1_peaks_agree_with_the_analyser() {
-    let rec = read(&real("case1_time.csv"));
+    let rec = read(&vtb("case1_time.csv"));
     let r = frf::estimate(
         &rec,
         &FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"])),
@@ -82,7 +84,7 @@ fn vtb_case1_peaks_agree_with_the_analyser() {
 
 #[test]
 fn vtb_case2_reports_no_impact() {
-    let rec = read(&real("case2_time.csv"));
+    let rec = read(&vtb("case2_time.csv"));
     let err = frf::estimate(
         &rec,
         &FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"])),
@@ -220,19 +222,6 @@ fn frf_csv_round_trip_through_a_file() {
     };
     assert!(same(&back.outputs[1].coherence, &r.outputs[1].coherence));
     assert_eq!(back.outputs[0].form, Some(frf::FrfForm::Receptance));
-}
-
-fn golden() -> serde_json::Value {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/frf_random.json");
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 #[test]
@@ -550,19 +539,11 @@ fn output_noise_biases_h2_and_input_noise_biases_h1() {
     assert!((h2 - 1.0).abs() < 0.02, "H2 with input noise: {h2}");
 }
 
-fn modalkit(args: &[&str], dir: &Path) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn cli_frf_json_csv_and_plot_on_the_analyser_record() {
     let dir = tempfile::tempdir().unwrap();
-    let case1 = real("case1_time.csv");
-    let out = modalkit(
+    let case1 = vtb("case1_time.csv");
+    let out = modalkit_in(
         &[
             "frf",
             case1.to_str().unwrap(),
@@ -626,8 +607,8 @@ fn cli_frf_json_csv_and_plot_on_the_analyser_record() {
 #[test]
 fn cli_frf_says_no_impact_on_case2_with_exit_code_2() {
     let dir = tempfile::tempdir().unwrap();
-    let case2 = real("case2_time.csv");
-    let out = modalkit(
+    let case2 = vtb("case2_time.csv");
+    let out = modalkit_in(
         &[
             "frf",
             case2.to_str().unwrap(),
@@ -652,8 +633,8 @@ fn cli_frf_says_no_impact_on_case2_with_exit_code_2() {
 #[test]
 fn cli_frf_exponential_window_is_recorded_for_damping_correction() {
     let dir = tempfile::tempdir().unwrap();
-    let case1 = real("case1_time.csv");
-    let out = modalkit(
+    let case1 = vtb("case1_time.csv");
+    let out = modalkit_in(
         &[
             "frf",
             case1.to_str().unwrap(),
@@ -683,7 +664,7 @@ fn cli_frf_exponential_window_is_recorded_for_damping_correction() {
         "the window makes the response decay"
     );
     // Bad combinations are usage errors.
-    let bad = modalkit(
+    let bad = modalkit_in(
         &[
             "frf",
             case1.to_str().unwrap(),
@@ -906,7 +887,7 @@ fn cli_frf_form_flag_converts_and_states_the_form() {
             "--json",
         ];
         args.extend_from_slice(extra);
-        let out = modalkit(&args, dir.path());
+        let out = modalkit_in(&args, dir.path());
         assert!(
             out.status.success(),
             "{}",

@@ -4,11 +4,17 @@
 //! `cargo test --test io -- --ignored generate_sample_files`) with hound directly, so the reader
 //! is checked against files it did not write. tests/data/csv/ holds hand-written CSV variants.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use modalkit::io::{self, Format, IoError, ReadOptions, WavEncoding};
 use modalkit::{Channel, Recording, Source};
+
+/// Runs the binary in `dir`: exit code, stdout, stderr.
+fn modalkit(args: &[&str], dir: &Path) -> (i32, String, String) {
+    common::outcome(&common::modalkit_in(args, dir))
+}
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -368,19 +374,6 @@ fn csv_round_trip_is_exact() {
 }
 
 // ---------------------------------------------------------------- the real binary
-
-fn modalkit(args: &[&str], dir: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn cli_info_json_on_the_real_record() {

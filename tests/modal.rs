@@ -1,6 +1,10 @@
 //! Peak picking against analytic FRFs, synthesized hammer tests and a real impact record.
 
+mod common;
+
 use std::f64::consts::PI;
+
+use common::modalkit_in;
 
 use modalkit::frf;
 use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig};
@@ -414,14 +418,6 @@ fn hammer_five_storey_shear_building_with_noise() {
     hammer_case(&system, &test, 12.0);
 }
 
-fn modalkit(args: &[&str], dir: &std::path::Path) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
 fn vtb_case1() -> String {
     format!(
         "{}/tests/data/real/vtb_analyzer_impact/case1_time.csv",
@@ -437,7 +433,7 @@ const VTB_CASE1_CIRCLE_FIT_HZ: f64 = 212.0925;
 fn real_vtb_case1_mode_near_212_hz_and_120_hz_mains() {
     let dir = tempfile::tempdir().unwrap();
     let file = vtb_case1();
-    let out = modalkit(
+    let out = modalkit_in(
         &[
             "modes", &file, "--input", "chan1", "--output", "chan2", "--json",
         ],
@@ -513,7 +509,7 @@ fn cli_on_frf_csv_matches_library_and_compares_with_baseline() {
     let res = frf::estimate(&synth.recording, &cfg).unwrap();
     let csv = dir.path().join("chain.frf.csv");
     std::fs::write(&csv, res.to_csv()).unwrap();
-    let out = modalkit(
+    let out = modalkit_in(
         &["modes", "chain.frf.csv", "--json", "--plot", "modes.svg"],
         dir.path(),
     );
@@ -538,7 +534,7 @@ fn cli_on_frf_csv_matches_library_and_compares_with_baseline() {
     assert!(svg.starts_with("<svg") && svg.contains("mode 3"));
     // The result as a baseline for itself: no shift, MAC 1, nothing flagged.
     std::fs::write(dir.path().join("base.json"), &out.stdout).unwrap();
-    let out = modalkit(
+    let out = modalkit_in(
         &["modes", "chain.frf.csv", "--json", "--compare", "base.json"],
         dir.path(),
     );
@@ -554,7 +550,7 @@ fn cli_on_frf_csv_matches_library_and_compares_with_baseline() {
         assert!((c["mac"].as_f64().unwrap() - 1.0).abs() < 1e-12);
     }
     // The plot is not overwritten without --force.
-    let out = modalkit(
+    let out = modalkit_in(
         &["modes", "chain.frf.csv", "--plot", "modes.svg"],
         dir.path(),
     );
@@ -566,7 +562,7 @@ fn cli_errors_say_what_and_hint() {
     let dir = tempfile::tempdir().unwrap();
     let file = vtb_case1();
     // Recordings need the channels.
-    let out = modalkit(&["modes", &file], dir.path());
+    let out = modalkit_in(&["modes", &file], dir.path());
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -574,7 +570,7 @@ fn cli_errors_say_what_and_hint() {
         "{err}"
     );
     // An unknown channel lists the channels there are.
-    let out = modalkit(
+    let out = modalkit_in(
         &["modes", &file, "--input", "chan1", "--output", "acc9"],
         dir.path(),
     );
@@ -583,7 +579,7 @@ fn cli_errors_say_what_and_hint() {
     assert!(err.contains("chan2"), "{err}");
     assert!(!err.contains("panicked"));
     // Inverted range.
-    let out = modalkit(
+    let out = modalkit_in(
         &[
             "modes", &file, "--input", "chan1", "--output", "chan2", "--fmin", "300", "--fmax",
             "100",
@@ -593,7 +589,7 @@ fn cli_errors_say_what_and_hint() {
     assert_eq!(out.status.code(), Some(2));
     // A baseline that is not a modes result.
     std::fs::write(dir.path().join("bad.json"), "{\"x\": 1}").unwrap();
-    let out = modalkit(
+    let out = modalkit_in(
         &[
             "modes",
             &file,

@@ -2,8 +2,9 @@
 //! erratum 30), quantization against standard ADC theory, and the quality checks on real and
 //! synthesized records.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use modalkit::io::{ReadOptions, read};
 use modalkit::sampling::alias::alias;
@@ -11,26 +12,12 @@ use modalkit::sampling::quantization::quantization;
 use modalkit::sampling::{CheckConfig, CheckReport, Status, check_recording, codes, thresholds};
 use modalkit::{Channel, Recording, Source};
 
+use common::{json_doc, modalkit};
+
 fn real(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/real")
         .join(path)
-}
-
-fn modalkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn json_of(out: &std::process::Output) -> serde_json::Value {
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "stdout is not one JSON document ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
 }
 
 fn codes_of(report: &CheckReport) -> Vec<&str> {
@@ -132,7 +119,7 @@ fn cli_alias_json_has_contract_fields_for_one_and_several_tones() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let doc = json_of(&out);
+    let doc = json_doc(&out);
     assert_eq!(doc["schema_version"], 1);
     assert_eq!(doc["command"], "alias");
     assert_eq!(doc["frequency_hz"], 3.0);
@@ -156,7 +143,7 @@ fn cli_alias_json_has_contract_fields_for_one_and_several_tones() {
         "5",
         "--json",
     ]);
-    let doc = json_of(&out);
+    let doc = json_doc(&out);
     assert_eq!(doc["frequency_hz"], 3.0);
     let tones = doc["tones"].as_array().unwrap();
     assert_eq!(tones.len(), 3);
@@ -238,7 +225,7 @@ fn cli_check_json_and_strict_exit_code() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let doc = json_of(&out);
+    let doc = json_doc(&out);
     assert_eq!(doc["command"], "check");
     assert_eq!(doc["nyquist_hz"], 640.0);
     assert_eq!(doc["status"], "warning");
@@ -824,7 +811,7 @@ fn decimated_multisine_shows_energy_at_nyquist_and_fs_too_low() {
         "--strict",
     ]);
     assert_eq!(out.status.code(), Some(1));
-    let doc = json_of(&out);
+    let doc = json_doc(&out);
     assert_eq!(doc["status"], "error");
     assert_eq!(doc["nyquist_hz"], 100.0);
     let codes: Vec<&str> = doc["findings"]

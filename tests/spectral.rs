@@ -1,6 +1,8 @@
 //! Spectral engine tests: golden files from scipy 1.17.1 / numpy 2.3.5 (tests/golden/generate.py),
 //! analytic properties (proptest), the textbook's SDOF white-noise relation and the real record.
 
+mod common;
+
 use modalkit::prep::{Decay, Detrend, Window, WindowKind};
 use modalkit::spectral::{
     Average, CorrelationConfig, Normalization, Scaling, WelchConfig, autocorrelation, coherence,
@@ -564,25 +566,8 @@ fn textbook_eq_4_103_and_example_4_6_white_noise_through_sdof() {
 
 mod commands {
     use super::*;
+    use crate::common::{json_ok, modalkit_in};
     use std::path::Path;
-    use std::process::{Command, Output};
-
-    fn run(args: &[&str], dir: &Path) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_modalkit"))
-            .args(args)
-            .current_dir(dir)
-            .output()
-            .unwrap()
-    }
-
-    fn json_of(out: &Output) -> Value {
-        assert!(
-            out.status.success(),
-            "stderr: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).expect("stdout is exactly one JSON document")
-    }
 
     fn real_wav() -> String {
         format!(
@@ -609,7 +594,7 @@ mod commands {
     fn psd_json_matches_scipy_on_the_real_record_and_states_its_settings() {
         let dir = tempfile::tempdir().unwrap();
         let wav = real_wav();
-        let doc = json_of(&run(
+        let doc = json_ok(&modalkit_in(
             &[
                 "psd",
                 &wav,
@@ -669,7 +654,12 @@ mod commands {
     fn f32_ffts_match_f64_on_the_real_record() {
         let dir = tempfile::tempdir().unwrap();
         let wav = real_wav();
-        let psd = |p: &str| json_of(&run(&["psd", &wav, "--json", "--precision", p], dir.path()));
+        let psd = |p: &str| {
+            json_ok(&modalkit_in(
+                &["psd", &wav, "--json", "--precision", p],
+                dir.path(),
+            ))
+        };
         let (single, double) = (psd("auto"), psd("f64"));
         assert_eq!(single["settings"]["precision"], "f32");
         assert_eq!(double["settings"]["precision"], "f64");
@@ -688,7 +678,7 @@ mod commands {
         assert!(worst > 0.0, "the f32 path must really be single precision");
 
         let sg = |p: &str| {
-            json_of(&run(
+            json_ok(&modalkit_in(
                 &[
                     "spectrogram",
                     &wav,
@@ -727,7 +717,7 @@ mod commands {
             "{}/tests/data/real/vtb_analyzer_impact/case1_time.csv",
             env!("CARGO_MANIFEST_DIR")
         );
-        let doc = json_of(&run(&["psd", &csv, "--json"], dir.path()));
+        let doc = json_ok(&modalkit_in(&["psd", &csv, "--json"], dir.path()));
         assert_eq!(doc["settings"]["precision"], "f64");
     }
 
@@ -750,7 +740,7 @@ mod commands {
             vec!["psd", path, "--json", "--nperseg", "1024"],
             vec!["spectrogram", path, "--channel", "1", "--json"],
         ] {
-            let doc = json_of(&run(&args, dir.path()));
+            let doc = json_ok(&modalkit_in(&args, dir.path()));
             assert_eq!(doc["input"]["sha256"], want.as_str(), "{}", args[0]);
             assert_eq!(doc["input"]["path"], path);
         }
@@ -761,7 +751,7 @@ mod commands {
         let dir = tempfile::tempdir().unwrap();
         let csv = write_csv(dir.path());
         let csv = csv.to_str().unwrap();
-        let doc = json_of(&run(
+        let doc = json_ok(&modalkit_in(
             &[
                 "psd",
                 csv,
@@ -799,7 +789,7 @@ mod commands {
         let svg = std::fs::read_to_string(dir.path().join("p.svg")).unwrap();
         assert!(svg.contains("frequency [Hz]") && svg.contains("power spectrum [g^2]"));
         // Outputs are not overwritten without --force.
-        let again = run(&["psd", csv, "--out", "p.csv"], dir.path());
+        let again = modalkit_in(&["psd", csv, "--out", "p.csv"], dir.path());
         assert_eq!(again.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
     }
@@ -809,14 +799,14 @@ mod commands {
         let dir = tempfile::tempdir().unwrap();
         let csv = write_csv(dir.path());
         let csv = csv.to_str().unwrap();
-        let out = run(&["psd", csv, "--channel", "accel"], dir.path());
+        let out = modalkit_in(&["psd", csv, "--channel", "accel"], dir.path());
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
             err.starts_with("error: ") && err.contains("acc, force"),
             "{err}"
         );
-        let out = run(
+        let out = modalkit_in(
             &["psd", csv, "--nperseg", "256", "--noverlap", "256"],
             dir.path(),
         );
@@ -826,11 +816,11 @@ mod commands {
             err.contains("--noverlap 256 must be smaller") && err.contains("hint:"),
             "{err}"
         );
-        let out = run(&["psd", csv, "--window", "kaiser"], dir.path());
+        let out = modalkit_in(&["psd", csv, "--window", "kaiser"], dir.path());
         assert_eq!(out.status.code(), Some(2));
         assert!(out.stdout.is_empty());
         // A segment longer than the record is shortened, as scipy does, and said so.
-        let doc = json_of(&run(
+        let doc = json_ok(&modalkit_in(
             &["psd", csv, "--nperseg", "5000", "--json"],
             dir.path(),
         ));
@@ -868,7 +858,7 @@ mod commands {
             .unwrap();
         }
         w.finalize().unwrap();
-        let out = run(&["psd", path.to_str().unwrap(), "--json"], dir.path());
+        let out = modalkit_in(&["psd", path.to_str().unwrap(), "--json"], dir.path());
         assert_eq!(out.status.code(), Some(2));
         assert!(out.stdout.is_empty());
         let err = String::from_utf8_lossy(&out.stderr);
@@ -884,7 +874,7 @@ mod commands {
         let dir = tempfile::tempdir().unwrap();
         let csv = write_csv(dir.path());
         let csv = csv.to_str().unwrap();
-        let doc = json_of(&run(
+        let doc = json_ok(&modalkit_in(
             &[
                 "autocorr",
                 csv,
@@ -924,7 +914,7 @@ mod commands {
         let dir = tempfile::tempdir().unwrap();
         let csv = write_csv(dir.path());
         let csv = csv.to_str().unwrap();
-        let doc = json_of(&run(
+        let doc = json_ok(&modalkit_in(
             &[
                 "spectrogram",
                 csv,
@@ -951,7 +941,7 @@ mod commands {
         assert_eq!(doc["unit"], "g^2/Hz");
         let svg = std::fs::read_to_string(dir.path().join("s.svg")).unwrap();
         assert!(svg.contains("time [s]") && svg.contains("dB re 1 g^2/Hz"));
-        let several = run(&["spectrogram", csv, "--channel", "1,2"], dir.path());
+        let several = modalkit_in(&["spectrogram", csv, "--channel", "1,2"], dir.path());
         assert_eq!(several.status.code(), Some(2));
     }
 }

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::modalkit;
+
 use std::path::{Path, PathBuf};
 
 use modalkit::Recording;
@@ -323,13 +325,6 @@ fn real_58b_record_reads_as_its_wav_conversion() {
             assert_eq!(*a as f32, *b as f32, "channel {k} sample {i}");
         }
     }
-}
-
-fn modalkit(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

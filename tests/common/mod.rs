@@ -39,6 +39,51 @@ pub fn modalkit(args: &[&str]) -> Output {
     modalkit_in(args, &root())
 }
 
+/// The exit code, stdout and stderr of a run (-1 when it ended by a signal).
+pub fn outcome(out: &Output) -> (i32, String, String) {
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Stdout of a run as its one JSON document, whatever the exit code (`--strict` runs end 1).
+pub fn json_doc(out: &Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout is not one JSON document ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+/// Stdout of a run that must have succeeded, as its one JSON document.
+pub fn json_ok(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    json_doc(out)
+}
+
+/// A golden file under `tests/golden/` (written by the committed generator scripts).
+pub fn golden(name: &str) -> serde_json::Value {
+    let path = root().join("tests/golden").join(name);
+    serde_json::from_str(&std::fs::read_to_string(&path).expect("the golden file is committed"))
+        .expect("the golden file is JSON")
+}
+
+/// A JSON array of numbers as floats.
+pub fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
+
 /// Writes a recording as the CSV modalkit writes (the tests' synthesized records on disk).
 pub fn write_csv(rec: &modalkit::Recording, path: &Path) {
     let mut f = std::fs::File::create(path).expect("a file in the test's folder");
