@@ -7,7 +7,10 @@ use modalkit::campaign::checks::Severity;
 use modalkit::commands::campaign::{CampaignOutput, CampaignRequest, run as run_campaign};
 use modalkit::report::campaign::{render_html, render_markdown};
 
-use super::common::{Ctx, Outcome, command_error, print_json, print_text, with_output_hint};
+use super::common::{
+    Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_text,
+    with_output_hint,
+};
 
 /// Folder written when `-o` is not given.
 pub const DEFAULT_DIR: &str = "modalkit-campaign";
@@ -63,11 +66,19 @@ pub fn write_quietly(description: &Path, dir: &Path, force: bool) -> anyhow::Res
 
 fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<CampaignOutput> {
     modalkit::output::check_report_target(dir, force).map_err(with_output_hint)?;
-    let out = run_campaign(&CampaignRequest {
+    let mut out = run_campaign(&CampaignRequest {
         description: description.to_path_buf(),
         hash: true,
     })
     .map_err(command_error)?;
+    // The settings the texts name, as flags, in the folder and on stdout alike.
+    flagify_warnings(&mut out.warnings);
+    for c in &mut out.campaign.checks {
+        c.message = flagify(&c.message);
+    }
+    for log in &mut out.campaign.matrix.logs {
+        flagify_warnings(&mut log.warnings);
+    }
     out.write_folder(dir, force, &render_html(&out), &render_markdown(&out))
         .map_err(with_output_hint)?;
     Ok(out)

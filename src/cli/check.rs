@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use modalkit::commands::check::{CheckRequest, run as run_check};
 use modalkit::sampling::alias::num;
-use modalkit::sampling::{CheckReport, Severity, Status, thresholds};
+use modalkit::sampling::{CheckReport, Severity, thresholds};
 
-use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_text};
+use super::common::{Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_text};
 
 /// The thresholds, for `--help`.
 fn thresholds_help() -> String {
@@ -105,16 +105,9 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         print_text(&text(args, &out.report))?;
-        // Reader warnings not already shown as findings.
-        let shown: Vec<_> = out
-            .reader_warnings
-            .iter()
-            .filter(|w| !thresholds::NON_UNIFORM_READER_CODES.contains(&w.code.as_str()))
-            .cloned()
-            .collect();
-        super::common::print_warnings(&shown);
+        super::common::print_warnings(&out.unshown_reader_warnings());
     }
-    if args.strict && out.report.status != Status::Ok {
+    if out.quality_failed() {
         return Ok(Outcome::QualityFailed);
     }
     Ok(Outcome::Done)
@@ -147,8 +140,8 @@ fn text(args: &Args, report: &CheckReport) -> String {
         };
         let channel = f.channel.as_deref().unwrap_or("(all)");
         let _ = writeln!(out, "\n{severity:<8} {:<22} {channel}", f.code);
-        let _ = writeln!(out, "  {}", f.message);
-        let _ = writeln!(out, "  what to do: {}", f.hint);
+        let _ = writeln!(out, "  {}", flagify(&f.message));
+        let _ = writeln!(out, "  what to do: {}", flagify(&f.hint));
     }
     out
 }

@@ -112,6 +112,63 @@ where
     })
 }
 
+/// A clap parser for an enum without `FromStr`: the flag's words and the values they stand
+/// for, listed in `--help` (`choice(&[("svd", Indicator::FirstSingularValue), ...])`).
+pub fn choice<T>(pairs: &'static [(&'static str, T)]) -> impl TypedValueParser<Value = T>
+where
+    T: Clone + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(pairs.iter().map(|(name, _)| *name)).map(move |s| {
+        pairs
+            .iter()
+            .find(|(name, _)| *name == s)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| unreachable!("{s} is one of the possible values"))
+    })
+}
+
+/// A clap parser for a value with an open syntax (`tukey:0.5`): the library's `FromStr`, its
+/// error as clap's message.
+pub fn parsed<T>(s: &str) -> Result<T, String>
+where
+    T: std::str::FromStr,
+    T::Err: fmt::Display,
+{
+    s.parse().map_err(|e: T::Err| e.to_string())
+}
+
+/// A text table: columns as wide as their widest cell, two spaces apart, the first `left`
+/// columns left-aligned and the others right-aligned, no trailing blanks.
+pub fn table<R: AsRef<[String]>>(header: &[&str], rows: &[R], left: usize) -> String {
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for r in rows {
+        for (w, cell) in widths.iter_mut().zip(r.as_ref()) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: &mut dyn Iterator<Item = &str>| {
+        let parts: Vec<String> = cells
+            .zip(&widths)
+            .enumerate()
+            .map(|(i, (c, w))| {
+                if i < left {
+                    format!("{c:<w$}")
+                } else {
+                    format!("{c:>w$}")
+                }
+            })
+            .collect();
+        let mut l = parts.join("  ").trim_end().to_string();
+        l.push('\n');
+        l
+    };
+    let mut out = line(&mut header.iter().copied());
+    for r in rows {
+        out.push_str(&line(&mut r.as_ref().iter().map(String::as_str)));
+    }
+    out
+}
+
 /// The reader flags every file-reading command takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
@@ -235,6 +292,10 @@ fn flag_for(setting: &str) -> String {
     }
 }
 
+/// Settings whose names hold a digit (synth's sweep ends and initial state); other backticked
+/// words with digits (`f32`, `int16`, channel names) are values, not settings.
+const DIGIT_SETTINGS: [&str; 4] = ["f0", "f1", "x0", "v0"];
+
 /// A library message with its `setting` names replaced by the CLI's flags.
 pub fn flagify(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
@@ -245,7 +306,8 @@ pub fn flagify(text: &str) -> String {
         };
         let name = &rest[open + 1..open + 1 + len];
         out.push_str(&rest[..open]);
-        if !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c == '_') {
+        let plain = !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c == '_');
+        if plain || DIGIT_SETTINGS.contains(&name) {
             out.push_str(&flag_for(name));
         } else {
             out.push_str(&rest[open..open + len + 2]);
@@ -293,7 +355,8 @@ pub fn command_error(err: CommandError) -> anyhow::Error {
     }
 }
 
-/// Prints one JSON document on stdout (and nothing else there).
+/// Prints one JSON document on stdout (and nothing else there), its warnings naming flags
+/// ([`flagify_doc`]).
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
     if stdout_holds_data() {
         return Err(anyhow::anyhow!(
@@ -301,10 +364,77 @@ pub fn print_json(doc: &Value) -> anyhow::Result<()> {
         ))
         .hint("give the output a file name, or leave out --json");
     }
+    let mut shown = None;
+    if names_settings(doc) {
+        let mut copy = doc.clone();
+        flagify_doc(&mut copy);
+        shown = Some(copy);
+    }
+    let doc = shown.as_ref().unwrap_or(doc);
     write_stdout(|out| {
         serde_json::to_writer_pretty(&mut *out, doc).map_err(std::io::Error::from)?;
         writeln!(out)
     })
+}
+
+/// Keys of a JSON document whose entries are warnings (`code`, `message`) or check findings
+/// (also a `hint`): the texts the library writes with settings in backticks.
+const WARNING_KEYS: [&str; 3] = ["warnings", "notes", "findings"];
+
+/// Does some warning text in `doc` name a setting (hold a backtick)?
+fn names_settings(doc: &Value) -> bool {
+    match doc {
+        Value::Object(map) => map.iter().any(|(k, v)| {
+            if WARNING_KEYS.contains(&k.as_str())
+                && let Value::Array(items) = v
+            {
+                items.iter().any(|w| {
+                    ["message", "hint"].iter().any(|f| {
+                        w.get(f)
+                            .and_then(Value::as_str)
+                            .is_some_and(|t| t.contains('`'))
+                    })
+                }) || items.iter().any(names_settings)
+            } else {
+                names_settings(v)
+            }
+        }),
+        Value::Array(items) => items.iter().any(names_settings),
+        _ => false,
+    }
+}
+
+/// Every warning and finding text in a JSON document (at any depth: the report's sections
+/// carry their own) with its settings shown as flags.
+pub fn flagify_doc(doc: &mut Value) {
+    match doc {
+        Value::Object(map) => {
+            for (k, v) in map.iter_mut() {
+                if WARNING_KEYS.contains(&k.as_str())
+                    && let Value::Array(items) = v
+                {
+                    for w in items.iter_mut() {
+                        for f in ["message", "hint"] {
+                            if let Some(Value::String(t)) = w.get_mut(f) {
+                                *t = flagify(t);
+                            }
+                        }
+                    }
+                }
+                flagify_doc(v);
+            }
+        }
+        Value::Array(items) => items.iter_mut().for_each(flagify_doc),
+        _ => {}
+    }
+}
+
+/// Warnings with the settings they name shown as flags (for documents written as they are
+/// serialized, which [`print_json`] cannot rewrite).
+pub fn flagify_warnings(warnings: &mut [Warning]) {
+    for w in warnings {
+        w.message = flagify(&w.message);
+    }
 }
 
 /// Prints one JSON document on stdout, written by `write` (for documents too large to build
@@ -369,10 +499,11 @@ pub fn cut_chars(s: &str, max: usize) -> String {
     cut
 }
 
-/// Prints warnings on stderr for the human-readable mode.
+/// Prints warnings on stderr for the human-readable mode, the settings they name shown as
+/// flags.
 pub fn print_warnings(warnings: &[Warning]) {
     for w in warnings {
-        eprintln!("warning: {}: {}", w.code, w.message);
+        eprintln!("warning: {}: {}", w.code, flagify(&w.message));
     }
 }
 

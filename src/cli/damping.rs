@@ -10,8 +10,8 @@ use modalkit::commands::damping::{
 use modalkit::damping::decay::Estimate;
 
 use super::common::{
-    Ctx, HintExt, Outcome, ReadArgs, command_error, flagify, print_json, print_text,
-    print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_text, print_warnings,
+    write_atomic,
 };
 
 /// Damping of a free decay: logarithmic decrement (least-squares fit of ln|peak| over all
@@ -79,26 +79,6 @@ pub struct Args {
     pub force: bool,
 }
 
-fn physical(args: &Args) -> anyhow::Result<Physical> {
-    match (
-        args.mass,
-        args.stiffness,
-        args.inertia,
-        args.torsional_stiffness,
-    ) {
-        (None, None, None, None) => Ok(Physical::None),
-        (Some(mass), Some(stiffness), None, None) => Ok(Physical::Linear { mass, stiffness }),
-        (None, None, Some(inertia), Some(stiffness)) => {
-            Ok(Physical::Torsional { inertia, stiffness })
-        }
-        _ => Err(anyhow::anyhow!(
-            "give --mass with --stiffness (translational), or --inertia with \
-             --torsional-stiffness (torsional)"
-        ))
-        .hint("c = 2 zeta sqrt(k m) needs both the mass and the stiffness"),
-    }
-}
-
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let req = DampingRequest {
         path: args.file.clone(),
@@ -110,7 +90,13 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             start: args.start,
             end: args.end,
             cycles: args.cycles,
-            physical: physical(args)?,
+            physical: Physical::from_parts(
+                args.mass,
+                args.stiffness,
+                args.inertia,
+                args.torsional_stiffness,
+            )
+            .map_err(command_error)?,
             exp_window_tau: args.exp_window_tau,
             band_order: args.band_order,
         },

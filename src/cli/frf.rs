@@ -9,8 +9,8 @@ use modalkit::frf::{self, Estimator, Excitation, FrfForm, OutputSelection};
 use modalkit::prep::Detrend;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, check_output, command_error, one_of, parse_outputs, print_json_with,
-    print_text, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, choice, command_error, flagify_warnings, one_of,
+    parse_outputs, parsed, print_json_with, print_text, print_warnings, write_atomic,
 };
 
 /// H1 (and H2) FRFs with coherence: G_fx = <conj(F) X> (scipy.signal.csd(f, x)),
@@ -39,12 +39,17 @@ pub struct Args {
     pub estimator: Estimator,
     /// impact (hammer hits), random (shaker, Welch segments) or auto (random when --nperseg is
     /// given, impact otherwise).
-    #[arg(long, default_value = "auto", value_parser = ["auto", "impact", "random"])]
-    pub excitation: String,
+    #[arg(long, default_value = "auto", value_parser = choice(&[
+        ("auto", None),
+        ("impact", Some(Excitation::Impact)),
+        ("random", Some(Excitation::Random)),
+    ]))]
+    // Spelled out so that clap takes `auto` (None) as a value, not the flag as optional.
+    pub excitation: std::option::Option<Excitation>,
     /// Window. Impact: none (default), force-exponential (force window on the hammer and an
     /// exponential window on every channel), or hann (warned about: it destroys the pulse).
     /// Random: a Welch window (hann by default, hamming, blackman, flattop, tukey:ALPHA, rect).
-    #[arg(long, value_name = "NAME", value_parser = parse_window)]
+    #[arg(long, value_name = "NAME", value_parser = parsed::<FrfWindow>)]
     pub window: Option<FrfWindow>,
     /// Exponential window value at the end of the frame (0 < R < 1) with
     /// --window force-exponential [default: 0.01]. It adds damping 1/(tau w_n): recorded in
@@ -95,7 +100,11 @@ pub struct Args {
     /// accelerance (acceleration/force) [default: as measured, from each output's unit]. A
     /// different form is converted by (j w)^k and given in SI (m, m/s or m/s^2 per input unit);
     /// NaN at 0 Hz when dividing by j w.
-    #[arg(long, value_name = "FORM", value_parser = parse_form)]
+    #[arg(long, value_name = "FORM", value_parser = choice(&[
+        ("receptance", FrfForm::Receptance),
+        ("mobility", FrfForm::Mobility),
+        ("accelerance", FrfForm::Accelerance),
+    ]))]
     pub form: Option<FrfForm>,
     #[command(flatten)]
     pub read: ReadArgs,
@@ -116,22 +125,6 @@ pub struct Args {
     pub strict: bool,
 }
 
-fn parse_window(s: &str) -> Result<FrfWindow, String> {
-    s.parse()
-        .map_err(|e: modalkit::prep::WindowError| e.to_string())
-}
-
-fn parse_form(s: &str) -> Result<FrfForm, String> {
-    match s {
-        "receptance" | "mobility" | "accelerance" => {
-            frf::form::parse_form(s).ok_or_else(|| format!("'{s}' is not an FRF form"))
-        }
-        _ => Err(format!(
-            "'{s}' is not an FRF form: receptance, mobility or accelerance"
-        )),
-    }
-}
-
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     for out in args.out.iter().chain(&args.plot) {
         check_output(out, args.force, &args.files)?;
@@ -143,20 +136,12 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         // For --json the sha256 of each input is taken in the same read as its samples.
         hash: args.json,
     };
-    let out = run_frf(&req).map_err(command_error)?;
+    let mut out = run_frf(&req).map_err(command_error)?;
+    flagify_warnings(&mut out.warnings);
     let result = &out.result;
     if let Some(path) = &args.out {
         let bytes = if super::common::is_uff_path(path) {
-            let mut b = Vec::new();
-            let opts = modalkit::io::uff::write::WriteOptions::default();
-            modalkit::io::uff::write::write_frf(
-                result,
-                result.settings.estimator,
-                None,
-                &opts,
-                &mut b,
-            )?;
-            b
+            out.to_uff().map_err(command_error)?
         } else {
             result.to_csv().into_bytes()
         };
@@ -183,11 +168,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
 fn params(args: &Args) -> FrfParams {
     let mut p = FrfParams::new(args.input.clone(), args.output.clone());
     p.estimator = args.estimator;
-    p.excitation = match args.excitation.as_str() {
-        "impact" => Some(Excitation::Impact),
-        "random" => Some(Excitation::Random),
-        _ => None,
-    };
+    p.excitation = args.excitation;
     p.window = args.window;
     p.exponential = args.exponential;
     p.force_window = args.force_window;

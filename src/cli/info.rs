@@ -6,7 +6,7 @@ use modalkit::commands::info::{InfoRequest, run as run_info};
 use modalkit::io::Summary;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json, print_text, print_warnings,
+    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json, print_text, print_warnings, table,
 };
 
 #[derive(Debug, clap::Args)]
@@ -35,15 +35,18 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        if out.summary.samples > 0 || out.datasets.is_none() {
-            print_text(&table(&args.file, &out.summary))?;
+        let mut text = if out.summary.samples > 0 || out.datasets.is_none() {
+            summary(&args.file, &out.summary)
         } else {
-            println!("file         {}", args.file.display());
-            println!("format       uff (no time responses)");
-        }
+            format!(
+                "file         {}\nformat       uff (no time responses)\n",
+                args.file.display()
+            )
+        };
         if let Some(ds) = &out.datasets {
-            print_datasets(ds);
+            text.push_str(&datasets(ds));
         }
+        print_text(&text)?;
         print_warnings(&out.summary.warnings);
     }
     Ok(Outcome::Done)
@@ -68,7 +71,7 @@ fn short(x: f64) -> String {
     }
 }
 
-fn table(path: &std::path::Path, s: &Summary) -> String {
+fn summary(path: &std::path::Path, s: &Summary) -> String {
     let mut o = String::new();
     outln!(o, "file         {}", path.display());
     outln!(
@@ -107,40 +110,16 @@ fn table(path: &std::path::Path, s: &Summary) -> String {
             ]
         })
         .collect();
-    let mut widths = header.map(str::len);
-    for r in &rows {
-        for (w, cell) in widths.iter_mut().zip(r) {
-            *w = (*w).max(cell.chars().count());
-        }
-    }
-    let line = |cells: &[String]| {
-        let parts: Vec<String> = cells
-            .iter()
-            .zip(&widths)
-            .enumerate()
-            .map(|(i, (c, w))| {
-                if i < 2 {
-                    format!("{c:<w$}")
-                } else {
-                    format!("{c:>w$}")
-                }
-            })
-            .collect();
-        parts.join("  ").trim_end().to_string()
-    };
     outln!(o);
-    outln!(o, "{}", line(&header.map(String::from)));
-    for r in &rows {
-        outln!(o, "{}", line(r));
-    }
+    o.push_str(&table(&header, &rows, 2));
     o
 }
 
-fn print_datasets(datasets: &[modalkit::io::uff::Dataset]) {
-    println!();
-    println!("dataset  line      type                name");
+fn datasets(datasets: &[modalkit::io::uff::Dataset]) -> String {
+    let mut o = String::from("\ndataset  line      type                name\n");
     for d in datasets {
-        println!(
+        outln!(
+            o,
             "{:<8} {:<9} {:<19} {}",
             d.type_name(),
             d.line,
@@ -148,4 +127,5 @@ fn print_datasets(datasets: &[modalkit::io::uff::Dataset]) {
             d.name()
         );
     }
+    o
 }

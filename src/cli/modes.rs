@@ -12,7 +12,7 @@ use modalkit::modal::fit::FitResult;
 use modalkit::modal::{self, Indicator, ModalResult, ModeComparison};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, one_of, parse_outputs, parse_range, print_json,
+    Ctx, Outcome, ReadArgs, choice, command_error, one_of, parse_outputs, parse_range, print_json,
     print_text, print_warnings, write_atomic,
 };
 
@@ -87,17 +87,27 @@ pub struct Options {
     pub min_separation: Option<f64>,
     /// Peak indicator over outputs: `svd` (first singular value; outputs share units) or `sum`
     /// (sum of each output's magnitude over its maximum).
-    #[arg(long, value_parser = parse_indicator, default_value = "svd")]
+    #[arg(long, default_value = "svd", value_parser = choice(&[
+        ("svd", Indicator::FirstSingularValue),
+        ("sum", Indicator::Sum),
+    ]))]
     pub indicator: Indicator,
     /// FRF estimator for recordings.
     #[arg(long, value_parser = one_of::<Estimator>(&["h1", "h2"]), default_value = "h1")]
     pub estimator: Estimator,
     /// Impact window for recordings: `none`, `force-exponential` (damping corrected) or `hann`.
-    #[arg(long, value_parser = parse_impact_window, default_value = "none")]
+    #[arg(long, default_value = "none", value_parser = choice(&[
+        ("none", ImpactWindow::None),
+        ("force-exponential", ImpactWindow::ForceExponential),
+        ("hann", ImpactWindow::Hann),
+    ]))]
     pub window: ImpactWindow,
     /// `peak` (peak picking, the textbook's method) or `lscf` (multi-mode fit over model
     /// orders with a stabilization diagram and automatic pole selection).
-    #[arg(long, value_parser = parse_method, default_value = "peak")]
+    #[arg(long, default_value = "peak", value_parser = choice(&[
+        ("peak", ModesMethod::Peak),
+        ("lscf", ModesMethod::Lscf),
+    ]))]
     pub method: ModesMethod,
     /// LSCF: lowest and highest model order (every second order is analysed).
     #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]
@@ -123,31 +133,6 @@ pub struct Options {
     /// LSCF stabilization: tolerance on 1 - MAC of the participation vectors.
     #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
     pub mac_tol: f64,
-}
-
-fn parse_indicator(s: &str) -> Result<Indicator, String> {
-    match s {
-        "svd" => Ok(Indicator::FirstSingularValue),
-        "sum" => Ok(Indicator::Sum),
-        _ => Err(format!("'{s}' is not svd or sum")),
-    }
-}
-
-fn parse_impact_window(s: &str) -> Result<ImpactWindow, String> {
-    match s {
-        "none" => Ok(ImpactWindow::None),
-        "force-exponential" => Ok(ImpactWindow::ForceExponential),
-        "hann" => Ok(ImpactWindow::Hann),
-        _ => Err(format!("'{s}' is not none, force-exponential or hann")),
-    }
-}
-
-fn parse_method(s: &str) -> Result<ModesMethod, String> {
-    match s {
-        "peak" => Ok(ModesMethod::Peak),
-        "lscf" => Ok(ModesMethod::Lscf),
-        _ => Err(format!("'{s}' is not peak or lscf")),
-    }
 }
 
 /// The request's settings from the flags.

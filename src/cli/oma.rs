@@ -7,7 +7,8 @@ use modalkit::plot::stabilization::{Background, render_stabilization};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, print_json, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, choice, command_error, parse_range, print_json, print_text,
+    print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -20,14 +21,18 @@ pub struct Args {
     /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
     /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
     /// identification with stabilization and clustering (closely spaced modes).
-    #[arg(long, default_value = "efdd", value_parser = ["fdd", "efdd", "ssi"])]
-    pub method: String,
+    #[arg(long, default_value = "efdd", value_parser = choice(&[
+        ("fdd", OmaMethod::Fdd),
+        ("efdd", OmaMethod::Efdd),
+        ("ssi", OmaMethod::Ssi),
+    ]))]
+    pub method: OmaMethod,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]
     pub channels: String,
     /// Band searched for modes, Hz.
-    #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
+    pub band: Option<(f64, f64)>,
     /// Highest frequency of interest, Hz (the band's top when --band is not given).
     #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
     pub fmax: Option<f64>,
@@ -35,12 +40,12 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     pub block_rows: Option<usize>,
     /// SSI: model orders LO:HI (default 2:80, even orders).
-    #[arg(long, value_name = "LO:HI")]
-    pub orders: Option<String>,
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]
+    pub orders: Option<(usize, usize)>,
     /// SSI: reference channels (1-based among the selected channels, comma-separated; default
     /// all).
-    #[arg(long, value_name = "N[,N...]")]
-    pub references: Option<String>,
+    #[arg(long, value_name = "N[,N...]", value_delimiter = ',', value_parser = one_based)]
+    pub references: Option<Vec<usize>>,
     #[command(flatten)]
     pub spectral: SpectralArgs,
     #[command(flatten)]
@@ -57,14 +62,14 @@ pub struct Args {
     pub force: bool,
 }
 
-fn pair<T: std::str::FromStr>(text: &str, flag: &str) -> anyhow::Result<(T, T)> {
-    let bad =
-        || anyhow::anyhow!("{flag} expects LO:HI, got '{text}'\nhint: for example {flag} 2:80");
-    let (a, b) = text.split_once(':').ok_or_else(bad)?;
-    Ok((
-        a.trim().parse().map_err(|_| bad())?,
-        b.trim().parse().map_err(|_| bad())?,
-    ))
+/// A 1-based channel number as the request's 0-based index.
+fn one_based(text: &str) -> Result<usize, String> {
+    text.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .map(|n| n - 1)
+        .ok_or_else(|| format!("'{text}' is not a 1-based channel number (e.g. 1,3)"))
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
@@ -77,52 +82,19 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             args.file.len()
         ),
     };
-    let method = match args.method.as_str() {
-        "fdd" => OmaMethod::Fdd,
-        "ssi" => OmaMethod::Ssi,
-        _ => OmaMethod::Efdd,
-    };
-    let references = match &args.references {
-        None => None,
-        Some(text) => Some(
-            text.split(',')
-                .map(|t| {
-                    t.trim()
-                        .parse::<usize>()
-                        .ok()
-                        .filter(|&n| n >= 1)
-                        .map(|n| n - 1)
-                        .ok_or_else(|| {
-                            anyhow::anyhow!(
-                                "--references expects 1-based channel numbers, got '{t}'\nhint: \
-                                 for example --references 1,3"
-                            )
-                        })
-                })
-                .collect::<anyhow::Result<Vec<usize>>>()?,
-        ),
-    };
     let req = OmaRequest {
         path: file.clone(),
         read: args.read.options()?,
         channels: args.channels.clone(),
         hash: args.json,
         analysis: OmaAnalysis {
-            method,
-            band_hz: args
-                .band
-                .as_deref()
-                .map(|b| pair(b, "--band"))
-                .transpose()?,
+            method: args.method,
+            band_hz: args.band,
             fmax_hz: args.fmax,
             welch: args.spectral.request(),
             block_rows: args.block_rows,
-            orders: args
-                .orders
-                .as_deref()
-                .map(|o| pair(o, "--orders"))
-                .transpose()?,
-            references,
+            orders: args.orders,
+            references: args.references.clone(),
         },
     };
     let out = run_oma(&req).map_err(command_error)?;
@@ -138,7 +110,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_summary(&out);
+        print_text(&summary(&out))?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
@@ -188,8 +160,10 @@ fn plot_svg(o: &OmaOutput) -> anyhow::Result<String> {
     Ok(render(&[panel], 1000, 500)?)
 }
 
-fn print_summary(o: &OmaOutput) {
-    println!(
+fn summary(o: &OmaOutput) -> String {
+    let mut text = String::new();
+    outln!(
+        text,
         "{} on {} channel(s), {} samples at {} Hz ({:.1} s)",
         o.settings.method.name(),
         o.names.len(),
@@ -197,9 +171,13 @@ fn print_summary(o: &OmaOutput) {
         o.sample_rate_hz,
         o.samples as f64 / o.sample_rate_hz
     );
-    println!(
+    outln!(
+        text,
         "{:>4}  {:>12}  {:>9}  {:>6}  shape",
-        "mode", "f [Hz]", "zeta [%]", "MPC"
+        "mode",
+        "f [Hz]",
+        "zeta [%]",
+        "MPC"
     );
     for (i, m) in o.modes.modes.iter().enumerate() {
         let zeta = m
@@ -210,7 +188,8 @@ fn print_summary(o: &OmaOutput) {
             .iter()
             .map(|c| format!("{}={:+.3}", c.output, c.value))
             .collect();
-        println!(
+        outln!(
+            text,
             "{:>4}  {:>12.4}  {:>9}  {:>6.3}  {}",
             i + 1,
             m.frequency_hz,
@@ -220,6 +199,7 @@ fn print_summary(o: &OmaOutput) {
         );
     }
     for c in &o.modes.candidates {
-        println!("  not a mode: {:.4} Hz: {}", c.frequency_hz, c.reason);
+        outln!(text, "  not a mode: {:.4} Hz: {}", c.frequency_hz, c.reason);
     }
+    text
 }

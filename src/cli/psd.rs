@@ -8,8 +8,8 @@ use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, print_json_with, print_text,
-    print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, flagify_warnings,
+    print_json_with, print_text, print_warnings, table, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -61,25 +61,12 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         hash: args.json,
         precision: args.precision,
     };
-    let out = run_psd(&req).map_err(command_error)?;
+    let mut out = run_psd(&req).map_err(command_error)?;
+    flagify_warnings(&mut out.warnings);
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
         let bytes = if super::common::is_uff_path(path) {
-            let cs = &out.spectra;
-            let channels: Vec<(String, String, Vec<f64>)> = out
-                .names
-                .iter()
-                .zip(&cs.auto)
-                .enumerate()
-                .map(|(i, (n, a))| {
-                    let unit = cs.units.get(i).cloned().unwrap_or_default();
-                    (n.clone(), unit, a.clone())
-                })
-                .collect();
-            let mut b = Vec::new();
-            let opts = modalkit::io::uff::write::WriteOptions::default();
-            modalkit::io::uff::write::write_psd(&cs.frequency_hz, &channels, &opts, &mut b)?;
-            b
+            out.to_uff().map_err(command_error)?
         } else {
             csv_table(&out).into_bytes()
         };
@@ -209,27 +196,7 @@ fn summary(args: &Args, po: &PsdOutput) -> String {
         })
         .collect();
     let header = ["channel", "unit", "rms", "peak_hz", "peak_value"];
-    let widths: Vec<usize> = (0..5)
-        .map(|c| {
-            rows.iter()
-                .map(|r| r[c].len())
-                .chain([header[c].len()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let line = |cells: Vec<&str>| {
-        let parts: Vec<String> = cells
-            .iter()
-            .zip(&widths)
-            .map(|(c, w)| format!("{c:<w$}"))
-            .collect();
-        parts.join("  ").trim_end().to_string()
-    };
-    outln!(o, "{}", line(header.to_vec()));
-    for r in &rows {
-        outln!(o, "{}", line(r.iter().map(|s| s.as_str()).collect()));
-    }
+    o.push_str(&table(&header, &rows, header.len()));
     if !cs.pairs.is_empty() {
         outln!(
             o,

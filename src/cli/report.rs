@@ -8,20 +8,20 @@ use std::path::{Path, PathBuf};
 
 use modalkit::commands::{
     self,
-    report::{ReportFolder, ReportInput, ReportOutput, ReportRequest},
+    report::{
+        EXAMPLE_CAMPAIGN_DIR, ReportFolder, ReportInput, ReportOutput, ReportRequest,
+        example_campaign, example_recordings,
+    },
 };
-use modalkit::report::Settings;
+use modalkit::report::{Report, Section, Settings};
 
-use super::common::{Ctx, HintExt, Outcome, ReadArgs, command_error, print_json, print_text};
+use super::common::{
+    Ctx, Outcome, ReadArgs, command_error, flagify_doc, flagify_warnings, parse_range, print_json,
+    print_text,
+};
 
 /// Folder written when `-o` is not given.
 pub const DEFAULT_DIR: &str = "modalkit-report";
-
-/// Where the example data lives, relative to the working folder or to the source tree.
-pub const EXAMPLE_DATA_DIR: &str = "data";
-
-/// File name prefixes of the example recordings in `data/` (see data/README.md).
-pub const EXAMPLE_PREFIXES: [&str; 2] = ["hammer_", "decay_"];
 
 #[derive(Debug, clap::Args)]
 #[command(
@@ -79,7 +79,7 @@ pub struct Args {
     #[arg(allow_negative_numbers = true, long = "max-lag", value_name = "S")]
     pub max_lag_s: Option<f64>,
     /// Band-pass LO:HI (Hz) around one mode before the damping analysis.
-    #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
     pub band: Option<(f64, f64)>,
     /// Lowest frequency for peak picking, Hz.
     #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
@@ -94,71 +94,6 @@ pub struct Args {
     pub read: ReadArgs,
 }
 
-fn parse_band(s: &str) -> Result<(f64, f64), String> {
-    let (lo, hi): (f64, f64) = super::common::parse_range(s)?;
-    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
-        return Err(format!("the band needs 0 <= LO < HI, got {lo}:{hi}"));
-    }
-    Ok((lo, hi))
-}
-
-/// The example recordings: `data/hammer_*.csv` and `data/decay_*.csv`, looked for in the
-/// working folder, then in the source tree modalkit was built from.
-fn example_files() -> anyhow::Result<Vec<PathBuf>> {
-    let candidates = [
-        PathBuf::from(EXAMPLE_DATA_DIR),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(EXAMPLE_DATA_DIR),
-    ];
-    for dir in &candidates {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            continue;
-        };
-        let mut files: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                let name = p
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_string())
-                    .unwrap_or_default();
-                name.ends_with(".csv") && EXAMPLE_PREFIXES.iter().any(|pre| name.starts_with(pre))
-            })
-            .collect();
-        if !files.is_empty() {
-            // Hammer test first, then the decay (the order of EXAMPLE_PREFIXES).
-            files.sort_by_key(|p| {
-                let name = p
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_string())
-                    .unwrap_or_default();
-                (
-                    EXAMPLE_PREFIXES
-                        .iter()
-                        .position(|pre| name.starts_with(pre)),
-                    name,
-                )
-            });
-            return Ok(files);
-        }
-    }
-    Err(anyhow::anyhow!(
-        "no FILE given and no example data found in ./data"
-    ))
-    .hint("give the recordings to report on, e.g. modalkit report test.csv -o my-report")
-}
-
-/// Subfolder of the report folder the example campaign is written to.
-pub const EXAMPLE_CAMPAIGN_DIR: &str = "campaign";
-
-/// `campaign/test.toml` beside the example recordings, when it is there.
-fn example_campaign(example_files: &[PathBuf]) -> Option<PathBuf> {
-    let toml = example_files
-        .first()?
-        .parent()?
-        .join(EXAMPLE_CAMPAIGN_DIR)
-        .join("test.toml");
-    toml.is_file().then_some(toml)
-}
-
 pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     // A test description (TOML) is a campaign: `report TEST.toml` is `campaign TEST.toml`.
     if let [one] = args.files.as_slice()
@@ -169,7 +104,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         return super::campaign::run_on(one, &args.dir, args.force, args.json, args.strict);
     }
     let files = if args.files.is_empty() {
-        example_files()?
+        example_recordings().map_err(command_error)?
     } else {
         args.files.clone()
     };
@@ -197,7 +132,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             eprintln!("modalkit report: {step}");
         }
     };
-    let built = commands::report::run(&req, &mut on_step).map_err(command_error)?;
+    let mut built = commands::report::run(&req, &mut on_step).map_err(command_error)?;
+    flagify_report(&mut built.report);
     folder.write(&built).map_err(command_error)?;
     // The example data also hold a campaign (data/campaign): written into DIR/campaign, so that
     // the README's one command shows mode shapes on a structure too.
@@ -217,12 +153,36 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
             print_text(&format!("\nthe example campaign (data/campaign):\n{text}"))?;
         }
     }
-    let failed = built.checks_failed() || !built.failed_sections().is_empty();
-    Ok(if args.strict && failed {
+    Ok(if args.strict && built.quality_failed() {
         Outcome::QualityFailed
     } else {
         Outcome::Done
     })
+}
+
+/// The report's warnings, notes and findings (its own and its sections') with the settings they
+/// name shown as flags, as the folder written by the CLI shows them.
+fn flagify_report(r: &mut Report) {
+    flagify_warnings(&mut r.warnings);
+    flagify_warnings(&mut r.notes);
+    let mut sections: Vec<&mut Section<serde_json::Value>> =
+        vec![&mut r.frf, &mut r.modes, &mut r.lscf];
+    for rec in &mut r.recordings {
+        sections.extend([
+            &mut rec.channels,
+            &mut rec.check,
+            &mut rec.psd,
+            &mut rec.spectrogram,
+            &mut rec.autocorr,
+            &mut rec.damping,
+            &mut rec.oma,
+        ]);
+    }
+    for s in sections {
+        if let Section::Done(doc) = s {
+            flagify_doc(doc);
+        }
+    }
 }
 
 /// The short human-readable summary on stdout.
@@ -291,16 +251,4 @@ fn summary_text(built: &ReportOutput, dir: &Path) -> String {
         lines.push(format!("  {n_warn} warnings (see the report)"));
     }
     lines.join("\n")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bands_parse_and_bad_ones_explain() {
-        assert_eq!(parse_band("10:30").unwrap(), (10.0, 30.0));
-        assert!(parse_band("30:10").unwrap_err().contains("LO < HI"));
-        assert!(parse_band("x").unwrap_err().contains("LO:HI"));
-    }
 }

@@ -6,11 +6,7 @@ use modalkit::commands::welch::WelchRequest;
 use modalkit::prep::{Detrend, WindowKind};
 use modalkit::spectral::{Average, Scaling};
 
-use super::common::one_of;
-
-fn parse_window(s: &str) -> Result<WindowKind, String> {
-    s.parse::<WindowKind>().map_err(|e| e.to_string())
-}
+use super::common::{one_of, parsed};
 
 /// Welch parameters, named and defaulted as scipy.signal.welch except nperseg.
 #[derive(Debug, Clone, clap::Args)]
@@ -28,7 +24,7 @@ pub struct SpectralArgs {
     pub nfft: Option<usize>,
     /// Window: hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect.
     /// Periodic (DFT-even, as scipy) unless --symmetric.
-    #[arg(long, value_name = "NAME", default_value = "hann", value_parser = parse_window)]
+    #[arg(long, value_name = "NAME", default_value = "hann", value_parser = parsed::<WindowKind>)]
     pub window: WindowKind,
     /// Use the symmetric form of the window instead of the periodic one.
     #[arg(long)]

@@ -9,8 +9,8 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::Spectrogram;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, cut_cell, print_json_with, print_text, print_warnings,
-    write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, cut_cell, flagify_warnings, print_json_with, print_text,
+    print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -60,7 +60,8 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         hash: args.json,
         precision: args.precision,
     };
-    let out = run_spectrogram(&req).map_err(command_error)?;
+    let mut out = run_spectrogram(&req).map_err(command_error)?;
+    flagify_warnings(&mut out.warnings);
     let sg = &out.spectrogram;
     let name = out.name.clone();
     let inputs = [args.file.clone()];

@@ -2,8 +2,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::anyhow;
-
 use modalkit::commands::synth::{
     self as cmd, ChannelParams, ChirpParams, Common, DecayParams, FileFormat, FileKind,
     HammerParams, NoiseParams, RandomParams, Signal, StructureParams, SynthRequest, ToneParams,
@@ -12,7 +10,8 @@ use modalkit::io::WavEncoding;
 use modalkit::model::synth::{DoubleHit, ResponseKind, Sweep};
 
 use super::common::{
-    Ctx, HintExt, Outcome, check_output, command_error, print_json, print_text, write_atomic,
+    Ctx, Outcome, check_output, choice, command_error, parse_range, parsed, print_json, print_text,
+    write_atomic,
 };
 
 #[derive(Debug, clap::Subcommand)]
@@ -71,10 +70,10 @@ pub struct OutputArgs {
     /// Quantize every channel to N bits over its range (or its largest magnitude).
     #[arg(long, value_name = "N")]
     pub bits: Option<u32>,
-    /// WAV encoding: int16, int24, int32 or float32. Each channel is scaled to full scale 1.0
-    /// (its largest magnitude); the scale factors are printed (read back with --scale).
-    #[arg(long, default_value = "int24")]
-    pub encoding: String,
+    /// WAV encoding: int8, int16, int24, int32 or float32. Each channel is scaled to full scale
+    /// 1.0 (its largest magnitude); the scale factors are printed (read back with --scale).
+    #[arg(long, value_name = "ENCODING", default_value = "int24", value_parser = parsed::<WavEncoding>)]
+    pub encoding: WavEncoding,
     /// Replace an existing output file.
     #[arg(long)]
     pub force: bool,
@@ -149,8 +148,11 @@ pub struct ChirpArgs {
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Sweep law.
-    #[arg(long, value_parser = ["linear", "log"], default_value = "linear")]
-    pub sweep: String,
+    #[arg(long, default_value = "linear", value_parser = choice(&[
+        ("linear", Sweep::Linear),
+        ("log", Sweep::Logarithmic),
+    ]))]
+    pub sweep: Sweep,
     /// Record length in seconds.
     #[arg(
         allow_negative_numbers = true,
@@ -170,9 +172,9 @@ pub struct NoiseArgs {
     /// RMS of the noise.
     #[arg(allow_negative_numbers = true, long, default_value_t = 1.0)]
     pub rms: f64,
-    /// Band-limit to LO:HI Hz (flat PSD inside, nothing outside). Default: white.
-    #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
+    /// Band-limit to LO:HI Hz (flat PSD inside, nothing outside; at most fs/2). Default: white.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
+    pub band: Option<[f64; 2]>,
     /// Record length in seconds.
     #[arg(
         allow_negative_numbers = true,
@@ -210,8 +212,8 @@ pub struct DecayArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub v0: f64,
     /// What the sensor measures: displacement, velocity or acceleration.
-    #[arg(long, default_value = "displacement")]
-    pub kind: String,
+    #[arg(long, default_value = "displacement", value_parser = parse_kind)]
+    pub kind: ResponseKind,
     /// RMS of white noise added, in the response unit.
     #[arg(
         allow_negative_numbers = true,
@@ -277,8 +279,8 @@ pub struct StructureArgs {
     #[arg(long, value_name = "DOF,...", value_delimiter = ',')]
     pub response: Option<Vec<usize>>,
     /// What the response sensors measure: displacement, velocity or acceleration.
-    #[arg(long, default_value = "acceleration")]
-    pub kind: String,
+    #[arg(long, default_value = "acceleration", value_parser = parse_kind)]
+    pub kind: ResponseKind,
     /// RMS noise on the force channel, N.
     #[arg(
         allow_negative_numbers = true,
@@ -333,8 +335,8 @@ pub struct HammerArgs {
     #[arg(allow_negative_numbers = true, long, value_name = "S")]
     pub spacing: Option<f64>,
     /// A double hit HIT:DELAY_S:RATIO on hit number HIT (1-based), e.g. 3:0.004:0.5.
-    #[arg(long, value_name = "HIT:DELAY:RATIO")]
-    pub double_hit: Option<String>,
+    #[arg(long, value_name = "HIT:DELAY:RATIO", value_parser = parse_double_hit)]
+    pub double_hit: Option<DoubleHit>,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -351,9 +353,9 @@ pub struct RandomArgs {
         default_value_t = 10.0
     )]
     pub force_rms: f64,
-    /// Excitation band LO:HI in Hz. Default: up to 0.4 fs.
-    #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
+    /// Excitation band LO:HI in Hz (at most fs/2). Default: up to 0.4 fs.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
+    pub band: Option<[f64; 2]>,
     /// Record length in seconds.
     #[arg(
         allow_negative_numbers = true,
@@ -378,15 +380,11 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     // Refuse a bad output name or encoding before spending time on synthesis.
     let format = match cmd::file_kind(&out.out).map_err(command_error)? {
         FileKind::Csv => FileFormat::Csv,
-        FileKind::Wav => FileFormat::Wav(
-            out.encoding
-                .parse::<WavEncoding>()
-                .hint("use --encoding int16, int24, int32 or float32")?,
-        ),
+        FileKind::Wav => FileFormat::Wav(out.encoding),
     };
     check_output(&out.out, out.force, &[])?;
     let req = SynthRequest {
-        signal: signal(command)?,
+        signal: signal(command),
         common: Common {
             fs: out.fs,
             seed: out.seed,
@@ -433,8 +431,8 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
 }
 
 /// The request's signal from the kind's flags.
-fn signal(command: &Command) -> anyhow::Result<Signal> {
-    Ok(match command {
+fn signal(command: &Command) -> Signal {
+    match command {
         Command::Tone(a) => Signal::Tone(ToneParams {
             freq: a.freq.clone(),
             amplitude: a.amplitude.clone(),
@@ -446,17 +444,13 @@ fn signal(command: &Command) -> anyhow::Result<Signal> {
             f0: a.f0,
             f1: a.f1,
             amplitude: a.amplitude,
-            sweep: if a.sweep == "log" {
-                Sweep::Logarithmic
-            } else {
-                Sweep::Linear
-            },
+            sweep: a.sweep,
             duration: a.duration,
             channel: channel(&a.signal),
         }),
         Command::Noise(a) => Signal::Noise(NoiseParams {
             rms: a.rms,
-            band: a.band.as_deref().map(parse_band).transpose()?,
+            band: a.band,
             duration: a.duration,
             channel: channel(&a.signal),
         }),
@@ -466,26 +460,26 @@ fn signal(command: &Command) -> anyhow::Result<Signal> {
             mass: a.mass,
             x0: a.x0,
             v0: a.v0,
-            kind: kind(&a.kind)?,
+            kind: a.kind,
             noise: a.noise,
             duration: a.duration,
         }),
         Command::Hammer(a) => Signal::Hammer(HammerParams {
-            structure: structure(&a.structure)?,
+            structure: structure(&a.structure),
             hits: a.hits,
             peak_force: a.peak_force,
             variation: a.variation,
             pulse: a.pulse,
             spacing: a.spacing,
-            double_hit: a.double_hit.as_deref().map(parse_double_hit).transpose()?,
+            double_hit: a.double_hit,
         }),
         Command::Random(a) => Signal::Random(RandomParams {
-            structure: structure(&a.structure)?,
+            structure: structure(&a.structure),
             force_rms: a.force_rms,
-            band: a.band.as_deref().map(parse_band).transpose()?,
+            band: a.band,
             duration: a.duration,
         }),
-    })
+    }
 }
 
 fn channel(s: &SignalArgs) -> ChannelParams {
@@ -496,8 +490,8 @@ fn channel(s: &SignalArgs) -> ChannelParams {
     }
 }
 
-fn structure(s: &StructureArgs) -> anyhow::Result<StructureParams> {
-    Ok(StructureParams {
+fn structure(s: &StructureArgs) -> StructureParams {
+    StructureParams {
         masses: s.masses.clone(),
         springs: s.springs.clone(),
         freq: s.freq,
@@ -505,28 +499,28 @@ fn structure(s: &StructureArgs) -> anyhow::Result<StructureParams> {
         zeta: s.zeta.clone(),
         hit: s.hit,
         response: s.response.clone(),
-        kind: kind(&s.kind)?,
+        kind: s.kind,
         force_noise: s.force_noise,
         response_noise: s.response_noise,
         force_range: s.force_range,
         response_range: s.response_range,
-    })
+    }
 }
 
 /// `--band LO:HI` in Hz.
-fn parse_band(text: &str) -> anyhow::Result<[f64; 2]> {
-    let (lo, hi) = super::common::parse_range(text).map_err(anyhow::Error::msg)?;
+fn parse_band(text: &str) -> Result<[f64; 2], String> {
+    let (lo, hi) = parse_range(text)?;
     Ok([lo, hi])
 }
 
-fn kind(text: &str) -> anyhow::Result<ResponseKind> {
-    ResponseKind::parse(text)
-        .ok_or_else(|| anyhow!("unknown response kind '{text}'"))
-        .hint("use displacement, velocity or acceleration")
+fn parse_kind(text: &str) -> Result<ResponseKind, String> {
+    ResponseKind::parse(text).ok_or_else(|| {
+        format!("unknown response kind '{text}': use displacement, velocity or acceleration")
+    })
 }
 
 /// `--double-hit HIT:DELAY_S:RATIO`, the hit counted from 1.
-fn parse_double_hit(text: &str) -> anyhow::Result<DoubleHit> {
+fn parse_double_hit(text: &str) -> Result<DoubleHit, String> {
     let p: Vec<f64> = text
         .split(':')
         .filter_map(|v| v.trim().parse().ok())
@@ -539,7 +533,9 @@ fn parse_double_hit(text: &str) -> anyhow::Result<DoubleHit> {
                 ratio: *r,
             })
         }
-        _ => Err(anyhow!("--double-hit '{text}' is not HIT:DELAY_S:RATIO"))
-            .hint("e.g. --double-hit 3:0.004:0.5 (hit 3 bounces after 4 ms at half force)"),
+        _ => Err(format!(
+            "'{text}' is not HIT:DELAY_S:RATIO (e.g. 3:0.004:0.5: hit 3 bounces after 4 ms at \
+             half force)"
+        )),
     }
 }

@@ -202,6 +202,23 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
 }
 
 impl CheckOutput {
+    /// The reader's warnings that are not also findings (the text report shows the findings
+    /// and then these).
+    pub fn unshown_reader_warnings(&self) -> Vec<Warning> {
+        self.reader_warnings
+            .iter()
+            .filter(|w| {
+                !crate::sampling::thresholds::NON_UNIFORM_READER_CODES.contains(&w.code.as_str())
+            })
+            .cloned()
+            .collect()
+    }
+
+    /// The status counts as a failure under `strict` (a warning or an error).
+    pub fn quality_failed(&self) -> bool {
+        self.settings.strict && self.report.status != crate::sampling::Status::Ok
+    }
+
     /// The `check` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {

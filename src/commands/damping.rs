@@ -52,6 +52,31 @@ pub enum Physical {
     },
 }
 
+impl Physical {
+    /// The pair a front end was given (`mass`, `stiffness`, `inertia`, `torsional_stiffness`,
+    /// each optional): both of one pair, or none; anything else is a setting error.
+    pub fn from_parts(
+        mass: Option<f64>,
+        stiffness: Option<f64>,
+        inertia: Option<f64>,
+        torsional_stiffness: Option<f64>,
+    ) -> Result<Self, CommandError> {
+        match (mass, stiffness, inertia, torsional_stiffness) {
+            (None, None, None, None) => Ok(Physical::None),
+            (Some(mass), Some(stiffness), None, None) => Ok(Physical::Linear { mass, stiffness }),
+            (None, None, Some(inertia), Some(stiffness)) => {
+                Ok(Physical::Torsional { inertia, stiffness })
+            }
+            _ => Err(CommandError::Data {
+                message: "give `mass` with `stiffness` (translational), or `inertia` with \
+                          `torsional_stiffness` (torsional)"
+                    .into(),
+                hint: Some("c = 2 zeta sqrt(k m) needs both the mass and the stiffness".into()),
+            }),
+        }
+    }
+}
+
 /// The analysis settings (everything but the input).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DampingParams {

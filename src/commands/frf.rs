@@ -622,3 +622,15 @@ impl FrfOutput {
         Envelope::new("frf", &inputs, &self.settings, &self.warnings, &body).to_value()
     }
 }
+
+impl FrfOutput {
+    /// The FRFs as UFF 58 datasets (the primary estimator's), the bytes of a `.uff` file.
+    pub fn to_uff(&self) -> Result<Vec<u8>, CommandError> {
+        let r = &self.result;
+        let mut bytes = Vec::new();
+        let opts = crate::io::uff::write::WriteOptions::default();
+        crate::io::uff::write::write_frf(r, r.settings.estimator, None, &opts, &mut bytes)
+            .map_err(CommandError::Io)?;
+        Ok(bytes)
+    }
+}

@@ -195,6 +195,27 @@ impl PsdOutput {
             })
     }
 
+    /// The auto spectra as UFF 58 datasets (one per channel, each in its channel's unit), the
+    /// bytes of a `.uff` file.
+    pub fn to_uff(&self) -> Result<Vec<u8>, CommandError> {
+        let cs = &self.spectra;
+        let channels: Vec<(String, String, Vec<f64>)> = self
+            .names
+            .iter()
+            .zip(&cs.auto)
+            .enumerate()
+            .map(|(i, (n, a))| {
+                let unit = cs.units.get(i).cloned().unwrap_or_default();
+                (n.clone(), unit, a.clone())
+            })
+            .collect();
+        let mut bytes = Vec::new();
+        let opts = crate::io::uff::write::WriteOptions::default();
+        crate::io::uff::write::write_psd(&cs.frequency_hz, &channels, &opts, &mut bytes)
+            .map_err(CommandError::Io)?;
+        Ok(bytes)
+    }
+
     /// The `psd` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let cross = self.cross_arrays();

@@ -104,6 +104,12 @@ impl ReportOutput {
         failed
     }
 
+    /// Does the report count as failed under `strict`: a check ended in a warning or an
+    /// error, or a section failed?
+    pub fn quality_failed(&self) -> bool {
+        self.checks_failed() || !self.failed_sections().is_empty()
+    }
+
     /// Did the checks of some recording end in a warning or an error (status not `ok`)?
     pub fn checks_failed(&self) -> bool {
         self.report.recordings.iter().any(|r| {
@@ -114,6 +120,71 @@ impl ReportOutput {
                 .is_some_and(|s| s != "ok")
         })
     }
+}
+
+/// Where the example data lives, relative to the working folder or to the source tree.
+pub const EXAMPLE_DATA_DIR: &str = "data";
+
+/// File name prefixes of the example recordings in `data/` (see data/README.md).
+pub const EXAMPLE_PREFIXES: [&str; 2] = ["hammer_", "decay_"];
+
+/// The example recordings: `data/hammer_*.csv` and `data/decay_*.csv`, looked for in the
+/// working folder, then in the source tree modalkit was built from.
+pub fn example_recordings() -> Result<Vec<PathBuf>, CommandError> {
+    let candidates = [
+        PathBuf::from(EXAMPLE_DATA_DIR),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(EXAMPLE_DATA_DIR),
+    ];
+    for dir in &candidates {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            continue;
+        };
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                name.ends_with(".csv") && EXAMPLE_PREFIXES.iter().any(|pre| name.starts_with(pre))
+            })
+            .collect();
+        if !files.is_empty() {
+            // Hammer test first, then the decay (the order of EXAMPLE_PREFIXES).
+            files.sort_by_key(|p| {
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                (
+                    EXAMPLE_PREFIXES
+                        .iter()
+                        .position(|pre| name.starts_with(pre)),
+                    name,
+                )
+            });
+            return Ok(files);
+        }
+    }
+    Err(CommandError::Data {
+        message: "no FILE given and no example data found in ./data".into(),
+        hint: Some(
+            "give the recordings to report on, e.g. modalkit report test.csv -o my-report".into(),
+        ),
+    })
+}
+
+/// Subfolder of the report folder the example campaign is written to.
+pub const EXAMPLE_CAMPAIGN_DIR: &str = "campaign";
+
+/// `campaign/test.toml` beside the example recordings, when it is there.
+pub fn example_campaign(example_files: &[PathBuf]) -> Option<PathBuf> {
+    let toml = example_files
+        .first()?
+        .parent()?
+        .join(EXAMPLE_CAMPAIGN_DIR)
+        .join("test.toml");
+    toml.is_file().then_some(toml)
 }
 
 /// Reads the inputs and builds the report. `progress` is called with a short line before each
