@@ -1,6 +1,10 @@
 //! Synthesized records against closed forms, and the `model` / `synth` commands.
 
+mod common;
+
 use std::f64::consts::PI;
+
+use common::{json_ok, modalkit_in};
 
 use modalkit::model::chain::spring_mass_chain;
 use modalkit::model::synth::{
@@ -636,27 +640,10 @@ fn signals_tones_chirp_noise() {
 
 // ---- the `model` and `synth` commands ----
 
-fn modalkit(args: &[&str], dir: &std::path::Path) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_modalkit"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn json_of(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 #[test]
 fn cli_model_sdof_json_fields() {
     let dir = tempfile::tempdir().unwrap();
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "model",
             "sdof",
@@ -687,7 +674,7 @@ fn cli_model_sdof_json_fields() {
     assert_eq!(v["damped_frequency_rad_s"].as_f64().unwrap(), s.omega_d());
     assert_eq!(v["damping_case"], "underdamped");
     // --zeta instead of --damping: c = 2 zeta sqrt(k m).
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "model",
             "sdof",
@@ -703,7 +690,7 @@ fn cli_model_sdof_json_fields() {
     ));
     assert!((v["damping_coefficient"].as_f64().unwrap() - 1.99693).abs() < 1e-4);
     // Overdamped: no log decrement (JSON null, not a bogus number).
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "model",
             "sdof",
@@ -725,7 +712,7 @@ fn cli_model_sdof_json_fields() {
 #[test]
 fn cli_model_mdof_modes_max_normalized() {
     let dir = tempfile::tempdir().unwrap();
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "model",
             "mdof",
@@ -758,7 +745,7 @@ fn cli_model_mdof_modes_max_normalized() {
     }
     assert_eq!(modes[1]["shape"][1], 0.0);
     // Damped (Ex 5.10): zeta from the complex poles.
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "model",
             "mdof",
@@ -803,7 +790,7 @@ fn cli_model_mdof_malformed_matrices_exit_2_with_a_clear_error() {
         if let Some(d) = damping {
             args.extend(["--damping", d]);
         }
-        let out = modalkit(&args, dir.path());
+        let out = modalkit_in(&args, dir.path());
         assert_eq!(out.status.code(), Some(2), "{mass} / {stiffness}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.starts_with("error: "), "{err}");
@@ -817,7 +804,7 @@ fn cli_model_mdof_malformed_matrices_exit_2_with_a_clear_error() {
 #[test]
 fn cli_synth_writes_csv_and_wav_with_truth() {
     let dir = tempfile::tempdir().unwrap();
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "synth",
             "hammer",
@@ -878,7 +865,7 @@ fn cli_synth_writes_csv_and_wav_with_truth() {
     assert_eq!(rec.channels[2].samples, lib.recording.channels[2].samples);
 
     // WAV: scaled to full scale with the factors reported.
-    let v = json_of(&modalkit(
+    let v = json_ok(&modalkit_in(
         &[
             "synth",
             "decay",
@@ -905,7 +892,7 @@ fn cli_synth_writes_csv_and_wav_with_truth() {
     assert!(dir.path().join("d.wav").exists());
 
     // Whole or nothing: an existing file is refused, a bad extension too, nothing else written.
-    let out = modalkit(
+    let out = modalkit_in(
         &[
             "synth",
             "tone",
@@ -922,10 +909,10 @@ fn cli_synth_writes_csv_and_wav_with_truth() {
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
-    let out = modalkit(&["synth", "tone", "--freq", "3", "-o", "t.txt"], dir.path());
+    let out = modalkit_in(&["synth", "tone", "--freq", "3", "-o", "t.txt"], dir.path());
     assert_eq!(out.status.code(), Some(2));
     assert!(!dir.path().join("t.txt").exists());
-    let out = modalkit(
+    let out = modalkit_in(
         &[
             "synth", "hammer", "--freq", "10", "--hit", "2", "-o", "x.csv",
         ],
@@ -940,11 +927,62 @@ fn cli_synth_writes_csv_and_wav_with_truth() {
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
+/// A band or sweep above Nyquist is refused, naming the flag, with nothing written; a band
+/// up to fs/2 and a tone above it (its alias is the point of `synth tone`) are still made.
+#[test]
+fn cli_synth_refuses_bands_above_nyquist() {
+    let dir = tempfile::tempdir().unwrap();
+    let refused: [(&[&str], &str); 5] = [
+        (&["noise", "--band", "10:900", "--fs", "1000"], "--band"),
+        (&["noise", "--band", "600:900", "--fs", "1000"], "--band"),
+        (
+            &["random", "--freq", "20", "--band", "2:300", "--fs", "512"],
+            "--band",
+        ),
+        (&["chirp", "--f0", "1", "--f1", "60", "--fs", "100"], "--f1"),
+        (
+            &["chirp", "--f0", "70", "--f1", "10", "--fs", "100"],
+            "--f0",
+        ),
+    ];
+    for (i, (args, flag)) in refused.iter().enumerate() {
+        let file = format!("r{i}.csv");
+        let mut line = vec!["synth"];
+        line.extend_from_slice(args);
+        line.extend(["--duration", "2", "-o", &file]);
+        let out = modalkit_in(&line, dir.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{line:?}: {err}");
+        let first = err.lines().next().unwrap_or("");
+        assert!(
+            first.starts_with("error: ") && first.contains(flag) && first.contains("Nyquist"),
+            "{line:?}: {err}"
+        );
+        assert!(err.contains("hint: "), "{line:?}: {err}");
+        assert!(!dir.path().join(&file).exists(), "{line:?} wrote a file");
+    }
+    for args in [
+        &["noise", "--band", "10:500", "--fs", "1000"][..],
+        &["tone", "--freq", "3", "--fs", "5"][..],
+        &["chirp", "--f0", "1", "--f1", "50", "--fs", "100"][..],
+    ] {
+        let mut line = vec!["synth"];
+        line.extend_from_slice(args);
+        line.extend(["--duration", "2", "-o", "ok.csv", "--force"]);
+        let out = modalkit_in(&line, dir.path());
+        assert!(
+            out.status.success(),
+            "{line:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
 #[test]
 fn cli_synth_help_has_an_example_for_every_kind() {
     let dir = tempfile::tempdir().unwrap();
     for kind in ["tone", "chirp", "noise", "decay", "hammer", "random"] {
-        let out = modalkit(&["synth", kind, "--help"], dir.path());
+        let out = modalkit_in(&["synth", kind, "--help"], dir.path());
         assert!(out.status.success());
         let help = String::from_utf8_lossy(&out.stdout);
         assert!(

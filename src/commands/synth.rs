@@ -442,6 +442,7 @@ pub struct SynthOutput {
 /// ```
 pub fn run(req: &SynthRequest) -> Result<SynthOutput, CommandError> {
     let c = &req.common;
+    check_nyquist(&req.signal, c.fs)?;
     let synthesized = match &req.signal {
         Signal::Tone(p) => tone(p, c),
         Signal::Chirp(p) => synth::chirp(
@@ -465,6 +466,46 @@ pub fn run(req: &SynthRequest) -> Result<SynthOutput, CommandError> {
         file,
         bytes,
     })
+}
+
+/// Refuses a band or sweep end above the Nyquist frequency: the synthesizers would quietly clip
+/// a band there (and a sweep would alias), so the record would not hold what was asked for.
+/// A tone above Nyquist stays allowed: showing its alias is what `synth tone` is for.
+fn check_nyquist(signal: &Signal, fs: f64) -> Result<(), CommandError> {
+    let nyquist = fs / 2.0;
+    // A bad `fs` itself is the synthesizer's error (it names `fs`).
+    if !(fs.is_finite() && fs > 0.0) {
+        return Ok(());
+    }
+    let above = |setting: &'static str, what: String, hz: f64| {
+        if hz > nyquist {
+            Err(CommandError::setting(
+                setting,
+                format!("{what} reaches above the Nyquist frequency {nyquist} Hz (fs {fs} Hz)"),
+                format!(
+                    "keep `{setting}` at or below fs/2 = {nyquist} Hz, or raise `fs` to more than \
+                     twice its top"
+                ),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    match signal {
+        Signal::Noise(NoiseParams {
+            band: Some([lo, hi]),
+            ..
+        })
+        | Signal::Random(RandomParams {
+            band: Some([lo, hi]),
+            ..
+        }) => above("band", format!("{lo}:{hi} Hz"), lo.max(*hi)),
+        Signal::Chirp(p) => {
+            above("f0", format!("{} Hz", p.f0), p.f0)?;
+            above("f1", format!("{} Hz", p.f1), p.f1)
+        }
+        _ => Ok(()),
+    }
 }
 
 const SIGNAL_HINT: &str = "check `fs` (Hz, > 0), `duration` (s, > 0) and the signal's parameters";
