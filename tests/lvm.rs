@@ -184,6 +184,31 @@ fn lvm_text(delta_x: &str, rows: &[&str], heading: &str) -> String {
     s
 }
 
+/// The library names the setting (`` `fs` ``); the CLI shows its flag in the warning, on stderr
+/// and in `--json` alike.
+#[test]
+fn cli_shows_the_rate_warning_with_its_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = lvm_text("0.000605", &["\t1", "\t2", "\t3"], "X_Value\ta\tComment");
+    std::fs::write(dir.path().join("c.lvm"), text).unwrap();
+    let out = common::modalkit_in(&["info", "c.lvm"], dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("warning: lvm-rate-imprecise:") && err.contains("pass --fs HZ"),
+        "{err}"
+    );
+    let out = common::modalkit_in(&["info", "c.lvm", "--json"], dir.path());
+    let doc = common::json_ok(&out);
+    let w = &doc["warnings"][0];
+    assert_eq!(w["code"], "lvm-rate-imprecise");
+    let message = w["message"].as_str().unwrap();
+    assert!(
+        message.contains("pass --fs HZ") && !message.contains('`'),
+        "{message}"
+    );
+}
+
 #[test]
 fn coarse_delta_x_without_stamps_is_said() {
     let text = lvm_text("0.000605", &["\t1", "\t2", "\t3"], "X_Value\ta\tComment");
@@ -191,7 +216,7 @@ fn coarse_delta_x_without_stamps_is_said() {
     assert_eq!(rec.sample_rate_hz, 1653.0);
     assert!(
         w.iter()
-            .any(|w| w.code == "lvm-rate-imprecise" && w.message.contains("--fs")),
+            .any(|w| w.code == "lvm-rate-imprecise" && w.message.contains("`fs`")),
         "{w:?}"
     );
     // --fs settles it, without a warning about the rate.

@@ -175,11 +175,34 @@ fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
         Value::Object(m) => {
             let d = PyDict::new(py);
             for (k, v) in m {
-                d.set_item(k, to_py(py, v)?)?;
+                if WARNING_KEYS.contains(&k.as_str()) {
+                    d.set_item(k, to_py(py, &python_warnings(v))?)?;
+                } else {
+                    d.set_item(k, to_py(py, v)?)?;
+                }
             }
             d.into_any()
         }
     })
+}
+
+/// Keys whose entries are warnings (`code`, `message`) or check findings (also `hint`): texts
+/// the library writes with settings in backticks, shown with the Python argument names.
+const WARNING_KEYS: [&str; 3] = ["warnings", "notes", "findings"];
+
+/// A list of warnings or findings with their texts named as Python names its arguments.
+fn python_warnings(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Value::Array(items) = &mut v {
+        for w in items {
+            for f in ["message", "hint"] {
+                if let Some(Value::String(t)) = w.get_mut(f) {
+                    *t = python_names(t);
+                }
+            }
+        }
+    }
+    v
 }
 
 fn numeric(a: &[Value]) -> bool {
@@ -450,7 +473,7 @@ fn psd<'py>(
     let warnings = out
         .warnings
         .iter()
-        .map(|w| (w.code.clone(), w.message.clone()))
+        .map(|w| (w.code.clone(), python_names(&w.message)))
         .collect();
     let csd = cs.csd(0, 1).map(|c| PyArray1::from_vec(py, c.values));
     let coherence = cs.coherence(0, 1).map(|g| PyArray1::from_vec(py, g.values));

@@ -25,19 +25,21 @@ use crate::modal::{
 use crate::sampling::{self, CheckConfig};
 use crate::{Recording, Warning};
 
-/// Warning: the FRF has one average, so no coherence check is applied at the peaks.
-pub const COHERENCE_UNINFORMATIVE: &str = "coherence-uninformative";
 /// Warning: a mode lies above the band the hits excited.
 pub use crate::frf::MODE_ABOVE_BANDWIDTH;
 /// Warning: an output's unit is not a motion unit; peak picking assumes accelerance.
 pub use crate::modal::FRF_FORM_ASSUMED;
+/// Warning: the FRF has one average, so no coherence check is applied at the peaks (the
+/// FRF step's code; added only when the FRF does not already carry it).
+pub use crate::spectral::COHERENCE_ONE_AVERAGE;
 /// Warning: a peak on a mains line, not reported as a mode.
 pub const MAINS_LINE: &str = "mains-line";
 /// Warning: a mode's frequency moved beyond [`modal::FREQUENCY_SHIFT_FLAG_PERCENT`] from the
 /// baseline's.
 pub const FREQUENCY_SHIFT: &str = "frequency-shift";
-/// Warning: LSCF found no stable cluster of poles.
-pub const NO_MODES: &str = "no-modes";
+/// Warning: no mode was found (peak picking: no peak passed the tests; LSCF: no stable
+/// cluster of poles).
+pub use crate::modal::NO_MODES;
 
 /// How the modes are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -521,9 +523,11 @@ pub fn read_frf_file(path: &Path) -> Result<FrfResult, CommandError> {
 fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf> {
     let est = res.settings.estimator;
     let informative = res.coherence_informative();
-    if !informative {
+    // An FRF estimated from one average already says so, under the same code.
+    let said = res.warnings.iter().any(|w| w.code == COHERENCE_ONE_AVERAGE);
+    if !informative && !said {
         warnings.push(Warning::new(
-            COHERENCE_UNINFORMATIVE,
+            COHERENCE_ONE_AVERAGE,
             format!(
                 "the FRF has {} average(s): its coherence is identically 1 and carries no \
                  information, so no coherence check is applied at the peaks",
@@ -541,7 +545,7 @@ fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf>
                     format!(
                         "output '{}' has unit '{}', not a motion unit: peak picking assumes an \
                          accelerometer (accelerance); frequencies hardly depend on it, shape \
-                         signs and damping slightly do. Give the unit (CSV header or --units)",
+                         signs and damping slightly do. Give the unit (CSV header or `units`)",
                         o.name, o.unit
                     ),
                 ));
@@ -786,14 +790,8 @@ fn pick(mut frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandErro
     result.add_spectrum_mains(std::mem::take(&mut frfs.spectrum_mains));
     if let Some(band) = frfs.excited_band_hz {
         for m in result.modes.iter_mut().filter(|m| m.frequency_hz > band) {
-            m.warnings.push(Warning::new(
-                MODE_ABOVE_BANDWIDTH,
-                format!(
-                    "the mode at {:.4} Hz lies above the {band:.1} Hz the hits excited (force \
-                     spectrum -10 dB): little force went in there, so treat it with caution",
-                    m.frequency_hz
-                ),
-            ));
+            m.warnings
+                .push(crate::frf::mode_above_bandwidth(m.frequency_hz, band));
         }
     }
     let comparison = p.compare.as_ref().map(|base| {
@@ -817,7 +815,7 @@ fn pick(mut frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandErro
                 MAINS_LINE,
                 format!(
                     "{:.3} Hz is mains hum ({} x {} Hz, seen in {}), not reported as a mode \
-                     (--include-mains reports it)",
+                     (`include_mains` reports it)",
                     line.frequency_hz, line.harmonic, line.base_hz, line.source
                 ),
             ));
@@ -888,7 +886,7 @@ fn fit(frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandError> {
     if result.modes.is_empty() {
         warnings.push(Warning::new(
             NO_MODES,
-            "no cluster of poles stayed stable over enough orders: widen --band or raise --orders",
+            "no cluster of poles stayed stable over enough orders: widen `band` or raise `orders`",
         ));
     }
     let settings = LscfSettings {

@@ -12,7 +12,7 @@ use crate::prep::{Detrend, WindowKind};
 use crate::spectral::{Average, Precision, Scaling, SpectralError, WelchAnalyzer, WelchConfig};
 
 /// Warning: nperseg was longer than the record and was shortened to it (as scipy does).
-pub const NPERSEG_REDUCED: &str = "nperseg-reduced";
+pub use crate::spectral::NPERSEG_REDUCED;
 /// Warning: fewer than [`FEW_AVERAGES`] averages.
 pub const FEW_AVERAGES_CODE: &str = "few-averages";
 
@@ -559,7 +559,7 @@ pub fn few_averages_warning(averages: usize) -> Option<Warning> {
         Warning::new(
             FEW_AVERAGES_CODE,
             format!(
-                "only {averages} averages: each PSD line has a random error of about {:.0}% (1/sqrt(n)); a longer record or a shorter --nperseg gives more",
+                "only {averages} averages: each PSD line has a random error of about {:.0}% (1/sqrt(n)); a longer record or a shorter `nperseg` gives more",
                 100.0 / (averages as f64).sqrt()
             ),
         )

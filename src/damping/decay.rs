@@ -661,7 +661,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
                 format!(
                     "the spectrum shows {} modes: {}; analysing the {} one at {f0:.4} Hz in an \
                      automatic zero-phase band {lo:.4}..{hi:.4} Hz (others: {}); choose with \
-                     --band LO:HI or analyse each with --all-modes",
+                     `band` LO:HI or analyse each with `all_modes`",
                     modes_seen.len(),
                     describe_modes(&modes_seen),
                     if cfg.mode_hz.is_some() {
@@ -718,7 +718,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
     let samples_per_cycle = fs / f0;
     if samples_per_cycle < MIN_SAMPLES_PER_CYCLE {
         warnings.push(Warning::new(
-            "few-samples-per-cycle",
+            crate::sampling::codes::FEW_SAMPLES_PER_CYCLE,
             format!(
                 "{samples_per_cycle:.1} samples per cycle at {f0:.4} Hz (fs = {fs} Hz): time-domain \
                  peak picking wants at least {MIN_SAMPLES_PER_CYCLE}; the peaks come from local \
@@ -879,8 +879,8 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
             format!(
                 "ln|peak| is not a straight line (R^2 = {:.4}): the decay is not a single clean \
                  exponential (close modes beating, damping that changes with amplitude, or \
-                 noise); look at the plot, narrow the window with --start/--end or isolate the \
-                 mode with --band",
+                 noise); look at the plot, narrow the window with `start`/`end` or isolate the \
+                 mode with `band`",
                 fit.fit_r2
             ),
         ));
@@ -1112,7 +1112,7 @@ fn half_power_of_signal(
             h.df_hz = spec.resolution_hz;
             if cells < super::half_power::MIN_LINES_IN_BAND as f64 {
                 h.warnings.push(Warning::new(
-                    "half-power-few-lines",
+                    super::half_power::HALF_POWER_FEW_LINES,
                     format!(
                         "the half-power band {:.5} Hz holds {cells:.1} resolution cells of \
                          {:.5} Hz: the half-power zeta is biased; a longer record helps",

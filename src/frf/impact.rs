@@ -469,8 +469,8 @@ pub(super) fn impact(
             warnings.push(Warning::new(
                 "hann-on-impact",
                 "a Hann window on impact frames attenuates the force pulse near the frame start \
-                 and the early response, distorting the FRF; prefer --window none (responses that \
-                 decay in the frame) or --window force-exponential",
+                 and the early response, distorting the FRF; prefer `window` none (responses that \
+                 decay in the frame) or `window` force-exponential",
             ));
             Some(Window::periodic(WindowKind::Hann, frame_len)?)
         }
@@ -645,7 +645,7 @@ pub(super) fn impact(
             format!(
                 "in {not_decayed} of {accepted} accepted hits the response has not decayed by the \
                  end of the frame (still {:.1} dB of its peak): leakage widens the peaks and \
-                 overstates damping; use a longer --frame or --window force-exponential",
+                 overstates damping; use a longer `frame` or `window` force-exponential",
                 20.0 * worst_tail.max(f64::MIN_POSITIVE).log10()
             ),
         ));
@@ -657,7 +657,7 @@ pub(super) fn impact(
     let nyquist = fs / 2.0;
     if min_band < BANDWIDTH_WARNING_FRACTION * nyquist {
         warnings.push(Warning::new(
-            "hit-bandwidth",
+            super::HIT_BANDWIDTH,
             format!(
                 "the hits excite up to {min_band:.1} Hz (force spectrum -10 dB); above that the \
                  FRF rests on little force and is less reliable: use a harder hammer tip for \
@@ -666,13 +666,7 @@ pub(super) fn impact(
         ));
     }
     for f in cfg.modes_hz.iter().filter(|f| **f > min_band) {
-        warnings.push(Warning::new(
-            super::MODE_ABOVE_BANDWIDTH,
-            format!(
-                "the mode of interest at {f} Hz lies above the hits' -10 dB bandwidth of \
-                 {min_band:.1} Hz: it is poorly excited; use a harder tip"
-            ),
-        ));
+        warnings.push(super::mode_above_bandwidth(*f, min_band));
     }
     if let Some(e) = exponential {
         warnings.push(Warning::new(

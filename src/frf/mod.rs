@@ -85,6 +85,22 @@ pub const BANDWIDTH_WARNING_FRACTION: f64 = 0.8;
 /// `modes` and the report all use it.
 pub const MODE_ABOVE_BANDWIDTH: &str = "mode-above-bandwidth";
 
+/// Warning: the accepted hits excite less than [`BANDWIDTH_WARNING_FRACTION`] of the Nyquist
+/// band (the report rewords it against the modes it found).
+pub const HIT_BANDWIDTH: &str = "hit-bandwidth";
+
+/// The [`MODE_ABOVE_BANDWIDTH`] warning for a mode at `mode_hz` above the `band_hz` the hits
+/// excited: one text wherever the condition is found.
+pub fn mode_above_bandwidth(mode_hz: f64, band_hz: f64) -> Warning {
+    Warning::new(
+        MODE_ABOVE_BANDWIDTH,
+        format!(
+            "the mode at {mode_hz:.4} Hz lies above the {band_hz:.1} Hz the hits excited (force \
+             spectrum -10 dB): little force went in there, so treat it with caution"
+        ),
+    )
+}
+
 /// Windows for impact frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ImpactWindow {
@@ -544,7 +560,7 @@ fn no_impact(
 
 fn single_average_warning(what: &str) -> Warning {
     Warning::new(
-        "coherence-one-average",
+        crate::spectral::COHERENCE_ONE_AVERAGE,
         format!(
             "only one {what} averaged: the coherence is identically 1 and carries no \
              information, and no random error can be given; average several"

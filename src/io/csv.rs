@@ -325,7 +325,7 @@ impl TimeCheck {
         if self.max_dev > tolerance && self.steps > 0 {
             let rms = (self.sum_dev2 / self.steps as f64).sqrt();
             out.push(Warning::new(
-                "non-uniform-sampling",
+                crate::io::NON_UNIFORM_SAMPLING,
                 format!(
                     "time step jitter up to {:.3}% (rms {:.3}%) of the expected step {} s, beyond the {}% tolerance; samples are treated as equally spaced",
                     100.0 * self.max_dev / self.dt,
@@ -931,9 +931,9 @@ impl<R: BufRead> CsvSource<R> {
                 (Some(fs), Some(file)) => {
                     if ((fs - file) / file).abs() > RATE_AGREEMENT {
                         src.fixed_warnings.push(Warning::new(
-                        "fs-override",
+                        crate::io::FS_OVERRIDE,
                         format!(
-                            "--fs {fs} Hz overrides the file's sample rate {file} Hz (from its {})",
+                            "`fs` {fs} Hz overrides the file's sample rate {file} Hz (from its {})",
                             if src.has_time { "time column" } else { "`# sample_rate:` line" }
                         ),
                     ));

@@ -930,7 +930,7 @@ fn sample_rate(
                 warnings.push(Warning::new(
                     "lvm-rate-imprecise",
                     format!(
-                        "Delta_X {d} s is printed to about {:.0e} relative, so the sample rate is known only as {:.2} to {:.2} Hz; using {rd} Hz; pass --fs HZ with the acquisition's rate",
+                        "Delta_X {d} s is printed to about {:.0e} relative, so the sample rate is known only as {:.2} to {:.2} Hz; using {rd} Hz; pass `fs` HZ with the acquisition's rate",
                         pd,
                         1.0 / (d * (1.0 + pd)),
                         1.0 / (d * (1.0 - pd))

@@ -41,8 +41,8 @@ impl MemorySource {
         if let Some(fs) = opts.fs {
             if ((fs - sample_rate_hz) / sample_rate_hz).abs() > 1e-9 {
                 warnings.push(Warning::new(
-                    "fs-override",
-                    format!("--fs {fs} Hz overrides the file's sample rate {sample_rate_hz} Hz"),
+                    crate::io::FS_OVERRIDE,
+                    format!("`fs` {fs} Hz overrides the file's sample rate {sample_rate_hz} Hz"),
                 ));
             }
             sample_rate_hz = fs;

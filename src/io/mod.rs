@@ -68,6 +68,13 @@ const PREALLOC_SAMPLES: usize = 1 << 26;
 /// amortize calls, small enough to stay in cache.
 pub const DEFAULT_BLOCK_FRAMES: usize = 8192;
 
+/// Warning: the `fs` setting overrides a different sample rate stated by the file.
+pub const FS_OVERRIDE: &str = "fs-override";
+
+/// Warning: the time column (or a dataset's abscissa) is unevenly spaced beyond the tolerance;
+/// the samples are treated as equally spaced. The sampling checks report it as a finding.
+pub const NON_UNIFORM_SAMPLING: &str = "non-uniform-sampling";
+
 /// Frames per call when [`drain`] appends a stream to a record (the WAV reader caps a call at
 /// 1 MiB of file data anyway; larger calls only amortize the per-call work).
 const DRAIN_BLOCK_FRAMES: usize = 1 << 16;
@@ -446,7 +453,7 @@ impl NamesChecked {
             format!(
                 "several channels are called {list}: choosing one of them by name is an error \
                  (a unit, as in 'acc [g]', chooses among channels of different units); choose \
-                 by number (1 = first channel) or rename them with --names"
+                 by number (1 = first channel) or rename them with `names`"
             ),
         );
         Box::new(NamesChecked { inner, warning })

@@ -309,9 +309,9 @@ impl<R: BufRead> WavSource<R> {
             Some(fs) => {
                 if fs != f64::from(fmt.sample_rate) {
                     fixed_warnings.push(Warning::new(
-                        "fs-override",
+                        crate::io::FS_OVERRIDE,
                         format!(
-                            "--fs {fs} Hz overrides the WAV header's sample rate {} Hz",
+                            "`fs` {fs} Hz overrides the WAV header's sample rate {} Hz",
                             fmt.sample_rate
                         ),
                     ));

@@ -149,6 +149,9 @@ pub const DEFAULT_MIN_PROMINENCE_DB: f64 = 6.0;
 /// Warning: an output's unit is not a motion unit, so peak picking assumes an accelerometer
 /// (accelerance). The one code for this condition: `modes` and the report use it.
 pub const FRF_FORM_ASSUMED: &str = "frf-form-assumed";
+
+/// Warning: no mode was found (no peak passed the tests, or no stable LSCF pole cluster).
+pub const NO_MODES: &str = "no-modes";
 /// A peak must also stand this many times the local line-to-line scatter (dB rms) above its
 /// base, so noise spikes in badly excited bands are not taken for modes.
 pub const DEFAULT_NOISE_FACTOR: f64 = 8.0;
@@ -565,7 +568,7 @@ pub fn pick_modes(
     }
     if modes.is_empty() {
         warnings.push(Warning::new(
-            "no-modes",
+            NO_MODES,
             "no peak passed the prominence, noise and coherence tests in the searched range",
         ));
     }

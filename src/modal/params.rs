@@ -14,6 +14,9 @@ use super::{
 use crate::Warning;
 use crate::damping::{self, HalfPower, SpectrumKind};
 
+/// Warning: two modes lie so close that their half-power bands overlap; both carry it.
+pub const CLOSELY_SPACED_MODES: &str = "closely-spaced-modes";
+
 /// The local fit spans this many half-power bandwidths on each side of the peak: enough lines
 /// to pin the pole, little enough that neighbouring modes stay out.
 const FIT_HALF_WIDTH_BANDWIDTHS: f64 = 1.5;
@@ -668,10 +671,10 @@ pub fn check_close_modes(modes: &mut [Mode]) {
             );
             modes[i - 1]
                 .warnings
-                .push(Warning::new("closely-spaced-modes", msg.clone()));
+                .push(Warning::new(CLOSELY_SPACED_MODES, msg.clone()));
             modes[i]
                 .warnings
-                .push(Warning::new("closely-spaced-modes", msg));
+                .push(Warning::new(CLOSELY_SPACED_MODES, msg));
         }
     }
 }

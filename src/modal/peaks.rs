@@ -363,7 +363,7 @@ pub fn detect(
             det.warnings.push(Warning::new(
                 "peak-dropped-close",
                 format!(
-                    "peak at {:.4} Hz ({:.1} dB prominence) {reason}; lower --min-separation \
+                    "peak at {:.4} Hz ({:.1} dB prominence) {reason}; lower `min_separation` \
                      if it is a separate mode",
                     c.frequency_hz, c.prominence_db
                 ),

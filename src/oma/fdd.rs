@@ -241,7 +241,7 @@ pub fn pick(
                 format!(
                     "at {:.4} Hz the second singular value is only {:.1} dB below the first: \
                      two modes (or strong noise) share this peak, so FDD's frequency and shape \
-                     are a mix; use --method ssi for closely spaced modes",
+                     are a mix; use `method` ssi for closely spaced modes",
                     c.frequency_hz, -s2_db
                 ),
             ));

@@ -51,7 +51,7 @@ pub fn welch_config(
     let nperseg = wanted.min(samples.max(1));
     let warning = (nperseg < wanted).then(|| {
         Warning::new(
-            "nperseg-reduced",
+            crate::spectral::NPERSEG_REDUCED,
             format!(
                 "nperseg = {wanted} is longer than the record ({samples} samples); using {nperseg}"
             ),

@@ -158,9 +158,8 @@ pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>) {
 /// plus each mode's summary damping.
 ///
 /// The warnings are the modes step's (assumed forms, the result's, each mode's own naming the
-/// mode and its frequency) except `coherence-uninformative`: with one average the FRF step
-/// has already warned `coherence-one-average`, and the report lists every step's warnings in
-/// one list. `mains-line` is not repeated either: the report shows the mains lines in a table
+/// mode and its frequency) except `coherence-one-average`: the FRF step has already warned
+/// it, and the report lists every step's warnings in one list. `mains-line` is not repeated either: the report shows the mains lines in a table
 /// of their own. The hits' bandwidth is placed against the modes by [`place_hit_bandwidth`].
 pub fn modes_step(
     r: &FrfResult,
@@ -191,7 +190,7 @@ pub fn modes_step(
         .frfs
         .warnings
         .into_iter()
-        .filter(|w| w.code != commands::modes::COHERENCE_UNINFORMATIVE)
+        .filter(|w| w.code != commands::modes::COHERENCE_ONE_AVERAGE)
         .collect();
     let mut value = match serde_json::to_value(&m) {
         Ok(v) => v,
@@ -288,13 +287,7 @@ pub fn place_hit_bandwidth(
         .filter(|&f| f > band)
         .collect();
     for f in &above {
-        warnings.push(Warning::new(
-            frf::MODE_ABOVE_BANDWIDTH,
-            format!(
-                "the mode at {f:.3} Hz lies above the hits' -10 dB bandwidth of {band:.1} Hz: it \
-                 is poorly excited and its FRF rests on little force; use a harder tip"
-            ),
-        ));
+        warnings.push(frf::mode_above_bandwidth(*f, band));
     }
     let highest = modes
         .modes
@@ -304,10 +297,10 @@ pub fn place_hit_bandwidth(
     if !above.is_empty() || highest <= 0.0 {
         return None;
     }
-    let at = warnings.iter().position(|w| w.code == "hit-bandwidth")?;
+    let at = warnings.iter().position(|w| w.code == frf::HIT_BANDWIDTH)?;
     warnings.remove(at);
     Some(Warning::new(
-        "hit-bandwidth",
+        frf::HIT_BANDWIDTH,
         format!(
             "the hits excite up to {band:.1} Hz (force spectrum -10 dB), and every picked mode \
              lies below that (the highest at {highest:.3} Hz), so the modes are well excited; \

@@ -37,7 +37,7 @@ pub mod codes {
     /// A linear drift large against the signal's variation.
     pub const TREND: &str = "trend";
     /// The reader found jitter or gaps in the time column.
-    pub const NON_UNIFORM_SAMPLING: &str = "non-uniform-sampling";
+    pub use crate::io::NON_UNIFORM_SAMPLING;
     /// A flat (or nearly constant) channel.
     pub const DEAD_CHANNEL: &str = "dead-channel";
     /// Narrow lines at 50 or 60 Hz or their harmonics.
@@ -854,7 +854,7 @@ fn check_offset_and_trend(
                 sig(trend_ratio, 3),
                 sig(resid_std, 3)
             ),
-            "remove it with linear detrending (--detrend linear) before time-domain work; let \
+            "remove it with linear detrending (`detrend` linear) before time-domain work; let \
              IEPE sensors settle before recording; use a longer record if the drift is a slow \
              oscillation",
             json!({
@@ -881,7 +881,7 @@ fn check_offset_and_trend(
                 sig(offset_ratio, 3),
                 sig(s.std, 3)
             ),
-            "spectra remove it per segment (--detrend constant, the default), but remove it \
+            "spectra remove it per segment (`detrend` constant, the default), but remove it \
              before integrating or time-domain work; AC-couple the input or zero the amplifier",
             json!({
                 "offset": median,

@@ -35,6 +35,14 @@ pub use welch::{
     coherence, csd, spectrogram, spectrogram_config, welch,
 };
 
+/// Warning: one segment or hit was averaged, so the coherence is identically 1 and carries no
+/// information. The one code for this condition: the Welch coherence, the FRF estimate and
+/// `modes` (which adds it only when the FRF it reads does not already carry it).
+pub const COHERENCE_ONE_AVERAGE: &str = "coherence-one-average";
+
+/// Warning: `nperseg` was longer than the record and was shortened to it (as scipy does).
+pub const NPERSEG_REDUCED: &str = "nperseg-reduced";
+
 /// Floating-point precision of the segment FFTs. The sums over segments are always formed in
 /// double precision; only the transform (window, FFT) of each segment is single in `F32`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -93,7 +93,7 @@ impl WelchConfig {
         let mut c = self.clone();
         c.nperseg = n;
         let w = Warning::new(
-            "nperseg-reduced",
+            super::NPERSEG_REDUCED,
             format!(
                 "nperseg = {} is greater than the record length {n}; using nperseg = {n} (one segment)",
                 self.nperseg
@@ -215,7 +215,7 @@ impl CrossSpectra {
         let mut warnings = self.warnings.clone();
         if self.settings.averages == 1 {
             warnings.push(Warning::new(
-                "coherence-one-average",
+                super::COHERENCE_ONE_AVERAGE,
                 "coherence from a single segment is identically 1 and carries no information; use more averages",
             ));
         }

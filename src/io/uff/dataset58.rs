@@ -7,6 +7,9 @@ use super::{AxisInfo, Dof, DsCtx, Function, Ordinate, prealloc};
 use crate::Warning;
 use crate::io::IoError;
 
+/// Warning: a 58b header's byte count disagrees with its point count; the points were read.
+pub const UFF_BYTE_COUNT: &str = "uff-byte-count";
+
 /// The header records, before the data.
 struct Head {
     f: Function,
@@ -448,7 +451,7 @@ pub(crate) fn read_binary<'a>(
         n_bytes
     } else if n_bytes > expected && closes(n_bytes).is_some() {
         warnings.push(Warning::new(
-            "uff-byte-count",
+            UFF_BYTE_COUNT,
             format!(
                 "dataset 58b at line {}: the header says {n_bytes} data bytes but its {} points need {expected}; the first {expected} were read",
                 ds.start, head.num_pts
@@ -457,7 +460,7 @@ pub(crate) fn read_binary<'a>(
         n_bytes
     } else if closes(expected).is_some() {
         warnings.push(Warning::new(
-            "uff-byte-count",
+            UFF_BYTE_COUNT,
             format!(
                 "dataset 58b at line {}: the header says {n_bytes} data bytes but its {} points need {expected} and the `-1` delimiter follows those; {expected} were read",
                 ds.start, head.num_pts

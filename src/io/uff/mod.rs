@@ -58,6 +58,9 @@ pub const KNOWN_DATASETS: [u32; 10] = [15, 18, 55, 58, 82, 151, 164, 2411, 2412,
 /// data in the file (a damaged count must not allocate gigabytes).
 const MAX_PREALLOC: usize = 1 << 20;
 
+/// Warning: a dataset that cannot be read was skipped (`skip_bad_datasets`).
+pub const UFF_DATASET_SKIPPED: &str = "uff-dataset-skipped";
+
 /// How to read a file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ParseOptions {
@@ -487,7 +490,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
                     return Err(e);
                 }
                 file.warnings
-                    .push(Warning::new("uff-dataset-skipped", format!("{e}; skipped")));
+                    .push(Warning::new(UFF_DATASET_SKIPPED, format!("{e}; skipped")));
             }
             if !text::trim(line.text).is_empty() {
                 let s = stray.get_or_insert((line.number, 0));
@@ -540,7 +543,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
             Ok(None) => {}
             Err(e) if opts.skip_bad_datasets => {
                 file.warnings.push(Warning::new(
-                    "uff-dataset-skipped",
+                    UFF_DATASET_SKIPPED,
                     format!("dataset {number} at line {start} skipped: {e}"),
                 ));
                 // Resynchronize on the next delimiter line.

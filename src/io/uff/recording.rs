@@ -301,7 +301,7 @@ impl UffFile {
                     })?;
                     if jitter > crate::io::csv::JITTER_TOLERANCE {
                         warnings.push(Warning::new(
-                            "non-uniform-sampling",
+                            crate::io::NON_UNIFORM_SAMPLING,
                             format!(
                                 "dataset 58 at line {line}: uneven abscissa steps differ from the mean step by up to {:.3}%; samples are treated as equally spaced",
                                 100.0 * jitter
