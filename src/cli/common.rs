@@ -9,10 +9,10 @@ use anyhow::bail;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use serde_json::Value;
 
+use modalkit::Warning;
 use modalkit::commands::CommandError;
-use modalkit::commands::input::{self, HashedInput};
+use modalkit::commands::input;
 use modalkit::io::{self, Format, ReadOptions};
-use modalkit::{Recording, Warning};
 
 /// Process-wide settings from global flags.
 #[derive(Debug, Clone, Copy)]
@@ -215,17 +215,6 @@ impl ReadArgs {
         input::check_read_options(&opts).map_err(command_error)?;
         Ok(opts)
     }
-}
-
-/// Reads a whole input file with the reader flags: errors carry the file name, line and column
-/// and a hint; warnings are returned for the JSON document (and for [`print_warnings`]). With
-/// `hash` (for `--json`) the sha256 is taken in the same read.
-pub fn load(
-    path: &Path,
-    read: &ReadArgs,
-    hash: bool,
-) -> anyhow::Result<(Recording, Vec<Warning>, HashedInput)> {
-    input::load(path, &read.options()?, hash).map_err(command_error)
 }
 
 /// Turns a reader error into an anyhow error with its hint attached, the settings it names
