@@ -3,6 +3,7 @@ tests/snapshots are `modalkit <command> --json` on data/; the same file read wit
 modalkit.read and analysed from numpy must give the same numbers."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -54,6 +55,35 @@ def same(py, cli, path="", rtol=1e-12):
 
 def body(doc):
     return {k: v for k, v in doc.items() if k not in ENVELOPE}
+
+
+# Lists whose entries carry texts that name settings (warnings, notes, check findings).
+TEXT_LISTS = {"warnings", "notes", "findings"}
+
+
+def as_python(doc):
+    """A CLI document with its warning texts worded as the package words them: the library
+    names settings in backticks, the CLI shows them as flags (``--frame``) and Python as its
+    argument names (```frame```)."""
+    flag = re.compile(r"(?<![\w-])--([a-z][a-z0-9-]*[a-z0-9])")
+
+    def text(t):
+        return flag.sub(lambda m: "`" + m.group(1).replace("-", "_") + "`", t)
+
+    if isinstance(doc, dict):
+        out = {}
+        for k, v in doc.items():
+            if k in TEXT_LISTS and isinstance(v, list):
+                v = [
+                    {f: text(x) if f in ("message", "hint") and isinstance(x, str) else x for f, x in w.items()}
+                    if isinstance(w, dict) else w
+                    for w in v
+                ]
+            out[k] = as_python(v)
+        return out
+    if isinstance(doc, list):
+        return [as_python(v) for v in doc]
+    return doc
 
 
 def test_read_gives_the_file(root):

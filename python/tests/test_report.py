@@ -8,7 +8,7 @@ import warnings
 import pytest
 
 import modalkit
-from test_cli import body, same, snapshot
+from test_cli import as_python, body, same, snapshot
 
 EXAMPLE = ["data/hammer_3dof.csv", "data/decay_sdof.csv"]  # what `modalkit report` takes
 VTB = "tests/data/real/vtb_analyzer_impact/case1_time.csv"
@@ -30,7 +30,8 @@ def test_report_as_cli(root, tmp_path, monkeypatch, case, paths):
     cli = snapshot(root, case)
     out = tmp_path / "report"
     r = quiet(modalkit.report, paths, out)
-    same(body(r.to_dict()), body(cli))
+    # Warning texts: the CLI shows flags, Python its argument names.
+    same(body(r.to_dict()), body(as_python(cli)))
     same(r.settings, cli["settings"])
     assert [i["path"] for i in r.input] == [i["path"] for i in cli["input"]]
     assert all(len(i["sha256"]) == 64 for i in r.input)
