@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{alias, model, synth};
+    use modalkit::commands::{alias, damping, frf, model, modes, oma, synth};
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -34,6 +34,14 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             v(model::MdofOutput::json_schema()),
         ),
         ("alias", "alias", v(alias::AliasOutput::json_schema())),
+        ("frf", "frf", v(frf::FrfOutput::json_schema())),
+        ("modes", "modes", v(modes::ModesOutput::json_schema())),
+        (
+            "damping",
+            "damping",
+            v(damping::DampingOutput::json_schema()),
+        ),
+        ("oma", "oma", v(oma::OmaOutput::json_schema())),
     ]
 }
 
@@ -115,6 +123,118 @@ fn the_validator_refuses_what_the_schema_does_not_allow() {
         "$.settings.mass_kg: null is not of type",
         "$.warnings[0].code: 1 is not of type",
         "$.warnings[0]: the required field 'message' is missing",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+}
+
+/// Command lines on the example data in `data/` that no snapshot case runs (`oma` has its
+/// snapshot cases on the real operational record only), validated like the cases.
+const EXAMPLE_RUNS: &[&str] = &[
+    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3",
+    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method fdd",
+    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method ssi",
+];
+
+#[test]
+fn example_data_runs_validate_against_their_schemas() {
+    let schemas = schemas();
+    let mut failures = Vec::new();
+    for line in EXAMPLE_RUNS {
+        let (_, _, schema) = schemas
+            .iter()
+            .find(|(_, words, _)| line.starts_with(&format!("{words} ")))
+            .expect("every example run has a schema");
+        let mut errors = Vec::new();
+        validate(schema, schema, &run_case(line), "$", &mut errors);
+        if !errors.is_empty() {
+            errors.truncate(10);
+            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_frf_modes_damping_and_oma_schemas_refuse_what_they_do_not_allow() {
+    // The hand-written schemas (complex arrays, output selection) and the two layouts of
+    // `modes` are checked: a good document passes, a damaged one fails where it is damaged.
+    let schema_of = |name: &str| {
+        schemas()
+            .into_iter()
+            .find(|(n, _, _)| *n == name)
+            .map(|(_, _, s)| s)
+            .unwrap()
+    };
+    let check = |schema: &Value, doc: &Value| {
+        let mut errors = Vec::new();
+        validate(schema, schema, doc, "$", &mut errors);
+        errors.join("\n")
+    };
+    let frf = schema_of("frf");
+    let good = run_case("frf data/hammer_3dof.csv --input force --output acc1");
+    assert_eq!(check(&frf, &good), "");
+    let mut bad = good.clone();
+    bad["frf"][0]["h1"]["re"][3] = Value::String("0.1".into());
+    bad["frf"][0]["h2"].as_object_mut().unwrap().remove("im");
+    bad["frf"][0]["h2"]["extra"] = Value::Bool(true);
+    bad["settings"]["output"] = serde_json::json!(["acc1"]);
+    bad["hits"][0]["bandwidth_hz"] = Value::String("wide".into());
+    let all = check(&frf, &bad);
+    for want in [
+        "$.frf[0].h1.re[3]: \"0.1\" is not of type [\"number\",\"null\"]",
+        "$.frf[0].h2: the required field 'im' is missing",
+        "$.frf[0].h2.extra: a field the schema does not have",
+        "$.settings.output: [\"acc1\"] is not of type \"string\"",
+        "$.hits[0].bandwidth_hz:",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+    // NaN is written as null, which the number-or-null arrays take.
+    let mut nan = good.clone();
+    nan["frf"][0]["h1"]["re"][0] = Value::Null;
+    nan["frf"][0]["coherence"][0] = Value::Null;
+    assert_eq!(check(&frf, &nan), "");
+
+    let modes = schema_of("modes");
+    for line in [
+        "modes data/hammer_3dof.csv --input force --output all",
+        "modes data/hammer_3dof.csv --input force --output all --method lscf",
+    ] {
+        let good = run_case(line);
+        assert_eq!(check(&modes, &good), "", "{line}");
+        let mut bad = good.clone();
+        bad["modes"][0]["frequency_hz"] = Value::String("19".into());
+        assert!(
+            check(&modes, &bad).contains("matches 0 of the 2 anyOf schemas"),
+            "{line}"
+        );
+    }
+
+    let damping = schema_of("damping");
+    let good = run_case("damping data/decay_sdof.csv");
+    assert_eq!(check(&damping, &good), "");
+    let mut bad = good.clone();
+    bad["zeta_ci95"] = serde_json::json!([0.01]);
+    bad.as_object_mut().unwrap().remove("fit");
+    let all = check(&damping, &bad);
+    for want in [
+        "$.zeta_ci95: 1 items, fewer than 2",
+        "$: the required field 'fit' is missing",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+
+    let oma = schema_of("oma");
+    let good = run_case(EXAMPLE_RUNS[0]);
+    assert_eq!(check(&oma, &good), "");
+    let mut bad = good.clone();
+    bad["method"] = Value::String("pp".into());
+    bad["settings"]["spectral"]["nperseg"] = serde_json::json!(-1);
+    let all = check(&oma, &bad);
+    for want in [
+        "$.method: \"pp\" matches 0 of the 3 oneOf schemas",
+        "$.settings.spectral.nperseg: -1 is below the minimum 0",
     ] {
         assert!(all.contains(want), "'{want}' not in:\n{all}");
     }

@@ -106,7 +106,7 @@ pub struct DampingRequest {
 }
 
 /// `settings` of the `damping` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct DampingSettings {
     /// The reader's format name.
     pub format: String,
@@ -147,7 +147,7 @@ pub struct DampingSettings {
 }
 
 /// The damping coefficient c and what it was computed from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Coefficient {
     /// c.
     pub value: f64,
@@ -569,6 +569,11 @@ pub fn analyse(
 }
 
 impl DampingOutput {
+    /// The JSON Schema of the `damping` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, DampingSettings, Body<'static>>)
+    }
+
     /// Every analysed mode, by frequency.
     pub fn modes(&self) -> Vec<&ModeDamping> {
         let mut all: Vec<&ModeDamping> = std::iter::once(&self.primary)
@@ -598,7 +603,7 @@ impl DampingOutput {
     }
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct Body<'a> {
     #[serde(flatten)]
     mode: ModeView<'a>,
@@ -609,10 +614,12 @@ struct Body<'a> {
 }
 
 /// One analysed mode as JSON.
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct ModeView<'a> {
     natural_frequency_hz: f64,
     damped_frequency_hz: f64,
+    /// null (infinite) for zeta >= 1.
+    #[schemars(with = "Option<f64>")]
     log_decrement: f64,
     zeta: f64,
     zeta_ci95: [f64; 2],

@@ -166,7 +166,7 @@ pub struct FrfRequest {
 }
 
 /// `settings` of the `frf` document: every setting used, defaults resolved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FrfCommandSettings {
     /// The force channel selector.
     pub input: String,
@@ -603,6 +603,11 @@ impl FrfOutput {
             [one] => Inputs::One(one.clone()),
             many => Inputs::Many(many.to_vec()),
         }
+    }
+
+    /// The JSON Schema of the `frf` document (what [`FrfOutput::write_json`] writes).
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, FrfCommandSettings, frf::FrfJson<'static>>)
     }
 
     /// Writes the `frf` JSON document (pretty-printed, with a final newline). The arrays hold

@@ -40,7 +40,7 @@ pub const FREQUENCY_SHIFT: &str = "frequency-shift";
 pub const NO_MODES: &str = "no-modes";
 
 /// How the modes are found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ModesMethod {
     /// Peak picking (the textbook's method).
@@ -175,7 +175,7 @@ pub struct ModalFrfs {
 }
 
 /// `settings.frf` of the `modes` document.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FrfSummary {
     /// `h1` or `h2`.
     pub estimator: Estimator,
@@ -200,7 +200,7 @@ pub struct FrfSummary {
 use crate::frf::Excitation;
 
 /// An output's measured FRF form.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OutputForm {
     /// The output.
     pub output: String,
@@ -211,7 +211,7 @@ pub struct OutputForm {
 }
 
 /// `settings` of the peak-picking document: the pick settings and where the FRFs came from.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct PeakSettings {
     /// The peak-picking settings.
     #[serde(flatten)]
@@ -227,7 +227,7 @@ pub struct PeakSettings {
 }
 
 /// `settings` of the LSCF document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct LscfSettings {
     /// The fit settings.
     #[serde(flatten)]
@@ -910,11 +910,13 @@ fn fit(frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandError> {
 }
 
 /// A mode as `modes --json` shows it (peak picking).
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct PeakModeView<'a> {
     frequency_hz: f64,
     zeta: Option<f64>,
     method: modal::FrequencyMethod,
+    /// |H| at the peak; null when the line is missing (NaN).
+    #[schemars(with = "Option<f64>")]
     magnitude: f64,
     coherence: Option<f64>,
     shape: &'a [modal::ShapeComponent],
@@ -929,11 +931,13 @@ struct PeakModeView<'a> {
     reference_output: &'a str,
     prominence_db: f64,
     noise_db: f64,
+    /// prominence / noise; null (infinite) on a noise-free FRF.
+    #[schemars(with = "Option<f64>")]
     peak_to_noise: f64,
     warnings: &'a [Warning],
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct HalfPowerView {
     f1_hz: f64,
     f2_hz: f64,
@@ -945,9 +949,11 @@ struct HalfPowerView {
     zeta: f64,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct PeakBody<'a> {
     modes: Vec<PeakModeView<'a>>,
+    /// MAC between the modes' shapes; null where it is undefined (a zero shape).
+    #[schemars(with = "Vec<Vec<Option<f64>>>")]
     mac: &'a [Vec<f64>],
     mains: &'a [modal::MainsLine],
     rejected: &'a [modal::RejectedPeak],
@@ -959,20 +965,20 @@ struct PeakBody<'a> {
     comparison: Option<&'a [ModeComparison]>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct Complex {
     re: f64,
     im: f64,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct LscfShapeView<'a> {
     output: &'a str,
     value: f64,
     complex: Complex,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct LscfModeView<'a> {
     frequency_hz: f64,
     zeta: f64,
@@ -986,7 +992,7 @@ struct LscfModeView<'a> {
     modal_mass: Option<f64>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct LscfCandidate<'a> {
     frequency_hz: f64,
     zeta: f64,
@@ -994,23 +1000,25 @@ struct LscfCandidate<'a> {
     reason: &'a str,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct FitError<'a> {
     output: &'a str,
     percent: f64,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct StabilizationView<'a> {
     orders: &'a [usize],
     dropped: &'a modal::stabilization::Dropped,
     settings: &'a StabilizationConfig,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct LscfBody<'a> {
     modes: Vec<LscfModeView<'a>>,
     candidates: Vec<LscfCandidate<'a>>,
+    /// MAC between the modes' shapes; null where it is undefined (a zero shape).
+    #[schemars(with = "Vec<Vec<Option<f64>>>")]
     mac: &'a [Vec<f64>],
     fit_error: Vec<FitError<'a>>,
     stabilization: StabilizationView<'a>,
@@ -1020,7 +1028,24 @@ struct LscfBody<'a> {
     poles: Option<&'a [modal::stabilization::ClassifiedPole]>,
 }
 
+/// The two layouts of the `modes` document (for the schema only): peak picking, and the
+/// LSCF fit (`settings.method` is `lscf`).
+#[derive(schemars::JsonSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+enum ModesDocument<'a> {
+    /// `--method peak`.
+    Peak(Envelope<'a, PeakSettings, PeakBody<'a>>),
+    /// `--method lscf`.
+    Lscf(Envelope<'a, LscfSettings, LscfBody<'a>>),
+}
+
 impl ModesOutput {
+    /// The JSON Schema of the `modes` document: one of its two layouts, peak picking or LSCF.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(ModesDocument<'static>)
+    }
+
     /// The modes as UFF dataset 55 shapes take them (frequency, damping, real shape; LSCF's
     /// complex shape too).
     pub fn uff_modes(&self) -> Vec<crate::io::uff::write::OutputMode> {

@@ -24,7 +24,7 @@ use crate::prep::Window;
 use crate::spectral::SpectralSettings;
 
 /// Which OMA method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum OmaMethod {
     /// Peaks of the first singular value; no damping.
@@ -78,7 +78,7 @@ pub struct OmaAnalysis {
 }
 
 /// `settings` of the `oma` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct OmaSettings {
     pub method: OmaMethod,
     pub channels: String,
@@ -93,7 +93,7 @@ pub struct OmaSettings {
 }
 
 /// SSI settings as used.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct SsiSettings {
     pub block_rows: usize,
     pub orders: [usize; 2],
@@ -484,6 +484,11 @@ pub fn ssi_modes(
 }
 
 impl OmaOutput {
+    /// The JSON Schema of the `oma` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, OmaSettings, Body<'static>>)
+    }
+
     /// The `oma` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let body = Body {
@@ -503,7 +508,7 @@ impl OmaOutput {
     }
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, schemars::JsonSchema)]
 struct Body<'a> {
     method: OmaMethod,
     modes: &'a [OmaMode],

@@ -19,7 +19,7 @@ pub const CHANGE_SIGMAS: f64 = 3.0;
 const Z_95: f64 = 1.959_964;
 
 /// zeta over one window of the decay.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AmplitudeWindow {
     pub start_s: f64,
     pub end_s: f64,
@@ -31,7 +31,7 @@ pub struct AmplitudeWindow {
 }
 
 /// The table and its verdict.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AmplitudeDependence {
     pub windows: Vec<AmplitudeWindow>,
     /// True when the first and last windows differ by more than [`CHANGE_SIGMAS`] combined

@@ -77,7 +77,7 @@ const TIME_FIT_TAIL_DECAY_TIMES: f64 = 3.0;
 const NOISE_BANDWIDTH_POINTS: usize = 4096;
 
 /// What to analyse and how.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct DecayConfig {
     /// Band-pass (zero-phase) around one mode first, (low, high) Hz.
     pub band_hz: Option<(f64, f64)>,
@@ -163,7 +163,7 @@ impl DecayConfig {
 }
 
 /// Where the band-pass came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum BandSource {
     /// `band_hz` was given.
@@ -173,7 +173,7 @@ pub enum BandSource {
 }
 
 /// The band-pass applied.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AppliedBand {
     pub low_hz: f64,
     pub high_hz: f64,
@@ -184,7 +184,7 @@ pub struct AppliedBand {
 }
 
 /// Which estimate `zeta`, `zeta_ci95` and the frequencies come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Estimate {
     /// The least-squares fit of the decaying sinusoid to the samples ([`super::timefit`]).
@@ -265,14 +265,14 @@ fn time_domain_fit(
 }
 
 /// A peak as reported: time, signed value, and whether it is in the fit.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct ReportedPeak {
     pub time_s: f64,
     pub value: f64,
 }
 
 /// Everything a decay analysis found.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct DecayAnalysis {
     /// f_n = f_d / sqrt(1 - zeta^2), Hz.
     pub natural_frequency_hz: f64,

@@ -13,7 +13,7 @@ use super::stats::fit_line;
 pub const EDGE_PERIODS: f64 = 2.0;
 
 /// The envelope estimate.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct EnvelopeFit {
     /// alpha = zeta w_n from the slope of ln A(t), 1/s.
     pub decay_rate_per_s: f64,

@@ -16,7 +16,7 @@ use super::DampingError;
 pub const MIN_LINES_IN_BAND: usize = 3;
 
 /// What the values of the spectrum are.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumKind {
     /// An amplitude such as |H(f)| or a linear spectrum: half power is peak / sqrt(2).
@@ -35,7 +35,7 @@ impl SpectrumKind {
 }
 
 /// A half-power (-3 dB) bandwidth damping estimate.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct HalfPower {
     /// Whether the input was a magnitude or a power spectrum.
     pub kind: SpectrumKind,

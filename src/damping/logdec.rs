@@ -14,7 +14,7 @@ pub const CONFIDENCE: f64 = 0.95;
 const MAX_RESIDUAL_CORRELATION: f64 = 0.9;
 
 /// Least-squares fit of ln|peak| = ln A0 - alpha t over the peaks used.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct LogDecrementFit {
     /// alpha = zeta w_n, 1/s (minus the slope of ln|peak| against t).
     pub decay_rate_per_s: f64,
@@ -44,7 +44,7 @@ pub struct LogDecrementFit {
 
 /// The textbook's n-cycle decrement between the first used peak and the last one of the same
 /// sign: delta = (1/n) ln(x_1 / x_{n+1}) (eq 2.146).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct NPeakDecrement {
     pub n: usize,
     pub t1_s: f64,

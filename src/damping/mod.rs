@@ -188,7 +188,7 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), DampingErro
 }
 
 /// Damping after removing what an exponential window w(t) = exp(-t / tau) added.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct ExponentialWindowCorrection {
     /// Damping ratio as measured on the windowed data.
     pub zeta_measured: f64,

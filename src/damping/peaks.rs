@@ -45,7 +45,7 @@ pub struct DecaySpectrum {
 }
 
 /// One mode seen in the spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct SpectralMode {
     /// Peak frequency interpolated between lines, Hz.
     pub frequency_hz: f64,
@@ -220,7 +220,7 @@ pub fn modes_in_spectrum(spec: &DecaySpectrum) -> Vec<SpectralMode> {
 }
 
 /// One peak (or trough) of a decay record.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct Peak {
     /// Time of the extremum of the locally fitted sinusoid, s from the first sample.
     pub time_s: f64,

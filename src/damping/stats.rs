@@ -2,7 +2,7 @@
 //! standard error of the slope, and Student-t quantiles for confidence intervals.
 
 /// A weighted least-squares straight line y = intercept + slope * x.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct LineFit {
     pub slope: f64,
     pub intercept: f64,

@@ -32,7 +32,7 @@ const LAMBDA_FACTOR: f64 = 10.0;
 const LAMBDA_MAX: f64 = 1e12;
 
 /// How to fit.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct TimeFitConfig {
     /// Fit the offset c0 and drift c1 too (off for band-passed signals, which have none).
     pub with_baseline: bool,
@@ -55,7 +55,7 @@ impl Default for TimeFitConfig {
 }
 
 /// The fitted decaying sinusoid.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct DecaySineFit {
     /// alpha = zeta w_n, 1/s.
     pub decay_rate_per_s: f64,

@@ -43,7 +43,7 @@ pub const CONDITION_SINGULAR: f64 = 1e10;
 pub const CORRELATED_INPUTS: &str = "mimo-correlated-inputs";
 
 /// Segmenting of a multiple-input estimate.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MimoConfig {
     pub nperseg: usize,
     /// Overlap, samples; `None` is nperseg / 2.

@@ -52,7 +52,7 @@ use thiserror::Error;
 
 pub use form::{FrfForm, convert, frf_unit, motion_unit};
 pub use result::{
-    Estimator, Excitation, ExponentialWindow, FrfResult, FrfSettings, HitRecord, OutputFrf,
+    Estimator, Excitation, ExponentialWindow, FrfJson, FrfResult, FrfSettings, HitRecord, OutputFrf,
 };
 
 use crate::spectral::{SpectralError, WelchAnalyzer, WelchConfig};
@@ -160,6 +160,20 @@ impl std::fmt::Display for OutputSelection {
 impl serde::Serialize for OutputSelection {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
+    }
+}
+
+/// What the `Serialize` above writes: one string, `all` or the selectors joined by commas.
+impl schemars::JsonSchema for OutputSelection {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "OutputSelection".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "`all`, or the output channel selectors joined by commas.",
+            "type": "string"
+        })
     }
 }
 

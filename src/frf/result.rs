@@ -17,7 +17,7 @@ use super::form::{FrfForm, convert, form_name, frf_unit, motion_unit, parse_form
 use crate::Warning;
 
 /// Which estimator a result's primary FRF is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Estimator {
     /// H1 = G_fx / G_ff: unbiased by noise on the output (the default).
@@ -58,7 +58,7 @@ impl std::fmt::Display for Estimator {
 }
 
 /// How the structure was excited, which decides how spectra are averaged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Excitation {
     /// Hammer hits: one frame per hit, averaged over accepted hits.
@@ -100,7 +100,7 @@ impl std::fmt::Display for Excitation {
 
 /// The exponential window applied to an impact test, kept so damping can be corrected:
 /// every pole moves left by 1/tau, so `zeta_true = zeta_measured - 1 / (tau_s * w_n)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ExponentialWindow {
     /// Window value at the last sample of the frame.
     pub end_value: f64,
@@ -133,7 +133,7 @@ impl ExponentialWindow {
 }
 
 /// One entry of the hit log.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct HitRecord {
     /// The file the hit came from.
     pub source: String,
@@ -144,7 +144,9 @@ pub struct HitRecord {
     /// Time the force stays above 10 % of its peak, in s.
     pub pulse_width_s: f64,
     /// Frequency where the pulse's force spectrum has fallen 10 dB below its low-frequency
-    /// level: the band the hit actually excited (the hammer tip's reach).
+    /// level: the band the hit actually excited (the hammer tip's reach). NaN (null in JSON)
+    /// for a frame without a pulse.
+    #[schemars(with = "Option<f64>")]
     pub bandwidth_hz: f64,
     /// Whether the hit went into the average.
     pub accepted: bool,
@@ -170,7 +172,7 @@ pub fn accepted_bandwidth_hz(hits: &[HitRecord]) -> f64 {
 }
 
 /// Every parameter the estimate actually used.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FrfSettings {
     pub estimator: Estimator,
     pub excitation: Excitation,
@@ -324,8 +326,8 @@ impl FrfResult {
 
     /// The fields of [`FrfResult::to_json`] as a borrowed, serializable view: written with
     /// `serde_json::to_writer` it streams the arrays without building a `Value` tree first.
-    pub fn json_fields(&self) -> impl Serialize + '_ {
-        JsonFields {
+    pub fn json_fields(&self) -> FrfJson<'_> {
+        FrfJson {
             frequency_hz: &self.frequency_hz,
             df_hz: self.df_hz(),
             input_channel: JsonInput {
@@ -685,45 +687,77 @@ const COLUMNS: [&str; 6] = [
     "random_error",
 ];
 
-#[derive(Serialize)]
-struct JsonFields<'a> {
+/// The `frf` document's own fields, as [`FrfResult::json_fields`] writes them: a borrowed view,
+/// so the arrays stream from the result. Numbers that are NaN or infinite (a 0 Hz line after a
+/// form conversion, a coherence of 0/0) are written as null.
+#[derive(Serialize, schemars::JsonSchema)]
+pub struct FrfJson<'a> {
+    /// Frequency lines, Hz.
     frequency_hz: &'a [f64],
+    /// Line spacing fs / nfft, Hz.
     df_hz: f64,
     /// The force channel (`input` is the envelope's: the files read).
     input_channel: JsonInput<'a>,
+    /// `h1` or `h2`: the primary estimator.
     estimator: &'static str,
+    /// `impact` or `random`.
     excitation: &'static str,
+    /// One FRF per output channel.
     frf: Vec<JsonOutput<'a>>,
+    /// Hits (impact) or Welch segments (random) averaged.
     averages: usize,
+    /// Whether the coherence says anything (more than one average).
     coherence_informative: bool,
+    /// The hit log (impact; empty for random excitation).
     hits: &'a [HitRecord],
+    /// Hits that went into the average.
     hits_accepted: usize,
+    /// The exponential window applied, when one was.
     exponential_window: Option<JsonExponential>,
 }
 
-#[derive(Serialize)]
+/// Name and unit of the force channel.
+#[derive(Serialize, schemars::JsonSchema)]
 struct JsonInput<'a> {
+    /// The channel's name.
     name: &'a str,
+    /// Its unit, e.g. `N`.
     unit: &'a str,
 }
 
-#[derive(Serialize)]
+/// One output's FRF.
+#[derive(Serialize, schemars::JsonSchema)]
 struct JsonOutput<'a> {
+    /// The output channel's name.
     output: &'a str,
+    /// The FRF's unit, e.g. `(m/s^2)/N`.
     unit: &'a str,
+    /// The output channel's unit.
     output_unit: &'a str,
+    /// `receptance`, `mobility`, `accelerance` or `unknown`.
     form: &'static str,
+    /// H1 = G_fx / G_ff per line.
     h1: ComplexJson<'a>,
+    /// H2 = G_xx / conj(G_fx) per line.
     h2: ComplexJson<'a>,
+    /// Ordinary coherence per line, 0..1 (null where 0/0).
+    #[schemars(with = "Vec<Option<f64>>")]
     coherence: &'a [f64],
+    /// Normalized random error of |H1| per line; null with one average.
+    #[schemars(with = "Option<Vec<Option<f64>>>")]
     random_error: Option<&'a [f64]>,
 }
 
-#[derive(Serialize)]
+/// The exponential window and how it biases damping.
+#[derive(Serialize, schemars::JsonSchema)]
 struct JsonExponential {
+    /// Window value at the frame's last sample.
     end_value: f64,
+    /// Time constant, s.
     tau_s: f64,
+    /// 1 / tau, 1/s: the decay rate the window adds to every mode.
     added_decay_rate_per_s: f64,
+    /// The correction, as a formula.
     damping_correction: &'static str,
 }
 
@@ -743,6 +777,25 @@ impl Serialize for ComplexJson<'_> {
         st.serialize_field("re", &Part(self.0, |c| c.re))?;
         st.serialize_field("im", &Part(self.0, |c| c.im))?;
         st.end()
+    }
+}
+
+/// What [`ComplexJson`]'s `Serialize` writes: two arrays of equal length, real and imaginary
+/// parts, each number-or-null (NaN at 0 Hz after a division by j w).
+impl schemars::JsonSchema for ComplexJson<'_> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "ComplexArray".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let part = generator.subschema_for::<Vec<Option<f64>>>();
+        schemars::json_schema!({
+            "description": "A complex array: real parts in `re`, imaginary parts in `im`.",
+            "type": "object",
+            "properties": { "re": part, "im": part },
+            "required": ["re", "im"],
+            "additionalProperties": false
+        })
     }
 }
 

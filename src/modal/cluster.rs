@@ -47,7 +47,7 @@ pub const DEFAULT_CLUSTER_MAC_TOL: f64 = 0.1;
 pub const DEFAULT_MIN_SHARE: f64 = 0.4;
 
 /// Clustering settings. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ClusterConfig {
     /// Poles less stable than this take no part.
     pub min_stability: Stability,
@@ -71,7 +71,7 @@ impl Default for ClusterConfig {
 }
 
 /// One mode chosen from a cluster of poles.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SelectedMode {
     /// Median natural frequency of the cluster, Hz.
     pub frequency_hz: f64,
@@ -92,7 +92,7 @@ pub struct SelectedMode {
 }
 
 /// A cluster (or a lone pole) that was not taken as a mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedCluster {
     pub frequency_hz: f64,
     pub zeta: f64,
@@ -101,7 +101,7 @@ pub struct RejectedCluster {
 }
 
 /// The modes chosen, by frequency, and the clusters left out.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Selection {
     pub modes: Vec<SelectedMode>,
     pub rejected: Vec<RejectedCluster>,

@@ -15,7 +15,7 @@ use super::{FrfForm, ModalError, ShapeComponent, mac};
 pub const DEFAULT_ORDERS: (usize, usize) = (2, 60);
 
 /// Settings of [`fit_modes`]. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FitConfig {
     /// Band fitted, Hz (`None`: every line above 0 Hz).
     pub band_hz: Option<(f64, f64)>,
@@ -46,7 +46,7 @@ impl Default for FitConfig {
 }
 
 /// One fitted mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FittedMode {
     pub frequency_hz: f64,
     pub zeta: f64,
@@ -68,7 +68,7 @@ pub struct FittedMode {
 }
 
 /// Everything the fit found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FitResult {
     pub modes: Vec<FittedMode>,
     /// Clusters not taken as modes.

@@ -51,7 +51,7 @@ pub struct FrfRows<'a> {
 }
 
 /// LSCF settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LscfConfig {
     /// Lines used, Hz (inclusive); `None`: every line.
     pub band_hz: Option<(f64, f64)>,
@@ -60,7 +60,7 @@ pub struct LscfConfig {
 }
 
 /// Poles at every analysed order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LscfResult {
     pub orders: Vec<OrderPoles>,
     /// Sampling time of the z-domain basis, 1 / (2 f_top), s.

@@ -167,7 +167,7 @@ pub fn lsfd(
 }
 
 /// A mode's shape over the outputs from its residues, with its quality figures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ShapeFit {
     /// Complex shape (one value per output), scaled so the largest |value| is 1 and real.
     #[serde(skip)]

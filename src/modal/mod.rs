@@ -166,7 +166,7 @@ pub const CLOSE_MODES_BANDWIDTHS: f64 = 3.0;
 pub const FREQUENCY_SHIFT_FLAG_PERCENT: f64 = 10.0;
 
 /// Peak-picking settings. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PickConfig {
     /// Lowest frequency searched (default: the first line above 0 Hz).
     pub fmin_hz: Option<f64>,
@@ -215,7 +215,7 @@ impl Default for PickConfig {
 }
 
 /// How a mode's natural frequency was refined from the interpolated peak.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrequencyMethod {
     /// A local single-mode rational fit (one pole pair plus a constant residual) to the complex
@@ -240,7 +240,7 @@ impl FrequencyMethod {
 }
 
 /// One identified mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Mode {
     /// Natural frequency f_n, Hz.
     pub frequency_hz: f64,
@@ -291,7 +291,7 @@ pub struct Mode {
 }
 
 /// Which estimate a mode's headline damping is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ZetaMethod {
     SdofFit,
@@ -310,7 +310,7 @@ impl ZetaMethod {
 /// A peak that was looked at and not accepted as a mode (listed as `candidates`): detection
 /// rejects (noise, coherence, separation, count), mains lines and peaks that failed the
 /// quality gates ([`quality_gates`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModeCandidate {
     pub frequency_hz: f64,
     /// Stable code: `quality-gates`, `mains-line` or the detection's reason.
@@ -409,7 +409,7 @@ fn rejected_code(reason: &str) -> &'static str {
 }
 
 /// A peak that was seen but not reported as a mode, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedPeak {
     pub frequency_hz: f64,
     pub prominence_db: f64,
@@ -417,7 +417,7 @@ pub struct RejectedPeak {
 }
 
 /// Everything peak picking found, with the settings used.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModalResult {
     /// Modes sorted by frequency.
     pub modes: Vec<Mode>,

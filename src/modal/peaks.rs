@@ -29,7 +29,7 @@ const SECOND_DIFFERENCE_GAIN: f64 = 2.449_489_742_783_178;
 const TINY: f64 = 1e-300;
 
 /// How the outputs are combined into one curve whose peaks are the modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Indicator {
     /// First singular value of the FRF matrix over outputs; with one input that is
@@ -49,7 +49,7 @@ impl Indicator {
 }
 
 /// A peak on a mains line (50/60 Hz or a harmonic).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MainsLine {
     /// Where the line is, Hz.
     pub frequency_hz: f64,

@@ -9,7 +9,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 /// One pole of one model order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Pole {
     /// Continuous-time eigenvalue, rad/s.
     #[serde(skip)]
@@ -60,7 +60,7 @@ impl Pole {
 }
 
 /// The poles an estimator found at one model order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OrderPoles {
     /// Model order (LSCF: denominator polynomial order; SSI: system order).
     pub order: usize,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{FREQUENCY_SHIFT_FLAG_PERCENT, Mode};
 
 /// One component of a mode shape: the response point and its normalized value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ShapeComponent {
     pub output: String,
     pub value: f64,
@@ -91,7 +91,7 @@ pub fn auto_mac(modes: &[Mode]) -> Vec<Vec<f64>> {
 }
 
 /// A mode of a baseline result (as written by `modalkit modes --json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BaselineMode {
     pub frequency_hz: f64,
     #[serde(default)]
@@ -99,7 +99,7 @@ pub struct BaselineMode {
 }
 
 /// A current mode against its baseline counterpart.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModeComparison {
     /// Index of the current mode (0-based, in frequency order).
     pub mode: usize,

@@ -44,7 +44,7 @@ pub const ZETA_FLOOR: f64 = 0.005;
 pub const DEFAULT_MAX_ZETA: f64 = 0.2;
 
 /// Tolerances and screening limits. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StabilizationConfig {
     pub freq_tol: f64,
     pub zeta_tol: f64,
@@ -68,7 +68,7 @@ impl Default for StabilizationConfig {
 }
 
 /// How well a pole agrees with the previous order (ordered: each class implies the ones before).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Stability {
     New,
@@ -90,7 +90,7 @@ impl Stability {
 }
 
 /// A kept pole with its order and class.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ClassifiedPole {
     pub order: usize,
     #[serde(flatten)]
@@ -99,7 +99,7 @@ pub struct ClassifiedPole {
 }
 
 /// How many poles each screening rule dropped.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 pub struct Dropped {
     /// zeta <= 0: growing (unstable) poles.
     pub unstable: usize,
@@ -110,7 +110,7 @@ pub struct Dropped {
 }
 
 /// The poles of every order, classified, in order then frequency.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Stabilization {
     pub poles: Vec<ClassifiedPole>,
     pub dropped: Dropped,

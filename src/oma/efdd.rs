@@ -36,7 +36,7 @@ pub const DEFAULT_FIT_RANGE: [f64; 2] = [0.3, 0.9];
 pub const MIN_LAG_WEIGHT: f64 = 0.2;
 
 /// EFDD settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddConfig {
     pub mac_threshold: f64,
     /// [low, high] fractions of r(0): the extrema used for the decrement.
@@ -53,7 +53,7 @@ impl Default for EfddConfig {
 }
 
 /// One mode from EFDD, with what the fit rested on.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddMode {
     /// Natural frequency from the zero crossings and zeta, Hz.
     pub frequency_hz: f64,
@@ -75,14 +75,14 @@ pub struct EfddMode {
 }
 
 /// An FDD peak EFDD could not fit, with the reason.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddRejected {
     pub frequency_hz: f64,
     pub reason: String,
 }
 
 /// What EFDD found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddResult {
     pub modes: Vec<EfddMode>,
     pub rejected: Vec<EfddRejected>,

@@ -93,7 +93,7 @@ pub fn spectral_matrix<S: AsRef<[f64]>>(
 }
 
 /// Singular values (descending) and first singular vectors at every line.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SingularSpectra {
     pub frequency_hz: Vec<f64>,
     /// `values[s][k]`: singular value s + 1 at line k (unit^2/Hz for density spectra).
@@ -142,13 +142,13 @@ pub fn singular_spectra(g: &SpectralMatrix) -> SingularSpectra {
 
 /// FDD settings: the peak gates of the FRF peak picking (prominence over the local noise,
 /// minimum separation, band, maximum count, mains lines).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
 pub struct FddConfig {
     pub peaks: PickConfig,
 }
 
 /// A mode from FDD: an s1 peak and the first singular vector there.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FddMode {
     /// Peak frequency interpolated between lines, Hz.
     pub frequency_hz: f64,
@@ -166,7 +166,7 @@ pub struct FddMode {
 }
 
 /// What FDD found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FddResult {
     pub modes: Vec<FddMode>,
     /// Peaks that failed a gate, with the reason.

@@ -20,7 +20,7 @@ pub const HARMONIC_MIN_MPC: f64 = 0.95;
 pub const HARMONIC_MAX_WIDTH_RATIO: f64 = 1.25;
 
 /// Why a peak or pole was taken for a harmonic.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct HarmonicFlag {
     pub frequency_hz: f64,
     pub reason: String,

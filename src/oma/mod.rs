@@ -68,7 +68,7 @@ pub enum OmaError {
 }
 
 /// A mode found by an OMA method, as reported (`modes` in JSON).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OmaMode {
     pub frequency_hz: f64,
     /// Damping ratio; `None` for plain FDD (a peak gives no damping).

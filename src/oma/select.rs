@@ -15,14 +15,14 @@ use crate::modal::{
 };
 
 /// A peak or pole that is not reported as a mode, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OmaCandidate {
     pub frequency_hz: f64,
     pub reason: String,
 }
 
 /// Modes and candidates of one OMA run.
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
 pub struct OmaModes {
     pub modes: Vec<OmaMode>,
     pub candidates: Vec<OmaCandidate>,
@@ -168,7 +168,7 @@ pub fn from_efdd(fdd: &FddResult, efdd: &EfddResult, window_width_hz: f64) -> Om
 }
 
 /// SSI after stabilization and automatic selection.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiSelection {
     pub stabilization: Stabilization,
     pub selection: Selection,

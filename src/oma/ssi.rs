@@ -37,7 +37,7 @@ pub const MAX_HANKEL_ROWS: usize = 4096;
 const SCHUR_MAX_ITER: usize = 10_000;
 
 /// SSI-cov settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiConfig {
     /// Block rows i of the Hankel matrix.
     pub block_rows: usize,
@@ -60,7 +60,7 @@ impl Default for SsiConfig {
 }
 
 /// What SSI-cov identified.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiResult {
     /// Poles per order; each pole's `vector` is its observed shape phi = C psi.
     pub orders: Vec<OrderPoles>,

@@ -105,7 +105,9 @@ impl FromStr for Precision {
 }
 
 /// Normalization of a spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Scaling {
     /// Power spectral density, unit^2/Hz: D = fs sum(w^2).
@@ -144,7 +146,9 @@ impl FromStr for Scaling {
 }
 
 /// How segment spectra are averaged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Average {
     /// Arithmetic mean (Welch).

@@ -104,7 +104,7 @@ impl WelchConfig {
 }
 
 /// Every parameter a spectrum was computed with (the `settings` of JSON output).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SpectralSettings {
     pub window: String,
     pub symmetric: bool,
