@@ -433,21 +433,31 @@ fn crossings(x: &[f64], from: usize, h: f64) -> usize {
     count
 }
 
-/// Least squares of y over i0..i1 (every `stride`-th sample) on [1, tau, e^(-alpha t)
-/// cos(w t), e^(-alpha t) sin(w t)] (t from i0, tau = t / duration); returns the baseline
-/// coefficients (c0, c1 per second) and the residual sum of squares per sample.
-#[allow(clippy::too_many_arguments)]
+/// The model the baseline is fitted with: a decaying sinusoid e^(-alpha t) (a cos w t +
+/// b sin w t), plus a line c0 + c1 t when `with_baseline`.
+#[derive(Debug, Clone, Copy)]
+struct Sinusoid {
+    /// Decay rate, 1/s.
+    alpha: f64,
+    /// Angular frequency, rad/s.
+    omega: f64,
+    /// Fit the offset and drift too (no band-pass was applied).
+    with_baseline: bool,
+}
+
+/// Least squares of y over `range` (every `stride`-th sample) on [1, tau, e^(-alpha t)
+/// cos(w t), e^(-alpha t) sin(w t)] (t from the range's start, tau = t / duration); returns
+/// the baseline coefficients (c0, c1 per second) and the residual sum of squares per sample.
 fn baseline_fit(
     y: &[f64],
     fs: f64,
-    i0: usize,
-    i1: usize,
+    range: std::ops::Range<usize>,
     stride: usize,
-    alpha: f64,
-    omega: f64,
-    with_baseline: bool,
+    model: Sinusoid,
 ) -> Option<(f64, f64, f64)> {
     use nalgebra::{Matrix4, Vector4};
+    let (i0, i1) = (range.start, range.end);
+    let (alpha, omega, with_baseline) = (model.alpha, model.omega, model.with_baseline);
     if i1 <= i0 + 8 || i1 > y.len() {
         return None;
     }
@@ -480,21 +490,33 @@ fn baseline_fit(
     Some((coef[0], coef[1] / dur, ss / count as f64))
 }
 
+/// The baseline (offset and drift) and the noise level from [`refine_baseline`].
+struct Baseline {
+    /// Offset at the range's start.
+    c0: f64,
+    /// Drift, per second.
+    c1: f64,
+    /// Residual RMS: the noise level.
+    noise_rms: f64,
+    /// The refined decay rate, 1/s.
+    alpha: f64,
+    /// The refined angular frequency, rad/s.
+    omega: f64,
+}
+
 /// The baseline (offset and drift) and the noise level from a least-squares fit of the
-/// decaying sinusoid plus a line over i0..i1, with the decay rate refined by a golden-section
-/// search around `alpha` and then omega (variable projection: the other four parameters are
-/// linear). Returns (c0, c1, noise RMS, alpha, omega). Fixing
-/// alpha at the peak fit's value instead lets the model error leak into the baseline, which
-/// then biases the next peaks in alternating directions.
+/// decaying sinusoid plus a line over `range`, with the decay rate refined by a golden-section
+/// search around `model.alpha` and then omega (variable projection: the other four parameters
+/// are linear). Fixing alpha at the peak fit's value instead lets the model error leak into
+/// the baseline, which then biases the next peaks in alternating directions.
 fn refine_baseline(
     y: &[f64],
     fs: f64,
-    i0: usize,
-    i1: usize,
-    alpha: f64,
-    omega: f64,
-    with_baseline: bool,
-) -> Option<(f64, f64, f64, f64, f64)> {
+    range: std::ops::Range<usize>,
+    model: Sinusoid,
+) -> Option<Baseline> {
+    let (i0, i1) = (range.start, range.end);
+    let (alpha, omega) = (model.alpha, model.omega);
     // The search evaluates the cost about 120 times: on every stride-th sample, keeping at
     // least this many samples per cycle (the sinusoid stays well resolved, the noise white).
     const SEARCH_SAMPLES_PER_CYCLE: f64 = 16.0;
@@ -506,7 +528,12 @@ fn refine_baseline(
     let per_cycle = fs * 2.0 * std::f64::consts::PI / omega;
     let stride = ((per_cycle / SEARCH_SAMPLES_PER_CYCLE) as usize).max(1);
     let cost = |a: f64, w: f64| {
-        baseline_fit(y, fs, i0, i1, stride, a, w, with_baseline).map_or(f64::INFINITY, |r| r.2)
+        let m = Sinusoid {
+            alpha: a,
+            omega: w,
+            ..model
+        };
+        baseline_fit(y, fs, i0..i1, stride, m).map_or(f64::INFINITY, |r| r.2)
     };
     // The phase stays within a quarter cycle over the effective decay length for omega within
     // this range, where the cost is unimodal.
@@ -527,8 +554,19 @@ fn refine_baseline(
             a = la.exp();
         }
     }
-    let (c0, c1, ms) = baseline_fit(y, fs, i0, i1, 1, a, w, with_baseline)?;
-    Some((c0, c1, ms.sqrt(), a, w))
+    let best = Sinusoid {
+        alpha: a,
+        omega: w,
+        ..model
+    };
+    let (c0, c1, ms) = baseline_fit(y, fs, i0..i1, 1, best)?;
+    Some(Baseline {
+        c0,
+        c1,
+        noise_rms: ms.sqrt(),
+        alpha: a,
+        omega: w,
+    })
 }
 
 /// Golden-section minimum of `f` on [lo, hi].
@@ -576,329 +614,44 @@ fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: usize) -
 /// ```
 pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnalysis, DampingError> {
     check_input(x, fs, cfg)?;
-    let n = x.len();
-    let duration = n as f64 / fs;
+    let rec = Record {
+        fs,
+        n: x.len(),
+        duration: x.len() as f64 / fs,
+        cfg,
+    };
     let mut warnings = Vec::new();
 
     // 1. Modes.
-    let modes_seen = modes_of_record(x, fs)?;
-    let candidates: Vec<SpectralMode> = match cfg.band_hz {
-        Some((lo, hi)) => modes_seen
-            .iter()
-            .copied()
-            .filter(|m| m.frequency_hz >= lo && m.frequency_hz <= hi)
-            .collect(),
-        None => modes_seen.clone(),
-    };
-    let target = match cfg.mode_hz {
-        Some(f) => candidates.iter().min_by(|a, b| {
-            (a.frequency_hz - f)
-                .abs()
-                .total_cmp(&(b.frequency_hz - f).abs())
-        }),
-        None => candidates
-            .iter()
-            .max_by(|a, b| a.level_db.total_cmp(&b.level_db)),
-    }
-    .copied();
-    let Some(target) = target else {
-        return Err(match cfg.band_hz {
-            Some((lo, hi)) => DampingError::NoModeInBand {
-                low_hz: lo,
-                high_hz: hi,
-                modes: if modes_seen.is_empty() {
-                    String::new()
-                } else {
-                    format!(
-                        "; the spectrum shows modes at {}",
-                        describe_modes(&modes_seen)
-                    )
-                },
-            },
-            None => DampingError::NotOscillating {
-                reason: format!(
-                    "its spectrum has no peak away from DC at least {} dB above its median level",
-                    super::peaks::MODE_MIN_ABOVE_FLOOR_DB
-                ),
-            },
-        });
-    };
+    let (modes_seen, target) = choose_mode(x, fs, cfg)?;
     let f0 = target.frequency_hz;
 
     // 2. Band.
-    let band = match cfg.band_hz {
-        Some((lo, hi)) => Some((lo, hi, BandSource::User)),
-        None if modes_seen.len() > 1 => {
-            let below = modes_seen
-                .iter()
-                .filter(|m| m.frequency_hz < f0 * (1.0 - 1e-9))
-                .map(|m| m.frequency_hz)
-                .fold(None, |acc: Option<f64>, f| {
-                    Some(acc.map_or(f, |a| a.max(f)))
-                });
-            let above = modes_seen
-                .iter()
-                .filter(|m| m.frequency_hz > f0 * (1.0 + 1e-9))
-                .map(|m| m.frequency_hz)
-                .fold(None, |acc: Option<f64>, f| {
-                    Some(acc.map_or(f, |a| a.min(f)))
-                });
-            let lo = below.map_or(f0 / AUTO_BAND_MAX_RATIO, |b| {
-                (b * f0).sqrt().max(f0 / AUTO_BAND_MAX_RATIO)
-            });
-            let hi = above
-                .map_or(f0 * AUTO_BAND_MAX_RATIO, |a| {
-                    (a * f0).sqrt().min(f0 * AUTO_BAND_MAX_RATIO)
-                })
-                .min(0.95 * fs / 2.0);
-            let others: Vec<SpectralMode> = modes_seen
-                .iter()
-                .copied()
-                .filter(|m| m.frequency_hz != f0)
-                .collect();
-            warnings.push(Warning::new(
-                "several-modes",
-                format!(
-                    "the spectrum shows {} modes: {}; analysing the {} one at {f0:.4} Hz in an \
-                     automatic zero-phase band {lo:.4}..{hi:.4} Hz (others: {}); choose with \
-                     --band LO:HI or analyse each with --all-modes",
-                    modes_seen.len(),
-                    describe_modes(&modes_seen),
-                    if cfg.mode_hz.is_some() {
-                        "chosen"
-                    } else {
-                        "strongest"
-                    },
-                    describe_modes(&others)
-                ),
-            ));
-            (lo < hi).then_some((lo, hi, BandSource::Automatic))
-        }
-        None => None,
-    };
-    let (mut y, applied, band_sos) = match band {
-        Some((lo, hi, source)) => {
-            let sos = butterworth(
-                cfg.band_order,
-                BandKind::Bandpass {
-                    low_hz: lo,
-                    high_hz: hi,
-                },
-                fs,
-            )
-            .map_err(|e| DampingError::BadInput(e.to_string()))?;
-            let padlen = sos.default_padlen().min(n - 1);
-            let y = sosfiltfilt_padlen(&sos, x, padlen)
-                .map_err(|e| DampingError::BadInput(e.to_string()))?;
-            let ring = sos.settling_time_s(FILTER_RING_FRACTION);
-            (
-                y,
-                Some(AppliedBand {
-                    low_hz: lo,
-                    high_hz: hi,
-                    order: cfg.band_order,
-                    source,
-                    ring_time_s: ring,
-                }),
-                Some(sos),
-            )
-        }
-        None => (detrend(x, Detrend::Linear), None, None),
-    };
+    let band = choose_band(&modes_seen, f0, &rec, &mut warnings);
+    let Isolated {
+        signal: mut y,
+        applied,
+        sos: band_sos,
+    } = isolate(x, band, &rec)?;
     let ring = applied.as_ref().map_or(0.0, |b| b.ring_time_s);
-    if 2.0 * ring >= duration {
-        return Err(DampingError::TooFewPeaks {
-            usable: 0,
-            needed: MIN_PEAKS,
-            detail: format!(
-                ": the band-pass rings for {ring:.3} s at each end of a {duration:.3} s record"
-            ),
-        });
-    }
-    let samples_per_cycle = fs / f0;
-    if samples_per_cycle < MIN_SAMPLES_PER_CYCLE {
-        warnings.push(Warning::new(
-            "few-samples-per-cycle",
-            format!(
-                "{samples_per_cycle:.1} samples per cycle at {f0:.4} Hz (fs = {fs} Hz): time-domain \
-                 peak picking wants at least {MIN_SAMPLES_PER_CYCLE}; the peaks come from local \
-                 sinusoid fits, which tolerate this, but a higher sample rate is safer"
-            ),
-        ));
-    }
-
-    // Search range for the first peak.
-    let from_idx = |t: f64| ((t * fs).round().max(0.0) as usize).min(n - 1);
-    let start_limit = cfg.start_s.unwrap_or(0.0).max(ring);
-    let end_limit = cfg.end_s.unwrap_or(duration).min(duration - ring);
-    if end_limit <= start_limit {
-        return Err(DampingError::BadInput(format!(
-            "the fit window {start_limit:.4}..{end_limit:.4} s is empty"
-        )));
-    }
-    let i_from = from_idx(start_limit);
-    let i_to = from_idx(end_limit).max(i_from + 1);
-
-    // Oscillation check: the decay must cross its rest level.
-    let largest = y[i_from..i_to].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let i_max = (i_from..i_to)
-        .max_by(|&a, &b| y[a].abs().total_cmp(&y[b].abs()))
-        .unwrap_or(i_from);
-    let c = crossings(&y[..i_to], i_max, CROSSING_HYSTERESIS * largest);
-    if c < MIN_CROSSINGS {
-        // Many cycles before the largest excursion: the record oscillates, its amplitude just
-        // does not decay (a steady or growing vibration), which is not overdamping.
-        let before = crossings(&y[..=i_max], i_from, CROSSING_HYSTERESIS * largest);
-        if before >= STEADY_MIN_CROSSINGS {
-            return Err(DampingError::NotDecaying {
-                decay_rate_per_s: quarter_decay_rate(&y[i_from..i_to], fs),
-            });
-        }
-        return Err(DampingError::NotOscillating {
-            reason: format!(
-                "after its largest excursion it crosses its rest level {c} time(s) by more than \
-                 {:.0} % of that excursion",
-                100.0 * CROSSING_HYSTERESIS
-            ),
-        });
-    }
-    // With a band-pass, the first peaks after the largest still carry the filter's ringing.
-    let auto_start = if applied.is_some() && cfg.start_s.is_none() {
-        i_max as f64 / fs + ring
-    } else {
-        i_max as f64 / fs
-    };
-    let fit_start = if cfg.start_s.is_some() {
-        start_limit
-    } else {
-        auto_start
-    };
+    let window = fit_window(&y, f0, ring, applied.is_some(), &rec, &mut warnings)?;
 
     // 3-4. Refinement passes.
-    let mut f_d = f0;
-    let mut alpha: Option<f64> = None;
-    // Decay rate and frequency the local peak fits use: from the whole-record least squares
-    // once there is one (unbiased by the peak fits themselves).
-    let mut local_alpha = 0.0;
-    let mut local_f_d = f0;
-    let mut noise = 0.0;
-    let mut used: Vec<Peak> = Vec::new();
-    let mut found: Vec<Peak> = Vec::new();
-    let mut fit: Option<LogDecrementFit> = None;
-    let mut fit_end = end_limit;
-    let mut fit_limit = end_limit;
-    for pass in 0..=REFINEMENT_PASSES {
-        if let Some(a) = alpha {
-            // Baseline and noise from a global fit over the window.
-            // Over the whole rest of the record: the quiet tail pins the baseline down.
-            let i0 = from_idx(fit_start);
-            let i1 = from_idx(end_limit).max(i0 + 1) + 1;
-            let omega = 2.0 * std::f64::consts::PI * f_d;
-            if let Some((c0, c1, rms, a_ls, w_ls)) =
-                refine_baseline(&y, fs, i0, i1.min(n), a, omega, applied.is_none())
-            {
-                local_alpha = a_ls;
-                local_f_d = w_ls / (2.0 * std::f64::consts::PI);
-                if applied.is_none() {
-                    for (i, v) in y.iter_mut().enumerate() {
-                        *v -= c0 + c1 * ((i as f64 - i0 as f64) / fs);
-                    }
-                }
-                noise = rms;
-            }
-        }
-        let i0 = from_idx(fit_start);
-        let first_to = if cfg.start_s.is_some() || applied.is_some() {
-            // From the given start (or after the ringing), the first half period.
-            (i0 + (fs / (2.0 * f_d)).ceil() as usize + 1).min(n)
-        } else {
-            i_to
-        };
-        found = detect_peaks(&y, fs, local_f_d, local_alpha, i0, first_to);
-        let cycles_end = cfg
-            .cycles
-            .zip(found.first())
-            .map(|(c, p)| p.time_s + c / f_d + 0.25 / f_d);
-        let limit = cycles_end.map_or(end_limit, |c| c.min(end_limit));
-        fit_limit = limit;
-        let threshold = |p: &Peak| {
-            if pass == 0 {
-                // First pass: no noise level yet; use the peaks down to 5 % of the first.
-                0.05 * found.first().map_or(0.0, |q| q.value.abs())
-            } else {
-                NOISE_FLOOR_FACTOR * noise * p.unit_sigma
-            }
-        };
-        // A consecutive run of half cycles from the first peak, down to the noise floor.
-        used = found
-            .iter()
-            .copied()
-            .enumerate()
-            .take_while(|(i, p)| {
-                p.time_s <= limit
-                    && p.value.abs() >= threshold(p)
-                    && found
-                        .first()
-                        .is_some_and(|q| p.half_cycle == q.half_cycle + i)
-            })
-            .map(|(_, p)| p)
-            .collect();
-        if used.len() < MIN_PEAKS {
-            let in_window = found.iter().take_while(|p| p.time_s <= limit).count();
-            let below = in_window.saturating_sub(used.len());
-            return Err(DampingError::TooFewPeaks {
-                usable: used.len(),
-                needed: MIN_PEAKS,
-                detail: format!(
-                    " ({in_window} peak(s) found in {fit_start:.4}..{limit:.4} s, {below} of them \
-                     below {NOISE_FLOOR_FACTOR} x their noise level or after a missing one{})",
-                    if noise > 0.0 {
-                        format!(", noise RMS {noise:.3e}")
-                    } else {
-                        String::new()
-                    }
-                ),
-            });
-        }
-        let f = fit_peaks(&used, if pass == 0 { 0.0 } else { noise })?;
-        f_d = f.damped_frequency_hz;
-        alpha = Some(f.decay_rate_per_s);
-        fit_end = used.last().map_or(end_limit, |p| p.time_s);
-        fit = Some(f);
-    }
-    let Some(fit) = fit else {
-        return Err(DampingError::BadInput("no fit was made".into()));
-    };
+    let refined = refine(&mut y, f0, &window, applied.is_none(), &rec)?;
+    let Refined {
+        fit,
+        used,
+        found,
+        noise,
+        f_d,
+        fit_end,
+        fit_limit,
+    } = refined;
     let window_s = [
-        used.first().map_or(fit_start, |p| p.time_s),
+        used.first().map_or(window.fit_start, |p| p.time_s),
         used.last().map_or(fit_end, |p| p.time_s),
     ];
-    if fit.fit_r2 < LOW_R2 {
-        warnings.push(Warning::new(
-            "poor-exponential-fit",
-            format!(
-                "ln|peak| is not a straight line (R^2 = {:.4}): the decay is not a single clean \
-                 exponential (close modes beating, damping that changes with amplitude, or \
-                 noise); look at the plot, narrow the window with --start/--end or isolate the \
-                 mode with --band",
-                fit.fit_r2
-            ),
-        ));
-    }
-    if let Some(b) = &applied {
-        let width = 2.0 * fit.zeta * fit.natural_frequency_hz;
-        if b.high_hz - b.low_hz < MIN_BAND_OVER_MODE_WIDTH * width {
-            warnings.push(Warning::new(
-                "band-too-narrow",
-                format!(
-                    "the band {:.4}..{:.4} Hz is less than {MIN_BAND_OVER_MODE_WIDTH} times the \
-                     mode's half-power width {width:.4} Hz: the filter's own decay mixes into the \
-                     record's; widen the band",
-                    b.low_hz, b.high_hz
-                ),
-            ));
-        }
-    }
+    fit_quality_warnings(&fit, applied.as_ref(), &mut warnings);
 
     // 5. The refinement: the decaying sinusoid (and baseline) fitted to the samples.
     let time_fit = time_domain_fit(
@@ -907,52 +660,24 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         &fit,
         &used,
         TimeFitWindow {
-            start_s: fit_start,
+            start_s: window.fit_start,
             end_s: if cfg.end_s.is_some() || cfg.cycles.is_some() {
                 // The user's window: up to a quarter period after the last peak used.
                 used.last()
                     .map_or(fit_limit, |p| p.time_s + 0.25 / f_d)
                     .min(fit_limit)
             } else {
-                end_limit
+                window.end_limit
             },
         },
         band_sos.as_ref().zip(applied.as_ref()),
     );
-    let primary = match time_fit {
-        Ok(t) => {
-            let half = |c: [f64; 2]| 0.5 * (c[1] - c[0]);
-            // (Floored at rounding level: noise-free records have near-zero intervals.)
-            let spread = half(t.zeta_ci95)
-                .hypot(half(fit.zeta_ci95))
-                .max(AGREE_RELATIVE_FLOOR * fit.zeta);
-            if (t.zeta - fit.zeta).abs() > ESTIMATES_AGREE_HALF_WIDTHS * spread {
-                warnings.push(Warning::new(
-                    "estimates-disagree",
-                    format!(
-                        "the time-domain fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) and the ln|peak|                          fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) disagree by more than                          {ESTIMATES_AGREE_HALF_WIDTHS} combined half-widths: the record is not one                          clean exponentially decaying sinusoid (frequency that drifts, damping                          that changes with amplitude, another mode); the ln|peak| fit is                          reported, look at the plot",
-                        t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], fit.zeta, fit.zeta_ci95[0],
-                        fit.zeta_ci95[1]
-                    ),
-                ));
-                Primary::LogDecrement(Some(t))
-            } else {
-                Primary::TimeFit(t)
-            }
-        }
-        Err(e) => {
-            warnings.push(Warning::new(
-                "no-time-domain-fit",
-                format!("the time-domain least-squares refinement failed ({e}); the ln|peak| fit is reported"),
-            ));
-            Primary::LogDecrement(None)
-        }
-    };
+    let primary = choose_primary(time_fit, &fit, &mut warnings);
 
     // 6. Second estimates.
     let n_peak = n_peak_decrement(&used);
     let env_start = window_s[0].max(ring);
-    let env_end = window_s[1].min(duration - ring);
+    let env_end = window_s[1].min(rec.duration - ring);
     let mut envelope = match fit_envelope(&y, fs, env_start, env_end, f_d) {
         Ok(e) => Some(e),
         Err(e) => {
@@ -1008,47 +733,12 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
     }
     let natural_frequency_hz = super::natural_from_damped(f_d_primary, zeta);
     let log_decrement = super::log_decrement_from_zeta(zeta);
-    let log_dec_text = format!(
-        "log decrement: weighted least-squares fit of ln|peak| against time over {} peaks \
-         (positive and negative, one per half cycle, each from a local sinusoid fit)",
-        used.len()
-    );
-    let estimate_text = match &primary {
-        Primary::TimeFit(t) => format!(
-            "time-domain least squares: A exp(-sigma t) cos(w_d t + phi){} fitted by \
-             Levenberg-Marquardt to the {} samples of {:.4}..{:.4} s, started from the {log_dec_text}; \
-             zeta = sigma / sqrt(sigma^2 + w_d^2), 95 % interval from the fit's covariance \
-             (t quantile, {:.0} degrees of freedom{})",
-            if t.parameters == 6 { " + a + b t" } else { "" },
-            t.samples,
-            t.start_s,
-            t.end_s,
-            t.dof,
-            if band_sos.is_some() {
-                ", noise level at the mode through the band-pass's noise bandwidth"
-            } else {
-                ""
-            }
-        ),
-        Primary::LogDecrement(_) => format!(
-            "{log_dec_text}, 95 % interval from the t-distribution of the slope; f_d from the \
-             peak spacing"
-        ),
-    };
-    let method = format!(
-        "{estimate_text}{}{}",
-        match &applied {
-            Some(b) => format!(
-                "; zero-phase Butterworth band-pass {:.4}..{:.4} Hz (order {}, forward-backward)",
-                b.low_hz, b.high_hz, b.order
-            ),
-            None => "; offset and linear drift removed by a least-squares baseline".into(),
-        },
-        if correction.is_some() {
-            "; exponential-window damping removed"
-        } else {
-            ""
-        }
+    let method = method_text(
+        &primary,
+        used.len(),
+        applied.as_ref(),
+        band_sos.is_some(),
+        correction.is_some(),
     );
     let report = |p: &Peak| ReportedPeak {
         time_s: p.time_s,
@@ -1086,6 +776,544 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         warnings,
         fit,
     })
+}
+
+/// The record's length and rate and the settings, shared by the steps of [`analyse_decay`].
+struct Record<'a> {
+    /// Sample rate, Hz.
+    fs: f64,
+    /// Samples.
+    n: usize,
+    /// n / fs, s.
+    duration: f64,
+    cfg: &'a DecayConfig,
+}
+
+impl Record<'_> {
+    /// The sample nearest time `t` (s), clamped to the record.
+    fn index(&self, t: f64) -> usize {
+        ((t * self.fs).round().max(0.0) as usize).min(self.n - 1)
+    }
+}
+
+/// Step 1: the modes the spectrum shows and the one analysed (the strongest, the one nearest
+/// `mode_hz`, or the strongest inside `band_hz`).
+fn choose_mode(
+    x: &[f64],
+    fs: f64,
+    cfg: &DecayConfig,
+) -> Result<(Vec<SpectralMode>, SpectralMode), DampingError> {
+    let modes_seen = modes_of_record(x, fs)?;
+    let candidates: Vec<SpectralMode> = match cfg.band_hz {
+        Some((lo, hi)) => modes_seen
+            .iter()
+            .copied()
+            .filter(|m| m.frequency_hz >= lo && m.frequency_hz <= hi)
+            .collect(),
+        None => modes_seen.clone(),
+    };
+    let target = match cfg.mode_hz {
+        Some(f) => candidates.iter().min_by(|a, b| {
+            (a.frequency_hz - f)
+                .abs()
+                .total_cmp(&(b.frequency_hz - f).abs())
+        }),
+        None => candidates
+            .iter()
+            .max_by(|a, b| a.level_db.total_cmp(&b.level_db)),
+    }
+    .copied();
+    let Some(target) = target else {
+        return Err(match cfg.band_hz {
+            Some((lo, hi)) => DampingError::NoModeInBand {
+                low_hz: lo,
+                high_hz: hi,
+                modes: if modes_seen.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; the spectrum shows modes at {}",
+                        describe_modes(&modes_seen)
+                    )
+                },
+            },
+            None => DampingError::NotOscillating {
+                reason: format!(
+                    "its spectrum has no peak away from DC at least {} dB above its median level",
+                    super::peaks::MODE_MIN_ABOVE_FLOOR_DB
+                ),
+            },
+        });
+    };
+    Ok((modes_seen, target))
+}
+
+/// Step 2a: the band that isolates the mode at `f0`: the user's, or with other modes in the
+/// spectrum an automatic one half-way (geometrically) to its neighbours, at most an octave
+/// either side (with a `several-modes` warning). `None`: no band-pass.
+fn choose_band(
+    modes_seen: &[SpectralMode],
+    f0: f64,
+    rec: &Record,
+    warnings: &mut Vec<Warning>,
+) -> Option<(f64, f64, BandSource)> {
+    let (fs, cfg) = (rec.fs, rec.cfg);
+    match cfg.band_hz {
+        Some((lo, hi)) => Some((lo, hi, BandSource::User)),
+        None if modes_seen.len() > 1 => {
+            let below = modes_seen
+                .iter()
+                .filter(|m| m.frequency_hz < f0 * (1.0 - 1e-9))
+                .map(|m| m.frequency_hz)
+                .fold(None, |acc: Option<f64>, f| {
+                    Some(acc.map_or(f, |a| a.max(f)))
+                });
+            let above = modes_seen
+                .iter()
+                .filter(|m| m.frequency_hz > f0 * (1.0 + 1e-9))
+                .map(|m| m.frequency_hz)
+                .fold(None, |acc: Option<f64>, f| {
+                    Some(acc.map_or(f, |a| a.min(f)))
+                });
+            let lo = below.map_or(f0 / AUTO_BAND_MAX_RATIO, |b| {
+                (b * f0).sqrt().max(f0 / AUTO_BAND_MAX_RATIO)
+            });
+            let hi = above
+                .map_or(f0 * AUTO_BAND_MAX_RATIO, |a| {
+                    (a * f0).sqrt().min(f0 * AUTO_BAND_MAX_RATIO)
+                })
+                .min(0.95 * fs / 2.0);
+            let others: Vec<SpectralMode> = modes_seen
+                .iter()
+                .copied()
+                .filter(|m| m.frequency_hz != f0)
+                .collect();
+            warnings.push(Warning::new(
+                "several-modes",
+                format!(
+                    "the spectrum shows {} modes: {}; analysing the {} one at {f0:.4} Hz in an \
+                     automatic zero-phase band {lo:.4}..{hi:.4} Hz (others: {}); choose with \
+                     --band LO:HI or analyse each with --all-modes",
+                    modes_seen.len(),
+                    describe_modes(modes_seen),
+                    if cfg.mode_hz.is_some() {
+                        "chosen"
+                    } else {
+                        "strongest"
+                    },
+                    describe_modes(&others)
+                ),
+            ));
+            (lo < hi).then_some((lo, hi, BandSource::Automatic))
+        }
+        None => None,
+    }
+}
+
+/// The signal analysed: band-passed (zero phase) or with its linear trend removed.
+struct Isolated {
+    signal: Vec<f64>,
+    /// The band-pass applied, if any.
+    applied: Option<AppliedBand>,
+    /// Its sections.
+    sos: Option<Sos>,
+}
+
+/// Step 2b: the zero-phase Butterworth band-pass over `band`, or without one the record
+/// linearly detrended.
+fn isolate(
+    x: &[f64],
+    band: Option<(f64, f64, BandSource)>,
+    rec: &Record,
+) -> Result<Isolated, DampingError> {
+    let Some((lo, hi, source)) = band else {
+        return Ok(Isolated {
+            signal: detrend(x, Detrend::Linear),
+            applied: None,
+            sos: None,
+        });
+    };
+    let order = rec.cfg.band_order;
+    let sos = butterworth(
+        order,
+        BandKind::Bandpass {
+            low_hz: lo,
+            high_hz: hi,
+        },
+        rec.fs,
+    )
+    .map_err(|e| DampingError::BadInput(e.to_string()))?;
+    let padlen = sos.default_padlen().min(rec.n - 1);
+    let signal =
+        sosfiltfilt_padlen(&sos, x, padlen).map_err(|e| DampingError::BadInput(e.to_string()))?;
+    let ring = sos.settling_time_s(FILTER_RING_FRACTION);
+    Ok(Isolated {
+        signal,
+        applied: Some(AppliedBand {
+            low_hz: lo,
+            high_hz: hi,
+            order,
+            source,
+            ring_time_s: ring,
+        }),
+        sos: Some(sos),
+    })
+}
+
+/// Where the peaks are searched and fitted.
+struct FitWindow {
+    /// The window's end: the user's `end_s` (or the record's), less the filter's ringing, s.
+    end_limit: f64,
+    /// End of the search for the first peak (exclusive), samples.
+    i_to: usize,
+    /// Where the fit starts, s: the user's `start_s`, or the largest excursion (after the
+    /// ringing with a band-pass).
+    fit_start: f64,
+}
+
+/// Steps 2c-3: the fit window inside the ringing-free part of the record, and the checks
+/// that the decay oscillates (it crosses its rest level) and decays.
+fn fit_window(
+    y: &[f64],
+    f0: f64,
+    ring: f64,
+    banded: bool,
+    rec: &Record,
+    warnings: &mut Vec<Warning>,
+) -> Result<FitWindow, DampingError> {
+    let (fs, duration, cfg) = (rec.fs, rec.duration, rec.cfg);
+    if 2.0 * ring >= duration {
+        return Err(DampingError::TooFewPeaks {
+            usable: 0,
+            needed: MIN_PEAKS,
+            detail: format!(
+                ": the band-pass rings for {ring:.3} s at each end of a {duration:.3} s record"
+            ),
+        });
+    }
+    let samples_per_cycle = fs / f0;
+    if samples_per_cycle < MIN_SAMPLES_PER_CYCLE {
+        warnings.push(Warning::new(
+            "few-samples-per-cycle",
+            format!(
+                "{samples_per_cycle:.1} samples per cycle at {f0:.4} Hz (fs = {fs} Hz): time-domain \
+                 peak picking wants at least {MIN_SAMPLES_PER_CYCLE}; the peaks come from local \
+                 sinusoid fits, which tolerate this, but a higher sample rate is safer"
+            ),
+        ));
+    }
+
+    // Search range for the first peak.
+    let start_limit = cfg.start_s.unwrap_or(0.0).max(ring);
+    let end_limit = cfg.end_s.unwrap_or(duration).min(duration - ring);
+    if end_limit <= start_limit {
+        return Err(DampingError::BadInput(format!(
+            "the fit window {start_limit:.4}..{end_limit:.4} s is empty"
+        )));
+    }
+    let i_from = rec.index(start_limit);
+    let i_to = rec.index(end_limit).max(i_from + 1);
+
+    // Oscillation check: the decay must cross its rest level.
+    let largest = y[i_from..i_to].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let i_max = (i_from..i_to)
+        .max_by(|&a, &b| y[a].abs().total_cmp(&y[b].abs()))
+        .unwrap_or(i_from);
+    let c = crossings(&y[..i_to], i_max, CROSSING_HYSTERESIS * largest);
+    if c < MIN_CROSSINGS {
+        // Many cycles before the largest excursion: the record oscillates, its amplitude just
+        // does not decay (a steady or growing vibration), which is not overdamping.
+        let before = crossings(&y[..=i_max], i_from, CROSSING_HYSTERESIS * largest);
+        if before >= STEADY_MIN_CROSSINGS {
+            return Err(DampingError::NotDecaying {
+                decay_rate_per_s: quarter_decay_rate(&y[i_from..i_to], fs),
+            });
+        }
+        return Err(DampingError::NotOscillating {
+            reason: format!(
+                "after its largest excursion it crosses its rest level {c} time(s) by more than \
+                 {:.0} % of that excursion",
+                100.0 * CROSSING_HYSTERESIS
+            ),
+        });
+    }
+    // With a band-pass, the first peaks after the largest still carry the filter's ringing.
+    let auto_start = if banded && cfg.start_s.is_none() {
+        i_max as f64 / fs + ring
+    } else {
+        i_max as f64 / fs
+    };
+    let fit_start = if cfg.start_s.is_some() {
+        start_limit
+    } else {
+        auto_start
+    };
+    Ok(FitWindow {
+        end_limit,
+        i_to,
+        fit_start,
+    })
+}
+
+/// What the refinement passes settled on.
+struct Refined {
+    /// The last pass's ln|peak| fit.
+    fit: LogDecrementFit,
+    /// The peaks in it.
+    used: Vec<Peak>,
+    /// Every peak found in the last pass.
+    found: Vec<Peak>,
+    /// Noise standard deviation (baseline fit residual; 0 before the first baseline fit).
+    noise: f64,
+    /// Damped frequency of the last fit, Hz.
+    f_d: f64,
+    /// Time of the last peak used, s.
+    fit_end: f64,
+    /// End of the peaks considered (the window, or `cycles` after the first peak), s.
+    fit_limit: f64,
+}
+
+/// Steps 3-4, [`REFINEMENT_PASSES`] times after a first pass: the baseline (offset and drift,
+/// removed from `y` without a band-pass) and the noise from a least-squares fit over the
+/// window, the peaks, and the ln|peak| fit over the run of peaks above the noise floor.
+fn refine(
+    y: &mut [f64],
+    f0: f64,
+    window: &FitWindow,
+    detrended: bool,
+    rec: &Record,
+) -> Result<Refined, DampingError> {
+    let (fs, n, cfg) = (rec.fs, rec.n, rec.cfg);
+    let (fit_start, end_limit) = (window.fit_start, window.end_limit);
+    let mut f_d = f0;
+    let mut alpha: Option<f64> = None;
+    // Decay rate and frequency the local peak fits use: from the whole-record least squares
+    // once there is one (unbiased by the peak fits themselves).
+    let mut local_alpha = 0.0;
+    let mut local_f_d = f0;
+    let mut noise = 0.0;
+    let mut used: Vec<Peak> = Vec::new();
+    let mut found: Vec<Peak> = Vec::new();
+    let mut fit: Option<LogDecrementFit> = None;
+    let mut fit_end = end_limit;
+    let mut fit_limit = end_limit;
+    for pass in 0..=REFINEMENT_PASSES {
+        if let Some(a) = alpha {
+            // Baseline and noise from a global fit over the window.
+            // Over the whole rest of the record: the quiet tail pins the baseline down.
+            let i0 = rec.index(fit_start);
+            let i1 = rec.index(end_limit).max(i0 + 1) + 1;
+            let omega = 2.0 * std::f64::consts::PI * f_d;
+            let model = Sinusoid {
+                alpha: a,
+                omega,
+                with_baseline: detrended,
+            };
+            if let Some(b) = refine_baseline(y, fs, i0..i1.min(n), model) {
+                local_alpha = b.alpha;
+                local_f_d = b.omega / (2.0 * std::f64::consts::PI);
+                if detrended {
+                    for (i, v) in y.iter_mut().enumerate() {
+                        *v -= b.c0 + b.c1 * ((i as f64 - i0 as f64) / fs);
+                    }
+                }
+                noise = b.noise_rms;
+            }
+        }
+        let i0 = rec.index(fit_start);
+        let first_to = if cfg.start_s.is_some() || !detrended {
+            // From the given start (or after the ringing), the first half period.
+            (i0 + (fs / (2.0 * f_d)).ceil() as usize + 1).min(n)
+        } else {
+            window.i_to
+        };
+        found = detect_peaks(y, fs, local_f_d, local_alpha, i0, first_to);
+        let cycles_end = cfg
+            .cycles
+            .zip(found.first())
+            .map(|(c, p)| p.time_s + c / f_d + 0.25 / f_d);
+        let limit = cycles_end.map_or(end_limit, |c| c.min(end_limit));
+        fit_limit = limit;
+        let threshold = |p: &Peak| {
+            if pass == 0 {
+                // First pass: no noise level yet; use the peaks down to 5 % of the first.
+                0.05 * found.first().map_or(0.0, |q| q.value.abs())
+            } else {
+                NOISE_FLOOR_FACTOR * noise * p.unit_sigma
+            }
+        };
+        // A consecutive run of half cycles from the first peak, down to the noise floor.
+        used = found
+            .iter()
+            .copied()
+            .enumerate()
+            .take_while(|(i, p)| {
+                p.time_s <= limit
+                    && p.value.abs() >= threshold(p)
+                    && found
+                        .first()
+                        .is_some_and(|q| p.half_cycle == q.half_cycle + i)
+            })
+            .map(|(_, p)| p)
+            .collect();
+        if used.len() < MIN_PEAKS {
+            let in_window = found.iter().take_while(|p| p.time_s <= limit).count();
+            let below = in_window.saturating_sub(used.len());
+            return Err(DampingError::TooFewPeaks {
+                usable: used.len(),
+                needed: MIN_PEAKS,
+                detail: format!(
+                    " ({in_window} peak(s) found in {fit_start:.4}..{limit:.4} s, {below} of them \
+                     below {NOISE_FLOOR_FACTOR} x their noise level or after a missing one{})",
+                    if noise > 0.0 {
+                        format!(", noise RMS {noise:.3e}")
+                    } else {
+                        String::new()
+                    }
+                ),
+            });
+        }
+        let f = fit_peaks(&used, if pass == 0 { 0.0 } else { noise })?;
+        f_d = f.damped_frequency_hz;
+        alpha = Some(f.decay_rate_per_s);
+        fit_end = used.last().map_or(end_limit, |p| p.time_s);
+        fit = Some(f);
+    }
+    let Some(fit) = fit else {
+        return Err(DampingError::BadInput("no fit was made".into()));
+    };
+    Ok(Refined {
+        fit,
+        used,
+        found,
+        noise,
+        f_d,
+        fit_end,
+        fit_limit,
+    })
+}
+
+/// Warnings on the ln|peak| fit: not a straight line, or a band too narrow for the mode.
+fn fit_quality_warnings(
+    fit: &LogDecrementFit,
+    applied: Option<&AppliedBand>,
+    warnings: &mut Vec<Warning>,
+) {
+    if fit.fit_r2 < LOW_R2 {
+        warnings.push(Warning::new(
+            "poor-exponential-fit",
+            format!(
+                "ln|peak| is not a straight line (R^2 = {:.4}): the decay is not a single clean \
+                 exponential (close modes beating, damping that changes with amplitude, or \
+                 noise); look at the plot, narrow the window with --start/--end or isolate the \
+                 mode with --band",
+                fit.fit_r2
+            ),
+        ));
+    }
+    if let Some(b) = applied {
+        let width = 2.0 * fit.zeta * fit.natural_frequency_hz;
+        if b.high_hz - b.low_hz < MIN_BAND_OVER_MODE_WIDTH * width {
+            warnings.push(Warning::new(
+                "band-too-narrow",
+                format!(
+                    "the band {:.4}..{:.4} Hz is less than {MIN_BAND_OVER_MODE_WIDTH} times the \
+                     mode's half-power width {width:.4} Hz: the filter's own decay mixes into the \
+                     record's; widen the band",
+                    b.low_hz, b.high_hz
+                ),
+            ));
+        }
+    }
+}
+
+/// Step 6's choice: the time-domain fit when it agrees with the ln|peak| fit, else the
+/// ln|peak| fit (with the time-domain fit kept when there is one).
+fn choose_primary(
+    time_fit: Result<DecaySineFit, DampingError>,
+    fit: &LogDecrementFit,
+    warnings: &mut Vec<Warning>,
+) -> Primary {
+    match time_fit {
+        Ok(t) => {
+            let half = |c: [f64; 2]| 0.5 * (c[1] - c[0]);
+            // (Floored at rounding level: noise-free records have near-zero intervals.)
+            let spread = half(t.zeta_ci95)
+                .hypot(half(fit.zeta_ci95))
+                .max(AGREE_RELATIVE_FLOOR * fit.zeta);
+            if (t.zeta - fit.zeta).abs() > ESTIMATES_AGREE_HALF_WIDTHS * spread {
+                warnings.push(Warning::new(
+                    "estimates-disagree",
+                    format!(
+                        "the time-domain fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) and the ln|peak|                          fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) disagree by more than                          {ESTIMATES_AGREE_HALF_WIDTHS} combined half-widths: the record is not one                          clean exponentially decaying sinusoid (frequency that drifts, damping                          that changes with amplitude, another mode); the ln|peak| fit is                          reported, look at the plot",
+                        t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], fit.zeta, fit.zeta_ci95[0],
+                        fit.zeta_ci95[1]
+                    ),
+                ));
+                Primary::LogDecrement(Some(t))
+            } else {
+                Primary::TimeFit(t)
+            }
+        }
+        Err(e) => {
+            warnings.push(Warning::new(
+                "no-time-domain-fit",
+                format!("the time-domain least-squares refinement failed ({e}); the ln|peak| fit is reported"),
+            ));
+            Primary::LogDecrement(None)
+        }
+    }
+}
+
+/// The `method` sentence: which estimate, over what, and the preprocessing.
+fn method_text(
+    primary: &Primary,
+    peaks: usize,
+    applied: Option<&AppliedBand>,
+    banded: bool,
+    corrected: bool,
+) -> String {
+    let log_dec_text = format!(
+        "log decrement: weighted least-squares fit of ln|peak| against time over {peaks} peaks \
+         (positive and negative, one per half cycle, each from a local sinusoid fit)"
+    );
+    let estimate_text = match primary {
+        Primary::TimeFit(t) => format!(
+            "time-domain least squares: A exp(-sigma t) cos(w_d t + phi){} fitted by \
+             Levenberg-Marquardt to the {} samples of {:.4}..{:.4} s, started from the {log_dec_text}; \
+             zeta = sigma / sqrt(sigma^2 + w_d^2), 95 % interval from the fit's covariance \
+             (t quantile, {:.0} degrees of freedom{})",
+            if t.parameters == 6 { " + a + b t" } else { "" },
+            t.samples,
+            t.start_s,
+            t.end_s,
+            t.dof,
+            if banded {
+                ", noise level at the mode through the band-pass's noise bandwidth"
+            } else {
+                ""
+            }
+        ),
+        Primary::LogDecrement(_) => format!(
+            "{log_dec_text}, 95 % interval from the t-distribution of the slope; f_d from the \
+             peak spacing"
+        ),
+    };
+    format!(
+        "{estimate_text}{}{}",
+        match applied {
+            Some(b) => format!(
+                "; zero-phase Butterworth band-pass {:.4}..{:.4} Hz (order {}, forward-backward)",
+                b.low_hz, b.high_hz, b.order
+            ),
+            None => "; offset and linear drift removed by a least-squares baseline".into(),
+        },
+        if corrected {
+            "; exponential-window damping removed"
+        } else {
+            ""
+        }
+    )
 }
 
 /// Half-power width of the analysed signal's power spectrum (one rectangular segment) around

@@ -283,69 +283,18 @@ pub fn estimate(
     limits: Neighbours,
     config: &PickConfig,
 ) -> Mode {
+    let at = PeakSite {
+        frequency_hz,
+        outputs,
+        cand,
+        limits,
+    };
     let mut warnings = Vec::new();
-    let n = frequency_hz.len();
     let df = frequency_hz.get(1).map_or(1.0, |f1| f1 - frequency_hz[0]);
     let detection_ref = outputs.get(cand.reference).unwrap_or(&outputs[0]);
     let half_power_0 = half_power_on(frequency_hz, detection_ref, cand.index, limits);
-    // Band for the local fit.
-    let bw = half_power_0
-        .as_ref()
-        .map_or(0.0, |hp| hp.bandwidth_hz)
-        .max(0.0);
-    let half_lines =
-        ((FIT_HALF_WIDTH_BANDWIDTHS * bw / df).ceil() as usize).max(FIT_MIN_HALF_WIDTH_LINES);
-    let fit_lo = cand
-        .index
-        .saturating_sub(half_lines)
-        .max(limits.lo_limit)
-        .max(1);
-    let fit_hi = (cand.index + half_lines).min(limits.hi_limit).min(n - 1);
-    let band_f: &[f64] = &frequency_hz[fit_lo..=fit_hi];
-    let omega: Vec<f64> = band_f.iter().map(|f| 2.0 * PI * f).collect();
-    let receptances: Vec<Vec<Complex64>> = outputs
-        .iter()
-        .map(|o| {
-            in_form(
-                &o.values[fit_lo..=fit_hi],
-                band_f,
-                o.form,
-                FrfForm::Receptance,
-            )
-        })
-        .collect();
-    // Wide bands (fine df) hold far more lines than two poles need: fit every stride-th.
-    let stride = band_f.len().div_ceil(FIT_MAX_LINES).max(1);
-    let omega: Vec<f64> = omega.iter().step_by(stride).copied().collect();
-    let receptances_fit: Vec<Vec<Complex64>> = receptances
-        .iter()
-        .map(|r| r.iter().step_by(stride).copied().collect())
-        .collect();
-    let fit = rational_fit(&omega, &receptances_fit, 1);
-    let band = (band_f[0], band_f[band_f.len() - 1]);
-    let fit_pole = fit.as_ref().and_then(|f| {
-        let p = *f.poles.first()?;
-        let (fn_hz, z) = pole_params(p);
-        (fn_hz > band.0 && fn_hz < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
-            .then_some((fn_hz, z, f.residual))
-    });
-    let (frequency_hz_n, method) = if let Some((fn_hz, _, _)) = fit_pole {
-        (fn_hz, FrequencyMethod::SdofFit)
-    } else if let Some(f) = phase_crossing(
-        band_f,
-        &receptances[cand.reference.min(receptances.len() - 1)],
-    ) {
-        (f, FrequencyMethod::PhaseCrossing)
-    } else {
-        let z = half_power_0.as_ref().map_or(0.0, |h| h.zeta);
-        let r = (1.0 - 2.0 * z * z).max(f64::MIN_POSITIVE).sqrt();
-        let f = match detection_ref.form {
-            FrfForm::Receptance => cand.frequency_hz / r,
-            FrfForm::Mobility => cand.frequency_hz,
-            FrfForm::Accelerance => cand.frequency_hz * r,
-        };
-        (f, FrequencyMethod::PeakInterpolation)
-    };
+    let local = local_fit(&at, half_power_0.as_ref());
+    let (frequency_hz_n, method) = natural_frequency(&at, &local, half_power_0.as_ref());
     // Quadrature picking at f_n: the imaginary part of receptance across the outputs.
     let at_fn: Vec<Complex64> = outputs
         .iter()
@@ -353,26 +302,7 @@ pub fn estimate(
         .collect();
     let raw: Vec<f64> = at_fn.iter().map(|v| v.im).collect();
     let normalized = shapes::normalize_shape(&raw);
-    // Half-power is taken where this mode dominates the response most (its quadrature share
-    // |Im H| / |H| at f_n is largest among points that move at least a little in this mode):
-    // there the neighbours' tails distort the peak least.
-    let damping_ref_index = normalized
-        .iter()
-        .zip(&at_fn)
-        .enumerate()
-        .filter(|(_, (s, _))| s.abs() >= DAMPING_REFERENCE_MIN_SHAPE)
-        .map(|(i, (_, v))| {
-            (
-                i,
-                if v.norm() > 0.0 {
-                    v.im.abs() / v.norm()
-                } else {
-                    0.0
-                },
-            )
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map_or(cand.reference, |(i, _)| i);
+    let damping_ref_index = damping_reference(&normalized, &at_fn, cand.reference);
     let reference = outputs.get(damping_ref_index).unwrap_or(detection_ref);
     let half_power = if damping_ref_index == cand.reference {
         half_power_0
@@ -389,108 +319,19 @@ pub fn estimate(
             ),
         ));
     }
-    let hp_zeta = half_power.as_ref().map(|h| h.zeta);
     if let Some(hp) = &half_power {
         warnings.extend(hp.warnings.iter().cloned());
     }
-    // Damping, corrected for an exponential window.
-    let mut correct = |label: &str, z: f64| -> Option<f64> {
-        let Some(tau) = config.exponential_tau_s else {
-            return Some(z);
-        };
-        match damping::remove_exponential_window(z, frequency_hz_n, tau) {
-            Ok(c) => Some(c.zeta),
-            Err(e) => {
-                warnings.push(Warning::new(
-                    "window-damping-exceeds-measured",
-                    format!("{label} damping at {frequency_hz_n:.4} Hz not reported: {e}"),
-                ));
-                None
-            }
-        }
-    };
-    let zeta = hp_zeta.and_then(|z| correct("half-power", z));
-    let zeta_fit = fit_pole.and_then(|(_, z, _)| correct("fit", z));
-    if let (Some(a), Some(b)) = (zeta, zeta_fit)
-        && (a - b).abs() > ZETA_DISAGREEMENT * a.max(b)
-    {
-        warnings.push(Warning::new(
-            "damping-estimates-disagree",
-            format!(
-                "at {frequency_hz_n:.4} Hz half-power zeta {a:.5} and fit zeta {b:.5} differ by \
-                 more than {:.0}%: a neighbouring mode, leakage or noise distorts the peak",
-                ZETA_DISAGREEMENT * 100.0
-            ),
-        ));
-    }
-    // Is this one mode? Fit misfit, a two-mode fit, and the shape across the band.
-    let noise_rel = cand.noise_db / DB_PER_NEPER;
-    let fit_misfit = fit.as_ref().map(|f| f.residual);
-    let mut merged = false;
-    let mut shape_mac_across_peak = None;
-    if let Some(f1) = &fit {
-        let poor = f1.residual > FIT_RESIDUAL_WARN.max(FIT_RESIDUAL_NOISE_FACTOR * noise_rel);
-        let two = rational_fit(&omega, &receptances_fit, 2).and_then(|f2| {
-            let inside: Vec<(f64, f64)> = f2
-                .poles
-                .iter()
-                .map(|&p| pole_params(p))
-                .filter(|&(f, z)| f > band.0 && f < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
-                .collect();
-            (inside.len() == 2
-                && f2.residual * TWO_MODE_IMPROVEMENT < f1.residual
-                && f1.residual > FIT_RESIDUAL_NOISE_FACTOR * noise_rel)
-                .then_some(inside)
-        });
-        if let Some(two) = two {
-            merged = true;
-            warnings.push(Warning::new(
-                "possible-merged-modes",
-                format!(
-                    "the peak at {:.4} Hz is explained much better by two modes, near {:.4} Hz \
-                     (zeta {:.4}) and {:.4} Hz (zeta {:.4}), than by one: closely spaced modes \
-                     that peak picking cannot separate; use a finer df or a multi-mode fit",
-                    cand.frequency_hz, two[0].0, two[0].1, two[1].0, two[1].1
-                ),
-            ));
-        } else if poor {
-            warnings.push(Warning::new(
-                "sdof-fit-poor",
-                format!(
-                    "a single mode fits the peak at {:.4} Hz with {:.0}% misfit: the peak may \
-                     hold more than one mode, or be distorted by noise or leakage",
-                    cand.frequency_hz,
-                    f1.residual * 100.0
-                ),
-            ));
-        }
-    }
-    if let Some(hp) = &half_power
-        && outputs.len() >= 2
-    {
-        // The quadrature parts: one mode gives the same pattern at both points, while the
-        // neighbours' real-part tails, which differ across points, stay out.
-        let at = |f: f64| -> Vec<f64> {
-            outputs
-                .iter()
-                .map(|o| receptance_at(frequency_hz, o, f).im)
-                .collect()
-        };
-        let consistency = shapes::mac(&at(hp.f1_hz), &at(hp.f2_hz));
-        shape_mac_across_peak = consistency;
-        if let Some(m) = consistency
-            && m < SHAPE_CONSISTENCY_MAC
-        {
-            warnings.push(Warning::new(
-                "shape-changes-across-peak",
-                format!(
-                    "the quadrature pattern at the two half-power points of the peak at {:.4} Hz \
-                     differs (MAC {m:.3}): more than one mode is likely there",
-                    cand.frequency_hz
-                ),
-            ));
-        }
-    }
+    let (zeta, zeta_fit) = damping_estimates(
+        half_power.as_ref().map(|h| h.zeta),
+        local.pole.map(|(_, z, _)| z),
+        frequency_hz_n,
+        config,
+        &mut warnings,
+    );
+    let fit_misfit = local.fit.as_ref().map(|f| f.residual);
+    let merged = one_mode_check(&at, &local, &mut warnings);
+    let shape_mac_across_peak = shape_check(&at, half_power.as_ref(), &mut warnings);
     if let Some((base, h)) = cand.on_mains {
         warnings.push(Warning::new(
             "mode-at-mains-frequency",
@@ -557,6 +398,266 @@ pub fn estimate(
         shape,
         warnings,
     }
+}
+
+/// The FRFs around one detected peak: what every step of [`estimate`] looks at.
+struct PeakSite<'a> {
+    /// Frequency lines, Hz.
+    frequency_hz: &'a [f64],
+    /// Every output's FRF.
+    outputs: &'a [OutputFrf],
+    /// The detected peak.
+    cand: &'a Candidate,
+    /// Lines the estimate may use.
+    limits: Neighbours,
+}
+
+/// The single-mode rational fit over the lines around the peak.
+struct LocalFit {
+    /// The band's lines, Hz.
+    band_f: Vec<f64>,
+    /// Every output's receptance over the band.
+    receptances: Vec<Vec<Complex64>>,
+    /// The lines fitted (every stride-th), rad/s.
+    omega: Vec<f64>,
+    /// The receptances at those lines.
+    receptances_fit: Vec<Vec<Complex64>>,
+    /// The band's first and last line, Hz.
+    band: (f64, f64),
+    /// The one-pole-pair fit.
+    fit: Option<RationalFit>,
+    /// Its pole (f_n Hz, zeta, misfit) when it lies inside the band and is believable.
+    pole: Option<(f64, f64, f64)>,
+}
+
+/// The local fit's band ([`FIT_HALF_WIDTH_BANDWIDTHS`] half-power bandwidths either side,
+/// within the neighbours' limits) and the one-pole-pair fit over it.
+fn local_fit(at: &PeakSite, half_power_0: Option<&HalfPower>) -> LocalFit {
+    let (frequency_hz, cand, limits) = (at.frequency_hz, at.cand, at.limits);
+    let n = frequency_hz.len();
+    let df = frequency_hz.get(1).map_or(1.0, |f1| f1 - frequency_hz[0]);
+    let bw = half_power_0.map_or(0.0, |hp| hp.bandwidth_hz).max(0.0);
+    let half_lines =
+        ((FIT_HALF_WIDTH_BANDWIDTHS * bw / df).ceil() as usize).max(FIT_MIN_HALF_WIDTH_LINES);
+    let fit_lo = cand
+        .index
+        .saturating_sub(half_lines)
+        .max(limits.lo_limit)
+        .max(1);
+    let fit_hi = (cand.index + half_lines).min(limits.hi_limit).min(n - 1);
+    let band_f: &[f64] = &frequency_hz[fit_lo..=fit_hi];
+    let omega: Vec<f64> = band_f.iter().map(|f| 2.0 * PI * f).collect();
+    let receptances: Vec<Vec<Complex64>> = at
+        .outputs
+        .iter()
+        .map(|o| {
+            in_form(
+                &o.values[fit_lo..=fit_hi],
+                band_f,
+                o.form,
+                FrfForm::Receptance,
+            )
+        })
+        .collect();
+    // Wide bands (fine df) hold far more lines than two poles need: fit every stride-th.
+    let stride = band_f.len().div_ceil(FIT_MAX_LINES).max(1);
+    let omega: Vec<f64> = omega.iter().step_by(stride).copied().collect();
+    let receptances_fit: Vec<Vec<Complex64>> = receptances
+        .iter()
+        .map(|r| r.iter().step_by(stride).copied().collect())
+        .collect();
+    let fit = rational_fit(&omega, &receptances_fit, 1);
+    let band = (band_f[0], band_f[band_f.len() - 1]);
+    let pole = fit.as_ref().and_then(|f| {
+        let p = *f.poles.first()?;
+        let (fn_hz, z) = pole_params(p);
+        (fn_hz > band.0 && fn_hz < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
+            .then_some((fn_hz, z, f.residual))
+    });
+    LocalFit {
+        band_f: band_f.to_vec(),
+        receptances,
+        omega,
+        receptances_fit,
+        band,
+        fit,
+        pole,
+    }
+}
+
+/// f_n: the fitted pole's, else where the receptance's real part crosses zero, else the peak
+/// corrected for the FRF's form by the half-power zeta.
+fn natural_frequency(
+    at: &PeakSite,
+    local: &LocalFit,
+    half_power_0: Option<&HalfPower>,
+) -> (f64, FrequencyMethod) {
+    let cand = at.cand;
+    if let Some((fn_hz, _, _)) = local.pole {
+        (fn_hz, FrequencyMethod::SdofFit)
+    } else if let Some(f) = phase_crossing(
+        &local.band_f,
+        &local.receptances[cand.reference.min(local.receptances.len() - 1)],
+    ) {
+        (f, FrequencyMethod::PhaseCrossing)
+    } else {
+        let detection_ref = at.outputs.get(cand.reference).unwrap_or(&at.outputs[0]);
+        let z = half_power_0.map_or(0.0, |h| h.zeta);
+        let r = (1.0 - 2.0 * z * z).max(f64::MIN_POSITIVE).sqrt();
+        let f = match detection_ref.form {
+            FrfForm::Receptance => cand.frequency_hz / r,
+            FrfForm::Mobility => cand.frequency_hz,
+            FrfForm::Accelerance => cand.frequency_hz * r,
+        };
+        (f, FrequencyMethod::PeakInterpolation)
+    }
+}
+
+/// The output half-power is taken on: where this mode dominates the response most (its
+/// quadrature share |Im H| / |H| at f_n is largest among points that move at least a little
+/// in this mode); there the neighbours' tails distort the peak least.
+fn damping_reference(normalized: &[f64], at_fn: &[Complex64], fallback: usize) -> usize {
+    normalized
+        .iter()
+        .zip(at_fn)
+        .enumerate()
+        .filter(|(_, (s, _))| s.abs() >= DAMPING_REFERENCE_MIN_SHAPE)
+        .map(|(i, (_, v))| {
+            (
+                i,
+                if v.norm() > 0.0 {
+                    v.im.abs() / v.norm()
+                } else {
+                    0.0
+                },
+            )
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(fallback, |(i, _)| i)
+}
+
+/// The half-power and fit zetas, corrected for an exponential window (an estimate the
+/// window's damping exceeds is dropped with a warning), and a warning when they disagree.
+fn damping_estimates(
+    hp_zeta: Option<f64>,
+    fit_zeta: Option<f64>,
+    frequency_hz_n: f64,
+    config: &PickConfig,
+    warnings: &mut Vec<Warning>,
+) -> (Option<f64>, Option<f64>) {
+    let mut correct = |label: &str, z: f64| -> Option<f64> {
+        let Some(tau) = config.exponential_tau_s else {
+            return Some(z);
+        };
+        match damping::remove_exponential_window(z, frequency_hz_n, tau) {
+            Ok(c) => Some(c.zeta),
+            Err(e) => {
+                warnings.push(Warning::new(
+                    "window-damping-exceeds-measured",
+                    format!("{label} damping at {frequency_hz_n:.4} Hz not reported: {e}"),
+                ));
+                None
+            }
+        }
+    };
+    let zeta = hp_zeta.and_then(|z| correct("half-power", z));
+    let zeta_fit = fit_zeta.and_then(|z| correct("fit", z));
+    if let (Some(a), Some(b)) = (zeta, zeta_fit)
+        && (a - b).abs() > ZETA_DISAGREEMENT * a.max(b)
+    {
+        warnings.push(Warning::new(
+            "damping-estimates-disagree",
+            format!(
+                "at {frequency_hz_n:.4} Hz half-power zeta {a:.5} and fit zeta {b:.5} differ by \
+                 more than {:.0}%: a neighbouring mode, leakage or noise distorts the peak",
+                ZETA_DISAGREEMENT * 100.0
+            ),
+        ));
+    }
+    (zeta, zeta_fit)
+}
+
+/// Is this one mode? A two-mode fit explaining the band much better means two merged modes
+/// (returns true); otherwise a single-mode misfit well above the noise earns a warning.
+fn one_mode_check(at: &PeakSite, local: &LocalFit, warnings: &mut Vec<Warning>) -> bool {
+    let cand = at.cand;
+    let noise_rel = cand.noise_db / DB_PER_NEPER;
+    let band = local.band;
+    let Some(f1) = &local.fit else {
+        return false;
+    };
+    let poor = f1.residual > FIT_RESIDUAL_WARN.max(FIT_RESIDUAL_NOISE_FACTOR * noise_rel);
+    let two = rational_fit(&local.omega, &local.receptances_fit, 2).and_then(|f2| {
+        let inside: Vec<(f64, f64)> = f2
+            .poles
+            .iter()
+            .map(|&p| pole_params(p))
+            .filter(|&(f, z)| f > band.0 && f < band.1 && z > 0.0 && z < FIT_MAX_ZETA)
+            .collect();
+        (inside.len() == 2
+            && f2.residual * TWO_MODE_IMPROVEMENT < f1.residual
+            && f1.residual > FIT_RESIDUAL_NOISE_FACTOR * noise_rel)
+            .then_some(inside)
+    });
+    if let Some(two) = two {
+        warnings.push(Warning::new(
+            "possible-merged-modes",
+            format!(
+                "the peak at {:.4} Hz is explained much better by two modes, near {:.4} Hz \
+                 (zeta {:.4}) and {:.4} Hz (zeta {:.4}), than by one: closely spaced modes \
+                 that peak picking cannot separate; use a finer df or a multi-mode fit",
+                cand.frequency_hz, two[0].0, two[0].1, two[1].0, two[1].1
+            ),
+        ));
+        return true;
+    }
+    if poor {
+        warnings.push(Warning::new(
+            "sdof-fit-poor",
+            format!(
+                "a single mode fits the peak at {:.4} Hz with {:.0}% misfit: the peak may \
+                 hold more than one mode, or be distorted by noise or leakage",
+                cand.frequency_hz,
+                f1.residual * 100.0
+            ),
+        ));
+    }
+    false
+}
+
+/// MAC of the quadrature pattern at the two half-power points (two outputs or more), with a
+/// warning when the shape changes across the peak.
+fn shape_check(
+    at: &PeakSite,
+    half_power: Option<&HalfPower>,
+    warnings: &mut Vec<Warning>,
+) -> Option<f64> {
+    let hp = half_power?;
+    if at.outputs.len() < 2 {
+        return None;
+    }
+    // The quadrature parts: one mode gives the same pattern at both points, while the
+    // neighbours' real-part tails, which differ across points, stay out.
+    let pattern = |f: f64| -> Vec<f64> {
+        at.outputs
+            .iter()
+            .map(|o| receptance_at(at.frequency_hz, o, f).im)
+            .collect()
+    };
+    let consistency = shapes::mac(&pattern(hp.f1_hz), &pattern(hp.f2_hz));
+    if let Some(m) = consistency
+        && m < SHAPE_CONSISTENCY_MAC
+    {
+        warnings.push(Warning::new(
+            "shape-changes-across-peak",
+            format!(
+                "the quadrature pattern at the two half-power points of the peak at {:.4} Hz \
+                 differs (MAC {m:.3}): more than one mode is likely there",
+                at.cand.frequency_hz
+            ),
+        ));
+    }
+    consistency
 }
 
 /// The headline damping and why it was chosen.
