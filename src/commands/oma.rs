@@ -37,6 +37,7 @@ pub enum OmaMethod {
 }
 
 impl OmaMethod {
+    /// The method's name in settings and JSON: `fdd`, `efdd` or `ssi`.
     pub fn name(self) -> &'static str {
         match self {
             OmaMethod::Fdd => "fdd",
@@ -49,7 +50,9 @@ impl OmaMethod {
 /// What to analyse, and how: the recording and the analysis.
 #[derive(Debug, Clone)]
 pub struct OmaRequest {
+    /// The recording.
     pub path: PathBuf,
+    /// How to read it.
     pub read: ReadOptions,
     /// Channels: `all`, or names / 1-based numbers, comma-separated.
     pub channels: String,
@@ -62,6 +65,7 @@ pub struct OmaRequest {
 /// The method and its settings, wherever the samples come from.
 #[derive(Debug, Clone, Default)]
 pub struct OmaAnalysis {
+    /// FDD, EFDD or SSI.
     pub method: OmaMethod,
     /// Frequency band searched [lo, hi], Hz (`None`: 0 to `fmax_hz` or Nyquist).
     pub band_hz: Option<(f64, f64)>,
@@ -80,14 +84,20 @@ pub struct OmaAnalysis {
 /// `settings` of the `oma` document.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct OmaSettings {
+    /// The method used.
     pub method: OmaMethod,
+    /// The channel selector given.
     pub channels: String,
+    /// Band searched [low, high], Hz (null: from 0).
     pub band_hz: Option<[f64; 2]>,
+    /// Highest frequency of interest, Hz.
     pub fmax_hz: Option<f64>,
     /// The spectral matrix's Welch settings.
     pub spectral: SpectralSettings,
+    /// EFDD settings (EFDD only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efdd: Option<EfddConfig>,
+    /// SSI settings (SSI only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ssi: Option<SsiSettings>,
 }
@@ -95,12 +105,17 @@ pub struct OmaSettings {
 /// SSI settings as used.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct SsiSettings {
+    /// Block rows i of the Hankel matrix.
     pub block_rows: usize,
+    /// Lowest and highest model order.
     pub orders: [usize; 2],
+    /// Step between model orders.
     pub order_step: usize,
     /// Reference channel names.
     pub references: Vec<String>,
+    /// Stabilization tolerances.
     pub stabilization: StabilizationConfig,
+    /// Clustering of the stable poles.
     pub clustering: ClusterConfig,
 }
 
@@ -109,7 +124,9 @@ pub struct SsiSettings {
 pub struct OmaOutput {
     /// The recording's path, and its sha256 when hashed.
     pub path: PathBuf,
+    /// Path and sha256 (when hashed).
     pub input: Option<InputFile>,
+    /// The settings used.
     pub settings: OmaSettings,
     /// Accepted modes, candidates and warnings.
     pub modes: OmaModes,
@@ -117,9 +134,13 @@ pub struct OmaOutput {
     pub singular: SingularSpectra,
     /// SSI's classified poles (for the stabilization diagram).
     pub stabilization: Option<Stabilization>,
+    /// The analysed channels' names.
     pub names: Vec<String>,
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
+    /// Samples per channel.
     pub samples: u64,
+    /// Reader, sampling-check and method warnings.
     pub warnings: Vec<Warning>,
 }
 

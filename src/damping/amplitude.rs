@@ -21,22 +21,29 @@ const Z_95: f64 = 1.959_964;
 /// zeta over one window of the decay.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AmplitudeWindow {
+    /// Window start, s.
     pub start_s: f64,
+    /// Window end, s.
     pub end_s: f64,
+    /// Peaks in the window.
     pub peaks: usize,
     /// Geometric mean of |peak| in the window.
     pub amplitude: f64,
+    /// zeta from the peaks in this window.
     pub zeta: f64,
+    /// Its 95 % confidence interval [low, high].
     pub zeta_ci95: [f64; 2],
 }
 
 /// The table and its verdict.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AmplitudeDependence {
+    /// The windows along the decay.
     pub windows: Vec<AmplitudeWindow>,
     /// True when the first and last windows differ by more than [`CHANGE_SIGMAS`] combined
     /// standard errors and by at least [`MIN_RELATIVE_CHANGE`].
     pub changes: bool,
+    /// One sentence on what the windows show.
     pub statement: String,
 }
 

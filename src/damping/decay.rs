@@ -175,9 +175,13 @@ pub enum BandSource {
 /// The band-pass applied.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct AppliedBand {
+    /// Lower band edge, Hz.
     pub low_hz: f64,
+    /// Upper band edge, Hz.
     pub high_hz: f64,
+    /// Butterworth order (applied forward and backward).
     pub order: usize,
+    /// Who chose the band.
     pub source: BandSource,
     /// Time left out at each end for the filter's ringing, s.
     pub ring_time_s: f64,
@@ -267,7 +271,9 @@ fn time_domain_fit(
 /// A peak as reported: time, signed value, and whether it is in the fit.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct ReportedPeak {
+    /// Peak time, s.
     pub time_s: f64,
+    /// Signed peak value, in the record's unit.
     pub value: f64,
 }
 
@@ -286,7 +292,9 @@ pub struct DecayAnalysis {
     pub log_decrement: f64,
     /// zeta (exponential-window correction applied when one was declared).
     pub zeta: f64,
+    /// 95 % confidence interval of `zeta` [low, high].
     pub zeta_ci95: [f64; 2],
+    /// R^2 of the ln|peak| fit.
     pub fit_r2: f64,
     /// How the main numbers were obtained.
     pub method: String,
@@ -312,13 +320,18 @@ pub struct DecayAnalysis {
     pub modes_seen: Vec<SpectralMode>,
     /// The spectral frequency of the analysed mode, Hz.
     pub analysed_mode_hz: f64,
+    /// The band-pass applied, if any.
     pub band: Option<AppliedBand>,
+    /// The exponential-window correction, when a window time constant was given.
     pub exponential_window: Option<ExponentialWindowCorrection>,
     /// The signal analysed (band-passed, baseline removed), for plots.
     #[serde(skip)]
     pub signal: Vec<f64>,
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
+    /// The settings used.
     pub settings: DecayConfig,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 

@@ -17,11 +17,15 @@ pub const EDGE_PERIODS: f64 = 2.0;
 pub struct EnvelopeFit {
     /// alpha = zeta w_n from the slope of ln A(t), 1/s.
     pub decay_rate_per_s: f64,
+    /// delta from the envelope's decay rate.
     pub log_decrement: f64,
+    /// zeta from the envelope's decay rate.
     pub zeta: f64,
     /// Weighted R^2 of the ln A(t) fit.
     pub fit_r2: f64,
+    /// Start of the fitted stretch, s.
     pub start_s: f64,
+    /// End of the fitted stretch, s.
     pub end_s: f64,
     /// Samples in the fit.
     pub samples: usize,

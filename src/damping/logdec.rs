@@ -46,12 +46,19 @@ pub struct LogDecrementFit {
 /// sign: delta = (1/n) ln(x_1 / x_{n+1}) (eq 2.146).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct NPeakDecrement {
+    /// Cycles n between the two peaks.
     pub n: usize,
+    /// Time of the first peak, s.
     pub t1_s: f64,
+    /// Its value x_1.
     pub x1: f64,
+    /// Time of peak n + 1, s.
     pub t_n_plus_1_s: f64,
+    /// Its value x_(n+1).
     pub x_n_plus_1: f64,
+    /// delta = ln(x_1 / x_(n+1)) / n.
     pub log_decrement: f64,
+    /// zeta from delta.
     pub zeta: f64,
 }
 

@@ -11,6 +11,8 @@
 //!   zeta = (f2 - f1) / (2 f_r), interpolated between lines.
 //! - Exponential window w(t) = exp(-t / tau) adds damping: zeta_true = zeta_measured - 1/(tau w_n).
 
+#![warn(missing_docs)]
+
 use thiserror::Error;
 
 pub mod amplitude;
@@ -41,12 +43,20 @@ pub enum DampingError {
     },
     /// A value that must be finite is NaN or infinite.
     #[error("{what} contains a non-finite value (NaN or infinity) at index {index}")]
-    NonFinite { what: &'static str, index: usize },
+    NonFinite {
+        /// What holds the value (e.g. `samples`).
+        what: &'static str,
+        /// Its index.
+        index: usize,
+    },
     /// A physical parameter out of its range (negative mass, zero time constant, ...).
     #[error("{name} must be {requirement}, got {value}")]
     BadParameter {
+        /// The parameter.
         name: &'static str,
+        /// What it must be (e.g. `positive`).
         requirement: &'static str,
+        /// The value given.
         value: f64,
     },
     /// The spectrum peak is at the edge of the data or band, so its half-power points are not
@@ -55,8 +65,11 @@ pub enum DampingError {
         "the half-power point {side} of the peak at {peak_hz:.6} Hz is outside the data (the spectrum does not fall to half power before {edge_hz:.6} Hz)"
     )]
     HalfPowerOutside {
+        /// `below` or `above` the peak.
         side: &'static str,
+        /// The peak's frequency, Hz.
         peak_hz: f64,
+        /// The data's (or band's) edge reached, Hz.
         edge_hz: f64,
     },
     /// The record does not oscillate (no spectral peak away from DC, or it barely crosses its
@@ -64,26 +77,39 @@ pub enum DampingError {
     #[error(
         "the record does not oscillate: {reason}; it looks overdamped or critically damped (zeta >= 1), or too heavily damped for a logarithmic decrement"
     )]
-    NotOscillating { reason: String },
+    NotOscillating {
+        /// What the record does instead.
+        reason: String,
+    },
     /// Fewer usable peaks than a fit needs.
     #[error(
         "only {usable} usable peak(s) above the noise floor, at least {needed} are needed{detail}"
     )]
     TooFewPeaks {
+        /// Peaks usable.
         usable: usize,
+        /// Peaks a fit needs.
         needed: usize,
+        /// Where the peaks were searched and why they fell short.
         detail: String,
     },
     /// The peaks do not decrease.
     #[error(
         "the amplitude does not decay (decay rate {decay_rate_per_s:.4e} 1/s from its peaks): this is not a free decay (a steady or growing vibration has no positive damping to measure)"
     )]
-    NotDecaying { decay_rate_per_s: f64 },
+    NotDecaying {
+        /// Decay rate from the first and last quarters' largest peaks, 1/s (about 0: steady;
+        /// negative: growing).
+        decay_rate_per_s: f64,
+    },
     /// No mode in the requested band.
     #[error("no mode found in the band {low_hz}..{high_hz} Hz{modes}")]
     NoModeInBand {
+        /// Lower band edge, Hz.
         low_hz: f64,
+        /// Upper band edge, Hz.
         high_hz: f64,
+        /// The modes the spectrum does show, as text (empty when none).
         modes: String,
     },
     /// The damping an exponential window added is as large as the damping measured.
@@ -91,9 +117,13 @@ pub enum DampingError {
         "the exponential window (tau = {tau_s} s) adds zeta = {zeta_added:.6} at {natural_frequency_hz:.6} Hz, not less than the measured zeta = {zeta_measured:.6}: the structure's own damping cannot be recovered"
     )]
     WindowDominates {
+        /// The window's time constant, s.
         tau_s: f64,
+        /// The mode's natural frequency, Hz.
         natural_frequency_hz: f64,
+        /// zeta the window adds, 1 / (tau w_n).
         zeta_added: f64,
+        /// zeta measured on the windowed data.
         zeta_measured: f64,
     },
 }

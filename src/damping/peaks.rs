@@ -32,6 +32,7 @@ const MODE_MIN_CELLS: f64 = 3.0;
 /// The power spectrum of a decay record used to find its modes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecaySpectrum {
+    /// Frequency lines, Hz.
     pub frequency_hz: Vec<f64>,
     /// Power spectrum (scaling `spectrum`, unit^2), linear trend removed.
     pub values: Vec<f64>,

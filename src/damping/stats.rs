@@ -4,7 +4,9 @@
 /// A weighted least-squares straight line y = intercept + slope * x.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct LineFit {
+    /// Slope b of y = a + b x.
     pub slope: f64,
+    /// Intercept a of y = a + b x.
     pub intercept: f64,
     /// Standard error of the slope from the weighted residuals (scale estimated from the data).
     pub slope_se: f64,

@@ -63,6 +63,7 @@ pub struct DecaySineFit {
     pub decay_rate_se_per_s: f64,
     /// f_d = w_d / (2 pi), Hz.
     pub damped_frequency_hz: f64,
+    /// Standard error of the damped frequency, Hz.
     pub damped_frequency_se_hz: f64,
     /// f_n = sqrt(alpha^2 + w_d^2) / (2 pi), Hz.
     pub natural_frequency_hz: f64,
@@ -78,6 +79,7 @@ pub struct DecaySineFit {
     pub phase_rad: f64,
     /// Offset c0 at the window start and drift c1 (0 without a baseline).
     pub offset: f64,
+    /// Baseline drift c1, per second (0 without a baseline).
     pub drift_per_s: f64,
     /// Residual standard deviation.
     pub residual_rms: f64,
@@ -85,13 +87,17 @@ pub struct DecaySineFit {
     pub fit_r2: f64,
     /// Fit window, s from the first sample of the record.
     pub start_s: f64,
+    /// End of the fitted samples, s.
     pub end_s: f64,
+    /// Samples fitted.
     pub samples: usize,
+    /// Parameters fitted: 4 (sinusoid) or 6 (with offset and drift).
     pub parameters: usize,
     /// Degrees of freedom of the t quantile.
     pub dof: f64,
     /// See [`TimeFitConfig::noise_variance_factor`].
     pub noise_variance_factor: f64,
+    /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
 }
 

@@ -38,6 +38,7 @@ pub const MIN_LAG_WEIGHT: f64 = 0.2;
 /// EFDD settings.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddConfig {
+    /// Lines around the peak whose first singular vector has at least this MAC with the peak's belong to the mode's SDOF bell.
     pub mac_threshold: f64,
     /// [low, high] fractions of r(0): the extrema used for the decrement.
     pub fit_range: [f64; 2],
@@ -59,34 +60,45 @@ pub struct EfddMode {
     pub frequency_hz: f64,
     /// Damped frequency from the zero crossings, Hz.
     pub damped_frequency_hz: f64,
+    /// Damping ratio from the logarithmic decrement of the bell's correlation function.
     pub zeta: f64,
+    /// Its 95 % confidence interval [low, high].
     pub zeta_ci95: [f64; 2],
     /// The FDD peak this came from.
     pub fdd: FddMode,
     /// Bell edges, Hz, and the number of lines in it.
     pub bell_hz: [f64; 2],
+    /// Lines in the bell.
     pub bell_lines: usize,
     /// Lag range of the extrema used, s.
     pub fit_range_s: [f64; 2],
+    /// Extrema in the decrement fit.
     pub peaks_used: usize,
     /// R^2 of the ln|extremum| line.
     pub fit_r2: f64,
+    /// Zero crossings the damped frequency is taken from.
     pub zero_crossings: usize,
 }
 
 /// An FDD peak EFDD could not fit, with the reason.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddRejected {
+    /// The peak's frequency, Hz.
     pub frequency_hz: f64,
+    /// Why it was not fitted.
     pub reason: String,
 }
 
 /// What EFDD found.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EfddResult {
+    /// The fitted modes.
     pub modes: Vec<EfddMode>,
+    /// The FDD peaks that could not be fitted.
     pub rejected: Vec<EfddRejected>,
+    /// The settings used.
     pub settings: EfddConfig,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 

@@ -26,12 +26,15 @@ const REFINE_MAX_LINES: usize = 25;
 /// The CSD matrix of all channels on one frequency grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectralMatrix {
+    /// Frequency lines, Hz.
     pub frequency_hz: Vec<f64>,
     /// Number of channels n.
     pub channels: usize,
     /// Line-major: line k holds G_ij at `values[k * n * n + i * n + j]`.
     pub values: Vec<Complex64>,
+    /// The Welch settings of the cross spectra.
     pub settings: SpectralSettings,
+    /// Warnings of the spectral estimate.
     pub warnings: Vec<Warning>,
 }
 
@@ -95,6 +98,7 @@ pub fn spectral_matrix<S: AsRef<[f64]>>(
 /// Singular values (descending) and first singular vectors at every line.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SingularSpectra {
+    /// Frequency lines, Hz.
     pub frequency_hz: Vec<f64>,
     /// `values[s][k]`: singular value s + 1 at line k (unit^2/Hz for density spectra).
     pub values: Vec<Vec<f64>>,
@@ -144,6 +148,7 @@ pub fn singular_spectra(g: &SpectralMatrix) -> SingularSpectra {
 /// minimum separation, band, maximum count, mains lines).
 #[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
 pub struct FddConfig {
+    /// The peak-picking gates applied to s1.
     pub peaks: PickConfig,
 }
 
@@ -156,26 +161,35 @@ pub struct FddMode {
     pub index: usize,
     /// Prominence of sqrt(s1) in dB and its local noise.
     pub prominence_db: f64,
+    /// Local noise of the dB spectrum around the peak, dB.
     pub noise_db: f64,
     /// s2 / s1 at the peak, dB: near 0 means two modes under one peak.
     pub s2_db: f64,
+    /// Real mode shape from the first singular vector, max |component| = 1.
     pub shape: Vec<ShapeComponent>,
+    /// The first singular vector itself (complex).
     #[serde(skip)]
     pub shape_complex: Vec<Complex64>,
+    /// Modal phase collinearity of the singular vector, 0..1 (1: a real, normal mode).
     pub mpc: f64,
 }
 
 /// What FDD found.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FddResult {
+    /// The modes, by frequency.
     pub modes: Vec<FddMode>,
     /// Peaks that failed a gate, with the reason.
     pub rejected: Vec<RejectedPeak>,
     /// Peaks on mains lines (50/60 Hz harmonics), not reported as modes.
     pub mains: Vec<MainsLine>,
+    /// The singular values of the spectral matrix.
     pub singular: SingularSpectra,
+    /// The channel names, in the order of the shape components.
     pub outputs: Vec<String>,
+    /// Line spacing, Hz.
     pub df_hz: f64,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 

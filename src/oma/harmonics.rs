@@ -22,7 +22,9 @@ pub const HARMONIC_MAX_WIDTH_RATIO: f64 = 1.25;
 /// Why a peak or pole was taken for a harmonic.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct HarmonicFlag {
+    /// The peak's or pole's frequency, Hz.
     pub frequency_hz: f64,
+    /// Why it looks like a harmonic.
     pub reason: String,
 }
 

@@ -23,6 +23,8 @@
 //! real (rotated so the largest component is real, normalized to max |component| = 1) with
 //! their modal phase collinearity (MPC, 1 for a real normal mode).
 
+#![warn(missing_docs)]
+
 use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
@@ -46,16 +48,29 @@ pub enum OmaError {
     /// Channels of one analysis must be equally long.
     #[error("channel '{name}' has {got} samples, the first has {expected}")]
     LengthMismatch {
+        /// The channel.
         name: String,
+        /// Its samples.
         got: usize,
+        /// The first channel's samples.
         expected: usize,
     },
     /// A sample is NaN or infinite.
     #[error("channel '{name}': sample {index} is not finite")]
-    NotFinite { name: String, index: usize },
+    NotFinite {
+        /// The channel.
+        name: String,
+        /// The sample's index.
+        index: usize,
+    },
     /// A setting is out of its range.
     #[error("setting {name}: {reason}")]
-    BadSetting { name: &'static str, reason: String },
+    BadSetting {
+        /// The setting.
+        name: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
     /// The record is too short for the settings.
     #[error("record too short: {0}")]
     TooShort(String),
@@ -70,6 +85,7 @@ pub enum OmaError {
 /// A mode found by an OMA method, as reported (`modes` in JSON).
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OmaMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
     /// Damping ratio; `None` for plain FDD (a peak gives no damping).
     pub zeta: Option<f64>,

@@ -17,15 +17,20 @@ use crate::modal::{
 /// A peak or pole that is not reported as a mode, and why.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OmaCandidate {
+    /// Its frequency, Hz.
     pub frequency_hz: f64,
+    /// Why it is not a mode.
     pub reason: String,
 }
 
 /// Modes and candidates of one OMA run.
 #[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
 pub struct OmaModes {
+    /// The accepted modes, by frequency.
     pub modes: Vec<OmaMode>,
+    /// Peaks and poles not accepted, with the reason.
     pub candidates: Vec<OmaCandidate>,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 
@@ -170,8 +175,11 @@ pub fn from_efdd(fdd: &FddResult, efdd: &EfddResult, window_width_hz: f64) -> Om
 /// SSI after stabilization and automatic selection.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiSelection {
+    /// The classified poles of every order.
     pub stabilization: Stabilization,
+    /// The clusters of stable poles, selected and rejected.
     pub selection: Selection,
+    /// The modes and candidates from the selection.
     #[serde(flatten)]
     pub modes: OmaModes,
 }

@@ -43,6 +43,7 @@ pub struct SsiConfig {
     pub block_rows: usize,
     /// Lowest and highest model order (system order), inclusive.
     pub orders: (usize, usize),
+    /// Step between model orders.
     pub order_step: usize,
     /// 0-based reference channels (`None`: all channels).
     pub references: Option<Vec<usize>>,
@@ -68,7 +69,9 @@ pub struct SsiResult {
     pub hankel_singular_values: Vec<f64>,
     /// References actually used (0-based).
     pub references: Vec<usize>,
+    /// The settings used.
     pub settings: SsiConfig,
+    /// Samples per channel.
     pub samples: usize,
 }
 

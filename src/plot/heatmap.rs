@@ -17,12 +17,17 @@ pub const COLOUR_LEVELS: usize = 64;
 /// What to draw: rows of `power` are times, columns are frequencies, in `unit`.
 #[derive(Debug, Clone)]
 pub struct Heatmap<'a> {
+    /// Title above the map.
     pub title: String,
+    /// Segment times (rows of `power`), s.
     pub time_s: &'a [f64],
+    /// Frequency lines (columns of `power`), Hz.
     pub frequency_hz: &'a [f64],
+    /// Power per time and frequency, in `unit`.
     pub power: &'a [Vec<f64>],
     /// Unit of `power`, e.g. `g^2/Hz`; the scale reads `dB re 1 <unit>`.
     pub unit: String,
+    /// Dynamic range of the colour scale below the maximum, dB.
     pub range_db: f64,
 }
 

@@ -4,6 +4,8 @@
 //! coherence), each with labelled axes (units in the label), optional log scales and a legend.
 //! Specialized plots (heatmaps, bar charts) live in their own files beside this one.
 
+#![warn(missing_docs)]
+
 pub mod alias;
 pub mod damping;
 pub mod frf;
@@ -18,8 +20,10 @@ use thiserror::Error;
 /// A plot could not be drawn.
 #[derive(Debug, Error)]
 pub enum PlotError {
+    /// No data to draw (the reason).
     #[error("nothing to plot: {0}")]
     Empty(String),
+    /// The SVG backend failed (its message).
     #[error("drawing failed: {0}")]
     Draw(String),
 }
@@ -27,20 +31,27 @@ pub enum PlotError {
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SeriesKind {
+    /// Joined by straight lines.
     Line,
+    /// Separate markers.
     Points,
 }
 
 /// One named set of (x, y) points.
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// Name in the legend.
     pub label: String,
+    /// x values, in the x axis' unit.
     pub x: Vec<f64>,
+    /// y values, one per x.
     pub y: Vec<f64>,
+    /// Line or points.
     pub kind: SeriesKind,
 }
 
 impl Series {
+    /// A series drawn as a line.
     pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Series {
             label: label.into(),
@@ -49,6 +60,7 @@ impl Series {
             kind: SeriesKind::Line,
         }
     }
+    /// A series drawn as points.
     pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Series {
             label: label.into(),
@@ -62,13 +74,16 @@ impl Series {
 /// An axis: its label (with unit) and scale.
 #[derive(Debug, Clone, Default)]
 pub struct Axis {
+    /// Label with the unit, e.g. `frequency [Hz]`.
     pub label: String,
+    /// Logarithmic scale.
     pub log: bool,
     /// Fixed range; `None` fits the data.
     pub range: Option<(f64, f64)>,
 }
 
 impl Axis {
+    /// A linear axis.
     pub fn linear(label: impl Into<String>) -> Self {
         Axis {
             label: label.into(),
@@ -76,6 +91,7 @@ impl Axis {
             range: None,
         }
     }
+    /// A logarithmic axis.
     pub fn log(label: impl Into<String>) -> Self {
         Axis {
             label: label.into(),
@@ -83,6 +99,7 @@ impl Axis {
             range: None,
         }
     }
+    /// The axis with a fixed range [lo, hi].
     pub fn with_range(mut self, lo: f64, hi: f64) -> Self {
         self.range = Some((lo, hi));
         self
@@ -92,10 +109,15 @@ impl Axis {
 /// One chart: title, axes, series and labelled vertical markers (e.g. picked modes).
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// Title above the chart.
     pub title: String,
+    /// Horizontal axis.
     pub x: Axis,
+    /// Vertical axis.
     pub y: Axis,
+    /// The series drawn.
     pub series: Vec<Series>,
+    /// Vertical markers: x position and label.
     pub markers: Vec<(f64, String)>,
     /// Legend in the upper right corner instead of plotters' default (middle right): for
     /// decays, whose upper right is empty once the record has rung down.
@@ -103,6 +125,7 @@ pub struct Panel {
 }
 
 impl Panel {
+    /// An empty panel with a title and axes.
     pub fn new(title: impl Into<String>, x: Axis, y: Axis) -> Self {
         Panel {
             title: title.into(),
@@ -118,6 +141,7 @@ impl Panel {
         self.legend_upper_right = true;
         self
     }
+    /// The panel with one more series.
     pub fn with(mut self, s: Series) -> Self {
         self.series.push(s);
         self

@@ -12,6 +12,7 @@ use crate::modal::{Stability, Stabilization};
 pub struct Background<'a> {
     /// Its name in the legend, e.g. "sum |H|".
     pub label: &'a str,
+    /// Frequency lines of `values`, Hz.
     pub frequency_hz: &'a [f64],
     /// Positive values (drawn on a log scale).
     pub values: &'a [f64],

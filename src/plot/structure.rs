@@ -29,8 +29,9 @@ use crate::geometry::Geometry;
 /// Largest displacement drawn, as a share of the structure's bounding-box diagonal.
 pub const AMPLITUDE_SHARE: f64 = 0.15;
 
-/// Drawing size in px.
+/// Drawing width in px.
 pub const WIDTH: f64 = 480.0;
+/// Drawing height in px.
 pub const HEIGHT: f64 = 300.0;
 
 /// Seconds per cycle of the animation.
@@ -39,8 +40,11 @@ pub const PERIOD_S: f64 = 1.6;
 /// A shape value at one node along one axis (0 X, 1 Y, 2 Z of the node's displacement system).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeValue {
+    /// The node's id in the geometry.
     pub node: i64,
+    /// Direction: 0 X, 1 Y, 2 Z.
     pub axis: usize,
+    /// The shape component.
     pub value: f64,
 }
 
