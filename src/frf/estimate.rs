@@ -15,8 +15,11 @@ use realfft::{RealFftPlanner, RealToComplex};
 /// H1, H2 and coherence of one output from averaged spectra.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrfEstimate {
+    /// H1 = G_fx / G_ff per line.
     pub h1: Vec<Complex64>,
+    /// H2 = G_xx / conj(G_fx) per line.
     pub h2: Vec<Complex64>,
+    /// Ordinary coherence per line, 0..1.
     pub coherence: Vec<f64>,
 }
 
@@ -92,9 +95,13 @@ pub struct FrameAccumulator {
     scratch: Vec<Complex64>,
     force_spec: Vec<Complex64>,
     resp_spec: Vec<Complex64>,
+    /// G_ff per line: the frames' |F|^2 summed (unnormalized; H1, H2 and coherence are ratios).
     pub gff: Vec<f64>,
+    /// G_xx per output and line, summed like `gff`.
     pub gxx: Vec<Vec<f64>>,
+    /// G_fx per output and line, summed like `gff`.
     pub gfx: Vec<Vec<Complex64>>,
+    /// Frames in the sums (added less removed).
     pub frames: usize,
 }
 

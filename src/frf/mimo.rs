@@ -45,6 +45,7 @@ pub const CORRELATED_INPUTS: &str = "mimo-correlated-inputs";
 /// Segmenting of a multiple-input estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MimoConfig {
+    /// Samples per segment.
     pub nperseg: usize,
     /// Overlap, samples; `None` is nperseg / 2.
     pub noverlap: Option<usize>,
@@ -75,8 +76,11 @@ pub struct MimoResult {
     pub condition_number: Vec<f64>,
     /// Segments averaged.
     pub averages: usize,
+    /// Samples per segment.
     pub nperseg: usize,
+    /// Overlap between segments, samples.
     pub noverlap: usize,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 

@@ -38,6 +38,8 @@
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod estimate;
 pub mod form;
 mod impact;
@@ -97,6 +99,7 @@ pub enum ImpactWindow {
 }
 
 impl ImpactWindow {
+    /// The window's name in settings: `none`, `hann` or `force-exponential`.
     pub fn name(self) -> &'static str {
         match self {
             ImpactWindow::None => "none",
@@ -263,22 +266,31 @@ pub enum FrfError {
         "no impact found on force channel '{channel}' in {source_name}: the largest excursion from the baseline is {excursion_sigmas:.1} times the noise floor, a hit must exceed {threshold_sigmas} times"
     )]
     NoImpact {
+        /// The force channel.
         channel: String,
+        /// The file searched.
         source_name: String,
+        /// Largest excursion from the baseline, in noise standard deviations.
         excursion_sigmas: f64,
+        /// Excursion a hit must exceed, in noise standard deviations.
         threshold_sigmas: f64,
     },
     /// Hits were found but every one was rejected.
     #[error("no usable hit: {summary}")]
     NoUsableHit {
+        /// Why the hits were rejected.
         summary: String,
+        /// The hit log.
         hits: Vec<HitRecord>,
     },
     /// Files of one test at different rates.
     #[error("{source_name} is sampled at {found} Hz but the first file at {expected} Hz")]
     SampleRateMismatch {
+        /// The file with the other rate.
         source_name: String,
+        /// Its sample rate, Hz.
         found: f64,
+        /// The first file's sample rate, Hz.
         expected: f64,
     },
     /// A setting that cannot work.
@@ -298,10 +310,20 @@ pub enum FrfError {
     Window(#[from] crate::prep::WindowError),
     /// A `modalkit frf --out` CSV that cannot be read back.
     #[error("bad FRF CSV at line {line}: {message}")]
-    BadCsv { line: usize, message: String },
+    BadCsv {
+        /// Line number (1-based; 0 when there is no header line).
+        line: usize,
+        /// What is wrong there.
+        message: String,
+    },
     /// A file that cannot be read.
     #[error("cannot read '{path}': {message}")]
-    Read { path: String, message: String },
+    Read {
+        /// The file.
+        path: String,
+        /// The reader's message.
+        message: String,
+    },
 }
 
 /// FRFs of one recording: a continuous hammer record (hits found on the force channel) or a

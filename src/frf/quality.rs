@@ -61,7 +61,9 @@ pub fn clipping(x: &[f64], declared_range: Option<f64>) -> Option<String> {
 /// all-NaN signal), found in one pass that the compiler can vectorize.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extremes {
+    /// Largest sample.
     pub max: f64,
+    /// Smallest sample.
     pub min: f64,
 }
 

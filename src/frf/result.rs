@@ -27,12 +27,14 @@ pub enum Estimator {
 }
 
 impl Estimator {
+    /// The estimator's name in settings and JSON: `h1` or `h2`.
     pub fn name(self) -> &'static str {
         match self {
             Estimator::H1 => "h1",
             Estimator::H2 => "h2",
         }
     }
+    /// The estimator named `s` (case-insensitive), if any.
     pub fn parse(s: &str) -> Option<Self> {
         match s.trim().to_ascii_lowercase().as_str() {
             "h1" => Some(Estimator::H1),
@@ -68,12 +70,14 @@ pub enum Excitation {
 }
 
 impl Excitation {
+    /// The excitation's name in settings and JSON: `impact` or `random`.
     pub fn name(self) -> &'static str {
         match self {
             Excitation::Impact => "impact",
             Excitation::Random => "random",
         }
     }
+    /// The excitation named `s` (case-insensitive), if any.
     pub fn parse(s: &str) -> Option<Self> {
         match s.trim().to_ascii_lowercase().as_str() {
             "impact" => Some(Excitation::Impact),
@@ -174,7 +178,9 @@ pub fn accepted_bandwidth_hz(hits: &[HitRecord]) -> f64 {
 /// Every parameter the estimate actually used.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FrfSettings {
+    /// Which FRF is primary.
     pub estimator: Estimator,
+    /// Impact or random.
     pub excitation: Excitation,
     /// `none`, `hann` or `force-exponential` for impact; the Welch window name for random.
     pub window: String,
@@ -190,6 +196,7 @@ pub struct FrfSettings {
     pub trigger_level_sigmas: f64,
     /// Force window length in s from the frame start, when a force window was used.
     pub force_window_s: Option<f64>,
+    /// The exponential window, when one was applied.
     pub exponential: Option<ExponentialWindow>,
     /// Detrending of Welch segments (random).
     pub detrend: String,
@@ -234,16 +241,21 @@ impl OutputFrf {
 pub struct FrfResult {
     /// Frequency lines f_m = m fs / nfft, m = 0..=nfft/2, in Hz.
     pub frequency_hz: Vec<f64>,
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
     /// The input (force) channel's name and unit.
     pub input_name: String,
+    /// The input channel's unit.
     pub input_unit: String,
+    /// One FRF per output channel.
     pub outputs: Vec<OutputFrf>,
     /// Hits (impact) or Welch segments (random) averaged.
     pub averages: usize,
     /// The hit log (impact; empty for random excitation and for results read from CSV).
     pub hits: Vec<HitRecord>,
+    /// The settings used.
     pub settings: FrfSettings,
+    /// Warnings with stable codes.
     pub warnings: Vec<Warning>,
 }
 

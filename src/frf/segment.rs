@@ -137,6 +137,7 @@ impl Pulse {
 /// What the pulse search found on a force channel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PulseSearch {
+    /// Baseline and noise level of the force channel.
     pub floor: NoiseFloor,
     /// +1 when the hammer pushes the signal up, -1 when the sensor reads compression negative.
     pub polarity: f64,
@@ -144,6 +145,7 @@ pub struct PulseSearch {
     pub threshold: f64,
     /// The largest excursion from the baseline in either direction.
     pub largest_excursion: f64,
+    /// The pulses found, in time order.
     pub pulses: Vec<Pulse>,
 }
 
@@ -364,8 +366,11 @@ pub fn min_frame_len(fs: f64) -> usize {
 /// The hits of a continuous record and the frame length they share.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HitLayout {
+    /// Samples per frame.
     pub frame_len: usize,
+    /// Pre-trigger samples before each pulse.
     pub pretrigger: usize,
+    /// One frame per hit.
     pub hits: Vec<HitFrame>,
 }
 

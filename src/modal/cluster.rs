@@ -51,8 +51,11 @@ pub const DEFAULT_MIN_SHARE: f64 = 0.4;
 pub struct ClusterConfig {
     /// Poles less stable than this take no part.
     pub min_stability: Stability,
+    /// Frequency scale of the pole distance: relative frequency difference per unit of distance.
     pub freq_tol: f64,
+    /// Damping scale of the pole distance: relative damping difference per unit of distance.
     pub zeta_tol: f64,
+    /// Shape scale of the pole distance: 1 - MAC per unit of distance.
     pub mac_tol: f64,
     /// A cluster is a mode when its poles come from at least this share of the orders.
     pub min_share: f64,
@@ -94,17 +97,24 @@ pub struct SelectedMode {
 /// A cluster (or a lone pole) that was not taken as a mode.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedCluster {
+    /// Median natural frequency of the cluster's poles, Hz.
     pub frequency_hz: f64,
+    /// Median damping ratio of its poles.
     pub zeta: f64,
+    /// Poles in it.
     pub cluster_size: usize,
+    /// Why it is not a mode.
     pub reason: String,
 }
 
 /// The modes chosen, by frequency, and the clusters left out.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Selection {
+    /// The modes, by frequency.
     pub modes: Vec<SelectedMode>,
+    /// Clusters and lone poles not taken.
     pub rejected: Vec<RejectedCluster>,
+    /// The settings used.
     pub settings: ClusterConfig,
 }
 

@@ -21,8 +21,11 @@ pub struct FitConfig {
     pub band_hz: Option<(f64, f64)>,
     /// Model orders, lowest and highest, and the step.
     pub orders: (usize, usize),
+    /// Step between model orders.
     pub order_step: usize,
+    /// Tolerances of the stabilization diagram.
     pub stabilization: StabilizationConfig,
+    /// Clustering of the stable poles.
     pub cluster: ClusterConfig,
     /// Manual selection: for each frequency, the stable pole nearest to it (at the highest
     /// order where it is stable) replaces the automatic choice.
@@ -48,9 +51,13 @@ impl Default for FitConfig {
 /// One fitted mode.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FittedMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Damping ratio.
     pub zeta: f64,
+    /// Spread of the cluster's frequencies (standard deviation), Hz.
     pub frequency_spread_hz: f64,
+    /// Spread of the cluster's damping ratios (standard deviation).
     pub zeta_spread: f64,
     /// Poles in the cluster (0 for a manual selection).
     pub cluster_size: usize,
@@ -59,8 +66,11 @@ pub struct FittedMode {
     /// Complex shape (same scaling), one entry per output.
     #[serde(skip)]
     pub complex_shape: Vec<Complex64>,
+    /// Modal phase collinearity of the complex shape, 0..1 (1: a real, normal mode).
     pub mpc: f64,
+    /// Mean phase deviation of the complex shape from its principal direction, degrees.
     pub mpd_deg: f64,
+    /// Modal mass for the real shape's scaling, when a driving point was given.
     pub modal_mass: Option<f64>,
     /// Continuous-time pole, rad/s.
     #[serde(skip)]
@@ -70,6 +80,7 @@ pub struct FittedMode {
 /// Everything the fit found.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct FitResult {
+    /// The fitted modes, by frequency.
     pub modes: Vec<FittedMode>,
     /// Clusters not taken as modes.
     pub rejected: Vec<RejectedCluster>,
@@ -77,13 +88,16 @@ pub struct FitResult {
     pub mac: Vec<Vec<f64>>,
     /// Fit error per FRF row, percent.
     pub fit_error_percent: Vec<f64>,
+    /// The stabilization diagram the modes were chosen from.
     #[serde(skip)]
     pub stabilization: Stabilization,
     /// The synthesized FRFs on `synthesis_lines`, one per row.
     #[serde(skip)]
     pub synthesized: Vec<Vec<Complex64>>,
+    /// The line indices the synthesized FRFs are on.
     #[serde(skip)]
     pub synthesis_lines: Vec<usize>,
+    /// The settings used.
     pub settings: FitConfig,
 }
 

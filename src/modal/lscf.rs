@@ -44,6 +44,7 @@ pub struct FrfRows<'a> {
     pub frequency_hz: &'a [f64],
     /// FRF values, `outputs * references` rows of one value per line.
     pub rows: &'a [Vec<Complex64>],
+    /// References (inputs) per output: rows are `o * references + b`.
     pub references: usize,
     /// Optional weight per output and line (coherence, or 1 / variance of the FRF);
     /// one row per output. `None`: unit weights.
@@ -62,6 +63,7 @@ pub struct LscfConfig {
 /// Poles at every analysed order.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LscfResult {
+    /// The poles of each order.
     pub orders: Vec<OrderPoles>,
     /// Sampling time of the z-domain basis, 1 / (2 f_top), s.
     pub sampling_time_s: f64,

@@ -25,6 +25,7 @@ pub struct LsfdResult {
     pub residues: Vec<Vec<Complex64>>,
     /// Lower and upper residual per row.
     pub lower_residual: Vec<Complex64>,
+    /// Upper residual per row (modes above the band).
     pub upper_residual: Vec<Complex64>,
     /// The synthesized FRFs (same form and lines as the input band), one per row.
     pub synthesized: Vec<Vec<Complex64>>,

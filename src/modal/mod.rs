@@ -42,6 +42,8 @@
 //! assert!((res.modes[0].zeta.unwrap() - 0.02).abs() < 0.002);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod cluster;
 pub mod fit;
 pub mod lscf;
@@ -82,10 +84,20 @@ pub enum ModalError {
     BadGrid(String),
     /// An FRF (or its coherence) does not have one value per frequency line, or holds NaN/inf.
     #[error("output '{output}': {reason}")]
-    BadOutput { output: String, reason: String },
+    BadOutput {
+        /// The output.
+        output: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A setting is out of its range.
     #[error("setting {name}: {reason}")]
-    BadSetting { name: &'static str, reason: String },
+    BadSetting {
+        /// The setting.
+        name: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
 }
 
 /// Which quantity an FRF relates to the force (the output's unit decides it; see
@@ -117,6 +129,7 @@ pub fn form_name(form: FrfForm) -> &'static str {
 pub struct OutputFrf {
     /// Response (or hammer) point name, used in mode shapes.
     pub name: String,
+    /// Receptance, mobility or accelerance.
     pub form: FrfForm,
     /// Complex FRF, one value per frequency line.
     pub values: Vec<Complex64>,
@@ -230,6 +243,7 @@ pub enum FrequencyMethod {
 }
 
 impl FrequencyMethod {
+    /// The method's name in JSON.
     pub fn name(self) -> &'static str {
         match self {
             FrequencyMethod::SdofFit => "sdof-fit",
@@ -294,11 +308,14 @@ pub struct Mode {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ZetaMethod {
+    /// The single-mode fit of the complex FRF across the peak.
     SdofFit,
+    /// Half-power points on the mobility.
     HalfPower,
 }
 
 impl ZetaMethod {
+    /// The method's name in JSON: `sdof-fit` or `half-power`.
     pub fn name(self) -> &'static str {
         match self {
             ZetaMethod::SdofFit => "sdof-fit",
@@ -312,6 +329,7 @@ impl ZetaMethod {
 /// quality gates ([`quality_gates`]).
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModeCandidate {
+    /// The peak's frequency, Hz.
     pub frequency_hz: f64,
     /// Stable code: `quality-gates`, `mains-line` or the detection's reason.
     pub code: String,
@@ -411,8 +429,11 @@ fn rejected_code(reason: &str) -> &'static str {
 /// A peak that was seen but not reported as a mode, and why.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedPeak {
+    /// The peak's frequency, Hz.
     pub frequency_hz: f64,
+    /// Its prominence over the surrounding indicator, dB.
     pub prominence_db: f64,
+    /// Why it was left out.
     pub reason: String,
 }
 
@@ -438,6 +459,7 @@ pub struct ModalResult {
     pub df_hz: f64,
     /// Findings about the whole result.
     pub warnings: Vec<Warning>,
+    /// The settings used.
     pub settings: PickConfig,
 }
 

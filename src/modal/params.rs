@@ -58,7 +58,9 @@ const DB_PER_NEPER: f64 = 8.685_889_638_065_035;
 /// Lines the estimate for one mode may use (halfway to the neighbouring peaks).
 #[derive(Debug, Clone, Copy)]
 pub struct Neighbours {
+    /// Lowest line the estimate may use.
     pub lo_limit: usize,
+    /// Highest line the estimate may use.
     pub hi_limit: usize,
 }
 

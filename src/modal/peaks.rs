@@ -40,6 +40,7 @@ pub enum Indicator {
 }
 
 impl Indicator {
+    /// The indicator's name in settings: `first-singular-value` or `sum`.
     pub fn name(self) -> &'static str {
         match self {
             Indicator::FirstSingularValue => "first-singular-value",
@@ -55,6 +56,7 @@ pub struct MainsLine {
     pub frequency_hz: f64,
     /// The mains frequency it belongs to (50 or 60 Hz) and which harmonic (1 = fundamental).
     pub base_hz: f64,
+    /// Harmonic number (1 = fundamental).
     pub harmonic: u32,
     /// Prominence of the FRF peak, dB (`None` for lines found in a response spectrum).
     pub level_db: Option<f64>,
@@ -109,7 +111,9 @@ pub struct Candidate {
     pub index: usize,
     /// Peak frequency interpolated between lines, Hz.
     pub frequency_hz: f64,
+    /// Prominence of the peak over its surroundings, dB.
     pub prominence_db: f64,
+    /// Local noise of the indicator around it, dB.
     pub noise_db: f64,
     /// Index of the reference output (largest relative response here).
     pub reference: usize,
@@ -123,8 +127,11 @@ pub struct Candidate {
 pub struct Detection {
     /// Candidates to be estimated as modes, sorted by frequency.
     pub accepted: Vec<Candidate>,
+    /// Peaks on mains lines.
     pub mains: Vec<MainsLine>,
+    /// Peaks left out, with the reason.
     pub rejected: Vec<RejectedPeak>,
+    /// Findings about the detection.
     pub warnings: Vec<Warning>,
 }
 

@@ -64,5 +64,6 @@ impl Pole {
 pub struct OrderPoles {
     /// Model order (LSCF: denominator polynomial order; SSI: system order).
     pub order: usize,
+    /// The poles of this order.
     pub poles: Vec<Pole>,
 }

@@ -8,7 +8,9 @@ use super::{FREQUENCY_SHIFT_FLAG_PERCENT, Mode};
 /// One component of a mode shape: the response point and its normalized value.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ShapeComponent {
+    /// The output (response point) name.
     pub output: String,
+    /// The shape component, normalized (largest |value| = 1).
     pub value: f64,
 }
 
@@ -93,7 +95,9 @@ pub fn auto_mac(modes: &[Mode]) -> Vec<Vec<f64>> {
 /// A mode of a baseline result (as written by `modalkit modes --json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BaselineMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Shape components by output name (empty: compare frequencies only).
     #[serde(default)]
     pub shape: Vec<ShapeComponent>,
 }
@@ -103,12 +107,15 @@ pub struct BaselineMode {
 pub struct ModeComparison {
     /// Index of the current mode (0-based, in frequency order).
     pub mode: usize,
+    /// The current mode's frequency, Hz.
     pub frequency_hz: f64,
     /// The matched baseline mode, if any.
     pub baseline_index: Option<usize>,
+    /// The baseline mode's frequency, Hz.
     pub baseline_frequency_hz: Option<f64>,
     /// frequency - baseline, Hz, and in percent of the baseline.
     pub frequency_shift_hz: Option<f64>,
+    /// frequency - baseline, percent of the baseline.
     pub frequency_change_percent: Option<f64>,
     /// MAC against the baseline shape over the outputs both have (by name).
     pub mac: Option<f64>,

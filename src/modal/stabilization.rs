@@ -46,8 +46,11 @@ pub const DEFAULT_MAX_ZETA: f64 = 0.2;
 /// Tolerances and screening limits. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StabilizationConfig {
+    /// Relative frequency difference allowed between consecutive orders.
     pub freq_tol: f64,
+    /// Relative damping difference allowed between consecutive orders.
     pub zeta_tol: f64,
+    /// 1 - MAC of the pole vectors allowed between consecutive orders.
     pub mac_tol: f64,
     /// Poles with a larger damping ratio are dropped.
     pub max_zeta: f64,
@@ -71,9 +74,13 @@ impl Default for StabilizationConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Stability {
+    /// No pole of the previous order matches.
     New,
+    /// The frequency matches the previous order's.
     Frequency,
+    /// Frequency and damping match.
     FrequencyDamping,
+    /// Frequency, damping and vector (MAC) match.
     Stable,
 }
 
@@ -92,9 +99,12 @@ impl Stability {
 /// A kept pole with its order and class.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ClassifiedPole {
+    /// The model order.
     pub order: usize,
+    /// The pole (frequency and damping flattened into the JSON object).
     #[serde(flatten)]
     pub pole: Pole,
+    /// How well it agrees with the previous order.
     pub stability: Stability,
 }
 
@@ -112,10 +122,13 @@ pub struct Dropped {
 /// The poles of every order, classified, in order then frequency.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Stabilization {
+    /// Every kept pole, by order then frequency.
     pub poles: Vec<ClassifiedPole>,
+    /// Poles the screening rules dropped.
     pub dropped: Dropped,
     /// The orders that were analysed, in the given sequence.
     pub orders: Vec<usize>,
+    /// The settings used.
     pub settings: StabilizationConfig,
 }
 
