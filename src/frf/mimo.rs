@@ -5,8 +5,8 @@
 //! <conj(X_j) X_k>, the convention of the single-input path) and G_xy = <x* y^T> (q x p). The
 //! model y = H x gives G_xy = G_xx H^T, so H^T = G_xx^-1 G_xy, line by line: H = G_yx G_xx^-1
 //! in the usual notation. The multiple coherence of output o is the share of its power the
-//! inputs explain, Re(sum_j H_oj conj(G_xy[j][o])) / G_yy[o]; the ordinary coherence of each
-//! pair is |G_xy[j][o]|^2 / (G_xx[j][j] G_yy[o]). Strongly correlated inputs make G_xx nearly
+//! inputs explain, `Re(sum_j H_oj conj(G_xy[j][o])) / G_yy[o]`; the ordinary coherence of each
+//! pair is `|G_xy[j][o]|^2 / (G_xx[j][j] G_yy[o])`. Strongly correlated inputs make G_xx nearly
 //! singular: its condition number (largest over smallest singular value) is returned per line and
 //! a `mimo-correlated-inputs` warning is raised when its median over the lines exceeds
 //! [`CONDITION_WARNING`]. Segments: periodic Hann, mean removed per segment, as the Welch path.

@@ -1,6 +1,6 @@
 //! Frequency response functions from hammer (impact) and shaker (random) tests.
 //!
-//! Entry points: [`estimate`] on one [`Recording`] (a continuous hammer record with several
+//! Entry points: [`estimate()`] on one [`Recording`] (a continuous hammer record with several
 //! hits found automatically, or a shaker record averaged over Welch segments) and
 //! [`estimate_hits`] on several recordings that each hold one hit. Both return an
 //! [`FrfResult`]: the frequency lines, per output H1, H2, coherence and the random error of

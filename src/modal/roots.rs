@@ -18,7 +18,7 @@ use num_complex::Complex64;
 /// Sweeps before giving up (a warm start needs a handful, a cold start a few tens).
 const MAX_SWEEPS: usize = 200;
 
-/// Roots of z^n + c[n-1] z^(n-1) + .. + c[0] (n = `c.len()`), starting from `start` (any
+/// Roots of `z^n + c[n-1] z^(n-1) + .. + c[0]` (n = `c.len()`), starting from `start` (any
 /// number of guesses, e.g. the roots of a lower order; the remaining ones are spread on a
 /// circle). `None` when the iteration does not settle or the roots fail the power-sum check.
 ///
