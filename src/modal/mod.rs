@@ -48,7 +48,7 @@ pub mod cluster;
 pub mod fit;
 pub mod lscf;
 pub mod lsfd;
-pub mod params;
+mod params;
 pub mod peaks;
 pub mod pole;
 pub mod roots;
@@ -63,6 +63,7 @@ use crate::Warning;
 
 pub use crate::damping::HalfPower;
 pub use cluster::{ClusterConfig, RejectedCluster, SelectedMode, Selection, select_modes};
+pub use params::FIT_RESIDUAL_WARN;
 pub use peaks::{Indicator, MainsLine};
 pub use pole::{OrderPoles, Pole};
 pub use shapes::{
@@ -345,7 +346,7 @@ pub const CANDIDATE_MAX_MISFIT: f64 = 0.3;
 pub const CANDIDATE_MIN_COHERENCE: f64 = 0.8;
 /// ... prominence over noise, in multiples of [`PickConfig::noise_factor`] ...
 pub const CANDIDATE_PEAK_TO_NOISE_FACTOR: f64 = 2.0;
-/// ... the single-mode misfit above [`params::FIT_RESIDUAL_WARN`], and the quadrature pattern
+/// ... the single-mode misfit above [`FIT_RESIDUAL_WARN`], and the quadrature pattern
 /// changing across the peak (MAC below this) without a two-mode explanation.
 pub const CANDIDATE_MIN_SHAPE_MAC: f64 = 0.9;
 
@@ -353,7 +354,7 @@ pub const CANDIDATE_MIN_SHAPE_MAC: f64 = 0.9;
 /// reason listing every failed gate. Hard: a single-mode misfit above
 /// [`CANDIDATE_MAX_MISFIT`] with no two-mode explanation. Soft (two reject): coherence below
 /// [`CANDIDATE_MIN_COHERENCE`], peak/noise below [`CANDIDATE_PEAK_TO_NOISE_FACTOR`] x the noise
-/// factor, misfit above [`params::FIT_RESIDUAL_WARN`], shape MAC across the peak below
+/// factor, misfit above [`FIT_RESIDUAL_WARN`], shape MAC across the peak below
 /// [`CANDIDATE_MIN_SHAPE_MAC`]. Two merged modes fail no fit or shape gate: they are real. A
 /// mains line reported as a mode on request (`include_mains`) passes.
 pub fn quality_gates(mode: &Mode, config: &PickConfig) -> Option<String> {
