@@ -32,6 +32,7 @@ const MODE_MIN_CELLS: f64 = 3.0;
 /// The power spectrum of a decay record used to find its modes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecaySpectrum {
+    /// Frequency lines, Hz.
     pub frequency_hz: Vec<f64>,
     /// Power spectrum (scaling `spectrum`, unit^2), linear trend removed.
     pub values: Vec<f64>,
@@ -45,7 +46,7 @@ pub struct DecaySpectrum {
 }
 
 /// One mode seen in the spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct SpectralMode {
     /// Peak frequency interpolated between lines, Hz.
     pub frequency_hz: f64,
@@ -220,7 +221,7 @@ pub fn modes_in_spectrum(spec: &DecaySpectrum) -> Vec<SpectralMode> {
 }
 
 /// One peak (or trough) of a decay record.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct Peak {
     /// Time of the extremum of the locally fitted sinusoid, s from the first sample.
     pub time_s: f64,

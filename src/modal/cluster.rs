@@ -47,12 +47,15 @@ pub const DEFAULT_CLUSTER_MAC_TOL: f64 = 0.1;
 pub const DEFAULT_MIN_SHARE: f64 = 0.4;
 
 /// Clustering settings. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ClusterConfig {
     /// Poles less stable than this take no part.
     pub min_stability: Stability,
+    /// Frequency scale of the pole distance: relative frequency difference per unit of distance.
     pub freq_tol: f64,
+    /// Damping scale of the pole distance: relative damping difference per unit of distance.
     pub zeta_tol: f64,
+    /// Shape scale of the pole distance: 1 - MAC per unit of distance.
     pub mac_tol: f64,
     /// A cluster is a mode when its poles come from at least this share of the orders.
     pub min_share: f64,
@@ -71,7 +74,7 @@ impl Default for ClusterConfig {
 }
 
 /// One mode chosen from a cluster of poles.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SelectedMode {
     /// Median natural frequency of the cluster, Hz.
     pub frequency_hz: f64,
@@ -92,19 +95,26 @@ pub struct SelectedMode {
 }
 
 /// A cluster (or a lone pole) that was not taken as a mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedCluster {
+    /// Median natural frequency of the cluster's poles, Hz.
     pub frequency_hz: f64,
+    /// Median damping ratio of its poles.
     pub zeta: f64,
+    /// Poles in it.
     pub cluster_size: usize,
+    /// Why it is not a mode.
     pub reason: String,
 }
 
 /// The modes chosen, by frequency, and the clusters left out.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Selection {
+    /// The modes, by frequency.
     pub modes: Vec<SelectedMode>,
+    /// Clusters and lone poles not taken.
     pub rejected: Vec<RejectedCluster>,
+    /// The settings used.
     pub settings: ClusterConfig,
 }
 

@@ -25,6 +25,7 @@ pub struct LsfdResult {
     pub residues: Vec<Vec<Complex64>>,
     /// Lower and upper residual per row.
     pub lower_residual: Vec<Complex64>,
+    /// Upper residual per row (modes above the band).
     pub upper_residual: Vec<Complex64>,
     /// The synthesized FRFs (same form and lines as the input band), one per row.
     pub synthesized: Vec<Vec<Complex64>>,
@@ -167,7 +168,7 @@ pub fn lsfd(
 }
 
 /// A mode's shape over the outputs from its residues, with its quality figures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ShapeFit {
     /// Complex shape (one value per output), scaled so the largest |value| is 1 and real.
     #[serde(skip)]

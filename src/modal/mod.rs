@@ -42,11 +42,13 @@
 //! assert!((res.modes[0].zeta.unwrap() - 0.02).abs() < 0.002);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod cluster;
 pub mod fit;
 pub mod lscf;
 pub mod lsfd;
-pub mod params;
+mod params;
 pub mod peaks;
 pub mod pole;
 pub mod roots;
@@ -61,6 +63,7 @@ use crate::Warning;
 
 pub use crate::damping::HalfPower;
 pub use cluster::{ClusterConfig, RejectedCluster, SelectedMode, Selection, select_modes};
+pub use params::FIT_RESIDUAL_WARN;
 pub use peaks::{Indicator, MainsLine};
 pub use pole::{OrderPoles, Pole};
 pub use shapes::{
@@ -82,10 +85,20 @@ pub enum ModalError {
     BadGrid(String),
     /// An FRF (or its coherence) does not have one value per frequency line, or holds NaN/inf.
     #[error("output '{output}': {reason}")]
-    BadOutput { output: String, reason: String },
+    BadOutput {
+        /// The output.
+        output: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A setting is out of its range.
     #[error("setting {name}: {reason}")]
-    BadSetting { name: &'static str, reason: String },
+    BadSetting {
+        /// The setting.
+        name: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
 }
 
 /// Which quantity an FRF relates to the force (the output's unit decides it; see
@@ -117,6 +130,7 @@ pub fn form_name(form: FrfForm) -> &'static str {
 pub struct OutputFrf {
     /// Response (or hammer) point name, used in mode shapes.
     pub name: String,
+    /// Receptance, mobility or accelerance.
     pub form: FrfForm,
     /// Complex FRF, one value per frequency line.
     pub values: Vec<Complex64>,
@@ -169,7 +183,7 @@ pub const CLOSE_MODES_BANDWIDTHS: f64 = 3.0;
 pub const FREQUENCY_SHIFT_FLAG_PERCENT: f64 = 10.0;
 
 /// Peak-picking settings. `Default` gives the documented defaults.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PickConfig {
     /// Lowest frequency searched (default: the first line above 0 Hz).
     pub fmin_hz: Option<f64>,
@@ -218,7 +232,7 @@ impl Default for PickConfig {
 }
 
 /// How a mode's natural frequency was refined from the interpolated peak.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrequencyMethod {
     /// A local single-mode rational fit (one pole pair plus a constant residual) to the complex
@@ -233,6 +247,7 @@ pub enum FrequencyMethod {
 }
 
 impl FrequencyMethod {
+    /// The method's name in JSON.
     pub fn name(self) -> &'static str {
         match self {
             FrequencyMethod::SdofFit => "sdof-fit",
@@ -243,7 +258,7 @@ impl FrequencyMethod {
 }
 
 /// One identified mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Mode {
     /// Natural frequency f_n, Hz.
     pub frequency_hz: f64,
@@ -294,14 +309,17 @@ pub struct Mode {
 }
 
 /// Which estimate a mode's headline damping is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ZetaMethod {
+    /// The single-mode fit of the complex FRF across the peak.
     SdofFit,
+    /// Half-power points on the mobility.
     HalfPower,
 }
 
 impl ZetaMethod {
+    /// The method's name in JSON: `sdof-fit` or `half-power`.
     pub fn name(self) -> &'static str {
         match self {
             ZetaMethod::SdofFit => "sdof-fit",
@@ -313,8 +331,9 @@ impl ZetaMethod {
 /// A peak that was looked at and not accepted as a mode (listed as `candidates`): detection
 /// rejects (noise, coherence, separation, count), mains lines and peaks that failed the
 /// quality gates ([`quality_gates`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModeCandidate {
+    /// The peak's frequency, Hz.
     pub frequency_hz: f64,
     /// Stable code: `quality-gates`, `mains-line` or the detection's reason.
     pub code: String,
@@ -330,7 +349,7 @@ pub const CANDIDATE_MAX_MISFIT: f64 = 0.3;
 pub const CANDIDATE_MIN_COHERENCE: f64 = 0.8;
 /// ... prominence over noise, in multiples of [`PickConfig::noise_factor`] ...
 pub const CANDIDATE_PEAK_TO_NOISE_FACTOR: f64 = 2.0;
-/// ... the single-mode misfit above [`params::FIT_RESIDUAL_WARN`], and the quadrature pattern
+/// ... the single-mode misfit above [`FIT_RESIDUAL_WARN`], and the quadrature pattern
 /// changing across the peak (MAC below this) without a two-mode explanation.
 pub const CANDIDATE_MIN_SHAPE_MAC: f64 = 0.9;
 
@@ -338,7 +357,7 @@ pub const CANDIDATE_MIN_SHAPE_MAC: f64 = 0.9;
 /// reason listing every failed gate. Hard: a single-mode misfit above
 /// [`CANDIDATE_MAX_MISFIT`] with no two-mode explanation. Soft (two reject): coherence below
 /// [`CANDIDATE_MIN_COHERENCE`], peak/noise below [`CANDIDATE_PEAK_TO_NOISE_FACTOR`] x the noise
-/// factor, misfit above [`params::FIT_RESIDUAL_WARN`], shape MAC across the peak below
+/// factor, misfit above [`FIT_RESIDUAL_WARN`], shape MAC across the peak below
 /// [`CANDIDATE_MIN_SHAPE_MAC`]. Two merged modes fail no fit or shape gate: they are real. A
 /// mains line reported as a mode on request (`include_mains`) passes.
 pub fn quality_gates(mode: &Mode, config: &PickConfig) -> Option<String> {
@@ -412,15 +431,18 @@ fn rejected_code(reason: &str) -> &'static str {
 }
 
 /// A peak that was seen but not reported as a mode, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RejectedPeak {
+    /// The peak's frequency, Hz.
     pub frequency_hz: f64,
+    /// Its prominence over the surrounding indicator, dB.
     pub prominence_db: f64,
+    /// Why it was left out.
     pub reason: String,
 }
 
 /// Everything peak picking found, with the settings used.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ModalResult {
     /// Modes sorted by frequency.
     pub modes: Vec<Mode>,
@@ -441,6 +463,7 @@ pub struct ModalResult {
     pub df_hz: f64,
     /// Findings about the whole result.
     pub warnings: Vec<Warning>,
+    /// The settings used.
     pub settings: PickConfig,
 }
 

@@ -9,7 +9,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 /// One pole of one model order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Pole {
     /// Continuous-time eigenvalue, rad/s.
     #[serde(skip)]
@@ -60,9 +60,10 @@ impl Pole {
 }
 
 /// The poles an estimator found at one model order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct OrderPoles {
     /// Model order (LSCF: denominator polynomial order; SSI: system order).
     pub order: usize,
+    /// The poles of this order.
     pub poles: Vec<Pole>,
 }

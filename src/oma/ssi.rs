@@ -37,12 +37,13 @@ pub const MAX_HANKEL_ROWS: usize = 4096;
 const SCHUR_MAX_ITER: usize = 10_000;
 
 /// SSI-cov settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiConfig {
     /// Block rows i of the Hankel matrix.
     pub block_rows: usize,
     /// Lowest and highest model order (system order), inclusive.
     pub orders: (usize, usize),
+    /// Step between model orders.
     pub order_step: usize,
     /// 0-based reference channels (`None`: all channels).
     pub references: Option<Vec<usize>>,
@@ -60,7 +61,7 @@ impl Default for SsiConfig {
 }
 
 /// What SSI-cov identified.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SsiResult {
     /// Poles per order; each pole's `vector` is its observed shape phi = C psi.
     pub orders: Vec<OrderPoles>,
@@ -68,7 +69,9 @@ pub struct SsiResult {
     pub hankel_singular_values: Vec<f64>,
     /// References actually used (0-based).
     pub references: Vec<usize>,
+    /// The settings used.
     pub settings: SsiConfig,
+    /// Samples per channel.
     pub samples: usize,
 }
 
