@@ -613,270 +613,380 @@ pub(crate) fn printed_decimals(cell: &[u8]) -> u32 {
     }
 }
 
-impl<R: BufRead> CsvSource<R> {
-    pub(crate) fn open(mut reader: R, ctx: OpenCtx, opts: &ReadOptions) -> Result<Self, IoError> {
-        let head = reader.fill_buf().map_err(|e| ctx.io_err(e))?;
-        let sniff = &head[..head.len().min(SNIFF_BYTES)];
-        if sniff.starts_with(b"RIFF") {
-            return Err(ctx.invalid(
-                "this is a WAV (RIFF) file, not a CSV text file",
-                Some("pass `format` wav, or give the file a .wav extension"),
-            ));
-        }
-        if let Some(other) = super::sniff::other_format(sniff) {
-            return Err(ctx.invalid(
-                format!("not a CSV text file: this is {}", other.what),
-                Some(other.hint),
-            ));
-        }
-        if let Some(pos) = sniff.iter().position(|&b| b == 0) {
-            return Err(ctx.invalid(
-                format!("not a text CSV file: binary data (a zero byte at offset {pos})"),
-                Some("modalkit reads CSV text, WAV, UFF 58/58b (.uff/.unv) and LabVIEW .lvm files; export the recording as one of them"),
-            ));
-        }
+/// What the lines above the first data row held: `# key: value` metadata (and a sample rate
+/// among it), the text lines (the header is among them), and the first data row if one was
+/// reached.
+struct Preamble {
+    metadata: Vec<(String, String)>,
+    /// The `# sample_rate:` value and its line.
+    meta_rate: Option<(f64, u64)>,
+    /// (line number, text, bytes) of each text line, in order.
+    texts: Vec<(u64, String, Vec<u8>)>,
+    /// The first data row: line number and bytes.
+    first_row: Option<(u64, Vec<u8>)>,
+}
 
-        let mut line = Vec::new();
-        let mut line_no = 0u64;
-        let mut metadata = Vec::new();
-        let mut meta_rate: Option<(f64, u64)> = None;
-        // The text lines read so far (line number, text, bytes), up to the first data row: the
-        // header is the last of them (or the one above a units row); lines above it are a
-        // free-text preamble.
-        let mut texts: Vec<(u64, String, Vec<u8>)> = Vec::new();
-        let mut text_bytes = 0usize;
-        let mut first_row: Option<(u64, Vec<u8>)> = None;
-        loop {
-            line.clear();
-            let n = read_line(&mut reader, &mut line).map_err(|e| ctx.io_err(e))?;
-            if n == 0 {
+/// The header found in a [`Preamble`]: column names (units row applied), delimiter rule, and
+/// the data lines already read.
+struct HeaderLayout {
+    /// Line of the header.
+    line: u64,
+    headers: Vec<String>,
+    delim: u8,
+    decimal_comma: bool,
+    /// `csv-preamble` when free text stood above the header.
+    preamble_warning: Option<Warning>,
+    /// Data rows read while looking for the header, for `next_row` to read again.
+    carry: std::collections::VecDeque<(u64, Vec<u8>)>,
+}
+
+/// The channels of the columns: whether the first is time, and its unit's factor to seconds.
+struct ColumnLayout {
+    has_time: bool,
+    time_to_s: f64,
+    channels: Vec<ChannelInfo>,
+}
+
+/// Refuses a file that is WAV, another known format, or binary, by its first bytes.
+fn refuse_other_formats(head: &[u8], ctx: &OpenCtx) -> Result<(), IoError> {
+    let sniff = &head[..head.len().min(SNIFF_BYTES)];
+    if sniff.starts_with(b"RIFF") {
+        return Err(ctx.invalid(
+            "this is a WAV (RIFF) file, not a CSV text file",
+            Some("pass `format` wav, or give the file a .wav extension"),
+        ));
+    }
+    if let Some(other) = super::sniff::other_format(sniff) {
+        return Err(ctx.invalid(
+            format!("not a CSV text file: this is {}", other.what),
+            Some(other.hint),
+        ));
+    }
+    if let Some(pos) = sniff.iter().position(|&b| b == 0) {
+        return Err(ctx.invalid(
+            format!("not a text CSV file: binary data (a zero byte at offset {pos})"),
+            Some("modalkit reads CSV text, WAV, UFF 58/58b (.uff/.unv) and LabVIEW .lvm files; export the recording as one of them"),
+        ));
+    }
+    Ok(())
+}
+
+/// Reads comments and text lines up to the first data row (or the preamble limits), with
+/// `line` as the line buffer.
+fn read_preamble<R: BufRead>(
+    reader: &mut R,
+    ctx: &OpenCtx,
+    line: &mut Vec<u8>,
+) -> Result<Preamble, IoError> {
+    let mut line_no = 0u64;
+    let mut metadata = Vec::new();
+    let mut meta_rate: Option<(f64, u64)> = None;
+    // The text lines read so far (line number, text, bytes), up to the first data row: the
+    // header is the last of them (or the one above a units row); lines above it are a
+    // free-text preamble.
+    let mut texts: Vec<(u64, String, Vec<u8>)> = Vec::new();
+    let mut text_bytes = 0usize;
+    let mut first_row: Option<(u64, Vec<u8>)> = None;
+    loop {
+        line.clear();
+        let n = read_line(reader, line).map_err(|e| ctx.io_err(e))?;
+        if n == 0 {
+            break;
+        }
+        line_no += 1;
+        let mut text = decode(line);
+        if line_no == 1 && text.starts_with('\u{feff}') {
+            text.remove(0);
+        }
+        let text = text.trim();
+        if text.is_empty() {
+            continue;
+        }
+        if let Some(comment) = text.strip_prefix('#') {
+            if let Some((key, value)) = comment.split_once(':') {
+                let (key, value) = (key.trim().to_string(), value.trim().to_string());
+                if matches!(key.as_str(), "sample_rate" | "sample_rate_hz" | "fs") {
+                    meta_rate = Some((metadata_rate(ctx, &key, &value, line_no)?, line_no));
+                }
+                if !key.is_empty() {
+                    metadata.push((key, value));
+                }
+            }
+            continue;
+        }
+        if let Some((_, prev, _)) = texts.last() {
+            // Data under the rule of the line above it or under its own.
+            let kind = line_kind(text.as_bytes(), delimiter_rule(prev))
+                .0
+                .min(line_kind(text.as_bytes(), delimiter_rule(text)).0);
+            if kind != LineKind::Text {
+                first_row = Some((line_no, std::mem::take(line)));
                 break;
             }
-            line_no += 1;
-            let mut text = decode(&line);
-            if line_no == 1 && text.starts_with('\u{feff}') {
-                text.remove(0);
-            }
-            let text = text.trim();
-            if text.is_empty() {
-                continue;
-            }
-            if let Some(comment) = text.strip_prefix('#') {
-                if let Some((key, value)) = comment.split_once(':') {
-                    let (key, value) = (key.trim().to_string(), value.trim().to_string());
-                    if matches!(key.as_str(), "sample_rate" | "sample_rate_hz" | "fs") {
-                        match value.trim_end_matches("Hz").trim().parse::<f64>() {
-                            Ok(r) if r.is_finite() && r > 0.0 => meta_rate = Some((r, line_no)),
-                            _ => {
-                                return Err(IoError::Line {
-                                    path: ctx.name.clone(),
-                                    line: line_no,
-                                    problem: format!(
-                                        "'{}' is not a positive sample rate in Hz",
-                                        cut(&format!("{key}: {value}"))
-                                    ),
-                                    hint: Some("write it as `# sample_rate: 51200`".into()),
-                                });
-                            }
-                        }
-                    }
-                    if !key.is_empty() {
-                        metadata.push((key, value));
-                    }
-                }
-                continue;
-            }
-            if let Some((_, prev, _)) = texts.last() {
-                // Data under the rule of the line above it or under its own.
-                let kind = line_kind(text.as_bytes(), delimiter_rule(prev))
-                    .0
-                    .min(line_kind(text.as_bytes(), delimiter_rule(text)).0);
-                if kind != LineKind::Text {
-                    first_row = Some((line_no, std::mem::take(&mut line)));
-                    break;
-                }
-            }
-            text_bytes += line.len();
-            texts.push((line_no, text.to_string(), std::mem::take(&mut line)));
-            if texts.len() > MAX_PREAMBLE_LINES || text_bytes > MAX_PREAMBLE_BYTES {
-                break;
+        }
+        text_bytes += line.len();
+        texts.push((line_no, text.to_string(), std::mem::take(line)));
+        if texts.len() > MAX_PREAMBLE_LINES || text_bytes > MAX_PREAMBLE_BYTES {
+            break;
+        }
+    }
+    Ok(Preamble {
+        metadata,
+        meta_rate,
+        texts,
+        first_row,
+    })
+}
+
+/// The sample rate of a `# sample_rate: <Hz>` comment on `line_no`.
+fn metadata_rate(ctx: &OpenCtx, key: &str, value: &str, line_no: u64) -> Result<f64, IoError> {
+    match value.trim_end_matches("Hz").trim().parse::<f64>() {
+        Ok(r) if r.is_finite() && r > 0.0 => Ok(r),
+        _ => Err(IoError::Line {
+            path: ctx.name.clone(),
+            line: line_no,
+            problem: format!(
+                "'{}' is not a positive sample rate in Hz",
+                cut(&format!("{key}: {value}"))
+            ),
+            hint: Some("write it as `# sample_rate: 51200`".into()),
+        }),
+    }
+}
+
+/// Finds the header among the text lines: where the data starts, the text line above it, or
+/// the one above that when it is a units row; without data rows in reach, the first line as
+/// usual. Free text above the header is skipped with a warning when it cannot be the header.
+fn locate_header(
+    ctx: &OpenCtx,
+    mut texts: Vec<(u64, String, Vec<u8>)>,
+    first_row: Option<(u64, Vec<u8>)>,
+) -> Result<HeaderLayout, IoError> {
+    if texts.is_empty() {
+        return Err(ctx.invalid(
+            "no header line: the file holds only comments or blank lines",
+            Some(
+                "the first non-comment line must name the columns, e.g. `time[s],force[N],acc[g]`",
+            ),
+        ));
+    }
+    let mut header_at = 0;
+    let mut units: Option<Vec<String>> = None;
+    if first_row.is_some() {
+        header_at = texts.len() - 1;
+        if header_at >= 1 {
+            let above = &texts[header_at - 1].1;
+            let (delim, _) = delimiter_rule(above);
+            if let Some(u) = units_row(
+                &split_header(above, delim as char),
+                &texts[header_at].1,
+                delim,
+            ) {
+                header_at -= 1;
+                units = Some(u);
             }
         }
-        if texts.is_empty() {
-            return Err(ctx.invalid(
-                "no header line: the file holds only comments or blank lines",
-                Some("the first non-comment line must name the columns, e.g. `time[s],force[N],acc[g]`"),
-            ));
-        }
-        // Where the data starts, the header is the text line above it, or the one above that
-        // when it is a units row; without data rows in reach, the first line as usual.
-        let mut header_at = 0;
-        let mut units: Option<Vec<String>> = None;
-        if first_row.is_some() {
-            header_at = texts.len() - 1;
-            if header_at >= 1 {
-                let above = &texts[header_at - 1].1;
-                let (delim, _) = delimiter_rule(above);
-                if let Some(u) = units_row(
-                    &split_header(above, delim as char),
-                    &texts[header_at].1,
-                    delim,
-                ) {
-                    header_at -= 1;
-                    units = Some(u);
-                }
-            }
-        }
-        let (header_line, header) = (texts[header_at].0, texts[header_at].1.clone());
-        let (delim, decimal_comma) = delimiter_rule(&header);
-        let mut headers = split_header(&header, delim as char);
-        let mut preamble_warning = None;
-        if header_at > 0 {
-            let first = texts[0].0;
-            let cells = headers.len();
-            let (kind, data_cells) = first_row
-                .as_ref()
-                .map_or((LineKind::Numbers, cells), |(_, row)| {
-                    line_kind(row, (delim, decimal_comma))
-                });
-            if data_cells != cells || kind == LineKind::Text {
-                return Err(IoError::Line {
-                    path: ctx.name.clone(),
-                    line: header_line,
-                    problem: format!(
-                        "lines {first} to {header_line} are text above the data, and the last of them ('{}', {cells} cell(s)) does not fit the data rows below it ({data_cells} cell(s)), so which line names the columns is not clear",
-                        cut(&header)
-                    ),
-                    hint: Some(
-                        "mark the lines above the header with `#` (or delete them), so the first line names the columns".into(),
-                    ),
-                });
-            }
-            preamble_warning = Some(Warning::new(
-                "csv-preamble",
-                format!(
-                    "line(s) {first} to {} above the header (line {header_line}) are free text ('{}'): skipped; mark them with `#` to keep them as comments",
-                    texts[header_at - 1].0,
-                    cut(&texts[0].1)
-                ),
-            ));
-        }
-        // Lines after the header (and the units row) are data rows, read again by next_row.
-        let mut carry: std::collections::VecDeque<(u64, Vec<u8>)> = texts
-            .drain(header_at + 1 + usize::from(units.is_some())..)
-            .map(|(no, _, bytes)| (no, bytes))
-            .collect();
-        carry.extend(first_row);
-        let line_no = header_line;
-        // A trailing delimiter (spreadsheet export) leaves an empty last cell.
-        if headers.len() > 1 && headers.last().is_some_and(|h| h.is_empty()) {
-            headers.pop();
-        }
-        if let Some(units) = &units {
-            for (h, u) in headers.iter_mut().zip(units) {
-                if !u.is_empty() {
-                    *h = format!("{h} [{u}]");
-                }
-            }
-        }
-        for (i, h) in headers.iter_mut().enumerate() {
-            if h.is_empty() {
-                *h = format!("col{}", i + 1);
-            }
-        }
-        if headers
-            .iter()
-            .all(|h| parse_number(h.as_bytes(), decimal_comma).is_ok())
-        {
+    }
+    let (header_line, header) = (texts[header_at].0, texts[header_at].1.clone());
+    let (delim, decimal_comma) = delimiter_rule(&header);
+    let mut headers = split_header(&header, delim as char);
+    let mut preamble_warning = None;
+    if header_at > 0 {
+        let first = texts[0].0;
+        let cells = headers.len();
+        let (kind, data_cells) = first_row
+            .as_ref()
+            .map_or((LineKind::Numbers, cells), |(_, row)| {
+                line_kind(row, (delim, decimal_comma))
+            });
+        if data_cells != cells || kind == LineKind::Text {
             return Err(IoError::Line {
                 path: ctx.name.clone(),
-                line: line_no,
-                problem: "the first line holds numbers, not column names".into(),
-                hint: None,
-            }
-            .with_hint_header());
-        }
-
-        let (first_name, first_unit) = split_name_unit(&headers[0]);
-        let has_time = is_time_name(&first_name);
-        let time_to_s = if has_time {
-            time_unit_to_s(first_unit.as_deref()).ok_or_else(|| IoError::Cell {
-                path: ctx.name.clone(),
-                line: line_no,
-                column: 1,
-                name: headers[0].clone(),
+                line: header_line,
                 problem: format!(
-                    "time unit '{}' is not understood (use s, ms, us or ns)",
-                    first_unit.clone().unwrap_or_default()
+                    "lines {first} to {header_line} are text above the data, and the last of them ('{}', {cells} cell(s)) does not fit the data rows below it ({data_cells} cell(s)), so which line names the columns is not clear",
+                    cut(&header)
                 ),
-            })?
-        } else {
-            1.0
-        };
-        let data_headers = if has_time {
-            &headers[1..]
-        } else {
-            &headers[..]
-        };
-        if data_headers.is_empty() {
-            return Err(ctx.invalid(
-                "the file has a time column but no data columns",
-                Some("add at least one channel column after the time column"),
-            ));
+                hint: Some(
+                    "mark the lines above the header with `#` (or delete them), so the first line names the columns".into(),
+                ),
+            });
         }
-        let mut channels: Vec<ChannelInfo> = data_headers
-            .iter()
-            .map(|h| {
-                let (name, unit) = split_name_unit(h);
-                ChannelInfo {
-                    name,
-                    unit: unit.unwrap_or_default(),
-                    full_scale: None,
-                }
-            })
-            .collect();
-        // `# unit.<channel>: <unit>` fills in units the header does not give.
-        for (key, value) in &metadata {
-            if let Some(ch) = key.strip_prefix("unit.")
-                && let Some(c) = channels
-                    .iter_mut()
-                    .find(|c| c.unit.is_empty() && c.name.eq_ignore_ascii_case(ch))
-            {
-                c.unit = value.clone();
+        preamble_warning = Some(Warning::new(
+            "csv-preamble",
+            format!(
+                "line(s) {first} to {} above the header (line {header_line}) are free text ('{}'): skipped; mark them with `#` to keep them as comments",
+                texts[header_at - 1].0,
+                cut(&texts[0].1)
+            ),
+        ));
+    }
+    // Lines after the header (and the units row) are data rows, read again by next_row.
+    let mut carry: std::collections::VecDeque<(u64, Vec<u8>)> = texts
+        .drain(header_at + 1 + usize::from(units.is_some())..)
+        .map(|(no, _, bytes)| (no, bytes))
+        .collect();
+    carry.extend(first_row);
+    name_columns(
+        ctx,
+        &mut headers,
+        units.as_deref(),
+        decimal_comma,
+        header_line,
+    )?;
+    Ok(HeaderLayout {
+        line: header_line,
+        headers,
+        delim,
+        decimal_comma,
+        preamble_warning,
+        carry,
+    })
+}
+
+/// Completes the column names: drops the empty cell of a trailing delimiter, appends the units
+/// row's units, names empty cells `colN`; refuses a header of numbers.
+fn name_columns(
+    ctx: &OpenCtx,
+    headers: &mut Vec<String>,
+    units: Option<&[String]>,
+    decimal_comma: bool,
+    line_no: u64,
+) -> Result<(), IoError> {
+    // A trailing delimiter (spreadsheet export) leaves an empty last cell.
+    if headers.len() > 1 && headers.last().is_some_and(|h| h.is_empty()) {
+        headers.pop();
+    }
+    if let Some(units) = units {
+        for (h, u) in headers.iter_mut().zip(units) {
+            if !u.is_empty() {
+                *h = format!("{h} [{u}]");
             }
         }
-        let scale = apply_channel_options(&ctx, &mut channels, opts)?;
-        let ncols = headers.len();
-        let nch = channels.len();
+    }
+    for (i, h) in headers.iter_mut().enumerate() {
+        if h.is_empty() {
+            *h = format!("col{}", i + 1);
+        }
+    }
+    if headers
+        .iter()
+        .all(|h| parse_number(h.as_bytes(), decimal_comma).is_ok())
+    {
+        return Err(IoError::Line {
+            path: ctx.name.clone(),
+            line: line_no,
+            problem: "the first line holds numbers, not column names".into(),
+            hint: None,
+        }
+        .with_hint_header());
+    }
+    Ok(())
+}
 
+/// The channels of the header's columns (a first column named like time is the time base),
+/// with `# unit.<channel>: <unit>` filling in units the header does not give.
+fn lay_out_columns(
+    ctx: &OpenCtx,
+    headers: &[String],
+    line_no: u64,
+    metadata: &[(String, String)],
+) -> Result<ColumnLayout, IoError> {
+    let (first_name, first_unit) = split_name_unit(&headers[0]);
+    let has_time = is_time_name(&first_name);
+    let time_to_s = if has_time {
+        time_unit_to_s(first_unit.as_deref()).ok_or_else(|| IoError::Cell {
+            path: ctx.name.clone(),
+            line: line_no,
+            column: 1,
+            name: headers[0].clone(),
+            problem: format!(
+                "time unit '{}' is not understood (use s, ms, us or ns)",
+                first_unit.clone().unwrap_or_default()
+            ),
+        })?
+    } else {
+        1.0
+    };
+    let data_headers = if has_time { &headers[1..] } else { headers };
+    if data_headers.is_empty() {
+        return Err(ctx.invalid(
+            "the file has a time column but no data columns",
+            Some("add at least one channel column after the time column"),
+        ));
+    }
+    let mut channels: Vec<ChannelInfo> = data_headers
+        .iter()
+        .map(|h| {
+            let (name, unit) = split_name_unit(h);
+            ChannelInfo {
+                name,
+                unit: unit.unwrap_or_default(),
+                full_scale: None,
+            }
+        })
+        .collect();
+    for (key, value) in metadata {
+        if let Some(ch) = key.strip_prefix("unit.")
+            && let Some(c) = channels
+                .iter_mut()
+                .find(|c| c.unit.is_empty() && c.name.eq_ignore_ascii_case(ch))
+        {
+            c.unit = value.clone();
+        }
+    }
+    Ok(ColumnLayout {
+        has_time,
+        time_to_s,
+        channels,
+    })
+}
+
+/// How the source describes itself: `CSV, 3 channel(s), delimiter ',', time column`.
+fn describe(nch: usize, delim: u8, decimal_comma: bool, has_time: bool) -> String {
+    format!(
+        "CSV, {nch} channel(s), delimiter '{}'{}{}",
+        match delim {
+            b'\t' => "tab".to_string(),
+            d => (d as char).to_string(),
+        },
+        if decimal_comma { ", decimal comma" } else { "" },
+        if has_time { ", time column" } else { "" }
+    )
+}
+
+impl<R: BufRead> CsvSource<R> {
+    /// Opens a CSV stream: refuses other formats, finds the header (and a units row and
+    /// metadata above it), lays out the channels, and prescans the first rows for the sample
+    /// rate.
+    pub(crate) fn open(mut reader: R, ctx: OpenCtx, opts: &ReadOptions) -> Result<Self, IoError> {
+        refuse_other_formats(reader.fill_buf().map_err(|e| ctx.io_err(e))?, &ctx)?;
+        let mut line = Vec::new();
+        let pre = read_preamble(&mut reader, &ctx, &mut line)?;
+        let header = locate_header(&ctx, pre.texts, pre.first_row)?;
+        let line_no = header.line;
+        let mut cols = lay_out_columns(&ctx, &header.headers, line_no, &pre.metadata)?;
+        let scale = apply_channel_options(&ctx, &mut cols.channels, opts)?;
+        let ncols = header.headers.len();
+        let nch = cols.channels.len();
+        let description = describe(nch, header.delim, header.decimal_comma, cols.has_time);
         let info = StreamInfo {
             format: Format::Csv,
             sample_rate_hz: 0.0,
-            channels,
+            channels: cols.channels,
             frames_hint: None,
-            source: ctx.source(
-                Format::Csv,
-                format!(
-                    "CSV, {nch} channel(s), delimiter '{}'{}{}",
-                    match delim {
-                        b'\t' => "tab".to_string(),
-                        d => (d as char).to_string(),
-                    },
-                    if decimal_comma { ", decimal comma" } else { "" },
-                    if has_time { ", time column" } else { "" }
-                ),
-            ),
-            metadata,
+            source: ctx.source(Format::Csv, description),
+            metadata: pre.metadata,
         };
         let mut src = CsvSource {
             reader,
             ctx,
             info,
-            delim,
-            decimal_comma,
-            headers,
-            has_time,
-            time_to_s,
+            delim: header.delim,
+            decimal_comma: header.decimal_comma,
+            headers: header.headers,
+            has_time: cols.has_time,
+            time_to_s: cols.time_to_s,
             line,
             line_no,
             row: vec![0.0; ncols],
@@ -886,69 +996,80 @@ impl<R: BufRead> CsvSource<R> {
             time: TimeCheck::default(),
             time_decimals: 0,
             fs_given: opts.fs.is_some(),
-            fixed_warnings: preamble_warning.into_iter().collect(),
+            fixed_warnings: header.preamble_warning.into_iter().collect(),
             done: false,
-            carry,
+            carry: header.carry,
             spans: Vec::new(),
             rows_read: 0,
             row_bytes: 0,
         };
+        let (times, lines) = src.prescan(nch)?;
+        let file_rate = if src.has_time {
+            src.rate_from_time(&times, &lines, pre.meta_rate)?
+        } else {
+            pre.meta_rate.map(|(r, _)| r)
+        };
+        src.info.sample_rate_hz = src.choose_rate(opts.fs, file_rate)?;
+        Ok(src)
+    }
 
-        // Prescan: the first rows give the sample rate (and prove there is data).
+    /// Reads the first rows into `pending` (they give the sample rate and prove there is
+    /// data); returns their time stamps, s, and line numbers.
+    fn prescan(&mut self, nch: usize) -> Result<(Vec<f64>, Vec<u64>), IoError> {
         let mut times = Vec::new();
         let mut lines = Vec::new();
         let mut rows = 0usize;
         let prescan_rows = PRESCAN_ROWS.min(PRESCAN_SAMPLES / nch.max(1)).max(2);
-        while rows < prescan_rows && src.next_row()? {
+        while rows < prescan_rows && self.next_row()? {
             rows += 1;
-            if src.has_time {
-                times.push(src.row[0] * src.time_to_s);
-                lines.push(src.line_no);
+            if self.has_time {
+                times.push(self.row[0] * self.time_to_s);
+                lines.push(self.line_no);
             }
-            let start = usize::from(src.has_time);
-            for (v, s) in src.row[start..].iter().zip(&src.scale) {
-                src.pending.push(v * s);
+            let start = usize::from(self.has_time);
+            for (v, s) in self.row[start..].iter().zip(&self.scale) {
+                self.pending.push(v * s);
             }
         }
         if rows == 0 {
-            return Err(src.ctx.invalid(
+            return Err(self.ctx.invalid(
                 format!(
                     "no data rows: the file has a header ({}) but no numbers below it",
-                    cut(&src.headers.join(", "))
+                    cut(&self.headers.join(", "))
                 ),
                 Some("the recording may not have been exported; check the file"),
             ));
         }
-        src.info.frames_hint = if src.done { Some(rows as u64) } else { None };
+        self.info.frames_hint = if self.done { Some(rows as u64) } else { None };
+        Ok((times, lines))
+    }
 
-        let file_rate = if src.has_time {
-            src.rate_from_time(&times, &lines, meta_rate)?
-        } else {
-            meta_rate.map(|(r, _)| r)
-        };
-        src.info.sample_rate_hz =
-            match (opts.fs, file_rate) {
-                (Some(fs), Some(file)) => {
-                    if ((fs - file) / file).abs() > RATE_AGREEMENT {
-                        src.fixed_warnings.push(Warning::new(
+    /// The sample rate: `fs` given overrides the file's (with `fs-override` when they
+    /// differ); without either, an error.
+    fn choose_rate(&mut self, fs: Option<f64>, file_rate: Option<f64>) -> Result<f64, IoError> {
+        match (fs, file_rate) {
+            (Some(fs), Some(file)) => {
+                if ((fs - file) / file).abs() > RATE_AGREEMENT {
+                    self.fixed_warnings.push(Warning::new(
                         "fs-override",
                         format!(
                             "--fs {fs} Hz overrides the file's sample rate {file} Hz (from its {})",
-                            if src.has_time { "time column" } else { "`# sample_rate:` line" }
+                            if self.has_time {
+                                "time column"
+                            } else {
+                                "`# sample_rate:` line"
+                            }
                         ),
                     ));
-                    }
-                    fs
                 }
-                (Some(fs), None) => fs,
-                (None, Some(file)) => file,
-                (None, None) => {
-                    return Err(IoError::NoSampleRate {
-                        path: src.ctx.name.clone(),
-                    });
-                }
-            };
-        Ok(src)
+                Ok(fs)
+            }
+            (Some(fs), None) => Ok(fs),
+            (None, Some(file)) => Ok(file),
+            (None, None) => Err(IoError::NoSampleRate {
+                path: self.ctx.name.clone(),
+            }),
+        }
     }
 
     /// Sample rate from the prescanned time stamps; also runs the time checks over them.
