@@ -13,7 +13,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use modalkit::damping::{DecayConfig, analyse_decay};
 use modalkit::model::Sdof;
-use modalkit::model::synth::{Acquisition, ResponseKind, sdof_decay};
+use modalkit::model::synth::{Acquisition, DecayRecord, ResponseKind, sdof_decay};
 
 /// Sample rate and duration of the benchmark record.
 const FS: f64 = 10_000.0;
@@ -29,9 +29,11 @@ fn record() -> Vec<f64> {
         &s,
         1e-3,
         0.0,
-        ResponseKind::Acceleration,
-        FS,
-        DURATION_S,
+        &DecayRecord {
+            kind: ResponseKind::Acceleration,
+            fs: FS,
+            duration_s: DURATION_S,
+        },
         &acq,
         3,
     )

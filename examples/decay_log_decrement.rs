@@ -5,8 +5,8 @@
 //! Run: `cargo run --example decay_log_decrement`
 
 use modalkit::model::Sdof;
-use modalkit::model::sdof::zeta_from_log_decrement;
-use modalkit::model::synth::{Acquisition, ResponseKind, sdof_decay};
+use modalkit::model::synth::{Acquisition, DecayRecord, ResponseKind, sdof_decay};
+use modalkit::model::zeta_from_log_decrement;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let system = Sdof::from_natural_frequency(8.0, 0.03, 1.5)?;
@@ -15,9 +15,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &system,
         0.005,
         0.0,
-        ResponseKind::Displacement,
-        fs,
-        3.0,
+        &DecayRecord {
+            kind: ResponseKind::Displacement,
+            fs,
+            duration_s: 3.0,
+        },
         &Acquisition::default(),
         0,
     )?;

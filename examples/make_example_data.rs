@@ -15,9 +15,9 @@
 use std::io::Write as _;
 
 use modalkit::model::Sdof;
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{
-    Acquisition, DoubleHit, HammerTest, ResponseKind, Synthesized, hammer, sdof_decay,
+    Acquisition, DecayRecord, DoubleHit, HammerTest, ResponseKind, Synthesized, hammer, sdof_decay,
 };
 use modalkit::{Channel, Recording};
 
@@ -118,9 +118,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &sdof,
         0.002,
         0.0,
-        ResponseKind::Displacement,
-        DECAY_FS_HZ,
-        DECAY_DURATION_S,
+        &DecayRecord {
+            kind: ResponseKind::Displacement,
+            fs: DECAY_FS_HZ,
+            duration_s: DECAY_DURATION_S,
+        },
         &Acquisition {
             noise_rms: 2e-6,
             range: None,

@@ -1,8 +1,8 @@
 //! Damping identification, zero-phase filters and the Hilbert transform: scipy golden files,
 //! textbook examples, synthesized decays with known damping, and the `damping` command.
 
-use modalkit::prep::filter::{BandKind, butterworth, sosfilt, sosfiltfilt};
-use modalkit::spectral::hilbert::analytic_signal;
+use modalkit::prep::{BandKind, butterworth, sosfilt, sosfiltfilt};
+use modalkit::spectral::analytic_signal;
 use serde_json::Value;
 
 fn golden() -> Value {
@@ -93,7 +93,7 @@ use modalkit::damping::{
     DampingError, DecayConfig, analyse_decay, damping_coefficient, zeta_from_log_decrement,
 };
 use modalkit::model::Sdof;
-use modalkit::model::synth::{Acquisition, ResponseKind, sdof_decay};
+use modalkit::model::synth::{Acquisition, DecayRecord, ResponseKind, sdof_decay};
 
 /// A displacement free decay of an SDOF (f_n, zeta) from x0 with v0, white noise of RMS
 /// `noise`, sampled at fs for `duration_s`; seeded.
@@ -117,9 +117,11 @@ fn decay(
         &s,
         x0,
         v0,
-        ResponseKind::Displacement,
-        fs,
-        duration_s,
+        &DecayRecord {
+            kind: ResponseKind::Displacement,
+            fs,
+            duration_s,
+        },
         &acq,
         seed,
     )

@@ -2,10 +2,10 @@
 
 use std::f64::consts::PI;
 
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{
-    self, Acquisition, DoubleHit, HammerTest, RandomTest, ResponseKind, forced_response, hammer,
-    mdof_decay, random, sdof_decay,
+    self, Acquisition, DecayRecord, DoubleHit, HammerTest, RandomTest, ResponseKind,
+    forced_response, hammer, mdof_decay, random, sdof_decay,
 };
 use modalkit::model::{FrfForm, Mdof, Normalization, Sdof};
 use modalkit::spectral::{WelchConfig, welch};
@@ -39,9 +39,11 @@ fn sdof_decay_peaks_follow_the_exponential_envelope() {
         &s,
         0.01,
         0.0,
-        ResponseKind::Displacement,
-        fs,
-        4.0,
+        &DecayRecord {
+            kind: ResponseKind::Displacement,
+            fs,
+            duration_s: 4.0,
+        },
         &Acquisition::default(),
         0,
     )
@@ -73,9 +75,11 @@ fn mdof_decay_matches_modal_superposition_and_an_independent_integrator() {
         &x0,
         &v0,
         &[0, 2],
-        ResponseKind::Displacement,
-        fs,
-        1.0,
+        &DecayRecord {
+            kind: ResponseKind::Displacement,
+            fs,
+            duration_s: 1.0,
+        },
         &Acquisition::default(),
         0,
     )
@@ -92,9 +96,11 @@ fn mdof_decay_matches_modal_superposition_and_an_independent_integrator() {
         &[0.01, 0.0],
         &[0.0, 0.0],
         &[0, 1],
-        ResponseKind::Velocity,
-        100.0,
-        5.0,
+        &DecayRecord {
+            kind: ResponseKind::Velocity,
+            fs: 100.0,
+            duration_s: 5.0,
+        },
         &Acquisition::default(),
         0,
     )

@@ -18,7 +18,7 @@ use serde::{Serialize, Serializer};
 use super::{CommandError, Envelope, Inputs};
 use crate::Recording;
 use crate::io::{WavEncoding, write_csv, write_wav_to};
-use crate::model::chain::spring_mass_chain;
+use crate::model::spring_mass_chain;
 use crate::model::synth::{
     self, Acquisition, DoubleHit, HammerTest, RandomTest, ResponseKind, SignalSpec, Sweep,
     Synthesized, Tone,
@@ -527,9 +527,11 @@ fn decay(p: &DecayParams, c: &Common) -> Result<Synthesized, CommandError> {
         &s,
         p.x0,
         p.v0,
-        p.kind,
-        c.fs,
-        p.duration,
+        &synth::DecayRecord {
+            kind: p.kind,
+            fs: c.fs,
+            duration_s: p.duration,
+        },
         &acquisition(c, p.noise, None),
         c.seed,
     )

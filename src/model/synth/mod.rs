@@ -33,16 +33,19 @@ pub use ambient::{AmbientTest, HarmonicForce, ambient};
 pub use roving::{RovingHammerTest, roving_hammer};
 pub use signals::{SignalSpec, Sweep, Tone, band_noise, chirp, tones, white_noise};
 pub use structural::{
-    DEFAULT_OVERSAMPLE, DoubleHit, HammerTest, RandomTest, forced_response, hammer, mdof_decay,
-    random, sdof_decay,
+    DEFAULT_OVERSAMPLE, DecayRecord, DoubleHit, HammerTest, RandomTest, forced_response, hammer,
+    mdof_decay, random, sdof_decay,
 };
 
 /// What a response channel measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ResponseKind {
+    /// Displacement, m.
     Displacement,
+    /// Velocity, m/s.
     Velocity,
+    /// Acceleration, m/s^2.
     Acceleration,
 }
 
@@ -88,19 +91,24 @@ impl ResponseKind {
 /// A mode as it really is in the synthesized system.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TrueMode {
+    /// Undamped natural frequency, Hz.
     pub natural_frequency_hz: f64,
+    /// Undamped natural frequency, rad/s.
     pub natural_frequency_rad_s: f64,
     /// `None` for rigid-body modes.
     pub zeta: Option<f64>,
     /// Max-normalized (largest component +1) over all DOFs.
     pub shape: Vec<f64>,
+    /// Whether it is a rigid-body (zero-frequency) mode.
     pub rigid_body: bool,
 }
 
 /// One hammer hit as it was made.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TrueHit {
+    /// Time the pulse starts, s.
     pub start_s: f64,
+    /// Peak of the half-sine pulse, N.
     pub peak_force_n: f64,
     /// Start of a second, accidental impact within this hit, if any.
     pub double_hit_start_s: Option<f64>,
@@ -117,7 +125,9 @@ pub struct Truth {
     pub excitation_dof: Option<usize>,
     /// 1-based DOFs of the response channels, in channel order.
     pub response_dofs: Vec<usize>,
+    /// Displacement, velocity or acceleration.
     pub response_kind: Option<ResponseKind>,
+    /// The hammer hits, in time order.
     pub hits: Vec<TrueHit>,
     /// One-sided force PSD in N^2/Hz inside the excitation band (random tests).
     pub force_psd_n2_per_hz: Option<f64>,
@@ -132,7 +142,9 @@ pub struct Truth {
 /// A synthesized recording with its true parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Synthesized {
+    /// The synthesized channels.
     pub recording: Recording,
+    /// What a correct analysis should find.
     pub truth: Truth,
 }
 

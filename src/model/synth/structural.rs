@@ -13,9 +13,9 @@ use super::{
     true_modes,
 };
 use crate::Channel;
-use crate::model::mdof::{Mdof, Modes, ZetaMethod};
-use crate::model::sdof::Sdof;
+use crate::model::Sdof;
 use crate::model::statespace::{Foh, ModalFoh};
+use crate::model::{Mdof, Modes, ZetaMethod};
 use crate::model::{ModelError, positive};
 
 /// Auto hit spacing lets the slowest-decaying mode fall to 1/1000 of its amplitude (60 dB)
@@ -66,18 +66,46 @@ pub(super) fn is_modal(modes: &Modes) -> bool {
     )
 }
 
+/// The system a record is synthesized on: its modes, where the force enters and which DOFs
+/// (0-based) are recorded.
+struct Plant<'a> {
+    system: &'a Mdof,
+    modes: &'a Modes,
+    input: usize,
+    outputs: &'a [usize],
+}
+
+/// The initial displacement (m) and velocity (m/s) of every DOF.
+struct Start<'a> {
+    x0: &'a [f64],
+    v0: &'a [f64],
+}
+
+/// The output samples: what is recorded, at what rate (Hz), how many, and the fine steps per
+/// sample interval where the force is resolved.
+struct Grid {
+    kind: ResponseKind,
+    fs: f64,
+    n_out: usize,
+    oversample: usize,
+}
+
 impl Engine {
-    #[allow(clippy::too_many_arguments)]
+    /// The engine for `plant` with fine step `dt` (s), coarse step `oversample` dt, from
+    /// `start`.
     fn new(
-        system: &Mdof,
-        modes: &Modes,
-        input: usize,
-        outputs: &[usize],
+        plant: &Plant<'_>,
         dt: f64,
         oversample: usize,
-        x0: &[f64],
-        v0: &[f64],
+        start: &Start<'_>,
     ) -> Result<Engine, ModelError> {
+        let Plant {
+            system,
+            modes,
+            input,
+            outputs,
+        } = *plant;
+        let Start { x0, v0 } = *start;
         let coarse = dt * oversample as f64;
         let n = system.dofs();
         if is_modal(modes) {
@@ -211,23 +239,22 @@ impl Engine {
 /// (of `oversample` per output interval) by `force(j)`. Output intervals where `fine(i)` is
 /// false are taken in one step with the force linear between the interval's ends (exact when
 /// the force is zero or linear there, e.g. between hammer hits). Returns one vector per output.
-#[allow(clippy::too_many_arguments)]
 fn run(
-    system: &Mdof,
-    modes: &Modes,
-    input: usize,
-    outputs: &[usize],
-    kind: ResponseKind,
-    fs: f64,
-    n_out: usize,
-    oversample: usize,
-    x0: &[f64],
-    v0: &[f64],
+    plant: &Plant<'_>,
+    grid: &Grid,
+    start: &Start<'_>,
     force: impl Fn(usize) -> f64,
     fine: impl Fn(usize) -> bool,
 ) -> Result<Vec<Vec<f64>>, ModelError> {
+    let Grid {
+        kind,
+        fs,
+        n_out,
+        oversample,
+    } = *grid;
+    let outputs = plant.outputs;
     let dt = 1.0 / (fs * oversample as f64);
-    let mut engine = Engine::new(system, modes, input, outputs, dt, oversample, x0, v0)?;
+    let mut engine = Engine::new(plant, dt, oversample, start)?;
     let mut out = vec![Vec::with_capacity(n_out); outputs.len()];
     let mut now = vec![0.0; outputs.len()];
     let mut u_prev = force(0);
@@ -261,27 +288,42 @@ fn response_channels(kind: ResponseKind, dofs: &[usize], data: Vec<Vec<f64>>) ->
         .collect()
 }
 
+/// What a synthesized free decay records: the response quantity, the sample rate and the
+/// record length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecayRecord {
+    /// Displacement, velocity or acceleration.
+    pub kind: ResponseKind,
+    /// Sample rate, Hz.
+    pub fs: f64,
+    /// Record length, s.
+    pub duration_s: f64,
+}
+
 /// Free decay of an SDOF from x0 (m), v0 (m/s): one channel `disp1`/`vel1`/`acc1`, exact
 /// closed form at the sample instants.
 ///
 /// ```
-/// use modalkit::model::{Sdof, synth::{ResponseKind, Acquisition, sdof_decay}};
+/// use modalkit::model::{Sdof, synth::{ResponseKind, Acquisition, DecayRecord, sdof_decay}};
 /// let s = Sdof::from_natural_frequency(5.0, 0.02, 1.0).unwrap();
-/// let rec = sdof_decay(&s, 0.01, 0.0, ResponseKind::Displacement, 100.0, 2.0, &Acquisition::default(), 1).unwrap();
+/// let record = DecayRecord { kind: ResponseKind::Displacement, fs: 100.0, duration_s: 2.0 };
+/// let rec = sdof_decay(&s, 0.01, 0.0, &record, &Acquisition::default(), 1).unwrap();
 /// assert_eq!(rec.recording.channels[0].samples[0], 0.01);
 /// assert!((rec.truth.modes[0].zeta.unwrap() - 0.02).abs() < 1e-12);
 /// ```
-#[allow(clippy::too_many_arguments)]
 pub fn sdof_decay(
     system: &Sdof,
     x0: f64,
     v0: f64,
-    kind: ResponseKind,
-    fs: f64,
-    duration_s: f64,
+    record: &DecayRecord,
     acquisition: &Acquisition,
     seed: u64,
 ) -> Result<Synthesized, ModelError> {
+    let DecayRecord {
+        kind,
+        fs,
+        duration_s,
+    } = *record;
     let n = check_rate(fs, duration_s)?;
     crate::model::finite("initial displacement", x0)?;
     crate::model::finite("initial velocity", v0)?;
@@ -327,36 +369,37 @@ pub fn sdof_decay(
 
 /// Free decay of an MDOF system from x0, v0 (one entry per DOF) at the chosen DOFs (0-based).
 /// Exact: per-mode (or full state) transition matrices e^(A / fs).
-#[allow(clippy::too_many_arguments)]
 pub fn mdof_decay(
     system: &Mdof,
     x0: &[f64],
     v0: &[f64],
     dofs: &[usize],
-    kind: ResponseKind,
-    fs: f64,
-    duration_s: f64,
+    record: &DecayRecord,
     acquisition: &Acquisition,
     seed: u64,
 ) -> Result<Synthesized, ModelError> {
+    let DecayRecord {
+        kind,
+        fs,
+        duration_s,
+    } = *record;
     let n = check_rate(fs, duration_s)?;
     check_dofs(system, dofs)?;
     acquisition.check("response")?;
     let modes = system.modes()?;
-    let mut data = run(
+    let plant = Plant {
         system,
-        &modes,
-        0,
-        dofs,
+        modes: &modes,
+        input: 0,
+        outputs: dofs,
+    };
+    let grid = Grid {
         kind,
         fs,
-        n,
-        1,
-        x0,
-        v0,
-        |_| 0.0,
-        |_| false,
-    )?;
+        n_out: n,
+        oversample: 1,
+    };
+    let mut data = run(&plant, &grid, &Start { x0, v0 }, |_| 0.0, |_| false)?;
     let mut rng = Rng::new(seed ^ NOISE_STREAM);
     for ch in &mut data {
         acquisition.apply(ch, &mut rng);
@@ -426,17 +469,26 @@ pub fn forced_response(
     }
     let modes = system.modes()?;
     let zeros = vec![0.0; system.dofs()];
-    run(
+    let plant = Plant {
         system,
-        &modes,
+        modes: &modes,
         input,
         outputs,
+    };
+    let grid = Grid {
         kind,
         fs,
-        force.len(),
-        1,
-        &zeros,
-        &zeros,
+        n_out: force.len(),
+        oversample: 1,
+    };
+    let start = Start {
+        x0: &zeros,
+        v0: &zeros,
+    };
+    run(
+        &plant,
+        &grid,
+        &start,
         |j| force.get(j).copied().unwrap_or(0.0),
         |_| false,
     )
@@ -478,6 +530,7 @@ pub struct HammerTest {
     pub spacing_jitter: f64,
     /// Quiet time before the first hit, s.
     pub pre_trigger_s: f64,
+    /// A second, accidental impact after some hits (none by default).
     pub double_hit: Option<DoubleHit>,
     /// Force channel acquisition (noise in N, range for overload clipping, bits).
     pub force: Acquisition,
@@ -485,6 +538,7 @@ pub struct HammerTest {
     pub response: Acquisition,
     /// Internal oversampling factor.
     pub oversample: usize,
+    /// Seed of the noise and the hit timing.
     pub seed: u64,
 }
 
@@ -522,7 +576,7 @@ struct Pulse {
 /// double hit, clipping) and modes are returned in [`Truth`].
 ///
 /// ```
-/// use modalkit::model::{chain::spring_mass_chain, synth::{hammer, HammerTest}};
+/// use modalkit::model::{spring_mass_chain, synth::{hammer, HammerTest}};
 /// let sys = spring_mass_chain(&[1.0, 1.0, 1.0], &[1e4, 1e4, 1e4], None).unwrap()
 ///     .with_modal_damping(&[0.02]).unwrap();
 /// let test = HammerTest { hits: 2, response_dofs: vec![0, 2], ..HammerTest::default() };
@@ -618,17 +672,26 @@ pub fn hammer(system: &Mdof, test: &HammerTest) -> Result<Synthesized, ModelErro
             .sum()
     };
     let zeros = vec![0.0; system.dofs()];
-    let mut data = run(
+    let plant = Plant {
         system,
-        &modes,
-        test.excitation_dof,
-        &test.response_dofs,
-        test.response_kind,
+        modes: &modes,
+        input: test.excitation_dof,
+        outputs: &test.response_dofs,
+    };
+    let grid = Grid {
+        kind: test.response_kind,
         fs,
-        n,
-        test.oversample,
-        &zeros,
-        &zeros,
+        n_out: n,
+        oversample: test.oversample,
+    };
+    let start = Start {
+        x0: &zeros,
+        v0: &zeros,
+    };
+    let mut data = run(
+        &plant,
+        &grid,
+        &start,
         |j| force_at(j as f64 / fine_fs),
         |i| {
             let (t0, t1) = (i as f64 / fs, (i + 1) as f64 / fs);
@@ -708,19 +771,25 @@ fn auto_spacing(modes: &Modes) -> Result<f64, ModelError> {
 /// A random (shaker) test: band-limited Gaussian force on one DOF, responses at others.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RandomTest {
+    /// Sample rate, Hz.
     pub fs: f64,
+    /// Record length, s.
     pub duration_s: f64,
     /// 0-based DOF the shaker drives.
     pub excitation_dof: usize,
     /// 0-based response DOFs.
     pub response_dofs: Vec<usize>,
+    /// Displacement, velocity or acceleration.
     pub response_kind: ResponseKind,
     /// Expected RMS of the force, N.
     pub force_rms_n: f64,
     /// Excitation band [f_lo, f_hi], Hz (f_hi <= fs/2).
     pub band_hz: [f64; 2],
+    /// Force channel acquisition (noise in N, range, bits).
     pub force: Acquisition,
+    /// Response channels' acquisition (in the response unit).
     pub response: Acquisition,
+    /// Seed of the force and the noise.
     pub seed: u64,
 }
 
