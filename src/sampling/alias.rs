@@ -56,7 +56,7 @@ pub struct Alias {
 /// The apparent frequency of a tone at `frequency_hz` sampled at `sample_rate_hz`.
 ///
 /// ```
-/// use modalkit::sampling::alias::alias;
+/// use modalkit::sampling::alias;
 /// let a = alias(3.0, 5.0).unwrap(); // textbook figure 7.10
 /// assert_eq!(a.alias_hz, 2.0);
 /// assert!(a.aliased && a.inverted);
@@ -111,7 +111,7 @@ pub fn alias(frequency_hz: f64, sample_rate_hz: f64) -> Result<Alias, SamplingEr
 /// zeros.
 ///
 /// ```
-/// assert_eq!(modalkit::sampling::alias::num(2.50), "2.5");
+/// assert_eq!(modalkit::sampling::num(2.50), "2.5");
 /// ```
 pub fn num(x: f64) -> String {
     sig(x, 6)
@@ -120,7 +120,7 @@ pub fn num(x: f64) -> String {
 /// Formats a number with up to `digits` significant digits, no trailing zeros.
 ///
 /// ```
-/// assert_eq!(modalkit::sampling::alias::sig(1.37997, 3), "1.38");
+/// assert_eq!(modalkit::sampling::sig(1.37997, 3), "1.38");
 /// ```
 pub fn sig(x: f64, digits: usize) -> String {
     if x == 0.0 {
@@ -151,7 +151,7 @@ impl Alias {
     /// One paragraph, in plain words, of why the tone appears where it does.
     ///
     /// ```
-    /// let text = modalkit::sampling::alias::alias(3.0, 5.0).unwrap().explanation();
+    /// let text = modalkit::sampling::alias(3.0, 5.0).unwrap().explanation();
     /// assert!(text.contains("appears at 2 Hz"));
     /// ```
     pub fn explanation(&self) -> String {
@@ -259,7 +259,7 @@ impl Alias {
 /// `points` frequencies from 0 to `max_hz`, plus the exact corners at multiples of `fs/2`.
 ///
 /// ```
-/// let (f, fa) = modalkit::sampling::alias::folding_curve(5.0, 10.0, 3);
+/// let (f, fa) = modalkit::sampling::folding_curve(5.0, 10.0, 3);
 /// assert!(f.contains(&2.5) && f.contains(&5.0));
 /// assert_eq!(fa[f.iter().position(|&x| x == 5.0).unwrap()], 0.0);
 /// ```

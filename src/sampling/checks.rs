@@ -12,14 +12,12 @@
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::SamplingError;
-use super::alias::{SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, num, percent, sig};
+use super::alias::{alias, num, percent, sig};
 use super::lines::{self, Line};
-use super::spectra::{ChannelSpectra, Steadiness};
-use super::stream::CheckStream;
-use crate::io::DEFAULT_BLOCK_FRAMES;
+use super::spectra::{ChannelSpectra, CheckSpectrum, Steadiness};
+use super::thresholds::{self, *};
+use crate::Warning;
 use crate::stats::median_in_place;
-use crate::{Recording, Warning};
 
 /// The finding codes (stable: JSON consumers match on them).
 pub mod codes {
@@ -56,174 +54,32 @@ pub mod codes {
     ];
 }
 
-/// The thresholds of the checks, with where each comes from.
-pub mod thresholds {
-    /// Analysis band above this fraction of fs warns: analysers put the anti-alias filter's
-    /// corner near fs / 2.56 = 0.39 fs, and the filter attenuates (and shifts phase) above it.
-    pub const FS_WARN_FRACTION: f64 = 0.4;
-    /// Fewer samples per cycle than this at the highest frequency of interest warns for
-    /// time-domain work (textbook section 7.3.2 rule of thumb).
-    pub const SAMPLES_PER_CYCLE_MIN: f64 = super::SAMPLES_PER_CYCLE_TIME_DOMAIN;
-    /// A channel whose span (max - min) is below this fraction of its level is flat.
-    pub const DEAD_RELATIVE_SPAN: f64 = 1e-6;
-    /// With a sensor range, a span below this fraction of it (-80 dB) is dead.
-    pub const DEAD_SPAN_OF_RANGE: f64 = 1e-4;
-    /// A run of at least this many consecutive samples exactly at the record's maximum or
-    /// minimum is a flat top (clipped). The same rule as `modalkit info` (see
-    /// [`crate::io::CLIP_MIN_RUN`] for why three).
-    pub const CLIP_MIN_RUN: usize = crate::io::CLIP_MIN_RUN as usize;
-    /// Samples exactly at an extreme that make a pile-up (see [`CLIP_INSIDE_BAND`]) count as
-    /// clipping even without runs: at 2.56 samples per cycle a clipped peak is often one sample.
-    pub const CLIP_MIN_SAMPLES: usize = 5;
-    /// ... when they outnumber the samples in this fraction of the span just inside the
-    /// extreme (a clean signal thins out toward its extreme, a clipped one piles up there).
-    pub const CLIP_INSIDE_BAND: f64 = 0.01;
-    /// A flat run counts as clipping only at an extreme at least this fraction of the span away
-    /// from the median: a signal that rests at its minimum (a hammer force, exactly 0 between
-    /// hits) is not clipped there.
-    pub const CLIP_MIN_EXCURSION: f64 = 0.25;
-    /// With `--sensor-range`, samples at or beyond this fraction of it count as clipped
-    /// (sensors and amplifiers saturate softly just before their range).
-    pub const SENSOR_RANGE_CLIP_FRACTION: f64 = 0.98;
-    /// With the converter's full scale known (integer WAV), flat tops and pile-ups count as
-    /// clipping only at or beyond this fraction of it ([`crate::io::NEAR_FULL_SCALE`]).
-    pub const NEAR_FULL_SCALE: f64 = crate::io::NEAR_FULL_SCALE;
-    /// Offset (the median, robust to pulses) over the standard deviation that warns.
-    pub const DC_OFFSET_RATIO: f64 = 0.5;
-    /// Drift over the record (a straight line through block medians) over the standard
-    /// deviation of what remains that warns.
-    pub const TREND_RATIO: f64 = 0.5;
-    /// Blocks whose medians the trend line is fitted to (robust to pulses and decays).
-    pub const TREND_BLOCKS: usize = 8;
-    /// Shortest record for the offset and trend checks.
-    pub const TREND_MIN_SAMPLES: usize = 64;
-    /// Shortest record for the spectral checks (a few segments of at least 64 samples).
-    pub const SPECTRAL_MIN_SAMPLES: usize = 256;
-    /// Target line spacing of the check spectrum: fine enough to separate 50 and 60 Hz
-    /// harmonics; the segment is also kept to at most half the record so that at least three
-    /// 50%-overlapped segments are averaged (a single periodogram has too much scatter to
-    /// judge lines on).
-    pub const SPECTRAL_TARGET_DF_HZ: f64 = 0.25;
-    /// Fewest samples per check segment.
-    pub const SPECTRAL_MIN_NPERSEG: usize = 64;
-    /// The top of the band, from this fraction of fs/2 up to fs/2.
-    pub const TOP_BAND_FRACTION: f64 = 0.8;
-    /// Share of the power in the top band, counted above the mid-band floor (the median level
-    /// over [`REFERENCE_BAND`]), that warns. A flat sensor noise floor up to fs/2 adds nothing
-    /// (it is the floor); content above it, such as a tone folded from above fs/2, does.
-    pub const TOP_BAND_SHARE_MAX: f64 = 0.1;
-    /// "Not falling": the median level over the last part of the band (from this fraction of
-    /// fs/2) ...
-    pub const EDGE_BAND_FRACTION: f64 = 0.9;
-    /// ... against the median level over this middle part of the band (the floor) ...
-    pub const REFERENCE_BAND: (f64, f64) = (0.5, 0.75);
-    /// ... rises above it by this factor (1 dB: a flat floor's two medians agree within a few
-    /// per cent; differentiated white noise rises by 1.6 dB) within [`NOT_FALLING_WITHIN_DB`]
-    /// of the spectrum's highest level. A spectrum that stays flat to fs/2 is not flagged: a
-    /// flat sensor or converter noise floor is no sign of aliasing.
-    pub const EDGE_RISE: f64 = 1.25;
-    pub const NOT_FALLING_WITHIN_DB: f64 = 30.0;
-    /// A narrow line in the top band with at least this share of the power warns.
-    pub const NYQUIST_LINE_MIN_SHARE: f64 = 0.01;
-    /// A line stands this many times above the median of its neighbourhood (10 dB). With at
-    /// least three averages a noise bin gets there with probability below 1e-6.
-    pub const LINE_PROMINENCE: f64 = 10.0;
-    /// A line is at most this many contiguous bins at or above half its peak (a Hann main
-    /// lobe gives 1 or 2; a damped resonance is wider).
-    pub const LINE_MAX_WIDTH_BINS: usize = 3;
-    /// Bins either side of a peak left out of its background.
-    pub const LINE_GUARD_BINS: usize = 3;
-    /// Bins either side (beyond the guard) whose median is the background.
-    pub const LINE_BACKGROUND_BINS: usize = 16;
-    /// Bins either side of a peak summed for its power (the Hann main lobe is +-2 bins).
-    pub const LINE_POWER_HALF_WIDTH_BINS: usize = 2;
-    /// Mains frequencies.
-    pub const MAINS_HZ: [f64; 2] = [50.0, 60.0];
-    /// Mains harmonics are searched up to this frequency (rectifiers and transformers make odd
-    /// and even ones; 600 Hz is the 12th of 50 Hz and the 10th of 60 Hz).
-    pub const MAINS_MAX_HZ: f64 = 600.0;
-    /// Mains frequency deviation allowed (grids hold +-0.2 Hz; 0.5% covers that and generators),
-    /// times the harmonic's frequency.
-    pub const MAINS_DEVIATION_FRACTION: f64 = 0.005;
-    /// The mains check needs lines this close: coarser, a damped mode near a mains harmonic
-    /// looks as narrow as a line.
-    pub const MAINS_MAX_DF_HZ: f64 = 1.0;
-    /// The interpolated line frequency may be this many bins (plus the mains deviation) from
-    /// the harmonic.
-    pub const MAINS_TOLERANCE_BINS: f64 = 0.5;
-    /// A mains line must be steady: its power over short windows (`STEADY_WINDOW_S`) may vary
-    /// at most this many times what the noise next to it and the line-noise cross term
-    /// explain. A steady sine in noise gives about 1 (2 or 3 with few windows); a mode struck
-    /// by hammer hits, loud after each hit and quiet before the next, gives hundreds.
-    pub const MAINS_MAX_FLUCTUATION: f64 = 5.0;
-    /// A line that is not steady over the whole record is still hum when it is steady, and
-    /// stands [`STRETCH_MIN_ABOVE_FLOOR`] times above its local floor, in at least this share
-    /// of the record's 5 s stretches (`STEADY_STRETCH_S`): hum beside a mode that rings after
-    /// one impact and dies away. A mode struck again and again (hits every 1.28 s) fluctuates
-    /// in every stretch; a single struck mode on a harmonic is gone from the later stretches.
-    pub const MAINS_MIN_STEADY_SHARE: f64 = 0.5;
-    /// In a stretch, the line's mean lobe power over the larger of its two controls' (3 dB):
-    /// the line is there, not just noise that happens to be steady.
-    pub const STRETCH_MIN_ABOVE_FLOOR: f64 = 2.0;
-    /// Reader warning codes that mean the time base is not uniform.
-    pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
-
-    /// All thresholds as a JSON object (for `settings`).
-    pub fn as_json() -> serde_json::Value {
-        serde_json::json!({
-            "fs_warn_fraction": FS_WARN_FRACTION,
-            "samples_per_cycle_min": SAMPLES_PER_CYCLE_MIN,
-            "dead_relative_span": DEAD_RELATIVE_SPAN,
-            "dead_span_of_range": DEAD_SPAN_OF_RANGE,
-            "clip_min_run": CLIP_MIN_RUN,
-            "clip_min_excursion": CLIP_MIN_EXCURSION,
-            "clip_min_samples": CLIP_MIN_SAMPLES,
-            "clip_inside_band": CLIP_INSIDE_BAND,
-            "sensor_range_clip_fraction": SENSOR_RANGE_CLIP_FRACTION,
-            "near_full_scale": NEAR_FULL_SCALE,
-            "dc_offset_ratio": DC_OFFSET_RATIO,
-            "trend_ratio": TREND_RATIO,
-            "top_band_fraction": TOP_BAND_FRACTION,
-            "top_band_share_max": TOP_BAND_SHARE_MAX,
-            "edge_band_fraction": EDGE_BAND_FRACTION,
-            "not_falling_within_db": NOT_FALLING_WITHIN_DB,
-            "edge_rise": EDGE_RISE,
-            "nyquist_line_min_share": NYQUIST_LINE_MIN_SHARE,
-            "line_prominence": LINE_PROMINENCE,
-            "line_max_width_bins": LINE_MAX_WIDTH_BINS,
-            "mains_hz": MAINS_HZ,
-            "mains_max_hz": MAINS_MAX_HZ,
-            "mains_deviation_fraction": MAINS_DEVIATION_FRACTION,
-            "mains_max_df_hz": MAINS_MAX_DF_HZ,
-            "mains_tolerance_bins": MAINS_TOLERANCE_BINS,
-            "mains_max_fluctuation": MAINS_MAX_FLUCTUATION,
-            "mains_min_steady_share": MAINS_MIN_STEADY_SHARE,
-            "stretch_min_above_floor": STRETCH_MIN_ABOVE_FLOOR,
-        })
-    }
-}
-
-use thresholds::*;
-
 /// How serious a finding is. `info` does not change the status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
+    /// Worth knowing; does not change the status.
     Info,
+    /// The record can be analysed, but a result may be misleading.
     Warning,
+    /// The record cannot give a trustworthy result as it is.
     Error,
 }
 
 /// Overall result: the most serious finding.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
+    /// Nothing at warning level or above.
     Ok,
+    /// At least one warning, no error.
     Warning,
+    /// At least one error.
     Error,
 }
 
 impl Status {
+    /// `ok`, `warning` or `error`.
     pub fn name(self) -> &'static str {
         match self {
             Status::Ok => "ok",
@@ -234,10 +90,11 @@ impl Status {
 }
 
 /// One thing the checks found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Finding {
     /// One of [`codes`].
     pub code: String,
+    /// Info, warning or error.
     pub severity: Severity,
     /// The channel's name, or `None` for the whole recording.
     pub channel: Option<String>,
@@ -246,6 +103,7 @@ pub struct Finding {
     /// What the user can do about it.
     pub hint: String,
     /// The measured values (an object; keys carry units, e.g. `share`, `lines_hz`).
+    #[schemars(with = "serde_json::Map<String, Value>")]
     pub values: Value,
     /// Passed on from the reader's warnings (so callers that already report those can skip it).
     #[serde(skip)]
@@ -301,28 +159,11 @@ pub struct CheckConfig {
     pub channels: Option<Vec<usize>>,
 }
 
-/// The spectrum the spectral checks used (one per channel, same settings for all).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CheckSpectrum {
-    /// The fine spectrum (lines, mains hum): window, segment length, segments averaged and
-    /// line spacing, at the record's rate divided by `decimation`.
-    pub window: String,
-    pub nperseg: usize,
-    pub averages: usize,
-    pub df_hz: f64,
-    /// 1, or the factor the record was decimated by for the fine spectrum (above 6.4 kS/s).
-    pub decimation: usize,
-    /// The full-rate spectrum the near-Nyquist check uses (the fine one when not decimated).
-    pub band_nperseg: usize,
-    pub band_averages: usize,
-    /// Segment length of the short windows a mains line's steadiness is judged on.
-    pub steady_nperseg: usize,
-}
-
 /// What the checks measured on one channel, whether or not it led to a finding (so a user can
 /// see how far each channel is from a threshold). `None` where the check did not run.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ChannelMeasures {
+    /// Channel name.
     pub channel: String,
     /// |median| / standard deviation (compare [`thresholds::DC_OFFSET_RATIO`]).
     pub offset_ratio: Option<f64>,
@@ -335,28 +176,37 @@ pub struct ChannelMeasures {
 }
 
 /// Settings actually used, thresholds included.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CheckSettings {
+    /// Highest frequency of interest, Hz, when given.
     pub max_freq_hz: Option<f64>,
+    /// Sensor range (+- value in the channels' unit), when given.
     pub sensor_range: Option<f64>,
+    /// Whether the record is for time-domain work.
     pub time_domain: bool,
     /// `None` when the record is too short for spectral checks.
     pub spectrum: Option<CheckSpectrum>,
+    /// [`thresholds::Thresholds`] as an object.
+    #[schemars(with = "thresholds::Thresholds")]
     pub thresholds: Value,
 }
 
 /// The result of [`check_recording`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CheckReport {
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
+    /// fs / 2, Hz.
     pub nyquist_hz: f64,
     /// `ok`, `warning` or `error`: the most serious finding (`info` does not count).
     pub status: Status,
+    /// Everything found, in the order the checks ran.
     pub findings: Vec<Finding>,
     /// Names of the channels checked.
     pub channels: Vec<String>,
     /// Per channel, what was measured (also when nothing was found).
     pub measures: Vec<ChannelMeasures>,
+    /// The settings used, thresholds included.
     pub settings: CheckSettings,
 }
 
@@ -401,42 +251,6 @@ pub fn combined_warnings(reader_warnings: &[Warning], report: &CheckReport) -> V
     out
 }
 
-/// Runs every check on `rec` (the channels in `cfg.channels`, or all). `reader_warnings` are
-/// the warnings `io::read` returned; the non-uniform-sampling ones become findings.
-///
-/// ```
-/// use modalkit::sampling::{check_recording, CheckConfig, Status};
-/// use modalkit::{Channel, Recording, Source};
-/// // 120 Hz at 200 S/s, analysed up to 150 Hz: fs is too low.
-/// let x: Vec<f64> = (0..2000).map(|n| (2.0 * std::f64::consts::PI * 120.0 * n as f64 / 200.0).sin()).collect();
-/// let rec = Recording::new(200.0, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
-/// let cfg = CheckConfig { max_freq_hz: Some(150.0), ..CheckConfig::default() };
-/// let report = check_recording(&rec, &cfg, &[]).unwrap();
-/// assert_eq!(report.status, Status::Error);
-/// assert!(report.with_code("fs-too-low").next().is_some());
-/// ```
-pub fn check_recording(
-    rec: &Recording,
-    cfg: &CheckConfig,
-    reader_warnings: &[Warning],
-) -> Result<CheckReport, SamplingError> {
-    let names: Vec<&str> = rec.channels.iter().map(|c| c.name.as_str()).collect();
-    let mut stream = CheckStream::new(rec.sample_rate_hz, &names, cfg, Some(rec.len()))?;
-    let n = rec.len();
-    let mut start = 0;
-    while start < n {
-        let end = (start + DEFAULT_BLOCK_FRAMES).min(n);
-        let block: Vec<&[f64]> = rec
-            .channels
-            .iter()
-            .map(|c| c.samples.get(start..end).unwrap_or(&[]))
-            .collect();
-        stream.push(&block)?;
-        start = end;
-    }
-    stream.finish(reader_warnings)
-}
-
 /// The findings about one channel from its statistics and (when the record is long enough)
 /// its check spectra, in the order the checks run; fills `measures`.
 pub(crate) fn channel_findings(
@@ -467,35 +281,6 @@ pub(crate) fn channel_findings(
         ));
     }
     out
-}
-
-/// The segment length the check spectrum wants at `fs`: line spacing near
-/// [`SPECTRAL_TARGET_DF_HZ`], rounded up to a power of two.
-pub(crate) fn wanted_nperseg(fs: f64) -> usize {
-    let wanted = (fs / SPECTRAL_TARGET_DF_HZ).ceil();
-    if wanted >= (1u64 << 40) as f64 {
-        1 << 40
-    } else {
-        (wanted as usize).next_power_of_two()
-    }
-}
-
-/// Segment length of the check spectrum: a power of two with line spacing near
-/// [`SPECTRAL_TARGET_DF_HZ`], at most half the record (three or more averages).
-pub(crate) fn check_nperseg(n: usize, fs: f64) -> Option<usize> {
-    if n < SPECTRAL_MIN_SAMPLES {
-        return None;
-    }
-    let longest = prev_power_of_two(n / 2);
-    Some(longest.min(wanted_nperseg(fs)).max(SPECTRAL_MIN_NPERSEG))
-}
-
-fn prev_power_of_two(n: usize) -> usize {
-    if n == 0 {
-        0
-    } else {
-        1 << (usize::BITS - 1 - n.leading_zeros())
-    }
 }
 
 pub(crate) fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
@@ -1186,18 +971,12 @@ fn check_mains(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Recording;
+    use crate::sampling::check_recording;
     use crate::{Channel, Source};
 
     fn rec(fs: f64, x: Vec<f64>) -> Recording {
         Recording::new(fs, vec![Channel::new("x", "V", x)], Source::default()).unwrap()
-    }
-
-    #[test]
-    fn nperseg_keeps_three_averages_and_fine_lines() {
-        assert_eq!(check_nperseg(4096, 1280.0), Some(2048));
-        assert_eq!(check_nperseg(1_000_000, 1000.0), Some(4096));
-        assert_eq!(check_nperseg(100, 1000.0), None);
-        assert_eq!(check_nperseg(300, 1e6), Some(128));
     }
 
     #[test]

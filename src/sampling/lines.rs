@@ -1,7 +1,7 @@
 //! Narrow spectral lines in a PSD: a peak well above the local background and no wider than a
 //! window main lobe. Used by the mains-hum and near-Nyquist checks.
 
-use super::checks::thresholds::{
+use super::thresholds::{
     LINE_BACKGROUND_BINS, LINE_GUARD_BINS, LINE_MAX_WIDTH_BINS, LINE_POWER_HALF_WIDTH_BINS,
     LINE_PROMINENCE,
 };

@@ -1,9 +1,9 @@
 //! Sampling and aliasing: apparent frequencies, quantization, and the quality checks every
 //! command runs on its input.
 //!
-//! - [`alias`](alias::alias): where a tone at `f` appears after sampling at `fs`
+//! - [`alias()`]: where a tone at `f` appears after sampling at `fs`
 //!   (`f_a = |f - fs round(f / fs)|`), with a plain-words explanation.
-//! - [`quantization`](quantization::quantization): step and ideal SNR of an N-bit converter.
+//! - [`quantization()`]: step and ideal SNR of an N-bit converter.
 //! - [`check_recording`]: the checks (`fs-too-low`, `energy-near-nyquist`,
 //!   `few-samples-per-cycle`, `clipping`, `dc-offset`, `trend`, `non-uniform-sampling`,
 //!   `dead-channel`, `mains-hum`) as a [`CheckReport`] whose [`CheckReport::warnings`] go into
@@ -22,18 +22,31 @@
 //! assert!(report.warnings().is_empty());
 //! ```
 
-pub mod alias;
-pub mod checks;
+#![warn(missing_docs)]
+
+mod alias;
+mod checks;
 mod lines;
-pub mod quantization;
-pub mod spectra;
-pub mod stream;
+mod quantization;
+mod spectra;
+mod stream;
+pub mod thresholds;
+
+pub use alias::{
+    Alias, EXACT_RELATIVE_TOLERANCE, SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, folding_curve, num, sig,
+};
+pub use quantization::{MAX_BITS, Quantization, quantization};
+pub use spectra::{
+    BAND_NPERSEG_MAX, DECIMATE_ABOVE_HZ, DECIMATION_STAGES, MAINS_DECIMATED_FS_HZ,
+    STEADY_MIN_WINDOWS, STEADY_STRETCH_S, STEADY_WINDOW_S,
+};
+pub use stream::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS, PILE_UP_KEEP};
 
 pub use checks::{
-    CheckConfig, CheckReport, Finding, Severity, Status, check_recording, codes, combined_warnings,
-    thresholds,
+    ChannelMeasures, CheckConfig, CheckReport, Finding, Severity, Status, codes, combined_warnings,
 };
-pub use stream::CheckStream;
+pub use spectra::CheckSpectrum;
+pub use stream::{CheckStream, check_recording};
 
 use thiserror::Error;
 
@@ -60,10 +73,20 @@ pub enum SamplingError {
     BadSensorRange(f64),
     /// A channel index out of range in [`CheckConfig::channels`].
     #[error("channel index {index} is out of range; the recording has {count} channels")]
-    BadChannel { index: usize, count: usize },
+    BadChannel {
+        #[doc = "0-based channel index."]
+        index: usize,
+        #[doc = "Channels there are."]
+        count: usize,
+    },
     /// A sample that is not a finite number (the checks need numbers).
     #[error("channel '{channel}': sample {index} is not a finite number")]
-    NotFinite { channel: String, index: u64 },
+    NotFinite {
+        #[doc = "The channel name."]
+        channel: String,
+        #[doc = "Index of the sample in the channel."]
+        index: u64,
+    },
     /// A pushed block does not match the stream (wrong channel count or unequal lengths).
     #[error("block does not match the stream: {0}")]
     BlockShape(String),

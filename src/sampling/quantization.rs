@@ -17,6 +17,7 @@ pub const MAX_BITS: u32 = 48;
 /// Ideal quantization of an N-bit converter spanning `-full_scale..+full_scale`.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Quantization {
+    /// Word length N, bits.
     pub bits: u32,
     /// Peak of the input range: the converter spans `-full_scale..+full_scale`.
     pub full_scale: f64,
@@ -38,7 +39,7 @@ pub struct Quantization {
 ///
 /// ```
 /// // A 16-bit +-5 V converter: 10 V / 65536 codes = 152.6 microvolt per step.
-/// let q = modalkit::sampling::quantization::quantization(16, 5.0).unwrap();
+/// let q = modalkit::sampling::quantization(16, 5.0).unwrap();
 /// assert!((q.step - 10.0 / 65536.0).abs() < 1e-15);
 /// assert!((q.snr_db - 98.09).abs() < 0.01); // 6.02 x 16 + 1.76, to rounding
 /// ```

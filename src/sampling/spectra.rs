@@ -13,11 +13,11 @@
 //!   accumulated (sums and sums of squares) so memory stays bounded.
 
 use super::SamplingError;
-use super::checks::thresholds::{
+use super::thresholds::{
     LINE_GUARD_BINS, LINE_POWER_HALF_WIDTH_BINS, MAINS_DEVIATION_FRACTION, MAINS_HZ,
-    MAINS_MAX_FLUCTUATION, MAINS_MAX_HZ, MAINS_MIN_STEADY_SHARE, STRETCH_MIN_ABOVE_FLOOR,
+    MAINS_MAX_FLUCTUATION, MAINS_MAX_HZ, MAINS_MIN_STEADY_SHARE, SPECTRAL_MIN_NPERSEG,
+    SPECTRAL_MIN_SAMPLES, SPECTRAL_TARGET_DF_HZ, STRETCH_MIN_ABOVE_FLOOR,
 };
-use super::checks::{CheckSpectrum, check_nperseg, wanted_nperseg};
 use crate::spectral::{WelchAnalyzer, WelchConfig};
 
 /// The decimated rate the fine spectrum is computed at (at least): the mains band (600 Hz and
@@ -597,6 +597,57 @@ impl CheckSpectra {
     }
 }
 
+/// The spectrum the spectral checks used (one per channel, same settings for all).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]
+pub struct CheckSpectrum {
+    /// The fine spectrum (lines, mains hum): window, segment length, segments averaged and
+    /// line spacing, at the record's rate divided by `decimation`.
+    pub window: String,
+    /// Segment length of the fine spectrum, samples.
+    pub nperseg: usize,
+    /// Segments averaged in the fine spectrum.
+    pub averages: usize,
+    /// Line spacing of the fine spectrum, Hz.
+    pub df_hz: f64,
+    /// 1, or the factor the record was decimated by for the fine spectrum (above 6.4 kS/s).
+    pub decimation: usize,
+    /// The full-rate spectrum the near-Nyquist check uses (the fine one when not decimated).
+    pub band_nperseg: usize,
+    /// Segments averaged in the full-rate spectrum.
+    pub band_averages: usize,
+    /// Segment length of the short windows a mains line's steadiness is judged on.
+    pub steady_nperseg: usize,
+}
+
+/// The segment length the check spectrum wants at `fs`: line spacing near
+/// [`SPECTRAL_TARGET_DF_HZ`], rounded up to a power of two.
+pub(crate) fn wanted_nperseg(fs: f64) -> usize {
+    let wanted = (fs / SPECTRAL_TARGET_DF_HZ).ceil();
+    if wanted >= (1u64 << 40) as f64 {
+        1 << 40
+    } else {
+        (wanted as usize).next_power_of_two()
+    }
+}
+
+/// Segment length of the check spectrum: a power of two with line spacing near
+/// [`SPECTRAL_TARGET_DF_HZ`], at most half the record (three or more averages).
+pub(crate) fn check_nperseg(n: usize, fs: f64) -> Option<usize> {
+    if n < SPECTRAL_MIN_SAMPLES {
+        return None;
+    }
+    let longest = prev_power_of_two(n / 2);
+    Some(longest.min(wanted_nperseg(fs)).max(SPECTRAL_MIN_NPERSEG))
+}
+
+fn prev_power_of_two(n: usize) -> usize {
+    if n == 0 {
+        0
+    } else {
+        1 << (usize::BITS - 1 - n.leading_zeros())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -656,5 +707,12 @@ mod tests {
                 assert!(st.fluctuation < 3.0, "{st:?}");
             }
         }
+    }
+    #[test]
+    fn nperseg_keeps_three_averages_and_fine_lines() {
+        assert_eq!(check_nperseg(4096, 1280.0), Some(2048));
+        assert_eq!(check_nperseg(1_000_000, 1000.0), Some(4096));
+        assert_eq!(check_nperseg(100, 1000.0), None);
+        assert_eq!(check_nperseg(300, 1e6), Some(128));
     }
 }

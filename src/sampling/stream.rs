@@ -20,15 +20,15 @@
 //!   extreme with as many again just inside it (then the count inside is a lower bound).
 
 use super::SamplingError;
-use super::checks::thresholds::{CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
 use super::checks::{
     ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
-    Status, channel_findings, check_band, check_reader, thresholds,
+    Status, channel_findings, check_band, check_reader,
 };
 use super::spectra::CheckSpectra;
-use crate::Warning;
-use crate::io::StreamInfo;
+use super::thresholds::{self, CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
+use crate::io::{DEFAULT_BLOCK_FRAMES, StreamInfo};
 use crate::stats::median_in_place;
+use crate::{Recording, Warning};
 
 /// Samples per channel kept for an exact median; longer channels use the histogram.
 pub const MEDIAN_EXACT_SAMPLES: usize = 1 << 16;
@@ -985,9 +985,45 @@ impl CheckStream {
     }
 }
 
+/// Runs every check on `rec` (the channels in `cfg.channels`, or all). `reader_warnings` are
+/// the warnings `io::read` returned; the non-uniform-sampling ones become findings.
+///
+/// ```
+/// use modalkit::sampling::{check_recording, CheckConfig, Status};
+/// use modalkit::{Channel, Recording, Source};
+/// // 120 Hz at 200 S/s, analysed up to 150 Hz: fs is too low.
+/// let x: Vec<f64> = (0..2000).map(|n| (2.0 * std::f64::consts::PI * 120.0 * n as f64 / 200.0).sin()).collect();
+/// let rec = Recording::new(200.0, vec![Channel::new("acc", "g", x)], Source::default()).unwrap();
+/// let cfg = CheckConfig { max_freq_hz: Some(150.0), ..CheckConfig::default() };
+/// let report = check_recording(&rec, &cfg, &[]).unwrap();
+/// assert_eq!(report.status, Status::Error);
+/// assert!(report.with_code("fs-too-low").next().is_some());
+/// ```
+pub fn check_recording(
+    rec: &Recording,
+    cfg: &CheckConfig,
+    reader_warnings: &[Warning],
+) -> Result<CheckReport, SamplingError> {
+    let names: Vec<&str> = rec.channels.iter().map(|c| c.name.as_str()).collect();
+    let mut stream = CheckStream::new(rec.sample_rate_hz, &names, cfg, Some(rec.len()))?;
+    let n = rec.len();
+    let mut start = 0;
+    while start < n {
+        let end = (start + DEFAULT_BLOCK_FRAMES).min(n);
+        let block: Vec<&[f64]> = rec
+            .channels
+            .iter()
+            .map(|c| c.samples.get(start..end).unwrap_or(&[]))
+            .collect();
+        stream.push(&block)?;
+        start = end;
+    }
+    stream.finish(reader_warnings)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::super::checks::wanted_nperseg;
+    use super::super::spectra::wanted_nperseg;
     use super::*;
 
     #[test]
