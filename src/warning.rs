@@ -1,5 +1,7 @@
 //! Warnings carried in results and in every JSON document's `warnings` list.
 
+#![warn(missing_docs)]
+
 use serde::Serialize;
 
 /// A non-fatal finding about the input or a result: a stable machine-readable `code` and a
@@ -11,11 +13,14 @@ use serde::Serialize;
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Warning {
+    /// Stable machine-readable code, kebab-case (`few-averages`, `clipping`).
     pub code: String,
+    /// What was found, in words, with the numbers.
     pub message: String,
 }
 
 impl Warning {
+    /// A warning with `code` and `message`.
     pub fn new(code: impl Into<String>, message: impl Into<String>) -> Self {
         Warning {
             code: code.into(),

@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{alias, model, synth};
+    use modalkit::commands::{alias, autocorr, check, info, model, psd, spectrogram, synth};
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -34,6 +34,19 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             v(model::MdofOutput::json_schema()),
         ),
         ("alias", "alias", v(alias::AliasOutput::json_schema())),
+        ("info", "info", v(info::InfoOutput::json_schema())),
+        ("psd", "psd", v(psd::PsdOutput::json_schema())),
+        (
+            "autocorr",
+            "autocorr",
+            v(autocorr::AutocorrOutput::json_schema()),
+        ),
+        (
+            "spectrogram",
+            "spectrogram",
+            v(spectrogram::SpectrogramOutput::json_schema()),
+        ),
+        ("check", "check", v(check::CheckOutput::json_schema())),
     ]
 }
 
@@ -118,6 +131,43 @@ fn the_validator_refuses_what_the_schema_does_not_allow() {
     ] {
         assert!(all.contains(want), "'{want}' not in:\n{all}");
     }
+}
+
+#[test]
+fn the_reading_and_spectral_commands_validate_on_every_example_record() {
+    // Every record in data/ through info, psd, autocorr, spectrogram and check, and two UFF
+    // files through info (one with time data, one with none: its sample rate is null).
+    let mut records: Vec<String> = std::fs::read_dir(common::root().join("data"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "wav"))
+        .map(|p| format!("data/{}", p.file_name().unwrap().to_str().unwrap()))
+        .collect();
+    records.sort();
+    assert!(records.len() >= 4, "{records:?}");
+    let mut lines = Vec::new();
+    for r in &records {
+        for cmd in ["info", "psd", "psd --cross", "autocorr", "check"] {
+            lines.push(format!("{cmd} {r}"));
+        }
+        lines.push(format!("spectrogram {r} --channel 1"));
+    }
+    lines.push("info tests/data/uff/written_by_modalkit/time_ascii_double.uff".into());
+    lines.push("info tests/data/uff/pyuff_samples/testlab_151_164_18_15_82.uff".into());
+    let schemas = schemas();
+    let mut failures = Vec::new();
+    for line in &lines {
+        let words = line.split_whitespace().next().unwrap();
+        let (_, _, schema) = schemas.iter().find(|(_, w, _)| *w == words).unwrap();
+        let doc = run_case(line);
+        let mut errors = Vec::new();
+        validate(schema, schema, &doc, "$", &mut errors);
+        if !errors.is_empty() {
+            errors.truncate(10);
+            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// The (case, command line) pairs of `tests/snapshots.rs`'s `CASES`, in order.

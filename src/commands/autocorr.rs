@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::input::{self, InputFile};
@@ -38,7 +39,7 @@ pub struct AutocorrRequest {
 }
 
 /// `settings` of the `autocorr` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct AutocorrSettings {
     /// The channel selector.
     pub channel: String,
@@ -187,25 +188,34 @@ pub fn analyse(
     })
 }
 
-#[derive(Serialize)]
+/// The command's own fields; arrays of numbers hold null where a value is not finite.
+#[derive(Serialize, JsonSchema)]
 struct Body<'a> {
+    #[schemars(with = "Vec<f64>")]
     lag_s: &'a [f64],
     unit: &'a str,
     samples: usize,
     channels: Vec<ChannelView<'a>>,
     /// The one channel's values again, when there is one channel.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<Vec<Option<f64>>>")]
     autocorrelation: Option<&'a [f64]>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct ChannelView<'a> {
     name: &'a str,
     unit: &'a str,
+    #[schemars(with = "Vec<Option<f64>>")]
     autocorrelation: &'a [f64],
 }
 
 impl AutocorrOutput {
+    /// The JSON Schema of the `autocorr` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, AutocorrSettings, Body<'static>>)
+    }
+
     /// The first channel's correlation (lags and unit are shared).
     pub fn first(&self) -> &Correlation {
         &self.channels[0].1

@@ -3,12 +3,13 @@
 
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
 use crate::io::{self, ReadOptions};
-use crate::sampling::checks::{ChannelMeasures, CheckSpectrum};
+use crate::sampling::{ChannelMeasures, CheckSpectrum};
 use crate::sampling::{CheckConfig, CheckReport, CheckStream};
 use crate::{Recording, Warning};
 
@@ -34,7 +35,7 @@ pub struct CheckRequest {
 }
 
 /// `settings` of the `check` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct CheckSettings {
     /// The format read.
     pub format: String,
@@ -53,6 +54,7 @@ pub struct CheckSettings {
     /// The check spectrum's settings (`None` when the record is too short for it).
     pub spectrum: Option<CheckSpectrum>,
     /// The thresholds, as the checks used them.
+    #[schemars(with = "crate::sampling::thresholds::Thresholds")]
     pub thresholds: serde_json::Value,
 }
 
@@ -71,7 +73,8 @@ pub struct CheckOutput {
     pub warnings: Vec<Warning>,
 }
 
-#[derive(Serialize)]
+/// The command's own fields.
+#[derive(Serialize, JsonSchema)]
 struct Body<'a> {
     sample_rate_hz: f64,
     nyquist_hz: f64,
@@ -202,6 +205,11 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
 }
 
 impl CheckOutput {
+    /// The JSON Schema of the `check` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, CheckSettings, Body<'static>>)
+    }
+
     /// The `check` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {

@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::input::{self, InputFile, ReadSettings};
@@ -23,7 +24,7 @@ pub struct InfoRequest {
 }
 
 /// `settings` of the `info` document.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct InfoSettings {
     /// The format read (`csv`, `wav`).
     pub format: &'static str,
@@ -152,18 +153,58 @@ fn has_time_data(f: &crate::io::uff::UffFile) -> bool {
         .any(|(f, _)| f.function_type == 1 || (f.function_type == 0 && f.abscissa.data_type == 17))
 }
 
+/// The command's own fields: the summary, and a UFF file's datasets.
+#[derive(Serialize, JsonSchema)]
+struct Body<'a> {
+    #[serde(flatten)]
+    summary: crate::io::SummaryView<'a>,
+    /// A UFF file's datasets, in file order (absent for other formats).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    datasets: Option<Vec<DatasetView>>,
+}
+
+/// One dataset of a UFF file, as `info` lists it.
+#[derive(Serialize, JsonSchema)]
+struct DatasetView {
+    /// Dataset number (58 for 58 and 58b).
+    number: u32,
+    /// What it holds: `time response`, `FRF`, `header`, `nodes`, `mode shape`, ...
+    #[serde(rename = "type")]
+    kind: &'static str,
+    /// A short name for listings.
+    name: String,
+    /// Line of its opening `-1`.
+    line: u64,
+    /// Whether it is the binary variant (58b).
+    binary: bool,
+}
+
 impl InfoOutput {
+    /// The JSON Schema of the `info` document.
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, InfoSettings, Body<'static>>)
+    }
+
     /// The `info` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let inputs = Inputs::One(self.input.clone().unwrap_or_else(|| InputFile {
             path: String::new(),
             sha256: String::new(),
         }));
-        let mut body = self.summary.to_json();
-        if let (Some(ds), Some(obj)) = (&self.datasets, body.as_object_mut()) {
-            let list: Vec<serde_json::Value> = ds.iter().map(|d| d.to_json()).collect();
-            obj.insert("datasets".into(), serde_json::Value::Array(list));
-        }
+        let body = Body {
+            summary: self.summary.json_view(),
+            datasets: self.datasets.as_ref().map(|ds| {
+                ds.iter()
+                    .map(|d| DatasetView {
+                        number: d.number,
+                        kind: d.kind(),
+                        name: d.name(),
+                        line: d.line,
+                        binary: d.binary,
+                    })
+                    .collect()
+            }),
+        };
         Envelope::new(
             "info",
             &inputs,

@@ -326,7 +326,7 @@ pub fn select<'a>(
 
 /// The read options as they appear in `settings` (the values given; `None` where the file
 /// decides).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct ReadSettings {
     /// Sample rate override, Hz.
     pub fs: Option<f64>,

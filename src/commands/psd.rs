@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::input::InputFile;
@@ -37,7 +38,7 @@ pub struct PsdRequest {
 
 /// `settings` of the `psd` document: every spectral setting used, the channel selector and
 /// `cross`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct PsdSettings {
     /// Window, nperseg, noverlap, nfft, detrend, scaling, average, averages, df, ENBW, ...
     #[serde(flatten)]
@@ -167,6 +168,13 @@ pub fn run_slices(
 }
 
 impl PsdOutput {
+    /// The JSON Schema of the `psd` document (the streamed bytes of [`PsdOutput::write_json`]
+    /// and the tree of [`PsdOutput::to_json`] alike): every array of numbers holds numbers or
+    /// null (a non-finite value).
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(Envelope<'static, PsdSettings, Body<'static, Vec<Option<f64>>>>)
+    }
+
     /// Unit of channel `i`'s spectrum (`V^2/Hz`, `V^2`).
     pub fn unit(&self, i: usize) -> String {
         auto_unit(
@@ -303,7 +311,8 @@ struct CrossArrays<'a> {
     coherence: Vec<f64>,
 }
 
-#[derive(Serialize)]
+/// The command's own fields; `A` is an array of numbers (or its slot while streaming).
+#[derive(Serialize, JsonSchema)]
 struct Body<'a, A> {
     frequency_hz: A,
     unit: String,
@@ -321,20 +330,24 @@ struct Body<'a, A> {
     cross: Option<Vec<CrossView<'a, A>>>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct ChannelView<'a, A> {
     name: &'a str,
     channel_unit: &'a str,
     unit: String,
     psd: A,
+    /// null when no line lies above 0 Hz.
+    #[schemars(with = "Option<f64>")]
     peak_frequency_hz: f64,
+    /// null when no line lies above 0 Hz (or the spectrum is not finite).
+    #[schemars(with = "Option<f64>")]
     peak_value: f64,
     /// Only for density scaling.
     #[serde(skip_serializing_if = "Option::is_none")]
     rms: Option<f64>,
 }
 
-#[derive(Serialize)]
+#[derive(Serialize, JsonSchema)]
 struct CrossView<'a, A> {
     x: &'a str,
     y: &'a str,

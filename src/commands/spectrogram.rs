@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::input::InputFile;
@@ -55,7 +56,7 @@ pub struct SpectrogramRequest {
 
 /// `settings` of the `spectrogram` document: the spectral settings but the averaging ones
 /// (one periodogram per time: nothing is averaged), and the number of segments.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct SpectrogramSettings {
     /// The channel selector.
     pub channel: String,
@@ -199,7 +200,9 @@ fn settings_of(sg: &Spectrogram, channel: String, precision: Precision) -> Spect
     }
 }
 
-#[derive(Serialize)]
+/// The command's own fields; `A` is an array of numbers (or its slot while streaming);
+/// `power` has one row per time slice.
+#[derive(Serialize, JsonSchema)]
 struct Body<'a, A> {
     channel: &'a str,
     unit: &'a str,
@@ -211,6 +214,15 @@ struct Body<'a, A> {
 }
 
 impl SpectrogramOutput {
+    /// The JSON Schema of the `spectrogram` document (the streamed bytes of
+    /// [`SpectrogramOutput::write_json`] and the tree of [`SpectrogramOutput::to_json`]
+    /// alike): every array of numbers holds numbers or null (a non-finite value).
+    pub fn json_schema() -> schemars::Schema {
+        schemars::schema_for!(
+            Envelope<'static, SpectrogramSettings, Body<'static, Vec<Option<f64>>>>
+        )
+    }
+
     /// The `spectrogram` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         self.document(&|v| v)

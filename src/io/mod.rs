@@ -36,6 +36,8 @@
 //! assert_eq!(back.channels[0].samples, vec![0.0, 1.5, -2.0]);
 //! ```
 
+#![warn(missing_docs)]
+
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
@@ -45,16 +47,19 @@ use thiserror::Error;
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
+/// LabVIEW measurement (.lvm) text files.
 pub mod lvm;
 mod memory;
 mod sniff;
 mod summary;
+/// Universal File Format (UFF/UNV) datasets: functions, geometry, modes.
 pub mod uff;
 mod wav;
 mod write;
 
 pub use summary::{
-    CLIP_MIN_RUN, ChannelSummary, Clipping, NEAR_FULL_SCALE, Summary, near_full_scale, summarize,
+    CLIP_MIN_RUN, ChannelSummary, Clipping, NEAR_FULL_SCALE, Summary, SummaryView, near_full_scale,
+    summarize,
 };
 pub use write::{WavEncoding, WavWriteReport, write_csv, write_lvm, write_wav, write_wav_to};
 
@@ -75,7 +80,9 @@ const DRAIN_BLOCK_FRAMES: usize = 1 << 16;
 /// File formats modalkit reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
+    /// Comma (or otherwise) delimited text.
     Csv,
+    /// RIFF WAVE audio.
     Wav,
     /// Universal File Format (58/58b time responses).
     Uff,
@@ -130,7 +137,9 @@ pub struct ReadOptions {
 /// Name and unit of one channel of a stream.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChannelInfo {
+    /// Channel name.
     pub name: String,
+    /// Engineering unit (empty where the file does not say).
     pub unit: String,
     /// The smallest and largest values the encoding can hold, in the channel's units after
     /// scaling (integer WAV only): samples there are at digital full scale.
@@ -140,12 +149,17 @@ pub struct ChannelInfo {
 /// What is known about a stream before its samples are read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StreamInfo {
+    /// The format being read.
     pub format: Format,
+    /// Sample rate, Hz (0 until known).
     pub sample_rate_hz: f64,
+    /// Name and unit of each channel.
     pub channels: Vec<ChannelInfo>,
     /// Frames the header promises (WAV) or `None` where only reading tells (CSV).
     pub frames_hint: Option<u64>,
+    /// Where the stream comes from.
     pub source: Source,
+    /// `key: value` metadata from the file.
     pub metadata: Vec<(String, String)>,
 }
 
@@ -156,17 +170,24 @@ pub enum IoError {
     /// The operating system refused to open or read the file.
     #[error("cannot read '{path}': {source}")]
     Io {
+        /// Path of the file, as given.
         path: String,
         #[source]
+        /// The operating system's error.
         source: std::io::Error,
     },
     /// The file has no bytes at all.
     #[error("cannot read '{path}': the file is empty")]
-    Empty { path: String },
+    Empty {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     /// The file as a whole is not what its format needs (not text, not RIFF, no data rows...).
     #[error("cannot read '{path}': {problem}")]
     Invalid {
+        /// Path of the file, as given.
         path: String,
+        /// What is wrong, in words.
         problem: String,
         /// What the user can do about it.
         hint: Option<String>,
@@ -174,8 +195,11 @@ pub enum IoError {
     /// A problem with one line of a text file.
     #[error("cannot read '{path}': line {line}: {problem}")]
     Line {
+        /// Path of the file, as given.
         path: String,
+        /// 1-based line number.
         line: u64,
+        /// What is wrong, in words.
         problem: String,
         /// What the user can do about it.
         hint: Option<String>,
@@ -183,34 +207,57 @@ pub enum IoError {
     /// A problem with one cell of a CSV file (1-based line and column, with its header name).
     #[error("cannot read '{path}': line {line}, column {column} ('{name}'): {problem}")]
     Cell {
+        /// Path of the file, as given.
         path: String,
+        /// 1-based line number.
         line: u64,
+        /// 1-based column number.
         column: usize,
+        /// The column's header name.
         name: String,
+        /// What is wrong, in words.
         problem: String,
     },
     /// A WAV encoding modalkit does not read.
     #[error(
         "cannot read '{path}': unsupported WAV encoding: {found}; modalkit reads PCM 8/16/24/32-bit integer and 32-bit IEEE float WAV"
     )]
-    UnsupportedWav { path: String, found: String },
+    UnsupportedWav {
+        #[doc = "Path of the file, as given."]
+        path: String,
+        #[doc = "The encoding the header declares."]
+        found: String,
+    },
     /// A WAV whose data stops before the first complete frame.
     #[error(
         "cannot read '{path}': the WAV data is truncated: the header promises {promised} frames but not one complete frame is in the file"
     )]
-    Truncated { path: String, promised: u64 },
+    Truncated {
+        #[doc = "Path of the file, as given."]
+        path: String,
+        #[doc = "Frames the header promises."]
+        promised: u64,
+    },
     /// Nothing gives the sample rate.
     #[error(
         "cannot read '{path}': no sample rate: the file has no time column and no `# sample_rate:` line"
     )]
-    NoSampleRate { path: String },
+    NoSampleRate {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     /// A per-channel option has the wrong number of values.
     #[error("{option} has {given} values but '{path}' has {count} channels ({names})")]
     OptionCount {
+        /// Path of the file, as given.
         path: String,
+        /// The option, as the request names it.
         option: &'static str,
+        /// Values given.
         given: usize,
+        /// Channels in the file.
         count: usize,
+        /// Their names, comma-separated.
         names: String,
     },
     /// An option value that cannot be right whatever the file holds.
@@ -218,7 +265,12 @@ pub enum IoError {
     BadOption(String),
     /// Writing failed.
     #[error("cannot write {what}: {problem}")]
-    Write { what: String, problem: String },
+    Write {
+        #[doc = "What was being written."]
+        what: String,
+        #[doc = "What is wrong, in words."]
+        problem: String,
+    },
     /// The frames do not form a valid recording.
     #[error(transparent)]
     Recording(#[from] RecordingError),
@@ -481,7 +533,9 @@ impl FrameSource for NamesChecked {
 
 /// The name and path of what is being read, passed to the format readers.
 pub(crate) struct OpenCtx {
+    /// The name used in messages (the path as given).
     pub name: String,
+    /// The path, when reading a file.
     pub path: Option<std::path::PathBuf>,
 }
 

@@ -3,7 +3,9 @@
 
 use super::{DEFAULT_BLOCK_FRAMES, Format, FrameSource, IoError};
 use crate::{Source, Warning};
-use serde_json::{Map, Value, json};
+use serde::Serialize;
+use serde_json::Value;
+use std::collections::BTreeMap;
 
 /// Samples stuck at the record's extreme value for at least this many consecutive samples are
 /// counted as clipped. Two equal extremes in a row happen in clean, heavily oversampled
@@ -33,7 +35,7 @@ pub fn near_full_scale(level: f64, limit: f64) -> bool {
 }
 
 /// How a channel is clipped.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Clipping {
     /// Samples at digital full scale (integer WAV only).
     pub at_full_scale: u64,
@@ -45,38 +47,58 @@ pub struct Clipping {
     pub longest_run: u64,
 }
 
-/// Statistics of one channel.
-#[derive(Debug, Clone, PartialEq)]
+/// Statistics of one channel; in JSON a value that is not finite is null.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ChannelSummary {
+    /// Channel name.
     pub name: String,
+    /// Channel unit (empty where unknown).
     pub unit: String,
+    /// Smallest sample.
+    #[schemars(with = "Option<f64>")]
     pub min: f64,
+    /// Largest sample.
+    #[schemars(with = "Option<f64>")]
     pub max: f64,
+    /// Mean.
+    #[schemars(with = "Option<f64>")]
     pub mean: f64,
     /// Root mean square (DC included).
+    #[schemars(with = "Option<f64>")]
     pub rms: f64,
     /// Standard deviation (population, i.e. the AC rms).
+    #[schemars(with = "Option<f64>")]
     pub std: f64,
     /// Largest absolute value.
+    #[schemars(with = "Option<f64>")]
     pub peak: f64,
     /// peak / rms; `None` for an all-zero channel.
     pub crest_factor: Option<f64>,
     /// Clipped samples: at digital full scale, or in runs stuck at the record's extremes
     /// (counted once).
     pub clipped_samples: u64,
+    /// How the clipped samples are clipped.
     pub clipping: Clipping,
 }
 
 /// What `info` reports about a recording.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
+    /// The format read.
     pub format: Format,
+    /// Sample rate, Hz (NaN for a UFF file without time data).
     pub sample_rate_hz: f64,
+    /// Samples per channel.
     pub samples: u64,
+    /// Record length, s.
     pub duration_s: f64,
+    /// Statistics of each channel.
     pub channels: Vec<ChannelSummary>,
+    /// Where the recording came from.
     pub source: Source,
+    /// `key: value` metadata from the file.
     pub metadata: Vec<(String, String)>,
+    /// The reader's warnings.
     pub warnings: Vec<Warning>,
 }
 
@@ -85,52 +107,47 @@ impl Summary {
     /// duration_s, channels `[{name, unit, min, max, mean, rms, std, peak, crest_factor,
     /// clipped_samples, clipping}]` and metadata.
     pub fn to_json(&self) -> Value {
-        let s = self;
-        let channels: Vec<Value> = s
-            .channels
-            .iter()
-            .map(|c| {
-                json!({
-                    "name": c.name,
-                    "unit": c.unit,
-                    "min": json_number(Some(c.min)),
-                    "max": json_number(Some(c.max)),
-                    "mean": c.mean,
-                    "rms": c.rms,
-                    "std": c.std,
-                    "peak": json_number(Some(c.peak)),
-                    "crest_factor": json_number(c.crest_factor),
-                    "clipped_samples": c.clipped_samples,
-                    "clipping": {
-                        "at_full_scale": c.clipping.at_full_scale,
-                        "stuck_runs": c.clipping.stuck_runs,
-                        "stuck_samples": c.clipping.stuck_samples,
-                        "longest_run": c.clipping.longest_run,
-                    },
-                })
-            })
-            .collect();
-        let metadata: Map<String, Value> = s
-            .metadata
-            .iter()
-            .map(|(k, v)| (k.clone(), json!(v)))
-            .collect();
-        json!({
-            "format": s.format.name(),
-            "description": s.source.description,
-            "sample_rate_hz": s.sample_rate_hz,
-            "samples": s.samples,
-            "duration_s": s.duration_s,
-            "channels": channels,
-            "metadata": metadata,
-        })
+        serde_json::to_value(self.json_view()).expect("numbers and strings serialize")
+    }
+
+    /// The borrowed view [`Summary::to_json`] serializes.
+    pub fn json_view(&self) -> SummaryView<'_> {
+        SummaryView {
+            format: self.format.name(),
+            description: &self.source.description,
+            sample_rate_hz: self.sample_rate_hz,
+            samples: self.samples,
+            duration_s: self.duration_s,
+            channels: &self.channels,
+            metadata: self
+                .metadata
+                .iter()
+                .map(|(k, v)| (k.as_str(), v.as_str()))
+                .collect(),
+        }
     }
 }
 
-/// JSON for a number that may be absent or not finite (JSON has no NaN).
-fn json_number(x: Option<f64>) -> Value {
-    x.filter(|v| v.is_finite())
-        .map_or(Value::Null, |v| json!(v))
+/// The JSON fields of a [`Summary`] (the body of an `info` document). A value that is not
+/// finite (the sample rate of a UFF file without time data) is written as null.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+pub struct SummaryView<'a> {
+    /// The format read: `csv`, `wav`, `uff`, ...
+    pub format: &'static str,
+    /// What the source is, in words.
+    pub description: &'a str,
+    /// Sample rate, Hz (null when the file has no time data).
+    #[schemars(with = "Option<f64>")]
+    pub sample_rate_hz: f64,
+    /// Samples per channel.
+    pub samples: u64,
+    /// Record length, s (null when the file has no time data).
+    #[schemars(with = "Option<f64>")]
+    pub duration_s: f64,
+    /// Statistics and clipping of each channel.
+    pub channels: &'a [ChannelSummary],
+    /// The file's key-value metadata (the last value of a repeated key).
+    pub metadata: BTreeMap<&'a str, &'a str>,
 }
 
 /// Tracks runs at the largest value seen so far (the minimum is tracked on negated values).

@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 use super::{SpectralError, cross_unit};
 
 /// How raw lag products are normalized.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Normalization {
     /// Divide by N (default): a positive semi-definite estimate whose transform is the
@@ -28,6 +30,7 @@ pub enum Normalization {
 }
 
 impl Normalization {
+    /// `biased`, `unbiased` or `coeff`.
     pub fn name(self) -> &'static str {
         match self {
             Normalization::Biased => "biased",
@@ -60,6 +63,7 @@ impl FromStr for Normalization {
 /// Parameters of a correlation estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CorrelationConfig {
+    /// How the lag products are normalized.
     pub normalization: Normalization,
     /// Largest lag in samples; `None` (or anything beyond N - 1) is N - 1.
     pub max_lag: Option<usize>,
@@ -70,11 +74,15 @@ pub struct CorrelationConfig {
 /// Settings a correlation was computed with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CorrelationSettings {
+    /// How the lag products were normalized.
     pub normalization: Normalization,
     /// Largest lag in samples and in seconds.
     pub max_lag: usize,
+    /// The same in seconds.
     pub max_lag_s: f64,
+    /// Whether the mean was removed first.
     pub mean_removed: bool,
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
     /// Samples per channel.
     pub samples: usize,
@@ -85,12 +93,16 @@ pub struct CorrelationSettings {
 /// A correlation function on lags in samples (`lag`) and seconds (`lag_s`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Correlation {
+    /// Lags, samples (-max_lag..=max_lag).
     pub lag: Vec<i64>,
+    /// Lags, s.
     pub lag_s: Vec<f64>,
+    /// The correlation at each lag, in `unit`.
     pub values: Vec<f64>,
     /// `g^2` for a channel in g (see [`Correlation::with_units`]); `1` for `coeff` or when the
     /// unit is unknown.
     pub unit: String,
+    /// The settings it was computed with.
     pub settings: CorrelationSettings,
 }
 

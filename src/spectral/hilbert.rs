@@ -12,7 +12,7 @@ use rustfft::FftPlanner;
 /// The analytic signal x + j H{x} of a real record, as `scipy.signal.hilbert(x)`.
 ///
 /// ```
-/// use modalkit::spectral::hilbert::analytic_signal;
+/// use modalkit::spectral::analytic_signal;
 /// // cos -> cos + j sin for a whole number of periods.
 /// let n = 64;
 /// let x: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * 4.0 * i as f64 / n as f64).cos()).collect();
@@ -47,7 +47,7 @@ pub fn analytic_signal(x: &[f64]) -> Vec<Complex64> {
 /// Instantaneous amplitude |x + j H{x}| (the Hilbert envelope).
 ///
 /// ```
-/// use modalkit::spectral::hilbert::envelope;
+/// use modalkit::spectral::envelope;
 /// let fs = 1000.0;
 /// let x: Vec<f64> = (0..2000)
 ///     .map(|i| {

@@ -13,6 +13,8 @@
 //! [`WelchAnalyzer`] is the streaming engine (push blocks, then finish; memory proportional to
 //! nperseg); [`welch`], [`csd`] and [`coherence`] are whole-slice conveniences built on it.
 
+#![warn(missing_docs)]
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -22,7 +24,7 @@ use thiserror::Error;
 use crate::prep::WindowError;
 
 mod correlation;
-pub mod hilbert;
+mod hilbert;
 mod plans;
 mod welch;
 
@@ -30,6 +32,7 @@ pub use correlation::{
     Correlation, CorrelationConfig, CorrelationSettings, Normalization, autocorrelation,
     cross_correlation,
 };
+pub use hilbert::{analytic_signal, envelope};
 pub use welch::{
     Coherence, CrossSpectra, Csd, Psd, SpectralSettings, Spectrogram, WelchAnalyzer, WelchConfig,
     coherence, csd, spectrogram, spectrogram_config, welch,
@@ -37,7 +40,9 @@ pub use welch::{
 
 /// Floating-point precision of the segment FFTs. The sums over segments are always formed in
 /// double precision; only the transform (window, FFT) of each segment is single in `F32`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
     /// Single-precision FFTs where the input holds no more than 24 significant bits (float32
@@ -105,7 +110,9 @@ impl FromStr for Precision {
 }
 
 /// Normalization of a spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Scaling {
     /// Power spectral density, unit^2/Hz: D = fs sum(w^2).
@@ -116,6 +123,7 @@ pub enum Scaling {
 }
 
 impl Scaling {
+    /// `density` or `spectrum`, as in settings and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Scaling::Density => "density",
@@ -144,7 +152,9 @@ impl FromStr for Scaling {
 }
 
 /// How segment spectra are averaged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Average {
     /// Arithmetic mean (Welch).
@@ -157,6 +167,7 @@ pub enum Average {
 }
 
 impl Average {
+    /// `mean` or `median`, as in settings and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Average::Mean => "mean",
@@ -193,10 +204,20 @@ pub enum SpectralError {
     ZeroNperseg,
     /// noverlap must be smaller than nperseg.
     #[error("noverlap ({noverlap}) must be smaller than nperseg ({nperseg})")]
-    NoverlapTooLarge { noverlap: usize, nperseg: usize },
+    NoverlapTooLarge {
+        #[doc = "Overlap, samples."]
+        noverlap: usize,
+        #[doc = "Segment length, samples."]
+        nperseg: usize,
+    },
     /// nfft must be at least nperseg.
     #[error("nfft ({nfft}) must be at least nperseg ({nperseg})")]
-    NfftTooSmall { nfft: usize, nperseg: usize },
+    NfftTooSmall {
+        #[doc = "FFT length, samples."]
+        nfft: usize,
+        #[doc = "Segment length, samples."]
+        nperseg: usize,
+    },
     /// The sample rate must be positive and finite.
     #[error("sample rate must be a positive finite number of Hz, got {0}")]
     BadSampleRate(f64),
@@ -205,18 +226,31 @@ pub enum SpectralError {
     LengthMismatch(usize, usize),
     /// A block had the wrong number of channels.
     #[error("expected {expected} channels in the block, got {got}")]
-    ChannelCount { expected: usize, got: usize },
+    ChannelCount {
+        #[doc = "Channels the analyzer was made for."]
+        expected: usize,
+        #[doc = "Channels in the block."]
+        got: usize,
+    },
     /// A requested channel pair is out of range.
     #[error("channel pair ({0}, {1}) is out of range for {2} channels")]
     BadPair(usize, usize, usize),
     /// The stream ended before one full segment.
     #[error("only {samples} samples, fewer than one segment of nperseg = {nperseg}")]
-    TooShort { samples: u64, nperseg: usize },
+    TooShort {
+        #[doc = "Samples in the stream."]
+        samples: u64,
+        #[doc = "Segment length, samples."]
+        nperseg: usize,
+    },
     /// A sample is NaN or infinite.
     #[error("sample {index} of channel {channel} is not finite ({value})")]
     NotFinite {
+        /// 0-based channel index.
         channel: usize,
+        /// 0-based sample index.
         index: u64,
+        /// The sample.
         value: f64,
     },
     /// The window could not be built.

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::{Average, Precision, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
 use crate::Warning;
-use crate::prep::detrend::detrend_window_into;
+use crate::prep::detrend_window_into;
 use crate::prep::{Detrend, Window, WindowKind};
 
 /// Parameters of a Welch estimate, named as in scipy.signal.welch.
@@ -27,15 +27,18 @@ pub struct WelchConfig {
     pub noverlap: Option<usize>,
     /// FFT length M >= nperseg (zero padding); `None` is nperseg.
     pub nfft: Option<usize>,
+    /// Window applied to each segment (default Hann).
     pub window: WindowKind,
     /// Symmetric instead of periodic window (scipy `sym=True`); periodic is the default.
     pub symmetric: bool,
     /// Per-segment detrend (default: mean removed).
     pub detrend: Detrend,
+    /// Density (unit^2/Hz) or spectrum (unit^2).
     pub scaling: Scaling,
     /// One-sided spectrum of a real signal (bins 0..=M/2, doubled except DC and Nyquist);
     /// `false` gives all M bins in numpy.fft order (negative frequencies last).
     pub onesided: bool,
+    /// How the segment spectra are averaged: mean (Welch) or median.
     pub average: Average,
 }
 
@@ -55,10 +58,12 @@ impl WelchConfig {
         }
     }
 
+    /// The overlap used, samples: `noverlap`, or nperseg / 2.
     pub fn resolved_noverlap(&self) -> usize {
         self.noverlap.unwrap_or(self.nperseg / 2)
     }
 
+    /// The FFT length used: `nfft`, or nperseg.
     pub fn resolved_nfft(&self) -> usize {
         self.nfft.unwrap_or(self.nperseg)
     }
@@ -104,19 +109,29 @@ impl WelchConfig {
 }
 
 /// Every parameter a spectrum was computed with (the `settings` of JSON output).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SpectralSettings {
+    /// Window name (`hann`, `flattop`, ...).
     pub window: String,
+    /// Symmetric (true) or periodic (false, the default) window.
     pub symmetric: bool,
+    /// Segment length L, samples.
     pub nperseg: usize,
+    /// Overlap between segments, samples.
     pub noverlap: usize,
+    /// FFT length M, samples (>= nperseg: zero padding).
     pub nfft: usize,
+    /// What is removed from each segment before windowing.
     pub detrend: Detrend,
+    /// Density (unit^2/Hz) or spectrum (unit^2).
     pub scaling: Scaling,
+    /// One-sided spectrum (bins 0..=M/2).
     pub onesided: bool,
+    /// Mean or median of the segment spectra.
     pub average: Average,
     /// Number of segments averaged (K).
     pub averages: usize,
+    /// Sample rate fs, Hz.
     pub sample_rate_hz: f64,
     /// Line spacing fs / nfft.
     pub df_hz: f64,
@@ -131,21 +146,30 @@ pub struct SpectralSettings {
 /// A power spectral density (or power spectrum) of one channel.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Psd {
+    /// Frequency of each line, Hz.
     pub frequency_hz: Vec<f64>,
+    /// The spectrum at each line, in `unit`.
     pub values: Vec<f64>,
     /// e.g. `g^2/Hz` (density) or `g^2` (spectrum).
     pub unit: String,
+    /// The settings it was computed with.
     pub settings: SpectralSettings,
+    /// What may make it misleading (one average, a short record, ...).
     pub warnings: Vec<Warning>,
 }
 
 /// A cross spectral density P_xy = <conj(X) Y> of two channels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Csd {
+    /// Frequency of each line, Hz.
     pub frequency_hz: Vec<f64>,
+    /// The complex cross spectrum at each line, in `unit`.
     pub values: Vec<Complex64>,
+    /// e.g. `N g/Hz` (density) or `N g` (spectrum).
     pub unit: String,
+    /// The settings it was computed with.
     pub settings: SpectralSettings,
+    /// What may make it misleading.
     pub warnings: Vec<Warning>,
 }
 
@@ -153,26 +177,34 @@ pub struct Csd {
 /// is identically 1 and carries no information (see `warnings`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Coherence {
+    /// Frequency of each line, Hz.
     pub frequency_hz: Vec<f64>,
+    /// gamma^2 at each line, 0..=1.
     pub values: Vec<f64>,
     /// Always `1` (dimensionless).
     pub unit: String,
+    /// The settings it was computed with.
     pub settings: SpectralSettings,
+    /// What may make it misleading (one average gives 1 everywhere).
     pub warnings: Vec<Warning>,
 }
 
 /// All auto spectra of a set of channels and the cross spectra of chosen pairs, from one pass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CrossSpectra {
+    /// Frequency of each line, Hz.
     pub frequency_hz: Vec<f64>,
     /// One auto spectrum per channel.
     pub auto: Vec<Vec<f64>>,
     /// The (i, j) pairs of `cross`, P_ij = <conj(X_i) X_j>.
     pub pairs: Vec<(usize, usize)>,
+    /// The cross spectrum of each pair in `pairs`, in the same order.
     pub cross: Vec<Vec<Complex64>>,
     /// Channel units (empty where unknown).
     pub units: Vec<String>,
+    /// The settings they were computed with.
     pub settings: SpectralSettings,
+    /// What may make them misleading.
     pub warnings: Vec<Warning>,
 }
 
@@ -1215,12 +1247,15 @@ fn mirror_real(half: &[f64], n: usize) -> Vec<f64> {
 pub struct Spectrogram {
     /// Segment centre times (nperseg / 2 + k (nperseg - noverlap)) / fs.
     pub time_s: Vec<f64>,
+    /// Frequency of each column, Hz.
     pub frequency_hz: Vec<f64>,
     /// One row per time, one column per frequency.
     pub power: Vec<Vec<f64>>,
+    /// e.g. `g^2/Hz` (density) or `g^2` (spectrum).
     pub unit: String,
     /// `averages` is the number of segments (columns in time); `average` is not used.
     pub settings: SpectralSettings,
+    /// What may make it misleading.
     pub warnings: Vec<Warning>,
 }
 
