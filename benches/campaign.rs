@@ -22,7 +22,7 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group, criterion_main};
 use modalkit::campaign::{self, CampaignError, checks, matrix, modes};
 use modalkit::commands::campaign::{CampaignRequest, run};
-use modalkit::model::beam::Beam;
+use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, roving_hammer};
 use modalkit::report::campaign::{render_html, render_markdown};
 

@@ -6,7 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{HammerTest, RandomTest, ResponseKind, hammer, random};
 
 /// DOFs of the eigen benchmark (the target size).

@@ -7,8 +7,8 @@
 //! without a filter does: the samples are those of the analogue tone at those instants.
 
 use modalkit::model::synth::{SignalSpec, Tone, tones};
-use modalkit::sampling::alias::{alias, num};
 use modalkit::sampling::{CheckConfig, check_recording};
+use modalkit::sampling::{alias, num};
 use modalkit::spectral::{WelchConfig, welch};
 
 /// Record length, s.

@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo run --example hammer_test_3dof -- hammer.csv`
 
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{Acquisition, HammerTest, ResponseKind, hammer};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

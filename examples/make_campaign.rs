@@ -14,7 +14,7 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use modalkit::model::beam::Beam;
+use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, DoubleHit, HammerTest, RovingHammerTest, roving_hammer};
 use modalkit::model::{Mdof, Normalization};
 

@@ -6,7 +6,7 @@
 use std::f64::consts::PI;
 
 use modalkit::model::FrfForm;
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{Acquisition, RandomTest, ResponseKind, random};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -4,7 +4,7 @@
 //! Run: `cargo run --example shear_building_modes`
 
 use modalkit::model::Normalization;
-use modalkit::model::chain::{shear_building, storey_stiffness};
+use modalkit::model::{shear_building, storey_stiffness};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Steel HEB 140 columns (I = 15.1e-6 m^4), 3 m storeys, 4 columns per storey, 6 t floors.

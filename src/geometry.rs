@@ -18,16 +18,20 @@
 //! assert!((p[0] - 0.0).abs() < 1e-12 && (p[1] - 2.0).abs() < 1e-12 && (p[2] - 1.0).abs() < 1e-12);
 //! ```
 
+#![warn(missing_docs)]
+
 use num_complex::Complex64;
 
 /// A measurement point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
+    /// Node label as the file numbers it.
     pub id: i64,
     /// Coordinate system the coordinates are given in (0: global).
     pub def_cs: i64,
     /// Coordinate system the node's displacements (DOF directions) are given in (0: global).
     pub disp_cs: i64,
+    /// Display colour code (UFF colour number).
     pub color: i64,
     /// Coordinates in `def_cs` (cartesian x, y, z; cylindrical r, theta in degrees, z;
     /// spherical r, theta, phi in degrees), in m when the file's units were known.
@@ -37,9 +41,11 @@ pub struct Node {
 /// A local coordinate system: its axes and origin in the global system.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoordinateSystem {
+    /// Coordinate system label.
     pub id: i64,
     /// 0 cartesian, 1 cylindrical, 2 spherical.
     pub kind: i32,
+    /// Name given in the file.
     pub name: String,
     /// Unit vectors of the local x, y and z axes, in global coordinates (rows).
     pub axes: [[f64; 3]; 3],
@@ -93,9 +99,13 @@ pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 /// the pen (starts a new polyline).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TraceLine {
+    /// Trace line number.
     pub id: i64,
+    /// Display colour code.
     pub color: i64,
+    /// Name given in the file.
     pub label: String,
+    /// Node labels in drawing order (0: pen up).
     pub nodes: Vec<i64>,
 }
 
@@ -113,19 +123,26 @@ impl TraceLine {
 /// A finite element (for display): its type code (UFF FE descriptor) and nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Element {
+    /// Element label.
     pub id: i64,
     /// UFF FE descriptor id: 11 rod, 21-24 beams, 41/91 triangles, 44/94 quadrilaterals, ...
     pub fe_descriptor: i64,
+    /// Display colour code.
     pub color: i64,
+    /// Node labels of its corners, in the descriptor's order.
     pub nodes: Vec<i64>,
 }
 
 /// Everything that describes where the test points are.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Geometry {
+    /// Measurement points.
     pub nodes: Vec<Node>,
+    /// Local coordinate systems the nodes refer to.
     pub coordinate_systems: Vec<CoordinateSystem>,
+    /// Trace lines between the nodes.
     pub lines: Vec<TraceLine>,
+    /// Display elements.
     pub elements: Vec<Element>,
 }
 
@@ -163,6 +180,7 @@ impl Geometry {
 pub struct Mode {
     /// Mode number as the file gives it (1-based).
     pub number: i64,
+    /// Natural (or damped, as the file gives it) frequency, Hz.
     pub frequency_hz: f64,
     /// Viscous damping ratio (NaN when the file does not give one).
     pub zeta: f64,
@@ -180,13 +198,16 @@ pub struct Mode {
 /// A mode shape's values at one node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodeShape {
+    /// Node label.
     pub node: i64,
+    /// Shape values in the node's DOF directions.
     pub values: Vec<Complex64>,
 }
 
 /// A set of modes, ordered as read.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModeSet {
+    /// The modes.
     pub modes: Vec<Mode>,
 }
 

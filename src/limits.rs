@@ -6,6 +6,8 @@
 //! request beyond either is refused with [`TooLarge`], which says which size, what it would need
 //! and what is allowed.
 
+#![warn(missing_docs)]
+
 /// Working memory one analysis may ask for, in bytes (2 GiB): well within a laptop's memory, and
 /// above what any sensible setting on a lab record needs (a 2^24-point FFT of 8 channels with
 /// cross spectra needs about 1 GiB).
@@ -21,7 +23,9 @@ pub const MAX_ZERO_PADDING: u64 = 64;
 pub struct TooLarge {
     /// The setting, as the user names it (`nfft`, `nperseg`, `frame`).
     pub what: String,
+    /// The value asked for.
     pub value: u64,
+    /// What it exceeds (the record length, the memory budget).
     pub why: String,
 }
 

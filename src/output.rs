@@ -14,6 +14,8 @@
 //! front end's signal handler can remove them; stale ones of dead processes are swept by the
 //! next report written beside them.
 
+#![warn(missing_docs)]
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -27,29 +29,64 @@ pub const REPORT_MARKER: &str = ".modalkit-report";
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     #[error("'{path}' already exists")]
-    Exists { path: String },
+    /// The output path exists and replacing it was not asked for.
+    Exists {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     #[error("refusing to write '{path}': it is one of the input files")]
-    IsInput { path: String },
+    /// The output path is one of the inputs.
+    IsInput {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     #[error("refusing to replace '{path}': it is {kind}, not a regular file")]
-    NotRegular { path: String, kind: &'static str },
+    /// The path is something other than a regular file (a folder, a link).
+    NotRegular {
+        #[doc = "Path of the file, as given."]
+        path: String,
+        #[doc = "What is there (a folder, a link, ...)."]
+        kind: &'static str,
+    },
     #[error("cannot write '{path}': folder '{folder}' does not exist")]
-    NoFolder { path: String, folder: String },
+    /// The folder to write into does not exist.
+    NoFolder {
+        #[doc = "Path of the file, as given."]
+        path: String,
+        #[doc = "The folder that is missing."]
+        folder: String,
+    },
     #[error("cannot write '{path}': {source}")]
+    /// Writing failed.
     Write {
+        /// Path of the file, as given.
         path: String,
         #[source]
+        /// The operating system's error.
         source: std::io::Error,
     },
     #[error(
         "'{path}' appeared while modalkit was writing it (another run, or made meanwhile); it was left untouched and this output was not written"
     )]
-    Appeared { path: String },
+    /// The path appeared while the output was being written.
+    Appeared {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     #[error("output folder '{path}' already exists and is not empty")]
-    FolderNotEmpty { path: String },
+    /// An output folder exists and holds files.
+    FolderNotEmpty {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
     #[error(
         "refusing to replace '{path}': it does not hold a previous modalkit report (no {REPORT_MARKER} marker), so `force` does not delete it"
     )]
-    NotAReport { path: String },
+    /// A folder to be replaced holds no modalkit report.
+    NotAReport {
+        #[doc = "Path of the file, as given."]
+        path: String,
+    },
 }
 
 impl OutputError {
@@ -87,7 +124,9 @@ fn write_err(path: &Path, source: std::io::Error) -> OutputError {
 /// What is at an output path now (symbolic links not followed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Existing {
+    /// Nothing.
     Absent,
+    /// A regular file.
     Regular,
     /// A FIFO or character device: written into, never replaced.
     Stream,

@@ -29,6 +29,8 @@
 //! assert_eq!(seen.load(Ordering::Relaxed), size);
 //! ```
 
+#![warn(missing_docs)]
+
 use std::io::Read;
 use std::sync::OnceLock;
 

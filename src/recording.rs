@@ -4,6 +4,8 @@
 //! (`io`) and the synthesizers (`model::synth`) both produce it, so every analysis runs the same
 //! way on measured and on synthesized data.
 
+#![warn(missing_docs)]
+
 use std::path::PathBuf;
 
 use thiserror::Error;
@@ -13,25 +15,41 @@ use thiserror::Error;
 pub enum RecordingError {
     /// The selector names no channel; the message lists the ones there are.
     #[error("unknown channel '{selector}'; the channels are: {available}")]
-    UnknownChannel { selector: String, available: String },
+    UnknownChannel {
+        #[doc = "The selector as given."]
+        selector: String,
+        #[doc = "The channels there are, comma-separated."]
+        available: String,
+    },
     /// A channel number outside 1..=count.
     #[error("channel number {number} is out of range; there are {count} channels: {available}")]
     ChannelOutOfRange {
+        /// The 1-based channel number given.
         number: usize,
+        /// Channels in the recording.
         count: usize,
+        /// The channels there are, comma-separated.
         available: String,
     },
     /// The selector names several channels (equal names); the message lists them.
     #[error("channel '{selector}' is ambiguous: it matches {matches}")]
-    AmbiguousChannel { selector: String, matches: String },
+    AmbiguousChannel {
+        #[doc = "The selector as given."]
+        selector: String,
+        #[doc = "The channels it matches."]
+        matches: String,
+    },
     /// An empty selector or list.
     #[error("empty channel selection")]
     EmptySelection,
     /// Channels of different lengths cannot form one recording.
     #[error("channel '{name}' has {len} samples but the first channel has {expected}")]
     LengthMismatch {
+        /// The channel whose length differs.
         name: String,
+        /// Its length, samples.
         len: usize,
+        /// The first channel's length, samples.
         expected: usize,
     },
     /// The sample rate must be a positive finite number.
@@ -53,9 +71,11 @@ pub struct Source {
 /// One channel: a name, a unit (empty when not stated) and its samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Channel {
+    /// Channel name, unique within a recording.
     pub name: String,
     /// Engineering unit such as `N`, `g` or `m/s^2`; empty when the file does not say.
     pub unit: String,
+    /// The samples, in `unit`.
     pub samples: Vec<f64>,
 }
 
@@ -87,8 +107,11 @@ impl Channel {
 /// A multi-channel recording at one sample rate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
+    /// Sample rate fs, Hz (S/s).
     pub sample_rate_hz: f64,
+    /// The channels, all of the same length.
     pub channels: Vec<Channel>,
+    /// Where the recording came from.
     pub source: Source,
     /// `key: value` metadata from the file (CSV `# key: value` comments, synthesis parameters).
     pub metadata: Vec<(String, String)>,

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{
     Acquisition, HammerTest, ResponseKind, RovingHammerTest, SignalSpec, forced_response, hammer,
     roving_hammer, white_noise,

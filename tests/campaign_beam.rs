@@ -8,7 +8,7 @@ mod common;
 
 use std::path::Path;
 
-use modalkit::model::beam::Beam;
+use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, hammer, roving_hammer};
 use modalkit::model::{Mdof, Normalization};
 use serde_json::Value;

@@ -293,7 +293,7 @@ fn random_h1_h2_coherence_equal_scipy_csd_over_welch() {
     }
 }
 
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{self, Acquisition, DoubleHit, HammerTest, ResponseKind};
 use modalkit::model::{FrfForm, Mdof};
 

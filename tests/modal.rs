@@ -4,8 +4,8 @@ use std::f64::consts::PI;
 
 use modalkit::frf;
 use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig};
-use modalkit::model::chain::{shear_building, spring_mass_chain};
 use modalkit::model::synth::{Acquisition, HammerTest, hammer};
+use modalkit::model::{shear_building, spring_mass_chain};
 use num_complex::Complex64;
 use rand_core::{Rng, SeedableRng};
 use rand_pcg::Pcg64;

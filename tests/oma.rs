@@ -4,7 +4,7 @@
 
 use modalkit::modal::mac;
 use modalkit::modal::{ClusterConfig, StabilizationConfig};
-use modalkit::model::chain::shear_building;
+use modalkit::model::shear_building;
 use modalkit::model::synth::{AmbientTest, HarmonicForce, ResponseKind, Synthesized, ambient};
 use modalkit::oma::efdd::{EfddConfig, efdd};
 use modalkit::oma::fdd::{FddConfig, fdd, spectral_matrix};

@@ -5,7 +5,7 @@
 //! analysis gives the answer a careful engineer would.
 
 use modalkit::frf::{self, FrfConfig, FrfError};
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{ResponseKind, forced_response};
 use modalkit::{Channel, Recording, Source};
 

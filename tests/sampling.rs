@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use modalkit::io::{ReadOptions, read};
-use modalkit::sampling::alias::alias;
-use modalkit::sampling::quantization::quantization;
+use modalkit::sampling::alias;
+use modalkit::sampling::quantization;
 use modalkit::sampling::{CheckConfig, CheckReport, Status, check_recording, codes, thresholds};
 use modalkit::{Channel, Recording, Source};
 
@@ -293,7 +293,7 @@ fn fs_too_low_is_an_error_at_and_above_nyquist() {
 
 // --- clean synthesized records ------------------------------------------------------------------
 
-use modalkit::model::chain::spring_mass_chain;
+use modalkit::model::spring_mass_chain;
 use modalkit::model::synth::{Acquisition, HammerTest, RandomTest, hammer, random};
 use rand_core::{Rng as _, SeedableRng};
 
@@ -970,7 +970,7 @@ fn streaming_a_wav_file_matches_reading_it_whole() {
 /// ratios stay within the histogram's resolution of the exact ones (computed here by sorting).
 #[test]
 fn long_records_use_binned_medians_close_to_the_exact_ones() {
-    use modalkit::sampling::stream::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS};
+    use modalkit::sampling::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS};
     let fs = 2048.0;
     let sys = chain(2, 300.0, 0.02);
     let test = RandomTest {

@@ -5,16 +5,16 @@
 
 use std::f64::consts::PI;
 
-use modalkit::model::chain::{
-    cantilever_tip_stiffness, fixed_fixed_column_stiffness, shear_building, spring_mass_chain,
-    storey_stiffness,
-};
-use modalkit::model::sdof::{
+use modalkit::model::synth::{DoubleHit, HammerTest, ResponseKind, forced_response, hammer};
+use modalkit::model::{
     self, displacement_transmissibility, force_transmissibility, normalized_amplitude,
     zeta_from_log_decrement,
 };
-use modalkit::model::synth::{DoubleHit, HammerTest, ResponseKind, forced_response, hammer};
 use modalkit::model::{DampingCase, Mdof, Normalization, Sdof};
+use modalkit::model::{
+    cantilever_tip_stiffness, fixed_fixed_column_stiffness, shear_building, spring_mass_chain,
+    storey_stiffness,
+};
 
 /// |a - b| <= half a unit of the last printed decimal place.
 fn printed(value: f64, stated: f64, decimals: i32) -> bool {
@@ -207,15 +207,15 @@ fn textbook_section_3_4_amplitude_table_corrected() {
     // Resonance: phase 90 degrees, the peak below w_n at sqrt(1 - 2 zeta^2) (eq 3.94).
     assert_close(
         "phase at r = 1",
-        sdof::normalized_phase(1.0, 0.1),
+        model::normalized_phase(1.0, 0.1),
         PI / 2.0,
         1e-14,
     );
-    let rp = sdof::normalized_peak_ratio(0.1);
+    let rp = model::normalized_peak_ratio(0.1);
     let peak = normalized_amplitude(rp, 0.1);
     assert!(peak > normalized_amplitude(rp - 1e-4, 0.1));
     assert!(peak > normalized_amplitude(rp + 1e-4, 0.1));
-    assert_eq!(sdof::normalized_peak_ratio(0.7072), 0.0);
+    assert_eq!(model::normalized_peak_ratio(0.7072), 0.0);
 }
 
 #[test]
@@ -234,7 +234,7 @@ fn textbook_example_3_5_steady_state_amplitude() {
 
 #[test]
 fn textbook_example_3_6_damping_for_amplitude_limit() {
-    let c = sdof::damping_for_amplitude(100.0, 2000.0, 20.0, 6.3, 0.01).unwrap();
+    let c = model::damping_for_amplitude(100.0, 2000.0, 20.0, 6.3, 0.01).unwrap();
     assert_printed("c", c, 55.7, 1);
     assert_close("c verified", c, 55.6776, 1e-5);
     let s = Sdof::new(100.0, 2000.0, c).unwrap();

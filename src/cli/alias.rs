@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use modalkit::commands::alias::{AliasRequest, run as run_alias};
 use modalkit::plot::alias::alias_svg;
-use modalkit::sampling::alias::{Alias, num as short};
-use modalkit::sampling::quantization::Quantization;
+use modalkit::sampling::Quantization;
+use modalkit::sampling::{Alias, num as short};
 
 use super::common::{Ctx, Outcome, command_error, print_json, print_text, write_atomic};
 

@@ -4,7 +4,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 
 use modalkit::commands::check::{CheckRequest, run as run_check};
-use modalkit::sampling::alias::num;
+use modalkit::sampling::num;
 use modalkit::sampling::{CheckReport, Severity, Status, thresholds};
 
 use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_text};

@@ -2,7 +2,7 @@
 
 use modalkit::commands::model::{MdofRequest, SdofRequest, mdof as run_mdof, sdof as run_sdof};
 use modalkit::model::Normalization;
-use modalkit::model::sdof::log_decrement_from_zeta;
+use modalkit::model::log_decrement_from_zeta;
 
 use super::common::{Ctx, Outcome, command_error, print_json, print_text};
 

@@ -5,8 +5,8 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
-use crate::sampling::alias::{Alias, alias};
-use crate::sampling::quantization::{Quantization, quantization};
+use crate::sampling::{Alias, alias};
+use crate::sampling::{Quantization, quantization};
 
 /// Tones and a sample rate.
 #[derive(Debug, Clone, PartialEq)]

@@ -28,7 +28,7 @@ pub struct AutocorrRequest {
     pub read: ReadOptions,
     /// Channels: `all`, or names / 1-based numbers, comma-separated.
     pub channel: String,
-    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (R[0] = 1).
+    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (`R[0] = 1`).
     pub normalization: Normalization,
     /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
     pub max_lag_s: Option<f64>,
@@ -79,7 +79,7 @@ pub struct AutocorrOutput {
 pub struct AutocorrParams {
     /// Channels: `all`, or names / 1-based numbers, comma-separated.
     pub channel: String,
-    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (R[0] = 1).
+    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (`R[0] = 1`).
     pub normalization: Normalization,
     /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
     pub max_lag_s: Option<f64>,

@@ -5,9 +5,9 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
-use crate::model::mdof::{Modes, ZetaMethod};
-use crate::model::sdof::log_decrement_from_zeta;
+use crate::model::log_decrement_from_zeta;
 use crate::model::{Mdof, ModelError, Normalization, Sdof};
+use crate::model::{Modes, ZetaMethod};
 
 /// An SDOF system m x'' + c x' + k x = F.
 #[derive(Debug, Clone, PartialEq)]

@@ -23,7 +23,7 @@
 //!    correction.
 
 use crate::Warning;
-use crate::prep::filter::{BandKind, Sos, butterworth, sosfiltfilt_padlen};
+use crate::prep::{BandKind, Sos, butterworth, sosfiltfilt_padlen};
 use crate::prep::{Detrend, detrend};
 
 use super::amplitude::{AmplitudeDependence, amplitude_dependence};

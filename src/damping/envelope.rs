@@ -2,7 +2,7 @@
 //! zeta w_n t over the same window as the peaks, away from the record's edges (the FFT-based
 //! transform is distorted there).
 
-use crate::spectral::hilbert::envelope;
+use crate::spectral::envelope;
 
 use super::DampingError;
 use super::logdec::zeta_from_decay_rate;

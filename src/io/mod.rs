@@ -47,12 +47,10 @@ use thiserror::Error;
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
 mod csv;
-/// LabVIEW measurement (.lvm) text files.
 pub mod lvm;
 mod memory;
 mod sniff;
 mod summary;
-/// Universal File Format (UFF/UNV) datasets: functions, geometry, modes.
 pub mod uff;
 mod wav;
 mod write;

@@ -9,10 +9,15 @@ use crate::Recording;
 /// How [`write_wav`] stores samples. Integer encodings map full scale 1.0 to the largest code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WavEncoding {
+    /// 8-bit unsigned integer PCM.
     Pcm8,
+    /// 16-bit integer PCM.
     Pcm16,
+    /// 24-bit integer PCM.
     Pcm24,
+    /// 32-bit integer PCM.
     Pcm32,
+    /// 32-bit IEEE float.
     Float32,
 }
 
@@ -81,7 +86,9 @@ impl std::str::FromStr for WavEncoding {
 /// What [`write_wav`] did.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct WavWriteReport {
+    /// The sample format written.
     pub encoding: WavEncoding,
+    /// Frames written.
     pub frames: usize,
     /// Samples beyond full scale (|x| > 1.0) that were clipped to the largest code (integer
     /// encodings only; float32 stores them as they are).

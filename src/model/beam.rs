@@ -64,7 +64,7 @@ impl Beam {
     /// Assembles M and K (C = 0; add damping with [`Mdof::with_modal_damping`]).
     ///
     /// ```
-    /// use modalkit::model::beam::Beam;
+    /// use modalkit::model::Beam;
     /// // A steel flat bar 1 m x 50 mm x 10 mm, bending about its weak axis.
     /// let beam = Beam { length_m: 1.0, flexural_rigidity: 875.0, mass_per_length: 3.925,
     ///     elements: 14, suspension_n_per_m: 0.0 };

@@ -11,8 +11,11 @@ use super::{ModelError, non_negative, positive};
 /// n + 1: fixed at both ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ends {
+    /// Both ends free.
     FreeFree,
+    /// First end fixed, last end free.
     FixedFree,
+    /// Both ends fixed.
     FixedFixed,
 }
 
@@ -64,7 +67,7 @@ fn chain_matrix(
 /// same rule and must have the same length as `springs`.
 ///
 /// ```
-/// use modalkit::model::chain::spring_mass_chain;
+/// use modalkit::model::spring_mass_chain;
 /// // Textbook example 5.9: m = [10, 1], k = [30, 5, 1] (fixed-fixed).
 /// let sys = spring_mass_chain(&[10.0, 1.0], &[30.0, 5.0, 1.0], None).unwrap();
 /// assert_eq!(sys.stiffness()[(0, 0)], 35.0);
@@ -106,7 +109,7 @@ pub fn spring_mass_chain(
 /// i - 1, or the ground, to floor i) and optional storey dampers. A fixed-free chain.
 ///
 /// ```
-/// use modalkit::model::chain::{shear_building, fixed_fixed_column_stiffness};
+/// use modalkit::model::{shear_building, fixed_fixed_column_stiffness};
 /// // Textbook §8.3: M = diag(2m, m), k1 = 2k, k2 = k gives K = k [[3, -1], [-1, 1]].
 /// let k = 24.0 * fixed_fixed_column_stiffness(1.0, 1.0, 1.0).unwrap() / 12.0;
 /// let sys = shear_building(&[2.0, 1.0], &[2.0 * k, k], None).unwrap();
@@ -130,7 +133,7 @@ pub fn shear_building(
 /// Lateral stiffness of a column fixed at both ends, 12 E I / h^3 (eq 8.7), N/m.
 ///
 /// ```
-/// let k = modalkit::model::chain::fixed_fixed_column_stiffness(200e9, 1e-5, 3.0).unwrap();
+/// let k = modalkit::model::fixed_fixed_column_stiffness(200e9, 1e-5, 3.0).unwrap();
 /// assert!((k - 12.0 * 200e9 * 1e-5 / 27.0).abs() < 1e-6);
 /// ```
 pub fn fixed_fixed_column_stiffness(

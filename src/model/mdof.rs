@@ -136,7 +136,7 @@ impl Modes {
 /// Scales a shape: see [`Normalization`]. A zero vector stays zero (no NaN).
 ///
 /// ```
-/// use modalkit::model::{Normalization, mdof::normalize};
+/// use modalkit::model::{Normalization, normalize};
 /// assert_eq!(normalize(&[0.5, -2.0], Normalization::MaxAbs), vec![-0.25, 1.0]);
 /// ```
 pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {

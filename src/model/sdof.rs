@@ -430,7 +430,7 @@ impl Sdof {
 ///
 /// ```
 /// // Textbook example 3.6: k = 2000, m = 100, F = 20 cos 6.3t, X <= 0.01 m: c = 55.7 kg/s.
-/// let c = modalkit::model::sdof::damping_for_amplitude(100.0, 2000.0, 20.0, 6.3, 0.01).unwrap();
+/// let c = modalkit::model::damping_for_amplitude(100.0, 2000.0, 20.0, 6.3, 0.01).unwrap();
 /// assert!((c - 55.7).abs() < 0.05);
 /// ```
 pub fn damping_for_amplitude(
@@ -460,7 +460,7 @@ pub fn damping_for_amplitude(
 ///
 /// ```
 /// // The section 3.4 table, corrected entry (zeta = 0.25, r = 0.5): 1.2649.
-/// let a = modalkit::model::sdof::normalized_amplitude(0.5, 0.25);
+/// let a = modalkit::model::normalized_amplitude(0.5, 0.25);
 /// assert!((a - 1.2649).abs() < 1e-4);
 /// ```
 pub fn normalized_amplitude(r: f64, zeta: f64) -> f64 {
@@ -483,7 +483,7 @@ pub fn normalized_peak_ratio(zeta: f64) -> f64 {
 /// under base excitation (eq 3.122); also the force isolation ratio T.R. (eq 6.11).
 ///
 /// ```
-/// let t = modalkit::model::sdof::displacement_transmissibility(2f64.sqrt(), 0.3);
+/// let t = modalkit::model::displacement_transmissibility(2f64.sqrt(), 0.3);
 /// assert!((t - 1.0).abs() < 1e-12); // unity at r = sqrt(2) for every zeta
 /// ```
 pub fn displacement_transmissibility(r: f64, zeta: f64) -> f64 {
@@ -503,7 +503,7 @@ pub fn force_transmissibility(r: f64, zeta: f64) -> f64 {
 /// ```
 /// // Textbook example 2.9: delta = ln(9.5/1.8)/3 gives zeta = 0.0879.
 /// let delta = (9.5f64 / 1.8).ln() / 3.0;
-/// assert!((modalkit::model::sdof::zeta_from_log_decrement(delta) - 0.0879).abs() < 1e-4);
+/// assert!((modalkit::model::zeta_from_log_decrement(delta) - 0.0879).abs() < 1e-4);
 /// ```
 pub fn zeta_from_log_decrement(delta: f64) -> f64 {
     delta / (4.0 * PI * PI + delta * delta).sqrt()

@@ -182,7 +182,7 @@ pub struct FddResult {
 /// Runs FDD on a spectral matrix of channels named `outputs`.
 ///
 /// ```
-/// use modalkit::model::chain::shear_building;
+/// use modalkit::model::shear_building;
 /// use modalkit::model::synth::{ambient, AmbientTest};
 /// use modalkit::oma::fdd::{fdd, spectral_matrix, FddConfig};
 /// use modalkit::spectral::WelchConfig;

@@ -144,7 +144,7 @@ fn resolve(cfg: &SsiConfig, channels: usize, samples: usize) -> Result<Vec<usize
 /// Runs SSI-cov on channels sampled at `fs`.
 ///
 /// ```
-/// use modalkit::model::chain::shear_building;
+/// use modalkit::model::shear_building;
 /// use modalkit::model::synth::{ambient, AmbientTest};
 /// use modalkit::oma::ssi::{ssi_cov, SsiConfig};
 /// let sys = shear_building(&[1.0, 1.0], &[4e3, 4e3], Some(&[0.4, 0.4])).unwrap();

@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use super::{Axis, Panel, PlotError, Series, render};
-use crate::sampling::alias::{Alias, folding_curve, num};
+use crate::sampling::{Alias, folding_curve, num};
 
 /// Tones drawn in the time domain (the folding diagram shows them all).
 pub const MAX_TIME_PANELS: usize = 4;
@@ -124,7 +124,7 @@ fn folding_panel(tones: &[Alias]) -> Panel {
 /// All tones must share one sample rate.
 ///
 /// ```
-/// use modalkit::sampling::alias::alias;
+/// use modalkit::sampling::alias;
 /// let svg = modalkit::plot::alias::alias_svg(&[alias(3.0, 5.0).unwrap()], 800).unwrap();
 /// assert!(svg.contains("3 Hz sampled at 5 S/s appears at 2 Hz"));
 /// assert!(svg.contains("Folding at 5 S/s"));
@@ -142,7 +142,7 @@ pub fn alias_svg(tones: &[Alias], width: u32) -> Result<String, PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::alias::alias;
+    use crate::sampling::alias;
 
     #[test]
     fn alias_curve_passes_through_every_sample() {

@@ -27,7 +27,12 @@ pub enum FilterError {
         "the signal has {len} samples but zero-phase filtering pads {padlen} samples at each end \
          and needs more than that"
     )]
-    TooShort { len: usize, padlen: usize },
+    TooShort {
+        #[doc = "Samples in the signal."]
+        len: usize,
+        #[doc = "Samples padded at each end."]
+        padlen: usize,
+    },
 }
 
 /// Which frequencies a filter passes. Frequencies in Hz.
@@ -35,22 +40,35 @@ pub enum FilterError {
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum BandKind {
     /// Passes below `cutoff_hz`.
-    Lowpass { cutoff_hz: f64 },
+    Lowpass {
+        #[doc = "Cutoff frequency, Hz."]
+        cutoff_hz: f64,
+    },
     /// Passes above `cutoff_hz`.
-    Highpass { cutoff_hz: f64 },
+    Highpass {
+        #[doc = "Cutoff frequency, Hz."]
+        cutoff_hz: f64,
+    },
     /// Passes between `low_hz` and `high_hz`.
-    Bandpass { low_hz: f64, high_hz: f64 },
+    Bandpass {
+        #[doc = "Lower edge of the pass band, Hz."]
+        low_hz: f64,
+        #[doc = "Upper edge of the pass band, Hz."]
+        high_hz: f64,
+    },
 }
 
 /// A digital filter as cascaded second-order sections, each `[b0, b1, b2, a0, a1, a2]` with
 /// a0 = 1 (scipy's `sos` layout).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Sos {
+    /// The sections, `[b0, b1, b2, a0, a1, a2]` each.
     pub sections: Vec<[f64; 6]>,
     /// What was designed (for reports), with the sample rate.
     pub kind: BandKind,
     /// Butterworth order N of the prototype (a band-pass has 2N poles).
     pub order: usize,
+    /// Sample rate the filter is designed for, Hz.
     pub sample_rate_hz: f64,
 }
 
@@ -58,7 +76,7 @@ pub struct Sos {
 /// `scipy.signal.butter(order, edges, btype, fs=sample_rate_hz, output='sos')`.
 ///
 /// ```
-/// use modalkit::prep::filter::{BandKind, butterworth};
+/// use modalkit::prep::{BandKind, butterworth};
 /// let sos = butterworth(4, BandKind::Bandpass { low_hz: 8.0, high_hz: 12.0 }, 100.0).unwrap();
 /// assert_eq!(sos.sections.len(), 4);
 /// // Unit gain at the band centre (geometric mean of the pre-warped edges).
@@ -312,7 +330,7 @@ fn sosfilt_in_place(sos: &Sos, x: &mut [f64], zi: &[[f64; 2]]) {
 /// Filters `x` forward once from rest (scipy.signal.sosfilt with zi = None).
 ///
 /// ```
-/// use modalkit::prep::filter::{BandKind, butterworth, sosfilt};
+/// use modalkit::prep::{BandKind, butterworth, sosfilt};
 /// let sos = butterworth(2, BandKind::Lowpass { cutoff_hz: 10.0 }, 1000.0).unwrap();
 /// let y = sosfilt(&sos, &vec![1.0; 2000]);
 /// assert!((y[1999] - 1.0).abs() < 1e-9); // unit DC gain
@@ -329,7 +347,7 @@ pub fn sosfilt(sos: &Sos, x: &[f64]) -> Vec<f64> {
 /// conditions).
 ///
 /// ```
-/// use modalkit::prep::filter::{BandKind, butterworth, sosfiltfilt};
+/// use modalkit::prep::{BandKind, butterworth, sosfiltfilt};
 /// let fs = 1000.0;
 /// let sos = butterworth(4, BandKind::Bandpass { low_hz: 40.0, high_hz: 60.0 }, fs).unwrap();
 /// let x: Vec<f64> = (0..4000)
@@ -378,7 +396,7 @@ pub fn sosfiltfilt_padlen(sos: &Sos, x: &[f64], padlen: usize) -> Result<Vec<f64
 ///         (2.0 * std::f64::consts::PI * 5.0 * t).sin() + (2.0 * std::f64::consts::PI * 40.0 * t).sin()
 ///     })
 ///     .collect();
-/// let y = modalkit::prep::filter::band_pass_zero_phase(&x, fs, 30.0, 50.0, 4).unwrap();
+/// let y = modalkit::prep::band_pass_zero_phase(&x, fs, 30.0, 50.0, 4).unwrap();
 /// let t = 1000.0 / fs;
 /// assert!((y[1000] - (2.0 * std::f64::consts::PI * 40.0 * t).sin()).abs() < 1e-2);
 /// ```

@@ -47,24 +47,32 @@ pub enum Decay {
 pub enum WindowKind {
     /// Rectangular (scipy `boxcar`): all ones.
     Rect,
+    /// Hann (raised cosine).
     Hann,
+    /// Hamming.
     Hamming,
+    /// Blackman.
     Blackman,
+    /// Blackman-Harris (4 terms).
     BlackmanHarris,
     /// scipy's flat top (amplitude-accurate: coherent gain 0.216, ENBW 3.77 bins).
     FlatTop,
     /// Tukey (tapered cosine); alpha = 0 is rectangular, alpha = 1 is Hann.
     Tukey {
+        /// Share of the window that is tapered, 0..=1.
         alpha: f64,
     },
     /// Exponential decay for the response channel of an impact test.
     Exponential {
+        /// How fast it decays.
         decay: Decay,
     },
     /// Force window for the hammer channel: 1 for start <= n < start + width, 0 elsewhere.
     /// `width` covers the pulse plus a margin.
     Force {
+        /// First sample of the window.
         start: usize,
+        /// Samples the window passes.
         width: usize,
     },
 }
@@ -185,8 +193,11 @@ pub enum WindowError {
         "force window of width {width} starting at sample {start} selects no sample of a {len}-point segment"
     )]
     EmptyForceWindow {
+        /// First sample of the window.
         start: usize,
+        /// Samples the window passes.
         width: usize,
+        /// Length of the segment, samples.
         len: usize,
     },
     /// Not a window modalkit knows.
@@ -269,6 +280,7 @@ impl Window {
         Window::new(kind, len, false)
     }
 
+    /// The window's kind.
     pub fn kind(&self) -> WindowKind {
         self.kind
     }
@@ -278,14 +290,17 @@ impl Window {
         self.symmetric
     }
 
+    /// The window's samples.
     pub fn values(&self) -> &[f64] {
         &self.values
     }
 
+    /// Length, samples.
     pub fn len(&self) -> usize {
         self.values.len()
     }
 
+    /// Whether it has no samples.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }

@@ -191,7 +191,7 @@ pub struct CheckSettings {
     pub thresholds: Value,
 }
 
-/// The result of [`check_recording`].
+/// The result of [`check_recording`](super::check_recording).
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CheckReport {
     /// Sample rate, Hz.

@@ -8,7 +8,7 @@
 //!   [`Scaling::Spectrum`] (unit^2: a sine of amplitude A reads A^2/2 in its bin).
 //! - One-sided: c_m = 2 except at DC and (for even nfft) at Nyquist.
 //! - Segments K = floor((N - noverlap) / (nperseg - noverlap)); leftover samples are dropped.
-//! - Windows are periodic by default ([`crate::prep::window`]).
+//! - Windows are periodic by default ([`crate::prep::Window`]).
 //!
 //! [`WelchAnalyzer`] is the streaming engine (push blocks, then finish; memory proportional to
 //! nperseg); [`welch`], [`csd`] and [`coherence`] are whole-slice conveniences built on it.

@@ -6,11 +6,11 @@
 //!   trace lines, 55 data at nodes (mode shapes), 2412 elements. Any other dataset is skipped
 //!   with a warning naming it and its line. Errors name the dataset, its first line and the line
 //!   and column (or the byte offset, in binary data) of the problem.
-//! - [`UffFile::recording`] makes the type-58 time responses one [`Recording`];
+//! - [`UffFile::recording`] makes the type-58 time responses one [`Recording`](crate::Recording);
 //!   [`UffFile::frf_result`] the type-58 FRFs (function 4, with coherence, function 6) one
 //!   [`FrfResult`](crate::frf::FrfResult); [`UffFile::geometry`] and [`UffFile::mode_set`] the
 //!   geometry and the modes.
-//! - [`write`] writes datasets back out in the exact field widths of the format.
+//! - [`write`](mod@write) writes datasets back out in the exact field widths of the format.
 //!
 //! ASCII fields are read by their fixed widths (values that run together are split where the
 //! format says), `D` exponents are accepted, lines may end in CRLF and be short, ID lines may
@@ -69,7 +69,9 @@ pub struct ParseOptions {
 /// A whole file: its datasets in file order and what was noticed while reading.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct UffFile {
+    /// The datasets, in file order.
     pub datasets: Vec<Dataset>,
+    /// What was noticed while reading (skipped datasets, odd headers).
     pub warnings: Vec<Warning>,
 }
 
@@ -82,6 +84,7 @@ pub struct Dataset {
     pub line: u64,
     /// Whether it was the binary variant (58b).
     pub binary: bool,
+    /// What the dataset holds.
     pub data: DatasetData,
 }
 
@@ -170,6 +173,7 @@ pub enum DatasetData {
 pub struct Dof {
     /// Entity name (10 characters; `NONE` when unused).
     pub entity: String,
+    /// Node label.
     pub node: i64,
     /// 0 scalar, 1..3 +X +Y +Z, 4..6 +RX +RY +RZ; negative for the opposite direction.
     pub direction: i64,
@@ -183,20 +187,27 @@ pub struct AxisInfo {
     pub data_type: i64,
     /// Exponents of length, force and temperature in the unit (0 0 0 for a pure number).
     pub length_exp: i64,
+    /// Exponent of force in the unit.
     pub force_exp: i64,
+    /// Exponent of temperature in the unit.
     pub temperature_exp: i64,
+    /// Axis label as written in the file.
     pub label: String,
+    /// Unit name as written in the file.
     pub unit: String,
 }
 
 /// Ordinate values of a function.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Ordinate {
+    /// Real values.
     Real(Vec<f64>),
+    /// Complex values.
     Complex(Vec<Complex64>),
 }
 
 impl Ordinate {
+    /// Number of values.
     pub fn len(&self) -> usize {
         match self {
             Ordinate::Real(v) => v.len(),
@@ -204,6 +215,7 @@ impl Ordinate {
         }
     }
 
+    /// Whether there are no values.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -221,26 +233,39 @@ pub struct Function {
     /// power, 21 partial coherence, 22 eigenvalue, 23 eigenvector, 24 shock response spectrum,
     /// 25 finite impulse response filter, 26 multiple coherence, 27 order function.
     pub function_type: i64,
+    /// Function identification number (record 6).
     pub function_id: i64,
+    /// Version or sequence number.
     pub version: i64,
+    /// Load case identification number.
     pub load_case: i64,
+    /// The response DOF.
     pub response: Dof,
+    /// The reference (excitation) DOF.
     pub reference: Dof,
     /// 2 real single, 4 real double, 5 complex single, 6 complex double.
     pub ordinate_type: i64,
     /// Record 7: even abscissa spacing (else the abscissa values are stored with the data).
     pub even: bool,
+    /// First abscissa value (s or Hz).
     pub abscissa_min: f64,
+    /// Abscissa increment (s or Hz) for even spacing.
     pub abscissa_inc: f64,
     /// Half a unit in the last digit the abscissa increment was printed with (its precision).
     pub abscissa_inc_resolution: f64,
+    /// Z-axis value (record 7).
     pub z_value: f64,
+    /// Record 8: the abscissa axis.
     pub abscissa: AxisInfo,
+    /// Record 9: the ordinate (numerator) axis.
     pub ordinate: AxisInfo,
+    /// Record 10: the ordinate denominator axis.
     pub denominator: AxisInfo,
+    /// Record 11: the z axis.
     pub z_axis: AxisInfo,
     /// Abscissa values when the spacing is uneven.
     pub x: Option<Vec<f64>>,
+    /// The ordinate values.
     pub values: Ordinate,
 }
 
@@ -250,6 +275,7 @@ impl Function {
         self.values.len()
     }
 
+    /// Whether it has no points.
     pub fn is_empty(&self) -> bool {
         self.values.is_empty()
     }
@@ -313,12 +339,16 @@ pub fn function_type_name(t: i64) -> &'static str {
 /// Dataset 151: where the model came from.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Header {
+    /// Model file name.
     pub model_name: String,
+    /// Model file description.
     pub description: String,
+    /// Program that created the database.
     pub db_app: String,
     /// The lines after the application line: creation date and version, save date, program,
     /// write date (kept as text).
     pub dates: Vec<String>,
+    /// Program that wrote the file.
     pub program: String,
 }
 
@@ -327,14 +357,18 @@ pub struct Header {
 pub struct Units {
     /// 1 SI (m, kg, s), 2 BG, 3 MG, 4 BA, 5 MM (mm, t), 6 CM, 7 IN, 8 GM, 9 user, 10 MN.
     pub code: i64,
+    /// Name of the unit system.
     pub description: String,
     /// 1 absolute, 2 relative temperature.
     pub temperature_mode: i64,
     /// Factors that convert the file's units to SI by division: length, force, temperature,
     /// temperature offset (UFF convention: SI = file value / factor).
     pub length: f64,
+    /// Force factor.
     pub force: f64,
+    /// Temperature factor.
     pub temperature: f64,
+    /// Temperature offset.
     pub temperature_offset: f64,
 }
 
@@ -362,6 +396,7 @@ impl Units {
 /// Dataset 55: data at nodes, e.g. one mode shape.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodalData {
+    /// Records 1-5: ID lines.
     pub id: [String; 5],
     /// 0 unknown, 1 structural, 2 heat transfer, 3 fluid flow.
     pub model_type: i64,
@@ -370,6 +405,7 @@ pub struct NodalData {
     pub analysis_type: i64,
     /// 0 unknown, 1 scalar, 2 3 DOF translation, 3 6 DOF translation and rotation, ...
     pub data_characteristic: i64,
+    /// Specific data type (as for a function's axes: 8 displacement, 12 acceleration, ...).
     pub specific_data_type: i64,
     /// 2 real, 5 complex.
     pub data_type: i64,
@@ -379,6 +415,7 @@ pub struct NodalData {
     pub ints: Vec<i64>,
     /// Record 8's reals (e.g. frequency, modal mass, damping ratios; or the eigenvalue).
     pub reals: Vec<f64>,
+    /// Node labels, one per node with data.
     pub nodes: Vec<i64>,
     /// `values_per_node` values per node, node after node.
     pub values: Vec<Complex64>,
@@ -722,6 +759,7 @@ pub fn is_uff_path(path: &std::path::Path) -> bool {
     [".uff", ".unv", ".uf"].iter().any(|e| lower.ends_with(e))
 }
 
+/// Whether the first non-blank line is the `-1` delimiter that opens every UFF dataset.
 pub fn looks_like_uff(head: &[u8]) -> bool {
     let mut c = Cursor::new(head);
     while let Some(l) = c.next_line() {

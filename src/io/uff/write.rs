@@ -653,7 +653,9 @@ pub fn write_modes(
 /// output, for [`mode_set_from_outputs`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Damping ratio.
     pub zeta: f64,
     /// (output name, value), one per output: the real (normal-mode) shape.
     pub shape: Vec<(String, f64)>,

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::signals::{NOISE_STREAM, band_lines, inverse_real};
 use super::{ResponseKind, Rng, Synthesized, Truth, check_dofs, check_rate, recording, true_modes};
 use crate::Channel;
-use crate::model::mdof::{Mdof, Modes};
+use crate::model::{Mdof, Modes};
 use crate::model::{ModelError, finite, non_negative, positive};
 
 /// A steady harmonic force F cos(2 pi f t + phase) at one DOF: what an unbalanced rotor puts
@@ -19,18 +19,24 @@ use crate::model::{ModelError, finite, non_negative, positive};
 pub struct HarmonicForce {
     /// 0-based DOF.
     pub dof: usize,
+    /// Frequency, Hz.
     pub frequency_hz: f64,
+    /// Amplitude, N.
     pub amplitude_n: f64,
+    /// Phase at t = 0, rad.
     pub phase_rad: f64,
 }
 
 /// An ambient test: every DOF driven by its own band-limited Gaussian white force.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AmbientTest {
+    /// Sample rate, Hz.
     pub fs: f64,
+    /// Record length, s.
     pub duration_s: f64,
     /// 0-based response DOFs (one channel each).
     pub response_dofs: Vec<usize>,
+    /// Displacement, velocity or acceleration.
     pub response_kind: ResponseKind,
     /// RMS of each DOF's force, N.
     pub force_rms_n: f64,
@@ -40,6 +46,7 @@ pub struct AmbientTest {
     pub sensor_noise_ratio: f64,
     /// Harmonic forces added to the random ones.
     pub harmonics: Vec<HarmonicForce>,
+    /// Seed of the forces and the noise.
     pub seed: u64,
 }
 
@@ -64,7 +71,7 @@ impl Default for AmbientTest {
 /// spectrum per DOF), so the response is the exact periodic steady state of the model.
 ///
 /// ```
-/// use modalkit::model::chain::shear_building;
+/// use modalkit::model::shear_building;
 /// use modalkit::model::synth::{ambient, AmbientTest};
 /// let sys = shear_building(&[1.0, 1.0], &[1e3, 1e3], Some(&[0.5, 0.5])).unwrap();
 /// let test = AmbientTest { duration_s: 10.0, response_dofs: vec![0, 1], ..AmbientTest::default() };
@@ -221,7 +228,7 @@ fn receptance_matrix(system: &Mdof, modes: &Modes, w: f64) -> Result<Vec<Complex
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::chain::shear_building;
+    use crate::model::shear_building;
 
     #[test]
     fn harmonic_force_gives_a_line_at_its_frequency() {

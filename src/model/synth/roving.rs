@@ -18,7 +18,7 @@ pub struct RovingHammerTest {
 /// One synthesized record per point, in the order of `test.points`.
 ///
 /// ```
-/// use modalkit::model::{chain::spring_mass_chain, synth::{roving_hammer, HammerTest, RovingHammerTest}};
+/// use modalkit::model::{spring_mass_chain, synth::{roving_hammer, HammerTest, RovingHammerTest}};
 /// let sys = spring_mass_chain(&[1.0, 1.0], &[1e4, 1e4], None).unwrap()
 ///     .with_modal_damping(&[0.02]).unwrap();
 /// let test = RovingHammerTest {

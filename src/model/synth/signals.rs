@@ -13,13 +13,17 @@ use crate::model::ModelError;
 /// Where, how long and how a plain signal is recorded.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SignalSpec {
+    /// Sample rate, Hz.
     pub fs: f64,
+    /// Record length, s.
     pub duration_s: f64,
     /// Channel name.
     pub name: String,
     /// Channel unit.
     pub unit: String,
+    /// Noise, clipping and quantization applied.
     pub acquisition: Acquisition,
+    /// Seed of the noise.
     pub seed: u64,
 }
 
@@ -40,8 +44,11 @@ impl SignalSpec {
 /// One tone a sin(2 pi f t + phase).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tone {
+    /// Frequency f, Hz.
     pub frequency_hz: f64,
+    /// Amplitude a, in the channel's unit.
     pub amplitude: f64,
+    /// Phase at t = 0, rad.
     pub phase_rad: f64,
 }
 

@@ -571,7 +571,7 @@ struct Pulse {
     peak: f64,
 }
 
-/// Synthesizes a hammer test: channel `force` [N] then one channel per response DOF
+/// Synthesizes a hammer test: channel `force` (N) then one channel per response DOF
 /// (`acc2` [m/s^2], ...), in one continuous record with all hits. The true hits (start, peak,
 /// double hit, clipping) and modes are returned in [`Truth`].
 ///
@@ -810,7 +810,7 @@ impl Default for RandomTest {
     }
 }
 
-/// Synthesizes a random test: channel `force` [N] and one channel per response DOF. The
+/// Synthesizes a random test: channel `force` (N) and one channel per response DOF. The
 /// response is computed line by line in the frequency domain (exact periodic steady state), so
 /// its PSD is |H|^2 times the force PSD.
 ///
