@@ -170,6 +170,36 @@ fn the_reading_and_spectral_commands_validate_on_every_example_record() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+#[test]
+fn a_number_array_takes_numbers_or_null_and_nothing_else() {
+    // A non-finite value is written as null; the psd schema must allow that, and still refuse
+    // a string or a missing field.
+    let schemas = schemas();
+    let (_, _, schema) = schemas.iter().find(|(n, _, _)| *n == "psd").unwrap();
+    let good = run_case("psd data/decay_sdof.csv");
+    let mut with_null = good.clone();
+    with_null["frequency_hz"][1] = Value::Null;
+    with_null["channels"][0]["peak_value"] = Value::Null;
+    let mut errors = Vec::new();
+    validate(schema, schema, &with_null, "$", &mut errors);
+    assert!(errors.is_empty(), "{errors:?}");
+    let mut bad = good.clone();
+    bad["frequency_hz"][1] = Value::String("1.0".into());
+    bad["channels"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("channel_unit");
+    let mut errors = Vec::new();
+    validate(schema, schema, &bad, "$", &mut errors);
+    let all = errors.join("\n");
+    for want in [
+        "$.frequency_hz[1]: \"1.0\" is not of type",
+        "$.channels[0]: the required field 'channel_unit' is missing",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+}
+
 /// The (case, command line) pairs of `tests/snapshots.rs`'s `CASES`, in order.
 fn snapshot_cases() -> Vec<(String, String)> {
     let src = std::fs::read_to_string(common::root().join("tests/snapshots.rs")).unwrap();
