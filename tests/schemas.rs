@@ -19,7 +19,9 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{alias, damping, frf, model, modes, oma, synth};
+    use modalkit::commands::{
+        alias, autocorr, check, damping, frf, info, model, modes, oma, psd, spectrogram, synth,
+    };
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -42,6 +44,19 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             v(damping::DampingOutput::json_schema()),
         ),
         ("oma", "oma", v(oma::OmaOutput::json_schema())),
+        ("info", "info", v(info::InfoOutput::json_schema())),
+        ("psd", "psd", v(psd::PsdOutput::json_schema())),
+        (
+            "autocorr",
+            "autocorr",
+            v(autocorr::AutocorrOutput::json_schema()),
+        ),
+        (
+            "spectrogram",
+            "spectrogram",
+            v(spectrogram::SpectrogramOutput::json_schema()),
+        ),
+        ("check", "check", v(check::CheckOutput::json_schema())),
     ]
 }
 
@@ -235,6 +250,73 @@ fn the_frf_modes_damping_and_oma_schemas_refuse_what_they_do_not_allow() {
     for want in [
         "$.method: \"pp\" matches 0 of the 3 oneOf schemas",
         "$.settings.spectral.nperseg: -1 is below the minimum 0",
+    ] {
+        assert!(all.contains(want), "'{want}' not in:\n{all}");
+    }
+}
+
+#[test]
+fn the_reading_and_spectral_commands_validate_on_every_example_record() {
+    // Every record in data/ through info, psd, autocorr, spectrogram and check, and two UFF
+    // files through info (one with time data, one with none: its sample rate is null).
+    let mut records: Vec<String> = std::fs::read_dir(common::root().join("data"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "wav"))
+        .map(|p| format!("data/{}", p.file_name().unwrap().to_str().unwrap()))
+        .collect();
+    records.sort();
+    assert!(records.len() >= 4, "{records:?}");
+    let mut lines = Vec::new();
+    for r in &records {
+        for cmd in ["info", "psd", "psd --cross", "autocorr", "check"] {
+            lines.push(format!("{cmd} {r}"));
+        }
+        lines.push(format!("spectrogram {r} --channel 1"));
+    }
+    lines.push("info tests/data/uff/written_by_modalkit/time_ascii_double.uff".into());
+    lines.push("info tests/data/uff/pyuff_samples/testlab_151_164_18_15_82.uff".into());
+    let schemas = schemas();
+    let mut failures = Vec::new();
+    for line in &lines {
+        let words = line.split_whitespace().next().unwrap();
+        let (_, _, schema) = schemas.iter().find(|(_, w, _)| *w == words).unwrap();
+        let doc = run_case(line);
+        let mut errors = Vec::new();
+        validate(schema, schema, &doc, "$", &mut errors);
+        if !errors.is_empty() {
+            errors.truncate(10);
+            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn a_number_array_takes_numbers_or_null_and_nothing_else() {
+    // A non-finite value is written as null; the psd schema must allow that, and still refuse
+    // a string or a missing field.
+    let schemas = schemas();
+    let (_, _, schema) = schemas.iter().find(|(n, _, _)| *n == "psd").unwrap();
+    let good = run_case("psd data/decay_sdof.csv");
+    let mut with_null = good.clone();
+    with_null["frequency_hz"][1] = Value::Null;
+    with_null["channels"][0]["peak_value"] = Value::Null;
+    let mut errors = Vec::new();
+    validate(schema, schema, &with_null, "$", &mut errors);
+    assert!(errors.is_empty(), "{errors:?}");
+    let mut bad = good.clone();
+    bad["frequency_hz"][1] = Value::String("1.0".into());
+    bad["channels"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("channel_unit");
+    let mut errors = Vec::new();
+    validate(schema, schema, &bad, "$", &mut errors);
+    let all = errors.join("\n");
+    for want in [
+        "$.frequency_hz[1]: \"1.0\" is not of type",
+        "$.channels[0]: the required field 'channel_unit' is missing",
     ] {
         assert!(all.contains(want), "'{want}' not in:\n{all}");
     }
