@@ -7,10 +7,9 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
-
 use super::description::TestDescription;
-use super::matrix::FrfMatrix;
+pub use super::finding::{Check, Severity};
+use super::matrix::{FrfMatrix, band_lines};
 use super::modes::CampaignModes;
 
 /// A DOF without its sign: (node, axis).
@@ -21,62 +20,6 @@ pub const MIN_MEAN_COHERENCE: f64 = 0.5;
 
 /// Relative difference ||H_ij - H_ji|| / ||H_ij|| over the band above which reciprocity fails.
 pub const RECIPROCITY_TOLERANCE: f64 = 0.1;
-
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Severity {
-    Info,
-    Warning,
-    Error,
-}
-
-/// One finding: `{code, severity, message, node, measurement}` in report.json.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Check {
-    pub code: String,
-    pub severity: Severity,
-    pub message: String,
-    /// The node it is about, when it is about one.
-    pub node: Option<i64>,
-    /// The measurement's `file` as written, when it is about one.
-    pub measurement: Option<String>,
-}
-
-impl Check {
-    pub fn new(
-        code: &str,
-        severity: Severity,
-        message: String,
-        node: Option<i64>,
-        measurement: Option<&str>,
-    ) -> Check {
-        Check {
-            code: code.to_string(),
-            severity,
-            message,
-            node,
-            measurement: measurement.map(str::to_string),
-        }
-    }
-}
-
-/// Lines of the band the checks look at: above 0 Hz and within the excited band.
-pub fn band_lines(matrix: &FrfMatrix, band: Option<[f64; 2]>) -> (usize, usize) {
-    let f = &matrix.frequency_hz;
-    let (lo, hi) = match band {
-        Some([lo, hi]) => (lo, hi),
-        None => (
-            f64::MIN_POSITIVE,
-            matrix
-                .excited_band_hz
-                .min(0.9 * f.last().copied().unwrap_or(0.0)),
-        ),
-    };
-    let a = f.iter().position(|&x| x >= lo && x > 0.0).unwrap_or(0);
-    let b = f.iter().rposition(|&x| x <= hi).unwrap_or(0);
-    (a, b.max(a))
-}
 
 /// The checks that decide which FRFs the fit uses; returns the entries left out.
 pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -> Vec<usize> {

@@ -146,7 +146,7 @@ impl Measurement {
 }
 
 /// The `[frf]` settings shared by every measurement, named as the `frf` command's flags.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct FrfOptions {
     /// `none`, `hann` or `force-exponential` (impact).
@@ -157,12 +157,17 @@ pub struct FrfOptions {
     pub estimator: Option<String>,
     /// Impact frame length, s.
     pub frame: Option<f64>,
+    /// Part of the frame before the trigger, s.
     pub pretrigger: Option<f64>,
+    /// Force window length after the pulse start, s.
     pub force_window: Option<f64>,
+    /// Exponential window value at the end of the frame (with `force-exponential`).
     pub exponential_end: Option<f64>,
+    /// Trigger level in noise standard deviations above the force baseline.
     pub trigger_level: Option<f64>,
     /// Welch segment length (random excitation).
     pub nperseg: Option<usize>,
+    /// Welch segment overlap in samples (random excitation).
     pub noverlap: Option<usize>,
     /// The band the modes are fitted in, `[lo, hi]` Hz.
     pub band: Option<[f64; 2]>,

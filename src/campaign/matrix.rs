@@ -9,8 +9,8 @@
 use num_complex::Complex64;
 use serde::Serialize;
 
-use super::checks::{Check, Severity};
 use super::description::{ChannelRole, Dof, Measurement, TestDescription};
+use super::finding::{Check, Severity};
 use super::{CampaignError, units};
 use crate::frf::mimo::{MimoConfig, estimate_mimo};
 use crate::frf::{
@@ -50,12 +50,40 @@ impl FrfEntry {
 }
 
 /// The hit log of one measurement.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MeasurementLog {
+    /// The measurement's number (1-based).
     pub measurement: usize,
+    /// The file the hits came from, as the description names it.
     pub file: String,
+    /// Every hit found in the file, accepted or not (empty for random excitation).
+    #[schemars(with = "Vec<HitJson>")]
     pub hits: Vec<HitRecord>,
+    /// What the FRF step found doubtful in this file.
     pub warnings: Vec<Warning>,
+}
+
+/// The JSON of one [`HitRecord`] (for the schema: the frf module's type is written as these
+/// fields; a number that is not finite is written as null).
+#[derive(schemars::JsonSchema)]
+#[allow(dead_code)]
+struct HitJson {
+    /// The file the hit came from.
+    source: String,
+    /// Frame start, s from the start of the file.
+    start_s: f64,
+    /// Largest force excursion from the baseline, in the force channel's unit.
+    peak_force: Option<f64>,
+    /// Time the force stays above 10 % of its peak, s.
+    pulse_width_s: Option<f64>,
+    /// -10 dB bandwidth of the force spectrum, Hz (null when infinite).
+    bandwidth_hz: Option<f64>,
+    /// Whether the hit went into the average.
+    accepted: bool,
+    /// `ok`, the check that rejected the hit, or a caution on an accepted one.
+    reason: String,
+    /// A sentence explaining the reason.
+    detail: String,
 }
 
 /// All FRFs on one frequency grid.
@@ -442,4 +470,21 @@ fn multiple_references(
         }
     }
     Ok(out)
+}
+
+/// Lines of the band the checks look at: above 0 Hz and within the excited band.
+pub fn band_lines(matrix: &FrfMatrix, band: Option<[f64; 2]>) -> (usize, usize) {
+    let f = &matrix.frequency_hz;
+    let (lo, hi) = match band {
+        Some([lo, hi]) => (lo, hi),
+        None => (
+            f64::MIN_POSITIVE,
+            matrix
+                .excited_band_hz
+                .min(0.9 * f.last().copied().unwrap_or(0.0)),
+        ),
+    };
+    let a = f.iter().position(|&x| x >= lo && x > 0.0).unwrap_or(0);
+    let b = f.iter().rposition(|&x| x <= hi).unwrap_or(0);
+    (a, b.max(a))
 }

@@ -12,6 +12,7 @@
 
 pub mod checks;
 pub mod description;
+mod finding;
 pub mod matrix;
 pub mod modes;
 pub mod units;

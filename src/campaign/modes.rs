@@ -15,9 +15,9 @@ use std::collections::BTreeMap;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use super::checks::{Check, Severity, band_lines};
 use super::description::{TestDescription, axis_name};
-use super::matrix::FrfMatrix;
+use super::finding::{Check, Severity};
+use super::matrix::{FrfMatrix, band_lines};
 use crate::modal::fit::{FitConfig, fit_modes};
 use crate::modal::lscf::FrfRows;
 use crate::modal::{FrfForm, OutputFrf, PickConfig, mac, pick_modes};
@@ -26,12 +26,14 @@ use crate::modal::{FrfForm, OutputFrf, PickConfig, mac, pick_modes};
 pub const MIN_MPC: f64 = 0.5;
 
 /// One shape value: `{node, direction, value}`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ShapeValue {
+    /// The node's id in the geometry.
     pub node: i64,
     /// The positive axis the value is along: `+X`, `+Y` or `+Z` (of the node's csys when it
     /// has one).
     pub direction: String,
+    /// The shape's value there (the largest |value| of the mode is 1).
     pub value: f64,
     /// At a node with a csys of its own: the value as a global vector, `value` times the
     /// local axis in global coordinates.
@@ -40,9 +42,11 @@ pub struct ShapeValue {
 }
 
 /// One mode of the structure.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CampaignMode {
+    /// Natural frequency, Hz.
     pub frequency_hz: f64,
+    /// Damping ratio (fraction of critical); `None` when the fit gives none.
     pub zeta: Option<f64>,
     /// At every DOF in the fit, max |value| = 1.
     pub shape: Vec<ShapeValue>,

@@ -33,7 +33,7 @@ pub const IMPULSIVE_SIGN_SHARE: f64 = 0.9;
 pub const DECAY_RMS_RATIO: f64 = 4.0;
 
 /// What the report does with a channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
     /// The FRF input (hammer force).
@@ -47,11 +47,15 @@ pub enum Role {
 }
 
 /// One choice the report made: which step, whether it runs, why, and how to change it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Decision {
+    /// The step (`frf`, `damping`, `streaming`, ...).
     pub step: String,
+    /// Whether it runs.
     pub run: bool,
+    /// Why, in terms of the data.
     pub reason: String,
+    /// How to make the report choose otherwise (the setting to give).
     pub change: String,
 }
 
@@ -426,7 +430,7 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                  plot of the whole record in bounded memory; the autocorrelation uses the \
                  first {:.1} s",
                 input.file.path,
-                super::stream::EXCERPT_S,
+                super::excerpt::EXCERPT_S,
                 input.recording.duration_s(),
                 input.recording.duration_s()
             ),

@@ -20,6 +20,7 @@ pub mod analyses;
 pub mod campaign;
 pub mod choose;
 pub mod escape;
+mod excerpt;
 pub mod html;
 pub mod impact;
 pub mod lscf;
@@ -33,17 +34,26 @@ pub use choose::{Decision, Role};
 pub use crate::commands::SCHEMA_VERSION;
 
 /// One analysis section: its result, or why there is none.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 #[serde(tag = "section_status", rename_all = "snake_case")]
 pub enum Section<T> {
     /// The analysis ran; its fields follow.
     Done(T),
     /// The analysis does not fit this data (e.g. no force channel, so no FRF).
-    NotApplicable { reason: String },
+    NotApplicable {
+        /// Why, in terms of the data.
+        reason: String,
+    },
     /// The analysis is not part of this build of modalkit.
-    NotAvailable { reason: String },
+    NotAvailable {
+        /// Which feature is missing.
+        reason: String,
+    },
     /// The analysis was tried and failed; the report still shows everything else.
-    Failed { reason: String },
+    Failed {
+        /// The analysis' error.
+        reason: String,
+    },
 }
 
 impl<T> Section<T> {
@@ -79,7 +89,9 @@ pub use crate::commands::InputFile;
 /// One recording handed to [`build`]: the data, where it came from and what reading it found.
 #[derive(Debug, Clone)]
 pub struct Input {
+    /// Path (as the report shows it) and sha256.
     pub file: InputFile,
+    /// The samples (a first excerpt when `stream` is set).
     pub recording: Recording,
     /// Warnings from reading the file (non-uniform time, truncated WAV, ...).
     pub read_warnings: Vec<Warning>,
@@ -93,7 +105,7 @@ pub struct Input {
 
 /// Everything the user can set for a report; defaults are chosen from the data where `None`.
 /// Serialized into `settings` together with the values actually used in each section.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, schemars::JsonSchema)]
 pub struct Settings {
     /// Force (input) channel of the FRF step; `None`: recognized by unit, name or shape.
     pub input: Option<String>,
@@ -111,8 +123,9 @@ pub struct Settings {
     pub max_lag_s: Option<f64>,
     /// Frequency band for damping (band-pass first), `(lo, hi)` in Hz.
     pub damping_band_hz: Option<(f64, f64)>,
-    /// Frequency range for peak picking, Hz.
+    /// Lower end of the peak-picking range, Hz.
     pub fmin_hz: Option<f64>,
+    /// Upper end of the peak-picking range, Hz.
     pub fmax_hz: Option<f64>,
     /// Maximum number of modes to report.
     pub max_modes: Option<usize>,
@@ -129,12 +142,17 @@ impl Settings {
 }
 
 /// `report.json`: the whole report as data.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Report {
+    /// [`SCHEMA_VERSION`].
     pub schema_version: u32,
+    /// `report`.
     pub command: String,
+    /// [`crate::VERSION`].
     pub modalkit_version: String,
+    /// Path and sha256 of each input (sha256 empty for a recording given in memory).
     pub input: Vec<InputFile>,
+    /// The settings as given; the values each section used are in its own `settings`.
     pub settings: Settings,
     /// Every warning of every step, each code prefixed by nothing: the message names the file
     /// and channel.
@@ -144,8 +162,11 @@ pub struct Report {
     pub notes: Vec<Warning>,
     /// What the report chose to run on which data, why, and how to change it.
     pub plan: Vec<Decision>,
+    /// One entry per input, in order.
     pub recordings: Vec<RecordingReport>,
+    /// The FRF of the hammer test (the `frf` command's fields).
     pub frf: Section<serde_json::Value>,
+    /// The peak-picked modes (the `modes` command's fields).
     pub modes: Section<serde_json::Value>,
     /// The multi-mode fit (LSCF, stabilization, LSFD) on the same FRFs, with `comparison`:
     /// each fitted mode beside the peak-picked one and a sentence on each disagreement.
@@ -153,12 +174,17 @@ pub struct Report {
 }
 
 /// What the report found about one recording: the `info` fields, then each analysis.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct RecordingReport {
+    /// The input's path as given (or its name, in memory).
     pub path: String,
+    /// The file format (`csv`, `wav`, `uff`, `lvm`).
     pub format: String,
+    /// Sample rate, Hz.
     pub sample_rate_hz: f64,
+    /// Samples per channel in the whole record.
     pub samples: usize,
+    /// Length of the whole record, s.
     pub duration_s: f64,
     /// `# key: value` metadata of the file.
     pub metadata: Vec<(String, String)>,
@@ -167,10 +193,15 @@ pub struct RecordingReport {
     /// Analysed in one streaming pass over the file, in bounded memory (a long record
     /// without a force channel); the autocorrelation then uses a first excerpt.
     pub streamed: bool,
+    /// Per-channel statistics (the `info` command's fields).
     pub channels: Section<serde_json::Value>,
+    /// The sampling checks (the `check` command's fields).
     pub check: Section<serde_json::Value>,
+    /// Welch PSD of every channel (the `psd` command's fields).
     pub psd: Section<serde_json::Value>,
+    /// Spectrogram of one channel (the `spectrogram` command's fields).
     pub spectrogram: Section<serde_json::Value>,
+    /// Autocorrelation (the `autocorr` command's fields).
     pub autocorr: Section<serde_json::Value>,
     /// Free-decay damping (single ringing channel only).
     pub damping: Section<serde_json::Value>,
@@ -186,23 +217,31 @@ pub struct Plot {
     pub file_name: String,
     /// Which section it belongs to: `recording:N:psd`, `frf`, `damping`, ...
     pub section: String,
+    /// One sentence shown under the plot.
     pub caption: String,
+    /// The drawing, SVG text.
     pub svg: String,
 }
 
 /// An extra data file for the report folder, e.g. the CSV of an FRF.
 #[derive(Debug, Clone)]
 pub struct DataFile {
+    /// File name such as `frf_1.csv` (no folders).
     pub file_name: String,
+    /// One sentence saying what it holds.
     pub caption: String,
+    /// The file's text.
     pub contents: String,
 }
 
 /// What [`build`] returns: the report and the files that go beside it.
 #[derive(Debug, Clone)]
 pub struct Built {
+    /// The document.
     pub report: Report,
+    /// The plots, SVG text.
     pub plots: Vec<Plot>,
+    /// The tables.
     pub data_files: Vec<DataFile>,
 }
 
@@ -219,7 +258,12 @@ pub enum ReportError {
     #[error(
         "'{path}' has {count} channels; a report plots and tabulates at most {MAX_REPORT_CHANNELS} channels per recording"
     )]
-    TooManyChannels { path: String, count: usize },
+    TooManyChannels {
+        /// The input's path.
+        path: String,
+        /// Its channel count.
+        count: usize,
+    },
 }
 
 /// Channels of one recording a report analyses: each gets statistics, checks, a PSD and plots,

@@ -22,30 +22,7 @@ use super::{Plot, Settings};
 use crate::io::{self, FrameSource, IoError, ReadOptions, StreamInfo, Summary};
 use crate::{Recording, Warning};
 
-/// Length of the excerpt read first (to choose the analysis) and kept for the
-/// autocorrelation: at a default longest lag of 2 s, ten times the lag, which is plenty for a
-/// biased estimate; and enough hits of a hammer test to see its pulses.
-pub const EXCERPT_S: f64 = 20.0;
-/// Most samples (all channels) in the excerpt, so a record with many channels at a high rate
-/// keeps a bounded excerpt too (8 MB of f64).
-pub const EXCERPT_MAX_SAMPLES: usize = 1 << 20;
-
-/// Frames in the excerpt of a record with `channels` channels at `fs`.
-///
-/// ```
-/// use modalkit::report::stream::excerpt_frames;
-/// assert_eq!(excerpt_frames(3200.0, 4), 64_000);
-/// assert_eq!(excerpt_frames(51_200.0, 8), (1 << 20) / 8);
-/// ```
-pub fn excerpt_frames(fs: f64, channels: usize) -> usize {
-    let by_time = (EXCERPT_S * fs).ceil();
-    let by_size = EXCERPT_MAX_SAMPLES / channels.max(1);
-    if by_time.is_finite() && by_time >= 1.0 && by_time < by_size as f64 {
-        by_time as usize
-    } else {
-        by_size.max(1)
-    }
-}
+pub use super::excerpt::{EXCERPT_MAX_SAMPLES, EXCERPT_S, excerpt_frames};
 
 /// Where the whole of a streamed recording is read from.
 #[derive(Debug, Clone, PartialEq)]
