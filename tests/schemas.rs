@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 /// (schema file name, the command words its documents have, the schema).
 fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    use modalkit::commands::{alias, model, synth};
+    use modalkit::commands::{alias, campaign, model, report, synth};
     let v = |s: schemars::Schema| serde_json::to_value(s).expect("a schema is JSON");
     vec![
         ("synth", "synth", v(synth::SynthOutput::json_schema())),
@@ -34,7 +34,46 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
             v(model::MdofOutput::json_schema()),
         ),
         ("alias", "alias", v(alias::AliasOutput::json_schema())),
+        (
+            "campaign",
+            "campaign",
+            v(campaign::CampaignOutput::json_schema()),
+        ),
+        ("report", "report", v(report::ReportOutput::json_schema())),
     ]
+}
+
+/// Command lines on the example data in `data/` that the snapshot cases do not cover, with
+/// the schema each document must satisfy (`report TEST.toml` writes the campaign document).
+const EXAMPLE_LINES: &[(&str, &str)] = &[
+    (
+        "campaign",
+        "campaign data/campaign/test.toml -o {tmp}/campaign --json",
+    ),
+    (
+        "campaign",
+        "report data/campaign/test.toml -o {tmp}/campaign --json",
+    ),
+];
+
+#[test]
+fn the_example_data_validates_against_its_schemas() {
+    let schemas = schemas();
+    let mut failures = Vec::new();
+    for (name, line) in EXAMPLE_LINES {
+        let (_, _, schema) = schemas
+            .iter()
+            .find(|(n, _, _)| n == name)
+            .expect("a schema of that name");
+        let doc = run_case(line);
+        let mut errors = Vec::new();
+        validate(schema, schema, &doc, "$", &mut errors);
+        if !errors.is_empty() {
+            errors.truncate(10);
+            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 fn schema_dir() -> PathBuf {
@@ -82,10 +121,11 @@ fn every_case_validates_against_its_schema() {
         }
         checked += 1;
     }
-    // Every schema is exercised by at least one case.
+    // Every schema is exercised by at least one case (here or on the example data).
     for (name, words, _) in &schemas {
         assert!(
-            snapshot_cases().iter().any(|(_, l)| l.starts_with(words)),
+            snapshot_cases().iter().any(|(_, l)| l.starts_with(words))
+                || EXAMPLE_LINES.iter().any(|(n, _)| n == name),
             "no snapshot case runs `{words}` for docs/schema/{name}.json"
         );
     }

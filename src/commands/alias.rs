@@ -141,7 +141,7 @@ struct Body<'a> {
 impl AliasOutput {
     /// The JSON Schema of the `alias` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, AliasSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, AliasSettings, Body<'static>>>()
     }
 
     /// The `alias` JSON document: the first tone's fields at the top level, every tone in

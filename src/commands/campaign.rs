@@ -9,6 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use super::{CommandError, Envelope, InputFile, Inputs, input};
@@ -30,22 +31,30 @@ pub struct CampaignRequest {
 }
 
 /// The settings a campaign used: its `[frf]` table as read, plus the fitted band.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct CampaignSettings {
+    /// The description's `[frf]` table as written (absent keys null).
     pub frf: campaign::description::FrfOptions,
+    /// The band the modes were fitted in, `[lo, hi]` Hz.
     pub band_hz: [f64; 2],
+    /// Impact frame (or Welch segment) length, samples.
     pub frame_len: usize,
+    /// Sample rate of the measurements, Hz.
     pub sample_rate_hz: f64,
 }
 
 /// The result of a campaign.
 #[derive(Debug, Clone)]
 pub struct CampaignOutput {
+    /// The test description as read.
     pub description: TestDescription,
+    /// The FRF matrix, the modes and the checks.
     pub campaign: Campaign,
     /// The description first, then every measurement file.
     pub inputs: Vec<InputFile>,
+    /// The settings used.
     pub settings: CampaignSettings,
+    /// The checks of severity warning or error, as document warnings.
     pub warnings: Vec<Warning>,
 }
 
@@ -177,56 +186,91 @@ fn finish(
     })
 }
 
-#[derive(Serialize)]
-struct FrfRow<'a> {
+/// One FRF of the matrix in the document.
+#[derive(Serialize, JsonSchema)]
+pub struct FrfRow<'a> {
+    /// The measurement's number (1-based).
     measurement: usize,
+    /// Its file, as the description names it.
     file: &'a str,
+    /// Response DOF, `node+axis` (e.g. `3+Z`).
     response: String,
+    /// Reference (excitation) DOF, `node+axis`.
     reference: String,
+    /// The response's channel name in the file.
     response_channel: &'a str,
+    /// The reference's channel name in the file.
     reference_channel: &'a str,
+    /// `ordinary` (one reference) or `multiple` (several).
     coherence_kind: &'a str,
+    /// Hits or segments averaged.
     averages: usize,
 }
 
-#[derive(Serialize)]
-struct GeometryJson {
+/// The geometry in the document: global coordinates.
+#[derive(Serialize, JsonSchema)]
+pub struct GeometryJson {
+    /// `[id, x, y, z]` per node, global coordinates in the description's length unit.
     nodes: Vec<[f64; 4]>,
+    /// Each line as the node ids it joins.
     lines: Vec<Vec<i64>>,
     /// The local coordinate systems and the nodes whose directions are given in them.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     csys: Vec<CsysJson>,
 }
 
-#[derive(Serialize)]
-struct CsysJson {
+/// A local coordinate system in the document.
+#[derive(Serialize, JsonSchema)]
+pub struct CsysJson {
+    /// The csys id of the description.
     id: i64,
     /// Rows: the local x, y and z axes in global coordinates.
     axes: [[f64; 3]; 3],
+    /// The nodes whose directions are given in it.
     nodes: Vec<i64>,
 }
 
-#[derive(Serialize)]
-struct Body<'a> {
+/// The campaign document's own fields.
+#[derive(Serialize, JsonSchema)]
+pub struct Body<'a> {
+    /// The test's name from the description.
     name: &'a str,
+    /// The modes of the structure, lowest first.
     modes: &'a [campaign::CampaignMode],
+    /// Every finding of the checks, info included.
     checks: &'a [campaign::Check],
+    /// AutoMAC of the mode shapes, one row per mode (null where a shape is zero).
+    #[schemars(with = "Vec<Vec<Option<f64>>>")]
     auto_mac: &'a [Vec<f64>],
+    /// How the modes were fitted.
     fit: FitInfo<'a>,
+    /// One row per FRF of the matrix.
     frf_matrix: Vec<FrfRow<'a>>,
+    /// The hit log of each measurement.
     hits: &'a [campaign::matrix::MeasurementLog],
+    /// Nodes, lines and coordinate systems.
     geometry: GeometryJson,
+    /// Every file of the folder besides report.html/json/md.
     files: Vec<String>,
 }
 
-#[derive(Serialize)]
-struct FitInfo<'a> {
+/// How the modes were fitted.
+#[derive(Serialize, JsonSchema)]
+pub struct FitInfo<'a> {
+    /// `lscf`, `peak` or `none`.
     method: &'a str,
+    /// `responses` (rows are response DOFs) or `references` (transposed by reciprocity).
     rows_are: &'a str,
+    /// The fixed DOFs of the fit, `node+axis`.
     columns: &'a [String],
+    /// The driving point used for modal mass, if any.
     driving_point: Option<&'a str>,
+    /// Band fitted, Hz.
     band_hz: [f64; 2],
 }
+
+/// The campaign document's type (`campaign --json` and its report.json).
+pub type CampaignDocument<'a> = Envelope<'a, CampaignSettings, Body<'a>>;
 
 /// File name of mode `i`'s drawing (1-based in the name).
 pub fn shape_file_name(i: usize) -> String {
@@ -244,6 +288,11 @@ pub const UFF_FRF: &str = "frf.uff";
 pub const UFF_MODES: &str = "modes.uff";
 
 impl CampaignOutput {
+    /// The JSON Schema of the campaign document (`campaign --json`, and its report.json).
+    pub fn json_schema() -> schemars::Schema {
+        super::output_schema::<CampaignDocument<'static>>()
+    }
+
     /// The campaign's JSON document (also report.json).
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let c = &self.campaign;

@@ -74,6 +74,20 @@ impl<'a, S: Serialize, B: Serialize> Envelope<'a, S, B> {
     }
 }
 
+/// The JSON Schema of a document type as it is **written** (serde's serialize side: a field
+/// skipped when empty is optional, an `Option` always written is required, as null or a value).
+///
+/// ```
+/// let schema = modalkit::commands::output_schema::<modalkit::Warning>();
+/// assert_eq!(schema.get("required").unwrap(), &serde_json::json!(["code", "message"]));
+/// ```
+pub fn output_schema<T: schemars::JsonSchema + ?Sized>() -> schemars::Schema {
+    schemars::generate::SchemaSettings::default()
+        .for_serialize()
+        .into_generator()
+        .into_root_schema_for::<T>()
+}
+
 /// The large arrays of numbers of one document, written straight to the output by
 /// [`ArraySlots::write_pretty`] instead of being built into a `serde_json::Value` tree: in
 /// the document each stands as a short placeholder string ([`ArraySlots::slot`]). The bytes

@@ -59,6 +59,6 @@ pub mod spectrogram;
 pub mod synth;
 pub mod welch;
 
-pub use envelope::{ArraySlots, Envelope, Inputs, SCHEMA_VERSION};
+pub use envelope::{ArraySlots, Envelope, Inputs, SCHEMA_VERSION, output_schema};
 pub use error::CommandError;
 pub use input::InputFile;

@@ -113,7 +113,7 @@ struct SdofBody {
 impl SdofOutput {
     /// The JSON Schema of the `model sdof` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, SdofSettings, SdofBody>)
+        super::output_schema::<Envelope<'static, SdofSettings, SdofBody>>()
     }
 
     /// The `model sdof` JSON document.
@@ -249,7 +249,7 @@ struct MdofBody<'a> {
 impl MdofOutput {
     /// The JSON Schema of the `model mdof` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, MdofSettings, MdofBody<'static>>)
+        super::output_schema::<Envelope<'static, MdofSettings, MdofBody<'static>>>()
     }
 
     /// The `model mdof` JSON document.

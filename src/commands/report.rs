@@ -59,6 +59,12 @@ pub struct ReportOutput {
 }
 
 impl ReportOutput {
+    /// The JSON Schema of `report.json` (and `report --json`). A section that ran holds the
+    /// fields of its command's document; the schema says only that it is an object.
+    pub fn json_schema() -> schemars::Schema {
+        super::output_schema::<Report>()
+    }
+
     /// Every warning of every step; each message names the file, channel or mode.
     pub fn warnings(&self) -> &[Warning] {
         &self.report.warnings

@@ -721,7 +721,7 @@ pub type SynthDocument<'a> = Envelope<'a, SynthSettings<'a>, Body<'a>>;
 impl SynthOutput {
     /// The JSON Schema of every `synth <kind>` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(SynthDocument<'static>)
+        super::output_schema::<SynthDocument<'static>>()
     }
 
     /// The `settings` object.
