@@ -88,7 +88,9 @@ pub fn axis_name(axis: usize) -> char {
 /// A node and a direction: one degree of freedom.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Dof {
+    /// The node's id in the geometry.
     pub node: i64,
+    /// The axis and its sign (of the node's csys when it has one).
     pub direction: Direction,
 }
 
@@ -107,8 +109,11 @@ impl Dof {
 /// A sensor's calibration: `sensitivity` mV per `unit`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Sensor {
+    /// The sensor's name in `[sensors]`.
     pub name: String,
+    /// Sensitivity, mV per `unit`.
     pub sensitivity_mv_per_unit: f64,
+    /// The physical unit the sensitivity refers to (`m/s^2`, `g`, `N`, ...).
     pub unit: String,
 }
 
@@ -117,6 +122,7 @@ pub struct Sensor {
 pub struct ChannelRole {
     /// Channel name or 1-based number, as in the file.
     pub channel: String,
+    /// The DOF it measures.
     pub dof: Dof,
     /// The sensor's name in `[sensors]`, when the record is in volts.
     pub sensor: Option<String>,
@@ -135,6 +141,7 @@ pub struct Measurement {
     pub files: Vec<PathBuf>,
     /// The force (hammer) or shaker-drive channels: one, or several (MIMO).
     pub references: Vec<ChannelRole>,
+    /// The response channels and their DOFs.
     pub responses: Vec<ChannelRole>,
 }
 
@@ -180,12 +187,17 @@ pub struct FrfOptions {
 pub struct TestDescription {
     /// The TOML file.
     pub path: PathBuf,
+    /// The test's name.
     pub name: String,
+    /// Nodes, lines and coordinate systems, lengths in m.
     pub geometry: Geometry,
     /// The UFF file the geometry came from, if any.
     pub geometry_file: Option<PathBuf>,
+    /// The sensors by name.
     pub sensors: BTreeMap<String, Sensor>,
+    /// The `[frf]` settings shared by every measurement.
     pub frf: FrfOptions,
+    /// The measurements, in the order they are listed.
     pub measurements: Vec<Measurement>,
 }
 

@@ -25,10 +25,15 @@ use crate::{Recording, Warning};
 pub struct FrfEntry {
     /// The measurement's number (1-based) and its `file` as written.
     pub measurement: usize,
+    /// The measurement's `file` as written (a pattern's match).
     pub file: String,
+    /// The response DOF.
     pub response: Dof,
+    /// The reference (excitation) DOF.
     pub reference: Dof,
+    /// The response's channel name in the file.
     pub response_channel: String,
+    /// The reference's channel name in the file.
     pub reference_channel: String,
     /// Accelerance in (m/s^2)/N, relating the positive axes of the two DOFs.
     #[serde(skip)]
@@ -90,9 +95,13 @@ struct HitJson {
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct FrfMatrix {
     #[serde(skip)]
+    /// The frequency lines, Hz (one grid for every FRF).
     pub frequency_hz: Vec<f64>,
+    /// Sample rate of the measurements, Hz.
     pub sample_rate_hz: f64,
+    /// Every FRF, in the order measured.
     pub entries: Vec<FrfEntry>,
+    /// The hit log of each measurement.
     pub logs: Vec<MeasurementLog>,
     /// The band every accepted hit excited (infinite for shaker tests), Hz.
     pub excited_band_hz: f64,

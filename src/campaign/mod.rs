@@ -10,6 +10,8 @@
 //!
 //! See `docs/campaign.md` for the keys of the description and a complete example.
 
+#![warn(missing_docs)]
+
 pub mod checks;
 pub mod description;
 mod finding;
@@ -31,21 +33,33 @@ pub enum CampaignError {
     /// The test description is wrong at a line.
     #[error("{path}, line {line}: {message}")]
     Description {
+        /// The description file.
         path: String,
+        /// The line (1-based).
         line: usize,
+        /// What is wrong there.
         message: String,
+        /// What to do about it.
         hint: String,
     },
     /// A file cannot be read.
     #[error("cannot read '{path}': {message}")]
-    Read { path: String, message: String },
+    Read {
+        /// The file.
+        path: String,
+        /// Why it cannot be read.
+        message: String,
+    },
     /// A measurement's file does not fit its description.
     #[error("{measurement}, file '{file}': {message}")]
     Measurement {
         /// `measurement N (pattern)` with the line of the description.
         measurement: String,
+        /// The file.
         file: String,
+        /// What does not fit.
         message: String,
+        /// What to do about it.
         hint: String,
     },
 }
@@ -65,9 +79,12 @@ impl CampaignError {
 /// Everything a campaign gives.
 #[derive(Debug, Clone, Serialize)]
 pub struct Campaign {
+    /// The modes of the structure and how they were fitted.
     pub modes: CampaignModes,
+    /// Every finding of the checks, info included.
     pub checks: Vec<Check>,
     #[serde(skip)]
+    /// The FRF matrix (not in the JSON: its FRFs go to frf.uff).
     pub matrix: FrfMatrix,
 }
 

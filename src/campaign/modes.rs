@@ -61,6 +61,7 @@ pub struct CampaignMode {
 /// The modes with how they were found.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct CampaignModes {
+    /// The modes, lowest first.
     pub modes: Vec<CampaignMode>,
     /// AutoMAC of the shapes.
     pub auto_mac: Vec<Vec<f64>>,

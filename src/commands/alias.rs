@@ -1,6 +1,8 @@
 //! `alias`: the apparent frequency of tones after sampling (aliasing), with a plain
 //! explanation; optionally the quantization of an N-bit converter. No input file.
 
+#![warn(missing_docs)]
+
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -50,6 +52,21 @@ pub struct AliasOutput {
 }
 
 /// Computes the aliases (and the quantization).
+///
+/// ```
+/// use modalkit::commands::alias::{AliasRequest, run};
+/// // 900 Hz sampled at 1000 S/s folds to 100 Hz.
+/// let out = run(&AliasRequest {
+///     freq_hz: vec![900.0],
+///     fs_hz: 1000.0,
+///     bits: None,
+///     full_scale: 1.0,
+///     plot: None,
+/// })
+/// .unwrap();
+/// assert!((out.tones[0].alias_hz - 100.0).abs() < 1e-9);
+/// assert!(out.tones[0].aliased);
+/// ```
 pub fn run(req: &AliasRequest) -> Result<AliasOutput, CommandError> {
     let tones = req
         .freq_hz

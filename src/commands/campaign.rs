@@ -7,6 +7,8 @@
 //! writes the folder through `output::ReportDir` (written whole in a temporary folder beside
 //! DIR, then renamed into place).
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 
 use schemars::JsonSchema;
@@ -107,6 +109,20 @@ fn read_ahead<'s>(
 }
 
 /// Runs a campaign.
+///
+/// ```
+/// use modalkit::commands::campaign::{CampaignRequest, run};
+/// // The example roving-hammer test of a softly suspended beam (data/campaign/truth.json: its
+/// // first mode at 15.426 Hz).
+/// let out = run(&CampaignRequest {
+///     description: "data/campaign/test.toml".into(),
+///     hash: false,
+/// })
+/// .unwrap();
+/// let first = &out.campaign.modes.modes[0];
+/// assert!((first.frequency_hz - 15.426).abs() < 0.1);
+/// assert_eq!(out.inputs.len(), 1); // the description; measurement files only when hashed
+/// ```
 pub fn run(req: &CampaignRequest) -> Result<CampaignOutput, CommandError> {
     let description = campaign::description::read(&req.description).map_err(data_error)?;
     let mut inputs = vec![input::describe(&req.description)?];

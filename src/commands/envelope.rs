@@ -1,5 +1,7 @@
 //! The JSON envelope every command's document shares.
 
+#![warn(missing_docs)]
+
 use serde::Serialize;
 
 use super::{CommandError, InputFile};

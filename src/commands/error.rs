@@ -1,5 +1,7 @@
 //! The error every command returns.
 
+#![warn(missing_docs)]
+
 use thiserror::Error;
 
 use crate::RecordingError;

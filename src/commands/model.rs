@@ -1,6 +1,8 @@
 //! `model sdof` and `model mdof`: analytic natural frequencies, damping and mode shapes of
 //! lumped systems (no input file).
 
+#![warn(missing_docs)]
+
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -45,6 +47,20 @@ pub struct SdofOutput {
 }
 
 /// Builds the SDOF system.
+///
+/// ```
+/// use modalkit::commands::model::{SdofRequest, sdof};
+/// let out = sdof(&SdofRequest {
+///     mass_kg: 1.0,
+///     stiffness_n_per_m: 1000.0,
+///     damping_kg_per_s: None,
+///     zeta: Some(0.05),
+/// })
+/// .unwrap();
+/// // f_n = sqrt(k/m) / 2 pi = 5.033 Hz.
+/// assert!((out.system.natural_frequency_hz() - 5.0329).abs() < 1e-4);
+/// assert!((out.system.zeta() - 0.05).abs() < 1e-12);
+/// ```
 pub fn sdof(req: &SdofRequest) -> Result<SdofOutput, CommandError> {
     let system = match req.zeta {
         Some(z) => Sdof::with_zeta(req.mass_kg, req.stiffness_n_per_m, z),
@@ -192,6 +208,20 @@ const MATRIX_HINT: &str = "write each matrix as rows separated by ';' and entrie
     symmetric, M positive definite";
 
 /// Solves the MDOF system's eigenproblem.
+///
+/// ```
+/// use modalkit::commands::model::{MdofRequest, mdof};
+/// // Two unit masses, each on a 1000 N/m spring to ground: both modes at sqrt(1000) rad/s.
+/// let out = mdof(&MdofRequest {
+///     mass: "1,0;0,1".into(),
+///     stiffness: "1000,0;0,1000".into(),
+///     damping: None,
+///     zeta: None,
+/// })
+/// .unwrap();
+/// assert_eq!(out.modes.natural_frequency_rad_s.len(), 2);
+/// assert!((out.modes.natural_frequency_rad_s[0] - 1000f64.sqrt()).abs() < 1e-9);
+/// ```
 pub fn mdof(req: &MdofRequest) -> Result<MdofOutput, CommandError> {
     let mut sys = Mdof::parse(&req.mass, &req.stiffness, req.damping.as_deref())
         .map_err(|e| model_error(e, MATRIX_HINT))?;

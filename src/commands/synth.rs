@@ -9,6 +9,8 @@
 //! Setting names (in messages and hints) are the request's field names: `fs`, `duration`,
 //! `freq`, `masses`, `hit`, ...
 
+#![warn(missing_docs)]
+
 use std::f64::consts::PI;
 use std::path::Path;
 

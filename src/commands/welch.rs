@@ -2,6 +2,8 @@
 //! defaults, and a file streamed once through a [`WelchAnalyzer`] (reading and FFTs on two
 //! threads).
 
+#![warn(missing_docs)]
+
 use std::path::Path;
 
 use super::CommandError;

@@ -261,6 +261,7 @@ pub const SPECTROGRAM_MAX_ROWS: usize = 400;
 /// over the record, clamped to [`PSD_MIN_NPERSEG`]..=`SPECTROGRAM_MAX_NPERSEG`, trades time
 /// resolution for frequency resolution evenly on records from seconds to minutes.
 pub const SPECTROGRAM_TARGET_SEGMENTS: usize = 64;
+/// Longest spectrogram segment, samples.
 pub const SPECTROGRAM_MAX_NPERSEG: usize = 1024;
 
 /// The spectrogram's segment length for a record of `samples` samples.
@@ -509,9 +510,10 @@ impl SpectrogramRows {
 /// Default longest autocorrelation lag: a quarter of the record (beyond that fewer than 3/4 of
 /// the samples overlap and the biased estimate fades), at most this many seconds.
 pub const AUTOCORR_MAX_LAG_S: f64 = 2.0;
+/// Default longest autocorrelation lag as a fraction of the record.
 pub const AUTOCORR_RECORD_FRACTION: f64 = 0.25;
 
-/// The autocorrelation of every channel, normalized to R[0] = 1 (`coeff`) so channels of
+/// The autocorrelation of every channel, normalized to `R[0] = 1` (`coeff`) so channels of
 /// different units share a plot (`modalkit autocorr` fields per channel).
 pub fn autocorr(
     index: usize,

@@ -73,15 +73,20 @@ pub struct ForceChoice {
 /// A recording chosen for the damping analysis and its channel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecayChoice {
+    /// Index of the recording among the inputs.
     pub recording: usize,
+    /// Index of the ringing channel in it.
     pub channel: usize,
 }
 
 /// The whole plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// Every choice, in the order made (what report.json's `plan` lists).
     pub decisions: Vec<Decision>,
+    /// The FRF step's channels, when there is a force channel.
     pub force: Option<ForceChoice>,
+    /// The recordings analysed as free decays.
     pub decays: Vec<DecayChoice>,
     roles: Vec<Vec<Role>>,
 }

@@ -4,7 +4,7 @@
 //! Layout: the summary first (modes, damping, the warnings that matter, what was analysed and
 //! why), then a section per recording and analysis with its plot, numbers and settings, then the
 //! provenance (files with sha256, sample rates, channels, modalkit version, every parameter).
-//! All text from users or files goes through [`escape::html`].
+//! All text from users or files goes through [`super::escape::html`].
 
 use std::fmt::Write as _;
 

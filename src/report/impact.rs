@@ -13,10 +13,13 @@ use crate::modal::{self, FrfForm, ModalResult, OutputFrf};
 
 /// What the FRF step produced.
 pub struct FrfStep {
+    /// The `frf` section of report.json.
     pub section: Section<Value>,
+    /// The FRF, when the step ran.
     pub result: Option<FrfResult>,
-    pub plots: Vec<Plot>,
+    /// A CSV per FRF.
     pub data_files: Vec<DataFile>,
+    /// What the step found doubtful.
     pub warnings: Vec<Warning>,
 }
 
@@ -83,7 +86,6 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
                 section: Section::Done(value),
                 warnings: r.warnings.clone(),
                 result: Some(r),
-                plots: Vec::new(),
                 data_files,
             }
         }
@@ -106,7 +108,6 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
             FrfStep {
                 section,
                 result: None,
-                plots: Vec::new(),
                 data_files: Vec::new(),
                 warnings: vec![Warning::new("frf-failed", e.to_string())],
             }
@@ -252,9 +253,11 @@ pub fn modes_step(
 
 /// The damping a report's summary shows for a mode, which estimate it is, and why.
 pub struct SummaryZeta {
+    /// Damping ratio (fraction of critical).
     pub value: f64,
     /// `half-power` or `sdof-fit`, as in the modes table's column names.
     pub method: &'static str,
+    /// Why this estimate is the one shown.
     pub why: String,
 }
 

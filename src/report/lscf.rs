@@ -27,8 +27,11 @@ pub const ZETA_AGREE_REL: f64 = 0.3;
 
 /// What the fit step produced.
 pub struct LscfStep {
+    /// The `lscf` section of report.json.
     pub section: Section<Value>,
+    /// The stabilization diagram and the fitted FRFs.
     pub plots: Vec<Plot>,
+    /// What the fit found doubtful.
     pub warnings: Vec<Warning>,
 }
 

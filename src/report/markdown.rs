@@ -1,5 +1,5 @@
 //! `report.md`: the summary and tables in Markdown, for a lab notebook or an issue.
-//! Text from users or files goes through [`escape::markdown_cell`].
+//! Text from users or files goes through [`super::escape::markdown_cell`].
 
 use std::fmt::Write as _;
 

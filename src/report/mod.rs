@@ -1,7 +1,7 @@
 //! The whole-pipeline report: a JSON model rendered as HTML and Markdown.
 //!
 //! [`build`] takes the recordings of one test (already read, with the provenance of each
-//! file), decides which analyses fit them ([`choose`]), runs the library's analyses and returns
+//! file), decides which analyses fit them (each choice a [`Decision`]), runs the library's analyses and returns
 //! a [`Report`] (the data, serialized as `report.json`, with the same field names as the
 //! individual commands' JSON) together with the plots as SVG text and a CSV per FRF.
 //! [`html::render`] and [`markdown::render`] turn it into `report.html` (one self-contained
@@ -12,24 +12,27 @@
 //! reason (`"section_status": "not_applicable"` / `"not_available"`; `"done"` when it ran;
 //! not `status`, which the checks use for their own result) instead of carrying numbers.
 
+#![warn(missing_docs)]
+
 use serde::Serialize;
 
 use crate::{Recording, Warning};
 
 pub mod analyses;
 pub mod campaign;
-pub mod choose;
+mod choose;
 pub mod escape;
 mod excerpt;
 pub mod html;
-pub mod impact;
-pub mod lscf;
+mod impact;
+mod lscf;
 pub mod markdown;
-pub mod oma;
+mod oma;
 mod plots;
 pub mod stream;
 
 pub use choose::{Decision, Role};
+pub use oma::fdd_nperseg;
 
 pub use crate::commands::SCHEMA_VERSION;
 

@@ -26,11 +26,11 @@ pub const AGREE_REL: f64 = 0.005;
 pub const FDD_MIN_AVERAGES: usize = 64;
 
 /// The FDD segment length for a record of `samples` samples: the largest power of two giving at
-/// least [`FDD_MIN_AVERAGES`] half-overlapping segments, 256..=65536 (the PSD's own default,
+/// least `FDD_MIN_AVERAGES` (64) half-overlapping segments, 256..=65536 (the PSD's own default,
 /// 16 averages, resolves finer but leaves s1 too rough for peak picking).
 ///
 /// ```
-/// use modalkit::report::oma::fdd_nperseg;
+/// use modalkit::report::fdd_nperseg;
 /// assert_eq!(fdd_nperseg(222_400), 4096);
 /// assert_eq!(fdd_nperseg(1000), 256);
 /// ```
@@ -49,7 +49,9 @@ pub fn ssi_config() -> SsiConfig {
 
 /// What the streaming pass feeds for OMA.
 pub struct OmaSinks {
+    /// The cross-spectral matrix (for FDD/EFDD).
     pub spectra: WelchAnalyzer,
+    /// The output correlations (for SSI-cov), when SSI can run.
     pub correlations: Option<CorrelationStream>,
     /// Why SSI does not run, when it cannot (e.g. too many channels for the block rows).
     pub ssi_skipped: Option<String>,

@@ -1,7 +1,7 @@
 //! The operational path of a report in bounded memory: a recording without a force channel is
 //! not read into memory. [`load`] reads a first excerpt (at most [`EXCERPT_S`] seconds), and
 //! decides from it and the header whether the record must be read whole
-//! ([`super::choose::needs_whole_record`]: a force channel, or a single ringing channel). If
+//! (`choose::needs_whole_record`: a force channel, or a single ringing channel). If
 //! not, [`analyse`] opens the file again and makes one streaming pass that feeds, block by
 //! block, the per-channel statistics and clipping (`io::summarize`), the Welch PSDs, the
 //! spectrogram (at most [`super::analyses::SPECTROGRAM_MAX_ROWS`] rows), the sampling checks
@@ -27,7 +27,9 @@ pub use super::excerpt::{EXCERPT_MAX_SAMPLES, EXCERPT_S, excerpt_frames};
 /// Where the whole of a streamed recording is read from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StreamSpec {
+    /// The file.
     pub path: PathBuf,
+    /// How to read it.
     pub options: ReadOptions,
 }
 
@@ -116,7 +118,7 @@ fn read_until(
 }
 
 /// Reads a recording for a report: whole when it is no longer than the excerpt or must be
-/// analysed whole ([`super::choose::needs_whole_record`]), else only its first excerpt, with
+/// analysed whole (`choose::needs_whole_record`), else only its first excerpt, with
 /// the file to stream the rest from.
 pub fn load(path: &Path, opts: &ReadOptions, settings: &Settings) -> Result<Loaded, IoError> {
     let mut src = io::open(path, opts)?;
@@ -156,16 +158,22 @@ pub fn load(path: &Path, opts: &ReadOptions, settings: &Settings) -> Result<Load
 
 /// What the streaming pass found about one recording.
 pub struct Streamed {
+    /// Statistics of the whole record (the readers' one-pass summary).
     pub summary: Summary,
     /// The sampling checks of the whole record (`sampling::CheckStream`).
     pub check: Result<crate::sampling::CheckReport, String>,
+    /// The PSD section's fields and plot, or why it failed.
     pub psd: Result<(Value, Option<Plot>), String>,
+    /// The spectrogram section's fields and plot, or why it failed.
     pub spectrogram: Result<(Value, Option<Plot>), String>,
+    /// The time history, min/max per bucket over the whole record.
     pub time_plot: Option<Plot>,
-    /// Operational modal analysis (FDD/EFDD and SSI-cov, [`super::oma`]), its plots and
+    /// Operational modal analysis (FDD/EFDD and SSI-cov, the report's `oma` step), its plots and
     /// warnings.
     pub oma: Result<Value, String>,
+    /// The OMA plots.
     pub oma_plots: Vec<Plot>,
+    /// The OMA warnings (the report names the file in each).
     pub oma_warnings: Vec<Warning>,
 }
 
