@@ -218,130 +218,127 @@ pub fn needs_whole_record(rec: &Recording, settings: &Settings) -> Option<String
     None
 }
 
-/// Decides what runs on which recording.
+/// Decides what runs on which recording: the force channel and responses of the FRF step,
+/// the free decays, then the spectra and streaming notes, each choice with its reason.
 pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> {
-    let mut decisions = Vec::new();
-    let mut roles: Vec<Vec<Role>> = inputs
-        .iter()
-        .map(|i| vec![Role::Signal; i.recording.channels.len()])
-        .collect();
-    let change_input = "pass --input CHANNEL to name the force channel (and --output to choose \
-                        the responses)";
+    let mut made = Choices {
+        decisions: Vec::new(),
+        roles: inputs
+            .iter()
+            .map(|i| vec![Role::Signal; i.recording.channels.len()])
+            .collect(),
+    };
+    let found = match &settings.input {
+        Some(sel) => named_force(inputs, sel)?,
+        None => recognized_force(inputs),
+    };
+    let force = frf_step(inputs, settings, found, &mut made)?;
+    let decays = decay_step(inputs, force.as_ref(), &mut made);
+    made.decisions.push(spectra_decision());
+    made.decisions.extend(streaming_decisions(inputs));
+    Ok(Plan {
+        decisions: made.decisions,
+        force,
+        decays,
+        roles: made.roles,
+    })
+}
 
-    // The force channel: per recording, by the user's name or recognized.
-    let mut force: Option<ForceChoice> = None;
-    let mut force_reasons: Vec<String> = Vec::new();
-    if let Some(sel) = &settings.input {
-        let mut first_err = None;
-        for (i, input) in inputs.iter().enumerate() {
-            match input.recording.channel_index(sel) {
-                Ok(c) => {
-                    let name = input.recording.channels[c].name.clone();
-                    let f = force.get_or_insert_with(|| ForceChoice {
+/// What the plan has decided so far: the choices in order, and each channel's role.
+struct Choices {
+    decisions: Vec<Decision>,
+    roles: Vec<Vec<Role>>,
+}
+
+/// The force channel found, with a reason per recording it was found in.
+struct FoundForce {
+    force: ForceChoice,
+    reasons: Vec<String>,
+}
+
+const CHANGE_INPUT: &str = "pass --input CHANNEL to name the force channel (and --output to \
+                            choose the responses)";
+
+/// The force channel the user named, in every recording that has it (an error when none has).
+fn named_force(inputs: &[Input], sel: &str) -> Result<Option<FoundForce>, ReportError> {
+    let mut found: Option<FoundForce> = None;
+    let mut first_err = None;
+    for (i, input) in inputs.iter().enumerate() {
+        match input.recording.channel_index(sel) {
+            Ok(c) => {
+                let name = input.recording.channels[c].name.clone();
+                let f = found.get_or_insert_with(|| FoundForce {
+                    force: ForceChoice {
                         input: name.clone(),
                         outputs: Vec::new(),
                         recordings: Vec::new(),
-                    });
-                    f.recordings.push(i);
-                    force_reasons.push(format!("{}: '{}' named by --input", input.file.path, name));
-                }
-                Err(e) => {
-                    first_err.get_or_insert(e);
-                }
+                    },
+                    reasons: Vec::new(),
+                });
+                f.force.recordings.push(i);
+                f.reasons
+                    .push(format!("{}: '{}' named by --input", input.file.path, name));
+            }
+            Err(e) => {
+                first_err.get_or_insert(e);
             }
         }
-        if force.is_none()
-            && let Some(e) = first_err
-        {
-            return Err(ReportError::Channel(e));
-        }
-    } else {
-        for (i, input) in inputs.iter().enumerate() {
-            let rec = &input.recording;
-            let best = (0..rec.channels.len())
-                .filter_map(|c| force_reason(rec, c).map(|(rank, why)| (rank, c, why)))
-                .min_by_key(|(rank, c, _)| (*rank, *c));
-            if let Some((_, c, why)) = best {
-                let name = rec.channels[c].name.clone();
-                match &mut force {
-                    None => {
-                        force = Some(ForceChoice {
+    }
+    if found.is_none()
+        && let Some(e) = first_err
+    {
+        return Err(ReportError::Channel(e));
+    }
+    Ok(found)
+}
+
+/// The force channel recognized by unit, name or shape: the first recording's best, and the
+/// recordings whose best has the same name.
+fn recognized_force(inputs: &[Input]) -> Option<FoundForce> {
+    let mut found: Option<FoundForce> = None;
+    for (i, input) in inputs.iter().enumerate() {
+        let rec = &input.recording;
+        let best = (0..rec.channels.len())
+            .filter_map(|c| force_reason(rec, c).map(|(rank, why)| (rank, c, why)))
+            .min_by_key(|(rank, c, _)| (*rank, *c));
+        if let Some((_, c, why)) = best {
+            let name = rec.channels[c].name.clone();
+            match &mut found {
+                None => {
+                    found = Some(FoundForce {
+                        force: ForceChoice {
                             input: name.clone(),
                             outputs: Vec::new(),
                             recordings: vec![i],
-                        })
-                    }
-                    Some(f) if f.input.eq_ignore_ascii_case(&name) => f.recordings.push(i),
-                    Some(_) => continue,
+                        },
+                        reasons: Vec::new(),
+                    })
                 }
-                force_reasons.push(format!(
+                Some(f) if f.force.input.eq_ignore_ascii_case(&name) => f.force.recordings.push(i),
+                Some(_) => continue,
+            }
+            if let Some(f) = &mut found {
+                f.reasons.push(format!(
                     "{}: '{}' is the force channel: {why}",
                     input.file.path, name
                 ));
             }
         }
     }
+    found
+}
 
-    if let Some(f) = &mut force {
-        // Outputs: the user's list, else every other channel of the first FRF recording.
-        let first = &inputs[f.recordings[0]].recording;
-        f.outputs = match &settings.output {
-            Some(list) => {
-                let mut names = Vec::new();
-                for sel in list {
-                    let c = first.channel_index(sel)?;
-                    names.push(first.channels[c].name.clone());
-                }
-                names
-            }
-            None => first
-                .channels
-                .iter()
-                .filter(|c| !c.name.eq_ignore_ascii_case(&f.input))
-                .map(|c| c.name.clone())
-                .collect(),
-        };
-        // Recordings that lack an output take no part.
-        f.recordings.retain(|&i| {
-            let rec = &inputs[i].recording;
-            f.outputs.iter().all(|o| rec.channel_index(o).is_ok())
-        });
-        for &i in &f.recordings {
-            let rec = &inputs[i].recording;
-            for (c, ch) in rec.channels.iter().enumerate() {
-                if ch.name.eq_ignore_ascii_case(&f.input) {
-                    roles[i][c] = Role::Force;
-                } else if f.outputs.iter().any(|o| o.eq_ignore_ascii_case(&ch.name)) {
-                    roles[i][c] = Role::Response;
-                }
-            }
-        }
-        if f.outputs.is_empty() {
-            decisions.push(Decision {
-                step: "frf".into(),
-                run: false,
-                reason: format!(
-                    "{}; but there is no response channel beside it",
-                    force_reasons.join("; ")
-                ),
-                change: change_input.into(),
-            });
-            force = None;
-        } else {
-            decisions.push(Decision {
-                step: "frf".into(),
-                run: true,
-                reason: format!(
-                    "{}. The FRF (H1, with coherence, averaged over the hits) of {} is \
-                     estimated, and the modes are picked from it",
-                    force_reasons.join("; "),
-                    f.outputs.join(", ")
-                ),
-                change: change_input.into(),
-            });
-        }
-    } else {
-        decisions.push(Decision {
+/// The FRF step: its responses (the user's list, else every other channel of the first FRF
+/// recording), the recordings taking part, the roles, and the decision. `None` when there is
+/// no force channel or no response beside it.
+fn frf_step(
+    inputs: &[Input],
+    settings: &Settings,
+    found: Option<FoundForce>,
+    made: &mut Choices,
+) -> Result<Option<ForceChoice>, ReportError> {
+    let Some(FoundForce { mut force, reasons }) = found else {
+        made.decisions.push(Decision {
             step: "frf".into(),
             run: false,
             reason: format!(
@@ -351,14 +348,79 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                 FORCE_UNITS.join(", "),
                 FORCE_NAME_WORDS.join("/")
             ),
-            change: change_input.into(),
+            change: CHANGE_INPUT.into(),
         });
+        return Ok(None);
+    };
+    let f = &mut force;
+    let first = &inputs[f.recordings[0]].recording;
+    f.outputs = match &settings.output {
+        Some(list) => {
+            let mut names = Vec::new();
+            for sel in list {
+                let c = first.channel_index(sel)?;
+                names.push(first.channels[c].name.clone());
+            }
+            names
+        }
+        None => first
+            .channels
+            .iter()
+            .filter(|c| !c.name.eq_ignore_ascii_case(&f.input))
+            .map(|c| c.name.clone())
+            .collect(),
+    };
+    // Recordings that lack an output take no part.
+    f.recordings.retain(|&i| {
+        let rec = &inputs[i].recording;
+        f.outputs.iter().all(|o| rec.channel_index(o).is_ok())
+    });
+    for &i in &f.recordings {
+        let rec = &inputs[i].recording;
+        for (c, ch) in rec.channels.iter().enumerate() {
+            if ch.name.eq_ignore_ascii_case(&f.input) {
+                made.roles[i][c] = Role::Force;
+            } else if f.outputs.iter().any(|o| o.eq_ignore_ascii_case(&ch.name)) {
+                made.roles[i][c] = Role::Response;
+            }
+        }
     }
+    if f.outputs.is_empty() {
+        made.decisions.push(Decision {
+            step: "frf".into(),
+            run: false,
+            reason: format!(
+                "{}; but there is no response channel beside it",
+                reasons.join("; ")
+            ),
+            change: CHANGE_INPUT.into(),
+        });
+        return Ok(None);
+    }
+    made.decisions.push(Decision {
+        step: "frf".into(),
+        run: true,
+        reason: format!(
+            "{}. The FRF (H1, with coherence, averaged over the hits) of {} is \
+             estimated, and the modes are picked from it",
+            reasons.join("; "),
+            f.outputs.join(", ")
+        ),
+        change: CHANGE_INPUT.into(),
+    });
+    Ok(Some(force))
+}
 
-    // Damping: single-channel recordings (outside the FRF) that ring down.
+/// Damping: single-channel recordings (outside the FRF) that ring down, each with its
+/// decision, and one decision when there is none.
+fn decay_step(
+    inputs: &[Input],
+    force: Option<&ForceChoice>,
+    made: &mut Choices,
+) -> Vec<DecayChoice> {
     let mut decays = Vec::new();
     for (i, input) in inputs.iter().enumerate() {
-        let in_frf = force.as_ref().is_some_and(|f| f.recordings.contains(&i));
+        let in_frf = force.is_some_and(|f| f.recordings.contains(&i));
         if in_frf {
             continue;
         }
@@ -373,8 +435,8 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                     recording: i,
                     channel: 0,
                 });
-                roles[i][0] = Role::Decay;
-                decisions.push(Decision {
+                made.roles[i][0] = Role::Decay;
+                made.decisions.push(Decision {
                     step: "damping".into(),
                     run: true,
                     reason: format!(
@@ -392,7 +454,7 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                     change: "pass --band LO:HI to analyse one mode of a multi-mode decay".into(),
                 });
             }
-            _ => decisions.push(Decision {
+            _ => made.decisions.push(Decision {
                 step: "damping".into(),
                 run: false,
                 reason: format!(
@@ -404,8 +466,8 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
             }),
         }
     }
-    if decays.is_empty() && !decisions.iter().any(|d| d.step == "damping") {
-        decisions.push(Decision {
+    if decays.is_empty() && !made.decisions.iter().any(|d| d.step == "damping") {
+        made.decisions.push(Decision {
             step: "damping".into(),
             run: false,
             reason: "no recording is a single ringing channel, so no free-decay damping \
@@ -416,16 +478,27 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                 .into(),
         });
     }
-    decisions.push(Decision {
+    decays
+}
+
+/// Every recording gets the spectra.
+fn spectra_decision() -> Decision {
+    Decision {
         step: "spectra".into(),
         run: true,
         reason: "every recording gets per-channel statistics, the sampling and quality checks, \
                  Welch PSDs, a spectrogram and the autocorrelation"
             .into(),
         change: "--nperseg, --noverlap, --nfft and --window set the spectral analysis".into(),
-    });
-    for input in inputs.iter().filter(|i| i.stream.is_some()) {
-        decisions.push(Decision {
+    }
+}
+
+/// One note per streamed recording.
+fn streaming_decisions(inputs: &[Input]) -> Vec<Decision> {
+    inputs
+        .iter()
+        .filter(|i| i.stream.is_some())
+        .map(|input| Decision {
             step: "streaming".into(),
             run: true,
             reason: format!(
@@ -440,14 +513,8 @@ pub fn plan(inputs: &[Input], settings: &Settings) -> Result<Plan, ReportError> 
                 input.recording.duration_s()
             ),
             change: "name a force channel with --input to read the record whole for an FRF".into(),
-        });
-    }
-    Ok(Plan {
-        decisions,
-        force,
-        decays,
-        roles,
-    })
+        })
+        .collect()
 }
 
 #[cfg(test)]
