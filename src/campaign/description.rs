@@ -88,7 +88,9 @@ pub fn axis_name(axis: usize) -> char {
 /// A node and a direction: one degree of freedom.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Dof {
+    /// The node's id in the geometry.
     pub node: i64,
+    /// The axis and its sign (of the node's csys when it has one).
     pub direction: Direction,
 }
 
@@ -107,8 +109,11 @@ impl Dof {
 /// A sensor's calibration: `sensitivity` mV per `unit`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Sensor {
+    /// The sensor's name in `[sensors]`.
     pub name: String,
+    /// Sensitivity, mV per `unit`.
     pub sensitivity_mv_per_unit: f64,
+    /// The physical unit the sensitivity refers to (`m/s^2`, `g`, `N`, ...).
     pub unit: String,
 }
 
@@ -117,6 +122,7 @@ pub struct Sensor {
 pub struct ChannelRole {
     /// Channel name or 1-based number, as in the file.
     pub channel: String,
+    /// The DOF it measures.
     pub dof: Dof,
     /// The sensor's name in `[sensors]`, when the record is in volts.
     pub sensor: Option<String>,
@@ -135,6 +141,7 @@ pub struct Measurement {
     pub files: Vec<PathBuf>,
     /// The force (hammer) or shaker-drive channels: one, or several (MIMO).
     pub references: Vec<ChannelRole>,
+    /// The response channels and their DOFs.
     pub responses: Vec<ChannelRole>,
 }
 
@@ -146,7 +153,7 @@ impl Measurement {
 }
 
 /// The `[frf]` settings shared by every measurement, named as the `frf` command's flags.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct FrfOptions {
     /// `none`, `hann` or `force-exponential` (impact).
@@ -157,12 +164,17 @@ pub struct FrfOptions {
     pub estimator: Option<String>,
     /// Impact frame length, s.
     pub frame: Option<f64>,
+    /// Part of the frame before the trigger, s.
     pub pretrigger: Option<f64>,
+    /// Force window length after the pulse start, s.
     pub force_window: Option<f64>,
+    /// Exponential window value at the end of the frame (with `force-exponential`).
     pub exponential_end: Option<f64>,
+    /// Trigger level in noise standard deviations above the force baseline.
     pub trigger_level: Option<f64>,
     /// Welch segment length (random excitation).
     pub nperseg: Option<usize>,
+    /// Welch segment overlap in samples (random excitation).
     pub noverlap: Option<usize>,
     /// The band the modes are fitted in, `[lo, hi]` Hz.
     pub band: Option<[f64; 2]>,
@@ -175,12 +187,17 @@ pub struct FrfOptions {
 pub struct TestDescription {
     /// The TOML file.
     pub path: PathBuf,
+    /// The test's name.
     pub name: String,
+    /// Nodes, lines and coordinate systems, lengths in m.
     pub geometry: Geometry,
     /// The UFF file the geometry came from, if any.
     pub geometry_file: Option<PathBuf>,
+    /// The sensors by name.
     pub sensors: BTreeMap<String, Sensor>,
+    /// The `[frf]` settings shared by every measurement.
     pub frf: FrfOptions,
+    /// The measurements, in the order they are listed.
     pub measurements: Vec<Measurement>,
 }
 

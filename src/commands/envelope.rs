@@ -1,5 +1,7 @@
 //! The JSON envelope every command's document shares.
 
+#![warn(missing_docs)]
+
 use serde::Serialize;
 
 use super::{CommandError, InputFile};
@@ -72,6 +74,20 @@ impl<'a, S: Serialize, B: Serialize> Envelope<'a, S, B> {
     pub fn to_value(&self) -> Result<serde_json::Value, CommandError> {
         Ok(serde_json::to_value(self)?)
     }
+}
+
+/// The JSON Schema of a document type as it is **written** (serde's serialize side: a field
+/// skipped when empty is optional, an `Option` always written is required, as null or a value).
+///
+/// ```
+/// let schema = modalkit::commands::output_schema::<modalkit::Warning>();
+/// assert_eq!(schema.get("required").unwrap(), &serde_json::json!(["code", "message"]));
+/// ```
+pub fn output_schema<T: schemars::JsonSchema + ?Sized>() -> schemars::Schema {
+    schemars::generate::SchemaSettings::default()
+        .for_serialize()
+        .into_generator()
+        .into_root_schema_for::<T>()
 }
 
 /// The large arrays of numbers of one document, written straight to the output by

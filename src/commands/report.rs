@@ -10,6 +10,8 @@
 //! run that fails part-way leaves nothing behind, and `force` replaces only a previous
 //! report). [`write_folder`] does both for a front end that has nothing to do in between.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 
 use super::input;
@@ -59,6 +61,12 @@ pub struct ReportOutput {
 }
 
 impl ReportOutput {
+    /// The JSON Schema of `report.json` (and `report --json`). A section that ran holds the
+    /// fields of its command's document; the schema says only that it is an object.
+    pub fn json_schema() -> schemars::Schema {
+        super::output_schema::<Report>()
+    }
+
     /// Every warning of every step; each message names the file, channel or mode.
     pub fn warnings(&self) -> &[Warning] {
         &self.report.warnings

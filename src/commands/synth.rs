@@ -9,6 +9,8 @@
 //! Setting names (in messages and hints) are the request's field names: `fs`, `duration`,
 //! `freq`, `masses`, `hit`, ...
 
+#![warn(missing_docs)]
+
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -764,7 +766,7 @@ pub type SynthDocument<'a> = Envelope<'a, SynthSettings<'a>, Body<'a>>;
 impl SynthOutput {
     /// The JSON Schema of every `synth <kind>` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(SynthDocument<'static>)
+        super::output_schema::<SynthDocument<'static>>()
     }
 
     /// The `settings` object.
