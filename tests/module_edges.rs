@@ -11,17 +11,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Pairs that are known to import each other and are being fixed on another branch; each must
-/// still be a cycle (so a fixed pair is removed from here).
-///
-/// - src/sampling: checks.rs imports lines, spectra and stream, which import
-///   `checks::thresholds` and the types checks.rs holds; the surfa branch moves those into a
-///   file of their own. Remove these entries when it is merged.
-const KNOWN: &[(&str, &str)] = &[
-    ("src/sampling/checks.rs", "src/sampling/lines.rs"),
-    ("src/sampling/checks.rs", "src/sampling/spectra.rs"),
-    ("src/sampling/checks.rs", "src/sampling/stream.rs"),
-];
+/// Pairs known to import each other (none: the sampling pairs were broken when their shared
+/// thresholds and types got files of their own). A pair listed here must still be a cycle.
+const KNOWN: &[(&str, &str)] = &[];
 
 #[test]
 fn no_two_sibling_files_import_each_other() {

@@ -213,7 +213,7 @@ struct ChannelView<'a> {
 impl AutocorrOutput {
     /// The JSON Schema of the `autocorr` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, AutocorrSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, AutocorrSettings, Body<'static>>>()
     }
 
     /// The first channel's correlation (lags and unit are shared).

@@ -224,7 +224,7 @@ impl CheckOutput {
 
     /// The JSON Schema of the `check` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, CheckSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, CheckSettings, Body<'static>>>()
     }
 
     /// The `check` JSON document.

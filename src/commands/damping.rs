@@ -596,7 +596,7 @@ pub fn analyse(
 impl DampingOutput {
     /// The JSON Schema of the `damping` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, DampingSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, DampingSettings, Body<'static>>>()
     }
 
     /// Every analysed mode, by frequency.

@@ -607,7 +607,7 @@ impl FrfOutput {
 
     /// The JSON Schema of the `frf` document (what [`FrfOutput::write_json`] writes).
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, FrfCommandSettings, frf::FrfJson<'static>>)
+        super::output_schema::<Envelope<'static, FrfCommandSettings, frf::FrfJson<'static>>>()
     }
 
     /// Writes the `frf` JSON document (pretty-printed, with a final newline). The arrays hold

@@ -182,7 +182,7 @@ struct DatasetView {
 impl InfoOutput {
     /// The JSON Schema of the `info` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, InfoSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, InfoSettings, Body<'static>>>()
     }
 
     /// The `info` JSON document.

@@ -1041,7 +1041,7 @@ enum ModesDocument<'a> {
 impl ModesOutput {
     /// The JSON Schema of the `modes` document: one of its two layouts, peak picking or LSCF.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(ModesDocument<'static>)
+        super::output_schema::<ModesDocument<'static>>()
     }
 
     /// The modes as UFF dataset 55 shapes take them (frequency, damping, real shape; LSCF's

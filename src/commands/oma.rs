@@ -507,7 +507,7 @@ pub fn ssi_modes(
 impl OmaOutput {
     /// The JSON Schema of the `oma` document.
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, OmaSettings, Body<'static>>)
+        super::output_schema::<Envelope<'static, OmaSettings, Body<'static>>>()
     }
 
     /// The `oma` JSON document.

@@ -172,7 +172,7 @@ impl PsdOutput {
     /// and the tree of [`PsdOutput::to_json`] alike): every array of numbers holds numbers or
     /// null (a non-finite value).
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(Envelope<'static, PsdSettings, Body<'static, Vec<Option<f64>>>>)
+        super::output_schema::<Envelope<'static, PsdSettings, Body<'static, Vec<Option<f64>>>>>()
     }
 
     /// Unit of channel `i`'s spectrum (`V^2/Hz`, `V^2`).

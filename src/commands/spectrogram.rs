@@ -218,9 +218,9 @@ impl SpectrogramOutput {
     /// [`SpectrogramOutput::write_json`] and the tree of [`SpectrogramOutput::to_json`]
     /// alike): every array of numbers holds numbers or null (a non-finite value).
     pub fn json_schema() -> schemars::Schema {
-        schemars::schema_for!(
-            Envelope<'static, SpectrogramSettings, Body<'static, Vec<Option<f64>>>>
-        )
+        super::output_schema::<
+            Envelope<'static, SpectrogramSettings, Body<'static, Vec<Option<f64>>>>,
+        >()
     }
 
     /// The `spectrogram` JSON document.

@@ -1347,7 +1347,8 @@ fn half_power_of_signal(
         Some((f_d * (1.0 - SEARCH), f_d * (1.0 + SEARCH))),
     ) {
         Ok(mut h) => {
-            h.warnings.retain(|w| w.code != super::half_power::HALF_POWER_FEW_LINES);
+            h.warnings
+                .retain(|w| w.code != super::half_power::HALF_POWER_FEW_LINES);
             let cells = h.bandwidth_hz / spec.resolution_hz;
             h.lines_in_band = cells.floor() as usize;
             h.df_hz = spec.resolution_hz;
