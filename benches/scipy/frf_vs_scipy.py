@@ -12,6 +12,11 @@ the command is printed), then times in Python:
      the frame length (what a scipy user writes), hit detection with numpy;
   2. numpy: one rfft per channel per hit, accumulated (the fastest plain-numpy way).
 Each timing includes reading the WAV (scipy.io.wavfile) and finding the hits.
+
+    frf_vs_scipy.py --run scipy|numpy --wav IN.wav
+
+runs one job once on an existing WAV and prints `job_wall_s=... job_cpu_s=... hits=...` (the
+paired benchmark, benches/scipy/frf_paired.py, times this as a child process).
 """
 import argparse
 import time
@@ -116,7 +121,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--wav", default="/tmp/frf_bench.wav")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--run", choices=["scipy", "numpy"],
+                    help="run this job once on the existing --wav and print its times")
     a = ap.parse_args()
+    if a.run:
+        job = job_scipy if a.run == "scipy" else job_numpy
+        (w, c), (n, _, _) = best_of(job, a.wav, 1)
+        print(f"job_wall_s={w:.4f} job_cpu_s={c:.4f} hits={n}")
+        return
     rec = make_record()
     scipy.io.wavfile.write(a.wav, FS, rec.T)
     print(f"numpy {np.__version__}, scipy {scipy.__version__}; wrote {a.wav}: "
