@@ -615,6 +615,8 @@ fn cli_frf_json_csv_and_plot_on_the_analyser_record() {
     assert!(codes.contains(&"coherence-one-average"), "{codes:?}");
     assert!(codes.contains(&"response-not-decayed"), "{codes:?}");
     assert_eq!(doc["settings"]["window"], "none");
+    // CSV text does not say how many bits its samples hold: `--precision auto` is f64.
+    assert_eq!(doc["settings"]["precision"], "f64");
     // The CSV reads back (as `modalkit modes` does) with the same lines.
     let back = FrfResult::read_csv(&dir.path().join("h.csv")).unwrap();
     assert_eq!(back.frequency_hz.len(), f.len());
@@ -938,4 +940,107 @@ fn cli_frf_form_flag_converts_and_states_the_form() {
     let back = FrfResult::read_csv(&dir.path().join("x.csv")).unwrap();
     assert_eq!(back.outputs[1].form, Some(FrfForm::Receptance));
     assert_eq!(back.outputs[1].frf_unit, "m/N");
+}
+
+/// Over the lines between `lo` and `hi` Hz, every output: the largest |a - b| / |b| of H1,
+/// and the largest |a - b| relative to the output's largest |b| there.
+fn worst_h1_relative(a: &FrfResult, b: &FrfResult, lo: f64, hi: f64) -> (f64, f64) {
+    let (mut worst, mut worst_of_peak) = (0.0f64, 0.0f64);
+    let band = |f: &f64| *f >= lo && *f <= hi;
+    for (oa, ob) in a.outputs.iter().zip(&b.outputs) {
+        let lines = || b.frequency_hz.iter().enumerate().filter(|(_, f)| band(f));
+        let peak = lines().map(|(i, _)| ob.h1[i].norm()).fold(0.0, f64::max);
+        for (i, _) in lines() {
+            let d = (oa.h1[i] - ob.h1[i]).norm();
+            worst = worst.max(d / ob.h1[i].norm());
+            worst_of_peak = worst_of_peak.max(d / peak);
+        }
+    }
+    (worst, worst_of_peak)
+}
+
+/// The hit logs agree, the bandwidths (from each pulse's spectrum) within `tol` relative.
+fn same_hit_log(a: &FrfResult, b: &FrfResult, tol: f64) {
+    assert_eq!(a.hits.len(), b.hits.len());
+    for (x, y) in a.hits.iter().zip(&b.hits) {
+        assert_eq!(
+            (x.accepted, &x.reason, &x.detail),
+            (y.accepted, &y.reason, &y.detail)
+        );
+        assert_eq!((x.start_s, x.peak_force), (y.start_s, y.peak_force));
+        assert!(
+            (x.bandwidth_hz - y.bandwidth_hz).abs() <= tol * y.bandwidth_hz.abs(),
+            "{} against {} Hz",
+            x.bandwidth_hz,
+            y.bandwidth_hz
+        );
+    }
+}
+
+#[test]
+fn f32_ffts_agree_with_f64_on_a_noisy_hammer_test_and_keep_the_hit_log() {
+    // Single-precision FFTs (what `--precision auto` runs on float32 and 16/24-bit WAV
+    // input): the same hits, checks and averages; over the excited band H1 within 1e-3 of
+    // the f64 result line by line (the deepest antiresonances are the worst lines) and within
+    // 1e-5 of each output's peak |H1|.
+    let s = hammer_test(None, 2);
+    let mut cfg = FrfConfig::new(
+        "force",
+        frf::OutputSelection::channels(["acc1", "acc2", "acc3"]),
+    );
+    let double = frf::estimate(&s.recording, &cfg).unwrap();
+    cfg.precision = modalkit::spectral::Precision::F32;
+    let single = frf::estimate(&s.recording, &cfg).unwrap();
+    same_hit_log(&single, &double, 1e-6);
+    let reasons =
+        |r: &FrfResult| -> Vec<String> { r.hits.iter().map(|h| h.reason.clone()).collect() };
+    assert_eq!(single.averages, double.averages);
+    assert_eq!(double.averages, 4, "{:?}", reasons(&double));
+    assert_ne!(
+        result_bits(&single),
+        result_bits(&double),
+        "f32 FFTs were not used"
+    );
+    let band = double.excited_band_hz().min(150.0);
+    let (worst, of_peak) = worst_h1_relative(&single, &double, 10.0, band);
+    assert!(
+        worst < 1e-3 && of_peak < 1e-5,
+        "worst H1 difference {worst:e} relative, {of_peak:e} of the peak"
+    );
+    for (a, b) in single.outputs.iter().zip(&double.outputs) {
+        for (i, f) in double.frequency_hz.iter().enumerate() {
+            if *f >= 10.0 && *f <= band {
+                assert!((a.coherence[i] - b.coherence[i]).abs() < 1e-4, "{f} Hz");
+            }
+        }
+    }
+}
+
+#[test]
+fn f32_ffts_find_the_same_peak_on_the_real_analyser_record() {
+    // The real hammer record (analyser export, one hit, response ringing to the record's
+    // end): single-precision FFTs put the 212 Hz peak on the same line, at the same
+    // interpolated frequency within 1e-6 Hz, with H1 within 1e-4 (relative) around it; the
+    // pulse's bandwidth in the hit log agrees within 1e-6.
+    let rec = read(&real("case1_time.csv"));
+    let mut cfg = FrfConfig::new("chan1", frf::OutputSelection::channels(["chan2"]));
+    let double = frf::estimate(&rec, &cfg).unwrap();
+    cfg.precision = modalkit::spectral::Precision::F32;
+    let single = frf::estimate(&rec, &cfg).unwrap();
+    same_hit_log(&single, &double, 1e-6);
+    let f = &double.frequency_hz;
+    let (hd, hs) = (&double.outputs[0].h1, &single.outputs[0].h1);
+    let i = peak_in(f, hd, 150.0, 300.0);
+    assert_eq!(peak_in(f, hs, 150.0, 300.0), i);
+    let (pd, ps) = (
+        interpolated_peak_hz(f, hd, i),
+        interpolated_peak_hz(f, hs, i),
+    );
+    assert!((pd - 212.0).abs() < 1.0, "peak at {pd} Hz");
+    assert!((pd - ps).abs() < 1e-6, "{pd} against {ps} Hz");
+    let (worst, of_peak) = worst_h1_relative(&single, &double, f[i] - 20.0, f[i] + 20.0);
+    assert!(
+        worst < 1e-4 && of_peak < 1e-5,
+        "worst H1 difference {worst:e} relative, {of_peak:e} of the peak"
+    );
 }

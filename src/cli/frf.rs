@@ -97,6 +97,10 @@ pub struct Args {
     /// NaN at 0 Hz when dividing by j w.
     #[arg(long, value_name = "FORM", value_parser = parse_form)]
     pub form: Option<FrfForm>,
+    /// Precision of the FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV input,
+    /// which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[arg(long, value_name = "P", default_value = "auto")]
+    pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -202,6 +206,7 @@ fn params(args: &Args) -> FrfParams {
     p.nfft = args.nfft;
     p.detrend = args.detrend;
     p.form = args.form;
+    p.precision = args.precision;
     p
 }
 

@@ -22,7 +22,7 @@ use crate::frf::{
 use crate::io::ReadOptions;
 use crate::prep::{Detrend, WindowKind};
 use crate::sampling::{CheckConfig, check_recording, combined_warnings};
-use crate::spectral::{Average, Scaling};
+use crate::spectral::{Average, Precision, Scaling};
 use crate::{Recording, Warning};
 
 /// How hits are found (the only way so far): a trigger on the force channel, and one hit per
@@ -113,6 +113,10 @@ pub struct FrfParams {
     pub detrend: Detrend,
     /// The FRF form of the outputs; `None`: as measured (from each output's unit).
     pub form: Option<FrfForm>,
+    /// Precision of the FFTs: `Auto` is f32 when every input holds at most 24 significant
+    /// bits (float32 or 8/16/24-bit WAV), f64 otherwise (and for recordings in memory, whose
+    /// bits are unknown). Sums are always f64.
+    pub precision: Precision,
 }
 
 impl FrfParams {
@@ -138,6 +142,7 @@ impl FrfParams {
             nfft: None,
             detrend: Detrend::Constant,
             form: None,
+            precision: Precision::Auto,
         }
     }
 
@@ -216,6 +221,8 @@ pub struct FrfCommandSettings {
     pub df_hz: f64,
     /// `measured`, or the form converted to.
     pub form: &'static str,
+    /// The precision the FFTs ran in: `f32` or `f64` (`auto` resolved).
+    pub precision: Precision,
 }
 
 /// The FRF estimate.
@@ -261,15 +268,23 @@ pub fn run(req: &FrfRequest) -> Result<FrfOutput, CommandError> {
     let mut recs = Vec::with_capacity(req.paths.len());
     let mut reader_warnings = Vec::with_capacity(req.paths.len());
     let mut hashed = Vec::with_capacity(req.paths.len());
+    // The fewest significant bits every file's samples are known to hold (`None`: unknown).
+    let mut bits: Option<u32> = Some(0);
     for path in &req.paths {
-        let (rec, w, h) = input::load(path, &req.read, req.hash)?;
+        let (src, h) = input::open(path, &req.read, req.hash)?;
+        bits = bits.zip(src.sample_bits()).map(|(a, b)| a.max(b));
+        let (rec, w) = crate::io::drain(src)?;
         recs.push(rec);
         reader_warnings.push(w);
         hashed.push(h);
     }
-    let mut out = analyse(&recs, &reader_warnings, &req.params)?;
-    // The records are not needed any more: free them before the outputs are formatted.
-    drop(recs);
+    let mut out = analyse_with_bits(&recs, &reader_warnings, &req.params, bits)?;
+    // The records are not needed any more. Returning their pages to the system (munmap of
+    // about 8 bytes per sample) is left to a thread of its own, so the outputs are formatted
+    // meanwhile; a process that exits first lets the system take them back anyway.
+    let _ = std::thread::Builder::new()
+        .name("frf-free".into())
+        .spawn(move || drop(recs));
     for h in hashed {
         out.inputs.extend(h.finish_if(req.hash)?);
     }
@@ -306,7 +321,19 @@ pub fn analyse(
     reader_warnings: &[Vec<Warning>],
     params: &FrfParams,
 ) -> Result<FrfOutput, CommandError> {
-    let cfg = config(params, recs)?;
+    analyse_with_bits(recs, reader_warnings, params, None)
+}
+
+/// [`analyse`] knowing that every sample holds at most `input_bits` significant bits (from
+/// the readers), which [`Precision::Auto`] is resolved against.
+fn analyse_with_bits(
+    recs: &[Recording],
+    reader_warnings: &[Vec<Warning>],
+    params: &FrfParams,
+    input_bits: Option<u32>,
+) -> Result<FrfOutput, CommandError> {
+    let mut cfg = config(params, recs)?;
+    cfg.precision = params.precision.resolve(input_bits);
     // Which channels are checked: resolved first, so a selector that matches nothing is one
     // error with its hint, whichever thread would have met it first.
     let checked = recs
@@ -549,6 +576,7 @@ fn settings(p: &FrfParams, cfg: &FrfConfig, r: &FrfResult) -> FrfCommandSettings
         force_window_s: s.force_window_s,
         exponential_end_value: s.exponential.map(|e| e.end_value),
         exponential_tau_s: s.exponential.map(|e| e.tau_s),
+        precision: cfg.precision,
         force_range: cfg.force_range,
         response_range: cfg.response_range,
         modes_hz: cfg.modes_hz.clone(),

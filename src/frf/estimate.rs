@@ -9,8 +9,10 @@
 
 use std::sync::Arc;
 
-use num_complex::Complex64;
+use num_complex::{Complex32, Complex64};
 use realfft::{RealFftPlanner, RealToComplex};
+
+use crate::spectral::Precision;
 
 /// H1, H2 and coherence of one output from averaged spectra.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,17 +86,184 @@ pub fn plan(nfft: usize) -> Arc<dyn RealToComplex<f64>> {
     RealFftPlanner::<f64>::new().plan_fft_forward(nfft.max(1))
 }
 
+/// The forward FFT of impact frames in the precision asked for, shared by the accumulators
+/// that work on the same frames (building a plan computes its twiddle factors).
+#[derive(Clone)]
+pub enum FramePlan {
+    /// Double-precision FFTs: the frames as they are.
+    F64(Arc<dyn RealToComplex<f64>>),
+    /// Single-precision FFTs: each prepared frame is rounded to f32 and its spectrum widened
+    /// back to f64 before it is summed (the sums stay double).
+    F32(Arc<dyn RealToComplex<f32>>),
+}
+
+impl FramePlan {
+    /// The plan for frames of `nfft` samples: single precision for [`Precision::F32`], double
+    /// otherwise (resolve [`Precision::Auto`] against the input first).
+    ///
+    /// ```
+    /// use modalkit::frf::estimate::FramePlan;
+    /// use modalkit::spectral::Precision;
+    /// assert_eq!(FramePlan::new(1024, Precision::F32).precision(), Precision::F32);
+    /// assert_eq!(FramePlan::new(1024, Precision::Auto).precision(), Precision::F64);
+    /// ```
+    pub fn new(nfft: usize, precision: Precision) -> FramePlan {
+        match precision {
+            Precision::F32 => {
+                FramePlan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft.max(1)))
+            }
+            Precision::F64 | Precision::Auto => FramePlan::F64(plan(nfft)),
+        }
+    }
+
+    /// The precision of the transforms.
+    pub fn precision(&self) -> Precision {
+        match self {
+            FramePlan::F64(_) => Precision::F64,
+            FramePlan::F32(_) => Precision::F32,
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            FramePlan::F64(p) => p.len(),
+            FramePlan::F32(p) => p.len(),
+        }
+    }
+}
+
+/// A spectrum line of either precision, widened to f64 where it is summed (the sums are
+/// double whatever the FFT's precision).
+trait Line: Copy + Default {
+    fn wide(self) -> Complex64;
+}
+
+impl Line for Complex64 {
+    #[inline]
+    fn wide(self) -> Complex64 {
+        self
+    }
+}
+
+impl Line for Complex32 {
+    #[inline]
+    fn wide(self) -> Complex64 {
+        Complex64::new(f64::from(self.re), f64::from(self.im))
+    }
+}
+
+/// `g += weight |F|^2`, line by line.
+fn add_power<T: Line>(g: &mut [f64], spec: &[T], weight: f64) {
+    for (g, f) in g.iter_mut().zip(spec) {
+        *g += weight * f.wide().norm_sqr();
+    }
+}
+
+/// `gxx += weight |X|^2` and `gfx += weight conj(F) X`, line by line.
+fn add_cross<T: Line>(
+    gxx: &mut [f64],
+    gfx: &mut [Complex64],
+    force: &[T],
+    resp: &[T],
+    weight: f64,
+) {
+    for (((gx, gc), f), r) in gxx.iter_mut().zip(gfx.iter_mut()).zip(force).zip(resp) {
+        let (f, r) = (f.wide(), r.wide());
+        *gx += weight * r.norm_sqr();
+        *gc += weight * (f.conj() * r);
+    }
+}
+
+/// X/F at `bins`, appended to `probes`.
+fn push_probes<T: Line>(probes: &mut Vec<Complex64>, force: &[T], resp: &[T], bins: &[usize]) {
+    for &b in bins {
+        let (f, r) = (
+            force.get(b).copied().unwrap_or_default().wide(),
+            resp.get(b).copied().unwrap_or_default().wide(),
+        );
+        probes.push(r / f);
+    }
+}
+
+/// The FFT, its reused buffers and the latest force and response spectra, in one precision.
+enum Transformer {
+    F64 {
+        fft: Arc<dyn RealToComplex<f64>>,
+        scratch: Vec<Complex64>,
+        force: Vec<Complex64>,
+        resp: Vec<Complex64>,
+    },
+    F32 {
+        fft: Arc<dyn RealToComplex<f32>>,
+        input: Vec<f32>,
+        scratch: Vec<Complex32>,
+        force: Vec<Complex32>,
+        resp: Vec<Complex32>,
+    },
+}
+
+impl Transformer {
+    fn new(plan: FramePlan) -> Transformer {
+        match plan {
+            FramePlan::F64(fft) => Transformer::F64 {
+                scratch: fft.make_scratch_vec(),
+                force: fft.make_output_vec(),
+                resp: fft.make_output_vec(),
+                fft,
+            },
+            FramePlan::F32(fft) => Transformer::F32 {
+                input: fft.make_input_vec(),
+                scratch: fft.make_scratch_vec(),
+                force: fft.make_output_vec(),
+                resp: fft.make_output_vec(),
+                fft,
+            },
+        }
+    }
+
+    /// FFT of `input` (exactly nfft samples; overwritten in double precision) into the force
+    /// or the response spectrum.
+    fn run(&mut self, input: &mut [f64], to_force: bool) {
+        // Lengths are fixed by construction, so the FFTs cannot fail.
+        match self {
+            Transformer::F64 {
+                fft,
+                scratch,
+                force,
+                resp,
+            } => {
+                let out = if to_force { force } else { resp };
+                let _ = fft.process_with_scratch(input, out, scratch);
+            }
+            Transformer::F32 {
+                fft,
+                input: single,
+                scratch,
+                force,
+                resp,
+            } => {
+                for (d, v) in single.iter_mut().zip(input.iter()) {
+                    *d = *v as f32;
+                }
+                let out = if to_force { force } else { resp };
+                let _ = fft.process_with_scratch(single, out, scratch);
+            }
+        }
+    }
+}
+
 /// Accumulates G_ff, G_xx and G_fx over impact frames of one length.
 pub struct FrameAccumulator {
     nfft: usize,
-    fft: Arc<dyn RealToComplex<f64>>,
+    fft: Transformer,
     input: Vec<f64>,
-    scratch: Vec<Complex64>,
-    force_spec: Vec<Complex64>,
-    resp_spec: Vec<Complex64>,
+    /// Sum of |F|^2 over the frames.
     pub gff: Vec<f64>,
+    /// Sum of |X|^2 over the frames, per output.
     pub gxx: Vec<Vec<f64>>,
+    /// Sum of conj(F) X over the frames, per output.
     pub gfx: Vec<Vec<Complex64>>,
+    /// Frames summed.
     pub frames: usize,
 }
 
@@ -107,15 +276,17 @@ impl FrameAccumulator {
     /// An accumulator that shares an FFT plan made by [`plan`] (building a plan computes its
     /// twiddle factors, so accumulators working on the same frames share one).
     pub fn with_plan(fft: Arc<dyn RealToComplex<f64>>, outputs: usize) -> FrameAccumulator {
+        FrameAccumulator::with_frame_plan(FramePlan::F64(fft), outputs)
+    }
+
+    /// An accumulator that shares a [`FramePlan`] of either precision.
+    pub fn with_frame_plan(fft: FramePlan, outputs: usize) -> FrameAccumulator {
         let nfft = fft.len();
         let nbins = nfft / 2 + 1;
         FrameAccumulator {
             nfft,
             input: vec![0.0; nfft],
-            scratch: fft.make_scratch_vec(),
-            force_spec: vec![Complex64::default(); nbins],
-            resp_spec: vec![Complex64::default(); nbins],
-            fft,
+            fft: Transformer::new(fft),
             gff: vec![0.0; nbins],
             gxx: vec![vec![0.0; nbins]; outputs],
             gfx: vec![vec![Complex64::default(); nbins]; outputs],
@@ -131,11 +302,6 @@ impl FrameAccumulator {
     /// FFT of `x` (zero-padded or cut to nfft) into the force or the response spectrum. A
     /// slice of exactly nfft samples is transformed in place (and overwritten), without a copy.
     fn transform(&mut self, x: &mut [f64], to_force: bool) {
-        let out = if to_force {
-            &mut self.force_spec
-        } else {
-            &mut self.resp_spec
-        };
         let input = if x.len() == self.nfft {
             x
         } else {
@@ -144,8 +310,7 @@ impl FrameAccumulator {
             self.input[n..].fill(0.0);
             &mut self.input
         };
-        // Lengths are fixed by construction, so the FFT cannot fail.
-        let _ = self.fft.process_with_scratch(input, out, &mut self.scratch);
+        self.fft.run(input, to_force);
     }
 
     /// |FFT|^2 of one signal (e.g. the force pulse alone, for its bandwidth).
@@ -153,10 +318,11 @@ impl FrameAccumulator {
         let n = x.len().min(self.nfft);
         self.input[..n].copy_from_slice(&x[..n]);
         self.input[n..].fill(0.0);
-        let _ =
-            self.fft
-                .process_with_scratch(&mut self.input, &mut self.force_spec, &mut self.scratch);
-        self.force_spec.iter().map(|c| c.norm_sqr()).collect()
+        self.fft.run(&mut self.input, true);
+        match &self.fft {
+            Transformer::F64 { force, .. } => force.iter().map(|c| c.norm_sqr()).collect(),
+            Transformer::F32 { force, .. } => force.iter().map(|c| c.wide().norm_sqr()).collect(),
+        }
     }
 
     /// Adds (`weight` = 1) or removes (`weight` = -1) one frame: the windowed force and the
@@ -185,8 +351,9 @@ impl FrameAccumulator {
     /// [`FrameAccumulator::add_response`] for each output next, before the next force.
     pub fn add_force(&mut self, force: &mut [f64], weight: f64) {
         self.transform(force, true);
-        for (g, f) in self.gff.iter_mut().zip(&self.force_spec) {
-            *g += weight * f.norm_sqr();
+        match &self.fft {
+            Transformer::F64 { force, .. } => add_power(&mut self.gff, force, weight),
+            Transformer::F32 { force, .. } => add_power(&mut self.gff, force, weight),
         }
         if weight > 0.0 {
             self.frames += 1;
@@ -208,22 +375,14 @@ impl FrameAccumulator {
     ) {
         self.transform(x, false);
         if let (Some(gxx), Some(gfx)) = (self.gxx.get_mut(j), self.gfx.get_mut(j)) {
-            for (((gx, gc), f), r) in gxx
-                .iter_mut()
-                .zip(gfx.iter_mut())
-                .zip(&self.force_spec)
-                .zip(&self.resp_spec)
-            {
-                *gx += weight * r.norm_sqr();
-                *gc += weight * (f.conj() * r);
+            match &self.fft {
+                Transformer::F64 { force, resp, .. } => add_cross(gxx, gfx, force, resp, weight),
+                Transformer::F32 { force, resp, .. } => add_cross(gxx, gfx, force, resp, weight),
             }
         }
-        for &b in probe_bins {
-            let (f, r) = (
-                self.force_spec.get(b).copied().unwrap_or_default(),
-                self.resp_spec.get(b).copied().unwrap_or_default(),
-            );
-            probes.push(r / f);
+        match &self.fft {
+            Transformer::F64 { force, resp, .. } => push_probes(probes, force, resp, probe_bins),
+            Transformer::F32 { force, resp, .. } => push_probes(probes, force, resp, probe_bins),
         }
     }
 

@@ -13,13 +13,10 @@
 //! outputs (each group of outputs sums its hits in hit order), so the result does not depend
 //! on the number of threads.
 
-use std::ops::Range;
-use std::sync::Arc;
-
 use num_complex::Complex64;
-use realfft::RealToComplex;
+use std::ops::Range;
 
-use super::estimate::{FrameAccumulator, plan};
+use super::estimate::{FrameAccumulator, FramePlan};
 use super::quality::{self, Extremes};
 use super::result::{Excitation, accepted_bandwidth_hz};
 use super::segment::{self, Pulse};
@@ -252,9 +249,9 @@ struct Group {
 }
 
 impl Group {
-    fn new(outputs: Range<usize>, fft: Arc<dyn RealToComplex<f64>>, frame_len: usize) -> Group {
+    fn new(outputs: Range<usize>, fft: FramePlan, frame_len: usize) -> Group {
         Group {
-            acc: FrameAccumulator::with_plan(fft, outputs.len()),
+            acc: FrameAccumulator::with_frame_plan(fft, outputs.len()),
             outputs,
             force_buf: vec![0.0; frame_len],
             resp_buf: vec![0.0; frame_len],
@@ -408,7 +405,28 @@ fn check_frame(frame_len: usize, fs: f64) -> Result<(), FrfError> {
     Ok(())
 }
 
-/// The impact path shared by continuous records and one-hit-per-file tests.
+/// The frame every hit is cut to: its length in samples, at the record's rate.
+#[derive(Debug, Clone, Copy)]
+struct FrameSpec {
+    frame_len: usize,
+    fs: f64,
+}
+
+impl FrameSpec {
+    /// Frequency lines of one frame's spectrum (the FFT length is the frame length).
+    fn nbins(&self) -> usize {
+        self.frame_len / 2 + 1
+    }
+
+    /// Line spacing, Hz.
+    fn df(&self) -> f64 {
+        self.fs / self.frame_len as f64
+    }
+}
+
+/// The impact path shared by continuous records and one-hit-per-file tests: the frame and
+/// windows checked and built, pass 1 (forces), pass 2 (responses), the decay and outlier
+/// checks of the accepted hits, then the FRFs and the test's warnings.
 pub(super) fn impact(
     candidates: Vec<Candidate<'_>>,
     frame_len: usize,
@@ -417,26 +435,106 @@ pub(super) fn impact(
     cfg: &FrfConfig,
 ) -> Result<FrfResult, FrfError> {
     let first = candidates.first().ok_or(FrfError::NoInput)?;
-    check_frame(frame_len, fs)?;
+    let spec = FrameSpec { frame_len, fs };
+    check_sizes(first, spec)?;
+    let fft = FramePlan::new(frame_len, cfg.precision);
+    let mut warnings = Vec::new();
+    let (windows, exponential) = build_windows(cfg, spec, &mut warnings)?;
+    let ForcePass {
+        geometry,
+        check,
+        records,
+        force_window_widths,
+    } = force_pass(&candidates, &fft, spec, cfg)?;
+    let ctx = PassContext {
+        candidates: &candidates,
+        geometry: &geometry,
+        windows: &windows,
+        fft: &fft,
+        spec,
+        cfg,
+    };
+    let ResponsePass {
+        mut records,
+        mut groups,
+        outcomes,
+    } = response_pass(&ctx, records, check);
+    let decay = decay_and_outliers(&ctx, &mut records, outcomes, &mut groups);
+    let sums = Sums::side_by_side(groups);
+    let hits = records;
+    let accepted = hits.iter().filter(|h| h.accepted).count();
+    if accepted == 0 {
+        return Err(FrfError::NoUsableHit {
+            summary: rejection_summary(&hits),
+            hits,
+        });
+    }
+    test_warnings(&hits, decay, exponential, spec, cfg, &mut warnings);
+    let outputs = outputs_from(
+        first.rec,
+        first.input,
+        &first.outputs,
+        &sums.gff,
+        &sums.gxx,
+        &sums.gfx,
+        sums.frames,
+    );
+    let force_window_s = match cfg.window {
+        ImpactWindow::ForceExponential => force_window_widths.iter().copied().reduce(f64::max),
+        _ => None,
+    };
+    let input_ch = first.rec.channels.get(first.input);
+    let df = spec.df();
+    Ok(FrfResult {
+        frequency_hz: (0..spec.nbins()).map(|m| m as f64 * df).collect(),
+        sample_rate_hz: fs,
+        input_name: input_ch.map_or_else(String::new, |c| c.name.clone()),
+        input_unit: input_ch.map_or_else(String::new, |c| c.unit.clone()),
+        outputs,
+        averages: sums.frames,
+        hits,
+        settings: FrfSettings {
+            estimator: cfg.estimator,
+            excitation: Excitation::Impact,
+            window: cfg.window.name().to_string(),
+            frame_len,
+            noverlap: 0,
+            nfft: frame_len,
+            pretrigger,
+            trigger_level_sigmas: cfg.trigger_level_sigmas,
+            force_window_s,
+            exponential,
+            detrend: "baseline".into(),
+        },
+        warnings,
+    })
+}
+
+/// The frame's length refused when too short, and bounded by the record (frames past its end
+/// are zero-padded) and by the memory budget, before the FFT plan and the per-hit buffers are
+/// allocated.
+fn check_sizes(first: &Candidate<'_>, spec: FrameSpec) -> Result<(), FrfError> {
+    check_frame(spec.frame_len, spec.fs)?;
     let n_out = first.outputs.len();
-    // Bounded by the record (frames past its end are zero-padded) and by the memory budget,
-    // before the FFT plan and the per-hit buffers are allocated.
-    let record_len = first.rec.len() as u64;
+    let frame_len = spec.frame_len as u64;
     let padded =
-        crate::limits::padding_within_record(frame_len as u64, record_len).map_err(|mut e| {
+        crate::limits::padding_within_record(frame_len, first.rec.len() as u64).map_err(|mut e| {
             e.what = "frame".into();
             e
         });
     padded.map_err(SpectralError::from)?;
-    let bytes = (frame_len as u64).saturating_mul(48 + 40 * n_out as u64);
-    crate::limits::within_budget("frame", frame_len as u64, bytes).map_err(SpectralError::from)?;
-    let nfft = frame_len;
-    let fft = plan(nfft);
-    let nbins = nfft / 2 + 1;
-    let df = fs / nfft as f64;
-    let frequency_hz: Vec<f64> = (0..nbins).map(|m| m as f64 * df).collect();
-    let mut warnings = Vec::new();
+    let bytes = frame_len.saturating_mul(48 + 40 * n_out as u64);
+    crate::limits::within_budget("frame", frame_len, bytes).map_err(SpectralError::from)?;
+    Ok(())
+}
 
+/// The windows of `cfg.window` for this frame (warning about a Hann window on impact frames),
+/// and the exponential window's parameters for the settings.
+fn build_windows(
+    cfg: &FrfConfig,
+    spec: FrameSpec,
+    warnings: &mut Vec<Warning>,
+) -> Result<(Windows, Option<ExponentialWindow>), FrfError> {
     let exp_window = match cfg.window {
         ImpactWindow::ForceExponential => {
             let end = cfg.exponential_end.unwrap_or(DEFAULT_EXPONENTIAL_END);
@@ -450,7 +548,7 @@ pub(super) fn impact(
                     WindowKind::Exponential {
                         decay: Decay::FinalValue(end),
                     },
-                    frame_len,
+                    spec.frame_len,
                     false,
                 )?,
                 end,
@@ -461,7 +559,7 @@ pub(super) fn impact(
     let exponential = exp_window.as_ref().and_then(|(w, end)| {
         w.exponential_tau_samples().map(|tau| ExponentialWindow {
             end_value: *end,
-            tau_s: tau / fs,
+            tau_s: tau / spec.fs,
         })
     });
     let hann = match cfg.window {
@@ -472,7 +570,7 @@ pub(super) fn impact(
                  and the early response, distorting the FRF; prefer --window none (responses that \
                  decay in the frame) or --window force-exponential",
             ));
-            Some(Window::periodic(WindowKind::Hann, frame_len)?)
+            Some(Window::periodic(WindowKind::Hann, spec.frame_len)?)
         }
         _ => None,
     };
@@ -484,97 +582,174 @@ pub(super) fn impact(
         exponential: exp_window.map(|(w, _)| w.values().to_vec()),
         hann: hann.map(|w| w.values().to_vec()),
     };
+    Ok((windows, exponential))
+}
 
-    // Pass 1: the force channel of every hit, hits split over threads.
+/// What pass 1 found over all candidates, in candidate order.
+struct ForcePass {
+    /// Where each hit sits in its frame (`None`: no pulse).
+    geometry: Vec<Option<FrameGeometry>>,
+    /// Whose responses are checked for overload in pass 2.
+    check: Vec<bool>,
+    /// The hit log so far (force checks only).
+    records: Vec<HitRecord>,
+    /// The force window's length of every hit with a pulse, s.
+    force_window_widths: Vec<f64>,
+}
+
+/// Pass 1: the force channel of every hit, hits split over threads.
+fn force_pass(
+    candidates: &[Candidate<'_>],
+    fft: &FramePlan,
+    spec: FrameSpec,
+    cfg: &FrfConfig,
+) -> Result<ForcePass, FrfError> {
     let runs = parallel::split(
         candidates.len(),
         parallel::thread_count(cfg.threads, candidates.len()),
     );
     let mut checks = Vec::with_capacity(candidates.len());
     for run in parallel::run(runs, |r: Range<usize>| {
-        let mut acc = FrameAccumulator::with_plan(fft.clone(), 0);
+        let mut acc = FrameAccumulator::with_frame_plan(fft.clone(), 0);
         candidates
             .get(r)
             .unwrap_or(&[])
             .iter()
-            .map(|c| force_check(c, &mut acc, frame_len, fs, cfg))
+            .map(|c| force_check(c, &mut acc, spec.frame_len, spec.fs, cfg))
             .collect::<Result<Vec<_>, _>>()
     }) {
         checks.extend(run?);
     }
-    let force_window_widths: Vec<f64> = checks
-        .iter()
-        .filter_map(|k| k.geometry.map(|g| g.force_window_end as f64 / fs))
-        .collect();
-    let geometry: Vec<Option<FrameGeometry>> = checks.iter().map(|k| k.geometry).collect();
-    let mut check: Vec<bool> = checks.iter().map(|k| k.check_responses).collect();
-    let mut base: Vec<HitRecord> = checks.into_iter().map(|k| k.record).collect();
+    Ok(ForcePass {
+        force_window_widths: checks
+            .iter()
+            .filter_map(|k| k.geometry.map(|g| g.force_window_end as f64 / spec.fs))
+            .collect(),
+        geometry: checks.iter().map(|k| k.geometry).collect(),
+        check: checks.iter().map(|k| k.check_responses).collect(),
+        records: checks.into_iter().map(|k| k.record).collect(),
+    })
+}
 
-    // Pass 2: the responses, outputs split over threads. Run again (once) without the hits
-    // whose responses turned out to be overloaded, since they change which hits are weak.
-    let most_groups = match cfg.threads {
+/// What pass 2 and the checks after it read: the candidates, pass 1's geometry, the windows,
+/// the shared FFT plan and the settings.
+struct PassContext<'a> {
+    candidates: &'a [Candidate<'a>],
+    geometry: &'a [Option<FrameGeometry>],
+    windows: &'a Windows,
+    fft: &'a FramePlan,
+    spec: FrameSpec,
+    cfg: &'a FrfConfig,
+}
+
+/// What pass 2 leaves: the hit log with weak and overloaded hits marked, every output group
+/// with its sums, and every hit's outcome over all outputs.
+struct ResponsePass {
+    records: Vec<HitRecord>,
+    groups: Vec<Group>,
+    outcomes: Vec<HitOutcome>,
+}
+
+/// Pass 2: the responses, outputs split over threads. Run again (once) without the hits whose
+/// responses turned out to be overloaded, since they change which hits are weak.
+fn response_pass(
+    ctx: &PassContext<'_>,
+    mut base: Vec<HitRecord>,
+    mut check: Vec<bool>,
+) -> ResponsePass {
+    let candidates = ctx.candidates;
+    let n_out = candidates.first().map_or(0, |c| c.outputs.len());
+    let most_groups = match ctx.cfg.threads {
         Some(_) => n_out,
         None => (n_out / MIN_OUTPUTS_PER_THREAD).max(1),
     };
-    let groups = parallel::split(n_out, parallel::thread_count(cfg.threads, most_groups));
-    let (records, mut groups, outcomes) = loop {
+    let groups = parallel::split(n_out, parallel::thread_count(ctx.cfg.threads, most_groups));
+    loop {
         let mut records = base.clone();
         mark_weak_hits(&mut records);
-        let bins = probe_bins(&records, df, nbins);
+        let bins = probe_bins(&records, ctx.spec.df(), ctx.spec.nbins());
         let accumulate: Vec<bool> = records.iter().map(|r| r.accepted).collect();
         let plan = Plan {
-            candidates: &candidates,
-            geometry: &geometry,
+            candidates,
+            geometry: ctx.geometry,
             accumulate: &accumulate,
             check: &check,
             probe_bins: &bins,
-            windows: &windows,
-            response_range: cfg.response_range,
+            windows: ctx.windows,
+            response_range: ctx.cfg.response_range,
         };
         let results = parallel::run(groups.clone(), |outputs| {
-            let mut g = Group::new(outputs, fft.clone(), frame_len);
+            let mut g = Group::new(outputs, ctx.fft.clone(), ctx.spec.frame_len);
             let outcomes = g.run(&plan);
             (g, outcomes)
         });
         let (groups, per_group): (Vec<Group>, Vec<Vec<HitOutcome>>) = results.into_iter().unzip();
         let outcomes = merge(per_group, candidates.len());
-        let mut overloaded = false;
-        for (((r, o), k), c) in base
-            .iter_mut()
-            .zip(&outcomes)
-            .zip(check.iter_mut())
-            .zip(&candidates)
-        {
-            if let (Some((j, msg)), true) = (&o.overload, *k) {
-                overloaded = true;
-                r.accepted = false;
-                r.reason = "overload".into();
-                let name = c
-                    .outputs
-                    .get(*j)
-                    .and_then(|o| c.rec.channels.get(*o))
-                    .map_or("", |ch| ch.name.as_str());
-                r.detail = format!("response '{name}': {msg}");
-            }
-            *k = false;
+        if !mark_overloads(&mut base, &mut check, &outcomes, candidates) {
+            return ResponsePass {
+                records,
+                groups,
+                outcomes,
+            };
         }
-        if !overloaded {
-            break (records, groups, outcomes);
-        }
-    };
-    let mut records = records;
+    }
+}
 
-    // Decay of the accepted hits, and the outlier check on their FRFs at the probe lines.
-    let mut not_decayed = 0usize;
-    let mut worst_tail = 0.0f64;
+/// Marks the hits pass 2 found overloaded (among those it checked) as rejected in `base`, and
+/// clears `check` (no hit is checked twice); true when there was one.
+fn mark_overloads(
+    base: &mut [HitRecord],
+    check: &mut [bool],
+    outcomes: &[HitOutcome],
+    candidates: &[Candidate<'_>],
+) -> bool {
+    let mut overloaded = false;
+    for (((r, o), k), c) in base
+        .iter_mut()
+        .zip(outcomes)
+        .zip(check.iter_mut())
+        .zip(candidates)
+    {
+        if let (Some((j, msg)), true) = (&o.overload, *k) {
+            overloaded = true;
+            r.accepted = false;
+            r.reason = "overload".into();
+            let name = c
+                .outputs
+                .get(*j)
+                .and_then(|o| c.rec.channels.get(*o))
+                .map_or("", |ch| ch.name.as_str());
+            r.detail = format!("response '{name}': {msg}");
+        }
+        *k = false;
+    }
+    overloaded
+}
+
+/// How many accepted hits had not decayed by the frame's end, and the worst tail among them.
+#[derive(Debug, Clone, Copy, Default)]
+struct DecaySummary {
+    not_decayed: usize,
+    worst_tail: f64,
+}
+
+/// The decay of the accepted hits (marked in the log; they stay in the sums), then the outlier
+/// check on their FRFs at the probe lines: an outlier is taken out of every group's sums.
+fn decay_and_outliers(
+    ctx: &PassContext<'_>,
+    records: &mut [HitRecord],
+    outcomes: Vec<HitOutcome>,
+    groups: &mut [Group],
+) -> DecaySummary {
+    let mut decay = DecaySummary::default();
     let mut probes: Vec<(usize, Vec<Complex64>)> = Vec::new();
     for (i, (r, o)) in records.iter_mut().zip(outcomes).enumerate() {
         if !r.accepted {
             continue;
         }
         if !o.decayed {
-            not_decayed += 1;
-            worst_tail = worst_tail.max(o.tail);
+            decay.not_decayed += 1;
+            decay.worst_tail = decay.worst_tail.max(o.tail);
             r.reason = "response-not-decayed".into();
             r.detail = format!(
                 "the response is still at {:.1} dB of its peak at the end of the frame (leakage)",
@@ -589,11 +764,11 @@ pub(super) fn impact(
         let Some((i, _)) = probes.get(k) else {
             continue;
         };
-        let (Some(c), Some(Some(g))) = (candidates.get(*i), geometry.get(*i)) else {
+        let (Some(c), Some(Some(g))) = (ctx.candidates.get(*i), ctx.geometry.get(*i)) else {
             continue;
         };
-        for group in &mut groups {
-            group.remove(c, g, &windows);
+        for group in groups.iter_mut() {
+            group.remove(c, g, ctx.windows);
         }
         if let Some(r) = records.get_mut(*i) {
             r.accepted = false;
@@ -604,30 +779,21 @@ pub(super) fn impact(
             );
         }
     }
-    // The groups' sums side by side again, in output order (G_ff is the same in every group).
-    let frames = groups.first().map_or(0, |g| g.acc.frames);
-    let gff = groups.first().map_or_else(Vec::new, |g| g.acc.gff.clone());
-    let mut gxx = Vec::with_capacity(n_out);
-    let mut gfx = Vec::with_capacity(n_out);
-    for g in groups {
-        gxx.extend(g.acc.gxx);
-        gfx.extend(g.acc.gfx);
-    }
-    let acc = Sums {
-        gff,
-        gxx,
-        gfx,
-        frames,
-    };
-    let hits = records;
+    decay
+}
+
+/// The warnings about the test as a whole: rejected hits, undecayed responses, a single
+/// average, the hits' bandwidth (and modes of interest above it), the exponential window's
+/// added damping.
+fn test_warnings(
+    hits: &[HitRecord],
+    decay: DecaySummary,
+    exponential: Option<ExponentialWindow>,
+    spec: FrameSpec,
+    cfg: &FrfConfig,
+    warnings: &mut Vec<Warning>,
+) {
     let accepted = hits.iter().filter(|h| h.accepted).count();
-    if accepted == 0 {
-        return Err(FrfError::NoUsableHit {
-            summary: rejection_summary(&hits),
-            hits,
-        });
-    }
-    // Warnings about the test as a whole.
     let rejected = hits.len() - accepted;
     if rejected > 0 {
         warnings.push(Warning::new(
@@ -635,26 +801,27 @@ pub(super) fn impact(
             format!(
                 "{rejected} of {} hits rejected ({}); the FRF averages the other {accepted}",
                 hits.len(),
-                rejection_summary(&hits)
+                rejection_summary(hits)
             ),
         ));
     }
-    if not_decayed > 0 {
+    if decay.not_decayed > 0 {
         warnings.push(Warning::new(
             "response-not-decayed",
             format!(
-                "in {not_decayed} of {accepted} accepted hits the response has not decayed by the \
+                "in {} of {accepted} accepted hits the response has not decayed by the \
                  end of the frame (still {:.1} dB of its peak): leakage widens the peaks and \
                  overstates damping; use a longer --frame or --window force-exponential",
-                20.0 * worst_tail.max(f64::MIN_POSITIVE).log10()
+                decay.not_decayed,
+                20.0 * decay.worst_tail.max(f64::MIN_POSITIVE).log10()
             ),
         ));
     }
     if accepted == 1 {
         warnings.push(single_average_warning("hit"));
     }
-    let min_band = accepted_bandwidth_hz(&hits);
-    let nyquist = fs / 2.0;
+    let min_band = accepted_bandwidth_hz(hits);
+    let nyquist = spec.fs / 2.0;
     if min_band < BANDWIDTH_WARNING_FRACTION * nyquist {
         warnings.push(Warning::new(
             "hit-bandwidth",
@@ -684,43 +851,6 @@ pub(super) fn impact(
             ),
         ));
     }
-    let outputs = outputs_from(
-        first.rec,
-        first.input,
-        &first.outputs,
-        &acc.gff,
-        &acc.gxx,
-        &acc.gfx,
-        acc.frames,
-    );
-    let force_window_s = match cfg.window {
-        ImpactWindow::ForceExponential => force_window_widths.iter().copied().reduce(f64::max),
-        _ => None,
-    };
-    let input_ch = first.rec.channels.get(first.input);
-    Ok(FrfResult {
-        frequency_hz,
-        sample_rate_hz: fs,
-        input_name: input_ch.map_or_else(String::new, |c| c.name.clone()),
-        input_unit: input_ch.map_or_else(String::new, |c| c.unit.clone()),
-        outputs,
-        averages: acc.frames,
-        hits,
-        settings: FrfSettings {
-            estimator: cfg.estimator,
-            excitation: Excitation::Impact,
-            window: cfg.window.name().to_string(),
-            frame_len,
-            noverlap: 0,
-            nfft,
-            pretrigger,
-            trigger_level_sigmas: cfg.trigger_level_sigmas,
-            force_window_s,
-            exponential,
-            detrend: "baseline".into(),
-        },
-        warnings,
-    })
 }
 
 /// The averaged spectra of all outputs.
@@ -729,6 +859,26 @@ struct Sums {
     gxx: Vec<Vec<f64>>,
     gfx: Vec<Vec<Complex64>>,
     frames: usize,
+}
+
+impl Sums {
+    /// The groups' sums side by side again, in output order (G_ff is the same in every group).
+    fn side_by_side(groups: Vec<Group>) -> Sums {
+        let frames = groups.first().map_or(0, |g| g.acc.frames);
+        let gff = groups.first().map_or_else(Vec::new, |g| g.acc.gff.clone());
+        let mut gxx = Vec::with_capacity(groups.iter().map(|g| g.outputs.len()).sum());
+        let mut gfx = Vec::with_capacity(gxx.capacity());
+        for g in groups {
+            gxx.extend(g.acc.gxx);
+            gfx.extend(g.acc.gfx);
+        }
+        Sums {
+            gff,
+            gxx,
+            gfx,
+            frames,
+        }
+    }
 }
 
 /// The groups' outcomes of every hit combined: the first overloaded output, decay over all

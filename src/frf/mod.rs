@@ -55,7 +55,7 @@ pub use result::{
     Estimator, Excitation, ExponentialWindow, FrfResult, FrfSettings, HitRecord, OutputFrf,
 };
 
-use crate::spectral::{SpectralError, WelchAnalyzer, WelchConfig};
+use crate::spectral::{Precision, SpectralError, WelchAnalyzer, WelchConfig};
 use crate::{Recording, RecordingError, Warning};
 use estimate::{from_spectra, random_error};
 use segment::{Framing, Pulse, TRIGGER_NOISE_MULTIPLE};
@@ -198,6 +198,10 @@ pub struct FrfConfig {
     /// Threads for the impact path; `None` uses the available parallelism (and at least two
     /// outputs per thread). The result is the same for any number (see [`parallel`]).
     pub threads: Option<usize>,
+    /// Precision of the impact frames' FFTs ([`Precision::F32`] or [`Precision::F64`]; `Auto`
+    /// is taken as f64 here, since a recording in memory does not say how many bits its
+    /// samples held: the command resolves it against the reader). Sums are always f64.
+    pub precision: Precision,
 }
 
 impl FrfConfig {
@@ -219,6 +223,7 @@ impl FrfConfig {
             modes_hz: Vec::new(),
             welch: None,
             threads: None,
+            precision: Precision::F64,
         }
     }
 
@@ -615,8 +620,9 @@ fn estimate_random(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, FrfErr
     let mut chans = vec![input];
     chans.extend(&outputs);
     let pairs: Vec<(usize, usize)> = (1..chans.len()).map(|j| (0, j)).collect();
-    let mut analyzer =
-        WelchAnalyzer::new(rec.sample_rate_hz, chans.len(), &welch)?.with_pairs(&pairs)?;
+    let mut analyzer = WelchAnalyzer::new(rec.sample_rate_hz, chans.len(), &welch)?
+        .with_pairs(&pairs)?
+        .with_precision(cfg.precision);
     let blocks: Vec<&[f64]> = chans.iter().map(|&c| samples(rec, c)).collect();
     analyzer.push_channels(&blocks)?;
     let spectra = analyzer.finish()?;
