@@ -106,6 +106,10 @@ pub struct Args {
         ("accelerance", FrfForm::Accelerance),
     ]))]
     pub form: Option<FrfForm>,
+    /// Precision of the FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV input,
+    /// which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[arg(long, value_name = "P", default_value = "auto")]
+    pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -183,6 +187,7 @@ fn params(args: &Args) -> FrfParams {
     p.nfft = args.nfft;
     p.detrend = args.detrend;
     p.form = args.form;
+    p.precision = args.precision;
     p
 }
 
