@@ -18,8 +18,6 @@
 //! assert!((p[0] - 0.0).abs() < 1e-12 && (p[1] - 2.0).abs() < 1e-12 && (p[2] - 1.0).abs() < 1e-12);
 //! ```
 
-#![warn(missing_docs)]
-
 use num_complex::Complex64;
 
 /// A measurement point.

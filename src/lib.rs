@@ -22,6 +22,9 @@
 //! The library never prints, exits or reads the environment: it takes slices and config structs
 //! and returns owned result structs that carry their settings and units.
 
+// Every public item is documented (CI's clippy runs with -D warnings, so a gap fails it).
+#![warn(missing_docs)]
+
 pub mod campaign;
 pub mod commands;
 pub mod damping;

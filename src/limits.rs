@@ -6,8 +6,6 @@
 //! request beyond either is refused with [`TooLarge`], which says which size, what it would need
 //! and what is allowed.
 
-#![warn(missing_docs)]
-
 /// Working memory one analysis may ask for, in bytes (2 GiB): well within a laptop's memory, and
 /// above what any sensible setting on a lab record needs (a 2^24-point FFT of 8 channels with
 /// cross spectra needs about 1 GiB).

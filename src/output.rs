@@ -14,8 +14,6 @@
 //! front end's signal handler can remove them; stale ones of dead processes are swept by the
 //! next report written beside them.
 
-#![warn(missing_docs)]
-
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

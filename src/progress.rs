@@ -29,8 +29,6 @@
 //! assert_eq!(seen.load(Ordering::Relaxed), size);
 //! ```
 
-#![warn(missing_docs)]
-
 use std::io::Read;
 use std::sync::OnceLock;
 

@@ -4,8 +4,6 @@
 //! (`io`) and the synthesizers (`model::synth`) both produce it, so every analysis runs the same
 //! way on measured and on synthesized data.
 
-#![warn(missing_docs)]
-
 use std::path::PathBuf;
 
 use thiserror::Error;

@@ -1,7 +1,5 @@
 //! Order statistics shared by the stages: one median instead of one per module.
 
-#![warn(missing_docs)]
-
 /// Median of `v` by selection (reorders `v`; O(n), no full sort): the middle value, or the
 /// mean of the two middle values for an even length, as `numpy.median`. NaNs order by
 /// `f64::total_cmp`. `None` for an empty slice (each caller says what that means for it).

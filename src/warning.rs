@@ -1,7 +1,5 @@
 //! Warnings carried in results and in every JSON document's `warnings` list.
 
-#![warn(missing_docs)]
-
 use serde::Serialize;
 
 /// A non-fatal finding about the input or a result: a stable machine-readable `code` and a

@@ -10,8 +10,6 @@
 //!
 //! See `docs/campaign.md` for the keys of the description and a complete example.
 
-#![warn(missing_docs)]
-
 pub mod checks;
 pub mod description;
 mod finding;

@@ -1,8 +1,6 @@
 //! `alias`: the apparent frequency of tones after sampling (aliasing), with a plain
 //! explanation; optionally the quantization of an N-bit converter. No input file.
 
-#![warn(missing_docs)]
-
 use schemars::JsonSchema;
 use serde::Serialize;
 

@@ -7,8 +7,6 @@
 //! writes the folder through `output::ReportDir` (written whole in a temporary folder beside
 //! DIR, then renamed into place).
 
-#![warn(missing_docs)]
-
 use std::path::{Path, PathBuf};
 
 use schemars::JsonSchema;

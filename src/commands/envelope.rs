@@ -1,7 +1,5 @@
 //! The JSON envelope every command's document shares.
 
-#![warn(missing_docs)]
-
 use serde::Serialize;
 
 use super::{CommandError, InputFile};

@@ -1,7 +1,5 @@
 //! The error every command returns.
 
-#![warn(missing_docs)]
-
 use thiserror::Error;
 
 use crate::RecordingError;

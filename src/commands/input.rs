@@ -1,8 +1,6 @@
 //! Opening input files: the reader, the sha256 of each file (taken in the same read as the
 //! samples), and the checks on the read options.
 
-#![warn(missing_docs)]
-
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;

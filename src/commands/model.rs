@@ -1,8 +1,6 @@
 //! `model sdof` and `model mdof`: analytic natural frequencies, damping and mode shapes of
 //! lumped systems (no input file).
 
-#![warn(missing_docs)]
-
 use schemars::JsonSchema;
 use serde::Serialize;
 

@@ -10,8 +10,6 @@
 //! run that fails part-way leaves nothing behind, and `force` replaces only a previous
 //! report). [`write_folder`] does both for a front end that has nothing to do in between.
 
-#![warn(missing_docs)]
-
 use std::path::{Path, PathBuf};
 
 use super::input;

@@ -9,8 +9,6 @@
 //! Setting names (in messages and hints) are the request's field names: `fs`, `duration`,
 //! `freq`, `masses`, `hit`, ...
 
-#![warn(missing_docs)]
-
 use std::f64::consts::PI;
 use std::path::Path;
 

@@ -2,8 +2,6 @@
 //! defaults, and a file streamed once through a [`WelchAnalyzer`] (reading and FFTs on two
 //! threads).
 
-#![warn(missing_docs)]
-
 use std::path::Path;
 
 use super::CommandError;

@@ -11,8 +11,6 @@
 //!   zeta = (f2 - f1) / (2 f_r), interpolated between lines.
 //! - Exponential window w(t) = exp(-t / tau) adds damping: zeta_true = zeta_measured - 1/(tau w_n).
 
-#![warn(missing_docs)]
-
 use thiserror::Error;
 
 pub mod amplitude;

@@ -38,8 +38,6 @@
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod estimate;
 pub mod form;
 mod impact;

@@ -36,8 +36,6 @@
 //! assert_eq!(back.channels[0].samples, vec![0.0, 1.5, -2.0]);
 //! ```
 
-#![warn(missing_docs)]
-
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;

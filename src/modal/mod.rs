@@ -9,7 +9,7 @@
 //!   once even where one point sits on its node; candidates by prominence against the local
 //!   noise, minimum separation, coherence at the peak, frequency range and a maximum count;
 //!   mains lines (50/60 Hz and harmonics) are flagged and not reported as modes unless asked.
-//! - [`params`]: per mode the natural frequency (a local single-mode fit, or the receptance
+//! - `params`: per mode the natural frequency (a local single-mode fit, or the receptance
 //!   phase crossing, or the interpolated peak, whichever worked, named in `method`), damping by
 //!   half-power with its line-count warning, quality (coherence, prominence over noise) and
 //!   warnings for closely spaced modes, never merging two modes silently.
@@ -41,8 +41,6 @@
 //! assert!((res.modes[0].frequency_hz - 10.0).abs() < 1e-3);
 //! assert!((res.modes[0].zeta.unwrap() - 0.02).abs() < 0.002);
 //! ```
-
-#![warn(missing_docs)]
 
 pub mod cluster;
 pub mod fit;

@@ -16,8 +16,6 @@
 //! The textbook (Downey, *Vibration Mechanics*) is the source of the formulas; equation numbers
 //! are cited on the functions.
 
-#![warn(missing_docs)]
-
 use thiserror::Error;
 
 mod beam;

@@ -23,8 +23,6 @@
 //! real (rotated so the largest component is real, normalized to max |component| = 1) with
 //! their modal phase collinearity (MPC, 1 for a real normal mode).
 
-#![warn(missing_docs)]
-
 use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;

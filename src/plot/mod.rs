@@ -4,8 +4,6 @@
 //! coherence), each with labelled axes (units in the label), optional log scales and a legend.
 //! Specialized plots (heatmaps, bar charts) live in their own files beside this one.
 
-#![warn(missing_docs)]
-
 pub mod alias;
 pub mod damping;
 pub mod frf;

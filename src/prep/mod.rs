@@ -4,8 +4,6 @@
 //! - [`Window`]: the analysis windows (periodic by default, as scipy's), including the force
 //!   and exponential windows of impact testing, each with its coherent gain and ENBW.
 
-#![warn(missing_docs)]
-
 mod detrend;
 mod filter;
 mod window;

@@ -12,8 +12,6 @@
 //! reason (`"section_status": "not_applicable"` / `"not_available"`; `"done"` when it ran;
 //! not `status`, which the checks use for their own result) instead of carrying numbers.
 
-#![warn(missing_docs)]
-
 use serde::Serialize;
 
 use crate::{Recording, Warning};

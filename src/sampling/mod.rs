@@ -22,8 +22,6 @@
 //! assert!(report.warnings().is_empty());
 //! ```
 
-#![warn(missing_docs)]
-
 mod alias;
 mod checks;
 mod lines;

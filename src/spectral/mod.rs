@@ -13,8 +13,6 @@
 //! [`WelchAnalyzer`] is the streaming engine (push blocks, then finish; memory proportional to
 //! nperseg); [`welch`], [`csd`] and [`coherence`] are whole-slice conveniences built on it.
 
-#![warn(missing_docs)]
-
 use std::fmt;
 use std::str::FromStr;
 
