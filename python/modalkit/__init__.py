@@ -891,6 +891,7 @@ def frf(
     output: Optional[Sequence[Union[str, int]]] = None,
     names: Optional[Sequence[str]] = None,
     units: Optional[Sequence[str]] = None,
+    precision: str = "auto",
 ) -> FrfResult:
     """Frequency response functions H1 and H2 with coherence, as ``modalkit frf``.
 
@@ -942,6 +943,10 @@ def frf(
     names, units : sequence of str, optional
         Names and units of [force, *responses] (units decide the FRF form, e.g. 'N',
         'm/s^2').
+    precision : {'auto', 'f32', 'f64'}, optional
+        Precision of the FFTs. numpy arrays carry no bit depth, so 'auto' means f64 here;
+        ``modalkit frf`` on a float32 or 8/16/24-bit WAV file chooses f32, so pass 'f32' to
+        match it on such a record (H1 agrees with f64 to about 1e-5 relative).
 
     Returns
     -------
@@ -1009,7 +1014,7 @@ def frf(
         None if modes_hz is None else [float(m) for m in modes_hz],
         _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
         _int_or_none("nfft", nfft), _detrend(detrend),
-        None if form is None else str(form),
+        None if form is None else str(form), str(precision),
     )
     _warn(doc)
     rows = doc.get("frf") or []

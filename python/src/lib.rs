@@ -650,7 +650,7 @@ fn damping<'py>(
 /// FRFs (H1 and H2, coherence, the hit log) of the rows: `input` is the force row, `outputs`
 /// the responses (`None`: every other row).
 #[pyfunction]
-#[pyo3(signature = (x, fs, names, units, input, outputs=None, estimator="h1", excitation=None, window=None, exponential=None, force_window=None, frame=None, pretrigger=None, trigger=None, force_range=None, response_range=None, modes_hz=None, nperseg=None, noverlap=None, nfft=None, detrend="constant", form=None))]
+#[pyo3(signature = (x, fs, names, units, input, outputs=None, estimator="h1", excitation=None, window=None, exponential=None, force_window=None, frame=None, pretrigger=None, trigger=None, force_range=None, response_range=None, modes_hz=None, nperseg=None, noverlap=None, nfft=None, detrend="constant", form=None, precision="auto"))]
 #[allow(clippy::too_many_arguments)]
 fn frf<'py>(
     py: Python<'py>,
@@ -676,6 +676,7 @@ fn frf<'py>(
     nfft: Option<usize>,
     detrend: &str,
     form: Option<&str>,
+    precision: &str,
 ) -> PyResult<(Bound<'py, PyAny>, FrfNative)> {
     use commands::frf::{FrfParams, FrfWindow};
     use modalkit::frf::{Estimator, Excitation, OutputSelection};
@@ -704,6 +705,7 @@ fn frf<'py>(
     p.noverlap = noverlap;
     p.nfft = nfft;
     p.detrend = parse::<Detrend>("detrend", detrend)?;
+    p.precision = parse::<modalkit::spectral::Precision>("precision", precision)?;
     p.form = match form {
         None => None,
         Some(f) => Some(modalkit::frf::form::parse_form(f).ok_or_else(|| {

@@ -37,7 +37,8 @@ CASES = [
         "data/hammer_3dof.csv",
         dict(input="force", output=["acc1"], nperseg=1024),
     ),
-    ("frf_real_vtb_case1_wav", VTB, dict(input=1, output=[2])),
+    # The CLI runs this float32 WAV in single precision (`--precision auto`).
+    ("frf_real_vtb_case1_wav", VTB, dict(input=1, output=[2], precision="f32")),
 ]
 
 
