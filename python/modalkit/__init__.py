@@ -270,6 +270,40 @@ def _warn_pairs(pairs: Sequence[Tuple[str, str]]) -> None:
         _warnings.warn(ModalkitWarning(code, message), stacklevel=3)
 
 
+def _force_responses(
+    force: ArrayLike,
+    responses: ArrayLike,
+    fs: Optional[float],
+    names: Optional[Sequence[str]],
+    units: Optional[Sequence[str]],
+) -> Tuple[np.ndarray, float, List[str], List[str]]:
+    """The rows [force, *responses] of :func:`frf` and :func:`modes` given as arrays, with
+    their fs, names and units (defaults: ``force``, ``response1``, ...; no units)."""
+    f, fs, _, _, _ = _samples(force, fs, None, None, "force")
+    r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
+    if f.shape[0] != 1:
+        raise _error(InputError, "`force` must be one channel (1-D)")
+    if f.shape[1] != r.shape[1]:
+        raise _error(
+            InputError,
+            f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
+        )
+    a = np.concatenate([f, r])
+    n = r.shape[0]
+    if names is None:
+        names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
+    if units is None:
+        units = [""] * (n + 1)
+    names, units = list(names), list(units)
+    if len(names) != n + 1 or len(units) != n + 1:
+        raise _error(
+            InputError,
+            f"`names` and `units` name [force, *responses]: {n + 1} each, got "
+            f"{len(names)} and {len(units)}",
+        )
+    return a, fs, names, units
+
+
 def _samples(
     x: ArrayLike,
     fs: Optional[float],
@@ -983,28 +1017,7 @@ def frf(
     else:
         if responses is None:
             raise _error(InputError, "`responses` is missing", "frf(force, responses, fs)")
-        f, fs, _, _, _ = _samples(force, fs, None, None, "force")
-        r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
-        if f.shape[0] != 1:
-            raise _error(InputError, "`force` must be one channel (1-D)")
-        if f.shape[1] != r.shape[1]:
-            raise _error(
-                InputError,
-                f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
-            )
-        a = np.concatenate([f, r])
-        n = r.shape[0]
-        if names is None:
-            names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
-        if units is None:
-            units = [""] * (n + 1)
-        names, units = list(names), list(units)
-        if len(names) != n + 1 or len(units) != n + 1:
-            raise _error(
-                InputError,
-                f"`names` and `units` name [force, *responses]: {n + 1} each, got "
-                f"{len(names)} and {len(units)}",
-            )
+        a, fs, names, units = _force_responses(force, responses, fs, names, units)
         inp, outs = "1", None
     doc, native = _modalkit.frf(
         a, fs, names, units, inp, outs, str(estimator),
@@ -1234,28 +1247,7 @@ def modes(
                 "modes(force, responses, fs), modes(recording, input=...), modes(frf_result) "
                 "or modes(paths)",
             )
-        f, fs, _, _, _ = _samples(x, fs, None, None, "force")
-        r, _, _, _, _ = _samples(responses, fs, None, None, "responses")
-        if f.shape[0] != 1:
-            raise _error(InputError, "`force` must be one channel (1-D)")
-        if f.shape[1] != r.shape[1]:
-            raise _error(
-                InputError,
-                f"`force` has {f.shape[1]} samples and `responses` {r.shape[1]}: they must be of one length",
-            )
-        a = np.concatenate([f, r])
-        n = r.shape[0]
-        if names is None:
-            names = ["force"] + (["response"] if n == 1 else [f"response{i + 1}" for i in range(n)])
-        if units is None:
-            units = [""] * (n + 1)
-        names, units = list(names), list(units)
-        if len(names) != n + 1 or len(units) != n + 1:
-            raise _error(
-                InputError,
-                f"`names` and `units` name [force, *responses]: {n + 1} each, got "
-                f"{len(names)} and {len(units)}",
-            )
+        a, fs, names, units = _force_responses(x, responses, fs, names, units)
         kw["input"] = "1" if input is None else kw["input"]
         kw["outputs"] = all_outputs
         doc = _modalkit.modes(x=a, fs=fs, names=names, units=units, **kw)
