@@ -68,7 +68,8 @@ fn schemas() -> Vec<(&'static str, &'static str, Value)> {
 }
 
 /// Command lines on the example data in `data/` that the snapshot cases do not cover, with
-/// the schema each document must satisfy (`report TEST.toml` writes the campaign document).
+/// the schema each document must satisfy (`report TEST.toml` writes the campaign document;
+/// `oma` has its snapshot cases on the real operational record only).
 const EXAMPLE_LINES: &[(&str, &str)] = &[
     (
         "campaign",
@@ -78,26 +79,73 @@ const EXAMPLE_LINES: &[(&str, &str)] = &[
         "campaign",
         "report data/campaign/test.toml -o {tmp}/campaign --json",
     ),
+    ("oma", "oma data/hammer_3dof.csv --channels acc1,acc2,acc3"),
+    (
+        "oma",
+        "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method fdd",
+    ),
+    (
+        "oma",
+        "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method ssi",
+    ),
 ];
 
 #[test]
 fn the_example_data_validates_against_its_schemas() {
+    // EXAMPLE_LINES, and every record in data/ through info, psd, autocorr, spectrogram and
+    // check, and two UFF files through info (one with time data, one with none: its sample
+    // rate is null).
+    let mut records: Vec<String> = std::fs::read_dir(common::root().join("data"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "wav"))
+        .map(|p| format!("data/{}", p.file_name().unwrap().to_str().unwrap()))
+        .collect();
+    records.sort();
+    assert!(records.len() >= 4, "{records:?}");
+    let mut lines: Vec<(&str, String)> = EXAMPLE_LINES
+        .iter()
+        .map(|(name, line)| (*name, line.to_string()))
+        .collect();
+    for r in &records {
+        for (name, cmd) in [
+            ("info", "info"),
+            ("psd", "psd"),
+            ("psd", "psd --cross"),
+            ("autocorr", "autocorr"),
+            ("check", "check"),
+        ] {
+            lines.push((name, format!("{cmd} {r}")));
+        }
+        lines.push(("spectrogram", format!("spectrogram {r} --channel 1")));
+    }
+    for uff in [
+        "tests/data/uff/written_by_modalkit/time_ascii_double.uff",
+        "tests/data/uff/pyuff_samples/testlab_151_164_18_15_82.uff",
+    ] {
+        lines.push(("info", format!("info {uff}")));
+    }
     let schemas = schemas();
     let mut failures = Vec::new();
-    for (name, line) in EXAMPLE_LINES {
+    for (name, line) in &lines {
         let (_, _, schema) = schemas
             .iter()
             .find(|(n, _, _)| n == name)
             .expect("a schema of that name");
-        let doc = run_case(line);
-        let mut errors = Vec::new();
-        validate(schema, schema, &doc, "$", &mut errors);
-        if !errors.is_empty() {
-            errors.truncate(10);
-            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
-        }
+        note_violations(schema, line, line, &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Runs `line` and validates its document against `schema`; a failure (the first 10
+/// violations) is added to `failures` under `label`.
+fn note_violations(schema: &Value, line: &str, label: &str, failures: &mut Vec<String>) {
+    let mut errors = Vec::new();
+    validate(schema, schema, &run_case(line), "$", &mut errors);
+    if !errors.is_empty() {
+        errors.truncate(10);
+        failures.push(format!("{label}:\n    {}", errors.join("\n    ")));
+    }
 }
 
 fn schema_dir() -> PathBuf {
@@ -136,13 +184,7 @@ fn every_case_validates_against_its_schema() {
         else {
             continue;
         };
-        let doc = run_case(&line);
-        let mut errors = Vec::new();
-        validate(schema, schema, &doc, "$", &mut errors);
-        if !errors.is_empty() {
-            errors.truncate(10);
-            failures.push(format!("{case} ({line}):\n    {}", errors.join("\n    ")));
-        }
+        note_violations(schema, &line, &format!("{case} ({line})"), &mut failures);
         checked += 1;
     }
     // Every schema is exercised by at least one case (here or on the example data).
@@ -182,33 +224,6 @@ fn the_validator_refuses_what_the_schema_does_not_allow() {
     ] {
         assert!(all.contains(want), "'{want}' not in:\n{all}");
     }
-}
-
-/// Command lines on the example data in `data/` that no snapshot case runs (`oma` has its
-/// snapshot cases on the real operational record only), validated like the cases.
-const EXAMPLE_RUNS: &[&str] = &[
-    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3",
-    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method fdd",
-    "oma data/hammer_3dof.csv --channels acc1,acc2,acc3 --method ssi",
-];
-
-#[test]
-fn example_data_runs_validate_against_their_schemas() {
-    let schemas = schemas();
-    let mut failures = Vec::new();
-    for line in EXAMPLE_RUNS {
-        let (_, _, schema) = schemas
-            .iter()
-            .find(|(_, words, _)| line.starts_with(&format!("{words} ")))
-            .expect("every example run has a schema");
-        let mut errors = Vec::new();
-        validate(schema, schema, &run_case(line), "$", &mut errors);
-        if !errors.is_empty() {
-            errors.truncate(10);
-            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
@@ -282,7 +297,7 @@ fn the_frf_modes_damping_and_oma_schemas_refuse_what_they_do_not_allow() {
     }
 
     let oma = schema_of("oma");
-    let good = run_case(EXAMPLE_RUNS[0]);
+    let good = run_case("oma data/hammer_3dof.csv --channels acc1,acc2,acc3");
     assert_eq!(check(&oma, &good), "");
     let mut bad = good.clone();
     bad["method"] = Value::String("pp".into());
@@ -294,43 +309,6 @@ fn the_frf_modes_damping_and_oma_schemas_refuse_what_they_do_not_allow() {
     ] {
         assert!(all.contains(want), "'{want}' not in:\n{all}");
     }
-}
-
-#[test]
-fn the_reading_and_spectral_commands_validate_on_every_example_record() {
-    // Every record in data/ through info, psd, autocorr, spectrogram and check, and two UFF
-    // files through info (one with time data, one with none: its sample rate is null).
-    let mut records: Vec<String> = std::fs::read_dir(common::root().join("data"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "csv" || x == "wav"))
-        .map(|p| format!("data/{}", p.file_name().unwrap().to_str().unwrap()))
-        .collect();
-    records.sort();
-    assert!(records.len() >= 4, "{records:?}");
-    let mut lines = Vec::new();
-    for r in &records {
-        for cmd in ["info", "psd", "psd --cross", "autocorr", "check"] {
-            lines.push(format!("{cmd} {r}"));
-        }
-        lines.push(format!("spectrogram {r} --channel 1"));
-    }
-    lines.push("info tests/data/uff/written_by_modalkit/time_ascii_double.uff".into());
-    lines.push("info tests/data/uff/pyuff_samples/testlab_151_164_18_15_82.uff".into());
-    let schemas = schemas();
-    let mut failures = Vec::new();
-    for line in &lines {
-        let words = line.split_whitespace().next().unwrap();
-        let (_, _, schema) = schemas.iter().find(|(_, w, _)| *w == words).unwrap();
-        let doc = run_case(line);
-        let mut errors = Vec::new();
-        validate(schema, schema, &doc, "$", &mut errors);
-        if !errors.is_empty() {
-            errors.truncate(10);
-            failures.push(format!("{line}:\n    {}", errors.join("\n    ")));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
