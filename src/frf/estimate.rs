@@ -12,7 +12,7 @@ use std::sync::Arc;
 use num_complex::{Complex32, Complex64};
 use realfft::{RealFftPlanner, RealToComplex};
 
-use crate::spectral::Precision;
+use crate::spectral::FftPlan;
 
 /// H1, H2 and coherence of one output from averaged spectra.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,52 +89,6 @@ pub fn plan(nfft: usize) -> Arc<dyn RealToComplex<f64>> {
     RealFftPlanner::<f64>::new().plan_fft_forward(nfft.max(1))
 }
 
-/// The forward FFT of impact frames in the precision asked for, shared by the accumulators
-/// that work on the same frames (building a plan computes its twiddle factors).
-#[derive(Clone)]
-pub enum FramePlan {
-    /// Double-precision FFTs: the frames as they are.
-    F64(Arc<dyn RealToComplex<f64>>),
-    /// Single-precision FFTs: each prepared frame is rounded to f32 and its spectrum widened
-    /// back to f64 before it is summed (the sums stay double).
-    F32(Arc<dyn RealToComplex<f32>>),
-}
-
-impl FramePlan {
-    /// The plan for frames of `nfft` samples: single precision for [`Precision::F32`], double
-    /// otherwise (resolve [`Precision::Auto`] against the input first).
-    ///
-    /// ```
-    /// use modalkit::frf::estimate::FramePlan;
-    /// use modalkit::spectral::Precision;
-    /// assert_eq!(FramePlan::new(1024, Precision::F32).precision(), Precision::F32);
-    /// assert_eq!(FramePlan::new(1024, Precision::Auto).precision(), Precision::F64);
-    /// ```
-    pub fn new(nfft: usize, precision: Precision) -> FramePlan {
-        match precision {
-            Precision::F32 => {
-                FramePlan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft.max(1)))
-            }
-            Precision::F64 | Precision::Auto => FramePlan::F64(plan(nfft)),
-        }
-    }
-
-    /// The precision of the transforms.
-    pub fn precision(&self) -> Precision {
-        match self {
-            FramePlan::F64(_) => Precision::F64,
-            FramePlan::F32(_) => Precision::F32,
-        }
-    }
-
-    fn len(&self) -> usize {
-        match self {
-            FramePlan::F64(p) => p.len(),
-            FramePlan::F32(p) => p.len(),
-        }
-    }
-}
-
 /// A spectrum line of either precision, widened to f64 where it is summed (the sums are
 /// double whatever the FFT's precision).
 trait Line: Copy + Default {
@@ -206,15 +160,15 @@ enum Transformer {
 }
 
 impl Transformer {
-    fn new(plan: FramePlan) -> Transformer {
+    fn new(plan: FftPlan) -> Transformer {
         match plan {
-            FramePlan::F64(fft) => Transformer::F64 {
+            FftPlan::F64(fft) => Transformer::F64 {
                 scratch: fft.make_scratch_vec(),
                 force: fft.make_output_vec(),
                 resp: fft.make_output_vec(),
                 fft,
             },
-            FramePlan::F32(fft) => Transformer::F32 {
+            FftPlan::F32(fft) => Transformer::F32 {
                 input: fft.make_input_vec(),
                 scratch: fft.make_scratch_vec(),
                 force: fft.make_output_vec(),
@@ -279,12 +233,12 @@ impl FrameAccumulator {
     /// An accumulator that shares an FFT plan made by [`plan`] (building a plan computes its
     /// twiddle factors, so accumulators working on the same frames share one).
     pub fn with_plan(fft: Arc<dyn RealToComplex<f64>>, outputs: usize) -> FrameAccumulator {
-        FrameAccumulator::with_frame_plan(FramePlan::F64(fft), outputs)
+        FrameAccumulator::with_frame_plan(FftPlan::F64(fft), outputs)
     }
 
-    /// An accumulator that shares a [`FramePlan`] of either precision.
-    pub fn with_frame_plan(fft: FramePlan, outputs: usize) -> FrameAccumulator {
-        let nfft = fft.len();
+    /// An accumulator that shares a [`FftPlan`] of either precision.
+    pub fn with_frame_plan(fft: FftPlan, outputs: usize) -> FrameAccumulator {
+        let nfft = fft.nfft();
         let nbins = nfft / 2 + 1;
         FrameAccumulator {
             nfft,

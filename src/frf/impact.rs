@@ -16,7 +16,7 @@
 use num_complex::Complex64;
 use std::ops::Range;
 
-use super::estimate::{FrameAccumulator, FramePlan};
+use super::estimate::FrameAccumulator;
 use super::quality::{self, Extremes};
 use super::result::{Excitation, accepted_bandwidth_hz};
 use super::segment::{self, Pulse};
@@ -28,6 +28,7 @@ use super::{
 };
 use crate::Warning;
 use crate::prep::{Decay, Window, WindowKind};
+use crate::spectral::FftPlan;
 
 /// Each thread of pass 2 transforms the force once per hit besides its outputs, so with an
 /// automatic thread count a thread gets at least this many outputs (fewer would spend a third
@@ -249,7 +250,7 @@ struct Group {
 }
 
 impl Group {
-    fn new(outputs: Range<usize>, fft: FramePlan, frame_len: usize) -> Group {
+    fn new(outputs: Range<usize>, fft: FftPlan, frame_len: usize) -> Group {
         Group {
             acc: FrameAccumulator::with_frame_plan(fft, outputs.len()),
             outputs,
@@ -437,7 +438,7 @@ pub(super) fn impact(
     let first = candidates.first().ok_or(FrfError::NoInput)?;
     let spec = FrameSpec { frame_len, fs };
     check_sizes(first, spec)?;
-    let fft = FramePlan::new(frame_len, cfg.precision);
+    let fft = FftPlan::new(frame_len, cfg.precision);
     let mut warnings = Vec::new();
     let (windows, exponential) = build_windows(cfg, spec, &mut warnings)?;
     let ForcePass {
@@ -600,7 +601,7 @@ struct ForcePass {
 /// Pass 1: the force channel of every hit, hits split over threads.
 fn force_pass(
     candidates: &[Candidate<'_>],
-    fft: &FramePlan,
+    fft: &FftPlan,
     spec: FrameSpec,
     cfg: &FrfConfig,
 ) -> Result<ForcePass, FrfError> {
@@ -637,7 +638,7 @@ struct PassContext<'a> {
     candidates: &'a [Candidate<'a>],
     geometry: &'a [Option<FrameGeometry>],
     windows: &'a Windows,
-    fft: &'a FramePlan,
+    fft: &'a FftPlan,
     spec: FrameSpec,
     cfg: &'a FrfConfig,
 }

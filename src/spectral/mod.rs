@@ -24,6 +24,7 @@ use crate::prep::WindowError;
 mod correlation;
 mod hilbert;
 mod plans;
+pub use plans::FftPlan;
 mod welch;
 
 pub use correlation::{

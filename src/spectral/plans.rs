@@ -11,6 +11,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use realfft::{RealFftPlanner, RealToComplex};
 
+use super::Precision;
 use crate::prep::{Window, WindowError, WindowKind};
 
 /// Longest FFT or window kept (512 KiB of window values); longer ones are built each time,
@@ -43,6 +44,53 @@ pub(crate) fn fft_forward(n: usize) -> Arc<dyn RealToComplex<f64>> {
     }
     plans.insert(n, Arc::clone(&p));
     p
+}
+
+/// A forward real FFT plan in one precision, shared by the threads or accumulators that
+/// transform segments or frames of one length (building a plan computes its twiddle factors).
+#[derive(Clone)]
+pub enum FftPlan {
+    /// Double-precision FFTs.
+    F64(Arc<dyn RealToComplex<f64>>),
+    /// Single-precision FFTs: the caller rounds each prepared segment to f32 and widens the
+    /// spectrum back to f64 where it is summed.
+    F32(Arc<dyn RealToComplex<f32>>),
+}
+
+impl FftPlan {
+    /// The plan for `nfft` samples (at least 1): single precision for [`Precision::F32`],
+    /// double otherwise (resolve [`Precision::Auto`] against the input first). Double plans
+    /// come from the cache.
+    ///
+    /// ```
+    /// use modalkit::spectral::{FftPlan, Precision};
+    /// assert_eq!(FftPlan::new(1024, Precision::F32).precision(), Precision::F32);
+    /// assert_eq!(FftPlan::new(1024, Precision::Auto).precision(), Precision::F64);
+    /// assert_eq!(FftPlan::new(1024, Precision::F64).nfft(), 1024);
+    /// ```
+    pub fn new(nfft: usize, precision: Precision) -> FftPlan {
+        let nfft = nfft.max(1);
+        match precision {
+            Precision::F32 => FftPlan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft)),
+            Precision::F64 | Precision::Auto => FftPlan::F64(fft_forward(nfft)),
+        }
+    }
+
+    /// The precision of the transforms.
+    pub fn precision(&self) -> Precision {
+        match self {
+            FftPlan::F64(_) => Precision::F64,
+            FftPlan::F32(_) => Precision::F32,
+        }
+    }
+
+    /// The transform length.
+    pub fn nfft(&self) -> usize {
+        match self {
+            FftPlan::F64(p) => p.len(),
+            FftPlan::F32(p) => p.len(),
+        }
+    }
 }
 
 /// The window `kind` of `len` points, as [`Window::new`] (cached for the parameter-free

@@ -3,10 +3,12 @@
 use std::sync::Arc;
 
 use num_complex::{Complex32, Complex64};
-use realfft::{RealFftPlanner, RealToComplex};
+use realfft::RealToComplex;
 use serde::Serialize;
 
-use super::{Average, Precision, Scaling, SpectralError, auto_unit, cross_unit, median_bias};
+use super::{
+    Average, FftPlan, Precision, Scaling, SpectralError, auto_unit, cross_unit, median_bias,
+};
 use crate::Warning;
 use crate::prep::detrend_window_into;
 use crate::prep::{Detrend, Window, WindowKind};
@@ -306,7 +308,7 @@ pub struct WelchAnalyzer {
     nbins: usize,
     window: Window,
     /// The FFT plan (of the precision in use), shared by the threads.
-    plan: Plan,
+    plan: FftPlan,
     /// The calling thread's transform and the segment it is accumulating.
     own: Worker,
     /// Extra threads' transforms and chunk buffers (see [`with_threads`](Self::with_threads)).
@@ -320,31 +322,6 @@ pub struct WelchAnalyzer {
     samples: u64,
     units: Vec<String>,
     warnings: Vec<Warning>,
-}
-
-/// The FFT plan of one precision, shared by every thread's [`Transform`].
-#[derive(Clone)]
-enum Plan {
-    F64(Arc<dyn RealToComplex<f64>>),
-    F32(Arc<dyn RealToComplex<f32>>),
-}
-
-impl Plan {
-    fn new(nfft: usize, precision: Precision) -> Plan {
-        match precision {
-            Precision::F32 => Plan::F32(RealFftPlanner::<f32>::new().plan_fft_forward(nfft)),
-            // Cached (src/spectral/plans.rs): for short records planning costs more than the
-            // transforms.
-            _ => Plan::F64(super::plans::fft_forward(nfft)),
-        }
-    }
-
-    fn precision(&self) -> Precision {
-        match self {
-            Plan::F64(_) => Precision::F64,
-            Plan::F32(_) => Precision::F32,
-        }
-    }
 }
 
 /// Detrend, window, zero padding and FFT of one segment: the FFT plan and its buffers (one per
@@ -368,15 +345,15 @@ enum Transform {
 }
 
 impl Transform {
-    fn new(plan: &Plan) -> Self {
+    fn new(plan: &FftPlan) -> Self {
         match plan {
-            Plan::F64(fft) => Transform::F64 {
+            FftPlan::F64(fft) => Transform::F64 {
                 fft: Arc::clone(fft),
                 fft_in: vec![0.0; fft.len()],
                 spectrum: fft.make_output_vec(),
                 scratch: fft.make_scratch_vec(),
             },
-            Plan::F32(fft) => Transform::F32 {
+            FftPlan::F32(fft) => Transform::F32 {
                 fft: Arc::clone(fft),
                 fft_in: vec![0.0; fft.len()],
                 spectrum: fft.make_output_vec(),
@@ -453,7 +430,7 @@ struct Worker {
 }
 
 impl Worker {
-    fn new(plan: &Plan) -> Self {
+    fn new(plan: &FftPlan) -> Self {
         Worker {
             transform: Transform::new(plan),
             power: Vec::new(),
@@ -702,7 +679,7 @@ impl WelchAnalyzer {
         crate::limits::within_budget(what, value, bytes)?;
         // Cached: for short records planning and the window cost more than the transforms.
         let window = super::plans::window(cfg.window, cfg.nperseg, cfg.symmetric)?;
-        let plan = Plan::new(nfft, Precision::F64);
+        let plan = FftPlan::new(nfft, Precision::F64);
         Ok(WelchAnalyzer {
             fs,
             noverlap: cfg.resolved_noverlap(),
@@ -793,7 +770,7 @@ impl WelchAnalyzer {
             _ => Precision::F64,
         };
         if precision != self.plan.precision() {
-            self.plan = Plan::new(self.nfft, precision);
+            self.plan = FftPlan::new(self.nfft, precision);
             self.own.transform = Transform::new(&self.plan);
             for h in &mut self.helpers {
                 h.transform = Transform::new(&self.plan);
