@@ -28,8 +28,8 @@ import re
 import statistics
 import subprocess
 import sys
-import tempfile
-import time
+
+from psd_paired import run, uptime  # the same directory; its main() runs only as a script
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 HELPER = os.path.join(HERE, "frf_vs_scipy.py")
@@ -41,28 +41,6 @@ FRAME = 65536
 PRE = 655
 ARGS = ["--input", "1", "--output", "2,3,4,5,6,7,8,9", "--frame", str(FRAME / FS),
         "--pretrigger", str(PRE / FS)]
-
-
-def run(cmd):
-    """(wall_s, cpu_s, max_rss_kib, stdout) of one run of cmd."""
-    with tempfile.NamedTemporaryFile("r") as rss, tempfile.TemporaryFile("w+") as out:
-        t0 = time.perf_counter()
-        child = subprocess.Popen(
-            ["/usr/bin/time", "-f", "%M", "-o", rss.name, *cmd], stdout=out
-        )
-        _, status, ru = os.wait4(child.pid, 0)
-        wall = time.perf_counter() - t0
-        if os.waitstatus_to_exitcode(status) != 0:
-            sys.exit(f"failed ({status}): {' '.join(cmd)}")
-        kib = int(rss.read().split()[-1])
-        out.seek(0)
-        # Only the helper's short line is kept; modalkit's --json document is not needed.
-        text = out.read(4096)
-    return wall, ru.ru_utime + ru.ru_stime, kib, text
-
-
-def uptime():
-    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
 
 
 def main():
@@ -90,7 +68,7 @@ def main():
         order = names[p % len(names):] + names[: p % len(names)]
         print(f"pair {p + 1}: {uptime()}")
         for n in order:
-            w, c, kib, text = run(sides[n])
+            w, c, kib, text = run(sides[n], capture=True)
             res[n].append((w, c, kib))
             extra = ""
             if n == "scipy":

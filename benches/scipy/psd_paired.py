@@ -36,19 +36,25 @@ SAMPLES = 1 << 25
 ARGS = ["--nperseg", "4096", "--noverlap", "2048", "--window", "hann", "--json"]
 
 
-def run(cmd):
-    """(wall_s, cpu_s, max_rss_kib) of one run of cmd, stdout discarded."""
-    with tempfile.NamedTemporaryFile("r") as rss:
+def run(cmd, capture=False):
+    """(wall_s, cpu_s, max_rss_kib) of one run of cmd, stdout discarded; with `capture`, stdout
+    goes to a temporary file and its first 4 KiB come back as a fourth value (a helper's short
+    result line; a large document is not kept)."""
+    with tempfile.NamedTemporaryFile("r") as rss, tempfile.TemporaryFile("w+") as out:
         t0 = time.perf_counter()
         child = subprocess.Popen(
-            ["/usr/bin/time", "-f", "%M", "-o", rss.name, *cmd], stdout=subprocess.DEVNULL
+            ["/usr/bin/time", "-f", "%M", "-o", rss.name, *cmd],
+            stdout=out if capture else subprocess.DEVNULL,
         )
         _, status, ru = os.wait4(child.pid, 0)
         wall = time.perf_counter() - t0
         if os.waitstatus_to_exitcode(status) != 0:
             sys.exit(f"failed ({status}): {' '.join(cmd)}")
         kib = int(rss.read().split()[-1])
-    return wall, ru.ru_utime + ru.ru_stime, kib
+        if not capture:
+            return wall, ru.ru_utime + ru.ru_stime, kib
+        out.seek(0)
+        return wall, ru.ru_utime + ru.ru_stime, kib, out.read(4096)
 
 
 def uptime():
