@@ -26,7 +26,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
     let mut excluded = Vec::new();
     if d.geometry.nodes.is_empty() {
         checks.push(Check::new(
-            "dof-without-node",
+            super::codes::DOF_WITHOUT_NODE,
             Severity::Info,
             "the description has no geometry: shapes are listed by node number but not drawn"
                 .into(),
@@ -43,7 +43,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
             .collect();
         if !rejected.is_empty() {
             checks.push(Check::new(
-                "rejected-hits",
+                super::codes::REJECTED_HITS,
                 Severity::Warning,
                 format!(
                     "measurement {} ({}): {} of {} hits rejected: {}",
@@ -65,8 +65,8 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
         for w in log
             .warnings
             .iter()
-            .filter(|w| w.code != "hits-rejected")
-            .filter(|w| !(w.code == "hit-bandwidth" && fitted_inside))
+            .filter(|w| w.code != crate::frf::codes::HITS_REJECTED)
+            .filter(|w| !(w.code == crate::frf::codes::HIT_BANDWIDTH && fitted_inside))
         {
             checks.push(Check::new(
                 &w.code,
@@ -86,7 +86,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
         let key = (e.response.key(), e.reference.key());
         if let Some(&first) = seen.get(&key) {
             checks.push(Check::new(
-                "measured-twice",
+                super::codes::MEASURED_TWICE,
                 Severity::Warning,
                 format!(
                     "response {} per reference {} is measured by measurement {} and again by \
@@ -112,7 +112,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
                 / (b - a + 1) as f64;
             if mean < MIN_MEAN_COHERENCE {
                 checks.push(Check::new(
-                    "low-coherence",
+                    crate::modal::codes::LOW_COHERENCE,
                     Severity::Warning,
                     format!(
                         "response {} per reference {} ({}): mean {} coherence {mean:.2} over \
@@ -147,7 +147,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
         };
         let ok = rel <= RECIPROCITY_TOLERANCE;
         checks.push(Check::new(
-            "reciprocity",
+            super::codes::RECIPROCITY,
             if ok { Severity::Info } else { Severity::Warning },
             format!(
                 "H({}, {}) (measurement {}) and H({}, {}) (measurement {}) differ by {:.1} % \
@@ -213,7 +213,7 @@ pub fn after_fit(
         .collect();
     if driving.is_empty() {
         checks.push(Check::new(
-            "no-driving-point",
+            super::codes::NO_DRIVING_POINT,
             Severity::Info,
             "no FRF has its response and reference at one DOF: the shapes cannot be scaled to \
              modal mass (modal_mass_kg is null)"
@@ -237,7 +237,7 @@ pub fn after_fit(
         }
         if wrong.is_empty() {
             checks.push(Check::new(
-                "driving-point",
+                super::codes::DRIVING_POINT,
                 Severity::Info,
                 format!(
                     "driving point {} (measurement {}, {}): the imaginary part of its \
@@ -252,7 +252,7 @@ pub fn after_fit(
         } else {
             bad.push(e.response.key());
             checks.push(Check::new(
-                "driving-point-phase",
+                super::codes::DRIVING_POINT_PHASE,
                 Severity::Error,
                 format!(
                     "driving point {} (measurement {}, {}): the imaginary part of its receptance \
@@ -407,7 +407,7 @@ pub fn frequency_consistency(
             &e.response
         };
         checks.push(Check::new(
-            "frequency-shift",
+            crate::modal::codes::FREQUENCY_SHIFT,
             Severity::Warning,
             format!(
                 "measurement {} ({}): the mode near {:.2} Hz peaks at {fp:.2} Hz in H({}/{}), \

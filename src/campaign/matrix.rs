@@ -201,7 +201,7 @@ pub fn build(
                 // Said once per measurement and channel (not once per file of a glob).
                 if let Some(unit) = assumed.filter(|_| recs.is_empty()) {
                     checks.push(Check::new(
-                        "unit-assumed",
+                        super::codes::UNIT_ASSUMED,
                         Severity::Warning,
                         format!(
                             "{}: channel '{}' has no unit; it is taken as {unit} (write the \
@@ -357,7 +357,7 @@ fn single_reference(
         Ok(r) => r,
         Err(e @ (FrfError::NoUsableHit { .. } | FrfError::NoImpact { .. })) => {
             checks.push(Check::new(
-                "no-usable-hit",
+                super::codes::NO_USABLE_HIT,
                 Severity::Error,
                 format!("{}: {e}; the measurement is left out", m.label()),
                 Some(reference.dof.node),

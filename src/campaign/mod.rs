@@ -11,6 +11,7 @@
 //! See `docs/campaign.md` for the keys of the description and a complete example.
 
 pub mod checks;
+pub mod codes;
 pub mod description;
 mod finding;
 pub mod matrix;
@@ -124,7 +125,7 @@ pub fn analyse(
                 .map(|&(n, a)| format!("{n}+{}", description::axis_name(a)))
                 .collect();
             checks.push(Check::new(
-                "left-out",
+                codes::LEFT_OUT,
                 checks::Severity::Warning,
                 format!(
                     "the FRFs measured at {} are left out of the modal fit: the driving-point \

@@ -126,7 +126,7 @@ pub fn fit(
             rows.push(r);
         } else {
             checks.push(Check::new(
-                "incomplete-row",
+                super::codes::INCOMPLETE_ROW,
                 Severity::Warning,
                 format!(
                     "DOF {} is not measured against {}: it is left out of the modal fit",
@@ -149,7 +149,7 @@ pub fn fit(
     };
     if rows.is_empty() || b <= a + 4 {
         checks.push(Check::new(
-            "no-modal-fit",
+            super::codes::NO_MODAL_FIT,
             Severity::Error,
             "no complete set of FRFs (or too few lines in the band) to fit modes on".into(),
             None,
@@ -165,7 +165,7 @@ pub fn fit(
         })
     }) {
         checks.push(Check::new(
-            "no-modal-fit",
+            super::codes::NO_MODAL_FIT,
             Severity::Error,
             "an FRF of the fit is not finite in the band (singular input matrix of a \
              multiple-input measurement?): no modes fitted"
@@ -280,7 +280,7 @@ pub fn fit(
             } else {
                 for m in &scattered {
                     checks.push(Check::new(
-                        "low-mpc",
+                        super::codes::LOW_MPC,
                         Severity::Info,
                         format!(
                             "the pole at {:.2} Hz (zeta {:.4}) has a shape with MPC {:.2} (a \
@@ -322,7 +322,7 @@ pub fn fit(
             match pick_modes(&m.frequency_hz, &outputs, &pick) {
                 Ok(r) => {
                     checks.push(Check::new(
-                        "modal-fit-fallback",
+                        super::codes::MODAL_FIT_FALLBACK,
                         Severity::Warning,
                         format!("the LSCF fit found no modes ({why}): the modes are peak-picked"),
                         None,
@@ -343,7 +343,7 @@ pub fn fit(
                         .collect();
                 }
                 Err(e) => checks.push(Check::new(
-                    "no-modal-fit",
+                    super::codes::NO_MODAL_FIT,
                     Severity::Error,
                     format!("neither LSCF ({why}) nor peak picking ({e}) found modes"),
                     None,

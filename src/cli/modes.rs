@@ -297,7 +297,7 @@ fn table(result: &ModalResult, comparison: Option<&[ModeComparison]>, out: &Mode
     let gated: Vec<_> = result
         .candidates
         .iter()
-        .filter(|c| c.code == "quality-gates")
+        .filter(|c| c.code == modalkit::modal::codes::QUALITY_GATES)
         .collect();
     if !gated.is_empty() {
         outln!(o, "\npeaks that are not modes (candidates):");

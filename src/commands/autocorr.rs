@@ -13,9 +13,6 @@ use crate::io::ReadOptions;
 use crate::spectral::{Correlation, CorrelationConfig, Normalization, autocorrelation};
 use crate::{Recording, Warning};
 
-/// Warning: the largest lag asked for is at least the record length; N-1 is used.
-pub const MAX_LAG_REDUCED: &str = "max-lag-reduced";
-
 /// Share of the record used as the default largest lag: long lags rest on few products.
 pub const DEFAULT_MAX_LAG_FRACTION: f64 = 0.1;
 
@@ -70,7 +67,7 @@ pub struct AutocorrOutput {
     pub channels: Vec<(String, Correlation)>,
     /// Samples per channel.
     pub samples: usize,
-    /// Reader warnings and [`MAX_LAG_REDUCED`].
+    /// Reader warnings and [`super::codes::MAX_LAG_REDUCED`].
     pub warnings: Vec<Warning>,
 }
 
@@ -139,7 +136,7 @@ pub fn analyse(
     };
     if max_lag >= n {
         warnings.push(Warning::new(
-            MAX_LAG_REDUCED,
+            super::codes::MAX_LAG_REDUCED,
             format!(
                 "the largest lag is N-1 = {} samples ({} s)",
                 n.saturating_sub(1),

@@ -17,11 +17,6 @@ use crate::io::ReadOptions;
 use crate::sampling::{CheckConfig, check_recording};
 use crate::{Recording, Warning};
 
-/// Warning: with `all_modes`, one mode could not be analysed (the others were).
-pub const MODE_NOT_ANALYSED: &str = "mode-not-analysed";
-/// Warning: the sampling checks could not run on the record.
-pub const SAMPLING_CHECK_FAILED: &str = "sampling-check-failed";
-
 /// Metadata keys (CSV `# key: value`) that declare an exponential window on the record.
 /// `exponential.tau_s` is the key the `frf` command writes for its exponential window.
 pub const EXP_WINDOW_KEYS: [&str; 3] = [
@@ -499,7 +494,7 @@ pub fn analyse(
             });
         }
         for why in why_not {
-            warnings.push(Warning::new(MODE_NOT_ANALYSED, why));
+            warnings.push(Warning::new(super::codes::MODE_NOT_ANALYSED, why));
         }
         // The strongest analysed mode carries the top-level fields.
         let level = |x: &DecayAnalysis| {
@@ -538,7 +533,10 @@ pub fn analyse(
     );
     let check_warnings = match check {
         Ok(r) => r.warnings(),
-        Err(e) => vec![Warning::new(SAMPLING_CHECK_FAILED, e.to_string())],
+        Err(e) => vec![Warning::new(
+            super::codes::SAMPLING_CHECK_FAILED,
+            e.to_string(),
+        )],
     };
     let mut own: Vec<Warning> = primary.warnings.clone();
     own.retain(|w| !check_warnings.iter().any(|c| c.code == w.code));

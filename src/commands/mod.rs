@@ -44,6 +44,7 @@ pub mod alias;
 pub mod autocorr;
 pub mod campaign;
 pub mod check;
+pub mod codes;
 pub mod convert;
 pub mod damping;
 mod envelope;

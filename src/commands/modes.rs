@@ -25,22 +25,6 @@ use crate::modal::{
 use crate::sampling::{self, CheckConfig};
 use crate::{Recording, Warning};
 
-/// Warning: a mode lies above the band the hits excited.
-pub use crate::frf::MODE_ABOVE_BANDWIDTH;
-/// Warning: an output's unit is not a motion unit; peak picking assumes accelerance.
-pub use crate::modal::FRF_FORM_ASSUMED;
-/// Warning: the FRF has one average, so no coherence check is applied at the peaks (the
-/// FRF step's code; added only when the FRF does not already carry it).
-pub use crate::spectral::COHERENCE_ONE_AVERAGE;
-/// Warning: a peak on a mains line, not reported as a mode.
-pub const MAINS_LINE: &str = "mains-line";
-/// Warning: a mode's frequency moved beyond [`modal::FREQUENCY_SHIFT_FLAG_PERCENT`] from the
-/// baseline's.
-pub const FREQUENCY_SHIFT: &str = "frequency-shift";
-/// Warning: no mode was found (peak picking: no peak passed the tests; LSCF: no stable
-/// cluster of poles).
-pub use crate::modal::NO_MODES;
-
 /// How the modes are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
@@ -524,16 +508,12 @@ fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf>
     let est = res.settings.estimator;
     let informative = res.coherence_informative();
     // An FRF estimated from one average already says so, under the same code.
-    let said = res.warnings.iter().any(|w| w.code == COHERENCE_ONE_AVERAGE);
+    let said = res
+        .warnings
+        .iter()
+        .any(|w| w.code == crate::spectral::codes::COHERENCE_ONE_AVERAGE);
     if !informative && !said {
-        warnings.push(Warning::new(
-            COHERENCE_ONE_AVERAGE,
-            format!(
-                "the FRF has {} average(s): its coherence is identically 1 and carries no \
-                 information, so no coherence check is applied at the peaks",
-                res.averages
-            ),
-        ));
+        warnings.push(crate::spectral::coherence_one_average("segment or hit"));
     }
     res.outputs
         .iter()
@@ -541,7 +521,7 @@ fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf>
             let form = o.form.unwrap_or(FrfForm::Accelerance);
             if o.form.is_none() {
                 warnings.push(Warning::new(
-                    FRF_FORM_ASSUMED,
+                    crate::modal::codes::FRF_FORM_ASSUMED,
                     format!(
                         "output '{}' has unit '{}', not a motion unit: peak picking assumes an \
                          accelerometer (accelerance); frequencies hardly depend on it, shape \
@@ -812,7 +792,7 @@ fn pick(mut frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandErro
     for line in &result.mains {
         if !line.reported_as_mode {
             warnings.push(Warning::new(
-                MAINS_LINE,
+                crate::modal::codes::MAINS_LINE,
                 format!(
                     "{:.3} Hz is mains hum ({} x {} Hz, seen in {}), not reported as a mode \
                      (`include_mains` reports it)",
@@ -823,7 +803,7 @@ fn pick(mut frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandErro
     }
     for c in comparison.iter().flatten().filter(|c| c.flagged) {
         warnings.push(Warning::new(
-            FREQUENCY_SHIFT,
+            crate::modal::codes::FREQUENCY_SHIFT,
             format!(
                 "mode {} at {:.4} Hz differs by {:+.1}% from the baseline's {:.4} Hz (more than \
                  {}%): in the textbook's Ponte Morandi case such a shift marked damage",
@@ -885,7 +865,7 @@ fn fit(frfs: ModalFrfs, p: &ModesParams) -> Result<ModesOutput, CommandError> {
     let mut warnings = frfs.warnings.clone();
     if result.modes.is_empty() {
         warnings.push(Warning::new(
-            NO_MODES,
+            crate::modal::codes::NO_MODES,
             "no cluster of poles stayed stable over enough orders: widen `band` or raise `orders`",
         ));
     }

@@ -11,11 +11,6 @@ use crate::io::{FrameSource, ReadOptions};
 use crate::prep::{Detrend, WindowKind};
 use crate::spectral::{Average, Precision, Scaling, SpectralError, WelchAnalyzer, WelchConfig};
 
-/// Warning: nperseg was longer than the record and was shortened to it (as scipy does).
-pub use crate::spectral::NPERSEG_REDUCED;
-/// Warning: fewer than [`FEW_AVERAGES`] averages.
-pub const FEW_AVERAGES_CODE: &str = "few-averages";
-
 /// Default segments aimed at when nperseg is not given: with 50% overlap, 16 averages keep the
 /// random error of a PSD line near 1/sqrt(16) = 25% (Bendat and Piersol, normalized random
 /// error of an auto spectrum 1/sqrt(n_d)), while the segment stays as long as possible for a
@@ -171,7 +166,7 @@ pub struct Streamed {
     pub sample_rate_hz: f64,
     /// Samples per channel read.
     pub samples: u64,
-    /// The reader's warnings and [`NPERSEG_REDUCED`].
+    /// The reader's warnings and [`crate::spectral::codes::NPERSEG_REDUCED`].
     pub warnings: Vec<Warning>,
     /// Path and sha256 of the file (when asked for), hashed in the same read.
     pub input: Option<InputFile>,
@@ -322,16 +317,10 @@ pub fn stream_through_at(
 }
 
 /// As scipy: a segment longer than a record of `n` (> 0) samples is shortened to the record
-/// ([`NPERSEG_REDUCED`]), the overlap and FFT length with it.
+/// ([`crate::spectral::codes::NPERSEG_REDUCED`]), the overlap and FFT length with it.
 fn fit_to_record(cfg: &mut WelchConfig, welch: &WelchRequest, n: u64, warnings: &mut Vec<Warning>) {
     if n > 0 && (n as usize) < cfg.nperseg {
-        warnings.push(Warning::new(
-            NPERSEG_REDUCED,
-            format!(
-                "nperseg = {} is longer than the record ({n} samples); using nperseg = {n}",
-                cfg.nperseg
-            ),
-        ));
+        warnings.push(crate::spectral::nperseg_reduced(cfg.nperseg, n as usize));
         cfg.nperseg = n as usize;
         cfg.noverlap = Some(
             welch
@@ -557,7 +546,7 @@ fn pipeline(
 pub fn few_averages_warning(averages: usize) -> Option<Warning> {
     (averages < FEW_AVERAGES).then(|| {
         Warning::new(
-            FEW_AVERAGES_CODE,
+            crate::spectral::codes::FEW_AVERAGES,
             format!(
                 "only {averages} averages: each PSD line has a random error of about {:.0}% (1/sqrt(n)); a longer record or a shorter `nperseg` gives more",
                 100.0 / (averages as f64).sqrt()

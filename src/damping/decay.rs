@@ -695,7 +695,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         Ok(e) => Some(e),
         Err(e) => {
             warnings.push(Warning::new(
-                "no-envelope-estimate",
+                super::codes::NO_ENVELOPE_ESTIMATE,
                 format!("no Hilbert-envelope estimate: {e}"),
             ));
             None
@@ -706,7 +706,7 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         && a.changes
     {
         warnings.push(Warning::new(
-            "amplitude-dependent-damping",
+            super::codes::AMPLITUDE_DEPENDENT_DAMPING,
             a.statement.clone(),
         ));
     }
@@ -741,7 +741,10 @@ pub fn analyse_decay(x: &[f64], fs: f64, cfg: &DecayConfig) -> Result<DecayAnaly
         if let Some(h) = hp.as_mut() {
             h.zeta -= c.zeta_added;
         }
-        warnings.push(Warning::new("exponential-window-corrected", c.statement()));
+        warnings.push(Warning::new(
+            super::codes::EXPONENTIAL_WINDOW_CORRECTED,
+            c.statement(),
+        ));
         correction = Some(c);
     }
     let natural_frequency_hz = super::natural_from_damped(f_d_primary, zeta);
@@ -902,7 +905,7 @@ fn choose_band(
                 .filter(|m| m.frequency_hz != f0)
                 .collect();
             warnings.push(Warning::new(
-                "several-modes",
+                super::codes::SEVERAL_MODES,
                 format!(
                     "the spectrum shows {} modes: {}; analysing the {} one at {f0:.4} Hz in an \
                      automatic zero-phase band {lo:.4}..{hi:.4} Hz (others: {}); choose with \
@@ -1214,7 +1217,7 @@ fn fit_quality_warnings(
 ) {
     if fit.fit_r2 < LOW_R2 {
         warnings.push(Warning::new(
-            "poor-exponential-fit",
+            super::codes::POOR_EXPONENTIAL_FIT,
             format!(
                 "ln|peak| is not a straight line (R^2 = {:.4}): the decay is not a single clean \
                  exponential (close modes beating, damping that changes with amplitude, or \
@@ -1228,7 +1231,7 @@ fn fit_quality_warnings(
         let width = 2.0 * fit.zeta * fit.natural_frequency_hz;
         if b.high_hz - b.low_hz < MIN_BAND_OVER_MODE_WIDTH * width {
             warnings.push(Warning::new(
-                "band-too-narrow",
+                super::codes::BAND_TOO_NARROW,
                 format!(
                     "the band {:.4}..{:.4} Hz is less than {MIN_BAND_OVER_MODE_WIDTH} times the \
                      mode's half-power width {width:.4} Hz: the filter's own decay mixes into the \
@@ -1256,7 +1259,7 @@ fn choose_primary(
                 .max(AGREE_RELATIVE_FLOOR * fit.zeta);
             if (t.zeta - fit.zeta).abs() > ESTIMATES_AGREE_HALF_WIDTHS * spread {
                 warnings.push(Warning::new(
-                    "estimates-disagree",
+                    super::codes::ESTIMATES_DISAGREE,
                     format!(
                         "the time-domain fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) and the ln|peak|                          fit (zeta {:.6}, 95 % CI {:.6}..{:.6}) disagree by more than                          {ESTIMATES_AGREE_HALF_WIDTHS} combined half-widths: the record is not one                          clean exponentially decaying sinusoid (frequency that drifts, damping                          that changes with amplitude, another mode); the ln|peak| fit is                          reported, look at the plot",
                         t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], fit.zeta, fit.zeta_ci95[0],
@@ -1270,7 +1273,7 @@ fn choose_primary(
         }
         Err(e) => {
             warnings.push(Warning::new(
-                "no-time-domain-fit",
+                super::codes::NO_TIME_DOMAIN_FIT,
                 format!("the time-domain least-squares refinement failed ({e}); the ln|peak| fit is reported"),
             ));
             Primary::LogDecrement(None)
@@ -1348,13 +1351,13 @@ fn half_power_of_signal(
     ) {
         Ok(mut h) => {
             h.warnings
-                .retain(|w| w.code != super::half_power::HALF_POWER_FEW_LINES);
+                .retain(|w| w.code != super::codes::HALF_POWER_FEW_LINES);
             let cells = h.bandwidth_hz / spec.resolution_hz;
             h.lines_in_band = cells.floor() as usize;
             h.df_hz = spec.resolution_hz;
             if cells < super::half_power::MIN_LINES_IN_BAND as f64 {
                 h.warnings.push(Warning::new(
-                    super::half_power::HALF_POWER_FEW_LINES,
+                    super::codes::HALF_POWER_FEW_LINES,
                     format!(
                         "the half-power band {:.5} Hz holds {cells:.1} resolution cells of \
                          {:.5} Hz: the half-power zeta is biased; a longer record helps",
@@ -1366,7 +1369,7 @@ fn half_power_of_signal(
         }
         Err(e) => {
             warnings.push(Warning::new(
-                "no-half-power-estimate",
+                super::codes::NO_HALF_POWER_ESTIMATE,
                 format!("no half-power estimate on the record's spectrum: {e}"),
             ));
             None

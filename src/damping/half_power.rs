@@ -15,9 +15,6 @@ use super::DampingError;
 /// conventions, "Half-power": "biased when fewer than about 3 lines fall inside f2 - f1").
 pub const MIN_LINES_IN_BAND: usize = 3;
 
-/// Warning: fewer than [`MIN_LINES_IN_BAND`] lines inside the half-power band.
-pub const HALF_POWER_FEW_LINES: &str = "half-power-few-lines";
-
 /// What the values of the spectrum are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -252,7 +249,7 @@ fn half_power_at_checked(
     let mut warnings = Vec::new();
     if lines_in_band < MIN_LINES_IN_BAND {
         warnings.push(Warning::new(
-            HALF_POWER_FEW_LINES,
+            super::codes::HALF_POWER_FEW_LINES,
             format!(
                 "only {lines_in_band} spectral line(s) fall inside the half-power band \
                  {f1_hz:.6}..{f2_hz:.6} Hz (line spacing {df_hz:.6} Hz): the half-power zeta \
@@ -357,7 +354,10 @@ mod tests {
         assert!((hp.peak_frequency_hz - 30.0).abs() < 0.5);
         let sharp = half_power(&f, &h, SpectrumKind::Magnitude, Some((100.0, 140.0))).unwrap();
         assert!(sharp.lines_in_band < MIN_LINES_IN_BAND);
-        assert_eq!(sharp.warnings[0].code, "half-power-few-lines");
+        assert_eq!(
+            sharp.warnings[0].code,
+            crate::damping::codes::HALF_POWER_FEW_LINES
+        );
     }
 
     #[test]

@@ -14,6 +14,7 @@
 use thiserror::Error;
 
 pub mod amplitude;
+pub mod codes;
 pub mod decay;
 pub mod envelope;
 pub mod half_power;

@@ -24,7 +24,7 @@ use super::{
     BANDWIDTH_WARNING_FRACTION, Candidate, DEFAULT_EXPONENTIAL_END, ExponentialWindow,
     FORCE_WINDOW_MARGIN_WIDTHS, FORCE_WINDOW_MIN_MARGIN, FrfConfig, FrfError, FrfResult,
     FrfSettings, HitRecord, ImpactWindow, OUTLIER_PROBE_LINES, SpectralError, outputs_from,
-    parallel, rejection_summary, samples, seconds_to_samples, single_average_warning,
+    parallel, rejection_summary, samples, seconds_to_samples,
 };
 use crate::Warning;
 use crate::prep::{Decay, Window, WindowKind};
@@ -566,7 +566,7 @@ fn build_windows(
     let hann = match cfg.window {
         ImpactWindow::Hann => {
             warnings.push(Warning::new(
-                "hann-on-impact",
+                super::codes::HANN_ON_IMPACT,
                 "a Hann window on impact frames attenuates the force pulse near the frame start \
                  and the early response, distorting the FRF; prefer `window` none (responses that \
                  decay in the frame) or `window` force-exponential",
@@ -751,7 +751,7 @@ fn decay_and_outliers(
         if !o.decayed {
             decay.not_decayed += 1;
             decay.worst_tail = decay.worst_tail.max(o.tail);
-            r.reason = "response-not-decayed".into();
+            r.reason = super::codes::RESPONSE_NOT_DECAYED.into();
             r.detail = format!(
                 "the response is still at {:.1} dB of its peak at the end of the frame (leakage)",
                 20.0 * o.tail.max(f64::MIN_POSITIVE).log10()
@@ -798,7 +798,7 @@ fn test_warnings(
     let rejected = hits.len() - accepted;
     if rejected > 0 {
         warnings.push(Warning::new(
-            "hits-rejected",
+            super::codes::HITS_REJECTED,
             format!(
                 "{rejected} of {} hits rejected ({}); the FRF averages the other {accepted}",
                 hits.len(),
@@ -808,7 +808,7 @@ fn test_warnings(
     }
     if decay.not_decayed > 0 {
         warnings.push(Warning::new(
-            "response-not-decayed",
+            super::codes::RESPONSE_NOT_DECAYED,
             format!(
                 "in {} of {accepted} accepted hits the response has not decayed by the \
                  end of the frame (still {:.1} dB of its peak): leakage widens the peaks and \
@@ -819,13 +819,13 @@ fn test_warnings(
         ));
     }
     if accepted == 1 {
-        warnings.push(single_average_warning("hit"));
+        warnings.push(crate::spectral::coherence_one_average("hit"));
     }
     let min_band = accepted_bandwidth_hz(hits);
     let nyquist = spec.fs / 2.0;
     if min_band < BANDWIDTH_WARNING_FRACTION * nyquist {
         warnings.push(Warning::new(
-            super::HIT_BANDWIDTH,
+            super::codes::HIT_BANDWIDTH,
             format!(
                 "the hits excite up to {min_band:.1} Hz (force spectrum -10 dB); above that the \
                  FRF rests on little force and is less reliable: use a harder hammer tip for \
@@ -838,7 +838,7 @@ fn test_warnings(
     }
     if let Some(e) = exponential {
         warnings.push(Warning::new(
-            "exponential-window-damping",
+            super::codes::EXPONENTIAL_WINDOW_DAMPING,
             format!(
                 "the exponential window (tau = {:.6} s, end value {}) adds damping to every \
                  mode: zeta_true = zeta_measured - 1 / (tau * 2 pi f_n)",

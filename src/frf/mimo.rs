@@ -39,9 +39,6 @@ pub const CONDITION_WARNING: f64 = 100.0;
 /// Above this condition number a line's G_xx is taken as singular: H is NaN there.
 pub const CONDITION_SINGULAR: f64 = 1e10;
 
-/// Warning code for strongly correlated inputs.
-pub const CORRELATED_INPUTS: &str = "mimo-correlated-inputs";
-
 /// Segmenting of a multiple-input estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MimoConfig {
@@ -210,7 +207,7 @@ pub fn estimate_mimo(
         let median = c.get(c.len() / 2).copied().unwrap_or(f64::INFINITY);
         if median > CONDITION_WARNING {
             warnings.push(Warning::new(
-                CORRELATED_INPUTS,
+                super::codes::MIMO_CORRELATED_INPUTS,
                 format!(
                     "the {q} inputs are strongly correlated: the median condition number of \
                      their cross-spectral matrix G_xx is {median:.3e} (above {CONDITION_WARNING}); \
@@ -272,6 +269,9 @@ mod tests {
         let y: Vec<f64> = x1.iter().map(|v| 2.0 * v).collect();
         let r = estimate_mimo(&[&x1, &x2], &[&y], 100.0, &MimoConfig::new(256)).unwrap();
         assert_eq!(r.warnings.len(), 1);
-        assert_eq!(r.warnings[0].code, CORRELATED_INPUTS);
+        assert_eq!(
+            r.warnings[0].code,
+            crate::frf::codes::MIMO_CORRELATED_INPUTS
+        );
     }
 }

@@ -38,6 +38,7 @@
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 
+pub mod codes;
 pub mod estimate;
 pub mod form;
 mod impact;
@@ -80,20 +81,11 @@ pub const OUTLIER_PROBE_LINES: usize = 256;
 /// The hits must excite this fraction of the Nyquist band, else a `hit-bandwidth` warning.
 pub const BANDWIDTH_WARNING_FRACTION: f64 = 0.8;
 
-/// Warning: a mode (of interest, or found later) lies above the band the accepted hits
-/// excited (their smallest -10 dB force bandwidth). The one code for this condition: `frf`,
-/// `modes` and the report all use it.
-pub const MODE_ABOVE_BANDWIDTH: &str = "mode-above-bandwidth";
-
-/// Warning: the accepted hits excite less than [`BANDWIDTH_WARNING_FRACTION`] of the Nyquist
-/// band (the report rewords it against the modes it found).
-pub const HIT_BANDWIDTH: &str = "hit-bandwidth";
-
-/// The [`MODE_ABOVE_BANDWIDTH`] warning for a mode at `mode_hz` above the `band_hz` the hits
+/// The [`codes::MODE_ABOVE_BANDWIDTH`] warning for a mode at `mode_hz` above the `band_hz` the hits
 /// excited: one text wherever the condition is found.
 pub fn mode_above_bandwidth(mode_hz: f64, band_hz: f64) -> Warning {
     Warning::new(
-        MODE_ABOVE_BANDWIDTH,
+        codes::MODE_ABOVE_BANDWIDTH,
         format!(
             "the mode at {mode_hz:.4} Hz lies above the {band_hz:.1} Hz the hits excited (force \
              spectrum -10 dB): little force went in there, so treat it with caution"
@@ -597,16 +589,6 @@ fn no_impact(
     }
 }
 
-fn single_average_warning(what: &str) -> Warning {
-    Warning::new(
-        crate::spectral::COHERENCE_ONE_AVERAGE,
-        format!(
-            "only one {what} averaged: the coherence is identically 1 and carries no \
-             information, and no random error can be given; average several"
-        ),
-    )
-}
-
 /// `2 double-hit, 1 overload`.
 fn rejection_summary(hits: &[HitRecord]) -> String {
     let mut counts: Vec<(String, usize)> = Vec::new();
@@ -682,7 +664,7 @@ fn estimate_random(rec: &Recording, cfg: &FrfConfig) -> Result<FrfResult, FrfErr
     let gfx = spectra.cross.clone();
     let mut warnings = spectra.warnings.clone();
     if averages == 1 {
-        warnings.push(single_average_warning("segment"));
+        warnings.push(crate::spectral::coherence_one_average("segment"));
     }
     if cfg.window != ImpactWindow::None && cfg.window != ImpactWindow::Hann {
         return Err(FrfError::BadSetting(format!(

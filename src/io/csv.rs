@@ -298,7 +298,7 @@ impl TimeCheck {
         }
         if let Some((line, step)) = self.first_gap {
             out.push(Warning::new(
-                "time-gap",
+                super::codes::TIME_GAP,
                 format!(
                     "{} gap(s) in the time column (first at line {line}: a step of {} s, {:.1} times the expected step {} s; longest {} s); samples are treated as equally spaced",
                     self.gaps,
@@ -312,7 +312,7 @@ impl TimeCheck {
         let (drift, drift_line) = self.max_drift;
         if self.gaps == 0 && drift > DRIFT_LIMIT_STEPS * self.dt + resolution_s {
             out.push(Warning::new(
-                "time-drift",
+                super::codes::TIME_DRIFT,
                 format!(
                     "the time column drifts from t0 + n/fs by up to {} s ({:.2} samples, at line {drift_line}); the clock and the sample rate {} Hz disagree",
                     seconds(drift),
@@ -325,7 +325,7 @@ impl TimeCheck {
         if self.max_dev > tolerance && self.steps > 0 {
             let rms = (self.sum_dev2 / self.steps as f64).sqrt();
             out.push(Warning::new(
-                crate::io::NON_UNIFORM_SAMPLING,
+                crate::io::codes::NON_UNIFORM_SAMPLING,
                 format!(
                     "time step jitter up to {:.3}% (rms {:.3}%) of the expected step {} s, beyond the {}% tolerance; samples are treated as equally spaced",
                     100.0 * self.max_dev / self.dt,
@@ -813,7 +813,7 @@ fn locate_header(
             });
         }
         preamble_warning = Some(Warning::new(
-            "csv-preamble",
+            super::codes::CSV_PREAMBLE,
             format!(
                 "line(s) {first} to {} above the header (line {header_line}) are free text ('{}'): skipped; mark them with `#` to keep them as comments",
                 texts[header_at - 1].0,
@@ -1050,17 +1050,13 @@ impl<R: BufRead> CsvSource<R> {
         match (fs, file_rate) {
             (Some(fs), Some(file)) => {
                 if ((fs - file) / file).abs() > RATE_AGREEMENT {
-                    self.fixed_warnings.push(Warning::new(
-                        crate::io::FS_OVERRIDE,
-                        format!(
-                            "`fs` {fs} Hz overrides the file's sample rate {file} Hz (from its {})",
-                            if self.has_time {
-                                "time column"
-                            } else {
-                                "`# sample_rate:` line"
-                            }
-                        ),
-                    ));
+                    let source = if self.has_time {
+                        "time column"
+                    } else {
+                        "`# sample_rate:` line"
+                    };
+                    self.fixed_warnings
+                        .push(crate::io::fs_override(fs, file, source));
                 }
                 Ok(fs)
             }
@@ -1109,7 +1105,7 @@ impl<R: BufRead> CsvSource<R> {
                 rate = meta;
             } else {
                 self.fixed_warnings.push(Warning::new(
-                    "sample-rate-mismatch",
+                    super::codes::SAMPLE_RATE_MISMATCH,
                     format!(
                         "line {meta_line} says the sample rate is {meta} Hz but the time column gives {rate} Hz; using the time column"
                     ),

@@ -554,7 +554,7 @@ fn heading(
             .unwrap_or(f64::NAN);
         if declared != columns.len() as f64 {
             warnings.push(Warning::new(
-                "lvm-channel-count",
+                super::codes::LVM_CHANNEL_COUNT,
                 format!(
                     "line {l} says {} channel(s) but the heading row at line {line} names {}; the heading row is used",
                     text_of(c.get(1).map_or(&b""[..], |v| v.as_slice())),
@@ -673,7 +673,7 @@ fn build(
         while k < seg.columns.len() {
             if seg.values[k].is_empty() && seg.columns.len() > 1 {
                 warnings.push(Warning::new(
-                    "lvm-empty-channel",
+                    super::codes::LVM_EMPTY_CHANNEL,
                     format!(
                         "channel '{}' of the segment at line {} holds no values; left out",
                         seg.headers[k].name, seg.line
@@ -712,7 +712,7 @@ fn build(
                 && declared > len as u64
             {
                 warnings.push(Warning::new(
-                    "lvm-truncated",
+                    super::codes::LVM_TRUNCATED,
                     format!(
                         "the segment at line {} declares {declared} samples for '{}' but holds {len}; the values present are read",
                         seg.line, seg.headers[k].name
@@ -780,7 +780,7 @@ fn build(
             let expected = start + offset as f64 / rate;
             if (x0 - expected).abs() > 0.5 / rate {
                 warnings.push(Warning::new(
-                    "lvm-segment-gap",
+                    super::codes::LVM_SEGMENT_GAP,
                     format!(
                         "the segment at line {} starts at X0 = {x0} s, not at {expected} s where the one before ends ({:.1} samples apart); the segments are joined as if contiguous",
                         seg.line,
@@ -913,7 +913,7 @@ fn sample_rate(
         (Some((rd, pd, _)), Some((rx, px))) => {
             if ((rx - rd) / rd).abs() > pd + px + RATE_AGREEMENT {
                 warnings.push(Warning::new(
-                    "lvm-rate-disagrees",
+                    super::codes::LVM_RATE_DISAGREES,
                     format!(
                         "Delta_X gives {rd} Hz but the X_Value column gives {rx} Hz; using the X_Value column"
                     ),
@@ -928,7 +928,7 @@ fn sample_rate(
         (Some((rd, pd, d)), None) => {
             if pd > COARSE_DELTA_X && fs.is_none() {
                 warnings.push(Warning::new(
-                    "lvm-rate-imprecise",
+                    super::codes::LVM_RATE_IMPRECISE,
                     format!(
                         "Delta_X {d} s is printed to about {:.0e} relative, so the sample rate is known only as {:.2} to {:.2} Hz; using {rd} Hz; pass `fs` HZ with the acquisition's rate",
                         pd,

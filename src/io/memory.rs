@@ -40,10 +40,7 @@ impl MemorySource {
         let mut sample_rate_hz = rec.sample_rate_hz;
         if let Some(fs) = opts.fs {
             if ((fs - sample_rate_hz) / sample_rate_hz).abs() > 1e-9 {
-                warnings.push(Warning::new(
-                    crate::io::FS_OVERRIDE,
-                    format!("`fs` {fs} Hz overrides the file's sample rate {sample_rate_hz} Hz"),
-                ));
+                warnings.push(crate::io::fs_override(fs, sample_rate_hz, "file"));
             }
             sample_rate_hz = fs;
         }

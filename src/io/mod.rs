@@ -44,6 +44,7 @@ use thiserror::Error;
 
 use crate::{Channel, Recording, RecordingError, Source, Warning};
 
+pub mod codes;
 mod csv;
 pub mod lvm;
 mod memory;
@@ -69,12 +70,20 @@ const PREALLOC_SAMPLES: usize = 1 << 26;
 /// amortize calls, small enough to stay in cache.
 pub const DEFAULT_BLOCK_FRAMES: usize = 8192;
 
-/// Warning: the `fs` setting overrides a different sample rate stated by the file.
-pub const FS_OVERRIDE: &str = "fs-override";
-
-/// Warning: the time column (or a dataset's abscissa) is unevenly spaced beyond the tolerance;
-/// the samples are treated as equally spaced. The sampling checks report it as a finding.
-pub const NON_UNIFORM_SAMPLING: &str = "non-uniform-sampling";
+/// The [`codes::FS_OVERRIDE`] warning: the `fs` setting replaces the `stated_hz` that the
+/// file's `source` (its "WAV header", "time column", ...) gives. One text for every reader.
+///
+/// ```
+/// let w = modalkit::io::fs_override(1000.0, 1024.0, "WAV header");
+/// assert_eq!(w.code, modalkit::io::codes::FS_OVERRIDE);
+/// assert_eq!(w.message, "`fs` 1000 Hz overrides the sample rate 1024 Hz given by the WAV header");
+/// ```
+pub fn fs_override(fs: f64, stated_hz: f64, source: &str) -> Warning {
+    Warning::new(
+        codes::FS_OVERRIDE,
+        format!("`fs` {fs} Hz overrides the sample rate {stated_hz} Hz given by the {source}"),
+    )
+}
 
 /// Frames per call when [`drain`] appends a stream to a record (the WAV reader caps a call at
 /// 1 MiB of file data anyway; larger calls only amortize the per-call work).
@@ -497,7 +506,7 @@ impl NamesChecked {
             .collect::<Vec<_>>()
             .join(", ");
         let warning = Warning::new(
-            "duplicate-channel-names",
+            codes::DUPLICATE_CHANNEL_NAMES,
             format!(
                 "several channels are called {list}: choosing one of them by name is an error \
                  (a unit, as in 'acc [g]', chooses among channels of different units); choose \

@@ -257,7 +257,7 @@ impl<R: BufRead> WavSource<R> {
             && u64::from(data_len) != p * block_align as u64
         {
             fixed_warnings.push(Warning::new(
-                "wav-partial-frame",
+                super::codes::WAV_PARTIAL_FRAME,
                 format!(
                     "the data chunk length ({data_len} bytes) is not a whole number of {block_align}-byte frames; the last {} bytes are ignored",
                     u64::from(data_len) - p * block_align as u64
@@ -308,13 +308,8 @@ impl<R: BufRead> WavSource<R> {
         let sample_rate_hz = match opts.fs {
             Some(fs) => {
                 if fs != f64::from(fmt.sample_rate) {
-                    fixed_warnings.push(Warning::new(
-                        crate::io::FS_OVERRIDE,
-                        format!(
-                            "`fs` {fs} Hz overrides the WAV header's sample rate {} Hz",
-                            fmt.sample_rate
-                        ),
-                    ));
+                    let stated = f64::from(fmt.sample_rate);
+                    fixed_warnings.push(crate::io::fs_override(fs, stated, "WAV header"));
                 }
                 fs
             }
@@ -328,7 +323,7 @@ impl<R: BufRead> WavSource<R> {
         };
         if promised.is_none() {
             fixed_warnings.push(Warning::new(
-                "wav-length-unknown",
+                super::codes::WAV_LENGTH_UNKNOWN,
                 format!(
                     "the WAV header does not give the data length (0x{data_len:08X}); reading to the end of the file"
                 ),
@@ -550,7 +545,7 @@ impl<R: BufRead> FrameSource for WavSource<R> {
             && let Some(promised) = self.promised
         {
             w.push(Warning::new(
-                "truncated-wav",
+                super::codes::TRUNCATED_WAV,
                 format!(
                     "the WAV header promises {promised} frames but the file holds only {} complete frames{}; the acquisition probably stopped early. Read the {} frames there are",
                     self.frames_read,

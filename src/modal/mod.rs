@@ -43,6 +43,7 @@
 //! ```
 
 pub mod cluster;
+pub mod codes;
 pub mod fit;
 pub mod lscf;
 pub mod lsfd;
@@ -158,12 +159,6 @@ impl OutputFrf {
 /// stands at twice the level of the deeper of its two flanking troughs' higher one).
 pub const DEFAULT_MIN_PROMINENCE_DB: f64 = 6.0;
 
-/// Warning: an output's unit is not a motion unit, so peak picking assumes an accelerometer
-/// (accelerance). The one code for this condition: `modes` and the report use it.
-pub const FRF_FORM_ASSUMED: &str = "frf-form-assumed";
-
-/// Warning: no mode was found (no peak passed the tests, or no stable LSCF pole cluster).
-pub const NO_MODES: &str = "no-modes";
 /// A peak must also stand this many times the local line-to-line scatter (dB rms) above its
 /// base, so noise spikes in badly excited bands are not taken for modes.
 pub const DEFAULT_NOISE_FACTOR: f64 = 8.0;
@@ -364,7 +359,7 @@ pub fn quality_gates(mode: &Mode, config: &PickConfig) -> Option<String> {
         && mode
             .warnings
             .iter()
-            .any(|w| w.code == "mode-at-mains-frequency")
+            .any(|w| w.code == codes::MODE_AT_MAINS_FREQUENCY)
     {
         return None;
     }
@@ -418,13 +413,13 @@ pub fn quality_gates(mode: &Mode, config: &PickConfig) -> Option<String> {
 /// A stable code for a detection reject (its reason is prose).
 fn rejected_code(reason: &str) -> &'static str {
     if reason.starts_with("coherence") {
-        "low-coherence"
+        codes::LOW_COHERENCE
     } else if reason.starts_with("within the minimum separation") {
-        "too-close"
+        codes::TOO_CLOSE
     } else if reason.starts_with("beyond") {
-        "beyond-max-modes"
+        codes::BEYOND_MAX_MODES
     } else {
-        "rejected"
+        codes::REJECTED
     }
 }
 
@@ -477,7 +472,7 @@ impl ModalResult {
                     && !m.warnings.iter().any(|w| w.code.contains("mains"))
                 {
                     m.warnings.push(Warning::new(
-                        "mode-near-mains-line",
+                        codes::MODE_NEAR_MAINS_LINE,
                         format!(
                             "the mode at {:.4} Hz coincides with a mains line ({} x {} Hz) in \
                              the response spectrum ({}): hum may distort its estimates",
@@ -545,7 +540,7 @@ pub fn pick_modes(
         .filter_map(|m| {
             Some(ModeCandidate {
                 frequency_hz: m.frequency_hz,
-                code: "quality-gates".into(),
+                code: codes::QUALITY_GATES.into(),
                 reason: quality_gates(m, config)?,
             })
         })
@@ -557,7 +552,7 @@ pub fn pick_modes(
     }));
     candidates.extend(detection.mains.iter().map(|l| ModeCandidate {
         frequency_hz: l.frequency_hz,
-        code: "mains-line".into(),
+        code: codes::MAINS_LINE.into(),
         reason: format!(
             "a mains line ({} x {} Hz), not a mode",
             l.harmonic, l.base_hz
@@ -566,13 +561,13 @@ pub fn pick_modes(
     candidates.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     if !gated.is_empty() {
         warnings.push(Warning::new(
-            "peaks-not-modes",
+            codes::PEAKS_NOT_MODES,
             format!(
                 "{} peak(s) failed the quality gates and are listed as candidates, not modes: {}",
                 gated.len(),
                 candidates
                     .iter()
-                    .filter(|c| c.code == "quality-gates")
+                    .filter(|c| c.code == codes::QUALITY_GATES)
                     .map(|c| format!("{:.4} Hz ({})", c.frequency_hz, c.reason))
                     .collect::<Vec<_>>()
                     .join("; ")
@@ -582,14 +577,14 @@ pub fn pick_modes(
     let mac = auto_mac(&modes);
     if outputs.len() == 1 && modes.len() > 1 {
         warnings.push(Warning::new(
-            "mac-uninformative",
+            codes::MAC_UNINFORMATIVE,
             "with one output every shape is the single value 1, so the auto-MAC is identically 1 \
              and cannot tell modes apart: measure several response points for shapes and MAC",
         ));
     }
     if modes.is_empty() {
         warnings.push(Warning::new(
-            NO_MODES,
+            codes::NO_MODES,
             "no peak passed the prominence, noise and coherence tests in the searched range",
         ));
     }

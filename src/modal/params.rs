@@ -14,9 +14,6 @@ use super::{
 use crate::Warning;
 use crate::damping::{self, HalfPower, SpectrumKind};
 
-/// Warning: two modes lie so close that their half-power bands overlap; both carry it.
-pub const CLOSELY_SPACED_MODES: &str = "closely-spaced-modes";
-
 /// The local fit spans this many half-power bandwidths on each side of the peak: enough lines
 /// to pin the pole, little enough that neighbouring modes stay out.
 const FIT_HALF_WIDTH_BANDWIDTHS: f64 = 1.5;
@@ -316,7 +313,7 @@ pub fn estimate(
     };
     if half_power.is_none() {
         warnings.push(Warning::new(
-            "half-power-not-found",
+            super::codes::HALF_POWER_NOT_FOUND,
             format!(
                 "near {:.4} Hz the mobility of '{}' does not fall to peak/sqrt(2) on both \
                  sides before the neighbouring peak or the band edge: no half-power damping",
@@ -339,7 +336,7 @@ pub fn estimate(
     let shape_mac_across_peak = shape_check(&at, half_power.as_ref(), &mut warnings);
     if let Some((base, h)) = cand.on_mains {
         warnings.push(Warning::new(
-            "mode-at-mains-frequency",
+            super::codes::MODE_AT_MAINS_FREQUENCY,
             format!(
                 "the mode at {frequency_hz_n:.4} Hz sits on harmonic {h} of {base} Hz mains; \
                  its peak is wider than a mains line so it is reported as a mode, but check the \
@@ -558,7 +555,7 @@ fn damping_estimates(
             Ok(c) => Some(c.zeta),
             Err(e) => {
                 warnings.push(Warning::new(
-                    "window-damping-exceeds-measured",
+                    super::codes::WINDOW_DAMPING_EXCEEDS_MEASURED,
                     format!("{label} damping at {frequency_hz_n:.4} Hz not reported: {e}"),
                 ));
                 None
@@ -571,7 +568,7 @@ fn damping_estimates(
         && (a - b).abs() > ZETA_DISAGREEMENT * a.max(b)
     {
         warnings.push(Warning::new(
-            "damping-estimates-disagree",
+            super::codes::DAMPING_ESTIMATES_DISAGREE,
             format!(
                 "at {frequency_hz_n:.4} Hz half-power zeta {a:.5} and fit zeta {b:.5} differ by \
                  more than {:.0}%: a neighbouring mode, leakage or noise distorts the peak",
@@ -606,7 +603,7 @@ fn one_mode_check(at: &PeakSite, local: &LocalFit, warnings: &mut Vec<Warning>) 
     });
     if let Some(two) = two {
         warnings.push(Warning::new(
-            "possible-merged-modes",
+            super::codes::POSSIBLE_MERGED_MODES,
             format!(
                 "the peak at {:.4} Hz is explained much better by two modes, near {:.4} Hz \
                  (zeta {:.4}) and {:.4} Hz (zeta {:.4}), than by one: closely spaced modes \
@@ -618,7 +615,7 @@ fn one_mode_check(at: &PeakSite, local: &LocalFit, warnings: &mut Vec<Warning>) 
     }
     if poor {
         warnings.push(Warning::new(
-            "sdof-fit-poor",
+            super::codes::SDOF_FIT_POOR,
             format!(
                 "a single mode fits the peak at {:.4} Hz with {:.0}% misfit: the peak may \
                  hold more than one mode, or be distorted by noise or leakage",
@@ -654,7 +651,7 @@ fn shape_check(
         && m < SHAPE_CONSISTENCY_MAC
     {
         warnings.push(Warning::new(
-            "shape-changes-across-peak",
+            super::codes::SHAPE_CHANGES_ACROSS_PEAK,
             format!(
                 "the quadrature pattern at the two half-power points of the peak at {:.4} Hz \
                  differs (MAC {m:.3}): more than one mode is likely there",
@@ -772,12 +769,13 @@ pub fn check_close_modes(modes: &mut [Mode]) {
                 b.frequency_hz,
                 sep / width
             );
-            modes[i - 1]
-                .warnings
-                .push(Warning::new(CLOSELY_SPACED_MODES, msg.clone()));
+            modes[i - 1].warnings.push(Warning::new(
+                super::codes::CLOSELY_SPACED_MODES,
+                msg.clone(),
+            ));
             modes[i]
                 .warnings
-                .push(Warning::new(CLOSELY_SPACED_MODES, msg));
+                .push(Warning::new(super::codes::CLOSELY_SPACED_MODES, msg));
         }
     }
 }

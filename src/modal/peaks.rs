@@ -281,7 +281,7 @@ pub fn detect(
     let mut det = Detection::default();
     let Some((lo, hi)) = search_range(frequency_hz, config) else {
         det.warnings.push(Warning::new(
-            "empty-range",
+            super::codes::EMPTY_RANGE,
             "the frequency range holds fewer than three lines: nothing to search",
         ));
         return det;
@@ -368,7 +368,7 @@ pub fn detect(
                 near.frequency_hz
             );
             det.warnings.push(Warning::new(
-                "peak-dropped-close",
+                super::codes::PEAK_DROPPED_CLOSE,
                 format!(
                     "peak at {:.4} Hz ({:.1} dB prominence) {reason}; lower `min_separation` \
                      if it is a separate mode",
@@ -386,7 +386,7 @@ pub fn detect(
     }
     if det.rejected.iter().any(|r| r.reason.starts_with("beyond")) {
         det.warnings.push(Warning::new(
-            "max-modes-reached",
+            super::codes::MAX_MODES_REACHED,
             format!(
                 "{} more peak(s) passed the tests but were left out by the maximum number of modes",
                 det.rejected

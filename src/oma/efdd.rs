@@ -187,7 +187,7 @@ pub fn efdd(
     for m in &out.modes {
         if m.bell_lines < 5 {
             out.warnings.push(Warning::new(
-                "efdd-narrow-bell",
+                super::codes::EFDD_NARROW_BELL,
                 format!(
                     "the bell of the mode at {:.4} Hz spans only {} lines: its damping rests on \
                      few lines; use a longer nperseg (finer resolution) if the record allows",

@@ -251,7 +251,7 @@ pub fn pick(
         let s2_db = 10.0 * (s2.max(f64::MIN_POSITIVE) / s1.max(f64::MIN_POSITIVE)).log10();
         if s2_db > CLOSE_MODE_S2_DB {
             warnings.push(Warning::new(
-                "oma-close-modes",
+                super::codes::OMA_CLOSE_MODES,
                 format!(
                     "at {:.4} Hz the second singular value is only {:.1} dB below the first: \
                      two modes (or strong noise) share this peak, so FDD's frequency and shape \

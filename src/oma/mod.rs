@@ -30,6 +30,7 @@ use thiserror::Error;
 use crate::modal::ShapeComponent;
 use crate::spectral::SpectralError;
 
+pub mod codes;
 pub mod correlation;
 pub mod efdd;
 pub mod fdd;

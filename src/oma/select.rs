@@ -48,7 +48,7 @@ impl OmaModes {
             .collect();
         if !harmonics.is_empty() {
             self.warnings.push(Warning::new(
-                "oma-harmonic",
+                super::codes::OMA_HARMONIC,
                 format!(
                     "{} line(s) at {} Hz look like harmonic excitation (nearly undamped, real \
                      shape) and are not reported as modes; in output-only data a forced line \

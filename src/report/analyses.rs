@@ -49,14 +49,7 @@ pub fn welch_config(
         .map_err(|e| format!("--window: {e}"))?;
     let wanted = settings.nperseg.unwrap_or_else(|| default_nperseg(samples));
     let nperseg = wanted.min(samples.max(1));
-    let warning = (nperseg < wanted).then(|| {
-        Warning::new(
-            crate::spectral::NPERSEG_REDUCED,
-            format!(
-                "nperseg = {wanted} is longer than the record ({samples} samples); using {nperseg}"
-            ),
-        )
-    });
+    let warning = (nperseg < wanted).then(|| crate::spectral::nperseg_reduced(wanted, nperseg));
     let mut cfg = WelchConfig::new(nperseg);
     cfg.window = window;
     cfg.noverlap = settings.noverlap.filter(|&o| o < nperseg);

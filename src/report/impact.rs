@@ -109,7 +109,7 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
                 section,
                 result: None,
                 data_files: Vec::new(),
-                warnings: vec![Warning::new("frf-failed", e.to_string())],
+                warnings: vec![Warning::new(super::codes::FRF_FAILED, e.to_string())],
             }
         }
     }
@@ -191,7 +191,7 @@ pub fn modes_step(
         .frfs
         .warnings
         .into_iter()
-        .filter(|w| w.code != commands::modes::COHERENCE_ONE_AVERAGE)
+        .filter(|w| w.code != crate::spectral::codes::COHERENCE_ONE_AVERAGE)
         .collect();
     let mut value = match serde_json::to_value(&m) {
         Ok(v) => v,
@@ -300,10 +300,12 @@ pub fn place_hit_bandwidth(
     if !above.is_empty() || highest <= 0.0 {
         return None;
     }
-    let at = warnings.iter().position(|w| w.code == frf::HIT_BANDWIDTH)?;
+    let at = warnings
+        .iter()
+        .position(|w| w.code == frf::codes::HIT_BANDWIDTH)?;
     warnings.remove(at);
     Some(Warning::new(
-        frf::HIT_BANDWIDTH,
+        frf::codes::HIT_BANDWIDTH,
         format!(
             "the hits excite up to {band:.1} Hz (force spectrum -10 dB), and every picked mode \
              lies below that (the highest at {highest:.3} Hz), so the modes are well excited; \

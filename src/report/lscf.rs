@@ -75,14 +75,14 @@ pub fn lscf_step(r: &FrfResult, picked: Option<&ModalResult>, settings: &Setting
                     reason: format!("LSCF: {e}"),
                 },
                 plots: Vec::new(),
-                warnings: vec![Warning::new("lscf-failed", e.to_string())],
+                warnings: vec![Warning::new(super::codes::LSCF_FAILED, e.to_string())],
             };
         }
     };
     let mut warnings = Vec::new();
     if fit.modes.is_empty() {
         warnings.push(Warning::new(
-            "lscf-no-modes",
+            super::codes::LSCF_NO_MODES,
             "LSCF: no cluster of poles stayed stable over enough orders; the peak-picked modes \
              are not confirmed by a multi-mode fit",
         ));

@@ -19,6 +19,7 @@ use crate::{Recording, Warning};
 pub mod analyses;
 pub mod campaign;
 mod choose;
+pub mod codes;
 pub mod escape;
 mod excerpt;
 pub mod html;

@@ -174,7 +174,7 @@ pub fn finish(
     };
     if agreed.is_empty() {
         warnings.push(Warning::new(
-            "oma-no-agreement",
+            super::codes::OMA_NO_AGREEMENT,
             "OMA: FDD and SSI agree on no mode; the record may hold only forced lines and \
              noise, or the band and settings miss its modes (see the OMA section)",
         ));

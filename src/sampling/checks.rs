@@ -13,46 +13,12 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::alias::{alias, num, percent, sig};
+use super::codes;
 use super::lines::{self, Line};
 use super::spectra::{ChannelSpectra, CheckSpectrum, Steadiness};
 use super::thresholds::{self, *};
 use crate::Warning;
 use crate::stats::median_in_place;
-
-/// The finding codes (stable: JSON consumers match on them).
-pub mod codes {
-    /// The analysis band (`max_freq_hz`) reaches fs/2 (error) or the anti-alias roll-off (warning).
-    pub const FS_TOO_LOW: &str = "fs-too-low";
-    /// Much power near fs/2 above the mid-band floor, a spectrum rising toward fs/2, or strong
-    /// lines near fs/2.
-    pub const ENERGY_NEAR_NYQUIST: &str = "energy-near-nyquist";
-    /// Fewer than 10 samples per cycle at the highest frequency of interest.
-    pub const FEW_SAMPLES_PER_CYCLE: &str = "few-samples-per-cycle";
-    /// Flat tops at the extremes, or samples at the sensor range.
-    pub const CLIPPING: &str = "clipping";
-    /// A constant offset large against the signal's variation.
-    pub const DC_OFFSET: &str = "dc-offset";
-    /// A linear drift large against the signal's variation.
-    pub const TREND: &str = "trend";
-    /// The reader found jitter or gaps in the time column.
-    pub use crate::io::NON_UNIFORM_SAMPLING;
-    /// A flat (or nearly constant) channel.
-    pub const DEAD_CHANNEL: &str = "dead-channel";
-    /// Narrow lines at 50 or 60 Hz or their harmonics.
-    pub const MAINS_HUM: &str = "mains-hum";
-    /// Every code, in the order the checks run.
-    pub const ALL: [&str; 9] = [
-        FS_TOO_LOW,
-        FEW_SAMPLES_PER_CYCLE,
-        NON_UNIFORM_SAMPLING,
-        DEAD_CHANNEL,
-        CLIPPING,
-        DC_OFFSET,
-        TREND,
-        ENERGY_NEAR_NYQUIST,
-        MAINS_HUM,
-    ];
-}
 
 /// How serious a finding is. `info` does not change the status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]

@@ -24,6 +24,7 @@
 
 mod alias;
 mod checks;
+pub mod codes;
 mod lines;
 mod quantization;
 mod spectra;
@@ -41,7 +42,7 @@ pub use spectra::{
 pub use stream::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS, PILE_UP_KEEP};
 
 pub use checks::{
-    ChannelMeasures, CheckConfig, CheckReport, Finding, Severity, Status, codes, combined_warnings,
+    ChannelMeasures, CheckConfig, CheckReport, Finding, Severity, Status, combined_warnings,
 };
 pub use spectra::CheckSpectrum;
 pub use stream::{CheckStream, check_recording};

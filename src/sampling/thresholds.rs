@@ -110,7 +110,10 @@ pub const MAINS_MIN_STEADY_SHARE: f64 = 0.5;
 /// the line is there, not just noise that happens to be steady.
 pub const STRETCH_MIN_ABOVE_FLOOR: f64 = 2.0;
 /// Reader warning codes that mean the time base is not uniform.
-pub const NON_UNIFORM_READER_CODES: [&str; 2] = ["non-uniform-sampling", "time-gap"];
+pub const NON_UNIFORM_READER_CODES: [&str; 2] = [
+    crate::io::codes::NON_UNIFORM_SAMPLING,
+    crate::io::codes::TIME_GAP,
+];
 
 /// The thresholds of `settings.thresholds` in a `check` document, named as there.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, schemars::JsonSchema)]

@@ -21,6 +21,7 @@ use thiserror::Error;
 
 use crate::prep::WindowError;
 
+pub mod codes;
 mod correlation;
 mod hilbert;
 mod plans;
@@ -37,13 +38,45 @@ pub use welch::{
     coherence, csd, spectrogram, spectrogram_config, welch,
 };
 
-/// Warning: one segment or hit was averaged, so the coherence is identically 1 and carries no
-/// information. The one code for this condition: the Welch coherence, the FRF estimate and
-/// `modes` (which adds it only when the FRF it reads does not already carry it).
-pub const COHERENCE_ONE_AVERAGE: &str = "coherence-one-average";
+/// The [`codes::COHERENCE_ONE_AVERAGE`] warning when only one `what` (segment, hit) was
+/// averaged: one text for the Welch coherence, the FRF estimates and `modes`.
+///
+/// ```
+/// let w = modalkit::spectral::coherence_one_average("hit");
+/// assert_eq!(w.code, modalkit::spectral::codes::COHERENCE_ONE_AVERAGE);
+/// assert!(w.message.starts_with("only one hit averaged: the coherence is identically 1"));
+/// ```
+pub fn coherence_one_average(what: &str) -> crate::Warning {
+    crate::Warning::new(
+        codes::COHERENCE_ONE_AVERAGE,
+        format!(
+            "only one {what} averaged: the coherence is identically 1 and carries no \
+             information, and no random error can be given; average several"
+        ),
+    )
+}
 
-/// Warning: `nperseg` was longer than the record and was shortened to it (as scipy does).
-pub const NPERSEG_REDUCED: &str = "nperseg-reduced";
+/// The [`codes::NPERSEG_REDUCED`] warning: a segment of `nperseg` samples was asked for a
+/// record of only `record` samples, so nperseg is the record's length. One text wherever a
+/// Welch spectrum is shortened (`psd`, `spectrogram`, `oma`, the report, the library).
+///
+/// ```
+/// let w = modalkit::spectral::nperseg_reduced(4096, 1000);
+/// assert_eq!(w.code, modalkit::spectral::codes::NPERSEG_REDUCED);
+/// assert_eq!(
+///     w.message,
+///     "nperseg = 4096 is longer than the record (1000 samples); using nperseg = 1000"
+/// );
+/// ```
+pub fn nperseg_reduced(nperseg: usize, record: usize) -> crate::Warning {
+    crate::Warning::new(
+        codes::NPERSEG_REDUCED,
+        format!(
+            "nperseg = {nperseg} is longer than the record ({record} samples); using nperseg = \
+             {record}"
+        ),
+    )
+}
 
 /// Floating-point precision of the segment FFTs. The sums over segments are always formed in
 /// double precision; only the transform (window, FFT) of each segment is single in `F32`.

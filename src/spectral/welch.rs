@@ -99,13 +99,7 @@ impl WelchConfig {
         }
         let mut c = self.clone();
         c.nperseg = n;
-        let w = Warning::new(
-            super::NPERSEG_REDUCED,
-            format!(
-                "nperseg = {} is greater than the record length {n}; using nperseg = {n} (one segment)",
-                self.nperseg
-            ),
-        );
+        let w = super::nperseg_reduced(self.nperseg, n);
         (c, Some(w))
     }
 }
@@ -248,10 +242,7 @@ impl CrossSpectra {
             .collect();
         let mut warnings = self.warnings.clone();
         if self.settings.averages == 1 {
-            warnings.push(Warning::new(
-                super::COHERENCE_ONE_AVERAGE,
-                "coherence from a single segment is identically 1 and carries no information; use more averages",
-            ));
+            warnings.push(super::coherence_one_average("segment"));
         }
         Some(Coherence {
             frequency_hz: self.frequency_hz.clone(),

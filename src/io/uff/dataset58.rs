@@ -7,9 +7,6 @@ use super::{AxisInfo, Dof, DsCtx, Function, Ordinate, prealloc};
 use crate::Warning;
 use crate::io::IoError;
 
-/// Warning: a 58b header's byte count disagrees with its point count; the points were read.
-pub const UFF_BYTE_COUNT: &str = "uff-byte-count";
-
 /// The header records, before the data.
 struct Head {
     f: Function,
@@ -459,7 +456,7 @@ pub(crate) fn read_binary<'a>(
         n_bytes
     } else if n_bytes > expected && closes(n_bytes).is_some() {
         warnings.push(Warning::new(
-            UFF_BYTE_COUNT,
+            crate::io::codes::UFF_BYTE_COUNT,
             format!(
                 "dataset 58b at line {}: the header says {n_bytes} data bytes but its {} points need {expected}; the first {expected} were read",
                 ds.start, head.num_pts
@@ -468,7 +465,7 @@ pub(crate) fn read_binary<'a>(
         n_bytes
     } else if closes(expected).is_some() {
         warnings.push(Warning::new(
-            UFF_BYTE_COUNT,
+            crate::io::codes::UFF_BYTE_COUNT,
             format!(
                 "dataset 58b at line {}: the header says {n_bytes} data bytes but its {} points need {expected} and the `-1` delimiter follows those; {expected} were read",
                 ds.start, head.num_pts

@@ -58,9 +58,6 @@ pub const KNOWN_DATASETS: [u32; 10] = [15, 18, 55, 58, 82, 151, 164, 2411, 2412,
 /// data in the file (a damaged count must not allocate gigabytes).
 const MAX_PREALLOC: usize = 1 << 20;
 
-/// Warning: a dataset that cannot be read was skipped (`skip_bad_datasets`).
-pub const UFF_DATASET_SKIPPED: &str = "uff-dataset-skipped";
-
 /// How to read a file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ParseOptions {
@@ -526,8 +523,10 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
                 if !opts.skip_bad_datasets {
                     return Err(e);
                 }
-                file.warnings
-                    .push(Warning::new(UFF_DATASET_SKIPPED, format!("{e}; skipped")));
+                file.warnings.push(Warning::new(
+                    crate::io::codes::UFF_DATASET_SKIPPED,
+                    format!("{e}; skipped"),
+                ));
             }
             if !text::trim(line.text).is_empty() {
                 let s = stray.get_or_insert((line.number, 0));
@@ -580,7 +579,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
             Ok(None) => {}
             Err(e) if opts.skip_bad_datasets => {
                 file.warnings.push(Warning::new(
-                    UFF_DATASET_SKIPPED,
+                    crate::io::codes::UFF_DATASET_SKIPPED,
                     format!("dataset {number} at line {start} skipped: {e}"),
                 ));
                 // Resynchronize on the next delimiter line.
@@ -591,7 +590,7 @@ pub fn parse(bytes: &[u8], name: &str, opts: &ParseOptions) -> Result<UffFile, I
     }
     if let Some((line, count)) = stray {
         file.warnings.push(Warning::new(
-            "uff-stray-text",
+            crate::io::codes::UFF_STRAY_TEXT,
             format!(
                 "{count} line(s) outside any dataset ignored (first at line {line}); datasets start and end with a `    -1` line"
             ),
@@ -738,7 +737,7 @@ fn read_ascii(
         164 => DatasetData::Units(nodes::read164(ds, lines)?),
         n => {
             warnings.push(Warning::new(
-                "uff-unknown-dataset",
+                crate::io::codes::UFF_UNKNOWN_DATASET,
                 format!(
                     "dataset {n} at line {} is not read by modalkit (it reads {}); skipped",
                     ds.start,

@@ -301,7 +301,7 @@ impl UffFile {
                     })?;
                     if jitter > crate::io::csv::JITTER_TOLERANCE {
                         warnings.push(Warning::new(
-                            crate::io::NON_UNIFORM_SAMPLING,
+                            crate::io::codes::NON_UNIFORM_SAMPLING,
                             format!(
                                 "dataset 58 at line {line}: uneven abscissa steps differ from the mean step by up to {:.3}%; samples are treated as equally spaced",
                                 100.0 * jitter
@@ -316,7 +316,7 @@ impl UffFile {
         for (k, &(r, rel)) in rates.iter().enumerate().skip(1) {
             if ((r - fs) / fs).abs() > RATE_AGREEMENT.max(2.0 * rel.max(rates[0].1)) {
                 warnings.push(Warning::new(
-                    "uff-rate-disagrees",
+                    crate::io::codes::UFF_RATE_DISAGREES,
                     format!(
                         "dataset 58 at line {} has a sample rate of {r} Hz but the first time response (line {first_line}) has {fs} Hz; {fs} Hz is used for every channel",
                         time[k].1

@@ -2,6 +2,8 @@
 
 use serde::Serialize;
 
+pub mod codes;
+
 /// A non-fatal finding about the input or a result: a stable machine-readable `code` and a
 /// message a person can act on.
 ///
@@ -33,10 +35,7 @@ impl std::fmt::Display for Warning {
     }
 }
 
-/// Code of the warning that a result holds values that are not finite numbers.
-pub const NON_FINITE_RESULT: &str = "non-finite-result";
-
-/// A [`NON_FINITE_RESULT`] warning when any of `values` is NaN or infinite: `what` names the
+/// A [`codes::NON_FINITE_RESULT`] warning when any of `values` is NaN or infinite: `what` names the
 /// result (e.g. "channel 'acc': mean"). JSON prints such numbers as `null`, so the warning
 /// is the only trace of them.
 ///
@@ -57,7 +56,7 @@ pub fn non_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Option<W
     }
     (bad > 0).then(|| {
         Warning::new(
-            NON_FINITE_RESULT,
+            codes::NON_FINITE_RESULT,
             format!(
                 "{what}: {bad} of {all} values are not finite numbers (NaN or infinite; null in \
                  JSON): the data or the settings overflow double precision; rescale the data \
