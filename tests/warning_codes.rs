@@ -2,8 +2,8 @@
 //!
 //! - every code is a `pub const NAME: &str = "code";` in a module's `codes.rs` (`frf::codes`,
 //!   `io::codes`, ...), defined once, and nowhere else;
-//! - no warning, finding or check is built with a string literal for its code, and no code is
-//!   compared with a literal: the sites name the constant;
+//! - no warning, finding or check is built with a string literal for its code, no code (or
+//!   hit-log reason) is set or compared with a literal: the sites name the constant;
 //! - docs/json.md's table of codes lists every code once, with its constant's path;
 //! - a code is built at one site (one text), unless [`SEVERAL_SITES`] says why it has more.
 
@@ -199,6 +199,10 @@ fn scan_file(file: &str, text: &str, scan: &mut Scan) {
         ".code.as_str() == ",
         "code: ",
         "with_code(",
+        ".reason == ",
+        ".reason != ",
+        ".reason = ",
+        "reason: ",
     ];
     for needle in builders.iter().chain(&comparisons) {
         let mut from = 0;
@@ -389,6 +393,8 @@ fn f() {
     if w.code == \"compared\" || w.code != codes::OTHER {}
     let cand = Candidate { code: \"candidate\".into() };
     report.with_code(\"looked-up\");
+    hit.reason = \"hit-reason\".into();
+    let r = Rejected { reason: \"a sentence, not a code\".into() };
 }
 ";
     let mut scan = Scan::default();
@@ -420,6 +426,7 @@ fn f() {
             "src/a/user.rs:14: .code == \"compared\"",
             "src/a/user.rs:15: code: \"candidate\"",
             "src/a/user.rs:16: with_code(\"looked-up\"",
+            "src/a/user.rs:17: .reason = \"hit-reason\"",
         ]
     );
     assert_eq!(

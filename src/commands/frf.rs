@@ -593,7 +593,7 @@ impl FrfOutput {
         self.result
             .hits
             .iter()
-            .any(|h| !h.accepted || h.reason != "ok")
+            .any(|h| !h.accepted || h.reason != crate::frf::codes::HIT_OK)
     }
 
     /// Each output's largest |H| (primary estimator) above 0 Hz and within the band every

@@ -142,7 +142,7 @@ fn force_check(
                 pulse_width_s: 0.0,
                 bandwidth_hz: f64::NAN,
                 accepted: false,
-                reason: "no-impact".into(),
+                reason: super::codes::NO_IMPACT.into(),
                 detail: format!(
                     "no pulse above {} noise sigmas on the force channel",
                     cfg.trigger_level_sigmas
@@ -167,16 +167,16 @@ fn force_check(
         pulse_width_s: pulse.width_samples() as f64 / fs,
         bandwidth_hz: quality::bandwidth_hz(&power, df),
         accepted: true,
-        reason: "ok".into(),
+        reason: super::codes::HIT_OK.into(),
         detail: String::new(),
     };
     if let Some(msg) = quality::double_hit(&pulse, &c.extra, fs) {
         record.accepted = false;
-        record.reason = "double-hit".into();
+        record.reason = super::codes::DOUBLE_HIT.into();
         record.detail = msg;
     } else if let Some(msg) = quality::clipping(frame, cfg.force_range) {
         record.accepted = false;
-        record.reason = "overload".into();
+        record.reason = super::codes::OVERLOAD.into();
         record.detail = format!("force channel: {msg}");
     }
     let check_responses = record.accepted;
@@ -197,7 +197,7 @@ fn mark_weak_hits(records: &mut [HitRecord]) {
     for w in quality::weak_hits(&peaks) {
         if let Some(r) = live.get(w).and_then(|i| records.get_mut(*i)) {
             r.accepted = false;
-            r.reason = "weak-hit".into();
+            r.reason = super::codes::WEAK_HIT.into();
             r.detail = format!(
                 "peak force {:.4} is below {:.0} % of the median hit ({:.4})",
                 r.peak_force,
@@ -714,7 +714,7 @@ fn mark_overloads(
         if let (Some((j, msg)), true) = (&o.overload, *k) {
             overloaded = true;
             r.accepted = false;
-            r.reason = "overload".into();
+            r.reason = super::codes::OVERLOAD.into();
             let name = c
                 .outputs
                 .get(*j)
@@ -773,7 +773,7 @@ fn decay_and_outliers(
         }
         if let Some(r) = records.get_mut(*i) {
             r.accepted = false;
-            r.reason = "outlier".into();
+            r.reason = super::codes::OUTLIER.into();
             r.detail = format!(
                 "its FRF differs from the other hits' by {:.0} % (median over the excited band)",
                 100.0 * dev
