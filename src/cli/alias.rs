@@ -28,16 +28,10 @@ const PLOT_WIDTH: u32 = 900;
     modalkit alias --freq 1000 --fs 51200 --bits 24 --full-scale 10")]
 pub struct Args {
     /// Tone frequency in Hz; repeat the flag or give a comma-separated list for several.
-    #[arg(
-        long,
-        value_name = "HZ",
-        required = true,
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "HZ", required = true, value_delimiter = ',')]
     pub freq: Vec<f64>,
     /// Sample rate in samples per second (S/s = Hz).
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ")]
     pub fs: f64,
     /// Also show the quantization of an N-bit converter: step (1 LSB), rms noise and ideal SNR
     /// of a full-scale sine (6.02 N + 1.76 dB, standard ADC theory).
@@ -45,13 +39,7 @@ pub struct Args {
     pub bits: Option<u32>,
     /// Converter input range is -VALUE..+VALUE (e.g. 5 for a +-5 V input); the step is in the
     /// same unit. Used with --bits.
-    #[arg(
-        long,
-        value_name = "VALUE",
-        default_value_t = 1.0,
-        requires = "bits",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "VALUE", default_value_t = 1.0, requires = "bits")]
     pub full_scale: f64,
     /// Write an SVG: each tone (up to 4), its samples and the alias through them, and the
     /// folding diagram.

@@ -1,10 +1,9 @@
 //! `modalkit autocorr`: autocorrelation by zero-padded FFT (no circular wrap).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::autocorr::{AutocorrRequest, run as run_autocorr};
-use modalkit::spectral::{Correlation, Normalization};
+use modalkit::spectral::Normalization;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, cut_cell, one_of, print_json, print_text,
@@ -24,7 +23,7 @@ pub struct Args {
     #[arg(long, value_name = "KIND", default_value = "biased", value_parser = one_of::<Normalization>(&["biased", "unbiased", "coeff"]))]
     pub normalization: Normalization,
     /// Largest lag in seconds [default: 10% of the record length].
-    #[arg(allow_negative_numbers = true, long, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub max_lag: Option<f64>,
     /// Do not remove the mean first.
     #[arg(long)]
@@ -60,28 +59,10 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let first = out.first();
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
-        write_atomic(path, args.force, &inputs, csv_table(results).as_bytes())?;
+        write_atomic(path, args.force, &inputs, out.to_csv().as_bytes())?;
     }
     if let Some(plot) = &args.plot {
-        use modalkit::plot::{Axis, Panel, Series, render};
-        let mut panel = Panel::new(
-            format!("autocorrelation ({})", args.normalization),
-            Axis::linear("lag [s]"),
-            Axis::linear(format!("R [{}]", first.unit)),
-        );
-        for (name, r) in results {
-            panel = panel.with(Series::line(
-                name.clone(),
-                r.lag_s.clone(),
-                r.values.clone(),
-            ));
-        }
-        write_atomic(
-            plot,
-            args.force,
-            &inputs,
-            render(&[panel], 1000, 450)?.as_bytes(),
-        )?;
+        write_atomic(plot, args.force, &inputs, out.plot_svg()?.as_bytes())?;
     }
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
@@ -117,29 +98,4 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(results: &[(String, Correlation)]) -> String {
-    let mut out = String::new();
-    if let Some((_, first)) = results.first() {
-        let st = &first.settings;
-        let _ = writeln!(
-            out,
-            "# modalkit autocorr: normalization={} max_lag_s={} mean_removed={}",
-            st.normalization, st.max_lag_s, st.mean_removed
-        );
-        out.push_str("lag_s");
-        for (name, r) in results {
-            let _ = write!(out, ",{name}[{}]", r.unit);
-        }
-        out.push('\n');
-        for (k, lag) in first.lag_s.iter().enumerate() {
-            let _ = write!(out, "{lag}");
-            for (_, r) in results {
-                let _ = write!(out, ",{}", r.values[k]);
-            }
-            out.push('\n');
-        }
-    }
-    out
 }

@@ -9,7 +9,6 @@ use modalkit::report::campaign::{render_html, render_markdown};
 
 use super::common::{
     Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_text,
-    with_output_hint,
 };
 
 /// Folder written when `-o` is not given.
@@ -65,7 +64,7 @@ pub fn write_quietly(description: &Path, dir: &Path, force: bool) -> anyhow::Res
 }
 
 fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<CampaignOutput> {
-    modalkit::output::check_report_target(dir, force).map_err(with_output_hint)?;
+    modalkit::output::check_report_target(dir, force).map_err(command_error)?;
     let mut out = run_campaign(&CampaignRequest {
         description: description.to_path_buf(),
         hash: true,
@@ -80,7 +79,7 @@ fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<
         flagify_warnings(&mut log.warnings);
     }
     out.write_folder(dir, force, &render_html(&out), &render_markdown(&out))
-        .map_err(with_output_hint)?;
+        .map_err(command_error)?;
     Ok(out)
 }
 

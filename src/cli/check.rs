@@ -68,10 +68,10 @@ pub struct Args {
     #[command(flatten)]
     pub read: ReadArgs,
     /// Highest frequency of interest (the analysis band) in Hz: checks fs against it.
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ")]
     pub max_freq: Option<f64>,
     /// Sensor or input range, +-VALUE in the channels' unit: samples near it count as clipped.
-    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+    #[arg(long, value_name = "VALUE")]
     pub sensor_range: Option<f64>,
     /// Channels to check: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]

@@ -12,7 +12,7 @@ use serde_json::Value;
 use modalkit::Warning;
 use modalkit::commands::CommandError;
 use modalkit::commands::input;
-use modalkit::io::{self, Format, ReadOptions};
+use modalkit::io::{Format, ReadOptions};
 
 /// Process-wide settings from global flags.
 #[derive(Debug, Clone, Copy)]
@@ -47,21 +47,8 @@ impl fmt::Display for Hint {
     }
 }
 
-/// Attach a hint to an error: `read(path).hint("pass --fs for files without a time column")`.
-pub trait HintExt<T> {
-    fn hint(self, hint: impl Into<String>) -> anyhow::Result<T>;
-}
-
-impl<T, E> HintExt<T> for Result<T, E>
-where
-    E: Into<anyhow::Error>,
-{
-    fn hint(self, hint: impl Into<String>) -> anyhow::Result<T> {
-        self.map_err(|e| e.into().context(Hint(hint.into())))
-    }
-}
-
-/// Prints `error: <what>`, the causes, and any hints, on stderr.
+/// Prints `error: <what>`, the causes, and any hints, on stderr; the settings library messages
+/// name (`` `fs` ``) are shown as flags (`--fs`).
 pub fn print_error(err: &anyhow::Error) {
     let hint = err.downcast_ref::<Hint>().map(|h| h.0.clone()).or_else(|| {
         err.chain()
@@ -80,9 +67,10 @@ pub fn print_error(err: &anyhow::Error) {
             })
             .map(|t| t.hint())
     });
+    let hint = hint.map(|h| flagify(&h));
     let mut messages: Vec<String> = Vec::new();
     for cause in err.chain() {
-        let m = cause.to_string();
+        let m = flagify(&cause.to_string());
         // Library errors often repeat their source in their own message: print each cause once.
         let repeated = messages.iter().any(|earlier| earlier.contains(m.as_str()));
         if Some(&m) != hint.as_ref() && !repeated {
@@ -173,14 +161,14 @@ pub fn table<R: AsRef<[String]>>(header: &[&str], rows: &[R], left: usize) -> St
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
     /// Input format instead of choosing by extension.
-    #[arg(long, value_parser = ["csv", "wav", "uff", "lvm"])]
-    pub format: Option<String>,
+    #[arg(long, value_parser = one_of::<Format>(&["csv", "wav", "uff", "lvm"]))]
+    pub format: Option<Format>,
     /// UFF: skip a dataset that cannot be read (with a warning naming it) instead of failing.
     #[arg(long)]
     pub skip_bad_datasets: bool,
     /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
     /// when they disagree).
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ")]
     pub fs: Option<f64>,
     /// Per-channel scale factors, comma-separated (WAV: engineering units per full scale).
     #[arg(long, value_name = "S1,S2,...", value_delimiter = ',')]
@@ -197,13 +185,7 @@ impl ReadArgs {
     /// The library's read options, after checking what can be checked without the file.
     pub fn options(&self) -> anyhow::Result<ReadOptions> {
         let opts = ReadOptions {
-            format: match self.format.as_deref() {
-                Some("csv") => Some(Format::Csv),
-                Some("wav") => Some(Format::Wav),
-                Some("uff") => Some(Format::Uff),
-                Some("lvm") => Some(Format::Lvm),
-                _ => None,
-            },
+            format: self.format,
             uff: modalkit::io::uff::ParseOptions {
                 skip_bad_datasets: self.skip_bad_datasets,
             },
@@ -217,59 +199,11 @@ impl ReadArgs {
     }
 }
 
-/// Turns a reader error into an anyhow error with its hint attached, the settings it names
-/// shown as flags.
-pub fn with_io_hint(err: io::IoError) -> anyhow::Error {
-    let hint = err.hint();
-    flagged(err, hint)
-}
-
 /// `err` with a `hint:` line when there is one.
 fn with_hint(err: anyhow::Error, hint: Option<String>) -> anyhow::Error {
     match hint {
         Some(h) => err.context(Hint(h)),
         None => err,
-    }
-}
-
-/// A library error and its hint with the settings they name shown as flags; the error's causes
-/// are kept.
-fn flagged<E>(err: E, hint: Option<String>) -> anyhow::Error
-where
-    E: std::error::Error + Send + Sync + 'static,
-{
-    with_hint(
-        anyhow::Error::new(Flagged::new(err)),
-        hint.map(|h| flagify(&h)),
-    )
-}
-
-/// A library error shown with the settings it names (`` `fs` ``) as the CLI's flags (`--fs`);
-/// its causes are kept.
-#[derive(Debug)]
-struct Flagged<E> {
-    text: String,
-    inner: E,
-}
-
-impl<E: std::error::Error> Flagged<E> {
-    fn new(inner: E) -> Self {
-        Flagged {
-            text: flagify(&inner.to_string()),
-            inner,
-        }
-    }
-}
-
-impl<E> fmt::Display for Flagged<E> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.text)
-    }
-}
-
-impl<E: std::error::Error> std::error::Error for Flagged<E> {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        self.inner.source()
     }
 }
 
@@ -307,52 +241,17 @@ pub fn flagify(text: &str) -> String {
     out
 }
 
-/// A command-layer error as the CLI shows it: settings named by their flags, the hint
-/// attached.
-pub fn command_error(err: CommandError) -> anyhow::Error {
-    match err {
-        CommandError::Io(e) => with_io_hint(e),
-        CommandError::Output(e) => with_output_hint(e),
-        e @ (CommandError::Setting { .. }
-        | CommandError::Channels { .. }
-        | CommandError::Data { .. }) => {
-            let hint = e.hint().map(|h| flagify(&h));
-            with_hint(anyhow::anyhow!(flagify(&e.to_string())), hint)
-        }
-        CommandError::Modal {
-            context,
-            source,
-            hint,
-        } => {
-            let hint = hint.map(|h| flagify(&h));
-            with_hint(anyhow::Error::new(source).context(context), hint)
-        }
-        CommandError::Frf { source, hint } => {
-            // Settings in the library's messages are named as in the request: show the flags.
-            let hint = hint.map(|h| flagify(&h)).or_else(|| match &source {
-                modalkit::frf::FrfError::Spectral(modalkit::spectral::SpectralError::TooLarge(
-                    t,
-                )) => Some(t.hint()),
-                _ => None,
-            });
-            with_hint(anyhow::anyhow!(flagify(&source.to_string())), hint)
-        }
-        other => {
-            let hint = other.hint();
-            with_hint(anyhow::Error::new(other), hint)
-        }
-    }
+/// A library error (a command's, a reader's, an output's) with its hint attached; the settings
+/// both name are shown as flags when [`print_error`] prints them.
+pub fn command_error(err: impl Into<CommandError>) -> anyhow::Error {
+    let err = err.into();
+    let hint = err.hint();
+    with_hint(anyhow::Error::new(err), hint)
 }
 
 /// Prints one JSON document on stdout (and nothing else there), its warnings naming flags
 /// ([`flagify_doc`]).
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
-    if stdout_holds_data() {
-        return Err(anyhow::anyhow!(
-            "--json and an output '-' both write to stdout"
-        ))
-        .hint("give the output a file name, or leave out --json");
-    }
     let mut shown = None;
     if names_settings(doc) {
         let mut copy = doc.clone();
@@ -360,7 +259,7 @@ pub fn print_json(doc: &Value) -> anyhow::Result<()> {
         shown = Some(copy);
     }
     let doc = shown.as_ref().unwrap_or(doc);
-    write_stdout(|out| {
+    print_json_with(|out| {
         serde_json::to_writer_pretty(&mut *out, doc).map_err(std::io::Error::from)?;
         writeln!(out)
     })
@@ -432,10 +331,10 @@ pub fn print_json_with(
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> anyhow::Result<()> {
     if stdout_holds_data() {
-        return Err(anyhow::anyhow!(
-            "--json and an output '-' both write to stdout"
-        ))
-        .hint("give the output a file name, or leave out --json");
+        return Err(with_hint(
+            anyhow::anyhow!("--json and an output '-' both write to stdout"),
+            Some("give the output a file name, or leave out --json".into()),
+        ));
     }
     write_stdout(write)
 }
@@ -446,16 +345,6 @@ pub fn parse_range<T: std::str::FromStr>(text: &str) -> Result<(T, T), String> {
     text.split_once(':')
         .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
         .ok_or_else(|| format!("'{text}' is not LO:HI (two numbers with a colon, e.g. 10:30)"))
-}
-
-/// Parses `--output C[,C...]` (or `all`: every channel but the input) for the FRF commands.
-pub fn parse_outputs(s: &str) -> Result<modalkit::frf::OutputSelection, String> {
-    use modalkit::frf::OutputSelection;
-    Ok(if s.trim().eq_ignore_ascii_case("all") {
-        OutputSelection::All
-    } else {
-        OutputSelection::Channels(s.split(',').map(str::to_string).collect())
-    })
 }
 
 /// Prints human-readable text on stdout (see [`write_stdout`]); unlike `println!` this never
@@ -496,12 +385,6 @@ pub fn print_warnings(warnings: &[Warning]) {
     }
 }
 
-/// Turns an output error into an anyhow error with its hint attached.
-pub fn with_output_hint(err: modalkit::output::OutputError) -> anyhow::Error {
-    let hint = err.hint().map(str::to_string);
-    flagged(err, hint)
-}
-
 /// Is this output path `-` (standard output)?
 pub fn is_stdout(path: &Path) -> bool {
     path.as_os_str() == "-"
@@ -521,7 +404,7 @@ pub fn write_atomic(
         }
         return write_stdout(|w| w.write_all(bytes));
     }
-    modalkit::output::write_file(path, force, inputs, bytes).map_err(with_output_hint)
+    modalkit::output::write_file(path, force, inputs, bytes).map_err(command_error)
 }
 
 /// Set once an output file went to stdout (`--out -`): the text summary then goes to stderr,
@@ -537,7 +420,7 @@ pub fn check_output(path: &Path, force: bool, inputs: &[PathBuf]) -> anyhow::Res
     if is_stdout(path) {
         return Ok(());
     }
-    modalkit::output::check_file_target(path, force, inputs).map_err(with_output_hint)
+    modalkit::output::check_file_target(path, force, inputs).map_err(command_error)
 }
 
 /// A closed pipe on stdout: the reader has what it wanted, the program ends quietly.

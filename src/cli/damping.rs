@@ -32,36 +32,31 @@ pub struct Args {
     #[arg(long)]
     pub all_modes: bool,
     /// Fit window start, s (default: the largest peak).
-    #[arg(long, allow_negative_numbers = true, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub start: Option<f64>,
     /// Fit window end, s (default: the last peak above the noise floor).
-    #[arg(long, allow_negative_numbers = true, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub end: Option<f64>,
     /// Fit at most N cycles from the start.
-    #[arg(long, allow_negative_numbers = true, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub cycles: Option<f64>,
     /// Mass m, kg (with --stiffness: report c = 2 zeta sqrt(k m)).
-    #[arg(long, allow_negative_numbers = true, value_name = "KG")]
+    #[arg(long, value_name = "KG")]
     pub mass: Option<f64>,
     /// Stiffness k, N/m (with --mass).
-    #[arg(long, allow_negative_numbers = true, value_name = "N_PER_M")]
+    #[arg(long, value_name = "N_PER_M")]
     pub stiffness: Option<f64>,
     /// Torsional: moment of inertia J, kg m^2 (with --torsional-stiffness: c_theta = 2 zeta J w_n).
-    #[arg(long, allow_negative_numbers = true, value_name = "KG_M2")]
+    #[arg(long, value_name = "KG_M2")]
     pub inertia: Option<f64>,
     /// Torsional stiffness k_theta, N m/rad (with --inertia).
-    #[arg(long, allow_negative_numbers = true, value_name = "NM_PER_RAD")]
+    #[arg(long, value_name = "NM_PER_RAD")]
     pub torsional_stiffness: Option<f64>,
     /// The record was multiplied by exp(-t/tau) (impact-test exponential window): remove the
     /// damping it added (zeta_w = 1/(tau w_n)); the JSON's `exponential_window` states the
     /// measured, added and corrected zeta. Default: the record's metadata key
     /// `exponential_window_tau_s` (CSV `# exponential_window_tau_s: 0.5`), if present.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        value_name = "S",
-        visible_alias = "exponential-tau"
-    )]
+    #[arg(long, value_name = "S", visible_alias = "exponential-tau")]
     pub exp_window_tau: Option<f64>,
     /// Butterworth order of the band-pass (applied forward and backward).
     #[arg(long, value_name = "N", default_value_t = modalkit::damping::decay::DEFAULT_BAND_ORDER)]

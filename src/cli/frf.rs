@@ -9,8 +9,8 @@ use modalkit::frf::{self, Estimator, Excitation, FrfForm, OutputSelection};
 use modalkit::prep::Detrend;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, check_output, choice, command_error, flagify_warnings, one_of,
-    parse_outputs, parsed, print_json_with, print_text, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, choice, command_error, flagify_warnings, one_of, parsed,
+    print_json_with, print_text, print_warnings, write_atomic,
 };
 
 /// H1 (and H2) FRFs with coherence: G_fx = <conj(F) X> (scipy.signal.csd(f, x)),
@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_name = "C")]
     pub input: String,
     /// The response (output) channels, comma-separated, or `all` (every channel but the input).
-    #[arg(long, value_name = "C[,C...]", value_parser = parse_outputs)]
+    #[arg(long, value_name = "C[,C...]", value_parser = parsed::<OutputSelection>)]
     pub output: OutputSelection,
     /// Primary estimator (both are always computed): h1 is unbiased by output noise, h2 by
     /// input noise.
@@ -54,10 +54,10 @@ pub struct Args {
     /// Exponential window value at the end of the frame (0 < R < 1) with
     /// --window force-exponential [default: 0.01]. It adds damping 1/(tau w_n): recorded in
     /// the output so damping can be corrected.
-    #[arg(allow_negative_numbers = true, long, value_name = "R")]
+    #[arg(long, value_name = "R")]
     pub exponential: Option<f64>,
     /// Force window length after the pulse start, s [default: the pulse plus one pulse width].
-    #[arg(allow_negative_numbers = true, long, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub force_window: Option<f64>,
     /// How hits are found: auto (trigger on the force channel; one hit per file when several
     /// files are given).
@@ -65,20 +65,20 @@ pub struct Args {
     pub hits: String,
     /// Frame length per hit, s [default: three times the measured decay time of the
     /// responses, up to the spacing of the hits; the whole file for one hit per file].
-    #[arg(allow_negative_numbers = true, long, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub frame: Option<f64>,
     /// Pre-trigger before each pulse, s [default: 1 % of the frame].
-    #[arg(allow_negative_numbers = true, long, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub pretrigger: Option<f64>,
     /// Trigger level in noise standard deviations above the force baseline.
-    #[arg(allow_negative_numbers = true, long, value_name = "SIGMAS", default_value_t = frf::segment::TRIGGER_NOISE_MULTIPLE)]
+    #[arg(long, value_name = "SIGMAS", default_value_t = frf::segment::TRIGGER_NOISE_MULTIPLE)]
     pub trigger: f64,
     /// Declared range of the force sensor (+-value in its unit): a hit reaching it is an
     /// overload.
-    #[arg(allow_negative_numbers = true, long, value_name = "X")]
+    #[arg(long, value_name = "X")]
     pub force_range: Option<f64>,
     /// Declared range of the response sensors (+-value in their unit).
-    #[arg(allow_negative_numbers = true, long, value_name = "X")]
+    #[arg(long, value_name = "X")]
     pub response_range: Option<f64>,
     /// Natural frequencies of interest, Hz: warns when they lie above the hits' bandwidth.
     #[arg(long, value_name = "F1,F2,...", value_delimiter = ',')]
@@ -100,11 +100,7 @@ pub struct Args {
     /// accelerance (acceleration/force) [default: as measured, from each output's unit]. A
     /// different form is converted by (j w)^k and given in SI (m, m/s or m/s^2 per input unit);
     /// NaN at 0 Hz when dividing by j w.
-    #[arg(long, value_name = "FORM", value_parser = choice(&[
-        ("receptance", FrfForm::Receptance),
-        ("mobility", FrfForm::Mobility),
-        ("accelerance", FrfForm::Accelerance),
-    ]))]
+    #[arg(long, value_name = "FORM", value_parser = one_of::<FrfForm>(&["receptance", "mobility", "accelerance"]))]
     pub form: Option<FrfForm>,
     /// Precision of the FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV input,
     /// which hold at most 24 significant bits; f64 otherwise). Sums are always f64.

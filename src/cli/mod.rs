@@ -1,7 +1,7 @@
 //! Subcommands. Each file parses its flags, calls the library and prints; `common` holds what
 //! they share (input loading, JSON envelope, atomic output, errors with hints).
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Appends a line to a `String` of output text (printed through `common::print_text`, the one
 /// way to stdout).
@@ -112,7 +112,12 @@ pub fn main() -> i32 {
         eprintln!("error: internal error (this is a bug in modalkit): {info}");
         eprintln!("hint: please report it with the command line and input that caused it");
     }));
-    let cli = match Cli::try_parse() {
+    let parsed = negative_numbers(Cli::command())
+        .try_get_matches()
+        .and_then(|mut m| {
+            Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
+        });
+    let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
@@ -144,6 +149,17 @@ pub fn main() -> i32 {
     }
 }
 
+/// Every flag that takes a value also takes a negative number as one (`--fmin -5`,
+/// `--duration -1`), so that the library's check of the value answers, naming the setting,
+/// rather than clap's "unexpected argument".
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        let takes_value = a.get_action().takes_values();
+        a.allow_negative_numbers(takes_value)
+    })
+    .mut_subcommands(negative_numbers)
+}
+
 fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
     let ctx = common::Ctx { quiet: cli.quiet };
     progress::install(&ctx);
@@ -163,5 +179,63 @@ fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
         Command::Synth(c) => synth::run(c, &ctx),
         Command::Report(a) => report::run(a, &ctx),
         Command::Campaign(a) => campaign::run(a, &ctx),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_tree_is_valid() {
+        negative_numbers(Cli::command()).debug_assert();
+    }
+
+    /// Every word `--help` lists for a flag (`one_of`, `choice` and clap's own lists) is
+    /// accepted by that flag's parser: the lists repeat the library's names, this keeps them
+    /// in step with its `FromStr`.
+    #[test]
+    fn every_listed_value_parses() {
+        use clap::error::ErrorKind;
+        fn check(root: &clap::Command, cmd: &clap::Command, path: &[&str], seen: &mut usize) {
+            for arg in cmd.get_arguments() {
+                let Some(long) = arg.get_long() else { continue };
+                for value in arg.get_possible_values() {
+                    let flag = format!("--{long}");
+                    let mut line = path.to_vec();
+                    line.extend([flag.as_str(), value.get_name()]);
+                    if let Err(e) = root.clone().try_get_matches_from(&line) {
+                        let refused = [ErrorKind::InvalidValue, ErrorKind::ValueValidation];
+                        assert!(!refused.contains(&e.kind()), "{}: {e}", line.join(" "));
+                    }
+                    *seen += 1;
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                let mut sub_path = path.to_vec();
+                sub_path.push(sub.get_name());
+                check(root, sub, &sub_path, seen);
+            }
+        }
+        let root = negative_numbers(Cli::command());
+        let mut seen = 0;
+        check(&root, &root, &["modalkit"], &mut seen);
+        assert!(seen > 50, "only {seen} listed values");
+    }
+
+    /// A negative number reaches the library's check of the value on a flag that did not
+    /// say so itself.
+    #[test]
+    fn negative_numbers_are_values() {
+        let cmd = negative_numbers(Cli::command());
+        let m = cmd
+            .try_get_matches_from(["modalkit", "psd", "x.csv", "--nperseg", "-4"])
+            .unwrap_err();
+        assert_eq!(m.kind(), clap::error::ErrorKind::ValueValidation);
+        let m = negative_numbers(Cli::command())
+            .try_get_matches_from(["modalkit", "alias", "--freq", "-3", "--fs", "5"])
+            .unwrap();
+        let cli = Cli::from_arg_matches(&m).unwrap();
+        assert!(matches!(cli.command, Command::Alias(a) if a.freq == [-3.0]));
     }
 }

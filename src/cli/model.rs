@@ -30,21 +30,16 @@ pub enum Command {
 #[derive(Debug, clap::Args)]
 pub struct SdofArgs {
     /// Mass m in kg.
-    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "KG")]
     pub mass: f64,
     /// Stiffness k in N/m.
-    #[arg(long, value_name = "N_PER_M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N_PER_M")]
     pub stiffness: f64,
     /// Viscous damping coefficient c in kg/s (N s/m). Default 0.
-    #[arg(
-        long,
-        value_name = "C",
-        conflicts_with = "zeta",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "C", conflicts_with = "zeta")]
     pub damping: Option<f64>,
     /// Damping ratio zeta = c / (2 sqrt(k m)) instead of --damping.
-    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    #[arg(long, value_name = "Z")]
     pub zeta: Option<f64>,
     /// Print one JSON document on stdout instead of the text.
     #[arg(long)]
@@ -69,12 +64,7 @@ pub struct MdofArgs {
     pub damping: Option<String>,
     /// Modal damping ratios instead of --damping, one per mode in order of frequency (the last
     /// repeats), e.g. 0.02 or 0.01,0.02,0.03.
-    #[arg(
-        long,
-        value_name = "Z1,Z2,...",
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "Z1,Z2,...", value_delimiter = ',')]
     pub zeta: Option<Vec<f64>>,
     /// Print one JSON document on stdout instead of the text.
     #[arg(long)]

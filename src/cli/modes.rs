@@ -12,8 +12,8 @@ use modalkit::modal::fit::FitResult;
 use modalkit::modal::{self, Indicator, ModalResult, ModeComparison};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, choice, command_error, one_of, parse_outputs, parse_range, print_json,
-    print_text, print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, one_of, parse_range, parsed, print_json, print_text,
+    print_warnings, write_atomic,
 };
 
 #[derive(Debug, clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     pub input: Option<String>,
     /// Response channels, comma-separated (`all`: every channel but the input). Required for
     /// recordings; for an FRF CSV it selects outputs (default: all).
-    #[arg(long, value_name = "C[,C...]", value_parser = parse_outputs)]
+    #[arg(long, value_name = "C[,C...]", value_parser = parsed::<OutputSelection>)]
     pub output: Option<OutputSelection>,
     /// Peak-picking and FRF options (boxed: the flag set is large).
     #[command(flatten)]
@@ -54,10 +54,10 @@ pub struct Args {
 #[derive(Debug, clap::Args)]
 pub struct Options {
     /// Lowest frequency searched, Hz (default: the first line above 0 Hz).
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub fmin: Option<f64>,
     /// Highest frequency searched, Hz (default: the last line).
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// Report at most N modes (the most prominent peaks).
     #[arg(long, value_name = "N")]
@@ -73,41 +73,31 @@ pub struct Options {
     #[arg(long, value_name = "FILE.json")]
     pub compare: Option<PathBuf>,
     /// Minimum peak prominence, dB.
-    #[arg(allow_negative_numbers = true, long, value_name = "DB", default_value_t = modal::DEFAULT_MIN_PROMINENCE_DB)]
+    #[arg(long, value_name = "DB", default_value_t = modal::DEFAULT_MIN_PROMINENCE_DB)]
     pub min_prominence: f64,
     /// A peak must stand this many times the local noise (dB rms line-to-line scatter) above
     /// its base.
-    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::DEFAULT_NOISE_FACTOR)]
+    #[arg(long, value_name = "X", default_value_t = modal::DEFAULT_NOISE_FACTOR)]
     pub noise_factor: f64,
     /// Coherence required at a peak (ignored with a single average).
-    #[arg(allow_negative_numbers = true, long, value_name = "G", default_value_t = modal::DEFAULT_MIN_COHERENCE)]
+    #[arg(long, value_name = "G", default_value_t = modal::DEFAULT_MIN_COHERENCE)]
     pub min_coherence: f64,
     /// Minimum separation between peaks, Hz (default: 3 frequency lines).
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub min_separation: Option<f64>,
     /// Peak indicator over outputs: `svd` (first singular value; outputs share units) or `sum`
     /// (sum of each output's magnitude over its maximum).
-    #[arg(long, default_value = "svd", value_parser = choice(&[
-        ("svd", Indicator::FirstSingularValue),
-        ("sum", Indicator::Sum),
-    ]))]
+    #[arg(long, default_value = "svd", value_parser = one_of::<Indicator>(&["svd", "sum"]))]
     pub indicator: Indicator,
     /// FRF estimator for recordings.
     #[arg(long, value_parser = one_of::<Estimator>(&["h1", "h2"]), default_value = "h1")]
     pub estimator: Estimator,
     /// Impact window for recordings: `none`, `force-exponential` (damping corrected) or `hann`.
-    #[arg(long, default_value = "none", value_parser = choice(&[
-        ("none", ImpactWindow::None),
-        ("force-exponential", ImpactWindow::ForceExponential),
-        ("hann", ImpactWindow::Hann),
-    ]))]
+    #[arg(long, default_value = "none", value_parser = one_of::<ImpactWindow>(&["none", "force-exponential", "hann"]))]
     pub window: ImpactWindow,
     /// `peak` (peak picking, the textbook's method) or `lscf` (multi-mode fit over model
     /// orders with a stabilization diagram and automatic pole selection).
-    #[arg(long, default_value = "peak", value_parser = choice(&[
-        ("peak", ModesMethod::Peak),
-        ("lscf", ModesMethod::Lscf),
-    ]))]
+    #[arg(long, default_value = "peak", value_parser = one_of::<ModesMethod>(&["peak", "lscf"]))]
     pub method: ModesMethod,
     /// LSCF: lowest and highest model order (every second order is analysed).
     #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]
@@ -125,13 +115,13 @@ pub struct Options {
     #[arg(long)]
     pub poles: bool,
     /// LSCF stabilization: relative frequency tolerance between orders.
-    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_FREQ_TOL)]
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_FREQ_TOL)]
     pub freq_tol: f64,
     /// LSCF stabilization: relative damping tolerance between orders.
-    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_ZETA_TOL)]
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_ZETA_TOL)]
     pub zeta_tol: f64,
     /// LSCF stabilization: tolerance on 1 - MAC of the participation vectors.
-    #[arg(allow_negative_numbers = true, long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
+    #[arg(long, value_name = "X", default_value_t = modal::stabilization::DEFAULT_MAC_TOL)]
     pub mac_tol: f64,
 }
 
@@ -183,10 +173,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let out = modalkit::commands::modes::run(&req).map_err(command_error)?;
     if let Some(path) = &args.out {
-        let set = modalkit::io::uff::write::mode_set_from_outputs(&out.uff_modes());
-        let mut bytes = Vec::new();
-        modalkit::io::uff::write::write_modes(&set, None, &mut bytes)
-            .map_err(super::common::with_io_hint)?;
+        let bytes = out.to_uff().map_err(command_error)?;
         write_atomic(path, args.force, &args.files, &bytes)?;
     }
     if let Some(path) = &args.opts.stabilization

@@ -3,11 +3,9 @@
 use std::path::PathBuf;
 
 use modalkit::commands::oma::{OmaAnalysis, OmaMethod, OmaOutput, OmaRequest, run as run_oma};
-use modalkit::plot::stabilization::{Background, render_stabilization};
-use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, choice, command_error, parse_range, print_json, print_text,
+    Ctx, Outcome, ReadArgs, command_error, one_of, parse_range, print_json, print_text,
     print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
@@ -21,11 +19,7 @@ pub struct Args {
     /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
     /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
     /// identification with stabilization and clustering (closely spaced modes).
-    #[arg(long, default_value = "efdd", value_parser = choice(&[
-        ("fdd", OmaMethod::Fdd),
-        ("efdd", OmaMethod::Efdd),
-        ("ssi", OmaMethod::Ssi),
-    ]))]
+    #[arg(long, default_value = "efdd", value_parser = one_of::<OmaMethod>(&["fdd", "efdd", "ssi"]))]
     pub method: OmaMethod,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]
@@ -34,7 +28,7 @@ pub struct Args {
     #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
     pub band: Option<(f64, f64)>,
     /// Highest frequency of interest, Hz (the band's top when --band is not given).
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// SSI: block rows of the correlation Hankel matrix (default 40).
     #[arg(long, value_name = "N")]
@@ -99,7 +93,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let out = run_oma(&req).map_err(command_error)?;
     if let Some(plot) = &args.plot {
-        let svg = plot_svg(&out)?;
+        let svg = out.plot_svg()?;
         write_atomic(
             plot,
             args.force,
@@ -114,50 +108,6 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn plot_svg(o: &OmaOutput) -> anyhow::Result<String> {
-    let s = &o.singular;
-    let modes: Vec<f64> = o.modes.modes.iter().map(|m| m.frequency_hz).collect();
-    if let Some(stab) = &o.stabilization {
-        let bg = Background {
-            label: "s1",
-            frequency_hz: &s.frequency_hz,
-            values: &s.values[0],
-        };
-        return Ok(render_stabilization(stab, Some(bg), &modes, 1000, 600)?);
-    }
-    let mut panel = Panel::new(
-        format!(
-            "singular values of the spectral matrix ({} channels, nperseg {}, {} averages)",
-            o.names.len(),
-            o.settings.spectral.nperseg,
-            o.settings.spectral.averages
-        ),
-        Axis::linear("frequency [Hz]"),
-        Axis::log("singular value"),
-    );
-    for (k, sv) in s.values.iter().enumerate().take(3) {
-        let (f, v): (Vec<f64>, Vec<f64>) = s
-            .frequency_hz
-            .iter()
-            .zip(sv)
-            .filter(|(_, v)| **v > 0.0 && v.is_finite())
-            .map(|(f, v)| (*f, *v))
-            .unzip();
-        panel = panel.with(Series::line(format!("s{}", k + 1), f, v));
-    }
-    let (mf, mv): (Vec<f64>, Vec<f64>) = o
-        .modes
-        .modes
-        .iter()
-        .filter_map(|m| {
-            let k = s.frequency_hz.iter().position(|&f| f >= m.frequency_hz)?;
-            Some((m.frequency_hz, s.values[0][k]))
-        })
-        .unzip();
-    panel = panel.with(Series::points("modes", mf, mv));
-    Ok(render(&[panel], 1000, 500)?)
 }
 
 fn summary(o: &OmaOutput) -> String {

@@ -1,11 +1,9 @@
 //! `modalkit psd`: Welch power spectral density of one or more channels, read in one
 //! streaming pass (optionally with every cross spectrum and coherence).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
-use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
     Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, flagify_warnings,
@@ -68,12 +66,12 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         let bytes = if super::common::is_uff_path(path) {
             out.to_uff().map_err(command_error)?
         } else {
-            csv_table(&out).into_bytes()
+            out.to_csv().into_bytes()
         };
         write_atomic(path, args.force, &inputs, &bytes)?;
     }
     if let Some(plot) = &args.plot {
-        let svg = plot_svg(&out)?;
+        let svg = out.plot_svg()?;
         write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
     if args.json {
@@ -83,71 +81,6 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(o: &PsdOutput) -> String {
-    let (cs, names) = (&o.spectra, &o.names);
-    let st = &cs.settings;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# modalkit psd: window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} average={} averages={} df_hz={} enbw_hz={}",
-        st.window,
-        st.nperseg,
-        st.noverlap,
-        st.nfft,
-        st.detrend,
-        st.scaling,
-        st.average,
-        st.averages,
-        st.df_hz,
-        st.enbw_hz
-    );
-    let mut header = vec!["frequency_hz".to_string()];
-    header.extend(
-        names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| format!("{n}[{}]", o.unit(i))),
-    );
-    let _ = writeln!(out, "{}", header.join(","));
-    for (m, f) in cs.frequency_hz.iter().enumerate() {
-        let _ = write!(out, "{f}");
-        for a in &cs.auto {
-            let _ = write!(out, ",{}", a[m]);
-        }
-        out.push('\n');
-    }
-    out
-}
-
-fn plot_svg(o: &PsdOutput) -> anyhow::Result<String> {
-    let (cs, names) = (&o.spectra, &o.names);
-    let st = &cs.settings;
-    let what = match st.scaling {
-        modalkit::spectral::Scaling::Density => "PSD",
-        modalkit::spectral::Scaling::Spectrum => "power spectrum",
-    };
-    let mut panel = Panel::new(
-        format!(
-            "{what} ({} window, nperseg {}, {} averages, df {:.4} Hz)",
-            st.window, st.nperseg, st.averages, st.df_hz
-        ),
-        Axis::linear("frequency [Hz]"),
-        Axis::log(format!("{what} [{}]", o.unit(0))),
-    );
-    for (i, name) in names.iter().enumerate() {
-        // A log axis cannot show zero (e.g. the DC line after mean removal): leave such lines out.
-        let (f, p): (Vec<f64>, Vec<f64>) = cs
-            .frequency_hz
-            .iter()
-            .zip(&cs.auto[i])
-            .filter(|(_, p)| **p > 0.0 && p.is_finite())
-            .map(|(f, p)| (*f, *p))
-            .unzip();
-        panel = panel.with(Series::line(format!("{name} [{}]", o.unit(i)), f, p));
-    }
-    Ok(render(&[panel], 1000, 500)?)
 }
 
 fn summary(args: &Args, po: &PsdOutput) -> String {

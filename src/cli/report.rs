@@ -76,16 +76,16 @@ pub struct Args {
     #[arg(long, value_name = "NAME", default_value = "hann")]
     pub window: String,
     /// Maximum autocorrelation lag in seconds [default: chosen from the record].
-    #[arg(allow_negative_numbers = true, long = "max-lag", value_name = "S")]
+    #[arg(long = "max-lag", value_name = "S")]
     pub max_lag_s: Option<f64>,
     /// Band-pass LO:HI (Hz) around one mode before the damping analysis.
     #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
     pub band: Option<(f64, f64)>,
     /// Lowest frequency for peak picking, Hz.
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub fmin: Option<f64>,
     /// Highest frequency for peak picking, Hz.
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub fmax: Option<f64>,
     /// Maximum number of modes to report.
     #[arg(long = "max-modes", value_name = "N")]

@@ -1,12 +1,10 @@
 //! `modalkit spectrogram`: short-time power spectra of one channel (scipy.signal.spectrogram,
 //! mode psd), read in one streaming pass.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::spectrogram::{SpectrogramRequest, run as run_spectrogram};
-use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
-use modalkit::spectral::Spectrogram;
+use modalkit::plot::heatmap::DEFAULT_RANGE_DB;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, cut_cell, flagify_warnings, print_json_with, print_text,
@@ -29,7 +27,7 @@ pub struct Args {
     #[command(flatten)]
     pub spectral: SpectralArgs,
     /// Dynamic range of the plot's colour scale in dB below the largest cell.
-    #[arg(allow_negative_numbers = true, long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
+    #[arg(long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
     pub range_db: f64,
     /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
     /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
@@ -66,27 +64,11 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let name = out.name.clone();
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
-        write_atomic(path, args.force, &inputs, csv_table(sg, &name).as_bytes())?;
+        write_atomic(path, args.force, &inputs, out.to_csv().as_bytes())?;
     }
     if let Some(plot) = &args.plot {
-        let st = &sg.settings;
-        let map = Heatmap {
-            title: format!(
-                "{name}: spectrogram ({} window, nperseg {}, df {:.4} Hz)",
-                st.window, st.nperseg, st.df_hz
-            ),
-            time_s: &sg.time_s,
-            frequency_hz: &sg.frequency_hz,
-            power: &sg.power,
-            unit: sg.unit.clone(),
-            range_db: args.range_db,
-        };
-        write_atomic(
-            plot,
-            args.force,
-            &inputs,
-            render_heatmap(&map, 1000, 500)?.as_bytes(),
-        )?;
+        let svg = out.plot_svg(args.range_db)?;
+        write_atomic(plot, args.force, &inputs, svg.as_bytes())?;
     }
     if args.json {
         print_json_with(|w| out.write_json(w))?;
@@ -125,32 +107,4 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(sg: &Spectrogram, name: &str) -> String {
-    let st = &sg.settings;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# modalkit spectrogram of {name}: power in {} per cell; columns after time_s are frequencies in Hz",
-        sg.unit
-    );
-    let _ = writeln!(
-        out,
-        "# window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} df_hz={} enbw_hz={}",
-        st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling, st.df_hz, st.enbw_hz
-    );
-    out.push_str("time_s");
-    for f in &sg.frequency_hz {
-        let _ = write!(out, ",{f}");
-    }
-    out.push('\n');
-    for (t, row) in sg.time_s.iter().zip(&sg.power) {
-        let _ = write!(out, "{t}");
-        for p in row {
-            let _ = write!(out, ",{p}");
-        }
-        out.push('\n');
-    }
-    out
 }

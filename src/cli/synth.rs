@@ -10,7 +10,7 @@ use modalkit::io::WavEncoding;
 use modalkit::model::synth::{DoubleHit, ResponseKind, Sweep};
 
 use super::common::{
-    Ctx, Outcome, check_output, choice, command_error, parse_range, parsed, print_json, print_text,
+    Ctx, Outcome, check_output, command_error, one_of, parse_range, parsed, print_json, print_text,
     write_atomic,
 };
 
@@ -57,12 +57,7 @@ pub struct OutputArgs {
     #[arg(short = 'o', long = "out", value_name = "FILE.csv|FILE.wav")]
     pub out: PathBuf,
     /// Sample rate in Hz.
-    #[arg(
-        long,
-        value_name = "HZ",
-        default_value_t = 1000.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "HZ", default_value_t = 1000.0)]
     pub fs: f64,
     /// Random seed (the same seed gives the same file).
     #[arg(long, default_value_t = 0)]
@@ -88,28 +83,13 @@ pub struct ToneArgs {
     #[arg(long, value_name = "HZ,...", value_delimiter = ',', required = true)]
     pub freq: Vec<f64>,
     /// Amplitudes, one per tone (the last repeats). Default 1.
-    #[arg(
-        long,
-        value_name = "A,...",
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "A,...", value_delimiter = ',')]
     pub amplitude: Vec<f64>,
     /// Phases in degrees, one per tone (the last repeats). Default 0.
-    #[arg(
-        long,
-        value_name = "DEG,...",
-        value_delimiter = ',',
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "DEG,...", value_delimiter = ',')]
     pub phase: Vec<f64>,
     /// Record length in seconds.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 1.0
-    )]
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -127,39 +107,26 @@ pub struct SignalArgs {
     #[arg(long, default_value = "")]
     pub unit: String,
     /// RMS of white Gaussian noise added (in the channel's unit).
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "RMS",
-        default_value_t = 0.0
-    )]
+    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
     pub noise: f64,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct ChirpArgs {
     /// Start frequency, Hz.
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub f0: f64,
     /// End frequency, Hz.
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub f1: f64,
     /// Amplitude.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0)]
     pub amplitude: f64,
     /// Sweep law.
-    #[arg(long, default_value = "linear", value_parser = choice(&[
-        ("linear", Sweep::Linear),
-        ("log", Sweep::Logarithmic),
-    ]))]
+    #[arg(long, default_value = "linear", value_parser = one_of::<Sweep>(&["linear", "log"]))]
     pub sweep: Sweep,
     /// Record length in seconds.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 10.0
-    )]
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -170,18 +137,13 @@ pub struct ChirpArgs {
 #[derive(Debug, clap::Args)]
 pub struct NoiseArgs {
     /// RMS of the noise.
-    #[arg(allow_negative_numbers = true, long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0)]
     pub rms: f64,
     /// Band-limit to LO:HI Hz (flat PSD inside, nothing outside; at most fs/2). Default: white.
     #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
     pub band: Option<[f64; 2]>,
     /// Record length in seconds.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 10.0
-    )]
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub duration: f64,
     #[command(flatten)]
     pub signal: SignalArgs,
@@ -192,43 +154,28 @@ pub struct NoiseArgs {
 #[derive(Debug, clap::Args)]
 pub struct DecayArgs {
     /// Natural frequency f_n in Hz.
-    #[arg(allow_negative_numbers = true, long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ")]
     pub freq: f64,
     /// Damping ratio zeta.
-    #[arg(allow_negative_numbers = true, long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02)]
     pub zeta: f64,
     /// Mass in kg (sets k = m (2 pi f_n)^2 and c).
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "KG",
-        default_value_t = 1.0
-    )]
+    #[arg(long, value_name = "KG", default_value_t = 1.0)]
     pub mass: f64,
     /// Initial displacement, m.
-    #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.001)]
     pub x0: f64,
     /// Initial velocity, m/s.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0)]
     pub v0: f64,
     /// What the sensor measures: displacement, velocity or acceleration.
-    #[arg(long, default_value = "displacement", value_parser = parse_kind)]
+    #[arg(long, default_value = "displacement", value_parser = parsed::<ResponseKind>)]
     pub kind: ResponseKind,
     /// RMS of white noise added, in the response unit.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "RMS",
-        default_value_t = 0.0
-    )]
+    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
     pub noise: f64,
     /// Record length in seconds.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 5.0
-    )]
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
     pub duration: f64,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -249,20 +196,10 @@ pub struct StructureArgs {
     #[arg(long, value_name = "K1,K2,...", value_delimiter = ',')]
     pub springs: Option<Vec<f64>>,
     /// SDOF natural frequency in Hz instead of a chain.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "HZ",
-        conflicts_with = "masses"
-    )]
+    #[arg(long, value_name = "HZ", conflicts_with = "masses")]
     pub freq: Option<f64>,
     /// SDOF mass in kg (with --freq).
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "KG",
-        default_value_t = 1.0
-    )]
+    #[arg(long, value_name = "KG", default_value_t = 1.0)]
     pub mass: f64,
     /// Modal damping ratios, one per mode (the last repeats).
     #[arg(
@@ -279,29 +216,19 @@ pub struct StructureArgs {
     #[arg(long, value_name = "DOF,...", value_delimiter = ',')]
     pub response: Option<Vec<usize>>,
     /// What the response sensors measure: displacement, velocity or acceleration.
-    #[arg(long, default_value = "acceleration", value_parser = parse_kind)]
+    #[arg(long, default_value = "acceleration", value_parser = parsed::<ResponseKind>)]
     pub kind: ResponseKind,
     /// RMS noise on the force channel, N.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "N",
-        default_value_t = 0.0
-    )]
+    #[arg(long, value_name = "N", default_value_t = 0.0)]
     pub force_noise: f64,
     /// RMS noise on the response channels, in their unit.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "RMS",
-        default_value_t = 0.0
-    )]
+    #[arg(long, value_name = "RMS", default_value_t = 0.0)]
     pub response_noise: f64,
     /// Force sensor range, N: the recorded force clips beyond it (overload).
-    #[arg(allow_negative_numbers = true, long, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub force_range: Option<f64>,
     /// Response sensor range, in the response unit.
-    #[arg(allow_negative_numbers = true, long, value_name = "R")]
+    #[arg(long, value_name = "R")]
     pub response_range: Option<f64>,
 }
 
@@ -313,29 +240,19 @@ pub struct HammerArgs {
     #[arg(long, default_value_t = 5)]
     pub hits: usize,
     /// Nominal peak force, N.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "N",
-        default_value_t = 100.0
-    )]
+    #[arg(long, value_name = "N", default_value_t = 100.0)]
     pub peak_force: f64,
     /// Random variation of each hit's peak, +- fraction.
-    #[arg(allow_negative_numbers = true, long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2)]
     pub variation: f64,
     /// Half-sine pulse duration, s (hard tip: short pulse, wide band).
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 0.002
-    )]
+    #[arg(long, value_name = "S", default_value_t = 0.002)]
     pub pulse: f64,
     /// Time between hits, s. Default: until the slowest mode has decayed 60 dB.
-    #[arg(allow_negative_numbers = true, long, value_name = "S")]
+    #[arg(long, value_name = "S")]
     pub spacing: Option<f64>,
     /// A double hit HIT:DELAY_S:RATIO on hit number HIT (1-based), e.g. 3:0.004:0.5.
-    #[arg(long, value_name = "HIT:DELAY:RATIO", value_parser = parse_double_hit)]
+    #[arg(long, value_name = "HIT:DELAY:RATIO", value_parser = parsed::<DoubleHit>)]
     pub double_hit: Option<DoubleHit>,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -346,23 +263,13 @@ pub struct RandomArgs {
     #[command(flatten)]
     pub structure: StructureArgs,
     /// RMS of the force, N.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "N",
-        default_value_t = 10.0
-    )]
+    #[arg(long, value_name = "N", default_value_t = 10.0)]
     pub force_rms: f64,
     /// Excitation band LO:HI in Hz (at most fs/2). Default: up to 0.4 fs.
     #[arg(long, value_name = "LO:HI", value_parser = parse_band)]
     pub band: Option<[f64; 2]>,
     /// Record length in seconds.
-    #[arg(
-        allow_negative_numbers = true,
-        long,
-        value_name = "S",
-        default_value_t = 60.0
-    )]
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
     pub duration: f64,
     #[command(flatten)]
     pub output: OutputArgs,
@@ -511,31 +418,4 @@ fn structure(s: &StructureArgs) -> StructureParams {
 fn parse_band(text: &str) -> Result<[f64; 2], String> {
     let (lo, hi) = parse_range(text)?;
     Ok([lo, hi])
-}
-
-fn parse_kind(text: &str) -> Result<ResponseKind, String> {
-    ResponseKind::parse(text).ok_or_else(|| {
-        format!("unknown response kind '{text}': use displacement, velocity or acceleration")
-    })
-}
-
-/// `--double-hit HIT:DELAY_S:RATIO`, the hit counted from 1.
-fn parse_double_hit(text: &str) -> Result<DoubleHit, String> {
-    let p: Vec<f64> = text
-        .split(':')
-        .filter_map(|v| v.trim().parse().ok())
-        .collect();
-    match p.as_slice() {
-        [h, d, r] if *h >= 1.0 && h.fract() == 0.0 && text.split(':').count() == 3 => {
-            Ok(DoubleHit {
-                hit: *h as usize - 1,
-                delay_s: *d,
-                ratio: *r,
-            })
-        }
-        _ => Err(format!(
-            "'{text}' is not HIT:DELAY_S:RATIO (e.g. 3:0.004:0.5: hit 3 bounces after 4 ms at \
-             half force)"
-        )),
-    }
 }

@@ -221,6 +221,52 @@ impl AutocorrOutput {
         &self.channels[0].1
     }
 
+    /// The autocorrelations as CSV: a `# modalkit autocorr:` line with the settings, then
+    /// `lag_s` and one column per channel headed `name[unit]`.
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let first = self.first();
+        let st = &first.settings;
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "# modalkit autocorr: normalization={} max_lag_s={} mean_removed={}",
+            st.normalization, st.max_lag_s, st.mean_removed
+        );
+        out.push_str("lag_s");
+        for (name, r) in &self.channels {
+            let _ = write!(out, ",{name}[{}]", r.unit);
+        }
+        out.push('\n');
+        for (k, lag) in first.lag_s.iter().enumerate() {
+            let _ = write!(out, "{lag}");
+            for (_, r) in &self.channels {
+                let _ = write!(out, ",{}", r.values[k]);
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The autocorrelations over the lag, one line per channel (SVG, 1000 x 450).
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        use crate::plot::{Axis, Panel, Series, render};
+        let first = self.first();
+        let mut panel = Panel::new(
+            format!("autocorrelation ({})", first.settings.normalization),
+            Axis::linear("lag [s]"),
+            Axis::linear(format!("R [{}]", first.unit)),
+        );
+        for (name, r) in &self.channels {
+            panel = panel.with(Series::line(
+                name.clone(),
+                r.lag_s.clone(),
+                r.values.clone(),
+            ));
+        }
+        render(&[panel], 1000, 450)
+    }
+
     /// The `autocorr` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let first = self.first();

@@ -53,6 +53,41 @@ pub enum ModesMethod {
     Lscf,
 }
 
+impl ModesMethod {
+    /// The method's name in settings and JSON: `peak` or `lscf`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModesMethod::Peak => "peak",
+            ModesMethod::Lscf => "lscf",
+        }
+    }
+}
+
+/// Its [`name`](ModesMethod::name).
+impl std::fmt::Display for ModesMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `peak` or `lscf`, in any case.
+///
+/// ```
+/// use modalkit::commands::modes::ModesMethod;
+/// assert_eq!("LSCF".parse::<ModesMethod>(), Ok(ModesMethod::Lscf));
+/// assert!("ssi".parse::<ModesMethod>().is_err());
+/// ```
+impl std::str::FromStr for ModesMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "peak" => Ok(ModesMethod::Peak),
+            "lscf" => Ok(ModesMethod::Lscf),
+            _ => Err(format!("'{s}' is not peak or lscf")),
+        }
+    }
+}
+
 /// The `modes` settings (everything but the inputs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModesParams {
@@ -1073,6 +1108,16 @@ impl ModesOutput {
                 })
                 .collect(),
         }
+    }
+
+    /// The modes as the bytes of a `.uff` file: datasets 151 and 164, then one 55 per mode
+    /// ([`ModesOutput::uff_modes`]).
+    pub fn to_uff(&self) -> Result<Vec<u8>, CommandError> {
+        use crate::io::uff::write;
+        let set = write::mode_set_from_outputs(&self.uff_modes());
+        let mut bytes = Vec::new();
+        write::write_modes(&set, None, &mut bytes)?;
+        Ok(bytes)
     }
 
     /// The modes plot (SVG): the FRFs with the modes marked, and the shapes (peak picking).

@@ -47,6 +47,32 @@ impl OmaMethod {
     }
 }
 
+/// Its [`name`](OmaMethod::name).
+impl std::fmt::Display for OmaMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `fdd`, `efdd` or `ssi`, in any case.
+///
+/// ```
+/// use modalkit::commands::oma::OmaMethod;
+/// assert_eq!("SSI".parse::<OmaMethod>(), Ok(OmaMethod::Ssi));
+/// assert!("lscf".parse::<OmaMethod>().is_err());
+/// ```
+impl std::str::FromStr for OmaMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "fdd" => Ok(OmaMethod::Fdd),
+            "efdd" => Ok(OmaMethod::Efdd),
+            "ssi" => Ok(OmaMethod::Ssi),
+            _ => Err(format!("'{s}' is not fdd, efdd or ssi")),
+        }
+    }
+}
+
 /// What to analyse, and how: the recording and the analysis.
 #[derive(Debug, Clone)]
 pub struct OmaRequest {
@@ -508,6 +534,54 @@ impl OmaOutput {
     /// The JSON Schema of the `oma` document.
     pub fn json_schema() -> schemars::Schema {
         super::output_schema::<Envelope<'static, OmaSettings, Body<'static>>>()
+    }
+
+    /// The plot (SVG): for SSI the stabilization diagram over the first singular value; for
+    /// FDD and EFDD the first three singular values (log axis) with the modes marked.
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        use crate::plot::stabilization::{Background, render_stabilization};
+        use crate::plot::{Axis, Panel, Series, render};
+        let s = &self.singular;
+        let modes: Vec<f64> = self.modes.modes.iter().map(|m| m.frequency_hz).collect();
+        if let Some(stab) = &self.stabilization {
+            let bg = Background {
+                label: "s1",
+                frequency_hz: &s.frequency_hz,
+                values: &s.values[0],
+            };
+            return render_stabilization(stab, Some(bg), &modes, 1000, 600);
+        }
+        let mut panel = Panel::new(
+            format!(
+                "singular values of the spectral matrix ({} channels, nperseg {}, {} averages)",
+                self.names.len(),
+                self.settings.spectral.nperseg,
+                self.settings.spectral.averages
+            ),
+            Axis::linear("frequency [Hz]"),
+            Axis::log("singular value"),
+        );
+        for (k, sv) in s.values.iter().enumerate().take(3) {
+            let (f, v): (Vec<f64>, Vec<f64>) = s
+                .frequency_hz
+                .iter()
+                .zip(sv)
+                .filter(|(_, v)| **v > 0.0 && v.is_finite())
+                .map(|(f, v)| (*f, *v))
+                .unzip();
+            panel = panel.with(Series::line(format!("s{}", k + 1), f, v));
+        }
+        let (mf, mv): (Vec<f64>, Vec<f64>) = self
+            .modes
+            .modes
+            .iter()
+            .filter_map(|m| {
+                let k = s.frequency_hz.iter().position(|&f| f >= m.frequency_hz)?;
+                Some((m.frequency_hz, s.values[0][k]))
+            })
+            .unzip();
+        panel = panel.with(Series::points("modes", mf, mv));
+        render(&[panel], 1000, 500)
     }
 
     /// The `oma` JSON document.

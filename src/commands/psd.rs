@@ -224,6 +224,92 @@ impl PsdOutput {
         Ok(bytes)
     }
 
+    /// The auto spectra as CSV: a `# modalkit psd:` line with the settings, then
+    /// `frequency_hz` and one column per channel headed `name[unit]`.
+    ///
+    /// ```
+    /// use modalkit::commands::psd::{PsdRequest, run};
+    /// let out = run(&PsdRequest {
+    ///     path: "data/decay_sdof.csv".into(),
+    ///     read: Default::default(),
+    ///     channel: "all".into(),
+    ///     welch: Default::default(),
+    ///     cross: false,
+    ///     hash: false,
+    ///     precision: Default::default(),
+    /// }).unwrap();
+    /// let csv = out.to_csv();
+    /// assert!(csv.starts_with("# modalkit psd: window=hann"));
+    /// assert_eq!(csv.lines().count(), 2 + out.spectra.frequency_hz.len());
+    /// ```
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let cs = &self.spectra;
+        let st = &cs.settings;
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "# modalkit psd: window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} average={} averages={} df_hz={} enbw_hz={}",
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling,
+            st.average,
+            st.averages,
+            st.df_hz,
+            st.enbw_hz
+        );
+        let mut header = vec!["frequency_hz".to_string()];
+        header.extend(
+            self.names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| format!("{n}[{}]", self.unit(i))),
+        );
+        let _ = writeln!(out, "{}", header.join(","));
+        for (m, f) in cs.frequency_hz.iter().enumerate() {
+            let _ = write!(out, "{f}");
+            for a in &cs.auto {
+                let _ = write!(out, ",{}", a[m]);
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The auto spectra drawn on a log axis (SVG, 1000 x 500), one line per channel; lines
+    /// at zero or not finite (the DC line after mean removal) are left out.
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        use crate::plot::{Axis, Panel, Series, render};
+        let cs = &self.spectra;
+        let st = &cs.settings;
+        let what = match st.scaling {
+            Scaling::Density => "PSD",
+            Scaling::Spectrum => "power spectrum",
+        };
+        let mut panel = Panel::new(
+            format!(
+                "{what} ({} window, nperseg {}, {} averages, df {:.4} Hz)",
+                st.window, st.nperseg, st.averages, st.df_hz
+            ),
+            Axis::linear("frequency [Hz]"),
+            Axis::log(format!("{what} [{}]", self.unit(0))),
+        );
+        for (i, name) in self.names.iter().enumerate() {
+            let (f, p): (Vec<f64>, Vec<f64>) = cs
+                .frequency_hz
+                .iter()
+                .zip(&cs.auto[i])
+                .filter(|(_, p)| **p > 0.0 && p.is_finite())
+                .map(|(f, p)| (*f, *p))
+                .unzip();
+            panel = panel.with(Series::line(format!("{name} [{}]", self.unit(i)), f, p));
+        }
+        render(&[panel], 1000, 500)
+    }
+
     /// The `psd` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let cross = self.cross_arrays();

@@ -223,6 +223,64 @@ impl SpectrogramOutput {
         >()
     }
 
+    /// The power as CSV: two `#` lines (what the cells hold, the settings), then `time_s` and
+    /// one column per frequency, one row per segment time.
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let sg = &self.spectrogram;
+        let st = &sg.settings;
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "# modalkit spectrogram of {}: power in {} per cell; columns after time_s are frequencies in Hz",
+            self.name, sg.unit
+        );
+        let _ = writeln!(
+            out,
+            "# window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} df_hz={} enbw_hz={}",
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling,
+            st.df_hz,
+            st.enbw_hz
+        );
+        out.push_str("time_s");
+        for f in &sg.frequency_hz {
+            let _ = write!(out, ",{f}");
+        }
+        out.push('\n');
+        for (t, row) in sg.time_s.iter().zip(&sg.power) {
+            let _ = write!(out, "{t}");
+            for p in row {
+                let _ = write!(out, ",{p}");
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The heat map (SVG, 1000 x 500): time, frequency and power in dB, the colour scale
+    /// spanning `range_db` below the largest cell.
+    pub fn plot_svg(&self, range_db: f64) -> Result<String, crate::plot::PlotError> {
+        let sg = &self.spectrogram;
+        let st = &sg.settings;
+        let map = crate::plot::heatmap::Heatmap {
+            title: format!(
+                "{}: spectrogram ({} window, nperseg {}, df {:.4} Hz)",
+                self.name, st.window, st.nperseg, st.df_hz
+            ),
+            time_s: &sg.time_s,
+            frequency_hz: &sg.frequency_hz,
+            power: &sg.power,
+            unit: sg.unit.clone(),
+            range_db,
+        };
+        crate::plot::heatmap::render_heatmap(&map, 1000, 500)
+    }
+
     /// The `spectrogram` JSON document.
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         self.document(&|v| v)

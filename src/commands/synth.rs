@@ -353,10 +353,7 @@ enum SweepName {
 }
 
 fn sweep_name<S: Serializer>(sweep: &Sweep, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(match sweep {
-        Sweep::Linear => "linear",
-        Sweep::Logarithmic => "log",
-    })
+    s.serialize_str(sweep.name())
 }
 
 fn band_text<S: Serializer>(band: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
@@ -368,7 +365,7 @@ fn band_text<S: Serializer>(band: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::E
 
 fn double_hit_text<S: Serializer>(d: &Option<DoubleHit>, s: S) -> Result<S::Ok, S::Error> {
     match d {
-        Some(d) => s.serialize_str(&format!("{}:{}:{}", d.hit + 1, d.delay_s, d.ratio)),
+        Some(d) => s.collect_str(d),
         None => s.serialize_none(),
     }
 }

@@ -39,6 +39,27 @@ pub fn parse_form(s: &str) -> Option<FrfForm> {
     }
 }
 
+/// Its [`form_name`].
+impl std::fmt::Display for FrfForm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(form_name(Some(*self)))
+    }
+}
+
+/// [`parse_form`], with a message naming the forms.
+///
+/// ```
+/// use modalkit::frf::FrfForm;
+/// assert_eq!("mobility".parse::<FrfForm>(), Ok(FrfForm::Mobility));
+/// assert!("unknown".parse::<FrfForm>().is_err());
+/// ```
+impl std::str::FromStr for FrfForm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_form(s).ok_or_else(|| format!("'{s}' is not receptance, mobility or accelerance"))
+    }
+}
+
 /// Power of j w relating a form to receptance (0, 1, 2).
 fn order(form: FrfForm) -> i32 {
     match form {

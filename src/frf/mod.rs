@@ -123,6 +123,32 @@ impl ImpactWindow {
     }
 }
 
+/// Its [`name`](ImpactWindow::name), as settings show it.
+impl std::fmt::Display for ImpactWindow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `none`, `hann` or `force-exponential`, in any case.
+///
+/// ```
+/// use modalkit::frf::ImpactWindow;
+/// assert_eq!("force-exponential".parse::<ImpactWindow>(), Ok(ImpactWindow::ForceExponential));
+/// assert!("exponential".parse::<ImpactWindow>().is_err());
+/// ```
+impl std::str::FromStr for ImpactWindow {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "none" => Ok(ImpactWindow::None),
+            "hann" => Ok(ImpactWindow::Hann),
+            "force-exponential" => Ok(ImpactWindow::ForceExponential),
+            _ => Err(format!("'{s}' is not none, force-exponential or hann")),
+        }
+    }
+}
+
 /// The response (output) channels of an FRF estimate.
 ///
 /// ```
@@ -171,6 +197,24 @@ impl std::fmt::Display for OutputSelection {
             OutputSelection::All => f.write_str("all"),
             OutputSelection::Channels(list) => f.write_str(&list.join(",")),
         }
+    }
+}
+
+/// `all` (in any case) or comma-separated selectors: what [`Display`](std::fmt::Display) writes.
+///
+/// ```
+/// use modalkit::frf::OutputSelection;
+/// assert_eq!("ALL".parse(), Ok(OutputSelection::All));
+/// assert_eq!("acc1,3".parse(), Ok(OutputSelection::channels(["acc1", "3"])));
+/// ```
+impl std::str::FromStr for OutputSelection {
+    type Err = std::convert::Infallible;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(if s.trim().eq_ignore_ascii_case("all") {
+            OutputSelection::All
+        } else {
+            OutputSelection::channels(s.split(','))
+        })
     }
 }
 

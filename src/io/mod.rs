@@ -118,6 +118,27 @@ impl Format {
     }
 }
 
+/// Its [`name`](Format::name).
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// [`Format::from_name`], with a message naming the formats.
+///
+/// ```
+/// use modalkit::io::Format;
+/// assert_eq!("wav".parse::<Format>(), Ok(Format::Wav));
+/// assert!("xlsx".parse::<Format>().is_err());
+/// ```
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Format::from_name(s.trim()).ok_or_else(|| format!("'{s}' is not csv, wav, uff or lvm"))
+    }
+}
+
 /// What the user said about how to read a file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {

@@ -49,6 +49,32 @@ impl Indicator {
     }
 }
 
+/// Its [`name`](Indicator::name), as settings show it.
+impl std::fmt::Display for Indicator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `svd` (or its full name, `first-singular-value`) or `sum`, in any case.
+///
+/// ```
+/// use modalkit::modal::Indicator;
+/// assert_eq!("svd".parse::<Indicator>(), Ok(Indicator::FirstSingularValue));
+/// assert_eq!("Sum".parse::<Indicator>(), Ok(Indicator::Sum));
+/// assert!("max".parse::<Indicator>().is_err());
+/// ```
+impl std::str::FromStr for Indicator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "svd" | "first-singular-value" => Ok(Indicator::FirstSingularValue),
+            "sum" => Ok(Indicator::Sum),
+            _ => Err(format!("'{s}' is not svd or sum")),
+        }
+    }
+}
+
 /// A peak on a mains line (50/60 Hz or a harmonic).
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct MainsLine {

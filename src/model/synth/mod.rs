@@ -77,13 +77,41 @@ impl ResponseKind {
         }
     }
 
-    /// Parses `displacement|velocity|acceleration` (or `disp`, `vel`, `acc`).
-    pub fn parse(text: &str) -> Option<ResponseKind> {
+    /// The kind's name in settings: `displacement`, `velocity` or `acceleration`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResponseKind::Displacement => "displacement",
+            ResponseKind::Velocity => "velocity",
+            ResponseKind::Acceleration => "acceleration",
+        }
+    }
+}
+
+/// Its [`name`](ResponseKind::name).
+impl std::fmt::Display for ResponseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `displacement`, `velocity` or `acceleration` (or `disp`/`d`, `vel`/`v`, `acc`/`a`), in any
+/// case.
+///
+/// ```
+/// use modalkit::model::synth::ResponseKind;
+/// assert_eq!("acc".parse::<ResponseKind>(), Ok(ResponseKind::Acceleration));
+/// assert!("force".parse::<ResponseKind>().is_err());
+/// ```
+impl std::str::FromStr for ResponseKind {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
         match text.trim().to_ascii_lowercase().as_str() {
-            "displacement" | "disp" | "d" => Some(ResponseKind::Displacement),
-            "velocity" | "vel" | "v" => Some(ResponseKind::Velocity),
-            "acceleration" | "acc" | "a" => Some(ResponseKind::Acceleration),
-            _ => None,
+            "displacement" | "disp" | "d" => Ok(ResponseKind::Displacement),
+            "velocity" | "vel" | "v" => Ok(ResponseKind::Velocity),
+            "acceleration" | "acc" | "a" => Ok(ResponseKind::Acceleration),
+            _ => Err(format!(
+                "unknown response kind '{text}': use displacement, velocity or acceleration"
+            )),
         }
     }
 }

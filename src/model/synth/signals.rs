@@ -62,6 +62,41 @@ pub enum Sweep {
     Logarithmic,
 }
 
+impl Sweep {
+    /// The law's name in settings: `linear` or `log`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sweep::Linear => "linear",
+            Sweep::Logarithmic => "log",
+        }
+    }
+}
+
+/// Its [`name`](Sweep::name).
+impl std::fmt::Display for Sweep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `linear` or `log` (also `logarithmic`), in any case.
+///
+/// ```
+/// use modalkit::model::synth::Sweep;
+/// assert_eq!("log".parse::<Sweep>(), Ok(Sweep::Logarithmic));
+/// assert!("exponential".parse::<Sweep>().is_err());
+/// ```
+impl std::str::FromStr for Sweep {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "linear" => Ok(Sweep::Linear),
+            "log" | "logarithmic" => Ok(Sweep::Logarithmic),
+            _ => Err(format!("'{s}' is not linear or log")),
+        }
+    }
+}
+
 fn finish(
     spec: &SignalSpec,
     mut x: Vec<f64>,

@@ -505,6 +505,46 @@ pub struct DoubleHit {
     pub ratio: f64,
 }
 
+/// `HIT:DELAY_S:RATIO`, the hit counted from 1 (what [`FromStr`](std::str::FromStr) reads).
+impl std::fmt::Display for DoubleHit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.hit + 1, self.delay_s, self.ratio)
+    }
+}
+
+/// `HIT:DELAY_S:RATIO`: hit number HIT (from 1) bounces DELAY_S seconds after it starts, at
+/// RATIO times its peak.
+///
+/// ```
+/// use modalkit::model::synth::DoubleHit;
+/// let d: DoubleHit = "3:0.004:0.5".parse().unwrap();
+/// assert_eq!(d, DoubleHit { hit: 2, delay_s: 0.004, ratio: 0.5 });
+/// assert_eq!(d.to_string(), "3:0.004:0.5");
+/// assert!("0:0.004:0.5".parse::<DoubleHit>().is_err());
+/// ```
+impl std::str::FromStr for DoubleHit {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let p: Vec<f64> = text
+            .split(':')
+            .filter_map(|v| v.trim().parse().ok())
+            .collect();
+        match p.as_slice() {
+            [h, d, r] if *h >= 1.0 && h.fract() == 0.0 && text.split(':').count() == 3 => {
+                Ok(DoubleHit {
+                    hit: *h as usize - 1,
+                    delay_s: *d,
+                    ratio: *r,
+                })
+            }
+            _ => Err(format!(
+                "'{text}' is not HIT:DELAY_S:RATIO (e.g. 3:0.004:0.5: hit 3 bounces after 4 ms \
+                 at half force)"
+            )),
+        }
+    }
+}
+
 /// A roving-response hammer test: half-sine force pulses on one DOF, responses at others.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HammerTest {
