@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, value_name = "C[,C...]", default_value = "all")]
     pub channel: String,
     /// biased: 1/N (its transform is the periodogram); unbiased: 1/(N-|k|); coeff: R[0] = 1.
-    #[arg(long, value_name = "KIND", default_value = "biased", value_parser = one_of::<Normalization>(&["biased", "unbiased", "coeff"]))]
+    #[arg(long, value_name = "KIND", default_value_t = Normalization::default(), value_parser = one_of::<Normalization>(&["biased", "unbiased", "coeff"]))]
     pub normalization: Normalization,
     /// Largest lag in seconds [default: 10% of the record length].
     #[arg(long, value_name = "S")]

@@ -90,14 +90,14 @@ pub struct Options {
     #[arg(long, default_value = "svd", value_parser = one_of::<Indicator>(&["svd", "sum"]))]
     pub indicator: Indicator,
     /// FRF estimator for recordings.
-    #[arg(long, value_parser = one_of::<Estimator>(&["h1", "h2"]), default_value = "h1")]
+    #[arg(long, default_value_t = ModesParams::default().estimator, value_parser = one_of::<Estimator>(&["h1", "h2"]))]
     pub estimator: Estimator,
     /// Impact window for recordings: `none`, `force-exponential` (damping corrected) or `hann`.
-    #[arg(long, default_value = "none", value_parser = one_of::<ImpactWindow>(&["none", "force-exponential", "hann"]))]
+    #[arg(long, default_value_t = ModesParams::default().window, value_parser = one_of::<ImpactWindow>(&["none", "force-exponential", "hann"]))]
     pub window: ImpactWindow,
     /// `peak` (peak picking, the textbook's method) or `lscf` (multi-mode fit over model
     /// orders with a stabilization diagram and automatic pole selection).
-    #[arg(long, default_value = "peak", value_parser = one_of::<ModesMethod>(&["peak", "lscf"]))]
+    #[arg(long, default_value_t = ModesParams::default().method, value_parser = one_of::<ModesMethod>(&["peak", "lscf"]))]
     pub method: ModesMethod,
     /// LSCF: lowest and highest model order (every second order is analysed).
     #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]

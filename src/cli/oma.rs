@@ -19,7 +19,7 @@ pub struct Args {
     /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
     /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
     /// identification with stabilization and clustering (closely spaced modes).
-    #[arg(long, default_value = "efdd", value_parser = one_of::<OmaMethod>(&["fdd", "efdd", "ssi"]))]
+    #[arg(long, default_value_t = OmaMethod::default(), value_parser = one_of::<OmaMethod>(&["fdd", "efdd", "ssi"]))]
     pub method: OmaMethod,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]

@@ -27,7 +27,7 @@ pub struct Args {
     pub cross: bool,
     /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
     /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
-    #[arg(long, value_name = "P", default_value = "auto")]
+    #[arg(long, value_name = "P", default_value_t = modalkit::spectral::Precision::default())]
     pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,

@@ -24,19 +24,19 @@ pub struct SpectralArgs {
     pub nfft: Option<usize>,
     /// Window: hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect.
     /// Periodic (DFT-even, as scipy) unless --symmetric.
-    #[arg(long, value_name = "NAME", default_value = "hann", value_parser = parsed::<WindowKind>)]
+    #[arg(long, value_name = "NAME", default_value_t = WelchRequest::default().window, value_parser = parsed::<WindowKind>)]
     pub window: WindowKind,
     /// Use the symmetric form of the window instead of the periodic one.
     #[arg(long)]
     pub symmetric: bool,
     /// Per-segment detrend.
-    #[arg(long, value_name = "KIND", default_value = "constant", value_parser = one_of::<Detrend>(&["constant", "linear", "none"]))]
+    #[arg(long, value_name = "KIND", default_value_t = WelchRequest::default().detrend, value_parser = one_of::<Detrend>(&["constant", "linear", "none"]))]
     pub detrend: Detrend,
     /// density: unit^2/Hz (PSD); spectrum: unit^2 (a sine of amplitude A reads A^2/2).
-    #[arg(long, value_name = "KIND", default_value = "density", value_parser = one_of::<Scaling>(&["density", "spectrum"]))]
+    #[arg(long, value_name = "KIND", default_value_t = WelchRequest::default().scaling, value_parser = one_of::<Scaling>(&["density", "spectrum"]))]
     pub scaling: Scaling,
     /// Segment average: mean (Welch) or median (robust to transients; scipy's bias correction).
-    #[arg(long, value_name = "KIND", default_value = "mean", value_parser = one_of::<Average>(&["mean", "median"]))]
+    #[arg(long, value_name = "KIND", default_value_t = WelchRequest::default().average, value_parser = one_of::<Average>(&["mean", "median"]))]
     pub average: Average,
 }
 
