@@ -139,19 +139,27 @@ fn python_names(text: &str) -> String {
 }
 
 fn setting_err(name: &str, message: String) -> PyErr {
-    let err = SettingError::new_err(format!("`{name}` {message}"));
+    setting_error(format!("`{name}` {message}"))
+}
+
+/// A `SettingError` with this text and no hint.
+fn setting_error(text: String) -> PyErr {
+    let err = SettingError::new_err(text);
     Python::attach(|py| {
         let _ = err.value(py).setattr("hint", None::<String>);
     });
     err
 }
 
+/// A setting's value by the library's `FromStr`, so the names Python accepts and the text
+/// that lists them when one is wrong are the command line's: a wrong name is a
+/// `SettingError` naming the keyword, e.g. `` `method`: 'ransac' is not peak or lscf ``.
 fn parse<T: FromStr>(name: &str, text: &str) -> PyResult<T>
 where
     T::Err: std::fmt::Display,
 {
     text.parse::<T>()
-        .map_err(|e| setting_err(name, format!("'{text}': {e}")))
+        .map_err(|e| setting_error(format!("`{name}`: {e}")))
 }
 
 /// A JSON value as Python objects: arrays of numbers (null read as NaN) become 1-D numpy
@@ -329,18 +337,10 @@ fn read<'py>(
     format: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = ReadOptions {
-        format: match format.as_deref() {
-            None => None,
-            Some("csv") => Some(Format::Csv),
-            Some("wav") => Some(Format::Wav),
-            Some("uff") => Some(Format::Uff),
-            Some(other) => {
-                return Err(setting_err(
-                    "format",
-                    format!("'{other}' is not one of csv, wav, uff"),
-                ));
-            }
-        },
+        format: format
+            .as_deref()
+            .map(|f| parse::<Format>("format", f))
+            .transpose()?,
         fs,
         scale,
         names,
@@ -706,15 +706,9 @@ fn frf<'py>(
     p.nfft = nfft;
     p.detrend = parse::<Detrend>("detrend", detrend)?;
     p.precision = parse::<modalkit::spectral::Precision>("precision", precision)?;
-    p.form = match form {
-        None => None,
-        Some(f) => Some(modalkit::frf::form::parse_form(f).ok_or_else(|| {
-            setting_err(
-                "form",
-                format!("'{f}' is not receptance, mobility or accelerance"),
-            )
-        })?),
-    };
+    p.form = form
+        .map(|f| parse::<modalkit::frf::FrfForm>("form", f))
+        .transpose()?;
     let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
     let (doc, result) = py
         .detach(move || -> Result<_, CommandError> {
@@ -730,19 +724,6 @@ fn frf<'py>(
 #[pyclass(frozen, module = "modalkit._modalkit")]
 struct FrfNative {
     result: modalkit::frf::FrfResult,
-}
-
-fn impact_window(text: &str) -> PyResult<modalkit::frf::ImpactWindow> {
-    use modalkit::frf::ImpactWindow;
-    match text {
-        "none" => Ok(ImpactWindow::None),
-        "force-exponential" => Ok(ImpactWindow::ForceExponential),
-        "hann" => Ok(ImpactWindow::Hann),
-        other => Err(setting_err(
-            "window",
-            format!("'{other}' is not none, force-exponential or hann"),
-        )),
-    }
 }
 
 /// Modal parameters by peak picking or the LSCF fit, as `modalkit modes`: on the rows `x`
@@ -785,7 +766,7 @@ fn modes<'py>(
     compare: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
     use commands::modes::{ModesMethod, ModesParams, ModesRequest};
-    use modalkit::frf::{Estimator, OutputSelection};
+    use modalkit::frf::{Estimator, ImpactWindow, OutputSelection};
     use modalkit::modal::Indicator;
     let d = ModesParams::default();
     let p = ModesParams {
@@ -798,17 +779,8 @@ fn modes<'py>(
             }
         }),
         estimator: parse::<Estimator>("estimator", estimator)?,
-        window: impact_window(window)?,
-        method: match method {
-            "peak" => ModesMethod::Peak,
-            "lscf" => ModesMethod::Lscf,
-            other => {
-                return Err(setting_err(
-                    "method",
-                    format!("'{other}' is not peak or lscf"),
-                ));
-            }
-        },
+        window: parse::<ImpactWindow>("window", window)?,
+        method: parse::<ModesMethod>("method", method)?,
         fmin,
         fmax,
         max_modes,
@@ -818,16 +790,7 @@ fn modes<'py>(
         noise_factor: noise_factor.unwrap_or(d.noise_factor),
         min_coherence: min_coherence.unwrap_or(d.min_coherence),
         min_separation,
-        indicator: match indicator {
-            "svd" | "first-singular-value" => Indicator::FirstSingularValue,
-            "sum" => Indicator::Sum,
-            other => {
-                return Err(setting_err(
-                    "indicator",
-                    format!("'{other}' is not svd or sum"),
-                ));
-            }
-        },
+        indicator: parse::<Indicator>("indicator", indicator)?,
         compare: None,
         orders,
         band,
@@ -961,19 +924,8 @@ fn oma<'py>(
     references: Option<Vec<usize>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     use commands::oma::{OmaAnalysis, OmaMethod};
-    let method = match method {
-        "fdd" => OmaMethod::Fdd,
-        "efdd" => OmaMethod::Efdd,
-        "ssi" => OmaMethod::Ssi,
-        other => {
-            return Err(setting_err(
-                "method",
-                format!("'{other}' is not one of fdd, efdd, ssi"),
-            ));
-        }
-    };
     let analysis = OmaAnalysis {
-        method,
+        method: parse::<OmaMethod>("method", method)?,
         band_hz: band,
         fmax_hz: fmax,
         welch: welch(nperseg, noverlap, nfft, window, detrend, "density", "mean")?,

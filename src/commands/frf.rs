@@ -49,15 +49,27 @@ pub enum FrfWindow {
 }
 
 impl FromStr for FrfWindow {
-    type Err = crate::prep::WindowError;
+    type Err = String;
 
     /// `force-exponential`, `none` (the rectangular window), or a window name
-    /// ([`WindowKind`]'s names).
+    /// ([`WindowKind`]'s names). An unknown name's message lists both kinds of name.
+    ///
+    /// ```
+    /// use modalkit::commands::frf::FrfWindow;
+    /// assert_eq!("force-exponential".parse::<FrfWindow>(), Ok(FrfWindow::ForceExponential));
+    /// let e = "welch".parse::<FrfWindow>().unwrap_err();
+    /// assert!(e.contains("force-exponential") && e.contains("hann"), "{e}");
+    /// ```
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "force-exponential" => Ok(FrfWindow::ForceExponential),
             "none" => Ok(FrfWindow::Data(WindowKind::Rect)),
-            _ => s.parse().map(FrfWindow::Data),
+            _ => s.parse().map(FrfWindow::Data).map_err(|e| match e {
+                crate::prep::WindowError::UnknownName(_) => {
+                    format!("{e}, or force-exponential or none")
+                }
+                other => other.to_string(),
+            }),
         }
     }
 }
