@@ -5,7 +5,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use modalkit::spectral::{
-    CorrelationConfig, WelchAnalyzer, WelchConfig, autocorrelation, spectrogram, welch,
+    CorrelationConfig, Precision, WelchAnalyzer, WelchConfig, autocorrelation, spectrogram, welch,
 };
 
 /// Deterministic test signal (a tone plus a cheap pseudo-random sequence), no I/O.
@@ -86,6 +86,18 @@ fn bench_streaming_blocks(c: &mut Criterion) {
             let mut a = WelchAnalyzer::new(51200.0, 1, &cfg)
                 .unwrap()
                 .with_threads(2);
+            for chunk in x.chunks(65536) {
+                a.push(black_box(chunk)).unwrap();
+            }
+            a.finish().unwrap()
+        })
+    });
+    // Single precision on one thread: two segments per complex FFT (float32 input's path).
+    g.bench_function("block_65536_f32", |b| {
+        b.iter(|| {
+            let mut a = WelchAnalyzer::new(51200.0, 1, &cfg)
+                .unwrap()
+                .with_precision(Precision::F32);
             for chunk in x.chunks(65536) {
                 a.push(black_box(chunk)).unwrap();
             }

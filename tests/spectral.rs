@@ -292,7 +292,7 @@ fn golden_spectrogram_matches_scipy() {
 
 mod properties {
     use super::*;
-    use modalkit::spectral::WelchAnalyzer;
+    use modalkit::spectral::{Precision, WelchAnalyzer};
     use proptest::prelude::*;
 
     const WINDOWS: [WindowKind; 7] = [
@@ -446,6 +446,51 @@ mod properties {
             // And the whole-slice functions agree with the analyzer.
             prop_assert_eq!(&welch(&x, 512.0, &cfg).unwrap().values, &whole.auto[0]);
             prop_assert_eq!(&csd(&x, &y, 512.0, &cfg).unwrap().values, &whole.cross[0]);
+        }
+
+        /// The single-precision auto spectra (two segments per complex FFT, an odd one carried
+        /// from push to push): any cut into blocks, on any number of threads, gives the bits of
+        /// one whole-record push; and they are the double-precision spectra to 1e-5 relative
+        /// on every line above 1e-2 of the largest, and within 1e-6 of the largest on all.
+        #[test]
+        fn streaming_f32_any_blocks_is_bit_identical(
+            x in signal(700), y in signal(700), cuts in prop::collection::vec(0usize..700, 0..12),
+            nperseg in 8usize..120, overlap_frac in 0.0f64..0.95, pad in 0usize..7,
+            threads in 1usize..4, batch in 1usize..9, detrend in 0usize..3,
+        ) {
+            let cfg = WelchConfig {
+                noverlap: Some(((nperseg as f64 * overlap_frac) as usize).min(nperseg - 1)),
+                nfft: Some(nperseg + pad),
+                detrend: [Detrend::None, Detrend::Constant, Detrend::Linear][detrend],
+                ..WelchConfig::new(nperseg)
+            };
+            let run = |precision: Precision, threads: usize, cuts: &[usize]| {
+                let mut a = WelchAnalyzer::new(512.0, 2, &cfg)
+                    .unwrap()
+                    .with_precision(precision)
+                    .with_threads(threads)
+                    .with_batch(batch);
+                for pair in cuts.windows(2) {
+                    a.push_channels(&[&x[pair[0]..pair[1]], &y[pair[0]..pair[1]]]).unwrap();
+                }
+                a.finish().unwrap()
+            };
+            let mut cuts = cuts;
+            cuts.push(0);
+            cuts.push(x.len());
+            cuts.sort_unstable();
+            let whole = run(Precision::F32, 1, &[0, x.len()]);
+            prop_assert_eq!(&run(Precision::F32, threads, &cuts), &whole);
+            let double = run(Precision::F64, 1, &[0, x.len()]);
+            for (s, d) in whole.auto.iter().zip(&double.auto) {
+                let max = d.iter().cloned().fold(0.0, f64::max);
+                for (a, b) in s.iter().zip(d) {
+                    prop_assert!((a - b).abs() <= 1e-6 * max, "{} vs {} (max {})", a, b, max);
+                    if *b > 1e-2 * max {
+                        prop_assert!((a - b).abs() <= 1e-5 * b, "{} vs {}", a, b);
+                    }
+                }
+            }
         }
     }
 }

@@ -46,6 +46,13 @@ pub(crate) fn fft_forward(n: usize) -> Arc<dyn RealToComplex<f64>> {
     p
 }
 
+/// The forward complex FFT of length `n` in single precision, for the Welch engine's packed
+/// pairs of real segments (not cached: only long single-precision records take that path, and
+/// for them planning is a small part of the work).
+pub(crate) fn complex_forward_f32(n: usize) -> Arc<dyn rustfft::Fft<f32>> {
+    rustfft::FftPlanner::<f32>::new().plan_fft_forward(n)
+}
+
 /// A forward real FFT plan in one precision, shared by the threads or accumulators that
 /// transform segments or frames of one length (building a plan computes its twiddle factors).
 #[derive(Clone)]

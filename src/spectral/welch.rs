@@ -421,12 +421,120 @@ impl Transform {
     }
 }
 
+/// Two real segments in one complex FFT, for single-precision auto spectra averaged by their
+/// mean: a (detrended, windowed) segment a is the real part and the next one b the imaginary
+/// part of z, and Z = FFT(z) gives A_m = (Z_m + conj Z_{N-m}) / 2, B_m = (Z_m - conj Z_{N-m}) / 2i,
+/// so |A_m|^2 + |B_m|^2 = (|Z_m|^2 + |Z_{N-m}|^2) / 2 (Z_N = Z_0): the sum the mean wants, for
+/// one complex FFT instead of two real ones and without the real transform's post-pass.
+struct Packed {
+    fft: Arc<dyn rustfft::Fft<f32>>,
+    /// z, nfft points (zero padded past nperseg), transformed in place.
+    z: Vec<Complex32>,
+    scratch: Vec<Complex32>,
+    /// The two segments, detrended, windowed and rounded to `f32` (nperseg each).
+    a: Vec<f32>,
+    b: Vec<f32>,
+}
+
+impl Packed {
+    fn new(nfft: usize, nperseg: usize) -> Self {
+        let fft = super::plans::complex_forward_f32(nfft);
+        Packed {
+            z: vec![Complex32::new(0.0, 0.0); nfft],
+            scratch: vec![Complex32::new(0.0, 0.0); fft.get_inplace_scratch_len()],
+            fft,
+            a: vec![0.0; nperseg],
+            b: vec![0.0; nperseg],
+        }
+    }
+
+    /// |A_m|^2 + |B_m|^2 of `a` and `b` into `power` (nbins lines), in `f64` from the `f32`
+    /// spectrum. With `b` all zeros it is |A_m|^2 alone (a segment left without a partner).
+    fn transform(&mut self, power: &mut [f64]) {
+        interleave(&mut self.z, &self.a, &self.b);
+        self.fft
+            .process_with_scratch(&mut self.z, &mut self.scratch);
+        pair_power(&self.z, power);
+    }
+}
+
+/// z = a + i b over `a`'s length, zeros after it (the zero padding; the in-place FFT
+/// overwrote the previous ones). Compiled for AVX2 too, chosen at run time (same bits: only
+/// moves).
+fn interleave(z: &mut [Complex32], a: &[f32], b: &[f32]) {
+    #[inline(always)]
+    fn portable(z: &mut [Complex32], a: &[f32], b: &[f32]) {
+        let (head, tail) = z.split_at_mut(a.len().min(z.len()));
+        for ((z, &re), &im) in head.iter_mut().zip(a).zip(b) {
+            *z = Complex32::new(re, im);
+        }
+        tail.fill(Complex32::new(0.0, 0.0));
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn avx2(z: &mut [Complex32], a: &[f32], b: &[f32]) {
+        portable(z, a, b);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { avx2(z, a, b) };
+        return;
+    }
+    portable(z, a, b);
+}
+
+/// (|Z_m|^2 + |Z_{N-m}|^2) / 2 for m = 0..power.len() (Z_N = Z_0), widened to `f64` before
+/// squaring. The mirror lines are walked backwards, so the loop has no index arithmetic or
+/// bounds checks and vectorizes; compiled for AVX2 too (no FMA: the same bits either way).
+fn pair_power(z: &[Complex32], power: &mut [f64]) {
+    #[inline(always)]
+    fn norm(c: Complex32) -> f64 {
+        let (re, im) = (f64::from(c.re), f64::from(c.im));
+        re * re + im * im
+    }
+    #[inline(always)]
+    fn portable(z: &[Complex32], power: &mut [f64]) {
+        let nfft = z.len();
+        let Some((dc, rest)) = power.split_first_mut() else {
+            return;
+        };
+        let Some(&z0) = z.first() else {
+            return;
+        };
+        *dc = 0.5 * (norm(z0) + norm(z0));
+        let lines = rest.len().min(nfft.saturating_sub(1));
+        let (low, high) = (&z[1..1 + lines], &z[nfft - lines..]);
+        for ((p, &x), &y) in rest.iter_mut().zip(low).zip(high.iter().rev()) {
+            *p = 0.5 * (norm(x) + norm(y));
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn avx2(z: &[Complex32], power: &mut [f64]) {
+        portable(z, power);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { avx2(z, power) };
+        return;
+    }
+    portable(z, power);
+}
+
 /// A thread's transform and the buffers of one segment: |X|^2 of every channel
 /// (channel-major, nbins each) and, with cross spectra, the spectra themselves.
 struct Worker {
     transform: Transform,
     power: Vec<f64>,
     spectra: Vec<Complex64>,
+    /// The two-segment transform (created on the first packed pass).
+    packed: Option<Packed>,
+    /// The calling thread's last segment of every channel (detrended, windowed, `f32`) when a
+    /// packed pass ended on an odd segment: it is paired with the next pass's first one, so the
+    /// pairs (and the bits) do not depend on how the record was cut into blocks.
+    carry: Option<Vec<Vec<f32>>>,
 }
 
 impl Worker {
@@ -435,6 +543,8 @@ impl Worker {
             transform: Transform::new(plan),
             power: Vec::new(),
             spectra: Vec::new(),
+            packed: None,
+            carry: None,
         }
     }
 }
@@ -451,6 +561,7 @@ struct Chunk {
 /// added), kept from batch to batch.
 struct Helper {
     transform: Transform,
+    packed: Option<Packed>,
     chunks: Vec<Chunk>,
 }
 
@@ -463,22 +574,34 @@ const HELPER_SPECTRA_BYTES: usize = 1 << 20;
 struct Engine<'a> {
     detrend: Detrend,
     window: &'a [f64],
-    /// Segments per chunk handed to a thread.
+    /// Segments (pairs, when packed) per chunk handed to a thread.
     batch: usize,
     channels: usize,
     nbins: usize,
+    /// FFT length (for the packed transform's buffers).
+    nfft: usize,
     /// Cross spectra are formed, so the spectra are kept as well as |X|^2.
     cross: bool,
+    /// Two segments per complex FFT ([`Packed`]): single precision, auto spectra only, mean
+    /// averaging, nothing kept per segment.
+    packed: bool,
 }
 
 /// Fewest segments in a push for which the helper thread is started.
 const MIN_THREADED_PUSH: usize = 8;
 
 impl Engine<'_> {
-    /// Segment `k` of every channel into `power` (and `spectra` when cross spectra are formed).
+    /// Segments per unit of work: a pair when packed, else one.
+    fn per_unit(&self) -> usize {
+        if self.packed { 2 } else { 1 }
+    }
+
+    /// Unit `k` of every channel into `power` (and `spectra` when cross spectra are formed):
+    /// segment `k`, or when packed the pair of segments `2k` and `2k + 1`, |X|^2 summed.
     fn transform<'s, F>(
         &self,
         t: &mut Transform,
+        pk: &mut Option<Packed>,
         segment: &F,
         k: usize,
         power: &mut [f64],
@@ -488,6 +611,15 @@ impl Engine<'_> {
         F: Fn(usize, usize) -> &'s [f64],
     {
         let nb = self.nbins;
+        if self.packed {
+            let pk = pk.get_or_insert_with(|| Packed::new(self.nfft, self.window.len()));
+            for c in 0..self.channels {
+                detrend_window_into(segment(c, 2 * k), self.detrend, self.window, &mut pk.a);
+                detrend_window_into(segment(c, 2 * k + 1), self.detrend, self.window, &mut pk.b);
+                pk.transform(&mut power[c * nb..(c + 1) * nb]);
+            }
+            return Ok(());
+        }
         for c in 0..self.channels {
             let keep = spectra.get_mut(c * nb..(c + 1) * nb).unwrap_or(&mut []);
             t.run(
@@ -501,10 +633,86 @@ impl Engine<'_> {
         Ok(())
     }
 
-    /// Transforms segments `0..count` and adds them to `sums` in order. With a helper, the
-    /// segments are cut into chunks that alternate between this thread and the helper; the
-    /// helper's results are added here, in file order, while it computes its next chunk.
+    /// Transforms segments `0..count` and adds them to `sums` in order. Packed, the segments
+    /// are paired from the first one (after completing a pair with the segment carried over
+    /// from the last pass), and an odd last segment is carried to the next pass.
     fn run<'s, F>(
+        &self,
+        count: usize,
+        segment: &F,
+        own: &mut Worker,
+        helpers: &mut [Helper],
+        sums: &mut Sums,
+    ) -> Result<(), SpectralError>
+    where
+        F: Fn(usize, usize) -> &'s [f64] + Sync,
+    {
+        if !self.packed {
+            return self.run_units(count, segment, own, helpers, sums);
+        }
+        let per = self.channels * self.nbins;
+        own.power.resize(per, 0.0);
+        let mut first = 0;
+        if count > 0
+            && let Some(carry) = own.carry.take()
+        {
+            let nb = self.nbins;
+            let pk = own
+                .packed
+                .get_or_insert_with(|| Packed::new(self.nfft, self.window.len()));
+            for (c, held) in carry.iter().enumerate() {
+                pk.a.copy_from_slice(held);
+                detrend_window_into(segment(c, 0), self.detrend, self.window, &mut pk.b);
+                pk.transform(&mut own.power[c * nb..(c + 1) * nb]);
+            }
+            sums.add(&own.power, &[], 2);
+            first = 1;
+        }
+        let rest = count - first;
+        let shifted = |c: usize, k: usize| segment(c, first + k);
+        self.run_units(rest / 2, &shifted, own, helpers, sums)?;
+        if rest % 2 == 1 {
+            let carry = (0..self.channels)
+                .map(|c| {
+                    let mut held = vec![0.0f32; self.window.len()];
+                    detrend_window_into(
+                        segment(c, count - 1),
+                        self.detrend,
+                        self.window,
+                        &mut held,
+                    );
+                    held
+                })
+                .collect();
+            own.carry = Some(carry);
+        }
+        Ok(())
+    }
+
+    /// The carried segment of every channel (see [`Worker::carry`]) transformed alone and
+    /// added: the end of a packed record with an odd number of segments.
+    fn flush(&self, own: &mut Worker, sums: &mut Sums) {
+        let Some(carry) = own.carry.take() else {
+            return;
+        };
+        let nb = self.nbins;
+        own.power.resize(self.channels * nb, 0.0);
+        let pk = own
+            .packed
+            .get_or_insert_with(|| Packed::new(self.nfft, self.window.len()));
+        pk.b.fill(0.0);
+        for (c, held) in carry.iter().enumerate() {
+            pk.a.copy_from_slice(held);
+            pk.transform(&mut own.power[c * nb..(c + 1) * nb]);
+        }
+        sums.add(&own.power, &[], 1);
+    }
+
+    /// Transforms units `0..count` (see [`transform`](Self::transform)) and adds them to
+    /// `sums` in order. With a helper, the units are cut into chunks that alternate between
+    /// this thread and the helper; the helper's results are added here, in file order, while
+    /// it computes its next chunk.
+    fn run_units<'s, F>(
         &self,
         count: usize,
         segment: &F,
@@ -517,18 +725,20 @@ impl Engine<'_> {
     {
         let per = self.channels * self.nbins;
         let cross_len = if self.cross { per } else { 0 };
+        let unit = self.per_unit();
         own.power.resize(per, 0.0);
         own.spectra.resize(cross_len, Complex64::new(0.0, 0.0));
         let Some(helper) = helpers.first_mut().filter(|_| count >= MIN_THREADED_PUSH) else {
             for k in 0..count {
                 self.transform(
                     &mut own.transform,
+                    &mut own.packed,
                     segment,
                     k,
                     &mut own.power,
                     &mut own.spectra,
                 )?;
-                sums.add(&own.power, &own.spectra);
+                sums.add(&own.power, &own.spectra, unit);
             }
             return Ok(());
         };
@@ -537,6 +747,7 @@ impl Engine<'_> {
         let range = move |i: usize| i * chunk..((i + 1) * chunk).min(count);
         let Helper {
             transform: theirs,
+            packed: their_packed,
             chunks: bufs,
         } = helper;
         let mut spare = std::mem::take(bufs);
@@ -556,7 +767,7 @@ impl Engine<'_> {
                     for (j, k) in r.enumerate() {
                         let spectra = &mut buf.spectra[j * cross_len..(j + 1) * cross_len];
                         let power = &mut buf.power[j * per..(j + 1) * per];
-                        self.transform(theirs, segment, k, power, spectra)?;
+                        self.transform(theirs, their_packed, segment, k, power, spectra)?;
                     }
                     // Fails only when the caller stopped on an error.
                     if full_tx.send(buf).is_err() {
@@ -573,13 +784,18 @@ impl Engine<'_> {
                 if i % 2 == 0 {
                     for k in range(i) {
                         let (power, spectra) = (&mut own.power, &mut own.spectra);
-                        if let Err(e) =
-                            self.transform(&mut own.transform, segment, k, power, spectra)
-                        {
+                        if let Err(e) = self.transform(
+                            &mut own.transform,
+                            &mut own.packed,
+                            segment,
+                            k,
+                            power,
+                            spectra,
+                        ) {
                             result = Err(e);
                             break 'chunks;
                         }
-                        sums.add(&own.power, &own.spectra);
+                        sums.add(&own.power, &own.spectra, unit);
                     }
                 } else {
                     // A closed channel means the helper failed: its error comes from the join.
@@ -588,6 +804,7 @@ impl Engine<'_> {
                         sums.add(
                             &buf.power[j * per..(j + 1) * per],
                             &buf.spectra[j * cross_len..(j + 1) * cross_len],
+                            unit,
                         );
                     }
                     let _ = empty_tx.send(buf);
@@ -601,6 +818,16 @@ impl Engine<'_> {
             result
         })
     }
+}
+
+/// Whether a pass packs two segments per complex FFT (see [`Packed`]): single precision, no
+/// cross spectra, mean averaging and no segment kept (spectrogram). Every other pass, and the
+/// whole double-precision path, transforms one real segment at a time.
+fn packs(plan: &FftPlan, sums: &Sums) -> bool {
+    plan.precision() == Precision::F32
+        && sums.pairs.is_empty()
+        && !sums.median
+        && !sums.keep_segments
 }
 
 /// The running sums (or kept segments) of the auto and cross spectra, in segment order.
@@ -619,9 +846,10 @@ struct Sums {
 }
 
 impl Sums {
-    /// Adds one segment: `power` holds |X|^2 of every channel and `spectra` (used only with
-    /// cross pairs) the spectra, channel-major.
-    fn add(&mut self, power: &[f64], spectra: &[Complex64]) {
+    /// Adds `segments` segments (one, or a packed pair): `power` holds their |X|^2 (summed)
+    /// of every channel and `spectra` (used only with cross pairs, one segment) the spectra,
+    /// channel-major.
+    fn add(&mut self, power: &[f64], spectra: &[Complex64], segments: usize) {
         let nb = self.nbins;
         let median = self.median;
         for (c, pow) in power.chunks_exact(nb).enumerate() {
@@ -649,7 +877,7 @@ impl Sums {
                 }
             }
         }
-        self.segments += 1;
+        self.segments += segments;
     }
 }
 
@@ -810,6 +1038,7 @@ impl WelchAnalyzer {
         self.helpers = (1..threads)
             .map(|_| Helper {
                 transform: Transform::new(&self.plan),
+                packed: None,
                 chunks: Vec::new(),
             })
             .collect();
@@ -838,7 +1067,33 @@ impl WelchAnalyzer {
 
     /// Segments completed so far (every complete segment is transformed when it arrives).
     pub fn segments(&self) -> usize {
-        self.sums.segments
+        // A segment waiting for its packed partner is complete too.
+        self.sums.segments + usize::from(self.own.carry.is_some())
+    }
+
+    /// Adds a segment still waiting for its packed partner (see [`Worker::carry`]) on its own.
+    fn flush_carry(&mut self) {
+        let WelchAnalyzer {
+            window,
+            own,
+            sums,
+            cfg,
+            plan,
+            nfft,
+            pending,
+            ..
+        } = self;
+        let engine = Engine {
+            detrend: cfg.detrend,
+            window: window.values(),
+            batch: 1,
+            channels: pending.len(),
+            nbins: sums.nbins,
+            nfft: *nfft,
+            cross: false,
+            packed: packs(plan, sums),
+        };
+        engine.flush(own, sums);
     }
 
     /// Pushes a block of a single-channel analyzer.
@@ -935,6 +1190,8 @@ impl WelchAnalyzer {
                     sums,
                     batch,
                     cfg,
+                    plan,
+                    nfft,
                     ..
                 } = self;
                 let pending: &[Vec<f64>] = pending;
@@ -945,7 +1202,9 @@ impl WelchAnalyzer {
                     batch: *batch,
                     channels: pending.len(),
                     nbins: sums.nbins,
+                    nfft: *nfft,
                     cross: !sums.pairs.is_empty(),
+                    packed: packs(plan, sums),
                 };
                 engine.run(count, &segment, own, helpers, sums)?;
             }
@@ -977,6 +1236,8 @@ impl WelchAnalyzer {
                 sums,
                 batch,
                 cfg,
+                plan,
+                nfft,
                 ..
             } = self;
             let segment = |c: usize, k: usize| {
@@ -989,7 +1250,9 @@ impl WelchAnalyzer {
                 batch: *batch,
                 channels: blocks.len(),
                 nbins: sums.nbins,
+                nfft: *nfft,
                 cross: !sums.pairs.is_empty(),
+                packed: packs(plan, sums),
             };
             engine.run(count, &segment, own, helpers, sums)?;
         }
@@ -1105,7 +1368,8 @@ impl WelchAnalyzer {
     }
 
     /// Averages the segments into the spectra. Errors when not even one segment was complete.
-    pub fn finish(self) -> Result<CrossSpectra, SpectralError> {
+    pub fn finish(mut self) -> Result<CrossSpectra, SpectralError> {
+        self.flush_carry();
         if self.sums.segments == 0 {
             return Err(if self.samples == 0 {
                 SpectralError::EmptyInput
@@ -1362,4 +1626,212 @@ pub fn coherence(
 ) -> Result<Coherence, SpectralError> {
     let cs = whole_record(&[x, y], fs, cfg, &[(0, 1)])?;
     cs.coherence(0, 1).ok_or(SpectralError::EmptyInput)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reproducible mix of a tone, noise and an offset (xorshift; no test data needed).
+    fn signal(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed | 1;
+        (0..n)
+            .map(|i| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                0.7 + 0.002 * i as f64 + (0.31 * i as f64).sin() + 0.4 * u
+            })
+            .collect()
+    }
+
+    /// The plain DFT of a complex sequence, in f64 (the reference the identities are checked
+    /// against).
+    fn dft(z: &[Complex64]) -> Vec<Complex64> {
+        let n = z.len();
+        (0..n)
+            .map(|m| {
+                z.iter()
+                    .enumerate()
+                    .map(|(k, v)| {
+                        let phase = -2.0 * std::f64::consts::PI * ((m * k) % n) as f64 / n as f64;
+                        v * Complex64::new(phase.cos(), phase.sin())
+                    })
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// |A_m|^2 + |B_m|^2 = (|Z_m|^2 + |Z_{N-m}|^2) / 2 for z = a + ib, checked with plain DFTs
+    /// for an even and an odd length (where N/2 is not a line).
+    #[test]
+    fn two_real_spectra_from_one_complex_transform() {
+        for n in [16usize, 15] {
+            let (a, b) = (signal(n, 3), signal(n, 11));
+            let real = |x: &[f64]| {
+                dft(&x
+                    .iter()
+                    .map(|&v| Complex64::new(v, 0.0))
+                    .collect::<Vec<_>>())
+            };
+            let (fa, fb) = (real(&a), real(&b));
+            let z: Vec<Complex64> = a
+                .iter()
+                .zip(&b)
+                .map(|(&r, &i)| Complex64::new(r, i))
+                .collect();
+            let fz = dft(&z);
+            for m in 0..=n / 2 {
+                let want = fa[m].norm_sqr() + fb[m].norm_sqr();
+                let got = 0.5 * (fz[m].norm_sqr() + fz[(n - m) % n].norm_sqr());
+                assert!(
+                    (got - want).abs() <= 1e-12 * want,
+                    "n {n}, m {m}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// The packed transform in f32 gives the sum of the two segments' power spectra of the
+    /// f64 DFT to f32 accuracy (relative to the largest line), zero padding included.
+    #[test]
+    fn packed_transform_matches_the_per_segment_sum() {
+        for (nperseg, nfft) in [(64usize, 64usize), (48, 64), (63, 63)] {
+            let (a, b) = (signal(nperseg, 5), signal(nperseg, 7));
+            let mut pk = Packed::new(nfft, nperseg);
+            for (d, s) in pk.a.iter_mut().zip(&a) {
+                *d = *s as f32;
+            }
+            for (d, s) in pk.b.iter_mut().zip(&b) {
+                *d = *s as f32;
+            }
+            let nb = nfft / 2 + 1;
+            let mut power = vec![0.0; nb];
+            pk.transform(&mut power);
+            let padded = |x: &[f64]| {
+                let mut z: Vec<Complex64> = x
+                    .iter()
+                    .map(|&v| Complex64::new(v as f32 as f64, 0.0))
+                    .collect();
+                z.resize(nfft, Complex64::new(0.0, 0.0));
+                dft(&z)
+            };
+            let (fa, fb) = (padded(&a), padded(&b));
+            let want: Vec<f64> = (0..nb)
+                .map(|m| fa[m].norm_sqr() + fb[m].norm_sqr())
+                .collect();
+            let max = want.iter().cloned().fold(0.0, f64::max);
+            for (m, (g, w)) in power.iter().zip(&want).enumerate() {
+                assert!(
+                    (g - w).abs() <= 2e-6 * max,
+                    "nfft {nfft}, m {m}: {g} vs {w}"
+                );
+            }
+        }
+    }
+
+    fn spectra(
+        x: &[Vec<f64>],
+        cfg: &WelchConfig,
+        precision: Precision,
+        threads: usize,
+        block: usize,
+    ) -> CrossSpectra {
+        let mut a = WelchAnalyzer::new(100.0, x.len(), cfg)
+            .unwrap()
+            .with_precision(precision)
+            .with_threads(threads)
+            .with_batch(3);
+        let n = x[0].len();
+        let mut start = 0;
+        while start < n {
+            let end = (start + block).min(n);
+            let blocks: Vec<&[f64]> = x.iter().map(|c| &c[start..end]).collect();
+            a.push_channels(&blocks).unwrap();
+            start = end;
+        }
+        a.finish().unwrap()
+    }
+
+    /// The packed single-precision path against the double-precision one: odd and even segment
+    /// counts (1 to 41), zero padding, several channels, every detrend; to 1e-5 relative on
+    /// every line above 1e-4 of the channel's largest (a single periodogram's weakest lines
+    /// sit near the f32 rounding floor) and within 1e-6 of the largest on every line. And its bits do not depend on the
+    /// blocks the record came in or on the threads.
+    #[test]
+    fn packed_f32_matches_f64_and_does_not_depend_on_blocks_or_threads() {
+        let nperseg = 64;
+        for segments in [1usize, 2, 3, 4, 7, 41] {
+            for (nfft, detrend) in [
+                (None, Detrend::Constant),
+                (Some(100), Detrend::Constant),
+                (None, Detrend::None),
+                (None, Detrend::Linear),
+            ] {
+                let n = nperseg + (segments - 1) * nperseg / 2 + 5;
+                let x: Vec<Vec<f64>> = (0..3u64).map(|c| signal(n, 17 + c)).collect();
+                let cfg = WelchConfig {
+                    nfft,
+                    detrend,
+                    ..WelchConfig::new(nperseg)
+                };
+                let double = spectra(&x, &cfg, Precision::F64, 1, n);
+                let single = spectra(&x, &cfg, Precision::F32, 1, n);
+                assert_eq!(single.settings.averages, segments);
+                for (s, d) in single.auto.iter().zip(&double.auto) {
+                    let max = d.iter().cloned().fold(0.0, f64::max);
+                    for (m, (a, b)) in s.iter().zip(d).enumerate() {
+                        assert!((a - b).abs() <= 1e-6 * max, "line {m}: {a} vs {b}");
+                        if *b > 1e-4 * max {
+                            let rel = (a - b).abs() / b;
+                            assert!(
+                                rel < 1e-5,
+                                "{segments} segments, {nfft:?}, {detrend}, line {m}: {rel:e}"
+                            );
+                        }
+                    }
+                    assert_ne!(s, d, "the f32 path must really be single precision");
+                }
+                for (threads, block) in [(1, 37), (2, 1000), (2, 29), (1, 1)] {
+                    assert_eq!(
+                        spectra(&x, &cfg, Precision::F32, threads, block),
+                        single,
+                        "{segments} segments, {threads} threads, blocks of {block}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Median averaging, cross spectra and the spectrogram keep one real FFT per segment in
+    /// f32 too (they need each segment's own spectrum): checked against f64 as above.
+    #[test]
+    fn unpacked_f32_passes_still_match_f64() {
+        let x: Vec<Vec<f64>> = (0..2u64).map(|c| signal(2000, 40 + c)).collect();
+        let median = WelchConfig {
+            average: Average::Median,
+            ..WelchConfig::new(128)
+        };
+        let d = spectra(&x, &median, Precision::F64, 1, 2000);
+        let s = spectra(&x, &median, Precision::F32, 2, 333);
+        for (a, b) in s.auto[0].iter().zip(&d.auto[0]) {
+            assert!((a - b).abs() <= 1e-5 * b, "{a} vs {b}");
+        }
+        let cfg = WelchConfig::new(128);
+        let run = |p: Precision| {
+            let mut a = WelchAnalyzer::new(100.0, 2, &cfg)
+                .unwrap()
+                .with_pairs(&[(0, 1)])
+                .unwrap()
+                .with_precision(p);
+            a.push_channels(&x).unwrap();
+            a.finish().unwrap()
+        };
+        let (d, s) = (run(Precision::F64), run(Precision::F32));
+        let max = d.cross[0].iter().map(|c| c.norm()).fold(0.0, f64::max);
+        for (a, b) in s.cross[0].iter().zip(&d.cross[0]) {
+            assert!((a - b).norm() <= 1e-5 * max, "{a} vs {b}");
+        }
+    }
 }
