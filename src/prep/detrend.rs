@@ -57,10 +57,11 @@ const SUM_LANES: usize = 8;
 
 /// Sum of `x` with [`SUM_LANES`] partial sums (faster than a sequential sum and at least as
 /// accurate); the order is fixed, so the result depends only on `x`.
+#[inline(always)]
 pub(crate) fn sum(x: &[f64]) -> f64 {
     let mut acc = [0.0f64; SUM_LANES];
-    let chunks = x.chunks_exact(SUM_LANES);
-    let rest = chunks.remainder();
+    // Whole arrays, not slices: no length check, so each lane is one vector lane.
+    let (chunks, rest) = x.as_chunks::<SUM_LANES>();
     for c in chunks {
         for (a, v) in acc.iter_mut().zip(c) {
             *a += v;
@@ -76,6 +77,7 @@ pub(crate) fn sum(x: &[f64]) -> f64 {
 
 /// sum over n of (n - centre) (x[n] - mean), with the same lane structure as [`sum`]
 /// (subtracting the mean first keeps a large offset from cancelling the slope's digits).
+#[inline(always)]
 fn moment(x: &[f64], centre: f64, mean: f64) -> f64 {
     let mut acc = [0.0f64; SUM_LANES];
     let chunks = x.chunks_exact(SUM_LANES);
@@ -97,6 +99,7 @@ fn moment(x: &[f64], centre: f64, mean: f64) -> f64 {
 /// Mean and least-squares slope (per sample) of `x` about its centre index (N-1)/2.
 ///
 /// Fitting about the centre keeps the normal equations well conditioned for long segments.
+#[inline(always)]
 pub(crate) fn line_fit(x: &[f64]) -> (f64, f64) {
     let n = x.len();
     if n == 0 {
@@ -177,12 +180,36 @@ impl FftSample for f32 {
 
 /// Detrends `x` and multiplies by `w` into `out[..x.len()]` in one pass (the Welch hot loop),
 /// in double precision; each product is then stored as `T` (for `f64`, unchanged).
+///
+/// On x86-64 with AVX2 (checked once at run time; the crate is built for baseline x86-64,
+/// SSE2) the same code runs compiled for AVX2: the element-wise steps are as exact in wider
+/// registers, FMA stays off and the mean's partial sums keep their order, so the output has
+/// the same bits either way (tested).
 pub(crate) fn detrend_window_into<T: FftSample>(
     x: &[f64],
     kind: Detrend,
     w: &[f64],
     out: &mut [T],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { detrend_window_avx2(x, kind, w, out) };
+        return;
+    }
+    detrend_window_portable(x, kind, w, out);
+}
+
+/// [`detrend_window_portable`] compiled with AVX2 enabled (the caller checks the CPU has it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn detrend_window_avx2<T: FftSample>(x: &[f64], kind: Detrend, w: &[f64], out: &mut [T]) {
+    detrend_window_portable(x, kind, w, out);
+}
+
+/// The detrend-and-window pass itself, inlined into each of the two builds above.
+#[inline(always)]
+fn detrend_window_portable<T: FftSample>(x: &[f64], kind: Detrend, w: &[f64], out: &mut [T]) {
     match kind {
         Detrend::None => {
             for ((o, &v), &wi) in out.iter_mut().zip(x).zip(w) {
@@ -231,5 +258,43 @@ mod tests {
         assert_eq!(detrend(&[4.0], Detrend::Linear), vec![0.0]);
         assert_eq!("MEAN".parse::<Detrend>().unwrap(), Detrend::Constant);
         assert!("quadratic".parse::<Detrend>().is_err());
+    }
+
+    /// The AVX2 build of the detrend-and-window pass gives the same bits as the portable one
+    /// (f64 and f32 output, every detrend, lengths that leave a remainder after the 8 lanes).
+    #[test]
+    fn avx2_detrend_window_has_the_portable_bits() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            for n in [1usize, 7, 64, 1001, 4096] {
+                let x: Vec<f64> = (0..n)
+                    .map(|i| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        1e3 + 0.01 * i as f64 + (state >> 11) as f64 / (1u64 << 53) as f64
+                    })
+                    .collect();
+                let w: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin().abs()).collect();
+                for kind in [Detrend::None, Detrend::Constant, Detrend::Linear] {
+                    let (mut p64, mut v64) = (vec![0.0f64; n], vec![0.0f64; n]);
+                    detrend_window_portable(&x, kind, &w, &mut p64);
+                    // SAFETY: AVX2 is present (checked above).
+                    unsafe { detrend_window_avx2(&x, kind, &w, &mut v64) };
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&p64), bits(&v64), "f64, n {n}, {kind}");
+                    let (mut p32, mut v32) = (vec![0.0f32; n], vec![0.0f32; n]);
+                    detrend_window_portable(&x, kind, &w, &mut p32);
+                    // SAFETY: as above.
+                    unsafe { detrend_window_avx2(&x, kind, &w, &mut v32) };
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&p32), bits(&v32), "f32, n {n}, {kind}");
+                }
+            }
+        }
     }
 }
