@@ -281,7 +281,7 @@ pub fn stream_through_at(
         .collect();
     let mut analyzer = make(fs, selected.len(), &cfg)?
         .with_units(&units)
-        .with_threads(fft_threads())
+        .with_threads(stream_fft_threads(spec.hash))
         .with_precision(precision.resolve(src.sample_bits()));
     let mut samples = 0;
     if let Some(data) = held {
@@ -468,6 +468,17 @@ const MAX_FFT_THREADS: usize = 2;
 /// Threads for the segment FFTs: the cores there are, up to [`MAX_FFT_THREADS`].
 fn fft_threads() -> usize {
     crate::frf::parallel::thread_count(None, MAX_FFT_THREADS)
+}
+
+/// Threads for the segment FFTs of a streamed file: [`fft_threads`], less one when the file
+/// is hashed as it is read, as the hashing thread then keeps a core busy itself (on two cores
+/// the reader and the hash share one and the FFTs take the other, and no helper thread is
+/// started and joined for every block).
+fn stream_fft_threads(hash: bool) -> usize {
+    let cores = crate::frf::parallel::thread_count(None, usize::MAX);
+    cores
+        .saturating_sub(usize::from(hash))
+        .clamp(1, MAX_FFT_THREADS)
 }
 
 /// Blocks in flight between the reading thread and the analysing thread: enough to keep both
