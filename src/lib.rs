@@ -44,6 +44,7 @@ pub mod report;
 pub mod sampling;
 pub mod spectral;
 mod stats;
+pub mod text;
 pub mod warning;
 
 pub use recording::{Channel, Recording, RecordingError, Source};

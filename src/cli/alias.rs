@@ -5,10 +5,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use modalkit::commands::alias::{AliasRequest, run as run_alias};
 use modalkit::plot::alias::alias_svg;
-use modalkit::sampling::Quantization;
-use modalkit::sampling::{Alias, num as short};
 
-use super::common::{Ctx, Outcome, command_error, print_json, print_text, write_atomic};
+use super::common::{Ctx, Outcome, command_error, print_json, print_summary, write_atomic};
 
 /// Width of the SVG plot in pixels.
 const PLOT_WIDTH: u32 = 900;
@@ -81,72 +79,11 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        let mut text = text(&out.tones, out.quantization.as_ref());
+        let mut text = out.summary();
         if let Some(path) = &args.plot {
             text.push_str(&format!("\nplot written to {}\n", path.display()));
         }
-        print_text(&text)?;
+        print_summary(&text)?;
     }
     Ok(Outcome::Done)
-}
-
-fn text(tones: &[Alias], quant: Option<&Quantization>) -> String {
-    use std::fmt::Write;
-    let mut out = String::new();
-    let fs = tones[0].sample_rate_hz;
-    let _ = writeln!(
-        out,
-        "sample rate {} S/s, Nyquist frequency fs/2 = {} Hz\n",
-        short(fs),
-        short(fs / 2.0)
-    );
-    let _ = writeln!(
-        out,
-        "{:>14}  {:>15}  {:>8}  {:>12}  {:>13}",
-        "frequency [Hz]", "appears at [Hz]", "aliased", "Nyquist zone", "samples/cycle"
-    );
-    for a in tones {
-        let zone = if a.inverted {
-            format!("{} (mirror)", a.zone)
-        } else {
-            a.zone.to_string()
-        };
-        let aliased = match (a.aliased, a.at_nyquist) {
-            (_, true) => "at fs/2",
-            (true, false) => "yes",
-            (false, false) => "no",
-        };
-        let _ = writeln!(
-            out,
-            "{:>14}  {:>15}  {:>8}  {:>12}  {:>13}",
-            short(a.frequency_hz),
-            short(a.alias_hz),
-            aliased,
-            zone,
-            if a.samples_per_cycle.is_finite() {
-                short(a.samples_per_cycle)
-            } else {
-                "-".into()
-            }
-        );
-    }
-    for a in tones {
-        let _ = writeln!(out, "\n{}", a.explanation());
-    }
-    if let Some(q) = quant {
-        let _ = writeln!(
-            out,
-            "\n{}-bit converter, input range +-{} ({} codes):\n  step (1 LSB)        {}\n  \
-             max rounding error  {}\n  rms noise           {} (step / sqrt(12))\n  \
-             ideal SNR           {} dB for a full-scale sine (6.02 N + 1.76 dB)",
-            q.bits,
-            short(q.full_scale),
-            short(q.levels),
-            short(q.step),
-            short(q.max_error),
-            short(q.noise_rms),
-            format_args!("{:.2}", q.snr_db)
-        );
-    }
-    out
 }

@@ -7,8 +7,8 @@ use modalkit::commands::autocorr::{AutocorrRequest, run as run_autocorr};
 use modalkit::spectral::{Correlation, Normalization};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, cut_cell, one_of, print_json, print_text,
-    print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, one_of, print_json, print_summary, print_warnings,
+    write_atomic,
 };
 
 /// Autocorrelation R[k] of each channel for lags 0..max lag, mean removed first (textbook eq
@@ -86,34 +86,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        let st = &first.settings;
-        let (n, fs) = (out.samples, out.settings.sample_rate_hz);
-        let mut o = String::new();
-        outln!(o, "file           {}", args.file.display());
-        outln!(o, "record         {n} samples at {fs} Hz");
-        outln!(
-            o,
-            "settings       normalization {}, max lag {} s ({} samples), mean {}",
-            st.normalization,
-            st.max_lag_s,
-            st.max_lag,
-            if st.mean_removed { "removed" } else { "kept" }
-        );
-        outln!(o, "channel        R[0]            first zero crossing [s]");
-        for (name, r) in results {
-            let zero = r
-                .values
-                .windows(2)
-                .position(|w| w[0] > 0.0 && w[1] <= 0.0)
-                .map_or("-".to_string(), |k| format!("{}", r.lag_s[k + 1]));
-            outln!(
-                o,
-                "{:<14} {:<15} {zero}",
-                cut_cell(name),
-                format!("{:.6e} {}", r.values[0], r.unit)
-            );
-        }
-        print_text(&o)?;
+        print_summary(&out.summary(&args.file))?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)

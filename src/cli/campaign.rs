@@ -8,7 +8,7 @@ use modalkit::commands::campaign::{CampaignOutput, CampaignRequest, run as run_c
 use modalkit::report::campaign::{render_html, render_markdown};
 
 use super::common::{
-    Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_text,
+    Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_summary,
     with_output_hint,
 };
 
@@ -61,7 +61,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
 /// one-line summary.
 pub fn write_quietly(description: &Path, dir: &Path, force: bool) -> anyhow::Result<String> {
     let out = run_and_write(description, dir, force)?;
-    Ok(summary(&out, dir))
+    Ok(flagify(&out.summary(dir)))
 }
 
 fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<CampaignOutput> {
@@ -96,7 +96,7 @@ pub fn run_on(
     if json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_text(&summary(&out, dir))?;
+        print_summary(&out.summary(dir))?;
     }
     let failed = out
         .campaign
@@ -108,40 +108,4 @@ pub fn run_on(
     } else {
         Outcome::Done
     })
-}
-
-fn summary(out: &CampaignOutput, dir: &Path) -> String {
-    let c = &out.campaign;
-    let mut s = String::new();
-    outln!(
-        s,
-        "{}: {} FRFs, {} modes ({}), written to {}",
-        out.description.name,
-        c.matrix.entries.len(),
-        c.modes.modes.len(),
-        c.modes.method,
-        dir.display()
-    );
-    outln!(
-        s,
-        "{:>4}  {:>12}  {:>9}  {:>14}",
-        "mode",
-        "f (Hz)",
-        "zeta",
-        "modal mass kg"
-    );
-    for (i, m) in c.modes.modes.iter().enumerate() {
-        outln!(
-            s,
-            "{:>4}  {:>12.4}  {:>9}  {:>14}",
-            i + 1,
-            m.frequency_hz,
-            m.zeta.map_or("-".into(), |z| format!("{z:.5}")),
-            m.modal_mass_kg.map_or("-".into(), |v| format!("{v:.4}"))
-        );
-    }
-    for k in c.checks.iter().filter(|k| k.severity != Severity::Info) {
-        outln!(s, "{:?} [{}]: {}", k.severity, k.code, k.message);
-    }
-    s
 }

@@ -1,13 +1,11 @@
 //! `modalkit check`: sampling, aliasing and signal-quality checks of a recording.
 
-use std::fmt::Write;
 use std::path::PathBuf;
 
 use modalkit::commands::check::{CheckRequest, run as run_check};
-use modalkit::sampling::num;
-use modalkit::sampling::{CheckReport, Severity, thresholds};
+use modalkit::sampling::thresholds;
 
-use super::common::{Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_text};
+use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_summary};
 
 /// The thresholds, for `--help`.
 fn thresholds_help() -> String {
@@ -104,44 +102,11 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_text(&text(args, &out.report))?;
+        print_summary(&out.summary(&args.file))?;
         super::common::print_warnings(&out.unshown_reader_warnings());
     }
     if out.quality_failed() {
         return Ok(Outcome::QualityFailed);
     }
     Ok(Outcome::Done)
-}
-
-fn text(args: &Args, report: &CheckReport) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "{}: {} channel{} at {} S/s, Nyquist frequency {} Hz",
-        args.file.display(),
-        report.channels.len(),
-        if report.channels.len() == 1 { "" } else { "s" },
-        num(report.sample_rate_hz),
-        num(report.nyquist_hz)
-    );
-    let _ = writeln!(out, "status: {}", report.status.name());
-    if report.findings.is_empty() {
-        let _ = writeln!(
-            out,
-            "no findings: sampling, clipping, offsets, drift and mains hum look fine"
-        );
-        return out;
-    }
-    for f in &report.findings {
-        let severity = match f.severity {
-            Severity::Info => "info",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        let channel = f.channel.as_deref().unwrap_or("(all)");
-        let _ = writeln!(out, "\n{severity:<8} {:<22} {channel}", f.code);
-        let _ = writeln!(out, "  {}", flagify(&f.message));
-        let _ = writeln!(out, "  what to do: {}", flagify(&f.hint));
-    }
-    out
 }

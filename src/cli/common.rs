@@ -137,38 +137,6 @@ where
     s.parse().map_err(|e: T::Err| e.to_string())
 }
 
-/// A text table: columns as wide as their widest cell, two spaces apart, the first `left`
-/// columns left-aligned and the others right-aligned, no trailing blanks.
-pub fn table<R: AsRef<[String]>>(header: &[&str], rows: &[R], left: usize) -> String {
-    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
-    for r in rows {
-        for (w, cell) in widths.iter_mut().zip(r.as_ref()) {
-            *w = (*w).max(cell.chars().count());
-        }
-    }
-    let line = |cells: &mut dyn Iterator<Item = &str>| {
-        let parts: Vec<String> = cells
-            .zip(&widths)
-            .enumerate()
-            .map(|(i, (c, w))| {
-                if i < left {
-                    format!("{c:<w$}")
-                } else {
-                    format!("{c:>w$}")
-                }
-            })
-            .collect();
-        let mut l = parts.join("  ").trim_end().to_string();
-        l.push('\n');
-        l
-    };
-    let mut out = line(&mut header.iter().copied());
-    for r in rows {
-        out.push_str(&line(&mut r.as_ref().iter().map(String::as_str)));
-    }
-    out
-}
-
 /// The reader flags every file-reading command takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
@@ -458,6 +426,12 @@ pub fn parse_outputs(s: &str) -> Result<modalkit::frf::OutputSelection, String> 
     })
 }
 
+/// Prints a command's text summary (`modalkit::text`) on stdout, the settings it names shown
+/// as flags.
+pub fn print_summary(text: &str) -> anyhow::Result<()> {
+    print_text(&flagify(text))
+}
+
 /// Prints human-readable text on stdout (see [`write_stdout`]); unlike `println!` this never
 /// panics.
 pub fn print_text(text: &str) -> anyhow::Result<()> {
@@ -466,26 +440,6 @@ pub fn print_text(text: &str) -> anyhow::Result<()> {
         return Ok(());
     }
     write_stdout(|out| out.write_all(text.as_bytes()))
-}
-
-/// Longest channel name or unit shown in a text table, in characters: a name of any length is
-/// kept whole in JSON and CSV, but a table cell wider than this is cut (a name of 65,536
-/// characters and more would not even format).
-pub const MAX_CELL_CHARS: usize = 40;
-
-/// `s` cut to [`MAX_CELL_CHARS`] characters, the cut marked with `...`.
-pub fn cut_cell(s: &str) -> String {
-    cut_chars(s, MAX_CELL_CHARS)
-}
-
-/// `s` cut to at most `max` characters (the last three `...` when cut).
-pub fn cut_chars(s: &str, max: usize) -> String {
-    if s.chars().count() <= max {
-        return s.to_string();
-    }
-    let mut cut: String = s.chars().take(max.saturating_sub(3)).collect();
-    cut.push_str("...");
-    cut
 }
 
 /// Prints warnings on stderr for the human-readable mode, the settings they name shown as

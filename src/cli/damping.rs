@@ -1,16 +1,12 @@
 //! `modalkit damping`: damping from a free-decay record (log decrement with a 95 % interval,
 //! Hilbert envelope, amplitude dependence, half-power on the record's spectrum).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use modalkit::commands::damping::{
-    DampingParams, DampingRequest, ModeDamping, Physical, run as run_damping,
-};
-use modalkit::damping::decay::Estimate;
+use modalkit::commands::damping::{DampingParams, DampingRequest, Physical, run as run_damping};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_text, print_warnings,
+    Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_summary, print_warnings,
     write_atomic,
 };
 
@@ -121,142 +117,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
         print_warnings(&out.warnings);
-        let mut text = summary(&out.primary, &out.label);
-        for m in &out.others {
-            text.push('\n');
-            text.push_str(&summary(m, &out.label));
-        }
-        print_text(&text)?;
+        print_summary(&out.summary())?;
     }
     Ok(Outcome::Done)
-}
-
-fn summary(m: &ModeDamping, label: &str) -> String {
-    let a = &m.analysis;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "damping of {label}, mode at {:.4} Hz",
-        a.analysed_mode_hz
-    );
-    let rows: Vec<(&str, String)> = vec![
-        (
-            "natural frequency f_n",
-            format!("{:.6} Hz", a.natural_frequency_hz),
-        ),
-        (
-            "damped frequency f_d",
-            format!("{:.6} Hz", a.damped_frequency_hz),
-        ),
-        ("log decrement delta", format!("{:.6}", a.log_decrement)),
-        (
-            "zeta",
-            format!(
-                "{:.6}  (95 % CI {:.6} .. {:.6})",
-                a.zeta, a.zeta_ci95[0], a.zeta_ci95[1]
-            ),
-        ),
-        (
-            "estimate",
-            match a.estimate {
-                Estimate::TimeDomainFit => "time-domain least-squares fit of the samples".into(),
-                Estimate::LogDecrementFit => "ln|peak| fit (log decrement)".to_string(),
-            },
-        ),
-        (
-            "ln|peak| fit",
-            format!(
-                "zeta {:.6}  (95 % CI {:.6} .. {:.6}), R^2 {:.6}",
-                a.fit.zeta, a.fit.zeta_ci95[0], a.fit.zeta_ci95[1], a.fit.fit_r2
-            ),
-        ),
-        (
-            "peaks used",
-            format!(
-                "{}  ({:.4} .. {:.4} s)",
-                a.peaks_used.len(),
-                a.window_s[0],
-                a.window_s[1]
-            ),
-        ),
-    ];
-    let mut rows = rows;
-    if let Some(t) = &a.time_fit {
-        rows.push((
-            "time-domain fit",
-            format!(
-                "zeta {:.6}  (95 % CI {:.6} .. {:.6}), {} samples {:.4} .. {:.4} s, R^2 {:.6}",
-                t.zeta, t.zeta_ci95[0], t.zeta_ci95[1], t.samples, t.start_s, t.end_s, t.fit_r2
-            ),
-        ));
-    }
-    if let Some(n) = &a.n_peak {
-        rows.push((
-            "n-cycle form",
-            format!(
-                "delta = (1/{}) ln({:.4e} / {:.4e}) = {:.6}, zeta {:.6}",
-                n.n, n.x1, n.x_n_plus_1, n.log_decrement, n.zeta
-            ),
-        ));
-    }
-    if let Some(e) = &a.envelope {
-        rows.push((
-            "Hilbert envelope",
-            format!("zeta {:.6}  (R^2 {:.4})", e.zeta, e.fit_r2),
-        ));
-    }
-    if let Some(h) = &a.half_power {
-        rows.push((
-            "half-power (record PSD)",
-            format!(
-                "zeta {:.6}  (f1 {:.4}, f2 {:.4} Hz)",
-                h.zeta, h.f1_hz, h.f2_hz
-            ),
-        ));
-    }
-    if let Some(b) = &a.band {
-        rows.push((
-            "band-pass",
-            format!(
-                "{:.4} .. {:.4} Hz (order {}, zero-phase)",
-                b.low_hz, b.high_hz, b.order
-            ),
-        ));
-    }
-    if let Some(c) = &m.coefficient {
-        rows.push((
-            "damping coefficient c",
-            format!("{:.6} {}", c.value, c.unit),
-        ));
-    }
-    if let Some(x) = &a.exponential_window {
-        rows.push((
-            "exponential window",
-            format!(
-                "tau {} s: zeta {:.6} measured - {:.6} added (1/(tau w_n)) = {:.6}",
-                x.tau_s, x.zeta_measured, x.zeta_added, x.zeta
-            ),
-        ));
-    }
-    let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
-    for (k, v) in rows {
-        let _ = writeln!(s, "  {k:<width$}  {v}");
-    }
-    if let Some(t) = &a.amplitude_dependence {
-        let _ = writeln!(s, "  zeta by amplitude:");
-        let _ = writeln!(
-            s,
-            "    {:>10} {:>10} {:>12} {:>10}  95 % CI",
-            "start s", "end s", "amplitude", "zeta"
-        );
-        for w in &t.windows {
-            let _ = writeln!(
-                s,
-                "    {:>10.4} {:>10.4} {:>12.4e} {:>10.6}  {:.6} .. {:.6}",
-                w.start_s, w.end_s, w.amplitude, w.zeta, w.zeta_ci95[0], w.zeta_ci95[1]
-            );
-        }
-        let _ = writeln!(s, "  {}", t.statement);
-    }
-    s
 }

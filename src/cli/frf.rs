@@ -1,16 +1,15 @@
 //! Frequency response functions from hammer (impact) and shaker (random) tests.
 //! `modalkit frf`: flags -> [`FrfRequest`], then the summary, the JSON document and files.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use modalkit::commands::frf::{FrfOutput, FrfParams, FrfRequest, FrfWindow, run as run_frf};
+use modalkit::commands::frf::{FrfParams, FrfRequest, FrfWindow, run as run_frf};
 use modalkit::frf::{self, Estimator, Excitation, FrfForm, OutputSelection};
 use modalkit::prep::Detrend;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, check_output, choice, command_error, flagify_warnings, one_of,
-    parse_outputs, parsed, print_json_with, print_text, print_warnings, write_atomic,
+    parse_outputs, parsed, print_json_with, print_summary, print_warnings, write_atomic,
 };
 
 /// H1 (and H2) FRFs with coherence: G_fx = <conj(F) X> (scipy.signal.csd(f, x)),
@@ -158,7 +157,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json_with(|w| out.write_json(w))?;
     } else {
-        print_text(&summary(&out))?;
+        print_summary(&out.summary())?;
         print_warnings(&out.warnings);
     }
     Ok(if args.strict && out.quality_failed() {
@@ -189,76 +188,4 @@ fn params(args: &Args) -> FrfParams {
     p.form = args.form;
     p.precision = args.precision;
     p
-}
-
-/// The human-readable summary: what was measured, the hit log, and each output's peak.
-fn summary(out: &FrfOutput) -> String {
-    let r = &out.result;
-    let s = &r.settings;
-    let mut text = String::new();
-    let _ = writeln!(
-        text,
-        "FRF {} ({}), input {} [{}], {} averages, {} lines of {:.4} Hz, window {}",
-        s.estimator.name().to_uppercase(),
-        s.excitation.name(),
-        r.input_name,
-        r.input_unit,
-        r.averages,
-        r.frequency_hz.len(),
-        r.df_hz(),
-        s.window
-    );
-    if let Some(e) = s.exponential {
-        let _ = writeln!(
-            text,
-            "exponential window: tau = {:.6} s (end value {}); zeta_true = zeta_measured - 1/(tau w_n)",
-            e.tau_s, e.end_value
-        );
-    }
-    if !r.hits.is_empty() {
-        let _ = writeln!(
-            text,
-            "\n{:>4}  {:>10}  {:>12}  {:>12}  {:>12}  {:<8}  reason",
-            "hit", "start [s]", "peak force", "width [ms]", "band [Hz]", "accepted"
-        );
-        for (i, h) in r.hits.iter().enumerate() {
-            let _ = writeln!(
-                text,
-                "{:>4}  {:>10.4}  {:>12.4}  {:>12.3}  {:>12.1}  {:<8}  {}{}",
-                i + 1,
-                h.start_s,
-                h.peak_force,
-                1e3 * h.pulse_width_s,
-                h.bandwidth_hz,
-                if h.accepted { "yes" } else { "no" },
-                h.reason,
-                if h.detail.is_empty() {
-                    String::new()
-                } else {
-                    format!(": {}", h.detail)
-                }
-            );
-        }
-    }
-    let _ = writeln!(
-        text,
-        "\n{:<16}  {:<12}  {:<14}  {:>14}  {:>12}  {:>10}",
-        "output", "form", "unit", "peak [Hz]", "|H| at peak", "coherence"
-    );
-    for (o, p) in r.outputs.iter().zip(out.peaks()) {
-        let coh = p
-            .coherence
-            .map_or_else(|| "n/a (1 avg)".to_string(), |c| format!("{c:.4}"));
-        let _ = writeln!(
-            text,
-            "{:<16}  {:<12}  {:<14}  {:>14.4}  {:>12.5e}  {:>10}",
-            o.name,
-            frf::form::form_name(o.form),
-            o.frf_unit,
-            p.frequency_hz,
-            p.magnitude,
-            coh
-        );
-    }
-    text
 }

@@ -3,26 +3,6 @@
 
 use clap::{Parser, Subcommand};
 
-/// Appends a line to a `String` of output text (printed through `common::print_text`, the one
-/// way to stdout).
-macro_rules! outln {
-    ($o:expr) => {
-        $o.push('\n')
-    };
-    ($o:expr, $($t:tt)*) => {{
-        use std::fmt::Write as _;
-        let _ = writeln!($o, $($t)*);
-    }};
-}
-
-/// Appends text to a `String` of output text (see `outln!`).
-macro_rules! out {
-    ($o:expr, $($t:tt)*) => {{
-        use std::fmt::Write as _;
-        let _ = write!($o, $($t)*);
-    }};
-}
-
 pub mod common;
 mod signals;
 pub mod spectral_args;

@@ -1,10 +1,8 @@
 //! `modalkit model`: analytic SDOF/MDOF natural frequencies, damping and mode shapes.
 
 use modalkit::commands::model::{MdofRequest, SdofRequest, mdof as run_mdof, sdof as run_sdof};
-use modalkit::model::Normalization;
-use modalkit::model::log_decrement_from_zeta;
 
-use super::common::{Ctx, Outcome, command_error, print_json, print_text};
+use super::common::{Ctx, Outcome, command_error, print_json, print_summary};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum Command {
@@ -100,54 +98,7 @@ fn sdof(args: &SdofArgs) -> anyhow::Result<Outcome> {
         print_json(&out.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
-    let s = &out.system;
-    let zeta = s.zeta();
-    let rows: Vec<(&str, String, &str)> = vec![
-        ("natural frequency", format!("{:.6}", s.omega_n()), "rad/s"),
-        (
-            "natural frequency",
-            format!("{:.6}", s.natural_frequency_hz()),
-            "Hz",
-        ),
-        ("period", format!("{:.6}", s.period_s()), "s"),
-        (
-            "critical damping",
-            format!("{:.6}", s.critical_damping()),
-            "kg/s",
-        ),
-        (
-            "damping coefficient",
-            format!("{:.6}", s.damping_kg_per_s),
-            "kg/s",
-        ),
-        ("damping ratio zeta", format!("{zeta:.6}"), ""),
-        (
-            "damping case",
-            s.damping_case().as_str().replace('_', " "),
-            "",
-        ),
-        ("damped frequency", format!("{:.6}", s.omega_d()), "rad/s"),
-        (
-            "damped frequency",
-            format!("{:.6}", s.damped_frequency_hz()),
-            "Hz",
-        ),
-        (
-            "log decrement",
-            if zeta < 1.0 {
-                format!("{:.6}", log_decrement_from_zeta(zeta))
-            } else {
-                "-".into()
-            },
-            "",
-        ),
-    ];
-    let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
-    let mut out = String::new();
-    for (name, value, unit) in rows {
-        out.push_str(&format!("{name:<width$}  {value:>14} {unit}\n"));
-    }
-    print_text(&out)?;
+    print_summary(&out.summary())?;
     Ok(Outcome::Done)
 }
 
@@ -163,30 +114,6 @@ fn mdof(args: &MdofArgs) -> anyhow::Result<Outcome> {
         print_json(&result.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
-    let modes = &result.modes;
-    let mut out = format!(
-        "{:>4}  {:>14}  {:>12}  {:>9}  shape (largest component +1)\n",
-        "mode", "w_n [rad/s]", "f_n [Hz]", "zeta"
-    );
-    for i in 0..modes.len() {
-        let shape = modes
-            .shape(i, Normalization::MaxAbs)
-            .iter()
-            .map(|v| format!("{v:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let zeta = match modes.zeta[i] {
-            Some(z) => format!("{z:.5}"),
-            None => "rigid".into(),
-        };
-        out.push_str(&format!(
-            "{:>4}  {:>14.6}  {:>12.6}  {:>9}  [{shape}]\n",
-            i + 1,
-            modes.natural_frequency_rad_s[i],
-            modes.natural_frequency_hz[i],
-            zeta
-        ));
-    }
-    print_text(&out)?;
+    print_summary(&result.summary())?;
     Ok(Outcome::Done)
 }

@@ -6,14 +6,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
-use modalkit::commands::modes::{ModesFound, ModesMethod, ModesOutput, ModesParams, ModesRequest};
+use modalkit::commands::modes::{ModesMethod, ModesParams, ModesRequest};
 use modalkit::frf::{Estimator, ImpactWindow, OutputSelection};
-use modalkit::modal::fit::FitResult;
-use modalkit::modal::{self, Indicator, ModalResult, ModeComparison};
+use modalkit::modal::{self, Indicator};
 
 use super::common::{
     Ctx, Outcome, ReadArgs, choice, command_error, one_of, parse_outputs, parse_range, print_json,
-    print_text, print_warnings, write_atomic,
+    print_summary, print_warnings, write_atomic,
 };
 
 #[derive(Debug, clap::Args)]
@@ -204,164 +203,8 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        let text = match &out.found {
-            ModesFound::Peak {
-                result, comparison, ..
-            } => table(result, comparison.as_deref(), &out),
-            ModesFound::Lscf { result, .. } => lscf_table(result),
-        };
-        print_text(&text)?;
+        print_summary(&out.summary())?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-/// The LSCF modes as a table.
-fn lscf_table(result: &FitResult) -> String {
-    let mut o = String::new();
-    outln!(
-        o,
-        "{} mode(s) by LSCF, orders {}..{} (step {})",
-        result.modes.len(),
-        result.settings.orders.0,
-        result.settings.orders.1,
-        result.settings.order_step
-    );
-    outln!(
-        o,
-        "  #  f_n [Hz]     +-      zeta [%]   +-     poles   MPC    MPD [deg]"
-    );
-    for (i, m) in result.modes.iter().enumerate() {
-        outln!(
-            o,
-            "{:>3}  {:>10.4} {:>8.4}  {:>8.4} {:>7.4}  {:>5}  {:>6.3}  {:>6.2}",
-            i + 1,
-            m.frequency_hz,
-            m.frequency_spread_hz,
-            100.0 * m.zeta,
-            100.0 * m.zeta_spread,
-            m.cluster_size,
-            m.mpc,
-            m.mpd_deg
-        );
-    }
-    for r in &result.rejected {
-        outln!(o, "  not a mode: {:.4} Hz ({})", r.frequency_hz, r.reason);
-    }
-    o
-}
-
-fn table(result: &ModalResult, comparison: Option<&[ModeComparison]>, out: &ModesOutput) -> String {
-    let loaded = &out.frfs;
-    let mut o = String::new();
-    outln!(
-        o,
-        "{} mode(s) from {} output(s), df = {:.5} Hz, {} average(s), {}",
-        result.modes.len(),
-        result.outputs.len(),
-        result.df_hz,
-        loaded.averages,
-        loaded.estimator.name()
-    );
-    if !result.modes.is_empty() {
-        outln!(
-            o,
-            "{:>4}  {:>12}  {:>9}  {:>9}  {:>9}  {:<10}  {:<18}  {:>9}  {:>10}",
-            "mode",
-            "f_n [Hz]",
-            "zeta",
-            "zeta_hp",
-            "zeta_fit",
-            "zeta from",
-            "method",
-            "coherence",
-            "peak/noise"
-        );
-    }
-    let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |x| format!("{x:.p$}"));
-    for (i, m) in result.modes.iter().enumerate() {
-        outln!(
-            o,
-            "{:>4}  {:>12.4}  {:>9}  {:>9}  {:>9}  {:<10}  {:<18}  {:>9}  {:>10.1}",
-            i + 1,
-            m.frequency_hz,
-            opt(m.zeta, 5),
-            opt(m.zeta_half_power, 5),
-            opt(m.zeta_fit, 5),
-            m.zeta_method.name(),
-            m.method.name(),
-            opt(m.coherence, 3),
-            m.peak_to_noise
-        );
-    }
-    let gated: Vec<_> = result
-        .candidates
-        .iter()
-        .filter(|c| c.code == "quality-gates")
-        .collect();
-    if !gated.is_empty() {
-        outln!(o, "\npeaks that are not modes (candidates):");
-        for c in gated {
-            outln!(o, "  {:>12.4} Hz  {}", c.frequency_hz, c.reason);
-        }
-    }
-    if result.outputs.len() > 1 && !result.modes.is_empty() {
-        outln!(
-            o,
-            "\nmode shapes (imaginary part of receptance at f_n, max = 1):"
-        );
-        out!(o, "{:>16}", "output");
-        for i in 0..result.modes.len() {
-            out!(o, "  {:>8}", format!("mode {}", i + 1));
-        }
-        outln!(o);
-        for (j, name) in result.outputs.iter().enumerate() {
-            out!(o, "{name:>16}");
-            for m in &result.modes {
-                out!(o, "  {:>8.4}", m.shape.get(j).map_or(f64::NAN, |c| c.value));
-            }
-            outln!(o);
-        }
-        outln!(o, "\nauto-MAC:");
-        for row in &result.mac {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:6.3}")).collect();
-            outln!(o, "  {}", cells.join(" "));
-        }
-    }
-    if !result.mains.is_empty() {
-        outln!(o, "\nmains lines:");
-        for l in &result.mains {
-            outln!(
-                o,
-                "  {:>10.3} Hz  {} x {} Hz  {:>8}  {}{}",
-                l.frequency_hz,
-                l.harmonic,
-                l.base_hz,
-                l.level_db.map_or("-".into(), |d| format!("{d:.1} dB")),
-                l.source,
-                if l.reported_as_mode {
-                    "  (reported as a mode)"
-                } else {
-                    ""
-                }
-            );
-        }
-    }
-    if let Some(cmp) = comparison {
-        outln!(o, "\nagainst the baseline:");
-        for c in cmp {
-            outln!(
-                o,
-                "  mode {:>2}  {:>10.4} Hz  baseline {:>10}  shift {:>8}  MAC {:>6}  {}",
-                c.mode + 1,
-                c.frequency_hz,
-                opt(c.baseline_frequency_hz, 4),
-                c.frequency_change_percent
-                    .map_or("-".into(), |p| format!("{p:+.2}%")),
-                opt(c.mac, 3),
-                if c.flagged { "FLAGGED (>10%)" } else { "" }
-            );
-        }
-    }
-    o
 }

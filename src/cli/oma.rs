@@ -7,7 +7,7 @@ use modalkit::plot::stabilization::{Background, render_stabilization};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, choice, command_error, parse_range, print_json, print_text,
+    Ctx, Outcome, ReadArgs, choice, command_error, parse_range, print_json, print_summary,
     print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
@@ -110,7 +110,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&out.to_json().map_err(command_error)?)?;
     } else {
-        print_text(&summary(&out))?;
+        print_summary(&out.summary())?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
@@ -158,48 +158,4 @@ fn plot_svg(o: &OmaOutput) -> anyhow::Result<String> {
         .unzip();
     panel = panel.with(Series::points("modes", mf, mv));
     Ok(render(&[panel], 1000, 500)?)
-}
-
-fn summary(o: &OmaOutput) -> String {
-    let mut text = String::new();
-    outln!(
-        text,
-        "{} on {} channel(s), {} samples at {} Hz ({:.1} s)",
-        o.settings.method.name(),
-        o.names.len(),
-        o.samples,
-        o.sample_rate_hz,
-        o.samples as f64 / o.sample_rate_hz
-    );
-    outln!(
-        text,
-        "{:>4}  {:>12}  {:>9}  {:>6}  shape",
-        "mode",
-        "f [Hz]",
-        "zeta [%]",
-        "MPC"
-    );
-    for (i, m) in o.modes.modes.iter().enumerate() {
-        let zeta = m
-            .zeta
-            .map_or("-".to_string(), |z| format!("{:.3}", 100.0 * z));
-        let shape: Vec<String> = m
-            .shape
-            .iter()
-            .map(|c| format!("{}={:+.3}", c.output, c.value))
-            .collect();
-        outln!(
-            text,
-            "{:>4}  {:>12.4}  {:>9}  {:>6.3}  {}",
-            i + 1,
-            m.frequency_hz,
-            zeta,
-            m.mpc,
-            shape.join(" ")
-        );
-    }
-    for c in &o.modes.candidates {
-        outln!(text, "  not a mode: {:.4} Hz: {}", c.frequency_hz, c.reason);
-    }
-    text
 }

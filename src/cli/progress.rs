@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use modalkit::progress::{PassProgress, Progress};
 
-use super::common::{Ctx, cut_cell};
+use super::common::Ctx;
+use modalkit::text::cut_cell;
 
 /// A pass shorter than this shows no bar at all.
 const SHOW_AFTER: Duration = Duration::from_secs(1);

@@ -8,8 +8,8 @@ use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
 use modalkit::plot::{Axis, Panel, Series, render};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, check_output, command_error, cut_cell, flagify_warnings,
-    print_json_with, print_text, print_warnings, table, write_atomic,
+    Ctx, Outcome, ReadArgs, check_output, command_error, flagify_warnings, print_json_with,
+    print_summary, print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -79,7 +79,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json_with(|w| out.write_json(w))?;
     } else {
-        print_text(&summary(args, &out))?;
+        print_summary(&out.summary(&args.file))?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
@@ -148,61 +148,4 @@ fn plot_svg(o: &PsdOutput) -> anyhow::Result<String> {
         panel = panel.with(Series::line(format!("{name} [{}]", o.unit(i)), f, p));
     }
     Ok(render(&[panel], 1000, 500)?)
-}
-
-fn summary(args: &Args, po: &PsdOutput) -> String {
-    let mut o = String::new();
-    let (cs, names, samples) = (&po.spectra, &po.names, po.samples);
-    let st = &cs.settings;
-    outln!(o, "file       {}", args.file.display());
-    outln!(
-        o,
-        "record     {samples} samples at {} Hz ({:.3} s)",
-        st.sample_rate_hz,
-        samples as f64 / st.sample_rate_hz
-    );
-    outln!(
-        o,
-        "settings   window {}{}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}, average {}",
-        st.window,
-        if st.symmetric { " (symmetric)" } else { "" },
-        st.nperseg,
-        st.noverlap,
-        st.nfft,
-        st.detrend,
-        st.scaling,
-        st.average
-    );
-    outln!(
-        o,
-        "           {} averages, df {:.6} Hz, ENBW {:.6} Hz ({:.3} bins)",
-        st.averages,
-        st.df_hz,
-        st.enbw_hz,
-        st.enbw_bins
-    );
-    let rows: Vec<[String; 5]> = names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
-            let (fp, pp) = po.peak(i);
-            [
-                cut_cell(n),
-                cut_cell(&po.unit(i)),
-                format!("{:.6e}", po.rms(i)),
-                format!("{fp:.4}"),
-                format!("{pp:.6e}"),
-            ]
-        })
-        .collect();
-    let header = ["channel", "unit", "rms", "peak_hz", "peak_value"];
-    o.push_str(&table(&header, &rows, header.len()));
-    if !cs.pairs.is_empty() {
-        outln!(
-            o,
-            "cross spectra and coherence of {} pairs: see --json",
-            cs.pairs.len()
-        );
-    }
-    o
 }

@@ -4,20 +4,20 @@
 //! given), runs it, has `commands::report::ReportFolder` write the folder, and prints the
 //! summary or report.json.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use modalkit::commands::{
     self,
     report::{
-        EXAMPLE_CAMPAIGN_DIR, ReportFolder, ReportInput, ReportOutput, ReportRequest,
-        example_campaign, example_recordings,
+        EXAMPLE_CAMPAIGN_DIR, ReportFolder, ReportInput, ReportRequest, example_campaign,
+        example_recordings,
     },
 };
 use modalkit::report::{Report, Section, Settings};
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, flagify_doc, flagify_warnings, parse_range, print_json,
-    print_text,
+    print_summary, print_text,
 };
 
 /// Folder written when `-o` is not given.
@@ -148,7 +148,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json(&built.to_json().map_err(command_error)?)?;
     } else {
-        print_text(&format!("{}\n", summary_text(&built, &args.dir)))?;
+        print_summary(&format!("{}\n", built.summary(&args.dir)))?;
         if let Some(text) = campaign {
             print_text(&format!("\nthe example campaign (data/campaign):\n{text}"))?;
         }
@@ -183,72 +183,4 @@ fn flagify_report(r: &mut Report) {
             flagify_doc(doc);
         }
     }
-}
-
-/// The short human-readable summary on stdout.
-fn summary_text(built: &ReportOutput, dir: &Path) -> String {
-    let r = &built.report;
-    let mut lines = vec![format!(
-        "wrote {}: report.html, report.json, report.md, {} plots, {} tables",
-        dir.display(),
-        built.plots.len(),
-        built.data_files.len()
-    )];
-    for d in &r.plan {
-        lines.push(format!(
-            "  {:<8} {:<3} {}",
-            d.step,
-            if d.run { "yes" } else { "no" },
-            d.reason
-        ));
-    }
-    if let Some(modes) = r
-        .modes
-        .done()
-        .and_then(|m| m.get("modes"))
-        .and_then(|m| m.as_array())
-    {
-        lines.push(format!(
-            "  {:>14} {:>10} {:<11} {:>17} {:>15}",
-            "f_n [Hz]", "zeta", "zeta from", "zeta (half-power)", "zeta (SDOF fit)"
-        ));
-        for m in modes {
-            let f = m
-                .get("frequency_hz")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(f64::NAN);
-            let num = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            let from = m
-                .get("zeta_summary_method")
-                .and_then(|v| v.as_str())
-                .unwrap_or("-");
-            lines.push(format!(
-                "  {f:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
-                num("zeta_summary"),
-                num("zeta_half_power"),
-                num("zeta_fit")
-            ));
-        }
-    }
-    for rec in &r.recordings {
-        if let Some(d) = rec.damping.done() {
-            let f = d
-                .get("natural_frequency_hz")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(f64::NAN);
-            let z = d.get("zeta").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            lines.push(format!(
-                "  damping of {}: f_n {f:.3} Hz, zeta {z:.5}",
-                rec.path
-            ));
-        }
-    }
-    for (what, reason) in built.failed_sections() {
-        lines.push(format!("  FAILED   {what}: {reason}"));
-    }
-    let n_warn = r.warnings.len();
-    if n_warn > 0 {
-        lines.push(format!("  {n_warn} warnings (see the report)"));
-    }
-    lines.join("\n")
 }

@@ -9,7 +9,7 @@ use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
 use modalkit::spectral::Spectrogram;
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, cut_cell, flagify_warnings, print_json_with, print_text,
+    Ctx, Outcome, ReadArgs, command_error, flagify_warnings, print_json_with, print_summary,
     print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
@@ -91,37 +91,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if args.json {
         print_json_with(|w| out.write_json(w))?;
     } else {
-        let st = &sg.settings;
-        let mut o = String::new();
-        outln!(o, "file       {}", args.file.display());
-        outln!(o, "channel    {} ({})", cut_cell(&name), cut_cell(&sg.unit));
-        outln!(
-            o,
-            "record     {} samples at {} Hz",
-            out.samples,
-            out.sample_rate_hz
-        );
-        outln!(
-            o,
-            "settings   window {}, nperseg {}, noverlap {}, nfft {}, detrend {}, scaling {}",
-            st.window,
-            st.nperseg,
-            st.noverlap,
-            st.nfft,
-            st.detrend,
-            st.scaling
-        );
-        outln!(
-            o,
-            "grid       {} times ({} to {} s, step {} s) x {} frequencies (df {} Hz)",
-            sg.time_s.len(),
-            sg.time_s.first().copied().unwrap_or(0.0),
-            sg.time_s.last().copied().unwrap_or(0.0),
-            (st.nperseg - st.noverlap) as f64 / st.sample_rate_hz,
-            sg.frequency_hz.len(),
-            st.df_hz
-        );
-        print_text(&o)?;
+        print_summary(&out.summary(&args.file))?;
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)

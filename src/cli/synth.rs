@@ -10,8 +10,8 @@ use modalkit::io::WavEncoding;
 use modalkit::model::synth::{DoubleHit, ResponseKind, Sweep};
 
 use super::common::{
-    Ctx, Outcome, check_output, choice, command_error, parse_range, parsed, print_json, print_text,
-    write_atomic,
+    Ctx, Outcome, check_output, choice, command_error, parse_range, parsed, print_json,
+    print_summary, write_atomic,
 };
 
 #[derive(Debug, clap::Subcommand)]
@@ -398,35 +398,7 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     if out.json {
         return print_json(&output.to_json().map_err(command_error)?).map(|()| Outcome::Done);
     }
-    let rec = &output.synthesized.recording;
-    let mut text = format!(
-        "wrote {} ({} channels, {} samples at {} Hz, {:.3} s): {}\n",
-        out.out.display(),
-        rec.channels.len(),
-        rec.len(),
-        rec.sample_rate_hz,
-        rec.duration_s(),
-        rec.source.description
-    );
-    if let Some(scales) = &output.file.wav_scale {
-        let list: Vec<String> = scales
-            .iter()
-            .map(|v| serde_json::json!(v).to_string())
-            .collect();
-        text.push_str(&format!(
-            "WAV channels scaled to full scale; read back with --scale {}\n",
-            list.join(",")
-        ));
-    }
-    for (i, m) in output.synthesized.truth.modes.iter().enumerate() {
-        let zeta = m.zeta.map_or("rigid".to_string(), |z| format!("{z:.5}"));
-        text.push_str(&format!(
-            "mode {}: f_n {:.6} Hz, zeta {zeta}\n",
-            i + 1,
-            m.natural_frequency_hz
-        ));
-    }
-    print_text(&text)?;
+    print_summary(&output.summary())?;
     Ok(Outcome::Done)
 }
 

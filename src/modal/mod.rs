@@ -339,6 +339,18 @@ pub struct ModeCandidate {
     pub reason: String,
 }
 
+/// The candidate code of a peak that passed detection but failed the quality gates
+/// ([`quality_gates`]): the only candidates the text table lists, the others being detection
+/// rejects and mains lines.
+pub const CANDIDATE_QUALITY_GATES: &str = "quality-gates";
+
+impl ModeCandidate {
+    /// Did the peak fail the quality gates (rather than detection, or being a mains line)?
+    pub fn failed_quality_gates(&self) -> bool {
+        self.code == CANDIDATE_QUALITY_GATES
+    }
+}
+
 /// A single-mode fit with more misfit than this does not describe the peak at all (unless a
 /// two-mode fit does): not a mode's peak.
 pub const CANDIDATE_MAX_MISFIT: f64 = 0.3;
@@ -545,7 +557,7 @@ pub fn pick_modes(
         .filter_map(|m| {
             Some(ModeCandidate {
                 frequency_hz: m.frequency_hz,
-                code: "quality-gates".into(),
+                code: CANDIDATE_QUALITY_GATES.into(),
                 reason: quality_gates(m, config)?,
             })
         })
@@ -572,7 +584,7 @@ pub fn pick_modes(
                 gated.len(),
                 candidates
                     .iter()
-                    .filter(|c| c.code == "quality-gates")
+                    .filter(|c| c.failed_quality_gates())
                     .map(|c| format!("{:.4} Hz ({})", c.frequency_hz, c.reason))
                     .collect::<Vec<_>>()
                     .join("; ")

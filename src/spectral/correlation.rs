@@ -304,6 +304,27 @@ impl Correlation {
         }
         self
     }
+
+    /// The first lag, s, at which the correlation falls from above zero to zero or below,
+    /// searched from the first lag held (lag 0 for an autocorrelation): a quarter period for a
+    /// single tone, the decorrelation time for noise. `None` when it never crosses.
+    ///
+    /// ```
+    /// use modalkit::spectral::{CorrelationConfig, autocorrelation};
+    /// // 10 Hz at 1000 S/s: R falls through zero at a quarter period, 0.025 s.
+    /// let x: Vec<f64> = (0..2000)
+    ///     .map(|k| (2.0 * std::f64::consts::PI * 10.0 * k as f64 / 1000.0).cos())
+    ///     .collect();
+    /// let r = autocorrelation(&x, 1000.0, &CorrelationConfig::default()).unwrap();
+    /// let t = r.first_zero_crossing_s().unwrap();
+    /// assert!((t - 0.025).abs() <= 0.001, "{t}");
+    /// ```
+    pub fn first_zero_crossing_s(&self) -> Option<f64> {
+        self.values
+            .windows(2)
+            .position(|w| w[0] > 0.0 && w[1] <= 0.0)
+            .map(|k| self.lag_s[k + 1])
+    }
 }
 
 #[cfg(test)]
