@@ -80,11 +80,27 @@ class Result:
     command's own fields.
     """
 
-    def __init__(self, doc: Dict[str, Any], native: Any = None) -> None:
+    def __init__(self, doc: Dict[str, Any], native: Any = None, source: Optional[str] = None) -> None:
         self.__dict__.update(doc)
         if native is not None:
-            # The rest of the document is built on first use (see _load).
+            # The rest of the document is built on first use (see _load), the text summary
+            # too (see summary).
             self.__dict__["_native"] = native
+            self.__dict__["_summary_native"] = (native, source)
+
+    def summary(self) -> str:
+        """The plain-text summary the command line prints for this result (``modalkit psd``,
+        ``modalkit frf``, ...), byte for byte, with settings named as this package's keyword
+        arguments (`` `max_freq` ``). Results from arrays name the file ``(array)``; from a
+        :class:`Recording`, its path."""
+        text = self.__dict__.get("_summary")
+        if text is None:
+            native, source = self.__dict__.get("_summary_native", (None, None))
+            if native is None:
+                raise AttributeError(f"{type(self).__name__!r} has no text summary")
+            text = native.summary(source)
+            self.__dict__["_summary"] = text
+        return text
 
     def _load(self) -> None:
         """Fills in the fields not given at construction from the native document (built once,
@@ -117,7 +133,10 @@ class Result:
         # Pickled (e.g. sent between Dask workers) as the complete document; native handles
         # (such as an FRF result's, for `modes`) stay in the process.
         self._load()
-        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+        state = {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+        if "_summary" in self.__dict__ or "_summary_native" in self.__dict__:
+            state["_summary"] = self.summary()
+        return state
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -258,6 +277,11 @@ def _error(cls: type, message: str, hint: Optional[str] = None) -> Exception:
     e = cls(message)
     e.hint = hint
     return e
+
+
+def _source(x: Any) -> Optional[str]:
+    """The file a text summary names: a Recording's path (None for arrays)."""
+    return x.path if isinstance(x, Recording) else None
 
 
 def _warn(doc: Dict[str, Any]) -> None:
@@ -493,7 +517,7 @@ def psd(
     _warn_pairs(warns)
     # One channel gives a 1-D psd, as the document's `psd` field (a one-channel Recording too).
     doc = {"frequency_hz": freq, "psd": auto[0] if auto.shape[0] == 1 else auto}
-    return PsdResult(doc, native)
+    return PsdResult(doc, native, _source(x))
 
 
 def _pair(x: ArrayLike, y: ArrayLike, fs: Optional[float], kw: Dict[str, Any]) -> Tuple[Any, Dict[str, Any]]:
@@ -621,7 +645,7 @@ def spectrogram(
     doc = _modalkit.spectrogram(
         a, fs, names, units,
         _int_or_none("nperseg", nperseg), _int_or_none("noverlap", noverlap),
-        _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling,
+        _int_or_none("nfft", nfft), _window(window), _detrend(detrend), scaling, _source(x),
     )
     _warn(doc)
     return SpectrogramResult(doc)
@@ -658,7 +682,7 @@ def autocorr(
         ``lag_s``, ``autocorrelation`` (one channel) and ``channels``.
     """
     a, fs, names, units, _ = _samples(x, fs, names, units)
-    doc = _modalkit.autocorr(a, fs, names, units, normalization, max_lag, bool(keep_mean))
+    doc = _modalkit.autocorr(a, fs, names, units, normalization, max_lag, bool(keep_mean), _source(x))
     _warn(doc)
     return AutocorrResult(doc)
 
@@ -696,7 +720,9 @@ def check(
         :class:`ModalkitWarning`.
     """
     a, fs, names, units, _ = _samples(x, fs, names, units)
-    doc = _modalkit.check(a, fs, names, units, max_freq, sensor_range, bool(time_domain))
+    doc = _modalkit.check(
+        a, fs, names, units, max_freq, sensor_range, bool(time_domain), _source(x)
+    )
     _warn(doc)
     return CheckResult(doc)
 

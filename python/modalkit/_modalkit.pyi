@@ -30,6 +30,7 @@ def read(
 class PsdDocument:
     """The psd command's output, kept native; document() builds its JSON document."""
     def document(self) -> Doc: ...
+    def summary(self, source: Optional[str] = ...) -> str: ...
 
 def psd(
     x: F64_2D, fs: float, names: List[str], units: List[str],
@@ -47,15 +48,17 @@ def psd(
 def spectrogram(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     nperseg: Optional[int] = ..., noverlap: Optional[int] = ..., nfft: Optional[int] = ...,
-    window: str = ..., detrend: str = ..., scaling: str = ...,
+    window: str = ..., detrend: str = ..., scaling: str = ..., source: Optional[str] = ...,
 ) -> Doc: ...
 def autocorr(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     normalization: str = ..., max_lag: Optional[float] = ..., keep_mean: bool = ...,
+    source: Optional[str] = ...,
 ) -> Doc: ...
 def check(
     x: F64_2D, fs: float, names: List[str], units: List[str],
     max_freq: Optional[float] = ..., sensor_range: Optional[float] = ..., time_domain: bool = ...,
+    source: Optional[str] = ...,
 ) -> Doc: ...
 def alias(freq: List[float], fs: float, bits: Optional[int] = ..., full_scale: float = ...) -> Doc: ...
 def damping(

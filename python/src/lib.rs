@@ -97,8 +97,10 @@ fn py_err(py: Python<'_>, e: CommandError) -> PyErr {
     err
 }
 
-/// The request's setting names whose Python argument is named otherwise.
-const PYTHON_NAMES: [(&str, &str); 5] = [
+/// The request's setting names whose Python argument is named otherwise (`json`: the CLI's
+/// JSON document is the result's `to_dict()`).
+const PYTHON_NAMES: [(&str, &str); 6] = [
+    ("json", "to_dict()"),
     ("max_freq_hz", "max_freq"),
     ("max_lag_s", "max_lag"),
     ("damping_band_hz", "band"),
@@ -307,6 +309,20 @@ fn welch(
     })
 }
 
+/// The file a text summary names: the path a Recording was read from, else the array.
+fn source_name(source: Option<String>) -> PathBuf {
+    PathBuf::from(source.unwrap_or_else(|| "(array)".into()))
+}
+
+/// A command's JSON document with its text summary (`modalkit.Result.summary()`) under
+/// `_summary`, the settings it names shown as the Python arguments.
+fn with_summary(mut doc: Value, text: &str) -> Value {
+    if let Value::Object(map) = &mut doc {
+        map.insert("_summary".into(), Value::String(python_names(text)));
+    }
+    doc
+}
+
 /// Runs `f` without the GIL and turns its JSON document into Python objects.
 fn document<'py>(
     py: Python<'py>,
@@ -411,6 +427,12 @@ impl PsdDocument {
     fn document<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         document(py, || self.out.to_json())
     }
+
+    /// The text `modalkit psd` prints, naming `source` as the file (the array when `None`).
+    #[pyo3(signature = (source=None))]
+    fn summary(&self, source: Option<String>) -> String {
+        python_names(&self.out.summary(&source_name(source)))
+    }
 }
 
 /// What `psd` hands back at once: the native output (for the document), the frequencies, the
@@ -489,7 +511,7 @@ fn psd<'py>(
 
 /// Spectrogram of one row.
 #[pyfunction]
-#[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density"))]
+#[pyo3(signature = (x, fs, names, units, nperseg=None, noverlap=None, nfft=None, window="hann", detrend="constant", scaling="density", source=None))]
 #[allow(clippy::too_many_arguments)]
 fn spectrogram<'py>(
     py: Python<'py>,
@@ -503,6 +525,7 @@ fn spectrogram<'py>(
     window: &str,
     detrend: &str,
     scaling: &str,
+    source: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let req = welch(nperseg, noverlap, nfft, window, detrend, scaling, "mean")?;
     let r = rows(&x)?;
@@ -513,13 +536,17 @@ fn spectrogram<'py>(
             units: &units,
             sample_rate_hz: fs,
         };
-        commands::spectrogram::run_slices(&data, &req)?.to_json()
+        let out = commands::spectrogram::run_slices(&data, &req)?;
+        Ok(with_summary(
+            out.to_json()?,
+            &out.summary(&source_name(source)),
+        ))
     })
 }
 
 /// Autocorrelation of each row.
 #[pyfunction]
-#[pyo3(signature = (x, fs, names, units, normalization="biased", max_lag=None, keep_mean=false))]
+#[pyo3(signature = (x, fs, names, units, normalization="biased", max_lag=None, keep_mean=false, source=None))]
 #[allow(clippy::too_many_arguments)]
 fn autocorr<'py>(
     py: Python<'py>,
@@ -530,6 +557,7 @@ fn autocorr<'py>(
     normalization: &str,
     max_lag: Option<f64>,
     keep_mean: bool,
+    source: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let normalization = parse::<Normalization>("normalization", normalization)?;
     let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
@@ -540,13 +568,17 @@ fn autocorr<'py>(
             max_lag_s: max_lag,
             keep_mean,
         };
-        commands::autocorr::analyse(&rec, &p, Vec::new())?.to_json()
+        let out = commands::autocorr::analyse(&rec, &p, Vec::new())?;
+        Ok(with_summary(
+            out.to_json()?,
+            &out.summary(&source_name(source)),
+        ))
     })
 }
 
 /// Sampling and signal-quality checks of the rows.
 #[pyfunction]
-#[pyo3(signature = (x, fs, names, units, max_freq=None, sensor_range=None, time_domain=false))]
+#[pyo3(signature = (x, fs, names, units, max_freq=None, sensor_range=None, time_domain=false, source=None))]
 #[allow(clippy::too_many_arguments)]
 fn check<'py>(
     py: Python<'py>,
@@ -557,6 +589,7 @@ fn check<'py>(
     max_freq: Option<f64>,
     sensor_range: Option<f64>,
     time_domain: bool,
+    source: Option<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let rec = recording(&x, fs, &names, &units).map_err(|e| py_err(py, e))?;
     document(py, move || {
@@ -567,7 +600,11 @@ fn check<'py>(
             time_domain,
             strict: false,
         };
-        commands::check::analyse(&rec, &p)?.to_json()
+        let out = commands::check::analyse(&rec, &p)?;
+        Ok(with_summary(
+            out.to_json()?,
+            &out.summary(&source_name(source)),
+        ))
     })
 }
 
@@ -582,14 +619,14 @@ fn alias<'py>(
     full_scale: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     document(py, move || {
-        commands::alias::run(&commands::alias::AliasRequest {
+        let out = commands::alias::run(&commands::alias::AliasRequest {
             freq_hz: freq,
             fs_hz: fs,
             bits,
             full_scale,
             plot: None,
-        })?
-        .to_json()
+        })?;
+        Ok(with_summary(out.to_json()?, &out.summary()))
     })
 }
 
@@ -643,7 +680,8 @@ fn damping<'py>(
             exp_window_tau,
             band_order,
         };
-        commands::damping::analyse(&rec, &p, Vec::new())?.to_json()
+        let out = commands::damping::analyse(&rec, &p, Vec::new())?;
+        Ok(with_summary(out.to_json()?, &out.summary()))
     })
 }
 
@@ -719,7 +757,7 @@ fn frf<'py>(
     let (doc, result) = py
         .detach(move || -> Result<_, CommandError> {
             let out = commands::frf::analyse(std::slice::from_ref(&rec), &[], &p)?;
-            Ok((out.to_json()?, out.result))
+            Ok((with_summary(out.to_json()?, &out.summary()), out.result))
         })
         .map_err(|e| py_err(py, e))?;
     Ok((to_py(py, &doc)?, FrfNative { result }))
@@ -848,7 +886,8 @@ fn modes<'py>(
                 if let Some(path) = &compare {
                     p.compare = Some(commands::modes::read_baseline(path)?);
                 }
-                commands::modes::analyse(std::slice::from_ref(&rec), &[], &p)?.to_json()
+                let out = commands::modes::analyse(std::slice::from_ref(&rec), &[], &p)?;
+                Ok(with_summary(out.to_json()?, &out.summary()))
             })
         }
         (None, Some(frf), None) => {
@@ -858,18 +897,19 @@ fn modes<'py>(
                 if let Some(path) = &compare {
                     p.compare = Some(commands::modes::read_baseline(path)?);
                 }
-                commands::modes::analyse_frfs(&[("frf".to_string(), res.clone())], &p)?.to_json()
+                let out = commands::modes::analyse_frfs(&[("frf".to_string(), res.clone())], &p)?;
+                Ok(with_summary(out.to_json()?, &out.summary()))
             })
         }
         (None, None, Some(paths)) => py.detach(move || -> Result<_, CommandError> {
-            commands::modes::run(&ModesRequest {
+            let out = commands::modes::run(&ModesRequest {
                 paths,
                 read: ReadOptions::default(),
                 params: p,
                 compare,
                 hash: true,
-            })?
-            .to_json()
+            })?;
+            Ok(with_summary(out.to_json()?, &out.summary()))
         }),
         _ => {
             return Err(InputError::new_err(
@@ -989,7 +1029,8 @@ fn oma<'py>(
             units: &units,
             sample_rate_hz: fs,
         };
-        commands::oma::run_slices(&data, &analysis)?.to_json()
+        let out = commands::oma::run_slices(&data, &analysis)?;
+        Ok(with_summary(out.to_json()?, &out.summary()))
     })
 }
 
