@@ -1,10 +1,9 @@
 //! `modalkit autocorr`: autocorrelation by zero-padded FFT (no circular wrap).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::autocorr::{AutocorrRequest, run as run_autocorr};
-use modalkit::spectral::{Correlation, Normalization};
+use modalkit::spectral::Normalization;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, one_of, print_json, print_summary, print_warnings,
@@ -60,7 +59,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let first = out.first();
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
-        write_atomic(path, args.force, &inputs, csv_table(results).as_bytes())?;
+        write_atomic(path, args.force, &inputs, out.to_csv().as_bytes())?;
     }
     if let Some(plot) = &args.plot {
         use modalkit::plot::{Axis, Panel, Series, render};
@@ -90,29 +89,4 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(results: &[(String, Correlation)]) -> String {
-    let mut out = String::new();
-    if let Some((_, first)) = results.first() {
-        let st = &first.settings;
-        let _ = writeln!(
-            out,
-            "# modalkit autocorr: normalization={} max_lag_s={} mean_removed={}",
-            st.normalization, st.max_lag_s, st.mean_removed
-        );
-        out.push_str("lag_s");
-        for (name, r) in results {
-            let _ = write!(out, ",{name}[{}]", r.unit);
-        }
-        out.push('\n');
-        for (k, lag) in first.lag_s.iter().enumerate() {
-            let _ = write!(out, "{lag}");
-            for (_, r) in results {
-                let _ = write!(out, ",{}", r.values[k]);
-            }
-            out.push('\n');
-        }
-    }
-    out
 }

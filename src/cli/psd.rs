@@ -1,7 +1,6 @@
 //! `modalkit psd`: Welch power spectral density of one or more channels, read in one
 //! streaming pass (optionally with every cross spectrum and coherence).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::psd::{PsdOutput, PsdRequest, run as run_psd};
@@ -68,7 +67,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         let bytes = if super::common::is_uff_path(path) {
             out.to_uff().map_err(command_error)?
         } else {
-            csv_table(&out).into_bytes()
+            out.to_csv().into_bytes()
         };
         write_atomic(path, args.force, &inputs, &bytes)?;
     }
@@ -83,42 +82,6 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(o: &PsdOutput) -> String {
-    let (cs, names) = (&o.spectra, &o.names);
-    let st = &cs.settings;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# modalkit psd: window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} average={} averages={} df_hz={} enbw_hz={}",
-        st.window,
-        st.nperseg,
-        st.noverlap,
-        st.nfft,
-        st.detrend,
-        st.scaling,
-        st.average,
-        st.averages,
-        st.df_hz,
-        st.enbw_hz
-    );
-    let mut header = vec!["frequency_hz".to_string()];
-    header.extend(
-        names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| format!("{n}[{}]", o.unit(i))),
-    );
-    let _ = writeln!(out, "{}", header.join(","));
-    for (m, f) in cs.frequency_hz.iter().enumerate() {
-        let _ = write!(out, "{f}");
-        for a in &cs.auto {
-            let _ = write!(out, ",{}", a[m]);
-        }
-        out.push('\n');
-    }
-    out
 }
 
 fn plot_svg(o: &PsdOutput) -> anyhow::Result<String> {

@@ -1,12 +1,10 @@
 //! `modalkit spectrogram`: short-time power spectra of one channel (scipy.signal.spectrogram,
 //! mode psd), read in one streaming pass.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modalkit::commands::spectrogram::{SpectrogramRequest, run as run_spectrogram};
 use modalkit::plot::heatmap::{DEFAULT_RANGE_DB, Heatmap, render_heatmap};
-use modalkit::spectral::Spectrogram;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, flagify_warnings, print_json_with, print_summary,
@@ -66,7 +64,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let name = out.name.clone();
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
-        write_atomic(path, args.force, &inputs, csv_table(sg, &name).as_bytes())?;
+        write_atomic(path, args.force, &inputs, out.to_csv().as_bytes())?;
     }
     if let Some(plot) = &args.plot {
         let st = &sg.settings;
@@ -95,32 +93,4 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         print_warnings(&out.warnings);
     }
     Ok(Outcome::Done)
-}
-
-fn csv_table(sg: &Spectrogram, name: &str) -> String {
-    let st = &sg.settings;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# modalkit spectrogram of {name}: power in {} per cell; columns after time_s are frequencies in Hz",
-        sg.unit
-    );
-    let _ = writeln!(
-        out,
-        "# window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} df_hz={} enbw_hz={}",
-        st.window, st.nperseg, st.noverlap, st.nfft, st.detrend, st.scaling, st.df_hz, st.enbw_hz
-    );
-    out.push_str("time_s");
-    for f in &sg.frequency_hz {
-        let _ = write!(out, ",{f}");
-    }
-    out.push('\n');
-    for (t, row) in sg.time_s.iter().zip(&sg.power) {
-        let _ = write!(out, "{t}");
-        for p in row {
-            let _ = write!(out, ",{p}");
-        }
-        out.push('\n');
-    }
-    out
 }

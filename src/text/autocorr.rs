@@ -55,4 +55,34 @@ impl AutocorrOutput {
         }
         o
     }
+
+    /// The CSV `modalkit autocorr --out` writes: a `#` line with the settings, then `lag_s`
+    /// and one column `name[unit]` per channel.
+    pub fn to_csv(&self) -> String {
+        let results = &self.channels;
+        let mut out = String::new();
+        if let Some((_, first)) = results.first() {
+            let st = &first.settings;
+            outln!(
+                out,
+                "# modalkit autocorr: normalization={} max_lag_s={} mean_removed={}",
+                st.normalization,
+                st.max_lag_s,
+                st.mean_removed
+            );
+            out.push_str("lag_s");
+            for (name, r) in results {
+                out!(out, ",{name}[{}]", r.unit);
+            }
+            out.push('\n');
+            for (k, lag) in first.lag_s.iter().enumerate() {
+                out!(out, "{lag}");
+                for (_, r) in results {
+                    out!(out, ",{}", r.values[k]);
+                }
+                out.push('\n');
+            }
+        }
+        out
+    }
 }

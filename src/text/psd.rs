@@ -82,4 +82,42 @@ impl PsdOutput {
         }
         o
     }
+
+    /// The CSV `modalkit psd --out` writes: a `#` line with the settings, then
+    /// `frequency_hz` and one column `name[unit]` per channel.
+    pub fn to_csv(&self) -> String {
+        let (cs, names) = (&self.spectra, &self.names);
+        let st = &cs.settings;
+        let mut out = String::new();
+        outln!(
+            out,
+            "# modalkit psd: window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} average={} averages={} df_hz={} enbw_hz={}",
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling,
+            st.average,
+            st.averages,
+            st.df_hz,
+            st.enbw_hz
+        );
+        let mut header = vec!["frequency_hz".to_string()];
+        header.extend(
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| format!("{n}[{}]", self.unit(i))),
+        );
+        outln!(out, "{}", header.join(","));
+        for (m, f) in cs.frequency_hz.iter().enumerate() {
+            out!(out, "{f}");
+            for a in &cs.auto {
+                out!(out, ",{}", a[m]);
+            }
+            out.push('\n');
+        }
+        out
+    }
 }

@@ -48,4 +48,42 @@ impl SpectrogramOutput {
         );
         o
     }
+
+    /// The CSV `modalkit spectrogram --out` writes: two `#` lines (the channel and unit, the
+    /// settings), a header `time_s` then the frequencies in Hz, and one row of power per time.
+    pub fn to_csv(&self) -> String {
+        let (sg, name) = (&self.spectrogram, &self.name);
+        let st = &sg.settings;
+        let mut out = String::new();
+        outln!(
+            out,
+            "# modalkit spectrogram of {name}: power in {} per cell; columns after time_s are frequencies in Hz",
+            sg.unit
+        );
+        outln!(
+            out,
+            "# window={} nperseg={} noverlap={} nfft={} detrend={} scaling={} df_hz={} enbw_hz={}",
+            st.window,
+            st.nperseg,
+            st.noverlap,
+            st.nfft,
+            st.detrend,
+            st.scaling,
+            st.df_hz,
+            st.enbw_hz
+        );
+        out.push_str("time_s");
+        for f in &sg.frequency_hz {
+            out!(out, ",{f}");
+        }
+        out.push('\n');
+        for (t, row) in sg.time_s.iter().zip(&sg.power) {
+            out!(out, "{t}");
+            for p in row {
+                out!(out, ",{p}");
+            }
+            out.push('\n');
+        }
+        out
+    }
 }
