@@ -7,7 +7,7 @@ use crate::commands::autocorr::AutocorrOutput;
 
 impl AutocorrOutput {
     /// The text `modalkit autocorr` prints: the record, the settings used, and per channel
-    /// R[0] (the mean square, or 1 for `coeff`) and the lag of the first zero crossing
+    /// `R[0]` (the mean square, or 1 for `coeff`) and the lag of the first zero crossing
     /// ([`crate::spectral::Correlation::first_zero_crossing_s`]). `file` is the path as the
     /// user gave it.
     ///
