@@ -334,6 +334,14 @@ pub struct ModeCandidate {
     pub reason: String,
 }
 
+impl ModeCandidate {
+    /// Did the peak pass detection but fail the quality gates (rather than detection, or being
+    /// a mains line)? Those are the only candidates the text table lists.
+    pub fn failed_quality_gates(&self) -> bool {
+        self.code == codes::QUALITY_GATES
+    }
+}
+
 /// A single-mode fit with more misfit than this does not describe the peak at all (unless a
 /// two-mode fit does): not a mode's peak.
 pub const CANDIDATE_MAX_MISFIT: f64 = 0.3;
@@ -567,7 +575,7 @@ pub fn pick_modes(
                 gated.len(),
                 candidates
                     .iter()
-                    .filter(|c| c.code == codes::QUALITY_GATES)
+                    .filter(|c| c.failed_quality_gates())
                     .map(|c| format!("{:.4} Hz ({})", c.frequency_hz, c.reason))
                     .collect::<Vec<_>>()
                     .join("; ")
