@@ -5,9 +5,9 @@
 //!
 //! Stages, each its own benchmark:
 //! - `read_and_frf`: read the 60 CSV files and estimate every H1 (hit detection, frames,
-//!   averaging): `campaign::matrix::build`;
+//!   averaging): `campaign::build_matrix`;
 //! - `checks_and_fit`: the checks before the fit and the modes (LSCF over orders 2..60 on all
-//!   180 FRFs, stabilization, LSFD shapes): `campaign::checks::before_fit` + `modes::fit`;
+//!   180 FRFs, stabilization, LSFD shapes): `campaign::before_fit` + `campaign::fit_modes`;
 //! - `whole_command`: what `modalkit campaign test.toml -o DIR` does: the above, the checks
 //!   after the fit, hashing, the HTML/Markdown/JSON, shape drawings and UFF files written.
 //!
@@ -20,11 +20,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use modalkit::campaign::{self, CampaignError, checks, matrix, modes};
+use modalkit::campaign::{self, CampaignError};
 use modalkit::commands::campaign::{CampaignRequest, run};
 use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, roving_hammer};
-use modalkit::report::campaign::{render_html, render_markdown};
+use modalkit::report::{
+    render_campaign_html as render_html, render_campaign_markdown as render_markdown,
+};
 
 const POINTS: usize = 60;
 const SENSORS: [usize; 3] = [1, 20, 45];
@@ -150,22 +152,22 @@ fn load(path: &Path) -> Result<modalkit::Recording, CampaignError> {
 fn bench(c: &mut Criterion) {
     let dir = dir();
     ensure_campaign(&dir);
-    let description = campaign::description::read(&dir.join("test.toml")).unwrap();
+    let description = campaign::read_description(&dir.join("test.toml")).unwrap();
     let mut g = c.benchmark_group("campaign_60x5");
     g.sample_size(10);
     g.bench_function("read_and_frf", |b| {
         b.iter(|| {
             let mut checks = Vec::new();
-            black_box(matrix::build(&description, &mut load, &mut checks).unwrap())
+            black_box(campaign::build_matrix(&description, &mut load, &mut checks).unwrap())
         })
     });
     let mut found = Vec::new();
-    let m = matrix::build(&description, &mut load, &mut found).unwrap();
+    let m = campaign::build_matrix(&description, &mut load, &mut found).unwrap();
     g.bench_function("checks_and_fit", |b| {
         b.iter(|| {
             let mut cs = Vec::new();
-            let excluded = checks::before_fit(&description, &m, &mut cs);
-            black_box(modes::fit(&description, &m, &excluded, &mut cs))
+            let excluded = campaign::before_fit(&description, &m, &mut cs);
+            black_box(campaign::fit_modes(&description, &m, &excluded, &mut cs))
         })
     });
     let out_root = tempfile::tempdir().unwrap();

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use modalkit::report::{Built, Input, InputFile, Settings, build, html};
+use modalkit::report::{Built, Input, InputFile, Settings, build, render_html};
 use modalkit::{Channel, Recording, Source};
 
 fn bin() -> Command {
@@ -62,7 +62,7 @@ fn everything_from_files_is_escaped_in_the_page() {
         "</style><script>alert(3)</script>".into(),
     ));
     let built = built_for(rec, "<script>alert(4)</script>.csv");
-    let page = html::render(&built.report, &built.plots, &built.data_files);
+    let page = render_html(&built.report, &built.plots, &built.data_files);
     let lower = page.to_lowercase();
     assert!(!lower.contains("<script"), "a script tag got into the page");
     assert!(!lower.contains("<img"), "an img tag got into the page");
@@ -76,14 +76,14 @@ fn everything_from_files_is_escaped_in_the_page() {
     assert!(page.contains("&lt;script&gt;alert(1)&lt;/script&gt;"));
     assert!(page.contains("&lt;/style&gt;&lt;script&gt;alert(3)"));
     assert!(page.contains("&lt;script&gt;alert(4)&lt;/script&gt;.csv"));
-    let md = modalkit::report::markdown::render(&built.report);
+    let md = modalkit::report::render_markdown(&built.report);
     assert!(!md.to_lowercase().contains("<script"));
 }
 
 #[test]
 fn page_is_self_contained() {
     let built = built_for(recording(["acc1", "acc2"], ["m/s^2", "m/s^2"]), "a.csv");
-    let page = html::render(&built.report, &built.plots, &built.data_files);
+    let page = render_html(&built.report, &built.plots, &built.data_files);
     let lower = page.to_lowercase();
     for forbidden in [
         "<script", "<link", "@import", "url(", "<iframe", "<object", " src=",
@@ -431,7 +431,7 @@ fn report_loads_in_headless_chromium() {
         let built = built_for(recording(["acc1", "force"], ["m/s^2", "N"]), "a.csv");
         std::fs::write(
             &page,
-            html::render(&built.report, &built.plots, &built.data_files),
+            render_html(&built.report, &built.plots, &built.data_files),
         )
         .unwrap();
         for p in &built.plots {
@@ -925,10 +925,7 @@ fn operational_record_gets_spectra_and_checks_and_no_frf() {
     );
     // The spectrogram's rows stay bounded on long records (each row averages segments).
     let rows = rec["spectrogram"]["time_s"].as_array().unwrap().len();
-    assert!(
-        rows <= modalkit::report::analyses::SPECTROGRAM_MAX_ROWS,
-        "{rows}"
-    );
+    assert!(rows <= modalkit::report::SPECTROGRAM_MAX_ROWS, "{rows}");
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(page.contains("no force channel, so no FRF"));
     // Operational modal analysis from the same streaming pass (issue 19): FDD and SSI agree
@@ -982,8 +979,7 @@ fn streamed_report_memory_child() {
     let mut settings = Settings::new();
     settings.nperseg = Some(16384);
     let loaded =
-        modalkit::report::stream::load(&path, &modalkit::io::ReadOptions::default(), &settings)
-            .unwrap();
+        modalkit::report::load(&path, &modalkit::io::ReadOptions::default(), &settings).unwrap();
     assert!(loaded.stream.is_some(), "the record was read whole");
     let input = Input {
         file: InputFile {
@@ -996,8 +992,8 @@ fn streamed_report_memory_child() {
         stream: loaded.stream,
     };
     let built = build(&[input], &settings, &mut |_| {}).unwrap();
-    let page = html::render(&built.report, &built.plots, &built.data_files);
-    let md = modalkit::report::markdown::render(&built.report);
+    let page = render_html(&built.report, &built.plots, &built.data_files);
+    let md = modalkit::report::render_markdown(&built.report);
     serde_json::to_writer_pretty(std::io::sink(), &built.report).unwrap();
     assert!(page.len() > 1000 && !md.is_empty());
     let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -1116,14 +1112,14 @@ fn long_records_are_streamed_unless_they_hold_a_force_channel() {
     std::fs::write(&path, bytes).unwrap();
     let settings = Settings::new();
     let opts = modalkit::io::ReadOptions::default();
-    let loaded = modalkit::report::stream::load(&path, &opts, &settings).unwrap();
+    let loaded = modalkit::report::load(&path, &opts, &settings).unwrap();
     assert!(loaded.stream.is_some());
     assert_eq!(
         loaded.recording.len(),
         4000,
         "the excerpt is the first 20 s"
     );
-    let input = |l: modalkit::report::stream::Loaded| Input {
+    let input = |l: modalkit::report::Loaded| Input {
         file: InputFile {
             path: "long.csv".into(),
             sha256: "0".repeat(64),
@@ -1143,16 +1139,31 @@ fn long_records_are_streamed_unless_they_hold_a_force_channel() {
     );
     assert!(a.streamed && !b.streamed);
     assert_eq!(a.samples, n);
+    let json = |v: serde_json::Result<serde_json::Value>| v.unwrap();
     for (name, x, y) in [
-        ("psd", &a.psd, &b.psd),
-        ("spectrogram", &a.spectrogram, &b.spectrogram),
-        ("check", &a.check, &b.check),
+        (
+            "psd",
+            json(serde_json::to_value(a.psd.done().unwrap())),
+            json(serde_json::to_value(b.psd.done().unwrap())),
+        ),
+        (
+            "spectrogram",
+            json(serde_json::to_value(a.spectrogram.done().unwrap())),
+            json(serde_json::to_value(b.spectrogram.done().unwrap())),
+        ),
+        (
+            "check",
+            json(serde_json::to_value(a.check.done().unwrap())),
+            json(serde_json::to_value(b.check.done().unwrap())),
+        ),
     ] {
-        let (x, y) = (x.done().unwrap(), y.done().unwrap());
         assert_eq!(x, y, "{name}");
     }
     let (x, y) = (a.channels.done().unwrap(), b.channels.done().unwrap());
-    assert_eq!(x["channels"], y["channels"]);
+    assert_eq!(
+        json(serde_json::to_value(&x.channels)),
+        json(serde_json::to_value(&y.channels))
+    );
 
     // With a force channel (unit N) the record is read whole, for the FRF.
     let mut hammer = rec.clone();
@@ -1161,7 +1172,7 @@ fn long_records_are_streamed_unless_they_hold_a_force_channel() {
     let mut bytes = Vec::new();
     modalkit::io::write_csv(&hammer, &mut bytes).unwrap();
     std::fs::write(&path, bytes).unwrap();
-    let loaded = modalkit::report::stream::load(&path, &opts, &settings).unwrap();
+    let loaded = modalkit::report::load(&path, &opts, &settings).unwrap();
     assert!(loaded.stream.is_none());
     assert_eq!(loaded.recording.len(), n);
     assert!(

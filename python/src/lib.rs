@@ -186,16 +186,17 @@ fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
     })
 }
 
-/// Keys whose entries are warnings (`code`, `message`) or check findings (also `hint`): texts
-/// the library writes with settings in backticks, shown with the Python argument names.
-const WARNING_KEYS: [&str; 3] = ["warnings", "notes", "findings"];
+/// Keys whose entries are warnings (`code`, `message`), check findings (also `hint`) or the
+/// report's decisions (`reason`, `change`): texts the library writes with settings in
+/// backticks, shown with the Python argument names.
+const WARNING_KEYS: [&str; 4] = ["warnings", "notes", "findings", "plan"];
 
 /// A list of warnings or findings with their texts named as Python names its arguments.
 fn python_warnings(v: &Value) -> Value {
     let mut v = v.clone();
     if let Value::Array(items) = &mut v {
         for w in items {
-            for f in ["message", "hint"] {
+            for f in ["message", "hint", "reason", "change"] {
                 if let Some(Value::String(t)) = w.get_mut(f) {
                     *t = python_names(t);
                 }

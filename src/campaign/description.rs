@@ -49,7 +49,7 @@ impl Direction {
     /// Parses `+X -X +Y -Y +Z -Z` (also `X`, lower case).
     ///
     /// ```
-    /// use modalkit::campaign::description::Direction;
+    /// use modalkit::campaign::Direction;
     /// assert_eq!(Direction::parse("-y").unwrap().axis, 1);
     /// assert!(Direction::parse("+W").is_none());
     /// ```
@@ -711,7 +711,7 @@ impl TestDescription {
     /// node's csys when it has one, else the global axis.
     ///
     /// ```
-    /// use modalkit::campaign::description::parse;
+    /// use modalkit::campaign::parse_description as parse;
     /// let text = r#"
     /// [geometry]
     /// csys = [{ id = 1, axes = [[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]] }]
@@ -834,7 +834,7 @@ fn resolve_files(text: &str, path: &Path, d: &mut TestDescription) -> Result<(),
 /// Shell-style match of one file name: `*` any run, `?` one character.
 ///
 /// ```
-/// use modalkit::campaign::description::glob_match;
+/// use modalkit::campaign::glob_match;
 /// assert!(glob_match("point*.csv", "point01.csv"));
 /// assert!(!glob_match("point?.csv", "point01.csv"));
 /// ```

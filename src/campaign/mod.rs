@@ -10,20 +10,31 @@
 //!
 //! See `docs/campaign.md` for the keys of the description and a complete example.
 
-pub mod checks;
-pub mod description;
+mod checks;
+mod description;
 mod finding;
-pub mod matrix;
-pub mod modes;
-pub mod units;
+mod matrix;
+mod modes;
+mod units;
 
 use serde::Serialize;
 use thiserror::Error;
 
-pub use checks::Check;
-pub use description::{Direction, Dof, Measurement, TestDescription};
-pub use matrix::{FrfEntry, FrfMatrix};
-pub use modes::{CampaignMode, CampaignModes};
+pub use checks::{
+    MAX_FREQUENCY_SHIFT, MIN_MEAN_COHERENCE, RECIPROCITY_TOLERANCE, after_fit, before_fit,
+    frequency_consistency, nearest_line, reciprocal_pairs,
+};
+pub use description::{
+    ChannelRole, Direction, Dof, FrfOptions, MAX_FILES_PER_GLOB, MAX_MEASUREMENTS, Measurement,
+    Sensor, TestDescription, axis_name, glob_match, parse as parse_description,
+    read as read_description,
+};
+pub use finding::{Check, Severity};
+pub use matrix::{
+    FrfEntry, FrfMatrix, MeasurementLog, band_lines, build as build_matrix, frf_config,
+};
+pub use modes::{CampaignMode, CampaignModes, MIN_MPC, ShapeValue, fit as fit_modes};
+pub use units::{LBF_IN_N, to_si, volts};
 
 /// Why a campaign could not be analysed.
 #[derive(Debug, Error)]

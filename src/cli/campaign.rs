@@ -3,9 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use modalkit::campaign::checks::Severity;
+use modalkit::campaign::Severity;
 use modalkit::commands::campaign::{CampaignOutput, CampaignRequest, run as run_campaign};
-use modalkit::report::campaign::{render_html, render_markdown};
+use modalkit::report::{
+    render_campaign_html as render_html, render_campaign_markdown as render_markdown,
+};
 
 use super::common::{
     Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_text,

@@ -277,6 +277,7 @@ impl<E: std::error::Error> std::error::Error for Flagged<E> {
 fn flag_for(setting: &str) -> String {
     match setting {
         "max_freq_hz" => "--max-freq".into(),
+        "damping_band_hz" => "--band".into(),
         other => format!("--{}", other.replace('_', "-")),
     }
 }

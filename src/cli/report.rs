@@ -13,11 +13,10 @@ use modalkit::commands::{
         example_campaign, example_recordings,
     },
 };
-use modalkit::report::{Report, Section, Settings};
+use modalkit::report::{Report, Settings};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, flagify_doc, flagify_warnings, parse_range, print_json,
-    print_text,
+    Ctx, Outcome, ReadArgs, command_error, flagify, parse_range, print_json, print_text,
 };
 
 /// Folder written when `-o` is not given.
@@ -163,26 +162,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
 /// The report's warnings, notes and findings (its own and its sections') with the settings they
 /// name shown as flags, as the folder written by the CLI shows them.
 fn flagify_report(r: &mut Report) {
-    flagify_warnings(&mut r.warnings);
-    flagify_warnings(&mut r.notes);
-    let mut sections: Vec<&mut Section<serde_json::Value>> =
-        vec![&mut r.frf, &mut r.modes, &mut r.lscf];
-    for rec in &mut r.recordings {
-        sections.extend([
-            &mut rec.channels,
-            &mut rec.check,
-            &mut rec.psd,
-            &mut rec.spectrogram,
-            &mut rec.autocorr,
-            &mut rec.damping,
-            &mut rec.oma,
-        ]);
-    }
-    for s in sections {
-        if let Section::Done(doc) = s {
-            flagify_doc(doc);
-        }
-    }
+    r.rewrite_texts(&mut |t| flagify(t));
 }
 
 /// The short human-readable summary on stdout.
@@ -202,44 +182,28 @@ fn summary_text(built: &ReportOutput, dir: &Path) -> String {
             d.reason
         ));
     }
-    if let Some(modes) = r
-        .modes
-        .done()
-        .and_then(|m| m.get("modes"))
-        .and_then(|m| m.as_array())
-    {
+    if let Some(modes) = r.modes.done().map(|m| &m.modes) {
         lines.push(format!(
             "  {:>14} {:>10} {:<11} {:>17} {:>15}",
             "f_n [Hz]", "zeta", "zeta from", "zeta (half-power)", "zeta (SDOF fit)"
         ));
         for m in modes {
-            let f = m
-                .get("frequency_hz")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(f64::NAN);
-            let num = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            let from = m
-                .get("zeta_summary_method")
-                .and_then(|v| v.as_str())
-                .unwrap_or("-");
+            let from = m.summary.as_ref().map_or("-", |z| z.method);
+            let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
             lines.push(format!(
-                "  {f:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
-                num("zeta_summary"),
-                num("zeta_half_power"),
-                num("zeta_fit")
+                "  {:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
+                m.mode.frequency_hz,
+                num(m.summary.as_ref().map(|z| z.value)),
+                num(m.mode.zeta_half_power),
+                num(m.mode.zeta_fit)
             ));
         }
     }
     for rec in &r.recordings {
         if let Some(d) = rec.damping.done() {
-            let f = d
-                .get("natural_frequency_hz")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(f64::NAN);
-            let z = d.get("zeta").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
             lines.push(format!(
-                "  damping of {}: f_n {f:.3} Hz, zeta {z:.5}",
-                rec.path
+                "  damping of {}: f_n {:.3} Hz, zeta {:.5}",
+                rec.path, d.analysis.natural_frequency_hz, d.analysis.zeta
             ));
         }
     }

@@ -34,7 +34,7 @@ pub struct CampaignRequest {
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct CampaignSettings {
     /// The description's `[frf]` table as written (absent keys null).
-    pub frf: campaign::description::FrfOptions,
+    pub frf: campaign::FrfOptions,
     /// The band the modes were fitted in, `[lo, hi]` Hz.
     pub band_hz: [f64; 2],
     /// Impact frame (or Welch segment) length, samples.
@@ -122,7 +122,7 @@ fn read_ahead<'s>(
 /// assert_eq!(out.inputs.len(), 1); // the description; measurement files only when hashed
 /// ```
 pub fn run(req: &CampaignRequest) -> Result<CampaignOutput, CommandError> {
-    let description = campaign::description::read(&req.description).map_err(data_error)?;
+    let description = campaign::read_description(&req.description).map_err(data_error)?;
     let mut inputs = vec![input::describe(&req.description)?];
     let files: Vec<PathBuf> = description
         .measurements
@@ -183,7 +183,7 @@ fn finish(
     let warnings = campaign
         .checks
         .iter()
-        .filter(|c| c.severity != campaign::checks::Severity::Info)
+        .filter(|c| c.severity != campaign::Severity::Info)
         .map(|c| Warning::new(c.code.clone(), c.message.clone()))
         .collect();
     Ok(CampaignOutput {
@@ -261,7 +261,7 @@ pub struct Body<'a> {
     /// One row per FRF of the matrix.
     frf_matrix: Vec<FrfRow<'a>>,
     /// The hit log of each measurement.
-    hits: &'a [campaign::matrix::MeasurementLog],
+    hits: &'a [campaign::MeasurementLog],
     /// Nodes, lines and coordinate systems.
     geometry: GeometryJson,
     /// Every file of the folder besides report.html/json/md.
@@ -391,8 +391,7 @@ impl CampaignOutput {
                 .collect()
         };
         v.extend(
-            (0..campaign::checks::reciprocal_pairs(&self.campaign.matrix).len())
-                .map(reciprocity_file_name),
+            (0..campaign::reciprocal_pairs(&self.campaign.matrix).len()).map(reciprocity_file_name),
         );
         v.push(UFF_FRF.into());
         v.push(UFF_MODES.into());
@@ -435,13 +434,13 @@ impl CampaignOutput {
 
     /// A figure per reciprocity pair (H_ij and H_ji both measured): |H| of the two overlaid
     /// over the fitted band (log), their phase beneath: (file name, caption, SVG), one per
-    /// pair of `campaign::checks::reciprocal_pairs` (a pair with no line to draw gets a figure
+    /// pair of `campaign::reciprocal_pairs` (a pair with no line to draw gets a figure
     /// that says so).
     pub fn reciprocity_plots(&self) -> Vec<(String, String, String)> {
         use crate::plot::{Axis, Panel, Series, render};
         let m = &self.campaign.matrix;
         let [lo, hi] = self.campaign.modes.band_hz;
-        campaign::checks::reciprocal_pairs(m)
+        campaign::reciprocal_pairs(m)
             .into_iter()
             .enumerate()
             .map(|(k, (i, j))| {
@@ -483,7 +482,7 @@ impl CampaignOutput {
                     format!(
                         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"600\" height=\"40\">\
                          <text x=\"10\" y=\"25\">not drawn: {}</text></svg>",
-                        crate::report::escape::html(&e.to_string())
+                        crate::report::escape_html(&e.to_string())
                     )
                 });
                 (

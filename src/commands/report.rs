@@ -92,19 +92,19 @@ impl ReportOutput {
         add("frf".into(), r.frf.status(), r.frf.reason());
         add("modes".into(), r.modes.status(), r.modes.reason());
         for rec in &r.recordings {
-            for (name, sec) in [
-                ("channels", &rec.channels),
-                ("check", &rec.check),
-                ("psd", &rec.psd),
-                ("spectrogram", &rec.spectrogram),
-                ("autocorr", &rec.autocorr),
-                ("damping", &rec.damping),
+            for (name, status, reason) in [
+                ("channels", rec.channels.status(), rec.channels.reason()),
+                ("check", rec.check.status(), rec.check.reason()),
+                ("psd", rec.psd.status(), rec.psd.reason()),
+                (
+                    "spectrogram",
+                    rec.spectrogram.status(),
+                    rec.spectrogram.reason(),
+                ),
+                ("autocorr", rec.autocorr.status(), rec.autocorr.reason()),
+                ("damping", rec.damping.status(), rec.damping.reason()),
             ] {
-                add(
-                    format!("{name} of {}", rec.path),
-                    sec.status(),
-                    sec.reason(),
-                );
+                add(format!("{name} of {}", rec.path), status, reason);
             }
         }
         failed
@@ -121,9 +121,7 @@ impl ReportOutput {
         self.report.recordings.iter().any(|r| {
             r.check
                 .done()
-                .and_then(|c| c.get("status"))
-                .and_then(|s| s.as_str())
-                .is_some_and(|s| s != "ok")
+                .is_some_and(|c| c.status != crate::sampling::Status::Ok)
         })
     }
 }
@@ -317,7 +315,7 @@ fn load_file(
 ) -> Result<Input, CommandError> {
     progress(&format!("reading {}", path.display()));
     let described = input::describe(path)?;
-    let loaded = report::stream::load(path, read, settings)?;
+    let loaded = report::load(path, read, settings)?;
     match (&loaded.stream, &loaded.whole_because) {
         (Some(_), _) => progress(&format!(
             "no force channel in the first {:.1} s: streaming the rest",
@@ -399,7 +397,7 @@ impl ReportFolder {
     pub fn write(self, built: &ReportOutput) -> Result<(), CommandError> {
         let out = self.out;
         let file = |name: &str, bytes: &[u8]| out.write_with(name, |w| w.write_all(bytes));
-        let html = report::html::render(&built.report, &built.plots, &built.data_files);
+        let html = report::render_html(&built.report, &built.plots, &built.data_files);
         file("report.html", html.as_bytes())?;
         // The text of a long record's report is megabytes: streamed, never held whole.
         out.write_with("report.json", |w| {
@@ -408,7 +406,7 @@ impl ReportFolder {
         })?;
         file(
             "report.md",
-            report::markdown::render(&built.report).as_bytes(),
+            report::render_markdown(&built.report).as_bytes(),
         )?;
         for p in &built.plots {
             file(&p.file_name, p.svg.as_bytes())?;

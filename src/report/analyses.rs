@@ -4,9 +4,11 @@
 //! Spectra are computed with the streaming analyzers, fed block by block, so the same code runs
 //! on a recording in memory and on a stream read from a file.
 
-use serde_json::{Value, json};
-
 use super::plots;
+use super::sections::{
+    AutocorrChannel, AutocorrSection, AutocorrSectionSettings, ChannelsSection, CheckSection,
+    DampingSection, PsdChannel, PsdSection, SpectrogramSection, SpectrogramSectionSettings,
+};
 use super::{Plot, Settings};
 use crate::io::{self, ChannelInfo, Format, FrameSource, IoError, StreamInfo, Summary};
 use crate::prep::WindowKind;
@@ -28,7 +30,7 @@ pub const PSD_MIN_NPERSEG: usize = 64;
 /// command's.
 ///
 /// ```
-/// use modalkit::report::analyses::default_nperseg;
+/// use modalkit::report::default_nperseg;
 /// assert_eq!(default_nperseg(4096), 256);
 /// assert_eq!(default_nperseg(222_400), 16384);
 /// assert_eq!(default_nperseg(100), 100);
@@ -89,7 +91,7 @@ pub fn psd(
     index: usize,
     rec: &Recording,
     settings: &Settings,
-) -> Result<(Value, Option<Plot>), String> {
+) -> Result<(PsdSection, Option<Plot>), String> {
     let mut analyzer = psd_analyzer(rec, rec.len() as u64, settings)?;
     feed_blocks(rec, |b| analyzer.push_channels(b)).map_err(|e| e.to_string())?;
     psd_finish(index, rec, analyzer)
@@ -132,38 +134,39 @@ pub fn psd_finish(
     index: usize,
     rec: &Recording,
     a: PsdAnalyzer,
-) -> Result<(Value, Option<Plot>), String> {
+) -> Result<(PsdSection, Option<Plot>), String> {
     let mut spectra = a.analyzer.finish().map_err(|e| e.to_string())?;
     spectra.warnings.extend(a.warning);
     Ok(psd_fields(index, rec, &spectra))
 }
 
-fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (Value, Option<Plot>) {
+fn psd_fields(index: usize, rec: &Recording, spectra: &CrossSpectra) -> (PsdSection, Option<Plot>) {
     let mut channels = Vec::new();
     let mut series = Vec::new();
     for (i, ch) in rec.channels.iter().enumerate() {
         let Some(p) = spectra.psd(i) else { continue };
-        channels.push(json!({ "name": ch.name, "unit": p.unit, "psd": p.values }));
-        series.push((ch.label(), p.unit.clone(), p.values));
+        series.push((ch.label(), p.unit.clone(), p.values.clone()));
+        channels.push(PsdChannel {
+            name: ch.name.clone(),
+            unit: p.unit,
+            psd: p.values,
+        });
     }
-    let first_unit = channels
-        .first()
-        .and_then(|c| c["unit"].as_str())
-        .unwrap_or("");
-    let unit = if channels.iter().all(|c| c["unit"] == first_unit) {
+    let first_unit = channels.first().map_or("", |c| c.unit.as_str());
+    let unit = if channels.iter().all(|c| c.unit == first_unit) {
         first_unit.to_string()
     } else {
         "per channel".to_string()
     };
-    let value = json!({
-        "frequency_hz": spectra.frequency_hz,
-        "channels": channels,
-        "unit": unit,
-        "settings": spectra.settings,
-        "warnings": spectra.warnings,
-    });
     let plot = plots::psd(index, &spectra.frequency_hz, &series, &spectra.settings);
-    (value, plot)
+    let section = PsdSection {
+        frequency_hz: spectra.frequency_hz.clone(),
+        channels,
+        unit,
+        settings: spectra.settings.clone(),
+        warnings: spectra.warnings.clone(),
+    };
+    (section, plot)
 }
 
 /// The sampling and quality checks (`modalkit check` fields: `nyquist_hz`, `status`,
@@ -172,7 +175,7 @@ pub fn check(
     rec: &Recording,
     reader_warnings: &[Warning],
     time_domain: bool,
-) -> Result<(Value, Vec<Warning>), String> {
+) -> Result<(CheckSection, Vec<Warning>), String> {
     let report = crate::sampling::check_recording(rec, &check_config(time_domain), reader_warnings)
         .map_err(|e| e.to_string())?;
     Ok(check_fields(&report, reader_warnings))
@@ -191,23 +194,17 @@ pub fn check_config(time_domain: bool) -> crate::sampling::CheckConfig {
 pub fn check_fields(
     report: &crate::sampling::CheckReport,
     reader_warnings: &[Warning],
-) -> (Value, Vec<Warning>) {
+) -> (CheckSection, Vec<Warning>) {
     let warnings = crate::sampling::combined_warnings(reader_warnings, report);
     (
-        json!({
-            "sample_rate_hz": report.sample_rate_hz,
-            "nyquist_hz": report.nyquist_hz,
-            "status": report.status,
-            "channels": report.channels,
-            "findings": report.findings,
-            "settings": {
-                "max_freq_hz": report.settings.max_freq_hz,
-                "sensor_range": report.settings.sensor_range,
-                "time_domain": report.settings.time_domain,
-                "spectrum": report.settings.spectrum,
-                "thresholds": report.settings.thresholds,
-            },
-        }),
+        CheckSection {
+            sample_rate_hz: report.sample_rate_hz,
+            nyquist_hz: report.nyquist_hz,
+            status: report.status,
+            channels: report.channels.clone(),
+            findings: report.findings.clone(),
+            settings: report.settings.clone(),
+        },
         warnings,
     )
 }
@@ -220,7 +217,7 @@ pub fn damping(
     rec: &Recording,
     channel: usize,
     settings: &Settings,
-) -> (super::Section<Value>, Option<Plot>) {
+) -> (super::Section<DampingSection>, Option<Plot>) {
     let Some(ch) = rec.channels.get(channel) else {
         return (
             super::Section::Failed {
@@ -235,14 +232,14 @@ pub fn damping(
     };
     match crate::damping::analyse_decay(&ch.samples, rec.sample_rate_hz, &cfg) {
         Ok(a) => {
-            let mut v = serde_json::to_value(&a).unwrap_or(Value::Null);
-            if let Some(m) = v.as_object_mut() {
-                m.insert("channel".into(), json!(ch.name));
-                m.insert("unit".into(), json!(ch.unit));
-            }
+            let plot = plots::damping(index, &a, &ch.label());
             (
-                super::Section::Done(v),
-                plots::damping(index, &a, &ch.label()),
+                super::Section::Done(DampingSection {
+                    analysis: a,
+                    channel: ch.name.clone(),
+                    unit: ch.unit.clone(),
+                }),
+                plot,
             )
         }
         Err(e) => (
@@ -289,7 +286,7 @@ pub fn spectrogram(
     rec: &Recording,
     channel: usize,
     settings: &Settings,
-) -> Result<(Value, crate::spectral::Spectrogram), String> {
+) -> Result<(SpectrogramSection, crate::spectral::Spectrogram), String> {
     let ch = rec
         .channels
         .get(channel)
@@ -312,27 +309,28 @@ pub fn spectrogram_fields(
     channel: &str,
     spec: &crate::spectral::Spectrogram,
     rows_averaged: usize,
-) -> Value {
-    json!({
-        "channel": channel,
-        "time_s": spec.time_s,
-        "frequency_hz": spec.frequency_hz,
-        "power": spec.power,
-        "unit": spec.unit,
-        "settings": {
-            "window": spec.settings.window,
-            "nperseg": spec.settings.nperseg,
-            "noverlap": spec.settings.noverlap,
-            "nfft": spec.settings.nfft,
-            "detrend": spec.settings.detrend,
-            "scaling": spec.settings.scaling,
-            "df_hz": spec.settings.df_hz,
-            "enbw_hz": spec.settings.enbw_hz,
-            "rows": spec.time_s.len(),
-            "rows_averaged": rows_averaged,
+) -> SpectrogramSection {
+    let st = &spec.settings;
+    SpectrogramSection {
+        channel: channel.to_string(),
+        time_s: spec.time_s.clone(),
+        frequency_hz: spec.frequency_hz.clone(),
+        power: spec.power.clone(),
+        unit: spec.unit.clone(),
+        settings: SpectrogramSectionSettings {
+            window: st.window.clone(),
+            nperseg: st.nperseg,
+            noverlap: st.noverlap,
+            nfft: st.nfft,
+            detrend: st.detrend,
+            scaling: st.scaling,
+            df_hz: st.df_hz,
+            enbw_hz: st.enbw_hz,
+            rows: spec.time_s.len(),
+            rows_averaged,
         },
-        "warnings": spec.warnings,
-    })
+        warnings: spec.warnings.clone(),
+    }
 }
 
 /// A report's spectrogram of one channel, fed block by block, holding at most
@@ -519,7 +517,7 @@ pub fn autocorr(
     index: usize,
     rec: &Recording,
     settings: &Settings,
-) -> Result<(Value, Option<Plot>), String> {
+) -> Result<(AutocorrSection, Option<Plot>), String> {
     let fs = rec.sample_rate_hz;
     let max_lag_s = settings
         .max_lag_s
@@ -536,26 +534,30 @@ pub fn autocorr(
     let mut used = None;
     for ch in &rec.channels {
         let r = autocorrelation(&ch.samples, fs, &cfg).map_err(|e| e.to_string())?;
-        channels.push(json!({ "name": ch.name, "autocorrelation": r.values }));
         series.push((ch.label(), r.values.clone()));
+        channels.push(AutocorrChannel {
+            name: ch.name.clone(),
+            autocorrelation: r.values,
+        });
         lag_s = r.lag_s;
         used = Some(r.settings);
     }
     let used = used.ok_or_else(|| "no channels".to_string())?;
     let plot = plots::autocorr(index, &lag_s, &series);
     Ok((
-        json!({
-            "lag_s": lag_s,
-            "channels": channels,
-            "unit": "1",
-            "settings": {
-                "normalization": used.normalization.name(),
-                "max_lag_s": used.max_lag_s,
-                "max_lag": used.max_lag,
-                "mean_removed": used.mean_removed,
-                "nfft": used.nfft,
+        AutocorrSection {
+            lag_s,
+            channels,
+            unit: "1",
+            settings: AutocorrSectionSettings {
+                normalization: used.normalization.name(),
+                max_lag_s: used.max_lag_s,
+                max_lag: used.max_lag,
+                mean_removed: used.mean_removed,
+                nfft: used.nfft,
             },
-        }),
+            excerpt: None,
+        },
         plot,
     ))
 }
@@ -622,15 +624,8 @@ pub fn summarize_recording(rec: &Recording) -> Result<Summary, String> {
 
 /// The `modalkit info` fields of a summary (`channels: [{name, unit, min, max, mean, rms, ...}]`
 /// and the rest, see [`io::Summary::to_json`]), with the clipping rule's setting.
-pub fn info_fields(s: &Summary) -> Value {
-    let mut fields = s.to_json();
-    if let Value::Object(map) = &mut fields {
-        map.insert(
-            "settings".into(),
-            json!({ "clip_min_run": io::CLIP_MIN_RUN }),
-        );
-    }
-    fields
+pub fn info_fields(s: &Summary) -> ChannelsSection {
+    ChannelsSection::new(s)
 }
 
 #[cfg(test)]

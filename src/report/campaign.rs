@@ -237,7 +237,7 @@ pub fn render_markdown(out: &CampaignOutput) -> String {
             shape
         );
     }
-    let pairs = crate::campaign::checks::reciprocal_pairs(&c.matrix);
+    let pairs = crate::campaign::reciprocal_pairs(&c.matrix);
     if !pairs.is_empty() {
         s.push_str("\n## Reciprocity (H_ij against H_ji)\n\n");
         for (k, (i, j)) in pairs.into_iter().enumerate() {

@@ -1,6 +1,6 @@
 //! Deciding what a report runs on which data, and writing down why.
 //!
-//! - A force channel makes a hammer (FRF) test: the one named by `--input`, else one whose unit
+//! - A force channel makes a hammer (FRF) test: the one named by `input`, else one whose unit
 //!   is a force unit, else one whose name says force/hammer, else one whose samples look like
 //!   hammer pulses (a large crest factor with all the large samples of one sign).
 //! - A recording with a single channel that rings down gets a free-decay damping analysis.
@@ -53,9 +53,10 @@ pub struct Decision {
     pub step: String,
     /// Whether it runs.
     pub run: bool,
-    /// Why, in terms of the data.
+    /// Why, in terms of the data (settings named in backticks, e.g. `` `input` ``, as in the
+    /// library's warnings; front ends show them as their own flags or arguments).
     pub reason: String,
-    /// How to make the report choose otherwise (the setting to give).
+    /// How to make the report choose otherwise: the settings to give, in backticks.
     pub change: String,
 }
 
@@ -184,7 +185,7 @@ fn rings_down(samples: &[f64]) -> Option<f64> {
 }
 
 /// Why a recording must be read whole rather than streamed, judged from its header (names,
-/// units) and `rec`, which may be only a first excerpt: a force channel (named by `--input`,
+/// units) and `rec`, which may be only a first excerpt: a force channel (named by `input`,
 /// or recognized by unit, name or pulse shape) makes a hammer test, whose FRF needs every
 /// hit; a single channel that rings down is a free decay, whose analysis needs the record.
 /// `None`: the record is analysed in one streaming pass ([`super::stream`]).
@@ -193,7 +194,7 @@ pub fn needs_whole_record(rec: &Recording, settings: &Settings) -> Option<String
         && let Ok(c) = rec.channel_index(sel)
     {
         return Some(format!(
-            "'{}' is named by --input as the force channel",
+            "'{}' is named by `input` as the force channel",
             rec.channels[c].name
         ));
     }
@@ -256,7 +257,7 @@ struct FoundForce {
     reasons: Vec<String>,
 }
 
-const CHANGE_INPUT: &str = "pass --input CHANNEL to name the force channel (and --output to \
+const CHANGE_INPUT: &str = "pass `input` CHANNEL to name the force channel (and `output` to \
                             choose the responses)";
 
 /// The force channel the user named, in every recording that has it (an error when none has).
@@ -277,7 +278,7 @@ fn named_force(inputs: &[Input], sel: &str) -> Result<Option<FoundForce>, Report
                 });
                 f.force.recordings.push(i);
                 f.reasons
-                    .push(format!("{}: '{}' named by --input", input.file.path, name));
+                    .push(format!("{}: '{}' named by `input`", input.file.path, name));
             }
             Err(e) => {
                 first_err.get_or_insert(e);
@@ -342,7 +343,7 @@ fn frf_step(
             step: "frf".into(),
             run: false,
             reason: format!(
-                "no force channel: none is named by --input, and no channel has a force unit \
+                "no force channel: none is named by `input`, and no channel has a force unit \
                  ({}), a name with {}, or samples that look like hammer pulses; so no FRF and \
                  no modal parameters",
                 FORCE_UNITS.join(", "),
@@ -451,7 +452,9 @@ fn decay_step(
                             "infinitely many".into()
                         }
                     ),
-                    change: "pass --band LO:HI to analyse one mode of a multi-mode decay".into(),
+                    change:
+                        "pass `damping_band_hz` LO:HI to analyse one mode of a multi-mode decay"
+                            .into(),
                 });
             }
             _ => made.decisions.push(Decision {
@@ -462,7 +465,7 @@ fn decay_step(
                      than {DECAY_RMS_RATIO} times that of the last), so no free-decay analysis",
                     input.file.path
                 ),
-                change: "trim the record to the decay (e.g. with modalkit damping --start)".into(),
+                change: "trim the record to the decay (e.g. with modalkit damping `start`)".into(),
             }),
         }
     }
@@ -474,7 +477,7 @@ fn decay_step(
                      analysis"
                 .into(),
             change: "give a free-decay record with one channel, or run modalkit damping \
-                     --channel C on one channel"
+                     `channel` C on one channel"
                 .into(),
         });
     }
@@ -489,7 +492,7 @@ fn spectra_decision() -> Decision {
         reason: "every recording gets per-channel statistics, the sampling and quality checks, \
                  Welch PSDs, a spectrogram and the autocorrelation"
             .into(),
-        change: "--nperseg, --noverlap, --nfft and --window set the spectral analysis".into(),
+        change: "`nperseg`, `noverlap`, `nfft` and `window` set the spectral analysis".into(),
     }
 }
 
@@ -512,7 +515,7 @@ fn streaming_decisions(inputs: &[Input]) -> Vec<Decision> {
                 input.recording.duration_s(),
                 input.recording.duration_s()
             ),
-            change: "name a force channel with --input to read the record whole for an FRF".into(),
+            change: "name a force channel with `input` to read the record whole for an FRF".into(),
         })
         .collect()
 }

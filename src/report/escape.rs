@@ -10,7 +10,7 @@
 /// business in a name and some of which HTML forbids) become U+FFFD.
 ///
 /// ```
-/// use modalkit::report::escape::html;
+/// use modalkit::report::escape_html as html;
 /// assert_eq!(html("<script>alert(1)</script>"), "&lt;script&gt;alert(1)&lt;/script&gt;");
 /// assert_eq!(html("a & \"b\" 'c'"), "a &amp; &quot;b&quot; &#39;c&#39;");
 /// ```
@@ -38,7 +38,7 @@ pub fn html(text: &str) -> String {
 /// they mean nothing, and the text stays readable as plain text.
 ///
 /// ```
-/// use modalkit::report::escape::markdown_cell;
+/// use modalkit::report::escape_markdown_cell as markdown_cell;
 /// assert_eq!(markdown_cell("a|b <i>"), "a\\|b &lt;i&gt;");
 /// assert_eq!(markdown_cell("acc_1 [m/s^2]"), "acc\\_1 \\[m/s^2\\]");
 /// ```

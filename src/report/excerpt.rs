@@ -14,7 +14,7 @@ pub const EXCERPT_MAX_SAMPLES: usize = 1 << 20;
 /// Frames in the excerpt of a record with `channels` channels at `fs`.
 ///
 /// ```
-/// use modalkit::report::stream::excerpt_frames;
+/// use modalkit::report::excerpt_frames;
 /// assert_eq!(excerpt_frames(3200.0, 4), 64_000);
 /// assert_eq!(excerpt_frames(51_200.0, 8), (1 << 20) / 8);
 /// ```

@@ -8,10 +8,12 @@
 
 use std::fmt::Write as _;
 
+use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::escape::html as esc;
-use super::{DataFile, Plot, RecordingReport, Report, Section};
+use super::{DataFile, ExcerptNote, Plot, RecordingReport, Report, Section};
+use crate::sampling::Severity;
 
 /// Arrays longer than this are data for plots and CSV, not for a table of numbers.
 const MAX_ARRAY_IN_TABLE: usize = 8;
@@ -297,14 +299,33 @@ fn status_badge(status: &str) -> String {
     )
 }
 
-/// Renders a section: the body when done, else its reason.
-fn section<F>(out: &mut String, title: &str, s: &Section<Value>, body: F)
+/// The rows of a table of typed items, as the generic table helpers read them (by field
+/// name, the names report.json gives them).
+fn rows<T: Serialize>(items: &[T]) -> Vec<Value> {
+    items
+        .iter()
+        .map(|i| serde_json::to_value(i).unwrap_or(Value::Null))
+        .collect()
+}
+
+/// Renders a section: the body when done (given the typed section and its fields as
+/// report.json writes them, for the generic tables), else its reason.
+fn section<T: Serialize, F>(out: &mut String, title: &str, s: &Section<T>, body: F)
 where
-    F: FnOnce(&mut String, &Value),
+    F: FnOnce(&mut String, &T, &Value),
 {
     let _ = write!(out, "<h3>{} {}</h3>", esc(title), status_badge(s.status()));
     match s {
-        Section::Done(v) => body(out, v),
+        Section::Done(t) => match serde_json::to_value(t) {
+            Ok(v) => body(out, t, &v),
+            Err(e) => {
+                let _ = write!(
+                    out,
+                    "<p class=\"muted\">this section cannot be shown: {}</p>",
+                    esc(&e.to_string())
+                );
+            }
+        },
         other => {
             let _ = write!(
                 out,
@@ -324,17 +345,16 @@ fn summary(out: &mut String, report: &Report) {
     // Modes.
     out.push_str("<h3>Modes</h3>");
     match &report.modes {
-        Section::Done(v) => match v.get("modes").and_then(Value::as_array) {
-            Some(modes) if !modes.is_empty() => {
-                exact_table(out, modes, &MODE_COLUMNS[..8]);
+        Section::Done(m) => match m.modes.as_slice() {
+            modes if !modes.is_empty() => {
+                exact_table(out, &rows(modes), &MODE_COLUMNS[..8]);
                 // Why the summary's zeta is the estimate it is, where it is not half-power.
                 let notes: Vec<String> = modes
                     .iter()
                     .enumerate()
-                    .filter(|(_, m)| m["zeta_summary_method"] != "half-power")
                     .filter_map(|(i, m)| {
-                        let why = m.get("zeta_summary_why")?.as_str()?;
-                        Some(format!("<li>mode {}: {}.</li>", i + 1, esc(why)))
+                        let z = m.summary.as_ref().filter(|z| z.method != "half-power")?;
+                        Some(format!("<li>mode {}: {}.</li>", i + 1, esc(&z.why)))
                     })
                     .collect();
                 if !notes.is_empty() {
@@ -361,7 +381,7 @@ fn summary(out: &mut String, report: &Report) {
     let mut any = false;
     for (i, r) in report.recordings.iter().enumerate() {
         match &r.damping {
-            Section::Done(v) => {
+            Section::Done(d) => {
                 any = true;
                 let _ = write!(
                     out,
@@ -369,7 +389,7 @@ fn summary(out: &mut String, report: &Report) {
                     recording_anchor(i),
                     esc(&r.path)
                 );
-                if let Some(m) = v.as_object() {
+                if let Ok(Value::Object(m)) = serde_json::to_value(d) {
                     let keep = [
                         "natural_frequency_hz",
                         "damped_frequency_hz",
@@ -407,31 +427,18 @@ fn summary(out: &mut String, report: &Report) {
     out.push_str("<h3>Warnings</h3>");
     let mut items: Vec<(String, String, String)> = Vec::new();
     for r in &report.recordings {
-        if let Some(findings) = r
-            .check
-            .done()
-            .and_then(|c| c.get("findings"))
-            .and_then(Value::as_array)
-        {
-            for f in findings {
-                let sev = f
-                    .get("severity")
-                    .and_then(Value::as_str)
-                    .unwrap_or("warning");
-                if sev == "warning" || sev == "error" {
-                    items.push((
-                        sev.to_string(),
-                        f.get("code")
-                            .and_then(Value::as_str)
-                            .unwrap_or("")
-                            .to_string(),
-                        format!(
-                            "{}: {}",
-                            r.path,
-                            f.get("message").and_then(Value::as_str).unwrap_or("")
-                        ),
-                    ));
-                }
+        if let Some(c) = r.check.done() {
+            for f in &c.findings {
+                let sev = match f.severity {
+                    Severity::Info => continue,
+                    Severity::Warning => "warning",
+                    Severity::Error => "error",
+                };
+                items.push((
+                    sev.to_string(),
+                    f.code.clone(),
+                    format!("{}: {}", r.path, f.message),
+                ));
             }
         }
     }
@@ -487,13 +494,9 @@ fn summary(out: &mut String, report: &Report) {
 }
 
 /// The note of a section computed on a first excerpt of a streamed record.
-fn excerpt_note(out: &mut String, v: &Value) {
-    if let Some(note) = v
-        .get("excerpt")
-        .and_then(|e| e.get("note"))
-        .and_then(Value::as_str)
-    {
-        let _ = write!(out, "<p class=\"note\">Excerpt: {}.</p>", esc(note));
+fn excerpt_note(out: &mut String, excerpt: Option<&ExcerptNote>) {
+    if let Some(e) = excerpt {
+        let _ = write!(out, "<p class=\"note\">Excerpt: {}.</p>", esc(&e.note));
     }
 }
 
@@ -533,27 +536,19 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
         );
     }
     figures(out, plots, &format!("recording:{i}:time"));
-    section(out, "Per-channel statistics", &r.channels, |out, v| {
-        let items = v
-            .get("channels")
-            .and_then(Value::as_array)
-            .cloned()
-            .unwrap_or_default();
-        exact_table(out, &items, &STAT_COLUMNS);
+    section(out, "Per-channel statistics", &r.channels, |out, c, _| {
+        exact_table(out, &rows(&c.channels), &STAT_COLUMNS);
     });
-    section(out, "Sampling and quality checks", &r.check, |out, v| {
-        if let Some(s) = v.get("status").and_then(Value::as_str) {
-            let _ = write!(out, "<p>Overall: {}</p>", status_badge(s));
-        }
-        excerpt_note(out, v);
+    section(out, "Sampling and quality checks", &r.check, |out, c, v| {
+        let _ = write!(out, "<p>Overall: {}</p>", status_badge(c.status.name()));
         let skip = ["findings", "status", "settings", "channels", "excerpt"];
         if let Some(m) = v.as_object() {
             kv_table(out, m, &skip);
         }
-        match v.get("findings").and_then(Value::as_array) {
-            Some(f) if !f.is_empty() => exact_table(
+        match c.findings.as_slice() {
+            f if !f.is_empty() => exact_table(
                 out,
-                f,
+                &rows(f),
                 &[
                     ("channel", "channel"),
                     ("severity", "severity"),
@@ -566,51 +561,58 @@ fn recording_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[P
         }
         settings_block(out, v);
     });
-    let analysis = |out: &mut String, key: &str, v: &Value, skip: &[&str]| {
-        excerpt_note(out, v);
-        figures(out, plots, &format!("recording:{i}:{key}"));
-        if let Some(m) = v.as_object() {
-            let mut skip = skip.to_vec();
-            skip.push("excerpt");
-            kv_table(out, m, &skip);
-        }
-        settings_block(out, v);
-    };
-    section(out, "Power spectral density (Welch)", &r.psd, |out, v| {
-        analysis(
-            out,
-            "psd",
-            v,
-            &["frequency_hz", "channels", "psd", "settings"],
-        )
-    });
-    section(out, "Spectrogram", &r.spectrogram, |out, v| {
+    let analysis =
+        |out: &mut String, key: &str, excerpt: Option<&ExcerptNote>, v: &Value, skip: &[&str]| {
+            excerpt_note(out, excerpt);
+            figures(out, plots, &format!("recording:{i}:{key}"));
+            if let Some(m) = v.as_object() {
+                let mut skip = skip.to_vec();
+                skip.push("excerpt");
+                kv_table(out, m, &skip);
+            }
+            settings_block(out, v);
+        };
+    section(
+        out,
+        "Power spectral density (Welch)",
+        &r.psd,
+        |out, _, v| {
+            analysis(
+                out,
+                "psd",
+                None,
+                v,
+                &["frequency_hz", "channels", "psd", "settings"],
+            )
+        },
+    );
+    section(out, "Spectrogram", &r.spectrogram, |out, _, v| {
         analysis(
             out,
             "spectrogram",
+            None,
             v,
             &["time_s", "frequency_hz", "power", "settings"],
         )
     });
-    section(out, "Autocorrelation", &r.autocorr, |out, v| {
+    section(out, "Autocorrelation", &r.autocorr, |out, a, v| {
         analysis(
             out,
             "autocorr",
+            a.excerpt.as_ref(),
             v,
             &["lag_s", "autocorrelation", "channels", "settings"],
         )
     });
     if !matches!(r.damping, Section::NotApplicable { .. }) {
-        section(out, "Damping from the free decay", &r.damping, |out, v| {
-            analysis(out, "damping", v, &["settings"]);
-            if let Some(p) = v.get("peaks").and_then(Value::as_array) {
-                let _ = write!(
-                    out,
-                    "<p class=\"muted\">{} peaks used (in report.json).</p>",
-                    p.len()
-                );
-            }
-        });
+        section(
+            out,
+            "Damping from the free decay",
+            &r.damping,
+            |out, _, v| {
+                analysis(out, "damping", None, v, &["settings"]);
+            },
+        );
     }
     oma_section(out, i, r, plots);
 }
@@ -625,14 +627,14 @@ fn oma_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) 
         out,
         "Operational modal analysis (FDD, EFDD, SSI-cov)",
         &r.oma,
-        |out, v| {
+        |out, o, v| {
             figures(out, plots, &format!("recording:{i}:oma"));
-            match v.get("modes").and_then(Value::as_array) {
-                Some(m) if !m.is_empty() => {
+            match rows(&o.modes) {
+                m if !m.is_empty() => {
                     out.push_str("<p>Modes FDD and SSI agree on:</p>");
                     exact_table(
                         out,
-                        m,
+                        &m,
                         &[
                             ("frequency_hz", "f_n SSI [Hz]"),
                             ("zeta", "zeta SSI"),
@@ -642,20 +644,16 @@ fn oma_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) 
                             ("mac_fdd_ssi", "MAC FDD/SSI"),
                         ],
                     );
-                    mode_shapes(out, m);
+                    mode_shapes(out, &m);
                 }
                 _ => out.push_str("<p>FDD and SSI agree on no mode.</p>"),
             }
-            for (key, what) in [("fdd_only", "FDD alone"), ("ssi_only", "SSI alone")] {
-                if let Some(m) = v
-                    .get(key)
-                    .and_then(Value::as_array)
-                    .filter(|m| !m.is_empty())
-                {
+            for (only, what) in [(&o.fdd_only, "FDD alone"), (&o.ssi_only, "SSI alone")] {
+                if !only.is_empty() {
                     let _ = write!(out, "<p>Found by {what} (not reported as modes):</p>");
                     exact_table(
                         out,
-                        m,
+                        &rows(only),
                         &[
                             ("frequency_hz", "f [Hz]"),
                             ("zeta", "zeta"),
@@ -665,21 +663,16 @@ fn oma_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) 
                     );
                 }
             }
-            let cands: Vec<Value> = ["fdd", "ssi"]
-                .iter()
-                .flat_map(|m| {
-                    v.get(*m)
-                        .and_then(|x| x.get("candidates"))
-                        .and_then(Value::as_array)
-                        .into_iter()
-                        .flatten()
-                        .map(move |c| {
-                            let mut c = c.clone();
-                            if let Some(o) = c.as_object_mut() {
-                                o.insert("method".into(), Value::String(m.to_uppercase()));
-                            }
-                            c
-                        })
+            let ssi_candidates = o.ssi.done().map_or(&[][..], |s| &s.candidates[..]);
+            let cands: Vec<Value> = [("FDD", &o.fdd.candidates[..]), ("SSI", ssi_candidates)]
+                .into_iter()
+                .flat_map(|(method, cs)| {
+                    rows(cs).into_iter().map(move |mut c| {
+                        if let Some(o) = c.as_object_mut() {
+                            o.insert("method".into(), Value::String(method.into()));
+                        }
+                        c
+                    })
                 })
                 .collect();
             if !cands.is_empty() {
@@ -694,12 +687,7 @@ fn oma_section(out: &mut String, i: usize, r: &RecordingReport, plots: &[Plot]) 
                     ],
                 );
             }
-            if let Some(reason) = v
-                .get("ssi")
-                .filter(|s| s["section_status"] == "failed")
-                .and_then(|s| s.get("reason"))
-                .and_then(Value::as_str)
-            {
+            if let Section::Failed { reason } = &o.ssi {
                 let _ = write!(
                     out,
                     "<p class=\"muted\">SSI did not run: {}</p>",
@@ -717,16 +705,16 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
         out,
         "Frequency response functions",
         &report.frf,
-        |out, v| {
+        |out, f, v| {
             figures(out, plots, "frf");
             if let Some(m) = v.as_object() {
                 kv_table(out, m, &["frequency_hz", "frf", "hits", "settings"]);
             }
-            if let Some(h) = v.get("hits").and_then(Value::as_array) {
+            {
                 out.push_str("<p>Hit log:</p>");
                 exact_table(
                     out,
-                    h,
+                    &rows(&f.result.hits),
                     &[
                         ("source", "file"),
                         ("start_s", "frame start [s]"),
@@ -765,17 +753,13 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
         out,
         "Modal parameters (peak picking)",
         &report.modes,
-        |out, v| {
+        |out, m, v| {
             figures(out, plots, "modes");
-            if let Some(modes) = v.get("modes").and_then(Value::as_array) {
-                exact_table(out, modes, &MODE_COLUMNS);
-                mode_shapes(out, modes);
-            }
-            if let Some(mac) = v
-                .get("mac")
-                .and_then(Value::as_array)
-                .filter(|m| m.len() > 1)
-            {
+            let modes = rows(&m.modes);
+            exact_table(out, &modes, &MODE_COLUMNS);
+            mode_shapes(out, &modes);
+            if m.mac.len() > 1 {
+                let mac = &m.mac;
                 out.push_str("<p>Auto-MAC between the mode shapes (near 0 off the diagonal: distinct modes):</p><table><tr><th></th>");
                 for j in 0..mac.len() {
                     let _ = write!(out, "<th>mode {}</th>", j + 1);
@@ -783,22 +767,18 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
                 out.push_str("</tr>");
                 for (i, row) in mac.iter().enumerate() {
                     let _ = write!(out, "<tr><th>mode {}</th>", i + 1);
-                    for x in row.as_array().into_iter().flatten() {
-                        out.push_str(&td(x));
+                    for x in row {
+                        out.push_str(&td(&serde_json::json!(x)));
                     }
                     out.push_str("</tr>");
                 }
                 out.push_str("</table>");
             }
-            if let Some(mains) = v
-                .get("mains")
-                .and_then(Value::as_array)
-                .filter(|m| !m.is_empty())
-            {
+            if !m.mains.is_empty() {
                 out.push_str("<p>Peaks on mains lines (hum, not modes):</p>");
                 exact_table(
                     out,
-                    mains,
+                    &rows(&m.mains),
                     &[
                         ("frequency_hz", "frequency [Hz]"),
                         ("base_hz", "mains [Hz]"),
@@ -809,13 +789,13 @@ fn frf_section(out: &mut String, report: &Report, plots: &[Plot], data_files: &[
                     ],
                 );
             }
-            if let Some(rej) = v
-                .get("rejected")
-                .and_then(Value::as_array)
-                .filter(|m| !m.is_empty())
-            {
+            if !m.rejected.is_empty() {
                 out.push_str("<p>Other peaks left out:</p>");
-                list_table(out, rej, &["frequency_hz", "prominence_db", "reason"]);
+                list_table(
+                    out,
+                    &rows(&m.rejected),
+                    &["frequency_hz", "prominence_db", "reason"],
+                );
             }
             if let Some(m) = v.as_object() {
                 kv_table(out, m, &["modes", "settings", "mac", "mains", "rejected"]);
@@ -831,15 +811,13 @@ fn lscf_section(out: &mut String, report: &Report, plots: &[Plot]) {
         out,
         "Multi-mode fit (LSCF poles, LSFD shapes)",
         &report.lscf,
-        |out, v| {
+        |out, l, v| {
             figures(out, plots, "lscf");
-            if let Some(rows) = v.get("comparison").and_then(Value::as_array)
-                && !rows.is_empty()
-            {
+            if !l.comparison.is_empty() {
                 out.push_str("<p>LSCF against peak picking, mode by mode:</p>");
                 exact_table(
                     out,
-                    rows,
+                    &rows(&l.comparison),
                     &[
                         ("lscf_frequency_hz", "f_n LSCF [Hz]"),
                         ("peak_frequency_hz", "f_n peak [Hz]"),
@@ -850,7 +828,8 @@ fn lscf_section(out: &mut String, report: &Report, plots: &[Plot]) {
                     ],
                 );
             }
-            if let Some(modes) = v.get("modes").and_then(Value::as_array) {
+            {
+                let modes = rows(&l.modes);
                 if modes.is_empty() {
                     out.push_str("<p>No cluster of poles stayed stable over enough orders.</p>");
                 } else {
@@ -859,7 +838,7 @@ fn lscf_section(out: &mut String, report: &Report, plots: &[Plot]) {
                     );
                     exact_table(
                         out,
-                        modes,
+                        &modes,
                         &[
                             ("frequency_hz", "f_n [Hz]"),
                             ("frequency_spread_hz", "spread [Hz]"),
@@ -870,22 +849,20 @@ fn lscf_section(out: &mut String, report: &Report, plots: &[Plot]) {
                             ("mpd", "MPD [deg]"),
                         ],
                     );
-                    mode_shapes(out, modes);
+                    mode_shapes(out, &modes);
                 }
             }
-            if let Some(e) = v.get("fit_error").and_then(Value::as_array) {
-                out.push_str("<p>Fit error per FRF:</p>");
-                exact_table(out, e, &[("output", "output"), ("percent", "error [%]")]);
-            }
-            if let Some(c) = v
-                .get("candidates")
-                .and_then(Value::as_array)
-                .filter(|c| !c.is_empty())
-            {
+            out.push_str("<p>Fit error per FRF:</p>");
+            exact_table(
+                out,
+                &rows(&l.fit_error),
+                &[("output", "output"), ("percent", "error [%]")],
+            );
+            if !l.candidates.is_empty() {
                 out.push_str("<p>Pole clusters not taken as modes:</p>");
                 exact_table(
                     out,
-                    c,
+                    &rows(&l.candidates),
                     &[
                         ("frequency_hz", "f [Hz]"),
                         ("zeta", "zeta"),

@@ -2,9 +2,8 @@
 //! peak picking on its result (`modal::pick_modes`), as the `modalkit frf` / `modalkit modes`
 //! JSON fields, plots and one CSV per FRF.
 
-use serde_json::{Value, json};
-
 use super::choose::ForceChoice;
+use super::sections::{FrfSection, ModesSection, PickedMode, SummaryZeta};
 use super::{DataFile, Input, Plot, Section, Settings, plots};
 use crate::Warning;
 use crate::commands::{self, modes::ModesFound, modes::ModesParams};
@@ -14,7 +13,7 @@ use crate::modal::{self, FrfForm, ModalResult, OutputFrf};
 /// What the FRF step produced.
 pub struct FrfStep {
     /// The `frf` section of report.json.
-    pub section: Section<Value>,
+    pub section: Section<FrfSection>,
     /// The FRF, when the step ran.
     pub result: Option<FrfResult>,
     /// A CSV per FRF.
@@ -61,17 +60,6 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
     };
     match result {
         Ok(r) => {
-            let mut value = r.to_json();
-            if let Some(m) = value.as_object_mut() {
-                m.insert(
-                    "settings".into(),
-                    serde_json::to_value(&r.settings).unwrap_or(Value::Null),
-                );
-                m.insert(
-                    "warnings".into(),
-                    serde_json::to_value(&r.warnings).unwrap_or(Value::Null),
-                );
-            }
             let mut data_files = Vec::new();
             for (k, o) in r.outputs.iter().enumerate() {
                 let mut one = r.clone();
@@ -83,7 +71,7 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
                 });
             }
             FrfStep {
-                section: Section::Done(value),
+                section: Section::Done(FrfSection { result: r.clone() }),
                 warnings: r.warnings.clone(),
                 result: Some(r),
                 data_files,
@@ -166,7 +154,7 @@ pub fn modes_step(
     r: &FrfResult,
     first: Option<&crate::Recording>,
     settings: &Settings,
-) -> (Section<Value>, Option<ModalResult>, Vec<Warning>) {
+) -> (Section<ModesSection>, Option<ModalResult>, Vec<Warning>) {
     let params = ModesParams {
         fmin: settings.fmin_hz,
         fmax: settings.fmax_hz,
@@ -193,44 +181,27 @@ pub fn modes_step(
         .into_iter()
         .filter(|w| w.code != commands::modes::COHERENCE_ONE_AVERAGE)
         .collect();
-    let mut value = match serde_json::to_value(&m) {
-        Ok(v) => v,
-        Err(e) => {
-            return (
-                Section::Failed {
-                    reason: format!("cannot encode the modes: {e}"),
-                },
-                None,
-                warnings,
-            );
-        }
-    };
-    if let Some(obj) = value.as_object_mut() {
-        let modes: Vec<Value> = m
+    let mut all = m.warnings.clone();
+    all.extend(warnings.iter().cloned());
+    let section = ModesSection {
+        modes: m
             .modes
             .iter()
-            .map(|mode| {
-                let mut v = serde_json::to_value(mode).unwrap_or(Value::Null);
-                if let Some(o) = v.as_object_mut() {
-                    // `method` as cli.md names it: how f_n was found.
-                    o.insert("method".into(), json!(mode.method.name()));
-                    if let Some(z) = summary_zeta(mode) {
-                        o.insert("zeta_summary".into(), json!(z.value));
-                        o.insert("zeta_summary_method".into(), json!(z.method));
-                        o.insert("zeta_summary_why".into(), json!(z.why));
-                    }
-                }
-                v
+            .map(|mode| PickedMode {
+                mode: mode.clone(),
+                summary: summary_zeta(mode),
             })
-            .collect();
-        obj.insert("modes".into(), Value::Array(modes));
-        let mut all = m.warnings.clone();
-        all.extend(warnings.iter().cloned());
-        obj.insert(
-            "warnings".into(),
-            serde_json::to_value(&all).unwrap_or(Value::Null),
-        );
-    }
+            .collect(),
+        mac: m.mac.clone(),
+        mains: m.mains.clone(),
+        rejected: m.rejected.clone(),
+        candidates: m.candidates.clone(),
+        gated: m.gated.clone(),
+        outputs: m.outputs.clone(),
+        df_hz: m.df_hz,
+        warnings: all,
+        settings: m.settings.clone(),
+    };
     warnings.extend(m.warnings.iter().cloned());
     // Each mode's own warnings (few lines in the half-power band, disagreeing estimates, ...)
     // belong in the report's list too, saying which mode.
@@ -247,17 +218,7 @@ pub fn modes_step(
             )
         }));
     }
-    (Section::Done(value), Some(m), warnings)
-}
-
-/// The damping a report's summary shows for a mode, which estimate it is, and why.
-pub struct SummaryZeta {
-    /// Damping ratio (fraction of critical).
-    pub value: f64,
-    /// `half-power` or `sdof-fit`, as in the modes table's column names.
-    pub method: &'static str,
-    /// Why this estimate is the one shown.
-    pub why: String,
+    (Section::Done(section), Some(m), warnings)
 }
 
 /// A mode's headline damping as the library chose it ([`modal::Mode::zeta`]: the single-mode

@@ -5,8 +5,7 @@
 //! disagreement. Peak picking stays the report's teaching path; the fit says where it can be
 //! trusted.
 
-use serde_json::{Value, json};
-
+use super::sections::{ComparisonRow, FitError, LscfMode, LscfSection, StabilizationSummary};
 use super::{Plot, Section, Settings};
 use crate::Warning;
 use crate::frf::FrfResult;
@@ -28,7 +27,7 @@ pub const ZETA_AGREE_REL: f64 = 0.3;
 /// What the fit step produced.
 pub struct LscfStep {
     /// The `lscf` section of report.json.
-    pub section: Section<Value>,
+    pub section: Section<LscfSection>,
     /// The stabilization diagram and the fitted FRFs.
     pub plots: Vec<Plot>,
     /// What the fit found doubtful.
@@ -102,80 +101,63 @@ pub fn lscf_step(r: &FrfResult, picked: Option<&ModalResult>, settings: &Setting
     }
 }
 
-fn finite(x: f64) -> Value {
-    if x.is_finite() { json!(x) } else { Value::Null }
-}
-
 /// The `modalkit modes --method lscf` fields (docs/modal.md), plus the comparison.
-fn fields(fit: &FitResult, outputs: &[OutputFrf], comparison: Vec<Value>) -> Value {
-    let modes: Vec<Value> = fit
-        .modes
-        .iter()
-        .map(|m| {
-            json!({
-                "frequency_hz": m.frequency_hz,
-                "zeta": m.zeta,
-                "frequency_spread_hz": m.frequency_spread_hz,
-                "zeta_spread": m.zeta_spread,
-                "method": "lscf",
-                "shape": m.shape,
-                "mpc": finite(m.mpc),
-                "mpd": finite(m.mpd_deg),
-                "cluster_size": m.cluster_size,
+fn fields(fit: &FitResult, outputs: &[OutputFrf], comparison: Vec<ComparisonRow>) -> LscfSection {
+    LscfSection {
+        modes: fit
+            .modes
+            .iter()
+            .map(|m| LscfMode {
+                frequency_hz: m.frequency_hz,
+                zeta: m.zeta,
+                frequency_spread_hz: m.frequency_spread_hz,
+                zeta_spread: m.zeta_spread,
+                method: "lscf",
+                shape: m.shape.clone(),
+                mpc: m.mpc,
+                mpd: m.mpd_deg,
+                cluster_size: m.cluster_size,
             })
-        })
-        .collect();
-    let candidates: Vec<Value> = fit
-        .rejected
-        .iter()
-        .map(|c| {
-            json!({
-                "frequency_hz": c.frequency_hz,
-                "zeta": c.zeta,
-                "cluster_size": c.cluster_size,
-                "reason": c.reason,
+            .collect(),
+        candidates: fit.rejected.clone(),
+        fit_error: outputs
+            .iter()
+            .zip(&fit.fit_error_percent)
+            .map(|(o, e)| FitError {
+                output: o.name.clone(),
+                percent: *e,
             })
-        })
-        .collect();
-    let fit_error: Vec<Value> = outputs
-        .iter()
-        .zip(&fit.fit_error_percent)
-        .map(|(o, e)| json!({"output": o.name, "percent": finite(*e)}))
-        .collect();
-    json!({
-        "modes": modes,
-        "candidates": candidates,
-        "fit_error": fit_error,
-        "comparison": comparison,
-        "stabilization": {
-            "orders": fit.stabilization.orders,
-            "poles": fit.stabilization.poles.len(),
-            "dropped": fit.stabilization.dropped,
+            .collect(),
+        comparison,
+        stabilization: StabilizationSummary {
+            orders: fit.stabilization.orders.clone(),
+            poles: fit.stabilization.poles.len(),
+            dropped: fit.stabilization.dropped.clone(),
         },
-        "settings": fit.settings,
-    })
+        settings: fit.settings.clone(),
+    }
 }
 
 /// One row of the comparison: a fitted mode, a picked one, or both, with what to make of it.
 fn row(
     fitted: Option<&crate::modal::fit::FittedMode>,
     peak: Option<&crate::modal::Mode>,
-    agreement: &str,
+    agreement: &'static str,
     note: String,
-) -> Value {
-    json!({
-        "lscf_frequency_hz": fitted.map(|m| m.frequency_hz),
-        "lscf_zeta": fitted.map(|m| m.zeta),
-        "peak_frequency_hz": peak.map(|m| m.frequency_hz),
-        "peak_zeta": peak.and_then(|m| m.zeta),
-        "agreement": agreement,
-        "note": note,
-    })
+) -> ComparisonRow {
+    ComparisonRow {
+        lscf_frequency_hz: fitted.map(|m| m.frequency_hz),
+        lscf_zeta: fitted.map(|m| m.zeta),
+        peak_frequency_hz: peak.map(|m| m.frequency_hz),
+        peak_zeta: peak.and_then(|m| m.zeta),
+        agreement,
+        note,
+    }
 }
 
 /// Pairs each fitted mode with the nearest picked one within [`MATCH_REL`] (closest pairs
 /// first) and says, in a sentence, where they disagree and why that can be.
-pub fn compare(fit: &FitResult, picked: Option<&ModalResult>, df_hz: f64) -> Vec<Value> {
+pub fn compare(fit: &FitResult, picked: Option<&ModalResult>, df_hz: f64) -> Vec<ComparisonRow> {
     let peaks: &[crate::modal::Mode] = picked.map_or(&[], |m| &m.modes);
     let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
     for (i, m) in fit.modes.iter().enumerate() {
@@ -195,7 +177,7 @@ pub fn compare(fit: &FitResult, picked: Option<&ModalResult>, df_hz: f64) -> Vec
             fit_of_peak[j] = Some(i);
         }
     }
-    let mut rows: Vec<(f64, Value)> = Vec::new();
+    let mut rows: Vec<(f64, ComparisonRow)> = Vec::new();
     for (i, m) in fit.modes.iter().enumerate() {
         let Some(j) = peak_of_fit[i] else {
             rows.push((

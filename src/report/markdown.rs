@@ -3,11 +3,13 @@
 
 use std::fmt::Write as _;
 
+use serde::Serialize;
 use serde_json::Value;
 
 use super::escape::markdown_cell as md;
 use super::html::fmt_num;
 use super::{Report, Section};
+use crate::sampling::Severity;
 
 fn cell(v: Option<&Value>) -> String {
     match v {
@@ -45,6 +47,14 @@ fn table(out: &mut String, items: &[Value], cols: &[&str]) {
     out.push('\n');
 }
 
+/// The rows of a table of typed items, by field name as report.json writes them.
+fn rows<T: Serialize>(items: &[T]) -> Vec<Value> {
+    items
+        .iter()
+        .map(|i| serde_json::to_value(i).unwrap_or(Value::Null))
+        .collect()
+}
+
 fn reason<T>(s: &Section<T>) -> String {
     format!("*{}*\n\n", md(s.reason().unwrap_or_default()))
 }
@@ -66,11 +76,11 @@ pub fn render(report: &Report) -> String {
     );
     out.push_str("## Modes\n\n");
     match &report.modes {
-        Section::Done(v) => match v.get("modes").and_then(Value::as_array) {
-            Some(m) if !m.is_empty() => {
+        Section::Done(modes) => match modes.modes.as_slice() {
+            m if !m.is_empty() => {
                 table(
                     &mut out,
-                    m,
+                    &rows(m),
                     &[
                         "frequency_hz",
                         "zeta_summary",
@@ -83,11 +93,15 @@ pub fn render(report: &Report) -> String {
                     ],
                 );
                 for (i, mode) in m.iter().enumerate() {
-                    if mode["zeta_summary_method"] != "half-power"
-                        && let Some(why) = mode.get("zeta_summary_why").and_then(Value::as_str)
+                    if let Some(z) = &mode.summary
+                        && z.method != "half-power"
                     {
-                        let _ =
-                            writeln!(out, "- mode {}: zeta from the SDOF fit: {}", i + 1, md(why));
+                        let _ = writeln!(
+                            out,
+                            "- mode {}: zeta from the SDOF fit: {}",
+                            i + 1,
+                            md(&z.why)
+                        );
                     }
                 }
                 out.push('\n');
@@ -96,13 +110,13 @@ pub fn render(report: &Report) -> String {
         },
         other => out.push_str(&reason(other)),
     }
-    if let Section::Done(v) = &report.lscf {
+    if let Section::Done(l) = &report.lscf {
         out.push_str("## Multi-mode fit (LSCF) against peak picking\n\n");
-        match v.get("comparison").and_then(Value::as_array) {
-            Some(rows) if !rows.is_empty() => {
+        match l.comparison.as_slice() {
+            comparison if !comparison.is_empty() => {
                 table(
                     &mut out,
-                    rows,
+                    &rows(comparison),
                     &[
                         "lscf_frequency_hz",
                         "peak_frequency_hz",
@@ -111,10 +125,8 @@ pub fn render(report: &Report) -> String {
                         "agreement",
                     ],
                 );
-                for r in rows {
-                    if let Some(note) = r.get("note").and_then(Value::as_str) {
-                        let _ = writeln!(out, "- {}", md(note));
-                    }
+                for r in comparison {
+                    let _ = writeln!(out, "- {}", md(&r.note));
                 }
                 out.push('\n');
             }
@@ -122,14 +134,14 @@ pub fn render(report: &Report) -> String {
         }
     }
     for r in &report.recordings {
-        if let Section::Done(v) = &r.oma {
+        if let Section::Done(o) = &r.oma {
             let _ = writeln!(out, "## Operational modal analysis: {}\n", md(&r.path));
-            match v.get("modes").and_then(Value::as_array) {
-                Some(m) if !m.is_empty() => {
+            match o.modes.as_slice() {
+                m if !m.is_empty() => {
                     out.push_str("Modes FDD and SSI agree on:\n\n");
                     table(
                         &mut out,
-                        m,
+                        &rows(m),
                         &[
                             "frequency_hz",
                             "zeta",
@@ -143,26 +155,22 @@ pub fn render(report: &Report) -> String {
                 }
                 _ => out.push_str("FDD and SSI agree on no mode.\n\n"),
             }
-            for key in ["fdd_only", "ssi_only"] {
-                for m in v.get(key).and_then(Value::as_array).into_iter().flatten() {
-                    if let Some(note) = m.get("note").and_then(Value::as_str) {
-                        let _ = writeln!(out, "- {}", md(note));
-                    }
-                }
+            for m in o.fdd_only.iter().chain(&o.ssi_only) {
+                let _ = writeln!(out, "- {}", md(&m.note));
             }
             out.push('\n');
         }
     }
     out.push_str("## Damping from free decays\n\n");
-    let mut rows = Vec::new();
+    let mut damping_rows = Vec::new();
     for r in &report.recordings {
         match &r.damping {
-            Section::Done(v) => {
-                let mut row = v.clone();
+            Section::Done(d) => {
+                let mut row = serde_json::to_value(d).unwrap_or(Value::Null);
                 if let Some(m) = row.as_object_mut() {
                     m.insert("file".into(), Value::String(r.path.clone()));
                 }
-                rows.push(row);
+                damping_rows.push(row);
             }
             Section::NotApplicable { .. } => {}
             other => {
@@ -170,12 +178,12 @@ pub fn render(report: &Report) -> String {
             }
         }
     }
-    if rows.is_empty() {
+    if damping_rows.is_empty() {
         out.push_str("No free-decay analysis.\n\n");
     } else {
         table(
             &mut out,
-            &rows,
+            &damping_rows,
             &[
                 "file",
                 "natural_frequency_hz",
@@ -187,40 +195,32 @@ pub fn render(report: &Report) -> String {
             ],
         );
     }
-    if let Some(hits) = report
-        .frf
-        .done()
-        .and_then(|v| v.get("hits"))
-        .and_then(Value::as_array)
-    {
+    if let Some(f) = report.frf.done() {
         out.push_str("## Hits\n\n");
         table(
             &mut out,
-            hits,
+            &rows(&f.result.hits),
             &["source", "start_s", "peak_force", "accepted", "reason"],
         );
     }
     out.push_str("## Checks and warnings\n\n");
     let mut n = 0;
     for r in &report.recordings {
-        if let Some(findings) = r
-            .check
-            .done()
-            .and_then(|c| c.get("findings"))
-            .and_then(Value::as_array)
-        {
-            for f in findings {
+        if let Some(c) = r.check.done() {
+            for f in &c.findings {
                 n += 1;
+                let severity = match f.severity {
+                    Severity::Info => "info",
+                    Severity::Warning => "warning",
+                    Severity::Error => "error",
+                };
                 let _ = writeln!(
                     out,
                     "- **{}** `{}` {}: {}",
-                    cell(f.get("severity")),
-                    f.get("code")
-                        .and_then(Value::as_str)
-                        .unwrap_or("")
-                        .replace('`', "'"),
+                    md(severity),
+                    f.code.replace('`', "'"),
                     md(&r.path),
-                    cell(f.get("message"))
+                    md(&f.message)
                 );
             }
         }

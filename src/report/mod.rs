@@ -4,9 +4,10 @@
 //! file), decides which analyses fit them (each choice a [`Decision`]), runs the library's analyses and returns
 //! a [`Report`] (the data, serialized as `report.json`, with the same field names as the
 //! individual commands' JSON) together with the plots as SVG text and a CSV per FRF.
-//! [`html::render`] and [`markdown::render`] turn it into `report.html` (one self-contained
+//! [`render_html`] and [`render_markdown`] turn it into `report.html` (one self-contained
 //! file) and `report.md`. Everything that came from a user or a file is escaped on the way
-//! into HTML or Markdown ([`escape`]).
+//! into HTML or Markdown ([`escape_html`], [`escape_markdown_cell`]).
+//! [`render_campaign_html`] and [`render_campaign_markdown`] do the same for a campaign.
 //!
 //! A section whose analysis did not apply, or is not part of this build, says so with a
 //! reason (`"section_status": "not_applicable"` / `"not_available"`; `"done"` when it ran;
@@ -16,21 +17,35 @@ use serde::Serialize;
 
 use crate::{Recording, Warning};
 
-pub mod analyses;
-pub mod campaign;
+mod analyses;
+mod campaign;
 mod choose;
-pub mod escape;
+mod escape;
 mod excerpt;
-pub mod html;
+mod html;
 mod impact;
 mod lscf;
-pub mod markdown;
+mod markdown;
 mod oma;
 mod plots;
-pub mod stream;
+mod sections;
+mod stream;
 
+pub use analyses::{
+    AUTOCORR_MAX_LAG_S, AUTOCORR_RECORD_FRACTION, BLOCK_FRAMES, PSD_MIN_NPERSEG,
+    SPECTROGRAM_MAX_NPERSEG, SPECTROGRAM_MAX_ROWS, SPECTROGRAM_TARGET_SEGMENTS, default_nperseg,
+    spectrogram_nperseg,
+};
+pub use campaign::{
+    render_html as render_campaign_html, render_markdown as render_campaign_markdown,
+};
 pub use choose::{Decision, Role};
+pub use escape::{html as escape_html, markdown_cell as escape_markdown_cell};
+pub use html::render as render_html;
+pub use markdown::render as render_markdown;
 pub use oma::fdd_nperseg;
+pub use sections::*;
+pub use stream::{EXCERPT_MAX_SAMPLES, EXCERPT_S, Loaded, StreamSpec, excerpt_frames, load};
 
 pub use crate::commands::SCHEMA_VERSION;
 
@@ -100,7 +115,7 @@ pub struct Input {
     /// scale); `None`: computed from the samples in memory.
     pub summary: Option<crate::io::Summary>,
     /// `Some`: `recording` is only the first excerpt of the file; statistics, checks, PSDs,
-    /// spectrogram and time plot come from one streaming pass over it ([`stream`]).
+    /// spectrogram and time plot come from one streaming pass over it ([`load`]).
     pub stream: Option<stream::StreamSpec>,
 }
 
@@ -166,12 +181,63 @@ pub struct Report {
     /// One entry per input, in order.
     pub recordings: Vec<RecordingReport>,
     /// The FRF of the hammer test (the `frf` command's fields).
-    pub frf: Section<serde_json::Value>,
+    pub frf: Section<FrfSection>,
     /// The peak-picked modes (the `modes` command's fields).
-    pub modes: Section<serde_json::Value>,
+    pub modes: Section<ModesSection>,
     /// The multi-mode fit (LSCF, stabilization, LSFD) on the same FRFs, with `comparison`:
     /// each fitted mode beside the peak-picked one and a sentence on each disagreement.
-    pub lscf: Section<serde_json::Value>,
+    pub lscf: Section<LscfSection>,
+}
+
+impl Report {
+    /// Rewrites every text of the report that may name a setting (`` `nperseg` ``): the
+    /// warnings and notes, the plan's reasons and changes, and the warnings and findings inside
+    /// the sections. A front end passes its own naming (the CLI shows `--nperseg`).
+    pub fn rewrite_texts(&mut self, f: &mut dyn FnMut(&str) -> String) {
+        let warnings = |ws: &mut [Warning], f: &mut dyn FnMut(&str) -> String| {
+            for w in ws {
+                w.message = f(&w.message);
+            }
+        };
+        warnings(&mut self.warnings, f);
+        warnings(&mut self.notes, f);
+        for d in &mut self.plan {
+            d.reason = f(&d.reason);
+            d.change = f(&d.change);
+        }
+        for rec in &mut self.recordings {
+            if let Section::Done(c) = &mut rec.check {
+                for finding in &mut c.findings {
+                    finding.message = f(&finding.message);
+                    finding.hint = f(&finding.hint);
+                }
+            }
+            if let Section::Done(p) = &mut rec.psd {
+                warnings(&mut p.warnings, f);
+            }
+            if let Section::Done(s) = &mut rec.spectrogram {
+                warnings(&mut s.warnings, f);
+            }
+            if let Section::Done(d) = &mut rec.damping {
+                warnings(&mut d.analysis.warnings, f);
+                if let Some(h) = &mut d.analysis.half_power {
+                    warnings(&mut h.warnings, f);
+                }
+            }
+        }
+        if let Section::Done(r) = &mut self.frf {
+            warnings(&mut r.result.warnings, f);
+        }
+        if let Section::Done(m) = &mut self.modes {
+            warnings(&mut m.warnings, f);
+            for mode in &mut m.modes {
+                warnings(&mut mode.mode.warnings, f);
+            }
+            for mode in &mut m.gated {
+                warnings(&mut mode.warnings, f);
+            }
+        }
+    }
 }
 
 /// What the report found about one recording: the `info` fields, then each analysis.
@@ -195,20 +261,20 @@ pub struct RecordingReport {
     /// without a force channel); the autocorrelation then uses a first excerpt.
     pub streamed: bool,
     /// Per-channel statistics (the `info` command's fields).
-    pub channels: Section<serde_json::Value>,
+    pub channels: Section<ChannelsSection>,
     /// The sampling checks (the `check` command's fields).
-    pub check: Section<serde_json::Value>,
+    pub check: Section<CheckSection>,
     /// Welch PSD of every channel (the `psd` command's fields).
-    pub psd: Section<serde_json::Value>,
+    pub psd: Section<PsdSection>,
     /// Spectrogram of one channel (the `spectrogram` command's fields).
-    pub spectrogram: Section<serde_json::Value>,
+    pub spectrogram: Section<SpectrogramSection>,
     /// Autocorrelation (the `autocorr` command's fields).
-    pub autocorr: Section<serde_json::Value>,
+    pub autocorr: Section<AutocorrSection>,
     /// Free-decay damping (single ringing channel only).
-    pub damping: Section<serde_json::Value>,
+    pub damping: Section<DampingSection>,
     /// Operational modal analysis (long records without a force channel, streamed): FDD/EFDD
     /// and SSI-cov, `modes` being those the two agree on.
-    pub oma: Section<serde_json::Value>,
+    pub oma: Section<OmaSection>,
 }
 
 /// One plot: its file name in the report folder, a caption and the SVG text.
@@ -357,10 +423,8 @@ pub fn build(
             };
         let autocorr = match analyses::autocorr(index, rec, settings) {
             Ok((mut value, plot)) => {
-                if input.stream.is_some()
-                    && let Some(m) = value.as_object_mut()
-                {
-                    m.insert("excerpt".into(), stream::excerpt_note(rec, part.duration_s));
+                if input.stream.is_some() {
+                    value.excerpt = Some(stream::excerpt_note(rec, part.duration_s));
                 }
                 plots.extend(plot.map(|mut p| {
                     if input.stream.is_some() {
@@ -490,19 +554,16 @@ struct Part {
     read_warnings: Vec<Warning>,
     /// The checks, when the pass made them (streamed); else they run on the recording.
     check: Option<Result<crate::sampling::CheckReport, String>>,
-    channels: Section<serde_json::Value>,
-    psd: Section<serde_json::Value>,
-    spectrogram: Section<serde_json::Value>,
-    oma: Section<serde_json::Value>,
+    channels: Section<ChannelsSection>,
+    psd: Section<PsdSection>,
+    spectrogram: Section<SpectrogramSection>,
+    oma: Section<OmaSection>,
     /// Warnings of the OMA step (named by file in the report's list).
     oma_warnings: Vec<Warning>,
     plots: Vec<Plot>,
 }
 
-fn section_of(
-    r: Result<(serde_json::Value, Option<Plot>), String>,
-    plots: &mut Vec<Plot>,
-) -> Section<serde_json::Value> {
+fn section_of<T>(r: Result<(T, Option<Plot>), String>, plots: &mut Vec<Plot>) -> Section<T> {
     match r {
         Ok((value, plot)) => {
             plots.extend(plot);
@@ -587,18 +648,20 @@ fn streamed(
             }
         }
         Err(reason) => {
-            let failed = || Section::Failed {
-                reason: format!("the streaming pass failed: {reason}"),
-            };
+            fn failed<T>(reason: &str) -> Section<T> {
+                Section::Failed {
+                    reason: format!("the streaming pass failed: {reason}"),
+                }
+            }
             Part {
                 samples: rec.len(),
                 duration_s: rec.duration_s(),
                 read_warnings: input.read_warnings.clone(),
                 check: Some(Err(format!("the streaming pass failed: {reason}"))),
-                channels: failed(),
-                psd: failed(),
-                spectrogram: failed(),
-                oma: failed(),
+                channels: failed(&reason),
+                psd: failed(&reason),
+                spectrogram: failed(&reason),
+                oma: failed(&reason),
                 oma_warnings: Vec::new(),
                 plots: plots::time_history(index, rec).into_iter().collect(),
             }

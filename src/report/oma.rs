@@ -5,9 +5,11 @@
 //! The modes reported are those FDD and SSI agree on; each method's other modes are listed
 //! with what the other method says there.
 
-use serde_json::{Value, json};
-
-use super::{Plot, Settings};
+use super::sections::{
+    AgreedMode, FddPart, FddSettings, OmaSection, OmaSectionSettings, SsiPart, SsiPartSettings,
+    UnconfirmedMode,
+};
+use super::{Plot, Section, Settings};
 use crate::Warning;
 use crate::commands::oma::{OmaMethod, fdd_modes, ssi_modes};
 use crate::oma::OmaMode;
@@ -108,7 +110,7 @@ pub fn finish(
     fs: f64,
     samples: u64,
     settings: &Settings,
-) -> (Result<Value, String>, Vec<Plot>, Vec<Warning>) {
+) -> (Result<OmaSection, String>, Vec<Plot>, Vec<Warning>) {
     let mut plots = Vec::new();
     let mut warnings = Vec::new();
     let spectra: CrossSpectra = match sinks.spectra.finish() {
@@ -155,22 +157,23 @@ pub fn finish(
         Ok((sel, stab, clus)) => {
             warnings.extend(sel.modes.warnings.iter().cloned());
             plots.extend(stabilization_plot(index, sel, &singular, &selected, &cfg));
-            json!({
-                "section_status": "done",
-                "modes": sel.modes.modes,
-                "candidates": sel.modes.candidates,
-                "settings": {
-                    "block_rows": cfg.block_rows,
-                    "orders": [cfg.orders.0, cfg.orders.1],
-                    "order_step": cfg.order_step,
-                    "references": names,
-                    "stabilization": stab,
-                    "clustering": clus,
-                    "correlations": "streamed (unbiased, means removed)",
+            Section::Done(SsiPart {
+                modes: sel.modes.modes.clone(),
+                candidates: sel.modes.candidates.clone(),
+                settings: SsiPartSettings {
+                    block_rows: cfg.block_rows,
+                    orders: [cfg.orders.0, cfg.orders.1],
+                    order_step: cfg.order_step,
+                    references: names.to_vec(),
+                    stabilization: stab.clone(),
+                    clustering: clus.clone(),
+                    correlations: "streamed (unbiased, means removed)",
                 },
             })
         }
-        Err(reason) => json!({"section_status": "failed", "reason": reason}),
+        Err(reason) => Section::Failed {
+            reason: reason.clone(),
+        },
     };
     if agreed.is_empty() {
         warnings.push(Warning::new(
@@ -179,55 +182,58 @@ pub fn finish(
              noise, or the band and settings miss its modes (see the OMA section)",
         ));
     }
-    let modes: Vec<Value> = agreed
-        .iter()
-        .map(|(f, s, mac)| {
-            json!({
-                "frequency_hz": s.frequency_hz,
-                "zeta": s.zeta,
-                "fdd_frequency_hz": f.frequency_hz,
-                "efdd_zeta": f.zeta,
-                "shape": s.shape,
-                "mpc": s.mpc,
-                "mac_fdd_ssi": mac,
-                "method": "fdd+ssi",
+    let value = OmaSection {
+        modes: agreed
+            .iter()
+            .map(|(f, s, mac)| AgreedMode {
+                frequency_hz: s.frequency_hz,
+                zeta: s.zeta,
+                fdd_frequency_hz: f.frequency_hz,
+                efdd_zeta: f.zeta,
+                shape: s.shape.clone(),
+                mpc: s.mpc,
+                mac_fdd_ssi: *mac,
+                method: "fdd+ssi",
             })
-        })
-        .collect();
-    let value = json!({
-        "modes": modes,
-        "fdd_only": fdd_only.iter().map(|m| note_only(m, "FDD", "SSI")).collect::<Vec<_>>(),
-        "ssi_only": ssi_only.iter().map(|m| note_only(m, "SSI", "FDD")).collect::<Vec<_>>(),
-        "fdd": {
-            "modes": fdd.modes,
-            "candidates": fdd.candidates,
-            "settings": {
-                "spectral": g.settings,
-                "efdd": efdd_cfg,
+            .collect(),
+        fdd_only: fdd_only
+            .iter()
+            .map(|m| note_only(m, "FDD", "SSI"))
+            .collect(),
+        ssi_only: ssi_only
+            .iter()
+            .map(|m| note_only(m, "SSI", "FDD"))
+            .collect(),
+        fdd: FddPart {
+            modes: fdd.modes.clone(),
+            candidates: fdd.candidates.clone(),
+            settings: FddSettings {
+                spectral: g.settings.clone(),
+                efdd: efdd_cfg,
             },
         },
-        "ssi": ssi_value,
-        "settings": {
-            "band_hz": band.map(|b| [b.0, b.1]),
-            "agree_rel": AGREE_REL,
-            "channels": names,
+        ssi: ssi_value,
+        settings: OmaSectionSettings {
+            band_hz: band.map(|b| [b.0, b.1]),
+            agree_rel: AGREE_REL,
+            channels: names.to_vec(),
         },
-    });
+    };
     (Ok(value), plots, warnings)
 }
 
-fn note_only(m: &OmaMode, found: &str, other: &str) -> Value {
-    json!({
-        "frequency_hz": m.frequency_hz,
-        "zeta": m.zeta,
-        "mpc": m.mpc,
-        "note": format!(
+fn note_only(m: &OmaMode, found: &str, other: &str) -> UnconfirmedMode {
+    UnconfirmedMode {
+        frequency_hz: m.frequency_hz,
+        zeta: m.zeta,
+        mpc: m.mpc,
+        note: format!(
             "{found} finds a mode at {:.3} Hz that {other} does not confirm within {:.1} %: not \
              reported as a mode",
             m.frequency_hz,
             100.0 * AGREE_REL
         ),
-    })
+    }
 }
 
 fn mac_of(a: &OmaMode, b: &OmaMode) -> Option<f64> {

@@ -14,8 +14,6 @@
 
 use std::path::{Path, PathBuf};
 
-use serde_json::{Value, json};
-
 use super::analyses::{self, PsdAnalyzer, SpectrogramRows};
 use super::plots::{self, MinMaxDecimator, TIME_HISTORY_BUCKETS};
 use super::{Plot, Settings};
@@ -163,14 +161,14 @@ pub struct Streamed {
     /// The sampling checks of the whole record (`sampling::CheckStream`).
     pub check: Result<crate::sampling::CheckReport, String>,
     /// The PSD section's fields and plot, or why it failed.
-    pub psd: Result<(Value, Option<Plot>), String>,
+    pub psd: Result<(super::sections::PsdSection, Option<Plot>), String>,
     /// The spectrogram section's fields and plot, or why it failed.
-    pub spectrogram: Result<(Value, Option<Plot>), String>,
+    pub spectrogram: Result<(super::sections::SpectrogramSection, Option<Plot>), String>,
     /// The time history, min/max per bucket over the whole record.
     pub time_plot: Option<Plot>,
     /// Operational modal analysis (FDD/EFDD and SSI-cov, the report's `oma` step), its plots and
     /// warnings.
-    pub oma: Result<Value, String>,
+    pub oma: Result<super::sections::OmaSection, String>,
     /// The OMA plots.
     pub oma_plots: Vec<Plot>,
     /// The OMA warnings (the report names the file in each).
@@ -362,15 +360,15 @@ pub fn analyse(
 }
 
 /// The note a section carries when it used the excerpt of a longer record.
-pub fn excerpt_note(excerpt: &Recording, record_s: f64) -> Value {
-    json!({
-        "excerpt_s": excerpt.duration_s(),
-        "record_duration_s": record_s,
-        "note": format!(
+pub fn excerpt_note(excerpt: &Recording, record_s: f64) -> super::sections::ExcerptNote {
+    super::sections::ExcerptNote {
+        excerpt_s: excerpt.duration_s(),
+        record_duration_s: record_s,
+        note: format!(
             "computed on the first {:.1} s of the {:.1} s record (the record is streamed in \
              bounded memory; this analysis needs its samples at once)",
             excerpt.duration_s(),
             record_s
         ),
-    })
+    }
 }
