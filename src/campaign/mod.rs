@@ -2,9 +2,10 @@
 //! (geometry, sensors, which channel is which node and direction), turned into the FRF matrix,
 //! checks across the campaign and the modes of the whole structure.
 //!
-//! The flow: [`description::read`] -> [`matrix::build`] (one FRF per response and reference
+//! The flow: [`read_description`] -> [`build_matrix`] (one FRF per response and reference
 //! DOF: hammer hits through `frf::estimate`, several shaker drives through `frf::mimo`) ->
-//! [`modes::fit`] (LSCF over the whole matrix, peak picking as fallback) -> [`checks`]. Each
+//! [`before_fit`] -> [`fit_modes`] (LSCF over the whole matrix, peak picking as fallback) ->
+//! [`after_fit`]. Each
 //! FRF is stored as accelerance in SI ((m/s^2)/N), its sign turned so that it relates the
 //! positive global axes of its two DOFs.
 //!

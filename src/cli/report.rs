@@ -159,8 +159,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     })
 }
 
-/// The report's warnings, notes and findings (its own and its sections') with the settings they
-/// name shown as flags, as the folder written by the CLI shows them.
+/// The report's texts that may name a setting (warnings, notes, the plan's reasons and changes,
+/// the sections' warnings and findings) with those settings shown as flags, as the CLI's
+/// folder and `--json` show them.
 fn flagify_report(r: &mut Report) {
     r.rewrite_texts(&mut |t| flagify(t));
 }

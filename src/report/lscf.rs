@@ -5,7 +5,7 @@
 //! disagreement. Peak picking stays the report's teaching path; the fit says where it can be
 //! trusted.
 
-use super::sections::{ComparisonRow, FitError, LscfMode, LscfSection, StabilizationSummary};
+use super::sections::{ComparisonRow, LscfMode, LscfSection, OutputFitError, StabilizationSummary};
 use super::{Plot, Section, Settings};
 use crate::Warning;
 use crate::frf::FrfResult;
@@ -123,7 +123,7 @@ fn fields(fit: &FitResult, outputs: &[OutputFrf], comparison: Vec<ComparisonRow>
         fit_error: outputs
             .iter()
             .zip(&fit.fit_error_percent)
-            .map(|(o, e)| FitError {
+            .map(|(o, e)| OutputFitError {
                 output: o.name.clone(),
                 percent: *e,
             })
@@ -132,7 +132,7 @@ fn fields(fit: &FitResult, outputs: &[OutputFrf], comparison: Vec<ComparisonRow>
         stabilization: StabilizationSummary {
             orders: fit.stabilization.orders.clone(),
             poles: fit.stabilization.poles.len(),
-            dropped: fit.stabilization.dropped.clone(),
+            dropped: fit.stabilization.dropped,
         },
         settings: fit.settings.clone(),
     }

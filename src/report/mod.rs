@@ -52,6 +52,7 @@ pub use crate::commands::SCHEMA_VERSION;
 /// One analysis section: its result, or why there is none.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 #[serde(tag = "section_status", rename_all = "snake_case")]
+#[schemars(rename = "Section_for_{T}")]
 pub enum Section<T> {
     /// The analysis ran; its fields follow.
     Done(T),

@@ -167,7 +167,7 @@ pub struct SpectrogramSectionSettings {
     pub rows_averaged: usize,
 }
 
-/// `autocorr`: the autocorrelation of every channel, normalized to R[0] = 1.
+/// `autocorr`: the autocorrelation of every channel, normalized to R\[0\] = 1.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct AutocorrSection {
     /// Lags, s.
@@ -442,7 +442,7 @@ pub struct LscfSection {
     /// Clusters left out, with why.
     pub candidates: Vec<RejectedCluster>,
     /// Misfit of the synthesized FRF, per output.
-    pub fit_error: Vec<FitError>,
+    pub fit_error: Vec<OutputFitError>,
     /// Each fitted mode beside the picked one.
     pub comparison: Vec<ComparisonRow>,
     /// The stabilization diagram in numbers.
@@ -478,7 +478,7 @@ pub struct LscfMode {
 
 /// One output's fit error.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
-pub struct FitError {
+pub struct OutputFitError {
     /// The output.
     pub output: String,
     /// Relative misfit, % (null when not finite).
