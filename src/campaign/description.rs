@@ -5,7 +5,7 @@
 //! line in the TOML file (and the measurement it belongs to).
 //!
 //! ```
-//! use modalkit::campaign::description::parse;
+//! use modalkit::campaign::parse_description as parse;
 //! let text = r#"
 //! [geometry]
 //! nodes = [[1, 0.0, 0.0, 0.0], [2, 0.1, 0.0, 0.0]]

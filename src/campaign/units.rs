@@ -2,7 +2,7 @@
 //! calibration applied to a record in volts.
 //!
 //! ```
-//! use modalkit::campaign::units::to_si;
+//! use modalkit::campaign::to_si;
 //! assert_eq!(to_si("kN"), Some((1000.0, "N")));
 //! assert_eq!(to_si("g").unwrap().1, "m/s^2");
 //! assert!(to_si("V").is_none());

@@ -167,7 +167,7 @@ pub struct SpectrogramSectionSettings {
     pub rows_averaged: usize,
 }
 
-/// `autocorr`: the autocorrelation of every channel, normalized to R\[0\] = 1.
+/// `autocorr`: the autocorrelation of every channel, normalized to 1 at lag 0.
 #[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct AutocorrSection {
     /// Lags, s.
