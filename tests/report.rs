@@ -1182,3 +1182,68 @@ fn long_records_are_streamed_unless_they_hold_a_force_channel() {
             .contains("'acc1' is a force channel: its unit is N")
     );
 }
+
+/// `Report::rewrite_texts` reaches every text a front end renames settings in: each `message`
+/// (and `hint`) of every `warnings`, `notes` and `findings` list at any depth of report.json,
+/// and each decision's `reason` and `change`. Checked against the serialized document, so a
+/// section that gains a warnings list the rewrite does not visit fails here.
+#[test]
+fn rewrite_texts_reaches_every_warning_finding_and_decision_text() {
+    use modalkit::commands::report::{ReportInput, ReportRequest, run};
+    use serde_json::Value;
+    let inputs = [
+        "data/hammer_3dof.csv",
+        "data/decay_sdof.csv",
+        "data/vtb_impact_case1.csv",
+    ]
+    .map(|p| ReportInput::File(PathBuf::from(p)))
+    .into_iter()
+    .chain([ReportInput::File(PathBuf::from(
+        "tests/data/real/pyuff_operational_4ch/operational_4ch.wav",
+    ))])
+    .collect();
+    let mut built = run(
+        &ReportRequest {
+            inputs,
+            read: Default::default(),
+            settings: Settings::new(),
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    built
+        .report
+        .rewrite_texts(&mut |t| format!("[rewritten] {t}"));
+    let doc = serde_json::to_value(&built.report).unwrap();
+    fn walk(v: &Value, seen: &mut usize, missed: &mut Vec<String>) {
+        match v {
+            Value::Object(m) => {
+                for (k, x) in m {
+                    let fields: &[&str] = match k.as_str() {
+                        "warnings" | "notes" | "findings" => &["message", "hint"],
+                        "plan" => &["reason", "change"],
+                        _ => &[],
+                    };
+                    for item in x.as_array().into_iter().flatten() {
+                        for f in fields {
+                            if let Some(t) = item.get(f).and_then(Value::as_str) {
+                                *seen += 1;
+                                if !t.starts_with("[rewritten] ") {
+                                    missed.push(format!("{k}.{f}: {t}"));
+                                }
+                            }
+                        }
+                    }
+                    walk(x, seen, missed);
+                }
+            }
+            Value::Array(a) => a.iter().for_each(|x| walk(x, seen, missed)),
+            _ => {}
+        }
+    }
+    let (mut seen, mut missed) = (0, Vec::new());
+    walk(&doc, &mut seen, &mut missed);
+    assert!(missed.is_empty(), "not rewritten: {missed:#?}");
+    // The run has warnings in several sections, findings and a plan: the walk saw them.
+    assert!(seen > 20, "only {seen} texts");
+}

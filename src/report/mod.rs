@@ -231,11 +231,12 @@ impl Report {
         }
         if let Section::Done(m) = &mut self.modes {
             warnings(&mut m.warnings, f);
-            for mode in &mut m.modes {
-                warnings(&mut mode.mode.warnings, f);
-            }
-            for mode in &mut m.gated {
+            let picked = m.modes.iter_mut().map(|p| &mut p.mode);
+            for mode in picked.chain(m.gated.iter_mut()) {
                 warnings(&mut mode.warnings, f);
+                if let Some(h) = &mut mode.half_power {
+                    warnings(&mut h.warnings, f);
+                }
             }
         }
     }
