@@ -2,29 +2,41 @@
 //! (geometry, sensors, which channel is which node and direction), turned into the FRF matrix,
 //! checks across the campaign and the modes of the whole structure.
 //!
-//! The flow: [`description::read`] -> [`matrix::build`] (one FRF per response and reference
+//! The flow: [`read_description`] -> [`build_matrix`] (one FRF per response and reference
 //! DOF: hammer hits through `frf::estimate`, several shaker drives through `frf::mimo`) ->
-//! [`modes::fit`] (LSCF over the whole matrix, peak picking as fallback) -> [`checks`]. Each
+//! [`before_fit`] -> [`fit_modes`] (LSCF over the whole matrix, peak picking as fallback) ->
+//! [`after_fit`]. Each
 //! FRF is stored as accelerance in SI ((m/s^2)/N), its sign turned so that it relates the
 //! positive global axes of its two DOFs.
 //!
 //! See `docs/campaign.md` for the keys of the description and a complete example.
 
-pub mod checks;
+mod checks;
 pub mod codes;
-pub mod description;
+mod description;
 mod finding;
-pub mod matrix;
-pub mod modes;
-pub mod units;
+mod matrix;
+mod modes;
+mod units;
 
 use serde::Serialize;
 use thiserror::Error;
 
-pub use checks::Check;
-pub use description::{Direction, Dof, Measurement, TestDescription};
-pub use matrix::{FrfEntry, FrfMatrix};
-pub use modes::{CampaignMode, CampaignModes};
+pub use checks::{
+    MAX_FREQUENCY_SHIFT, MIN_MEAN_COHERENCE, RECIPROCITY_TOLERANCE, after_fit, before_fit,
+    frequency_consistency, nearest_line, reciprocal_pairs,
+};
+pub use description::{
+    ChannelRole, Direction, Dof, FrfOptions, MAX_FILES_PER_GLOB, MAX_MEASUREMENTS, Measurement,
+    Sensor, TestDescription, axis_name, glob_match, parse as parse_description,
+    read as read_description,
+};
+pub use finding::{Check, Severity};
+pub use matrix::{
+    FrfEntry, FrfMatrix, MeasurementLog, band_lines, build as build_matrix, frf_config,
+};
+pub use modes::{CampaignMode, CampaignModes, MIN_MPC, ShapeValue, fit as fit_modes};
+pub use units::{LBF_IN_N, to_si, volts};
 
 /// Why a campaign could not be analysed.
 #[derive(Debug, Error)]

@@ -179,6 +179,7 @@ fn with_hint(err: anyhow::Error, hint: Option<String>) -> anyhow::Error {
 fn flag_for(setting: &str) -> String {
     match setting {
         "max_freq_hz" => "--max-freq".into(),
+        "damping_band_hz" => "--band".into(),
         other => format!("--{}", other.replace('_', "-")),
     }
 }

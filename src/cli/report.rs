@@ -13,11 +13,11 @@ use modalkit::commands::{
         example_recordings,
     },
 };
-use modalkit::report::{Report, Section, Settings};
+use modalkit::report::{Report, Settings};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, flagify_doc, flagify_warnings, parse_range, print_json,
-    print_summary, print_text,
+    Ctx, Outcome, ReadArgs, command_error, flagify, parse_range, print_json, print_summary,
+    print_text,
 };
 
 /// Folder written when `-o` is not given.
@@ -160,27 +160,9 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     })
 }
 
-/// The report's warnings, notes and findings (its own and its sections') with the settings they
-/// name shown as flags, as the folder written by the CLI shows them.
+/// The report's texts that may name a setting (warnings, notes, the plan's reasons and changes,
+/// the sections' warnings and findings) with those settings shown as flags, as the CLI's
+/// folder and `--json` show them.
 fn flagify_report(r: &mut Report) {
-    flagify_warnings(&mut r.warnings);
-    flagify_warnings(&mut r.notes);
-    let mut sections: Vec<&mut Section<serde_json::Value>> =
-        vec![&mut r.frf, &mut r.modes, &mut r.lscf];
-    for rec in &mut r.recordings {
-        sections.extend([
-            &mut rec.channels,
-            &mut rec.check,
-            &mut rec.psd,
-            &mut rec.spectrogram,
-            &mut rec.autocorr,
-            &mut rec.damping,
-            &mut rec.oma,
-        ]);
-    }
-    for s in sections {
-        if let Section::Done(doc) = s {
-            flagify_doc(doc);
-        }
-    }
+    r.rewrite_texts(&mut |t| flagify(t));
 }

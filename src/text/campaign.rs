@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::campaign::checks::Severity;
+use crate::campaign::Severity;
 use crate::commands::campaign::CampaignOutput;
 
 impl CampaignOutput {

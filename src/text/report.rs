@@ -26,39 +26,28 @@ impl ReportOutput {
                 d.reason
             ));
         }
-        if let Some(modes) = r
-            .modes
-            .done()
-            .and_then(|m| m.get("modes"))
-            .and_then(|m| m.as_array())
-        {
+        if let Some(modes) = r.modes.done().map(|m| &m.modes) {
             lines.push(format!(
                 "  {:>14} {:>10} {:<11} {:>17} {:>15}",
                 "f_n [Hz]", "zeta", "zeta from", "zeta (half-power)", "zeta (SDOF fit)"
             ));
             for m in modes {
-                let num = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-                let from = m
-                    .get("zeta_summary_method")
-                    .and_then(|v| v.as_str())
-                    .unwrap_or("-");
+                let from = m.summary.as_ref().map_or("-", |z| z.method);
+                let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
                 lines.push(format!(
                     "  {:>14.3} {:>10.5} {from:<11} {:>17.5} {:>15.5}",
-                    num("frequency_hz"),
-                    num("zeta_summary"),
-                    num("zeta_half_power"),
-                    num("zeta_fit")
+                    m.mode.frequency_hz,
+                    num(m.summary.as_ref().map(|z| z.value)),
+                    num(m.mode.zeta_half_power),
+                    num(m.mode.zeta_fit)
                 ));
             }
         }
         for rec in &r.recordings {
             if let Some(d) = rec.damping.done() {
-                let num = |k: &str| d.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
                 lines.push(format!(
                     "  damping of {}: f_n {:.3} Hz, zeta {:.5}",
-                    rec.path,
-                    num("natural_frequency_hz"),
-                    num("zeta")
+                    rec.path, d.analysis.natural_frequency_hz, d.analysis.zeta
                 ));
             }
         }
