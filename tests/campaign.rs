@@ -485,14 +485,14 @@ fn example_campaign_finds_its_planted_faults() {
     assert!(checks.iter().any(|c| c["code"] == "left-out"));
     let rejected = checks
         .iter()
-        .find(|c| c["code"] == "rejected-hits")
+        .find(|c| c["code"] == "hits-rejected")
         .expect("the double hit is rejected");
     assert_eq!(rejected["measurement"], "point06.csv");
     assert!(rejected["message"].as_str().unwrap().contains("double-hit"));
     assert_eq!(
         checks
             .iter()
-            .filter(|c| c["code"] == "rejected-hits")
+            .filter(|c| c["code"] == "hits-rejected")
             .count(),
         1,
         "{checks:#?}"

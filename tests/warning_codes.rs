@@ -42,6 +42,10 @@ const SEVERAL_SITES: &[(&str, &str)] = &[
         "lines of an FRF's band, and resolution cells of a decay record's spectrum",
     ),
     (
+        "HITS_REJECTED",
+        "the FRF's warning, and the campaign check that replaces it, with reasons and times",
+    ),
+    (
         "HIT_BANDWIDTH",
         "the FRF's text, and the report's, reworded against the modes it found",
     ),

@@ -43,7 +43,7 @@ pub fn before_fit(d: &TestDescription, m: &FrfMatrix, checks: &mut Vec<Check>) -
             .collect();
         if !rejected.is_empty() {
             checks.push(Check::new(
-                super::codes::REJECTED_HITS,
+                super::codes::HITS_REJECTED,
                 Severity::Warning,
                 format!(
                     "measurement {} ({}): {} of {} hits rejected: {}",

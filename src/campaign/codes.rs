@@ -1,13 +1,14 @@
 //! The campaign checks' finding codes (report.json's `checks[].code`; stable: JSON consumers
 //! match on them). Each is listed, with its constant's path, in docs/json.md's table of
-//! warning codes. Two are shared with `modes`: [`LOW_COHERENCE`] and [`FREQUENCY_SHIFT`].
+//! warning codes. Two are shared with `modes`: [`LOW_COHERENCE`] and [`FREQUENCY_SHIFT`], and one
+//! with `frf`: [`HITS_REJECTED`], which the campaign check replaces by a finding that lists the
+//! measurement's reasons and times.
 
+pub use crate::frf::codes::HITS_REJECTED;
 pub use crate::modal::codes::{FREQUENCY_SHIFT, LOW_COHERENCE};
 
 /// The description has no geometry: shapes are listed by node number but not drawn.
 pub const DOF_WITHOUT_NODE: &str = "dof-without-node";
-/// A measurement's hits were rejected in part (the reasons and times are listed).
-pub const REJECTED_HITS: &str = "rejected-hits";
 /// A DOF pair was measured again: the later measurement is left out.
 pub const MEASURED_TWICE: &str = "measured-twice";
 /// H_ij against H_ji wherever both were measured: the rms difference over the band (info
