@@ -932,7 +932,9 @@ fn report<'py>(
                 .as_deref()
                 .map(|dir| ReportFolder::prepare(dir, force, &paths))
                 .transpose()?;
-            let out = commands::report::run(&req, &mut |_| {})?;
+            let mut out = commands::report::run(&req, &mut |_| {})?;
+            // The folder's texts name the Python arguments, as the CLI's name its flags.
+            out.report.rewrite_texts(&mut |t| python_names(t));
             if let Some(folder) = folder {
                 folder.write(&out)?;
             }

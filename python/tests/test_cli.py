@@ -57,8 +57,10 @@ def body(doc):
     return {k: v for k, v in doc.items() if k not in ENVELOPE}
 
 
-# Lists whose entries carry texts that name settings (warnings, notes, check findings).
-TEXT_LISTS = {"warnings", "notes", "findings"}
+# Lists whose entries carry texts that name settings (warnings, notes, check findings, the
+# report's plan), and the fields of an entry that hold such texts.
+TEXT_LISTS = {"warnings", "notes", "findings", "plan"}
+TEXT_FIELDS = {"message", "hint", "reason", "change"}
 
 
 def as_python(doc):
@@ -75,7 +77,7 @@ def as_python(doc):
         for k, v in doc.items():
             if k in TEXT_LISTS and isinstance(v, list):
                 v = [
-                    {f: text(x) if f in ("message", "hint") and isinstance(x, str) else x for f, x in w.items()}
+                    {f: text(x) if f in TEXT_FIELDS and isinstance(x, str) else x for f, x in w.items()}
                     if isinstance(w, dict) else w
                     for w in v
                 ]
