@@ -534,7 +534,7 @@ fn the_headline_damping_of_the_example_data_is_the_fit() {
 
 // --- the checks on realistic records: hum beside a decaying mode, flat noise floors, aliasing ---
 
-use modalkit::sampling::{CheckConfig, CheckReport, check_recording, codes};
+use modalkit::sampling::{CheckConfig, CheckReport, FindingValues, check_recording, codes};
 use modalkit::spectral::{WelchConfig, welch};
 
 /// The steel cantilever's free decay: 50 s at 1651.6 S/s, struck once at 0.5 s. Bending modes
@@ -618,13 +618,16 @@ fn steady_120_hz_hum_beside_a_decaying_117_5_hz_mode_is_found() {
     let report = check(&rec);
     let hum: Vec<_> = report.with_code(codes::MAINS_HUM).collect();
     assert_eq!(hum.len(), 1, "{:?}", report.findings);
-    assert_eq!(hum[0].values["mains_hz"], 60.0);
-    assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
-    let line = hum[0].values["lines_hz"][0].as_f64().unwrap();
+    let FindingValues::Mains(v) = &hum[0].values else {
+        panic!("{:?}", hum[0].values)
+    };
+    assert_eq!(v.mains_hz, Some(60.0));
+    assert_eq!(v.harmonics, [2]);
+    let line = v.lines_hz[0];
     assert!((line - 120.0).abs() < 0.2, "{line}");
     // Not steady over the whole record (the mode's decay), steady in most stretches after it.
-    let stretches = hum[0].values["stretches"][0].as_u64().unwrap();
-    let steady = hum[0].values["steady_stretches"][0].as_u64().unwrap();
+    let stretches = v.stretches[0].unwrap();
+    let steady = v.steady_stretches[0].unwrap();
     assert_eq!(stretches, 10);
     assert!(steady >= 8, "{steady} of {stretches}");
     // Nothing else: the record is clean otherwise.
@@ -736,9 +739,12 @@ fn a_truly_aliased_record_is_still_flagged() {
         .next()
         .unwrap_or_else(|| panic!("{:?}", report.findings));
     // The 80 Hz alias (of 120 Hz) stands far above the floor in the top of the band.
-    let lines: Vec<f64> = serde_json::from_value(f.values["lines_hz"].clone()).unwrap();
+    let FindingValues::NearNyquist(v) = &f.values else {
+        panic!("{:?}", f.values)
+    };
+    let lines = &v.lines_hz;
     assert!(lines.iter().any(|l| (l - 80.0).abs() < 0.5), "{lines:?}");
-    assert!(f.values["top_band_excess_share"].as_f64().unwrap() > 0.1);
+    assert!(v.top_band_excess_share > 0.1, "{v:?}");
     assert!(f.message.contains("120"), "{}", f.message);
 }
 

@@ -9,10 +9,29 @@ use std::path::{Path, PathBuf};
 use modalkit::io::{ReadOptions, read};
 use modalkit::sampling::alias;
 use modalkit::sampling::quantization;
-use modalkit::sampling::{CheckConfig, CheckReport, Status, check_recording, codes, thresholds};
+use modalkit::sampling::{
+    CheckConfig, CheckReport, Finding, FindingValues, MainsValues, NearNyquistValues, Status,
+    check_recording, codes, thresholds,
+};
 use modalkit::{Channel, Recording, Source};
 
 use common::{json_doc, modalkit};
+
+/// The values of a `mains-hum` finding.
+fn mains_values(f: &Finding) -> &MainsValues {
+    match &f.values {
+        FindingValues::Mains(v) => v,
+        other => panic!("{}: not mains-hum values: {other:?}", f.code),
+    }
+}
+
+/// The values of an `energy-near-nyquist` finding.
+fn nyquist_values(f: &Finding) -> &NearNyquistValues {
+    match &f.values {
+        FindingValues::NearNyquist(v) => v,
+        other => panic!("{}: not energy-near-nyquist values: {other:?}", f.code),
+    }
+}
 
 fn real(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -203,8 +222,8 @@ fn real_case1_120_hz_line_is_reported_as_mains_hum() {
     let hum: Vec<_> = report.with_code(codes::MAINS_HUM).collect();
     assert_eq!(hum.len(), 1, "{:?}", codes_of(&report));
     assert_eq!(hum[0].channel.as_deref(), Some("chan2"));
-    assert_eq!(hum[0].values["mains_hz"], 60.0);
-    let lines: Vec<f64> = serde_json::from_value(hum[0].values["lines_hz"].clone()).unwrap();
+    assert_eq!(mains_values(hum[0]).mains_hz, Some(60.0));
+    let lines = &mains_values(hum[0]).lines_hz;
     assert!(lines.iter().any(|f| (f - 120.0).abs() < 1.0), "{lines:?}");
     assert!(
         hum[0].message.contains(" Hz (2 x 60)"),
@@ -583,7 +602,10 @@ fn dc_offset() {
     );
     assert!(!has(&report, codes::TREND, None));
     let f = report.with_code(codes::DC_OFFSET).next().unwrap();
-    assert!((f.values["ratio"].as_f64().unwrap() - 2.0).abs() < 0.1);
+    let FindingValues::Offset(v) = &f.values else {
+        panic!("{:?}", f.values)
+    };
+    assert!((v.ratio - 2.0).abs() < 0.1, "{v:?}");
 }
 
 #[test]
@@ -601,11 +623,10 @@ fn trend_linear_drift() {
         codes_of(&report)
     );
     let f = report.with_code(codes::TREND).next().unwrap();
-    assert!(
-        (f.values["ratio"].as_f64().unwrap() - 2.0).abs() < 0.2,
-        "{:?}",
-        f.values
-    );
+    let FindingValues::Trend(v) = &f.values else {
+        panic!("{:?}", f.values)
+    };
+    assert!((v.ratio - 2.0).abs() < 0.2, "{v:?}");
 }
 
 #[test]
@@ -701,7 +722,7 @@ fn energy_near_nyquist_white_noise_rising_spectrum_and_a_line() {
         .next()
         .cloned()
         .expect("rising");
-    assert_eq!(f.values["not_falling"], true);
+    assert!(nyquist_values(&f).not_falling, "{:?}", f.values);
     // A clean record plus a narrow line at 0.45 fs holding a few % of the power.
     let mut rec = clean();
     let s = std_of(&rec.channels[1].samples);
@@ -713,7 +734,7 @@ fn energy_near_nyquist_white_noise_rising_spectrum_and_a_line() {
         .with_code(codes::ENERGY_NEAR_NYQUIST)
         .next()
         .expect("line");
-    let lines: Vec<f64> = serde_json::from_value(f.values["lines_hz"].clone()).unwrap();
+    let lines = &nyquist_values(f).lines_hz;
     assert!(
         lines.iter().any(|l| (l - 0.45 * 2048.0).abs() < 1.0),
         "{lines:?}"
@@ -737,9 +758,8 @@ fn mains_hum_lines_and_which_harmonics() {
     let hum: Vec<_> = report.with_code(codes::MAINS_HUM).collect();
     assert_eq!(hum.len(), 1, "{:?}", codes_of(&report));
     assert_eq!(hum[0].channel.as_deref(), Some("acc2"));
-    assert_eq!(hum[0].values["mains_hz"], 50.0);
-    let harmonics: Vec<usize> = serde_json::from_value(hum[0].values["harmonics"].clone()).unwrap();
-    assert_eq!(harmonics, vec![1, 3]);
+    assert_eq!(mains_values(hum[0]).mains_hz, Some(50.0));
+    assert_eq!(mains_values(hum[0]).harmonics, [1, 3]);
     assert!(!has(&check(&clean()), codes::MAINS_HUM, None));
 }
 
@@ -776,9 +796,9 @@ fn decimated_multisine_shows_energy_at_nyquist_and_fs_too_low() {
         .with_code(codes::ENERGY_NEAR_NYQUIST)
         .next()
         .expect("aliased record");
-    let lines: Vec<f64> = serde_json::from_value(f.values["lines_hz"].clone()).unwrap();
+    let lines = &nyquist_values(f).lines_hz;
     assert!(lines.iter().any(|l| (l - 100.0).abs() < 0.5), "{lines:?}");
-    assert!(f.values["top_band_share"].as_f64().unwrap() > thresholds::TOP_BAND_SHARE_MAX);
+    assert!(nyquist_values(f).top_band_share > thresholds::TOP_BAND_SHARE_MAX);
     let cfg = CheckConfig {
         max_freq_hz: Some(150.0),
         ..CheckConfig::default()
@@ -1062,13 +1082,13 @@ fn a_struck_180_hz_mode_is_not_mains_hum_but_a_steady_line_is() {
     let line = check(&ringing(fs, &[], 0.01, &[(180.0, 0.01)], 3));
     let hum: Vec<_> = line.with_code(codes::MAINS_HUM).collect();
     assert_eq!(hum.len(), 1, "{:?}", line.findings);
-    assert_eq!(hum[0].values["harmonics"], serde_json::json!([3]));
-    let fluctuation = hum[0].values["fluctuation"][0].as_f64().unwrap();
+    assert_eq!(mains_values(hum[0]).harmonics, [3]);
+    let fluctuation = mains_values(hum[0]).fluctuation[0].unwrap();
     assert!(fluctuation < 3.0, "{fluctuation}");
     let both = check(&ringing(fs, &hits, 0.01, &[(120.0, 0.01)], 4));
     let hum: Vec<_> = both.with_code(codes::MAINS_HUM).collect();
     assert_eq!(hum.len(), 1, "{:?}", both.findings);
-    assert_eq!(hum[0].values["harmonics"], serde_json::json!([2]));
+    assert_eq!(mains_values(hum[0]).harmonics, [2]);
 }
 
 /// Above 6.4 kS/s the fine spectrum is decimated and the band spectrum is separate: streaming

@@ -445,27 +445,17 @@ pub fn mains_lines_from_findings(
         .iter()
         .filter(|f| f.code == crate::sampling::codes::MAINS_HUM)
     {
-        let Some(base) = f.values.get("mains_hz").and_then(serde_json::Value::as_f64) else {
+        let crate::sampling::FindingValues::Mains(v) = &f.values else {
             continue;
         };
-        if !mains_hz.contains(&base) {
-            continue;
-        }
-        let harmonics = f
-            .values
-            .get("harmonics")
-            .and_then(serde_json::Value::as_array);
-        let freqs = f
-            .values
-            .get("lines_hz")
-            .and_then(serde_json::Value::as_array);
-        let (Some(harmonics), Some(freqs)) = (harmonics, freqs) else {
+        // A finding that could be either base (only shared harmonics) names none.
+        let Some(base) = v.mains_hz.filter(|b| mains_hz.contains(b)) else {
             continue;
         };
-        for (h, fr) in harmonics.iter().zip(freqs) {
-            let (Some(h), Some(fr)) = (h.as_u64(), fr.as_f64()) else {
+        for (&h, &fr) in v.harmonics.iter().zip(&v.lines_hz) {
+            if !fr.is_finite() {
                 continue;
-            };
+            }
             lines.push(MainsLine {
                 frequency_hz: fr,
                 base_hz: base,

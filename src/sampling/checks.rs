@@ -10,13 +10,14 @@
 //! impact response or a hammer pulse must pass with status `ok`.
 
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::alias::{alias, num, percent, sig};
 use super::codes;
 use super::lines::{self, Line};
 use super::spectra::{ChannelSpectra, CheckSpectrum, Steadiness};
 use super::thresholds::{self, *};
+use super::values::*;
 use crate::Warning;
 use crate::stats::median_in_place;
 
@@ -68,9 +69,8 @@ pub struct Finding {
     pub message: String,
     /// What the user can do about it.
     pub hint: String,
-    /// The measured values (an object; keys carry units, e.g. `share`, `lines_hz`).
-    #[schemars(with = "serde_json::Map<String, Value>")]
-    pub values: Value,
+    /// The measured values, by the check (keys carry units, e.g. `share`, `lines_hz`).
+    pub values: FindingValues,
     /// Passed on from the reader's warnings (so callers that already report those can skip it).
     #[serde(skip)]
     pub from_reader: bool,
@@ -83,7 +83,7 @@ impl Finding {
         channel: Option<&str>,
         message: String,
         hint: impl Into<String>,
-        values: Value,
+        values: FindingValues,
     ) -> Self {
         Finding {
             code: code.to_string(),
@@ -252,11 +252,11 @@ pub(crate) fn channel_findings(
 pub(crate) fn check_band(f_max: f64, fs: f64, time_domain: bool) -> Vec<Finding> {
     let mut out = Vec::new();
     let nyquist = fs / 2.0;
-    let values = json!({
-        "max_freq_hz": f_max,
-        "nyquist_hz": nyquist,
-        "max_freq_over_fs": f_max / fs,
-        "samples_per_cycle": fs / f_max,
+    let values = FindingValues::Band(BandValues {
+        max_freq_hz: f_max,
+        max_freq_over_fs: f_max / fs,
+        nyquist_hz: nyquist,
+        samples_per_cycle: fs / f_max,
     });
     let needed = format!(
         "record at more than {} S/s (2 x {} Hz), better {} S/s or more (2.56 x, the usual \
@@ -361,7 +361,9 @@ pub(crate) fn check_reader(reader_warnings: &[Warning]) -> Vec<Finding> {
                 format!("{} (reader: {})", w.message, w.code),
                 "spectra and FRFs assume equally spaced samples: fix the acquisition's clock or \
                  export, or resample onto a uniform time base before analysing",
-                json!({ "reader_code": w.code }),
+                FindingValues::Reader(ReaderValues {
+                    reader_code: w.code.clone(),
+                }),
             );
             f.from_reader = true;
             f
@@ -436,7 +438,7 @@ fn check_dead(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Option
             Some(name),
             "the channel has no samples".into(),
             hint,
-            json!({ "samples": 0 }),
+            FindingValues::NoSamples(NoSamplesValues { samples: 0 }),
         ));
     }
     let span = s.max - s.min;
@@ -474,7 +476,12 @@ fn check_dead(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Option
         Some(name),
         message,
         hint,
-        json!({ "min": s.min, "max": s.max, "span": span, "mean": s.mean }),
+        FindingValues::Dead(DeadValues {
+            max: s.max,
+            mean: s.mean,
+            min: s.min,
+            span,
+        }),
     ))
 }
 
@@ -531,11 +538,12 @@ fn check_clipping(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Ve
                 percent(total as f64 / s.n as f64)
             ),
             hint,
-            json!({
-                "clipped_samples": total,
-                "fraction": total as f64 / s.n as f64,
-                "levels": sides.iter().map(|s| s.1).collect::<Vec<_>>(),
-                "longest_run": sides.iter().map(|s| s.3).max(),
+            FindingValues::FlatTops(FlatTopsValues {
+                clipped_samples: total,
+                fraction: total as f64 / s.n as f64,
+                levels: sides.iter().map(|s| s.1).collect(),
+                // `sides` is not empty here.
+                longest_run: sides.iter().map(|s| s.3).max().unwrap_or(0),
             }),
         ));
         return out;
@@ -556,10 +564,10 @@ fn check_clipping(name: &str, s: &ChannelStats, sensor_range: Option<f64>) -> Ve
                     num(s.max.abs().max(s.min.abs()))
                 ),
                 hint,
-                json!({
-                    "clipped_samples": over,
-                    "fraction": over as f64 / s.n as f64,
-                    "sensor_range": range,
+                FindingValues::OverRange(OverRangeValues {
+                    clipped_samples: over,
+                    fraction: over as f64 / s.n as f64,
+                    sensor_range: range,
                 }),
             ));
         }
@@ -608,11 +616,11 @@ fn check_offset_and_trend(
             "remove it with linear detrending (`detrend` linear) before time-domain work; let \
              IEPE sensors settle before recording; use a longer record if the drift is a slow \
              oscillation",
-            json!({
-                "drift": drift,
-                "slope_per_s": slope * fs,
-                "ratio": trend_ratio,
-                "residual_std": resid_std,
+            FindingValues::Trend(TrendValues {
+                drift,
+                ratio: trend_ratio,
+                residual_std: resid_std,
+                slope_per_s: slope * fs,
             }),
         ));
     }
@@ -634,11 +642,11 @@ fn check_offset_and_trend(
             ),
             "spectra remove it per segment (`detrend` constant, the default), but remove it \
              before integrating or time-domain work; AC-couple the input or zero the amplifier",
-            json!({
-                "offset": median,
-                "mean": s.mean,
-                "std": s.std,
-                "ratio": offset_ratio,
+            FindingValues::Offset(OffsetValues {
+                mean: s.mean,
+                offset: median,
+                ratio: offset_ratio,
+                std: s.std,
             }),
         ));
     }
@@ -759,14 +767,14 @@ fn check_near_nyquist(
         "only an analogue anti-alias (low-pass) filter ahead of the converter prevents \
          aliasing; no processing after sampling can undo it. Re-record with the filter on, or \
          at a higher sample rate, and compare",
-        json!({
-            "top_band_hz": [TOP_BAND_FRACTION * nyquist, nyquist],
-            "top_band_share": share,
-            "top_band_excess_share": excess_share,
-            "edge_level_db": edge_db,
-            "not_falling": not_falling,
-            "lines_hz": lines_hz,
-            "line_share": line_share,
+        FindingValues::NearNyquist(NearNyquistValues {
+            edge_level_db: edge_db,
+            line_share,
+            lines_hz,
+            not_falling,
+            top_band_excess_share: excess_share,
+            top_band_hz: [TOP_BAND_FRACTION * nyquist, nyquist],
+            top_band_share: share,
         }),
     )]
 }
@@ -895,21 +903,25 @@ fn check_mains(
              shielded cables, battery-powered or isolated amplifiers) and keep sensor cables \
              away from power cables. A mode that truly sits on a mains harmonic can be told \
              apart by moving the excitation or changing the structure's mass",
-            json!({
-                "mains_hz": if bases.len() == 1 { json!(bases[0]) } else { Value::Null },
-                "candidates_hz": bases,
-                "harmonics": lines.iter().map(|l| l.harmonic).collect::<Vec<_>>(),
-                "lines_hz": lines.iter().map(|l| l.frequency_hz).collect::<Vec<_>>(),
-                "fluctuation": lines.iter().map(|l| l.fluctuation).collect::<Vec<_>>(),
-                "steady_stretches": lines
+            FindingValues::Mains(MainsValues {
+                candidates_hz: bases.to_vec(),
+                fluctuation: lines.iter().map(|l| l.fluctuation).collect(),
+                harmonics: lines.iter().map(|l| l.harmonic).collect(),
+                lines_hz: lines.iter().map(|l| l.frequency_hz).collect(),
+                mains_hz: if bases.len() == 1 {
+                    Some(bases[0])
+                } else {
+                    None
+                },
+                share,
+                steady_stretches: lines
                     .iter()
                     .map(|l| l.stretches.map(|(_, steady)| steady))
-                    .collect::<Vec<_>>(),
-                "stretches": lines
+                    .collect(),
+                stretches: lines
                     .iter()
                     .map(|l| l.stretches.map(|(all, _)| all))
-                    .collect::<Vec<_>>(),
-                "share": share,
+                    .collect(),
             }),
         ));
     };
@@ -982,12 +994,21 @@ mod tests {
     fn shared_mains_harmonics_go_to_the_better_supported_base() {
         let only_300 = mains(&[300.0]);
         assert_eq!(only_300.len(), 1);
-        assert_eq!(only_300[0].values["mains_hz"], Value::Null);
+        let FindingValues::Mains(v) = &only_300[0].values else {
+            panic!("{:?}", only_300[0].values)
+        };
+        assert_eq!(
+            (v.mains_hz, &v.candidates_hz[..]),
+            (None, &[50.0, 60.0][..])
+        );
         assert!(only_300[0].message.contains("300 Hz (6 x 50 or 5 x 60)"));
         let sixty = mains(&[120.0, 300.0]);
         assert_eq!(sixty.len(), 1);
-        assert_eq!(sixty[0].values["mains_hz"], 60.0);
-        assert_eq!(sixty[0].values["harmonics"], json!([2, 5]));
+        let FindingValues::Mains(v) = &sixty[0].values else {
+            panic!("{:?}", sixty[0].values)
+        };
+        assert_eq!(v.mains_hz, Some(60.0));
+        assert_eq!(v.harmonics, [2, 5]);
         assert!(mains(&[]).is_empty());
     }
 

@@ -30,6 +30,7 @@ mod quantization;
 mod spectra;
 mod stream;
 pub mod thresholds;
+mod values;
 
 pub use alias::{
     Alias, EXACT_RELATIVE_TOLERANCE, SAMPLES_PER_CYCLE_TIME_DOMAIN, alias, folding_curve, num, sig,
@@ -48,6 +49,10 @@ pub use checks::{
 };
 pub use spectra::CheckSpectrum;
 pub use stream::{CheckStream, check_recording};
+pub use values::{
+    BandValues, DeadValues, FindingValues, FlatTopsValues, MainsValues, NearNyquistValues,
+    NoSamplesValues, OffsetValues, OverRangeValues, ReaderValues, TrendValues,
+};
 
 use thiserror::Error;
 
