@@ -183,7 +183,7 @@ mod tests {
                 samples_per_cycle: 4.0,
             }),
             FindingValues::Reader(ReaderValues {
-                reader_code: "x".into(),
+                reader_code: crate::sampling::codes::NON_UNIFORM_SAMPLING.into(),
             }),
             FindingValues::NoSamples(NoSamplesValues { samples: 0 }),
             FindingValues::Dead(DeadValues {
