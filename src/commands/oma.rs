@@ -562,14 +562,7 @@ impl OmaOutput {
             Axis::log("singular value"),
         );
         for (k, sv) in s.values.iter().enumerate().take(3) {
-            let (f, v): (Vec<f64>, Vec<f64>) = s
-                .frequency_hz
-                .iter()
-                .zip(sv)
-                .filter(|(_, v)| **v > 0.0 && v.is_finite())
-                .map(|(f, v)| (*f, *v))
-                .unzip();
-            panel = panel.with(Series::line(format!("s{}", k + 1), f, v));
+            panel = panel.with(Series::log_line(format!("s{}", k + 1), &s.frequency_hz, sv));
         }
         let (mf, mv): (Vec<f64>, Vec<f64>) = self
             .modes

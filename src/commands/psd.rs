@@ -298,14 +298,8 @@ impl PsdOutput {
             Axis::log(format!("{what} [{}]", self.unit(0))),
         );
         for (i, name) in self.names.iter().enumerate() {
-            let (f, p): (Vec<f64>, Vec<f64>) = cs
-                .frequency_hz
-                .iter()
-                .zip(&cs.auto[i])
-                .filter(|(_, p)| **p > 0.0 && p.is_finite())
-                .map(|(f, p)| (*f, *p))
-                .unzip();
-            panel = panel.with(Series::line(format!("{name} [{}]", self.unit(i)), f, p));
+            let label = format!("{name} [{}]", self.unit(i));
+            panel = panel.with(Series::log_line(label, &cs.frequency_hz, &cs.auto[i]));
         }
         render(&[panel], 1000, 500)
     }

@@ -49,6 +49,17 @@ pub struct Series {
 }
 
 impl Series {
+    /// A line through the points of `x`, `y` that a log y axis can show: values that are zero,
+    /// negative or not finite (the DC line after mean removal, a NaN) are left out.
+    pub fn log_line(label: impl Into<String>, x: &[f64], y: &[f64]) -> Self {
+        let (x, y) = x
+            .iter()
+            .zip(y)
+            .filter(|(_, v)| **v > 0.0 && v.is_finite())
+            .map(|(x, v)| (*x, *v))
+            .unzip();
+        Series::line(label, x, y)
+    }
     /// A series drawn as a line.
     pub fn line(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Series {
