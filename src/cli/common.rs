@@ -6,7 +6,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::bail;
-use clap::builder::{PossibleValuesParser, TypedValueParser};
 use serde_json::Value;
 
 use modalkit::Warning;
@@ -89,41 +88,7 @@ pub fn print_error(err: &anyhow::Error) {
 
 pub use modalkit::io::uff::is_uff_path;
 
-/// A clap parser for an enum with `FromStr`, listing its values in `--help`.
-pub fn one_of<T>(values: &'static [&'static str]) -> impl TypedValueParser<Value = T>
-where
-    T: std::str::FromStr + Clone + Send + Sync + 'static,
-{
-    PossibleValuesParser::new(values).map(|s| {
-        s.parse::<T>()
-            .unwrap_or_else(|_| unreachable!("{s} is one of the possible values"))
-    })
-}
-
-/// A clap parser for an enum without `FromStr`: the flag's words and the values they stand
-/// for, listed in `--help` (`choice(&[("svd", Indicator::FirstSingularValue), ...])`).
-pub fn choice<T>(pairs: &'static [(&'static str, T)]) -> impl TypedValueParser<Value = T>
-where
-    T: Clone + Send + Sync + 'static,
-{
-    PossibleValuesParser::new(pairs.iter().map(|(name, _)| *name)).map(move |s| {
-        pairs
-            .iter()
-            .find(|(name, _)| *name == s)
-            .map(|(_, v)| v.clone())
-            .unwrap_or_else(|| unreachable!("{s} is one of the possible values"))
-    })
-}
-
-/// A clap parser for a value with an open syntax (`tukey:0.5`): the library's `FromStr`, its
-/// error as clap's message.
-pub fn parsed<T>(s: &str) -> Result<T, String>
-where
-    T: std::str::FromStr,
-    T::Err: fmt::Display,
-{
-    s.parse().map_err(|e: T::Err| e.to_string())
-}
+pub use modalkit::commands::flags::{choice, one_of, parse_range, parsed};
 
 /// The reader flags every file-reading command takes.
 #[derive(Debug, Clone, clap::Args)]
@@ -306,14 +271,6 @@ pub fn print_json_with(
         ));
     }
     write_stdout(write)
-}
-
-/// Parses `LO:HI` (two numbers with a colon: a band in Hz, a range of model orders), the one
-/// parser of every such flag; whether the numbers make sense is the command layer's check.
-pub fn parse_range<T: std::str::FromStr>(text: &str) -> Result<(T, T), String> {
-    text.split_once(':')
-        .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)))
-        .ok_or_else(|| format!("'{text}' is not LO:HI (two numbers with a colon, e.g. 10:30)"))
 }
 
 /// Prints a command's text summary (`modalkit::text`) on stdout, the settings it names shown

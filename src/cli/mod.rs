@@ -92,11 +92,9 @@ pub fn main() -> i32 {
         eprintln!("error: internal error (this is a bug in modalkit): {info}");
         eprintln!("hint: please report it with the command line and input that caused it");
     }));
-    let parsed = negative_numbers(Cli::command())
-        .try_get_matches()
-        .and_then(|mut m| {
-            Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
-        });
+    let parsed = command().try_get_matches().and_then(|mut m| {
+        Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
+    });
     let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => {
@@ -127,6 +125,64 @@ pub fn main() -> i32 {
             }
         }
     }
+}
+
+/// The program's command tree: clap's, with the two passes below.
+fn command() -> clap::Command {
+    help_names_flags(negative_numbers(Cli::command()))
+}
+
+/// The settings' docs (the library's, whose derives make most flags) name other settings in
+/// backticks (`` `fmin` ``); in `--help` they are shown as the command's flags (`--fmin`).
+fn help_names_flags(cmd: clap::Command) -> clap::Command {
+    let flags: Vec<(String, String)> = cmd
+        .get_arguments()
+        .filter_map(|a| Some((a.get_id().to_string(), format!("--{}", a.get_long()?))))
+        .collect();
+    cmd.mut_args(|a| {
+        // A flag's own name in its help is the JSON field it fills, not a flag.
+        let others: Vec<_> = flags
+            .iter()
+            .filter(|(id, _)| id != a.get_id())
+            .cloned()
+            .collect();
+        let rename = |text: &clap::builder::StyledStr| {
+            let text = text.to_string();
+            text.contains('`')
+                .then(|| settings_as_flags(&text, &others))
+        };
+        let help = a.get_help().and_then(rename);
+        let long = a.get_long_help().and_then(rename);
+        let a = match help {
+            Some(h) => a.help(h),
+            None => a,
+        };
+        match long {
+            Some(h) => a.long_help(h),
+            None => a,
+        }
+    })
+    .mut_subcommands(help_names_flags)
+}
+
+/// `text` with every backticked name of `flags` replaced by its flag.
+fn settings_as_flags(text: &str, flags: &[(String, String)]) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('`') {
+        let Some(len) = rest[open + 1..].find('`') else {
+            break;
+        };
+        let name = &rest[open + 1..open + 1 + len];
+        out.push_str(&rest[..open]);
+        match flags.iter().find(|(id, _)| id == name) {
+            Some((_, flag)) => out.push_str(flag),
+            None => out.push_str(&rest[open..open + len + 2]),
+        }
+        rest = &rest[open + len + 2..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Every flag that takes a value also takes a negative number as one (`--fmin -5`,
@@ -168,7 +224,7 @@ mod tests {
 
     #[test]
     fn the_command_tree_is_valid() {
-        negative_numbers(Cli::command()).debug_assert();
+        command().debug_assert();
     }
 
     /// Every word `--help` lists for a flag (`one_of`, `choice` and clap's own lists) is
@@ -197,7 +253,7 @@ mod tests {
                 check(root, sub, &sub_path, seen);
             }
         }
-        let root = negative_numbers(Cli::command());
+        let root = command();
         let mut seen = 0;
         check(&root, &root, &["modalkit"], &mut seen);
         assert!(seen > 50, "only {seen} listed values");
@@ -207,12 +263,12 @@ mod tests {
     /// say so itself.
     #[test]
     fn negative_numbers_are_values() {
-        let cmd = negative_numbers(Cli::command());
+        let cmd = command();
         let m = cmd
             .try_get_matches_from(["modalkit", "psd", "x.csv", "--nperseg", "-4"])
             .unwrap_err();
         assert_eq!(m.kind(), clap::error::ErrorKind::ValueValidation);
-        let m = negative_numbers(Cli::command())
+        let m = command()
             .try_get_matches_from(["modalkit", "alias", "--freq", "-3", "--fs", "5"])
             .unwrap();
         let cli = Cli::from_arg_matches(&m).unwrap();

@@ -36,9 +36,15 @@
 //! 4. `impl <Name>Output { pub fn to_json(&self) -> Result<serde_json::Value, CommandError> }`
 //!    through [`Envelope`], with a borrowed view struct (`#[derive(Serialize)] struct Body<'a>`)
 //!    for the command's own fields, so large arrays are not copied twice.
-//! 5. In `src/cli/<name>.rs`: clap `Args` -> request, `run`, print. Map a new setting name to
-//!    its flag in `cli::common::flag_for` when they differ.
-//! 6. Add the command's cases to `tests/snapshots.rs` (`UPDATE_SNAPSHOTS=<case>` creates them).
+//! 5. The settings struct is also the command's flags: with the `cli` feature it derives
+//!    `clap::Args` (`#[cfg_attr(feature = "cli", derive(clap::Args))]`, an `arg(..)` per
+//!    field, parsers from [`flags`], defaults read from its `Default`); its field docs are the
+//!    `--help`, naming other settings in backticks (shown as flags). See
+//!    [`modes::ModesParams`].
+//! 6. In `src/cli/<name>.rs`: the inputs and output files as flags, the settings flattened,
+//!    `run` and print. Map a new setting name to its flag in `cli::common::flag_for` when they
+//!    differ.
+//! 7. Add the command's cases to `tests/snapshots.rs` (`UPDATE_SNAPSHOTS=<case>` creates them).
 
 pub mod alias;
 pub mod autocorr;
@@ -49,6 +55,8 @@ pub mod convert;
 pub mod damping;
 mod envelope;
 mod error;
+#[cfg(feature = "cli")]
+pub mod flags;
 pub mod frf;
 pub mod info;
 pub mod input;

@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
 use crate::frf::{self, Estimator, FrfConfig, FrfResult, ImpactWindow, OutputSelection};
@@ -72,56 +74,103 @@ impl std::str::FromStr for ModesMethod {
     }
 }
 
-/// The `modes` settings (everything but the inputs).
+/// The `modes` settings (everything but the inputs). With the `cli` feature these are the
+/// flags of `modalkit modes`; their docs are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ModesParams {
-    /// Force (input) channel of recordings; for FRF files, the input they must have been
-    /// measured with (`None`: any).
+    /// Force (input) channel: name or 1-based number. Required for recordings; for FRF files,
+    /// the input they must have been measured with (default: any).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C"))]
     pub input: Option<String>,
-    /// Response channels of recordings (required there); for FRF files the outputs kept
-    /// (`None`: all).
+    /// Response channels, comma-separated (`all`: every channel but the input). Required for
+    /// recordings; for an FRF CSV it selects outputs (default: all).
+    #[cfg_attr(feature = "cli", arg(long = "output", value_name = "C[,C...]",
+        value_parser = flags::parsed::<OutputSelection>))]
     pub outputs: Option<OutputSelection>,
-    /// FRF estimator for recordings.
-    pub estimator: Estimator,
-    /// Impact window for recordings.
-    pub window: ImpactWindow,
-    /// Peak picking or LSCF.
-    pub method: ModesMethod,
-    /// Lowest frequency searched, Hz (`None`: the first line above 0 Hz).
+    /// Lowest frequency searched, Hz (default: the first line above 0 Hz).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub fmin: Option<f64>,
-    /// Highest frequency searched, Hz (`None`: the last line).
+    /// Highest frequency searched, Hz (default: the last line).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub fmax: Option<f64>,
-    /// At most this many modes (the most prominent).
+    /// Report at most N modes (the most prominent peaks).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub max_modes: Option<usize>,
-    /// Report peaks on mains lines as modes, with a warning.
+    /// Report peaks on mains lines (50/60 Hz and harmonics) as modes, with a warning.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub include_mains: bool,
     /// Mains base frequencies whose harmonics are flagged, Hz.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ[,HZ]", value_delimiter = ',',
+        default_values_t = ModesParams::default().mains_hz))]
     pub mains_hz: Vec<f64>,
     /// Minimum peak prominence, dB.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "DB",
+        default_value_t = ModesParams::default().min_prominence))]
     pub min_prominence: f64,
-    /// A peak must stand this many times the local noise above its base.
+    /// A peak must stand this many times the local noise (dB rms line-to-line scatter) above
+    /// its base.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X",
+        default_value_t = ModesParams::default().noise_factor))]
     pub noise_factor: f64,
-    /// Coherence required at a peak (ignored with one average).
+    /// Coherence required at a peak (ignored with a single average).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "G",
+        default_value_t = ModesParams::default().min_coherence))]
     pub min_coherence: f64,
-    /// Minimum separation between peaks, Hz (`None`: 3 lines).
+    /// Minimum separation between peaks, Hz (default: 3 frequency lines).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub min_separation: Option<f64>,
-    /// Peak indicator over outputs.
+    /// Peak indicator over outputs: `svd` (first singular value; outputs share units) or `sum`
+    /// (sum of each output's magnitude over its maximum).
+    // The flag's word for the default, `svd` (its `Display` is the JSON's name).
+    #[cfg_attr(feature = "cli", arg(long, default_value = "svd",
+        value_parser = flags::one_of::<Indicator>(&["svd", "sum"])))]
     pub indicator: Indicator,
-    /// Baseline modes to compare with (MAC and frequency shift per mode).
+    /// FRF estimator for recordings.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ModesParams::default().estimator,
+        value_parser = flags::one_of::<Estimator>(&["h1", "h2"])))]
+    pub estimator: Estimator,
+    /// Impact window for recordings: `none`, `force-exponential` (damping corrected) or `hann`.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ModesParams::default().window,
+        value_parser = flags::one_of::<ImpactWindow>(&["none", "force-exponential", "hann"])))]
+    pub window: ImpactWindow,
+    /// `peak` (peak picking, the textbook's method) or `lscf` (multi-mode fit over model
+    /// orders with a stabilization diagram and automatic pole selection).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ModesParams::default().method,
+        value_parser = flags::one_of::<ModesMethod>(&["peak", "lscf"])))]
+    pub method: ModesMethod,
+    /// Baseline modes to compare with (MAC and frequency shift per mode); the CLI reads them
+    /// from `--compare`.
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub compare: Option<Vec<BaselineMode>>,
-    /// LSCF: lowest and highest model order (`None`: [`modal::fit::DEFAULT_ORDERS`]).
+    /// LSCF: lowest and highest model order (every second order is analysed).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI",
+        value_parser = flags::parse_range::<usize>))]
     pub orders: Option<(usize, usize)>,
-    /// LSCF: band fitted, Hz (`None`: `fmin`/`fmax`, else every line above 0 Hz).
+    /// LSCF: band fitted, Hz (default: `fmin`/`fmax`, else every line above 0 Hz).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI",
+        value_parser = flags::parse_range::<f64>))]
     pub band: Option<(f64, f64)>,
-    /// LSCF: the stable poles nearest these frequencies instead of the automatic choice.
+    /// LSCF: choose the stable poles nearest these frequencies instead of the automatic choice.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "HZ[,HZ]", value_delimiter = ',')
+    )]
     pub select: Option<Vec<f64>>,
     /// LSCF: list every pole of every order in the JSON (`poles`).
+    #[cfg_attr(feature = "cli", arg(long))]
     pub poles: bool,
     /// LSCF stabilization: relative frequency tolerance between orders.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X",
+        default_value_t = ModesParams::default().freq_tol))]
     pub freq_tol: f64,
     /// LSCF stabilization: relative damping tolerance between orders.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X",
+        default_value_t = ModesParams::default().zeta_tol))]
     pub zeta_tol: f64,
     /// LSCF stabilization: tolerance on 1 - MAC of the participation vectors.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X",
+        default_value_t = ModesParams::default().mac_tol))]
     pub mac_tol: f64,
 }
 
