@@ -49,23 +49,10 @@ impl fmt::Display for Hint {
 /// Prints `error: <what>`, the causes, and any hints, on stderr; the settings library messages
 /// name (`` `fs` ``) are shown as flags (`--fs`).
 pub fn print_error(err: &anyhow::Error) {
-    let hint = err.downcast_ref::<Hint>().map(|h| h.0.clone()).or_else(|| {
-        err.chain()
-            .find_map(|c| {
-                use modalkit::frf::FrfError;
-                use modalkit::spectral::SpectralError;
-                c.downcast_ref::<modalkit::limits::TooLarge>()
-                    .or(match c.downcast_ref::<SpectralError>() {
-                        Some(SpectralError::TooLarge(t)) => Some(t),
-                        _ => None,
-                    })
-                    .or(match c.downcast_ref::<FrfError>() {
-                        Some(FrfError::Spectral(SpectralError::TooLarge(t))) => Some(t),
-                        _ => None,
-                    })
-            })
-            .map(|t| t.hint())
-    });
+    let hint = err
+        .downcast_ref::<Hint>()
+        .map(|h| h.0.clone())
+        .or_else(|| err.chain().find_map(CommandError::hint_of));
     let hint = hint.map(|h| flagify(&h));
     let mut messages: Vec<String> = Vec::new();
     for cause in err.chain() {
@@ -140,18 +127,37 @@ fn with_hint(err: anyhow::Error, hint: Option<String>) -> anyhow::Error {
     }
 }
 
-/// The flag of a request setting, where it is not `--` plus the name with `-` for `_`.
-fn flag_for(setting: &str) -> String {
-    match setting {
-        "max_freq_hz" => "--max-freq".into(),
-        "damping_band_hz" => "--band".into(),
-        other => format!("--{}", other.replace('_', "-")),
+/// Every setting's flag, by the setting's name (`damping_band_hz` is `--band`, `f0` is
+/// `--f0`), read once from the command tree: the settings' derives name their flags.
+static FLAGS: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
+
+/// Records the flags of `tree` for [`flagify`] (once, at start-up).
+pub fn learn_flags(tree: &clap::Command) {
+    fn walk(cmd: &clap::Command, out: &mut Vec<(String, String)>) {
+        for a in cmd.get_arguments() {
+            if let Some(long) = a.get_long() {
+                out.push((a.get_id().to_string(), format!("--{long}")));
+            }
+        }
+        cmd.get_subcommands().for_each(|c| walk(c, out));
     }
+    let mut flags = Vec::new();
+    walk(tree, &mut flags);
+    flags.sort();
+    flags.dedup();
+    let _ = FLAGS.set(flags);
 }
 
-/// Settings whose names hold a digit (synth's sweep ends and initial state); other backticked
-/// words with digits (`f32`, `int16`, channel names) are values, not settings.
-const DIGIT_SETTINGS: [&str; 4] = ["f0", "f1", "x0", "v0"];
+/// The flag of a setting: its derive's, else `--` plus the name with `-` for `_`.
+fn flag_for(setting: &str) -> Option<String> {
+    let known = FLAGS.get().into_iter().flatten();
+    let flag = known
+        .into_iter()
+        .find(|(id, _)| id == setting)
+        .map(|(_, f)| f.clone());
+    let plain = !setting.is_empty() && setting.chars().all(|c| c.is_ascii_lowercase() || c == '_');
+    flag.or_else(|| plain.then(|| format!("--{}", setting.replace('_', "-"))))
+}
 
 /// A library message with its `setting` names replaced by the CLI's flags.
 pub fn flagify(text: &str) -> String {
@@ -163,11 +169,9 @@ pub fn flagify(text: &str) -> String {
         };
         let name = &rest[open + 1..open + 1 + len];
         out.push_str(&rest[..open]);
-        let plain = !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c == '_');
-        if plain || DIGIT_SETTINGS.contains(&name) {
-            out.push_str(&flag_for(name));
-        } else {
-            out.push_str(&rest[open..open + len + 2]);
+        match flag_for(name) {
+            Some(flag) => out.push_str(&flag),
+            None => out.push_str(&rest[open..open + len + 2]),
         }
         rest = &rest[open + len + 2..];
     }
@@ -368,6 +372,19 @@ pub fn write_stdout(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Settings in messages are shown as the flags the derives give them.
+    #[test]
+    fn messages_name_flags() {
+        learn_flags(&super::super::command());
+        let text = "`damping_band_hz` and `max_freq_hz`, `f0` and `x0`, `nperseg`; \
+                    `f32`, `acc1` and `modalkit frf --out` are not settings";
+        assert_eq!(
+            flagify(text),
+            "--band and --max-freq, --f0 and --x0, --nperseg; \
+             `f32`, `acc1` and `modalkit frf --out` are not settings"
+        );
+    }
 
     #[test]
     fn atomic_write_refuses_existing_and_inputs() {

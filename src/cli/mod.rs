@@ -92,7 +92,9 @@ pub fn main() -> i32 {
         eprintln!("error: internal error (this is a bug in modalkit): {info}");
         eprintln!("hint: please report it with the command line and input that caused it");
     }));
-    let parsed = command().try_get_matches().and_then(|mut m| {
+    let tree = command();
+    common::learn_flags(&tree);
+    let parsed = tree.try_get_matches().and_then(|mut m| {
         Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
     });
     let cli = match parsed {
@@ -221,6 +223,22 @@ fn dispatch(cli: &Cli) -> anyhow::Result<Outcome> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A setting has one flag wherever it appears, so a message naming it shows that flag.
+    #[test]
+    fn one_flag_per_setting() {
+        fn walk(cmd: &clap::Command, seen: &mut std::collections::BTreeMap<String, String>) {
+            for a in cmd.get_arguments() {
+                if let Some(long) = a.get_long() {
+                    let id = a.get_id().to_string();
+                    let earlier = seen.entry(id.clone()).or_insert_with(|| long.to_string());
+                    assert_eq!(earlier, long, "`{id}` is --{earlier} and --{long}");
+                }
+            }
+            cmd.get_subcommands().for_each(|c| walk(c, seen));
+        }
+        walk(&command(), &mut Default::default());
+    }
 
     #[test]
     fn the_command_tree_is_valid() {

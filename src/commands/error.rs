@@ -119,6 +119,29 @@ impl CommandError {
         }
     }
 
+    /// The hint of any error a command's caller may hold: a [`CommandError`]'s, or a size
+    /// refused by the limits ([`TooLarge`](crate::limits::TooLarge)) however it was wrapped.
+    /// Front ends ask it of each cause in turn.
+    pub fn hint_of(err: &(dyn std::error::Error + 'static)) -> Option<String> {
+        use crate::frf::FrfError;
+        let too_large = err
+            .downcast_ref::<crate::limits::TooLarge>()
+            .or(match err.downcast_ref::<SpectralError>() {
+                Some(SpectralError::TooLarge(t)) => Some(t),
+                _ => None,
+            })
+            .or(match err.downcast_ref::<FrfError>() {
+                Some(FrfError::Spectral(SpectralError::TooLarge(t))) => Some(t),
+                _ => None,
+            });
+        match too_large {
+            Some(t) => Some(t.hint()),
+            None => err
+                .downcast_ref::<CommandError>()
+                .and_then(CommandError::hint),
+        }
+    }
+
     /// A setting error.
     pub fn setting(
         setting: &'static str,

@@ -42,8 +42,7 @@
 //!    `--help`, naming other settings in backticks (shown as flags). See
 //!    [`modes::ModesParams`].
 //! 6. In `src/cli/<name>.rs`: the inputs and output files as flags, the settings flattened,
-//!    `run` and print. Map a new setting name to its flag in `cli::common::flag_for` when they
-//!    differ.
+//!    `run` and print. A message naming a setting shows its flag (read from the derives).
 //! 7. Add the command's cases to `tests/snapshots.rs` (`UPDATE_SNAPSHOTS=<case>` creates them).
 
 pub mod alias;
