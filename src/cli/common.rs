@@ -11,7 +11,7 @@ use serde_json::Value;
 use modalkit::Warning;
 use modalkit::commands::CommandError;
 use modalkit::commands::input;
-use modalkit::io::{Format, ReadOptions};
+use modalkit::io::ReadOptions;
 
 /// Process-wide settings from global flags.
 #[derive(Debug, Clone, Copy)]
@@ -77,45 +77,18 @@ pub use modalkit::io::uff::is_uff_path;
 
 pub use modalkit::commands::flags::{choice, one_of, parse_range, parsed};
 
-/// The reader flags every file-reading command takes.
+/// The reader flags every file-reading command takes (the library's [`ReadOptions`]).
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
-    /// Input format instead of choosing by extension.
-    #[arg(long, value_parser = one_of::<Format>(&["csv", "wav", "uff", "lvm"]))]
-    pub format: Option<Format>,
-    /// UFF: skip a dataset that cannot be read (with a warning naming it) instead of failing.
-    #[arg(long)]
-    pub skip_bad_datasets: bool,
-    /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
-    /// when they disagree).
-    #[arg(long, value_name = "HZ")]
-    pub fs: Option<f64>,
-    /// Per-channel scale factors, comma-separated (WAV: engineering units per full scale).
-    #[arg(long, value_name = "S1,S2,...", value_delimiter = ',')]
-    pub scale: Option<Vec<f64>>,
-    /// Channel names, comma-separated (WAV; default ch1, ch2, ...).
-    #[arg(long, value_name = "N1,N2,...", value_delimiter = ',')]
-    pub names: Option<Vec<String>>,
-    /// Channel units, comma-separated (WAV).
-    #[arg(long, value_name = "U1,U2,...", value_delimiter = ',')]
-    pub units: Option<Vec<String>>,
+    #[command(flatten)]
+    read: ReadOptions,
 }
 
 impl ReadArgs {
     /// The library's read options, after checking what can be checked without the file.
     pub fn options(&self) -> anyhow::Result<ReadOptions> {
-        let opts = ReadOptions {
-            format: self.format,
-            uff: modalkit::io::uff::ParseOptions {
-                skip_bad_datasets: self.skip_bad_datasets,
-            },
-            fs: self.fs,
-            scale: self.scale.clone(),
-            names: self.names.clone(),
-            units: self.units.clone(),
-        };
-        input::check_read_options(&opts).map_err(command_error)?;
-        Ok(opts)
+        input::check_read_options(&self.read).map_err(command_error)?;
+        Ok(self.read.clone())
     }
 }
 

@@ -148,23 +148,41 @@ impl std::str::FromStr for Format {
     }
 }
 
-/// What the user said about how to read a file.
+/// What the user said about how to read a file. With the `cli` feature these are the reader
+/// flags of every file-reading command.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ReadOptions {
-    /// Force a format instead of choosing by extension.
+    /// Input format instead of choosing by extension.
+    #[cfg_attr(feature = "cli", arg(long,
+        value_parser = crate::commands::flags::one_of::<Format>(&["csv", "wav", "uff", "lvm"])))]
     pub format: Option<Format>,
-    /// Sample rate in Hz for files without one (or to override the file's, with a warning when
-    /// they disagree).
-    pub fs: Option<f64>,
-    /// Per-channel scale factors (engineering units per full scale for WAV; a plain multiplier
-    /// for CSV).
-    pub scale: Option<Vec<f64>>,
-    /// Channel names (default `ch1`, `ch2`, ... for WAV; replace the header's for CSV).
-    pub names: Option<Vec<String>>,
-    /// Channel units (replace the file's).
-    pub units: Option<Vec<String>>,
-    /// How UFF files are read (`--skip-bad-datasets`).
+    /// How UFF files are read.
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub uff: uff::ParseOptions,
+    /// Sample rate in Hz, for files without a time column (overrides the file's, with a warning
+    /// when they disagree).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
+    pub fs: Option<f64>,
+    /// Per-channel scale factors, comma-separated (WAV: engineering units per full scale; CSV:
+    /// a plain multiplier).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "S1,S2,...", value_delimiter = ',')
+    )]
+    pub scale: Option<Vec<f64>>,
+    /// Channel names, comma-separated (WAV; default ch1, ch2, ...; CSV: replace the header's).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "N1,N2,...", value_delimiter = ',')
+    )]
+    pub names: Option<Vec<String>>,
+    /// Channel units, comma-separated (WAV; CSV: replace the file's).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "U1,U2,...", value_delimiter = ',')
+    )]
+    pub units: Option<Vec<String>>,
 }
 
 /// Name and unit of one channel of a stream.

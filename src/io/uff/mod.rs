@@ -60,9 +60,10 @@ const MAX_PREALLOC: usize = 1 << 20;
 
 /// How to read a file.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ParseOptions {
-    /// Keep the datasets that could be read and skip a bad one with a warning (default: a bad
-    /// dataset is an error).
+    /// UFF: skip a dataset that cannot be read (with a warning naming it) instead of failing.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub skip_bad_datasets: bool,
 }
 
