@@ -14,7 +14,13 @@
 //!   -> damping (log decrement, envelope, half-power)      -> modal (peak picking, shapes, MAC)
 //!   -> report (JSON model, HTML/Markdown) and plot (SVG)
 //! model: analytic SDOF/MDOF systems and signal synthesis (tests, examples, teaching)
+//! commands: one typed request -> typed output per command, under every front end
+//!   (the `modalkit` program in src/cli, the report, the Python bindings); text: their tables
 //! ```
+//!
+//! Feature `cli` (default): the command layer's settings structs also derive `clap::Args`, so
+//! each setting's flag, `--help` text (its doc comment) and default are written once, beside
+//! the setting. Without it (the Python bindings) clap is not compiled.
 //!
 //! The numerical conventions (scaling, sidedness, window factors, FRF phase sign) are those of
 //! scipy.signal and are stated in `docs/conventions.md` and on each result type.
