@@ -134,22 +134,7 @@ fn flag_for(setting: &str) -> Option<String> {
 
 /// A library message with its `setting` names replaced by the CLI's flags.
 pub fn flagify(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(open) = rest.find('`') {
-        let Some(len) = rest[open + 1..].find('`') else {
-            break;
-        };
-        let name = &rest[open + 1..open + 1 + len];
-        out.push_str(&rest[..open]);
-        match flag_for(name) {
-            Some(flag) => out.push_str(&flag),
-            None => out.push_str(&rest[open..open + len + 2]),
-        }
-        rest = &rest[open + len + 2..];
-    }
-    out.push_str(rest);
-    out
+    modalkit::text::rename_settings(text, flag_for)
 }
 
 /// A library error (a command's, a reader's, an output's) with its hint attached; the settings
@@ -160,72 +145,14 @@ pub fn command_error(err: impl Into<CommandError>) -> anyhow::Error {
     with_hint(anyhow::Error::new(err), hint)
 }
 
-/// Prints one JSON document on stdout (and nothing else there), its warnings naming flags
-/// ([`flagify_doc`]).
+/// Prints one JSON document on stdout (and nothing else there), its warnings naming flags.
 pub fn print_json(doc: &Value) -> anyhow::Result<()> {
-    let mut shown = None;
-    if names_settings(doc) {
-        let mut copy = doc.clone();
-        flagify_doc(&mut copy);
-        shown = Some(copy);
-    }
-    let doc = shown.as_ref().unwrap_or(doc);
+    let mut doc = doc.clone();
+    modalkit::text::rewrite_document_texts(&mut doc, &flagify);
     print_json_with(|out| {
-        serde_json::to_writer_pretty(&mut *out, doc).map_err(std::io::Error::from)?;
+        serde_json::to_writer_pretty(&mut *out, &doc).map_err(std::io::Error::from)?;
         writeln!(out)
     })
-}
-
-/// Keys of a JSON document whose entries are warnings (`code`, `message`) or check findings
-/// (also a `hint`): the texts the library writes with settings in backticks.
-const WARNING_KEYS: [&str; 3] = ["warnings", "notes", "findings"];
-
-/// Does some warning text in `doc` name a setting (hold a backtick)?
-fn names_settings(doc: &Value) -> bool {
-    match doc {
-        Value::Object(map) => map.iter().any(|(k, v)| {
-            if WARNING_KEYS.contains(&k.as_str())
-                && let Value::Array(items) = v
-            {
-                items.iter().any(|w| {
-                    ["message", "hint"].iter().any(|f| {
-                        w.get(f)
-                            .and_then(Value::as_str)
-                            .is_some_and(|t| t.contains('`'))
-                    })
-                }) || items.iter().any(names_settings)
-            } else {
-                names_settings(v)
-            }
-        }),
-        Value::Array(items) => items.iter().any(names_settings),
-        _ => false,
-    }
-}
-
-/// Every warning and finding text in a JSON document (at any depth: the report's sections
-/// carry their own) with its settings shown as flags.
-pub fn flagify_doc(doc: &mut Value) {
-    match doc {
-        Value::Object(map) => {
-            for (k, v) in map.iter_mut() {
-                if WARNING_KEYS.contains(&k.as_str())
-                    && let Value::Array(items) = v
-                {
-                    for w in items.iter_mut() {
-                        for f in ["message", "hint"] {
-                            if let Some(Value::String(t)) = w.get_mut(f) {
-                                *t = flagify(t);
-                            }
-                        }
-                    }
-                }
-                flagify_doc(v);
-            }
-        }
-        Value::Array(items) => items.iter_mut().for_each(flagify_doc),
-        _ => {}
-    }
 }
 
 /// Warnings with the settings they name shown as flags (for documents written as they are

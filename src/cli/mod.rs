@@ -143,15 +143,14 @@ fn help_names_flags(cmd: clap::Command) -> clap::Command {
         .collect();
     cmd.mut_args(|a| {
         // A flag's own name in its help is the JSON field it fills, not a flag.
-        let others: Vec<_> = flags
-            .iter()
-            .filter(|(id, _)| id != a.get_id())
-            .cloned()
-            .collect();
         let rename = |text: &clap::builder::StyledStr| {
             let text = text.to_string();
+            let flag = |name: &str| {
+                let found = flags.iter().find(|(id, _)| id == name && id != a.get_id());
+                found.map(|(_, flag)| flag.clone())
+            };
             text.contains('`')
-                .then(|| settings_as_flags(&text, &others))
+                .then(|| modalkit::text::rename_settings(&text, flag))
         };
         let help = a.get_help().and_then(rename);
         let long = a.get_long_help().and_then(rename);
@@ -165,26 +164,6 @@ fn help_names_flags(cmd: clap::Command) -> clap::Command {
         }
     })
     .mut_subcommands(help_names_flags)
-}
-
-/// `text` with every backticked name of `flags` replaced by its flag.
-fn settings_as_flags(text: &str, flags: &[(String, String)]) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(open) = rest.find('`') {
-        let Some(len) = rest[open + 1..].find('`') else {
-            break;
-        };
-        let name = &rest[open + 1..open + 1 + len];
-        out.push_str(&rest[..open]);
-        match flags.iter().find(|(id, _)| id == name) {
-            Some((_, flag)) => out.push_str(flag),
-            None => out.push_str(&rest[open..open + len + 2]),
-        }
-        rest = &rest[open + len + 2..];
-    }
-    out.push_str(rest);
-    out
 }
 
 /// Every flag that takes a value also takes a negative number as one (`--fmin -5`,

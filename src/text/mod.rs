@@ -51,8 +51,11 @@ mod modes;
 mod oma;
 mod psd;
 mod report;
+mod settings;
 mod spectrogram;
 mod synth;
+
+pub use settings::{rename_settings, rewrite_document_texts};
 
 /// Longest channel name or unit shown in a table cell, in characters: a name of any length is
 /// kept whole in JSON and CSV, but a wider cell is cut (a name of 65,536 characters and more
