@@ -18,24 +18,11 @@ use super::common::{
 pub struct Args {
     /// Recording (CSV, WAV, UFF 58/58b or LVM) of a free decay.
     pub file: PathBuf,
-    /// Channel: name or 1-based number (default: the first channel).
-    #[arg(long, value_name = "C")]
-    pub channel: Option<String>,
-    /// Band-pass LO:HI Hz (zero-phase Butterworth) around one mode before the analysis.
-    #[arg(long, value_name = "LO:HI", value_parser = super::common::parse_range::<f64>)]
-    pub band: Option<(f64, f64)>,
-    /// Analyse every mode seen in the spectrum, each in its own band.
-    #[arg(long)]
-    pub all_modes: bool,
-    /// Fit window start, s (default: the largest peak).
-    #[arg(long, value_name = "S")]
-    pub start: Option<f64>,
-    /// Fit window end, s (default: the last peak above the noise floor).
-    #[arg(long, value_name = "S")]
-    pub end: Option<f64>,
-    /// Fit at most N cycles from the start.
-    #[arg(long, value_name = "N")]
-    pub cycles: Option<f64>,
+    /// The channel, band, fit window and exponential-window settings.
+    #[command(flatten)]
+    pub params: DampingParams,
+    // Mass and stiffness, or inertia and torsional stiffness: the CLI's side of
+    // `DampingParams::physical`, which `Physical::from_parts` checks as a pair.
     /// Mass m, kg (with --stiffness: report c = 2 zeta sqrt(k m)).
     #[arg(long, value_name = "KG")]
     pub mass: Option<f64>,
@@ -48,15 +35,6 @@ pub struct Args {
     /// Torsional stiffness k_theta, N m/rad (with --inertia).
     #[arg(long, value_name = "NM_PER_RAD")]
     pub torsional_stiffness: Option<f64>,
-    /// The record was multiplied by exp(-t/tau) (impact-test exponential window): remove the
-    /// damping it added (zeta_w = 1/(tau w_n)); the JSON's `exponential_window` states the
-    /// measured, added and corrected zeta. Default: the record's metadata key
-    /// `exponential_window_tau_s` (CSV `# exponential_window_tau_s: 0.5`), if present.
-    #[arg(long, value_name = "S", visible_alias = "exponential-tau")]
-    pub exp_window_tau: Option<f64>,
-    /// Butterworth order of the band-pass (applied forward and backward).
-    #[arg(long, value_name = "N", default_value_t = modalkit::damping::decay::DEFAULT_BAND_ORDER)]
-    pub band_order: usize,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -71,26 +49,21 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
+    let read = args.read.options()?;
+    let params = DampingParams {
+        physical: Physical::from_parts(
+            args.mass,
+            args.stiffness,
+            args.inertia,
+            args.torsional_stiffness,
+        )
+        .map_err(command_error)?,
+        ..args.params.clone()
+    };
     let req = DampingRequest {
         path: args.file.clone(),
-        read: args.read.options()?,
-        params: DampingParams {
-            channel: args.channel.clone(),
-            band: args.band,
-            all_modes: args.all_modes,
-            start: args.start,
-            end: args.end,
-            cycles: args.cycles,
-            physical: Physical::from_parts(
-                args.mass,
-                args.stiffness,
-                args.inertia,
-                args.torsional_stiffness,
-            )
-            .map_err(command_error)?,
-            exp_window_tau: args.exp_window_tau,
-            band_order: args.band_order,
-        },
+        read,
+        params,
         hash: args.json,
     };
     let mut out = run_damping(&req).map_err(command_error)?;

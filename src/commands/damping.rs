@@ -9,6 +9,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
 use crate::damping::decay::{self, DecayAnalysis};
@@ -72,27 +74,47 @@ impl Physical {
     }
 }
 
-/// The analysis settings (everything but the input).
+/// The analysis settings (everything but the input). With the `cli` feature these are the
+/// flags of `modalkit damping` (the CLI fills `physical` from its own four flags); their docs
+/// are its `--help`. `exp_window_tau` defaults to any of [`EXP_WINDOW_KEYS`] in the metadata.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct DampingParams {
-    /// Channel: name or 1-based number; `None`: the first channel.
+    /// Channel: name or 1-based number (default: the first channel).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C"))]
     pub channel: Option<String>,
-    /// Band-pass (low, high) Hz around one mode first.
+    /// Band-pass LO:HI Hz (zero-phase Butterworth) around one mode before the analysis.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI",
+        value_parser = flags::parse_range::<f64>))]
     pub band: Option<(f64, f64)>,
     /// Analyse every mode seen in the spectrum, each in its own band.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub all_modes: bool,
     /// Fit window start, s (default: the largest peak).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub start: Option<f64>,
     /// Fit window end, s (default: the last peak above the noise floor).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub end: Option<f64>,
-    /// Fit at most this many cycles from the start.
+    /// Fit at most N cycles from the start.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub cycles: Option<f64>,
-    /// Mass and stiffness for the damping coefficient.
+    /// Mass and stiffness for the damping coefficient ([`Physical::from_parts`] makes it from
+    /// `mass`, `stiffness`, `inertia` and `torsional_stiffness`).
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub physical: Physical,
-    /// Time constant of an exponential window on the record, s; `None`: the record's
-    /// metadata ([`EXP_WINDOW_KEYS`]), if any.
+    /// The record was multiplied by exp(-t/tau) (impact-test exponential window): remove the
+    /// damping it added (zeta_w = 1/(tau w_n)); the JSON's `exponential_window` states the
+    /// measured, added and corrected zeta. Default: the record's metadata key
+    /// `exponential_window_tau_s` (CSV `# exponential_window_tau_s: 0.5`), if present.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "S", visible_alias = "exponential-tau")
+    )]
     pub exp_window_tau: Option<f64>,
     /// Butterworth order of the band-pass (applied forward and backward).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N",
+        default_value_t = DampingParams::default().band_order))]
     pub band_order: usize,
 }
 

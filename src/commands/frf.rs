@@ -12,6 +12,8 @@ use std::str::FromStr;
 
 use serde::Serialize;
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use super::welch::{WelchRequest, default_nperseg};
 use super::{CommandError, Envelope, Inputs};
@@ -83,52 +85,105 @@ impl fmt::Display for FrfWindow {
     }
 }
 
-/// The FRF settings (everything but the inputs). `None` means the default.
+/// The FRF settings (everything but the inputs). `None` means the default; `precision` auto
+/// takes f64 for recordings in memory, whose bits are unknown. With the `cli` feature these
+/// are the flags of `modalkit frf`; their docs are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct FrfParams {
     /// The force (input) channel: name or 1-based number.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C"))]
     pub input: String,
-    /// The response (output) channels.
+    /// The response (output) channels, comma-separated, or `all` (every channel but the input).
+    #[cfg_attr(feature = "cli", arg(long = "output", value_name = "C[,C...]",
+        value_parser = flags::parsed::<OutputSelection>))]
     pub outputs: OutputSelection,
-    /// The primary estimator (both are always computed).
+    /// Primary estimator (both are always computed): h1 is unbiased by output noise, h2 by
+    /// input noise.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = flag_defaults().estimator,
+        value_parser = flags::one_of::<Estimator>(&["h1", "h2"])))]
     pub estimator: Estimator,
-    /// `None`: random when `nperseg` is given, impact otherwise.
-    pub excitation: Option<Excitation>,
-    /// `None`: no window for impact, Hann for random.
+    /// impact (hammer hits), random (shaker, Welch segments) or auto (random when `nperseg` is
+    /// given, impact otherwise).
+    // `auto` is `None`, which has no `Display`; spelled `std::option::Option` so that clap
+    // takes `auto` as a value, not the flag as optional.
+    #[cfg_attr(feature = "cli", arg(long, default_value = "auto", value_parser = flags::choice(&[
+        ("auto", None),
+        ("impact", Some(Excitation::Impact)),
+        ("random", Some(Excitation::Random)),
+    ])))]
+    pub excitation: std::option::Option<Excitation>,
+    /// Window. Impact: none (default), force-exponential (force window on the hammer and an
+    /// exponential window on every channel), or hann (warned about: it destroys the pulse).
+    /// Random: a Welch window (hann by default, hamming, blackman, flattop, tukey:ALPHA, rect).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "NAME",
+        value_parser = flags::parsed::<FrfWindow>))]
     pub window: Option<FrfWindow>,
-    /// Exponential window value at the end of the frame (0 < R < 1), with
-    /// [`FrfWindow::ForceExponential`]; `None`: [`frf::DEFAULT_EXPONENTIAL_END`].
+    /// Exponential window value at the end of the frame (0 < R < 1) with
+    /// `window` force-exponential [default: 0.01]. It adds damping 1/(tau w_n): recorded in
+    /// the output so damping can be corrected.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "R"))]
     pub exponential: Option<f64>,
-    /// Force window length after the pulse start, s; `None`: the pulse plus one pulse width.
+    /// Force window length after the pulse start, s [default: the pulse plus one pulse width].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub force_window: Option<f64>,
-    /// Frame length per hit, s; `None`: three times the responses' decay time, up to the
-    /// spacing of the hits (the whole file for one hit per file).
+    /// Frame length per hit, s [default: three times the measured decay time of the
+    /// responses, up to the spacing of the hits; the whole file for one hit per file].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub frame: Option<f64>,
-    /// Pre-trigger before each pulse, s; `None`: 1 % of the frame.
+    /// Pre-trigger before each pulse, s [default: 1 % of the frame].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub pretrigger: Option<f64>,
     /// Trigger level in noise standard deviations above the force baseline.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "SIGMAS",
+        default_value_t = flag_defaults().trigger))]
     pub trigger: f64,
     /// Declared range of the force sensor (+-value in its unit): a hit reaching it is an
     /// overload.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X"))]
     pub force_range: Option<f64>,
-    /// Declared range of the response sensors.
+    /// Declared range of the response sensors (+-value in their unit).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "X"))]
     pub response_range: Option<f64>,
-    /// Natural frequencies of interest, Hz: a warning when they lie above the hits' band.
+    /// Natural frequencies of interest, Hz: warns when they lie above the hits' bandwidth.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "F1,F2,...", value_delimiter = ',')
+    )]
     pub modes_hz: Vec<f64>,
-    /// Random: Welch segment length; `None`: [`default_nperseg`] of the record.
+    /// Random: Welch segment length in samples (giving it selects random excitation)
+    /// [default: the longest power of two with 16 averages].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nperseg: Option<usize>,
-    /// Random: overlap; `None`: nperseg / 2.
+    /// Random: overlap between segments [default: nperseg/2].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub noverlap: Option<usize>,
-    /// Random: FFT length; `None`: nperseg.
+    /// Random: FFT length (>= nperseg) [default: nperseg].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nfft: Option<usize>,
     /// Random: per-segment detrend.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
+        default_value_t = flag_defaults().detrend,
+        value_parser = flags::one_of::<Detrend>(&["constant", "linear", "none"])))]
     pub detrend: Detrend,
-    /// The FRF form of the outputs; `None`: as measured (from each output's unit).
+    /// FRF form of the outputs: receptance (displacement/force), mobility (velocity/force) or
+    /// accelerance (acceleration/force) [default: as measured, from each output's unit]. A
+    /// different form is converted by (j w)^k and given in SI (m, m/s or m/s^2 per input unit);
+    /// NaN at 0 Hz when dividing by j w.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "FORM",
+        value_parser = flags::one_of::<FrfForm>(&["receptance", "mobility", "accelerance"])))]
     pub form: Option<FrfForm>,
-    /// Precision of the FFTs: `Auto` is f32 when every input holds at most 24 significant
-    /// bits (float32 or 8/16/24-bit WAV), f64 otherwise (and for recordings in memory, whose
-    /// bits are unknown). Sums are always f64.
+    /// Precision of the FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV input,
+    /// which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "P",
+        default_value_t = flag_defaults().precision))]
     pub precision: Precision,
+}
+
+/// The settings' defaults beyond the channels, for the flags' `[default: ..]`.
+#[cfg(feature = "cli")]
+fn flag_defaults() -> FrfParams {
+    FrfParams::new(String::new(), OutputSelection::All)
 }
 
 impl FrfParams {
