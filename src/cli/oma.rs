@@ -2,11 +2,10 @@
 
 use std::path::PathBuf;
 
-use modalkit::commands::oma::{OmaAnalysis, OmaMethod, OmaRequest, run as run_oma};
+use modalkit::commands::oma::{OmaAnalysis, OmaRequest, run as run_oma};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, one_of, parse_range, print_json, print_summary,
-    print_warnings, write_atomic,
+    Ctx, Outcome, ReadArgs, command_error, print_json, print_summary, print_warnings, write_atomic,
 };
 use super::spectral_args::SpectralArgs;
 
@@ -16,30 +15,12 @@ use super::spectral_args::SpectralArgs;
 pub struct Args {
     /// Recording (CSV, WAV, ...): the response channels.
     pub file: Vec<PathBuf>,
-    /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
-    /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
-    /// identification with stabilization and clustering (closely spaced modes).
-    #[arg(long, default_value_t = OmaMethod::default(), value_parser = one_of::<OmaMethod>(&["fdd", "efdd", "ssi"]))]
-    pub method: OmaMethod,
     /// Channels: names or 1-based numbers, comma-separated, or `all`.
     #[arg(long, value_name = "C[,C...]", default_value = "all")]
     pub channels: String,
-    /// Band searched for modes, Hz.
-    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
-    pub band: Option<(f64, f64)>,
-    /// Highest frequency of interest, Hz (the band's top when --band is not given).
-    #[arg(long, value_name = "HZ")]
-    pub fmax: Option<f64>,
-    /// SSI: block rows of the correlation Hankel matrix (default 40).
-    #[arg(long, value_name = "N")]
-    pub block_rows: Option<usize>,
-    /// SSI: model orders LO:HI (default 2:80, even orders).
-    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<usize>)]
-    pub orders: Option<(usize, usize)>,
-    /// SSI: reference channels (1-based among the selected channels, comma-separated; default
-    /// all).
-    #[arg(long, value_name = "N[,N...]", value_delimiter = ',', value_parser = one_based)]
-    pub references: Option<Vec<usize>>,
+    /// Method and settings.
+    #[command(flatten)]
+    pub analysis: OmaAnalysis,
     #[command(flatten)]
     pub spectral: SpectralArgs,
     #[command(flatten)]
@@ -54,16 +35,6 @@ pub struct Args {
     /// Replace existing output files.
     #[arg(long)]
     pub force: bool,
-}
-
-/// A 1-based channel number as the request's 0-based index.
-fn one_based(text: &str) -> Result<usize, String> {
-    text.trim()
-        .parse::<usize>()
-        .ok()
-        .filter(|&n| n >= 1)
-        .map(|n| n - 1)
-        .ok_or_else(|| format!("'{text}' is not a 1-based channel number (e.g. 1,3)"))
 }
 
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
@@ -82,13 +53,8 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         channels: args.channels.clone(),
         hash: args.json,
         analysis: OmaAnalysis {
-            method: args.method,
-            band_hz: args.band,
-            fmax_hz: args.fmax,
             welch: args.spectral.request(),
-            block_rows: args.block_rows,
-            orders: args.orders,
-            references: args.references.clone(),
+            ..args.analysis.clone()
         },
     };
     let out = run_oma(&req).map_err(command_error)?;

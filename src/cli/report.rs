@@ -16,8 +16,7 @@ use modalkit::commands::{
 use modalkit::report::{Report, Settings};
 
 use super::common::{
-    Ctx, Outcome, ReadArgs, command_error, flagify, parse_range, print_json, print_summary,
-    print_text,
+    Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_summary, print_text,
 };
 
 /// Folder written when `-o` is not given.
@@ -46,13 +45,9 @@ pub struct Args {
     /// Output folder (refused if it exists and is not empty, unless --force).
     #[arg(short = 'o', long = "out-dir", value_name = "DIR", default_value = DEFAULT_DIR)]
     pub dir: PathBuf,
-    /// Force (input) channel for the FRF step: name or 1-based number. Default: recognized by
-    /// unit, name or shape.
-    #[arg(long, value_name = "C")]
-    pub input: Option<String>,
-    /// Response channels for the FRF step, comma-separated. Default: all other channels.
-    #[arg(long, value_name = "C,...", value_delimiter = ',')]
-    pub output: Option<Vec<String>>,
+    /// The report's settings.
+    #[command(flatten)]
+    pub settings: Settings,
     /// Replace an existing output folder (only one that holds a previous report).
     #[arg(long)]
     pub force: bool,
@@ -62,34 +57,6 @@ pub struct Args {
     /// Also print report.json on stdout (and nothing else there).
     #[arg(long)]
     pub json: bool,
-    /// Welch segment length in samples for the PSDs [default: chosen from the record length].
-    #[arg(long, value_name = "N")]
-    pub nperseg: Option<usize>,
-    /// Welch overlap in samples [default: nperseg/2].
-    #[arg(long, value_name = "N")]
-    pub noverlap: Option<usize>,
-    /// FFT length [default: nperseg].
-    #[arg(long, value_name = "N")]
-    pub nfft: Option<usize>,
-    /// Window for PSDs and the spectrogram: hann, hamming, blackman, blackmanharris, flattop,
-    /// tukey:ALPHA, rect.
-    #[arg(long, value_name = "NAME", default_value = "hann")]
-    pub window: String,
-    /// Maximum autocorrelation lag in seconds [default: chosen from the record].
-    #[arg(long = "max-lag", value_name = "S")]
-    pub max_lag_s: Option<f64>,
-    /// Band-pass LO:HI (Hz) around one mode before the damping analysis.
-    #[arg(long, value_name = "LO:HI", value_parser = parse_range::<f64>)]
-    pub band: Option<(f64, f64)>,
-    /// Lowest frequency for peak picking, Hz.
-    #[arg(long, value_name = "HZ")]
-    pub fmin: Option<f64>,
-    /// Highest frequency for peak picking, Hz.
-    #[arg(long, value_name = "HZ")]
-    pub fmax: Option<f64>,
-    /// Maximum number of modes to report.
-    #[arg(long = "max-modes", value_name = "N")]
-    pub max_modes: Option<usize>,
     #[command(flatten)]
     pub read: ReadArgs,
 }
@@ -113,19 +80,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     let req = ReportRequest {
         inputs: files.iter().cloned().map(ReportInput::File).collect(),
         read: args.read.options()?,
-        settings: Settings {
-            input: args.input.clone(),
-            output: args.output.clone(),
-            nperseg: args.nperseg,
-            noverlap: args.noverlap,
-            nfft: args.nfft,
-            window: args.window.clone(),
-            max_lag_s: args.max_lag_s,
-            damping_band_hz: args.band,
-            fmin_hz: args.fmin,
-            fmax_hz: args.fmax,
-            max_modes: args.max_modes,
-        },
+        settings: args.settings.clone(),
     };
     let mut on_step = |step: &str| {
         if progress {

@@ -60,3 +60,19 @@ pub fn parse_band(text: &str) -> Result<[f64; 2], String> {
     let (lo, hi) = parse_range(text)?;
     Ok([lo, hi])
 }
+
+/// A 1-based channel number (`--references 1,3` of oma) as the settings' 0-based index.
+///
+/// ```
+/// use modalkit::commands::flags::one_based;
+/// assert_eq!(one_based("3"), Ok(2));
+/// assert!(one_based("0").is_err());
+/// ```
+pub fn one_based(text: &str) -> Result<usize, String> {
+    text.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .map(|n| n - 1)
+        .ok_or_else(|| format!("'{text}' is not a 1-based channel number (e.g. 1,3)"))
+}

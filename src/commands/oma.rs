@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use super::welch::{self, Slices, StreamSpec, WelchRequest, default_nperseg};
 use super::{CommandError, Envelope, Inputs};
@@ -88,23 +90,42 @@ pub struct OmaRequest {
     pub analysis: OmaAnalysis,
 }
 
-/// The method and its settings, wherever the samples come from.
+/// The method and its settings, wherever the samples come from. With the `cli` feature these
+/// are the flags of `modalkit oma` (the Welch settings apart); their docs are its `--help`.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct OmaAnalysis {
-    /// FDD, EFDD or SSI.
+    /// fdd: peaks of the first singular value of the spectral matrix (no damping); efdd: FDD
+    /// plus damping from each peak's SDOF bell; ssi: covariance-driven stochastic subspace
+    /// identification with stabilization and clustering (closely spaced modes).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = OmaAnalysis::default().method,
+        value_parser = flags::one_of::<OmaMethod>(&["fdd", "efdd", "ssi"])))]
     pub method: OmaMethod,
-    /// Frequency band searched [lo, hi], Hz (`None`: 0 to `fmax_hz` or Nyquist).
+    /// Band searched for modes, Hz.
+    #[cfg_attr(feature = "cli", arg(long = "band", value_name = "LO:HI",
+        value_parser = flags::parse_range::<f64>))]
     pub band_hz: Option<(f64, f64)>,
-    /// Highest frequency of interest, Hz (the band's top when no band is given).
+    /// Highest frequency of interest, Hz (the band's top when `band_hz` is not given).
+    #[cfg_attr(feature = "cli", arg(long = "fmax", value_name = "HZ"))]
     pub fmax_hz: Option<f64>,
-    /// Welch settings of the spectral matrix (FDD/EFDD, and SSI's s1 background).
-    pub welch: WelchRequest,
-    /// SSI block rows (`None`: [`ssi::DEFAULT_BLOCK_ROWS`]).
+    /// SSI: block rows of the correlation Hankel matrix (default 40).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub block_rows: Option<usize>,
-    /// SSI model orders [lo, hi] (`None`: [`ssi::DEFAULT_ORDERS`]).
+    /// SSI: model orders LO:HI (default 2:80, even orders).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI",
+        value_parser = flags::parse_range::<usize>))]
     pub orders: Option<(usize, usize)>,
-    /// SSI reference channels among the selected ones (0-based; `None`: all).
+    /// SSI: reference channels among the selected ones, 0-based (`None`: all).
+    // The flag takes them 1-based (`flags::one_based`), so its help is its own.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N[,N...]", value_delimiter = ',',
+        value_parser = flags::one_based,
+        help = "SSI: reference channels (1-based among the selected channels, comma-separated; \
+                default all)"))]
     pub references: Option<Vec<usize>>,
+    /// Welch settings of the spectral matrix (FDD/EFDD, and SSI's s1 background); the CLI
+    /// takes them from its Welch flags.
+    #[cfg_attr(feature = "cli", arg(skip))]
+    pub welch: WelchRequest,
 }
 
 /// `settings` of the `oma` document.

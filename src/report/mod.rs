@@ -122,40 +122,76 @@ pub struct Input {
 }
 
 /// Everything the user can set for a report; defaults are chosen from the data where `None`.
-/// Serialized into `settings` together with the values actually used in each section.
-#[derive(Debug, Clone, Default, Serialize, schemars::JsonSchema)]
+/// Serialized into `settings` together with the values actually used in each section. With the
+/// `cli` feature these are the flags of `modalkit report`; their docs are its `--help`.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct Settings {
-    /// Force (input) channel of the FRF step; `None`: recognized by unit, name or shape.
+    /// Force (input) channel for the FRF step: name or 1-based number. Default: recognized by
+    /// unit, name or shape.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C"))]
     pub input: Option<String>,
-    /// Response channels of the FRF step; `None`: every other channel.
+    /// Response channels for the FRF step, comma-separated. Default: all other channels.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "C,...", value_delimiter = ',')
+    )]
     pub output: Option<Vec<String>>,
-    /// Welch segment length for the PSDs; `None`: chosen from the record length.
+    /// Welch segment length in samples for the PSDs [default: chosen from the record length].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nperseg: Option<usize>,
-    /// Welch overlap; `None`: nperseg / 2.
+    /// Welch overlap in samples [default: nperseg/2].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub noverlap: Option<usize>,
-    /// FFT length; `None`: nperseg.
+    /// FFT length [default: nperseg].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nfft: Option<usize>,
-    /// Window name for the PSDs and the spectrogram (`hann`, `hamming`, ...).
+    /// Window for PSDs and the spectrogram: hann, hamming, blackman, blackmanharris, flattop,
+    /// tukey:ALPHA, rect.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "NAME",
+        default_value_t = Settings::default().window))]
     pub window: String,
-    /// Maximum autocorrelation lag in seconds; `None`: chosen from the record.
+    /// Maximum autocorrelation lag in seconds [default: chosen from the record].
+    #[cfg_attr(feature = "cli", arg(long = "max-lag", value_name = "S"))]
     pub max_lag_s: Option<f64>,
-    /// Frequency band for damping (band-pass first), `(lo, hi)` in Hz.
+    /// Band-pass LO:HI (Hz) around one mode before the damping analysis.
+    #[cfg_attr(feature = "cli", arg(long = "band", value_name = "LO:HI",
+        value_parser = crate::commands::flags::parse_range::<f64>))]
     pub damping_band_hz: Option<(f64, f64)>,
-    /// Lower end of the peak-picking range, Hz.
+    /// Lowest frequency for peak picking, Hz.
+    #[cfg_attr(feature = "cli", arg(long = "fmin", value_name = "HZ"))]
     pub fmin_hz: Option<f64>,
-    /// Upper end of the peak-picking range, Hz.
+    /// Highest frequency for peak picking, Hz.
+    #[cfg_attr(feature = "cli", arg(long = "fmax", value_name = "HZ"))]
     pub fmax_hz: Option<f64>,
     /// Maximum number of modes to report.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub max_modes: Option<usize>,
 }
 
-impl Settings {
-    /// The defaults: every choice left to the data, Hann window.
-    pub fn new() -> Self {
+/// The defaults: every choice left to the data, Hann window.
+impl Default for Settings {
+    fn default() -> Self {
         Settings {
+            input: None,
+            output: None,
+            nperseg: None,
+            noverlap: None,
+            nfft: None,
             window: "hann".to_string(),
-            ..Settings::default()
+            max_lag_s: None,
+            damping_band_hz: None,
+            fmin_hz: None,
+            fmax_hz: None,
+            max_modes: None,
         }
+    }
+}
+
+impl Settings {
+    /// The defaults ([`Settings::default`]): every choice left to the data, Hann window.
+    pub fn new() -> Self {
+        Settings::default()
     }
 }
 
