@@ -9,16 +9,25 @@ use crate::model::log_decrement_from_zeta;
 use crate::model::{Mdof, ModelError, Normalization, Sdof};
 use crate::model::{Modes, ZetaMethod};
 
-/// An SDOF system m x'' + c x' + k x = F.
+/// An SDOF system m x'' + c x' + k x = F. With the `cli` feature these are the flags of
+/// `modalkit model sdof`; their docs are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct SdofRequest {
-    /// Mass m, kg.
+    /// Mass m in kg.
+    #[cfg_attr(feature = "cli", arg(long = "mass", value_name = "KG"))]
     pub mass_kg: f64,
-    /// Stiffness k, N/m.
+    /// Stiffness k in N/m.
+    #[cfg_attr(feature = "cli", arg(long = "stiffness", value_name = "N_PER_M"))]
     pub stiffness_n_per_m: f64,
-    /// Viscous damping c, kg/s (`None` with `zeta` `None`: 0).
+    /// Viscous damping coefficient c in kg/s (N s/m). Default 0.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "damping", value_name = "C", conflicts_with = "zeta")
+    )]
     pub damping_kg_per_s: Option<f64>,
-    /// Damping ratio instead of `damping_kg_per_s`.
+    /// Damping ratio zeta = c / (2 sqrt(k m)) instead of `damping_kg_per_s`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "Z"))]
     pub zeta: Option<f64>,
 }
 
@@ -164,16 +173,41 @@ impl SdofOutput {
 }
 
 /// A lumped MDOF system M x'' + C x' + K x = F, matrices in the text form of
-/// [`Mdof::parse`] (rows separated by `;`, entries by `,`).
+/// [`Mdof::parse`] (rows separated by `;`, entries by `,`), kept as given for the document's
+/// `settings`. With the `cli` feature these are the flags of `modalkit model mdof`; their docs
+/// are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct MdofRequest {
-    /// Mass matrix, kg.
+    /// Mass matrix M in kg: rows separated by ';', entries by ',' (e.g. "2,0;0,1").
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "M11,M12;M21,M22", allow_hyphen_values = true)
+    )]
     pub mass: String,
-    /// Stiffness matrix, N/m.
+    /// Stiffness matrix K in N/m, same layout.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "K11,K12;K21,K22", allow_hyphen_values = true)
+    )]
     pub stiffness: String,
-    /// Damping matrix, kg/s (general viscous damping allowed).
+    /// Damping matrix C in kg/s, same layout (general viscous damping allowed).
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long,
+            value_name = "C11,C12;C21,C22",
+            allow_hyphen_values = true,
+            conflicts_with = "zeta"
+        )
+    )]
     pub damping: Option<String>,
-    /// Modal damping ratios instead, one per mode in order of frequency (the last repeats).
+    /// Modal damping ratios instead of `damping`, one per mode in order of frequency (the last
+    /// repeats), e.g. 0.02 or 0.01,0.02,0.03.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "Z1,Z2,...", value_delimiter = ',')
+    )]
     pub zeta: Option<Vec<f64>>,
 }
 

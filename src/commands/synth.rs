@@ -15,6 +15,8 @@ use std::path::Path;
 use schemars::JsonSchema;
 use serde::{Serialize, Serializer};
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::{CommandError, Envelope, Inputs};
 use crate::Recording;
 use crate::io::{WavEncoding, write_csv, write_wav_to};
@@ -42,15 +44,21 @@ pub struct SynthRequest {
     pub format: FileFormat,
 }
 
-/// The settings every kind takes (JSON: `fs_hz`, `seed`, `bits` in `settings`).
+/// The settings every kind takes (JSON: `fs_hz`, `seed`, `bits` in `settings`). With the
+/// `cli` feature these (and each kind's settings) are the flags of `modalkit synth <kind>`;
+/// their docs are its `--help`. Serialized: the field order is the JSON's.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct Common {
-    /// Sample rate, Hz.
+    /// Sample rate in Hz.
     #[serde(rename = "fs_hz")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ", default_value_t = Common::default().fs))]
     pub fs: f64,
-    /// Random seed: the same seed gives the same record.
+    /// Random seed (the same seed gives the same file).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = Common::default().seed))]
     pub seed: u64,
-    /// Quantize every channel to this many bits over its range (or its largest magnitude).
+    /// Quantize every channel to N bits over its range (or its largest magnitude).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub bits: Option<u32>,
 }
 
@@ -138,13 +146,18 @@ impl Signal {
 
 /// Name, unit and noise of a plain signal's one channel.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ChannelParams {
     /// Channel name.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ChannelParams::default().name))]
     pub name: String,
-    /// Channel unit.
+    /// Channel unit (e.g. V, g, m/s^2).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ChannelParams::default().unit))]
     pub unit: String,
-    /// RMS of white Gaussian noise added, in the channel's unit.
+    /// RMS of white Gaussian noise added (in the channel's unit).
     #[serde(rename = "noise_rms")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "RMS",
+        default_value_t = ChannelParams::default().noise))]
     pub noise: f64,
 }
 
@@ -160,125 +173,278 @@ impl Default for ChannelParams {
 
 /// A sum of tones a sin(2 pi f t + phase).
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ToneParams {
-    /// Frequencies, Hz.
+    /// Frequencies in Hz, comma-separated.
     #[serde(rename = "freq_hz")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "HZ,...", value_delimiter = ',', required = true)
+    )]
     pub freq: Vec<f64>,
-    /// Amplitudes, one per tone; the last repeats; none: 1.
+    /// Amplitudes, one per tone (the last repeats). Default 1.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "A,...", value_delimiter = ',')
+    )]
     pub amplitude: Vec<f64>,
-    /// Phases in degrees, one per tone; the last repeats; none: 0.
+    /// Phases in degrees, one per tone (the last repeats). Default 0.
     #[serde(rename = "phase_deg")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "DEG,...", value_delimiter = ',')
+    )]
     pub phase: Vec<f64>,
-    /// Record length, s.
+    /// Record length in seconds.
     #[serde(rename = "duration_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = ToneParams::new(Vec::new()).duration))]
     pub duration: f64,
     /// The channel.
     #[serde(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub channel: ChannelParams,
+}
+
+impl ToneParams {
+    /// Tones at `freq` (Hz) with the other settings' defaults: amplitude 1, phase 0, 1 s.
+    ///
+    /// ```
+    /// let p = modalkit::commands::synth::ToneParams::new(vec![50.0, 120.0]);
+    /// assert_eq!(p.duration, 1.0);
+    /// ```
+    pub fn new(freq: Vec<f64>) -> Self {
+        ToneParams {
+            freq,
+            amplitude: Vec::new(),
+            phase: Vec::new(),
+            duration: 1.0,
+            channel: ChannelParams::default(),
+        }
+    }
 }
 
 /// A sweep a cos(phase(t)) from `f0` to `f1` over the record.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ChirpParams {
     /// Start frequency, Hz.
     #[serde(rename = "f0_hz")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub f0: f64,
     /// End frequency, Hz.
     #[serde(rename = "f1_hz")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub f1: f64,
     /// Amplitude.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ChirpParams::new(0.0, 0.0).amplitude))]
     pub amplitude: f64,
-    /// Sweep law (JSON `linear` or `log`).
+    /// Sweep law.
+    // JSON: `linear` or `log`.
     #[serde(serialize_with = "sweep_name")]
     #[schemars(with = "SweepName")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = ChirpParams::new(0.0, 0.0).sweep,
+        value_parser = flags::one_of::<Sweep>(&["linear", "log"])))]
     pub sweep: Sweep,
-    /// Record length, s.
+    /// Record length in seconds.
     #[serde(rename = "duration_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = ChirpParams::new(0.0, 0.0).duration))]
     pub duration: f64,
     /// The channel.
     #[serde(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub channel: ChannelParams,
+}
+
+impl ChirpParams {
+    /// A sweep from `f0` to `f1` (Hz) with the other settings' defaults: amplitude 1, linear,
+    /// 10 s.
+    ///
+    /// ```
+    /// let p = modalkit::commands::synth::ChirpParams::new(0.0, 10.0);
+    /// assert_eq!(p.duration, 10.0);
+    /// ```
+    pub fn new(f0: f64, f1: f64) -> Self {
+        ChirpParams {
+            f0,
+            f1,
+            amplitude: 1.0,
+            sweep: Sweep::Linear,
+            duration: 10.0,
+            channel: ChannelParams::default(),
+        }
+    }
 }
 
 /// White Gaussian noise, or band-limited noise (flat PSD inside the band, nothing outside).
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct NoiseParams {
     /// RMS of the noise.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = NoiseParams::default().rms))]
     pub rms: f64,
-    /// Band [lo, hi], Hz (JSON `"LO:HI"`); `None`: white.
+    /// Band-limit to LO:HI Hz (flat PSD inside, nothing outside; at most fs/2). Default: white.
+    // [lo, hi]; JSON "LO:HI".
     #[serde(rename = "band_hz", serialize_with = "band_text")]
     #[schemars(with = "Option<String>")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI", value_parser = flags::parse_band))]
     pub band: Option<[f64; 2]>,
-    /// Record length, s.
+    /// Record length in seconds.
     #[serde(rename = "duration_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = NoiseParams::default().duration))]
     pub duration: f64,
     /// The channel.
     #[serde(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub channel: ChannelParams,
+}
+
+impl Default for NoiseParams {
+    fn default() -> Self {
+        NoiseParams {
+            rms: 1.0,
+            band: None,
+            duration: 10.0,
+            channel: ChannelParams::default(),
+        }
+    }
 }
 
 /// SDOF free decay from `x0`, `v0` (closed form).
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct DecayParams {
-    /// Natural frequency f_n, Hz.
+    /// Natural frequency f_n in Hz.
     #[serde(rename = "freq_hz")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HZ"))]
     pub freq: f64,
-    /// Damping ratio.
+    /// Damping ratio zeta.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = DecayParams::new(0.0).zeta))]
     pub zeta: f64,
-    /// Mass, kg (sets k = m (2 pi f_n)^2 and c).
+    /// Mass in kg (sets k = m (2 pi f_n)^2 and c).
     #[serde(rename = "mass_kg")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KG",
+        default_value_t = DecayParams::new(0.0).mass))]
     pub mass: f64,
     /// Initial displacement, m.
     #[serde(rename = "x0_m")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = DecayParams::new(0.0).x0))]
     pub x0: f64,
     /// Initial velocity, m/s.
     #[serde(rename = "v0_m_s")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = DecayParams::new(0.0).v0))]
     pub v0: f64,
-    /// What the sensor measures.
+    /// What the sensor measures: displacement, velocity or acceleration.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = DecayParams::new(0.0).kind,
+        value_parser = flags::parsed::<ResponseKind>))]
     pub kind: ResponseKind,
     /// RMS of white noise added, in the response unit.
     #[serde(rename = "noise_rms")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "RMS",
+        default_value_t = DecayParams::new(0.0).noise))]
     pub noise: f64,
-    /// Record length, s.
+    /// Record length in seconds.
     #[serde(rename = "duration_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = DecayParams::new(0.0).duration))]
     pub duration: f64,
+}
+
+impl DecayParams {
+    /// A decay at `freq` (Hz) with the other settings' defaults: zeta 0.02, 1 kg, x0 1 mm at
+    /// rest, displacement, no noise, 5 s.
+    ///
+    /// ```
+    /// let p = modalkit::commands::synth::DecayParams::new(12.0);
+    /// assert_eq!((p.zeta, p.x0, p.duration), (0.02, 0.001, 5.0));
+    /// ```
+    pub fn new(freq: f64) -> Self {
+        DecayParams {
+            freq,
+            zeta: 0.02,
+            mass: 1.0,
+            x0: 0.001,
+            v0: 0.0,
+            kind: ResponseKind::Displacement,
+            noise: 0.0,
+            duration: 5.0,
+        }
+    }
 }
 
 /// The structure of a hammer or random test and its sensors: a spring-mass chain (`masses`
 /// and `springs`) or an SDOF (`freq`, `mass`). DOFs count from 1.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct StructureParams {
-    /// Chain masses, kg.
+    /// Chain masses in kg, comma-separated.
     #[serde(rename = "masses_kg")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long,
+            value_name = "M1,M2,...",
+            value_delimiter = ',',
+            requires = "springs"
+        )
+    )]
     pub masses: Option<Vec<f64>>,
-    /// Chain springs, N/m: n-1 (free-free), n (fixed-free) or n+1 (fixed-fixed) for n masses.
+    /// Chain springs in N/m: n-1 (free-free), n (fixed-free) or n+1 (fixed-fixed) for n masses.
     #[serde(rename = "springs_n_per_m")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "K1,K2,...", value_delimiter = ',')
+    )]
     pub springs: Option<Vec<f64>>,
-    /// SDOF natural frequency, Hz, instead of a chain.
+    /// SDOF natural frequency in Hz instead of a chain.
     #[serde(rename = "freq_hz")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "HZ", conflicts_with = "masses")
+    )]
     pub freq: Option<f64>,
-    /// SDOF mass, kg.
+    /// SDOF mass in kg (with `freq`).
     #[serde(rename = "mass_kg")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KG",
+        default_value_t = StructureParams::default().mass))]
     pub mass: f64,
     /// Modal damping ratios, one per mode (the last repeats).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "Z1,...", value_delimiter = ',',
+        default_values_t = StructureParams::default().zeta))]
     pub zeta: Vec<f64>,
-    /// The excited DOF (1-based).
+    /// DOF that is excited (1-based).
     #[serde(rename = "hit_dof")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "DOF",
+        default_value_t = StructureParams::default().hit))]
     pub hit: usize,
-    /// Response DOFs (1-based); `None`: all.
+    /// Response DOFs (1-based, comma-separated). Default: all.
     #[serde(rename = "response_dofs")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "DOF,...", value_delimiter = ',')
+    )]
     pub response: Option<Vec<usize>>,
-    /// What the response sensors measure.
+    /// What the response sensors measure: displacement, velocity or acceleration.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = StructureParams::default().kind,
+        value_parser = flags::parsed::<ResponseKind>))]
     pub kind: ResponseKind,
     /// RMS noise on the force channel, N.
     #[serde(rename = "force_noise_n")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N",
+        default_value_t = StructureParams::default().force_noise))]
     pub force_noise: f64,
     /// RMS noise on the response channels, in their unit.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "RMS",
+        default_value_t = StructureParams::default().response_noise))]
     pub response_noise: f64,
-    /// Force sensor range, N: the recorded force clips beyond it.
+    /// Force sensor range, N: the recorded force clips beyond it (overload).
     #[serde(rename = "force_range_n")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub force_range: Option<f64>,
     /// Response sensor range, in the response unit.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "R"))]
     pub response_range: Option<f64>,
 }
 
@@ -303,44 +469,88 @@ impl Default for StructureParams {
 
 /// A hammer test: half-sine force pulses on one DOF, several hits in one record.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct HammerParams {
     /// The structure and sensors.
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub structure: StructureParams,
-    /// Number of hits.
+    /// Number of hits in the record.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = HammerParams::default().hits))]
     pub hits: usize,
     /// Nominal peak force, N.
     #[serde(rename = "peak_force_n")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N",
+        default_value_t = HammerParams::default().peak_force))]
     pub peak_force: f64,
     /// Random variation of each hit's peak, +- fraction.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = HammerParams::default().variation))]
     pub variation: f64,
-    /// Half-sine pulse duration, s.
+    /// Half-sine pulse duration, s (hard tip: short pulse, wide band).
     #[serde(rename = "pulse_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = HammerParams::default().pulse))]
     pub pulse: f64,
-    /// Time between hits, s; `None`: until the slowest mode has decayed 60 dB.
+    /// Time between hits, s. Default: until the slowest mode has decayed 60 dB.
     #[serde(rename = "spacing_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S"))]
     pub spacing: Option<f64>,
-    /// A double hit (0-based hit; JSON `"HIT:DELAY_S:RATIO"` with the hit from 1).
+    /// A double hit HIT:DELAY_S:RATIO on hit number HIT (1-based), e.g. 3:0.004:0.5.
+    // Held 0-based ([`DoubleHit::hit`]); its JSON and text count from 1.
     #[serde(serialize_with = "double_hit_text")]
     #[schemars(with = "Option<String>")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "HIT:DELAY:RATIO",
+        value_parser = flags::parsed::<DoubleHit>))]
     pub double_hit: Option<DoubleHit>,
+}
+
+impl Default for HammerParams {
+    fn default() -> Self {
+        HammerParams {
+            structure: StructureParams::default(),
+            hits: 5,
+            peak_force: 100.0,
+            variation: 0.2,
+            pulse: 0.002,
+            spacing: None,
+            double_hit: None,
+        }
+    }
 }
 
 /// A random (shaker) test: band-limited Gaussian force on one DOF.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct RandomParams {
     /// The structure and sensors.
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub structure: StructureParams,
     /// RMS of the force, N.
     #[serde(rename = "force_rms_n")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N",
+        default_value_t = RandomParams::default().force_rms))]
     pub force_rms: f64,
-    /// Excitation band [lo, hi], Hz (JSON `"LO:HI"`); `None`: 0 to
-    /// [`DEFAULT_BAND_FRACTION`] fs.
+    /// Excitation band LO:HI in Hz (at most fs/2). Default: up to 0.4 fs.
+    // [lo, hi], JSON "LO:HI"; the default's top is DEFAULT_BAND_FRACTION fs.
     #[serde(rename = "band_hz", serialize_with = "band_text")]
     #[schemars(with = "Option<String>")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "LO:HI", value_parser = flags::parse_band))]
     pub band: Option<[f64; 2]>,
-    /// Record length, s.
+    /// Record length in seconds.
     #[serde(rename = "duration_s")]
+    #[cfg_attr(feature = "cli", arg(long, value_name = "S",
+        default_value_t = RandomParams::default().duration))]
     pub duration: f64,
+}
+
+impl Default for RandomParams {
+    fn default() -> Self {
+        RandomParams {
+            structure: StructureParams::default(),
+            force_rms: 10.0,
+            band: None,
+            duration: 60.0,
+        }
+    }
 }
 
 /// The JSON names of [`Sweep`] (for the schema).
@@ -421,13 +631,7 @@ pub struct SynthOutput {
 /// ```
 /// use modalkit::commands::synth::*;
 /// let req = SynthRequest {
-///     signal: Signal::Tone(ToneParams {
-///         freq: vec![50.0],
-///         amplitude: vec![],
-///         phase: vec![],
-///         duration: 1.0,
-///         channel: ChannelParams::default(),
-///     }),
+///     signal: Signal::Tone(ToneParams::new(vec![50.0])),
 ///     common: Common::default(),
 ///     path: "tone.csv".into(),
 ///     format: FileFormat::Csv,
