@@ -28,17 +28,8 @@ pub struct Args {
     /// Tone frequency in Hz; repeat the flag or give a comma-separated list for several.
     #[arg(long, value_name = "HZ", required = true, value_delimiter = ',')]
     pub freq: Vec<f64>,
-    /// Sample rate in samples per second (S/s = Hz).
-    #[arg(long, value_name = "HZ")]
-    pub fs: f64,
-    /// Also show the quantization of an N-bit converter: step (1 LSB), rms noise and ideal SNR
-    /// of a full-scale sine (6.02 N + 1.76 dB, standard ADC theory).
-    #[arg(long, value_name = "N")]
-    pub bits: Option<u32>,
-    /// Converter input range is -VALUE..+VALUE (e.g. 5 for a +-5 V input); the step is in the
-    /// same unit. Used with --bits.
-    #[arg(long, value_name = "VALUE", default_value_t = 1.0, requires = "bits")]
-    pub full_scale: f64,
+    #[command(flatten)]
+    pub sampling: AliasRequest,
     /// Write an SVG: each tone (up to 4), its samples and the alias through them, and the
     /// folding diagram.
     #[arg(long, value_name = "FILE.svg")]
@@ -54,10 +45,8 @@ pub struct Args {
 pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let out = run_alias(&AliasRequest {
         freq_hz: args.freq.clone(),
-        fs_hz: args.fs,
-        bits: args.bits,
-        full_scale: args.full_scale,
         plot: args.plot.as_ref().map(|p| p.display().to_string()),
+        ..args.sampling.clone()
     })
     .map_err(command_error)?;
     if let Some(path) = &args.plot {

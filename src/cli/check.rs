@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use modalkit::commands::check::{CheckRequest, run as run_check};
+use modalkit::commands::check::{CheckParams, CheckRequest, run as run_check};
 use modalkit::sampling::thresholds;
 
 use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_summary};
@@ -65,19 +65,8 @@ pub struct Args {
     pub file: PathBuf,
     #[command(flatten)]
     pub read: ReadArgs,
-    /// Highest frequency of interest (the analysis band) in Hz: checks fs against it.
-    #[arg(long, value_name = "HZ")]
-    pub max_freq: Option<f64>,
-    /// Sensor or input range, +-VALUE in the channels' unit: samples near it count as clipped.
-    #[arg(long, value_name = "VALUE")]
-    pub sensor_range: Option<f64>,
-    /// Channels to check: names or 1-based numbers, comma-separated, or `all`.
-    #[arg(long, value_name = "C[,C...]", default_value = "all")]
-    pub channel: String,
-    /// The record is for time-domain work (log decrement, peak picking): fewer than 10 samples
-    /// per cycle at --max-freq is a warning instead of info.
-    #[arg(long)]
-    pub time_domain: bool,
+    #[command(flatten)]
+    pub params: CheckParams,
     /// Exit with code 1 when the status is warning or error.
     #[arg(long)]
     pub strict: bool,
@@ -90,11 +79,10 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let req = CheckRequest {
         path: args.file.clone(),
         read: args.read.options()?,
-        channel: args.channel.clone(),
-        max_freq_hz: args.max_freq,
-        sensor_range: args.sensor_range,
-        time_domain: args.time_domain,
-        strict: args.strict,
+        params: CheckParams {
+            strict: args.strict,
+            ..args.params.clone()
+        },
         hash: args.json,
     };
     // One streaming pass: memory does not grow with the record.

@@ -3,13 +3,12 @@
 
 use std::path::PathBuf;
 
-use modalkit::commands::psd::{PsdRequest, run as run_psd};
+use modalkit::commands::psd::{PsdParams, PsdRequest, run as run_psd};
 
 use super::common::{
     Ctx, Outcome, ReadArgs, check_output, command_error, flagify_warnings, print_json_with,
     print_summary, print_warnings, write_atomic,
 };
-use super::spectral_args::SpectralArgs;
 
 /// Welch PSD, scipy.signal.welch conventions: one-sided, per Hz (density) or per line
 /// (spectrum), periodic window, the FIRST channel conjugated in cross spectra.
@@ -17,18 +16,8 @@ use super::spectral_args::SpectralArgs;
 pub struct Args {
     /// Recording (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
-    /// Channels: names or 1-based numbers, comma-separated, or `all`.
-    #[arg(long, value_name = "C[,C...]", default_value = "all")]
-    pub channel: String,
     #[command(flatten)]
-    pub spectral: SpectralArgs,
-    /// Also compute the cross spectrum and coherence of every channel pair (same pass).
-    #[arg(long)]
-    pub cross: bool,
-    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
-    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
-    #[arg(long, value_name = "P", default_value_t = modalkit::spectral::Precision::default())]
-    pub precision: modalkit::spectral::Precision,
+    pub params: PsdParams,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary table.
@@ -52,12 +41,9 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let req = PsdRequest {
         path: args.file.clone(),
         read: args.read.options()?,
-        channel: args.channel.clone(),
-        welch: args.spectral.request(),
-        cross: args.cross,
+        params: args.params.clone(),
         // The input's sha256 (for --json) is taken from the same read as the samples.
         hash: args.json,
-        precision: args.precision,
     };
     let mut out = run_psd(&req).map_err(command_error)?;
     flagify_warnings(&mut out.warnings);

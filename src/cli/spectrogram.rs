@@ -3,14 +3,15 @@
 
 use std::path::PathBuf;
 
-use modalkit::commands::spectrogram::{SpectrogramRequest, run as run_spectrogram};
+use modalkit::commands::spectrogram::{
+    SpectrogramParams, SpectrogramRequest, run as run_spectrogram,
+};
 use modalkit::plot::heatmap::DEFAULT_RANGE_DB;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, flagify_warnings, print_json_with, print_summary,
     print_warnings, write_atomic,
 };
-use super::spectral_args::SpectralArgs;
 
 /// Short-time spectra: one Welch periodogram per segment, no averaging; times are segment
 /// centres (nperseg/2 + k (nperseg - noverlap)) / fs. The same flags as `psd` (defaults: Hann,
@@ -19,20 +20,11 @@ use super::spectral_args::SpectralArgs;
 pub struct Args {
     /// Recording (CSV, WAV, UFF 58/58b or LVM).
     pub file: PathBuf,
-    /// The channel: a name or 1-based number.
-    #[arg(long, value_name = "C", default_value = "1")]
-    pub channel: String,
-    /// nperseg default for the spectrogram: the longest power of two giving at least 100 time
-    /// slices (64 to 8192 samples).
     #[command(flatten)]
-    pub spectral: SpectralArgs,
+    pub params: SpectrogramParams,
     /// Dynamic range of the plot's colour scale in dB below the largest cell.
     #[arg(long, value_name = "DB", default_value_t = DEFAULT_RANGE_DB)]
     pub range_db: f64,
-    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
-    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
-    #[arg(long, value_name = "P", default_value_t = modalkit::spectral::Precision::default())]
-    pub precision: modalkit::spectral::Precision,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary.
@@ -53,10 +45,8 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let req = SpectrogramRequest {
         path: args.file.clone(),
         read: args.read.options()?,
-        channel: args.channel.clone(),
-        welch: args.spectral.request(),
+        params: args.params.clone(),
         hash: args.json,
-        precision: args.precision,
     };
     let mut out = run_spectrogram(&req).map_err(command_error)?;
     flagify_warnings(&mut out.warnings);

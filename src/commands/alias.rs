@@ -8,18 +8,32 @@ use super::{CommandError, Envelope, Inputs};
 use crate::sampling::{Alias, alias};
 use crate::sampling::{Quantization, quantization};
 
-/// Tones and a sample rate.
+/// The converter input range assumed with `bits` when none is given: -1..+1.
+pub const DEFAULT_FULL_SCALE: f64 = 1.0;
+
+/// Tones and a sample rate. With the `cli` feature these are the flags of `modalkit alias`
+/// (but the tones, which it declares itself); their docs are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct AliasRequest {
     /// Tone frequencies, Hz (at least one).
+    // The CLI's own `freq` flag fills it (its test of negative values reads that field).
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub freq_hz: Vec<f64>,
-    /// Sample rate, S/s.
+    /// Sample rate in samples per second (S/s = Hz).
+    #[cfg_attr(feature = "cli", arg(long = "fs", value_name = "HZ"))]
     pub fs_hz: f64,
-    /// Converter word length for the quantization figures.
+    /// Also show the quantization of an N-bit converter: step (1 LSB), rms noise and ideal SNR
+    /// of a full-scale sine (6.02 N + 1.76 dB, standard ADC theory).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub bits: Option<u32>,
-    /// Converter input range -full_scale..+full_scale (used with `bits`).
+    /// Converter input range is -VALUE..+VALUE (e.g. 5 for a +-5 V input); the step is in the
+    /// same unit. Used with `bits`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "VALUE",
+        default_value_t = DEFAULT_FULL_SCALE, requires = "bits"))]
     pub full_scale: f64,
     /// Where the caller writes a plot (recorded in `settings` only).
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub plot: Option<String>,
 }
 

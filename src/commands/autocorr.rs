@@ -7,6 +7,8 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde::Serialize;
 
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use super::{CommandError, Envelope, Inputs};
 use crate::io::ReadOptions;
@@ -23,14 +25,8 @@ pub struct AutocorrRequest {
     pub path: PathBuf,
     /// How to read it.
     pub read: ReadOptions,
-    /// Channels: `all`, or names / 1-based numbers, comma-separated.
-    pub channel: String,
-    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (`R[0] = 1`).
-    pub normalization: Normalization,
-    /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
-    pub max_lag_s: Option<f64>,
-    /// Do not remove the mean first.
-    pub keep_mean: bool,
+    /// The settings.
+    pub params: AutocorrParams,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
 }
@@ -71,30 +67,45 @@ pub struct AutocorrOutput {
     pub warnings: Vec<Warning>,
 }
 
-/// The settings of an autocorrelation, without the input.
-#[derive(Debug, Clone)]
+/// The settings of an autocorrelation, without the input. With the `cli` feature these are
+/// the flags of `modalkit autocorr`; their docs are its `--help`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct AutocorrParams {
-    /// Channels: `all`, or names / 1-based numbers, comma-separated.
+    /// Channels: names or 1-based numbers, comma-separated, or `all`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C[,C...]",
+        default_value_t = AutocorrParams::default().channel))]
     pub channel: String,
-    /// Biased (1/N), unbiased (1/(N-|k|)) or coeff (`R[0] = 1`).
+    /// biased: 1/N (its transform is the periodogram); unbiased: 1/(N-|k|); coeff: R[0] = 1.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
+        default_value_t = AutocorrParams::default().normalization,
+        value_parser = flags::one_of::<Normalization>(&["biased", "unbiased", "coeff"])))]
     pub normalization: Normalization,
-    /// Largest lag, s; `None`: [`DEFAULT_MAX_LAG_FRACTION`] of the record.
+    /// Largest lag in seconds [default: 10% of the record length].
+    #[cfg_attr(feature = "cli", arg(long = "max-lag", value_name = "S"))]
     pub max_lag_s: Option<f64>,
     /// Do not remove the mean first.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub keep_mean: bool,
+}
+
+impl Default for AutocorrParams {
+    /// Every channel, biased, [`DEFAULT_MAX_LAG_FRACTION`] of the record, mean removed.
+    fn default() -> Self {
+        AutocorrParams {
+            channel: "all".into(),
+            normalization: Normalization::default(),
+            max_lag_s: None,
+            keep_mean: false,
+        }
+    }
 }
 
 /// Reads the file and correlates each selected channel.
 pub fn run(req: &AutocorrRequest) -> Result<AutocorrOutput, CommandError> {
-    let p = AutocorrParams {
-        channel: req.channel.clone(),
-        normalization: req.normalization,
-        max_lag_s: req.max_lag_s,
-        keep_mean: req.keep_mean,
-    };
-    check_params(&p)?;
+    check_params(&req.params)?;
     let (rec, warnings, hashed) = input::load(&req.path, &req.read, req.hash)?;
-    let mut out = analyse(&rec, &p, warnings)?;
+    let mut out = analyse(&rec, &req.params, warnings)?;
     out.input = hashed.finish_if(req.hash)?;
     Ok(out)
 }

@@ -20,16 +20,8 @@ pub struct CheckRequest {
     pub path: PathBuf,
     /// How to read it.
     pub read: ReadOptions,
-    /// Channels: `all`, or names / 1-based numbers, comma-separated.
-    pub channel: String,
-    /// Highest frequency of interest, Hz (checks fs against it).
-    pub max_freq_hz: Option<f64>,
-    /// Sensor range, +-value in the channels' unit.
-    pub sensor_range: Option<f64>,
-    /// The record is for time-domain work: few samples per cycle is a warning.
-    pub time_domain: bool,
-    /// The caller treats a warning or error status as a failure (recorded in `settings`).
-    pub strict: bool,
+    /// The settings.
+    pub params: CheckParams,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
 }
@@ -84,19 +76,42 @@ struct Body<'a> {
     measures: &'a [ChannelMeasures],
 }
 
-/// The settings of the checks, without the input.
-#[derive(Debug, Clone, Default)]
+/// The settings of the checks, without the input. With the `cli` feature these are the flags
+/// of `modalkit check`; their docs are its `--help`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct CheckParams {
-    /// Channels: `all`, or names / 1-based numbers, comma-separated.
-    pub channel: String,
-    /// Highest frequency of interest, Hz (checks fs against it).
+    /// Highest frequency of interest (the analysis band) in Hz: checks fs against it.
+    #[cfg_attr(feature = "cli", arg(long = "max-freq", value_name = "HZ"))]
     pub max_freq_hz: Option<f64>,
-    /// Sensor range, +-value in the channels' unit.
+    /// Sensor or input range, +-VALUE in the channels' unit: samples near it count as clipped.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "VALUE"))]
     pub sensor_range: Option<f64>,
-    /// The record is for time-domain work: few samples per cycle is a warning.
+    /// Channels to check: names or 1-based numbers, comma-separated, or `all`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C[,C...]",
+        default_value_t = CheckParams::default().channel))]
+    pub channel: String,
+    /// The record is for time-domain work (log decrement, peak picking): fewer than 10 samples
+    /// per cycle at `max_freq_hz` is a warning instead of info.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub time_domain: bool,
-    /// The caller treats a warning or error status as a failure (recorded in `settings`).
+    /// The caller treats a warning or error status as a failure (recorded in `settings`; the
+    /// program's exit code).
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub strict: bool,
+}
+
+impl Default for CheckParams {
+    /// Every channel, no band or sensor range, frequency-domain work, not strict.
+    fn default() -> Self {
+        CheckParams {
+            max_freq_hz: None,
+            sensor_range: None,
+            channel: "all".into(),
+            time_domain: false,
+            strict: false,
+        }
+    }
 }
 
 /// Runs the checks on a recording in memory (the same checks as [`run`]'s stream).
@@ -161,20 +176,21 @@ fn check_limits(max_freq_hz: Option<f64>, sensor_range: Option<f64>) -> Result<(
 
 /// Runs the checks in one streaming pass.
 pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
-    check_limits(req.max_freq_hz, req.sensor_range)?;
+    let p = &req.params;
+    check_limits(p.max_freq_hz, p.sensor_range)?;
     let (mut src, hashed) = input::open(&req.path, &req.read, req.hash)?;
     let info = src.info().clone();
     let channels = input::select(
         info.channels
             .iter()
             .map(|c| (c.name.as_str(), c.unit.as_str())),
-        &req.channel,
+        &p.channel,
         &req.path,
     )?;
     let cfg = CheckConfig {
-        max_freq_hz: req.max_freq_hz,
-        sensor_range: req.sensor_range,
-        time_domain: req.time_domain,
+        max_freq_hz: p.max_freq_hz,
+        sensor_range: p.sensor_range,
+        time_domain: p.time_domain,
         channels: Some(channels),
     };
     let mut checks = CheckStream::for_stream(&info, &cfg)?;
@@ -190,11 +206,11 @@ pub fn run(req: &CheckRequest) -> Result<CheckOutput, CommandError> {
         settings: CheckSettings {
             format: info.source.format.clone(),
             fs: req.read.fs,
-            channel: req.channel.clone(),
-            max_freq_hz: req.max_freq_hz,
-            sensor_range: req.sensor_range,
-            time_domain: req.time_domain,
-            strict: req.strict,
+            channel: p.channel.clone(),
+            max_freq_hz: p.max_freq_hz,
+            sensor_range: p.sensor_range,
+            time_domain: p.time_domain,
+            strict: p.strict,
             spectrum: report.settings.spectrum.clone(),
             thresholds: report.settings.thresholds.clone(),
         },

@@ -24,16 +24,44 @@ pub struct PsdRequest {
     pub path: PathBuf,
     /// How to read it.
     pub read: ReadOptions,
-    /// Channels: `all`, or names / 1-based numbers, comma-separated.
-    pub channel: String,
-    /// The Welch settings.
-    pub welch: WelchRequest,
-    /// Also every cross spectrum and coherence (same pass).
-    pub cross: bool,
+    /// The settings.
+    pub params: PsdParams,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
-    /// Precision of the segment FFTs (`Auto`: single for float32 and 8/16/24-bit WAV).
+}
+
+/// The settings of a PSD, without the input. With the `cli` feature these are the flags of
+/// `modalkit psd`; their docs are its `--help`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+pub struct PsdParams {
+    /// Channels: names or 1-based numbers, comma-separated, or `all`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C[,C...]",
+        default_value_t = PsdParams::default().channel))]
+    pub channel: String,
+    /// The Welch settings.
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub welch: WelchRequest,
+    /// Also compute the cross spectrum and coherence of every channel pair (same pass).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub cross: bool,
+    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
+    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "P",
+        default_value_t = PsdParams::default().precision))]
     pub precision: Precision,
+}
+
+impl Default for PsdParams {
+    /// Every channel, scipy's Welch defaults, no cross spectra, precision from the input.
+    fn default() -> Self {
+        PsdParams {
+            channel: "all".into(),
+            welch: WelchRequest::default(),
+            cross: false,
+            precision: Precision::default(),
+        }
+    }
 }
 
 /// `settings` of the `psd` document: every spectral setting used, the channel selector and
@@ -75,26 +103,24 @@ pub struct PsdOutput {
 /// let out = run(&PsdRequest {
 ///     path: "data/decay_sdof.csv".into(),
 ///     read: Default::default(),
-///     channel: "all".into(),
-///     welch: Default::default(),
-///     cross: false,
+///     params: Default::default(),
 ///     hash: false,
-///     precision: Default::default(),
 /// }).unwrap();
 /// assert_eq!(out.spectra.frequency_hz.len(), out.settings.spectral.nfft / 2 + 1);
 /// ```
 pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
-    let cross = req.cross;
+    let p = &req.params;
+    let cross = p.cross;
     let spec = StreamSpec {
         path: &req.path,
         read: &req.read,
         hash: req.hash,
-        channels: &req.channel,
+        channels: &p.channel,
     };
     let s = welch::stream_through_at(
         &spec,
-        &req.welch,
-        req.precision,
+        &p.welch,
+        p.precision,
         default_nperseg,
         |fs, n, cfg| {
             let a = WelchAnalyzer::new(fs, n, cfg)?;
@@ -115,8 +141,8 @@ pub fn run(req: &PsdRequest) -> Result<PsdOutput, CommandError> {
         input: s.input,
         settings: PsdSettings {
             spectral: spectra.settings.clone(),
-            channel: req.channel.clone(),
-            cross: req.cross,
+            channel: p.channel.clone(),
+            cross,
             precision: s.precision,
         },
         spectra,
@@ -232,11 +258,8 @@ impl PsdOutput {
     /// let out = run(&PsdRequest {
     ///     path: "data/decay_sdof.csv".into(),
     ///     read: Default::default(),
-    ///     channel: "all".into(),
-    ///     welch: Default::default(),
-    ///     cross: false,
+    ///     params: Default::default(),
     ///     hash: false,
-    ///     precision: Default::default(),
     /// }).unwrap();
     /// let csv = out.to_csv();
     /// assert!(csv.starts_with("# modalkit psd: window=hann"));

@@ -44,14 +44,41 @@ pub struct SpectrogramRequest {
     pub path: PathBuf,
     /// How to read it.
     pub read: ReadOptions,
-    /// The one channel: a name or 1-based number.
-    pub channel: String,
-    /// The Welch settings (nperseg `None`: [`default_nperseg`]; `average` is not used).
-    pub welch: WelchRequest,
+    /// The settings.
+    pub params: SpectrogramParams,
     /// Take the file's sha256 in the same read.
     pub hash: bool,
-    /// Precision of the segment FFTs (`Auto`: single for float32 and 8/16/24-bit WAV).
+}
+
+/// The settings of a spectrogram, without the input. With the `cli` feature these are the
+/// flags of `modalkit spectrogram`; their docs are its `--help`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+pub struct SpectrogramParams {
+    /// The channel: a name or 1-based number.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "C",
+        default_value_t = SpectrogramParams::default().channel))]
+    pub channel: String,
+    /// The Welch settings (nperseg `None`: [`default_nperseg`]; `average` is not used).
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub welch: WelchRequest,
+    /// Precision of the segment FFTs: f32, f64, or auto (f32 for float32 and 8/16/24-bit WAV
+    /// input, which hold at most 24 significant bits; f64 otherwise). Sums are always f64.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "P",
+        default_value_t = SpectrogramParams::default().precision))]
     pub precision: Precision,
+}
+
+impl Default for SpectrogramParams {
+    /// The first channel, scipy's Welch defaults (nperseg from the record), precision from
+    /// the input.
+    fn default() -> Self {
+        SpectrogramParams {
+            channel: "1".into(),
+            welch: WelchRequest::default(),
+            precision: Precision::default(),
+        }
+    }
 }
 
 /// `settings` of the `spectrogram` document: the spectral settings but the averaging ones
@@ -113,12 +140,10 @@ pub struct SpectrogramOutput {
 
 /// Computes the spectrogram in one pass over the file.
 pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> {
-    if req.channel.contains(',') || req.channel.trim().eq_ignore_ascii_case("all") {
+    let p = &req.params;
+    if p.channel.contains(',') || p.channel.trim().eq_ignore_ascii_case("all") {
         return Err(CommandError::Data {
-            message: format!(
-                "spectrogram takes one channel, got `channel` {}",
-                req.channel
-            ),
+            message: format!("spectrogram takes one channel, got `channel` {}", p.channel),
             hint: Some("run it once per channel".into()),
         });
     }
@@ -126,19 +151,19 @@ pub fn run(req: &SpectrogramRequest) -> Result<SpectrogramOutput, CommandError> 
         path: &req.path,
         read: &req.read,
         hash: req.hash,
-        channels: &req.channel,
+        channels: &p.channel,
     };
     let s = welch::stream_through_at(
         &spec,
-        &req.welch,
-        req.precision,
+        &p.welch,
+        p.precision,
         default_nperseg,
         |fs, _, cfg| WelchAnalyzer::spectrogram(fs, cfg),
     )?;
     let sg = s.analyzer.finish_spectrogram()?;
     let mut warnings = s.warnings;
     warnings.extend(sg.warnings.iter().cloned());
-    let settings = settings_of(&sg, req.channel.clone(), s.precision);
+    let settings = settings_of(&sg, p.channel.clone(), s.precision);
     Ok(SpectrogramOutput {
         input: s.input,
         settings,

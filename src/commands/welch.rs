@@ -5,6 +5,8 @@
 use std::path::Path;
 
 use super::CommandError;
+#[cfg(feature = "cli")]
+use super::flags;
 use super::input::{self, InputFile};
 use crate::Warning;
 use crate::io::{FrameSource, ReadOptions};
@@ -25,24 +27,44 @@ pub const MIN_DEFAULT_NPERSEG: u64 = 256;
 pub const FEW_AVERAGES: usize = 8;
 
 /// Welch parameters, named and defaulted as scipy.signal.welch except nperseg (`None`: chosen
-/// from the record length by [`default_nperseg`]).
+/// from the record length by [`default_nperseg`]). With the `cli` feature these are the Welch
+/// flags of `modalkit psd`, `spectrogram` and `oma`; their docs are its `--help`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct WelchRequest {
-    /// Segment length in samples.
+    /// Segment length in samples. Default: the longest power of two that still gives at least
+    /// 16 averages with 50% overlap (between 256 and 65536 samples; the whole record if it is
+    /// shorter than 256). Line spacing df = fs / nfft.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nperseg: Option<usize>,
-    /// Overlap in samples; `None`: nperseg / 2.
+    /// Overlap between segments in samples [default: nperseg/2].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub noverlap: Option<usize>,
-    /// FFT length (>= nperseg); `None`: nperseg.
+    /// FFT length (>= nperseg; longer zero-pads each segment) [default: nperseg].
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub nfft: Option<usize>,
-    /// The window (periodic unless `symmetric`).
+    /// Window: hann, hamming, blackman, blackmanharris, flattop, tukey:ALPHA or rect.
+    /// Periodic (DFT-even, as scipy) unless `symmetric`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "NAME",
+        default_value_t = WelchRequest::default().window, value_parser = flags::parsed::<WindowKind>))]
     pub window: WindowKind,
-    /// Use the symmetric form of the window.
+    /// Use the symmetric form of the window instead of the periodic one.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub symmetric: bool,
     /// Per-segment detrend.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
+        default_value_t = WelchRequest::default().detrend,
+        value_parser = flags::one_of::<Detrend>(&["constant", "linear", "none"])))]
     pub detrend: Detrend,
-    /// Density (unit^2/Hz) or spectrum (unit^2).
+    /// density: unit^2/Hz (PSD); spectrum: unit^2 (a sine of amplitude A reads A^2/2).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
+        default_value_t = WelchRequest::default().scaling,
+        value_parser = flags::one_of::<Scaling>(&["density", "spectrum"])))]
     pub scaling: Scaling,
-    /// Mean or median of the segments.
+    /// Segment average: mean (Welch) or median (robust to transients; scipy's bias correction).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
+        default_value_t = WelchRequest::default().average,
+        value_parser = flags::one_of::<Average>(&["mean", "median"])))]
     pub average: Average,
 }
 

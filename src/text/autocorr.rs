@@ -12,14 +12,11 @@ impl AutocorrOutput {
     /// user gave it.
     ///
     /// ```
-    /// use modalkit::commands::autocorr::{AutocorrRequest, run};
+    /// use modalkit::commands::autocorr::{AutocorrParams, AutocorrRequest, run};
     /// let out = run(&AutocorrRequest {
     ///     path: "data/decay_sdof.csv".into(),
     ///     read: Default::default(),
-    ///     channel: "all".into(),
-    ///     normalization: Default::default(),
-    ///     max_lag_s: Some(0.5),
-    ///     keep_mean: false,
+    ///     params: AutocorrParams { max_lag_s: Some(0.5), ..Default::default() },
     ///     hash: false,
     /// })
     /// .unwrap();

@@ -11,15 +11,11 @@ impl CheckOutput {
     /// it; the findings name settings in backticks (`` `max_freq_hz` ``).
     ///
     /// ```
-    /// use modalkit::commands::check::{CheckRequest, run};
+    /// use modalkit::commands::check::{CheckParams, CheckRequest, run};
     /// let out = run(&CheckRequest {
     ///     path: "data/decay_sdof.csv".into(),
     ///     read: Default::default(),
-    ///     channel: "all".into(),
-    ///     max_freq_hz: None,
-    ///     sensor_range: None,
-    ///     time_domain: true,
-    ///     strict: false,
+    ///     params: CheckParams { time_domain: true, ..Default::default() },
     ///     hash: false,
     /// })
     /// .unwrap();

@@ -15,11 +15,8 @@ impl PsdOutput {
     /// let out = run(&PsdRequest {
     ///     path: "data/decay_sdof.csv".into(),
     ///     read: Default::default(),
-    ///     channel: "all".into(),
-    ///     welch: Default::default(),
-    ///     cross: false,
+    ///     params: Default::default(),
     ///     hash: false,
-    ///     precision: Default::default(),
     /// })
     /// .unwrap();
     /// let text = out.summary("data/decay_sdof.csv".as_ref());
