@@ -77,6 +77,8 @@ pub struct AutocorrParams {
         default_value_t = AutocorrParams::default().channel))]
     pub channel: String,
     /// biased: 1/N (its transform is the periodogram); unbiased: 1/(N-|k|); coeff: R[0] = 1.
+    // R[0] is the lag-0 value, not a link; the text is also `--help`, which shows no escapes.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[cfg_attr(feature = "cli", arg(long, value_name = "KIND",
         default_value_t = AutocorrParams::default().normalization,
         value_parser = flags::one_of::<Normalization>(&["biased", "unbiased", "coeff"])))]
