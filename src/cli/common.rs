@@ -75,7 +75,7 @@ pub fn print_error(err: &anyhow::Error) {
 
 pub use modalkit::io::uff::is_uff_path;
 
-pub use modalkit::commands::flags::{one_of, parsed};
+pub use modalkit::commands::flags::parsed;
 
 /// The reader flags every file-reading command takes (the library's [`ReadOptions`]).
 #[derive(Debug, Clone, clap::Args)]

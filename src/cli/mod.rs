@@ -5,7 +5,6 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 pub mod common;
 mod signals;
-pub mod spectral_args;
 
 mod alias;
 mod autocorr;

@@ -7,7 +7,6 @@ use modalkit::commands::oma::{OmaAnalysis, OmaRequest, run as run_oma};
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, print_json, print_summary, print_warnings, write_atomic,
 };
-use super::spectral_args::SpectralArgs;
 
 /// Operational modal analysis: modes from response-only records (ambient or operating
 /// vibration, no force channel).
@@ -21,8 +20,6 @@ pub struct Args {
     /// Method and settings.
     #[command(flatten)]
     pub analysis: OmaAnalysis,
-    #[command(flatten)]
-    pub spectral: SpectralArgs,
     #[command(flatten)]
     pub read: ReadArgs,
     /// Print one JSON document on stdout instead of the summary table.
@@ -52,10 +49,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         read: args.read.options()?,
         channels: args.channels.clone(),
         hash: args.json,
-        analysis: OmaAnalysis {
-            welch: args.spectral.request(),
-            ..args.analysis.clone()
-        },
+        analysis: args.analysis.clone(),
     };
     let out = run_oma(&req).map_err(command_error)?;
     if let Some(plot) = &args.plot {

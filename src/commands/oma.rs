@@ -122,9 +122,8 @@ pub struct OmaAnalysis {
         help = "SSI: reference channels (1-based among the selected channels, comma-separated; \
                 default all)"))]
     pub references: Option<Vec<usize>>,
-    /// Welch settings of the spectral matrix (FDD/EFDD, and SSI's s1 background); the CLI
-    /// takes them from its Welch flags.
-    #[cfg_attr(feature = "cli", arg(skip))]
+    /// Welch settings of the spectral matrix (FDD/EFDD, and SSI's s1 background).
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub welch: WelchRequest,
 }
 
