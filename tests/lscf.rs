@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use modalkit::modal::fit::{FitConfig, FitResult, fit_modes};
 use modalkit::modal::lscf::FrfRows;
-use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig, mac};
+use modalkit::modal::{self, FrfForm, ModalFrf, PickConfig, mac};
 use modalkit::model::Mdof;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -166,11 +166,11 @@ fn close_pair_half_a_percent_apart_and_peak_picking_fails() {
     let res = fit(&set, (60.0, 240.0));
     check(&set, &res, 0.05);
     // Peak picking reads one peak off the pair.
-    let outs: Vec<OutputFrf> = set
+    let outs: Vec<ModalFrf> = set
         .rows
         .iter()
         .zip(&set.names)
-        .map(|(h, n)| OutputFrf::new(n.clone(), FrfForm::Accelerance, h.clone()))
+        .map(|(h, n)| ModalFrf::new(n.clone(), FrfForm::Accelerance, h.clone()))
         .collect();
     let cfg = PickConfig {
         fmin_hz: Some(60.0),

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 use common::modalkit_in;
 
 use modalkit::frf;
-use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig};
+use modalkit::modal::{self, FrfForm, ModalFrf, PickConfig};
 use modalkit::model::synth::{Acquisition, HammerTest, hammer};
 use modalkit::model::{shear_building, spring_mass_chain};
 use num_complex::Complex64;
@@ -74,11 +74,11 @@ fn analytic_three_modes_with_noise() {
     ];
     let f = grid(0.02, 3000);
     let mut rng = Pcg64::seed_from_u64(7);
-    let outputs: Vec<OutputFrf> = (0..3)
+    let outputs: Vec<ModalFrf> = (0..3)
         .map(|o| {
             let mut h = to_accelerance(&f, modal_receptance(&f, &modes, 0, o));
             add_noise(&mut h, 0.01, &mut rng);
-            OutputFrf::new(format!("x{}", o + 1), FrfForm::Accelerance, h)
+            ModalFrf::new(format!("x{}", o + 1), FrfForm::Accelerance, h)
         })
         .collect();
     let res = modal::pick_modes(&f, &outputs, &PickConfig::default()).unwrap();
@@ -120,11 +120,11 @@ fn close_modes_one_percent_apart_are_resolved_or_warned() {
                 (100.0, zeta, vec![0.6, 0.8, 0.5]),
                 (101.0, zeta, vec![0.7, -0.4, 0.6]),
             ];
-            let outputs: Vec<OutputFrf> = (0..n_out)
+            let outputs: Vec<ModalFrf> = (0..n_out)
                 .map(|o| {
                     let mut h = to_accelerance(&f, modal_receptance(&f, &modes, 0, o));
                     add_noise(&mut h, 0.002, &mut rng);
-                    OutputFrf::new(format!("x{}", o + 1), FrfForm::Accelerance, h)
+                    ModalFrf::new(format!("x{}", o + 1), FrfForm::Accelerance, h)
                 })
                 .collect();
             let res = modal::pick_modes(&f, &outputs, &PickConfig::default()).unwrap();
@@ -179,7 +179,7 @@ fn mains_line_in_frf_is_flagged_not_a_mode() {
     for (dk, w) in [(-1i64, 0.5), (0, 1.0), (1, 0.5)] {
         h[(k120 as i64 + dk) as usize] += Complex64::new(0.0, level * w);
     }
-    let outputs = [OutputFrf::new("chan2", FrfForm::Receptance, h)];
+    let outputs = [ModalFrf::new("chan2", FrfForm::Receptance, h)];
     let res = modal::pick_modes(&f, &outputs, &PickConfig::default()).unwrap();
     assert_eq!(res.modes.len(), 1, "{:?}", res.modes);
     assert!((res.modes[0].frequency_hz - 212.1).abs() < 0.05);
@@ -250,9 +250,9 @@ fn textbook_example_5_4_shapes_by_quadrature() {
         (2.0 / (2.0 * PI), 0.01, vec![-s, r]),
     ];
     let f = grid(0.0002, 2500);
-    let outputs: Vec<OutputFrf> = (0..2)
+    let outputs: Vec<ModalFrf> = (0..2)
         .map(|o| {
-            OutputFrf::new(
+            ModalFrf::new(
                 format!("m{}", o + 1),
                 FrfForm::Receptance,
                 modal_receptance(&f, &modes, 1, o),
@@ -290,11 +290,11 @@ fn hammer_case(system: &modalkit::model::Mdof, test: &HammerTest, frame_s: f64) 
     cfg.frame_s = Some(frame_s);
     let res = frf::estimate(&synth.recording, &cfg).unwrap();
     assert_eq!(res.averages, test.hits);
-    let frfs: Vec<OutputFrf> = res
+    let frfs: Vec<ModalFrf> = res
         .outputs
         .iter()
         .map(|o| {
-            OutputFrf::new(o.name.clone(), o.form.unwrap(), o.h1.clone())
+            ModalFrf::new(o.name.clone(), o.form.unwrap(), o.h1.clone())
                 .with_coherence(o.coherence.clone())
         })
         .collect();
@@ -614,9 +614,9 @@ fn detection_limits_are_reported_not_silent() {
         (47.0, 0.01, vec![0.6, -0.7, 0.3]),
     ];
     let f = grid(0.02, 3000);
-    let outputs: Vec<OutputFrf> = (0..3)
+    let outputs: Vec<ModalFrf> = (0..3)
         .map(|o| {
-            OutputFrf::new(
+            ModalFrf::new(
                 format!("x{o}"),
                 FrfForm::Receptance,
                 modal_receptance(&f, &modes, 0, o),
@@ -641,7 +641,7 @@ fn detection_limits_are_reported_not_silent() {
     assert!(res.modes.len() < 3);
     assert!(res.warnings.iter().any(|w| w.code == "peak-dropped-close"));
     // Low coherence at a peak rejects it.
-    let low: Vec<OutputFrf> = outputs
+    let low: Vec<ModalFrf> = outputs
         .iter()
         .map(|o| {
             let g = f
@@ -664,7 +664,7 @@ fn detection_limits_are_reported_not_silent() {
     assert_eq!(res.modes.len(), 1);
     assert!((res.modes[0].frequency_hz - 31.0).abs() < 0.01);
     // Bad input is an error, not a panic.
-    let short = [OutputFrf::new(
+    let short = [ModalFrf::new(
         "x",
         FrfForm::Receptance,
         vec![Complex64::new(1.0, 0.0); 2],

@@ -334,14 +334,14 @@ fn the_real_analyser_pulse_is_still_one_hit() {
 
 // ---- Mode candidates and the headline damping ----------------------------------------------
 
-use modalkit::modal::{self, FrfForm, OutputFrf, PickConfig, ZetaMethod};
+use modalkit::modal::{self, FrfForm, ModalFrf, PickConfig, ZetaMethod};
 use modalkit::model::synth::{Acquisition, HammerTest, hammer};
 
-fn frf_outputs(r: &frf::FrfResult) -> Vec<OutputFrf> {
+fn frf_outputs(r: &frf::FrfResult) -> Vec<ModalFrf> {
     r.outputs
         .iter()
         .map(|o| {
-            OutputFrf::new(
+            ModalFrf::new(
                 o.name.clone(),
                 o.form.unwrap_or(FrfForm::Accelerance),
                 o.h1.clone(),

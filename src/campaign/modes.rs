@@ -20,7 +20,7 @@ use super::finding::{Check, Severity};
 use super::matrix::{FrfMatrix, band_lines};
 use crate::modal::fit::{FitConfig, fit_modes};
 use crate::modal::lscf::FrfRows;
-use crate::modal::{FrfForm, OutputFrf, PickConfig, mac, pick_modes};
+use crate::modal::{FrfForm, ModalFrf, PickConfig, mac, pick_modes};
 
 /// Lowest modal phase collinearity of a fitted pole taken as a mode of the structure.
 pub const MIN_MPC: f64 = 0.5;
@@ -302,11 +302,11 @@ pub fn fit(
                 Err(e) => e.to_string(),
                 Ok(_) => "no stable pole".into(),
             };
-            let outputs: Vec<OutputFrf> = rows
+            let outputs: Vec<ModalFrf> = rows
                 .iter()
                 .map(|&r| {
                     let e = &m.entries[cell[&(r, cols[0])]];
-                    let o = OutputFrf::new(label(r), FrfForm::Accelerance, e.h.clone());
+                    let o = ModalFrf::new(label(r), FrfForm::Accelerance, e.h.clone());
                     if e.coherence_informative() {
                         o.with_coherence(e.coherence.clone())
                     } else {

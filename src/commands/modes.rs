@@ -21,7 +21,7 @@ use crate::frf::{self, Estimator, FrfConfig, FrfResult, ImpactWindow, OutputSele
 use crate::io::ReadOptions;
 use crate::modal::fit::{FitConfig, FitResult, fit_outputs};
 use crate::modal::{
-    self, BaselineMode, ClusterConfig, FrfForm, Indicator, ModalResult, ModeComparison, OutputFrf,
+    self, BaselineMode, ClusterConfig, FrfForm, Indicator, ModalResult, ModeComparison, ModalFrf,
     PickConfig, StabilizationConfig,
 };
 use crate::sampling::{self, CheckConfig};
@@ -225,7 +225,7 @@ pub struct ModalFrfs {
     /// Frequency lines, Hz.
     pub frequency_hz: Vec<f64>,
     /// One FRF per output, in the form peak picking uses.
-    pub outputs: Vec<OutputFrf>,
+    pub outputs: Vec<ModalFrf>,
     /// `recordings` or `frf-csv`.
     pub source: &'static str,
     /// Averages behind the FRFs (the smallest over files).
@@ -588,7 +588,7 @@ pub fn read_frf_file(path: &Path) -> Result<FrfResult, CommandError> {
 }
 
 /// The modal view of an FRF result's outputs, and the warnings on its coherence and forms.
-fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf> {
+fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<ModalFrf> {
     let est = res.settings.estimator;
     let informative = res.coherence_informative();
     // An FRF estimated from one average already says so, under the same code.
@@ -614,7 +614,7 @@ fn modal_outputs(res: &FrfResult, warnings: &mut Vec<Warning>) -> Vec<OutputFrf>
                     ),
                 ));
             }
-            let frf = OutputFrf::new(o.name.clone(), form, o.h(est).to_vec());
+            let frf = ModalFrf::new(o.name.clone(), form, o.h(est).to_vec());
             if informative {
                 frf.with_coherence(o.coherence.clone())
             } else {

@@ -221,7 +221,7 @@ pub fn fit_modes(
 ///
 /// ```
 /// use modalkit::modal::fit::{fit_outputs, FitConfig};
-/// use modalkit::modal::{FrfForm, OutputFrf};
+/// use modalkit::modal::{FrfForm, ModalFrf};
 /// use num_complex::Complex64;
 /// let f: Vec<f64> = (0..=800).map(|k| k as f64 * 0.05).collect();
 /// let h = |fk: f64, fn_hz: f64, z: f64| {
@@ -230,7 +230,7 @@ pub fn fit_modes(
 /// };
 /// let x1: Vec<Complex64> = f.iter().map(|&fk| h(fk, 10.0, 0.02) + h(fk, 25.0, 0.01)).collect();
 /// let x2: Vec<Complex64> = f.iter().map(|&fk| h(fk, 10.0, 0.02) - h(fk, 25.0, 0.01)).collect();
-/// let outs = [OutputFrf::new("x1", FrfForm::Receptance, x1), OutputFrf::new("x2", FrfForm::Receptance, x2)];
+/// let outs = [ModalFrf::new("x1", FrfForm::Receptance, x1), ModalFrf::new("x2", FrfForm::Receptance, x2)];
 /// let cfg = FitConfig { band_hz: Some((2.0, 38.0)), orders: (2, 30), ..Default::default() };
 /// let res = fit_outputs(&f, &outs, &cfg).unwrap();
 /// assert_eq!(res.modes.len(), 2);
@@ -238,7 +238,7 @@ pub fn fit_modes(
 /// ```
 pub fn fit_outputs(
     frequency_hz: &[f64],
-    outputs: &[super::OutputFrf],
+    outputs: &[super::ModalFrf],
     config: &FitConfig,
 ) -> Result<FitResult, ModalError> {
     let first = outputs.first().ok_or(ModalError::NoOutputs)?;

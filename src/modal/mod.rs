@@ -23,7 +23,7 @@
 //! exactly, so half-power is evaluated on mobility.
 //!
 //! ```
-//! use modalkit::modal::{pick_modes, FrfForm, OutputFrf, PickConfig};
+//! use modalkit::modal::{pick_modes, FrfForm, ModalFrf, PickConfig};
 //! use num_complex::Complex64;
 //! // An SDOF receptance, f_n = 10 Hz, zeta = 2%, on a 0.01 Hz grid.
 //! let (fn_hz, zeta) = (10.0, 0.02);
@@ -35,7 +35,7 @@
 //!         Complex64::new(1.0, 0.0) / Complex64::new(wn * wn - w * w, 2.0 * zeta * wn * w)
 //!     })
 //!     .collect();
-//! let out = OutputFrf::new("x1", FrfForm::Receptance, h);
+//! let out = ModalFrf::new("x1", FrfForm::Receptance, h);
 //! let res = pick_modes(&f, &[out], &PickConfig::default()).unwrap();
 //! assert_eq!(res.modes.len(), 1);
 //! assert!((res.modes[0].frequency_hz - 10.0).abs() < 1e-3);
@@ -126,7 +126,7 @@ pub fn form_name(form: FrfForm) -> &'static str {
 
 /// One measured FRF: response point `name` over the common input, on the common grid.
 #[derive(Debug, Clone, PartialEq)]
-pub struct OutputFrf {
+pub struct ModalFrf {
     /// Response (or hammer) point name, used in mode shapes.
     pub name: String,
     /// Receptance, mobility or accelerance.
@@ -137,10 +137,10 @@ pub struct OutputFrf {
     pub coherence: Option<Vec<f64>>,
 }
 
-impl OutputFrf {
+impl ModalFrf {
     /// An FRF without coherence.
     pub fn new(name: impl Into<String>, form: FrfForm, values: Vec<Complex64>) -> Self {
-        OutputFrf {
+        ModalFrf {
             name: name.into(),
             form,
             values,
@@ -507,7 +507,7 @@ impl ModalResult {
 /// See the module documentation for the steps and an example.
 pub fn pick_modes(
     frequency_hz: &[f64],
-    outputs: &[OutputFrf],
+    outputs: &[ModalFrf],
     config: &PickConfig,
 ) -> Result<ModalResult, ModalError> {
     validate(frequency_hz, outputs, config)?;
@@ -615,7 +615,7 @@ const MIN_LINES: usize = 5;
 
 fn validate(
     frequency_hz: &[f64],
-    outputs: &[OutputFrf],
+    outputs: &[ModalFrf],
     config: &PickConfig,
 ) -> Result<(), ModalError> {
     if outputs.is_empty() {

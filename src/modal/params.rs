@@ -8,7 +8,7 @@ use num_complex::Complex64;
 use super::peaks::Candidate;
 use super::shapes::{self, ShapeComponent};
 use super::{
-    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, OutputFrf, PickConfig, ZetaMethod,
+    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, ModalFrf, PickConfig, ZetaMethod,
     in_form,
 };
 use crate::Warning;
@@ -233,7 +233,7 @@ pub(crate) fn value_at(frequency_hz: &[f64], values: &[Complex64], f: f64) -> Co
 /// tails, which bias |H|, do not enter).
 fn half_power_on(
     frequency_hz: &[f64],
-    output: &OutputFrf,
+    output: &ModalFrf,
     k: usize,
     limits: Neighbours,
 ) -> Option<HalfPower> {
@@ -269,7 +269,7 @@ fn half_power_on(
 }
 
 /// Receptance of `o` at `f`, interpolated between lines.
-fn receptance_at(frequency_hz: &[f64], o: &OutputFrf, f: f64) -> Complex64 {
+fn receptance_at(frequency_hz: &[f64], o: &ModalFrf, f: f64) -> Complex64 {
     let v = value_at(frequency_hz, &o.values, f);
     in_form(&[v], &[f], o.form, FrfForm::Receptance)
         .first()
@@ -280,7 +280,7 @@ fn receptance_at(frequency_hz: &[f64], o: &OutputFrf, f: f64) -> Complex64 {
 /// Estimates one mode's parameters around a detected peak.
 pub fn estimate(
     frequency_hz: &[f64],
-    outputs: &[OutputFrf],
+    outputs: &[ModalFrf],
     cand: &Candidate,
     limits: Neighbours,
     config: &PickConfig,
@@ -407,7 +407,7 @@ struct PeakSite<'a> {
     /// Frequency lines, Hz.
     frequency_hz: &'a [f64],
     /// Every output's FRF.
-    outputs: &'a [OutputFrf],
+    outputs: &'a [ModalFrf],
     /// The detected peak.
     cand: &'a Candidate,
     /// Lines the estimate may use.

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{OutputFrf, PickConfig, RejectedPeak};
+use super::{ModalFrf, PickConfig, RejectedPeak};
 use crate::Warning;
 
 /// Mains base frequencies checked by default (Europe/Asia 50 Hz, the Americas 60 Hz).
@@ -96,15 +96,15 @@ pub struct MainsLine {
 /// Combines the outputs into the peak indicator.
 ///
 /// ```
-/// use modalkit::modal::{peaks, FrfForm, Indicator, OutputFrf};
+/// use modalkit::modal::{peaks, FrfForm, Indicator, ModalFrf};
 /// use num_complex::Complex64;
-/// let a = OutputFrf::new("a", FrfForm::Receptance, vec![Complex64::new(3.0, 0.0); 3]);
-/// let b = OutputFrf::new("b", FrfForm::Receptance, vec![Complex64::new(0.0, 4.0); 3]);
+/// let a = ModalFrf::new("a", FrfForm::Receptance, vec![Complex64::new(3.0, 0.0); 3]);
+/// let b = ModalFrf::new("b", FrfForm::Receptance, vec![Complex64::new(0.0, 4.0); 3]);
 /// let f = [0.0, 1.0, 2.0];
 /// let ind = peaks::indicator(&f, &[a, b], Indicator::FirstSingularValue);
 /// assert!((ind[1] - 5.0).abs() < 1e-12);
 /// ```
-pub fn indicator(frequency_hz: &[f64], outputs: &[OutputFrf], kind: Indicator) -> Vec<f64> {
+pub fn indicator(frequency_hz: &[f64], outputs: &[ModalFrf], kind: Indicator) -> Vec<f64> {
     let n = frequency_hz.len();
     let mut out = vec![0.0; n];
     match kind {
@@ -176,7 +176,7 @@ pub(crate) fn search_range(frequency_hz: &[f64], config: &PickConfig) -> Option<
 
 /// The output with the largest response at line `k` relative to its own maximum in the range:
 /// the point that moves most in this mode, independent of units.
-pub(crate) fn reference_output(outputs: &[OutputFrf], k: usize, lo: usize, hi: usize) -> usize {
+pub(crate) fn reference_output(outputs: &[ModalFrf], k: usize, lo: usize, hi: usize) -> usize {
     let mut best = (0, f64::NEG_INFINITY);
     for (i, o) in outputs.iter().enumerate() {
         let max = o
@@ -300,7 +300,7 @@ pub fn mains_match(f: f64, df_hz: f64, mains_hz: &[f64], max_harmonic: u32) -> O
 pub fn detect(
     frequency_hz: &[f64],
     indicator: &[f64],
-    outputs: &[OutputFrf],
+    outputs: &[ModalFrf],
     config: &PickConfig,
     df_hz: f64,
 ) -> Detection {

@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::{OmaError, check_channels, mpc, shape_components};
 use crate::Warning;
 use crate::modal::peaks::{self, MainsLine};
-use crate::modal::{FrfForm, OutputFrf, PickConfig, RejectedPeak, ShapeComponent};
+use crate::modal::{FrfForm, ModalFrf, PickConfig, RejectedPeak, ShapeComponent};
 use crate::spectral::{CrossSpectra, SpectralSettings, WelchAnalyzer, WelchConfig};
 
 /// Below this ratio s2 / s1 (in dB) at a peak the first singular value dominates alone; above
@@ -235,7 +235,7 @@ pub fn pick(
     let f = &singular.frequency_hz;
     // sqrt(s1) has the scale of an FRF magnitude, so the FRF picking's dB gates mean the same.
     let amplitude: Vec<f64> = singular.values[0].iter().map(|v| v.sqrt()).collect();
-    let pseudo = OutputFrf::new(
+    let pseudo = ModalFrf::new(
         "s1",
         FrfForm::Receptance,
         amplitude.iter().map(|&v| Complex64::new(v, 0.0)).collect(),

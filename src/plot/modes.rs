@@ -2,7 +2,7 @@
 //! marked, then one panel per mode with its shape over the response points.
 
 use super::{Axis, Panel, PlotError, Series, render};
-use crate::modal::{ModalResult, OutputFrf, form_name};
+use crate::modal::{ModalResult, ModalFrf, form_name};
 
 /// Mode-shape panels drawn at most (the rest are in the JSON); textbook 5.1: analysis "rarely
 /// exceeds the 10th mode".
@@ -14,7 +14,7 @@ const PANEL_HEIGHT: u32 = 280;
 /// Renders the result as SVG. `outputs` are the FRFs the result was picked from.
 ///
 /// ```
-/// use modalkit::modal::{pick_modes, FrfForm, OutputFrf, PickConfig};
+/// use modalkit::modal::{pick_modes, FrfForm, ModalFrf, PickConfig};
 /// use modalkit::plot::modes::render_modes;
 /// use num_complex::Complex64;
 /// let f: Vec<f64> = (0..2000).map(|k| k as f64 * 0.01).collect();
@@ -25,14 +25,14 @@ const PANEL_HEIGHT: u32 = 280;
 ///         Complex64::new(1.0, 0.0) / Complex64::new(wn * wn - w * w, 0.04 * wn * w)
 ///     })
 ///     .collect();
-/// let outs = [OutputFrf::new("x1", FrfForm::Receptance, h)];
+/// let outs = [ModalFrf::new("x1", FrfForm::Receptance, h)];
 /// let res = pick_modes(&f, &outs, &PickConfig::default()).unwrap();
 /// let svg = render_modes(&f, &outs, &res).unwrap();
 /// assert!(svg.contains("mode 1"));
 /// ```
 pub fn render_modes(
     frequency_hz: &[f64],
-    outputs: &[OutputFrf],
+    outputs: &[ModalFrf],
     result: &ModalResult,
 ) -> Result<String, PlotError> {
     if outputs.is_empty() {

@@ -8,7 +8,7 @@ use super::{DataFile, Input, Plot, Section, Settings, plots};
 use crate::Warning;
 use crate::commands::{self, modes::ModesFound, modes::ModesParams};
 use crate::frf::{self, FrfConfig, FrfResult};
-use crate::modal::{self, FrfForm, ModalResult, OutputFrf};
+use crate::modal::{self, FrfForm, ModalResult, ModalFrf};
 
 /// What the FRF step produced.
 pub struct FrfStep {
@@ -103,16 +103,16 @@ pub fn frf_step(inputs: &[Input], force: &ForceChoice) -> FrfStep {
     }
 }
 
-/// The FRFs as the LSCF step takes them: one [`OutputFrf`] per response in its measured form
+/// The FRFs as the LSCF step takes them: one [`ModalFrf`] per response in its measured form
 /// (accelerance where the unit does not say; the modes step warns about that), coherence
 /// attached when it carries information, DC left out (the force spectrum's mean is no FRF
 /// worth the name; peak picking, which keeps it, searches from the first line above 0 Hz).
-pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<OutputFrf>) {
-    let outputs: Vec<OutputFrf> = r
+pub fn modal_inputs(r: &FrfResult) -> (Vec<f64>, Vec<ModalFrf>) {
+    let outputs: Vec<ModalFrf> = r
         .outputs
         .iter()
         .map(|o| {
-            let out = OutputFrf::new(
+            let out = ModalFrf::new(
                 o.name.clone(),
                 o.form.unwrap_or(FrfForm::Accelerance),
                 o.h1.clone(),

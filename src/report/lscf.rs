@@ -10,7 +10,7 @@ use super::{Plot, Section, Settings};
 use crate::Warning;
 use crate::frf::FrfResult;
 use crate::modal::fit::{DEFAULT_ORDERS, FitConfig, FitResult, fit_outputs};
-use crate::modal::{ModalResult, OutputFrf};
+use crate::modal::{ModalResult, ModalFrf};
 use crate::plot::stabilization::{Background, render_stabilization};
 use crate::plot::{Axis, Panel, Series, render};
 
@@ -102,7 +102,7 @@ pub fn lscf_step(r: &FrfResult, picked: Option<&ModalResult>, settings: &Setting
 }
 
 /// The `modalkit modes --method lscf` fields (docs/modal.md), plus the comparison.
-fn fields(fit: &FitResult, outputs: &[OutputFrf], comparison: Vec<ComparisonRow>) -> LscfSection {
+fn fields(fit: &FitResult, outputs: &[ModalFrf], comparison: Vec<ComparisonRow>) -> LscfSection {
     LscfSection {
         modes: fit
             .modes
@@ -326,13 +326,13 @@ fn lscf_only(
 }
 
 /// The sum of |H| over the outputs at every line (the diagram's background).
-fn sum_magnitude(freq: &[f64], outputs: &[OutputFrf]) -> Vec<f64> {
+fn sum_magnitude(freq: &[f64], outputs: &[ModalFrf]) -> Vec<f64> {
     (0..freq.len())
         .map(|k| outputs.iter().map(|o| o.values[k].norm()).sum())
         .collect()
 }
 
-fn stabilization_plot(freq: &[f64], outputs: &[OutputFrf], fit: &FitResult) -> Option<Plot> {
+fn stabilization_plot(freq: &[f64], outputs: &[ModalFrf], fit: &FitResult) -> Option<Plot> {
     let sum = sum_magnitude(freq, outputs);
     let selected: Vec<f64> = fit.modes.iter().map(|m| m.frequency_hz).collect();
     let svg = render_stabilization(
@@ -360,7 +360,7 @@ fn stabilization_plot(freq: &[f64], outputs: &[OutputFrf], fit: &FitResult) -> O
 }
 
 /// Measured and synthesized |H| of every output over the fitted band.
-fn synthesis_plot(freq: &[f64], outputs: &[OutputFrf], fit: &FitResult) -> Option<Plot> {
+fn synthesis_plot(freq: &[f64], outputs: &[ModalFrf], fit: &FitResult) -> Option<Plot> {
     let form = outputs.first()?.form;
     let lines = &fit.synthesis_lines;
     let f: Vec<f64> = lines.iter().filter_map(|&k| freq.get(k).copied()).collect();
