@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, DoubleHit, HammerTest, RovingHammerTest, roving_hammer};
-use modalkit::model::{Mdof, Normalization};
+use modalkit::model::{Mdof, ShapeNormalization};
 
 /// A steel flat bar 1.5 m x 40 mm x 6 mm bending about its weak axis (E = 210 GPa,
 /// 7850 kg/m^3: EI = 151.2 N m^2, 1.884 kg/m), 10 elements (a node every 0.15 m = the 11
@@ -123,7 +123,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             BAND_HZ[0] < f && f < BAND_HZ[1]
         })
         .map(|r| {
-            let p = modes.shape(r, Normalization::Mass);
+            let p = modes.shape(r, ShapeNormalization::Mass);
             let w: Vec<f64> = (1..=POINTS).map(|n| p[dof(n)]).collect();
             let wmax = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             // Sign: +1 at node 1, as the campaign scales its shapes.

@@ -3,7 +3,7 @@
 //!
 //! Run: `cargo run --example shear_building_modes`
 
-use modalkit::model::Normalization;
+use modalkit::model::ShapeNormalization;
 use modalkit::model::{shear_building, storey_stiffness};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -18,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             i + 1,
             modes.natural_frequency_hz[i],
             modes.zeta[i].unwrap_or(0.0),
-            modes.shape(i, Normalization::MaxAbs)
+            modes.shape(i, ShapeNormalization::MaxAbs)
         );
     }
     Ok(())

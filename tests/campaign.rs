@@ -11,7 +11,7 @@ use modalkit::model::synth::{
     Acquisition, HammerTest, ResponseKind, RovingHammerTest, SignalSpec, forced_response, hammer,
     roving_hammer, white_noise,
 };
-use modalkit::model::{FrfForm, Mdof, Normalization};
+use modalkit::model::{FrfForm, Mdof, ShapeNormalization};
 use modalkit::{Channel, Recording, Source};
 use serde_json::Value;
 
@@ -87,11 +87,11 @@ fn truth() -> Vec<(f64, Vec<f64>, f64)> {
     let modes = chain().modes().unwrap();
     (0..5)
         .map(|r| {
-            let p = modes.shape(r, Normalization::Mass);
+            let p = modes.shape(r, ShapeNormalization::Mass);
             let pmax = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             (
                 modes.natural_frequency_hz[r],
-                modes.shape(r, Normalization::MaxAbs),
+                modes.shape(r, ShapeNormalization::MaxAbs),
                 1.0 / (pmax * pmax),
             )
         })

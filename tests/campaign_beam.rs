@@ -10,7 +10,7 @@ use std::path::Path;
 
 use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, hammer, roving_hammer};
-use modalkit::model::{Mdof, Normalization};
+use modalkit::model::{Mdof, ShapeNormalization};
 use serde_json::Value;
 
 use common::{mac, run_campaign, write_csv};
@@ -98,7 +98,7 @@ fn truth() -> Vec<(f64, Vec<f64>, f64)> {
     assert!(modes.natural_frequency_hz[1] < 10.0 && modes.natural_frequency_hz[2] > 20.0);
     (2..7)
         .map(|r| {
-            let p = modes.shape(r, Normalization::Mass);
+            let p = modes.shape(r, ShapeNormalization::Mass);
             let w: Vec<f64> = (1..=POINTS).map(|n| p[dof(n)]).collect();
             let wmax = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             (

@@ -11,7 +11,7 @@ use modalkit::model::synth::{
     self, Acquisition, DecayRecord, DoubleHit, HammerTest, RandomTest, ResponseKind,
     forced_response, hammer, mdof_decay, random, sdof_decay,
 };
-use modalkit::model::{FrfForm, Mdof, Normalization, Sdof};
+use modalkit::model::{FrfForm, Mdof, ShapeNormalization, Sdof};
 use modalkit::spectral::{WelchConfig, welch};
 
 fn three_dof() -> Mdof {
@@ -553,7 +553,7 @@ fn rigid_body_modes_synthesize_without_nan() {
     assert!(modes.rigid_body[0] && modes.natural_frequency_hz[0] == 0.0 && modes.zeta[0].is_none());
     assert!(
         modes
-            .shape(0, Normalization::MaxAbs)
+            .shape(0, ShapeNormalization::MaxAbs)
             .iter()
             .all(|v| (v - 1.0).abs() < 1e-9)
     );

@@ -10,7 +10,7 @@ use modalkit::model::{
     self, displacement_transmissibility, force_transmissibility, normalized_amplitude,
     zeta_from_log_decrement,
 };
-use modalkit::model::{DampingCase, Mdof, Normalization, Sdof};
+use modalkit::model::{DampingCase, Mdof, ShapeNormalization, Sdof};
 use modalkit::model::{
     cantilever_tip_stiffness, fixed_fixed_column_stiffness, shear_building, spring_mass_chain,
     storey_stiffness,
@@ -390,8 +390,8 @@ fn textbook_example_5_1_two_dof_free_response() {
     let modes = sys.modes().unwrap();
     assert_close("w1", modes.natural_frequency_rad_s[0], 2f64.sqrt(), 1e-12);
     assert_close("w2", modes.natural_frequency_rad_s[1], 2.0, 1e-12);
-    let u1 = modes.shape(0, Normalization::MaxAbs);
-    let u2 = modes.shape(1, Normalization::MaxAbs);
+    let u1 = modes.shape(0, ShapeNormalization::MaxAbs);
+    let u2 = modes.shape(1, ShapeNormalization::MaxAbs);
     assert!((u1[0] - 1.0 / 3.0).abs() < 1e-12 && (u1[1] - 1.0).abs() < 1e-12);
     assert!((u2[0] + 1.0 / 3.0).abs() < 1e-12 && (u2[1] - 1.0).abs() < 1e-12);
     let x = sys.free_response(&[1.0, 0.0], &[0.0, 0.0], 1.0).unwrap();
@@ -412,10 +412,10 @@ fn textbook_example_5_2_mode_shapes_and_node() {
     let modes = sys.modes().unwrap();
     assert_close("w1", modes.natural_frequency_rad_s[0], 1.0, 1e-12);
     assert_close("w2", modes.natural_frequency_rad_s[1], 3f64.sqrt(), 1e-12);
-    let u1 = modes.shape(0, Normalization::MaxAbs);
+    let u1 = modes.shape(0, ShapeNormalization::MaxAbs);
     assert!((u1[0] - 1.0).abs() < 1e-12 && (u1[1] - 1.0).abs() < 1e-12);
     // [1, -1] up to sign; the convention makes the later of two equal magnitudes +1.
-    let u2 = modes.shape(1, Normalization::MaxAbs);
+    let u2 = modes.shape(1, ShapeNormalization::MaxAbs);
     assert!((u2[0] + 1.0).abs() < 1e-12 && (u2[1] - 1.0).abs() < 1e-12);
     // The node sits at the middle of the centre spring: the two masses move oppositely equal.
     assert!((u2[0] + u2[1]).abs() < 1e-12);
@@ -432,16 +432,16 @@ fn textbook_example_5_4_mass_normalized_stiffness_eigen() {
     assert_close("lambda1", modes.eigenvalues[0], 2.0, 1e-12);
     assert_close("lambda2", modes.eigenvalues[1], 4.0, 1e-12);
     // u = M^-1/2 v: [0.24, 0.71], [-0.24, 0.71] (mass-normalized).
-    assert_vec("u1", &modes.shape(0, Normalization::Mass), &[0.24, 0.71], 2);
+    assert_vec("u1", &modes.shape(0, ShapeNormalization::Mass), &[0.24, 0.71], 2);
     assert_vec(
         "u2",
-        &modes.shape(1, Normalization::Mass),
+        &modes.shape(1, ShapeNormalization::Mass),
         &[-0.24, 0.71],
         2,
     );
     // v = M^1/2 u is the unit eigenvector of K~: [0.71, 0.71], [-0.71, 0.71].
     let v1: Vec<f64> = modes
-        .shape(0, Normalization::Mass)
+        .shape(0, ShapeNormalization::Mass)
         .iter()
         .zip([3.0, 1.0])
         .map(|(u, s)| u * s)
@@ -449,13 +449,13 @@ fn textbook_example_5_4_mass_normalized_stiffness_eigen() {
     assert_vec("v1", &v1, &[0.71, 0.71], 2);
     assert_vec(
         "u1 max",
-        &modes.shape(0, Normalization::MaxAbs),
+        &modes.shape(0, ShapeNormalization::MaxAbs),
         &[1.0 / 3.0, 1.0],
         9,
     );
     assert_vec(
         "u2 max",
-        &modes.shape(1, Normalization::MaxAbs),
+        &modes.shape(1, ShapeNormalization::MaxAbs),
         &[-1.0 / 3.0, 1.0],
         9,
     );
@@ -471,20 +471,20 @@ fn textbook_example_5_5_same_system_normalized_like_matlab() {
     assert_printed("w2", modes.natural_frequency_rad_s[1], 2.0, 1);
     assert_vec(
         "u1",
-        &modes.shape(0, Normalization::MaxAbs),
+        &modes.shape(0, ShapeNormalization::MaxAbs),
         &[0.333, 1.0],
         3,
     );
     assert_vec(
         "u2",
-        &modes.shape(1, Normalization::MaxAbs),
+        &modes.shape(1, ShapeNormalization::MaxAbs),
         &[-0.333, 1.0],
         3,
     );
     // Erratum 26: the listing as written returns the mass-normalized u = [0.2357, 0.7071].
     assert_vec(
         "listing u1",
-        &modes.shape(0, Normalization::Mass),
+        &modes.shape(0, ShapeNormalization::Mass),
         &[0.2357, std::f64::consts::FRAC_1_SQRT_2], // printed 0.7071
         4,
     );
@@ -517,31 +517,31 @@ fn textbook_example_5_7_free_free_aircraft_corrected_eigenvalues() {
     // Mode shapes as printed.
     assert_vec(
         "max 1",
-        &modes.shape(0, Normalization::MaxAbs),
+        &modes.shape(0, ShapeNormalization::MaxAbs),
         &[1.0, 1.0, 1.0],
         3,
     );
     assert_vec(
         "max 2",
-        &modes.shape(1, Normalization::MaxAbs),
+        &modes.shape(1, ShapeNormalization::MaxAbs),
         &[-1.0, 0.0, 1.0],
         3,
     );
     assert_vec(
         "max 3",
-        &modes.shape(2, Normalization::MaxAbs),
+        &modes.shape(2, ShapeNormalization::MaxAbs),
         &[1.0, -0.667, 1.0],
         3,
     );
     assert_vec(
         "u1",
-        &modes.shape(0, Normalization::Mass),
+        &modes.shape(0, ShapeNormalization::Mass),
         &[0.447, 0.447, 0.447],
         3,
     );
     assert_vec(
         "u3",
-        &modes.shape(2, Normalization::Mass),
+        &modes.shape(2, ShapeNormalization::Mass),
         &[0.548, -0.365, 0.548],
         3,
     );
@@ -549,7 +549,7 @@ fn textbook_example_5_7_free_free_aircraft_corrected_eigenvalues() {
     let sq = [1.0, s3, 1.0];
     let v = |i: usize| -> Vec<f64> {
         modes
-            .shape(i, Normalization::Mass)
+            .shape(i, ShapeNormalization::Mass)
             .iter()
             .zip(sq)
             .map(|(u, s)| u * s)
@@ -561,11 +561,11 @@ fn textbook_example_5_7_free_free_aircraft_corrected_eigenvalues() {
     // Generalized solver, unit 2-norm (sign fixed, so mode 1 is +0.577 and mode 2 flips sign).
     assert_vec(
         "2-norm 1",
-        &modes.shape(0, Normalization::UnitNorm),
+        &modes.shape(0, ShapeNormalization::UnitNorm),
         &[0.577, 0.577, 0.577],
         3,
     );
-    let n3 = modes.shape(2, Normalization::UnitNorm);
+    let n3 = modes.shape(2, ShapeNormalization::UnitNorm);
     for (v, s) in n3.iter().zip([0.639, -0.426, 0.639]) {
         assert_truncated("2-norm 3", *v, s, 3); // 0.6396 is printed 0.639
     }
@@ -584,15 +584,15 @@ fn textbook_example_5_8_wing_chain_9_dof() {
         assert_printed(&format!("f{}", i + 1), modes.natural_frequency_hz[i], f, 4);
     }
     // Mode 2 antisymmetric, mode 3 symmetric about the fuselage.
-    let u2 = modes.shape(1, Normalization::MaxAbs);
-    let u3 = modes.shape(2, Normalization::MaxAbs);
+    let u2 = modes.shape(1, ShapeNormalization::MaxAbs);
+    let u3 = modes.shape(2, ShapeNormalization::MaxAbs);
     for i in 0..9 {
         assert!((u2[i] + u2[8 - i]).abs() < 1e-9);
         assert!((u3[i] - u3[8 - i]).abs() < 1e-9);
     }
     // Mass normalization v^T M v = 1.
     for r in 0..5 {
-        let u = modes.shape(r, Normalization::Mass);
+        let u = modes.shape(r, ShapeNormalization::Mass);
         let vmv: f64 = u.iter().zip(&masses).map(|(x, m)| m * x * x).sum();
         assert_close("v^T M v", vmv, 1.0, 1e-12);
     }
@@ -611,13 +611,13 @@ fn textbook_example_5_9_modal_superposition() {
     assert_printed("w2", modes.natural_frequency_rad_s[1], 2.60, 2);
     assert_vec(
         "v1",
-        &modes.shape(0, Normalization::UnitNorm),
+        &modes.shape(0, ShapeNormalization::UnitNorm),
         &[0.5468, 0.8373],
         4,
     );
     assert_vec(
         "v2",
-        &modes.shape(1, Normalization::UnitNorm),
+        &modes.shape(1, ShapeNormalization::UnitNorm),
         &[-0.1513, 0.9885],
         4,
     );
@@ -758,10 +758,10 @@ fn textbook_example_8_3_two_story_frame() {
         let w2 = w * w;
         assert!((2.0 * m * m * w2 * w2 - 5.0 * k * m * w2 + 2.0 * k * k).abs() < 1e-9 * k * k);
     }
-    assert_vec("u1", &modes.shape(0, Normalization::MaxAbs), &[0.5, 1.0], 9);
+    assert_vec("u1", &modes.shape(0, ShapeNormalization::MaxAbs), &[0.5, 1.0], 9);
     assert_vec(
         "u2",
-        &modes.shape(1, Normalization::MaxAbs),
+        &modes.shape(1, ShapeNormalization::MaxAbs),
         &[-1.0, 1.0],
         9,
     );

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
 use crate::model::log_decrement_from_zeta;
-use crate::model::{Mdof, ModelError, Normalization, Sdof};
+use crate::model::{Mdof, ModelError, ShapeNormalization, Sdof};
 use crate::model::{Modes, ZetaMethod};
 
 /// An SDOF system m x'' + c x' + k x = F.
@@ -292,8 +292,8 @@ impl MdofOutput {
                     eigenvalue: m.eigenvalues[i],
                     zeta: m.zeta[i],
                     rigid_body: m.rigid_body[i],
-                    shape: m.shape(i, Normalization::MaxAbs),
-                    shape_mass_normalized: m.shape(i, Normalization::Mass),
+                    shape: m.shape(i, ShapeNormalization::MaxAbs),
+                    shape_mass_normalized: m.shape(i, ShapeNormalization::Mass),
                 })
                 .collect(),
             shape_normalization: "max_abs (largest component +1); shape_mass_normalized has u^T M u = 1",

@@ -159,7 +159,7 @@ mod tests {
     fn the_first_bending_shape_has_its_nodes_at_0_224_and_0_776_of_the_length() {
         let beam = bar(100);
         let modes = beam.model().unwrap().modes().unwrap();
-        let p = modes.shape(2, crate::model::Normalization::MaxAbs);
+        let p = modes.shape(2, crate::model::ShapeNormalization::MaxAbs);
         let w: Vec<f64> = (0..beam.nodes())
             .map(|i| p[Beam::transverse_dof(i)])
             .collect();

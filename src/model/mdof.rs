@@ -8,13 +8,13 @@
 //! Degrees of freedom are indexed from 0 in the library (channel names and the CLI count from 1).
 //!
 //! ```
-//! use modalkit::model::{Mdof, Normalization};
+//! use modalkit::model::{Mdof, ShapeNormalization};
 //! // Textbook example 5.4: M = diag(9, 1), K = [[27, -3], [-3, 3]].
 //! let sys = Mdof::parse("9,0;0,1", "27,-3;-3,3", None).unwrap();
 //! let modes = sys.modes().unwrap();
 //! assert!((modes.natural_frequency_rad_s[0] - 2f64.sqrt()).abs() < 1e-12);
 //! assert!((modes.natural_frequency_rad_s[1] - 2.0).abs() < 1e-12);
-//! let u1 = modes.shape(0, Normalization::MaxAbs);
+//! let u1 = modes.shape(0, ShapeNormalization::MaxAbs);
 //! assert!((u1[0] - 1.0 / 3.0).abs() < 1e-12 && (u1[1] - 1.0).abs() < 1e-12);
 //! ```
 
@@ -43,7 +43,7 @@ const PROPORTIONAL_TOLERANCE: f64 = 1e-8;
 /// How a mode shape is scaled for reporting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Normalization {
+pub enum ShapeNormalization {
     /// Unit 2-norm, sign fixed so the largest component is positive (eqs 5.107-5.108).
     UnitNorm,
     /// Largest component +1 (the reporting convention of Ex 5.4 and 5.7). Where two components
@@ -103,7 +103,7 @@ impl Modes {
 
     /// Mode `i` (0-based, by frequency) with the given normalization. Panics never: an index
     /// past the end gives an empty vector.
-    pub fn shape(&self, i: usize, normalization: Normalization) -> Vec<f64> {
+    pub fn shape(&self, i: usize, normalization: ShapeNormalization) -> Vec<f64> {
         if i >= self.mass_normalized.ncols() {
             return Vec::new();
         }
@@ -133,13 +133,13 @@ impl Modes {
     }
 }
 
-/// Scales a shape: see [`Normalization`]. A zero vector stays zero (no NaN).
+/// Scales a shape: see [`ShapeNormalization`]. A zero vector stays zero (no NaN).
 ///
 /// ```
-/// use modalkit::model::{Normalization, normalize};
-/// assert_eq!(normalize(&[0.5, -2.0], Normalization::MaxAbs), vec![-0.25, 1.0]);
+/// use modalkit::model::{ShapeNormalization, normalize};
+/// assert_eq!(normalize(&[0.5, -2.0], ShapeNormalization::MaxAbs), vec![-0.25, 1.0]);
 /// ```
-pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {
+pub fn normalize(u: &[f64], normalization: ShapeNormalization) -> Vec<f64> {
     let max_abs = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if max_abs == 0.0 {
         return u.to_vec();
@@ -153,9 +153,9 @@ pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {
         .unwrap_or(max_abs);
     let sign = if pivot < 0.0 { -1.0 } else { 1.0 };
     let scale = match normalization {
-        Normalization::MaxAbs => sign / max_abs,
-        Normalization::UnitNorm => sign / u.iter().map(|x| x * x).sum::<f64>().sqrt(),
-        Normalization::Mass => sign,
+        ShapeNormalization::MaxAbs => sign / max_abs,
+        ShapeNormalization::UnitNorm => sign / u.iter().map(|x| x * x).sum::<f64>().sqrt(),
+        ShapeNormalization::Mass => sign,
     };
     // Components at rounding level are nodes: exactly 0 (no "-0.0000" in reports).
     let node = max_abs * NODE_TOLERANCE;
@@ -413,7 +413,7 @@ impl Mdof {
             let u = lt
                 .solve_upper_triangular(&v)
                 .ok_or(ModelError::MassNotPositiveDefinite)?;
-            let u = normalize(u.as_slice(), Normalization::Mass);
+            let u = normalize(u.as_slice(), ShapeNormalization::Mass);
             mass_normalized.set_column(col, &DVector::from_vec(u));
             eigenvalues.push(lambda);
             rigid_body.push(rigid);

@@ -1,7 +1,7 @@
 //! `model`: the analytic SDOF properties and the MDOF modes.
 
 use crate::commands::model::{MdofOutput, SdofOutput};
-use crate::model::{Normalization, log_decrement_from_zeta};
+use crate::model::{ShapeNormalization, log_decrement_from_zeta};
 
 impl SdofOutput {
     /// The text `modalkit model sdof` prints: one row per property (natural and damped
@@ -90,7 +90,7 @@ impl MdofOutput {
         );
         for i in 0..modes.len() {
             let shape = modes
-                .shape(i, Normalization::MaxAbs)
+                .shape(i, ShapeNormalization::MaxAbs)
                 .iter()
                 .map(|v| format!("{v:.4}"))
                 .collect::<Vec<_>>()

@@ -21,7 +21,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::ModelError;
-use super::mdof::{Mdof, Modes, Normalization};
+use super::mdof::{Mdof, Modes, ShapeNormalization};
 use crate::{Channel, Recording, Source};
 
 mod ambient;
@@ -291,7 +291,7 @@ pub fn true_modes(modes: &Modes) -> Vec<TrueMode> {
             natural_frequency_hz: modes.natural_frequency_hz[i],
             natural_frequency_rad_s: modes.natural_frequency_rad_s[i],
             zeta: modes.zeta[i],
-            shape: modes.shape(i, Normalization::MaxAbs),
+            shape: modes.shape(i, ShapeNormalization::MaxAbs),
             rigid_body: modes.rigid_body[i],
         })
         .collect()
