@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::{CommandError, Envelope, Inputs};
 use crate::model::log_decrement_from_zeta;
 use crate::model::{Mdof, ModelError, ShapeNormalization, Sdof};
-use crate::model::{Modes, ZetaMethod};
+use crate::model::{Modes, DampingModel};
 
 /// An SDOF system m x'' + c x' + k x = F.
 #[derive(Debug, Clone, PartialEq)]
@@ -271,7 +271,7 @@ struct MdofMode {
 struct MdofBody<'a> {
     modes: Vec<MdofMode>,
     shape_normalization: &'static str,
-    zeta_method: &'a ZetaMethod,
+    zeta_method: &'a DampingModel,
 }
 
 impl MdofOutput {

@@ -57,7 +57,7 @@ pub enum ShapeNormalization {
 /// How the modal damping ratios were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum ZetaMethod {
+pub enum DampingModel {
     /// No damping matrix given: zeta = 0.
     Undamped,
     /// P^T C P is diagonal (proportional damping): zeta_i = (P^T C P)_ii / (2 w_i), exact.
@@ -81,7 +81,7 @@ pub struct Modes {
     /// Modal damping ratios; `None` for rigid-body modes (undefined there).
     pub zeta: Vec<Option<f64>>,
     /// How `zeta` was obtained.
-    pub zeta_method: ZetaMethod,
+    pub zeta_method: DampingModel,
     /// Mass-normalized shapes as columns: P^T M P = I, P^T K P = diag(lambda).
     pub mass_normalized: DMatrix<f64>,
     /// P^T C P (diagonal for proportional damping).
@@ -338,7 +338,7 @@ impl Mdof {
         modes.modal_damping = cm;
         if proportional {
             modes.zeta = diagonal;
-            modes.zeta_method = ZetaMethod::Proportional;
+            modes.zeta_method = DampingModel::Proportional;
             return Ok(modes);
         }
         // General damping: oscillating poles in the upper half plane, by |lambda|.
@@ -350,10 +350,10 @@ impl Mdof {
             for (&i, p) in elastic.iter().zip(&poles) {
                 modes.zeta[i] = Some(-p.re / p.norm());
             }
-            modes.zeta_method = ZetaMethod::ComplexPoles;
+            modes.zeta_method = DampingModel::ComplexPoles;
         } else {
             modes.zeta = diagonal;
-            modes.zeta_method = ZetaMethod::DiagonalApproximation;
+            modes.zeta_method = DampingModel::DiagonalApproximation;
         }
         Ok(modes)
     }
@@ -423,7 +423,7 @@ impl Mdof {
             natural_frequency_hz: omega.iter().map(|w| w / (2.0 * PI)).collect(),
             natural_frequency_rad_s: omega,
             zeta: rigid_body.iter().map(|&r| (!r).then_some(0.0)).collect(),
-            zeta_method: ZetaMethod::Undamped,
+            zeta_method: DampingModel::Undamped,
             modal_damping: DMatrix::zeros(n, n),
             mass_normalized,
             eigenvalues,
@@ -546,8 +546,8 @@ impl Mdof {
             return Ok(0.0);
         }
         let modes = self.modes()?;
-        if modes.zeta_method != ZetaMethod::ComplexPoles
-            && modes.zeta_method != ZetaMethod::DiagonalApproximation
+        if modes.zeta_method != DampingModel::ComplexPoles
+            && modes.zeta_method != DampingModel::DiagonalApproximation
         {
             let p = &modes.mass_normalized;
             let mut sum = 0.0;
@@ -573,7 +573,7 @@ impl Mdof {
         let (q0, qd0) = modes.modal_initial_conditions(self, x0, v0)?;
         if matches!(
             modes.zeta_method,
-            ZetaMethod::Undamped | ZetaMethod::Proportional
+            DampingModel::Undamped | DampingModel::Proportional
         ) {
             let mut q = DVector::zeros(n);
             for r in 0..n {

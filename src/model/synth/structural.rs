@@ -15,7 +15,7 @@ use super::{
 use crate::Channel;
 use crate::model::Sdof;
 use crate::model::statespace::{Foh, ModalFoh};
-use crate::model::{Mdof, Modes, ZetaMethod};
+use crate::model::{Mdof, Modes, DampingModel};
 use crate::model::{ModelError, positive};
 
 /// Auto hit spacing lets the slowest-decaying mode fall to 1/1000 of its amplitude (60 dB)
@@ -62,7 +62,7 @@ enum Engine {
 pub(super) fn is_modal(modes: &Modes) -> bool {
     matches!(
         modes.zeta_method,
-        ZetaMethod::Undamped | ZetaMethod::Proportional
+        DampingModel::Undamped | DampingModel::Proportional
     )
 }
 
