@@ -594,7 +594,7 @@ fn settings(p: &FrfParams, cfg: &FrfConfig, r: &FrfResult) -> FrfCommandSettings
         modes_hz: cfg.modes_hz.clone(),
         sample_rate_hz: r.sample_rate_hz,
         df_hz: r.df_hz(),
-        form: p.form.map_or("measured", |f| frf::form::form_name(Some(f))),
+        form: p.form.map_or("measured", |f| f.name()),
     }
 }
 

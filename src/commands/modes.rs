@@ -639,7 +639,7 @@ fn frf_summary(res: &FrfResult) -> FrfSummary {
             .iter()
             .map(|o| OutputForm {
                 output: o.name.clone(),
-                form: o.form.map(modal::form_name),
+                form: o.form.map(FrfForm::name),
                 unit: o.frf_unit.clone(),
             })
             .collect(),

@@ -12,18 +12,11 @@ pub const STANDARD_GRAVITY: f64 = 9.806_65;
 
 pub use crate::model::FrfForm;
 
-/// The name used in JSON and CSV: `receptance`, `mobility`, `accelerance`, or `unknown` when
-/// the output unit is not a motion unit.
-pub fn form_name(form: Option<FrfForm>) -> &'static str {
-    match form {
-        Some(FrfForm::Receptance) => "receptance",
-        Some(FrfForm::Mobility) => "mobility",
-        Some(FrfForm::Accelerance) => "accelerance",
-        None => "unknown",
-    }
-}
+/// The form written for an output whose unit is not a motion unit (no [`FrfForm`]); a known
+/// form is written as [`FrfForm::name`].
+pub const UNKNOWN_FORM: &str = "unknown";
 
-/// Parses [`form_name`] (`inertance` is accepted for accelerance).
+/// Parses [`FrfForm::name`] (`inertance` is accepted for accelerance).
 ///
 /// ```
 /// use modalkit::frf::form::{parse_form, FrfForm};
@@ -39,10 +32,10 @@ pub fn parse_form(s: &str) -> Option<FrfForm> {
     }
 }
 
-/// Its [`form_name`].
+/// Its [`FrfForm::name`].
 impl std::fmt::Display for FrfForm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(form_name(Some(*self)))
+        f.write_str(self.name())
     }
 }
 

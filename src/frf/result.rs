@@ -13,7 +13,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::FrfError;
-use super::form::{FrfForm, convert, form_name, frf_unit, motion_unit, parse_form, si_motion_unit};
+use super::form::{FrfForm, convert, UNKNOWN_FORM, frf_unit, motion_unit, parse_form, si_motion_unit};
 use crate::Warning;
 
 /// Which estimator a result's primary FRF is.
@@ -300,7 +300,7 @@ impl FrfResult {
                     "cannot convert output '{}' to {}: its unit '{}' is not a motion unit \
                      (m, mm, m/s, mm/s, m/s^2, g, ...), so its form is unknown",
                     o.name,
-                    form_name(Some(to)),
+                    to.name(),
                     o.unit
                 )));
             };
@@ -355,7 +355,7 @@ impl FrfResult {
                     output: &o.name,
                     unit: &o.frf_unit,
                     output_unit: &o.unit,
-                    form: form_name(o.form),
+                    form: o.form.map_or(UNKNOWN_FORM, FrfForm::name),
                     h1: ComplexJson(&o.h1),
                     h2: ComplexJson(&o.h2),
                     coherence: &o.coherence,
@@ -417,7 +417,7 @@ impl FrfResult {
         }
         for o in &self.outputs {
             meta(&format!("unit.{}", o.name), o.unit.clone());
-            meta(&format!("form.{}", o.name), form_name(o.form).to_string());
+            meta(&format!("form.{}", o.name), o.form.map_or(UNKNOWN_FORM, FrfForm::name).to_string());
         }
         let mut header = vec!["frequency_hz".to_string()];
         for o in &self.outputs {

@@ -115,15 +115,6 @@ pub(crate) fn in_form(
     crate::frf::convert(values, frequency_hz, from, to)
 }
 
-/// The form's name as in JSON (`receptance`, `mobility`, `accelerance`).
-pub fn form_name(form: FrfForm) -> &'static str {
-    match form {
-        FrfForm::Receptance => "receptance",
-        FrfForm::Mobility => "mobility",
-        FrfForm::Accelerance => "accelerance",
-    }
-}
-
 /// One measured FRF: response point `name` over the common input, on the common grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalFrf {

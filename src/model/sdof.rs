@@ -64,6 +64,20 @@ pub enum FrfForm {
 }
 
 impl FrfForm {
+    /// The form's name in JSON and CSV (an unknown form is `frf::form::UNKNOWN_FORM`).
+    ///
+    /// ```
+    /// use modalkit::model::FrfForm;
+    /// assert_eq!(FrfForm::Accelerance.name(), "accelerance");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            FrfForm::Receptance => "receptance",
+            FrfForm::Mobility => "mobility",
+            FrfForm::Accelerance => "accelerance",
+        }
+    }
+
     /// Multiplies a receptance value at `omega` into this form.
     pub fn from_receptance(self, receptance: Complex64, omega: f64) -> Complex64 {
         match self {

@@ -28,7 +28,7 @@ pub fn render_frf(
     let form = r
         .outputs
         .first()
-        .map_or("", |o| crate::frf::form::form_name(o.form));
+        .map_or("", |o| o.form.map_or(crate::frf::form::UNKNOWN_FORM, crate::frf::form::FrfForm::name));
     let f = &r.frequency_hz;
     let series = |values: &dyn Fn(usize) -> f64| -> (Vec<f64>, Vec<f64>) {
         (1..f.len())

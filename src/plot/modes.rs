@@ -2,7 +2,7 @@
 //! marked, then one panel per mode with its shape over the response points.
 
 use super::{Axis, Panel, PlotError, Series, render};
-use crate::modal::{ModalResult, ModalFrf, form_name};
+use crate::modal::{ModalResult, ModalFrf};
 
 /// Mode-shape panels drawn at most (the rest are in the JSON); textbook 5.1: analysis "rarely
 /// exceeds the 10th mode".
@@ -45,7 +45,7 @@ pub fn render_modes(
     let keep: Vec<usize> = (0..frequency_hz.len())
         .filter(|&k| frequency_hz[k] > 0.0 && frequency_hz[k] >= lo && frequency_hz[k] <= hi)
         .collect();
-    let forms: Vec<&str> = outputs.iter().map(|o| form_name(o.form)).collect();
+    let forms: Vec<&str> = outputs.iter().map(|o| o.form.name()).collect();
     let form = if forms.windows(2).all(|w| w[0] == w[1]) {
         forms[0]
     } else {

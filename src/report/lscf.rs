@@ -370,7 +370,7 @@ fn synthesis_plot(freq: &[f64], outputs: &[ModalFrf], fit: &FitResult) -> Option
     let mut panel = Panel::new(
         format!(
             "Measured and synthesized FRFs ({}, LSFD with {} mode(s) and residual terms)",
-            crate::modal::form_name(form),
+            form.name(),
             fit.modes.len()
         ),
         Axis::linear("frequency [Hz]"),

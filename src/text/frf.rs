@@ -1,7 +1,7 @@
 //! `frf`: what was measured, the hit log, and each output's peak.
 
 use crate::commands::frf::FrfOutput;
-use crate::frf::form::form_name;
+use crate::frf::form::{FrfForm, UNKNOWN_FORM};
 
 impl FrfOutput {
     /// The text `modalkit frf` prints: the estimator, excitation, input, averages and lines;
@@ -95,7 +95,7 @@ impl FrfOutput {
                 text,
                 "{:<16}  {:<12}  {:<14}  {:>14.4}  {:>12.5e}  {:>10}",
                 o.name,
-                form_name(o.form),
+                o.form.map_or(UNKNOWN_FORM, FrfForm::name),
                 o.frf_unit,
                 p.frequency_hz,
                 p.magnitude,
