@@ -16,7 +16,7 @@
 use num_complex::Complex64;
 use std::ops::Range;
 
-use super::estimate::FrameAccumulator;
+use super::averaging::FrameAccumulator;
 use super::quality::{self, Extremes};
 use super::result::{Excitation, accepted_bandwidth_hz};
 use super::segment::{self, Pulse};

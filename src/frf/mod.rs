@@ -39,7 +39,7 @@
 //! ```
 
 pub mod codes;
-pub mod estimate;
+pub mod averaging;
 pub mod form;
 mod impact;
 pub mod mimo;
@@ -58,7 +58,7 @@ pub use result::{
 
 use crate::spectral::{Precision, SpectralError, WelchAnalyzer, WelchConfig};
 use crate::{Recording, RecordingError, Warning};
-use estimate::{from_spectra, random_error};
+use averaging::{from_spectra, random_error};
 use segment::{Framing, Pulse, TRIGGER_NOISE_MULTIPLE};
 
 /// Force-window margin after the pulse, in pulse widths: the window stays 1 this long after the

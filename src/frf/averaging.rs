@@ -29,7 +29,7 @@ pub struct FrfEstimate {
 /// Lines with no force (G_ff = 0) or no response give NaN, not a made-up number.
 ///
 /// ```
-/// use modalkit::frf::estimate::from_spectra;
+/// use modalkit::frf::averaging::from_spectra;
 /// use num_complex::Complex64;
 /// // One frame with F = 2, X = 2j: H = j, coherence 1.
 /// let e = from_spectra(&[4.0], &[4.0], &[Complex64::new(0.0, 4.0)]);
@@ -62,7 +62,7 @@ pub fn from_spectra(gff: &[f64], gxx: &[f64], gfx: &[Complex64]) -> FrfEstimate 
 /// estimates fall within |H| (1 +- e). `None` for a single average, where g2 = 1 says nothing.
 ///
 /// ```
-/// use modalkit::frf::estimate::random_error;
+/// use modalkit::frf::averaging::random_error;
 /// let e = random_error(&[0.5, 1.0], 8).unwrap();
 /// assert!((e[0] - 0.25).abs() < 1e-12);
 /// assert_eq!(e[1], 0.0);
