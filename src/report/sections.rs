@@ -22,7 +22,7 @@ use crate::modal::{MainsLine, Mode, ModeCandidate, PickConfig, RejectedPeak, Sha
 use crate::oma::OmaMode;
 use crate::oma::efdd::EfddConfig;
 use crate::oma::select::OmaCandidate;
-use crate::sampling::{CheckSettings, Finding, Status};
+use crate::sampling::{AppliedCheckSettings, Finding, Status};
 use crate::spectral::SpectralSettings;
 
 /// `channels` of a recording: the `info` command's statistics of each channel.
@@ -93,7 +93,7 @@ pub struct CheckSection {
     /// Everything found, in the order the checks ran.
     pub findings: Vec<Finding>,
     /// The settings used, thresholds included.
-    pub settings: CheckSettings,
+    pub settings: AppliedCheckSettings,
 }
 
 /// `psd`: the Welch PSD of every channel.

@@ -141,9 +141,9 @@ pub struct ChannelMeasures {
     pub edge_level_db: Option<f64>,
 }
 
-/// Settings actually used, thresholds included.
+/// The settings a [`CheckReport`] applied: the options given and every threshold.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
-pub struct CheckSettings {
+pub struct AppliedCheckSettings {
     /// Highest frequency of interest, Hz, when given.
     pub max_freq_hz: Option<f64>,
     /// Sensor range (+- value in the channels' unit), when given.
@@ -173,7 +173,7 @@ pub struct CheckReport {
     /// Per channel, what was measured (also when nothing was found).
     pub measures: Vec<ChannelMeasures>,
     /// The settings used, thresholds included.
-    pub settings: CheckSettings,
+    pub settings: AppliedCheckSettings,
 }
 
 impl CheckReport {

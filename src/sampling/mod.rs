@@ -43,7 +43,7 @@ pub use spectra::{
 pub use stream::{MEDIAN_EXACT_SAMPLES, MEDIAN_HISTOGRAM_BINS, PILE_UP_KEEP};
 
 /// The settings a [`CheckReport`] was made with (named here for the report's typed sections).
-pub use checks::CheckSettings;
+pub use checks::AppliedCheckSettings;
 pub use checks::{
     ChannelMeasures, CheckConfig, CheckReport, Finding, Severity, Status, combined_warnings,
 };

@@ -21,7 +21,7 @@
 
 use super::SamplingError;
 use super::checks::{
-    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
+    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, AppliedCheckSettings, ClipSide, Severity,
     Status, channel_findings, check_band, check_reader,
 };
 use super::spectra::CheckSpectra;
@@ -974,7 +974,7 @@ impl CheckStream {
             findings,
             channels: self.channels.iter().map(|c| c.name.clone()).collect(),
             measures,
-            settings: CheckSettings {
+            settings: AppliedCheckSettings {
                 max_freq_hz: cfg.max_freq_hz,
                 sensor_range: cfg.sensor_range,
                 time_domain: cfg.time_domain,
