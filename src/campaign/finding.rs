@@ -3,17 +3,8 @@
 
 use serde::Serialize;
 
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Severity {
-    /// Worth knowing; the results stand as they are.
-    Info,
-    /// The results are usable but doubtful where the message says (also a document warning).
-    Warning,
-    /// The results are wrong where the message says (also a document warning).
-    Error,
-}
+/// How serious a finding is: one scale for the campaign checks and the sampling checks.
+pub use crate::warning::Severity;
 
 /// One finding: `{code, severity, message, node, measurement}` in report.json.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]

@@ -21,17 +21,8 @@ use super::values::*;
 use crate::Warning;
 use crate::stats::median_in_place;
 
-/// How serious a finding is. `info` does not change the status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Severity {
-    /// Worth knowing; does not change the status.
-    Info,
-    /// The record can be analysed, but a result may be misleading.
-    Warning,
-    /// The record cannot give a trustworthy result as it is.
-    Error,
-}
+/// How serious a finding is: one scale for the sampling checks and the campaign checks.
+pub use crate::warning::Severity;
 
 /// Overall result: the most serious finding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]

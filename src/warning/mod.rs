@@ -4,6 +4,27 @@ use serde::Serialize;
 
 pub mod codes;
 
+/// How serious a finding is (the sampling checks and the campaign checks): `info`, `warning`
+/// or `error` in JSON, ordered from the least serious.
+///
+/// ```
+/// use modalkit::warning::Severity;
+/// assert!(Severity::Info < Severity::Warning && Severity::Warning < Severity::Error);
+/// assert_eq!(serde_json::to_string(&Severity::Warning).unwrap(), "\"warning\"");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// Worth knowing; does not change a check's status, and the results stand as they are.
+    Info,
+    /// The results are usable but may be misleading where the message says (also a document
+    /// warning).
+    Warning,
+    /// The input cannot give a trustworthy result where the message says (also a document
+    /// warning).
+    Error,
+}
+
 /// A non-fatal finding about the input or a result: a stable machine-readable `code` and a
 /// message a person can act on.
 ///
