@@ -175,7 +175,7 @@ impl Geometry {
 
 /// One mode: frequency, damping, modal mass and its shape at nodes.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Mode {
+pub struct NodalMode {
     /// Mode number as the file gives it (1-based).
     pub number: i64,
     /// Natural (or damped, as the file gives it) frequency, Hz.
@@ -206,7 +206,7 @@ pub struct NodeShape {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModeSet {
     /// The modes.
-    pub modes: Vec<Mode>,
+    pub modes: Vec<NodalMode>,
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use modalkit::Recording;
 use modalkit::frf::{Estimator, FrfResult};
-use modalkit::geometry::{Geometry, Mode, ModeSet, Node, NodeShape, TraceLine};
+use modalkit::geometry::{Geometry, NodalMode, ModeSet, Node, NodeShape, TraceLine};
 use modalkit::io::uff::{self, DatasetData, Function, Ordinate, ParseOptions, UffFile, write};
 use modalkit::io::{self, IoError, ReadOptions};
 use num_complex::Complex64;
@@ -499,7 +499,7 @@ fn sample_modes() -> (ModeSet, Geometry) {
     };
     let modes = ModeSet {
         modes: vec![
-            Mode {
+            NodalMode {
                 number: 1,
                 frequency_hz: 21.875,
                 zeta: 0.0125,
@@ -508,7 +508,7 @@ fn sample_modes() -> (ModeSet, Geometry) {
                 complex: false,
                 label: "mode 1".into(),
             },
-            Mode {
+            NodalMode {
                 number: 2,
                 frequency_hz: 64.5,
                 zeta: 0.031,

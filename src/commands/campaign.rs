@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::{CommandError, Envelope, InputFile, Inputs, input};
 use crate::Warning;
 use crate::campaign::{self, Campaign, CampaignError, TestDescription};
-use crate::geometry::{Mode, ModeSet, NodeShape};
+use crate::geometry::{NodalMode, ModeSet, NodeShape};
 use crate::io::ReadOptions;
 use crate::io::uff::{self, Function, Ordinate};
 use crate::output::{OutputError, ReportDir};
@@ -521,7 +521,7 @@ impl CampaignOutput {
                             v[k] += num_complex::Complex64::new(s.value * a, 0.0);
                         }
                     }
-                    Mode {
+                    NodalMode {
                         number: i as i64 + 1,
                         frequency_hz: m.frequency_hz,
                         zeta: m.zeta.unwrap_or(f64::NAN),

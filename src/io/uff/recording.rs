@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 use super::{AxisInfo, DatasetData, Function, Ordinate, UffFile, Units};
 use crate::frf::{Estimator, Excitation, FrfResult, FrfSettings, OutputFrf};
-use crate::geometry::{Geometry, Mode, ModeSet, NodeShape};
+use crate::geometry::{Geometry, NodalMode, ModeSet, NodeShape};
 use crate::io::IoError;
 use crate::{Channel, Recording, Source, Warning};
 
@@ -503,7 +503,7 @@ impl UffFile {
                 continue;
             }
             let per = m.values_per_node;
-            set.modes.push(Mode {
+            set.modes.push(NodalMode {
                 number: m.mode_number(),
                 frequency_hz: m.frequency_hz(),
                 zeta: m.zeta(),

@@ -709,7 +709,7 @@ fn dof_of_name(name: &str) -> Option<(i64, i64)> {
 /// assert_eq!((shape[1].node, shape[1].values[1].re), (7, -0.5));
 /// ```
 pub fn mode_set_from_outputs(modes: &[OutputMode]) -> crate::geometry::ModeSet {
-    use crate::geometry::{Mode, NodeShape};
+    use crate::geometry::{NodalMode, NodeShape};
     let dofs = |m: &OutputMode| -> Vec<(i64, i64)> {
         m.shape
             .iter()
@@ -749,7 +749,7 @@ pub fn mode_set_from_outputs(modes: &[OutputMode]) -> crate::geometry::ModeSet {
                         if dir < 0 { -v } else { v };
                 }
             }
-            Mode {
+            NodalMode {
                 number: i as i64 + 1,
                 frequency_hz: m.frequency_hz,
                 zeta: m.zeta,
