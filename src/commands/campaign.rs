@@ -570,7 +570,7 @@ impl CampaignOutput {
             }
         };
         for (i, e) in m.entries.iter().enumerate() {
-            let dof = |d: &campaign::Dof| uff::Dof {
+            let dof = |d: &campaign::Dof| uff::FunctionDof {
                 entity: "NONE".into(),
                 node: d.node,
                 direction: d.direction.axis as i64 + 1,

@@ -3,7 +3,7 @@
 use num_complex::Complex64;
 
 use super::text::{self, Cursor, Line, fields, parse_int, parse_real};
-use super::{AxisInfo, Dof, DsCtx, Function, Ordinate, prealloc};
+use super::{AxisInfo, FunctionDof, DsCtx, Function, Ordinate, prealloc};
 use crate::Warning;
 use crate::io::IoError;
 
@@ -66,8 +66,8 @@ fn read_head(ds: &DsCtx, recs: &[Line]) -> Result<Head, IoError> {
     let f6 = fields(r6.text, &[5, 10, 5, 10, 11, 10, 4, 11, 10, 4]);
     let function_type =
         parse_int(f6[0].0).ok_or_else(|| ds.field(r6, 1, "record 6, function type", f6[0].0))?;
-    let dof = |e: usize| -> Result<Dof, IoError> {
-        Ok(Dof {
+    let dof = |e: usize| -> Result<FunctionDof, IoError> {
+        Ok(FunctionDof {
             entity: text::text(f6[e].0),
             node: int_field(ds, r6, f6[e + 1], "record 6, node")?,
             direction: int_field(ds, r6, f6[e + 2], "record 6, direction")?,

@@ -171,7 +171,7 @@ pub enum DatasetData {
 
 /// A response or reference degree of freedom: entity name, node and direction.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Dof {
+pub struct FunctionDof {
     /// Entity name (10 characters; `NONE` when unused).
     pub entity: String,
     /// Node label.
@@ -241,9 +241,9 @@ pub struct Function {
     /// Load case identification number.
     pub load_case: i64,
     /// The response DOF.
-    pub response: Dof,
+    pub response: FunctionDof,
     /// The reference (excitation) DOF.
-    pub reference: Dof,
+    pub reference: FunctionDof,
     /// 2 real single, 4 real double, 5 complex single, 6 complex double.
     pub ordinate_type: i64,
     /// Record 7: even abscissa spacing (else the abscissa values are stored with the data).

@@ -6,7 +6,7 @@ use std::io::Write;
 
 use num_complex::Complex64;
 
-use super::{AxisInfo, Dof, Function, Ordinate, Units};
+use super::{AxisInfo, FunctionDof, Function, Ordinate, Units};
 use crate::frf::FrfResult;
 use crate::geometry::{Geometry, ModeSet};
 use crate::io::IoError;
@@ -185,7 +185,7 @@ pub fn write_58(w: &mut impl Write, f: &Function, opts: &WriteOptions) -> Result
         head.push_str(&id_line(id));
         head.push('\n');
     }
-    let dof = |d: &Dof| format!(" {}{:>10}{:>4}", entity(&d.entity), d.node, d.direction);
+    let dof = |d: &FunctionDof| format!(" {}{:>10}{:>4}", entity(&d.entity), d.node, d.direction);
     head.push_str(&format!(
         "{:>5}{:>10}{:>5}{:>10}{}{}\n",
         f.function_type,
@@ -276,19 +276,19 @@ fn none_axis() -> AxisInfo {
 
 /// The node and direction a channel stands for: `dof.NAME: node N +Z` metadata (kept from a
 /// UFF file), else node 0, direction 0 (none).
-fn dof_of(rec_meta: &[(String, String)], name: &str) -> Dof {
+fn dof_of(rec_meta: &[(String, String)], name: &str) -> FunctionDof {
     let key = format!("dof.{name}");
     if let Some((_, v)) = rec_meta.iter().find(|(k, _)| *k == key) {
         let mut it = v.split_whitespace().skip(1);
         let node = it.next().and_then(|s| s.parse().ok()).unwrap_or(0);
         let direction = it.next().map_or(0, parse_direction);
-        return Dof {
+        return FunctionDof {
             entity: "NONE".into(),
             node,
             direction,
         };
     }
-    Dof {
+    FunctionDof {
         entity: "NONE".into(),
         node: 0,
         direction: 0,
@@ -335,7 +335,7 @@ pub fn write_recording(
     Ok(())
 }
 
-fn time_function(ch: &Channel, response: &Dof, fs: f64, date: &str) -> Function {
+fn time_function(ch: &Channel, response: &FunctionDof, fs: f64, date: &str) -> Function {
     Function {
         id: [
             ch.name.clone(),
@@ -349,7 +349,7 @@ fn time_function(ch: &Channel, response: &Dof, fs: f64, date: &str) -> Function 
         version: 0,
         load_case: 0,
         response: response.clone(),
-        reference: Dof {
+        reference: FunctionDof {
             entity: "NONE".into(),
             node: 0,
             direction: 0,
@@ -389,7 +389,7 @@ pub fn write_frf(
     } else {
         res.df_hz()
     };
-    let reference = Dof {
+    let reference = FunctionDof {
         entity: "NONE".into(),
         node: dofs.and_then(|d| d.first()).map_or(0, |d| d.0),
         direction: dofs.and_then(|d| d.first()).map_or(0, |d| d.1),
@@ -402,7 +402,7 @@ pub fn write_frf(
         let (node, direction) = dofs
             .and_then(|d| d.get(i + 1).copied())
             .unwrap_or((i as i64 + 1, 0));
-        let response = Dof {
+        let response = FunctionDof {
             entity: "NONE".into(),
             node,
             direction,
@@ -494,12 +494,12 @@ pub fn write_psd(
             function_id: i as i64 + 1,
             version: 0,
             load_case: 0,
-            response: Dof {
+            response: FunctionDof {
                 entity: "NONE".into(),
                 node: i as i64 + 1,
                 direction: 0,
             },
-            reference: Dof {
+            reference: FunctionDof {
                 entity: "NONE".into(),
                 node: i as i64 + 1,
                 direction: 0,
