@@ -46,7 +46,7 @@ pub use html::render as render_html;
 pub use markdown::render as render_markdown;
 pub use oma::fdd_nperseg;
 pub use sections::*;
-pub use stream::{EXCERPT_MAX_SAMPLES, EXCERPT_S, Loaded, StreamSpec, excerpt_frames, load};
+pub use stream::{EXCERPT_MAX_SAMPLES, EXCERPT_S, Loaded, StreamSource, excerpt_frames, load};
 
 pub use crate::commands::SCHEMA_VERSION;
 
@@ -118,7 +118,7 @@ pub struct Input {
     pub summary: Option<crate::io::Summary>,
     /// `Some`: `recording` is only the first excerpt of the file; statistics, checks, PSDs,
     /// spectrogram and time plot come from one streaming pass over it ([`load`]).
-    pub stream: Option<stream::StreamSpec>,
+    pub stream: Option<stream::StreamSource>,
 }
 
 /// Everything the user can set for a report; defaults are chosen from the data where `None`.
@@ -622,7 +622,7 @@ fn in_memory(index: usize, input: &Input, spectrogram_channel: usize, settings: 
 fn streamed(
     index: usize,
     input: &Input,
-    spec: &stream::StreamSpec,
+    spec: &stream::StreamSource,
     spectrogram_channel: usize,
     settings: &Settings,
 ) -> Part {

@@ -24,7 +24,7 @@ pub use super::excerpt::{EXCERPT_MAX_SAMPLES, EXCERPT_S, excerpt_frames};
 
 /// Where the whole of a streamed recording is read from.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StreamSpec {
+pub struct StreamSource {
     /// The file.
     pub path: PathBuf,
     /// How to read it.
@@ -40,7 +40,7 @@ pub struct Loaded {
     /// come from the streaming pass).
     pub read_warnings: Vec<Warning>,
     /// `Some`: analyse in one streaming pass from here.
-    pub stream: Option<StreamSpec>,
+    pub stream: Option<StreamSource>,
     /// Why the record was read whole although it is longer than the excerpt.
     pub whole_because: Option<String>,
 }
@@ -134,7 +134,7 @@ pub fn load(path: &Path, opts: &ReadOptions, settings: &Settings) -> Result<Load
                 return Ok(Loaded {
                     recording: excerpt,
                     read_warnings: Vec::new(),
-                    stream: Some(StreamSpec {
+                    stream: Some(StreamSource {
                         path: path.to_path_buf(),
                         options: opts.clone(),
                     }),
@@ -155,7 +155,7 @@ pub fn load(path: &Path, opts: &ReadOptions, settings: &Settings) -> Result<Load
 }
 
 /// What the streaming pass found about one recording.
-pub struct Streamed {
+pub struct StreamedSections {
     /// Statistics of the whole record (the readers' one-pass summary).
     pub summary: Summary,
     /// The sampling checks of the whole record (`sampling::CheckStream`).
@@ -246,11 +246,11 @@ impl FrameSource for Tee<'_> {
 /// report. `excerpt` gives the channels' names and units.
 pub fn analyse(
     index: usize,
-    spec: &StreamSpec,
+    spec: &StreamSource,
     excerpt: &Recording,
     spectrogram_channel: usize,
     settings: &Settings,
-) -> Result<Streamed, String> {
+) -> Result<StreamedSections, String> {
     let open = || io::open(&spec.path, &spec.options).map_err(|e| e.to_string());
     let mut src = open()?;
     let frames = match src.info().frames_hint {
@@ -347,7 +347,7 @@ pub fn analyse(
         Ok(sinks) => super::oma::finish(index, sinks, &names, fs, summary.samples, settings),
         Err(e) => (Err(e), Vec::new(), Vec::new()),
     };
-    Ok(Streamed {
+    Ok(StreamedSections {
         summary,
         check,
         psd,
