@@ -246,7 +246,7 @@ pub struct CsysJson {
 
 /// The campaign document's own fields.
 #[derive(Serialize, JsonSchema)]
-pub struct Body<'a> {
+pub struct CampaignBody<'a> {
     /// The test's name from the description.
     name: &'a str,
     /// The modes of the structure, lowest first.
@@ -284,7 +284,7 @@ pub struct FitInfo<'a> {
 }
 
 /// The campaign document's type (`campaign --json` and its report.json).
-pub type CampaignDocument<'a> = Envelope<'a, CampaignSettings, Body<'a>>;
+pub type CampaignDocument<'a> = Envelope<'a, CampaignSettings, CampaignBody<'a>>;
 
 /// File name of mode `i`'s drawing (1-based in the name).
 pub fn shape_file_name(i: usize) -> String {
@@ -310,7 +310,7 @@ impl CampaignOutput {
     /// The campaign's JSON document (also report.json).
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let c = &self.campaign;
-        let body = Body {
+        let body = CampaignBody {
             name: &self.description.name,
             modes: &c.modes.modes,
             checks: &c.checks,

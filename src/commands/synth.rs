@@ -744,7 +744,7 @@ pub struct ChannelView<'a> {
 
 /// The document's own fields.
 #[derive(Serialize, JsonSchema)]
-pub struct Body<'a> {
+pub struct SynthBody<'a> {
     kind: &'static str,
     output: &'a FileDescription,
     sample_rate_hz: f64,
@@ -756,7 +756,7 @@ pub struct Body<'a> {
 }
 
 /// The `synth <kind>` document's type.
-pub type SynthDocument<'a> = Envelope<'a, SynthSettings<'a>, Body<'a>>;
+pub type SynthDocument<'a> = Envelope<'a, SynthSettings<'a>, SynthBody<'a>>;
 
 impl SynthOutput {
     /// The JSON Schema of every `synth <kind>` document.
@@ -776,7 +776,7 @@ impl SynthOutput {
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let rec = &self.synthesized.recording;
         let kind = self.signal.kind();
-        let body = Body {
+        let body = SynthBody {
             kind,
             output: &self.file,
             sample_rate_hz: rec.sample_rate_hz,
