@@ -11,7 +11,7 @@ use modalkit::model::synth::{
     self, Acquisition, DecayRecord, DoubleHit, HammerTest, RandomTest, ResponseKind,
     forced_response, hammer, mdof_decay, random, sdof_decay,
 };
-use modalkit::model::{FrfForm, Mdof, ShapeNormalization, Sdof};
+use modalkit::model::{FrfForm, Mdof, Sdof, ShapeNormalization};
 use modalkit::spectral::{WelchConfig, welch};
 
 fn three_dof() -> Mdof {

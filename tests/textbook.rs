@@ -10,7 +10,7 @@ use modalkit::model::{
     self, displacement_transmissibility, force_transmissibility, normalized_amplitude,
     zeta_from_log_decrement,
 };
-use modalkit::model::{DampingCase, Mdof, ShapeNormalization, Sdof};
+use modalkit::model::{DampingCase, Mdof, Sdof, ShapeNormalization};
 use modalkit::model::{
     cantilever_tip_stiffness, fixed_fixed_column_stiffness, shear_building, spring_mass_chain,
     storey_stiffness,
@@ -432,7 +432,12 @@ fn textbook_example_5_4_mass_normalized_stiffness_eigen() {
     assert_close("lambda1", modes.eigenvalues[0], 2.0, 1e-12);
     assert_close("lambda2", modes.eigenvalues[1], 4.0, 1e-12);
     // u = M^-1/2 v: [0.24, 0.71], [-0.24, 0.71] (mass-normalized).
-    assert_vec("u1", &modes.shape(0, ShapeNormalization::Mass), &[0.24, 0.71], 2);
+    assert_vec(
+        "u1",
+        &modes.shape(0, ShapeNormalization::Mass),
+        &[0.24, 0.71],
+        2,
+    );
     assert_vec(
         "u2",
         &modes.shape(1, ShapeNormalization::Mass),
@@ -758,7 +763,12 @@ fn textbook_example_8_3_two_story_frame() {
         let w2 = w * w;
         assert!((2.0 * m * m * w2 * w2 - 5.0 * k * m * w2 + 2.0 * k * k).abs() < 1e-9 * k * k);
     }
-    assert_vec("u1", &modes.shape(0, ShapeNormalization::MaxAbs), &[0.5, 1.0], 9);
+    assert_vec(
+        "u1",
+        &modes.shape(0, ShapeNormalization::MaxAbs),
+        &[0.5, 1.0],
+        9,
+    );
     assert_vec(
         "u2",
         &modes.shape(1, ShapeNormalization::MaxAbs),

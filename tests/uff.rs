@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use modalkit::Recording;
 use modalkit::frf::{Estimator, FrfResult};
-use modalkit::geometry::{Geometry, NodalMode, ModeSet, Node, NodeShape, TraceLine};
+use modalkit::geometry::{Geometry, ModeSet, NodalMode, Node, NodeShape, TraceLine};
 use modalkit::io::uff::{self, DatasetData, Function, Ordinate, ParseOptions, UffFile, write};
 use modalkit::io::{self, IoError, ReadOptions};
 use num_complex::Complex64;

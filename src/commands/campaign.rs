@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::{CommandError, Envelope, InputFile, Inputs, input};
 use crate::Warning;
 use crate::campaign::{self, Campaign, CampaignError, TestDescription};
-use crate::geometry::{NodalMode, ModeSet, NodeShape};
+use crate::geometry::{ModeSet, NodalMode, NodeShape};
 use crate::io::ReadOptions;
 use crate::io::uff::{self, Function, Ordinate};
 use crate::output::{OutputError, ReportDir};

@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
 use crate::model::log_decrement_from_zeta;
-use crate::model::{Mdof, ModelError, ShapeNormalization, Sdof};
-use crate::model::{Modes, DampingModel};
+use crate::model::{DampingModel, Modes};
+use crate::model::{Mdof, ModelError, Sdof, ShapeNormalization};
 
 /// An SDOF system m x'' + c x' + k x = F.
 #[derive(Debug, Clone, PartialEq)]

@@ -21,7 +21,7 @@ use crate::frf::{self, Estimator, FrfConfig, FrfResult, ImpactWindow, OutputSele
 use crate::io::ReadOptions;
 use crate::modal::fit::{FitConfig, FitResult, fit_outputs};
 use crate::modal::{
-    self, BaselineMode, ClusterConfig, FrfForm, Indicator, ModalResult, ModeComparison, ModalFrf,
+    self, BaselineMode, ClusterConfig, FrfForm, Indicator, ModalFrf, ModalResult, ModeComparison,
     PickConfig, StabilizationConfig,
 };
 use crate::sampling::{self, CheckConfig};

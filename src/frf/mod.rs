@@ -38,8 +38,8 @@
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 
-pub mod codes;
 pub mod averaging;
+pub mod codes;
 pub mod form;
 mod impact;
 pub mod mimo;

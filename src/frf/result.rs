@@ -13,7 +13,9 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::FrfError;
-use super::form::{FrfForm, convert, UNKNOWN_FORM, frf_unit, motion_unit, parse_form, si_motion_unit};
+use super::form::{
+    FrfForm, UNKNOWN_FORM, convert, frf_unit, motion_unit, parse_form, si_motion_unit,
+};
 use crate::Warning;
 
 /// Which estimator a result's primary FRF is.
@@ -417,7 +419,10 @@ impl FrfResult {
         }
         for o in &self.outputs {
             meta(&format!("unit.{}", o.name), o.unit.clone());
-            meta(&format!("form.{}", o.name), o.form.map_or(UNKNOWN_FORM, FrfForm::name).to_string());
+            meta(
+                &format!("form.{}", o.name),
+                o.form.map_or(UNKNOWN_FORM, FrfForm::name).to_string(),
+            );
         }
         let mut header = vec!["frequency_hz".to_string()];
         for o in &self.outputs {

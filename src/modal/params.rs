@@ -8,7 +8,7 @@ use num_complex::Complex64;
 use super::peaks::Candidate;
 use super::shapes::{self, ShapeComponent};
 use super::{
-    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, Mode, ModalFrf, PickConfig, ZetaMethod,
+    CLOSE_MODES_BANDWIDTHS, FrequencyMethod, FrfForm, ModalFrf, Mode, PickConfig, ZetaMethod,
     in_form,
 };
 use crate::Warning;

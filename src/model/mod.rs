@@ -31,7 +31,7 @@ pub use chain::{
     Ends, axial_stiffness, cantilever_tip_stiffness, fixed_fixed_column_stiffness, parallel,
     series, shear_building, spring_mass_chain, storey_stiffness,
 };
-pub use mdof::{Mdof, Modes, ShapeNormalization, DampingModel, normalize, parse_rows};
+pub use mdof::{DampingModel, Mdof, Modes, ShapeNormalization, normalize, parse_rows};
 pub use sdof::{
     DampingCase, FrfForm, Harmonic, Motion, Sdof, damping_for_amplitude,
     displacement_transmissibility, force_transmissibility, log_decrement_from_zeta,

@@ -25,10 +25,12 @@ pub fn render_frf(
         .outputs
         .first()
         .map_or(String::new(), |o| o.frf_unit.clone());
-    let form = r
-        .outputs
-        .first()
-        .map_or("", |o| o.form.map_or(crate::frf::form::UNKNOWN_FORM, crate::frf::form::FrfForm::name));
+    let form = r.outputs.first().map_or("", |o| {
+        o.form.map_or(
+            crate::frf::form::UNKNOWN_FORM,
+            crate::frf::form::FrfForm::name,
+        )
+    });
     let f = &r.frequency_hz;
     let series = |values: &dyn Fn(usize) -> f64| -> (Vec<f64>, Vec<f64>) {
         (1..f.len())

@@ -2,7 +2,7 @@
 //! marked, then one panel per mode with its shape over the response points.
 
 use super::{Axis, Panel, PlotError, Series, render};
-use crate::modal::{ModalResult, ModalFrf};
+use crate::modal::{ModalFrf, ModalResult};
 
 /// Mode-shape panels drawn at most (the rest are in the JSON); textbook 5.1: analysis "rarely
 /// exceeds the 10th mode".

@@ -8,7 +8,7 @@ use super::{DataFile, Input, Plot, Section, Settings, plots};
 use crate::Warning;
 use crate::commands::{self, modes::ModesFound, modes::ModesParams};
 use crate::frf::{self, FrfConfig, FrfResult};
-use crate::modal::{self, FrfForm, ModalResult, ModalFrf};
+use crate::modal::{self, FrfForm, ModalFrf, ModalResult};
 
 /// What the FRF step produced.
 pub struct FrfStep {

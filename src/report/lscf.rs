@@ -10,7 +10,7 @@ use super::{Plot, Section, Settings};
 use crate::Warning;
 use crate::frf::FrfResult;
 use crate::modal::fit::{DEFAULT_ORDERS, FitConfig, FitResult, fit_outputs};
-use crate::modal::{ModalResult, ModalFrf};
+use crate::modal::{ModalFrf, ModalResult};
 use crate::plot::stabilization::{Background, render_stabilization};
 use crate::plot::{Axis, Panel, Series, render};
 

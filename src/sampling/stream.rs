@@ -21,8 +21,8 @@
 
 use super::SamplingError;
 use super::checks::{
-    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, AppliedCheckSettings, ClipSide, Severity,
-    Status, channel_findings, check_band, check_reader,
+    AppliedCheckSettings, ChannelMeasures, ChannelStats, CheckConfig, CheckReport, ClipSide,
+    Severity, Status, channel_findings, check_band, check_reader,
 };
 use super::spectra::CheckSpectra;
 use super::thresholds::{self, CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};

@@ -3,7 +3,7 @@
 use num_complex::Complex64;
 
 use super::text::{self, Cursor, Line, fields, parse_int, parse_real};
-use super::{AxisInfo, FunctionDof, DsCtx, Function, Ordinate, prealloc};
+use super::{AxisInfo, DsCtx, Function, FunctionDof, Ordinate, prealloc};
 use crate::Warning;
 use crate::io::IoError;
 

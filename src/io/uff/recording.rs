@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 use super::{AxisInfo, DatasetData, Function, Ordinate, UffFile, Units};
 use crate::frf::{Estimator, Excitation, FrfResult, FrfSettings, OutputFrf};
-use crate::geometry::{Geometry, NodalMode, ModeSet, NodeShape};
+use crate::geometry::{Geometry, ModeSet, NodalMode, NodeShape};
 use crate::io::IoError;
 use crate::{Channel, Recording, Source, Warning};
 

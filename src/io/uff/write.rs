@@ -6,7 +6,7 @@ use std::io::Write;
 
 use num_complex::Complex64;
 
-use super::{AxisInfo, FunctionDof, Function, Ordinate, Units};
+use super::{AxisInfo, Function, FunctionDof, Ordinate, Units};
 use crate::frf::FrfResult;
 use crate::geometry::{Geometry, ModeSet};
 use crate::io::IoError;

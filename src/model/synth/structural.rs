@@ -15,7 +15,7 @@ use super::{
 use crate::Channel;
 use crate::model::Sdof;
 use crate::model::statespace::{Foh, ModalFoh};
-use crate::model::{Mdof, Modes, DampingModel};
+use crate::model::{DampingModel, Mdof, Modes};
 use crate::model::{ModelError, positive};
 
 /// Auto hit spacing lets the slowest-decaying mode fall to 1/1000 of its amplitude (60 dB)
