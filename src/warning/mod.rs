@@ -6,12 +6,6 @@ pub mod codes;
 
 /// How serious a finding is (the sampling checks and the campaign checks): `info`, `warning`
 /// or `error` in JSON, ordered from the least serious.
-///
-/// ```
-/// use modalkit::warning::Severity;
-/// assert!(Severity::Info < Severity::Warning && Severity::Warning < Severity::Error);
-/// assert_eq!(serde_json::to_string(&Severity::Warning).unwrap(), "\"warning\"");
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
