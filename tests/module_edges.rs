@@ -7,6 +7,10 @@
 //! comment or a string.
 //!
 //! Two files that share types break the cycle by giving the shared types a file of their own.
+//!
+//! Also: one name for one thing. No two `pub struct` / `pub enum` / `pub type` / `pub trait`
+//! in `src/` share a name (outside `src/cli/`, whose per-command clap `Args` are private to the
+//! binary), read with the same comment, string and test-block stripping.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -105,6 +109,109 @@ fn planted_cycles_are_found() {
         edges,
         vec![vec!["crate", "top", "Z"], vec!["crate", "m", "Shared"]]
     );
+}
+
+#[test]
+fn no_two_public_types_share_a_name() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    collect_rs(&root.join("src"), &mut files);
+    let sources: Vec<(String, String)> = files
+        .iter()
+        .map(|f| {
+            let rel = f
+                .strip_prefix(&root)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            (rel, std::fs::read_to_string(f).unwrap())
+        })
+        .collect();
+    let all: usize = sources.iter().map(|(p, t)| public_types(p, t).len()).sum();
+    assert!(
+        all > 200,
+        "only {all} public types found: the scanner is broken"
+    );
+    let dup: Vec<String> = shared_names(&sources)
+        .iter()
+        .map(|(name, files)| format!("{name}: {}", files.join(", ")))
+        .collect();
+    assert!(
+        dup.is_empty(),
+        "public types with the same name (give each its own name from the field):\n  {}",
+        dup.join("\n  ")
+    );
+}
+
+#[test]
+fn planted_shared_names_are_found() {
+    let src = |path: &str, text: &str| (path.to_string(), text.to_string());
+    let sources = vec![
+        src(
+            "src/a.rs",
+            "pub struct Mode {\n    pub x: f64,\n}\npub enum Severity { Info }\npub(crate) struct Inner;\n\
+             pub type Doc<'a> = Env<'a>;\npub trait Fit {}\n",
+        ),
+        // Every kind counts, generics and all; pub(crate), comments, strings and tests do not.
+        src(
+            "src/b/mod.rs",
+            "pub struct Mode<T>(T);\n/// pub enum Doc {}\n// pub trait Inner {}\n\
+             pub(crate) struct Inner;\nconst S: &str = \"pub struct Severity\";\n\
+             pub type Doc = u8;\npub  trait\n Fit: Clone {}\n\
+             #[cfg(test)]\nmod tests {\n    pub struct Severity;\n}\n",
+        ),
+        // The CLI's per-command clap types are the binary's own.
+        src("src/cli/psd.rs", "pub struct Mode;\npub struct Args;\n"),
+        src("src/cli/frf.rs", "pub struct Args;\n"),
+        // A re-export is the same type, not a second one.
+        src("src/c.rs", "pub use crate::a::Severity;\npub mod Mode {}\n"),
+    ];
+    assert_eq!(
+        public_types("src/a.rs", &sources[0].1),
+        vec!["Mode", "Severity", "Doc", "Fit"]
+    );
+    let shared = shared_names(&sources);
+    let names: Vec<&str> = shared.keys().map(|k| k.as_str()).collect();
+    assert_eq!(names, vec!["Doc", "Fit", "Mode"]);
+    assert_eq!(shared["Mode"], vec!["src/a.rs", "src/b/mod.rs"]);
+}
+
+/// Names given to public types in more than one place, with the files (outside `src/cli/`).
+fn shared_names(sources: &[(String, String)]) -> BTreeMap<String, Vec<String>> {
+    let mut by_name: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for (path, text) in sources {
+        if path.starts_with("src/cli/") {
+            continue;
+        }
+        for name in public_types(path, text) {
+            by_name.entry(name).or_default().push(path.clone());
+        }
+    }
+    by_name.retain(|_, files| files.len() > 1);
+    by_name
+}
+
+/// The names of a file's `pub struct`, `pub enum`, `pub type` and `pub trait` items (plain
+/// `pub`, not `pub(crate)`), outside comments, strings and `#[cfg(test)] mod` blocks.
+fn public_types(_path: &str, text: &str) -> Vec<String> {
+    let code = strip_strings(&strip_tests(&strip_comments(text)));
+    let words: Vec<&str> = code
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '('))
+        .filter(|w| !w.is_empty())
+        .collect();
+    let mut out = Vec::new();
+    for w in words.windows(3) {
+        if w[0] == "pub" && ["struct", "enum", "type", "trait"].contains(&w[1]) {
+            let name: String = w[2]
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if !name.is_empty() {
+                out.push(name);
+            }
+        }
+    }
+    out
 }
 
 /// Every `.rs` file under `dir`.
