@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::{CommandError, Envelope, InputFile, Inputs, input};
 use crate::Warning;
 use crate::campaign::{self, Campaign, CampaignError, TestDescription};
-use crate::geometry::{Mode, ModeSet, NodeShape};
+use crate::geometry::{ModeSet, NodalMode, NodeShape};
 use crate::io::ReadOptions;
 use crate::io::uff::{self, Function, Ordinate};
 use crate::output::{OutputError, ReportDir};
@@ -246,7 +246,7 @@ pub struct CsysJson {
 
 /// The campaign document's own fields.
 #[derive(Serialize, JsonSchema)]
-pub struct Body<'a> {
+pub struct CampaignBody<'a> {
     /// The test's name from the description.
     name: &'a str,
     /// The modes of the structure, lowest first.
@@ -284,7 +284,7 @@ pub struct FitInfo<'a> {
 }
 
 /// The campaign document's type (`campaign --json` and its report.json).
-pub type CampaignDocument<'a> = Envelope<'a, CampaignSettings, Body<'a>>;
+pub type CampaignDocument<'a> = Envelope<'a, CampaignSettings, CampaignBody<'a>>;
 
 /// File name of mode `i`'s drawing (1-based in the name).
 pub fn shape_file_name(i: usize) -> String {
@@ -310,7 +310,7 @@ impl CampaignOutput {
     /// The campaign's JSON document (also report.json).
     pub fn to_json(&self) -> Result<serde_json::Value, CommandError> {
         let c = &self.campaign;
-        let body = Body {
+        let body = CampaignBody {
             name: &self.description.name,
             modes: &c.modes.modes,
             checks: &c.checks,
@@ -521,7 +521,7 @@ impl CampaignOutput {
                             v[k] += num_complex::Complex64::new(s.value * a, 0.0);
                         }
                     }
-                    Mode {
+                    NodalMode {
                         number: i as i64 + 1,
                         frequency_hz: m.frequency_hz,
                         zeta: m.zeta.unwrap_or(f64::NAN),
@@ -570,7 +570,7 @@ impl CampaignOutput {
             }
         };
         for (i, e) in m.entries.iter().enumerate() {
-            let dof = |d: &campaign::Dof| uff::Dof {
+            let dof = |d: &campaign::Dof| uff::FunctionDof {
                 entity: "NONE".into(),
                 node: d.node,
                 direction: d.direction.axis as i64 + 1,

@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::{CommandError, Envelope, Inputs};
 use crate::model::log_decrement_from_zeta;
-use crate::model::{Mdof, ModelError, Normalization, Sdof};
-use crate::model::{Modes, ZetaMethod};
+use crate::model::{DampingModel, Modes};
+use crate::model::{Mdof, ModelError, Sdof, ShapeNormalization};
 
 /// An SDOF system m x'' + c x' + k x = F. With the `cli` feature these are the flags of
 /// `modalkit model sdof`; their docs are its `--help`.
@@ -305,7 +305,7 @@ struct MdofMode {
 struct MdofBody<'a> {
     modes: Vec<MdofMode>,
     shape_normalization: &'static str,
-    zeta_method: &'a ZetaMethod,
+    zeta_method: &'a DampingModel,
 }
 
 impl MdofOutput {
@@ -326,8 +326,8 @@ impl MdofOutput {
                     eigenvalue: m.eigenvalues[i],
                     zeta: m.zeta[i],
                     rigid_body: m.rigid_body[i],
-                    shape: m.shape(i, Normalization::MaxAbs),
-                    shape_mass_normalized: m.shape(i, Normalization::Mass),
+                    shape: m.shape(i, ShapeNormalization::MaxAbs),
+                    shape_mass_normalized: m.shape(i, ShapeNormalization::Mass),
                 })
                 .collect(),
             shape_normalization: "max_abs (largest component +1); shape_mass_normalized has u^T M u = 1",

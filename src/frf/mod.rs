@@ -38,8 +38,8 @@
 //! assert!((r.outputs[0].h1[10].norm() - 0.5).abs() < 1e-9);
 //! ```
 
+pub mod averaging;
 pub mod codes;
-pub mod estimate;
 pub mod form;
 mod impact;
 pub mod mimo;
@@ -58,7 +58,7 @@ pub use result::{
 
 use crate::spectral::{Precision, SpectralError, WelchAnalyzer, WelchConfig};
 use crate::{Recording, RecordingError, Warning};
-use estimate::{from_spectra, random_error};
+use averaging::{from_spectra, random_error};
 use segment::{Framing, Pulse, TRIGGER_NOISE_MULTIPLE};
 
 /// Force-window margin after the pulse, in pulse widths: the window stays 1 this long after the

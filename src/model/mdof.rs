@@ -8,13 +8,13 @@
 //! Degrees of freedom are indexed from 0 in the library (channel names and the CLI count from 1).
 //!
 //! ```
-//! use modalkit::model::{Mdof, Normalization};
+//! use modalkit::model::{Mdof, ShapeNormalization};
 //! // Textbook example 5.4: M = diag(9, 1), K = [[27, -3], [-3, 3]].
 //! let sys = Mdof::parse("9,0;0,1", "27,-3;-3,3", None).unwrap();
 //! let modes = sys.modes().unwrap();
 //! assert!((modes.natural_frequency_rad_s[0] - 2f64.sqrt()).abs() < 1e-12);
 //! assert!((modes.natural_frequency_rad_s[1] - 2.0).abs() < 1e-12);
-//! let u1 = modes.shape(0, Normalization::MaxAbs);
+//! let u1 = modes.shape(0, ShapeNormalization::MaxAbs);
 //! assert!((u1[0] - 1.0 / 3.0).abs() < 1e-12 && (u1[1] - 1.0).abs() < 1e-12);
 //! ```
 
@@ -43,7 +43,7 @@ const PROPORTIONAL_TOLERANCE: f64 = 1e-8;
 /// How a mode shape is scaled for reporting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Normalization {
+pub enum ShapeNormalization {
     /// Unit 2-norm, sign fixed so the largest component is positive (eqs 5.107-5.108).
     UnitNorm,
     /// Largest component +1 (the reporting convention of Ex 5.4 and 5.7). Where two components
@@ -57,7 +57,7 @@ pub enum Normalization {
 /// How the modal damping ratios were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum ZetaMethod {
+pub enum DampingModel {
     /// No damping matrix given: zeta = 0.
     Undamped,
     /// P^T C P is diagonal (proportional damping): zeta_i = (P^T C P)_ii / (2 w_i), exact.
@@ -81,7 +81,7 @@ pub struct Modes {
     /// Modal damping ratios; `None` for rigid-body modes (undefined there).
     pub zeta: Vec<Option<f64>>,
     /// How `zeta` was obtained.
-    pub zeta_method: ZetaMethod,
+    pub zeta_method: DampingModel,
     /// Mass-normalized shapes as columns: P^T M P = I, P^T K P = diag(lambda).
     pub mass_normalized: DMatrix<f64>,
     /// P^T C P (diagonal for proportional damping).
@@ -103,7 +103,7 @@ impl Modes {
 
     /// Mode `i` (0-based, by frequency) with the given normalization. Panics never: an index
     /// past the end gives an empty vector.
-    pub fn shape(&self, i: usize, normalization: Normalization) -> Vec<f64> {
+    pub fn shape(&self, i: usize, normalization: ShapeNormalization) -> Vec<f64> {
         if i >= self.mass_normalized.ncols() {
             return Vec::new();
         }
@@ -133,13 +133,13 @@ impl Modes {
     }
 }
 
-/// Scales a shape: see [`Normalization`]. A zero vector stays zero (no NaN).
+/// Scales a shape: see [`ShapeNormalization`]. A zero vector stays zero (no NaN).
 ///
 /// ```
-/// use modalkit::model::{Normalization, normalize};
-/// assert_eq!(normalize(&[0.5, -2.0], Normalization::MaxAbs), vec![-0.25, 1.0]);
+/// use modalkit::model::{ShapeNormalization, normalize};
+/// assert_eq!(normalize(&[0.5, -2.0], ShapeNormalization::MaxAbs), vec![-0.25, 1.0]);
 /// ```
-pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {
+pub fn normalize(u: &[f64], normalization: ShapeNormalization) -> Vec<f64> {
     let max_abs = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if max_abs == 0.0 {
         return u.to_vec();
@@ -153,9 +153,9 @@ pub fn normalize(u: &[f64], normalization: Normalization) -> Vec<f64> {
         .unwrap_or(max_abs);
     let sign = if pivot < 0.0 { -1.0 } else { 1.0 };
     let scale = match normalization {
-        Normalization::MaxAbs => sign / max_abs,
-        Normalization::UnitNorm => sign / u.iter().map(|x| x * x).sum::<f64>().sqrt(),
-        Normalization::Mass => sign,
+        ShapeNormalization::MaxAbs => sign / max_abs,
+        ShapeNormalization::UnitNorm => sign / u.iter().map(|x| x * x).sum::<f64>().sqrt(),
+        ShapeNormalization::Mass => sign,
     };
     // Components at rounding level are nodes: exactly 0 (no "-0.0000" in reports).
     let node = max_abs * NODE_TOLERANCE;
@@ -338,7 +338,7 @@ impl Mdof {
         modes.modal_damping = cm;
         if proportional {
             modes.zeta = diagonal;
-            modes.zeta_method = ZetaMethod::Proportional;
+            modes.zeta_method = DampingModel::Proportional;
             return Ok(modes);
         }
         // General damping: oscillating poles in the upper half plane, by |lambda|.
@@ -350,10 +350,10 @@ impl Mdof {
             for (&i, p) in elastic.iter().zip(&poles) {
                 modes.zeta[i] = Some(-p.re / p.norm());
             }
-            modes.zeta_method = ZetaMethod::ComplexPoles;
+            modes.zeta_method = DampingModel::ComplexPoles;
         } else {
             modes.zeta = diagonal;
-            modes.zeta_method = ZetaMethod::DiagonalApproximation;
+            modes.zeta_method = DampingModel::DiagonalApproximation;
         }
         Ok(modes)
     }
@@ -413,7 +413,7 @@ impl Mdof {
             let u = lt
                 .solve_upper_triangular(&v)
                 .ok_or(ModelError::MassNotPositiveDefinite)?;
-            let u = normalize(u.as_slice(), Normalization::Mass);
+            let u = normalize(u.as_slice(), ShapeNormalization::Mass);
             mass_normalized.set_column(col, &DVector::from_vec(u));
             eigenvalues.push(lambda);
             rigid_body.push(rigid);
@@ -423,7 +423,7 @@ impl Mdof {
             natural_frequency_hz: omega.iter().map(|w| w / (2.0 * PI)).collect(),
             natural_frequency_rad_s: omega,
             zeta: rigid_body.iter().map(|&r| (!r).then_some(0.0)).collect(),
-            zeta_method: ZetaMethod::Undamped,
+            zeta_method: DampingModel::Undamped,
             modal_damping: DMatrix::zeros(n, n),
             mass_normalized,
             eigenvalues,
@@ -546,8 +546,8 @@ impl Mdof {
             return Ok(0.0);
         }
         let modes = self.modes()?;
-        if modes.zeta_method != ZetaMethod::ComplexPoles
-            && modes.zeta_method != ZetaMethod::DiagonalApproximation
+        if modes.zeta_method != DampingModel::ComplexPoles
+            && modes.zeta_method != DampingModel::DiagonalApproximation
         {
             let p = &modes.mass_normalized;
             let mut sum = 0.0;
@@ -573,7 +573,7 @@ impl Mdof {
         let (q0, qd0) = modes.modal_initial_conditions(self, x0, v0)?;
         if matches!(
             modes.zeta_method,
-            ZetaMethod::Undamped | ZetaMethod::Proportional
+            DampingModel::Undamped | DampingModel::Proportional
         ) {
             let mut q = DVector::zeros(n);
             for r in 0..n {

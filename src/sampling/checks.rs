@@ -21,17 +21,8 @@ use super::values::*;
 use crate::Warning;
 use crate::stats::median_in_place;
 
-/// How serious a finding is. `info` does not change the status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, schemars::JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Severity {
-    /// Worth knowing; does not change the status.
-    Info,
-    /// The record can be analysed, but a result may be misleading.
-    Warning,
-    /// The record cannot give a trustworthy result as it is.
-    Error,
-}
+/// How serious a finding is: one scale for the sampling checks and the campaign checks.
+pub use crate::warning::Severity;
 
 /// Overall result: the most serious finding.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
@@ -141,9 +132,9 @@ pub struct ChannelMeasures {
     pub edge_level_db: Option<f64>,
 }
 
-/// Settings actually used, thresholds included.
+/// The settings a [`CheckReport`] applied: the options given and every threshold.
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
-pub struct CheckSettings {
+pub struct AppliedCheckSettings {
     /// Highest frequency of interest, Hz, when given.
     pub max_freq_hz: Option<f64>,
     /// Sensor range (+- value in the channels' unit), when given.
@@ -173,7 +164,7 @@ pub struct CheckReport {
     /// Per channel, what was measured (also when nothing was found).
     pub measures: Vec<ChannelMeasures>,
     /// The settings used, thresholds included.
-    pub settings: CheckSettings,
+    pub settings: AppliedCheckSettings,
 }
 
 impl CheckReport {

@@ -21,8 +21,8 @@
 
 use super::SamplingError;
 use super::checks::{
-    ChannelMeasures, ChannelStats, CheckConfig, CheckReport, CheckSettings, ClipSide, Severity,
-    Status, channel_findings, check_band, check_reader,
+    AppliedCheckSettings, ChannelMeasures, ChannelStats, CheckConfig, CheckReport, ClipSide,
+    Severity, Status, channel_findings, check_band, check_reader,
 };
 use super::spectra::CheckSpectra;
 use super::thresholds::{self, CLIP_MIN_RUN, SENSOR_RANGE_CLIP_FRACTION, TREND_BLOCKS};
@@ -974,7 +974,7 @@ impl CheckStream {
             findings,
             channels: self.channels.iter().map(|c| c.name.clone()).collect(),
             measures,
-            settings: CheckSettings {
+            settings: AppliedCheckSettings {
                 max_freq_hz: cfg.max_freq_hz,
                 sensor_range: cfg.sensor_range,
                 time_domain: cfg.time_domain,
