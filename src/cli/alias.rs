@@ -4,12 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use modalkit::commands::alias::{AliasRequest, run as run_alias};
-use modalkit::plot::alias::alias_svg;
 
 use super::common::{Ctx, Outcome, command_error, print_json, print_summary, write_atomic};
-
-/// Width of the SVG plot in pixels.
-const PLOT_WIDTH: u32 = 900;
 
 /// Apparent frequency of tones after sampling (aliasing), with a plain explanation; optionally
 /// the quantization of an N-bit converter.
@@ -50,7 +46,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     })
     .map_err(command_error)?;
     if let Some(path) = &args.plot {
-        let svg = alias_svg(&out.tones, PLOT_WIDTH).context("cannot draw the alias plot")?;
+        let svg = out.plot_svg().context("cannot draw the alias plot")?;
         write_atomic(path, args.force, &[], svg.as_bytes())?;
     }
     if args.json {

@@ -3,11 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use modalkit::campaign::Severity;
 use modalkit::commands::campaign::{CampaignOutput, CampaignRequest, run as run_campaign};
-use modalkit::report::{
-    render_campaign_html as render_html, render_campaign_markdown as render_markdown,
-};
 
 use super::common::{
     Ctx, Outcome, command_error, flagify, flagify_warnings, print_json, print_summary,
@@ -80,8 +76,7 @@ fn run_and_write(description: &Path, dir: &Path, force: bool) -> anyhow::Result<
     for log in &mut out.campaign.matrix.logs {
         flagify_warnings(&mut log.warnings);
     }
-    out.write_folder(dir, force, &render_html(&out), &render_markdown(&out))
-        .map_err(command_error)?;
+    out.write_folder(dir, force).map_err(command_error)?;
     Ok(out)
 }
 
@@ -99,12 +94,7 @@ pub fn run_on(
     } else {
         print_summary(&out.summary(dir))?;
     }
-    let failed = out
-        .campaign
-        .checks
-        .iter()
-        .any(|c| c.severity != Severity::Info);
-    Ok(if strict && failed {
+    Ok(if strict && out.quality_failed() {
         Outcome::QualityFailed
     } else {
         Outcome::Done

@@ -3,56 +3,18 @@
 use std::path::PathBuf;
 
 use modalkit::commands::check::{CheckParams, CheckRequest, run as run_check};
-use modalkit::sampling::thresholds;
 
 use super::common::{Ctx, Outcome, ReadArgs, command_error, print_json, print_summary};
 
-/// The thresholds, for `--help`.
+/// The thresholds (the library's table) and how the status is set, for `--help`.
 fn thresholds_help() -> String {
-    use thresholds::*;
     format!(
-        "Checks and their thresholds (named constants in modalkit::sampling::thresholds):\n  \
-         fs-too-low             --max-freq >= fs/2: error; > {fsw} fs: warning (anti-alias filter roll-off)\n  \
-         few-samples-per-cycle  fs / --max-freq < {spc}: warning with --time-domain, else info\n  \
-         non-uniform-sampling   the reader found jitter or gaps in the time column\n  \
-         dead-channel           span below {dead:e} of the level (or {dsr:e} of --sensor-range): error\n  \
-         clipping               at an extreme far from the median: runs of {run}+ samples stuck\n                         \
-         there, or {cms}+ samples exactly there outnumbering those just inside;\n                         \
-         or samples at {src}% of --sensor-range\n  \
-         dc-offset              |median| > {dc} x standard deviation\n  \
-         trend                  drift over the record > {tr} x standard deviation of the rest\n  \
-         energy-near-nyquist    > {tbs}% of the power above {tbf} fs/2; or the level above {ebf} fs/2 is\n                         \
-         no lower than at {rb0}-{rb1} fs/2 and within {nfd} dB of the peak; or a narrow\n                         \
-         line above {tbf} fs/2 with >= {nls}% of the power\n  \
-         mains-hum              narrow lines (>= {lp} x the local median, <= {lw} bins wide) at\n                         \
-         50/60 Hz and harmonics up to {mh} Hz (needs a line spacing <= {mdf} Hz) that\n                         \
-         are steady: power over short windows fluctuating <= {mfl} x what noise explains\n                         \
-         (a mode struck by hammer hits rings and decays: not hum)\n\n\
+        "{}\n\n\
          Status: error if any finding is an error, warning if any is a warning, else ok. With\n\
          --strict a warning or error exits with code 1.\n\n\
          Examples:\n  modalkit check rec.csv\n  modalkit check rec.wav --max-freq 500 --strict\n  \
          modalkit check decay.csv --channel acc1 --max-freq 40 --time-domain --json",
-        fsw = FS_WARN_FRACTION,
-        spc = SAMPLES_PER_CYCLE_MIN,
-        dead = DEAD_RELATIVE_SPAN,
-        dsr = DEAD_SPAN_OF_RANGE,
-        run = CLIP_MIN_RUN,
-        cms = CLIP_MIN_SAMPLES,
-        mdf = MAINS_MAX_DF_HZ,
-        src = 100.0 * SENSOR_RANGE_CLIP_FRACTION,
-        dc = DC_OFFSET_RATIO,
-        tr = TREND_RATIO,
-        tbs = 100.0 * TOP_BAND_SHARE_MAX,
-        tbf = TOP_BAND_FRACTION,
-        ebf = EDGE_BAND_FRACTION,
-        rb0 = REFERENCE_BAND.0,
-        rb1 = REFERENCE_BAND.1,
-        nfd = NOT_FALLING_WITHIN_DB,
-        nls = 100.0 * NYQUIST_LINE_MIN_SHARE,
-        lp = LINE_PROMINENCE,
-        lw = LINE_MAX_WIDTH_BINS,
-        mh = MAINS_MAX_HZ,
-        mfl = MAINS_MAX_FLUCTUATION,
+        modalkit::text::check_thresholds()
     )
 }
 

@@ -68,8 +68,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let mut out = run_damping(&req).map_err(command_error)?;
     if let Some(path) = &args.plot {
-        let svg =
-            modalkit::plot::damping::render_decay(&out.primary.analysis, &out.label, 900, 700)?;
+        let svg = out.plot_svg()?;
         write_atomic(
             path,
             args.force,

@@ -65,17 +65,12 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let mut out = run_frf(&req).map_err(command_error)?;
     flagify_warnings(&mut out.warnings);
-    let result = &out.result;
     if let Some(path) = &args.out {
-        let bytes = if super::common::is_uff_path(path) {
-            out.to_uff().map_err(command_error)?
-        } else {
-            result.to_csv().into_bytes()
-        };
+        let bytes = out.file_bytes(path).map_err(command_error)?;
         write_atomic(path, args.force, &args.files, &bytes)?;
     }
     if let Some(plot) = &args.plot {
-        let svg = modalkit::plot::frf::render_frf(result, &[], 900, 900)?;
+        let svg = out.plot_svg()?;
         write_atomic(plot, args.force, &args.files, svg.as_bytes())?;
     }
     if args.json {

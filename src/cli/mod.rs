@@ -140,19 +140,26 @@ fn help_names_flags(cmd: clap::Command) -> clap::Command {
         .get_arguments()
         .filter_map(|a| Some((a.get_id().to_string(), format!("--{}", a.get_long()?))))
         .collect();
-    cmd.mut_args(|a| {
-        // A flag's own name in its help is the JSON field it fills, not a flag.
-        let rename = |text: &clap::builder::StyledStr| {
-            let text = text.to_string();
-            let flag = |name: &str| {
-                let found = flags.iter().find(|(id, _)| id == name && id != a.get_id());
-                found.map(|(_, flag)| flag.clone())
-            };
-            text.contains('`')
-                .then(|| modalkit::text::rename_settings(&text, flag))
+    // A flag's own name in its help is the JSON field it fills, not a flag.
+    let rename = |text: &clap::builder::StyledStr, own: &str| {
+        let text = text.to_string();
+        let flag = |name: &str| {
+            let found = flags.iter().find(|(id, _)| id == name && id != own);
+            found.map(|(_, flag)| flag.clone())
         };
-        let help = a.get_help().and_then(rename);
-        let long = a.get_long_help().and_then(rename);
+        text.contains('`')
+            .then(|| modalkit::text::rename_settings(&text, flag))
+    };
+    let after = cmd.get_after_long_help().and_then(|t| rename(t, ""));
+    let cmd = match after {
+        Some(text) => cmd.after_long_help(text),
+        None => cmd,
+    };
+    cmd.mut_args(|a| {
+        let help = a.get_help().and_then(|t| rename(t, a.get_id().as_str()));
+        let long = a
+            .get_long_help()
+            .and_then(|t| rename(t, a.get_id().as_str()));
         let a = match help {
             Some(h) => a.help(h),
             None => a,

@@ -49,11 +49,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     flagify_warnings(&mut out.warnings);
     let inputs = [args.file.clone()];
     if let Some(path) = &args.out {
-        let bytes = if super::common::is_uff_path(path) {
-            out.to_uff().map_err(command_error)?
-        } else {
-            out.to_csv().into_bytes()
-        };
+        let bytes = out.file_bytes(path).map_err(command_error)?;
         write_atomic(path, args.force, &inputs, &bytes)?;
     }
     if let Some(plot) = &args.plot {

@@ -13,7 +13,7 @@ use modalkit::commands::{
         example_recordings,
     },
 };
-use modalkit::report::{Report, Settings};
+use modalkit::report::Settings;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, flagify, print_json, print_summary, print_text,
@@ -88,7 +88,8 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         }
     };
     let mut built = commands::report::run(&req, &mut on_step).map_err(command_error)?;
-    flagify_report(&mut built.report);
+    // The texts that name settings show them as flags, in the folder and on stdout alike.
+    built.report.rewrite_texts(&mut |t| flagify(t));
     folder.write(&built).map_err(command_error)?;
     // The example data also hold a campaign (data/campaign): written into DIR/campaign, so that
     // the README's one command shows mode shapes on a structure too.
@@ -113,11 +114,4 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
     } else {
         Outcome::Done
     })
-}
-
-/// The report's texts that may name a setting (warnings, notes, the plan's reasons and changes,
-/// the sections' warnings and findings) with those settings shown as flags, as the CLI's
-/// folder and `--json` show them.
-fn flagify_report(r: &mut Report) {
-    r.rewrite_texts(&mut |t| flagify(t));
 }

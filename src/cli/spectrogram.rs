@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
+use modalkit::commands::spectrogram::DEFAULT_RANGE_DB;
 use modalkit::commands::spectrogram::{
     SpectrogramParams, SpectrogramRequest, run as run_spectrogram,
 };
-use modalkit::plot::heatmap::DEFAULT_RANGE_DB;
 
 use super::common::{
     Ctx, Outcome, ReadArgs, command_error, flagify_warnings, print_json_with, print_summary,

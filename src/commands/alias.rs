@@ -168,6 +168,12 @@ struct Body<'a> {
 }
 
 impl AliasOutput {
+    /// The `--plot` SVG: each tone (up to 4), its samples and the alias through them, and the
+    /// folding diagram.
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        crate::plot::alias::alias_svg(&self.tones, 900)
+    }
+
     /// The JSON Schema of the `alias` document.
     pub fn json_schema() -> schemars::Schema {
         super::output_schema::<Envelope<'static, AliasSettings, Body<'static>>>()

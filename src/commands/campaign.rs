@@ -607,15 +607,18 @@ impl CampaignOutput {
         Ok(())
     }
 
-    /// Writes the whole folder. Nothing is left behind when it fails.
-    pub fn write_folder(
-        &self,
-        dir: &Path,
-        force: bool,
-        html: &str,
-        markdown: &str,
-    ) -> Result<(), OutputError> {
+    /// Did a check across the campaign find a warning or an error (`--strict` exits 1)?
+    pub fn quality_failed(&self) -> bool {
+        let info = crate::campaign::Severity::Info;
+        self.campaign.checks.iter().any(|c| c.severity != info)
+    }
+
+    /// Writes the whole folder (report.html and report.md rendered from this output). Nothing
+    /// is left behind when it fails.
+    pub fn write_folder(&self, dir: &Path, force: bool) -> Result<(), OutputError> {
         crate::output::check_report_target(dir, force)?;
+        let html = crate::report::render_campaign_html(self);
+        let markdown = crate::report::render_campaign_markdown(self);
         let out = ReportDir::begin(dir)?;
         let json = self.to_json().map_err(|e| OutputError::Write {
             path: dir.display().to_string(),

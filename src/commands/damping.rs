@@ -614,6 +614,11 @@ pub fn analyse(
 }
 
 impl DampingOutput {
+    /// The `--plot` SVG of the reported decay: the record, its envelope and the fit.
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        crate::plot::damping::render_decay(&self.primary.analysis, &self.label, 900, 700)
+    }
+
     /// The JSON Schema of the `damping` document.
     pub fn json_schema() -> schemars::Schema {
         super::output_schema::<Envelope<'static, DampingSettings, Body<'static>>>()

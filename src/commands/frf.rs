@@ -654,6 +654,11 @@ fn settings(p: &FrfParams, cfg: &FrfConfig, r: &FrfResult) -> FrfCommandSettings
 }
 
 impl FrfOutput {
+    /// The `--plot` SVG: |H| (log), phase, and coherence beneath.
+    pub fn plot_svg(&self) -> Result<String, crate::plot::PlotError> {
+        crate::plot::frf::render_frf(&self.result, &[], 900, 900)
+    }
+
     /// Whether a quality check failed: a hit was rejected, or an accepted one carries a
     /// caution (its response had not decayed).
     pub fn quality_failed(&self) -> bool {
@@ -724,6 +729,16 @@ impl FrfOutput {
 }
 
 impl FrfOutput {
+    /// The `--out` file: UFF 58 when `path` ends in `.uff`/`.unv`, the FRF CSV (readable by
+    /// `modes`) otherwise.
+    pub fn file_bytes(&self, path: &std::path::Path) -> Result<Vec<u8>, CommandError> {
+        if crate::io::uff::is_uff_path(path) {
+            self.to_uff()
+        } else {
+            Ok(self.result.to_csv().into_bytes())
+        }
+    }
+
     /// The FRFs as UFF 58 datasets (the primary estimator's), the bytes of a `.uff` file.
     pub fn to_uff(&self) -> Result<Vec<u8>, CommandError> {
         let r = &self.result;

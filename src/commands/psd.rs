@@ -229,6 +229,15 @@ impl PsdOutput {
             })
     }
 
+    /// The `--out` file: UFF 58 when `path` ends in `.uff`/`.unv`, CSV otherwise.
+    pub fn file_bytes(&self, path: &std::path::Path) -> Result<Vec<u8>, CommandError> {
+        if crate::io::uff::is_uff_path(path) {
+            self.to_uff()
+        } else {
+            Ok(self.to_csv().into_bytes())
+        }
+    }
+
     /// The auto spectra as UFF 58 datasets (one per channel, each in its channel's unit), the
     /// bytes of a `.uff` file.
     pub fn to_uff(&self) -> Result<Vec<u8>, CommandError> {

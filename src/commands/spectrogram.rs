@@ -2,6 +2,8 @@
 //! psd), read in one streaming pass: one Welch periodogram per segment, no averaging; times
 //! are segment centres (nperseg/2 + k (nperseg - noverlap)) / fs.
 
+/// Dynamic range of the spectrogram plot below its peak, dB (`--range-db`).
+pub use crate::plot::heatmap::DEFAULT_RANGE_DB;
 use std::path::PathBuf;
 
 use schemars::JsonSchema;

@@ -55,6 +55,7 @@ mod settings;
 mod spectrogram;
 mod synth;
 
+pub use check::check_thresholds;
 pub use settings::{rename_settings, rewrite_document_texts};
 
 /// Longest channel name or unit shown in a table cell, in characters: a name of any length is
