@@ -24,9 +24,6 @@ use modalkit::campaign::{self, CampaignError};
 use modalkit::commands::campaign::{CampaignRequest, run};
 use modalkit::model::Beam;
 use modalkit::model::synth::{Acquisition, HammerTest, RovingHammerTest, roving_hammer};
-use modalkit::report::{
-    render_campaign_html as render_html, render_campaign_markdown as render_markdown,
-};
 
 const POINTS: usize = 60;
 const SENSORS: [usize; 3] = [1, 20, 45];
@@ -181,8 +178,7 @@ fn bench(c: &mut Criterion) {
             .unwrap();
             k += 1;
             let target = out_root.path().join(format!("out{k}"));
-            out.write_folder(&target, false, &render_html(&out), &render_markdown(&out))
-                .unwrap();
+            out.write_folder(&target, false).unwrap();
             black_box(out.campaign.modes.modes.len())
         })
     });
