@@ -48,7 +48,7 @@ pub fn welch_config(
     let window: WindowKind = settings
         .window
         .parse()
-        .map_err(|e| format!("--window: {e}"))?;
+        .map_err(|e| format!("`window`: {e}"))?;
     let wanted = settings.nperseg.unwrap_or_else(|| default_nperseg(samples));
     let nperseg = wanted.min(samples.max(1));
     let warning = (nperseg < wanted).then(|| crate::spectral::nperseg_reduced(wanted, nperseg));
@@ -365,7 +365,7 @@ impl SpectrogramRows {
         let window: WindowKind = settings
             .window
             .parse()
-            .map_err(|e| format!("--window: {e}"))?;
+            .map_err(|e| format!("`window`: {e}"))?;
         let n = usize::try_from(frames).unwrap_or(usize::MAX);
         let nperseg = spectrogram_nperseg(n);
         let mut cfg = WelchConfig::new(nperseg);
