@@ -91,14 +91,14 @@ pub fn main() -> i32 {
         eprintln!("error: internal error (this is a bug in modalkit): {info}");
         eprintln!("hint: please report it with the command line and input that caused it");
     }));
-    let tree = command();
+    let tree = negative_numbers(Cli::command());
     common::learn_flags(&tree);
-    let parsed = tree.try_get_matches().and_then(|mut m| {
-        Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
-    });
-    let cli = match parsed {
+    let cli = match parse(tree) {
         Ok(cli) => cli,
         Err(e) => {
+            // `--help` and usage errors come from the tree whose help shows settings as flags,
+            // built only then (rewriting every help text costs a third of a millisecond).
+            let e = parse(command()).err().unwrap_or(e);
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
             return code;
@@ -126,6 +126,13 @@ pub fn main() -> i32 {
             }
         }
     }
+}
+
+/// The command line, parsed by `tree`.
+fn parse(tree: clap::Command) -> Result<Cli, clap::Error> {
+    tree.try_get_matches().and_then(|mut m| {
+        Cli::from_arg_matches_mut(&mut m).map_err(|e| e.format(&mut Cli::command()))
+    })
 }
 
 /// The program's command tree: clap's, with the two passes below.
