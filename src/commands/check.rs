@@ -46,8 +46,7 @@ pub struct CheckSettings {
     /// The check spectrum's settings (`None` when the record is too short for it).
     pub spectrum: Option<CheckSpectrum>,
     /// The thresholds, as the checks used them.
-    #[schemars(with = "crate::sampling::thresholds::Thresholds")]
-    pub thresholds: serde_json::Value,
+    pub thresholds: crate::sampling::thresholds::Thresholds,
 }
 
 /// What the checks found.

@@ -10,7 +10,6 @@
 //! impact response or a hammer pulse must pass with status `ok`.
 
 use serde::Serialize;
-use serde_json::Value;
 
 use super::alias::{alias, num, percent, sig};
 use super::codes;
@@ -143,9 +142,8 @@ pub struct AppliedCheckSettings {
     pub time_domain: bool,
     /// `None` when the record is too short for spectral checks.
     pub spectrum: Option<CheckSpectrum>,
-    /// [`thresholds::Thresholds`] as an object.
-    #[schemars(with = "thresholds::Thresholds")]
-    pub thresholds: Value,
+    /// The thresholds the checks used.
+    pub thresholds: thresholds::Thresholds,
 }
 
 /// The result of [`check_recording`](super::check_recording).

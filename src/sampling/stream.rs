@@ -979,7 +979,7 @@ impl CheckStream {
                 sensor_range: cfg.sensor_range,
                 time_domain: cfg.time_domain,
                 spectrum: spectrum_used,
-                thresholds: thresholds::as_json(),
+                thresholds: thresholds::Thresholds::used(),
             },
         })
     }

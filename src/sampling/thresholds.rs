@@ -211,8 +211,3 @@ impl Thresholds {
         }
     }
 }
-
-/// All thresholds as a JSON object (for `settings`): [`Thresholds::used`].
-pub fn as_json() -> serde_json::Value {
-    serde_json::to_value(Thresholds::used()).expect("numbers and arrays serialize")
-}
