@@ -185,7 +185,7 @@ fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
         Value::Object(m) => {
             let d = PyDict::new(py);
             for (k, v) in m {
-                if WARNING_KEYS.contains(&k.as_str()) {
+                if modalkit::text::TEXT_KEYS.contains(&k.as_str()) {
                     d.set_item(k, to_py(py, &python_warnings(v))?)?;
                 } else {
                     d.set_item(k, to_py(py, v)?)?;
@@ -196,23 +196,11 @@ fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
     })
 }
 
-/// Keys whose entries are warnings (`code`, `message`), check findings (also `hint`) or the
-/// report's decisions (`reason`, `change`): texts the library writes with settings in
-/// backticks, shown with the Python argument names.
-const WARNING_KEYS: [&str; 4] = ["warnings", "notes", "findings", "plan"];
-
-/// A list of warnings or findings with their texts named as Python names its arguments.
+/// A list of warnings, findings or plan decisions (under a [`modalkit::text::TEXT_KEYS`] key)
+/// with their texts naming settings as Python names its arguments.
 fn python_warnings(v: &Value) -> Value {
     let mut v = v.clone();
-    if let Value::Array(items) = &mut v {
-        for w in items {
-            for f in ["message", "hint", "reason", "change"] {
-                if let Some(Value::String(t)) = w.get_mut(f) {
-                    *t = python_names(t);
-                }
-            }
-        }
-    }
+    modalkit::text::rewrite_entry_texts(&mut v, &python_names);
     v
 }
 

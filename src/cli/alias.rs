@@ -50,7 +50,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(path, args.force, &[], svg.as_bytes())?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         let mut text = out.summary();
         if let Some(path) = &args.plot {

@@ -48,7 +48,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(plot, args.force, &inputs, out.plot_svg()?.as_bytes())?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary(&args.file))?;
         print_warnings(&out.warnings);

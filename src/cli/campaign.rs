@@ -90,7 +90,7 @@ pub fn run_on(
 ) -> anyhow::Result<Outcome> {
     let out = run_and_write(description, dir, force)?;
     if json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary(dir))?;
     }

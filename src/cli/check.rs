@@ -50,7 +50,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     // One streaming pass: memory does not grow with the record.
     let out = run_check(&req).map_err(command_error)?;
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary(&args.file))?;
         super::common::print_warnings(&out.unshown_reader_warnings());

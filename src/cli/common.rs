@@ -104,14 +104,17 @@ fn with_hint(err: anyhow::Error, hint: Option<String>) -> anyhow::Error {
 /// `--f0`), read once from the command tree: the settings' derives name their flags.
 static FLAGS: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
 
+/// The `(setting, --flag)` of every argument of `cmd` that has a long flag (not its
+/// subcommands').
+pub fn flags_of(cmd: &clap::Command) -> impl Iterator<Item = (String, String)> + '_ {
+    cmd.get_arguments()
+        .filter_map(|a| Some((a.get_id().to_string(), format!("--{}", a.get_long()?))))
+}
+
 /// Records the flags of `tree` for [`flagify`] (once, at start-up).
 pub fn learn_flags(tree: &clap::Command) {
     fn walk(cmd: &clap::Command, out: &mut Vec<(String, String)>) {
-        for a in cmd.get_arguments() {
-            if let Some(long) = a.get_long() {
-                out.push((a.get_id().to_string(), format!("--{long}")));
-            }
-        }
+        out.extend(flags_of(cmd));
         cmd.get_subcommands().for_each(|c| walk(c, out));
     }
     let mut flags = Vec::new();
@@ -146,8 +149,7 @@ pub fn command_error(err: impl Into<CommandError>) -> anyhow::Error {
 }
 
 /// Prints one JSON document on stdout (and nothing else there), its warnings naming flags.
-pub fn print_json(doc: &Value) -> anyhow::Result<()> {
-    let mut doc = doc.clone();
+pub fn print_json(mut doc: Value) -> anyhow::Result<()> {
     modalkit::text::rewrite_document_texts(&mut doc, &flagify);
     print_json_with(|out| {
         serde_json::to_writer_pretty(&mut *out, &doc).map_err(std::io::Error::from)?;

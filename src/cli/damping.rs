@@ -81,7 +81,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
             .settings
             .exp_window_tau_source
             .map(|s| flagify(&s).trim_matches('`').to_string());
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_warnings(&out.warnings);
         print_summary(&out.summary())?;

@@ -32,7 +32,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     };
     let out = run_info(&req).map_err(command_error)?;
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary(&args.file))?;
         print_warnings(&out.summary.warnings);

@@ -143,10 +143,7 @@ fn command() -> clap::Command {
 /// The settings' docs (the library's, whose derives make most flags) name other settings in
 /// backticks (`` `fmin` ``); in `--help` they are shown as the command's flags (`--fmin`).
 fn help_names_flags(cmd: clap::Command) -> clap::Command {
-    let flags: Vec<(String, String)> = cmd
-        .get_arguments()
-        .filter_map(|a| Some((a.get_id().to_string(), format!("--{}", a.get_long()?))))
-        .collect();
+    let flags: Vec<(String, String)> = common::flags_of(&cmd).collect();
     // A flag's own name in its help is the JSON field it fills, not a flag.
     let rename = |text: &clap::builder::StyledStr, own: &str| {
         let text = text.to_string();
@@ -220,12 +217,9 @@ mod tests {
     #[test]
     fn one_flag_per_setting() {
         fn walk(cmd: &clap::Command, seen: &mut std::collections::BTreeMap<String, String>) {
-            for a in cmd.get_arguments() {
-                if let Some(long) = a.get_long() {
-                    let id = a.get_id().to_string();
-                    let earlier = seen.entry(id.clone()).or_insert_with(|| long.to_string());
-                    assert_eq!(earlier, long, "`{id}` is --{earlier} and --{long}");
-                }
+            for (id, flag) in common::flags_of(cmd) {
+                let earlier = seen.entry(id.clone()).or_insert_with(|| flag.clone());
+                assert_eq!(*earlier, flag, "`{id}` is {earlier} and {flag}");
             }
             cmd.get_subcommands().for_each(|c| walk(c, seen));
         }

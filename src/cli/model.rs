@@ -45,7 +45,7 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
 fn sdof(args: &ModelArgs<SdofRequest>) -> anyhow::Result<Outcome> {
     let out = run_sdof(&args.request).map_err(command_error)?;
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
     print_summary(&out.summary())?;
@@ -55,7 +55,7 @@ fn sdof(args: &ModelArgs<SdofRequest>) -> anyhow::Result<Outcome> {
 fn mdof(args: &ModelArgs<MdofRequest>) -> anyhow::Result<Outcome> {
     let result = run_mdof(&args.request).map_err(command_error)?;
     if args.json {
-        print_json(&result.to_json().map_err(command_error)?)?;
+        print_json(result.to_json().map_err(command_error)?)?;
         return Ok(Outcome::Done);
     }
     print_summary(&result.summary())?;

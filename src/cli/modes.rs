@@ -80,7 +80,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         write_atomic(path, args.force, &args.files, svg.as_bytes())?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary())?;
         print_warnings(&out.warnings);

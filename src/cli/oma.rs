@@ -62,7 +62,7 @@ pub fn run(args: &Args, _ctx: &Ctx) -> anyhow::Result<Outcome> {
         )?;
     }
     if args.json {
-        print_json(&out.to_json().map_err(command_error)?)?;
+        print_json(out.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&out.summary())?;
         print_warnings(&out.warnings);

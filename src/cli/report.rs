@@ -102,7 +102,7 @@ pub fn run(args: &Args, ctx: &Ctx) -> anyhow::Result<Outcome> {
         _ => None,
     };
     if args.json {
-        print_json(&built.to_json().map_err(command_error)?)?;
+        print_json(built.to_json().map_err(command_error)?)?;
     } else {
         print_summary(&format!("{}\n", built.summary(&args.dir)))?;
         if let Some(text) = campaign {

@@ -102,7 +102,7 @@ pub fn run(command: &Command, _ctx: &Ctx) -> anyhow::Result<Outcome> {
     let output = cmd::run(&req).map_err(command_error)?;
     write_atomic(&out.out, out.force, &[], &output.bytes)?;
     if out.json {
-        return print_json(&output.to_json().map_err(command_error)?).map(|()| Outcome::Done);
+        return print_json(output.to_json().map_err(command_error)?).map(|()| Outcome::Done);
     }
     print_summary(&output.summary())?;
     Ok(Outcome::Done)

@@ -56,7 +56,7 @@ mod spectrogram;
 mod synth;
 
 pub use check::check_thresholds;
-pub use settings::{rename_settings, rewrite_document_texts};
+pub use settings::{TEXT_KEYS, rename_settings, rewrite_document_texts, rewrite_entry_texts};
 
 /// Longest channel name or unit shown in a table cell, in characters: a name of any length is
 /// kept whole in JSON and CSV, but a wider cell is cut (a name of 65,536 characters and more

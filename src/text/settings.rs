@@ -35,7 +35,7 @@ pub fn rename_settings(text: &str, rename: impl Fn(&str) -> Option<String>) -> S
 
 /// Keys of a JSON document whose entries hold texts that name settings: warnings (`message`),
 /// check findings (also `hint`) and the report's plan (`reason`, `change`).
-const TEXT_KEYS: [&str; 4] = ["warnings", "notes", "findings", "plan"];
+pub const TEXT_KEYS: [&str; 4] = ["warnings", "notes", "findings", "plan"];
 
 /// Fields of those entries that are texts.
 const TEXT_FIELDS: [&str; 4] = ["message", "hint", "reason", "change"];
@@ -58,16 +58,8 @@ pub fn rewrite_document_texts(doc: &mut Value, rewrite: &dyn Fn(&str) -> String)
     match doc {
         Value::Object(map) => {
             for (key, v) in map.iter_mut() {
-                if TEXT_KEYS.contains(&key.as_str())
-                    && let Value::Array(items) = v
-                {
-                    for item in items.iter_mut() {
-                        for f in TEXT_FIELDS {
-                            if let Some(Value::String(t)) = item.get_mut(f) {
-                                *t = rewrite(t);
-                            }
-                        }
-                    }
+                if TEXT_KEYS.contains(&key.as_str()) {
+                    rewrite_entry_texts(v, rewrite);
                 }
                 rewrite_document_texts(v, rewrite);
             }
@@ -76,5 +68,19 @@ pub fn rewrite_document_texts(doc: &mut Value, rewrite: &dyn Fn(&str) -> String)
             .iter_mut()
             .for_each(|v| rewrite_document_texts(v, rewrite)),
         _ => {}
+    }
+}
+
+/// Rewrites the texts of one list of entries held under a [`TEXT_KEYS`] key (the `message`,
+/// `hint`, `reason` and `change` of each), for a front end that walks the document itself.
+pub fn rewrite_entry_texts(entries: &mut Value, rewrite: &dyn Fn(&str) -> String) {
+    if let Value::Array(items) = entries {
+        for item in items.iter_mut() {
+            for f in TEXT_FIELDS {
+                if let Some(Value::String(t)) = item.get_mut(f) {
+                    *t = rewrite(t);
+                }
+            }
+        }
     }
 }
